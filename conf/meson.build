@@ -1,0 +1,1 @@
+# systemd, D-Bus, polkit, udev files

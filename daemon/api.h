@@ -1,0 +1,33 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+/*
+ * The names that accelcald, calib-wizard, packaging and other applications
+ * share.  This is the one daemon header that tools/ may include.  The D-Bus
+ * interface itself is specified by conf/io.accelcal.Calibrator1.xml and the
+ * socket protocol by docs/socket-protocol.md.
+ */
+namespace accel::api {
+
+inline constexpr const char* kBusName = "io.accelcal.Calibrator1";
+inline constexpr const char* kObjectPath = "/io/accelcal/Calibrator1";
+inline constexpr const char* kSensorInterface = "io.accelcal.Calibrator1.Sensor";
+inline constexpr const char* kWizardInterface = "io.accelcal.Calibrator1.Wizard";
+
+inline constexpr const char* kErrorBusy = "io.accelcal.Calibrator1.Error.Busy";
+inline constexpr const char* kErrorNotAuthorized = "io.accelcal.Calibrator1.Error.NotAuthorized";
+inline constexpr const char* kErrorInvalidArgs = "io.accelcal.Calibrator1.Error.InvalidArgs";
+inline constexpr const char* kErrorNoDevice = "io.accelcal.Calibrator1.Error.NoDevice";
+inline constexpr const char* kErrorInvalidState = "io.accelcal.Calibrator1.Error.InvalidState";
+inline constexpr const char* kErrorRejected = "io.accelcal.Calibrator1.Error.Rejected";
+inline constexpr const char* kErrorStoreFailed = "io.accelcal.Calibrator1.Error.StoreFailed";
+
+inline constexpr const char* kPolkitActionCalibrate = "io.accelcal.calibrate";
+
+inline constexpr const char* kDefaultSocketPath = "/run/accelcal/readings.sock";
+inline constexpr const char* kDefaultCalibrationPath = "/etc/accelcal/calibration.conf";
+inline constexpr const char* kDefaultConfigPath = "/etc/accelcal/accelcald.conf";
+
+inline constexpr int kSocketProtocolVersion = 1;
+
+} // namespace accel::api

@@ -1,0 +1,1 @@
+# Owned by the bus work; filled in as it lands.

@@ -1,0 +1,1 @@
+# Owned by the capture work; filled in as it lands.

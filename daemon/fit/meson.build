@@ -1,0 +1,1 @@
+# Owned by the fit work; filled in as it lands.

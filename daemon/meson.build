@@ -1,0 +1,15 @@
+# The daemon's code is split into small libraries, one folder each, so that
+# the daemon, calib-wizard and every test link exactly the code they need and
+# no source is compiled twice.  Order matters: a folder may only use the
+# dependencies of folders above it.
+daemon_inc = include_directories('.')
+
+subdir('base')      # base_dep:    Result/Error, logging, fds, number formatting
+subdir('fit')       # fit_dep:     the calibration model and its fit (pure maths)
+subdir('capture')   # capture_dep: capture files, recordings, screening, pose design
+subdir('wizard')    # wizard_dep:  the nine-position wizard state machine (pure)
+subdir('store')     # store_dep:   calibration store and daemon configuration
+subdir('sensor')    # sensor_dep:  the sample-source seam and its libiio implementation
+subdir('stream')    # stream_dep:  readings-socket protocol and server
+subdir('bus')       # bus_dep:     sd-bus service, polkit
+subdir('service')   # accelcald:   the event loop that ties it together

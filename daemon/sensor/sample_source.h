@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "base/result.h"
+#include "sensor/sample.h"
+
+namespace accel {
+
+// What the daemon knows about the device it reads.
+struct SourceInfo {
+    std::string device;    // IIO name, e.g. "mpu6050"
+    std::string uri;       // libiio context URI, e.g. "local:"
+    double scale = 0;      // in_accel_scale, m/s^2 per count
+    double rateHz = 0;     // the rate the driver actually runs at
+    bool buffered = false; // true: triggered buffer; false: polled raw attributes
+    std::array<double, 9> mountMatrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // in_accel_mount_matrix
+};
+
+// Counters a source keeps so that gaps are visible, never silent.
+struct SourceStats {
+    uint64_t samples = 0;  // samples delivered
+    uint64_t overruns = 0; // times the driver or our buffer lost data
+    uint64_t gaps = 0;     // timestamp steps larger than 1.5 sample periods
+    uint64_t readErrors = 0;
+};
+
+/*
+ * The one seam at the hardware.  Everything above it (wizard, fit, store,
+ * socket) is pure code that tests drive with scripted samples.
+ *
+ * A source is pull-based: the event loop watches fd() and calls read() when
+ * it is readable, so real and scripted sources run on the same loop and never
+ * need a thread.
+ */
+class SampleSource {
+public:
+    virtual ~SampleSource() = default;
+
+    // Start streaming at (about) rateHz; info().rateHz reports what the
+    // driver chose.
+    virtual Result<void> start(double rateHz) = 0;
+    virtual void stop() = 0;
+
+    // Becomes readable (POLLIN) when read() has samples to return.  Valid
+    // between start() and stop().
+    virtual int fd() const = 0;
+
+    // Returns up to out.size() samples, 0 when none are ready.  An error
+    // means the device is gone or broken: the caller drops the source and
+    // reopens it later.
+    virtual Result<size_t> read(std::span<Sample> out) = 0;
+
+    virtual const SourceInfo& info() const = 0;
+    virtual SourceStats stats() const = 0;
+};
+
+struct SourceConfig {
+    std::string uri = "local:"; // "local:" or "ip:HOST"
+    std::string device;         // IIO device name or id; empty = first inv_mpu6050-family device
+    double rateHz = 50;
+};
+
+// The libiio implementation (sensor/iio_sample_source.cpp).  Fails with
+// -ENODEV when no matching device exists.
+Result<std::unique_ptr<SampleSource>> openIioSource(const SourceConfig& config);
+
+} // namespace accel

@@ -1,0 +1,1 @@
+# Owned by the stream work; filled in as it lands.

@@ -1,0 +1,1 @@
+# Owned by the wizard work; filled in as it lands.

@@ -1,0 +1,58 @@
+project('accelcal', 'cpp',
+    version: '0.1.0',
+    license: 'LGPL-2.1-or-later',
+    meson_version: '>= 1.0.0',
+    default_options: [
+        # Meson 1.0 (Debian 12) has no 'c++2b' choice; the flag is added below.
+        'cpp_std=none',
+        'warning_level=3',
+        'werror=true',
+        'buildtype=debugoptimized',
+        'b_ndebug=if-release',
+    ])
+
+cxx = meson.get_compiler('cpp')
+# C++23 as g++ 12 has it: std::expected, std::span, designated initialisers.
+add_project_arguments('-std=c++2b', language: 'cpp')
+add_project_arguments(cxx.get_supported_arguments([
+        '-Wshadow',
+        '-Wnon-virtual-dtor',
+        '-Wformat=2',
+        '-Wimplicit-fallthrough',
+        '-Wundef',
+        '-Wno-missing-field-initializers',
+    ]), language: 'cpp')
+
+# Every dependency is a Debian package found through pkg-config.  Header-only
+# third-party code is marked 'system' so its warnings do not fail our build.
+eigen_dep = dependency('eigen3', version: '>= 3.4', include_type: 'system')
+fmt_dep = dependency('fmt', version: '>= 9')
+json_dep = dependency('nlohmann_json', version: '>= 3.11', include_type: 'system')
+inih_dep = dependency('INIReader', version: '>= 55')
+cli11_dep = dependency('CLI11', version: '>= 2.1', include_type: 'system')
+systemd_dep = dependency('libsystemd', version: '>= 252')
+iio_dep = dependency('libiio', version: '>= 0.24')
+threads_dep = dependency('threads')
+
+conf = configuration_data()
+conf.set_quoted('ACCELCAL_VERSION', meson.project_version())
+conf.set_quoted('ACCELCAL_SYSCONFDIR', get_option('prefix') / get_option('sysconfdir'))
+conf.set_quoted('ACCELCAL_RUNSTATEDIR', '/run')
+configure_file(output: 'accelcal-config.h', configuration: conf)
+config_inc = include_directories('.')
+
+python3 = find_program('python3')
+
+subdir('daemon')
+subdir('tools')
+subdir('conf')
+if get_option('tests').allowed()
+    subdir('tests')
+endif
+
+summary({
+    'prefix': get_option('prefix'),
+    'sysconfdir': get_option('sysconfdir'),
+    'tests': get_option('tests').allowed(),
+    'kernel rig': get_option('kernel-rig').allowed(),
+}, section: 'accelcal')
