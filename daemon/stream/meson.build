@@ -1,1 +1,13 @@
-# Owned by the stream work; filled in as it lands.
+# The readings socket: the wire protocol (pure, no I/O) and the sd-event server.
+stream_sources = files(
+    'stream_server.cpp',
+)
+
+stream_lib = static_library('accel_stream', stream_sources,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, systemd_dep, json_dep, fmt_dep])
+
+stream_dep = declare_dependency(
+    link_with: stream_lib,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, systemd_dep, json_dep, fmt_dep])

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include <sys/types.h>
+
+#include "base/result.h"
+
+typedef struct sd_event sd_event;
+
+/*
+ * The readings socket (docs/socket-protocol.md): corrected accelerometer
+ * readings fanned out to any number of local clients from the caller's
+ * sd-event loop.  One thread, non-blocking sockets, each sample encoded once
+ * per wire format, and a bounded queue per client so that no client can delay
+ * the sensor, another client, or grow the daemon's memory.
+ */
+namespace accel {
+
+struct StreamOptions {
+    // Socket to create when listenFd < 0.  A stale socket at the path is
+    // replaced and the parent directory is created.
+    std::string path = "/run/accelcal/readings.sock";
+    // An already listening socket (systemd socket activation, sd_listen_fds):
+    // used as is; the server takes ownership.  -1: create `path`.
+    int listenFd = -1;
+    mode_t mode = 0660;
+    // Group that owns a socket we create, when that group exists.
+    std::string group = "accelcal";
+    unsigned maxClients = 64;
+    // Bytes of unsent output one client may have queued; further readings
+    // for that client are dropped (and counted) until it catches up.
+    size_t queueLimitBytes = 256 * 1024;
+    // A client that accepts no byte at all for this long while output waits
+    // is disconnected.
+    uint64_t stallTimeoutUs = 5'000'000;
+    // Longest command line a client may send (bytes, newline excluded).
+    size_t maxLineBytes = 4096;
+};
+
+// What HELLO and CALIBRATION lines announce.
+struct StreamInfo {
+    std::string device;
+    double rateHz = 0;
+    bool calibrated = false;
+    std::string calibrationId; // empty when not calibrated
+};
+
+struct Reading {
+    uint64_t seq = 0;                  // monotonically increasing, gaps mean lost samples
+    int64_t timestampNs = 0;           // the driver's timestamp
+    std::array<double, 3> corrected{}; // A = S (V - O), m/s^2
+    std::array<double, 3> raw{};       // V = counts x scale, m/s^2, uncalibrated
+    std::array<int16_t, 3> counts{};
+};
+
+struct StreamStats {
+    uint64_t accepted = 0;  // connections accepted
+    uint64_t refused = 0;   // connections refused at the limit
+    uint64_t cutOff = 0;    // clients disconnected by the server (stall, overlong line)
+    uint64_t dropped = 0;   // readings dropped for slow clients, all clients together
+    uint64_t published = 0; // readings published
+};
+
+class StreamServer {
+public:
+    // Attaches to `event` (which must outlive the server); listens at once.
+    static Result<std::unique_ptr<StreamServer>> create(sd_event* event,
+                                                        const StreamOptions& options);
+    ~StreamServer();
+    StreamServer(const StreamServer&) = delete;
+    StreamServer& operator=(const StreamServer&) = delete;
+
+    // Updates what new clients' HELLO says; when the calibration state or id
+    // changes, connected clients get a CALIBRATION line.
+    void setInfo(const StreamInfo& info);
+
+    // Fans readings out to every watching client; never blocks.
+    void publish(std::span<const Reading> readings);
+
+    size_t clientCount() const;
+    StreamStats stats() const;
+    // The path clients connect to (from options, or getsockname() of listenFd).
+    const std::string& path() const;
+
+    class Private;
+
+private:
+    explicit StreamServer(std::unique_ptr<Private> d);
+    std::unique_ptr<Private> d_;
+};
+
+} // namespace accel
