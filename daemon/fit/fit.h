@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "base/result.h"
+#include "fit/model.h"
+
+namespace accel {
+
+struct FitOptions {
+    double gravity = 9.80665; // local g, m/s^2; callers should pass the local value
+    int maxIterations = 50;
+    // Stop rule (paper Eq. 9, made safe near zero): stop when every parameter
+    // step |dx_l| < tolerance * (|x_l| + 1), x in the normalised units.
+    double tolerance = 1.6e-6;
+    // Leave-one-out refits (one per pose, only when poses > 9).  Off for fits
+    // on thousands of raw samples, where it would cost one fit per sample.
+    bool leaveOneOut = true;
+    // Designs whose normalised Jacobian is worse conditioned than this are
+    // rejected: the data would not determine all nine parameters.
+    double maxConditioning = 1e4;
+};
+
+struct FitResult {
+    CalibrationModel model;
+    int iterations = 0;
+    bool converged = false;
+    double residualRms = 0;        // m/s^2, RMS of |A_k| - g over the poses used
+    std::vector<double> residuals; // per pose, |A_k| - g, m/s^2
+    double conditioning = 0;       // condition number of the normalised Jacobian at the solution
+    std::optional<double> leaveOneOutRms, leaveOneOutMax; // m/s^2, only when poses > 9
+};
+
+/*
+ * Fits S and O to static pose means (m/s^2), each a reading whose true
+ * specific force has magnitude options.gravity.  Pose labels play no part:
+ * only the readings are used.  Needs at least nine poses spanning the nine
+ * parameters.  Fails with -EINVAL on too few poses, non-finite input or
+ * options, a design that does not determine the parameters (conditioning
+ * above options.maxConditioning) or a singular result.  When the iteration
+ * cap is reached first, the last iterate is returned with converged = false:
+ * callers must not store such a model.  The returned S is always symmetric
+ * positive definite (-S, or S with an eigenvalue's sign flipped, fit equally
+ * well; the positive-definite one is the physical one).
+ */
+Result<FitResult> fitCalibration(std::span<const Vec3> poseMeans, const FitOptions& options);
+
+} // namespace accel
