@@ -18,16 +18,22 @@ die() { echo "quickstart: $*" >&2; exit 1; }
 
 install_deps() {
     [ "$(id -u)" = 0 ] || die "run as root (it installs packages and makes a mount namespace)"
-    local wanted missing=()
+    local wanted missing=() arch
     wanted=$(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' scripts/deps/*.txt | sort -u)
+    # Cross-build dependencies are named pkg:arch; their architecture must be
+    # known to dpkg before apt-get update.
+    for arch in $(printf '%s\n' $wanted | sed -n 's/.*:\([a-z0-9]*\)$/\1/p' | sort -u); do
+        dpkg --print-foreign-architectures | grep -qx "$arch" || dpkg --add-architecture "$arch"
+    done
     for pkg in $wanted; do
         dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'install ok installed' ||
             missing+=("$pkg")
     done
     if [ ${#missing[@]} -gt 0 ]; then
         echo "quickstart: installing ${missing[*]}"
-        apt-get update -qq
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+        apt-get -o DPkg::Lock::Timeout=600 update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get -o DPkg::Lock::Timeout=600 install -y -qq \
+            --no-install-recommends \
             "${missing[@]}" >/dev/null
     fi
 }
@@ -53,10 +59,19 @@ run_tests() {
     for s in "${suites[@]}"; do args+=(--suite "$s"); done
     local rc=0
     meson test -C "$build" "${args[@]}" --print-errorlogs --num-processes 2 || rc=$?
-    # A suite that skips on CI (root, namespaces, QEMU all available) has
-    # tested nothing: count skips as failures.
-    python3 scripts/test-summary.py "$build/meson-logs/testlog.json" || rc=1
     return $rc
+}
+
+# The unit tests again, cross-built for an arm64 board and run under
+# qemu-user: catches byte-order, alignment and type-width assumptions.
+run_cross_tests() {
+    local dir=build-arm64
+    if [ ! -f "$dir/build.ninja" ]; then
+        meson setup "$dir" --cross-file cross/arm64.ini -Dkernel-rig=disabled
+    fi
+    meson compile -C "$dir"
+    meson test -C "$dir" --suite unit --print-errorlogs --num-processes 2 \
+        --logbase cross-arm64
 }
 
 case "${1:-}" in
@@ -69,7 +84,15 @@ test)
     install_deps
     check_format
     build
-    run_tests
+    rc=0
+    run_tests || rc=1
+    run_cross_tests || rc=1
+    # One closing line for everything.  A test that skips here (root,
+    # namespaces and QEMU are all available) has tested nothing, so a skip
+    # counts as a failure.
+    python3 scripts/test-summary.py "$build/meson-logs/testlog.json" \
+        build-arm64/meson-logs/cross-arm64.json || rc=1
+    exit $rc
     ;;
 *)
     echo "usage: $0 demo|test" >&2

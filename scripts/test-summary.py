@@ -1,18 +1,25 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: LGPL-2.1-or-later
-"""Summarise meson's testlog.json; fail when any test failed, skipped or none ran."""
+"""Summarise meson testlog.json files; fail when any test failed, skipped or none ran."""
 import json
 import sys
 
 
-def main(path):
+def main(paths):
     results = {}
-    with open(path, encoding="utf-8") as log:
-        for line in log:
-            line = line.strip()
-            if line:
-                entry = json.loads(line)
-                results[entry["name"]] = entry["result"]
+    for path in paths:
+        try:
+            log = open(path, encoding="utf-8")
+        except FileNotFoundError:
+            print(f"MISSING test log (that run never happened): {path}")
+            results[path] = "MISSING"
+            continue
+        with log:
+            for line in log:
+                line = line.strip()
+                if line:
+                    entry = json.loads(line)
+                    results[f"{path}: {entry['name']}"] = entry["result"]
     passed = sum(1 for r in results.values() if r in ("OK", "EXPECTEDFAIL"))
     skipped = [n for n, r in results.items() if r == "SKIP"]
     failed = [n for n, r in results.items() if r not in ("OK", "EXPECTEDFAIL", "SKIP")]
@@ -25,4 +32,4 @@ def main(path):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main(sys.argv[1:]))
