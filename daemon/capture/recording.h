@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "base/result.h"
+#include "capture/capture.h"
+#include "capture/still_detector.h"
+
+namespace accel {
+
+/*
+ * A continuous recording of raw counts.  Two text forms are read:
+ *  - CSV with a rate: optional "key,value" header lines (one of them
+ *    "Fs,100" or "rate_hz,100"), then a column header naming ax, ay, az
+ *    (other columns, e.g. gx..gz or t, are ignored), then rows;
+ *  - imu_tk's whitespace-separated "t ax ay az" (the rate is taken from
+ *    the timestamps).
+ * Errors name the line: "line 17: expected 6 fields, found 5".
+ */
+struct Recording {
+    double rateHz = 0;
+    std::vector<std::array<double, 3>> counts;
+    std::vector<double> timesS; // per sample when the file has a time column, else empty
+};
+
+Result<Recording> parseRecording(std::string_view text);
+
+/*
+ * Cuts the still intervals out of a recording (imu_tk style, see
+ * findStillIntervals()) and turns each into a pose labelled
+ * "interval N (t0-t1 s)".
+ */
+Result<Capture> captureFromRecording(const Recording& recording, double scale,
+                                     const IntervalOptions& options);
+
+} // namespace accel

@@ -1,0 +1,144 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstdint>
+#include <expected>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "base/result.h"
+#include "capture/calibrate.h"
+#include "capture/capture.h"
+#include "capture/pose_design.h"
+#include "sensor/sample.h"
+
+namespace accel {
+
+enum class WizardState { Idle, Waiting, Capturing, Review, Failed };
+
+// "idle", "waiting", "capturing", "review", "failed" (the D-Bus State values).
+const char* wizardStateName(WizardState state);
+
+struct WizardOptions {
+    unsigned poses = 9;          // 9, 12 or 18 (poseDesign())
+    double secondsPerPose = 3.0; // still data kept per pose
+    // Local g; or latitude/altitude; else 9.80665 with a warning in the report.
+    std::optional<double> gravity;
+    std::optional<double> latitudeDeg;
+    std::optional<double> altitudeM;
+    bool autoCapture = true; // capture as soon as the board rests in the pose asked for
+    double scale = 0;        // in_accel_scale of the device, m/s^2 per count (required)
+    double rateHz = 0;       // nominal sample rate, for the exported capture (0: measured)
+    std::string device;      // device name, for the exported capture
+    // A capture that is not still for secondsPerPose within this long fails.
+    double captureTimeoutSeconds = 20.0;
+    // Auto capture starts after the board has been still this long.
+    double autoStillSeconds = 1.0;
+};
+
+/*
+ * The calibration wizard: a pure state machine, fed raw samples; all time
+ * comes from the samples' timestamps.  No I/O, no clock, no bus: the D-Bus
+ * service wraps each method in a thin handler and forwards the Listener's
+ * events as signals.
+ *
+ *   idle --start()--> waiting --capture(n) or auto--> capturing
+ *   capturing --still for secondsPerPose, checks pass--> waiting (next pose)
+ *                                         (or review after the last pose)
+ *   capturing --moved / never still / duplicate / wrong pose / rails-->
+ *             waiting (poseRejected; the same pose is asked for again)
+ *   review --fit() ok--> review (report kept) --finish()--> idle
+ *   review --fit() fails--> failed --start()--> waiting
+ *   any --cancel()--> idle
+ *
+ * Poses are numbered from 1 in the design's order.
+ */
+class CalibrationWizard {
+public:
+    class Listener {
+    public:
+        virtual ~Listener() = default;
+        virtual void stateChanged(WizardState /*state*/) {}
+        virtual void poseCaptured(unsigned /*pose*/) {}
+        virtual void poseRejected(unsigned /*pose*/, const std::string& /*reason*/) {}
+        virtual void progress(double /*fraction*/) {}
+        // After fit() (ok: the report's summary; else the reason) and cancel().
+        virtual void finished(bool /*ok*/, const std::string& /*message*/) {}
+    };
+
+    explicit CalibrationWizard(Listener* listener = nullptr);
+
+    // From idle or failed (or review: restarts).  -EBUSY while a capture
+    // is in progress, -EINVAL for bad options (pose count, seconds, scale, g).
+    Result<void> start(const WizardOptions& options);
+
+    /*
+     * Asks for pose `pose` (1-based) to be captured now, or, with 0, for
+     * whatever pose of the design the board is found in.  Only in waiting
+     * (-EBUSY otherwise); -EINVAL for a pose outside the design or one
+     * already captured (-EALREADY).
+     */
+    Result<void> capture(unsigned pose);
+
+    // Feeds live samples (any batch size, in time order).
+    void feed(std::span<const Sample> samples);
+
+    // Fits the captured poses.  Only in review (-EBUSY-like failure otherwise).
+    std::expected<CalibrationReport, CalibrationFailure> fit();
+
+    // Review -> idle once the caller has stored the result.
+    Result<void> finish();
+
+    // Abandons the run (any state -> idle); finished(false, "cancelled").
+    void cancel();
+
+    // The poses captured so far, raw counts, with scale, rate, g, device.
+    Capture exportCapture() const;
+
+    WizardState state() const { return state_; }
+    unsigned pose() const { return pose_; } // pose asked for, 1-based; 0 when none
+    unsigned poseCount() const { return static_cast<unsigned>(design_.size()); }
+    double progress() const { return progress_; } // 0..1 within the current capture
+    bool isCaptured(unsigned pose) const;
+    unsigned capturedCount() const;
+    // The pose spec (1-based), for DescribePose; nullopt outside the design.
+    std::optional<PoseSpec> describePose(unsigned pose) const;
+    const std::optional<CalibrationReport>& report() const { return report_; }
+    const WizardOptions& options() const { return options_; }
+    // Why the last rejection or failure happened (empty when none).
+    const std::string& lastError() const { return lastError_; }
+
+private:
+    struct CapturedPose {
+        std::vector<std::array<double, 3>> counts;
+        Vec3 mean = Vec3::Zero();
+    };
+
+    void setState(WizardState state);
+    void setProgress(double fraction);
+    void feedWaiting(const Sample& sample);
+    void feedCapturing(const Sample& sample);
+    void beginCapture(unsigned target, bool detect);
+    void completeCapture();
+    void rejectCapture(const std::string& reason);
+    std::optional<std::string> checkCapturedPose(unsigned& target, const Vec3& mean) const;
+    unsigned nextUncaptured(unsigned after) const;
+    CalibrateOptions calibrateOptions() const;
+
+    Listener* listener_;
+    WizardState state_ = WizardState::Idle;
+    WizardOptions options_;
+    std::vector<PoseSpec> design_;
+    std::vector<std::optional<CapturedPose>> captured_;
+    unsigned pose_ = 0;
+    bool detect_ = false; // the capture in progress was asked with pose 0
+    double progress_ = 0;
+    std::vector<Sample> buffer_; // capturing: samples since the capture began; waiting: recent
+    std::optional<CalibrationReport> report_;
+    std::string lastError_;
+};
+
+} // namespace accel
