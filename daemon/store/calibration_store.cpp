@@ -1,0 +1,394 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "store/calibration_store.h"
+
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <random>
+#include <set>
+
+#include <Eigen/Eigenvalues>
+#include <fmt/core.h>
+
+#include "base/number_format.h"
+#include "store/file_io.h"
+#include "store/ini_document.h"
+
+namespace accel {
+
+namespace {
+
+constexpr std::string_view kFormatPrefix = "accelcal-calibration/";
+constexpr std::array<const char*, 3> kRowKeys = {"S.row0", "S.row1", "S.row2"};
+
+// Largest calibration file we read: a real one is well under 1 KiB.
+constexpr size_t kMaxFileSize = 64 * 1024;
+
+// Strings go into `key = value` lines: inih trims blanks, ';' starts an
+// inline comment and a newline would end the line.  Refuse what would not
+// read back as written.
+bool storable(std::string_view text) {
+    if (!text.empty() && (text.front() == ' ' || text.back() == ' '))
+        return false;
+    for (unsigned char c : text)
+        if (c < 0x20 || c == 0x7f || c == ';' || c == '#')
+            return false;
+    return true;
+}
+
+bool storableKey(std::string_view key) {
+    if (key.empty() || key.size() > 64)
+        return false;
+    for (unsigned char c : key)
+        if (!std::isalnum(c) && c != '_' && c != '-' && c != '.')
+            return false;
+    return true;
+}
+
+void appendVector(std::string& out, const auto& values) {
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+        if (i)
+            out += ' ';
+        appendDouble(out, values[i]);
+    }
+}
+
+// "a b c" -> three finite numbers.
+Result<Vec3> parseTriple(std::string_view text) {
+    Vec3 v;
+    int count = 0;
+    size_t pos = 0;
+    while (true) {
+        pos = text.find_first_not_of(" \t", pos);
+        if (pos == std::string_view::npos)
+            break;
+        size_t end = text.find_first_of(" \t", pos);
+        std::string_view word = text.substr(pos, end - pos);
+        if (count == 3)
+            return fail(-EBADMSG, "expected 3 numbers, got more");
+        auto value = parseDouble(word, true);
+        if (!value)
+            return fail(-EBADMSG, fmt::format("'{}' is not a number", word));
+        if (!std::isfinite(*value))
+            return fail(-EBADMSG, fmt::format("'{}' is not a finite number", word));
+        v[count++] = *value;
+        if (end == std::string_view::npos)
+            break;
+        pos = end;
+    }
+    if (count != 3)
+        return fail(-EBADMSG, fmt::format("expected 3 numbers, got {}", count));
+    return v;
+}
+
+Result<double> parseFinite(std::string_view text) {
+    auto value = parseDouble(text, true);
+    if (!value)
+        return fail(-EBADMSG, fmt::format("'{}' is not a number", text));
+    if (!std::isfinite(*value))
+        return fail(-EBADMSG, fmt::format("'{}' is not a finite number", text));
+    return *value;
+}
+
+Result<void> checkFormat(std::string_view value) {
+    if (value == kCalibrationFormat)
+        return {};
+    if (value.starts_with(kFormatPrefix))
+        return fail(-EPROTONOSUPPORT,
+                    fmt::format("format '{}' is not supported (this accelcal reads '{}')", value,
+                                kCalibrationFormat));
+    return fail(-EBADMSG, fmt::format("'{}' is not an accelcal calibration format", value));
+}
+
+// Assigns one [calibration] key of the file to `record`.
+Result<void> assignField(CalibrationRecord& record, const IniEntry& entry) {
+    const std::string& key = entry.key;
+    const std::string& value = entry.value;
+    for (size_t row = 0; row < kRowKeys.size(); ++row) {
+        if (key == kRowKeys[row]) {
+            auto v = parseTriple(value);
+            if (!v)
+                return fail(v.error(), key);
+            record.model.S.row(Eigen::Index(row)) = v->transpose();
+            return {};
+        }
+    }
+    if (key == "O") {
+        auto v = parseTriple(value);
+        if (!v)
+            return fail(v.error(), key);
+        record.model.O = *v;
+    } else if (key == "scale" || key == "gravity") {
+        auto v = parseFinite(value);
+        if (!v)
+            return fail(v.error(), key);
+        (key == "scale" ? record.scale : record.gravity) = *v;
+    } else if (key == "created") {
+        auto t = parseTimestampUs(value);
+        if (!t)
+            return fail(-EBADMSG, fmt::format("created: '{}' is not an ISO 8601 UTC time like "
+                                              "2026-12-12T10:27:01.123456Z",
+                                              value));
+        record.createdAtUs = *t;
+    } else if (key == "device") {
+        record.device = value;
+    } else if (key == "method") {
+        record.method = value;
+    } else if (key == "id") {
+        record.id = value;
+    } else {
+        return fail(-EBADMSG, fmt::format("unknown key '{}' in [calibration]", key));
+    }
+    return {};
+}
+
+Result<void> checkFinite(const CalibrationRecord& record) {
+    if (!record.model.S.allFinite())
+        return fail(-EINVAL, "S has a non-finite entry");
+    if (!record.model.O.allFinite())
+        return fail(-EINVAL, "O has a non-finite entry");
+    for (const auto& [name, value] : record.metrics)
+        if (!std::isfinite(value))
+            return fail(-EINVAL, fmt::format("metric '{}' is not finite", name));
+    return {};
+}
+
+Result<void> checkMatrix(const Mat3& S) {
+    // The fit builds S from six parameters, so it is symmetric to the bit;
+    // a tolerance only admits hand-edited files rounded in print.
+    const double tolerance = 1e-9 * std::max(1.0, S.cwiseAbs().maxCoeff());
+    for (int i = 0; i < 3; ++i)
+        for (int j = i + 1; j < 3; ++j)
+            if (std::abs(S(i, j) - S(j, i)) > tolerance)
+                return fail(-EINVAL,
+                            fmt::format("S is not symmetric: S[{}][{}] = {} but "
+                                        "S[{}][{}] = {}",
+                                        i, j, formatDouble(S(i, j)), j, i, formatDouble(S(j, i))));
+    Eigen::SelfAdjointEigenSolver<Mat3> solver(S, Eigen::EigenvaluesOnly);
+    const double smallest = solver.eigenvalues().minCoeff();
+    if (solver.info() != Eigen::Success || !(smallest > 0))
+        return fail(-EINVAL, fmt::format("S is not positive definite (smallest eigenvalue {})",
+                                         formatDouble(smallest)));
+    return {};
+}
+
+} // namespace
+
+Result<void> validateCalibration(const CalibrationRecord& record,
+                                 std::optional<double> deviceScale) {
+    if (auto ok = checkFinite(record); !ok)
+        return ok;
+    if (auto ok = checkMatrix(record.model.S); !ok)
+        return ok;
+    if (!std::isfinite(record.scale) || !(record.scale > 0))
+        return fail(-EINVAL, fmt::format("scale {} is not a positive number of m/s^2 per count",
+                                         formatDouble(record.scale)));
+    if (!std::isfinite(record.gravity) || !(record.gravity > 0))
+        return fail(-EINVAL, fmt::format("gravity {} is not a positive number of m/s^2",
+                                         formatDouble(record.gravity)));
+    // in_accel_scale is printed by the kernel with 6 or 9 decimals, so the
+    // same setting always reads the same; relative 1e-6 absorbs only print
+    // rounding, never the factor of 2 between full-scale ranges.
+    if (deviceScale && std::abs(record.scale - *deviceScale) > 1e-6 * std::abs(*deviceScale))
+        return fail(-EINVAL, fmt::format("calibration was made at scale {} but the device now "
+                                         "reports {}: recalibrate at this full-scale range",
+                                         formatDouble(record.scale), formatDouble(*deviceScale)));
+    for (const std::string* text : {&record.device, &record.method, &record.id})
+        if (!storable(*text))
+            return fail(-EINVAL, fmt::format("'{}' contains characters a calibration file cannot "
+                                             "hold (control characters, ';', '#', edge blanks)",
+                                             *text));
+    for (const auto& [name, value] : record.metrics)
+        if (!storableKey(name))
+            return fail(-EINVAL, fmt::format("metric name '{}' is not [A-Za-z0-9_.-]+", name));
+    return {};
+}
+
+std::string formatCalibration(const CalibrationRecord& record) {
+    std::string out;
+    out += "# accelcal calibration, written by accelcald (docs/configuration.md).\n"
+           "# A = S (V - O): V = raw counts x scale (m/s^2), O in m/s^2, S dimensionless.\n"
+           "# The corrected frame is the sensor's own, up to a small rotation.\n"
+           "[calibration]\n";
+    out += fmt::format("format = {}\n", kCalibrationFormat);
+    out += fmt::format("id = {}\n", record.id);
+    out += fmt::format("device = {}\n", record.device);
+    out += fmt::format("created = {}\n", formatTimestampUs(record.createdAtUs));
+    out += fmt::format("method = {}\n", record.method);
+    out += "scale = ";
+    appendDouble(out, record.scale);
+    out += "\ngravity = ";
+    appendDouble(out, record.gravity);
+    out += '\n';
+    for (size_t row = 0; row < kRowKeys.size(); ++row) {
+        out += kRowKeys[row];
+        out += " = ";
+        appendVector(out, record.model.S.row(Eigen::Index(row)));
+        out += '\n';
+    }
+    out += "O = ";
+    appendVector(out, record.model.O);
+    out += '\n';
+    if (!record.metrics.empty()) {
+        out += "\n[metrics]\n";
+        for (const auto& [name, value] : record.metrics) {
+            out += name;
+            out += " = ";
+            appendDouble(out, value);
+            out += '\n';
+        }
+    }
+    return out;
+}
+
+Result<CalibrationRecord> parseCalibration(std::string_view text) {
+    auto entries = parseIni(text);
+    if (!entries)
+        return fail(entries.error().code, entries.error().message);
+
+    CalibrationRecord record;
+    std::set<std::pair<std::string, std::string>> seen;
+    bool haveFormat = false;
+    for (const IniEntry& entry : *entries) {
+        auto where = fmt::format("line {}", entry.line);
+        if (!seen.emplace(entry.section, entry.key).second)
+            return fail(-EBADMSG,
+                        fmt::format("{}: [{}] {} given twice", where, entry.section, entry.key));
+        if (entry.section == "calibration") {
+            if (entry.key == "format") {
+                if (auto ok = checkFormat(entry.value); !ok)
+                    return fail(ok.error(), where);
+                haveFormat = true;
+                continue;
+            }
+            if (!haveFormat)
+                return fail(-EBADMSG, fmt::format("{}: 'format = {}' must come first", where,
+                                                  kCalibrationFormat));
+            if (auto ok = assignField(record, entry); !ok)
+                return fail(ok.error(), where);
+        } else if (entry.section == "metrics") {
+            if (!storableKey(entry.key))
+                return fail(-EBADMSG, fmt::format("{}: metric name '{}' is not [A-Za-z0-9_.-]+",
+                                                  where, entry.key));
+            auto value = parseFinite(entry.value);
+            if (!value)
+                return fail(value.error(), fmt::format("{}: {}", where, entry.key));
+            record.metrics[entry.key] = *value;
+        } else if (entry.section.empty()) {
+            return fail(-EBADMSG, fmt::format("{}: '{}' outside a section", where, entry.key));
+        } else {
+            return fail(-EBADMSG, fmt::format("{}: unknown section [{}]", where, entry.section));
+        }
+    }
+    if (!haveFormat)
+        return fail(-EBADMSG, fmt::format("not an accelcal calibration file (no [calibration] "
+                                          "format = {})",
+                                          kCalibrationFormat));
+    for (const char* required : {"S.row0", "S.row1", "S.row2", "O", "scale", "gravity"})
+        if (!seen.contains({"calibration", required}))
+            return fail(-EBADMSG, fmt::format("[calibration] {} is missing", required));
+
+    if (auto ok = validateCalibration(record, std::nullopt); !ok)
+        return fail(ok.error().code, ok.error().message);
+    return record;
+}
+
+Result<CalibrationRecord> loadCalibration(const std::string& path) {
+    auto text = readFileLimited(path, kMaxFileSize);
+    if (!text)
+        return fail(text.error().code, text.error().message);
+    auto record = parseCalibration(*text);
+    if (!record)
+        return fail(record.error(), path);
+    return record;
+}
+
+Result<void> saveCalibration(const std::string& path, const CalibrationRecord& record) {
+    if (auto ok = validateCalibration(record, std::nullopt); !ok)
+        return fail(ok.error(), fmt::format("Failed to save calibration to {}", path));
+    return writeFileAtomic(path, formatCalibration(record), 0644);
+}
+
+std::string newCalibrationId() {
+    std::random_device device;
+    std::string id;
+    for (int i = 0; i < 4; ++i)
+        id += fmt::format("{:08x}", device());
+    return id;
+}
+
+int64_t currentTimeUs() {
+    struct timespec ts {};
+    ::clock_gettime(CLOCK_REALTIME, &ts);
+    return int64_t(ts.tv_sec) * 1'000'000 + ts.tv_nsec / 1000;
+}
+
+std::string formatTimestampUs(int64_t usSinceEpoch) {
+    // Floor division so that times before 1970 still print a valid date.
+    int64_t seconds = usSinceEpoch / 1'000'000;
+    int64_t micros = usSinceEpoch % 1'000'000;
+    if (micros < 0) {
+        micros += 1'000'000;
+        seconds -= 1;
+    }
+    time_t t = time_t(seconds);
+    struct tm tm {};
+    ::gmtime_r(&t, &tm);
+    return fmt::format("{:04}-{:02}-{:02}T{:02}:{:02}:{:02}.{:06}Z", tm.tm_year + 1900,
+                       tm.tm_mon + 1, tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, micros);
+}
+
+std::optional<int64_t> parseTimestampUs(std::string_view text) {
+    // YYYY-MM-DDTHH:MM:SS[.ffffff]Z, UTC only: the file is read on boards
+    // whose time zone is anyone's guess.
+    auto digits = [&](size_t pos, size_t count) -> std::optional<int> {
+        if (pos + count > text.size())
+            return std::nullopt;
+        int value = 0;
+        for (size_t i = pos; i < pos + count; ++i) {
+            if (text[i] < '0' || text[i] > '9')
+                return std::nullopt;
+            value = value * 10 + (text[i] - '0');
+        }
+        return value;
+    };
+    if (text.size() < 20 || text[4] != '-' || text[7] != '-' || (text[10] != 'T') ||
+        text[13] != ':' || text[16] != ':' || text.back() != 'Z')
+        return std::nullopt;
+    auto year = digits(0, 4), month = digits(5, 2), day = digits(8, 2);
+    auto hour = digits(11, 2), minute = digits(14, 2), second = digits(17, 2);
+    if (!year || !month || !day || !hour || !minute || !second)
+        return std::nullopt;
+    int64_t micros = 0;
+    std::string_view fraction = text.substr(19, text.size() - 20);
+    if (!fraction.empty()) {
+        if (fraction.front() != '.' || fraction.size() < 2 || fraction.size() > 7)
+            return std::nullopt;
+        auto f = digits(20, fraction.size() - 1);
+        if (!f)
+            return std::nullopt;
+        micros = *f;
+        for (size_t i = fraction.size() - 1; i < 6; ++i)
+            micros *= 10;
+    }
+    if (*month < 1 || *month > 12 || *day < 1 || *day > 31 || *hour > 23 || *minute > 59 ||
+        *second > 59)
+        return std::nullopt;
+    struct tm tm {};
+    tm.tm_year = *year - 1900;
+    tm.tm_mon = *month - 1;
+    tm.tm_mday = *day;
+    tm.tm_hour = *hour;
+    tm.tm_min = *minute;
+    tm.tm_sec = *second;
+    time_t t = ::timegm(&tm);
+    // timegm normalises 31 February into March; such a date is not valid.
+    if (tm.tm_mday != *day || tm.tm_mon != *month - 1)
+        return std::nullopt;
+    return int64_t(t) * 1'000'000 + micros;
+}
+
+} // namespace accel

@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "base/result.h"
+#include "fit/model.h"
+
+/*
+ * The calibration store: one small text file (by default
+ * /etc/accelcal/calibration.conf) that holds the fitted S and O together with
+ * everything needed to judge whether it still applies (the full-scale setting
+ * it was made at, the gravity used, the device) and where it came from.
+ *
+ * The format is INI-like, versioned and meant to be read by people:
+ *
+ *   [calibration]
+ *   format = accelcal-calibration/1
+ *   id = 3f2a...
+ *   device = mpu6050
+ *   created = 2026-12-12T10:27:01.123456Z
+ *   method = gauss-newton/9
+ *   scale = 0.000598
+ *   gravity = 9.80665
+ *   S.row0 = 1.001 0.0002 -0.0001
+ *   S.row1 = ...
+ *   S.row2 = ...
+ *   O = 0.05 -0.12 0.31
+ *
+ *   [metrics]
+ *   residual_rms = 0.0012
+ *
+ * Numbers are written by base/number_format.h: locale-independent and
+ * bit-exact on the way back.
+ */
+namespace accel {
+
+inline constexpr std::string_view kCalibrationFormat = "accelcal-calibration/1";
+
+struct CalibrationRecord {
+    CalibrationModel model;
+    double scale = 0;        // m/s^2 per count, the in_accel_scale the fit was made at
+    double gravity = 0;      // m/s^2, the local g the fit was made for
+    std::string device;      // IIO device name, e.g. "mpu6050"
+    std::string method;      // how S and O were obtained, e.g. "gauss-newton/9"
+    int64_t createdAtUs = 0; // µs since the Unix epoch (UTC)
+    std::string id;          // opaque, unique per calibration
+    std::map<std::string, double> metrics; // residual_rms, conditioning, loo_rms, ...
+};
+
+// Parses the text of a calibration file and validates it (without a device
+// scale).  Errors name the line: "line 7: S.row1: expected 3 numbers".
+Result<CalibrationRecord> parseCalibration(std::string_view text);
+
+// The file's text; parseCalibration(formatCalibration(r)) gives r back exactly.
+std::string formatCalibration(const CalibrationRecord& record);
+
+// Reads and parses `path`.  A missing file gives code -ENOENT.
+Result<CalibrationRecord> loadCalibration(const std::string& path);
+
+/*
+ * Writes `record` to `path` atomically: a temporary file in the same
+ * directory, written in full and fsync'ed, renamed over `path`, then the
+ * directory fsync'ed.  On any failure (read-only directory, disk full, ...)
+ * the previous file is left untouched and the temporary file removed.
+ * The record is validated first; an invalid record is never written.
+ */
+Result<void> saveCalibration(const std::string& path, const CalibrationRecord& record);
+
+// Numbers finite, S symmetric positive-definite, scale and gravity positive,
+// and, when `deviceScale` is given, the scale equal to it (relative 1e-6).
+Result<void> validateCalibration(const CalibrationRecord& record,
+                                 std::optional<double> deviceScale = std::nullopt);
+
+// A fresh random id (32 hex digits) and the current time, for new records.
+std::string newCalibrationId();
+int64_t currentTimeUs();
+
+// ISO 8601 UTC with microseconds, "2026-12-12T10:27:01.123456Z", and back.
+std::string formatTimestampUs(int64_t usSinceEpoch);
+std::optional<int64_t> parseTimestampUs(std::string_view text);
+
+} // namespace accel

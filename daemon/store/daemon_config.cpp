@@ -1,0 +1,206 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "store/daemon_config.h"
+
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <set>
+
+#include <fmt/core.h>
+#include <sys/un.h>
+
+#include "base/log.h"
+#include "base/number_format.h"
+#include "store/file_io.h"
+#include "store/ini_document.h"
+
+namespace accel {
+
+namespace {
+
+constexpr std::array<std::string_view, 14> kNames = {
+    "uri",         "device",        "rate",     "socket",   "calibration", "bus",
+    "log-level",   "gravity",       "latitude", "altitude", "max-clients", "apply-mount-matrix",
+    "queue-limit", "stall-timeout",
+};
+
+constexpr size_t kMaxConfigSize = 64 * 1024;
+
+std::unexpected<Error> bad(std::string_view key, std::string_view value, std::string_view what) {
+    return fail(-EINVAL, fmt::format("{}: '{}' is not {}", key, value, what));
+}
+
+Result<double> number(std::string_view key, std::string_view value, double min, double max,
+                      bool minExclusive, std::string_view what) {
+    auto v = parseDouble(value);
+    if (!v || (minExclusive ? !(*v > min) : !(*v >= min)) || !(*v <= max))
+        return bad(key, value, what);
+    return *v;
+}
+
+Result<long long> integer(std::string_view key, std::string_view value, long long min,
+                          long long max, std::string_view what) {
+    auto v = parseInteger(value);
+    if (!v || *v < min || *v > max)
+        return bad(key, value, what);
+    return *v;
+}
+
+std::optional<bool> parseBool(std::string_view text) {
+    for (std::string_view yes : {"true", "yes", "on", "1"})
+        if (text == yes)
+            return true;
+    for (std::string_view no : {"false", "no", "off", "0"})
+        if (text == no)
+            return false;
+    return std::nullopt;
+}
+
+bool hasBlank(std::string_view text) {
+    return text.find_first_of(" \t") != std::string_view::npos;
+}
+
+Result<std::string> absolutePath(std::string_view key, std::string_view value, size_t maxLength) {
+    if (value.empty() || value.front() != '/' || hasBlank(value) || value.back() == '/')
+        return bad(key, value, "an absolute file path");
+    if (value.size() > maxLength)
+        return bad(key, value, fmt::format("a path of at most {} bytes", maxLength));
+    return std::string(value);
+}
+
+} // namespace
+
+std::span<const std::string_view> daemonSettingNames() {
+    return kNames;
+}
+
+Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
+                                std::string_view value) {
+    if (key == "uri") {
+        // Any libiio backend ("local:", "ip:host", "usb:1.2.3", ...);
+        // libiio itself says whether it can open it.
+        auto colon = value.find(':');
+        if (colon == std::string_view::npos || colon == 0 || hasBlank(value))
+            return bad(key, value, "a libiio URI such as local: or ip:HOST");
+        config.uri = value;
+    } else if (key == "device") {
+        if (hasBlank(value))
+            return bad(key, value, "an IIO device name");
+        config.device = value;
+    } else if (key == "rate") {
+        // The inv_mpu6050 driver accepts 4-1000 Hz; slower rates are for
+        // emulated devices and the daemon decimates per client anyway.
+        auto v = number(key, value, 0, 1000, true, "a sampling rate in Hz in (0, 1000]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.rateHz = *v;
+    } else if (key == "socket") {
+        auto v = absolutePath(key, value, sizeof(sockaddr_un::sun_path) - 1);
+        if (!v)
+            return std::unexpected(v.error());
+        config.socketPath = *v;
+    } else if (key == "calibration") {
+        auto v = absolutePath(key, value, 4095);
+        if (!v)
+            return std::unexpected(v.error());
+        config.calibrationPath = *v;
+    } else if (key == "bus") {
+        // A D-Bus address always has "transport:key=value".
+        if (value != "system" && value != "session" &&
+            (value.find(':') == std::string_view::npos ||
+             value.find('=') == std::string_view::npos))
+            return bad(key, value, "system, session or a D-Bus address like unix:path=/run/x");
+        config.bus = value;
+    } else if (key == "log-level") {
+        if (!log::parseLevel(value))
+            return bad(key, value,
+                       "a log level (emerg, alert, crit, err, warning, notice, "
+                       "info, debug or 0-7)");
+        config.logLevel = value;
+    } else if (key == "gravity") {
+        auto v = number(key, value, 9.0, 10.5, false,
+                        "a local gravity in m/s^2 in [9.0, 10.5] (Earth's surface)");
+        if (!v)
+            return std::unexpected(v.error());
+        config.gravity = *v;
+    } else if (key == "latitude") {
+        auto v = number(key, value, -90, 90, false, "a latitude in degrees in [-90, 90]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.latitude = *v;
+    } else if (key == "altitude") {
+        auto v = number(key, value, -500, 10000, false, "an altitude in metres in [-500, 10000]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.altitude = *v;
+    } else if (key == "max-clients") {
+        auto v = integer(key, value, 1, 4096, "a client count in [1, 4096]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.maxClients = unsigned(*v);
+    } else if (key == "apply-mount-matrix") {
+        auto v = parseBool(value);
+        if (!v)
+            return bad(key, value, "true or false");
+        config.applyMountMatrix = *v;
+    } else if (key == "queue-limit") {
+        auto v = integer(key, value, 4096, 64 << 20, "a byte count in [4096, 67108864]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.queueLimitBytes = size_t(*v);
+    } else if (key == "stall-timeout") {
+        auto v = number(key, value, 0, 3600, true, "a time in seconds in (0, 3600]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.stallTimeoutUs = uint64_t(std::llround(*v * 1e6));
+    } else {
+        return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
+    }
+    return {};
+}
+
+Result<DaemonConfig> parseDaemonConfig(std::string_view text, std::string_view name) {
+    auto entries = parseIni(text);
+    if (!entries)
+        return fail(entries.error().code, fmt::format("{}:{}", name, entries.error().message));
+
+    DaemonConfig config;
+    std::vector<std::string> problems;
+    std::set<std::string> seen;
+    for (const IniEntry& entry : *entries) {
+        auto where = fmt::format("{}:{}", name, entry.line);
+        if (entry.section != kDaemonConfigSection) {
+            problems.push_back(entry.section.empty()
+                                   ? fmt::format("{}: '{}' outside the [{}] section", where,
+                                                 entry.key, kDaemonConfigSection)
+                                   : fmt::format("{}: unknown section [{}] (only [{}])", where,
+                                                 entry.section, kDaemonConfigSection));
+            continue;
+        }
+        if (!seen.insert(entry.key).second) {
+            problems.push_back(fmt::format("{}: {} given twice", where, entry.key));
+            continue;
+        }
+        if (auto ok = applyDaemonSetting(config, entry.key, entry.value); !ok)
+            problems.push_back(fmt::format("{}: {}", where, ok.error().message));
+    }
+    if (!problems.empty()) {
+        std::string message;
+        for (const auto& problem : problems) {
+            if (!message.empty())
+                message += '\n';
+            message += problem;
+        }
+        return fail(-EINVAL, message);
+    }
+    return config;
+}
+
+Result<DaemonConfig> loadDaemonConfig(const std::string& path) {
+    auto text = readFileLimited(path, kMaxConfigSize);
+    if (!text)
+        return std::unexpected(text.error());
+    return parseDaemonConfig(*text, path);
+}
+
+} // namespace accel

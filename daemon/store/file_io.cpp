@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "store/file_io.h"
+
+#include <array>
+#include <cerrno>
+#include <cstring>
+#include <random>
+
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/log.h"
+#include "base/unique_fd.h"
+
+namespace accel {
+
+namespace {
+
+std::unexpected<Error> failErrno(int error, std::string_view what, std::string_view path) {
+    return fail(-error, fmt::format("Failed to {} {}: {}", what, path, std::strerror(error)));
+}
+
+Result<void> writeAll(int fd, std::string_view data, const std::string& path) {
+    while (!data.empty()) {
+        ssize_t n = ::write(fd, data.data(), data.size());
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            return failErrno(errno, "write", path);
+        data.remove_prefix(size_t(n));
+    }
+    return {};
+}
+
+std::string temporaryName(std::string_view base) {
+    std::random_device random;
+    return fmt::format(".{}.{:08x}{:08x}", base, random(), random());
+}
+
+// Splits "/etc/accelcal/calibration.conf" into its directory and name.
+std::pair<std::string, std::string> splitPath(const std::string& path) {
+    auto slash = path.rfind('/');
+    if (slash == std::string::npos)
+        return {".", path};
+    return {slash == 0 ? "/" : path.substr(0, slash), path.substr(slash + 1)};
+}
+
+/*
+ * A new file in `dirFd` that no one else can see yet.  With O_TMPFILE a crash
+ * before the link leaves nothing behind; the fallback (file systems without
+ * O_TMPFILE) is a hidden name that is removed on every failure path.
+ */
+struct TemporaryFile {
+    UniqueFd fd;
+    std::string name; // set once the file has a name in the directory
+};
+
+Result<TemporaryFile> createTemporary(int dirFd, const std::string& dir, const std::string& base,
+                                      mode_t mode) {
+    TemporaryFile file;
+    file.fd.reset(::openat(dirFd, ".", O_TMPFILE | O_WRONLY | O_CLOEXEC, mode));
+    if (file.fd)
+        return file;
+    if (errno != EOPNOTSUPP && errno != EISDIR && errno != EINVAL)
+        return failErrno(errno, "create a temporary file in", dir);
+    file.name = temporaryName(base);
+    file.fd.reset(
+        ::openat(dirFd, file.name.c_str(), O_CREAT | O_EXCL | O_WRONLY | O_CLOEXEC, mode));
+    if (!file.fd)
+        return failErrno(errno, "create a temporary file in", dir);
+    return file;
+}
+
+// Gives an O_TMPFILE file a (hidden, temporary) name so that it can be
+// renamed over the target: linkat() cannot replace an existing file.
+Result<void> linkTemporary(TemporaryFile& file, int dirFd, const std::string& dir,
+                           const std::string& base) {
+    if (!file.name.empty())
+        return {};
+    std::string proc = fmt::format("/proc/self/fd/{}", file.fd.get());
+    for (int attempt = 0; attempt < 16; ++attempt) {
+        std::string name = temporaryName(base);
+        if (::linkat(AT_FDCWD, proc.c_str(), dirFd, name.c_str(), AT_SYMLINK_FOLLOW) == 0) {
+            file.name = std::move(name);
+            return {};
+        }
+        if (errno != EEXIST)
+            return failErrno(errno, "link a temporary file in", dir);
+    }
+    return failErrno(EEXIST, "link a temporary file in", dir);
+}
+
+} // namespace
+
+Result<std::string> readFileLimited(const std::string& path, size_t maxSize) {
+    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY));
+    if (!fd)
+        return failErrno(errno, "open", path);
+    struct stat st {};
+    if (::fstat(fd.get(), &st) < 0)
+        return failErrno(errno, "stat", path);
+    if (!S_ISREG(st.st_mode))
+        return fail(-EINVAL, fmt::format("Failed to read {}: not a regular file", path));
+    std::string text;
+    std::array<char, 4096> buffer;
+    while (true) {
+        ssize_t n = ::read(fd.get(), buffer.data(), buffer.size());
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            return failErrno(errno, "read", path);
+        if (n == 0)
+            return text;
+        text.append(buffer.data(), size_t(n));
+        if (text.size() > maxSize)
+            return fail(-EFBIG,
+                        fmt::format("Failed to read {}: larger than {} bytes", path, maxSize));
+    }
+}
+
+Result<void> writeFileAtomic(const std::string& path, std::string_view contents, mode_t mode) {
+    auto [dir, base] = splitPath(path);
+    UniqueFd dirFd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (!dirFd)
+        return failErrno(errno, "open directory", dir);
+
+    auto file = createTemporary(dirFd.get(), dir, base, mode);
+    if (!file)
+        return fail(file.error().code, file.error().message);
+
+    auto result = [&]() -> Result<void> {
+        // The umask may have narrowed `mode`; the file is meant to be read
+        // by calib-wizard as any user.
+        if (::fchmod(file->fd.get(), mode) < 0)
+            return failErrno(errno, "set the mode of a temporary file in", dir);
+        if (auto ok = writeAll(file->fd.get(), contents, path); !ok)
+            return ok;
+        if (::fsync(file->fd.get()) < 0)
+            return failErrno(errno, "sync", path);
+        if (auto ok = linkTemporary(*file, dirFd.get(), dir, base); !ok)
+            return ok;
+        if (::renameat(dirFd.get(), file->name.c_str(), dirFd.get(), base.c_str()) < 0)
+            return failErrno(errno, "rename a temporary file to", path);
+        file->name.clear();
+        return {};
+    }();
+    if (!result) {
+        if (!file->name.empty())
+            ::unlinkat(dirFd.get(), file->name.c_str(), 0);
+        return result;
+    }
+
+    // The new file is in place; only its durability across a power cut is
+    // in question now, and reporting a failure would wrongly suggest that the
+    // old file is still there.
+    if (::fsync(dirFd.get()) < 0)
+        log::warning("Failed to sync directory {}: {}", dir, std::strerror(errno));
+    return {};
+}
+
+} // namespace accel
