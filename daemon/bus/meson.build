@@ -1,1 +1,25 @@
-# Owned by the bus work; filled in as it lands.
+# bus_dep: the D-Bus face of accelcald on raw sd-bus: the Sensor and Wizard
+# interfaces of /io/accelcal/Calibrator1, async polkit, named errors.
+bus_sources = files(
+    'bus_error.cpp',
+    'bus_message.cpp',
+    'bus_service.cpp',
+    'emit.cpp',
+    'polkit.cpp',
+    'sender.cpp',
+    'sensor_object.cpp',
+    'start_options.cpp',
+    'wizard_object.cpp',
+)
+
+bus_deps = [base_dep, systemd_dep, fmt_dep, json_dep, capture_dep, wizard_dep, store_dep,
+            stream_dep]
+
+bus_lib = static_library('accel_bus', bus_sources,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: bus_deps)
+
+bus_dep = declare_dependency(
+    link_with: bus_lib,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: bus_deps)

@@ -1,1 +1,31 @@
-# Owned by the service work; filled in as it lands.
+# accelcald: the event loop that ties the sensor, the calibration, the
+# readings socket and the D-Bus face together.
+service_sources = files(
+    'calibration_state.cpp',
+    'daemon.cpp',
+    'service_options.cpp',
+    'source_runner.cpp',
+)
+
+service_deps = [bus_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep]
+if is_variable('sensor_dep')
+    service_deps += sensor_dep
+endif
+
+service_lib = static_library('accel_service', service_sources,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: service_deps)
+
+service_dep = declare_dependency(
+    link_with: service_lib,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: service_deps)
+
+# openIioSource() comes with sensor_dep; without it there is nothing to link
+# the daemon against yet, and the rest of the tree still builds.
+if is_variable('sensor_dep')
+    accelcald = executable('accelcald', 'main.cpp',
+        dependencies: service_dep,
+        install: true,
+        install_dir: get_option('sbindir'))
+endif

@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <exception>
+#include <string>
+
+#include <systemd/sd-bus.h>
+
+#include "base/log.h"
+#include "base/result.h"
+
+namespace accel {
+
+/*
+ * Fills `error` with one of the named errors of daemon/api.h and returns the
+ * negative errno that an sd-bus method handler returns with it.
+ */
+int setBusError(sd_bus_error* error, const char* name, const std::string& message);
+
+// Maps an Error onto the named error that matches its code (EBUSY -> Busy,
+// EACCES/EPERM -> NotAuthorized, ENODEV -> NoDevice, EINVAL -> InvalidArgs);
+// other codes give `fallbackName`.
+int setBusError(sd_bus_error* error, const Error& cause, const char* fallbackName);
+
+/*
+ * Runs `body` on behalf of a C callback (vtable handler, property getter,
+ * reply or track handler): sd-bus is C, so no exception may leave.  An
+ * escaping exception is a bug; it is logged and turned into -EIO.
+ */
+template <typename Body>
+int guardCallback(const char* what, Body&& body) noexcept {
+    try {
+        return body();
+    } catch (const std::exception& e) {
+        log::error("Failed to handle {}: unexpected exception: {}", what, e.what());
+    } catch (...) {
+        log::error("Failed to handle {}: unexpected exception", what);
+    }
+    return -EIO;
+}
+
+/*
+ * The C trampoline for a method handler that is a member function:
+ * SD_BUS_METHOD(..., &methodTrampoline<Object, &Object::method>, ...) with
+ * the object as the vtable's userdata.
+ */
+template <typename Object, int (Object::*Method)(sd_bus_message*, sd_bus_error*)>
+int methodTrampoline(sd_bus_message* call, void* userdata, sd_bus_error* error) noexcept {
+    auto* object = static_cast<Object*>(userdata);
+    const char* member = sd_bus_message_get_member(call);
+    return guardCallback(member ? member : "method call",
+                         [&] { return (object->*Method)(call, error); });
+}
+
+} // namespace accel

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "bus/bus_message.h"
+
+#include <cerrno>
+#include <cstring>
+
+#include <fmt/core.h>
+
+namespace accel {
+
+namespace {
+
+std::unexpected<Error> readFailure(int r) {
+    return fail(r, fmt::format("Failed to read the options: {}", strerror(-r)));
+}
+
+// Reads the variant's value, positioned inside the variant.
+int readBasic(sd_bus_message* message, char type, OptionValue& out) {
+    switch (type) {
+    case SD_BUS_TYPE_BOOLEAN: {
+        int v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = v != 0;
+        return r;
+    }
+    case SD_BUS_TYPE_BYTE: {
+        uint8_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = uint64_t(v);
+        return r;
+    }
+    case SD_BUS_TYPE_INT16: {
+        int16_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = int64_t(v);
+        return r;
+    }
+    case SD_BUS_TYPE_UINT16: {
+        uint16_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = uint64_t(v);
+        return r;
+    }
+    case SD_BUS_TYPE_INT32: {
+        int32_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = int64_t(v);
+        return r;
+    }
+    case SD_BUS_TYPE_UINT32: {
+        uint32_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = uint64_t(v);
+        return r;
+    }
+    case SD_BUS_TYPE_INT64: {
+        int64_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = v;
+        return r;
+    }
+    case SD_BUS_TYPE_UINT64: {
+        uint64_t v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = v;
+        return r;
+    }
+    case SD_BUS_TYPE_DOUBLE: {
+        double v = 0;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = v;
+        return r;
+    }
+    case SD_BUS_TYPE_STRING:
+    case SD_BUS_TYPE_OBJECT_PATH:
+    case SD_BUS_TYPE_SIGNATURE: {
+        const char* v = nullptr;
+        int r = sd_bus_message_read_basic(message, type, &v);
+        out.value = std::string(v ? v : "");
+        return r;
+    }
+    default:
+        return sd_bus_message_skip(message, out.signature.c_str());
+    }
+}
+
+} // namespace
+
+Result<OptionMap> readOptionMap(sd_bus_message* message) {
+    OptionMap options;
+    int r = sd_bus_message_enter_container(message, SD_BUS_TYPE_ARRAY, "{sv}");
+    if (r < 0)
+        return readFailure(r);
+    for (;;) {
+        r = sd_bus_message_enter_container(message, SD_BUS_TYPE_DICT_ENTRY, "sv");
+        if (r < 0)
+            return readFailure(r);
+        if (r == 0)
+            break;
+        const char* key = nullptr;
+        r = sd_bus_message_read_basic(message, SD_BUS_TYPE_STRING, &key);
+        if (r < 0)
+            return readFailure(r);
+        const char* contents = nullptr;
+        r = sd_bus_message_peek_type(message, nullptr, &contents);
+        if (r < 0)
+            return readFailure(r);
+        OptionValue value;
+        value.signature = contents ? contents : "";
+        r = sd_bus_message_enter_container(message, SD_BUS_TYPE_VARIANT, contents);
+        if (r < 0)
+            return readFailure(r);
+        r = readBasic(message, value.signature.size() == 1 ? value.signature[0] : '\0', value);
+        if (r < 0)
+            return readFailure(r);
+        if ((r = sd_bus_message_exit_container(message)) < 0 ||
+            (r = sd_bus_message_exit_container(message)) < 0)
+            return readFailure(r);
+        if (!options.emplace(key, std::move(value)).second)
+            return fail(-EINVAL, fmt::format("Option '{}' is given twice", key));
+    }
+    r = sd_bus_message_exit_container(message);
+    if (r < 0)
+        return readFailure(r);
+    return options;
+}
+
+int appendDictDouble(sd_bus_message* message, const char* key, double value) {
+    return sd_bus_message_append(message, "{sv}", key, "d", value);
+}
+
+int appendDictUint(sd_bus_message* message, const char* key, uint32_t value) {
+    return sd_bus_message_append(message, "{sv}", key, "u", value);
+}
+
+int appendDictBool(sd_bus_message* message, const char* key, bool value) {
+    return sd_bus_message_append(message, "{sv}", key, "b", int(value));
+}
+
+int appendDictString(sd_bus_message* message, const char* key, const std::string& value) {
+    return sd_bus_message_append(message, "{sv}", key, "s", value.c_str());
+}
+
+int appendDictDoubles(sd_bus_message* message, const char* key, std::span<const double> values) {
+    int r = sd_bus_message_open_container(message, SD_BUS_TYPE_DICT_ENTRY, "sv");
+    if (r >= 0)
+        r = sd_bus_message_append_basic(message, SD_BUS_TYPE_STRING, key);
+    if (r >= 0)
+        r = sd_bus_message_open_container(message, SD_BUS_TYPE_VARIANT, "ad");
+    if (r >= 0)
+        r = sd_bus_message_append_array(message, SD_BUS_TYPE_DOUBLE, values.data(),
+                                        values.size() * sizeof(double));
+    if (r >= 0)
+        r = sd_bus_message_close_container(message);
+    if (r >= 0)
+        r = sd_bus_message_close_container(message);
+    return r;
+}
+
+} // namespace accel

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <span>
+#include <string>
+
+#include <systemd/sd-bus.h>
+
+#include "base/result.h"
+#include "bus/start_options.h"
+
+namespace accel {
+
+/*
+ * Reads an a{sv} argument into an OptionMap.  Values of basic types are
+ * decoded; containers are skipped and kept with only their signature, so
+ * that validation can refuse them by name rather than fail the whole call.
+ */
+Result<OptionMap> readOptionMap(sd_bus_message* message);
+
+// Appends one a{sv} entry.
+int appendDictDouble(sd_bus_message* message, const char* key, double value);
+int appendDictUint(sd_bus_message* message, const char* key, uint32_t value);
+int appendDictBool(sd_bus_message* message, const char* key, bool value);
+int appendDictString(sd_bus_message* message, const char* key, const std::string& value);
+int appendDictDoubles(sd_bus_message* message, const char* key, std::span<const double> values);
+
+} // namespace accel

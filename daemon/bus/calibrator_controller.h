@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "base/result.h"
+#include "store/calibration_store.h"
+#include "stream/stream_server.h"
+
+namespace accel {
+
+// What the Sensor interface shows about the device; pushed by the daemon.
+struct SensorStatus {
+    std::string device;
+    std::string uri;
+    std::string state = "no-device"; // streaming, no-device, error
+    double sampleRate = 0;           // Hz, as the driver runs
+    double scale = 0;                // m/s^2 per count
+    std::string readingsSocket;
+};
+
+// The calibration in effect, as the Sensor interface shows it.
+struct CalibrationStatus {
+    bool calibrated = false;
+    std::array<double, 9> matrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // S, row-major
+    std::array<double, 3> offset{};                          // O, m/s^2
+    uint64_t calibratedAtUs = 0;                             // 0 when not calibrated
+    double gravity = 0; // m/s^2: the calibration's, else the configured local g
+    std::string id;     // empty when not calibrated
+    std::string error;  // why a stored calibration was not loaded, or empty
+};
+
+/*
+ * What the bus layer asks of the daemon: the seam between the D-Bus face
+ * and the sample pipeline, so that the bus objects never touch the device,
+ * the store or the socket themselves.
+ */
+class CalibratorController {
+public:
+    virtual ~CalibratorController() = default;
+
+    // The newest sample, corrected and raw; nullopt while there is no device.
+    virtual std::optional<Reading> latestReading() const = 0;
+
+    // Stores `record` atomically and applies it at once.  On failure the
+    // previous calibration stays stored and active.
+    virtual Result<void> commitCalibration(const CalibrationRecord& record) = 0;
+
+    // Back to the identity (uncalibrated): the stored file is removed.
+    virtual Result<void> resetCalibration() = 0;
+};
+
+} // namespace accel

@@ -1,0 +1,163 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "bus/sensor_object.h"
+
+#include <cstring>
+#include <string_view>
+#include <vector>
+
+#include "api.h"
+#include "base/log.h"
+#include "bus/bus_error.h"
+#include "bus/emit.h"
+
+namespace accel {
+
+#define ACCEL_SENSOR_PROPERTY(name, signature)                                                     \
+    SD_BUS_PROPERTY(name, signature, &SensorObject::getProperty, 0,                                \
+                    SD_BUS_VTABLE_PROPERTY_EMITS_CHANGE)
+
+// Every method is UNPRIVILEGED for sd-bus: we decide (uid 0 or polkit).
+const sd_bus_vtable SensorObject::kVtable[] = {
+    SD_BUS_VTABLE_START(0),
+    ACCEL_SENSOR_PROPERTY("Device", "s"),
+    ACCEL_SENSOR_PROPERTY("Uri", "s"),
+    ACCEL_SENSOR_PROPERTY("State", "s"),
+    ACCEL_SENSOR_PROPERTY("SampleRate", "d"),
+    ACCEL_SENSOR_PROPERTY("Scale", "d"),
+    ACCEL_SENSOR_PROPERTY("Calibrated", "b"),
+    ACCEL_SENSOR_PROPERTY("Matrix", "ad"),
+    ACCEL_SENSOR_PROPERTY("Offset", "ad"),
+    ACCEL_SENSOR_PROPERTY("CalibratedAt", "t"),
+    ACCEL_SENSOR_PROPERTY("Gravity", "d"),
+    ACCEL_SENSOR_PROPERTY("CalibrationId", "s"),
+    ACCEL_SENSOR_PROPERTY("CalibrationError", "s"),
+    ACCEL_SENSOR_PROPERTY("ReadingsSocket", "s"),
+    SD_BUS_METHOD_WITH_ARGS(
+        "GetReading", SD_BUS_NO_ARGS,
+        SD_BUS_RESULT("(ddd)", corrected, "(ddd)", uncorrected, "t", timestamp_ns),
+        (&methodTrampoline<SensorObject, &SensorObject::getReading>), SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_METHOD_WITH_ARGS("Reset", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
+                            (&methodTrampoline<SensorObject, &SensorObject::reset>),
+                            SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_VTABLE_END,
+};
+
+#undef ACCEL_SENSOR_PROPERTY
+
+SensorObject::SensorObject(sd_bus* bus, CalibratorController& controller,
+                           PolkitAuthorizer& authorizer)
+    : bus_(bus), controller_(controller), authorizer_(authorizer) {
+}
+
+Result<std::unique_ptr<SensorObject>>
+SensorObject::create(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer) {
+    std::unique_ptr<SensorObject> object(new SensorObject(bus, controller, authorizer));
+    sd_bus_slot* slot = nullptr;
+    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kSensorInterface, kVtable,
+                                     object.get());
+    if (r < 0)
+        return fail(r, std::string("Failed to register the Sensor interface: ") + strerror(-r));
+    object->slot_.reset(slot);
+    return object;
+}
+
+void SensorObject::setStatus(const SensorStatus& status) {
+    std::vector<const char*> changed;
+    if (status.device != status_.device)
+        changed.push_back("Device");
+    if (status.uri != status_.uri)
+        changed.push_back("Uri");
+    if (status.state != status_.state)
+        changed.push_back("State");
+    if (status.sampleRate != status_.sampleRate)
+        changed.push_back("SampleRate");
+    if (status.scale != status_.scale)
+        changed.push_back("Scale");
+    if (status.readingsSocket != status_.readingsSocket)
+        changed.push_back("ReadingsSocket");
+    status_ = status;
+    emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+}
+
+void SensorObject::setCalibration(const CalibrationStatus& calibration) {
+    std::vector<const char*> changed;
+    if (calibration.calibrated != calibration_.calibrated)
+        changed.push_back("Calibrated");
+    if (calibration.matrix != calibration_.matrix)
+        changed.push_back("Matrix");
+    if (calibration.offset != calibration_.offset)
+        changed.push_back("Offset");
+    if (calibration.calibratedAtUs != calibration_.calibratedAtUs)
+        changed.push_back("CalibratedAt");
+    if (calibration.gravity != calibration_.gravity)
+        changed.push_back("Gravity");
+    if (calibration.id != calibration_.id)
+        changed.push_back("CalibrationId");
+    if (calibration.error != calibration_.error)
+        changed.push_back("CalibrationError");
+    calibration_ = calibration;
+    emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+}
+
+int SensorObject::getProperty(sd_bus*, const char*, const char*, const char* property,
+                              sd_bus_message* reply, void* userdata, sd_bus_error* error) noexcept {
+    auto* self = static_cast<SensorObject*>(userdata);
+    return guardCallback("Sensor property",
+                         [&] { return self->appendProperty(property, reply, error); });
+}
+
+int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
+                                 sd_bus_error* error) const {
+    const std::string_view name(property);
+    const SensorStatus& s = status_;
+    const CalibrationStatus& c = calibration_;
+    if (name == "Device")
+        return sd_bus_message_append(reply, "s", s.device.c_str());
+    if (name == "Uri")
+        return sd_bus_message_append(reply, "s", s.uri.c_str());
+    if (name == "State")
+        return sd_bus_message_append(reply, "s", s.state.c_str());
+    if (name == "SampleRate")
+        return sd_bus_message_append(reply, "d", s.sampleRate);
+    if (name == "Scale")
+        return sd_bus_message_append(reply, "d", s.scale);
+    if (name == "ReadingsSocket")
+        return sd_bus_message_append(reply, "s", s.readingsSocket.c_str());
+    if (name == "Calibrated")
+        return sd_bus_message_append(reply, "b", int(c.calibrated));
+    if (name == "Matrix")
+        return sd_bus_message_append_array(reply, 'd', c.matrix.data(), sizeof(c.matrix));
+    if (name == "Offset")
+        return sd_bus_message_append_array(reply, 'd', c.offset.data(), sizeof(c.offset));
+    if (name == "CalibratedAt")
+        return sd_bus_message_append(reply, "t", c.calibratedAtUs);
+    if (name == "Gravity")
+        return sd_bus_message_append(reply, "d", c.gravity);
+    if (name == "CalibrationId")
+        return sd_bus_message_append(reply, "s", c.id.c_str());
+    if (name == "CalibrationError")
+        return sd_bus_message_append(reply, "s", c.error.c_str());
+    return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
+}
+
+int SensorObject::getReading(sd_bus_message* call, sd_bus_error* error) {
+    std::optional<Reading> reading = controller_.latestReading();
+    if (!reading)
+        return setBusError(error, api::kErrorNoDevice,
+                           "No reading: the sensor is " + status_.state);
+    const auto& a = reading->corrected;
+    const auto& v = reading->raw;
+    return sd_bus_reply_method_return(call, "(ddd)(ddd)t", a[0], a[1], a[2], v[0], v[1], v[2],
+                                      uint64_t(reading->timestampNs));
+}
+
+int SensorObject::reset(sd_bus_message* call, sd_bus_error* error) {
+    return authorizer_.authorize(call, error, [this](sd_bus_message* m, sd_bus_error* e) {
+        Result<void> done = controller_.resetCalibration();
+        if (!done)
+            return setBusError(e, api::kErrorStoreFailed, done.error().message);
+        return sd_bus_reply_method_return(m, "");
+    });
+}
+
+} // namespace accel

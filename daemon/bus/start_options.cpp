@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "bus/start_options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <functional>
+
+#include <fmt/core.h>
+
+#include "base/number_format.h"
+#include "capture/pose_design.h"
+
+namespace accel {
+
+namespace {
+
+std::optional<int64_t> asInteger(const OptionValue& option) {
+    if (const auto* i = std::get_if<int64_t>(&option.value))
+        return *i;
+    if (const auto* u = std::get_if<uint64_t>(&option.value))
+        return *u > uint64_t(INT64_MAX) ? std::nullopt : std::optional<int64_t>(int64_t(*u));
+    return std::nullopt;
+}
+
+// Doubles, and integers for convenience (busctl users type "seconds u 5").
+std::optional<double> asNumber(const OptionValue& option) {
+    if (const auto* d = std::get_if<double>(&option.value))
+        return *d;
+    if (auto i = asInteger(option))
+        return double(*i);
+    return std::nullopt;
+}
+
+std::unexpected<Error> invalid(std::string message) {
+    return fail(-EINVAL, std::move(message));
+}
+
+Result<double> numberInRange(const std::string& name, const OptionValue& option, double min,
+                             double max, const char* unit) {
+    std::optional<double> value = asNumber(option);
+    if (!value)
+        return invalid(
+            fmt::format("Option '{}' must be a number (d), not '{}'", name, option.signature));
+    if (!std::isfinite(*value) || *value < min || *value > max)
+        return invalid(fmt::format("Option '{}' must be between {} and {} {}, not {}", name,
+                                   formatDouble(min), formatDouble(max), unit,
+                                   formatDouble(*value)));
+    return *value;
+}
+
+} // namespace
+
+Result<StartRequest> parseStartOptions(const OptionMap& options) {
+    StartRequest request;
+    for (const auto& [name, option] : options) {
+        if (name == "poses") {
+            std::optional<int64_t> poses = asInteger(option);
+            if (!poses)
+                return invalid(fmt::format(
+                    "Option 'poses' must be an unsigned integer (u), not '{}'", option.signature));
+            if (*poses < 0 || *poses > 1000 || !isSupportedPoseCount(unsigned(*poses)))
+                return invalid(fmt::format("Option 'poses' must be 9, 12 or 18, not {}", *poses));
+            request.poses = unsigned(*poses);
+        } else if (name == "seconds") {
+            Result<double> v =
+                numberInRange(name, option, kMinSecondsPerPose, kMaxSecondsPerPose, "seconds");
+            if (!v)
+                return std::unexpected(v.error());
+            request.secondsPerPose = *v;
+        } else if (name == "g") {
+            Result<double> v = numberInRange(name, option, kMinGravity, kMaxGravity, "m/s^2");
+            if (!v)
+                return std::unexpected(v.error());
+            request.gravity = *v;
+        } else if (name == "latitude") {
+            Result<double> v = numberInRange(name, option, -90, 90, "degrees");
+            if (!v)
+                return std::unexpected(v.error());
+            request.latitude = *v;
+        } else if (name == "altitude") {
+            Result<double> v = numberInRange(name, option, kMinAltitude, kMaxAltitude, "metres");
+            if (!v)
+                return std::unexpected(v.error());
+            request.altitude = *v;
+        } else if (name == "auto") {
+            const auto* b = std::get_if<bool>(&option.value);
+            if (!b)
+                return invalid(
+                    fmt::format("Option 'auto' must be a boolean (b), not '{}'", option.signature));
+            request.autoCapture = *b;
+        } else {
+            return invalid(fmt::format(
+                "Unknown option '{}' (known: poses, seconds, g, latitude, altitude, auto)", name));
+        }
+    }
+    if (request.gravity && (request.latitude || request.altitude))
+        return invalid("Option 'g' conflicts with 'latitude'/'altitude': give one or the other");
+    if (request.altitude && !request.latitude)
+        return invalid("Option 'altitude' needs 'latitude' as well");
+    return request;
+}
+
+} // namespace accel

@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "service/calibration_state.h"
+
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include "base/log.h"
+#include "base/unique_fd.h"
+
+namespace accel {
+
+namespace {
+
+std::string directoryOf(const std::string& path) {
+    size_t slash = path.rfind('/');
+    if (slash == std::string::npos)
+        return ".";
+    return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+// Removes the store durably; a store that is already gone is fine.
+Result<void> removeStore(const std::string& path) {
+    if (::unlink(path.c_str()) < 0 && errno != ENOENT)
+        return fail(-errno, fmt::format("Failed to remove {}: {}", path, strerror(errno)));
+    UniqueFd dir(::open(directoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (dir && ::fsync(dir.get()) < 0)
+        log::warning("Failed to sync the directory of {}: {}, ignoring", path, strerror(errno));
+    return {};
+}
+
+} // namespace
+
+CalibrationState::CalibrationState(std::string path) : path_(std::move(path)) {
+}
+
+void CalibrationState::load() {
+    stored_.reset();
+    loadError_.clear();
+    Result<CalibrationRecord> record = loadCalibration(path_);
+    if (record) {
+        stored_ = std::move(*record);
+        log::info("Loaded calibration {} from {} (made {})", stored_->id, path_,
+                  formatTimestampUs(stored_->createdAtUs));
+    } else if (record.error().code == -ENOENT) {
+        log::notice("No calibration in {}: readings are uncalibrated (identity)", path_);
+    } else {
+        loadError_ = fmt::format("{}: {}", path_, record.error().message);
+        log::error("Ignoring the calibration store: {}; readings are uncalibrated, the file is "
+                   "left as it is",
+                   loadError_);
+    }
+    reevaluate();
+}
+
+void CalibrationState::setDeviceScale(std::optional<double> scale) {
+    if (scale == deviceScale_)
+        return;
+    deviceScale_ = scale;
+    reevaluate();
+}
+
+void CalibrationState::reevaluate() {
+    active_.reset();
+    error_ = loadError_;
+    if (stored_) {
+        // Without a device yet there is no scale to compare with; the store
+        // is trusted until one shows up.
+        Result<void> valid = validateCalibration(*stored_, deviceScale_);
+        if (valid) {
+            active_ = stored_;
+        } else {
+            error_ = fmt::format("{}: {}", path_, valid.error().message);
+            log::error("Ignoring the stored calibration: {}", error_);
+        }
+    }
+    model_ = active_ ? active_->model : CalibrationModel{};
+}
+
+Result<void> CalibrationState::commit(const CalibrationRecord& record) {
+    if (Result<void> valid = validateCalibration(record, deviceScale_); !valid)
+        return fail(valid.error(), "Failed to save the calibration");
+    if (Result<void> saved = saveCalibration(path_, record); !saved)
+        return fail(saved.error(), fmt::format("Failed to save the calibration to {}", path_));
+    stored_ = record;
+    loadError_.clear();
+    reevaluate();
+    return {};
+}
+
+Result<void> CalibrationState::reset() {
+    if (Result<void> removed = removeStore(path_); !removed)
+        return fail(removed.error(), "Failed to reset the calibration");
+    stored_.reset();
+    loadError_.clear();
+    reevaluate();
+    return {};
+}
+
+CalibrationStatus CalibrationState::status(double localGravity) const {
+    CalibrationStatus status;
+    status.error = error_;
+    status.gravity = localGravity;
+    if (!active_)
+        return status;
+    status.calibrated = true;
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j)
+            status.matrix[size_t(i * 3 + j)] = active_->model.S(i, j);
+        status.offset[size_t(i)] = active_->model.O(i);
+    }
+    status.calibratedAtUs = active_->createdAtUs > 0 ? uint64_t(active_->createdAtUs) : 0;
+    status.gravity = active_->gravity;
+    status.id = active_->id;
+    return status;
+}
+
+} // namespace accel

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "base/result.h"
+#include "bus/calibrator_controller.h"
+#include "fit/model.h"
+#include "store/calibration_store.h"
+
+namespace accel {
+
+/*
+ * The calibration in effect and the store behind it.
+ *
+ * A missing store means identity (uncalibrated, and says so).  A bad store
+ * (unparsable, not finite, S not SPD, or made at another full-scale setting
+ * than the device's) is reported and ignored: identity is used, the file is
+ * left as it is, and error() says why until a new calibration is saved.
+ * commit() writes atomically before anything changes, so a failed write
+ * keeps the previous calibration stored and active.
+ */
+class CalibrationState {
+public:
+    explicit CalibrationState(std::string path);
+
+    // Reads the store (at start and on SIGHUP).
+    void load();
+    // The device's scale, once known: decides whether the store applies.
+    void setDeviceScale(std::optional<double> scale);
+
+    Result<void> commit(const CalibrationRecord& record);
+    Result<void> reset();
+
+    // The model applied to every sample (identity when none applies).
+    const CalibrationModel& model() const { return model_; }
+    const std::optional<CalibrationRecord>& active() const { return active_; }
+    const std::string& error() const { return error_; }
+    const std::string& path() const { return path_; }
+
+    // For the Sensor interface; `localGravity` shows when uncalibrated.
+    CalibrationStatus status(double localGravity) const;
+
+private:
+    void reevaluate();
+
+    std::string path_;
+    std::optional<CalibrationRecord> stored_; // parsed and valid in itself
+    std::string loadError_;                   // why the file was not usable
+    std::optional<double> deviceScale_;
+    std::optional<CalibrationRecord> active_;
+    CalibrationModel model_;
+    std::string error_;
+};
+
+} // namespace accel

@@ -1,0 +1,257 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "service/daemon.h"
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+
+#include <fmt/core.h>
+#include <systemd/sd-daemon.h>
+
+#include "api.h"
+#include "base/log.h"
+#include "bus/bus_error.h"
+#include "fit/gravity.h"
+
+namespace accel {
+
+Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config)
+    : event_(event), commandLine_(std::move(commandLine)), config_(std::move(config)),
+      calibration_(config_.calibrationPath.empty() ? api::kDefaultCalibrationPath
+                                                   : config_.calibrationPath) {
+}
+
+Daemon::~Daemon() {
+    sd_notify(0, "STOPPING=1");
+    // The source first: no sample may reach a half-destroyed daemon.
+    source_.reset();
+    bus_.reset();
+    stream_.reset();
+}
+
+Result<std::unique_ptr<Daemon>> Daemon::create(sd_event* event, CommandLine commandLine,
+                                               DaemonConfig config) {
+    std::unique_ptr<Daemon> daemon(new Daemon(event, std::move(commandLine), std::move(config)));
+    if (Result<void> up = daemon->setUp(); !up)
+        return std::unexpected(up.error());
+    return daemon;
+}
+
+Result<void> Daemon::setUp() {
+    calibration_.load();
+
+    // The socket, from systemd (socket activation) or our own.
+    StreamOptions streamOptions;
+    streamOptions.path = config_.socketPath.empty() ? api::kDefaultSocketPath : config_.socketPath;
+    streamOptions.maxClients = config_.maxClients;
+    if (config_.queueLimitBytes)
+        streamOptions.queueLimitBytes = *config_.queueLimitBytes;
+    if (config_.stallTimeoutUs)
+        streamOptions.stallTimeoutUs = *config_.stallTimeoutUs;
+    int fds = sd_listen_fds(1);
+    if (fds < 0)
+        log::warning("Failed to read the sockets passed by systemd: {}, ignoring", strerror(-fds));
+    else if (fds > 1)
+        log::warning("Expected one socket from systemd, got {}; using the first", fds);
+    if (fds >= 1)
+        streamOptions.listenFd = SD_LISTEN_FDS_START;
+    Result<std::unique_ptr<StreamServer>> stream = StreamServer::create(event_, streamOptions);
+    if (!stream)
+        return std::unexpected(stream.error());
+    stream_ = std::move(*stream);
+
+    WizardDefaults defaults{config_.gravity, config_.latitude, config_.altitude};
+    Result<std::unique_ptr<BusService>> bus =
+        BusService::create(event_, config_.bus, *this, defaults);
+    if (!bus)
+        return std::unexpected(bus.error());
+    bus_ = std::move(*bus);
+    publishCalibration();
+    publishSensorStatus();
+
+    sd_event_source* hup = nullptr;
+    int r = sd_event_add_signal(event_, &hup, SIGHUP, &Daemon::onSighup, this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to watch SIGHUP: {}", strerror(-r)));
+    sighup_.reset(hup);
+
+    SourceConfig sourceConfig{config_.uri, config_.device, config_.rateHz};
+    source_ = std::make_unique<SourceRunner>(
+        event_, [sourceConfig] { return openIioSource(sourceConfig); }, config_.rateHz,
+        SourceRunner::Callbacks{
+            [this](const SourceInfo& info) { onOpened(info); },
+            [this](const std::string& reason) { onLost(reason); },
+            [this](std::span<const Sample> samples) { onSamples(samples); },
+        });
+    source_->start();
+    notifyStatus();
+    return {};
+}
+
+double Daemon::localGravity() const {
+    if (config_.gravity)
+        return *config_.gravity;
+    if (config_.latitude)
+        return normalGravity(*config_.latitude, config_.altitude.value_or(0));
+    return kStandardGravity;
+}
+
+void Daemon::onOpened(const SourceInfo& info) {
+    const bool scaleChanged = device_ && device_->scale != info.scale;
+    device_ = info;
+    state_ = "streaming";
+    if (scaleChanged)
+        bus_->wizard().abandon("the sensor's full-scale setting changed");
+    calibration_.setDeviceScale(info.scale);
+    publishCalibration();
+    publishSensorStatus();
+    notifyStatus();
+}
+
+void Daemon::onLost(const std::string& reason) {
+    state_ = "no-device";
+    latest_.reset();
+    log::warning("No device: {}", reason);
+    publishSensorStatus();
+    notifyStatus();
+}
+
+void Daemon::onSamples(std::span<const Sample> samples) {
+    const double scale = device_ ? device_->scale : 0;
+    const CalibrationModel& model = calibration_.model();
+    const bool rotate = config_.applyMountMatrix && device_;
+    readings_.clear();
+    for (const Sample& sample : samples) {
+        Reading reading;
+        reading.seq = ++seq_;
+        reading.timestampNs = sample.timestampNs;
+        reading.counts = sample.counts;
+        const Vec3 v(sample.counts[0] * scale, sample.counts[1] * scale, sample.counts[2] * scale);
+        Vec3 a = model.correct(v);
+        if (rotate) {
+            const auto& m = device_->mountMatrix;
+            a = Vec3(m[0] * a.x() + m[1] * a.y() + m[2] * a.z(),
+                     m[3] * a.x() + m[4] * a.y() + m[5] * a.z(),
+                     m[6] * a.x() + m[7] * a.y() + m[8] * a.z());
+        }
+        reading.raw = {v.x(), v.y(), v.z()};
+        reading.corrected = {a.x(), a.y(), a.z()};
+        readings_.push_back(reading);
+    }
+    if (readings_.empty())
+        return;
+    latest_ = readings_.back();
+    stream_->publish(readings_);
+    bus_->wizard().feed(samples);
+}
+
+std::optional<Reading> Daemon::latestReading() const {
+    return latest_;
+}
+
+Result<void> Daemon::commitCalibration(const CalibrationRecord& record) {
+    if (Result<void> done = calibration_.commit(record); !done)
+        return done;
+    log::notice("Calibration {} stored in {} and applied", record.id, calibration_.path());
+    publishCalibration();
+    notifyStatus();
+    return {};
+}
+
+Result<void> Daemon::resetCalibration() {
+    if (Result<void> done = calibration_.reset(); !done)
+        return done;
+    log::notice("Calibration reset to identity; {} removed", calibration_.path());
+    publishCalibration();
+    notifyStatus();
+    return {};
+}
+
+void Daemon::publishCalibration() {
+    const CalibrationStatus status = calibration_.status(localGravity());
+    if (bus_)
+        bus_->sensor().setCalibration(status);
+    if (stream_)
+        stream_->setInfo(StreamInfo{device_ ? device_->device : std::string(),
+                                    device_ ? device_->rateHz : 0, status.calibrated, status.id});
+}
+
+void Daemon::publishSensorStatus() {
+    SensorStatus status;
+    status.state = state_;
+    status.uri = device_ ? device_->uri : config_.uri;
+    status.device = device_ ? device_->device : config_.device;
+    status.sampleRate = device_ ? device_->rateHz : 0;
+    status.scale = device_ ? device_->scale : 0;
+    status.readingsSocket = stream_ ? stream_->path() : std::string();
+    if (bus_)
+        bus_->sensor().setStatus(status);
+    if (stream_ && device_)
+        stream_->setInfo(StreamInfo{device_->device, device_->rateHz,
+                                    calibration_.active().has_value(),
+                                    calibration_.active() ? calibration_.active()->id : ""});
+}
+
+void Daemon::notifyStatus() {
+    std::string status;
+    if (state_ == "streaming")
+        status = fmt::format("Streaming {} at {} Hz, {}", device_->device, device_->rateHz,
+                             calibration_.active() ? "calibrated" : "uncalibrated");
+    else
+        status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
+    // READY=1 once the bus name, the device and the socket are all up
+    // (the first two exist as soon as setUp() got this far).
+    if (!ready_ && state_ == "streaming" && bus_ && stream_) {
+        ready_ = true;
+        sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
+        log::info("Ready: {}", status);
+    } else {
+        sd_notifyf(0, "STATUS=%s", status.c_str());
+    }
+}
+
+int Daemon::onSighup(sd_event_source*, const struct signalfd_siginfo*, void* userdata) noexcept {
+    auto* self = static_cast<Daemon*>(userdata);
+    return guardCallback("SIGHUP", [&] {
+        self->reload();
+        return 0;
+    });
+}
+
+void Daemon::reload() {
+    sd_notify(0, "RELOADING=1");
+    Result<DaemonConfig> loaded = loadEffectiveConfig(commandLine_);
+    if (!loaded) {
+        log::error("Failed to reload the configuration, keeping the running one: {}",
+                   loaded.error().message);
+        sd_notify(0, "READY=1");
+        return;
+    }
+    DaemonConfig next = std::move(*loaded);
+    // What needs a new socket, bus or device connection is applied at the
+    // next start; the rest now.
+    if (next.uri != config_.uri || next.device != config_.device || next.bus != config_.bus ||
+        next.socketPath != config_.socketPath || next.calibrationPath != config_.calibrationPath ||
+        next.maxClients != config_.maxClients)
+        log::notice("Changes to uri, device, bus, socket, calibration or max-clients take "
+                    "effect at the next start");
+    if (std::optional<log::Level> level = log::parseLevel(next.logLevel))
+        log::setMaxLevel(*level);
+    const bool rateChanged = next.rateHz != config_.rateHz;
+    config_.logLevel = next.logLevel;
+    config_.rateHz = next.rateHz;
+    config_.gravity = next.gravity;
+    config_.latitude = next.latitude;
+    config_.altitude = next.altitude;
+    config_.applyMountMatrix = next.applyMountMatrix;
+    bus_->wizard().setDefaults(WizardDefaults{config_.gravity, config_.latitude, config_.altitude});
+    calibration_.load();
+    publishCalibration();
+    if (rateChanged)
+        source_->restart(config_.rateHz);
+    log::info("Configuration reloaded");
+    sd_notify(0, "READY=1");
+    notifyStatus();
+}
+
+} // namespace accel

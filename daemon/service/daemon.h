@@ -1,0 +1,75 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <systemd/sd-event.h>
+
+#include "base/result.h"
+#include "bus/bus_service.h"
+#include "bus/calibrator_controller.h"
+#include "bus/sd_ptr.h"
+#include "service/calibration_state.h"
+#include "service/service_options.h"
+#include "service/source_runner.h"
+#include "store/daemon_config.h"
+#include "stream/stream_server.h"
+
+namespace accel {
+
+/*
+ * accelcald: one sd-event loop that ties the sensor, the calibration, the
+ * readings socket and the D-Bus face together.  Every sample goes
+ * source -> A = S (V - O) -> socket clients and the wizard; the calibration
+ * in effect is swapped on the loop, so a new one applies from the next
+ * sample on.
+ */
+class Daemon final : public CalibratorController {
+public:
+    static Result<std::unique_ptr<Daemon>> create(sd_event* event, CommandLine commandLine,
+                                                  DaemonConfig config);
+    ~Daemon() override;
+
+    // CalibratorController
+    std::optional<Reading> latestReading() const override;
+    Result<void> commitCalibration(const CalibrationRecord& record) override;
+    Result<void> resetCalibration() override;
+
+private:
+    Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config);
+
+    Result<void> setUp();
+    void onOpened(const SourceInfo& info);
+    void onLost(const std::string& reason);
+    void onSamples(std::span<const Sample> samples);
+    void reload();
+    static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
+                        void* userdata) noexcept;
+
+    double localGravity() const;
+    void publishCalibration();
+    void publishSensorStatus();
+    void notifyStatus();
+
+    sd_event* event_;
+    CommandLine commandLine_;
+    DaemonConfig config_;
+    CalibrationState calibration_;
+    std::unique_ptr<StreamServer> stream_;
+    std::unique_ptr<BusService> bus_;
+    std::unique_ptr<SourceRunner> source_;
+    SdEventSourcePtr sighup_;
+
+    std::string state_ = "no-device";
+    std::optional<SourceInfo> device_;
+    std::optional<Reading> latest_;
+    uint64_t seq_ = 0;
+    std::vector<Reading> readings_; // reused per batch
+    bool ready_ = false;
+};
+
+} // namespace accel

@@ -1,0 +1,156 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "service/source_runner.h"
+
+#include <algorithm>
+#include <cstring>
+
+#include <sys/epoll.h>
+
+#include "base/log.h"
+#include "bus/bus_error.h"
+
+namespace accel {
+
+namespace {
+
+constexpr size_t kBatch = 256;
+// Reads per wake-up before yielding to the rest of the loop (the bus, the
+// socket): at 1 kHz a wake-up rarely needs more than one.
+constexpr int kMaxReadsPerWakeup = 8;
+
+} // namespace
+
+SourceRunner::SourceRunner(sd_event* event, Opener opener, double rateHz, Callbacks callbacks)
+    : event_(event), opener_(std::move(opener)), rateHz_(rateHz), callbacks_(std::move(callbacks)),
+      buffer_(kBatch) {
+}
+
+SourceRunner::~SourceRunner() {
+    io_.reset();
+    retry_.reset();
+    if (source_)
+        source_->stop();
+}
+
+void SourceRunner::start() {
+    if (!source_)
+        tryOpen();
+}
+
+void SourceRunner::restart(double rateHz) {
+    rateHz_ = rateHz;
+    if (source_)
+        close("restarting", false);
+    retry_.reset();
+    retryUs_ = kMinRetryUs;
+    tryOpen();
+}
+
+void SourceRunner::tryOpen() {
+    retry_.reset();
+    auto fail = [this](const std::string& message) {
+        // The first failure is worth a warning; the retries are not.
+        if (failures_++ == 0 || message != lastError_)
+            log::warning("{}; retrying", message);
+        else
+            log::debug("{}; retrying in {} ms", message, retryUs_ / 1000);
+        lastError_ = message;
+        scheduleRetry();
+    };
+
+    Result<std::unique_ptr<SampleSource>> opened = opener_();
+    if (!opened)
+        return fail(opened.error().message);
+    std::unique_ptr<SampleSource> source = std::move(*opened);
+    if (Result<void> started = source->start(rateHz_); !started)
+        return fail(started.error().message);
+
+    sd_event_source* io = nullptr;
+    int r = sd_event_add_io(event_, &io, source->fd(), EPOLLIN, &SourceRunner::onReadable, this);
+    if (r < 0) {
+        source->stop();
+        return fail(std::string("Failed to watch the sensor: ") + strerror(-r));
+    }
+    io_.reset(io);
+    source_ = std::move(source);
+    failures_ = 0;
+    retryUs_ = kMinRetryUs;
+    lastError_.clear();
+    const SourceInfo& info = source_->info();
+    log::info("Streaming {} ({}) at {} Hz, {}", info.device, info.uri, info.rateHz,
+              info.buffered ? "buffered" : "polled");
+    if (callbacks_.opened)
+        callbacks_.opened(info);
+}
+
+int SourceRunner::onReadable(sd_event_source*, int, uint32_t revents, void* userdata) noexcept {
+    auto* self = static_cast<SourceRunner*>(userdata);
+    return guardCallback("sensor data", [&] {
+        self->readAvailable(revents);
+        return 0;
+    });
+}
+
+void SourceRunner::readAvailable(uint32_t revents) {
+    size_t total = 0;
+    for (int i = 0; i < kMaxReadsPerWakeup && source_; ++i) {
+        Result<size_t> n = source_->read(buffer_);
+        if (!n) {
+            close(n.error().message, true);
+            return;
+        }
+        total += *n;
+        if (*n > 0 && callbacks_.samples)
+            callbacks_.samples(std::span<const Sample>(buffer_.data(), *n));
+        if (*n < buffer_.size())
+            break;
+    }
+    // Readable with nothing to read and the other end gone: the device
+    // went away.  Waiting for the next wake-up would spin.
+    if (source_ && total == 0 && (revents & (EPOLLHUP | EPOLLERR)))
+        close("Failed to read the sensor: the device hung up", true);
+}
+
+void SourceRunner::close(const std::string& reason, bool retry) {
+    io_.reset();
+    if (source_) {
+        source_->stop();
+        source_.reset();
+    }
+    lastError_ = reason;
+    if (retry)
+        log::warning("Sensor lost: {}", reason);
+    if (callbacks_.lost)
+        callbacks_.lost(reason);
+    if (retry)
+        scheduleRetry();
+}
+
+void SourceRunner::scheduleRetry() {
+    if (retry_)
+        return;
+    uint64_t now = 0;
+    sd_event_now(event_, CLOCK_MONOTONIC, &now);
+    sd_event_source* timer = nullptr;
+    int r = sd_event_add_time(event_, &timer, CLOCK_MONOTONIC, now + retryUs_, 10'000,
+                              &SourceRunner::onRetry, this);
+    if (r < 0) {
+        log::error("Failed to schedule a sensor retry: {}", strerror(-r));
+        return;
+    }
+    retry_.reset(timer);
+    retryUs_ = std::min(retryUs_ * 2, kMaxRetryUs);
+}
+
+int SourceRunner::onRetry(sd_event_source*, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<SourceRunner*>(userdata);
+    return guardCallback("sensor retry", [&] {
+        // The timer fired once; release it before trying (tryOpen may
+        // schedule the next one).
+        self->retry_.reset();
+        self->tryOpen();
+        return 0;
+    });
+}
+
+} // namespace accel

@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <systemd/sd-event.h>
+
+#include "base/result.h"
+#include "bus/sd_ptr.h"
+#include "sensor/sample_source.h"
+
+namespace accel {
+
+/*
+ * The sample source's lifecycle on the event loop: open, stream (the
+ * source's fd wakes the loop; no thread, no polling), and when the device
+ * goes away or fails, close it and reopen with a bounded exponential
+ * backoff until it is back.  Never a busy loop: a source that reports
+ * readable but yields nothing with a hang-up is treated as gone.
+ */
+class SourceRunner {
+public:
+    using Opener = std::function<Result<std::unique_ptr<SampleSource>>()>;
+    struct Callbacks {
+        std::function<void(const SourceInfo&)> opened;
+        std::function<void(const std::string& reason)> lost;
+        std::function<void(std::span<const Sample>)> samples;
+    };
+
+    // Backoff between reopen attempts.
+    static constexpr uint64_t kMinRetryUs = 250'000;
+    static constexpr uint64_t kMaxRetryUs = 5'000'000;
+
+    SourceRunner(sd_event* event, Opener opener, double rateHz, Callbacks callbacks);
+    ~SourceRunner();
+    SourceRunner(const SourceRunner&) = delete;
+    SourceRunner& operator=(const SourceRunner&) = delete;
+
+    // Tries to open now; on failure a retry is scheduled.
+    void start();
+    // Closes the source and opens it again (a new rate, a reload).
+    void restart(double rateHz);
+
+    bool streaming() const { return source_ != nullptr; }
+    const SourceInfo* info() const { return source_ ? &source_->info() : nullptr; }
+    const std::string& lastError() const { return lastError_; }
+
+private:
+    static int onReadable(sd_event_source* s, int fd, uint32_t revents, void* userdata) noexcept;
+    static int onRetry(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
+
+    void tryOpen();
+    void readAvailable(uint32_t revents);
+    void close(const std::string& reason, bool retry);
+    void scheduleRetry();
+
+    sd_event* event_;
+    Opener opener_;
+    double rateHz_;
+    Callbacks callbacks_;
+    std::unique_ptr<SampleSource> source_;
+    SdEventSourcePtr io_;
+    SdEventSourcePtr retry_;
+    uint64_t retryUs_ = kMinRetryUs;
+    unsigned failures_ = 0;
+    std::string lastError_;
+    std::vector<Sample> buffer_;
+};
+
+} // namespace accel
