@@ -56,8 +56,13 @@ std::optional<bool> parseBool(std::string_view text) {
     return std::nullopt;
 }
 
+// Printable ASCII without blanks: names, URIs, paths and bus addresses never
+// need more, and a stray control character is a typo worth reporting.
 bool hasBlank(std::string_view text) {
-    return text.find_first_of(" \t") != std::string_view::npos;
+    for (unsigned char c : text)
+        if (c <= 0x20 || c >= 0x7f)
+            return true;
+    return false;
 }
 
 Result<std::string> absolutePath(std::string_view key, std::string_view value, size_t maxLength) {
@@ -162,13 +167,13 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
 Result<DaemonConfig> parseDaemonConfig(std::string_view text, std::string_view name) {
     auto entries = parseIni(text);
     if (!entries)
-        return fail(entries.error().code, fmt::format("{}:{}", name, entries.error().message));
+        return fail(entries.error(), name);
 
     DaemonConfig config;
     std::vector<std::string> problems;
     std::set<std::string> seen;
     for (const IniEntry& entry : *entries) {
-        auto where = fmt::format("{}:{}", name, entry.line);
+        auto where = fmt::format("{}: line {}", name, entry.line);
         if (entry.section != kDaemonConfigSection) {
             problems.push_back(entry.section.empty()
                                    ? fmt::format("{}: '{}' outside the [{}] section", where,

@@ -54,7 +54,8 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key, std:
  * Reads `path` over the defaults above.  Unknown sections and keys, values
  * that do not parse or are out of range, repeated keys and INI syntax errors
  * are all reported (every problem, one per line of the message) with the file
- * and line: "/etc/accelcal/accelcald.conf:5: rate: 'fast' is not ...".
+ * and line: "/etc/accelcal/accelcald.conf: line 5: rate: 'fast' is not
+ * ...".
  * A missing file gives code -ENOENT: the daemon then runs on defaults.
  */
 Result<DaemonConfig> loadDaemonConfig(const std::string& path);

@@ -32,6 +32,12 @@ char* readLine(char* buffer, int size, void* user) noexcept {
     if (state->rest.empty())
         return nullptr;
     ++state->line;
+    // inih reads an indented line as the continuation of the previous value
+    // (ini_allow_multiline, a process-wide switch we leave alone); people
+    // indent for looks, so indentation is dropped before inih sees it.
+    size_t indent = state->rest.find_first_not_of(" \t");
+    if (indent != std::string_view::npos && state->rest[indent] != '\n')
+        state->rest.remove_prefix(indent);
     size_t end = state->rest.find('\n');
     size_t length = end == std::string_view::npos ? state->rest.size() : end + 1;
     size_t room = static_cast<size_t>(size) - 1;

@@ -1,0 +1,179 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cerrno>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "store/daemon_config.h"
+#include "store_test_support.h"
+
+namespace accel {
+namespace {
+
+TEST(DaemonConfig, EmptyFileGivesDefaults) {
+    auto config = parseDaemonConfig("", "accelcald.conf");
+    ASSERT_TRUE(config) << config.error().message;
+    EXPECT_EQ(config->uri, "local:");
+    EXPECT_EQ(config->rateHz, 50);
+    EXPECT_EQ(config->bus, "system");
+    EXPECT_EQ(config->logLevel, "info");
+    EXPECT_EQ(config->maxClients, 64u);
+    EXPECT_FALSE(config->gravity);
+    EXPECT_FALSE(config->applyMountMatrix);
+    EXPECT_TRUE(config->socketPath.empty());
+    EXPECT_TRUE(config->calibrationPath.empty());
+}
+
+TEST(DaemonConfig, EverySettingIsRead) {
+    const char* text = "# comment\n"
+                       "[accelcald]\n"
+                       "uri = ip:192.168.1.20\n"
+                       "device = mpu6500\n"
+                       "rate = 200.5\n"
+                       "socket = /run/test/readings.sock\n"
+                       "calibration = /var/lib/accelcal/calibration.conf\n"
+                       "bus = unix:path=/tmp/bus\n"
+                       "log-level = debug\n"
+                       "gravity = 9.7915\n"
+                       "latitude = 52.52\n"
+                       "altitude = 34\n"
+                       "max-clients = 8\n"
+                       "apply-mount-matrix = yes\n"
+                       "queue-limit = 65536\n"
+                       "stall-timeout = 2.5\n";
+    auto config = parseDaemonConfig(text, "accelcald.conf");
+    ASSERT_TRUE(config) << config.error().message;
+    EXPECT_EQ(config->uri, "ip:192.168.1.20");
+    EXPECT_EQ(config->device, "mpu6500");
+    EXPECT_EQ(config->rateHz, 200.5);
+    EXPECT_EQ(config->socketPath, "/run/test/readings.sock");
+    EXPECT_EQ(config->calibrationPath, "/var/lib/accelcal/calibration.conf");
+    EXPECT_EQ(config->bus, "unix:path=/tmp/bus");
+    EXPECT_EQ(config->logLevel, "debug");
+    EXPECT_EQ(config->gravity, 9.7915);
+    EXPECT_EQ(config->latitude, 52.52);
+    EXPECT_EQ(config->altitude, 34);
+    EXPECT_EQ(config->maxClients, 8u);
+    EXPECT_TRUE(config->applyMountMatrix);
+    EXPECT_EQ(config->queueLimitBytes, 65536u);
+    EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
+}
+
+TEST(DaemonConfig, EveryNameIsASetting) {
+    // The list docs and conf/accelcald.conf are written from: each name must
+    // be accepted by applyDaemonSetting (a bad value, not an unknown key).
+    for (std::string_view name : daemonSettingNames()) {
+        DaemonConfig config;
+        auto result = applyDaemonSetting(config, name, "\x01");
+        ASSERT_FALSE(result) << name;
+        EXPECT_EQ(result.error().message.find("unknown setting"), std::string::npos) << name;
+    }
+    DaemonConfig config;
+    auto unknown = applyDaemonSetting(config, "colour", "blue");
+    ASSERT_FALSE(unknown);
+    EXPECT_EQ(unknown.error().message, "unknown setting 'colour'");
+}
+
+TEST(DaemonConfig, ShippedDefaultFileParses) {
+    // conf/accelcald.conf lists every setting commented out: it must read
+    // as the defaults, and uncommenting every line must still parse.
+    std::ifstream in(ACCELCAL_SOURCE_ROOT "/conf/accelcald.conf");
+    ASSERT_TRUE(in) << "conf/accelcald.conf is missing";
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto config = parseDaemonConfig(text, "accelcald.conf");
+    ASSERT_TRUE(config) << config.error().message;
+    EXPECT_EQ(config->rateHz, DaemonConfig{}.rateHz);
+
+    std::string uncommented;
+    size_t settings = 0;
+    for (size_t pos = 0; pos < text.size();) {
+        size_t end = text.find('\n', pos);
+        std::string line = text.substr(pos, end - pos);
+        pos = end == std::string::npos ? text.size() : end + 1;
+        // "#key = value" lines are settings; "# text" lines are prose.
+        if (std::regex_match(line, std::regex("#[a-z-]+ =.*"))) {
+            line.erase(0, 1);
+            ++settings;
+        }
+        uncommented += line + "\n";
+    }
+    EXPECT_EQ(settings, daemonSettingNames().size()) << uncommented;
+    auto all = parseDaemonConfig(uncommented, "accelcald.conf");
+    ASSERT_TRUE(all) << all.error().message << "\n" << uncommented;
+}
+
+struct BadConfig {
+    std::string text;
+    std::string message;
+};
+
+TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
+    const BadConfig cases[] = {
+        {"[accelcald]\nrate = fast\n", "test.conf: line 2: rate: 'fast' is not a sampling rate"},
+        {"[accelcald]\nrate = 0\n", "rate: '0' is not a sampling rate in Hz in (0, 1000]"},
+        {"[accelcald]\nrate = 50,0\n", "rate: '50,0' is not"},
+        {"[accelcald]\nrate = nan\n", "rate: 'nan' is not"},
+        {"[accelcald]\nmax-clients = 0\n", "max-clients: '0' is not a client count"},
+        {"[accelcald]\nmax-clients = 2.5\n", "max-clients: '2.5' is not"},
+        {"[accelcald]\ngravity = 1\n", "gravity: '1' is not a local gravity"},
+        {"[accelcald]\nlatitude = 91\n", "latitude: '91' is not"},
+        {"[accelcald]\naltitude = high\n", "altitude: 'high' is not"},
+        {"[accelcald]\nlog-level = chatty\n", "log-level: 'chatty' is not a log level"},
+        {"[accelcald]\nbus = mybus\n", "bus: 'mybus' is not system, session or a D-Bus address"},
+        {"[accelcald]\nuri = localhost\n", "uri: 'localhost' is not a libiio URI"},
+        {"[accelcald]\nsocket = readings.sock\n", "socket: 'readings.sock' is not an absolute"},
+        {"[accelcald]\nsocket = /" + std::string(120, 's') + "\n", "a path of at most 107 bytes"},
+        {"[accelcald]\ncalibration = etc/calibration.conf\n",
+         "calibration: 'etc/calibration.conf'"},
+        {"[accelcald]\napply-mount-matrix = maybe\n", "apply-mount-matrix: 'maybe' is not true"},
+        {"[accelcald]\nstall-timeout = -1\n", "stall-timeout: '-1' is not"},
+        {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
+        {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
+        {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
+        {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},
+        {"[accelcald]\nrate = 5\nrate = 6\n", "test.conf: line 3: rate given twice"},
+        {"[accelcald\nrate = 5\n", "test.conf: line 1: expected"},
+        {"[accelcald]\njust words\n", "test.conf: line 2: expected 'key = value'"},
+    };
+    for (const BadConfig& c : cases) {
+        auto config = parseDaemonConfig(c.text, "test.conf");
+        ASSERT_FALSE(config) << c.text;
+        EXPECT_LT(config.error().code, 0);
+        EXPECT_NE(config.error().message.find(c.message), std::string::npos)
+            << "'" << config.error().message << "' lacks '" << c.message << "'";
+    }
+}
+
+TEST(DaemonConfig, AllProblemsAreReportedAtOnce) {
+    auto config = parseDaemonConfig("[accelcald]\nrate = x\nbus = y\n[other]\nz = 1\n", "f");
+    ASSERT_FALSE(config);
+    EXPECT_EQ(config.error().message,
+              "f: line 2: rate: 'x' is not a sampling rate in Hz in (0, 1000]\n"
+              "f: line 3: bus: 'y' is not system, session or a D-Bus address "
+              "like unix:path=/run/x\n"
+              "f: line 5: unknown section [other] (only [accelcald])");
+}
+
+TEST(DaemonConfig, LoadFromFile) {
+    test::TempDir dir;
+    auto missing = loadDaemonConfig(dir.file("accelcald.conf"));
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, -ENOENT);
+
+    std::string path = dir.file("accelcald.conf");
+    std::ofstream(path) << "[accelcald]\n    rate = 100   ; indented, inline comment\n";
+    auto config = loadDaemonConfig(path);
+    ASSERT_TRUE(config) << config.error().message;
+    EXPECT_EQ(config->rateHz, 100);
+
+    std::ofstream(path) << "[accelcald]\nrate = -3\n";
+    auto bad = loadDaemonConfig(path);
+    ASSERT_FALSE(bad);
+    EXPECT_NE(bad.error().message.find(path + ": line 2: rate: '-3'"), std::string::npos)
+        << bad.error().message;
+}
+
+} // namespace
+} // namespace accel
