@@ -1,0 +1,110 @@
+<!DOCTYPE node PUBLIC "-//freedesktop//DTD D-BUS Object Introspection 1.0//EN"
+ "http://www.freedesktop.org/standards/dbus/1.0/introspect.dtd">
+<!-- SPDX-License-Identifier: LGPL-2.1-or-later -->
+<!--
+  accelcald's D-Bus interface: bus name io.accelcal.Calibrator1 on the system
+  bus, object /io/accelcal/Calibrator1.  This file is the reference: a test
+  (tests/bus/test_dbus_api.py) checks it against the running daemon's
+  Introspect output.  docs/dbus-api.md explains every member.
+
+  Errors are io.accelcal.Calibrator1.Error.{Busy, NotAuthorized, InvalidArgs,
+  NoDevice, InvalidState, Rejected, StoreFailed}, each with a message that
+  says what went wrong.  Reading is open to everyone; Start, Save and Reset
+  change the calibration and need uid 0 or polkit action
+  io.accelcal.calibrate.
+-->
+<node name="/io/accelcal/Calibrator1">
+  <!-- The sensor and the calibration in effect. -->
+  <interface name="io.accelcal.Calibrator1.Sensor">
+    <!-- IIO device name, e.g. "mpu6050". -->
+    <property name="Device" type="s" access="read"/>
+    <!-- libiio context URI, e.g. "local:". -->
+    <property name="Uri" type="s" access="read"/>
+    <!-- "streaming", "no-device" or "error". -->
+    <property name="State" type="s" access="read"/>
+    <!-- Samples per second, as the driver runs. -->
+    <property name="SampleRate" type="d" access="read"/>
+    <!-- in_accel_scale: m/s^2 per count. -->
+    <property name="Scale" type="d" access="read"/>
+    <!-- True when a valid calibration is applied. -->
+    <property name="Calibrated" type="b" access="read"/>
+    <!-- S, 9 values, row-major, dimensionless (identity when uncalibrated). -->
+    <property name="Matrix" type="ad" access="read"/>
+    <!-- O, 3 values, m/s^2. -->
+    <property name="Offset" type="ad" access="read"/>
+    <!-- When the calibration was made, µs since the epoch (0: none). -->
+    <property name="CalibratedAt" type="t" access="read"/>
+    <!-- Local g, m/s^2: the calibration's, else the configured one. -->
+    <property name="Gravity" type="d" access="read"/>
+    <!-- The calibration's id ("" when uncalibrated). -->
+    <property name="CalibrationId" type="s" access="read"/>
+    <!-- Why the stored calibration is not applied ("" when it is or none exists). -->
+    <property name="CalibrationError" type="s" access="read"/>
+    <!-- Path of the readings socket. -->
+    <property name="ReadingsSocket" type="s" access="read"/>
+    <!-- The newest sample: A = S (V - O) and V, m/s^2, and the driver's timestamp. -->
+    <method name="GetReading">
+      <arg name="corrected" type="(ddd)" direction="out"/>
+      <arg name="uncorrected" type="(ddd)" direction="out"/>
+      <arg name="timestamp_ns" type="t" direction="out"/>
+    </method>
+    <!-- Back to uncalibrated (identity); removes the stored calibration. Authorized. -->
+    <method name="Reset"/>
+  </interface>
+
+  <!-- The calibration wizard: one session at a time, owned by its caller. -->
+  <interface name="io.accelcal.Calibrator1.Wizard">
+    <!-- "idle", "waiting", "capturing", "review" or "failed". -->
+    <property name="State" type="s" access="read"/>
+    <!-- The pose asked for, 1-based (0: none). -->
+    <property name="Pose" type="u" access="read"/>
+    <!-- Poses in the session's design (0 when idle). -->
+    <property name="PoseCount" type="u" access="read"/>
+    <!-- 0..1 within the capture in progress. -->
+    <property name="Progress" type="d" access="read"/>
+    <!-- Unique bus name of the session's owner ("" when idle). -->
+    <property name="Owner" type="s" access="read"/>
+    <!-- Why the last pose was rejected or the fit failed ("" when none). -->
+    <property name="LastError" type="s" access="read"/>
+    <!-- Options: poses u (9, 12, 18), seconds d, g d or latitude d + altitude d, auto b. Authorized. -->
+    <method name="Start">
+      <arg name="options" type="a{sv}" direction="in"/>
+    </method>
+    <!-- Capture pose N now (0: whichever pose the board is in). -->
+    <method name="Capture">
+      <arg name="pose" type="u" direction="in"/>
+    </method>
+    <!-- Fit the captured poses: S, O, metrics and the full JSON report. -->
+    <method name="Fit">
+      <arg name="result" type="a{sv}" direction="out"/>
+    </method>
+    <!-- Store the fit atomically and apply it at once. Authorized. -->
+    <method name="Save"/>
+    <method name="Cancel"/>
+    <!-- Write the captured poses as an accelcal-capture/1 file (new file, absolute path). -->
+    <method name="ExportCapture">
+      <arg name="path" type="s" direction="in"/>
+    </method>
+    <!-- How to hold the board for pose N of the session's (or the default) design. -->
+    <method name="DescribePose">
+      <arg name="pose" type="u" direction="in"/>
+      <arg name="label" type="s" direction="out"/>
+      <arg name="instruction" type="s" direction="out"/>
+      <arg name="direction" type="ad" direction="out"/>
+    </method>
+    <signal name="PoseCaptured">
+      <arg name="pose" type="u"/>
+    </signal>
+    <signal name="PoseRejected">
+      <arg name="pose" type="u"/>
+      <arg name="reason" type="s"/>
+    </signal>
+    <signal name="Progress">
+      <arg name="fraction" type="d"/>
+    </signal>
+    <signal name="Finished">
+      <arg name="ok" type="b"/>
+      <arg name="message" type="s"/>
+    </signal>
+  </interface>
+</node>
