@@ -1,0 +1,15 @@
+# The emulated MPU6050 checked with libiio's own tools (iio_info, iio_attr,
+# iio_readdev) inside its private mount namespace.  Root is needed; the
+# wrapper exits 77 only where a mount namespace cannot be made.
+emulated_mpu6050 = find_program('emulated-mpu6050')
+emuctl = find_program('emuctl')
+emulator_env = environment({'PYTHONDONTWRITEBYTECODE': '1'})
+# test() args take no program objects: spell the interpreter as a path.
+emu_pytest = [python3.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+
+test('emulator-libiio', emulated_mpu6050,
+    args: ['--'] + emu_pytest + [files('test_emulator.py')],
+    env: emulator_env, suite: 'integration', timeout: 120, is_parallel: false)
+test('emulator-no-buffer', emulated_mpu6050,
+    args: ['--no-buffer', '--'] + emu_pytest + [files('test_no_buffer.py')],
+    env: emulator_env, suite: 'integration', timeout: 60)
