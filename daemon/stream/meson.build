@@ -1,5 +1,10 @@
-# The readings socket: the wire protocol (pure, no I/O) and the sd-event server.
+# The readings socket: the wire protocol and per-client session logic (pure,
+# no I/O) and the sd-event server that moves their bytes.
 stream_sources = files(
+    'client_session.cpp',
+    'encoded_batch.cpp',
+    'listen_socket.cpp',
+    'protocol.cpp',
     'stream_server.cpp',
 )
 

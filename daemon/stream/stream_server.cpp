@@ -1,37 +1,407 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "stream/stream_server.h"
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
+#include <cstring>
+#include <vector>
+
+#include <sys/socket.h>
+#include <systemd/sd-event.h>
+#include <unistd.h>
+
+#include "base/log.h"
+#include "base/unique_fd.h"
+#include "stream/client_session.h"
+#include "stream/encoded_batch.h"
+#include "stream/listen_socket.h"
+#include "stream/protocol.h"
 
 namespace accel {
 
-// Interim: the header lands first so that the daemon can integrate; the
-// server follows in the next commits.
+using stream::ClientSession;
+
+namespace {
+
+// A client's input is read in chunks of this size, at most kReadsPerWakeup
+// times per wakeup, so one chatty client cannot monopolise the loop.
+constexpr size_t kReadChunk = 16 * 1024;
+constexpr int kReadsPerWakeup = 4;
+constexpr int kAcceptsPerWakeup = 32;
+
+uint64_t sweepIntervalUs(uint64_t stallTimeoutUs) {
+    return std::clamp<uint64_t>(stallTimeoutUs / 4, 10'000, 1'000'000);
+}
+
+} // namespace
+
+struct StreamClient {
+    StreamServer::Private* server = nullptr;
+    uint64_t id = 0;
+    UniqueFd fd;
+    sd_event_source* source = nullptr;
+    ClientSession session;
+    uint32_t events = EPOLLIN;
+    bool inputClosed = false;
+    bool idle = true;                  // nothing queued after the last flush
+    uint64_t progressUs = 0;           // last time output moved (or started waiting)
+    const char* closeReason = nullptr; // set: to be removed
+
+    StreamClient(const stream::SessionLimits& limits, const StreamInfo& info)
+        : session(limits, info) {}
+};
+
 class StreamServer::Private {
 public:
-    std::string path;
+    Private(sd_event* event, const StreamOptions& options) : event_(event), options_(options) {}
+    ~Private();
+
+    Result<void> start();
+    void setInfo(const StreamInfo& info);
+    void publish(std::span<const Reading> readings);
+
+    size_t clientCount() const { return clients_.size(); }
+    const StreamStats& stats() const { return stats_; }
+    const std::string& path() const { return path_; }
+
+private:
+    static int onListenReady(sd_event_source*, int fd, uint32_t revents, void* userdata) noexcept;
+    static int onClientReady(sd_event_source*, int fd, uint32_t revents, void* userdata) noexcept;
+    static int onSweep(sd_event_source*, uint64_t usec, void* userdata) noexcept;
+
+    void acceptClients();
+    void refuse(UniqueFd fd);
+    void handleClient(StreamClient& client, uint32_t revents);
+    void readInput(StreamClient& client);
+    void flush(StreamClient& client);
+    void setEvents(StreamClient& client, uint32_t events);
+    void sweep();
+    void reap();
+    uint64_t now() const;
+
+    sd_event* event_;
+    StreamOptions options_;
+    std::string path_;
+    bool ownsPath_ = false;
+    UniqueFd listenFd_;
+    sd_event_source* listenSource_ = nullptr;
+    sd_event_source* sweepSource_ = nullptr;
+    bool listenPaused_ = false;
+    StreamInfo info_;
+    std::vector<std::unique_ptr<StreamClient>> clients_;
+    stream::EncodedBatch batch_;
+    StreamStats stats_;
+    uint64_t nextClientId_ = 1;
+    std::array<char, kReadChunk> readBuffer_{};
 };
+
+StreamServer::Private::~Private() {
+    for (auto& client : clients_)
+        sd_event_source_disable_unref(client->source);
+    clients_.clear();
+    sd_event_source_disable_unref(sweepSource_);
+    sd_event_source_disable_unref(listenSource_);
+    if (ownsPath_)
+        unlink(path_.c_str());
+}
+
+Result<void> StreamServer::Private::start() {
+    if (options_.listenFd >= 0) {
+        auto fd = stream::adoptListenSocket(options_.listenFd);
+        if (!fd)
+            return std::unexpected(fd.error());
+        listenFd_ = std::move(*fd);
+        path_ = stream::boundPath(listenFd_.get());
+    } else {
+        auto fd = stream::createListenSocket(options_.path, options_.mode, options_.group);
+        if (!fd)
+            return std::unexpected(fd.error());
+        listenFd_ = std::move(*fd);
+        path_ = options_.path;
+        ownsPath_ = true;
+    }
+
+    int r = sd_event_add_io(event_, &listenSource_, listenFd_.get(), EPOLLIN, onListenReady, this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to watch socket {}: {}", path_, std::strerror(-r)));
+    const uint64_t interval = sweepIntervalUs(options_.stallTimeoutUs);
+    r = sd_event_add_time_relative(event_, &sweepSource_, CLOCK_MONOTONIC, interval, interval / 10,
+                                   onSweep, this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to add the client sweep timer: {}", std::strerror(-r)));
+    sd_event_source_set_description(listenSource_, "stream-listen");
+    sd_event_source_set_description(sweepSource_, "stream-sweep");
+    log::info("Serving readings on {}{}", path_, ownsPath_ ? "" : " (inherited socket)");
+    return {};
+}
+
+uint64_t StreamServer::Private::now() const {
+    uint64_t usec = 0;
+    // The loop's cached time: no system call per client.
+    sd_event_now(event_, CLOCK_MONOTONIC, &usec);
+    return usec;
+}
+
+int StreamServer::Private::onListenReady(sd_event_source*, int, uint32_t, void* userdata) noexcept {
+    try {
+        static_cast<Private*>(userdata)->acceptClients();
+    } catch (const std::exception& e) {
+        log::error("Failed to accept a readings client: {}", e.what());
+    }
+    return 0;
+}
+
+void StreamServer::Private::acceptClients() {
+    for (int i = 0; i < kAcceptsPerWakeup; ++i) {
+        UniqueFd fd(accept4(listenFd_.get(), nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC));
+        if (!fd) {
+            if (errno == EAGAIN || errno == EINTR || errno == ECONNABORTED)
+                return;
+            // Out of fds: the listening socket stays readable, so pause it
+            // until the sweep instead of spinning.
+            log::warning("Failed to accept a readings client: {}; pausing", std::strerror(errno));
+            sd_event_source_set_enabled(listenSource_, SD_EVENT_OFF);
+            listenPaused_ = true;
+            return;
+        }
+        if (clients_.size() >= options_.maxClients) {
+            refuse(std::move(fd));
+            continue;
+        }
+
+        auto client = std::make_unique<StreamClient>(
+            stream::SessionLimits{options_.queueLimitBytes, options_.maxLineBytes}, info_);
+        client->server = this;
+        client->id = nextClientId_++;
+        client->fd = std::move(fd);
+        int r = sd_event_add_io(event_, &client->source, client->fd.get(), EPOLLIN, onClientReady,
+                                client.get());
+        if (r < 0) {
+            log::warning("Failed to watch readings client: {}", std::strerror(-r));
+            continue;
+        }
+        ucred cred{};
+        socklen_t length = sizeof(cred);
+        if (getsockopt(client->fd.get(), SOL_SOCKET, SO_PEERCRED, &cred, &length) == 0)
+            log::debug("Readings client {} connected: pid {} uid {} gid {}", client->id, cred.pid,
+                       cred.uid, cred.gid);
+        ++stats_.accepted;
+        StreamClient& ref = *client;
+        clients_.push_back(std::move(client));
+        flush(ref); // HELLO
+        if (ref.closeReason)
+            reap();
+    }
+}
+
+void StreamServer::Private::refuse(UniqueFd fd) {
+    ++stats_.refused;
+    log::notice("Refusing a readings client: {} clients connected", clients_.size());
+    std::string line;
+    stream::appendControl(
+        line, stream::WireFormat::Json,
+        stream::errorJson("too-many-clients", fmt::format("Too many clients (limit {}), try later",
+                                                          options_.maxClients)));
+    // Best effort: a fresh socket always has room for one line.
+    (void)send(fd.get(), line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+}
+
+int StreamServer::Private::onClientReady(sd_event_source*, int, uint32_t revents,
+                                         void* userdata) noexcept {
+    auto* client = static_cast<StreamClient*>(userdata);
+    Private* self = client->server;
+    try {
+        self->handleClient(*client, revents);
+    } catch (const std::exception& e) {
+        log::error("Failed to serve readings client {}: {}", client->id, e.what());
+        client->closeReason = "internal error";
+    }
+    // `client` may be freed here; nothing touches it afterwards.
+    self->reap();
+    return 0;
+}
+
+void StreamServer::Private::handleClient(StreamClient& client, uint32_t revents) {
+    if (revents & EPOLLIN)
+        readInput(client);
+    if (client.closeReason)
+        return;
+    if (revents & (EPOLLHUP | EPOLLERR)) {
+        client.closeReason = "hung up";
+        return;
+    }
+    flush(client);
+}
+
+void StreamServer::Private::readInput(StreamClient& client) {
+    for (int i = 0; i < kReadsPerWakeup; ++i) {
+        const ssize_t n = recv(client.fd.get(), readBuffer_.data(), readBuffer_.size(), 0);
+        if (n > 0) {
+            client.session.receive(std::string_view(readBuffer_.data(), size_t(n)), info_);
+            if (client.session.overflowed()) {
+                client.closeReason = "its replies overflowed (it does not read)";
+                ++stats_.cutOff;
+                return;
+            }
+            continue;
+        }
+        if (n == 0) {
+            // Half-closed: it may still read what we send (socat -u style).
+            client.inputClosed = true;
+            setEvents(client, client.events & ~uint32_t(EPOLLIN));
+            return;
+        }
+        if (errno == EINTR)
+            continue;
+        if (errno != EAGAIN)
+            client.closeReason = "read error";
+        return;
+    }
+}
+
+void StreamServer::Private::flush(StreamClient& client) {
+    if (client.idle) {
+        client.idle = false;
+        client.progressUs = now();
+    }
+    while (client.session.pendingBytes() > 0) {
+        const std::string_view data = client.session.pending();
+        const ssize_t n =
+            send(client.fd.get(), data.data(), data.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+        if (n > 0) {
+            client.session.consume(size_t(n));
+            client.progressUs = now();
+            continue;
+        }
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0 && errno == EAGAIN)
+            break;
+        client.closeReason = "disconnected";
+        return;
+    }
+    const bool waiting = client.session.pendingBytes() > 0;
+    client.idle = !waiting;
+    const uint32_t events =
+        (client.inputClosed ? 0u : uint32_t(EPOLLIN)) | (waiting ? uint32_t(EPOLLOUT) : 0u);
+    setEvents(client, events);
+}
+
+void StreamServer::Private::setEvents(StreamClient& client, uint32_t events) {
+    if (events == client.events)
+        return;
+    const int r = sd_event_source_set_io_events(client.source, events);
+    if (r < 0) {
+        log::warning("Failed to update readings client {}: {}", client.id, std::strerror(-r));
+        client.closeReason = "internal error";
+        return;
+    }
+    client.events = events;
+}
+
+int StreamServer::Private::onSweep(sd_event_source* source, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<Private*>(userdata);
+    try {
+        self->sweep();
+    } catch (const std::exception& e) {
+        log::error("Failed to check readings clients: {}", e.what());
+    }
+    sd_event_source_set_time_relative(source, sweepIntervalUs(self->options_.stallTimeoutUs));
+    sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
+    return 0;
+}
+
+void StreamServer::Private::sweep() {
+    const uint64_t current = now();
+    for (auto& client : clients_) {
+        if (client->idle || client->closeReason)
+            continue;
+        if (current - client->progressUs >= options_.stallTimeoutUs) {
+            client->closeReason = "stalled (it stopped reading)";
+            ++stats_.cutOff;
+        }
+    }
+    reap();
+    if (listenPaused_) {
+        listenPaused_ = false;
+        sd_event_source_set_enabled(listenSource_, SD_EVENT_ON);
+    }
+}
+
+void StreamServer::Private::reap() {
+    auto dead = std::stable_partition(clients_.begin(), clients_.end(),
+                                      [](const auto& client) { return !client->closeReason; });
+    for (auto it = dead; it != clients_.end(); ++it) {
+        StreamClient& client = **it;
+        log::debug("Readings client {} closed: {}; {} readings dropped", client.id,
+                   client.closeReason, client.session.droppedTotal());
+        if (std::strncmp(client.closeReason, "stalled", 7) == 0 ||
+            std::strncmp(client.closeReason, "its replies", 11) == 0)
+            log::notice("Disconnected readings client {}: {}", client.id, client.closeReason);
+        sd_event_source_disable_unref(client.source);
+    }
+    clients_.erase(dead, clients_.end());
+}
+
+void StreamServer::Private::setInfo(const StreamInfo& info) {
+    const StreamInfo before = std::exchange(info_, info);
+    for (auto& client : clients_) {
+        client->session.infoChanged(before, info_);
+        flush(*client);
+    }
+    reap();
+}
+
+void StreamServer::Private::publish(std::span<const Reading> readings) {
+    if (readings.empty())
+        return;
+    stats_.published += readings.size();
+    batch_.reset(readings);
+    for (auto& client : clients_) {
+        if (client->closeReason)
+            continue;
+        const uint64_t droppedBefore = client->session.droppedTotal();
+        client->session.offer(batch_);
+        stats_.dropped += client->session.droppedTotal() - droppedBefore;
+        flush(*client);
+    }
+    batch_.reset({});
+    reap();
+}
 
 StreamServer::StreamServer(std::unique_ptr<Private> d) : d_(std::move(d)) {
 }
 StreamServer::~StreamServer() = default;
 
-Result<std::unique_ptr<StreamServer>> StreamServer::create(sd_event*, const StreamOptions&) {
-    return fail(-ENOSYS, "Failed to create the readings socket: not implemented yet");
+Result<std::unique_ptr<StreamServer>> StreamServer::create(sd_event* event,
+                                                           const StreamOptions& options) {
+    if (!event)
+        return fail(-EINVAL, "Failed to create the readings server: no event loop");
+    auto d = std::make_unique<Private>(event, options);
+    if (auto started = d->start(); !started)
+        return std::unexpected(started.error());
+    return std::unique_ptr<StreamServer>(new StreamServer(std::move(d)));
 }
 
-void StreamServer::setInfo(const StreamInfo&) {
+void StreamServer::setInfo(const StreamInfo& info) {
+    d_->setInfo(info);
 }
-void StreamServer::publish(std::span<const Reading>) {
+
+void StreamServer::publish(std::span<const Reading> readings) {
+    d_->publish(readings);
 }
+
 size_t StreamServer::clientCount() const {
-    return 0;
+    return d_->clientCount();
 }
+
 StreamStats StreamServer::stats() const {
-    return {};
+    return d_->stats();
 }
+
 const std::string& StreamServer::path() const {
-    return d_->path;
+    return d_->path();
 }
 
 } // namespace accel

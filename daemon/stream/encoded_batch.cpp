@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "stream/encoded_batch.h"
+
+namespace accel::stream {
+
+Encoding encodingFor(WireFormat format, bool raw) {
+    if (format == WireFormat::Binary)
+        return raw ? Encoding::BinaryRaw : Encoding::Binary;
+    return raw ? Encoding::JsonRaw : Encoding::Json;
+}
+
+void EncodedBatch::reset(std::span<const Reading> readings) {
+    readings_ = readings;
+    // Buffers keep their capacity: steady state allocates nothing.
+    for (Encoded& encoded : encoded_)
+        encoded.valid = false;
+}
+
+std::string_view EncodedBatch::records(Encoding encoding, size_t begin, size_t end) {
+    Encoded& encoded = encoded_[static_cast<unsigned>(encoding)];
+    if (!encoded.valid)
+        encode(encoding, encoded);
+    const size_t from = encoded.offsets[begin];
+    return std::string_view(encoded.bytes).substr(from, encoded.offsets[end] - from);
+}
+
+void EncodedBatch::encode(Encoding encoding, Encoded& encoded) {
+    const bool raw = encoding == Encoding::JsonRaw || encoding == Encoding::BinaryRaw;
+    const bool binary = encoding == Encoding::Binary || encoding == Encoding::BinaryRaw;
+    encoded.bytes.clear();
+    encoded.offsets.clear();
+    encoded.offsets.push_back(0);
+    for (const Reading& reading : readings_) {
+        if (binary)
+            appendAccelBinary(encoded.bytes, reading, raw);
+        else
+            appendAccelJson(encoded.bytes, reading, raw);
+        encoded.offsets.push_back(encoded.bytes.size());
+    }
+    encoded.valid = true;
+    recordsEncoded_ += readings_.size();
+}
+
+} // namespace accel::stream

@@ -1,0 +1,53 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "stream/protocol.h"
+#include "stream/stream_server.h"
+
+namespace accel::stream {
+
+// The four ways a reading goes on the wire.
+enum class Encoding : unsigned { Json, JsonRaw, Binary, BinaryRaw };
+inline constexpr size_t kEncodingCount = 4;
+
+Encoding encodingFor(WireFormat format, bool raw);
+
+/*
+ * The readings of one publish() call, encoded lazily: the first client that
+ * wants an encoding has the whole batch encoded in it once; every other
+ * client copies bytes.  Encoding cost is per format, not per client.
+ */
+class EncodedBatch {
+public:
+    // `readings` must stay valid until the next reset().
+    void reset(std::span<const Reading> readings);
+    size_t size() const { return readings_.size(); }
+
+    // The bytes of readings [begin, end) in `encoding`, contiguous.
+    std::string_view records(Encoding encoding, size_t begin, size_t end);
+
+    // Readings encoded since construction, all encodings together (for tests
+    // and statistics).
+    uint64_t recordsEncoded() const { return recordsEncoded_; }
+
+private:
+    struct Encoded {
+        bool valid = false;
+        std::string bytes;
+        std::vector<size_t> offsets; // size() + 1 entries
+    };
+    void encode(Encoding encoding, Encoded& encoded);
+
+    std::span<const Reading> readings_;
+    std::array<Encoded, kEncodingCount> encoded_;
+    uint64_t recordsEncoded_ = 0;
+};
+
+} // namespace accel::stream

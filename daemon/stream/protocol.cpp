@@ -1,0 +1,289 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "stream/protocol.h"
+
+#include <algorithm>
+#include <bit>
+#include <charconv>
+#include <cmath>
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include "accelcal-config.h"
+#include "base/number_format.h"
+
+namespace accel::stream {
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Invalid UTF-8 from a client must never turn into an exception.
+std::string dump(const Json& json) {
+    return json.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+// Whole numbers print as integers ("rate_hz":50, not 50.0).
+Json number(double value) {
+    if (std::isfinite(value) && value == std::trunc(value) && std::fabs(value) < 1e15)
+        return static_cast<int64_t>(value);
+    return value;
+}
+
+Json nullable(const std::string& text) {
+    return text.empty() ? Json(nullptr) : Json(text);
+}
+
+void appendRounded(std::string& out, double value) {
+    // Rounded to 1e-6 m/s^2 so that the text is short ("9.80665"): an
+    // integer divided by an exact power of ten is the double nearest that
+    // decimal, and its shortest round-trip text is the decimal itself.
+    // Non-finite values cannot come from a sensor, and JSON cannot spell them.
+    if (!std::isfinite(value)) {
+        out += "null";
+        return;
+    }
+    const double rounded = std::round(value * kJsonScale) / kJsonScale;
+    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
+}
+
+void appendInteger(std::string& out, long long value) {
+    char buffer[24];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    out.append(buffer, ec == std::errc() ? end : buffer);
+}
+
+void appendUnsigned(std::string& out, unsigned long long value) {
+    char buffer[24];
+    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    out.append(buffer, ec == std::errc() ? end : buffer);
+}
+
+// Little-endian on every host, whatever its byte order.
+template <typename T>
+void putLe(std::string& out, T value) {
+    using U = std::make_unsigned_t<T>;
+    auto bits = static_cast<U>(value);
+    for (size_t i = 0; i < sizeof(T); ++i) {
+        out.push_back(static_cast<char>(bits & 0xff));
+        bits = static_cast<U>(bits >> 8);
+    }
+}
+
+void putFloat(std::string& out, double value) {
+    putLe(out, std::bit_cast<uint32_t>(static_cast<float>(value)));
+}
+
+void putHeader(std::string& out, binary::RecordType type, size_t length) {
+    out.push_back(static_cast<char>(binary::kMagic0));
+    out.push_back(static_cast<char>(binary::kMagic1));
+    out.push_back(static_cast<char>(binary::kVersion));
+    out.push_back(static_cast<char>(type));
+    putLe(out, static_cast<uint16_t>(length));
+    putLe(out, static_cast<uint16_t>(0));
+}
+
+Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
+    Json json;
+    json["class"] = cls;
+    json["enable"] = view.enabled;
+    json["format"] = formatName(view.format);
+    json["raw"] = view.raw;
+    json["decimation"] = view.decimation;
+    json["rate_hz"] = number(info.rateHz / view.decimation);
+    return json;
+}
+
+CommandError badArgument(std::string_view key, std::string_view expected) {
+    return {"bad-argument", fmt::format("\"{}\" must be {}", key, expected)};
+}
+
+std::expected<Command, CommandError> parseWatch(const Json& json) {
+    WatchCommand watch;
+    if (auto it = json.find("enable"); it != json.end()) {
+        if (!it->is_boolean())
+            return std::unexpected(badArgument("enable", "true or false"));
+        watch.enable = it->get<bool>();
+    }
+    if (auto it = json.find("raw"); it != json.end()) {
+        if (!it->is_boolean())
+            return std::unexpected(badArgument("raw", "true or false"));
+        watch.raw = it->get<bool>();
+    }
+    if (auto it = json.find("rate_hz"); it != json.end()) {
+        const double rate = it->is_number() ? it->get<double>() : -1;
+        if (!std::isfinite(rate) || rate < 0)
+            return std::unexpected(badArgument("rate_hz", "a number >= 0"));
+        watch.rateHz = rate;
+    }
+    if (auto it = json.find("format"); it != json.end()) {
+        if (it->is_string() && it->get_ref<const std::string&>() == "json")
+            watch.format = WireFormat::Json;
+        else if (it->is_string() && it->get_ref<const std::string&>() == "binary")
+            watch.format = WireFormat::Binary;
+        else
+            return std::unexpected(badArgument("format", "\"json\" or \"binary\""));
+    }
+    return watch;
+}
+
+} // namespace
+
+std::string_view formatName(WireFormat format) {
+    return format == WireFormat::Binary ? "binary" : "json";
+}
+
+void appendAccelJson(std::string& out, const Reading& reading, bool raw) {
+    out += R"({"class":"ACCEL","seq":)";
+    appendUnsigned(out, reading.seq);
+    out += R"(,"t_ns":)";
+    appendInteger(out, reading.timestampNs);
+    out += R"(,"x":)";
+    appendRounded(out, reading.corrected[0]);
+    out += R"(,"y":)";
+    appendRounded(out, reading.corrected[1]);
+    out += R"(,"z":)";
+    appendRounded(out, reading.corrected[2]);
+    if (raw) {
+        out += R"(,"raw_x":)";
+        appendRounded(out, reading.raw[0]);
+        out += R"(,"raw_y":)";
+        appendRounded(out, reading.raw[1]);
+        out += R"(,"raw_z":)";
+        appendRounded(out, reading.raw[2]);
+        out += R"(,"counts":[)";
+        appendInteger(out, reading.counts[0]);
+        out += ',';
+        appendInteger(out, reading.counts[1]);
+        out += ',';
+        appendInteger(out, reading.counts[2]);
+        out += ']';
+    }
+    out += "}\n";
+}
+
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw) {
+    putHeader(out, raw ? binary::RecordType::AccelRaw : binary::RecordType::Accel,
+              raw ? binary::kAccelRawSize : binary::kAccelSize);
+    putLe(out, reading.seq);
+    putLe(out, reading.timestampNs);
+    for (double value : reading.corrected)
+        putFloat(out, value);
+    if (!raw)
+        return;
+    for (double value : reading.raw)
+        putFloat(out, value);
+    for (int16_t count : reading.counts)
+        putLe(out, count);
+    putLe(out, static_cast<uint16_t>(0));
+}
+
+std::string helloJson(const StreamInfo& info, const ClientView& view) {
+    Json json;
+    json["class"] = "HELLO";
+    json["proto"] = kProtocolVersion;
+    json["version"] = ACCELCAL_VERSION;
+    json["device"] = info.device;
+    json["rate_hz"] = number(info.rateHz);
+    json["units"] = kUnits;
+    json["calibrated"] = info.calibrated;
+    json["calibration_id"] = nullable(info.calibrationId);
+    json["format"] = formatName(view.format);
+    json["raw"] = view.raw;
+    json["decimation"] = view.decimation;
+    return dump(json);
+}
+
+std::string watchJson(const StreamInfo& info, const ClientView& view) {
+    return dump(viewJson("WATCH", info, view));
+}
+
+std::string calibrationJson(const StreamInfo& info) {
+    Json json;
+    json["class"] = "CALIBRATION";
+    json["calibrated"] = info.calibrated;
+    json["calibration_id"] = nullable(info.calibrationId);
+    return dump(json);
+}
+
+std::string deviceJson(const StreamInfo& info) {
+    Json json;
+    json["class"] = "DEVICE";
+    json["device"] = info.device;
+    json["rate_hz"] = number(info.rateHz);
+    return dump(json);
+}
+
+std::string droppedJson(uint64_t count) {
+    Json json;
+    json["class"] = "DROPPED";
+    json["count"] = count;
+    return dump(json);
+}
+
+std::string pongJson(std::string_view idJson) {
+    std::string text = R"({"class":"PONG")";
+    if (!idJson.empty()) {
+        text += R"(,"id":)";
+        text += idJson;
+    }
+    text += '}';
+    return text;
+}
+
+std::string errorJson(std::string_view code, std::string_view message) {
+    Json json;
+    json["class"] = "ERROR";
+    json["code"] = code;
+    json["message"] = message;
+    return dump(json);
+}
+
+void appendControl(std::string& out, WireFormat format, std::string_view json) {
+    if (format == WireFormat::Json) {
+        out += json;
+        out += '\n';
+        return;
+    }
+    // Control messages are a few hundred bytes; a u16 length always holds them.
+    const size_t length = std::min(json.size(), size_t{0xffff} - binary::kHeaderSize);
+    putHeader(out, binary::RecordType::Text, binary::kHeaderSize + length);
+    out.append(json.substr(0, length));
+}
+
+unsigned decimationFor(double deviceHz, double requestedHz) {
+    if (!(deviceHz > 0) || !(requestedHz > 0) || requestedHz >= deviceHz)
+        return 1;
+    const double ratio = std::round(deviceHz / requestedHz);
+    return ratio > 1e6 ? 1'000'000 : static_cast<unsigned>(ratio);
+}
+
+std::expected<Command, CommandError> parseCommand(std::string_view line) {
+    const Json json = Json::parse(line, nullptr, /*allow_exceptions=*/false);
+    if (json.is_discarded())
+        return std::unexpected(CommandError{"bad-json", "Command is not valid JSON"});
+    if (!json.is_object())
+        return std::unexpected(CommandError{"bad-json", "Command must be a JSON object"});
+    const auto cmd = json.find("cmd");
+    if (cmd == json.end() || !cmd->is_string())
+        return std::unexpected(CommandError{"bad-command", "Command has no \"cmd\" string"});
+
+    const auto& name = cmd->get_ref<const std::string&>();
+    if (name == "watch")
+        return parseWatch(json);
+    if (name == "hello")
+        return HelloCommand{};
+    if (name == "ping") {
+        PingCommand ping;
+        if (auto id = json.find("id"); id != json.end()) {
+            if (!id->is_primitive())
+                return std::unexpected(badArgument("id", "a string, number, boolean or null"));
+            ping.idJson = dump(*id);
+        }
+        return ping;
+    }
+    return std::unexpected(
+        CommandError{"unknown-command", fmt::format("Unknown command {}", dump(Json(name)))});
+}
+
+} // namespace accel::stream

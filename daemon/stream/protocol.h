@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <expected>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "stream/stream_server.h"
+
+/*
+ * The readings-socket wire protocol, version 1 (docs/socket-protocol.md),
+ * as pure functions: encoders for every server line and binary record, and
+ * the parser of client commands.  No I/O here, so that tests can check the
+ * exact bytes and the server only moves them.
+ */
+namespace accel::stream {
+
+inline constexpr int kProtocolVersion = 1;
+inline constexpr std::string_view kUnits = "m/s^2";
+// JSON values are rounded to 1e-6 m/s^2, far below one count of the sensor
+// (0.000598 m/s^2 at +-2 g), which keeps lines short.
+inline constexpr double kJsonScale = 1e6;
+
+enum class WireFormat { Json, Binary };
+
+std::string_view formatName(WireFormat format);
+
+/*
+ * Binary records, all little-endian, each starting with the same 8-byte
+ * header so that a reader can always find the next one and skip types it
+ * does not know:
+ *   0  u8[2] magic 'A' 'C'      4  u16 length of the whole record, bytes
+ *   2  u8    version (1)        6  u16 reserved, 0
+ *   3  u8    type
+ */
+namespace binary {
+inline constexpr uint8_t kMagic0 = 'A';
+inline constexpr uint8_t kMagic1 = 'C';
+inline constexpr uint8_t kVersion = 1;
+inline constexpr size_t kHeaderSize = 8;
+
+enum class RecordType : uint8_t {
+    // + u64 seq, i64 t_ns, f32 x, y, z (corrected)                   = 36 bytes
+    Accel = 1,
+    // Accel + f32 raw_x, raw_y, raw_z, i16 counts x, y, z, u16 pad 0   = 56 bytes
+    AccelRaw = 2,
+    // + the UTF-8 text of one JSON object of the JSON protocol (DROPPED,
+    // CALIBRATION, ERROR, ...), no newline.
+    Text = 3,
+};
+
+inline constexpr size_t kAccelSize = 36;
+inline constexpr size_t kAccelRawSize = 56;
+} // namespace binary
+
+// Appends the record of `reading` in the given format (a JSON line ends in '\n').
+void appendAccelJson(std::string& out, const Reading& reading, bool raw);
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw);
+
+// Control messages, built as JSON text without the trailing newline.
+struct ClientView {
+    WireFormat format = WireFormat::Json;
+    bool enabled = true;
+    bool raw = false;
+    unsigned decimation = 1;
+};
+std::string helloJson(const StreamInfo& info, const ClientView& view);
+std::string watchJson(const StreamInfo& info, const ClientView& view);
+std::string calibrationJson(const StreamInfo& info);
+std::string deviceJson(const StreamInfo& info);
+std::string droppedJson(uint64_t count);
+std::string pongJson(std::string_view idJson);
+// `code` is a stable token for programs ("bad-json", "unknown-command", ...).
+std::string errorJson(std::string_view code, std::string_view message);
+
+// Frames a control message for the client's current format: a line, or a
+// binary Text record.
+void appendControl(std::string& out, WireFormat format, std::string_view json);
+
+// Readings delivered to a client at `requestedHz` out of `deviceHz`: every
+// n-th one.  0 or unknown rates mean every reading.
+unsigned decimationFor(double deviceHz, double requestedHz);
+
+// Commands, one JSON object per line.  Unknown keys are ignored (newer
+// clients talking to an older server); wrong types are errors.
+struct WatchCommand {
+    std::optional<bool> enable;
+    std::optional<double> rateHz; // 0: the device rate
+    std::optional<bool> raw;
+    std::optional<WireFormat> format;
+};
+struct HelloCommand {};
+struct PingCommand {
+    std::string idJson; // the "id" member as JSON text, echoed in PONG; empty if absent
+};
+using Command = std::variant<WatchCommand, HelloCommand, PingCommand>;
+
+struct CommandError {
+    std::string code;
+    std::string message;
+};
+
+std::expected<Command, CommandError> parseCommand(std::string_view line);
+
+} // namespace accel::stream

@@ -1,0 +1,189 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "stream/client_session.h"
+
+namespace accel::stream {
+namespace {
+
+const StreamInfo kInfo{"mpu6050", 1000, true, "cal-1"};
+
+std::vector<Reading> readings(uint64_t first, size_t count) {
+    std::vector<Reading> out(count);
+    for (size_t i = 0; i < count; ++i) {
+        out[i].seq = first + i;
+        out[i].timestampNs = int64_t(first + i) * 1'000'000;
+        out[i].corrected = {0.1, 0.2, 9.8};
+    }
+    return out;
+}
+
+// Takes everything queued, as the socket would, and parses it as JSON lines.
+std::vector<nlohmann::json> drain(ClientSession& session) {
+    std::vector<nlohmann::json> out;
+    std::string text(session.pending());
+    session.consume(text.size());
+    size_t start = 0;
+    for (size_t nl; (nl = text.find('\n', start)) != std::string::npos; start = nl + 1)
+        out.push_back(nlohmann::json::parse(text.substr(start, nl - start)));
+    EXPECT_EQ(start, text.size()) << "output must end with a complete line";
+    return out;
+}
+
+void offer(ClientSession& session, const std::vector<Reading>& batch) {
+    EncodedBatch encoded;
+    encoded.reset(batch);
+    session.offer(encoded);
+}
+
+TEST(ClientSession, GreetsWithHelloThenStreamsEveryReading) {
+    ClientSession session({}, kInfo);
+    offer(session, readings(1, 3));
+    const auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 4u);
+    EXPECT_EQ(lines[0]["class"], "HELLO");
+    for (int i = 1; i <= 3; ++i) {
+        EXPECT_EQ(lines[i]["class"], "ACCEL");
+        EXPECT_EQ(lines[i]["seq"], i);
+    }
+}
+
+TEST(ClientSession, DecimatesToTheRequestedRate) {
+    ClientSession session({}, kInfo);
+    session.receive("{\"cmd\":\"watch\",\"rate_hz\":100}\n", kInfo);
+    auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[1]["class"], "WATCH");
+    EXPECT_EQ(lines[1]["decimation"], 10);
+    EXPECT_EQ(lines[1]["rate_hz"], 100);
+    for (uint64_t seq = 1; seq <= 100; seq += 7) // batches of odd sizes
+        offer(session, readings(seq, 7));
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 11u); // seq 1, 11, ..., 101 of 1..105
+    for (size_t i = 0; i < lines.size(); ++i)
+        EXPECT_EQ(lines[i]["seq"], 1 + 10 * i);
+}
+
+TEST(ClientSession, RawModeAddsUncorrectedValues) {
+    ClientSession session({}, kInfo);
+    session.receive("{\"cmd\":\"watch\",\"raw\":true}\n", kInfo);
+    offer(session, readings(1, 1));
+    const auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 3u);
+    EXPECT_TRUE(lines[2].contains("raw_x"));
+    EXPECT_TRUE(lines[2].contains("counts"));
+}
+
+TEST(ClientSession, DropsWhatDoesNotFitAndReportsTheCount) {
+    ClientSession session({.queueLimitBytes = 1000, .maxLineBytes = 4096}, kInfo);
+    offer(session, readings(1, 100)); // ~70 bytes each: most cannot fit
+    EXPECT_LE(session.pendingBytes(), 1000u);
+    const uint64_t dropped = session.droppedTotal();
+    EXPECT_GT(dropped, 80u);
+    auto lines = drain(session);
+    const size_t delivered = lines.size() - 1;
+    EXPECT_EQ(delivered + dropped, 100u);
+
+    offer(session, readings(101, 1));
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0]["class"], "DROPPED");
+    EXPECT_EQ(lines[0]["count"], dropped);
+    EXPECT_EQ(lines[1]["seq"], 101);
+}
+
+TEST(ClientSession, ErrorsForBadCommandsAndCarriesOn) {
+    ClientSession session({.queueLimitBytes = 4096, .maxLineBytes = 64}, kInfo);
+    drain(session);
+    session.receive("garbage\n{\"cmd\":\"nope\"}\n", kInfo);
+    session.receive(std::string(1000, 'x'), kInfo);
+    session.receive("\n{\"cmd\":\"ping\",\"id\":3}\r\n\n", kInfo);
+    const auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 4u);
+    EXPECT_EQ(lines[0]["code"], "bad-json");
+    EXPECT_EQ(lines[1]["code"], "unknown-command");
+    EXPECT_EQ(lines[2]["code"], "line-too-long");
+    EXPECT_EQ(lines[3]["class"], "PONG");
+    EXPECT_EQ(lines[3]["id"], 3);
+    EXPECT_FALSE(session.overflowed());
+}
+
+TEST(ClientSession, AClientThatNeverReadsItsRepliesOverflows) {
+    ClientSession session({.queueLimitBytes = 1024, .maxLineBytes = 4096}, kInfo);
+    std::string pings;
+    for (int i = 0; i < 100; ++i)
+        pings += "{\"cmd\":\"hello\"}\n";
+    for (int i = 0; i < 1000 && !session.overflowed(); ++i)
+        session.receive(pings, kInfo);
+    EXPECT_TRUE(session.overflowed());
+    EXPECT_LE(session.pendingBytes(), 1024 + ClientSession::kControlReserve);
+}
+
+TEST(ClientSession, AnnouncesCalibrationAndRateChanges) {
+    ClientSession session({}, kInfo);
+    session.receive("{\"cmd\":\"watch\",\"rate_hz\":100}\n", kInfo);
+    drain(session);
+    StreamInfo recalibrated = kInfo;
+    recalibrated.calibrationId = "cal-2";
+    session.infoChanged(kInfo, recalibrated);
+    StreamInfo slower = recalibrated;
+    slower.rateHz = 200;
+    session.infoChanged(recalibrated, slower);
+    const auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0]["class"], "CALIBRATION");
+    EXPECT_EQ(lines[0]["calibration_id"], "cal-2");
+    EXPECT_EQ(lines[1]["class"], "DEVICE");
+    EXPECT_EQ(lines[1]["rate_hz"], 200);
+    EXPECT_EQ(session.view().decimation, 2u);
+}
+
+TEST(ClientSession, SwitchesToBinaryAfterTheWatchReply) {
+    ClientSession session({}, kInfo);
+    drain(session);
+    session.receive("{\"cmd\":\"watch\",\"format\":\"binary\"}\n{\"cmd\":\"ping\"}\n", kInfo);
+    offer(session, readings(5, 2));
+    std::string bytes(session.pending());
+    const size_t nl = bytes.find('\n');
+    ASSERT_NE(nl, std::string::npos);
+    EXPECT_EQ(nlohmann::json::parse(bytes.substr(0, nl))["class"], "WATCH");
+    std::string_view rest = std::string_view(bytes).substr(nl + 1);
+    // A PONG text record, then two ACCEL records.
+    ASSERT_GE(rest.size(), 8u);
+    EXPECT_EQ(rest[3], char(binary::RecordType::Text));
+    const size_t textLength = uint8_t(rest[4]) | uint8_t(rest[5]) << 8;
+    EXPECT_EQ(rest.substr(8, textLength - 8), R"({"class":"PONG"})");
+    rest.remove_prefix(textLength);
+    ASSERT_EQ(rest.size(), 2 * binary::kAccelSize);
+    EXPECT_EQ(rest[3], char(binary::RecordType::Accel));
+    EXPECT_EQ(uint8_t(rest[8]), 5);
+    EXPECT_EQ(uint8_t(rest[binary::kAccelSize + 8]), 6);
+}
+
+TEST(ClientSession, DisabledWatchSendsNoReadings) {
+    ClientSession session({}, kInfo);
+    session.receive("{\"cmd\":\"watch\",\"enable\":false}\n", kInfo);
+    drain(session);
+    offer(session, readings(1, 10));
+    EXPECT_EQ(session.pendingBytes(), 0u);
+}
+
+TEST(EncodedBatch, EncodesEachReadingOncePerFormatWhateverTheClientCount) {
+    std::vector<ClientSession> sessions;
+    for (int i = 0; i < 10; ++i)
+        sessions.emplace_back(SessionLimits{}, kInfo);
+    sessions[0].receive("{\"cmd\":\"watch\",\"format\":\"binary\"}\n", kInfo);
+    const auto batch = readings(1, 5);
+    EncodedBatch encoded;
+    encoded.reset(batch);
+    for (auto& session : sessions)
+        session.offer(encoded);
+    EXPECT_EQ(encoded.recordsEncoded(), 10u); // 5 as JSON, 5 as binary
+}
+
+} // namespace
+} // namespace accel::stream

@@ -1,0 +1,201 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <clocale>
+#include <cstring>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "stream/protocol.h"
+
+namespace accel::stream {
+namespace {
+
+Reading sampleReading() {
+    Reading r;
+    r.seq = 42;
+    r.timestampNs = 1700000000123456789;
+    r.corrected = {0.0123456789, -9.80665, 0.5};
+    r.raw = {0.01196, -9.81032, 0.598};
+    r.counts = {20, -16405, 1000};
+    return r;
+}
+
+TEST(Protocol, AccelJsonIsOneCompactLine) {
+    std::string out;
+    appendAccelJson(out, sampleReading(), false);
+    EXPECT_EQ(out, R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
+                   R"("x":0.012346,"y":-9.80665,"z":0.5})"
+                   "\n");
+}
+
+TEST(Protocol, AccelJsonRawAddsUncorrectedValuesAndCounts) {
+    std::string out;
+    appendAccelJson(out, sampleReading(), true);
+    const auto json = nlohmann::json::parse(out);
+    EXPECT_EQ(json["raw_x"], 0.01196);
+    EXPECT_EQ(json["raw_y"], -9.81032);
+    EXPECT_EQ(json["raw_z"], 0.598);
+    EXPECT_EQ(json["counts"], nlohmann::json::array({20, -16405, 1000}));
+    EXPECT_EQ(json["x"], 0.012346);
+}
+
+TEST(Protocol, AccelJsonIgnoresACommaDecimalLocale) {
+    const std::string saved = std::setlocale(LC_ALL, nullptr);
+    ASSERT_NE(std::setlocale(LC_ALL, "de_DE.UTF-8"), nullptr) << "locales-all is needed";
+    std::string out;
+    appendAccelJson(out, sampleReading(), true);
+    const std::string hello = helloJson({"mpu6050", 12.5, true, "abc"}, {});
+    std::setlocale(LC_ALL, saved.c_str());
+    EXPECT_NE(out.find(R"("y":-9.80665)"), std::string::npos) << out;
+    EXPECT_NE(hello.find(R"("rate_hz":12.5)"), std::string::npos) << hello;
+}
+
+TEST(Protocol, NegativeZeroAndNonFiniteStayValidJson) {
+    Reading r;
+    r.corrected = {-1e-9, std::nan(""), 1.0};
+    std::string out;
+    appendAccelJson(out, r, false);
+    EXPECT_NE(out.find(R"("x":0,"y":null,"z":1)"), std::string::npos) << out;
+    EXPECT_FALSE(nlohmann::json::parse(out, nullptr, false).is_discarded());
+}
+
+uint16_t u16(const std::string& s, size_t at) {
+    return uint16_t(uint8_t(s[at]) | uint8_t(s[at + 1]) << 8);
+}
+uint64_t u64(const std::string& s, size_t at) {
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; --i)
+        v = v << 8 | uint8_t(s[at + i]);
+    return v;
+}
+float f32(const std::string& s, size_t at) {
+    uint32_t v = 0;
+    for (int i = 3; i >= 0; --i)
+        v = v << 8 | uint8_t(s[at + i]);
+    float f;
+    std::memcpy(&f, &v, 4);
+    return f;
+}
+
+TEST(Protocol, BinaryAccelRecordLayout) {
+    std::string out;
+    appendAccelBinary(out, sampleReading(), false);
+    ASSERT_EQ(out.size(), binary::kAccelSize);
+    EXPECT_EQ(out.substr(0, 2), "AC");
+    EXPECT_EQ(out[2], 1);
+    EXPECT_EQ(out[3], 1);
+    EXPECT_EQ(u16(out, 4), binary::kAccelSize);
+    EXPECT_EQ(u16(out, 6), 0);
+    EXPECT_EQ(u64(out, 8), 42u);
+    EXPECT_EQ(int64_t(u64(out, 16)), 1700000000123456789);
+    EXPECT_EQ(f32(out, 24), 0.0123456789f);
+    EXPECT_EQ(f32(out, 28), -9.80665f);
+    EXPECT_EQ(f32(out, 32), 0.5f);
+}
+
+TEST(Protocol, BinaryAccelRawRecordLayout) {
+    std::string out;
+    appendAccelBinary(out, sampleReading(), true);
+    ASSERT_EQ(out.size(), binary::kAccelRawSize);
+    EXPECT_EQ(out[3], 2);
+    EXPECT_EQ(u16(out, 4), binary::kAccelRawSize);
+    EXPECT_EQ(f32(out, 36), 0.01196f);
+    EXPECT_EQ(f32(out, 40), -9.81032f);
+    EXPECT_EQ(f32(out, 44), 0.598f);
+    EXPECT_EQ(int16_t(u16(out, 48)), 20);
+    EXPECT_EQ(int16_t(u16(out, 50)), -16405);
+    EXPECT_EQ(int16_t(u16(out, 52)), 1000);
+    EXPECT_EQ(u16(out, 54), 0);
+}
+
+TEST(Protocol, ControlMessagesAreFramedPerFormat) {
+    std::string line, record;
+    appendControl(line, WireFormat::Json, droppedJson(7));
+    appendControl(record, WireFormat::Binary, droppedJson(7));
+    EXPECT_EQ(line, "{\"class\":\"DROPPED\",\"count\":7}\n");
+    EXPECT_EQ(record.substr(0, 4), std::string("AC\x01\x03", 4));
+    EXPECT_EQ(u16(record, 4), record.size());
+    EXPECT_EQ(record.substr(8), "{\"class\":\"DROPPED\",\"count\":7}");
+}
+
+TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
+    const auto hello = nlohmann::json::parse(helloJson({"mpu6050", 50, true, "2026-01-01"}, {}));
+    EXPECT_EQ(hello["class"], "HELLO");
+    EXPECT_EQ(hello["proto"], 1);
+    EXPECT_EQ(hello["device"], "mpu6050");
+    EXPECT_EQ(hello["rate_hz"], 50);
+    EXPECT_EQ(hello["units"], "m/s^2");
+    EXPECT_EQ(hello["calibrated"], true);
+    EXPECT_EQ(hello["calibration_id"], "2026-01-01");
+    EXPECT_EQ(hello["format"], "json");
+    const auto uncalibrated = nlohmann::json::parse(helloJson({"mpu6050", 50, false, ""}, {}));
+    EXPECT_TRUE(uncalibrated["calibration_id"].is_null());
+}
+
+TEST(Protocol, ErrorEscapesWhateverTheClientSent) {
+    const std::string text = errorJson("bad-json", std::string("a\"b\xff\n", 5));
+    const auto json = nlohmann::json::parse(text, nullptr, false);
+    ASSERT_FALSE(json.is_discarded()) << text;
+    EXPECT_EQ(json["class"], "ERROR");
+    EXPECT_EQ(json["code"], "bad-json");
+    EXPECT_EQ(text.find('\n'), std::string::npos);
+}
+
+TEST(Protocol, ParsesWatch) {
+    auto command = parseCommand(R"({"cmd":"watch","rate_hz":10,"raw":true,"format":"binary"})");
+    ASSERT_TRUE(command);
+    const auto& watch = std::get<WatchCommand>(*command);
+    EXPECT_EQ(watch.rateHz, 10.0);
+    EXPECT_EQ(watch.raw, true);
+    EXPECT_EQ(watch.format, WireFormat::Binary);
+    EXPECT_FALSE(watch.enable);
+}
+
+TEST(Protocol, IgnoresUnknownKeysForNewerClients) {
+    auto command = parseCommand(R"({"cmd":"watch","future":[1,2],"enable":false})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(std::get<WatchCommand>(*command).enable, false);
+}
+
+TEST(Protocol, PingEchoesItsId) {
+    auto command = parseCommand(R"({"cmd":"ping","id":"x1"})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(pongJson(std::get<PingCommand>(*command).idJson), R"({"class":"PONG","id":"x1"})");
+    EXPECT_EQ(pongJson(""), R"({"class":"PONG"})");
+    EXPECT_TRUE(std::holds_alternative<HelloCommand>(*parseCommand(R"({"cmd":"hello"})")));
+}
+
+TEST(Protocol, RejectsMalformedCommandsWithACode) {
+    const std::pair<const char*, const char*> cases[] = {
+        {"garbage", "bad-json"},
+        {R"({"cmd":"watch")", "bad-json"},
+        {"[1,2]", "bad-json"},
+        {R"({"command":"watch"})", "bad-command"},
+        {R"({"cmd":7})", "bad-command"},
+        {R"({"cmd":"fly"})", "unknown-command"},
+        {R"({"cmd":"watch","rate_hz":-1})", "bad-argument"},
+        {R"({"cmd":"watch","rate_hz":"10"})", "bad-argument"},
+        {R"({"cmd":"watch","raw":1})", "bad-argument"},
+        {R"({"cmd":"watch","format":"xml"})", "bad-argument"},
+        {R"({"cmd":"ping","id":{}})", "bad-argument"},
+    };
+    for (const auto& [line, code] : cases) {
+        auto command = parseCommand(line);
+        ASSERT_FALSE(command) << line;
+        EXPECT_EQ(command.error().code, code) << line;
+        EXPECT_FALSE(command.error().message.empty());
+    }
+}
+
+TEST(Protocol, DecimationRoundsToTheNearestDivisor) {
+    EXPECT_EQ(decimationFor(1000, 10), 100u);
+    EXPECT_EQ(decimationFor(50, 10), 5u);
+    EXPECT_EQ(decimationFor(50, 15), 3u);
+    EXPECT_EQ(decimationFor(50, 50), 1u);
+    EXPECT_EQ(decimationFor(50, 200), 1u);
+    EXPECT_EQ(decimationFor(50, 0), 1u);
+    EXPECT_EQ(decimationFor(0, 10), 1u);
+}
+
+} // namespace
+} // namespace accel::stream
