@@ -11,3 +11,16 @@ test('store-daemon-config',
         dependencies: [store_dep, gtest_dep],
         cpp_args: ['-DACCELCAL_SOURCE_ROOT="@0@"'.format(meson.project_source_root())]),
     suite: 'unit', env: store_test_env)
+
+# Save on a read-only and on a full store directory: real tmpfs mounts in a
+# private mount namespace (a user namespace too when not root).
+gtest_nomain_dep = dependency('gtest', main: false)
+test('store-faults',
+    executable('store_faults_test', 'store_faults_test.cpp', 'mount_namespace.cpp',
+        dependencies: [store_dep, gtest_nomain_dep]),
+    suite: 'unit', env: store_test_env)
+
+test('store-crash-consistency',
+    executable('crash_consistency_test', 'crash_consistency_test.cpp',
+        dependencies: [store_dep, gtest_dep]),
+    suite: 'unit', env: store_test_env, timeout: 120)
