@@ -1,0 +1,44 @@
+# The real, unmodified inv_mpu6050 driver on Debian's stock kernel under QEMU,
+# with the project's emulated MPU6050 i2c chip module (docs/kernel-rig.md).
+# Suite 'kernel'.  Each test boots the guest once (about 15 s under TCG).
+kernel_rig = get_option('kernel-rig')
+if kernel_rig.disabled()
+    subdir_done()
+endif
+
+run_rig = find_program('run-rig.sh')
+kernel_version = run_command('kernel-version.sh', check: false)
+rig_depends = []
+rig_env = environment()
+rig_env.set('ACCELCAL_SOURCE_DIR', meson.project_source_root())
+rig_env.set('ACCELCAL_BUILD_DIR', meson.project_build_root())
+rig_env.set('PYTHONDONTWRITEBYTECODE', '1')
+
+if kernel_version.returncode() == 0
+    chip_module = custom_target('mpu6050_chip.ko',
+        input: files('mpu6050_chip/mpu6050_chip.c', 'mpu6050_chip/Kbuild'),
+        output: 'mpu6050_chip.ko',
+        command: [files('build-module.sh'), kernel_version.stdout().strip(),
+                  meson.current_source_dir() / 'mpu6050_chip', '@OUTPUT@'],
+        build_by_default: true)
+    rig_depends += chip_module
+    rig_env.set('ACCELCAL_CHIP_MODULE', chip_module.full_path())
+elif kernel_rig.enabled()
+    error('kernel-rig: ' + kernel_version.stderr().strip())
+else
+    # The test still runs, and says why it skips.
+    message('kernel rig: ' + kernel_version.stderr().strip())
+endif
+
+rig_work = meson.current_build_dir() / 'rig'
+# The guest's PATH is /bin:/sbin: Debian's python3, not a developer's pyenv
+# shim (whose bash start-up alone takes seconds under emulation).
+guest_tests = ['python3', meson.current_source_dir() / 'guest' / 'rig_test.py']
+
+test('kernel-driver', run_rig,
+    args: ['--work', rig_work, '--name', 'driver', '--',
+           guest_tests + ['test_driver']],
+    env: rig_env,
+    depends: rig_depends,
+    suite: 'kernel',
+    timeout: 240)

@@ -1,0 +1,101 @@
+#!/bin/bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+#
+# Boot Debian's stock kernel under QEMU (software emulation) and run COMMAND
+# in the guest, chrooted into the host's / (shared read-only over 9p) with the
+# guest's own /proc, /sys, /dev and an empty /tmp and /run.  The exit status is
+# COMMAND's, as the guest reports it on the serial console.  Every variable
+# ACCELCAL_* of the caller's environment is passed to COMMAND.
+#
+# usage: run-rig.sh [--work DIR] [--name NAME] [--timeout SECONDS] -- COMMAND [ARG...]
+#
+# DIR (default ~/.cache/accelcal-kernel-rig) caches the vmlinux and the
+# initramfs and keeps the console log NAME.log; it must not be under /tmp or
+# /run, which the guest replaces.  Exit status 77 (skip) only when QEMU or
+# the Debian kernel are missing.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+work=${XDG_CACHE_HOME:-$HOME/.cache}/accelcal-kernel-rig
+name=job
+timeout=150
+
+usage() { sed -n 's/^# usage: //p' "$0" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --work) work=$2; shift 2 ;;
+    --name) name=$2; shift 2 ;;
+    --timeout) timeout=$2; shift 2 ;;
+    --) shift; break ;;
+    *) usage ;;
+    esac
+done
+[ $# -gt 0 ] || usage
+
+skip() {
+    echo "kernel rig: SKIPPED, $*" >&2
+    exit 77
+}
+command -v qemu-system-x86_64 >/dev/null ||
+    skip "qemu-system-x86_64 is not installed (apt-get install qemu-system-x86)"
+version=$("$here/kernel-version.sh") ||
+    skip "no bootable Debian kernel (apt-get install linux-image-amd64 linux-headers-amd64)"
+
+mkdir -p "$work"
+work=$(cd "$work" && pwd)
+case "$work/" in
+/tmp/* | /run/*) echo "run-rig: --work $work is hidden from the guest" >&2; exit 2 ;;
+esac
+
+# Shared by concurrent runs: prepare the boot files under a lock.
+vmlinux=$work/vmlinux-$version
+initramfs=$work/initramfs-$version.cpio
+(
+    flock 9
+    if [ ! "$vmlinux" -nt "/boot/vmlinuz-$version" ]; then
+        python3 "$here/extract-vmlinux.py" "/boot/vmlinuz-$version" "$vmlinux"
+    fi
+    if [ ! "$initramfs" -nt "$here/guest-init.sh" ] ||
+        [ ! "$initramfs" -nt "$here/make-initramfs.sh" ]; then
+        "$here/make-initramfs.sh" "$version" "$initramfs"
+    fi
+) 9>"$work/.lock"
+
+job=$work/$name.job
+log=$work/$name.log
+{
+    echo "# Written by run-rig.sh; run in the guest by guest-init.sh."
+    printf 'cd %q || exit 1\n' "$PWD"
+    env | sed -n 's/^\(ACCELCAL_[A-Za-z0-9_]*\)=.*/\1/p' | while read -r var; do
+        printf 'export %s=%q\n' "$var" "${!var}"
+    done
+    printf 'exec'
+    printf ' %q' "$@"
+    printf '\n'
+} >"$job"
+
+# -nodefaults: no VGA, NIC or floppy to probe.  PVH entry of the ELF vmlinux.
+# 8250.nr_uarts=1 and the i8042 options skip probing absent hardware.
+started=$(date +%s.%N)
+rc=0
+timeout -k 5 "$timeout" qemu-system-x86_64 \
+    -nodefaults -no-user-config -machine pc,accel=tcg -m 768 -smp 1 \
+    -display none -serial stdio -no-reboot \
+    -kernel "$vmlinux" -initrd "$initramfs" \
+    -append "console=ttyS0 quiet panic=-1 8250.nr_uarts=1 i8042.noaux i8042.nokbd accelcal.job=$job" \
+    -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap \
+    </dev/null 2>&1 | tr -d '\r' | tee "$log" || rc=$?
+elapsed=$(echo "$(date +%s.%N) - $started" | bc)
+
+status=$(sed -n 's/^ACCELCAL-RIG: exit \([0-9]*\)$/\1/p' "$log" | tail -n 1)
+if [ -z "$status" ]; then
+    if [ "$rc" = 124 ]; then
+        echo "kernel rig: FAILED, the guest did not finish within ${timeout}s" >&2
+    else
+        echo "kernel rig: FAILED, the guest reported no result (QEMU status $rc)" >&2
+    fi
+    exit 1
+fi
+printf 'kernel rig: guest exit %s after %.1fs (kernel %s, log %s)\n' \
+    "$status" "$elapsed" "$version" "$log" >&2
+exit "$status"
