@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "base/result.h"
+#include "fit/design.h"
 #include "fit/model.h"
 
 namespace accel {
@@ -21,7 +22,7 @@ struct FitOptions {
     bool leaveOneOut = true;
     // Designs whose normalised Jacobian is worse conditioned than this are
     // rejected: the data would not determine all nine parameters.
-    double maxConditioning = 1e4;
+    double maxConditioning = kMaxDesignConditioning;
 };
 
 struct FitResult {

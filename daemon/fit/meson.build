@@ -1,12 +1,20 @@
 # The calibration model and its fit: pure maths on Eigen, no I/O.
 fit_sources = files(
+    'design.cpp',
+    'ellipsoid_start.cpp',
+    'fit.cpp',
     'gravity.cpp',
+    'leave_one_out.cpp',
+    'levenberg_marquardt.cpp',
     'model.cpp',
+    'plausibility.cpp',
+    'residual.cpp',
+    'six_position.cpp',
 )
 
 fit_lib = static_library('accel_fit', fit_sources,
     include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, eigen_dep])
+    dependencies: [base_dep, eigen_dep, fmt_dep])
 
 fit_dep = declare_dependency(
     link_with: fit_lib,

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <span>
+
+#include "fit/model.h"
+
+namespace accel::fit {
+
+struct RefineOptions {
+    int maxIterations = 50;
+    double tolerance = 1.6e-6;
+};
+
+struct RefineResult {
+    CalibrationModel model; // the last iterate (S not yet made positive definite)
+    int iterations = 0;     // Gauss-Newton steps computed
+    bool converged = false;
+};
+
+/*
+ * Minimises sum_k r_k^2 (see residual.h) from a start, on normalised
+ * readings u_k (internal to daemon/fit).
+ *
+ * Each iteration solves the Gauss-Newton equations J^T J dx = -J^T r, the
+ * paper's Eq. 7 with H ~ J^T J, and takes x + alpha dx with alpha from a
+ * backtracking (Armijo) line search, the paper's damping coefficient.  Only
+ * when no alpha >= 1/16 decreases the cost does it add Levenberg-Marquardt
+ * damping mu diag(J^T J), raised tenfold until a step is accepted and
+ * lowered again after success; on a well-posed problem mu stays zero and the
+ * iteration is plain Gauss-Newton with its quadratic convergence.
+ *
+ * Stop rule: the paper's Eq. 9 divides by the parameter, which fails for the
+ * offsets and cross terms that are near zero (pitfall 7).  Here the step
+ * must satisfy |dx_l| < tolerance (|x_l| + 1) for every l, in normalised
+ * units: relative for the scale factors (~1), absolute for the rest.
+ */
+RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
+                    const RefineOptions& options);
+
+} // namespace accel::fit

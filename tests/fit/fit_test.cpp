@@ -1,0 +1,259 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <vector>
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include "fit/ellipsoid_start.h"
+#include "fit/fit.h"
+#include "fit/levenberg_marquardt.h"
+#include "support/pose_designs.h"
+#include "support/simulated_mpu6050.h"
+
+namespace accel {
+namespace {
+
+using test::nominalDesign;
+
+constexpr double kLocalG = 9.7915; // deliberately not 9.80665
+
+// A sensor at the edge of the datasheet: 3 % scale, 2 % cross-axis, 50 mg offset.
+CalibrationModel edgeOfDatasheet() {
+    CalibrationModel truth;
+    truth.S << 1.03, 0.02, -0.015, //
+        0.02, 0.97, 0.01,          //
+        -0.015, 0.01, 1.025;
+    truth.O = Vec3(0.49, -0.3, 0.2);
+    return truth;
+}
+
+// Exact readings V = S^-1 f + O of a sensor whose calibration is truth.
+std::vector<Vec3> exactReadings(const CalibrationModel& truth, const std::vector<Vec3>& directions,
+                                double g) {
+    std::vector<Vec3> readings;
+    const Mat3 inverse = truth.S.inverse();
+    for (const Vec3& d : directions)
+        readings.push_back(inverse * (d.normalized() * g) + truth.O);
+    return readings;
+}
+
+FitOptions localOptions() {
+    FitOptions options;
+    options.gravity = kLocalG;
+    return options;
+}
+
+TEST(Fit, RecoversTheModelExactlyWhenDataIsNoiseFree) {
+    const CalibrationModel truth = edgeOfDatasheet();
+    for (const unsigned count : {9u, 12u, 18u}) {
+        const auto readings = exactReadings(truth, nominalDesign(count), kLocalG);
+        const auto result = fitCalibration(readings, localOptions());
+        ASSERT_TRUE(result) << result.error().message;
+        EXPECT_TRUE(result->converged);
+        EXPECT_LT((result->model.S - truth.S).cwiseAbs().maxCoeff(), 1e-12) << count << " poses";
+        EXPECT_LT((result->model.O - truth.O).cwiseAbs().maxCoeff(), 1e-11) << count << " poses";
+        EXPECT_LT(result->residualRms, 1e-12);
+        EXPECT_EQ(result->residuals.size(), count);
+        EXPECT_GT(result->conditioning, 1);
+        EXPECT_LT(result->conditioning, 10);
+    }
+}
+
+TEST(Fit, ConvergesFromTheNominalStartInAFewGaussNewtonSteps) {
+    const CalibrationModel truth = edgeOfDatasheet();
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, nominalDesign(9), kLocalG))
+        u.push_back(v / kLocalG);
+
+    const fit::RefineResult fromNominal = fit::refine(u, CalibrationModel{}, {50, 1.6e-6});
+    ASSERT_TRUE(fromNominal.converged);
+    std::printf("[ figures  ] iterations from the nominal start: %d\n", fromNominal.iterations);
+    EXPECT_LE(fromNominal.iterations, 6);
+    EXPECT_LT((fromNominal.model.S - truth.S).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((fromNominal.model.O * kLocalG - truth.O).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+TEST(Fit, ConvergesInOneStepFromTheEllipsoidStartWhenNinePosesAreExact) {
+    const CalibrationModel truth = edgeOfDatasheet();
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, nominalDesign(9), kLocalG))
+        u.push_back(v / kLocalG);
+
+    // Nine points determine the quadric: the closed form is the solution.
+    const auto start = fit::ellipsoidStart(u);
+    ASSERT_TRUE(start);
+    EXPECT_LT((start->S - truth.S).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((start->O * kLocalG - truth.O).cwiseAbs().maxCoeff(), 1e-8);
+
+    const fit::RefineResult refined = fit::refine(u, *start, {50, 1.6e-6});
+    ASSERT_TRUE(refined.converged);
+    std::printf("[ figures  ] iterations from the ellipsoid start: %d\n", refined.iterations);
+    EXPECT_LE(refined.iterations, 2);
+}
+
+TEST(Fit, EllipsoidStartFallsBackWhenPointsAreCoplanar) {
+    // A circle in the x-y plane lies on infinitely many quadrics.
+    std::vector<Vec3> u;
+    for (int k = 0; k < 12; ++k)
+        u.emplace_back(std::cos(k * 0.5), std::sin(k * 0.5), 0);
+    EXPECT_FALSE(fit::ellipsoidStart(u));
+}
+
+TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {
+    /*
+     * An ideal sensor: O = 0 and no cross terms.  The paper's Eq. 9 divides
+     * each step by the mean of the parameter's last two values, which is 0
+     * (or rounding noise) for six of the nine here, so it never fires.
+     */
+    const CalibrationModel ideal;
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(ideal, nominalDesign(9), kLocalG))
+        u.push_back(v / kLocalG);
+
+    CalibrationModel start;
+    start.S = Vec3(1.02, 0.98, 1.01).asDiagonal();
+    start.O = Vec3(0.01, -0.01, 0.005);
+    const fit::RefineResult refined = fit::refine(u, start, {50, 1.6e-6});
+    EXPECT_TRUE(refined.converged);
+    EXPECT_LE(refined.iterations, 6);
+    EXPECT_LT(refined.model.O.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((refined.model.S - Mat3::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Fit, ReportsNotConvergedWhenTheIterationCapIsReached) {
+    const auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG);
+    std::vector<Vec3> u;
+    for (const Vec3& v : readings)
+        u.push_back(v / kLocalG);
+    const fit::RefineResult capped = fit::refine(u, CalibrationModel{}, {1, 1.6e-6});
+    EXPECT_FALSE(capped.converged);
+    EXPECT_EQ(capped.iterations, 1);
+}
+
+TEST(Fit, ReturnsPositiveDefiniteSWhenTheIterationLandsOnMinusS) {
+    // -S fits exactly as well (pitfall 3): the iteration started at -I stays there.
+    const CalibrationModel truth = edgeOfDatasheet();
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, nominalDesign(12), kLocalG))
+        u.push_back(v / kLocalG);
+    CalibrationModel mirrored;
+    mirrored.S = -Mat3::Identity();
+    const fit::RefineResult refined = fit::refine(u, mirrored, {50, 1.6e-6});
+    ASSERT_TRUE(refined.converged);
+    EXPECT_LT((refined.model.S + truth.S).cwiseAbs().maxCoeff(), 1e-10); // it found -S
+
+    // The public fit never returns it, whatever the iteration does.
+    const auto result =
+        fitCalibration(exactReadings(truth, nominalDesign(12), kLocalG), localOptions());
+    ASSERT_TRUE(result);
+    EXPECT_TRUE(isSymmetricPositiveDefinite(result->model.S));
+    EXPECT_LT((result->model.S - truth.S).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Fit, RejectsFewerThanNinePoses) {
+    auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG);
+    readings.pop_back();
+    const auto result = fitCalibration(readings, localOptions());
+    ASSERT_FALSE(result);
+    EXPECT_EQ(result.error().code, -EINVAL);
+    EXPECT_NE(result.error().message.find("nine"), std::string::npos) << result.error().message;
+}
+
+TEST(Fit, RejectsTiltsThatAllLieInOnePlane) {
+    std::vector<Vec3> directions = test::sixFaces();
+    directions.emplace_back(0.8, 0.6, 0);
+    directions.emplace_back(-0.6, 0.8, 0);
+    directions.emplace_back(0.6, -0.8, 0);
+    const auto result =
+        fitCalibration(exactReadings(edgeOfDatasheet(), directions, kLocalG), localOptions());
+    ASSERT_FALSE(result);
+    EXPECT_EQ(result.error().code, -EINVAL);
+    EXPECT_NE(result.error().message.find("conditioning"), std::string::npos);
+}
+
+TEST(Fit, RejectsADesignWithoutTilts) {
+    std::vector<Vec3> directions = test::sixFaces();
+    for (const Vec3& face : test::sixFaces()) {
+        if (directions.size() < 9)
+            directions.push_back(face); // repeats of faces add no information
+    }
+    const auto result =
+        fitCalibration(exactReadings(edgeOfDatasheet(), directions, kLocalG), localOptions());
+    ASSERT_FALSE(result);
+    EXPECT_EQ(result.error().code, -EINVAL);
+}
+
+TEST(Fit, RejectsNonFiniteReadingsNamingThePose) {
+    auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG);
+    readings[4].y() = std::numeric_limits<double>::quiet_NaN();
+    const auto result = fitCalibration(readings, localOptions());
+    ASSERT_FALSE(result);
+    EXPECT_EQ(result.error().code, -EINVAL);
+    EXPECT_NE(result.error().message.find("pose 5"), std::string::npos) << result.error().message;
+}
+
+TEST(Fit, RejectsNonPositiveGravity) {
+    FitOptions options = localOptions();
+    options.gravity = 0;
+    EXPECT_FALSE(
+        fitCalibration(exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG), options));
+}
+
+TEST(Fit, OmitsLeaveOneOutWithNinePoses) {
+    const auto result =
+        fitCalibration(exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG), localOptions());
+    ASSERT_TRUE(result);
+    EXPECT_FALSE(result->leaveOneOutRms);
+    EXPECT_FALSE(result->leaveOneOutMax);
+}
+
+TEST(Fit, LeaveOneOutFindsTheOnePoseThatDisagrees) {
+    // Twelve exact poses but one is 5 mg off: the fit's own residual hides
+    // part of it; predicting that pose from the other eleven shows all of it.
+    auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(12), kLocalG);
+    const double error = 5 * 9.80665e-3;
+    readings[7] += readings[7].normalized() * error;
+    const auto result = fitCalibration(readings, localOptions());
+    ASSERT_TRUE(result) << result.error().message;
+    ASSERT_TRUE(result->leaveOneOutRms && result->leaveOneOutMax);
+    EXPECT_LT(std::abs(result->residuals[7]), error);
+    // The others predict it to within the sensor's scale spread (a few %).
+    EXPECT_NEAR(*result->leaveOneOutMax, error, 0.1 * error);
+    EXPECT_GT(*result->leaveOneOutRms, result->residualRms);
+}
+
+TEST(Fit, LeaveOneOutIsZeroWhenAllPosesAgree) {
+    const auto result = fitCalibration(exactReadings(edgeOfDatasheet(), nominalDesign(18), kLocalG),
+                                       localOptions());
+    ASSERT_TRUE(result);
+    ASSERT_TRUE(result->leaveOneOutMax);
+    EXPECT_LT(*result->leaveOneOutMax, 1e-10);
+}
+
+TEST(Fit, SkipsLeaveOneOutWhenAskedTo) {
+    FitOptions options = localOptions();
+    options.leaveOneOut = false;
+    const auto result =
+        fitCalibration(exactReadings(edgeOfDatasheet(), nominalDesign(18), kLocalG), options);
+    ASSERT_TRUE(result);
+    EXPECT_FALSE(result->leaveOneOutRms);
+}
+
+TEST(Fit, IgnoresPoseOrder) {
+    // Labels and order carry no information the fit may use.
+    auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(12), kLocalG);
+    readings[3] += Vec3(0.003, -0.002, 0.001);
+    const auto forward = fitCalibration(readings, localOptions());
+    std::reverse(readings.begin(), readings.end());
+    const auto backward = fitCalibration(readings, localOptions());
+    ASSERT_TRUE(forward && backward);
+    EXPECT_LT((forward->model.S - backward->model.S).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((forward->model.O - backward->model.O).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+} // namespace
+} // namespace accel

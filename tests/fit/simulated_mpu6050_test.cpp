@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// Tests of the shared simulated sensor: the other areas' tests rely on it.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "support/held_out.h"
+#include "support/pose_designs.h"
+#include "support/simulated_mpu6050.h"
+
+namespace accel::test {
+namespace {
+
+TEST(Fit, SimulatedSensorTruthMapsReadingsBackToGravity) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 7});
+    const CalibrationModel truth = sensor.truth();
+    for (const Vec3& d : randomOrientations(20, 3)) {
+        const Vec3 reading = sensor.expectedReading(d * 9.80665);
+        EXPECT_NEAR(truth.correct(reading).norm(), 9.80665, 1e-12);
+    }
+    EXPECT_NEAR(heldOutError(truth, sensor, randomOrientations(50, 4)).maxMg, 0, 1e-9);
+}
+
+TEST(Fit, SimulatedSensorStaysWithinTheDatasheet) {
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        SimulatedMpu6050 sensor(SensorOptions{.seed = seed});
+        const Mat3& k = sensor.sensitivity();
+        for (int i = 0; i < 3; ++i) {
+            EXPECT_LE(std::abs(k(i, i) - 1), 0.03);
+            EXPECT_LE(std::abs(sensor.offset()[i]), 0.050 * 9.80665);
+            for (int j = 0; j < 3; ++j) {
+                if (i != j) {
+                    EXPECT_LE(std::abs(k(i, j)), 0.02);
+                }
+            }
+        }
+    }
+}
+
+TEST(Fit, SimulatedSensorIsReproducibleFromItsSeed) {
+    SimulatedMpu6050 a(SensorOptions::realistic(5));
+    SimulatedMpu6050 b(SensorOptions::realistic(5));
+    const auto sa = a.pose(Vec3::UnitZ(), 1);
+    const auto sb = b.pose(Vec3::UnitZ(), 1);
+    ASSERT_EQ(sa.size(), 50u);
+    for (size_t k = 0; k < sa.size(); ++k)
+        EXPECT_EQ(sa[k].counts, sb[k].counts);
+    SimulatedMpu6050 c(SensorOptions::realistic(6));
+    EXPECT_NE(c.offset(), a.offset());
+}
+
+TEST(Fit, SimulatedSensorQuantisesAtTheDriverScaleWithTheDatasheetNoise) {
+    SensorOptions options;
+    options.seed = 11;
+    SimulatedMpu6050 sensor(options);
+    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 20000);
+    // 1 g reads 9.80665 / 0.000598 = 16399 counts (not 16384) times the sensitivity.
+    const Vec3 mean = meanReading(samples, options.scale);
+    const Vec3 expected = sensor.expectedReading(Vec3(0, 0, 9.80665));
+    EXPECT_LT((mean - expected).cwiseAbs().maxCoeff(), 5 * options.scale);
+
+    // Per-sample noise: 400 ug/sqrt(Hz) x sqrt(21 Hz) = 1.83 mg = 3.0 counts.
+    double sum = 0;
+    for (const Sample& s : samples) {
+        const double d = s.counts[0] - expected.x() / options.scale;
+        sum += d * d;
+    }
+    const double rmsCounts = std::sqrt(sum / static_cast<double>(samples.size()));
+    EXPECT_NEAR(rmsCounts, 400e-6 * 9.80665 * std::sqrt(21.0) / options.scale, 0.15);
+
+    // 50 Hz timestamps.
+    EXPECT_EQ(samples[1].timestampNs - samples[0].timestampNs, 20'000'000);
+}
+
+TEST(Fit, SimulatedSensorSaturatesAtTheInt16Rails) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 2});
+    const auto samples = sensor.samples(Vec3(0, 40, -40), 10); // ~4 g: beyond +-2 g
+    for (const Sample& s : samples) {
+        EXPECT_EQ(s.counts[1], INT16_MAX);
+        EXPECT_EQ(s.counts[2], INT16_MIN);
+    }
+}
+
+TEST(Fit, SimulatedSensorNonlinearityBendsTheResponseByHalfAPercentOfFullScale) {
+    SensorOptions options;
+    options.seed = 3;
+    options.nonlinearityFs = 0.005;
+    SimulatedMpu6050 nonlinear(options);
+    options.nonlinearityFs = 0;
+    SimulatedMpu6050 linear(options);
+    const double fullScale = 2 * 9.80665;
+    const Vec3 f(fullScale, 0, 0);
+    const double bend = nonlinear.expectedReading(f).x() - linear.expectedReading(f).x();
+    // Quadratic term on the sensed value (K f)_x, within the sensitivity spread.
+    EXPECT_NEAR(std::abs(bend), 0.005 * fullScale, 0.005 * fullScale * 0.07);
+}
+
+TEST(Fit, SimulatedSensorPlacesPosesOneDegreeOffWhenAsked) {
+    SensorOptions options;
+    options.seed = 4;
+    options.placementErrorDeg = 1;
+    options.noiseDensityUg = 0;
+    SimulatedMpu6050 sensor(options);
+    const CalibrationModel truth = sensor.truth();
+    const Vec3 reading = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
+    // The corrected reading is the true force up to the (small) rotation of S's
+    // polar decomposition; the direction it lands in is about 1 degree from +z.
+    const Vec3 corrected = truth.correct(reading).normalized();
+    const double angle = std::acos(std::clamp(corrected.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
+    EXPECT_GT(angle, 0.0);
+    EXPECT_LT(angle, 4.0);
+}
+
+TEST(Fit, SimulatedSensorJumpsItsOffsetBetweenPoses) {
+    SensorOptions options;
+    options.seed = 8;
+    options.noiseDensityUg = 0;
+    options.offsetJumpMg = 1;
+    SimulatedMpu6050 sensor(options);
+    const Vec3 first = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
+    const Vec3 second = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
+    const double jumpMg = (first - second).norm() / kMg;
+    EXPECT_GT(jumpMg, 0.1);
+    EXPECT_LT(jumpMg, 2.2); // two jumps of 1 mg, plus quantisation
+}
+
+TEST(Fit, NominalDesignsHaveTheAgreedSizesAndUnitDirections) {
+    for (const unsigned n : {9u, 12u, 18u}) {
+        const auto design = nominalDesign(n);
+        ASSERT_EQ(design.size(), n);
+        for (const Vec3& d : design)
+            EXPECT_NEAR(d.norm(), 1, 1e-12);
+    }
+    EXPECT_TRUE(nominalDesign(7).empty());
+}
+
+} // namespace
+} // namespace accel::test

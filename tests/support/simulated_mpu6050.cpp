@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "support/simulated_mpu6050.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+namespace accel::test {
+
+namespace {
+
+constexpr double kMgPerG = 1000.0;
+constexpr double kStandardG = 9.80665; // datasheet mg and ug are of standard gravity
+
+double uniform(std::mt19937_64& rng, double halfWidth) {
+    return std::uniform_real_distribution<double>(-halfWidth, halfWidth)(rng);
+}
+
+Vec3 randomUnit(std::mt19937_64& rng) {
+    std::normal_distribution<double> normal;
+    Vec3 v;
+    do {
+        v = Vec3(normal(rng), normal(rng), normal(rng));
+    } while (v.norm() < 1e-9);
+    return v.normalized();
+}
+
+} // namespace
+
+SensorOptions SensorOptions::realistic(uint64_t seed) {
+    SensorOptions options;
+    options.seed = seed;
+    options.nonlinearityFs = 0.005;
+    options.placementErrorDeg = 1;
+    options.offsetJumpMg = 1;
+    return options;
+}
+
+SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
+    : options_(options), rng_(options.seed) {
+    // Datasheet: sensitivity tolerance +-3 %, cross-axis +-2 %, board-level offset +-50 mg.
+    sensitivity_ = Mat3::Identity();
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j)
+            sensitivity_(i, j) += uniform(rng_, i == j ? 0.03 : 0.02);
+    }
+    for (int i = 0; i < 3; ++i)
+        offset_[i] = uniform(rng_, 50.0 / kMgPerG * kStandardG);
+
+    /*
+     * The quadratic term k x^2 reaches nonlinearityFs of full scale at full
+     * scale (k F^2 = nonlinearityFs F), with a random sign per axis.  Against
+     * the best straight line over +-F that is half the figure, so 0.005 is a
+     * part in the middle of the datasheet's +-0.5 % band.
+     */
+    const double fullScale = options_.fullScaleG * kStandardG;
+    for (int i = 0; i < 3; ++i) {
+        const double sign = uniform(rng_, 1.0) < 0 ? -1.0 : 1.0;
+        quadratic_[i] = sign * options_.nonlinearityFs / fullScale;
+    }
+}
+
+Vec3 SimulatedMpu6050::drawOffsetJump() {
+    if (options_.offsetJumpMg == 0)
+        return Vec3::Zero();
+    return randomUnit(rng_) * options_.offsetJumpMg / kMgPerG * kStandardG;
+}
+
+Vec3 SimulatedMpu6050::placed(const Vec3& direction) {
+    const Vec3 d = direction.normalized();
+    if (options_.placementErrorDeg == 0)
+        return d;
+    // Tilt by exactly the placement error about a random axis perpendicular to d.
+    const Vec3 axis = d.cross(randomUnit(rng_)).normalized();
+    const double angle = options_.placementErrorDeg * std::numbers::pi / 180.0;
+    return Eigen::AngleAxisd(angle, axis) * d;
+}
+
+Vec3 SimulatedMpu6050::expectedReading(const Vec3& specificForce, const Vec3& offsetJump) const {
+    const Vec3 linear = sensitivity_ * specificForce;
+    return linear + quadratic_.cwiseProduct(linear.cwiseAbs2()) + offset_ + offsetJump;
+}
+
+int16_t SimulatedMpu6050::quantise(double value) const {
+    const double counts = std::round(value / options_.scale);
+    // The ADC saturates at the int16 rails; so does the simulation.
+    return static_cast<int16_t>(std::clamp(counts, double(std::numeric_limits<int16_t>::min()),
+                                           double(std::numeric_limits<int16_t>::max())));
+}
+
+std::vector<Sample> SimulatedMpu6050::samples(const Vec3& specificForce, size_t count) {
+    // Noise RMS = density * sqrt(bandwidth); at 50 Hz with the 21 Hz DLPF
+    // consecutive samples are nearly independent, so white noise is used.
+    const double sigma =
+        options_.noiseDensityUg * 1e-6 * kStandardG * std::sqrt(options_.bandwidthHz);
+    std::normal_distribution<double> noise(0.0, sigma);
+    const Vec3 mean = expectedReading(specificForce, currentJump_);
+    const auto periodNs = static_cast<int64_t>(std::llround(1e9 / options_.rateHz));
+
+    std::vector<Sample> out(count);
+    for (Sample& sample : out) {
+        for (int i = 0; i < 3; ++i)
+            sample.counts[i] = quantise(mean[i] + noise(rng_));
+        sample.timestampNs = timestampNs_;
+        timestampNs_ += periodNs;
+    }
+    return out;
+}
+
+std::vector<Sample> SimulatedMpu6050::pose(const Vec3& direction, double seconds) {
+    const Vec3 force = placed(direction) * options_.gravity;
+    currentJump_ = drawOffsetJump();
+    const auto count = static_cast<size_t>(std::llround(seconds * options_.rateHz));
+    return samples(force, count);
+}
+
+CalibrationModel SimulatedMpu6050::truth() const {
+    const Mat3 inverse = sensitivity_.inverse();
+    const Eigen::SelfAdjointEigenSolver<Mat3> square(inverse.transpose() * inverse);
+    CalibrationModel model;
+    model.S = square.operatorSqrt();
+    model.O = offset_;
+    return model;
+}
+
+Vec3 meanReading(std::span<const Sample> samples, double scale) {
+    Vec3 sum = Vec3::Zero();
+    for (const Sample& sample : samples)
+        sum += Vec3(sample.counts[0], sample.counts[1], sample.counts[2]);
+    return sum * scale / static_cast<double>(std::max<size_t>(samples.size(), 1));
+}
+
+std::vector<Vec3> capturePoseMeans(SimulatedMpu6050& sensor, std::span<const Vec3> directions,
+                                   double seconds) {
+    std::vector<Vec3> means;
+    means.reserve(directions.size());
+    for (const Vec3& direction : directions)
+        means.push_back(meanReading(sensor.pose(direction, seconds), sensor.options().scale));
+    return means;
+}
+
+} // namespace accel::test

@@ -1,0 +1,97 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstdint>
+#include <random>
+#include <span>
+#include <vector>
+
+#include "fit/model.h"
+#include "sensor/sample.h"
+
+namespace accel::test {
+
+/*
+ * What the simulated sensor does besides the datasheet spread.  Defaults are
+ * a linear sensor with noise only; realistic() adds what a hand-held
+ * calibration on a real board meets.
+ */
+struct SensorOptions {
+    uint64_t seed = 1;
+    double gravity = 9.80665; // magnitude of the specific force at rest, m/s^2
+    double scale = 0.000598;  // in_accel_scale at +-2 g, m/s^2 per count
+    double fullScaleG = 2;    // rails at int16 limits; nonlinearity relative to this
+    double rateHz = 50;
+    double noiseDensityUg = 400; // ug / sqrt(Hz), datasheet
+    double bandwidthHz = 21;     // DLPF setting: noise RMS = density * sqrt(bandwidth)
+    // Quadratic nonlinearity per axis: the quadratic term at full scale as a
+    // fraction of full scale (0.005: half the datasheet's +-0.5 % bound
+    // against the best straight line).
+    double nonlinearityFs = 0;
+    double placementErrorDeg = 0; // each pose lands this far from the intended direction
+    double offsetJumpMg = 0;      // each pose's offset differs from nominal by this much
+
+    static SensorOptions realistic(uint64_t seed);
+};
+
+/*
+ * A simulated MPU6050 accelerometer for unit tests.  Its response is
+ *   V = K f + k .* (K f)^2 + O + jump,  counts = clamp(round((V + noise) / scale))
+ * with f the true specific force in the sensor frame.  K = I + E has the
+ * datasheet spread: sensitivity within +-3 % (diagonal), cross-axis within
+ * +-2 % (each off-diagonal entry independently, so K is not symmetric: it
+ * includes the small rotation a static fit cannot see); O within +-50 mg per
+ * axis; all drawn from the seed.
+ */
+class SimulatedMpu6050 {
+public:
+    explicit SimulatedMpu6050(const SensorOptions& options);
+
+    /*
+     * One static pose: the board is placed with its specific force along
+     * direction (normalised here), missing it by the placement error; the
+     * offset jumps (a new power cycle); then seconds of raw samples follow.
+     */
+    std::vector<Sample> pose(const Vec3& direction, double seconds);
+
+    // count raw samples for an exact specific force (m/s^2), no placement error or jump.
+    std::vector<Sample> samples(const Vec3& specificForce, size_t count);
+
+    // The noise-free reading (m/s^2, before quantisation) for a specific force and offset jump.
+    Vec3 expectedReading(const Vec3& specificForce, const Vec3& offsetJump = Vec3::Zero()) const;
+
+    /*
+     * The calibration a perfect fit of this sensor's linear part recovers:
+     * S = the symmetric positive-definite polar factor of K^-1, O = offset.
+     * S (V - O) = R f for a rotation R, so |S (V - O)| = |f|.
+     */
+    CalibrationModel truth() const;
+
+    const Mat3& sensitivity() const { return sensitivity_; } // K
+    const Vec3& offset() const { return offset_; }
+    const SensorOptions& options() const { return options_; }
+
+    // A random offset jump of the configured size (m/s^2), from the sensor's own stream.
+    Vec3 drawOffsetJump();
+
+private:
+    Vec3 placed(const Vec3& direction);
+    int16_t quantise(double value) const;
+
+    SensorOptions options_;
+    std::mt19937_64 rng_;
+    Mat3 sensitivity_;
+    Vec3 offset_;
+    Vec3 quadratic_; // k per axis, 1 / (m/s^2)
+    Vec3 currentJump_ = Vec3::Zero();
+    int64_t timestampNs_ = 0;
+};
+
+// Mean of raw samples in m/s^2 (counts x scale): what the fit receives per pose.
+Vec3 meanReading(std::span<const Sample> samples, double scale);
+
+// One pose per direction, seconds each, reduced to its mean.
+std::vector<Vec3> capturePoseMeans(SimulatedMpu6050& sensor, std::span<const Vec3> directions,
+                                   double seconds);
+
+} // namespace accel::test
