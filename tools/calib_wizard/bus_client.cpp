@@ -1,0 +1,263 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "bus_client.h"
+
+#include <cerrno>
+#include <cstring>
+#include <string_view>
+
+#include <fmt/format.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include "api.h"
+
+namespace accel::cli {
+
+namespace {
+
+struct BusErrorGuard {
+    sd_bus_error error = SD_BUS_ERROR_NULL;
+    ~BusErrorGuard() { sd_bus_error_free(&error); }
+};
+
+std::string describeBus(const std::string& bus) {
+    if (bus == "system" || bus == "session")
+        return "the " + bus + " bus";
+    return "the bus at " + bus;
+}
+
+bool isOneOf(std::string_view name, std::initializer_list<std::string_view> names) {
+    for (std::string_view n : names)
+        if (name == n)
+            return true;
+    return false;
+}
+
+} // namespace
+
+struct BusClient::Subscription {
+    SignalHandler handler;
+    sd_bus_slot* slot = nullptr;
+    ~Subscription() { sd_bus_slot_unref(slot); }
+
+    // The C trampoline: nothing may escape into sd-bus.
+    static int dispatch(sd_bus_message* m, void* userdata, sd_bus_error*) noexcept {
+        try {
+            static_cast<Subscription*>(userdata)->handler(m);
+        } catch (...) {
+            // A broken handler must not take down the bus loop; the signal is
+            // lost, the properties polled next tick still show the state.
+        }
+        return 0;
+    }
+};
+
+BusClient::BusClient(sd_bus* bus, std::string name) : bus_(bus), name_(std::move(name)) {
+}
+
+BusClient::~BusClient() {
+    subscriptions_.clear();
+    sd_bus_flush_close_unref(bus_);
+}
+
+Outcome<std::unique_ptr<BusClient>> BusClient::connect(const std::string& bus) {
+    sd_bus* handle = nullptr;
+    int r;
+    if (bus == "system") {
+        r = sd_bus_open_system(&handle);
+    } else if (bus == "session") {
+        r = sd_bus_open_user(&handle);
+    } else {
+        r = sd_bus_new(&handle);
+        if (r >= 0)
+            r = sd_bus_set_address(handle, bus.c_str());
+        if (r >= 0)
+            r = sd_bus_set_bus_client(handle, 1);
+        if (r >= 0)
+            r = sd_bus_start(handle);
+    }
+    if (r < 0) {
+        sd_bus_unref(handle);
+        return failure(ExitCode::Unreachable,
+                       fmt::format("Failed to connect to {}: {}. Is D-Bus running? Use --bus to "
+                                   "pick another bus.",
+                                   describeBus(bus), std::strerror(-r)));
+    }
+    // Let polkit ask for a password on a terminal instead of refusing outright.
+    if (isatty(STDIN_FILENO))
+        sd_bus_set_allow_interactive_authorization(handle, 1);
+    return std::unique_ptr<BusClient>(new BusClient(handle, bus));
+}
+
+Failure BusClient::describe(const sd_bus_error& error, int code, const std::string& what) const {
+    std::string name = error.name ? error.name : "";
+    std::string detail = error.message ? error.message : std::strerror(code > 0 ? code : -code);
+    if (isOneOf(name,
+                {"org.freedesktop.DBus.Error.ServiceUnknown",
+                 "org.freedesktop.DBus.Error.NameHasNoOwner", "org.freedesktop.DBus.Error.NoReply",
+                 "org.freedesktop.DBus.Error.Disconnected",
+                 "org.freedesktop.DBus.Error.UnknownObject"}) ||
+        (name.empty() && (code == -ECONNRESET || code == -ENOTCONN || code == -ETIMEDOUT)))
+        return {ExitCode::Unreachable,
+                fmt::format("Failed to {}: accelcald is not running on {} ({}). Start it with "
+                            "'systemctl start accelcald', or pass --bus to reach a test daemon.",
+                            what, describeBus(name_), detail)};
+    if (isOneOf(name, {api::kErrorNotAuthorized, "org.freedesktop.DBus.Error.AccessDenied",
+                       "org.freedesktop.DBus.Error.InteractiveAuthorizationRequired"}))
+        return {ExitCode::NotAuthorized,
+                fmt::format("Failed to {}: not authorized ({}). Run it as root (sudo "
+                            "calib-wizard ...) or ask an administrator to grant the polkit "
+                            "action {}.",
+                            what, detail, api::kPolkitActionCalibrate)};
+    if (name == api::kErrorNoDevice)
+        return {ExitCode::NoDevice,
+                fmt::format("Failed to {}: accelcald has no MPU6050 ({}). Check the wiring and "
+                            "that the inv_mpu6050 driver is loaded (ls /sys/bus/iio/devices/).",
+                            what, detail)};
+    if (name == api::kErrorBusy)
+        return {ExitCode::Busy,
+                fmt::format("Failed to {}: another calibration is in progress ({}). Wait for it "
+                            "to finish; 'calib-wizard status' shows who owns it.",
+                            what, detail)};
+    if (name == api::kErrorInvalidArgs || name == "org.freedesktop.DBus.Error.InvalidArgs")
+        return {ExitCode::Usage, fmt::format("Failed to {}: {}", what, detail)};
+    return {ExitCode::Failed, fmt::format("Failed to {}: {}", what, detail)};
+}
+
+Outcome<BusMessage> BusClient::getProperty(const char* interface, const char* name,
+                                           const char* type) {
+    BusErrorGuard error;
+    sd_bus_message* reply = nullptr;
+    int r = sd_bus_get_property(bus_, api::kBusName, api::kObjectPath, interface, name,
+                                &error.error, &reply, type);
+    if (r < 0)
+        return std::unexpected(describe(error.error, r, fmt::format("read property {}", name)));
+    return BusMessage(reply);
+}
+
+Outcome<std::string> BusClient::stringProperty(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "s");
+    if (!reply)
+        return std::unexpected(reply.error());
+    const char* value = nullptr;
+    if (sd_bus_message_read(reply->get(), "s", &value) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    return std::string(value);
+}
+
+Outcome<double> BusClient::doubleProperty(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "d");
+    if (!reply)
+        return std::unexpected(reply.error());
+    double value = 0;
+    if (sd_bus_message_read(reply->get(), "d", &value) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    return value;
+}
+
+Outcome<bool> BusClient::boolProperty(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "b");
+    if (!reply)
+        return std::unexpected(reply.error());
+    int value = 0;
+    if (sd_bus_message_read(reply->get(), "b", &value) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    return value != 0;
+}
+
+Outcome<uint32_t> BusClient::uint32Property(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "u");
+    if (!reply)
+        return std::unexpected(reply.error());
+    uint32_t value = 0;
+    if (sd_bus_message_read(reply->get(), "u", &value) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    return value;
+}
+
+Outcome<uint64_t> BusClient::uint64Property(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "t");
+    if (!reply)
+        return std::unexpected(reply.error());
+    uint64_t value = 0;
+    if (sd_bus_message_read(reply->get(), "t", &value) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    return value;
+}
+
+Outcome<std::vector<double>> BusClient::doublesProperty(const char* interface, const char* name) {
+    auto reply = getProperty(interface, name, "ad");
+    if (!reply)
+        return std::unexpected(reply.error());
+    const void* data = nullptr;
+    size_t size = 0;
+    if (sd_bus_message_read_array(reply->get(), 'd', &data, &size) < 0)
+        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
+    const auto* values = static_cast<const double*>(data);
+    return std::vector<double>(values, values + size / sizeof(double));
+}
+
+Outcome<nlohmann::json> BusClient::allProperties(const char* interface) {
+    auto reply = call("org.freedesktop.DBus.Properties", "GetAll",
+                      [&](sd_bus_message* m) { return sd_bus_message_append(m, "s", interface); });
+    if (!reply)
+        return std::unexpected(reply.error());
+    return readVardict(reply->get());
+}
+
+Outcome<BusMessage> BusClient::call(const char* interface, const char* method,
+                                    const Appender& append) {
+    sd_bus_message* request = nullptr;
+    int r = sd_bus_message_new_method_call(bus_, &request, api::kBusName, api::kObjectPath,
+                                           interface, method);
+    BusMessage owned(request);
+    if (r >= 0 && append)
+        r = append(request);
+    if (r < 0)
+        return failure(ExitCode::Failed,
+                       fmt::format("Failed to build the {} call: {}", method, std::strerror(-r)));
+
+    BusErrorGuard error;
+    sd_bus_message* reply = nullptr;
+    // Fit() on 18 poses and polkit dialogs take a while: a generous timeout.
+    r = sd_bus_call(bus_, request, 120 * 1000 * 1000ULL, &error.error, &reply);
+    if (r < 0)
+        return std::unexpected(describe(error.error, r, fmt::format("call {}", method)));
+    return BusMessage(reply);
+}
+
+Outcome<void> BusClient::onSignal(const char* interface, const char* member,
+                                  SignalHandler handler) {
+    auto subscription = std::make_unique<Subscription>();
+    subscription->handler = std::move(handler);
+    int r = sd_bus_match_signal(bus_, &subscription->slot, api::kBusName, api::kObjectPath,
+                                interface, member, &Subscription::dispatch, subscription.get());
+    if (r < 0)
+        return failure(ExitCode::Unreachable,
+                       fmt::format("Failed to subscribe to {}: {}", member, std::strerror(-r)));
+    subscriptions_.push_back(std::move(subscription));
+    return {};
+}
+
+Outcome<void> BusClient::process() {
+    for (;;) {
+        int r = sd_bus_process(bus_, nullptr);
+        if (r < 0)
+            return failure(ExitCode::Unreachable,
+                           fmt::format("Lost the connection to {}: {}", describeBus(name_),
+                                       std::strerror(-r)));
+        if (r == 0)
+            return {};
+    }
+}
+
+int BusClient::fd() const {
+    return sd_bus_get_fd(bus_);
+}
+
+short BusClient::events() const {
+    int events = sd_bus_get_events(bus_);
+    return events < 0 ? POLLIN : static_cast<short>(events);
+}
+
+} // namespace accel::cli

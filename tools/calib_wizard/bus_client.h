@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <systemd/sd-bus.h>
+
+#include "exit_code.h"
+
+namespace accel::cli {
+
+struct BusMessageUnref {
+    void operator()(sd_bus_message* m) const { sd_bus_message_unref(m); }
+};
+using BusMessage = std::unique_ptr<sd_bus_message, BusMessageUnref>;
+
+/*
+ * A small client for accelcald's object on the bus: properties, method calls
+ * and signal subscriptions, with D-Bus errors turned into calib-wizard's exit
+ * codes and messages that say what to do.  Only names from daemon/api.h are
+ * used; the interface itself is conf/io.accelcal.Calibrator1.xml.
+ */
+class BusClient {
+public:
+    // bus: "system", "session", or a D-Bus address such as "unix:path=/tmp/bus".
+    static Outcome<std::unique_ptr<BusClient>> connect(const std::string& bus);
+    ~BusClient();
+    BusClient(const BusClient&) = delete;
+    BusClient& operator=(const BusClient&) = delete;
+
+    Outcome<std::string> stringProperty(const char* interface, const char* name);
+    Outcome<double> doubleProperty(const char* interface, const char* name);
+    Outcome<bool> boolProperty(const char* interface, const char* name);
+    Outcome<uint32_t> uint32Property(const char* interface, const char* name);
+    Outcome<uint64_t> uint64Property(const char* interface, const char* name);
+    Outcome<std::vector<double>> doublesProperty(const char* interface, const char* name);
+    // Every property of an interface at once (Properties.GetAll), as JSON.
+    Outcome<nlohmann::json> allProperties(const char* interface);
+
+    // Calls a method; append (optional) adds the arguments to the message.
+    using Appender = std::function<int(sd_bus_message*)>;
+    Outcome<BusMessage> call(const char* interface, const char* method,
+                             const Appender& append = {});
+
+    // Subscribes to a signal of accelcald's object; the handler runs from
+    // process().  The handler must not throw (sd-bus calls it from C).
+    using SignalHandler = std::function<void(sd_bus_message*)>;
+    Outcome<void> onSignal(const char* interface, const char* member, SignalHandler handler);
+
+    // Dispatches what has arrived, without blocking.
+    Outcome<void> process();
+    int fd() const;
+    short events() const;
+
+    const std::string& busName() const { return name_; }
+
+private:
+    struct Subscription;
+    BusClient(sd_bus* bus, std::string name);
+    Outcome<BusMessage> getProperty(const char* interface, const char* name, const char* type);
+    Failure describe(const sd_bus_error& error, int code, const std::string& what) const;
+
+    sd_bus* bus_ = nullptr;
+    std::string name_;
+    std::vector<std::unique_ptr<Subscription>> subscriptions_;
+};
+
+// a{sv} <-> JSON, for Start() options and Fit() results.  Arrays of doubles
+// become JSON arrays; strings that hold JSON (Fit()'s "report") stay strings.
+int appendVardict(sd_bus_message* m, const nlohmann::json& object);
+Outcome<nlohmann::json> readVardict(sd_bus_message* m);
+
+} // namespace accel::cli

@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "calibration_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/LU>
+#include <fmt/format.h>
+
+namespace accel::cli {
+
+std::vector<std::string> formatModel(const CalibrationModel& model) {
+    std::vector<std::string> lines;
+    for (int i = 0; i < 3; i++)
+        lines.push_back(fmt::format("  {} [ {:+.6f} {:+.6f} {:+.6f} ]", i == 0 ? "S =" : "   ",
+                                    model.S(i, 0), model.S(i, 1), model.S(i, 2)));
+    lines.push_back(fmt::format("  O = [ {:+.6f} {:+.6f} {:+.6f} ] m/s^2  ({:+.1f}, {:+.1f}, "
+                                "{:+.1f} mg)",
+                                model.O.x(), model.O.y(), model.O.z(), model.O.x() / kMilliG,
+                                model.O.y() / kMilliG, model.O.z() / kMilliG));
+    return lines;
+}
+
+std::optional<CalibrationModel> modelFromJson(const nlohmann::json& object) {
+    if (!object.is_object() || !object.contains("S") || !object.contains("O"))
+        return std::nullopt;
+    const nlohmann::json& s = object["S"];
+    const nlohmann::json& o = object["O"];
+    std::vector<double> flat;
+    if (s.is_array() && s.size() == 3 && s[0].is_array()) {
+        for (const auto& row : s) {
+            if (!row.is_array() || row.size() != 3)
+                return std::nullopt;
+            for (const auto& v : row)
+                flat.push_back(v.is_number() ? v.get<double>() : NAN);
+        }
+    } else if (s.is_array()) {
+        for (const auto& v : s)
+            flat.push_back(v.is_number() ? v.get<double>() : NAN);
+    }
+    std::vector<double> offset;
+    if (o.is_array())
+        for (const auto& v : o)
+            offset.push_back(v.is_number() ? v.get<double>() : NAN);
+    return modelFromArrays(flat, offset);
+}
+
+nlohmann::json modelToJson(const CalibrationModel& model) {
+    nlohmann::json s = nlohmann::json::array();
+    for (int i = 0; i < 3; i++)
+        s.push_back({model.S(i, 0), model.S(i, 1), model.S(i, 2)});
+    return {{"S", s}, {"O", {model.O.x(), model.O.y(), model.O.z()}}};
+}
+
+std::optional<CalibrationModel> modelFromArrays(const std::vector<double>& matrix,
+                                                const std::vector<double>& offset) {
+    if (matrix.size() != 9 || offset.size() != 3)
+        return std::nullopt;
+    CalibrationModel model;
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++)
+            model.S(i, j) = matrix[static_cast<size_t>(i * 3 + j)];
+        model.O[i] = offset[static_cast<size_t>(i)];
+    }
+    if (!model.S.allFinite() || !model.O.allFinite())
+        return std::nullopt;
+    return model;
+}
+
+CalibrationChange compareModels(const CalibrationModel& before, const CalibrationModel& after,
+                                double gravity) {
+    // A Fibonacci sphere: evenly spread directions, deterministic.
+    constexpr int kDirections = 500;
+    const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+    Mat3 inverse = after.S.inverse();
+    double sum = 0, max = 0;
+    for (int k = 0; k < kDirections; k++) {
+        double z = 1.0 - 2.0 * (k + 0.5) / kDirections;
+        double r = std::sqrt(1.0 - z * z);
+        Vec3 a(r * std::cos(golden * k), r * std::sin(golden * k), z);
+        a *= gravity;
+        Vec3 raw = inverse * a + after.O; // the reading that `after` turns into a
+        double d = (before.correct(raw) - a).norm();
+        sum += d * d;
+        max = std::max(max, d);
+    }
+    return {std::sqrt(sum / kDirections), max};
+}
+
+} // namespace accel::cli

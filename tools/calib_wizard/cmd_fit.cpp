@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <fmt/format.h>
+
+#include "capture/calibrate.h"
+#include "capture/capture.h"
+#include "commands.h"
+#include "output.h"
+#include "summary.h"
+
+namespace accel::cli {
+
+/*
+ * The offline fit: the same pipeline the daemon runs (screening, design
+ * check, fit, plausibility), on a file, with no daemon.
+ */
+Outcome<void> fitCommand(const Options& options) {
+    Result<Capture> capture = loadCaptureFile(options.fit.file);
+    if (!capture) {
+        if (options.json)
+            printJson({{"status", "error"}, {"reason", capture.error().message}});
+        return failure(ExitCode::BadInput, capture.error().message);
+    }
+
+    CalibrateOptions calibrateOptions;
+    calibrateOptions.gravity = options.fit.gravity.gravity;
+    calibrateOptions.latitudeDeg = options.fit.gravity.latitude;
+    calibrateOptions.altitudeM = options.fit.gravity.altitude;
+    auto outcome = calibrate(*capture, calibrateOptions);
+    if (!outcome) {
+        nlohmann::json rejected = failureToJson(outcome.error());
+        if (!options.json) {
+            printLines(formatRejection(rejected));
+            return failure(ExitCode::Failed, ""); // already said, on stdout
+        }
+        printJson(rejected);
+        return failure(ExitCode::Failed, "Calibration rejected: " + outcome.error().reason);
+    }
+
+    nlohmann::json report = reportToJson(*outcome);
+    if (options.json)
+        printJson(report);
+    else
+        printLines(formatReport(report, InUse{}));
+    return {};
+}
+
+} // namespace accel::cli

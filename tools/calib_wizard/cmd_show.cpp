@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <fmt/format.h>
+
+#include "api.h"
+#include "bus_client.h"
+#include "calibration_view.h"
+#include "commands.h"
+#include "output.h"
+
+namespace accel::cli {
+
+namespace {
+
+std::vector<double> doubles(const nlohmann::json& object, const char* key) {
+    std::vector<double> values;
+    if (auto it = object.find(key); it != object.end() && it->is_array())
+        for (const auto& v : *it)
+            if (v.is_number())
+                values.push_back(v.get<double>());
+    return values;
+}
+
+} // namespace
+
+Outcome<void> showCommand(const Options& options) {
+    auto bus = BusClient::connect(options.bus);
+    if (!bus)
+        return std::unexpected(bus.error());
+    auto sensor = (*bus)->allProperties(api::kSensorInterface);
+    if (!sensor)
+        return std::unexpected(sensor.error());
+    const nlohmann::json& s = *sensor;
+
+    bool calibrated = field<bool>(s, "Calibrated", false);
+    auto model = modelFromArrays(doubles(s, "Matrix"), doubles(s, "Offset"));
+    uint64_t at = field<uint64_t>(s, "CalibratedAt", 0);
+    if (options.json) {
+        nlohmann::json out{{"calibrated", calibrated},
+                           {"device", field<std::string>(s, "Device", "")},
+                           {"scale", field<double>(s, "Scale", 0)},
+                           {"g", field<double>(s, "Gravity", 0)},
+                           {"calibrated_at_us", at},
+                           {"calibrated_at", formatTimestampUs(at)},
+                           {"id", field<std::string>(s, "CalibrationId", "")}};
+        if (model) {
+            nlohmann::json m = modelToJson(*model);
+            out["S"] = m["S"];
+            out["O"] = m["O"];
+        }
+        if (std::string error = field<std::string>(s, "CalibrationError", ""); !error.empty())
+            out["error"] = error;
+        printJson(out);
+        return {};
+    }
+
+    std::vector<std::string> lines;
+    if (!calibrated) {
+        lines.push_back("No calibration in use: readings are raw counts x scale.");
+        lines.push_back("Run 'calib-wizard run' to calibrate.");
+    } else {
+        lines.push_back(fmt::format("Calibration in use for {} since {}",
+                                    field<std::string>(s, "Device", "?"), formatTimestampUs(at)));
+        if (std::string id = field<std::string>(s, "CalibrationId", ""); !id.empty())
+            lines.push_back("  id " + id);
+        if (model)
+            for (const std::string& line : formatModel(*model))
+                lines.push_back(line);
+        lines.push_back(fmt::format("  g = {:.5f} m/s^2, scale {:.9g} m/s^2 per count",
+                                    field<double>(s, "Gravity", 0), field<double>(s, "Scale", 0)));
+        lines.push_back("  A = S (V - O), V = counts x scale");
+    }
+    if (std::string error = field<std::string>(s, "CalibrationError", ""); !error.empty())
+        lines.push_back("The stored calibration file was ignored: " + error);
+    printLines(lines);
+    return {};
+}
+
+} // namespace accel::cli

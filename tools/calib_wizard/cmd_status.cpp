@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <fmt/format.h>
+
+#include "api.h"
+#include "bus_client.h"
+#include "commands.h"
+#include "output.h"
+
+namespace accel::cli {
+
+namespace {
+
+std::vector<std::string> describe(const Options& options, const nlohmann::json& s,
+                                  const nlohmann::json& w) {
+    std::string state = field<std::string>(s, "State", "unknown");
+    std::vector<std::string> lines;
+    lines.push_back(
+        fmt::format("accelcald on {}", options.bus == "system" || options.bus == "session"
+                                           ? "the " + options.bus + " bus"
+                                           : options.bus));
+    lines.push_back(fmt::format("  Sensor:      {} ({}), {}", field<std::string>(s, "Device", "?"),
+                                field<std::string>(s, "Uri", "?"), state));
+    if (state == "streaming")
+        lines.push_back(fmt::format("               {:.1f} Hz, scale {:.9g} m/s^2 per count",
+                                    field<double>(s, "SampleRate", 0),
+                                    field<double>(s, "Scale", 0)));
+    if (field<bool>(s, "Calibrated", false))
+        lines.push_back(
+            fmt::format("  Calibration: in use since {}, g = {:.5f} m/s^2{}",
+                        formatTimestampUs(field<uint64_t>(s, "CalibratedAt", 0)),
+                        field<double>(s, "Gravity", 0),
+                        field<std::string>(s, "CalibrationId", "").empty()
+                            ? ""
+                            : " (id " + field<std::string>(s, "CalibrationId", "") + ")"));
+    else
+        lines.push_back("  Calibration: none (readings are raw); run 'calib-wizard run'");
+    if (std::string error = field<std::string>(s, "CalibrationError", ""); !error.empty())
+        lines.push_back("               stored calibration ignored: " + error);
+    lines.push_back("  Readings:    " + field<std::string>(s, "ReadingsSocket", "?"));
+
+    std::string wizardState = field<std::string>(w, "State", "unknown");
+    if (wizardState == "idle")
+        lines.push_back("  Wizard:      idle");
+    else
+        lines.push_back(fmt::format("  Wizard:      {}, pose {} of {}, owned by {}", wizardState,
+                                    field<uint32_t>(w, "Pose", 0),
+                                    field<uint32_t>(w, "PoseCount", 0),
+                                    field<std::string>(w, "Owner", "?")));
+    if (std::string error = field<std::string>(w, "LastError", ""); !error.empty())
+        lines.push_back("               last error: " + error);
+    return lines;
+}
+
+} // namespace
+
+Outcome<void> statusCommand(const Options& options) {
+    auto bus = BusClient::connect(options.bus);
+    if (!bus)
+        return std::unexpected(bus.error());
+    auto sensor = (*bus)->allProperties(api::kSensorInterface);
+    if (!sensor)
+        return std::unexpected(sensor.error());
+    auto wizard = (*bus)->allProperties(api::kWizardInterface);
+    if (!wizard)
+        return std::unexpected(wizard.error());
+
+    const nlohmann::json& s = *sensor;
+    const nlohmann::json& w = *wizard;
+    std::string state = field<std::string>(s, "State", "unknown");
+    if (options.json)
+        printJson({{"sensor", s}, {"wizard", w}});
+    else
+        printLines(describe(options, s, w));
+    if (state == "no-device")
+        return failure(ExitCode::NoDevice,
+                       "accelcald has no MPU6050. Check the wiring and that the inv_mpu6050 "
+                       "driver is loaded (ls /sys/bus/iio/devices/).");
+    return {};
+}
+
+} // namespace accel::cli

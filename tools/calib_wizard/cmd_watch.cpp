@@ -1,0 +1,108 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "api.h"
+#include "bus_client.h"
+#include "commands.h"
+#include "output.h"
+#include "readings_client.h"
+#include "terminal.h"
+
+namespace accel::cli {
+
+namespace {
+
+Outcome<std::string> socketPath(const Options& options) {
+    if (options.watch.socketPath)
+        return *options.watch.socketPath;
+    auto bus = BusClient::connect(options.bus);
+    if (!bus)
+        return std::unexpected(bus.error());
+    return (*bus)->stringProperty(api::kSensorInterface, "ReadingsSocket");
+}
+
+std::string describeHello(const nlohmann::json& hello) {
+    std::string calibration = field<bool>(hello, "calibrated", false)
+                                  ? "calibrated"
+                                  : "NOT calibrated (raw values; run 'calib-wizard run')";
+    return fmt::format("# {} at {:.1f} Hz, {}, {}", field<std::string>(hello, "device", "?"),
+                       field<double>(hello, "rate_hz", 0), field<std::string>(hello, "units", "?"),
+                       calibration);
+}
+
+std::string describeAccel(const nlohmann::json& accel, bool raw) {
+    double x = field<double>(accel, "x", NAN), y = field<double>(accel, "y", NAN),
+           z = field<double>(accel, "z", NAN);
+    std::string line =
+        fmt::format("{:>8} {:>+10.5f} {:>+10.5f} {:>+10.5f}  |a| {:.5f}",
+                    field<uint64_t>(accel, "seq", 0), x, y, z, std::sqrt(x * x + y * y + z * z));
+    if (raw && accel.contains("raw_x"))
+        line += fmt::format("   raw {:+.5f} {:+.5f} {:+.5f}", field<double>(accel, "raw_x", NAN),
+                            field<double>(accel, "raw_y", NAN), field<double>(accel, "raw_z", NAN));
+    return line;
+}
+
+} // namespace
+
+Outcome<void> watchCommand(const Options& options) {
+    auto path = socketPath(options);
+    if (!path)
+        return std::unexpected(path.error());
+    auto client = ReadingsClient::connect(*path);
+    if (!client)
+        return std::unexpected(client.error());
+    if (options.watch.rateHz || options.watch.raw) {
+        nlohmann::json command{{"cmd", "watch"}};
+        if (options.watch.rateHz)
+            command["rate_hz"] = *options.watch.rateHz;
+        if (options.watch.raw)
+            command["raw"] = true;
+        if (auto sent = client->send(command); !sent)
+            return sent;
+    }
+    installInterruptHandler();
+
+    unsigned shown = 0;
+    bool headerShown = false;
+    while (options.watch.count == 0 || shown < options.watch.count) {
+        if (interrupted())
+            return {};
+        auto line = client->readLine();
+        if (!line)
+            return interrupted() ? Outcome<void>() : std::unexpected(line.error());
+        if (!*line)
+            return failure(ExitCode::Unreachable, "accelcald closed the readings socket");
+        nlohmann::json message = nlohmann::json::parse(**line, nullptr, false);
+        if (message.is_discarded() || !message.is_object())
+            continue; // not ours to judge; the daemon's protocol tests do
+        std::string kind = field<std::string>(message, "class", "");
+        if (options.json) {
+            printLine(**line);
+            if (kind == "ACCEL")
+                shown++;
+            continue;
+        }
+        if (kind == "HELLO") {
+            printLine(describeHello(message));
+        } else if (kind == "ACCEL") {
+            if (!headerShown) {
+                printLine(fmt::format("{:>8} {:>10} {:>10} {:>10}  (m/s^2)", "seq", "x", "y", "z"));
+                headerShown = true;
+            }
+            printLine(describeAccel(message, options.watch.raw));
+            shown++;
+        } else if (kind == "DROPPED") {
+            printLine(fmt::format("# {} readings dropped: this terminal is too slow",
+                                  field<uint64_t>(message, "count", 0)));
+        } else if (kind == "CALIBRATION") {
+            printLine("# calibration changed: " + **line);
+        } else if (kind == "ERROR") {
+            printLine("# error from accelcald: " + field<std::string>(message, "message", **line));
+        }
+    }
+    return {};
+}
+
+} // namespace accel::cli

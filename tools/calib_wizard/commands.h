@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include "exit_code.h"
+#include "options.h"
+
+namespace accel::cli {
+
+// One function per subcommand; each prints its own output.  A Failure is
+// printed by main() and decides the exit code.
+Outcome<void> runCommand(const Options& options);
+Outcome<void> statusCommand(const Options& options);
+Outcome<void> showCommand(const Options& options);
+Outcome<void> resetCommand(const Options& options);
+Outcome<void> watchCommand(const Options& options);
+Outcome<void> fitCommand(const Options& options);
+Outcome<void> exportCommand(const Options& options);
+
+} // namespace accel::cli

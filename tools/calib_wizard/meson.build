@@ -1,0 +1,38 @@
+# calib-wizard: everything but main() is a static library, so that the unit
+# tests in tests/cli/ link the same parsing and rendering code.
+cli_sources = files(
+    'bus_client.cpp',
+    'calibration_view.cpp',
+    'cmd_export.cpp',
+    'cmd_fit.cpp',
+    'cmd_reset.cpp',
+    'cmd_show.cpp',
+    'cmd_status.cpp',
+    'cmd_watch.cpp',
+    'options.cpp',
+    'output.cpp',
+    'pose_drawing.cpp',
+    'progress_bar.cpp',
+    'readings_client.cpp',
+    'run_screen.cpp',
+    'run_session.cpp',
+    'summary.cpp',
+    'terminal.cpp',
+    'vardict.cpp',
+)
+
+# api.h for names; the capture library (with fit) for the offline `fit`.
+cli_deps = [capture_dep, fit_dep, fmt_dep, json_dep, cli11_dep, systemd_dep, eigen_dep]
+
+cli_lib = static_library('calib_wizard', cli_sources,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: cli_deps)
+
+cli_dep = declare_dependency(
+    link_with: cli_lib,
+    include_directories: [include_directories('.'), daemon_inc, config_inc],
+    dependencies: cli_deps)
+
+calib_wizard = executable('calib-wizard', 'main.cpp',
+    dependencies: [cli_dep],
+    install: true)

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "options.h"
+
+#include <ostream>
+
+#include <CLI/CLI.hpp>
+
+#include "accelcal-config.h"
+#include "exit_code.h"
+
+namespace accel::cli {
+
+namespace {
+
+// Earth's surface gravity lies between about 9.76 and 9.84 m/s^2; anything
+// outside this range is a typo (or g in units of g), not a location.
+constexpr double kMinGravity = 9.7;
+constexpr double kMaxGravity = 9.9;
+
+void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
+    auto* g = app->add_option("--g", gravity.gravity, "Local gravity in m/s^2 (e.g. 9.8067)")
+                  ->check(CLI::Range(kMinGravity, kMaxGravity));
+    auto* latitude = app->add_option("--latitude", gravity.latitude,
+                                     "Latitude in degrees, to compute local gravity (WGS-84)")
+                         ->check(CLI::Range(-90.0, 90.0));
+    auto* altitude = app->add_option("--altitude", gravity.altitude,
+                                     "Altitude in metres above sea level (with --latitude)")
+                         ->check(CLI::Range(-500.0, 9000.0));
+    g->excludes(latitude);
+    altitude->needs(latitude);
+}
+
+// --bus takes a well-known bus or a D-Bus address ("unix:path=...").
+std::string checkBus(const std::string& value) {
+    if (value == "system" || value == "session" || value.find(':') != std::string::npos)
+        return {};
+    return "expected system, session or a D-Bus address such as unix:path=/run/bus";
+}
+
+} // namespace
+
+std::expected<Options, int> parseOptions(int argc, const char* const* argv, std::ostream& out,
+                                         std::ostream& err) {
+    Options options;
+    CLI::App app{"Calibrate the MPU6050 accelerometer served by accelcald, and inspect it.",
+                 "calib-wizard"};
+    app.set_version_flag("--version", ACCELCAL_VERSION);
+    app.require_subcommand(1, 1);
+    app.footer("Exit status: 0 ok, 1 rejected or failed, 2 usage, 3 daemon unreachable, 4 not "
+               "authorized, 5 no device, 6 busy, 7 cancelled, 8 bad input file. See "
+               "calib-wizard(1).");
+    app.add_option("--bus", options.bus,
+                   "Bus to reach accelcald on: system (default), session or a D-Bus address")
+        ->check(CLI::Validator(checkBus, "BUS"));
+
+    auto* run = app.add_subcommand("run", "Guide a person through the calibration poses");
+    run->add_option("--poses", options.run.poses, "Number of poses: 9, 12 or 18")
+        ->check(CLI::IsMember({9u, 12u, 18u}));
+    run->add_option("--seconds", options.run.seconds, "Seconds of still data per pose")
+        ->check(CLI::Range(0.5, 120.0));
+    addGravityOptions(run, options.run.gravity);
+    run->add_flag("--yes,-y", options.run.yes,
+                  "Ask nothing: capture each pose when it is still, save the result");
+    run->add_option("--export", options.run.exportPath,
+                    "Also write the capture (accelcal-capture/1) to this file");
+    run->add_flag("--json", options.json, "Print the result as JSON at the end");
+
+    auto* status = app.add_subcommand("status", "Show the daemon, the sensor and the wizard");
+    status->add_flag("--json", options.json, "Print JSON");
+
+    auto* show = app.add_subcommand("show", "Show the calibration in use");
+    show->add_flag("--json", options.json, "Print JSON");
+
+    auto* reset = app.add_subcommand("reset", "Forget the calibration (readings become raw)");
+
+    auto* watch = app.add_subcommand("watch", "Stream corrected readings from the daemon");
+    watch->add_option("--count,-n", options.watch.count, "Stop after N readings (0: never)");
+    watch->add_option("--rate", options.watch.rateHz, "Readings per second to ask for")
+        ->check(CLI::PositiveNumber);
+    watch->add_flag("--raw", options.watch.raw, "Also show the uncorrected values");
+    watch->add_option("--socket", options.watch.socketPath,
+                      "Readings socket (default: the daemon's ReadingsSocket property)");
+    watch->add_flag("--json", options.json, "Print the socket's JSON lines as they come");
+
+    auto* fit = app.add_subcommand("fit", "Fit a calibration offline from a capture file");
+    fit->add_option("FILE", options.fit.file, "accelcal-capture/1 JSON or a CSV recording")
+        ->required();
+    addGravityOptions(fit, options.fit.gravity);
+    fit->add_flag("--json", options.json, "Print JSON");
+
+    auto* exportCommand = app.add_subcommand("export", "Save the last capture to a file");
+    exportCommand->add_option("PATH", options.exportPath, "Where the daemon writes the capture")
+        ->required();
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        // CLI11 reports through exceptions; they end here, at the edge.
+        int code = app.exit(e, out, err);
+        return std::unexpected(code == 0 ? 0 : toInt(ExitCode::Usage));
+    }
+
+    if (run->parsed())
+        options.command = Command::Run;
+    else if (status->parsed())
+        options.command = Command::Status;
+    else if (show->parsed())
+        options.command = Command::Show;
+    else if (reset->parsed())
+        options.command = Command::Reset;
+    else if (watch->parsed())
+        options.command = Command::Watch;
+    else if (fit->parsed())
+        options.command = Command::Fit;
+    else if (exportCommand->parsed())
+        options.command = Command::Export;
+    return options;
+}
+
+} // namespace accel::cli

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <expected>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+namespace accel::cli {
+
+enum class Command { Run, Status, Show, Reset, Watch, Fit, Export };
+
+// Where local gravity comes from: --g, or --latitude [--altitude].
+struct GravityOptions {
+    std::optional<double> gravity;  // m/s^2
+    std::optional<double> latitude; // degrees
+    std::optional<double> altitude; // metres
+};
+
+struct RunOptions {
+    unsigned poses = 9;
+    std::optional<double> seconds; // per pose; unset = the daemon's default
+    GravityOptions gravity;
+    bool yes = false;                      // no questions: capture automatically, save at the end
+    std::optional<std::string> exportPath; // write the capture here before saving
+};
+
+struct WatchOptions {
+    unsigned count = 0; // 0 = until interrupted
+    std::optional<double> rateHz;
+    bool raw = false;
+    std::optional<std::string> socketPath; // overrides the daemon's ReadingsSocket
+};
+
+struct FitFileOptions {
+    std::string file;
+    GravityOptions gravity;
+};
+
+struct Options {
+    std::string bus = "system";
+    Command command = Command::Status;
+    bool json = false;
+    RunOptions run;
+    WatchOptions watch;
+    FitFileOptions fit;
+    std::string exportPath;
+};
+
+/*
+ * Parses the command line.  On --help or a usage error it prints to out/err
+ * and returns the exit code to end with (0 for help, 2 for a usage error).
+ */
+std::expected<Options, int> parseOptions(int argc, const char* const* argv, std::ostream& out,
+                                         std::ostream& err);
+
+} // namespace accel::cli

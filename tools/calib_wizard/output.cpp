@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "output.h"
+
+#include <cstdio>
+#include <ctime>
+
+namespace accel::cli {
+
+void printLine(const std::string& line) {
+    std::fwrite(line.data(), 1, line.size(), stdout);
+    std::fputc('\n', stdout);
+    std::fflush(stdout);
+}
+
+void printLines(const std::vector<std::string>& lines) {
+    for (const std::string& line : lines)
+        printLine(line);
+}
+
+void printJson(const nlohmann::json& value) {
+    // Replace invalid UTF-8 rather than throw: a device name is not ours.
+    printLine(value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+std::string formatTimestampUs(uint64_t microseconds) {
+    if (microseconds == 0)
+        return "never";
+    std::time_t seconds = static_cast<std::time_t>(microseconds / 1000000);
+    struct tm utc {};
+    gmtime_r(&seconds, &utc);
+    char text[64];
+    std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S UTC", &utc);
+    return text;
+}
+
+} // namespace accel::cli

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <chrono>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fit/model.h"
+
+namespace accel::cli {
+
+// A pose as DescribePose() gives it.
+struct PoseInfo {
+    std::string label;
+    std::string instruction;
+    Vec3 direction = Vec3::UnitZ();
+};
+
+// Everything the screen shows during a run, as the session last saw it.
+struct RunSnapshot {
+    unsigned pose = 0; // 1-based, 0 when none is asked for
+    unsigned poseCount = 0;
+    std::string state; // the wizard's State property
+    double progress = 0;
+    std::optional<PoseInfo> poseInfo;
+    std::optional<Vec3> reading; // uncorrected, m/s^2
+    bool moving = false;
+    unsigned captured = 0;
+    std::string message; // the last event, e.g. "Pose 3 rejected: ..."
+    bool keys = false;   // whether key presses are read (a terminal, no --yes)
+};
+
+// The heading of a pose: number, label, target direction, instruction and
+// drawing.  "Target: ... (x, y, z)" is also what scripts follow.
+std::vector<std::string> renderPoseHeader(unsigned pose, unsigned count, const PoseInfo& info);
+
+// "tilt error 12.3 degrees, raise the +X side, moving".
+std::string renderLiveLine(const RunSnapshot& snapshot);
+
+// The whole terminal screen.
+std::vector<std::string> renderScreen(const RunSnapshot& snapshot);
+
+/*
+ * Plain output, for pipes, files and serial consoles: the same information
+ * as lines that are printed once, when something changes.  No cursor
+ * movement, no colour.
+ */
+class PlainLog {
+public:
+    std::vector<std::string> update(const RunSnapshot& snapshot,
+                                    std::chrono::steady_clock::time_point now);
+
+private:
+    unsigned shownPose_ = 0;
+    std::string shownState_;
+    std::string shownMessage_;
+    int shownQuarter_ = -1;
+    double shownTilt_ = -1;
+    std::chrono::steady_clock::time_point tiltShownAt_{};
+};
+
+} // namespace accel::cli

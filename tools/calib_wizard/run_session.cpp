@@ -1,0 +1,399 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "run_session.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include <fmt/format.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include "api.h"
+#include "calibration_view.h"
+#include "output.h"
+#include "terminal.h"
+
+namespace accel::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Properties and a reading are fetched this often: enough for the tilt to
+// follow a hand, cheap for the daemon.
+constexpr auto kRefreshInterval = std::chrono::milliseconds(150);
+// Readings (about a second of them) that must agree for "still".
+constexpr size_t kStillWindow = 6;
+constexpr double kStillSpread = 0.25; // m/s^2, as PX4's still test
+
+bool isMoving(const std::deque<Vec3>& recent) {
+    if (recent.size() < kStillWindow)
+        return true;
+    Vec3 mean = Vec3::Zero();
+    for (const Vec3& v : recent)
+        mean += v;
+    mean /= static_cast<double>(recent.size());
+    for (const Vec3& v : recent)
+        if ((v - mean).cwiseAbs().maxCoeff() > kStillSpread)
+            return true;
+    return false;
+}
+
+} // namespace
+
+RunSession::RunSession(BusClient& bus, const Options& options)
+    : bus_(bus), options_(options),
+      screen_(stdoutIsTerminal() && !options.json && !options.run.yes) {
+    snapshot_.keys = !options.run.yes && stdinIsTerminal();
+}
+
+void RunSession::say(const std::string& line) {
+    // With --json, stdout carries only the result document.
+    if (options_.json) {
+        std::fprintf(stderr, "%s\n", line.c_str());
+        return;
+    }
+    printLine(line);
+}
+
+Outcome<void> RunSession::prepare() {
+    auto state = bus_.stringProperty(api::kSensorInterface, "State");
+    if (!state)
+        return std::unexpected(state.error());
+    if (*state != "streaming")
+        return failure(ExitCode::NoDevice,
+                       fmt::format("accelcald's sensor is '{}', not streaming. Check that the "
+                                   "MPU6050 is connected and the inv_mpu6050 driver is loaded "
+                                   "(ls /sys/bus/iio/devices/), then try again.",
+                                   *state));
+
+    auto calibrated = bus_.boolProperty(api::kSensorInterface, "Calibrated");
+    auto matrix = bus_.doublesProperty(api::kSensorInterface, "Matrix");
+    auto offset = bus_.doublesProperty(api::kSensorInterface, "Offset");
+    if (!calibrated || !matrix || !offset)
+        return failure(ExitCode::Failed, "Failed to read the calibration in use");
+    inUse_.calibrated = *calibrated;
+    if (auto model = modelFromArrays(*matrix, *offset); model && *calibrated)
+        inUse_.model = *model;
+
+    // Subscribed before Start, so that no event of this run is missed.
+    auto subscribed =
+        bus_.onSignal(api::kWizardInterface, "PoseRejected", [this](sd_bus_message* m) {
+            uint32_t pose = 0;
+            const char* reason = nullptr;
+            if (sd_bus_message_read(m, "us", &pose, &reason) >= 0)
+                snapshot_.message = fmt::format(
+                    "Pose {} rejected: {}. Try again: hold it as drawn and keep it still.", pose,
+                    reason ? reason : "no reason given");
+        });
+    if (subscribed)
+        subscribed =
+            bus_.onSignal(api::kWizardInterface, "PoseCaptured", [this](sd_bus_message* m) {
+                uint32_t pose = 0;
+                if (sd_bus_message_read(m, "u", &pose) >= 0) {
+                    snapshot_.captured++;
+                    snapshot_.message = fmt::format("Pose {} captured.", pose);
+                }
+            });
+    if (subscribed)
+        subscribed = bus_.onSignal(api::kWizardInterface, "Finished", [this](sd_bus_message* m) {
+            int ok = 0;
+            const char* message = nullptr;
+            if (sd_bus_message_read(m, "bs", &ok, &message) >= 0 && !ok)
+                finished_ = message ? message : "";
+        });
+    return subscribed;
+}
+
+Outcome<void> RunSession::start() {
+    nlohmann::json request{{"poses", options_.run.poses}, {"auto", true}};
+    if (options_.run.seconds)
+        request["seconds"] = *options_.run.seconds;
+    if (options_.run.gravity.gravity)
+        request["g"] = *options_.run.gravity.gravity;
+    if (options_.run.gravity.latitude)
+        request["latitude"] = *options_.run.gravity.latitude;
+    if (options_.run.gravity.altitude)
+        request["altitude"] = *options_.run.gravity.altitude;
+    auto reply = bus_.call(api::kWizardInterface, "Start",
+                           [&](sd_bus_message* m) { return appendVardict(m, request); });
+    if (!reply)
+        return std::unexpected(reply.error());
+    snapshot_.captured = 0;
+    finished_.reset();
+    return {};
+}
+
+Outcome<PoseInfo> RunSession::describePose(unsigned pose) {
+    if (auto it = poses_.find(pose); it != poses_.end())
+        return it->second;
+    auto reply = bus_.call(api::kWizardInterface, "DescribePose",
+                           [&](sd_bus_message* m) { return sd_bus_message_append(m, "u", pose); });
+    if (!reply)
+        return std::unexpected(reply.error());
+    const char* label = nullptr;
+    const char* instruction = nullptr;
+    const void* data = nullptr;
+    size_t size = 0;
+    if (sd_bus_message_read(reply->get(), "ss", &label, &instruction) < 0 ||
+        sd_bus_message_read_array(reply->get(), 'd', &data, &size) < 0 ||
+        size != 3 * sizeof(double))
+        return failure(ExitCode::Failed, "Failed to parse DescribePose's reply");
+    const auto* d = static_cast<const double*>(data);
+    PoseInfo info{label, instruction, Vec3(d[0], d[1], d[2])};
+    poses_[pose] = info;
+    return info;
+}
+
+Outcome<void> RunSession::refresh() {
+    if (auto processed = bus_.process(); !processed)
+        return processed;
+    auto state = bus_.stringProperty(api::kWizardInterface, "State");
+    auto pose = bus_.uint32Property(api::kWizardInterface, "Pose");
+    auto count = bus_.uint32Property(api::kWizardInterface, "PoseCount");
+    auto progress = bus_.doubleProperty(api::kWizardInterface, "Progress");
+    if (!state)
+        return std::unexpected(state.error());
+    if (!pose || !count || !progress)
+        return failure(ExitCode::Failed, "Failed to read the wizard's properties");
+    snapshot_.state = *state;
+    snapshot_.pose = *pose;
+    snapshot_.poseCount = *count;
+    snapshot_.progress = *progress;
+    if (*pose > 0) {
+        auto info = describePose(*pose);
+        if (!info)
+            return std::unexpected(info.error());
+        snapshot_.poseInfo = *info;
+    }
+
+    auto reading = bus_.call(api::kSensorInterface, "GetReading");
+    double c[3], u[3];
+    uint64_t timestamp = 0;
+    if (reading && sd_bus_message_read(reading->get(), "(ddd)(ddd)t", &c[0], &c[1], &c[2], &u[0],
+                                       &u[1], &u[2], &timestamp) >= 0) {
+        // The uncorrected vector: what the pose is judged on before any
+        // calibration, the same as the daemon's pose check.
+        snapshot_.reading = Vec3(u[0], u[1], u[2]);
+        recent_.push_back(*snapshot_.reading);
+        while (recent_.size() > kStillWindow)
+            recent_.pop_front();
+        snapshot_.moving = isMoving(recent_);
+    } else {
+        snapshot_.reading.reset();
+    }
+    return {};
+}
+
+void RunSession::show() {
+    if (screen_) {
+        std::vector<std::string> lines = renderScreen(snapshot_);
+        if (lines != shownScreen_) {
+            redrawScreen(lines);
+            shownScreen_ = std::move(lines);
+        }
+        return;
+    }
+    for (const std::string& line : plain_.update(snapshot_, Clock::now()))
+        say(line);
+}
+
+Outcome<void> RunSession::handleKey(char key, bool& quit) {
+    switch (key) {
+    case '\n':
+    case '\r': {
+        // Capture now, whatever the stillness detector thinks: the daemon
+        // still checks the data and says why if it is not good.
+        auto reply = bus_.call(api::kWizardInterface, "Capture", [&](sd_bus_message* m) {
+            return sd_bus_message_append(m, "u", snapshot_.pose);
+        });
+        if (!reply) {
+            if (reply.error().code == ExitCode::Unreachable)
+                return std::unexpected(reply.error());
+            snapshot_.message = reply.error().message;
+        } else {
+            snapshot_.message = fmt::format("Capturing pose {} now.", snapshot_.pose);
+        }
+        return {};
+    }
+    case 'r':
+    case 'R':
+        snapshot_.message = "Starting over from the first pose.";
+        return start();
+    case 'q':
+    case 'Q':
+    case '\x04':
+        quit = true;
+        return {};
+    default:
+        return {};
+    }
+}
+
+Outcome<void> RunSession::exportCapture() {
+    std::error_code ec;
+    std::filesystem::path path = std::filesystem::absolute(*options_.run.exportPath, ec);
+    auto reply = bus_.call(api::kWizardInterface, "ExportCapture", [&](sd_bus_message* m) {
+        return sd_bus_message_append(m, "s", path.c_str());
+    });
+    if (!reply)
+        return std::unexpected(reply.error());
+    say("Capture written to " + path.string());
+    return {};
+}
+
+bool RunSession::confirmSave() {
+    if (options_.run.yes)
+        return true;
+    std::fputs("Save this calibration? It is used at once. [y/N] ", stdout);
+    std::fflush(stdout);
+    // One key on a terminal, one line elsewhere.
+    std::string answer;
+    for (;;) {
+        struct pollfd pfd {
+            STDIN_FILENO, POLLIN, 0
+        };
+        if (poll(&pfd, 1, 250) < 0 || interrupted())
+            break;
+        if (!(pfd.revents & (POLLIN | POLLHUP)))
+            continue;
+        char c = 0;
+        if (read(STDIN_FILENO, &c, 1) != 1 || c == '\n' || c == '\r')
+            break;
+        answer += c;
+        if (stdinIsTerminal())
+            break;
+    }
+    std::fputs("\n", stdout);
+    return !answer.empty() && (answer[0] == 'y' || answer[0] == 'Y');
+}
+
+Outcome<void> RunSession::review() {
+    auto reply = bus_.call(api::kWizardInterface, "Fit");
+    if (!reply) {
+        if (options_.run.exportPath)
+            (void)exportCapture();
+        if (options_.json)
+            printJson({{"status", "rejected"}, {"reason", reply.error().message}});
+        bus_.call(api::kWizardInterface, "Cancel");
+        return failure(reply.error().code,
+                       reply.error().message +
+                           "\nThe calibration in use is unchanged. Run 'calib-wizard run' "
+                           "again, holding each pose still as drawn.");
+    }
+    auto result = readVardict(reply->get());
+    if (!result)
+        return std::unexpected(result.error());
+    nlohmann::json report =
+        nlohmann::json::parse(field<std::string>(*result, "report", "{}"), nullptr, false);
+    if (report.is_discarded() || !report.is_object())
+        report = *result; // an older daemon: the a{sv} keys are the report
+    if (options_.run.exportPath)
+        if (auto exported = exportCapture(); !exported)
+            return exported;
+
+    say("");
+    for (const std::string& line : formatReport(report, inUse_))
+        say(line);
+    say("");
+
+    bool save = confirmSave();
+    nlohmann::json out{{"status", "ok"}, {"saved", save}, {"report", report}};
+    if (auto change = changeToJson(report, inUse_))
+        out["change"] = *change;
+    if (!save) {
+        bus_.call(api::kWizardInterface, "Cancel");
+        if (options_.json)
+            printJson(out);
+        return failure(ExitCode::Cancelled, "Discarded: the calibration in use is unchanged.");
+    }
+    auto saved = bus_.call(api::kWizardInterface, "Save");
+    if (!saved)
+        return std::unexpected(saved.error());
+    auto id = bus_.stringProperty(api::kSensorInterface, "CalibrationId");
+    if (id)
+        out["calibration_id"] = *id;
+    say(fmt::format("Saved{}. accelcald applies the new calibration now; "
+                    "'calib-wizard show' prints it.",
+                    id && !id->empty() ? " as " + *id : ""));
+    if (options_.json)
+        printJson(out);
+    return {};
+}
+
+Outcome<void> RunSession::run() {
+    if (auto prepared = prepare(); !prepared)
+        return prepared;
+    if (auto started = start(); !started)
+        return started;
+    installInterruptHandler();
+    std::optional<KeyboardMode> keyboard;
+    if (snapshot_.keys)
+        keyboard.emplace();
+    bool stdinOpen = snapshot_.keys;
+
+    auto nextRefresh = Clock::now();
+    for (;;) {
+        if (interrupted()) {
+            bus_.call(api::kWizardInterface, "Cancel");
+            return failure(ExitCode::Cancelled,
+                           "Interrupted: calibration cancelled, the calibration in use is "
+                           "unchanged.");
+        }
+        if (Clock::now() >= nextRefresh) {
+            if (auto refreshed = refresh(); !refreshed)
+                return refreshed;
+            nextRefresh = Clock::now() + kRefreshInterval;
+            if (snapshot_.state == "review")
+                break;
+            if (snapshot_.state == "failed" || snapshot_.state == "idle") {
+                auto why = bus_.stringProperty(api::kWizardInterface, "LastError");
+                std::string reason = finished_ ? *finished_ : why ? *why : "";
+                return failure(ExitCode::Failed,
+                               fmt::format("The calibration stopped ({}){}", snapshot_.state,
+                                           reason.empty() ? "" : ": " + reason));
+            }
+            show();
+        }
+
+        struct pollfd fds[2] = {{bus_.fd(), bus_.events(), 0}, {STDIN_FILENO, POLLIN, 0}};
+        auto wait =
+            std::chrono::duration_cast<std::chrono::milliseconds>(nextRefresh - Clock::now());
+        poll(fds, stdinOpen ? 2 : 1, static_cast<int>(std::max<int64_t>(wait.count(), 0)));
+        if (auto processed = bus_.process(); !processed)
+            return processed;
+        while (stdinOpen) {
+            std::optional<char> key = readKey();
+            if (!key)
+                break;
+            if (*key == '\x04' && !keyboard->active()) {
+                stdinOpen = false; // end of a non-terminal input: nothing more to read
+                break;
+            }
+            bool quit = false;
+            if (auto handled = handleKey(*key, quit); !handled)
+                return handled;
+            if (quit) {
+                bus_.call(api::kWizardInterface, "Cancel");
+                return failure(ExitCode::Cancelled,
+                               "Quit: calibration cancelled, the calibration in use is "
+                               "unchanged.");
+            }
+            nextRefresh = Clock::now();
+        }
+    }
+    show();
+    // The keyboard mode stays for the save question: one key, no Enter.
+    return review();
+}
+
+Outcome<void> runCommand(const Options& options) {
+    auto bus = BusClient::connect(options.bus);
+    if (!bus)
+        return std::unexpected(bus.error());
+    RunSession session(**bus, options);
+    return session.run();
+}
+
+} // namespace accel::cli

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bus_client.h"
+#include "options.h"
+#include "run_screen.h"
+#include "summary.h"
+
+namespace accel::cli {
+
+/*
+ * One `calib-wizard run`: starts the daemon's wizard, follows it (State,
+ * Pose, Progress and the PoseCaptured/PoseRejected signals), shows the
+ * person each pose and the live tilt error from GetReading(), forwards the
+ * keys (Enter = capture now, r = start over, q = quit), then fits, shows the
+ * summary and saves or discards.
+ *
+ * All decisions about poses are the daemon's; this only shows them.
+ */
+class RunSession {
+public:
+    RunSession(BusClient& bus, const Options& options);
+    Outcome<void> run();
+
+private:
+    Outcome<void> prepare();
+    Outcome<void> start();
+    Outcome<void> refresh();
+    Outcome<void> handleKey(char key, bool& quit);
+    Outcome<PoseInfo> describePose(unsigned pose);
+    void show();
+    void say(const std::string& line);
+    Outcome<void> review();
+    Outcome<void> exportCapture();
+    bool confirmSave();
+
+    BusClient& bus_;
+    const Options& options_;
+    bool screen_ = false; // redraw a terminal screen; else plain lines
+    RunSnapshot snapshot_;
+    PlainLog plain_;
+    std::vector<std::string> shownScreen_;
+    std::map<unsigned, PoseInfo> poses_;
+    std::deque<Vec3> recent_;
+    InUse inUse_;
+    std::optional<std::string> finished_;
+};
+
+} // namespace accel::cli

@@ -1,0 +1,130 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "summary.h"
+
+#include <fmt/format.h>
+
+#include "calibration_view.h"
+
+namespace accel::cli {
+
+namespace {
+
+// The paper's nine-pose design has a conditioning of about 13; random poses
+// are an order of magnitude worse and their fits land anywhere.
+constexpr double kGoodConditioning = 30;
+constexpr double kPoorConditioning = 100;
+
+double number(const nlohmann::json& object, const char* key, double fallback = 0) {
+    auto it = object.find(key);
+    return it != object.end() && it->is_number() ? it->get<double>() : fallback;
+}
+
+bool has(const nlohmann::json& object, const char* key) {
+    auto it = object.find(key);
+    return it != object.end() && it->is_number();
+}
+
+std::string mg(double metresPerSecond2) {
+    return fmt::format("{:.2f} mg", metresPerSecond2 / kMilliG);
+}
+
+size_t poseCount(const nlohmann::json& report) {
+    auto it = report.find("poses");
+    return it != report.end() && it->is_array() ? it->size() : 0;
+}
+
+} // namespace
+
+std::vector<std::string> formatReport(const nlohmann::json& report,
+                                      const std::optional<InUse>& inUse) {
+    std::vector<std::string> lines;
+    size_t poses = poseCount(report);
+    double gravity = number(report, "g", 9.80665);
+    std::string source = report.value("g_source", std::string());
+    lines.push_back(fmt::format("Calibration from {} poses, local g = {:.5f} m/s^2{}", poses,
+                                gravity, source.empty() ? "" : " (" + source + ")"));
+
+    auto model = modelFromJson(report);
+    if (model)
+        for (const std::string& line : formatModel(*model))
+            lines.push_back(line);
+
+    bool converged = report.value("converged", true);
+    lines.push_back(fmt::format("  Fit: {} after {} iterations; residual at the calibration "
+                                "poses {} RMS{}",
+                                converged ? "converged" : "NOT converged",
+                                static_cast<int>(number(report, "iterations")),
+                                mg(number(report, "residual_rms")),
+                                poses <= 9 ? " (zero by construction with nine poses)" : ""));
+
+    double conditioning = number(report, "conditioning");
+    const char* verdict = conditioning <= kGoodConditioning   ? "good"
+                          : conditioning <= kPoorConditioning ? "fair"
+                                                              : "poor: add or spread out tilts";
+    lines.push_back(fmt::format("  Design conditioning: {:.1f} ({}; the paper's nine poses: "
+                                "about 13)",
+                                conditioning, verdict));
+
+    if (has(report, "loo_rms")) {
+        lines.push_back(
+            fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max", poses,
+                        mg(number(report, "loo_rms")),
+                        has(report, "loo_max") ? mg(number(report, "loo_max")) : std::string("?")));
+    } else {
+        lines.push_back("  Accuracy: not estimated. Nine poses cannot estimate their own "
+                        "accuracy: the");
+        lines.push_back("    nine-parameter fit passes through every pose. Use --poses 12 or 18 "
+                        "for a");
+        lines.push_back("    leave-one-out estimate.");
+    }
+
+    if (has(report, "six_position_rms"))
+        lines.push_back(fmt::format("  Six-position method (per-axis bias and scale): {} RMS at "
+                                    "the poses it did not use",
+                                    mg(number(report, "six_position_rms"))));
+
+    if (inUse && model) {
+        CalibrationChange change = compareModels(inUse->model, *model, gravity);
+        lines.push_back(fmt::format("  Against {}: readings change by {} RMS, {} max",
+                                    inUse->calibrated ? "the calibration in use"
+                                                      : "raw readings (no calibration in use)",
+                                    mg(change.rms), mg(change.max)));
+    }
+    lines.push_back("  Axes are the sensor's own, up to a small rotation: a static calibration "
+                    "cannot");
+    lines.push_back("    see how the chip is mounted on the board.");
+
+    if (auto it = report.find("warnings"); it != report.end() && it->is_array())
+        for (const auto& warning : *it)
+            if (warning.is_string())
+                lines.push_back("  Warning: " + warning.get<std::string>());
+    if (auto it = report.find("rejections"); it != report.end() && it->is_array())
+        for (const auto& r : *it)
+            lines.push_back(fmt::format("  Dropped pose {} ({}): {}", r.value("pose", 0),
+                                        r.value("label", std::string()),
+                                        r.value("reason", std::string())));
+    return lines;
+}
+
+std::vector<std::string> formatRejection(const nlohmann::json& failure) {
+    std::vector<std::string> lines;
+    lines.push_back("Calibration rejected: " + failure.value("reason", std::string("unknown")));
+    if (auto it = failure.find("rejections"); it != failure.end() && it->is_array())
+        for (const auto& r : *it)
+            lines.push_back(fmt::format("  pose {} ({}): {}", r.value("pose", 0),
+                                        r.value("label", std::string()),
+                                        r.value("reason", std::string())));
+    return lines;
+}
+
+std::optional<nlohmann::json> changeToJson(const nlohmann::json& report, const InUse& inUse) {
+    auto model = modelFromJson(report);
+    if (!model)
+        return std::nullopt;
+    CalibrationChange change = compareModels(inUse.model, *model, number(report, "g", 9.80665));
+    return nlohmann::json{{"against", inUse.calibrated ? "calibration" : "raw"},
+                          {"rms_mg", change.rms / kMilliG},
+                          {"max_mg", change.max / kMilliG}};
+}
+
+} // namespace accel::cli
