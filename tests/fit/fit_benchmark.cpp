@@ -34,7 +34,7 @@ void fitOnPoseMeans(benchmark::State& state) {
         benchmark::DoNotOptimize(result);
     }
 }
-BENCHMARK(fitOnPoseMeans)->Arg(9)->Arg(18)->Unit(benchmark::kMicrosecond);
+BENCHMARK(fitOnPoseMeans)->Arg(9)->Arg(12)->Arg(18)->Unit(benchmark::kMicrosecond);
 
 void fitOnRawSamples(benchmark::State& state) {
     const std::vector<Vec3> readings = rawReadings(9, 180, nullptr);
