@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -24,9 +25,18 @@ struct Recording {
     double rateHz = 0;
     std::vector<std::array<double, 3>> counts;
     std::vector<double> timesS; // per sample when the file has a time column, else empty
+    // Length of the static period at the start, when the file says
+    // ("Initialization time,36.5"): the reference for interval detection.
+    std::optional<double> initStaticSeconds;
 };
 
 Result<Recording> parseRecording(std::string_view text);
+
+/*
+ * Interval detection settings for a recording: the defaults, with the
+ * initial static period the file declares.
+ */
+IntervalOptions intervalOptionsFor(const Recording& recording);
 
 /*
  * Cuts the still intervals out of a recording (imu_tk style, see

@@ -27,6 +27,9 @@ struct ScreeningOptions {
     double duplicateAngleDeg = 8.0;
     // A pose needs at least this many valid samples.
     size_t minSamples = 20;
+    // The pose is already a still interval (cut out of a recording by
+    // findStillIntervals()): average all of it instead of searching.
+    bool wholePoseIsStill = false;
 };
 
 // One pose that passed screening: the statistics of its still window.

@@ -29,7 +29,9 @@ struct SampleRange {
  */
 struct StillOptions {
     double windowSeconds = 0.5;
-    double maxStd = 0.08;   // m/s^2, ~8 mg: MPU6050 noise is ~2.5 mg RMS at 21 Hz DLPF
+    // m/s^2, ~15 mg: MPU6050 noise is 2.5 mg RMS at the 21 Hz DLPF, up to
+    // ~8 mg with the filter wide open; a hand letting go is far above.
+    double maxStd = 0.15;
     double maxDrift = 0.15; // m/s^2, ~0.9 degrees of tilt
     double minStillSeconds = 1.0;
 };
@@ -41,15 +43,23 @@ std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, dou
 
 /*
  * Still intervals of a continuous recording, as imu_tk does it: the
- * variance of each axis over a sliding window of `windowSeconds` (centred),
- * its norm compared against `thresholdMultiplier` times the same norm over
- * the initial static period of `initStaticSeconds`; runs of static samples
+ * variance of each axis over a sliding window of `windowSeconds` (centred
+ * on each sample), its norm compared against `thresholdMultiplier` times a
+ * reference.  The reference is the same norm over the initial static
+ * period of `initStaticSeconds` (imu_tk's convention: recordings start with
+ * the sensor at rest); without one, the 10th percentile of the sliding
+ * norms (the sensor's own noise, wherever it rests).  Runs of still samples
  * at least `minIntervalSeconds` long are the intervals.
  */
 struct IntervalOptions {
-    double initStaticSeconds = 30.0;
-    double windowSeconds = 1.0;
-    double thresholdMultiplier = 2.0;
+    std::optional<double> initStaticSeconds;
+    // Half a second: short enough that the hand's slow settling at either
+    // end of a pose is cut off (on the real MPU6050 recording a 1 s window
+    // keeps enough of it to triple the leave-one-out error).
+    double windowSeconds = 0.5;
+    // imu_tk tries 2-10 and keeps the cheapest fit; 6 finds every pose of
+    // both real recordings in data/real without splitting any.
+    double thresholdMultiplier = 6.0;
     double minIntervalSeconds = 1.0;
     // Samples dropped at each end of an interval (the transition in and out).
     double trimSeconds = 0.0;

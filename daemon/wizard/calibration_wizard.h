@@ -114,19 +114,32 @@ public:
 private:
     struct CapturedPose {
         std::vector<std::array<double, 3>> counts;
-        Vec3 mean = Vec3::Zero();
+        Vec3 mean = Vec3::Zero(); // counts
+        int64_t firstNs = 0, lastNs = 0;
     };
 
+    // Statistics of consecutive windows of samples, by timestamp, for
+    // telling still from moving while the samples stream in.
+    struct StillTracker {
+        std::vector<Sample> window;      // the window being filled
+        std::vector<Sample> run;         // samples of the current still run
+        std::array<double, 3> runMean{}; // first window's mean of the run, m/s^2
+    };
+    enum class WindowVerdict { Pending, Still, Moved };
+
+    WindowVerdict track(StillTracker& tracker, const Sample& sample) const;
+    double runSeconds(const StillTracker& tracker) const;
     void setState(WizardState state);
     void setProgress(double fraction);
     void feedWaiting(const Sample& sample);
     void feedCapturing(const Sample& sample);
-    void beginCapture(unsigned target, bool detect);
+    void beginCapture(unsigned target, bool detect, std::optional<int64_t> startNs);
     void completeCapture();
     void rejectCapture(const std::string& reason);
-    std::optional<std::string> checkCapturedPose(unsigned& target, const Vec3& mean) const;
+    std::optional<std::string> checkCapturedPose(unsigned& target, const Vec3& meanCounts,
+                                                 std::span<const Sample> samples) const;
     unsigned nextUncaptured(unsigned after) const;
-    CalibrateOptions calibrateOptions() const;
+    std::optional<double> resolvedGravity() const;
 
     Listener* listener_;
     WizardState state_ = WizardState::Idle;
@@ -134,9 +147,11 @@ private:
     std::vector<PoseSpec> design_;
     std::vector<std::optional<CapturedPose>> captured_;
     unsigned pose_ = 0;
-    bool detect_ = false; // the capture in progress was asked with pose 0
+    bool detect_ = false;     // the capture in progress was asked with pose 0
+    bool needMotion_ = false; // auto capture waits for the board to move first
     double progress_ = 0;
-    std::vector<Sample> buffer_; // capturing: samples since the capture began; waiting: recent
+    std::optional<int64_t> captureStartNs_; // timestamp of the capture's first sample
+    StillTracker tracker_;
     std::optional<CalibrationReport> report_;
     std::string lastError_;
 };

@@ -1,0 +1,264 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "capture/recording.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "base/number_format.h"
+
+namespace accel {
+
+namespace {
+
+std::string lower(std::string_view text) {
+    std::string out(text);
+    std::transform(out.begin(), out.end(), out.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return out;
+}
+
+std::string_view trim(std::string_view text) {
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
+        text.remove_prefix(1);
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
+        text.remove_suffix(1);
+    return text;
+}
+
+std::vector<std::string_view> splitFields(std::string_view line, bool comma) {
+    std::vector<std::string_view> fields;
+    if (comma) {
+        size_t pos = 0;
+        while (true) {
+            const size_t next = line.find(',', pos);
+            fields.push_back(trim(line.substr(pos, next - pos)));
+            if (next == std::string_view::npos)
+                break;
+            pos = next + 1;
+        }
+    } else {
+        size_t pos = 0;
+        while (pos < line.size()) {
+            while (pos < line.size() && std::isspace(static_cast<unsigned char>(line[pos])))
+                ++pos;
+            size_t end = pos;
+            while (end < line.size() && !std::isspace(static_cast<unsigned char>(line[end])))
+                ++end;
+            if (end > pos)
+                fields.push_back(line.substr(pos, end - pos));
+            pos = end;
+        }
+    }
+    return fields;
+}
+
+// Lines of the text with their 1-based numbers, blank lines skipped.
+class LineReader {
+public:
+    explicit LineReader(std::string_view text) : text_(text) {}
+
+    bool next(std::string_view& line, size_t& number) {
+        while (pos_ < text_.size()) {
+            const size_t end = std::min(text_.find('\n', pos_), text_.size());
+            line = trim(text_.substr(pos_, end - pos_));
+            pos_ = end + 1;
+            number = ++line_;
+            if (!line.empty())
+                return true;
+        }
+        return false;
+    }
+
+private:
+    std::string_view text_;
+    size_t pos_ = 0;
+    size_t line_ = 0;
+};
+
+// The rate from the time column: the median step, robust to a dropped sample.
+std::optional<double> rateFromTimes(std::vector<double> times) {
+    if (times.size() < 2)
+        return std::nullopt;
+    std::vector<double> steps;
+    steps.reserve(times.size() - 1);
+    for (size_t i = 1; i < times.size(); ++i)
+        steps.push_back(times[i] - times[i - 1]);
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    const double step = steps[steps.size() / 2];
+    if (!(step > 0))
+        return std::nullopt;
+    return 1.0 / step;
+}
+
+struct Columns {
+    int x = -1, y = -1, z = -1, t = -1;
+    size_t count = 0;
+};
+
+std::optional<Columns> headerColumns(const std::vector<std::string_view>& fields) {
+    Columns columns;
+    columns.count = fields.size();
+    for (size_t i = 0; i < fields.size(); ++i) {
+        const std::string name = lower(fields[i]);
+        const int index = static_cast<int>(i);
+        if (name == "ax" || name == "accel_x" || name == "x")
+            columns.x = index;
+        else if (name == "ay" || name == "accel_y" || name == "y")
+            columns.y = index;
+        else if (name == "az" || name == "accel_z" || name == "z")
+            columns.z = index;
+        else if (name == "t" || name == "time" || name == "timestamp")
+            columns.t = index;
+    }
+    if (columns.x < 0 || columns.y < 0 || columns.z < 0)
+        return std::nullopt;
+    return columns;
+}
+
+Result<Recording> parseCsv(std::string_view text) {
+    Recording recording;
+    LineReader reader(text);
+    std::string_view line;
+    size_t number = 0;
+    std::optional<Columns> columns;
+    std::optional<double> declaredRate;
+
+    // "key,value" lines, until the column header.
+    while (!columns && reader.next(line, number)) {
+        const auto fields = splitFields(line, true);
+        columns = headerColumns(fields);
+        if (columns)
+            break;
+        if (fields.size() != 2)
+            return fail(-EINVAL, fmt::format("line {}: expected a \"key,value\" line or a column "
+                                             "header with ax, ay, az",
+                                             number));
+        const std::string key = lower(fields[0]);
+        const auto value = parseDouble(fields[1]);
+        if (key == "fs" || key == "rate_hz" || key == "rate" || key == "sample rate") {
+            if (!value || *value <= 0)
+                return fail(-EINVAL, fmt::format("line {}: rate \"{}\" is not a positive number",
+                                                 number, fields[1]));
+            declaredRate = *value;
+        } else if (key == "initialization time" && value && *value > 0) {
+            recording.initStaticSeconds = *value;
+        }
+    }
+    if (!columns)
+        return fail(-EINVAL, "no column header naming ax, ay, az");
+
+    while (reader.next(line, number)) {
+        const auto fields = splitFields(line, true);
+        if (fields.size() != columns->count)
+            return fail(-EINVAL, fmt::format("line {}: expected {} fields, found {}", number,
+                                             columns->count, fields.size()));
+        std::array<double, 3> sample{};
+        const int axes[3] = {columns->x, columns->y, columns->z};
+        for (int a = 0; a < 3; ++a) {
+            const auto value = parseDouble(fields[axes[a]]);
+            if (!value)
+                return fail(-EINVAL, fmt::format("line {}: field {} (\"{}\") is not a number",
+                                                 number, axes[a] + 1, fields[axes[a]]));
+            sample[a] = *value;
+        }
+        if (columns->t >= 0) {
+            const auto t = parseDouble(fields[columns->t]);
+            if (!t)
+                return fail(-EINVAL, fmt::format("line {}: time \"{}\" is not a number", number,
+                                                 fields[columns->t]));
+            recording.timesS.push_back(*t);
+        }
+        recording.counts.push_back(sample);
+    }
+
+    if (declaredRate)
+        recording.rateHz = *declaredRate;
+    else if (const auto rate = rateFromTimes(recording.timesS))
+        recording.rateHz = *rate;
+    else
+        return fail(-EINVAL, "no sample rate: add a \"Fs,RATE\" line before the column header");
+    return recording;
+}
+
+// imu_tk's text matrices: "t ax ay az" per line, separated by blanks.
+Result<Recording> parseWhitespace(std::string_view text) {
+    Recording recording;
+    LineReader reader(text);
+    std::string_view line;
+    size_t number = 0;
+    while (reader.next(line, number)) {
+        const auto fields = splitFields(line, false);
+        if (fields.size() != 4)
+            return fail(-EINVAL, fmt::format("line {}: expected 4 fields (t ax ay az), found {}",
+                                             number, fields.size()));
+        double values[4];
+        for (int i = 0; i < 4; ++i) {
+            const auto value = parseDouble(fields[i]);
+            if (!value)
+                return fail(-EINVAL, fmt::format("line {}: field {} (\"{}\") is not a number",
+                                                 number, i + 1, fields[i]));
+            values[i] = *value;
+        }
+        recording.timesS.push_back(values[0]);
+        recording.counts.push_back({values[1], values[2], values[3]});
+    }
+    const auto rate = rateFromTimes(recording.timesS);
+    if (!rate)
+        return fail(-EINVAL, "no sample rate: the time column does not increase");
+    recording.rateHz = *rate;
+    return recording;
+}
+
+} // namespace
+
+Result<Recording> parseRecording(std::string_view text) {
+    LineReader reader(text);
+    std::string_view first;
+    size_t number = 0;
+    if (!reader.next(first, number))
+        return fail(-EINVAL, "Failed to parse recording: empty");
+    auto recording =
+        first.find(',') != std::string_view::npos ? parseCsv(text) : parseWhitespace(text);
+    if (!recording)
+        return fail(recording.error(), "Failed to parse recording");
+    if (recording->counts.empty())
+        return fail(-EINVAL, "Failed to parse recording: no samples");
+    return recording;
+}
+
+IntervalOptions intervalOptionsFor(const Recording& recording) {
+    IntervalOptions options;
+    if (recording.initStaticSeconds)
+        options.initStaticSeconds = *recording.initStaticSeconds;
+    return options;
+}
+
+Result<Capture> captureFromRecording(const Recording& recording, double scale,
+                                     const IntervalOptions& options) {
+    const auto intervals = findStillIntervals(recording.counts, recording.rateHz, options);
+    if (intervals.empty())
+        return fail(-EINVAL, "Failed to find still intervals in the recording");
+
+    Capture capture;
+    capture.scale = scale;
+    capture.rateHz = recording.rateHz;
+    capture.fromRecording = true;
+    for (size_t i = 0; i < intervals.size(); ++i) {
+        const SampleRange& range = intervals[i];
+        RawPose pose;
+        pose.label = fmt::format("interval {} ({:.1f}-{:.1f} s)", i + 1,
+                                 static_cast<double>(range.begin) / recording.rateHz,
+                                 static_cast<double>(range.end) / recording.rateHz);
+        pose.counts.assign(recording.counts.begin() + static_cast<std::ptrdiff_t>(range.begin),
+                           recording.counts.begin() + static_cast<std::ptrdiff_t>(range.end));
+        capture.poses.push_back(std::move(pose));
+    }
+    return capture;
+}
+
+} // namespace accel

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "capture/calibrate.h"
+
+namespace accel {
+
+namespace {
+
+using nlohmann::json;
+
+json vector(const Vec3& v) {
+    return json::array({v[0], v[1], v[2]});
+}
+
+json matrix(const Mat3& m) {
+    json rows = json::array();
+    for (int r = 0; r < 3; ++r)
+        rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
+    return rows;
+}
+
+json rejectionsJson(const std::vector<PoseRejection>& rejections) {
+    json out = json::array();
+    for (const PoseRejection& r : rejections)
+        out.push_back({{"pose", r.pose}, {"label", r.label}, {"reason", r.reason}});
+    return out;
+}
+
+} // namespace
+
+json reportToJson(const CalibrationReport& report) {
+    json out = json::object();
+    out["status"] = "ok";
+    out["S"] = matrix(report.fit.model.S);
+    out["O"] = vector(report.fit.model.O);
+    out["scale"] = report.scale;
+    out["g"] = report.gravity;
+    out["g_source"] = gravitySourceName(report.gravitySource);
+    // A static fit sees |a| only: say what frame the corrected readings are in.
+    out["frame"] = "sensor axes, up to a small rotation (not aligned to the board)";
+    out["residual_rms"] = report.fit.residualRms;
+    out["iterations"] = report.fit.iterations;
+    out["converged"] = report.fit.converged;
+    out["conditioning"] = report.designConditioning;
+    out["fit_conditioning"] = report.fit.conditioning;
+    out["pose_count"] = report.poses.size();
+    if (report.fit.leaveOneOutRms)
+        out["loo_rms"] = *report.fit.leaveOneOutRms;
+    if (report.fit.leaveOneOutMax)
+        out["loo_max"] = *report.fit.leaveOneOutMax;
+    if (report.sixPosition) {
+        json six = {{"bias", vector(report.sixPosition->bias)},
+                    {"scale", vector(report.sixPosition->scale)}};
+        if (report.sixPositionRms) {
+            six["rms"] = *report.sixPositionRms;
+            out["six_position_rms"] = *report.sixPositionRms;
+        }
+        out["six_position"] = std::move(six);
+    }
+    json poses = json::array();
+    for (const PoseSummary& p : report.poses)
+        poses.push_back({{"pose", p.pose},
+                         {"label", p.label},
+                         {"mean", vector(p.meanCounts)},
+                         {"std", vector(p.stdCounts)},
+                         {"count", p.count},
+                         {"dropped", p.dropped},
+                         {"total", p.total},
+                         {"residual", p.residual}});
+    out["poses"] = std::move(poses);
+    out["warnings"] = report.warnings;
+    out["rejections"] = rejectionsJson(report.rejections);
+    return out;
+}
+
+json failureToJson(const CalibrationFailure& failure) {
+    return {{"status", "rejected"},
+            {"reason", failure.reason},
+            {"rejections", rejectionsJson(failure.rejections)}};
+}
+
+} // namespace accel

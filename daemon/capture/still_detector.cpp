@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "capture/still_detector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace accel {
+
+namespace {
+
+struct WindowStats {
+    std::array<double, 3> mean{};
+    double maxStd = 0;
+};
+
+// Mean and the largest per-axis standard deviation of samples [begin, end),
+// in m/s^2.  Two passes: the spread is tiny next to the mean.
+WindowStats windowStats(RawSamples counts, size_t begin, size_t end, double scale) {
+    WindowStats stats;
+    const double n = static_cast<double>(end - begin);
+    for (size_t i = begin; i < end; ++i)
+        for (int a = 0; a < 3; ++a)
+            stats.mean[a] += counts[i][a];
+    for (int a = 0; a < 3; ++a)
+        stats.mean[a] /= n;
+    for (int a = 0; a < 3; ++a) {
+        double sum = 0;
+        for (size_t i = begin; i < end; ++i) {
+            const double d = counts[i][a] - stats.mean[a];
+            sum += d * d;
+        }
+        stats.maxStd = std::max(stats.maxStd, std::sqrt(sum / std::max(1.0, n - 1)) * scale);
+        stats.mean[a] *= scale;
+    }
+    return stats;
+}
+
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
+
+} // namespace
+
+std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, double scale,
+                                           const StillOptions& options) {
+    if (rateHz <= 0 || scale <= 0 || counts.empty())
+        return std::nullopt;
+    const size_t window =
+        std::max<size_t>(5, static_cast<size_t>(std::lround(options.windowSeconds * rateHz)));
+    const size_t minSamples = static_cast<size_t>(std::ceil(options.minStillSeconds * rateHz));
+    const size_t windows = counts.size() / window;
+
+    SampleRange best;
+    SampleRange run;
+    std::array<double, 3> runStart{};
+    bool inRun = false;
+    for (size_t w = 0; w < windows; ++w) {
+        const size_t begin = w * window;
+        const WindowStats stats = windowStats(counts, begin, begin + window, scale);
+        const bool quiet = stats.maxStd <= options.maxStd;
+        if (inRun && quiet && distance(stats.mean, runStart) <= options.maxDrift) {
+            run.end = begin + window;
+        } else if (quiet) {
+            // A new run: the board came to rest, or slid to a new resting place.
+            run = {begin, begin + window};
+            runStart = stats.mean;
+            inRun = true;
+        } else {
+            inRun = false;
+        }
+        if (inRun && run.size() > best.size())
+            best = run;
+    }
+    if (best.size() == 0 || best.size() < minSamples)
+        return std::nullopt;
+    return best;
+}
+
+std::vector<SampleRange> findStillIntervals(RawSamples counts, double rateHz,
+                                            const IntervalOptions& options) {
+    std::vector<SampleRange> intervals;
+    const size_t n = counts.size();
+    if (rateHz <= 0 || n == 0)
+        return intervals;
+
+    // imu_tk: an odd window of at least 11 samples, centred on each sample.
+    size_t window =
+        std::max<size_t>(11, static_cast<size_t>(std::lround(options.windowSeconds * rateHz)));
+    if (window % 2 == 0)
+        ++window;
+    const size_t h = window / 2;
+    if (window >= n)
+        return intervals;
+
+    // Prefix sums of the counts and their squares, taken relative to the
+    // first sample so that the running sums stay small and exact enough.
+    const std::array<double, 3> origin = counts[0];
+    std::vector<std::array<double, 6>> prefix(n + 1);
+    for (size_t i = 0; i < n; ++i) {
+        for (int a = 0; a < 3; ++a) {
+            const double d = counts[i][a] - origin[a];
+            prefix[i + 1][a] = prefix[i][a] + d;
+            prefix[i + 1][3 + a] = prefix[i][3 + a] + d * d;
+        }
+    }
+    // Norm of the per-axis unbiased variance over [begin, end).
+    auto varianceNorm = [&](size_t begin, size_t end) {
+        const double m = static_cast<double>(end - begin);
+        double sum = 0;
+        for (int a = 0; a < 3; ++a) {
+            const double s = prefix[end][a] - prefix[begin][a];
+            const double s2 = prefix[end][3 + a] - prefix[begin][3 + a];
+            const double var = std::max(0.0, (s2 - s * s / m) / (m - 1));
+            sum += var * var;
+        }
+        return std::sqrt(sum);
+    };
+
+    double reference = 0;
+    if (options.initStaticSeconds) {
+        const size_t initSamples = std::clamp<size_t>(
+            static_cast<size_t>(std::lround(*options.initStaticSeconds * rateHz)), 2, n);
+        reference = varianceNorm(0, initSamples);
+    } else {
+        std::vector<double> norms;
+        norms.reserve(n - 2 * h);
+        for (size_t i = h; i + h < n; ++i)
+            norms.push_back(varianceNorm(i - h, i + h + 1));
+        std::nth_element(norms.begin(), norms.begin() + norms.size() / 10, norms.end());
+        reference = norms[norms.size() / 10];
+    }
+    const double threshold = options.thresholdMultiplier * reference;
+    const size_t minSamples =
+        std::max<size_t>(1, static_cast<size_t>(std::lround(options.minIntervalSeconds * rateHz)));
+    const size_t trim = static_cast<size_t>(std::lround(options.trimSeconds * rateHz));
+
+    auto close = [&](size_t begin, size_t end) {
+        if (end - begin < minSamples)
+            return;
+        if (end - begin <= 2 * trim)
+            return;
+        intervals.push_back({begin + trim, end - trim});
+    };
+
+    bool lookingForStart = true;
+    size_t start = 0;
+    for (size_t i = h; i + h < n; ++i) {
+        const bool still = varianceNorm(i - h, i + h + 1) < threshold;
+        if (lookingForStart && still) {
+            start = i;
+            lookingForStart = false;
+        } else if (!lookingForStart && !still) {
+            close(start, i);
+            lookingForStart = true;
+        }
+    }
+    if (!lookingForStart)
+        close(start, n - h - 1);
+    return intervals;
+}
+
+} // namespace accel

@@ -1,0 +1,458 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "wizard/calibration_wizard.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "capture/screening.h"
+#include "fit/gravity.h"
+
+namespace accel {
+
+namespace {
+
+constexpr double kNsPerSecond = 1e9;
+constexpr const char* kAxisNames[] = {"x", "y", "z"};
+
+// Still means what the offline screening calls still, so that a pose the
+// wizard accepts is one the fit accepts.
+const StillOptions kStill{};
+
+// Seconds of stillness after which motion is a moved pose, not the hand
+// letting go.
+constexpr double kSettledSeconds = 1.0;
+
+// |reading| must be gravity within this fraction, or the scale is wrong or
+// the board was accelerating.
+constexpr double kMagnitudeTolerance = 0.15;
+
+double seconds(int64_t ns) {
+    return static_cast<double>(ns) / kNsPerSecond;
+}
+
+std::array<double, 3> meanOf(std::span<const Sample> samples, double scale) {
+    std::array<double, 3> mean{};
+    for (const Sample& s : samples)
+        for (int a = 0; a < 3; ++a)
+            mean[a] += s.counts[a];
+    for (int a = 0; a < 3; ++a)
+        mean[a] = mean[a] / static_cast<double>(samples.size()) * scale;
+    return mean;
+}
+
+double maxStdOf(std::span<const Sample> samples, const std::array<double, 3>& mean, double scale) {
+    double worst = 0;
+    for (int a = 0; a < 3; ++a) {
+        double sum = 0;
+        for (const Sample& s : samples) {
+            const double d = s.counts[a] * scale - mean[a];
+            sum += d * d;
+        }
+        const double n = static_cast<double>(samples.size());
+        worst = std::max(worst, std::sqrt(sum / std::max(1.0, n - 1)));
+    }
+    return worst;
+}
+
+} // namespace
+
+const char* wizardStateName(WizardState state) {
+    switch (state) {
+    case WizardState::Idle:
+        return "idle";
+    case WizardState::Waiting:
+        return "waiting";
+    case WizardState::Capturing:
+        return "capturing";
+    case WizardState::Review:
+        return "review";
+    case WizardState::Failed:
+        return "failed";
+    }
+    return "idle";
+}
+
+CalibrationWizard::CalibrationWizard(Listener* listener) : listener_(listener) {
+}
+
+Result<void> CalibrationWizard::start(const WizardOptions& options) {
+    if (state_ == WizardState::Capturing)
+        return fail(-EBUSY, "Failed to start: a pose is being captured");
+    if (!isSupportedPoseCount(options.poses))
+        return fail(-EINVAL, fmt::format("Failed to start: {} poses is not a design (9, 12 or 18)",
+                                         options.poses));
+    if (!(options.secondsPerPose >= 0.5 && options.secondsPerPose <= 600))
+        return fail(-EINVAL, "Failed to start: seconds per pose must be 0.5-600");
+    if (!(options.scale > 0) || !std::isfinite(options.scale))
+        return fail(-EINVAL, "Failed to start: the device scale is unknown");
+    if (options.gravity && !(*options.gravity >= 9.7 && *options.gravity <= 9.9))
+        return fail(-EINVAL, "Failed to start: g must be a local gravity, 9.7-9.9 m/s^2");
+    if (options.latitudeDeg && !(std::abs(*options.latitudeDeg) <= 90))
+        return fail(-EINVAL, "Failed to start: latitude must be -90 to 90 degrees");
+    if (options.altitudeM && !(*options.altitudeM >= -500 && *options.altitudeM <= 10000))
+        return fail(-EINVAL, "Failed to start: altitude must be -500 to 10000 m");
+    if (!(options.captureTimeoutSeconds > options.secondsPerPose))
+        return fail(-EINVAL, "Failed to start: the capture timeout must exceed seconds per pose");
+
+    options_ = options;
+    design_ = poseDesign(options.poses);
+    captured_.assign(design_.size(), std::nullopt);
+    pose_ = 1;
+    detect_ = false;
+    needMotion_ = false;
+    tracker_ = {};
+    report_.reset();
+    lastError_.clear();
+    setProgress(0);
+    setState(WizardState::Waiting);
+    return {};
+}
+
+Result<void> CalibrationWizard::capture(unsigned pose) {
+    if (state_ != WizardState::Waiting)
+        return fail(-EBUSY, fmt::format("Failed to capture: the wizard is {}, not waiting",
+                                        wizardStateName(state_)));
+    if (pose > design_.size())
+        return fail(-EINVAL, fmt::format("Failed to capture: pose {} is not in the {}-pose design",
+                                         pose, design_.size()));
+    if (pose > 0 && captured_[pose - 1])
+        return fail(-EALREADY, fmt::format("Failed to capture: pose {} ({}) is already captured",
+                                           pose, design_[pose - 1].label));
+    beginCapture(pose > 0 ? pose : pose_, pose == 0, std::nullopt);
+    return {};
+}
+
+void CalibrationWizard::feed(std::span<const Sample> samples) {
+    for (const Sample& sample : samples) {
+        if (state_ == WizardState::Waiting && options_.autoCapture)
+            feedWaiting(sample);
+        else if (state_ == WizardState::Capturing)
+            feedCapturing(sample);
+    }
+}
+
+CalibrationWizard::WindowVerdict CalibrationWizard::track(StillTracker& tracker,
+                                                          const Sample& sample) const {
+    const int64_t windowNs = static_cast<int64_t>(kStill.windowSeconds * kNsPerSecond);
+    if (tracker.window.empty() ||
+        sample.timestampNs - tracker.window.front().timestampNs < windowNs) {
+        tracker.window.push_back(sample);
+        return WindowVerdict::Pending;
+    }
+    // The window is complete; this sample starts the next one.
+    const auto mean = meanOf(tracker.window, options_.scale);
+    const bool quiet = tracker.window.size() >= 3 &&
+                       maxStdOf(tracker.window, mean, options_.scale) <= kStill.maxStd;
+    WindowVerdict verdict = WindowVerdict::Moved;
+    if (quiet && !tracker.run.empty() &&
+        std::hypot(mean[0] - tracker.runMean[0], mean[1] - tracker.runMean[1],
+                   mean[2] - tracker.runMean[2]) <= kStill.maxDrift) {
+        tracker.run.insert(tracker.run.end(), tracker.window.begin(), tracker.window.end());
+        verdict = WindowVerdict::Still;
+    } else if (quiet) {
+        // A new run: the first still window, or the board slid and settled
+        // elsewhere (which is motion as far as the old run is concerned).
+        verdict = tracker.run.empty() ? WindowVerdict::Still : WindowVerdict::Moved;
+        tracker.run = tracker.window;
+        tracker.runMean = mean;
+    } else {
+        tracker.run.clear();
+    }
+    tracker.window.assign(1, sample);
+    return verdict;
+}
+
+double CalibrationWizard::runSeconds(const StillTracker& tracker) const {
+    if (tracker.run.size() < 2)
+        return 0;
+    // Each sample stands for one sample period: n samples span n periods.
+    const double span = seconds(tracker.run.back().timestampNs - tracker.run.front().timestampNs);
+    return span * static_cast<double>(tracker.run.size()) /
+           static_cast<double>(tracker.run.size() - 1);
+}
+
+void CalibrationWizard::feedWaiting(const Sample& sample) {
+    const auto verdict = track(tracker_, sample);
+    if (verdict == WindowVerdict::Pending)
+        return;
+    if (verdict == WindowVerdict::Moved)
+        needMotion_ = false;
+    if (needMotion_ || runSeconds(tracker_) < options_.autoStillSeconds)
+        return;
+    Vec3 mean = Vec3::Zero();
+    for (const Sample& s : tracker_.run)
+        for (int a = 0; a < 3; ++a)
+            mean[a] += s.counts[a];
+    if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg))
+        return;
+    // The board rests in the pose asked for: capture, keeping the still
+    // samples already seen.
+    StillTracker carried = std::move(tracker_);
+    beginCapture(pose_, false, carried.run.front().timestampNs);
+    tracker_ = std::move(carried);
+    setProgress(std::min(1.0, runSeconds(tracker_) / options_.secondsPerPose));
+}
+
+void CalibrationWizard::beginCapture(unsigned target, bool detect, std::optional<int64_t> startNs) {
+    pose_ = target;
+    detect_ = detect;
+    tracker_ = {};
+    captureStartNs_ = startNs;
+    setProgress(0);
+    setState(WizardState::Capturing);
+}
+
+void CalibrationWizard::feedCapturing(const Sample& sample) {
+    if (!captureStartNs_)
+        captureStartNs_ = sample.timestampNs;
+    const double before = runSeconds(tracker_);
+    if (track(tracker_, sample) == WindowVerdict::Pending)
+        return;
+    const double run = runSeconds(tracker_);
+    // Motion once the board has settled is a moved pose; before, it is the
+    // hand letting go, and the capture simply starts over.
+    if (run < before && before >= kSettledSeconds) {
+        rejectCapture(fmt::format("the board moved during the capture (after {:.1f} s still); "
+                                  "hold it still until the capture completes",
+                                  before));
+        return;
+    }
+    setProgress(std::min(1.0, run / options_.secondsPerPose));
+    if (run >= options_.secondsPerPose) {
+        completeCapture();
+        return;
+    }
+    if (seconds(sample.timestampNs - *captureStartNs_) > options_.captureTimeoutSeconds)
+        rejectCapture(fmt::format("the board was never still for {:.1f} s within {:.0f} s; "
+                                  "put it down and let go",
+                                  options_.secondsPerPose, options_.captureTimeoutSeconds));
+}
+
+std::optional<std::string>
+CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
+                                     std::span<const Sample> samples) const {
+    for (int a = 0; a < 3; ++a) {
+        size_t rails = 0;
+        bool changes = false;
+        for (const Sample& s : samples) {
+            rails += (s.counts[a] == INT16_MIN || s.counts[a] == INT16_MAX) ? 1 : 0;
+            changes = changes || s.counts[a] != samples.front().counts[a];
+        }
+        if (rails > 0)
+            return fmt::format("axis {} is saturated ({} samples at the int16 rail)", kAxisNames[a],
+                               rails);
+        if (!changes)
+            return fmt::format("axis {} is stuck at {} counts", kAxisNames[a],
+                               samples.front().counts[a]);
+    }
+
+    const double gravity = resolvedGravity().value_or(kStandardGravity);
+    const double magnitude = meanCounts.norm() * options_.scale;
+    if (std::abs(magnitude - gravity) > kMagnitudeTolerance * gravity)
+        return fmt::format("the reading is {:.2f} m/s^2, not gravity ({:.2f}): check the scale",
+                           magnitude, gravity);
+
+    const auto match = matchPose(design_, meanCounts, kPoseToleranceDeg);
+    if (detect_) {
+        if (!match)
+            return std::string("the board is in none of the design's poses; see the pose "
+                               "instructions");
+        target = static_cast<unsigned>(*match + 1);
+    } else if (!poseMatchAngle(design_[target - 1], meanCounts, kPoseToleranceDeg)) {
+        const PoseSpec& asked = design_[target - 1];
+        if (match)
+            return fmt::format("this looks like pose {} ({}), not pose {} ({}): {}", *match + 1,
+                               design_[*match].label, target, asked.label, asked.instruction);
+        return fmt::format("this is not pose {} ({}): it is {:.0f} degrees away; {}", target,
+                           asked.label, angleBetweenDeg(asked.direction, meanCounts),
+                           asked.instruction);
+    }
+    if (captured_[target - 1])
+        return fmt::format("pose {} ({}) is already captured; turn the board to pose {}", target,
+                           design_[target - 1].label, pose_);
+    for (size_t i = 0; i < captured_.size(); ++i) {
+        if (!captured_[i])
+            continue;
+        const double angle = angleBetweenDeg(captured_[i]->mean, meanCounts);
+        if (angle < ScreeningOptions{}.duplicateAngleDeg)
+            return fmt::format("repeats pose {} ({}): only {:.1f} degrees from it", i + 1,
+                               design_[i].label, angle);
+    }
+    return std::nullopt;
+}
+
+void CalibrationWizard::completeCapture() {
+    const std::vector<Sample>& samples = tracker_.run;
+    Vec3 mean = Vec3::Zero();
+    for (const Sample& s : samples)
+        for (int a = 0; a < 3; ++a)
+            mean[a] += s.counts[a];
+    mean /= static_cast<double>(samples.size());
+
+    unsigned target = pose_;
+    if (const auto reason = checkCapturedPose(target, mean, samples)) {
+        rejectCapture(*reason);
+        return;
+    }
+    CapturedPose pose;
+    pose.mean = mean;
+    pose.firstNs = samples.front().timestampNs;
+    pose.lastNs = samples.back().timestampNs;
+    pose.counts.reserve(samples.size());
+    for (const Sample& s : samples)
+        pose.counts.push_back({double(s.counts[0]), double(s.counts[1]), double(s.counts[2])});
+    captured_[target - 1] = std::move(pose);
+    tracker_ = {};
+    needMotion_ = true;
+    lastError_.clear();
+    if (listener_)
+        listener_->poseCaptured(target);
+
+    if (capturedCount() == design_.size()) {
+        pose_ = 0;
+        setState(WizardState::Review);
+        return;
+    }
+    pose_ = nextUncaptured(target);
+    setProgress(0);
+    setState(WizardState::Waiting);
+}
+
+void CalibrationWizard::rejectCapture(const std::string& reason) {
+    const unsigned pose = pose_;
+    lastError_ = reason;
+    tracker_ = {};
+    // The board is likely still where it was: auto capture waits for it to move.
+    needMotion_ = true;
+    setProgress(0);
+    setState(WizardState::Waiting);
+    if (listener_)
+        listener_->poseRejected(pose, reason);
+}
+
+unsigned CalibrationWizard::nextUncaptured(unsigned after) const {
+    const unsigned n = poseCount();
+    for (unsigned step = 1; step <= n; ++step) {
+        const unsigned candidate = (after - 1 + step) % n + 1;
+        if (!captured_[candidate - 1])
+            return candidate;
+    }
+    return 0;
+}
+
+std::expected<CalibrationReport, CalibrationFailure> CalibrationWizard::fit() {
+    if (state_ != WizardState::Review)
+        return std::unexpected(
+            CalibrationFailure{fmt::format("the wizard is {}: {} of {} poses captured",
+                                           wizardStateName(state_), capturedCount(), poseCount()),
+                               {}});
+    CalibrateOptions options;
+    options.dropRejectedPoses = false;
+    auto result = calibrate(exportCapture(), options);
+    if (!result) {
+        lastError_ = result.error().reason;
+        report_.reset();
+        setState(WizardState::Failed);
+        if (listener_)
+            listener_->finished(false, result.error().reason);
+        return result;
+    }
+    report_ = *result;
+    if (listener_) {
+        std::string summary = fmt::format("calibrated from {} poses; design conditioning {:.1f}",
+                                          result->poses.size(), result->designConditioning);
+        if (result->fit.leaveOneOutRms)
+            summary += fmt::format("; leave-one-out error {:.2f} mg",
+                                   *result->fit.leaveOneOutRms / 9.80665e-3);
+        listener_->finished(true, summary);
+    }
+    return result;
+}
+
+Result<void> CalibrationWizard::finish() {
+    if (state_ != WizardState::Review || !report_)
+        return fail(-EBUSY, "Failed to finish: there is no fitted calibration to finish");
+    setState(WizardState::Idle);
+    return {};
+}
+
+void CalibrationWizard::cancel() {
+    const bool wasActive = state_ != WizardState::Idle;
+    design_.clear();
+    captured_.clear();
+    pose_ = 0;
+    tracker_ = {};
+    report_.reset();
+    setProgress(0);
+    setState(WizardState::Idle);
+    if (wasActive && listener_)
+        listener_->finished(false, "cancelled");
+}
+
+bool CalibrationWizard::isCaptured(unsigned pose) const {
+    return pose >= 1 && pose <= captured_.size() && captured_[pose - 1].has_value();
+}
+
+unsigned CalibrationWizard::capturedCount() const {
+    return static_cast<unsigned>(std::count_if(captured_.begin(), captured_.end(),
+                                               [](const auto& p) { return p.has_value(); }));
+}
+
+std::optional<PoseSpec> CalibrationWizard::describePose(unsigned pose) const {
+    if (pose < 1 || pose > design_.size())
+        return std::nullopt;
+    return design_[pose - 1];
+}
+
+std::optional<double> CalibrationWizard::resolvedGravity() const {
+    if (options_.gravity)
+        return options_.gravity;
+    if (options_.latitudeDeg)
+        return normalGravity(*options_.latitudeDeg, options_.altitudeM.value_or(0));
+    return std::nullopt;
+}
+
+Capture CalibrationWizard::exportCapture() const {
+    Capture capture;
+    capture.scale = options_.scale;
+    capture.gravity = resolvedGravity();
+    capture.device = options_.device;
+    capture.rateHz = options_.rateHz;
+    double measuredSamples = 0, measuredSeconds = 0;
+    for (size_t i = 0; i < captured_.size(); ++i) {
+        if (!captured_[i])
+            continue;
+        const CapturedPose& pose = *captured_[i];
+        capture.poses.push_back({design_[i].label, pose.counts});
+        if (pose.counts.size() > 1) {
+            measuredSamples += static_cast<double>(pose.counts.size() - 1);
+            measuredSeconds += seconds(pose.lastNs - pose.firstNs);
+        }
+    }
+    if (capture.rateHz <= 0 && measuredSeconds > 0)
+        capture.rateHz = measuredSamples / measuredSeconds;
+    return capture;
+}
+
+void CalibrationWizard::setState(WizardState state) {
+    if (state == state_)
+        return;
+    state_ = state;
+    if (listener_)
+        listener_->stateChanged(state);
+}
+
+void CalibrationWizard::setProgress(double fraction) {
+    // Signals are for people watching a bar: whole percents are enough.
+    const bool changed = std::abs(fraction - progress_) >= 0.01 ||
+                         (fraction != progress_ && (fraction == 0 || fraction == 1));
+    if (!changed)
+        return;
+    progress_ = fraction;
+    if (listener_)
+        listener_->progress(fraction);
+}
+
+} // namespace accel

@@ -1,0 +1,157 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/*
+ * Real recorded sensor data (../shared/data/real, see its ORIGIN.md): the
+ * pipeline must do on real recordings what it promises on simulated ones.
+ */
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "capture/calibrate.h"
+#include "capture/recording.h"
+#include "fit/fit.h"
+#include "fit/gravity.h"
+
+namespace accel {
+namespace {
+
+constexpr double kMg = 9.80665e-3;
+
+std::string dataPath(const std::string& name) {
+    return std::string(ACCELCAL_REAL_DATA) + "/" + name;
+}
+
+std::string readAll(const std::string& path) {
+    std::ifstream in(path);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+/*
+ * tomisuarez2 recorded at the Universidad Nacional de Cuyo, Mendoza
+ * (32.89 S, ~750 m).  Their own fit assumed 9.80665, but nothing in the data
+ * fixes g (the sensor's scale is unknown to +-3 %), so the local normal
+ * gravity is used; the figures below are ratios to g and barely depend on it.
+ */
+double mendozaGravity() {
+    return normalGravity(-32.89, 750);
+}
+
+Vec3 meanCounts(const RawPose& pose) {
+    Vec3 mean = Vec3::Zero();
+    for (const auto& c : pose.counts)
+        mean += Vec3(c[0], c[1], c[2]);
+    return mean / static_cast<double>(pose.counts.size());
+}
+
+CalibrationReport calibrateTenPoses() {
+    const auto capture =
+        loadCaptureFile(dataPath("mpu6050_tomisuarez2/example_data_calibration.csv"));
+    EXPECT_TRUE(capture) << capture.error().message;
+    CalibrateOptions options;
+    options.gravity = mendozaGravity();
+    auto report = calibrate(*capture, options);
+    EXPECT_TRUE(report) << failureToJson(report.error()).dump();
+    return *report;
+}
+
+TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
+    const auto capture =
+        loadCaptureFile(dataPath("mpu6050_tomisuarez2/example_data_calibration.csv"));
+    ASSERT_TRUE(capture) << capture.error().message;
+    EXPECT_TRUE(capture->fromRecording);
+    EXPECT_DOUBLE_EQ(capture->rateHz, 100);
+    // One long Z-up start, five near-axis and four tilted positions.
+    ASSERT_EQ(capture->poses.size(), 10u);
+
+    const CalibrationReport report = calibrateTenPoses();
+    EXPECT_EQ(report.poses.size(), 10u);
+    ASSERT_TRUE(report.fit.leaveOneOutRms);
+    EXPECT_LE(*report.fit.leaveOneOutRms, 0.6 * kMg);
+    EXPECT_LE(*report.fit.leaveOneOutMax, 1.0 * kMg);
+    // Its tilts miss the x-y plane: the design is usable but weak, and says so.
+    EXPECT_GT(report.designConditioning, 50);
+    EXPECT_TRUE(isSymmetricPositiveDefinite(report.fit.model.S));
+    RecordProperty("loo_rms_mg", std::to_string(*report.fit.leaveOneOutRms / kMg));
+}
+
+TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
+    const CalibrationReport report = calibrateTenPoses();
+    for (const char* name : {"imu_static_test.csv", "imu_90_x_rot.csv"}) {
+        const auto capture = loadCaptureFile(dataPath(std::string("mpu6050_tomisuarez2/") + name));
+        ASSERT_TRUE(capture) << capture.error().message;
+        ASSERT_FALSE(capture->poses.empty()) << name;
+        for (const RawPose& pose : capture->poses) {
+            const Vec3 corrected = report.fit.model.correct(meanCounts(pose) * capture->scale);
+            EXPECT_LE(std::abs(corrected.norm() - report.gravity), 2.0 * kMg)
+                << name << " " << pose.label;
+        }
+    }
+    // The "90 degree" capture holds two orientations about a right angle apart
+    // (turned by hand: 100 degrees).
+    const auto rotated = loadCaptureFile(dataPath("mpu6050_tomisuarez2/imu_90_x_rot.csv"));
+    ASSERT_EQ(rotated->poses.size(), 2u);
+    const Vec3 a = meanCounts(rotated->poses[0]), b = meanCounts(rotated->poses[1]);
+    EXPECT_NEAR(std::acos(a.normalized().dot(b.normalized())) * 180 / M_PI, 90, 15);
+}
+
+/*
+ * imu_tk's published run on its Xsens recording: threshold x6 over the
+ * first 50 s, a 101-sample window, 38 intervals, the first 100 samples of
+ * each fitted with residual g - |T K (raw - b)|, final Ceres cost
+ * (half the sum of squares) 0.120131.  A symmetric S is the same family:
+ * |T K v| = |S v| when S^T S = (T K)^T (T K).
+ */
+TEST(Unit, RealXsensReproducesImuTkCost) {
+    const auto recording = parseRecording(readAll(dataPath("imu_tk_xsens/xsens_acc.mat")));
+    ASSERT_TRUE(recording) << recording.error().message;
+    EXPECT_NEAR(recording->rateHz, 100, 0.5);
+
+    IntervalOptions options;
+    options.initStaticSeconds = 50;
+    options.windowSeconds = 101 / 100.0;
+    options.thresholdMultiplier = 6;
+    options.minIntervalSeconds = 1.0;
+    const auto intervals = findStillIntervals(recording->counts, 100, options);
+    ASSERT_EQ(intervals.size(), 38u);
+
+    // Counts are unsigned around 32768; a nominal scale keeps V near m/s^2.
+    constexpr double kOrigin = 32768;
+    constexpr double kScale = 0.00242;
+    constexpr double kGravity = 9.81744;
+    std::vector<Vec3> samples;
+    for (const SampleRange& range : intervals)
+        for (size_t i = range.begin; i < range.begin + 100; ++i)
+            samples.push_back(
+                (Vec3(recording->counts[i][0], recording->counts[i][1], recording->counts[i][2]) -
+                 Vec3::Constant(kOrigin)) *
+                kScale);
+    FitOptions fitOptions;
+    fitOptions.gravity = kGravity;
+    fitOptions.leaveOneOut = false;
+    const auto fit = fitCalibration(samples, fitOptions);
+    ASSERT_TRUE(fit) << fit.error().message;
+
+    double cost = 0;
+    for (const Vec3& v : samples) {
+        const double r = kGravity - fit->model.correct(v).norm();
+        cost += 0.5 * r * r;
+    }
+    EXPECT_NEAR(cost, 0.120131, 0.120131 * 2e-3);
+
+    Mat3 t;
+    t << 1, -0.0033593, -0.00890639, 0, 1, -0.0213341, 0, 0, 1;
+    const Mat3 tk = t * Vec3(0.00241278, 0.00242712, 0.00241168).asDiagonal();
+    const Mat3 sCounts = fit->model.S * kScale; // per count
+    const Mat3 ours = sCounts.transpose() * sCounts;
+    const Mat3 theirs = tk.transpose() * tk;
+    EXPECT_LT((ours - theirs).norm() / theirs.norm(), 2e-4);
+    const Vec3 bias = fit->model.O / kScale + Vec3::Constant(kOrigin);
+    EXPECT_LT((bias - Vec3(33124.2, 33275.2, 32364.4)).cwiseAbs().maxCoeff(), 1.0);
+}
+
+} // namespace
+} // namespace accel
