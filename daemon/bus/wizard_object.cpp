@@ -400,15 +400,14 @@ int WizardObject::fit(sd_bus_message* call, sd_bus_error* error) {
 }
 
 int WizardObject::save(sd_bus_message* call, sd_bus_error* error) {
-    int r = checkOwner(call, error);
-    if (r < 0)
-        return r;
+    // Authorization first: whoever may not change the calibration hears
+    // exactly that, whatever the session's state.
     return authorizer_.authorize(
         call, error, [this](sd_bus_message* m, sd_bus_error* e) { return saveAuthorized(m, e); });
 }
 
 int WizardObject::saveAuthorized(sd_bus_message* call, sd_bus_error* error) {
-    // The session may have gone while polkit was asked.
+    // Checked after polkit answered: the session may have gone meanwhile.
     int r = checkOwner(call, error);
     if (r < 0)
         return r;

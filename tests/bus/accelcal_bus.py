@@ -1,0 +1,304 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Test harness: a private dbus-daemon and accelcald on the emulated MPU6050.
+
+    with PrivateBus(tmp) as bus, Accelcald(bus, tmp) as daemon:
+        client = Client(bus.address)
+        client.sensor_property("State")
+
+Everything is real: dbus-daemon, accelcald, libiio on the emulated device
+(the tests run under tests/emulator/emulated-mpu6050), python3-dbus as the
+client.  Waits are bounded so that a broken daemon fails a test rather than
+hanging it; nothing asserts on how long anything took.
+"""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import dbus
+import dbus.mainloop.glib
+from gi.repository import GLib
+
+sys.path.insert(0, os.environ.get("ACCELCAL_EMULATOR_DIR",
+                                  os.path.join(os.path.dirname(__file__), "..", "emulator")))
+from emu_client import EmuClient  # noqa: E402,F401
+
+dbus.mainloop.glib.DBusGMainLoop(set_as_default=True)
+
+BUS_NAME = "io.accelcal.Calibrator1"
+OBJECT_PATH = "/io/accelcal/Calibrator1"
+SENSOR = "io.accelcal.Calibrator1.Sensor"
+WIZARD = "io.accelcal.Calibrator1.Wizard"
+ERROR = "io.accelcal.Calibrator1.Error."
+HERE = os.path.dirname(os.path.abspath(__file__))
+NOBODY = 65534
+# Upper bound on any wait: generous, only there so that a hang fails.
+PATIENCE = 60.0
+
+
+def accelcald_path():
+    return os.environ["ACCELCALD"]
+
+
+def wait_until(predicate, what, timeout=PATIENCE):
+    """Runs the GLib loop (signals arrive) until predicate() is true."""
+    context = GLib.MainContext.default()
+    deadline = time.monotonic() + timeout
+    while True:
+        while context.pending():
+            context.iteration(False)
+        value = predicate()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError("gave up waiting for " + what)
+        context.iteration(False)
+        time.sleep(0.01)
+
+
+class PrivateBus:
+    """dbus-daemon with tests/bus/test-bus.conf on a socket in `directory`."""
+
+    def __init__(self, directory):
+        self.directory = directory
+        self.path = os.path.join(directory, "bus.sock")
+        self.address = "unix:path=" + self.path
+        self.process = None
+
+    def __enter__(self):
+        # Reachable by 'nobody' for the authorization tests.
+        os.chmod(self.directory, 0o755)
+        self.process = subprocess.Popen(
+            ["dbus-daemon", "--nofork", "--nosyslog", "--config-file=" + os.path.join(HERE, "test-bus.conf"),
+             "--address=" + self.address, "--print-address=1"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        line = self.process.stdout.readline().decode().strip()
+        if not line:
+            raise RuntimeError("dbus-daemon did not start: " + self.process.stderr.read().decode())
+        os.chmod(self.path, 0o777)
+        return self
+
+    def __exit__(self, *exc):
+        self.process.terminate()
+        self.process.wait(timeout=10)
+
+
+class NotifySocket:
+    """The receiving end of sd_notify(): what systemd would see."""
+
+    def __init__(self, directory):
+        self.path = os.path.join(directory, "notify.sock")
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        self.sock.bind(self.path)
+        self.sock.setblocking(False)
+        self.messages = []
+
+    def poll(self):
+        while True:
+            try:
+                data = self.sock.recv(4096)
+            except BlockingIOError:
+                break
+            self.messages.append(dict(line.split("=", 1) for line in data.decode().splitlines()
+                                      if "=" in line))
+        return self.messages
+
+    def has(self, key, value=None):
+        return any(key in m and (value is None or m[key] == value) for m in self.poll())
+
+    def close(self):
+        self.sock.close()
+
+
+class Accelcald:
+    """accelcald on the private bus, its socket and store in `directory`."""
+
+    def __init__(self, bus, directory, extra=(), config_text="", wait_ready=True):
+        self.bus = bus
+        self.directory = directory
+        self.calibration = os.path.join(directory, "store", "calibration.conf")
+        self.socket = os.path.join(directory, "readings.sock")
+        self.config = os.path.join(directory, "accelcald.conf")
+        self.extra = list(extra)
+        self.config_text = config_text
+        self.wait_ready = wait_ready
+        self.process = None
+        self.notify = None
+        self.log_path = os.path.join(directory, "accelcald.log")
+
+    def start(self):
+        os.makedirs(os.path.dirname(self.calibration), exist_ok=True)
+        if not os.path.exists(self.config):
+            with open(self.config, "w") as f:
+                f.write(self.config_text)
+        if self.notify is None:
+            self.notify = NotifySocket(self.directory)
+        env = dict(os.environ, NOTIFY_SOCKET=self.notify.path)
+        self.log = open(self.log_path, "ab")
+        self.process = subprocess.Popen(
+            [accelcald_path(), "--config", self.config, "--bus", self.bus.address,
+             "--socket", self.socket, "--calibration", self.calibration, "--rate", "50",
+             "--log-level", "debug"] + self.extra,
+            env=env, stdout=self.log, stderr=self.log)
+        if self.wait_ready:
+            wait_until(lambda: self.notify.has("READY", "1") or self.process.poll() is not None,
+                       "READY=1 from accelcald")
+            assert self.process.poll() is None, "accelcald exited: " + self.log_text()
+        return self
+
+    def __enter__(self):
+        return self.start()
+
+    def __exit__(self, *exc):
+        self.stop()
+
+    def stop(self, sig=signal.SIGTERM):
+        if self.process and self.process.poll() is None:
+            self.process.send_signal(sig)
+            self.process.wait(timeout=20)
+        rc = self.process.returncode if self.process else None
+        self.process = None
+        if self.notify:
+            self.notify.close()
+            os.unlink(self.notify.path)
+            self.notify = None
+        return rc
+
+    def alive(self):
+        return self.process is not None and self.process.poll() is None
+
+    def log_text(self):
+        with open(self.log_path, "rb") as f:
+            return f.read().decode(errors="replace")
+
+
+class Client:
+    """One bus connection: a separate peer with its own unique name."""
+
+    def __init__(self, address):
+        self.connection = dbus.bus.BusConnection(address)
+        self.object = self.connection.get_object(BUS_NAME, OBJECT_PATH, introspect=False)
+        self.sensor = dbus.Interface(self.object, SENSOR)
+        self.wizard = dbus.Interface(self.object, WIZARD)
+        self.properties = dbus.Interface(self.object, dbus.PROPERTIES_IFACE)
+        self.signals = []
+        self.changes = []
+        self.connection.add_signal_receiver(
+            self._on_signal, dbus_interface=WIZARD, bus_name=BUS_NAME, member_keyword="member")
+        self.connection.add_signal_receiver(
+            self._on_changed, signal_name="PropertiesChanged",
+            dbus_interface=dbus.PROPERTIES_IFACE, bus_name=BUS_NAME, path=OBJECT_PATH)
+
+    def _on_signal(self, *args, member=None):
+        self.signals.append((str(member), [python(a) for a in args]))
+
+    def _on_changed(self, interface, changed, invalidated):
+        self.changes.append((str(interface), {str(k): python(v) for k, v in changed.items()}))
+
+    def close(self):
+        self.connection.close()
+
+    def unique_name(self):
+        return str(self.connection.get_unique_name())
+
+    def sensor_property(self, name):
+        return python(self.properties.Get(SENSOR, name))
+
+    def wizard_property(self, name):
+        return python(self.properties.Get(WIZARD, name))
+
+    def signals_named(self, member):
+        return [args for m, args in self.signals if m == member]
+
+    def start(self, **options):
+        self.wizard.Start(dbus.Dictionary(options, signature="sv"))
+
+
+def python(value):
+    """dbus types to plain Python ones."""
+    if isinstance(value, dbus.Boolean):
+        return bool(value)
+    if isinstance(value, (dbus.Int16, dbus.Int32, dbus.Int64, dbus.UInt16, dbus.UInt32,
+                          dbus.UInt64, dbus.Byte)):
+        return int(value)
+    if isinstance(value, dbus.Double):
+        return float(value)
+    if isinstance(value, (dbus.String, dbus.ObjectPath, dbus.Signature)):
+        return str(value)
+    if isinstance(value, (dbus.Array, list)):
+        return [python(v) for v in value]
+    if isinstance(value, (dbus.Struct, tuple)):
+        return tuple(python(v) for v in value)
+    if isinstance(value, (dbus.Dictionary, dict)):
+        return {python(k): python(v) for k, v in value.items()}
+    return value
+
+
+def dbus_error_name(excinfo):
+    return excinfo.value.get_dbus_name()
+
+
+def call_as_nobody(address, interface, method, signature="", *args):
+    """Calls a method as uid 65534 (a separate process, setpriv); returns the
+    D-Bus error name, or "" on success."""
+    script = (
+        "import sys, dbus\n"
+        "c = dbus.bus.BusConnection(sys.argv[1])\n"
+        "o = c.get_object(%r, %r, introspect=False)\n"
+        "try:\n"
+        "    o.get_dbus_method(sys.argv[3], sys.argv[2])(*eval(sys.argv[5]), signature=sys.argv[4])\n"
+        "    print('')\n"
+        "except dbus.DBusException as e:\n"
+        "    print(e.get_dbus_name())\n"
+        "    print(e.get_dbus_message(), file=sys.stderr)\n" % (BUS_NAME, OBJECT_PATH))
+    out = subprocess.run(
+        ["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY, "--clear-groups",
+         sys.executable, "-c", script, address, interface, method, signature, repr(args)],
+        capture_output=True, text=True, timeout=PATIENCE)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip(), out.stderr.strip()
+
+
+class Readings:
+    """A client of the readings socket."""
+
+    def __init__(self, path):
+        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.sock.settimeout(PATIENCE)
+        self.sock.connect(path)
+        self.file = self.sock.makefile("rb")
+        self.hello = json.loads(self.file.readline())
+
+    def accel(self, count):
+        out = []
+        while len(out) < count:
+            line = json.loads(self.file.readline())
+            if line.get("class") == "ACCEL":
+                out.append(line)
+        return out
+
+    def mean(self, count):
+        samples = self.accel(count)
+        return [sum(s[k] for s in samples) / len(samples) for k in ("x", "y", "z")]
+
+    def close(self):
+        self.file.close()
+        self.sock.close()
+
+
+def read_store(path):
+    """S (3x3) and O from a calibration file (accelcal-calibration/1)."""
+    values = {}
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if "=" in line and not line.startswith(("#", ";", "[")):
+                key, value = (p.strip() for p in line.split("=", 1))
+                values[key] = value
+    S = [[float(v) for v in values["S.row%d" % i].split()] for i in range(3)]
+    O = [float(v) for v in values["O"].split()]
+    return S, O, values

@@ -1,0 +1,24 @@
+# The D-Bus face.  'unit': Start's option validation.  'integration': the
+# real accelcald on a private dbus-daemon against the emulated MPU6050,
+# driven over D-Bus by pytest (python3-dbus) while the test moves the board.
+bus_unit_tests = executable('bus-unit-tests', 'start_options_test.cpp',
+    dependencies: [bus_dep, gtest_dep])
+test('bus-start-options', bus_unit_tests, suite: 'unit')
+
+if is_variable('accelcald') and is_variable('emulated_mpu6050')
+    bus_test_env = environment({
+        'PYTHONDONTWRITEBYTECODE': '1',
+        'ACCELCALD': accelcald.full_path(),
+        'ACCELCAL_INTROSPECTION_XML': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.xml',
+        'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
+    })
+    bus_pytest = [python3.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+    test('bus-dbus-api', emulated_mpu6050,
+        args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
+        env: bus_test_env, depends: accelcald,
+        suite: 'integration', timeout: 300, is_parallel: false)
+    test('bus-calibration', emulated_mpu6050,
+        args: ['--'] + bus_pytest + [files('test_calibration.py')],
+        env: bus_test_env, depends: accelcald,
+        suite: 'integration', timeout: 600, is_parallel: false)
+endif

@@ -1,0 +1,283 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""A calibration end to end over D-Bus on the emulated MPU6050: the test
+holds the board in each pose the wizard asks for (emuctl orient), and the
+result is judged against the simulator's true S and O, and at held-out
+orientations the fit never saw.  Then the ways a run can go wrong."""
+
+import math
+import os
+import random
+import signal
+import subprocess
+import time
+
+import dbus
+import pytest
+
+from accelcal_bus import ERROR, Accelcald, Client, Readings, read_store, wait_until
+
+# Held-out accuracy the daemon must reach (issue 4): 2.5 mg.
+TOLERANCE = 2.5e-3 * 9.80665
+SETTLE = 0.3  # s: lets samples of the previous orientation drain from the pipeline
+
+
+@pytest.fixture
+def client(daemon, bus):
+    c = Client(bus.address)
+    yield c
+    try:
+        if c.wizard_property("Owner") == c.unique_name():
+            c.wizard.Cancel()
+    finally:
+        c.close()
+
+
+def hold(emu, direction):
+    emu.still()
+    emu.orient(*direction)
+    time.sleep(SETTLE)
+
+
+def capture(client, emu, pose, direction=None):
+    """Holds the board in `pose` (or `direction`) and captures it; returns
+    ("captured", None) or ("rejected", reason)."""
+    if direction is None:
+        direction = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]]
+    hold(emu, direction)
+    captured = len(client.signals_named("PoseCaptured"))
+    rejected = len(client.signals_named("PoseRejected"))
+    client.wizard.Capture(dbus.UInt32(pose))
+    wait_until(lambda: len(client.signals_named("PoseCaptured")) > captured or
+               len(client.signals_named("PoseRejected")) > rejected,
+               "pose %d to be captured or rejected" % pose)
+    if len(client.signals_named("PoseRejected")) > rejected:
+        return "rejected", client.signals_named("PoseRejected")[-1]
+    assert client.signals_named("PoseCaptured")[-1] == [pose]
+    return "captured", None
+
+
+def run_poses(client, emu, truth, poses=9, seconds=1.0):
+    client.start(poses=dbus.UInt32(poses), seconds=dbus.Double(seconds),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+    for pose in range(1, poses + 1):
+        assert client.wizard_property("Pose") == pose
+        outcome, reason = capture(client, emu, pose)
+        assert outcome == "captured", reason
+    assert client.wizard_property("State") == "review"
+
+
+def held_out_directions(count, seed=4):
+    """Orientations away from every pose of the designs."""
+    rng = random.Random(seed)
+    out = []
+    while len(out) < count:
+        v = [rng.gauss(0, 1) for _ in range(3)]
+        n = math.sqrt(sum(x * x for x in v))
+        v = [x / n for x in v]
+        # Away from the faces and the 45-degree tilts.
+        if max(abs(x) for x in v) < 0.9 and min(abs(x) for x in v) > 0.15:
+            out.append(v)
+    return out
+
+
+def test_nine_pose_calibration_recovers_the_true_sensor(client, emu, truth, daemon):
+    g = truth["gravity"]
+    run_poses(client, emu, truth)
+    result = client.wizard.Fit()
+    S = [float(v) for v in result["S"]]
+    O = [float(v) for v in result["O"]]
+    assert len(S) == 9 and len(O) == 3
+    for key in ("residual_rms", "conditioning", "iterations", "report", "six_position_rms"):
+        assert key in result, key
+    assert "loo_rms" not in result  # nine poses: nothing held out
+    assert '"status": "ok"' in str(result["report"]) or '"status":"ok"' in str(result["report"])
+
+    client.wizard.Save()
+    assert client.wizard_property("State") == "idle"
+    assert client.wizard_property("Owner") == ""
+
+    # The store holds the true sensor.
+    stored_S, stored_O, fields = read_store(daemon.calibration)
+    for i in range(3):
+        for j in range(3):
+            assert stored_S[i][j] == pytest.approx(truth["S_true"][i][j], abs=1e-3)
+            assert stored_S[i][j] == pytest.approx(S[3 * i + j], abs=1e-12)
+        assert stored_O[i] == pytest.approx(truth["O_true"][i], abs=0.01)
+    assert float(fields["scale"]) == pytest.approx(truth["scale"], rel=1e-9)
+
+    # ... and is in effect at once, announced with PropertiesChanged.
+    assert client.sensor_property("Calibrated") is True
+    assert client.sensor_property("Matrix") == pytest.approx(S, abs=1e-12)
+    assert client.sensor_property("Offset") == pytest.approx(O, abs=1e-12)
+    assert client.sensor_property("CalibratedAt") > 0
+    assert client.sensor_property("Gravity") == pytest.approx(g)
+    wait_until(lambda: any(c.get("Calibrated") is True for _, c in client.changes),
+               "PropertiesChanged(Calibrated)")
+
+    # Live readings at orientations the fit never saw.
+    readings = Readings(daemon.socket)
+    try:
+        assert readings.hello["calibrated"] is True
+        for direction in held_out_directions(6):
+            hold(emu, direction)
+            readings.accel(10)  # skip what was queued before the move
+            mean = readings.mean(100)
+            error = math.sqrt(sum((mean[k] - g * direction[k]) ** 2 for k in range(3)))
+            assert error < TOLERANCE, "held-out %s: error %.5f m/s^2" % (direction, error)
+    finally:
+        readings.close()
+
+    # GetReading applies the same calibration.
+    hold(emu, [0, 0, 1])
+    corrected, raw, _ = client.sensor.GetReading()
+    assert list(corrected) != list(raw)
+
+
+def test_a_moving_wrong_or_repeated_pose_is_rejected_with_its_reason(client, emu, truth):
+    client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+    first = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(1))[2]]
+    second = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(2))[2]]
+    third = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(3))[2]]
+
+    # Moving: the board is shaken while pose 1 is captured.
+    emu.orient(*first)
+    emu.shake(2.0)
+    time.sleep(SETTLE)
+    rejected = len(client.signals_named("PoseRejected"))
+    client.wizard.Capture(dbus.UInt32(1))
+    wait_until(lambda: len(client.signals_named("PoseRejected")) > rejected, "a rejection")
+    pose, reason = client.signals_named("PoseRejected")[-1]
+    assert pose == 1 and reason
+    assert client.wizard_property("LastError") == reason
+    assert client.wizard_property("State") == "waiting"
+    assert client.wizard_property("Pose") == 1  # asked again
+
+    # Still, it is accepted.
+    assert capture(client, emu, 1) == ("captured", None)
+
+    # Not the pose asked for: pose 2 is asked, the board is in pose 3.
+    outcome, (pose, reason) = capture(client, emu, 2, direction=third)
+    assert outcome == "rejected" and pose == 2 and reason
+
+    # Repeated: pose 1 once more, by number and by detection.
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.Capture(dbus.UInt32(1))
+    assert e.value.get_dbus_name() == ERROR + "Rejected"
+    outcome, rejection = capture(client, emu, 0, direction=first)
+    assert outcome == "rejected" and rejection[1], rejection
+
+    # The run goes on: pose 2 held properly is accepted.
+    assert capture(client, emu, 2, direction=second) == ("captured", None)
+    client.wizard.Cancel()
+    assert client.signals_named("Finished")[-1][0] is False
+
+
+def test_save_to_a_read_only_store_keeps_the_old_calibration(client, emu, truth, daemon):
+    if not os.path.exists(daemon.calibration):
+        run_poses(client, emu, truth)
+        client.wizard.Fit()
+        client.wizard.Save()
+    with open(daemon.calibration) as f:
+        before = f.read()
+    matrix = client.sensor_property("Matrix")
+    store = os.path.dirname(daemon.calibration)
+    # A read-only bind mount: root ignores file modes, not a read-only mount.
+    subprocess.run(["mount", "--bind", store, store], check=True)
+    try:
+        subprocess.run(["mount", "-o", "remount,bind,ro", store], check=True)
+        run_poses(client, emu, truth)
+        client.wizard.Fit()
+        with pytest.raises(dbus.DBusException) as e:
+            client.wizard.Save()
+        assert e.value.get_dbus_name() == ERROR + "StoreFailed"
+        assert daemon.calibration in e.value.get_dbus_message()
+        # The previous calibration is still stored and in effect, and the
+        # session is kept so that the caller may retry or export.
+        assert client.sensor_property("Matrix") == matrix
+        assert client.sensor_property("Calibrated") is True
+        assert client.wizard_property("State") == "review"
+        with pytest.raises(dbus.DBusException) as e:
+            client.sensor.Reset()
+        assert e.value.get_dbus_name() == ERROR + "StoreFailed"
+        assert client.sensor_property("Calibrated") is True
+    finally:
+        subprocess.run(["umount", store], check=True)
+    with open(daemon.calibration) as f:
+        assert f.read() == before
+    assert daemon.alive()
+    client.wizard.Cancel()
+
+
+def test_export_capture_writes_a_new_file_only(client, emu, truth, daemon):
+    client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+    assert capture(client, emu, 1) == ("captured", None)
+    path = os.path.join(daemon.directory, "capture.json")
+    client.wizard.ExportCapture(path)
+    import json
+    with open(path) as f:
+        doc = json.load(f)
+    assert doc["format"] == "accelcal-capture/1"
+    assert len(doc["poses"]) == 1 and doc["poses"][0]["samples"]
+    assert doc["scale"] == pytest.approx(truth["scale"])
+    for bad in (path, "relative.json"):
+        with pytest.raises(dbus.DBusException):
+            client.wizard.ExportCapture(bad)
+    client.wizard.Cancel()
+
+
+def test_reset_returns_to_identity(client, emu, truth, daemon):
+    if not os.path.exists(daemon.calibration):
+        run_poses(client, emu, truth)
+        client.wizard.Fit()
+        client.wizard.Save()
+    client.sensor.Reset()
+    assert not os.path.exists(daemon.calibration)
+    assert client.sensor_property("Calibrated") is False
+    assert client.sensor_property("Matrix") == [1, 0, 0, 0, 1, 0, 0, 0, 1]
+    corrected, raw, _ = client.sensor.GetReading()
+    assert list(corrected) == list(raw)
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.0005, 0.002, 0.01])
+def test_kill_9_during_save_never_leaves_a_torn_file(bus, emu, truth, daemon, delay):
+    """SIGKILL lands before, during or after the write: the store holds the
+    old calibration or the new one, complete, and the daemon loads it."""
+    client = Client(bus.address)
+    try:
+        if not os.path.exists(daemon.calibration):
+            run_poses(client, emu, truth)
+            client.wizard.Fit()
+            client.wizard.Save()
+        with open(daemon.calibration) as f:
+            old = f.read()
+        run_poses(client, emu, truth)
+        client.wizard.Fit()
+        client.wizard.Save(reply_handler=lambda: None, error_handler=lambda e: None)
+        time.sleep(delay)
+        daemon.process.send_signal(signal.SIGKILL)
+        daemon.process.wait(timeout=20)
+    finally:
+        client.close()
+    with open(daemon.calibration) as f:
+        now = f.read()
+    # Whichever it is, it is whole: the old text exactly, or a new record
+    # that parses completely.
+    if now != old:
+        assert now.endswith("\n") and "S.row2" in now and "[metrics]" in now, now
+    S, O, _ = read_store(daemon.calibration)
+    for i in range(3):
+        assert S[i][i] == pytest.approx(truth["S_true"][i][i], abs=1e-3)
+    leftovers = [n for n in os.listdir(os.path.dirname(daemon.calibration))
+                 if n != os.path.basename(daemon.calibration)]
+    # A restarted daemon loads it as valid.
+    daemon.stop()
+    daemon.start()
+    c = Client(bus.address)
+    try:
+        assert c.sensor_property("Calibrated") is True
+        assert c.sensor_property("CalibrationError") == ""
+    finally:
+        c.close()
+    assert not [n for n in leftovers if not n.startswith(".")], leftovers

@@ -1,0 +1,270 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""accelcald's D-Bus API on a private bus, against the emulated MPU6050:
+properties, readings, introspection, argument checking, ownership and
+authorization.  The full calibration is in test_calibration.py."""
+
+import math
+import os
+import signal
+import xml.etree.ElementTree as ET
+
+import dbus
+import pytest
+
+from accelcal_bus import (ERROR, SENSOR, WIZARD, Accelcald, Client, call_as_nobody,
+                          dbus_error_name, wait_until)
+
+
+@pytest.fixture
+def client(daemon, bus):
+    c = Client(bus.address)
+    yield c
+    try:
+        if c.wizard_property("Owner") == c.unique_name():
+            c.wizard.Cancel()
+    finally:
+        c.close()
+
+
+def test_ready_only_once_bus_device_and_socket_are_up(daemon, client):
+    assert daemon.notify.has("READY", "1")
+    assert client.sensor_property("State") == "streaming"
+    assert os.path.exists(daemon.socket)
+    assert any("STATUS" in m and "Streaming" in m["STATUS"] for m in daemon.notify.poll())
+
+
+def test_sensor_properties_describe_the_emulated_device(client, daemon, truth):
+    assert client.sensor_property("Device") == "mpu6050"
+    assert client.sensor_property("Uri") == "local:"
+    assert client.sensor_property("SampleRate") == pytest.approx(50)
+    assert client.sensor_property("Scale") == pytest.approx(truth["scale"])
+    assert client.sensor_property("ReadingsSocket") == daemon.socket
+
+
+def test_missing_store_means_identity_and_says_so(client, daemon):
+    assert not os.path.exists(daemon.calibration)
+    assert client.sensor_property("Calibrated") is False
+    assert client.sensor_property("Matrix") == [1, 0, 0, 0, 1, 0, 0, 0, 1]
+    assert client.sensor_property("Offset") == [0, 0, 0]
+    assert client.sensor_property("CalibratedAt") == 0
+    assert client.sensor_property("CalibrationError") == ""
+    assert "uncalibrated" in daemon.log_text()
+
+
+def test_get_reading_follows_the_board(client, emu, truth):
+    g = truth["gravity"]
+    for direction in ([0, 0, 1], [1, 0, 0], [0, -1, 0]):
+        mark = emu.orient(*direction)
+
+        def in_new_pose():
+            corrected, raw, t = client.sensor.GetReading()
+            return t >= mark["t_ns"] and (corrected, raw, t)
+
+        corrected, raw, t = wait_until(in_new_pose, "a reading in the new pose")
+        # Uncalibrated: corrected is the raw reading, and the dominant axis
+        # is the one that points up (offsets are far below g).
+        assert list(corrected) == list(raw)
+        axis = max(range(3), key=lambda i: abs(raw[i]))
+        assert direction[axis] != 0
+        assert math.copysign(1, raw[axis]) == direction[axis]
+        assert math.sqrt(sum(float(v) ** 2 for v in raw)) == pytest.approx(g, abs=1.0)
+
+
+def interfaces(root):
+    """{interface: {("method"|"signal"|"property", name): details}} for ours."""
+    out = {}
+    for iface in root.iter("interface"):
+        name = iface.get("name")
+        if not name.startswith("io.accelcal."):
+            continue
+        members = {}
+        for m in iface:
+            if m.tag in ("method", "signal"):
+                members[(m.tag, m.get("name"))] = [
+                    (a.get("name"), a.get("type"),
+                     a.get("direction", "in" if m.tag == "method" else "out"))
+                    for a in m.iter("arg")]
+            elif m.tag == "property":
+                emits = [a.get("value") for a in m.iter("annotation")
+                         if a.get("name") == "org.freedesktop.DBus.Property.EmitsChangedSignal"]
+                members[(m.tag, m.get("name"))] = (m.get("type"), m.get("access"),
+                                                   emits[0] if emits else "true")
+        out[name] = members
+    return out
+
+
+def test_introspection_matches_the_reference_xml(client):
+    live = client.object.Introspect(dbus_interface="org.freedesktop.DBus.Introspectable")
+    with open(os.environ["ACCELCAL_INTROSPECTION_XML"]) as f:
+        reference = ET.fromstring(f.read())
+    got, want = interfaces(ET.fromstring(str(live))), interfaces(reference)
+    assert set(got) == {SENSOR, WIZARD}
+    assert got == want
+
+
+@pytest.mark.parametrize("options, option", [
+    ({"poses": dbus.String("nine")}, "poses"),
+    ({"poses": dbus.UInt32(7)}, "poses"),
+    ({"seconds": dbus.Double(0)}, "seconds"),
+    ({"seconds": dbus.String("3")}, "seconds"),
+    ({"g": dbus.Double(1.62)}, "g"),
+    ({"latitude": dbus.Double(123.0)}, "latitude"),
+    ({"auto": dbus.UInt32(1)}, "auto"),
+    ({"colour": dbus.String("red")}, "colour"),
+])
+def test_start_names_the_bad_option(client, options, option):
+    with pytest.raises(dbus.DBusException) as e:
+        client.start(**options)
+    assert dbus_error_name(e) == ERROR + "InvalidArgs"
+    assert "'%s'" % option in e.value.get_dbus_message()
+    assert client.wizard_property("State") == "idle"
+
+
+def test_capture_checks_its_arguments(client):
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.Capture(dbus.UInt32(1))
+    assert dbus_error_name(e) == ERROR + "InvalidState"
+    client.start(poses=dbus.UInt32(9), auto=dbus.Boolean(False))
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.Capture(dbus.UInt32(10))
+    assert dbus_error_name(e) == ERROR + "InvalidArgs"
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.get_dbus_method("Capture")("one", signature="s")
+    assert dbus_error_name(e) == "org.freedesktop.DBus.Error.InvalidArgs"
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.Fit()
+    assert dbus_error_name(e) == ERROR + "InvalidState"
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.DescribePose(dbus.UInt32(0))
+    assert dbus_error_name(e) == ERROR + "InvalidArgs"
+    client.wizard.Cancel()
+
+
+def test_describe_pose_gives_the_design(client):
+    labels = set()
+    for pose in range(1, 10):
+        label, instruction, direction = client.wizard.DescribePose(dbus.UInt32(pose))
+        assert label and instruction
+        assert math.sqrt(sum(float(v) ** 2 for v in direction)) == pytest.approx(1.0)
+        labels.add(str(label))
+    assert len(labels) == 9
+
+
+def test_a_second_client_is_refused_while_one_owns_the_wizard(client, bus):
+    client.start(poses=dbus.UInt32(12), auto=dbus.Boolean(False))
+    assert client.wizard_property("Owner") == client.unique_name()
+    assert client.wizard_property("PoseCount") == 12
+    other = Client(bus.address)
+    try:
+        for call in (lambda: other.start(), lambda: other.wizard.Capture(dbus.UInt32(1)),
+                     lambda: other.wizard.Cancel(), lambda: other.wizard.Fit()):
+            with pytest.raises(dbus.DBusException) as e:
+                call()
+            assert dbus_error_name(e) == ERROR + "Busy"
+            assert client.unique_name() in e.value.get_dbus_message()
+        # Reading stays open to everyone.
+        assert other.wizard_property("State") == "waiting"
+        other.sensor.GetReading()
+    finally:
+        other.close()
+    client.wizard.Cancel()
+    assert client.wizard_property("State") == "idle"
+    assert client.wizard_property("Owner") == ""
+
+
+def test_the_owner_leaving_cancels_the_session(daemon, bus):
+    owner = Client(bus.address)
+    watcher = Client(bus.address)
+    try:
+        owner.start(auto=dbus.Boolean(False))
+        name = owner.unique_name()
+        assert watcher.wizard_property("Owner") == name
+        owner.close()
+        wait_until(lambda: watcher.wizard_property("State") == "idle", "the session to end")
+        assert watcher.wizard_property("Owner") == ""
+        # ... and the wizard is free for the next caller.
+        watcher.start(auto=dbus.Boolean(False))
+        assert watcher.wizard_property("Owner") == watcher.unique_name()
+        watcher.wizard.Cancel()
+    finally:
+        watcher.close()
+    assert name in daemon.log_text()
+
+
+@pytest.mark.parametrize("interface, method, signature, args", [
+    (WIZARD, "Start", "a{sv}", ({},)),
+    (WIZARD, "Save", "", ()),
+    (SENSOR, "Reset", "", ()),
+])
+def test_an_unprivileged_caller_cannot_change_the_calibration(bus, daemon, client, interface,
+                                                              method, signature, args):
+    name, message = call_as_nobody(bus.address, interface, method, signature, *args)
+    assert name == ERROR + "NotAuthorized", message
+    assert "io.accelcal.calibrate" in message
+    assert client.wizard_property("State") == "idle"
+    assert daemon.alive()
+
+
+def test_an_unprivileged_caller_can_read(bus, daemon):
+    name, message = call_as_nobody(bus.address, SENSOR, "GetReading")
+    assert name == "", message
+    name, message = call_as_nobody(bus.address, WIZARD, "DescribePose", "u", 1)
+    assert name == "", message
+
+
+def test_device_loss_is_reported_and_survived(client, emu, daemon):
+    emu.unplug()
+    wait_until(lambda: client.sensor_property("State") == "no-device", "state no-device")
+    with pytest.raises(dbus.DBusException) as e:
+        client.sensor.GetReading()
+    assert dbus_error_name(e) == ERROR + "NoDevice"
+    with pytest.raises(dbus.DBusException) as e:
+        client.start()
+    assert dbus_error_name(e) == ERROR + "NoDevice"
+    emu.plug()
+    wait_until(lambda: client.sensor_property("State") == "streaming", "the device to return")
+    client.sensor.GetReading()
+    assert any(s == "io.accelcal.Calibrator1.Sensor" and c.get("State") == "no-device"
+               for s, c in client.changes)
+    assert daemon.alive()
+
+
+def test_a_bad_store_is_reported_and_left_alone(bus, workdir):
+    d = Accelcald(bus, os.path.join(workdir, "bad-store"))
+    os.makedirs(os.path.dirname(d.calibration), exist_ok=True)
+    garbage = "[calibration]\nformat = accelcal-calibration/1\nS.row0 = nan 0 0\n"
+    with open(d.calibration, "w") as f:
+        f.write(garbage)
+    # The module's daemon owns the name; this one would queue behind it.
+    # Give it a bus of its own.
+    from accelcal_bus import PrivateBus
+    with PrivateBus(d.directory) as own_bus:
+        d.bus = own_bus
+        with d:
+            c = Client(own_bus.address)
+            assert c.sensor_property("Calibrated") is False
+            error = c.sensor_property("CalibrationError")
+            assert d.calibration in error
+            assert c.sensor_property("Matrix") == [1, 0, 0, 0, 1, 0, 0, 0, 1]
+            c.close()
+            assert d.alive()
+    with open(d.calibration) as f:
+        assert f.read() == garbage
+
+
+def test_sighup_with_a_broken_config_keeps_the_running_one(daemon, client):
+    with open(daemon.config) as f:
+        good = f.read()
+    try:
+        with open(daemon.config, "w") as f:
+            f.write("[accelcald]\nrate = fast\n")
+        before = daemon.log_text().count("keeping the running one")
+        daemon.process.send_signal(signal.SIGHUP)
+        wait_until(lambda: daemon.log_text().count("keeping the running one") > before,
+                   "the reload to be refused")
+        assert daemon.alive()
+        assert client.sensor_property("State") == "streaming"
+        assert client.sensor_property("SampleRate") == pytest.approx(50)
+    finally:
+        with open(daemon.config, "w") as f:
+            f.write(good)
