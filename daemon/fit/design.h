@@ -25,13 +25,25 @@ namespace accel {
 double designConditioning(std::span<const Vec3> directions);
 
 /*
- * Above this a design is rejected as not determining the parameters.  On the
- * realistic simulated sensor (0.5 % FS nonlinearity, 1 degree placement,
- * 1 mg offset jumps) the measured conditioning of nominally singular designs
- * is 220 (tilts in one plane), 340 (no tilt) and 250 (1 degree tilts), with
- * held-out errors of 30-80 mg; 5 degree tilts (23) still reach 4.5 mg and
- * nine random poses (median 56) 6-10 mg.
+ * Above this the data cannot determine the nine parameters to any useful
+ * precision, and the fit refuses.  It is a safety net for degenerate data,
+ * not the pose-design check: nominally singular designs measure finite on a
+ * real or realistic sensor, because hand placement and the sensor's own
+ * cross-axis terms add a little of the missing geometry.  Measured on the
+ * realistic simulated sensor: tilts in one plane 220, no tilt 340, 1 degree
+ * tilts 250, tilts in two planes only 40 to 1e5 depending on the sensor.  The
+ * real MPU6050 recording (data/real/mpu6050_tomisuarez2, tilts in the y-z and
+ * x-z planes only) measures about 330 and still fits to 0.3-0.6 mg
+ * leave-one-out, so the limit sits above it.  Screening the design by its
+ * geometry (daemon/capture) rejects one-plane and missing tilts before this.
  */
-inline constexpr double kMaxDesignConditioning = 100;
+inline constexpr double kMaxDesignConditioning = 1000;
+
+/*
+ * Above this some parameter is only weakly observed (the paper's design is
+ * 3.6-5.1, 5 degree tilts about 20, nine random poses a median of 56): worth
+ * a warning and, with more than nine poses, a look at the leave-one-out error.
+ */
+inline constexpr double kWellConditionedDesign = 30;
 
 } // namespace accel

@@ -27,7 +27,7 @@ TEST(Fit, DesignConditioningGrowsAsTiltsApproachAFace) {
     const double five = designConditioning(test::nominalDesign(9, 5));
     const double one = designConditioning(test::nominalDesign(9, 1));
     EXPECT_GT(five, 10);
-    EXPECT_LT(five, kMaxDesignConditioning);
+    EXPECT_LT(five, kWellConditionedDesign);
     EXPECT_GT(one, 4 * five);
 }
 

@@ -187,6 +187,42 @@ TEST(Fit, RejectsADesignWithoutTilts) {
     EXPECT_EQ(result.error().code, -EINVAL);
 }
 
+TEST(Fit, HonoursTheConditioningLimitOption) {
+    FitOptions options = localOptions();
+    options.maxConditioning = 2; // the paper's design measures about 3.6
+    const auto result =
+        fitCalibration(exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG), options);
+    ASSERT_FALSE(result);
+    EXPECT_NE(result.error().message.find("conditioning"), std::string::npos);
+}
+
+TEST(Fit, FitsWhenACrossTermIsOnlyWeaklyObserved) {
+    /*
+     * The real MPU6050 recording's geometry: faces placed by hand (a few
+     * degrees off) and tilts in the y-z and x-z planes only, so Sxy is seen
+     * only through the placement errors.  Weak, but not degenerate: the fit
+     * must go through and say so through its conditioning.
+     */
+    std::vector<Vec3> directions = test::sixFaces();
+    directions.push_back(Vec3(0, 0.7, 0.7).normalized());
+    directions.push_back(Vec3(0, -0.65, 0.75).normalized());
+    directions.push_back(Vec3(-0.9, 0, 0.37).normalized());
+    directions.push_back(Vec3(0.56, 0, 0.83).normalized());
+    test::SensorOptions sensorOptions = test::SensorOptions::realistic(3);
+    sensorOptions.placementErrorDeg = 3;
+    test::SimulatedMpu6050 sensor(sensorOptions);
+    const auto means = test::capturePoseMeans(sensor, directions, 20);
+
+    FitOptions options;
+    options.gravity = sensorOptions.gravity;
+    const auto result = fitCalibration(means, options);
+    ASSERT_TRUE(result) << result.error().message;
+    EXPECT_TRUE(result->converged);
+    EXPECT_GT(result->conditioning, 3 * designConditioning(nominalDesign(9)));
+    EXPECT_LT(result->conditioning, kMaxDesignConditioning);
+    EXPECT_TRUE(result->leaveOneOutRms);
+}
+
 TEST(Fit, RejectsNonFiniteReadingsNamingThePose) {
     auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG);
     readings[4].y() = std::numeric_limits<double>::quiet_NaN();
