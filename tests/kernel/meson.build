@@ -9,10 +9,10 @@ endif
 run_rig = find_program('run-rig.sh')
 kernel_version = run_command('kernel-version.sh', check: false)
 rig_depends = []
-rig_env = environment()
-rig_env.set('ACCELCAL_SOURCE_DIR', meson.project_source_root())
-rig_env.set('ACCELCAL_BUILD_DIR', meson.project_build_root())
-rig_env.set('PYTHONDONTWRITEBYTECODE', '1')
+rig_vars = {
+    'ACCELCAL_SOURCE_DIR': meson.project_source_root(),
+    'ACCELCAL_BUILD_DIR': meson.project_build_root(),
+}
 
 if kernel_version.returncode() == 0
     chip_module = custom_target('mpu6050_chip.ko',
@@ -22,7 +22,7 @@ if kernel_version.returncode() == 0
                   meson.current_source_dir() / 'mpu6050_chip', '@OUTPUT@'],
         build_by_default: true)
     rig_depends += chip_module
-    rig_env.set('ACCELCAL_CHIP_MODULE', chip_module.full_path())
+    rig_vars += {'ACCELCAL_CHIP_MODULE': chip_module.full_path()}
 elif kernel_rig.enabled()
     error('kernel-rig: ' + kernel_version.stderr().strip())
 else
@@ -38,7 +38,23 @@ guest_tests = ['python3', meson.current_source_dir() / 'guest' / 'rig_test.py']
 test('kernel-driver', run_rig,
     args: ['--work', rig_work, '--name', 'driver', '--',
            guest_tests + ['test_driver']],
-    env: rig_env,
+    env: rig_vars,
     depends: rig_depends,
     suite: 'kernel',
     timeout: 240)
+
+# The host-built daemon and CLI on the real driver: registered once both
+# programs exist in the tree (daemon/service links once sensor_dep is there).
+if is_variable('accelcald') and is_variable('calib_wizard')
+    daemon_vars = rig_vars + {
+        'ACCELCAL_ACCELCALD': accelcald.full_path(),
+        'ACCELCAL_CALIB_WIZARD': calib_wizard.full_path(),
+    }
+    test('kernel-daemon', run_rig,
+        args: ['--work', rig_work, '--name', 'daemon', '--',
+               guest_tests + ['test_daemon']],
+        env: daemon_vars,
+        depends: rig_depends + [accelcald, calib_wizard],
+        suite: 'kernel',
+        timeout: 300)
+endif

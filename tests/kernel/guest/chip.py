@@ -24,17 +24,6 @@ def mat_vec(m, v):
     return [sum(m[i][j] * v[j] for j in range(3)) for i in range(3)]
 
 
-def mat_inverse(m):
-    (a, b, c), (d, e, f), (g, h, i) = m
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    adj = [
-        [e * i - f * h, c * h - b * i, b * f - c * e],
-        [f * g - d * i, a * i - c * g, c * d - a * f],
-        [d * h - e * g, b * g - a * h, a * e - b * d],
-    ]
-    return [[adj[r][k] / det for k in range(3)] for r in range(3)]
-
-
 def norm(v):
     return sum(x * x for x in v) ** 0.5
 
@@ -175,11 +164,12 @@ class Chip:
         return [max(-32768, min(32767, round(v * lsb))) for v in g]
 
     def truth(self, scale: float, gravity: float):
-        """The S and O (m/s^2) that A = S (V - O), V = counts * scale, must find
-        when a true specific force of 1 g reads as |A| = gravity."""
+        """S^-1 and O (m/s^2) of the model A = S (V - O), V = counts * scale,
+        that a calibration must find when 1 g of true specific force reads as
+        |A| = gravity: V = S^-1 A + O."""
         k = scale * LSB_PER_G / gravity
         s_inverse = [[k * v for v in row] for row in self.gain()]
-        return mat_inverse(s_inverse), [o * LSB_PER_G * scale for o in self.offset_g()]
+        return s_inverse, [o * LSB_PER_G * scale for o in self.offset_g()]
 
 
 def errno_name(code: int) -> str:

@@ -6,6 +6,7 @@ usage (in the guest): python3 rig_test.py MODULE...   e.g. test_driver
 """
 import os
 import sys
+import time
 import unittest
 from pathlib import Path
 
@@ -34,13 +35,26 @@ def device() -> Path:
     return find_device() or chip().bind_driver()
 
 
+class TimedResult(unittest.TextTestResult):
+    """Says how long each test took: the rig's budget is tight."""
+
+    def startTest(self, test):
+        self._started = time.monotonic()
+        super().startTest(test)
+
+    def stopTest(self, test):
+        super().stopTest(test)
+        self.stream.writeln(f"    ({time.monotonic() - self._started:.1f} s)")
+        self.stream.flush()
+
+
 def main() -> int:
     if not in_guest():
         print("rig_test: these tests run inside the kernel rig (tests/kernel/run-rig.sh)", file=sys.stderr)
         return 2
     print(f"rig_test: started after {Path('/proc/uptime').read_text().split()[0]} s", flush=True)
     suite = unittest.defaultTestLoader.loadTestsFromNames(sys.argv[1:])
-    result = unittest.TextTestRunner(stream=sys.stdout, verbosity=2).run(suite)
+    result = unittest.TextTestRunner(stream=sys.stdout, verbosity=2, resultclass=TimedResult).run(suite)
     if _chip is not None:
         _chip.unload()
     return 0 if result.wasSuccessful() else 1

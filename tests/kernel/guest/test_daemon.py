@@ -1,0 +1,220 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""accelcald and calib-wizard, host-built, on the real inv_mpu6050 driver and
+the emulated chip.  Runs in the kernel rig's guest: rig_test.py test_daemon.
+
+The tests are steps of one story and run in name order: find the device,
+stream at 50 and 500 Hz, calibrate, live with EBUSY and EINVAL, lose the
+driver and get it back."""
+import errno
+import json
+import random
+import unittest
+
+import rig_test
+from chip import find_device, norm, read_attr, read_errno, run, write_attr, write_errno
+from daemon import SENSOR, WIZARD, Daemon, PrivateBus, Readings, run_wizard, settle
+from iio_buffer import Buffer
+
+G = 9.80665
+SCALE = 0.000598
+MILLI_G = G / 1000
+HELD_OUT_LIMIT_MG = 2.5
+
+
+class DaemonTest(unittest.TestCase):
+    bus = None
+    daemon = None
+
+    @classmethod
+    def setUpClass(cls):
+        cls.chip = rig_test.chip()
+        cls.bus = PrivateBus()
+        cls.daemon = Daemon(cls.bus, "--rate", "50")
+
+    @classmethod
+    def tearDownClass(cls):
+        if cls.daemon:
+            cls.daemon.stop()
+        if cls.bus:
+            cls.bus.close()
+
+    def restart(self, *flags):
+        self.daemon.stop()
+        type(self).daemon = Daemon(self.bus, *flags)
+        return self.daemon
+
+    def check_lossless_stream(self, hz, count):
+        overflows = self.chip.counter("overflows")
+        readings = Readings(self.daemon.socket)
+        try:
+            self.assertEqual(readings.hello["rate_hz"], hz)
+            batch = readings.accel(count)
+        finally:
+            readings.close()
+        seqs = [r["seq"] for r in batch]
+        self.assertEqual(seqs, list(range(seqs[0], seqs[0] + count)), "readings skipped")
+        # The driver's timestamps: a sample lost anywhere (chip FIFO, kfifo,
+        # libiio, the daemon) leaves a gap of at least two periods.
+        period = 1e9 / hz
+        steps = [b["t_ns"] - a["t_ns"] for a, b in zip(batch, batch[1:])]
+        self.assertLess(max(steps), 1.5 * period, "a sample was lost")
+        self.assertGreater(min(steps), 0.5 * period, "timestamps out of step")
+        self.assertEqual(self.chip.counter("overflows"), overflows)
+        self.assertNotIn("fifo overflow reset", run("dmesg").stdout)
+
+    def test_01_finds_the_device_and_streams_through_the_trigger(self):
+        d = self.daemon
+        d.wait_state("streaming")
+        self.assertEqual(d.get(SENSOR, "Device"), "mpu6050")
+        self.assertEqual(d.get(SENSOR, "Scale"), SCALE)
+        self.assertEqual(d.get(SENSOR, "SampleRate"), 50)
+        device = find_device()
+        self.assertEqual(read_attr(device / "buffer" / "enable"), "1")
+        self.assertEqual(read_attr(device / "trigger" / "current_trigger"), "mpu6050-dev0")
+        # Uncalibrated, the readings are counts x scale of the chip's output.
+        self.chip.set_accel((0.0, 0.0, 1.0))
+        settle(0.5)
+        readings = Readings(d.socket)
+        try:
+            mean = readings.mean(25)
+        finally:
+            readings.close()
+        want = [c * SCALE for c in self.chip.expected_counts((0.0, 0.0, 1.0))]
+        for got, expected in zip(mean, want):
+            self.assertAlmostEqual(got, expected, delta=2 * MILLI_G)
+
+    def test_02_streams_50_hz_without_loss(self):
+        self.daemon.wait_state("streaming")
+        self.check_lossless_stream(50, 100)
+
+    def test_03_streams_500_hz_without_loss(self):
+        d = self.restart("--rate", "500")
+        d.wait_state("streaming")
+        self.assertEqual(d.get(SENSOR, "SampleRate"), 500)
+        self.check_lossless_stream(500, 1000)
+        self.restart("--rate", "50").wait_state("streaming")
+
+    def test_04_nine_pose_calibration_finds_the_true_S_and_O(self):
+        d = self.daemon
+        wizard = run_wizard(self.bus, "run", "--yes", "--json", "--poses", "9", "--seconds", "0.5",
+                            "--g", str(G))
+        asked = 0
+        # Hold the board as the wizard asks: the chip's true specific force
+        # is the pose's direction (1 g).
+        while wizard.poll() is None:
+            pose = d.get(WIZARD, "Pose")
+            if pose and pose != asked:
+                _, _, direction = d.call(WIZARD, "DescribePose", "u", pose)
+                self.chip.set_accel(direction)
+                asked = pose
+            settle(0.1)
+        out, err = wizard.communicate()
+        self.assertEqual(wizard.returncode, 0, f"calib-wizard failed: {err}\n{out}\n{d.log_text()}")
+        result = json.loads(out[out.index("{"):])  # --json: one object, indented
+        self.assertEqual(result["status"], "ok")
+        self.assertTrue(result["saved"])
+        self.assertTrue(d.get(SENSOR, "Calibrated"))
+
+        # S S_true^-1 = I and O = O_true, S_true^-1 = gain * scale * 16384 / g.
+        flat = d.get(SENSOR, "Matrix")
+        s = [flat[0:3], flat[3:6], flat[6:9]]
+        s_true_inverse, o_true = self.chip.truth(SCALE, G)
+        product = [[sum(s[i][k] * s_true_inverse[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+        for i in range(3):
+            for j in range(3):
+                self.assertAlmostEqual(product[i][j], 1.0 if i == j else 0.0, delta=1e-3, msg=f"S {s}")
+        for got, want in zip(d.get(SENSOR, "Offset"), o_true):
+            self.assertAlmostEqual(got, want, delta=0.5 * MILLI_G)
+
+    def test_05_calibrated_readings_are_true_at_held_out_orientations(self):
+        d = self.daemon
+        self.assertTrue(d.get(SENSOR, "Calibrated"))
+        rng = random.Random(8)
+        errors = []
+        readings = Readings(d.socket)
+        try:
+            for _ in range(6):
+                v = [rng.gauss(0, 1) for _ in range(3)]
+                direction = [x / norm(v) for x in v]
+                self.chip.set_accel(direction)
+                settle(0.3)
+                readings.accel(30)  # drain what the socket queued meanwhile
+                mean = readings.mean(25)
+                error = norm([m - G * t for m, t in zip(mean, direction)]) / MILLI_G
+                errors.append(error)
+        finally:
+            readings.close()
+            self.chip.set_accel((0.0, 0.0, 1.0))
+        print(f"held-out errors, mg: {', '.join(f'{e:.2f}' for e in errors)}")
+        self.assertLess(max(errors), HELD_OUT_LIMIT_MG)
+
+    def test_06_raw_reads_by_others_are_busy_while_the_daemon_streams(self):
+        d = self.daemon
+        device = find_device()
+        self.assertEqual(read_errno(device / "in_accel_x_raw"), errno.EBUSY)
+        # The daemon never reads raw attributes while it streams.
+        corrected, _, timestamp = d.call(SENSOR, "GetReading")
+        self.assertGreater(timestamp, 0)
+        self.assertAlmostEqual(norm(corrected), G, delta=3 * MILLI_G)
+
+    def test_07_waits_out_a_buffer_held_by_another_process(self):
+        self.daemon.stop()
+        device = find_device()
+        with Buffer(device) as other:
+            other.read(2)
+            d = Daemon(self.bus, "--rate", "50")
+            type(self).daemon = d
+            settle(2)
+            self.assertNotEqual(d.state(), "streaming")
+            self.assertIsNone(d.process.poll(), "accelcald gave up")
+        d.wait_state("streaming")
+        readings = Readings(d.socket)
+        try:
+            readings.accel(10)
+        finally:
+            readings.close()
+
+    def test_08_bad_scale_writes_fail_and_a_new_full_scale_invalidates_the_calibration(self):
+        d = self.daemon
+        device = find_device()
+        scale = device / "in_accel_scale"
+        self.assertEqual(write_errno(scale, "0.001196"), errno.EBUSY)  # while the daemon streams
+        d.stop()
+        self.assertEqual(write_errno(scale, "0.5"), errno.EINVAL)
+        self.assertEqual(read_attr(scale), "0.000598")
+        write_attr(scale, "0.001196")
+        try:
+            d = self.restart("--rate", "50")
+            d.wait_state("streaming")
+            self.assertEqual(d.get(SENSOR, "Scale"), 0.001196)
+            self.assertFalse(d.get(SENSOR, "Calibrated"))
+            self.assertIn("scale", d.get(SENSOR, "CalibrationError").lower())
+            d.stop()
+        finally:
+            write_attr(scale, "0.000598")
+        d = self.restart("--rate", "50")
+        d.wait_state("streaming")
+        self.assertTrue(d.get(SENSOR, "Calibrated"))
+
+    def test_09_survives_rmmod_of_the_driver_and_recovers_on_modprobe(self):
+        d = self.daemon
+        d.wait_state("streaming")
+        readings = Readings(d.socket)
+        try:
+            readings.accel(5)
+            self.chip.unbind_driver()
+            d.wait_state("no-device")
+            self.assertIsNone(d.process.poll(), "accelcald exited")
+            self.chip.bind_driver()
+            d.wait_state("streaming")
+            self.assertTrue(d.get(SENSOR, "Calibrated"))
+        finally:
+            readings.close()
+        readings = Readings(d.socket)
+        try:
+            batch = readings.accel(20)
+        finally:
+            readings.close()
+        self.assertEqual(len(batch), 20)
+        self.assertIsNone(d.process.poll())
+
