@@ -55,11 +55,12 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
             requestedHz_ = *watch->rateHz;
         view_.decimation = decimationFor(info.rateHz, requestedHz_);
         skip_ = 0;
-        // The reply is the last message in the old format; what follows
-        // is in the new one.
-        queueControl(watchJson(info, view_));
+        // The reply states the new settings but is the last message in the
+        // old format: a client switching to binary reads it as a line.
+        const WireFormat before = view_.format;
         if (watch->format)
             view_.format = *watch->format;
+        queueControl(watchJson(info, view_), before);
     }
 }
 
@@ -74,6 +75,10 @@ void ClientSession::infoChanged(const StreamInfo& before, const StreamInfo& now)
 }
 
 void ClientSession::queueControl(std::string_view json) {
+    queueControl(json, view_.format);
+}
+
+void ClientSession::queueControl(std::string_view json, WireFormat format) {
     if (overflowed_)
         return;
     // Worst case framing: the JSON, plus a newline or a binary header.
@@ -82,7 +87,7 @@ void ClientSession::queueControl(std::string_view json) {
         overflowed_ = true;
         return;
     }
-    appendControl(output_.tail(), view_.format, json);
+    appendControl(output_.tail(), format, json);
 }
 
 void ClientSession::queueDropped() {

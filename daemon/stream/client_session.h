@@ -53,6 +53,7 @@ public:
 private:
     void handleLine(std::string_view line, const StreamInfo& info);
     void queueControl(std::string_view json);
+    void queueControl(std::string_view json, WireFormat format);
     void queueDropped();
     void take(EncodedBatch& batch, Encoding encoding, size_t index);
 

@@ -150,7 +150,9 @@ TEST(ClientSession, SwitchesToBinaryAfterTheWatchReply) {
     std::string bytes(session.pending());
     const size_t nl = bytes.find('\n');
     ASSERT_NE(nl, std::string::npos);
-    EXPECT_EQ(nlohmann::json::parse(bytes.substr(0, nl))["class"], "WATCH");
+    const auto watch = nlohmann::json::parse(bytes.substr(0, nl));
+    EXPECT_EQ(watch["class"], "WATCH");
+    EXPECT_EQ(watch["format"], "binary");
     std::string_view rest = std::string_view(bytes).substr(nl + 1);
     // A PONG text record, then two ACCEL records.
     ASSERT_GE(rest.size(), 8u);
