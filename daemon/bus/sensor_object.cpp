@@ -144,7 +144,9 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error* error) {
     std::optional<Reading> reading = controller_.latestReading();
     if (!reading)
         return setBusError(error, api::kErrorNoDevice,
-                           "No reading: the sensor is " + status_.state);
+                           status_.state == "streaming"
+                               ? std::string("No reading yet: the sensor has just started")
+                               : "No reading: the sensor is " + status_.state);
     const auto& a = reading->corrected;
     const auto& v = reading->raw;
     return sd_bus_reply_method_return(call, "(ddd)(ddd)t", a[0], a[1], a[2], v[0], v[1], v[2],

@@ -12,7 +12,10 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
         'ACCELCAL_INTROSPECTION_XML': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.xml',
         'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
     })
-    bus_pytest = [python3.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+    # Debian's interpreter: python3-dbus and python3-gi are installed for it,
+    # whatever other python3 comes first on PATH.
+    bus_python = find_program('/usr/bin/python3', 'python3')
+    bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
     test('bus-dbus-api', emulated_mpu6050,
         args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
         env: bus_test_env, depends: accelcald,

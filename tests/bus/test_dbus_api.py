@@ -223,7 +223,15 @@ def test_device_loss_is_reported_and_survived(client, emu, daemon):
     assert dbus_error_name(e) == ERROR + "NoDevice"
     emu.plug()
     wait_until(lambda: client.sensor_property("State") == "streaming", "the device to return")
-    client.sensor.GetReading()
+
+    def reading():
+        try:
+            return client.sensor.GetReading()
+        except dbus.DBusException as e:
+            assert e.get_dbus_name() == ERROR + "NoDevice"  # no sample yet
+            return None
+
+    wait_until(reading, "a reading from the returned device")
     assert any(s == "io.accelcal.Calibrator1.Sensor" and c.get("State") == "no-device"
                for s, c in client.changes)
     assert daemon.alive()
