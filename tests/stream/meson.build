@@ -38,3 +38,14 @@ test('stream-socket', python3,
         'ACCEL_CLIENT_PY': meson.project_source_root() / 'docs/examples/accel_client.py',
         'PYTHON': python3.full_path(),
     })
+
+# `meson test --benchmark --suite stream` (figures in docs/benchmarks.md).
+stream_bench = executable('stream-bench', 'stream_bench.cpp',
+    dependencies: [cli11_dep, fmt_dep])
+foreach b : [['1khz-64-clients', ['--rate', '1000', '--clients', '64', '--batch', '1']],
+             ['1khz-64-clients-batch10', ['--rate', '1000', '--clients', '64', '--batch', '10']],
+             ['50hz-1-client', ['--rate', '50', '--clients', '1', '--batch', '1']]]
+    benchmark('stream-' + b[0], stream_bench,
+        args: ['--harness', stream_harness.full_path(), '--seconds', '20'] + b[1],
+        depends: stream_harness, suite: 'stream', timeout: 120)
+endforeach

@@ -1,0 +1,259 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/*
+ * stream-bench: the readings socket under load.  Starts stream-harness (a
+ * StreamServer publishing synthetic readings at --rate in batches of
+ * --batch), connects --clients real clients from this process (one epoll
+ * thread), and reports for the server process alone:
+ *   CPU   % of one core, from /proc/PID/schedstat (ns on CPU) over the run
+ *   RSS   VmRSS and VmHWM from /proc/PID/status at the end
+ *   latency  publish() (the reading's t_ns, CLOCK_MONOTONIC) to the moment a
+ *            client has the complete line, p50/p99/max over all clients
+ * and checks that every client got every reading in order.
+ *
+ *   stream-bench --harness PATH [--rate 1000] [--clients 64] [--batch 1] [--seconds 10]
+ */
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fcntl.h>
+#include <fmt/core.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/epoll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char** environ;
+
+namespace {
+
+int64_t monotonicNs() {
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return int64_t(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+uint64_t cpuNs(pid_t pid) {
+    std::ifstream file(fmt::format("/proc/{}/schedstat", pid));
+    uint64_t onCpu = 0;
+    file >> onCpu;
+    return onCpu;
+}
+
+size_t statusKiB(pid_t pid, const std::string& key) {
+    std::ifstream status(fmt::format("/proc/{}/status", pid));
+    std::string word;
+    size_t value = 0;
+    while (status >> word) {
+        if (word == key) {
+            status >> value;
+            return value;
+        }
+        status.ignore(4096, '\n');
+    }
+    return 0;
+}
+
+struct Harness {
+    pid_t pid = -1;
+    int toChild = -1;
+    FILE* fromChild = nullptr;
+
+    bool start(const std::string& exe, const std::vector<std::string>& args) {
+        int in[2], out[2];
+        if (pipe2(in, O_CLOEXEC) < 0 || pipe2(out, O_CLOEXEC) < 0)
+            return false;
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_adddup2(&actions, in[0], STDIN_FILENO);
+        posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+        std::vector<char*> argv{const_cast<char*>(exe.c_str())};
+        for (const auto& arg : args)
+            argv.push_back(const_cast<char*>(arg.c_str()));
+        argv.push_back(nullptr);
+        const int r = posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), environ);
+        posix_spawn_file_actions_destroy(&actions);
+        close(in[0]);
+        close(out[1]);
+        toChild = in[1];
+        fromChild = fdopen(out[0], "r");
+        return r == 0;
+    }
+
+    std::string command(const std::string& line) {
+        const std::string text = line + "\n";
+        if (write(toChild, text.data(), text.size()) != ssize_t(text.size()))
+            return {};
+        return readLine();
+    }
+
+    std::string readLine() {
+        char buffer[512];
+        if (!fgets(buffer, sizeof(buffer), fromChild))
+            return {};
+        std::string reply(buffer);
+        while (!reply.empty() && reply.back() == '\n')
+            reply.pop_back();
+        return reply;
+    }
+
+    void stop() {
+        if (pid < 0)
+            return;
+        close(toChild);
+        waitpid(pid, nullptr, 0);
+        fclose(fromChild);
+    }
+};
+
+struct Client {
+    int fd = -1;
+    std::string buffer;
+    uint64_t nextSeq = 0; // 0: waiting for HELLO
+    uint64_t received = 0;
+    bool broken = false;
+};
+
+// Handles complete lines; keeps the tail.
+void consume(Client& client, int64_t nowNs, bool measuring, std::vector<int64_t>& latencies) {
+    size_t start = 0;
+    for (size_t nl; (nl = client.buffer.find('\n', start)) != std::string::npos; start = nl + 1) {
+        const std::string_view line(client.buffer.data() + start, nl - start);
+        if (client.nextSeq == 0) {
+            client.nextSeq = line.starts_with(R"({"class":"HELLO")") ? 1 : 0;
+            client.broken = client.nextSeq == 0;
+            continue;
+        }
+        constexpr std::string_view seqKey = R"({"class":"ACCEL","seq":)";
+        if (!line.starts_with(seqKey)) {
+            client.broken = true; // DROPPED or anything else: not lossless
+            continue;
+        }
+        const uint64_t seq = std::strtoull(line.data() + seqKey.size(), nullptr, 10);
+        if (client.received == 0)
+            client.nextSeq = seq; // joined mid-stream
+        client.broken = client.broken || seq != client.nextSeq;
+        client.nextSeq = seq + 1;
+        ++client.received;
+        const size_t t = line.find(R"("t_ns":)");
+        if (measuring && t != std::string_view::npos)
+            latencies.push_back(nowNs - std::strtoll(line.data() + t + 7, nullptr, 10));
+    }
+    client.buffer.erase(0, start);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"Readings-socket benchmark"};
+    std::string harnessPath;
+    double rate = 1000;
+    unsigned clientCount = 64, batch = 1;
+    double seconds = 10, warmup = 1;
+    app.add_option("--harness", harnessPath, "stream-harness executable")->required();
+    app.add_option("--rate", rate);
+    app.add_option("--clients", clientCount);
+    app.add_option("--batch", batch);
+    app.add_option("--seconds", seconds);
+    app.add_option("--warmup", warmup);
+    CLI11_PARSE(app, argc, argv);
+
+    signal(SIGPIPE, SIG_IGN);
+    char dir[] = "/tmp/accelcal-bench-XXXXXX";
+    if (!mkdtemp(dir))
+        return 1;
+    const std::string path = std::string(dir) + "/readings.sock";
+    Harness harness;
+    if (!harness.start(harnessPath, {"--socket", path, "--rate", fmt::format("{}", rate), "--batch",
+                                     fmt::format("{}", batch), "--log-level", "warning"}) ||
+        !harness.readLine().starts_with("ready")) {
+        fmt::print(stderr, "Failed to start {}\n", harnessPath);
+        return 1;
+    }
+
+    const int epoll = epoll_create1(EPOLL_CLOEXEC);
+    std::vector<Client> clients(clientCount);
+    for (Client& client : clients) {
+        client.fd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+        sockaddr_un address{};
+        address.sun_family = AF_UNIX;
+        std::strncpy(address.sun_path, path.c_str(), sizeof(address.sun_path) - 1);
+        if (connect(client.fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) < 0) {
+            fmt::print(stderr, "Failed to connect: {}\n", std::strerror(errno));
+            return 1;
+        }
+        epoll_event event{EPOLLIN, {.ptr = &client}};
+        epoll_ctl(epoll, EPOLL_CTL_ADD, client.fd, &event);
+    }
+    harness.command("start");
+
+    std::vector<int64_t> latencies;
+    latencies.reserve(size_t(rate * seconds * clientCount) + 1024);
+    const int64_t begin = monotonicNs();
+    const int64_t measureFrom = begin + int64_t(warmup * 1e9);
+    const int64_t end = measureFrom + int64_t(seconds * 1e9);
+    uint64_t cpuStart = 0;
+    size_t rssStart = 0;
+    bool measuring = false;
+    std::vector<char> chunk(1 << 16);
+    std::vector<epoll_event> events(clientCount);
+    for (int64_t now = begin; now < end; now = monotonicNs()) {
+        if (!measuring && now >= measureFrom) {
+            measuring = true;
+            cpuStart = cpuNs(harness.pid);
+            rssStart = statusKiB(harness.pid, "VmRSS:");
+        }
+        const int n = epoll_wait(epoll, events.data(), int(events.size()), 100);
+        const int64_t receivedAt = monotonicNs();
+        for (int i = 0; i < n; ++i) {
+            auto& client = *static_cast<Client*>(events[i].data.ptr);
+            const ssize_t got = recv(client.fd, chunk.data(), chunk.size(), 0);
+            if (got <= 0) {
+                client.broken = true;
+                epoll_ctl(epoll, EPOLL_CTL_DEL, client.fd, nullptr);
+                continue;
+            }
+            client.buffer.append(chunk.data(), size_t(got));
+            consume(client, receivedAt, measuring, latencies);
+        }
+    }
+    const uint64_t cpuEnd = cpuNs(harness.pid);
+    const size_t rss = statusKiB(harness.pid, "VmRSS:");
+    const size_t hwm = statusKiB(harness.pid, "VmHWM:");
+    harness.command("stop");
+    harness.stop();
+
+    std::sort(latencies.begin(), latencies.end());
+    auto percentile = [&](double p) {
+        return latencies.empty()
+                   ? 0.0
+                   : double(latencies[size_t(p * double(latencies.size() - 1))]) / 1e3;
+    };
+    size_t lossless = 0;
+    uint64_t received = 0;
+    for (const Client& client : clients) {
+        lossless += !client.broken && client.received > 0;
+        received += client.received;
+        close(client.fd);
+    }
+    const double cpuPercent = double(cpuEnd - cpuStart) / (seconds * 1e9) * 100;
+    fmt::print("rate {} Hz, batch {}, {} clients, {} s: server CPU {:.2f} % of one core, "
+               "RSS {} KiB (start {}, peak {}), latency p50 {:.0f} us p99 {:.0f} us max "
+               "{:.0f} us, {} readings received, {}/{} clients lossless and in order\n",
+               rate, batch, clientCount, seconds, cpuPercent, rss, rssStart, hwm, percentile(0.5),
+               percentile(0.99), percentile(1.0), received, lossless, clientCount);
+    std::filesystem::remove_all(dir);
+    return lossless == clientCount ? 0 : 1;
+}
