@@ -49,8 +49,3 @@ endif
 # it is written at run time and never installed (a shipped one would become
 # a conffile that dpkg protects against the daemon's own updates).
 install_data('accelcald.conf', install_dir: sysconfdir / 'accelcal')
-
-conf_files = {
-    'service': accelcald_service,
-    'socket': files('accelcald.socket')[0],
-}

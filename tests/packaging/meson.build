@@ -1,0 +1,16 @@
+# Packaging: conf/ checked with systemd-analyze, xmllint, dbus-daemon,
+# systemd-sysusers/tmpfiles; and the Debian package built from the tracked
+# tree, its contents checked, lintian run.
+packaging_env = [
+    'ACCELCAL_SOURCE_ROOT=' + meson.project_source_root(),
+    'ACCELCAL_BUILD_ROOT=' + meson.project_build_root(),
+    'PYTHONPATH=' + meson.current_source_dir(),
+]
+
+packaging_pytest = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', '-rs']
+
+test('packaging-conf', python3,
+    args: packaging_pytest + [files('test_conf.py')],
+    env: packaging_env,
+    suite: 'packaging',
+    timeout: 120)
