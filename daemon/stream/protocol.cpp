@@ -282,8 +282,8 @@ std::expected<Command, CommandError> parseCommand(std::string_view line) {
         }
         return ping;
     }
-    return std::unexpected(
-        CommandError{"unknown-command", fmt::format("Unknown command {}", dump(Json(name)))});
+    return std::unexpected(CommandError{
+        "unknown-command", fmt::format("Unknown command {}", dump(Json(name.substr(0, 64))))});
 }
 
 } // namespace accel::stream
