@@ -1,2 +1,17 @@
-# The seam (sample_source.h) and its libiio implementation; filled in by the
-# libiio source work.
+# The sample-source seam (sample_source.h) and its libiio implementation.
+# Only iio_sample_source.cpp includes <iio.h>; the rest is pure and unit-tested.
+sensor_sources = files(
+    'iio_sample_source.cpp',
+    'iio_text.cpp',
+    'inv_mpu6050_family.cpp',
+    'timestamp_tracker.cpp',
+)
+
+sensor_lib = static_library('accel_sensor', sensor_sources,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, iio_dep, fmt_dep])
+
+sensor_dep = declare_dependency(
+    link_with: sensor_lib,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, iio_dep, fmt_dep])

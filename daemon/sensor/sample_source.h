@@ -15,11 +15,13 @@ namespace accel {
 
 // What the daemon knows about the device it reads.
 struct SourceInfo {
-    std::string device;    // IIO name, e.g. "mpu6050"
-    std::string uri;       // libiio context URI, e.g. "local:"
-    double scale = 0;      // in_accel_scale, m/s^2 per count
-    double rateHz = 0;     // the rate the driver actually runs at
-    bool buffered = false; // true: triggered buffer; false: polled raw attributes
+    std::string device;       // IIO name, e.g. "mpu6050"
+    std::string uri;          // libiio context URI, e.g. "local:"
+    double scale = 0;         // in_accel_scale, m/s^2 per count
+    double rateHz = 0;        // the rate the driver actually runs at
+    bool buffered = false;    // true: triggered buffer; false: polled raw attributes
+    std::string trigger;      // the trigger in use, e.g. "mpu6050-dev0"; empty when polled
+    size_t bufferSamples = 0; // samples per libiio refill (buffered)
     std::array<double, 9> mountMatrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // in_accel_mount_matrix
 };
 
@@ -29,6 +31,8 @@ struct SourceStats {
     uint64_t overruns = 0; // times the driver or our buffer lost data
     uint64_t gaps = 0;     // timestamp steps larger than 1.5 sample periods
     uint64_t readErrors = 0;
+    uint64_t lostSamples = 0;   // estimated from the gaps (whole periods missing)
+    uint64_t backwardSteps = 0; // timestamps that did not move forward (repeats)
 };
 
 /*

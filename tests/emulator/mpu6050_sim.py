@@ -190,6 +190,7 @@ class Simulator:
         self.real0 = 0
         self.next_raw = 0.0
         self.last_written = {}
+        self.pinned = {}
         for rel in tree.WATCHED:
             path = self.dev.path(rel)
             if os.path.exists(path):
@@ -256,6 +257,9 @@ class Simulator:
             text = tree.read_attr(path)
         except FileNotFoundError:
             return
+        if rel in self.pinned:
+            self._write(rel, self.pinned[rel])  # a broken driver: always reads this
+            return
         if text == self.last_written.get(rel):
             return  # our own write, or nothing changed
         old = self.last_written.get(rel, "")
@@ -317,8 +321,11 @@ class Simulator:
     def _start_buffer(self):
         self.scan_enabled = set()
         for name, _i, _s, _t in tree.SCAN_CHANNELS:
-            if tree.read_attr(self.dev.path("scan_elements/%s_en" % name)) == "1":
-                self.scan_enabled.add(name)
+            try:
+                if tree.read_attr(self.dev.path("scan_elements/%s_en" % name)) == "1":
+                    self.scan_enabled.add(name)
+            except FileNotFoundError:
+                pass  # a test removed the scan element
         self.fields, self.record_bytes = tree.layout(self.scan_enabled)
         if not self.fields or not self.trigger_ok:
             # The driver refuses to enable a buffer with no channels/trigger.
@@ -417,7 +424,9 @@ class Simulator:
     def refresh_raw(self):
         c = self.counts(time.monotonic())
         for axis, value in zip("xyz", c):
-            self._write("in_accel_%s_raw" % axis, str(value))
+            rel = "in_accel_%s_raw" % axis
+            if rel not in self.pinned and os.path.exists(self.dev.path(rel)):
+                self._write(rel, str(value))
 
     # ----- control ------------------------------------------------------
 
@@ -482,7 +491,10 @@ class Simulator:
                 # Test hook: put raw (possibly malformed) text in a file, as a
                 # broken driver would, bypassing the driver's normalisation.
                 rel = self._safe_rel(args[0])
-                self._write(rel, " ".join(args[1:]))
+                self.pinned[rel] = " ".join(args[1:])
+                self._write(rel, self.pinned[rel])
+                if rel in tree.WATCHED:
+                    self._watch()
                 return "ok"
             if cmd == "remove" and len(args) == 1:
                 rel = self._safe_rel(args[0])

@@ -1,0 +1,415 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/*
+ * The libiio sample source against the emulated MPU6050, through real
+ * libiio 0.24.  Runs inside tests/emulator/emulated-mpu6050 (meson.build
+ * picks the emulator options per test group with --gtest_filter).
+ */
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <numeric>
+
+#include <fmt/core.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <time.h>
+
+#include "emu_control.h"
+#include "sensor/iio_sample_source.h"
+#include "sensor/sample_source.h"
+
+namespace accel {
+namespace {
+
+using test::EmuControl;
+
+constexpr const char* kDevDir = "/sys/bus/iio/devices/iio:device0";
+
+int64_t monoNs() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// Reads until `count` samples arrived, the deadline passed, or read() failed.
+struct Capture {
+    std::vector<Sample> samples;
+    std::optional<Error> error;
+};
+
+Capture readSamples(SampleSource& source, size_t count, double timeoutS) {
+    Capture c;
+    std::vector<Sample> chunk(64);
+    int64_t deadline = monoNs() + int64_t(timeoutS * 1e9);
+    while (c.samples.size() < count) {
+        int64_t left = (deadline - monoNs()) / 1'000'000;
+        if (left <= 0)
+            break;
+        pollfd p{source.fd(), POLLIN, 0};
+        if (poll(&p, 1, int(left)) <= 0)
+            continue;
+        Result<size_t> n = source.read(
+            std::span<Sample>(chunk).first(std::min(chunk.size(), count - c.samples.size())));
+        if (!n) {
+            c.error = n.error();
+            break;
+        }
+        c.samples.insert(c.samples.end(), chunk.begin(), chunk.begin() + long(*n));
+    }
+    return c;
+}
+
+std::array<double, 3> meanCounts(std::span<const Sample> s) {
+    std::array<double, 3> m{};
+    for (const Sample& x : s)
+        for (size_t i = 0; i < 3; ++i)
+            m[i] += x.counts[i];
+    for (double& v : m)
+        v /= double(s.size());
+    return m;
+}
+
+void writeFile(const std::string& path, const std::string& text) {
+    std::ofstream(path) << text;
+}
+
+std::string readFile(const std::string& path) {
+    std::ifstream in(path);
+    std::string s;
+    std::getline(in, s);
+    return s;
+}
+
+class EmulatedDevice : public ::testing::Test {
+protected:
+    void SetUp() override {
+        Result<EmuControl> c = EmuControl::connect();
+        ASSERT_TRUE(c) << c.error().message;
+        emu_.emplace(std::move(*c));
+        Result<nlohmann::json> t = EmuControl::truth();
+        ASSERT_TRUE(t) << t.error().message;
+        truth_ = *t;
+        ASSERT_TRUE(emu_->command("orient 0 0 1"));
+        ASSERT_TRUE(emu_->command("still"));
+        ASSERT_TRUE(emu_->command("normal"));
+    }
+    void TearDown() override {
+        if (emu_) {
+            EXPECT_TRUE(emu_->command("restore")); // a fresh tree for the next test
+        }
+    }
+
+    std::unique_ptr<SampleSource> openStarted(double rateHz, SourceConfig config = {}) {
+        Result<std::unique_ptr<SampleSource>> s = openIioSource(config);
+        EXPECT_TRUE(s) << s.error().message;
+        if (!s)
+            return nullptr;
+        Result<void> started = (*s)->start(rateHz);
+        EXPECT_TRUE(started) << started.error().message;
+        return started ? std::move(*s) : nullptr;
+    }
+
+    // Streams for `seconds` and checks that the emulator's records arrived
+    // one by one: each timestamp exactly one period after the previous.
+    void streamWithoutLoss(double rateHz, double seconds) {
+        auto source = openStarted(rateHz);
+        ASSERT_TRUE(source);
+        EXPECT_TRUE(source->info().buffered);
+        EXPECT_EQ(source->info().trigger, "mpu6050-dev0");
+        EXPECT_DOUBLE_EQ(source->info().rateHz, rateHz);
+        size_t wanted = size_t(rateHz * seconds);
+        Capture c = readSamples(*source, wanted, seconds + 5);
+        ASSERT_FALSE(c.error) << c.error->message;
+        ASSERT_EQ(c.samples.size(), wanted);
+        auto period = int64_t(std::llround(1e9 / rateHz));
+        size_t bad = 0;
+        for (size_t i = 1; i < c.samples.size(); ++i)
+            bad += c.samples[i].timestampNs - c.samples[i - 1].timestampNs != period;
+        EXPECT_EQ(bad, 0u) << "timestamp steps other than one period";
+        SourceStats st = source->stats();
+        EXPECT_EQ(st.samples, wanted);
+        EXPECT_EQ(st.gaps, 0u);
+        EXPECT_EQ(st.lostSamples, 0u);
+        EXPECT_EQ(st.backwardSteps, 0u);
+        EXPECT_EQ(st.overruns, 0u);
+        Result<nlohmann::json> status = emu_->status();
+        ASSERT_TRUE(status);
+        EXPECT_EQ((*status)["dropped"].get<int>(), 0);
+        EXPECT_GE((*status)["next_seq"].get<size_t>(), wanted);
+        source->stop();
+    }
+
+    std::optional<EmuControl> emu_;
+    nlohmann::json truth_;
+};
+
+// ---- buffered capture ------------------------------------------------------
+
+TEST_F(EmulatedDevice, BufferedStreams50HzWithoutLossOrDuplicates) {
+    streamWithoutLoss(50, 10);
+}
+
+TEST_F(EmulatedDevice, BufferedStreams200HzWithoutLossOrDuplicates) {
+    streamWithoutLoss(200, 10);
+}
+
+TEST_F(EmulatedDevice, BufferedReportsTheRateTheDriverChose) {
+    auto source = openStarted(300);
+    ASSERT_TRUE(source);
+    EXPECT_DOUBLE_EQ(source->info().rateHz, 333); // 1000 / (divider + 1), divider = 2
+    EXPECT_EQ(readFile(std::string(kDevDir) + "/sampling_frequency"), "333");
+    Capture c = readSamples(*source, 20, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 20u);
+    EXPECT_EQ(c.samples[1].timestampNs - c.samples[0].timestampNs, 3'000'000);
+}
+
+TEST_F(EmulatedDevice, BufferedRefusesRatesOutsideTheDriversRange) {
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_TRUE(s) << s.error().message;
+    Result<void> started = (*s)->start(2000);
+    ASSERT_FALSE(started);
+    EXPECT_EQ(started.error().code, -EINVAL);
+    EXPECT_NE(started.error().message.find("4-1000 Hz"), std::string::npos);
+}
+
+TEST_F(EmulatedDevice, BufferedValuesFollowOrientation) {
+    auto source = openStarted(100);
+    ASSERT_TRUE(source);
+    double scale = source->info().scale;
+    EXPECT_DOUBLE_EQ(scale, 0.000598);
+    for (std::array<double, 3> d :
+         {std::array<double, 3>{0, 0, 1}, {1, 0, 0}, {0, -1, 0}, {0.5, 0.5, -0.7}}) {
+        Result<int64_t> at = emu_->changeAt(fmt::format("orient {} {} {}", d[0], d[1], d[2]));
+        ASSERT_TRUE(at) << at.error().message;
+        Capture c = readSamples(*source, 150, 10);
+        ASSERT_FALSE(c.error) << c.error->message;
+        std::vector<Sample> after;
+        for (const Sample& s : c.samples)
+            if (s.timestampNs >= *at)
+                after.push_back(s);
+        ASSERT_GE(after.size(), 100u);
+        std::array<double, 3> mean = meanCounts(after);
+        std::array<double, 3> want = EmuControl::expectedCounts(truth_, d, scale);
+        for (size_t i = 0; i < 3; ++i)
+            EXPECT_NEAR(mean[i], want[i], 20)
+                << "axis " << i << " direction " << d[0] << "," << d[1] << "," << d[2];
+    }
+}
+
+TEST_F(EmulatedDevice, BufferedDeviceGoesAwayAndComesBack) {
+    auto source = openStarted(100);
+    ASSERT_TRUE(source);
+    Capture before = readSamples(*source, 50, 5);
+    ASSERT_FALSE(before.error) << before.error->message;
+    ASSERT_EQ(before.samples.size(), 50u);
+
+    ASSERT_TRUE(emu_->command("unplug"));
+    Capture gone = readSamples(*source, 100000, 10);
+    ASSERT_TRUE(gone.error) << "read() kept succeeding after the device left";
+    EXPECT_EQ(gone.error->code, -ENODEV) << gone.error->message;
+    EXPECT_NE(gone.error->message.find("went away"), std::string::npos) << gone.error->message;
+    source.reset(); // destroying a source whose device is gone must be safe
+
+    Result<std::unique_ptr<SampleSource>> missing = openIioSource({});
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, -ENODEV) << missing.error().message;
+
+    ASSERT_TRUE(emu_->command("plug"));
+    source = openStarted(100);
+    ASSERT_TRUE(source);
+    Capture after = readSamples(*source, 50, 5);
+    ASSERT_FALSE(after.error) << after.error->message;
+    EXPECT_EQ(after.samples.size(), 50u);
+}
+
+TEST_F(EmulatedDevice, BufferedScaleChangeIsPickedUp) {
+    writeFile(std::string(kDevDir) + "/in_accel_scale", "0.002392");
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_DOUBLE_EQ(source->info().scale, 0.002392);
+    Capture c = readSamples(*source, 50, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    std::array<double, 3> want = EmuControl::expectedCounts(truth_, {0, 0, 1}, 0.002392);
+    EXPECT_NEAR(meanCounts(c.samples)[2], want[2], 10);
+    source->stop();
+
+    // A value outside the driver's table is refused; the old one stays.
+    writeFile(std::string(kDevDir) + "/in_accel_scale", "0.5");
+    ASSERT_TRUE(source->start(50));
+    EXPECT_DOUBLE_EQ(source->info().scale, 0.002392);
+}
+
+TEST_F(EmulatedDevice, BufferedLayoutComesFromTheScanElements) {
+    // Only accel, no timestamp: the source must still decode the records
+    // (6 bytes each) and stamp them itself.
+    ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_en"));
+    ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_index"));
+    ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_type"));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    Capture c = readSamples(*source, 20, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 20u);
+    Result<nlohmann::json> st = emu_->status();
+    ASSERT_TRUE(st);
+    EXPECT_EQ((*st)["record_bytes"].get<int>(), 6);
+    std::array<double, 3> want = EmuControl::expectedCounts(truth_, {0, 0, 1}, 0.000598);
+    EXPECT_NEAR(meanCounts(c.samples)[2], want[2], 25);
+}
+
+TEST_F(EmulatedDevice, BufferedSaturationIsDeliveredAsRails) {
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    Result<int64_t> at = emu_->changeAt("saturate");
+    ASSERT_TRUE(at);
+    Capture c = readSamples(*source, 30, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    size_t rails = 0;
+    for (const Sample& s : c.samples)
+        if (s.timestampNs >= *at)
+            rails += s.counts[2] == INT16_MAX;
+    EXPECT_GT(rails, 10u);
+}
+
+// ---- malformed trees: a clear error, no crash ------------------------------
+
+TEST_F(EmulatedDevice, MalformedMissingScale) {
+    ASSERT_TRUE(emu_->command("remove in_accel_scale"));
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("in_accel_scale"), std::string::npos) << s.error().message;
+    EXPECT_NE(s.error().code, -ENODEV) << "a present device must not read as absent";
+}
+
+TEST_F(EmulatedDevice, MalformedGarbageScale) {
+    ASSERT_TRUE(emu_->command("attr in_accel_scale garbage"));
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_FALSE(s);
+    EXPECT_EQ(s.error().code, -EINVAL);
+    EXPECT_NE(s.error().message.find("Invalid in_accel_scale 'garbage'"), std::string::npos)
+        << s.error().message;
+}
+
+TEST_F(EmulatedDevice, MalformedGarbageFrequency) {
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_TRUE(s) << s.error().message;
+    // A broken driver answers every write with junk.
+    ASSERT_TRUE(emu_->command("attr sampling_frequency fast"));
+    Result<void> started = (*s)->start(50);
+    ASSERT_FALSE(started);
+    EXPECT_NE(started.error().message.find("sampling_frequency"), std::string::npos)
+        << started.error().message;
+}
+
+TEST_F(EmulatedDevice, MalformedScanType) {
+    ASSERT_TRUE(emu_->command("attr scan_elements/in_accel_y_type le:u12/16>>4"));
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_TRUE(s) << s.error().message;
+    Result<void> started = (*s)->start(50);
+    ASSERT_FALSE(started);
+    EXPECT_EQ(started.error().code, -ENOTSUP);
+    EXPECT_NE(started.error().message.find("accel_y"), std::string::npos)
+        << started.error().message;
+}
+
+TEST_F(EmulatedDevice, MalformedMissingChannel) {
+    for (const char* f : {"in_accel_z_raw", "in_accel_z_calibbias", "scan_elements/in_accel_z_en",
+                          "scan_elements/in_accel_z_index", "scan_elements/in_accel_z_type"})
+        ASSERT_TRUE(emu_->command(std::string("remove ") + f));
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("accel_z"), std::string::npos) << s.error().message;
+}
+
+TEST_F(EmulatedDevice, MalformedMountMatrixIsOnlyAWarning) {
+    ASSERT_TRUE(emu_->command("attr in_accel_mount_matrix 1, 0; zero"));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    std::array<double, 9> identity{1, 0, 0, 0, 1, 0, 0, 0, 1};
+    EXPECT_EQ(source->info().mountMatrix, identity);
+}
+
+TEST_F(EmulatedDevice, BufferedSelectsTheDriversTrigger) {
+    // Someone detached the trigger (a legal state): the source selects the
+    // driver's own one again.
+    writeFile(std::string(kDevDir) + "/trigger/current_trigger", "");
+    ASSERT_EQ(readFile(std::string(kDevDir) + "/trigger/current_trigger"), "");
+    EXPECT_FALSE(emu_->command("remove ../trigger0/name")); // the hook stays in the device
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_EQ(readFile(std::string(kDevDir) + "/trigger/current_trigger"), "mpu6050-dev0");
+}
+
+TEST_F(EmulatedDevice, DeviceSelection) {
+    SourceConfig byId;
+    byId.device = "iio:device0";
+    Result<std::unique_ptr<SampleSource>> a = openIioSource(byId);
+    ASSERT_TRUE(a) << a.error().message;
+    EXPECT_EQ((*a)->info().device, "mpu6050");
+    EXPECT_EQ((*a)->info().uri, "local:");
+
+    SourceConfig other;
+    other.device = "bmi160";
+    Result<std::unique_ptr<SampleSource>> b = openIioSource(other);
+    ASSERT_FALSE(b);
+    EXPECT_EQ(b.error().code, -ENODEV);
+    EXPECT_NE(b.error().message.find("bmi160"), std::string::npos);
+}
+
+// ---- a device without a buffer (emulated-mpu6050 --no-buffer) ---------------
+
+TEST_F(EmulatedDevice, PolledReadsRawAttributes) {
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_FALSE(source->info().buffered);
+    EXPECT_TRUE(source->info().trigger.empty());
+    Capture c = readSamples(*source, 50, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 50u);
+    for (size_t i = 1; i < c.samples.size(); ++i)
+        EXPECT_GT(c.samples[i].timestampNs, c.samples[i - 1].timestampNs);
+    ASSERT_TRUE(emu_->command("orient 1 0 0"));
+    Capture x = readSamples(*source, 25, 5);
+    ASSERT_FALSE(x.error) << x.error->message;
+    std::array<double, 3> want = EmuControl::expectedCounts(truth_, {1, 0, 0}, 0.000598);
+    EXPECT_NEAR(meanCounts(x.samples)[0], want[0], 60);
+}
+
+TEST_F(EmulatedDevice, PolledDeviceGoesAway) {
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    ASSERT_TRUE(emu_->command("unplug"));
+    Capture c = readSamples(*source, 100000, 5);
+    ASSERT_TRUE(c.error);
+    EXPECT_EQ(c.error->code, -ENODEV) << c.error->message;
+    ASSERT_TRUE(emu_->command("plug"));
+    source = openStarted(50);
+    ASSERT_TRUE(source);
+}
+
+TEST_F(EmulatedDevice, PolledGarbageRawIsAnError) {
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    ASSERT_TRUE(emu_->command("attr in_accel_x_raw 12x")); // pinned: no longer refreshed
+    Capture c = readSamples(*source, 100000, 5);
+    ASSERT_TRUE(c.error);
+    EXPECT_EQ(c.error->code, -EINVAL);
+    EXPECT_NE(c.error->message.find("in_accel_x_raw '12x'"), std::string::npos) << c.error->message;
+}
+
+// ---- another family member (emulated-mpu6050 --name icm20608) ---------------
+
+TEST_F(EmulatedDevice, FamilyMemberIsFoundByDefault) {
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_EQ(source->info().device, "icm20608");
+    EXPECT_EQ(source->info().trigger, "icm20608-dev0");
+    Capture c = readSamples(*source, 10, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    EXPECT_EQ(c.samples.size(), 10u);
+}
+
+} // namespace
+} // namespace accel

@@ -1,0 +1,23 @@
+# Unit tests of the pure sensor code, and integration tests of the libiio
+# source against the emulated MPU6050 (real libiio 0.24, run inside
+# tests/emulator/emulated-mpu6050; root needed, as on CI).
+foreach t : ['iio_text', 'timestamp_tracker', 'inv_mpu6050_family']
+    test('sensor-' + t.replace('_', '-'),
+        executable(t + '_test', t + '_test.cpp', dependencies: [sensor_dep, gtest_dep]),
+        suite: 'unit')
+endforeach
+
+iio_source_test = executable('iio_source_test', 'iio_source_test.cpp', 'emu_control.cpp',
+    dependencies: [sensor_dep, gtest_dep, json_dep, eigen_dep, fmt_dep])
+emulator_prog = find_program('../emulator/emulated-mpu6050')
+
+# Each group needs its own emulated device.
+foreach group : [
+        ['buffered', [], 'EmulatedDevice.Buffered*:EmulatedDevice.Malformed*:EmulatedDevice.DeviceSelection'],
+        ['polled', ['--no-buffer'], 'EmulatedDevice.Polled*'],
+        ['family', ['--name', 'icm20608'], 'EmulatedDevice.Family*'],
+    ]
+    test('sensor-iio-' + group[0], emulator_prog,
+        args: group[1] + ['--', iio_source_test, '--gtest_filter=' + group[2]],
+        suite: 'integration', timeout: 180, is_parallel: group[0] != 'buffered')
+endforeach
