@@ -36,11 +36,19 @@ rig_work = meson.current_build_dir() / 'rig'
 guest_tests = ['python3', meson.current_source_dir() / 'guest' / 'rig_test.py']
 
 test('kernel-driver', run_rig,
-    args: ['--work', rig_work, '--name', 'driver', '--',
+    args: ['--work', rig_work, '--name', 'driver', '--timeout', '220', '--',
            guest_tests + ['test_driver']],
     env: rig_vars,
     depends: rig_depends,
     suite: 'kernel',
+    timeout: 240)
+
+# Figures for docs/benchmarks.md: `meson test -C build --benchmark kernel-rig`.
+benchmark('kernel-rig', run_rig,
+    args: ['--work', rig_work, '--name', 'bench', '--timeout', '220', '--',
+           'python3', meson.current_source_dir() / 'guest' / 'bench_rig.py'],
+    env: rig_vars,
+    depends: rig_depends,
     timeout: 240)
 
 # The host-built daemon and CLI on the real driver: registered once both
@@ -51,7 +59,7 @@ if is_variable('accelcald') and is_variable('calib_wizard')
         'ACCELCAL_CALIB_WIZARD': calib_wizard.full_path(),
     }
     test('kernel-daemon', run_rig,
-        args: ['--work', rig_work, '--name', 'daemon', '--',
+        args: ['--work', rig_work, '--name', 'daemon', '--timeout', '280', '--',
                guest_tests + ['test_daemon']],
         env: daemon_vars,
         depends: rig_depends + [accelcald, calib_wizard],

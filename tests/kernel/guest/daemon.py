@@ -5,8 +5,10 @@ calls (no Python bindings: they take seconds to import under emulation) and
 a plain socket client for the readings."""
 import json
 import os
+import queue
 import socket
 import subprocess
+import threading
 import time
 from pathlib import Path
 
@@ -127,6 +129,42 @@ class Daemon:
 
     def wait_state(self, state: str, deadline_s: float = 30.0):
         return self.wait(lambda: self.state() == state, f"Sensor.State {state}", deadline_s)
+
+
+class PropertyWatch:
+    """Property changes of one interface as they happen, from busctl monitor:
+    one process for the whole watch, not one busctl per poll."""
+
+    def __init__(self, bus: PrivateBus, interface: str):
+        self.interface = interface
+        self.changes = queue.Queue()
+        self.process = subprocess.Popen(
+            ["busctl", f"--address={bus.address}", "--json=short", "monitor",
+             f"--match=type='signal',path='{OBJECT_PATH}',member='PropertiesChanged'"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            try:
+                message = json.loads(line)
+                interface, changed, _ = message["payload"]["data"]
+            except (ValueError, KeyError, TypeError):
+                continue
+            if interface == self.interface:
+                for name, value in changed.items():
+                    self.changes.put((name, value["data"]))
+
+    def get(self, timeout: float):
+        """(name, value) of the next change, or None after timeout seconds."""
+        try:
+            return self.changes.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+    def close(self):
+        self.process.kill()
+        self.process.wait()
 
 
 class Readings:

@@ -12,7 +12,7 @@ import unittest
 
 import rig_test
 from chip import find_device, norm, read_attr, read_errno, run, write_attr, write_errno
-from daemon import SENSOR, WIZARD, Daemon, PrivateBus, Readings, run_wizard, settle
+from daemon import SENSOR, WIZARD, Daemon, PrivateBus, PropertyWatch, Readings, run_wizard, settle
 from iio_buffer import Buffer
 
 G = 9.80665
@@ -96,18 +96,28 @@ class DaemonTest(unittest.TestCase):
 
     def test_04_nine_pose_calibration_finds_the_true_S_and_O(self):
         d = self.daemon
+        watch = PropertyWatch(self.bus, WIZARD)
         wizard = run_wizard(self.bus, "run", "--yes", "--json", "--poses", "9", "--seconds", "0.5",
                             "--g", str(G))
-        asked = 0
         # Hold the board as the wizard asks: the chip's true specific force
-        # is the pose's direction (1 g).
-        while wizard.poll() is None:
-            pose = d.get(WIZARD, "Pose")
-            if pose and pose != asked:
-                _, _, direction = d.call(WIZARD, "DescribePose", "u", pose)
-                self.chip.set_accel(direction)
-                asked = pose
-            settle(0.1)
+        # is the pose's direction (1 g).  Changes come from the monitor; a
+        # quiet second also reads Pose, in case the monitor started late.
+        asked = 0
+        try:
+            while wizard.poll() is None:
+                change = watch.get(timeout=1.0)
+                if change is None:
+                    pose = d.get(WIZARD, "Pose")
+                elif change[0] == "Pose":
+                    pose = change[1]
+                else:
+                    continue
+                if pose and pose != asked:
+                    _, _, direction = d.call(WIZARD, "DescribePose", "u", pose)
+                    self.chip.set_accel(direction)
+                    asked = pose
+        finally:
+            watch.close()
         out, err = wizard.communicate()
         self.assertEqual(wizard.returncode, 0, f"calib-wizard failed: {err}\n{out}\n{d.log_text()}")
         result = json.loads(out[out.index("{"):])  # --json: one object, indented
@@ -164,7 +174,8 @@ class DaemonTest(unittest.TestCase):
             other.read(2)
             d = Daemon(self.bus, "--rate", "50")
             type(self).daemon = d
-            settle(2)
+            # It tried, was refused, said so, and stays up to try again.
+            d.wait(lambda: "busy" in d.log_text().lower(), "accelcald to report EBUSY")
             self.assertNotEqual(d.state(), "streaming")
             self.assertIsNone(d.process.poll(), "accelcald gave up")
         d.wait_state("streaming")
