@@ -170,7 +170,8 @@ def test_a_moving_wrong_or_repeated_pose_is_rejected_with_its_reason(client, emu
     # The run goes on: pose 2 held properly is accepted.
     assert capture(client, emu, 2, direction=second) == ("captured", None)
     client.wizard.Cancel()
-    assert client.signals_named("Finished")[-1][0] is False
+    ok, message = wait_until(lambda: client.signals_named("Finished"), "Finished")[-1]
+    assert ok is False and message
 
 
 def test_save_to_a_read_only_store_keeps_the_old_calibration(client, emu, truth, daemon):
