@@ -242,25 +242,21 @@ def dbus_error_name(excinfo):
     return excinfo.value.get_dbus_name()
 
 
-def call_as_nobody(address, interface, method, signature="", *args):
-    """Calls a method as uid 65534 (a separate process, setpriv); returns the
-    D-Bus error name, or "" on success."""
-    script = (
-        "import sys, dbus\n"
-        "c = dbus.bus.BusConnection(sys.argv[1])\n"
-        "o = c.get_object(%r, %r, introspect=False)\n"
-        "try:\n"
-        "    o.get_dbus_method(sys.argv[3], sys.argv[2])(*eval(sys.argv[5]), signature=sys.argv[4])\n"
-        "    print('')\n"
-        "except dbus.DBusException as e:\n"
-        "    print(e.get_dbus_name())\n"
-        "    print(e.get_dbus_message(), file=sys.stderr)\n" % (BUS_NAME, OBJECT_PATH))
+def call_as(uid, address, steps):
+    """Runs `steps` (see call_as.py) on one connection of a process with
+    uid and gid `uid`; returns [{"name": unique name}, result per step]."""
     out = subprocess.run(
-        ["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY, "--clear-groups",
-         sys.executable, "-c", script, address, interface, method, signature, repr(args)],
+        ["setpriv", "--reuid=%d" % uid, "--regid=%d" % uid, "--clear-groups",
+         sys.executable, os.path.join(HERE, "call_as.py"), address, json.dumps(steps)],
         capture_output=True, text=True, timeout=PATIENCE)
     assert out.returncode == 0, out.stderr
-    return out.stdout.strip(), out.stderr.strip()
+    return json.loads(out.stdout)
+
+
+def call_as_nobody(address, interface, method, signature="", *args):
+    """One call as uid 65534; returns (D-Bus error name or "", message)."""
+    result = call_as(NOBODY, address, [[interface, method, signature, list(args)]])[1]
+    return result.get("error", ""), result.get("message", "")
 
 
 class Readings:

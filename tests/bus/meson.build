@@ -20,6 +20,10 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
         args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
         env: bus_test_env, depends: accelcald,
         suite: 'integration', timeout: 300, is_parallel: false)
+    test('bus-polkit', emulated_mpu6050,
+        args: ['--'] + bus_pytest + [files('test_polkit.py')],
+        env: bus_test_env, depends: accelcald,
+        suite: 'integration', timeout: 120, is_parallel: false)
     test('bus-calibration', emulated_mpu6050,
         args: ['--'] + bus_pytest + [files('test_calibration.py')],
         env: bus_test_env, depends: accelcald,

@@ -1,0 +1,104 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Authorization through the real polkitd on the test bus.
+
+polkitd runs beside accelcald on the private bus (DBUS_SYSTEM_BUS_ADDRESS),
+with the project's action (conf/io.accelcal.Calibrator1.policy) and one
+rule of the test's own: 'nobody' may calibrate, nobody else without
+authenticating.  The bind mounts stay inside the emulator's private mount
+namespace."""
+
+import os
+import shutil
+import subprocess
+
+import dbus
+import pytest
+
+from accelcal_bus import (ERROR, NOBODY, SENSOR, WIZARD, Client,
+                          call_as, wait_until)
+
+POLKITD = "/usr/lib/polkit-1/polkitd"
+DAEMON_UID = 1  # 'daemon': a user the rule does not name
+RULE = """polkit.addRule(function(action, subject) {
+    if (action.id == "io.accelcal.calibrate" && subject.user == "nobody")
+        return polkit.Result.YES;
+});
+"""
+SOURCE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+
+
+@pytest.fixture(scope="module")
+def polkit(workdir):
+    actions = os.path.join(workdir, "polkit-actions")
+    rules = os.path.join(workdir, "polkit-rules")
+    os.makedirs(actions)
+    os.makedirs(rules)
+    shutil.copy(os.path.join(SOURCE, "conf", "io.accelcal.Calibrator1.policy"), actions)
+    with open(os.path.join(rules, "50-accelcal-test.rules"), "w") as f:
+        f.write(RULE)
+    for d in (actions, rules):
+        os.chmod(d, 0o755)
+    mounts = [(actions, "/usr/share/polkit-1/actions"), (rules, "/etc/polkit-1/rules.d")]
+    for source, target in mounts:
+        subprocess.run(["mount", "--bind", source, target], check=True)
+    yield
+    for _, target in mounts:
+        subprocess.run(["umount", target], check=True)
+
+
+@pytest.fixture(scope="module")
+def polkit_bus(bus, polkit, workdir):
+    log = open(os.path.join(workdir, "polkitd.log"), "wb")
+    process = subprocess.Popen([POLKITD, "--no-debug"], stdout=log, stderr=log,
+                               env=dict(os.environ, DBUS_SYSTEM_BUS_ADDRESS=bus.address))
+    watcher = dbus.bus.BusConnection(bus.address)
+    wait_until(lambda: watcher.name_has_owner("org.freedesktop.PolicyKit1"), "polkitd on the bus")
+    watcher.close()
+    yield bus
+    process.terminate()
+    process.wait(timeout=20)
+
+
+@pytest.fixture
+def client(daemon, polkit_bus):
+    c = Client(polkit_bus.address)
+    yield c
+    c.close()
+
+
+def test_polkit_allows_whom_its_rules_allow(client, polkit_bus):
+    steps = [[WIZARD, "Start", "a{sv}", [{}]],
+             ["get", WIZARD, "Owner"],
+             ["get", WIZARD, "State"],
+             [WIZARD, "Cancel", "", []]]
+    name, started, owner, state, cancelled = call_as(NOBODY, polkit_bus.address, steps)
+    assert "error" not in started, started
+    assert owner["value"] == name["name"]
+    assert state["value"] == "waiting"
+    assert "error" not in cancelled, cancelled
+    wait_until(lambda: client.wizard_property("State") == "idle", "the session to end")
+
+
+def test_polkit_allows_reset_to_whom_its_rules_allow(client, polkit_bus):
+    _, reset = call_as(NOBODY, polkit_bus.address, [[SENSOR, "Reset", "", []]])
+    assert "error" not in reset, reset
+    assert client.sensor_property("Calibrated") is False
+
+
+def test_polkit_refuses_others(client, polkit_bus, daemon):
+    steps = [[WIZARD, "Start", "a{sv}", [{}]], [SENSOR, "Reset", "", []], [WIZARD, "Save", "", []]]
+    _, start, reset, save = call_as(DAEMON_UID, polkit_bus.address, steps)
+    for result in (start, reset, save):
+        assert result.get("error") == ERROR + "NotAuthorized", result
+        # auth_admin_keep without an agent: polkit wants a password.
+        assert "authentication required" in result["message"] or "denied" in result["message"]
+    assert client.wizard_property("State") == "idle"
+    assert daemon.alive()
+
+
+def test_bad_arguments_are_refused_before_asking_polkit(polkit_bus, daemon):
+    before = daemon.log_text().count("Asked polkit")
+    _, start = call_as(DAEMON_UID, polkit_bus.address,
+                       [[WIZARD, "Start", "a{sv}", [{"poses": "nine"}]]])
+    assert start.get("error") == ERROR + "InvalidArgs", start
+    assert daemon.log_text().count("Asked polkit") == before
