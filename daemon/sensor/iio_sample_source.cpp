@@ -316,12 +316,13 @@ Result<void> IioSampleSource::startBuffered() {
     }
     info_.buffered = true;
 
-    int pollFd = iio_buffer_get_poll_fd(buffer_);
-    if (pollFd >= 0 && iio_buffer_set_blocking_mode(buffer_, false) == 0) {
+    pollFd_ = iio_buffer_get_poll_fd(buffer_);
+    if (pollFd_ >= 0 && iio_buffer_set_blocking_mode(buffer_, false) == 0) {
         timerPaced_ = false;
-        if (Result<void> r = watch(pollFd); !r)
+        if (Result<void> r = watch(pollFd_); !r)
             return r;
     } else {
+        pollFd_ = -1;
         // No pollable fd (the network backend): refill on a clock, one
         // buffer's worth of samples per tick, so a refill rarely waits.
         timerPaced_ = true;
@@ -362,6 +363,8 @@ void IioSampleSource::stop() {
     pendingEvent_.reset();
     pending_.clear();
     pendingPos_ = 0;
+    pendingSignalled_ = false;
+    pollFd_ = -1;
     drainedSinceEmpty_ = 0;
     overrunCounted_ = false;
 }
@@ -426,46 +429,67 @@ Result<void> IioSampleSource::refill() {
         ++stats_.overruns;
         overrunCounted_ = true;
     }
+    if (pending_.size() < info_.bufferSamples) {
+        drainedSinceEmpty_ = 0;
+        overrunCounted_ = false;
+    }
     return {};
 }
 
 Result<size_t> IioSampleSource::readBuffered(std::span<Sample> out) {
+    // One call tells which of fd()'s members are ready; only those are
+    // touched.  Timer ticks must be consumed, or fd() would stay readable
+    // and spin the caller's loop.
+    std::array<epoll_event, 4> events;
+    int ready = epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
+    bool dataReady = false;
+    bool watchdogFired = false;
+    for (int i = 0; i < ready; ++i) {
+        int fd = events[size_t(i)].data.fd;
+        if (fd == watchdog_.get())
+            watchdogFired = timerExpirations(fd) > 0;
+        else if (fd == timer_.get())
+            dataReady = timerExpirations(fd) > 0;
+        else if (fd == pollFd_)
+            dataReady = true;
+    }
+
     size_t count = 0;
-    bool mayRefill = !timerPaced_ || timerExpirations(timer_.get()) > 0;
     while (count < out.size()) {
         if (pendingPos_ == pending_.size()) {
-            if (!mayRefill)
+            if (!dataReady)
                 break;
             if (Result<void> r = refill(); !r)
                 return std::unexpected(r.error());
+            // A short refill drained the kernel buffer: no need to ask again.
+            dataReady = !timerPaced_ && pending_.size() == info_.bufferSamples;
             if (pending_.empty())
                 break;
-            mayRefill = !timerPaced_;
         }
         while (count < out.size() && pendingPos_ < pending_.size())
             deliver(pending_[pendingPos_++], out, count);
     }
     updatePendingEvent();
-    if (count == 0)
-        if (Result<void> r = checkWatchdog(); !r)
+    if (count == 0 && watchdogFired)
+        if (Result<void> r = checkSilence(); !r)
             return std::unexpected(r.error());
     return count;
 }
 
 void IioSampleSource::updatePendingEvent() {
     // Keep fd() readable while decoded samples wait for a bigger out span.
+    bool waiting = pendingPos_ < pending_.size();
+    if (waiting == pendingSignalled_)
+        return;
     uint64_t value = 1;
-    if (pendingPos_ < pending_.size()) {
-        if (::write(pendingEvent_.get(), &value, sizeof(value)) < 0)
-            log::debug("Device {}: eventfd write failed: {}", info_.device, errnoText(errno));
-    } else if (::read(pendingEvent_.get(), &value, sizeof(value)) < 0 && errno != EAGAIN) {
-        log::debug("Device {}: eventfd read failed: {}", info_.device, errnoText(errno));
-    }
+    ssize_t r = waiting ? ::write(pendingEvent_.get(), &value, sizeof(value))
+                        : ::read(pendingEvent_.get(), &value, sizeof(value));
+    if (r < 0 && errno != EAGAIN)
+        log::debug("Device {}: eventfd failed: {}", info_.device, errnoText(errno));
+    pendingSignalled_ = waiting;
 }
 
-Result<void> IioSampleSource::checkWatchdog() {
-    if (!watchdog_ || timerExpirations(watchdog_.get()) == 0)
-        return {};
+Result<void> IioSampleSource::checkSilence() {
     int64_t silence = nowNs(CLOCK_MONOTONIC) - lastSampleMonoNs_;
     if (silence < std::max(kMinSilenceNs, 20 * periodNs_))
         return {};

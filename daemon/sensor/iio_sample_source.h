@@ -72,7 +72,7 @@ private:
     Result<size_t> readBuffered(std::span<Sample> out);
     Result<size_t> readPolled(std::span<Sample> out);
     Result<void> refill();
-    Result<void> checkWatchdog();
+    Result<void> checkSilence();
     void deliver(const Sample& sample, std::span<Sample> out, size_t& count);
     void updatePendingEvent();
     bool present() const;
@@ -83,6 +83,7 @@ private:
     std::array<iio_channel*, 3> accel_{};
     iio_channel* timestamp_ = nullptr;
     iio_buffer* buffer_ = nullptr;
+    int pollFd_ = -1;         // the buffer's, owned by libiio
     bool timerPaced_ = false; // no poll fd (network backend): refill on a timer
 
     UniqueFd epoll_;
@@ -91,6 +92,7 @@ private:
     UniqueFd pendingEvent_;
     std::vector<Sample> pending_;
     size_t pendingPos_ = 0;
+    bool pendingSignalled_ = false;
 
     SourceInfo info_;
     SourceStats stats_;

@@ -181,6 +181,7 @@ class Simulator:
         self.anglvel_scale = tree.ANGLVEL_SCALES[3]
         self.enabled = False
         self.buffer_length = 2
+        self.watermark = 1
         self.scan_enabled = set()
         self.fields = []
         self.record_bytes = 0
@@ -295,6 +296,8 @@ class Simulator:
             if value is not None and value >= 1 and not self.enabled:
                 if rel == "buffer/length":
                     self.buffer_length = value
+                else:
+                    self.watermark = value
                 self._write(rel, str(value))
             else:
                 self._write(rel, old)
@@ -401,7 +404,9 @@ class Simulator:
         """Write every record that is due by now (catching up after a late
         wake-up), dropping those that do not fit like the chip's FIFO."""
         due = (now_ns - self.mono0) // self.period_ns
-        if due <= self.k:
+        # The kernel wakes poll() only once `watermark` samples wait (libiio
+        # sets it to its buffer size): hand them over in such groups.
+        if due - self.k < max(1, min(self.watermark, self.buffer_length)):
             return
         batch = []
         while self.k < due:
@@ -437,7 +442,7 @@ class Simulator:
             "sampling_frequency": 1000 // (self.divider + 1), "scale": self.scale,
             "gravity": self.gravity, "direction": self.direction, "shake": self.shake,
             "mode": self.mode, "written": self.written, "dropped": self.dropped,
-            "sessions": self.sessions, "synchronous_writes": self.fanotify >= 0, "record_bytes": self.record_bytes,
+            "sessions": self.sessions, "synchronous_writes": self.fanotify >= 0, "record_bytes": self.record_bytes, "watermark": self.watermark,
             "scan": [f[0] for f in self.fields], "next_seq": self.k,
             "next_t_ns": self.real0 + (self.k + 1) * self.period_ns if self.enabled else None,
             "true_counts": self.true_counts(),
@@ -580,7 +585,8 @@ class Simulator:
             timeout = 0.1
             if self.enabled and self.present:
                 self.produce(now)
-                next_due = self.mono0 + (self.k + 1) * self.period_ns
+                group = max(1, min(self.watermark, self.buffer_length))
+                next_due = self.mono0 + (self.k + group) * self.period_ns
                 # Never wake more often than every 2 ms: a batch keeps the
                 # exact timestamps, and the reader sees whole records anyway.
                 timeout = max(0.002, (next_due - now) / 1e9)

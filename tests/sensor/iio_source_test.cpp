@@ -36,6 +36,7 @@ int64_t monoNs() {
 struct Capture {
     std::vector<Sample> samples;
     std::optional<Error> error;
+    size_t wakeups = 0; // times fd() was readable
 };
 
 Capture readSamples(SampleSource& source, size_t count, double timeoutS) {
@@ -49,6 +50,7 @@ Capture readSamples(SampleSource& source, size_t count, double timeoutS) {
         pollfd p{source.fd(), POLLIN, 0};
         if (poll(&p, 1, int(left)) <= 0)
             continue;
+        ++c.wakeups;
         Result<size_t> n = source.read(
             std::span<Sample>(chunk).first(std::min(chunk.size(), count - c.samples.size())));
         if (!n) {
@@ -152,6 +154,19 @@ TEST_F(EmulatedDevice, BufferedStreams50HzWithoutLossOrDuplicates) {
 
 TEST_F(EmulatedDevice, BufferedStreams200HzWithoutLossOrDuplicates) {
     streamWithoutLoss(200, 10);
+}
+
+TEST_F(EmulatedDevice, BufferedNeverBusyLoops) {
+    // fd() must only be readable when read() has something to do: about one
+    // wake-up per refill, plus the watchdog's tick every 0.5 s.  A level-
+    // triggered fd left readable would show up as thousands of wake-ups.
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_EQ(source->info().bufferSamples, 2u);
+    Capture c = readSamples(*source, 150, 10);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 150u);
+    EXPECT_LE(c.wakeups, 150u + 10u);
 }
 
 TEST_F(EmulatedDevice, BufferedReportsTheRateTheDriverChose) {

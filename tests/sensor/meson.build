@@ -21,3 +21,12 @@ foreach group : [
         args: group[1] + ['--', iio_source_test, '--gtest_filter=' + group[2]],
         suite: 'integration', timeout: 180, is_parallel: group[0] != 'buffered')
 endforeach
+
+# CPU per sample from the buffer to a corrected sample, at 1 kHz
+# (docs/benchmarks.md, "## sensor").
+if benchmark_dep.found()
+    iio_source_benchmark = executable('iio_source_benchmark', 'iio_source_benchmark.cpp',
+        dependencies: [sensor_dep, fit_dep, benchmark_dep])
+    benchmark('sensor-iio-1khz', emulator_prog,
+        args: ['--rate', '1000', '--', iio_source_benchmark], timeout: 120)
+endif
