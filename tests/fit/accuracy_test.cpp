@@ -7,6 +7,7 @@
  */
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -58,10 +59,13 @@ Figures measure(unsigned poses, SensorOptions (*makeOptions)(uint64_t)) {
         if (const auto six = fitSixPosition(means, options.gravity))
             figures.sixRms.push_back(heldOutError(six->model, sensor, directions).rmsMg);
     }
-    std::printf("[ figures  ] %2u poses: held-out %.2f mg RMS / %.2f mg max, leave-one-out "
-                "%.2f mg, six-position %.2f mg RMS, %.0f iterations, conditioning %.2f "
+    const std::string loo = figures.looRms.empty()
+                                ? std::string("n/a (nine poses)")
+                                : std::to_string(median(figures.looRms)).substr(0, 4) + " mg";
+    std::printf("[ figures  ] %2u poses: held-out %.2f mg RMS / %.2f mg max, leave-one-out %s, "
+                "six-position %.2f mg RMS, %.0f iterations, conditioning %.2f "
                 "(medians of %d sensors)\n",
-                poses, median(figures.rms), median(figures.max), median(figures.looRms),
+                poses, median(figures.rms), median(figures.max), loo.c_str(),
                 median(figures.sixRms), median(figures.iterations), median(figures.conditioning),
                 kSensors);
     return figures;

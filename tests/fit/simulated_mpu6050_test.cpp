@@ -127,6 +127,27 @@ TEST(Fit, SimulatedSensorJumpsItsOffsetBetweenPoses) {
     EXPECT_LT(jumpMg, 2.2); // two jumps of 1 mg, plus quantisation
 }
 
+TEST(Fit, SimulatedSensorMovesBetweenPosesAndComesToRest) {
+    SensorOptions options;
+    options.seed = 9;
+    SimulatedMpu6050 sensor(options);
+    const auto moving = sensor.transition(Vec3::UnitZ(), Vec3::UnitX(), 2.0, 3.0);
+    ASSERT_EQ(moving.size(), 100u);
+    const auto reading = [&](const Sample& s) -> Vec3 {
+        return Vec3(s.counts[0], s.counts[1], s.counts[2]) * options.scale;
+    };
+    // Starts at the first pose, ends at the second, shakes in between.
+    EXPECT_GT(reading(moving.front()).z(), 9.0);
+    EXPECT_GT(reading(moving.back()).x(), 9.0);
+    double spread = 0;
+    for (const Sample& s : moving)
+        spread = std::max(spread, std::abs(reading(s).norm() - 9.80665));
+    EXPECT_GT(spread, 1.0);
+    // Timestamps continue with the next pose.
+    const auto still = sensor.pose(Vec3::UnitX(), 0.1);
+    EXPECT_EQ(still.front().timestampNs - moving.back().timestampNs, 20'000'000);
+}
+
 TEST(Fit, NominalDesignsHaveTheAgreedSizesAndUnitDirections) {
     for (const unsigned n : {9u, 12u, 18u}) {
         const auto design = nominalDesign(n);

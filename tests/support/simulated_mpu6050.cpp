@@ -2,6 +2,7 @@
 #include "support/simulated_mpu6050.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -40,8 +41,14 @@ SensorOptions SensorOptions::realistic(uint64_t seed) {
     return options;
 }
 
+/*
+ * Noise RMS = density * sqrt(bandwidth): 1.83 mg at 400 ug/sqrt(Hz) and the
+ * 21 Hz DLPF.  At 50 Hz consecutive samples are then nearly independent, so
+ * white noise stands in for the filtered one.
+ */
 SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
-    : options_(options), rng_(options.seed) {
+    : options_(options), rng_(options.seed),
+      noise_(0.0, options.noiseDensityUg * 1e-6 * kStandardG * std::sqrt(options.bandwidthHz)) {
     // Datasheet: sensitivity tolerance +-3 %, cross-axis +-2 %, board-level offset +-50 mg.
     sensitivity_ = Mat3::Identity();
     for (int i = 0; i < 3; ++i) {
@@ -92,21 +99,52 @@ int16_t SimulatedMpu6050::quantise(double value) const {
                                            double(std::numeric_limits<int16_t>::max())));
 }
 
-std::vector<Sample> SimulatedMpu6050::samples(const Vec3& specificForce, size_t count) {
-    // Noise RMS = density * sqrt(bandwidth); at 50 Hz with the 21 Hz DLPF
-    // consecutive samples are nearly independent, so white noise is used.
-    const double sigma =
-        options_.noiseDensityUg * 1e-6 * kStandardG * std::sqrt(options_.bandwidthHz);
-    std::normal_distribution<double> noise(0.0, sigma);
+Sample SimulatedMpu6050::sample(const Vec3& specificForce) {
     const Vec3 mean = expectedReading(specificForce, currentJump_);
-    const auto periodNs = static_cast<int64_t>(std::llround(1e9 / options_.rateHz));
+    Sample out;
+    for (int i = 0; i < 3; ++i)
+        out.counts[i] = quantise(mean[i] + noise_(rng_));
+    out.timestampNs = timestampNs_;
+    timestampNs_ += std::llround(1e9 / options_.rateHz);
+    return out;
+}
 
-    std::vector<Sample> out(count);
-    for (Sample& sample : out) {
-        for (int i = 0; i < 3; ++i)
-            sample.counts[i] = quantise(mean[i] + noise(rng_));
-        sample.timestampNs = timestampNs_;
-        timestampNs_ += periodNs;
+std::vector<Sample> SimulatedMpu6050::samples(const Vec3& specificForce, size_t count) {
+    std::vector<Sample> out;
+    out.reserve(count);
+    while (out.size() < count)
+        out.push_back(sample(specificForce));
+    return out;
+}
+
+std::vector<Sample> SimulatedMpu6050::transition(const Vec3& from, const Vec3& to, double seconds,
+                                                 double shakeMs2) {
+    const auto count = static_cast<size_t>(std::llround(seconds * options_.rateHz));
+    const Eigen::Quaterniond turn =
+        Eigen::Quaterniond::FromTwoVectors(from.normalized(), to.normalized());
+    // Hand motion: a few random sinusoids between 0.5 and 3 Hz under a
+    // sin(pi t / T) envelope, so the board starts and ends at rest.
+    std::uniform_real_distribution<double> frequency(0.5, 3.0);
+    std::uniform_real_distribution<double> phase(0.0, 2 * std::numbers::pi);
+    std::array<Vec3, 3> amplitude;
+    std::array<double, 3> hz{}, offset{};
+    for (int k = 0; k < 3; ++k) {
+        amplitude[k] = randomUnit(rng_) * shakeMs2;
+        hz[k] = frequency(rng_);
+        offset[k] = phase(rng_);
+    }
+
+    std::vector<Sample> out;
+    out.reserve(count);
+    for (size_t n = 0; n < count; ++n) {
+        const double s = count > 1 ? double(n) / double(count - 1) : 1.0;
+        const double t = double(n) / options_.rateHz;
+        const Vec3 direction = Eigen::Quaterniond::Identity().slerp(s, turn) * from.normalized();
+        Vec3 force = direction * options_.gravity;
+        for (int k = 0; k < 3; ++k)
+            force += amplitude[k] * std::sin(2 * std::numbers::pi * hz[k] * t + offset[k]) *
+                     std::sin(std::numbers::pi * s);
+        out.push_back(sample(force));
     }
     return out;
 }

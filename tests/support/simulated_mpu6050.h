@@ -54,6 +54,15 @@ public:
      */
     std::vector<Sample> pose(const Vec3& direction, double seconds);
 
+    /*
+     * The hand moving the board between two poses: the direction turns from
+     * `from` to `to` over `seconds` while the hand adds motion of about
+     * shakeMs2 (m/s^2 RMS, smooth, zero at both ends), the settling part a
+     * still detector must drop.  Offset and placement are left alone.
+     */
+    std::vector<Sample> transition(const Vec3& from, const Vec3& to, double seconds,
+                                   double shakeMs2 = 2.0);
+
     // count raw samples for an exact specific force (m/s^2), no placement error or jump.
     std::vector<Sample> samples(const Vec3& specificForce, size_t count);
 
@@ -76,10 +85,12 @@ public:
 
 private:
     Vec3 placed(const Vec3& direction);
+    Sample sample(const Vec3& specificForce); // one noisy, quantised, timestamped reading
     int16_t quantise(double value) const;
 
     SensorOptions options_;
     std::mt19937_64 rng_;
+    std::normal_distribution<double> noise_;
     Mat3 sensitivity_;
     Vec3 offset_;
     Vec3 quadratic_; // k per axis, 1 / (m/s^2)
