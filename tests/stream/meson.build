@@ -49,3 +49,12 @@ foreach b : [['1khz-64-clients', ['--rate', '1000', '--clients', '64', '--batch'
         args: ['--harness', stream_harness.full_path(), '--seconds', '20'] + b[1],
         depends: stream_harness, suite: 'stream', timeout: 120)
 endforeach
+
+# End to end with the real daemon on the emulated MPU6050 at 1 kHz.
+if is_variable('accelcald') and is_variable('emulated_mpu6050')
+    test('stream-daemon', emulated_mpu6050,
+        args: ['--rate', '1000', '--', find_program('/usr/bin/python3', 'python3').full_path(),
+               '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
+        env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
+        depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
+endif

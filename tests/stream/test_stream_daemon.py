@@ -1,0 +1,137 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""End to end: the real accelcald on the emulated MPU6050 (real libiio, run
+under tests/emulator/emulated-mpu6050 --rate 1000) on a private dbus-daemon,
+read by 64 real socket clients."""
+import json
+import struct
+import math
+import os
+import re
+import selectors
+import socket
+import subprocess
+import tempfile
+import time
+
+import pytest
+
+ACCEL = re.compile(rb'^\{"class":"ACCEL","seq":(\d+),"t_ns":(-?\d+),')
+# Bounds waits so that a broken daemon fails rather than hangs.
+PATIENCE = 60
+
+
+@pytest.fixture(scope="module")
+def daemon():
+    with tempfile.TemporaryDirectory(prefix="accelcal-stream-e2e.") as tmp:
+        bus = subprocess.Popen(["dbus-daemon", "--session", "--nofork", "--nosyslog",
+                                "--address=unix:path=" + os.path.join(tmp, "bus.sock"),
+                                "--print-address=1"], stdout=subprocess.PIPE)
+        address = bus.stdout.readline().decode().strip()
+        assert address, "dbus-daemon did not start"
+        path = os.path.join(tmp, "run", "readings.sock")
+        config = os.path.join(tmp, "accelcald.conf")
+        open(config, "w").close()
+        log = open(os.path.join(tmp, "accelcald.log"), "wb")
+        proc = subprocess.Popen([os.environ["ACCELCALD"], "--config", config, "--bus", address,
+                                 "--socket", path, "--rate", "1000", "--calibration",
+                                 os.path.join(tmp, "calibration.conf"), "--log-level", "debug"],
+                                stdout=log, stderr=log)
+        deadline = time.monotonic() + PATIENCE
+        while not os.path.exists(path):
+            assert proc.poll() is None, open(log.name).read()
+            assert time.monotonic() < deadline, "no readings socket"
+            time.sleep(0.05)
+        yield path
+        proc.terminate()
+        assert proc.wait(timeout=20) == 0, open(log.name).read()
+        bus.terminate()
+        bus.wait(timeout=10)
+
+
+def hello_of(path):
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    sock.settimeout(PATIENCE)
+    sock.connect(path)
+    return sock, json.loads(sock.makefile("rb").readline())
+
+
+def test_hello_describes_the_emulated_sensor(daemon):
+    sock, hello = hello_of(daemon)
+    sock.close()
+    assert hello["class"] == "HELLO" and hello["proto"] == 1
+    assert hello["device"] == "mpu6050"
+    assert hello["rate_hz"] == 1000
+    assert hello["units"] == "m/s^2"
+    assert hello["calibrated"] is False
+
+
+def test_sixty_four_clients_get_every_reading_in_order(daemon):
+    socks = []
+    for _ in range(64):
+        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        sock.connect(daemon)
+        sock.setblocking(False)
+        socks.append(sock)
+    selector = selectors.DefaultSelector()
+    state = {}
+    for sock in socks:
+        selector.register(sock, selectors.EVENT_READ)
+        state[sock] = {"buffer": b"", "first": None, "next": None, "count": 0}
+    wanted = 3000  # three seconds at 1 kHz
+    pending = set(socks)
+    deadline = time.monotonic() + PATIENCE
+    while pending and time.monotonic() < deadline:
+        for key, _ in selector.select(timeout=1):
+            sock = key.fileobj
+            data = sock.recv(1 << 20)
+            assert data, "accelcald closed a healthy client"
+            s = state[sock]
+            lines = (s["buffer"] + data).split(b"\n")
+            s["buffer"] = lines.pop()
+            for line in lines:
+                if line.startswith(b'{"class":"HELLO"'):
+                    continue
+                match = ACCEL.match(line)
+                assert match, line  # never a DROPPED for a client that keeps up
+                seq = int(match.group(1))
+                if s["next"] is not None:
+                    assert seq == s["next"], "reading missing or out of order"
+                s["next"] = seq + 1
+                s["count"] += 1
+                if s["count"] == 1:
+                    reading = json.loads(line)
+                    magnitude = math.sqrt(reading["x"] ** 2 + reading["y"] ** 2 +
+                                          reading["z"] ** 2)
+                    assert 9.0 < magnitude < 10.6, reading  # uncalibrated, still board
+            if s["count"] >= wanted:
+                pending.discard(sock)
+    assert not pending, f"{len(pending)} clients got fewer than {wanted} readings"
+    for sock in socks:
+        sock.close()
+
+
+def test_raw_binary_and_decimation_through_the_daemon(daemon):
+    sock, _ = hello_of(daemon)
+    stream = sock.makefile("rb")
+    sock.sendall(b'{"cmd":"watch","rate_hz":100,"raw":true,"format":"binary"}\n')
+    while True:
+        message = json.loads(stream.readline())
+        if message["class"] == "WATCH":
+            break
+    assert message["decimation"] == 10 and message["format"] == "binary"
+    seqs = []
+    while len(seqs) < 20:
+        header = stream.read(8)
+        magic, version, kind, length, _ = struct.unpack("<2sBBHH", header)
+        assert magic == b"AC" and version == 1
+        body = stream.read(length - 8)
+        if kind != 2:
+            continue
+        fields = struct.unpack("<Qq3f3f3hH", body)
+        seqs.append(fields[0])
+        raw, counts = fields[5:8], fields[8:11]
+        # raw = counts x in_accel_scale, the same scale for every axis
+        scales = [r / c for r, c in zip(raw, counts) if abs(c) > 1000]
+        assert scales and all(abs(s - scales[0]) < 1e-6 for s in scales)
+    assert all(b - a == 10 for a, b in zip(seqs, seqs[1:])), seqs
+    sock.close()
