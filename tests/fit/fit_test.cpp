@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -93,6 +94,30 @@ TEST(Fit, ConvergesInOneStepFromTheEllipsoidStartWhenNinePosesAreExact) {
     ASSERT_TRUE(refined.converged);
     std::printf("[ figures  ] iterations from the ellipsoid start: %d\n", refined.iterations);
     EXPECT_LE(refined.iterations, 2);
+}
+
+TEST(Fit, ConvergesFromBothStartsOnNoisyMeansOfARealisticSensor) {
+    int worstNominal = 0, worstEllipsoid = 0;
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+        test::SimulatedMpu6050 sensor(test::SensorOptions::realistic(seed));
+        std::vector<Vec3> u;
+        for (const Vec3& v : test::capturePoseMeans(sensor, nominalDesign(9), 20))
+            u.push_back(v / sensor.options().gravity);
+        const fit::RefineResult fromNominal = fit::refine(u, CalibrationModel{}, {50, 1.6e-6});
+        const auto start = fit::ellipsoidStart(u);
+        ASSERT_TRUE(start);
+        const fit::RefineResult fromEllipsoid = fit::refine(u, *start, {50, 1.6e-6});
+        ASSERT_TRUE(fromNominal.converged && fromEllipsoid.converged);
+        // Both reach the same minimum.
+        EXPECT_LT((fromNominal.model.S - fromEllipsoid.model.S).cwiseAbs().maxCoeff(), 1e-9);
+        worstNominal = std::max(worstNominal, fromNominal.iterations);
+        worstEllipsoid = std::max(worstEllipsoid, fromEllipsoid.iterations);
+    }
+    std::printf("[ figures  ] realistic sensor, nine poses: at most %d iterations from the "
+                "nominal start, %d from the ellipsoid start\n",
+                worstNominal, worstEllipsoid);
+    EXPECT_LE(worstNominal, 6);
+    EXPECT_LE(worstEllipsoid, 2);
 }
 
 TEST(Fit, EllipsoidStartFallsBackWhenPointsAreCoplanar) {
