@@ -326,7 +326,14 @@ Result<void> IioSampleSource::startBuffered() {
         // No pollable fd (the network backend): refill on a clock, one
         // buffer's worth of samples per tick, so a refill rarely waits.
         timerPaced_ = true;
-        Result<UniqueFd> t = makeTimer(periodNs_ * int64_t(info_.bufferSamples));
+        // A refill then blocks the caller's loop: bound it to about a second
+        // rather than the network backend's 5 s, so a lost device is noticed.
+        int64_t refillNs = periodNs_ * int64_t(info_.bufferSamples);
+        if (int r = iio_context_set_timeout(
+                ctx_.get(), unsigned(std::max<int64_t>(1000, 4 * refillNs / 1'000'000)));
+            r < 0)
+            log::debug("Device {}: cannot set the refill timeout: {}", info_.device, errnoText(r));
+        Result<UniqueFd> t = makeTimer(refillNs);
         if (!t)
             return std::unexpected(t.error());
         timer_ = std::move(*t);

@@ -373,6 +373,29 @@ TEST_F(EmulatedDevice, DeviceSelection) {
     EXPECT_NE(b.error().message.find("bmi160"), std::string::npos);
 }
 
+// ---- over the network: iiod serving the emulated device (with-iiod.sh) -------
+
+TEST_F(EmulatedDevice, NetworkStreamsThroughIiod) {
+    SourceConfig config;
+    config.uri = "ip:127.0.0.1";
+    auto source = openStarted(50, config);
+    ASSERT_TRUE(source);
+    EXPECT_EQ(source->info().uri, "ip:127.0.0.1");
+    EXPECT_EQ(source->info().device, "mpu6050");
+    EXPECT_TRUE(source->info().buffered);
+    EXPECT_DOUBLE_EQ(source->info().scale, 0.000598);
+    Capture c = readSamples(*source, 100, 10);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 100u);
+    size_t bad = 0;
+    for (size_t i = 1; i < c.samples.size(); ++i)
+        bad += c.samples[i].timestampNs - c.samples[i - 1].timestampNs != 20'000'000;
+    EXPECT_EQ(bad, 0u);
+    EXPECT_LE(c.wakeups, 100u + 10u);
+    std::array<double, 3> want = EmuControl::expectedCounts(truth_, {0, 0, 1}, 0.000598);
+    EXPECT_NEAR(meanCounts(c.samples)[2], want[2], 15);
+}
+
 // ---- a device without a buffer (emulated-mpu6050 --no-buffer) ---------------
 
 TEST_F(EmulatedDevice, PolledReadsRawAttributes) {

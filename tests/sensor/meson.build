@@ -21,6 +21,11 @@ foreach group : [
         args: group[1] + ['--', iio_source_test, '--gtest_filter=' + group[2]],
         suite: 'integration', timeout: 180, is_parallel: group[0] != 'buffered')
 endforeach
+# ip: — iiod serves the emulated device in a private network namespace.
+test('sensor-iio-network', emulator_prog,
+    args: ['--', find_program('unshare').full_path(), '-n', files('with-iiod.sh'), iio_source_test,
+        '--gtest_filter=EmulatedDevice.Network*'],
+    suite: 'integration', timeout: 120)
 
 # CPU per sample from the buffer to a corrected sample, at 1 kHz
 # (docs/benchmarks.md, "## sensor").
