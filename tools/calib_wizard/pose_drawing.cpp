@@ -25,7 +25,7 @@ constexpr double kScale = 1.5; // rows per board unit; columns are twice as dens
 constexpr double kHalfLength = 3.0;
 constexpr double kHalfWidth = 2.0;
 constexpr double kChip = 0.7;
-constexpr double kChipHeight = 0.7;
+constexpr double kChipHeight = 0.5;
 
 class Canvas {
 public:
@@ -129,7 +129,8 @@ std::string axisName(int axis, double sign) {
 std::vector<std::string> drawPose(const Vector3d& direction) {
     View view = chooseView(direction);
     Canvas canvas;
-    const double centreCol = kWidth / 2.0, centreRow = kHeight / 2.0;
+    // Whole cells, so that the board and the chip do not round onto one row.
+    const double centreCol = kWidth / 2, centreRow = kHeight / 2;
     auto col = [&](const Vector3d& p) { return centreCol + 2 * kScale * p.dot(view.right); };
     auto row = [&](const Vector3d& p) { return centreRow - kScale * p.dot(view.up); };
     auto segment = [&](const Vector3d& a, const Vector3d& b, char fill = 0) {

@@ -1,0 +1,95 @@
+#!/bin/bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+#
+# The main job, on an emulated MPU6050 (scripts/quickstart.sh demo runs it):
+#   a private D-Bus daemon, accelcald with a temporary calibration file and
+#   socket, calib-wizard guiding a nine-pose calibration while a simulated
+#   person turns the board as the screen asks, the summary, then corrected
+#   readings streaming from the socket.
+#
+# usage: scripts/demo.sh [BUILD_DIR]      (default: ./build)
+#
+# Nothing outside a temporary directory is touched: the emulator gives us a
+# private mount namespace, the bus is our own, and so are the files.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build=$(cd "${1:-$here/build}" && pwd)
+
+if [ -z "${ACCELCAL_EMU_CONTROL:-}" ]; then
+    [ "$(id -u)" = 0 ] || { echo "demo: run as root (the emulator makes a mount namespace)" >&2; exit 1; }
+    exec "$here/tests/emulator/emulated-mpu6050" --seed "${ACCELCAL_DEMO_SEED:-7}" -- "$0" "$build"
+fi
+
+wizard="$build/tools/calib_wizard/calib-wizard"
+daemon="$build/daemon/service/accelcald"
+for program in "$wizard" "$daemon"; do
+    [ -x "$program" ] || { echo "demo: $program is missing: build first (meson compile -C $build)" >&2; exit 1; }
+done
+
+work=$(mktemp -d /tmp/accelcal-demo.XXXXXX)
+pids=()
+cleanup() {
+    local pid
+    for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    rm -rf "$work"
+}
+trap cleanup EXIT
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "A private D-Bus daemon"
+cat >"$work/bus.conf" <<CONF
+<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-Bus Bus Configuration 1.0//EN"
+ "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
+<busconfig>
+  <type>session</type>
+  <listen>unix:path=$work/bus</listen>
+  <auth>EXTERNAL</auth>
+  <policy context="default">
+    <allow user="*"/>
+    <allow own="*"/>
+    <allow send_type="method_call"/>
+    <allow send_type="signal"/>
+    <allow send_type="method_return"/>
+    <allow send_type="error"/>
+    <allow receive_type="method_call"/>
+    <allow receive_type="signal"/>
+    <allow receive_type="method_return"/>
+    <allow receive_type="error"/>
+  </policy>
+</busconfig>
+CONF
+dbus-daemon --config-file="$work/bus.conf" --nofork --nopidfile &
+pids+=($!)
+bus="unix:path=$work/bus"
+for _ in $(seq 100); do [ -S "$work/bus" ] && break; sleep 0.1; done
+echo "bus: $bus"
+
+step "accelcald on the emulated MPU6050 (true S and O: $ACCELCAL_EMU_TRUTH)"
+gravity=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["gravity"])' "$ACCELCAL_EMU_TRUTH")
+: >"$work/accelcald.conf"
+"$daemon" --config "$work/accelcald.conf" --bus "$bus" --socket "$work/readings.sock" \
+    --calibration "$work/calibration.conf" --rate 50 --gravity "$gravity" \
+    --log-level notice 2>"$work/accelcald.log" &
+pids+=($!)
+for _ in $(seq 100); do
+    if "$wizard" --bus "$bus" status >/dev/null 2>&1 && [ -S "$work/readings.sock" ]; then break; fi
+    kill -0 "${pids[-1]}" 2>/dev/null || { cat "$work/accelcald.log" >&2; exit 1; }
+    sleep 0.2
+done
+"$wizard" --bus "$bus" status
+
+step "calib-wizard run --yes: the simulated person turns the board as the screen asks"
+python3 "$here/tests/cli/play_person.py" -- \
+    "$wizard" --bus "$bus" run --yes --poses 9 --seconds 2 --g "$gravity"
+
+step "The calibration in use"
+"$wizard" --bus "$bus" show
+
+step "Corrected readings: the board lies flat, so |a| should be g = $gravity m/s^2"
+"$here/tests/emulator/emuctl" orient 0 0 1 >/dev/null
+"$wizard" --bus "$bus" watch --count 20
+
+step "Done; cleaning up"

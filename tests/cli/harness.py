@@ -1,0 +1,159 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""A private D-Bus daemon and accelcald on the emulated MPU6050, for tests.
+
+Runs under tests/emulator/emulated-mpu6050 (real libiio sees the emulated
+device); the bus is the tests' own dbus-daemon with its own configuration,
+never the host's system bus.
+"""
+
+import json
+import os
+import signal
+import socket
+import subprocess
+import tempfile
+import time
+
+WIZARD = os.environ.get("CALIB_WIZARD", "calib-wizard")
+ACCELCALD = os.environ.get("ACCELCALD", "accelcald")
+HERE = os.path.dirname(os.path.realpath(__file__))
+EMUCTL = os.path.join(HERE, "..", "emulator", "emuctl")
+
+BUS_CONFIG = """<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-Bus Bus Configuration 1.0//EN"
+ "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
+<busconfig>
+  <type>session</type>
+  <listen>unix:path={path}</listen>
+  <auth>EXTERNAL</auth>
+  <policy context="default">
+    <allow user="*"/>
+    <allow own="*"/>
+    <allow send_type="method_call"/>
+    <allow send_type="signal"/>
+    <allow send_type="method_return"/>
+    <allow send_type="error"/>
+    <allow receive_type="method_call"/>
+    <allow receive_type="signal"/>
+    <allow receive_type="method_return"/>
+    <allow receive_type="error"/>
+  </policy>
+</busconfig>
+"""
+
+
+def wait_for(predicate, timeout, what):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise TimeoutError("timed out waiting for " + what)
+
+
+class PrivateBus:
+    def __init__(self, directory):
+        os.chmod(directory, 0o755)  # other users' clients may connect too
+        self.path = os.path.join(directory, "bus")
+        config = os.path.join(directory, "bus.conf")
+        with open(config, "w", encoding="utf-8") as f:
+            f.write(BUS_CONFIG.format(path=self.path))
+        self.process = subprocess.Popen(["dbus-daemon", "--config-file=" + config, "--nofork",
+                                         "--nopidfile"])
+        wait_for(lambda: os.path.exists(self.path), 10, "dbus-daemon")
+        self.address = "unix:path=" + self.path
+
+    def stop(self):
+        self.process.terminate()
+        self.process.wait(timeout=10)
+
+
+class Daemon:
+    """accelcald with a temporary calibration file and socket, READY=1 awaited."""
+
+    def __init__(self, directory, bus, gravity):
+        self.directory = directory
+        self.socket_path = os.path.join(directory, "readings.sock")
+        self.calibration = os.path.join(directory, "calibration.conf")
+        self.config = os.path.join(directory, "accelcald.conf")
+        self.log_path = os.path.join(directory, "accelcald.log")
+        open(self.config, "w").close()
+        self.bus = bus
+        self.gravity = gravity
+        self.process = None
+        self.start()
+
+    def start(self):
+        notify = os.path.join(self.directory, "notify")
+        if os.path.exists(notify):
+            os.unlink(notify)
+        listener = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+        listener.bind(notify)
+        listener.settimeout(30)
+        env = dict(os.environ, NOTIFY_SOCKET=notify)
+        self.log = open(self.log_path, "a", encoding="utf-8")
+        self.process = subprocess.Popen(
+            [ACCELCALD, "--config", self.config, "--bus", self.bus.address, "--socket",
+             self.socket_path, "--calibration", self.calibration, "--rate", "50",
+             "--gravity", repr(self.gravity)], env=env, stderr=self.log)
+        try:
+            while True:
+                message = listener.recv(4096).decode()
+                if "READY=1" in message.split("\n"):
+                    break
+        except socket.timeout:
+            self.stop()
+            raise RuntimeError("accelcald did not become ready: " + self.read_log())
+        finally:
+            listener.close()
+
+    def read_log(self):
+        with open(self.log_path, encoding="utf-8") as f:
+            return f.read()
+
+    def stop(self):
+        if self.process and self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            self.process.wait(timeout=20)
+        self.log.close()
+
+
+def truth():
+    with open(os.environ["ACCELCAL_EMU_TRUTH"], encoding="utf-8") as f:
+        return json.load(f)
+
+
+def emuctl(*args):
+    subprocess.run([EMUCTL, *[str(a) for a in args]], check=True, capture_output=True,
+                   timeout=10)
+
+
+def wizard(bus, *args, timeout=300, user=None, **kwargs):
+    cmd = [WIZARD, "--bus", bus.address, *args]
+    if user:
+        cmd = ["setpriv", "--reuid", str(user), "--regid", str(user), "--clear-groups"] + cmd
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, **kwargs)
+
+
+def ensure_ptys():
+    """Make pseudo-terminals work in the emulator's private /dev.
+
+    emulated-mpu6050 bind-mounts the host's /dev/ptmx node into its tmpfs
+    /dev, where the kernel no longer finds the devpts instance beside it and
+    openpty() fails with ENOENT.  Inside that private mount namespace (and
+    only there) the devpts instance's own ptmx is bound over it instead.
+    """
+    try:
+        master, slave = os.openpty()
+        os.close(master)
+        os.close(slave)
+        return
+    except OSError:
+        pass
+    if not os.environ.get("ACCELCAL_EMU_CONTROL"):
+        raise RuntimeError("no pseudo-terminals here, and not in the emulator's namespace")
+    subprocess.run(["mount", "--bind", "/dev/pts/ptmx", "/dev/ptmx"], check=True)
+
+
+def tempdir():
+    return tempfile.mkdtemp(prefix="accelcal-cli-")

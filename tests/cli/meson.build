@@ -1,0 +1,34 @@
+# calib-wizard: unit tests of its parsing and rendering, the offline fit on
+# simulated captures, and the whole program against accelcald on the emulated
+# MPU6050 over a private bus (the interactive run in a real terminal, tmux).
+cli_unit_tests = executable('cli-unit-tests',
+    'options_test.cpp',
+    'pose_drawing_test.cpp',
+    'run_screen_test.cpp',
+    'summary_test.cpp',
+    dependencies: [cli_dep, gtest_dep])
+test('cli-unit', cli_unit_tests, suite: 'unit')
+
+cli_env = environment({
+    'PYTHONDONTWRITEBYTECODE': '1',
+    'CALIB_WIZARD': calib_wizard.full_path(),
+})
+# test() takes no program objects in args: the interpreter as a path.
+cli_pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+cli_pytest = [python3.full_path()] + cli_pytest_args
+test('cli-fit-offline', python3,
+    args: cli_pytest_args + [files('test_fit_offline.py')],
+    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
+
+# With the daemon: only once accelcald links (it needs the libiio source).
+if is_variable('accelcald') and is_variable('emulated_mpu6050')
+    cli_env.set('ACCELCALD', accelcald.full_path())
+    test('cli-daemon', emulated_mpu6050,
+        args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
+        env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+        timeout: 600, is_parallel: false)
+    test('cli-interactive', emulated_mpu6050,
+        args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
+        env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+        timeout: 600, is_parallel: false)
+endif

@@ -1,0 +1,238 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""calib-wizard against accelcald on the emulated MPU6050, over a private bus.
+
+Runs under tests/emulator/emulated-mpu6050.  The person is simulated by
+play_person.py, which turns the board only when calib-wizard's output asks.
+"""
+
+import json
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+
+import harness  # noqa: E402
+from harness import wizard  # noqa: E402
+
+PLAYER = os.path.join(harness.HERE, "play_person.py")
+
+
+@pytest.fixture(scope="module")
+def setup():
+    directory = harness.tempdir()
+    bus = harness.PrivateBus(directory)
+    truth = harness.truth()
+    daemon = harness.Daemon(directory, bus, truth["gravity"])
+    harness.emuctl("orient", 0, 0, 1)
+    yield bus, daemon, truth, directory
+    daemon.stop()
+    bus.stop()
+    shutil.rmtree(directory, ignore_errors=True)
+
+
+def play(bus, *args, fidget=0):
+    cmd = [sys.executable, PLAYER, "--fidget", str(fidget), "--", harness.WIZARD, "--bus",
+           bus.address, "run", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=400)
+
+
+def check_close_to_truth(report, truth):
+    # The emulated sensor's true S and O are what a correct calibration recovers.
+    for i in range(3):
+        assert report["O"][i] == pytest.approx(truth["O_true"][i], abs=0.02)
+        for j in range(3):
+            assert report["S"][i][j] == pytest.approx(truth["S_true"][i][j], abs=3e-3)
+
+
+def test_status_describes_the_sensor_and_the_idle_wizard(setup):
+    bus, daemon, truth, _ = setup
+    result = wizard(bus, "status", "--json")
+    assert result.returncode == 0, result.stderr
+    status = json.loads(result.stdout)
+    assert status["sensor"]["State"] == "streaming"
+    assert status["sensor"]["Device"] == "mpu6050"
+    assert status["sensor"]["Scale"] == pytest.approx(truth["scale"])
+    assert status["sensor"]["ReadingsSocket"] == daemon.socket_path
+    assert status["wizard"]["State"] == "idle"
+    human = wizard(bus, "status")
+    assert human.returncode == 0
+    assert "mpu6050" in human.stdout and "streaming" in human.stdout
+    assert "Wizard:      idle" in human.stdout
+
+
+def test_show_before_any_calibration_says_raw(setup):
+    bus, *_ = setup
+    wizard(bus, "reset")
+    result = wizard(bus, "show", "--json")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["calibrated"] is False
+    assert "No calibration in use" in wizard(bus, "show").stdout
+
+
+def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
+    bus, daemon, truth, directory = setup
+    capture = os.path.join(directory, "capture.json")
+    result = play(bus, "--yes", "--json", "--seconds", "1", "--g", repr(truth["gravity"]),
+                  "--export", capture)
+    assert result.returncode == 0, result.stdout + result.stderr + daemon.read_log()
+    # What the person saw (the player passes it through, stderr too), then the JSON.
+    out = json.loads(result.stdout[result.stdout.index("\n{") + 1:])
+    assert out["status"] == "ok" and out["saved"] is True
+    report = out["report"]
+    assert len(report["poses"]) == 9
+    assert "loo_rms" not in report  # nine poses: no accuracy figure invented
+    assert report["g"] == pytest.approx(truth["gravity"])
+    check_close_to_truth(report, truth)
+    assert out["change"]["against"] == "raw"
+    # The person was guided through every pose and told when each was captured.
+    for pose in range(1, 10):
+        assert "Pose %d of 9" % pose in result.stdout
+        assert "Pose %d captured." % pose in result.stdout
+
+    shown = json.loads(wizard(bus, "show", "--json").stdout)
+    assert shown["calibrated"] is True
+    for i in range(3):
+        assert shown["O"][i] == pytest.approx(report["O"][i], abs=1e-9)
+        for j in range(3):
+            assert shown["S"][i][j] == pytest.approx(report["S"][i][j], abs=1e-9)
+    assert shown["g"] == pytest.approx(truth["gravity"])
+    assert shown["id"] == out["calibration_id"]
+    human = wizard(bus, "show")
+    assert "Calibration in use for mpu6050" in human.stdout
+    assert "%+.6f" % report["S"][0][0] in human.stdout
+
+    # The exported capture fits offline to the same calibration.
+    offline = subprocess.run([harness.WIZARD, "fit", capture, "--json"], capture_output=True,
+                             text=True, timeout=60)
+    assert offline.returncode == 0, offline.stdout + offline.stderr
+    refit = json.loads(offline.stdout)
+    for i in range(3):
+        assert refit["O"][i] == pytest.approx(report["O"][i], abs=1e-6)
+
+
+def test_watch_streams_corrected_readings(setup):
+    bus, daemon, truth, _ = setup
+    harness.emuctl("orient", 0.3, -0.2, 0.93)
+    time.sleep(0.5)
+    result = wizard(bus, "watch", "--count", "25", "--json", timeout=60)
+    assert result.returncode == 0, result.stderr
+    lines = [json.loads(line) for line in result.stdout.splitlines()]
+    assert lines[0]["class"] == "HELLO" and lines[0]["calibrated"] is True
+    accel = [line for line in lines if line["class"] == "ACCEL"]
+    assert len(accel) == 25
+    norms = [math.sqrt(a["x"] ** 2 + a["y"] ** 2 + a["z"] ** 2) for a in accel]
+    # Calibrated: |a| is local g, in an orientation never used in the fit.
+    # Single readings carry ~2 mg of noise per axis; their mean far less.
+    assert sum(norms) / len(norms) == pytest.approx(truth["gravity"], abs=0.015)
+    assert all(abs(n - truth["gravity"]) < 0.1 for n in norms)
+    human = wizard(bus, "watch", "--count", "3", "--raw", timeout=60)
+    assert human.returncode == 0
+    assert "calibrated" in human.stdout.splitlines()[0]
+    assert len([l for l in human.stdout.splitlines() if "|a|" in l]) == 3
+    assert "raw" in human.stdout.splitlines()[-1]
+    harness.emuctl("orient", 0, 0, 1)
+
+
+def test_a_pose_moved_during_capture_is_rejected_and_retried(setup):
+    bus, daemon, truth, _ = setup
+    result = play(bus, "--yes", "--seconds", "2", "--g", repr(truth["gravity"]), fidget=2)
+    assert result.returncode == 0, result.stdout + result.stderr + daemon.read_log()
+    assert "Pose 2 rejected:" in result.stdout
+    rejected_at = result.stdout.index("Pose 2 rejected:")
+    assert "Pose 2 captured." in result.stdout[rejected_at:]
+    assert "Saved" in result.stdout
+
+
+def test_reset_returns_to_raw_readings(setup):
+    bus, *_ = setup
+    result = wizard(bus, "reset")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(wizard(bus, "show", "--json").stdout)["calibrated"] is False
+    hello = json.loads(wizard(bus, "watch", "--count", "1", "--json").stdout.splitlines()[0])
+    assert hello["calibrated"] is False
+
+
+def test_a_second_run_while_one_is_in_progress_is_busy(setup):
+    bus, *_ = setup
+    # The first run waits for a person who never comes.
+    harness.emuctl("orient", 1, 1, 1)
+    first = subprocess.Popen([harness.WIZARD, "--bus", bus.address, "run", "--yes"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
+                         ["wizard"]["State"] == "waiting", 30, "the first run to start")
+        second = wizard(bus, "run", "--yes", timeout=60)
+        assert second.returncode == 6
+        assert "another calibration is in progress" in second.stderr
+        status = json.loads(wizard(bus, "status", "--json").stdout)
+        assert status["wizard"]["Owner"]
+        assert "owned by" in wizard(bus, "status").stdout
+    finally:
+        first.send_signal(signal.SIGINT)
+        out, err = first.communicate(timeout=30)
+    assert first.returncode == 7, err
+    assert "cancelled" in err
+    harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
+                     ["wizard"]["State"] == "idle", 30, "the wizard to be idle")
+    harness.emuctl("orient", 0, 0, 1)
+
+
+def test_export_without_a_session_says_why(setup):
+    bus, _, _, directory = setup
+    result = wizard(bus, "export", os.path.join(directory, "never.json"))
+    assert result.returncode != 0
+    assert "Failed to call ExportCapture" in result.stderr
+    assert not os.path.exists(os.path.join(directory, "never.json"))
+
+
+def test_no_device_is_exit_5_with_what_to_do(setup):
+    bus, *_ = setup
+    harness.emuctl("unplug")
+    try:
+        harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
+                         ["sensor"]["State"] != "streaming", 30, "the daemon to see the unplug")
+        status = wizard(bus, "status")
+        assert status.returncode == 5
+        assert "inv_mpu6050" in status.stderr
+        run = wizard(bus, "run", "--yes", timeout=60)
+        assert run.returncode == 5
+        assert "not streaming" in run.stderr
+    finally:
+        harness.emuctl("plug")
+    harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
+                     ["sensor"]["State"] == "streaming", 60, "the device to come back")
+
+
+def test_changing_the_calibration_needs_authorization(setup):
+    bus, *_ = setup
+    # Not root, and no polkit on this bus to allow it.
+    result = wizard(bus, "reset", user=65534)
+    assert result.returncode == 4, result.stdout + result.stderr
+    assert "not authorized" in result.stderr
+    assert "io.accelcal.calibrate" in result.stderr
+    # Reading stays open to everyone.
+    assert wizard(bus, "status", user=65534).returncode == 0
+
+
+def test_no_daemon_on_the_bus_is_exit_3(setup):
+    directory = harness.tempdir()
+    empty = harness.PrivateBus(directory)
+    try:
+        result = wizard(empty, "status")
+        assert result.returncode == 3
+        assert "accelcald is not running" in result.stderr
+        assert wizard(empty, "show", "--json").returncode == 3
+    finally:
+        empty.stop()
+        shutil.rmtree(directory, ignore_errors=True)
+    result = subprocess.run([harness.WIZARD, "--bus", "unix:path=/nonexistent/bus", "status"],
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 3

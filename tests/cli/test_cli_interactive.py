@@ -1,0 +1,178 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The interactive `calib-wizard run`, driven as a person would, in a real
+terminal: tmux runs it in a pane, the test reads the pane (capture-pane) and
+types keys (send-keys), and the simulated person turns the emulated board to
+whatever the screen asks for.  Runs under tests/emulator/emulated-mpu6050
+against accelcald on a private bus.
+"""
+
+import json
+import os
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+sys.dont_write_bytecode = True
+sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
+
+import harness  # noqa: E402
+from harness import wizard  # noqa: E402
+from person import REJECTED_RE, Person, parse_request  # noqa: E402
+
+SCREEN_TIMEOUT = 120  # seconds any one expected screen may take to appear
+
+
+class Pane:
+    """calib-wizard in a tmux pane of its own server."""
+
+    def __init__(self, command, name):
+        self.server = ["tmux", "-L", "accelcal-%d-%s" % (os.getpid(), name), "-f", "/dev/null"]
+        shell = "%s; echo EXIT=$?; sleep 3600" % command
+        subprocess.run(self.server + ["new-session", "-d", "-s", name, "-x", "110", "-y", "58",
+                                      "sh", "-c", shell], check=True,
+                       env=dict(os.environ, TERM="xterm"))
+        self.name = name
+
+    def screen(self, history=False):
+        args = ["capture-pane", "-p", "-t", self.name] + (["-S", "-300"] if history else [])
+        return subprocess.run(self.server + args, capture_output=True, text=True,
+                              check=True).stdout
+
+    def keys(self, *keys):
+        subprocess.run(self.server + ["send-keys", "-t", self.name, *keys], check=True)
+
+    def wait_for(self, predicate, what, timeout=SCREEN_TIMEOUT):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            text = self.screen()
+            if predicate(text):
+                return text
+            time.sleep(0.2)
+        raise AssertionError("screen never showed %s; it shows:\n%s" % (what, self.screen(True)))
+
+    def exit_code(self):
+        m = re.search(r"EXIT=(\d+)", self.screen(True))
+        return int(m.group(1)) if m else None
+
+    def close(self):
+        subprocess.run(self.server + ["kill-server"], capture_output=True)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    harness.ensure_ptys()
+    directory = harness.tempdir()
+    bus = harness.PrivateBus(directory)
+    truth = harness.truth()
+    daemon = harness.Daemon(directory, bus, truth["gravity"])
+    harness.emuctl("orient", 0, 0, 1)
+    yield bus, daemon, truth
+    daemon.stop()
+    bus.stop()
+    shutil.rmtree(directory, ignore_errors=True)
+
+
+def run_command(bus, truth, *extra):
+    return " ".join(shlex.quote(a) for a in [harness.WIZARD, "--bus", bus.address, "run",
+                                              "--seconds", "2", "--g", repr(truth["gravity"]),
+                                              *extra])
+
+
+def test_a_person_calibrates_by_following_the_screen(setup):
+    bus, daemon, truth = setup
+    person = Person(seed=11)
+    pane = Pane(run_command(bus, truth), "run")
+    wrong_pose = 3
+    seen = {"drawing": False, "hold still": False, "tilt": False}
+    reason = None
+    try:
+        current = None
+        while pane.exit_code() is None:
+            text = pane.screen()
+            if "Save this calibration?" in text:
+                break
+            request = parse_request(text)
+            seen["drawing"] |= "table" in text and "up" in text
+            seen["hold still"] |= "HOLD STILL" in text and "%" in text
+            seen["tilt"] |= "Tilt error" in text
+            if not request or request[0] == current:
+                time.sleep(0.2)
+                continue
+            current, count, label, direction = request
+            assert count == 9
+            if current != wrong_pose:
+                person.hold(direction, label)
+                continue
+            # This time the person gets it wrong, waits for the board to
+            # settle, and asks for the capture with Enter.
+            person.hold_wrong(direction, label)
+            pane.wait_for(lambda t: re.search(r"Tilt error\s+([0-9.]+)", t) and
+                          float(re.search(r"Tilt error\s+([0-9.]+)", t).group(1)) > 45 and
+                          " still" in t, "a large tilt error on a still board")
+            pane.keys("Enter")
+            text = pane.wait_for(lambda t: REJECTED_RE.search(t), "the rejection")
+            m = REJECTED_RE.search(text)
+            assert int(m.group(1)) == wrong_pose
+            reason = m.group(2)
+            # The same pose is asked for again: now held right.
+            assert parse_request(text)[0] == wrong_pose
+            person.hold(direction, label)
+
+        text = pane.wait_for(lambda t: "Save this calibration?" in t, "the save question")
+        full = pane.screen(history=True)
+        assert "Calibration from 9 poses" in full
+        assert "S = [" in full and "O = [" in full
+        assert "cannot estimate their own" in full
+        assert "Design conditioning" in full
+        assert "Six-position method" in full
+        assert "Against" in full and "readings change by" in full
+        pane.keys("y")
+        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+        assert pane.exit_code() == 0, pane.screen(True) + daemon.read_log()
+        assert "Saved" in pane.screen(True)
+    finally:
+        pane.close()
+
+    assert reason and len(reason) > 5, reason
+    assert all(seen.values()), seen
+    shown = json.loads(wizard(bus, "show", "--json").stdout)
+    assert shown["calibrated"] is True
+    for i in range(3):
+        assert shown["O"][i] == pytest.approx(truth["O_true"][i], abs=0.02)
+        for j in range(3):
+            assert shown["S"][i][j] == pytest.approx(truth["S_true"][i][j], abs=3e-3)
+    human = wizard(bus, "show").stdout
+    assert "%+.6f" % shown["S"][1][1] in human
+
+
+def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
+    bus, daemon, truth = setup
+    before = json.loads(wizard(bus, "show", "--json").stdout)
+    person = Person(seed=12)
+    pane = Pane(run_command(bus, truth), "quit")
+    try:
+        text = pane.wait_for(lambda t: parse_request(t), "the first pose")
+        _, _, label, direction = parse_request(text)
+        person.hold(direction, label)
+        pane.wait_for(lambda t: "Pose 1 captured." in t, "pose 1 captured")
+        assert "1 of 9 poses captured" in pane.screen()
+        harness.emuctl("orient", 1, 1, 1)  # picked up: no longer any pose
+        pane.keys("r")
+        text = pane.wait_for(lambda t: "Starting over" in t and "0 of 9 poses captured" in t,
+                             "the restart")
+        assert parse_request(text)[0] == 1
+        pane.keys("q")
+        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+        assert pane.exit_code() == 7
+        assert "calibration in use is" in pane.screen(True)
+    finally:
+        pane.close()
+    status = json.loads(wizard(bus, "status", "--json").stdout)
+    assert status["wizard"]["State"] == "idle"
+    after = json.loads(wizard(bus, "show", "--json").stdout)
+    assert after == before
