@@ -116,37 +116,45 @@ void Daemon::onLost(const std::string& reason) {
     notifyStatus();
 }
 
-void Daemon::onSamples(std::span<const Sample> samples) {
+Reading Daemon::correct(const Sample& sample, uint64_t seq) const {
     const double scale = device_ ? device_->scale : 0;
-    const CalibrationModel& model = calibration_.model();
-    const bool rotate = config_.applyMountMatrix && device_;
-    readings_.clear();
-    for (const Sample& sample : samples) {
-        Reading reading;
-        reading.seq = ++seq_;
-        reading.timestampNs = sample.timestampNs;
-        reading.counts = sample.counts;
-        const Vec3 v(sample.counts[0] * scale, sample.counts[1] * scale, sample.counts[2] * scale);
-        Vec3 a = model.correct(v);
-        if (rotate) {
-            const auto& m = device_->mountMatrix;
-            a = Vec3(m[0] * a.x() + m[1] * a.y() + m[2] * a.z(),
-                     m[3] * a.x() + m[4] * a.y() + m[5] * a.z(),
-                     m[6] * a.x() + m[7] * a.y() + m[8] * a.z());
-        }
-        reading.raw = {v.x(), v.y(), v.z()};
-        reading.corrected = {a.x(), a.y(), a.z()};
-        readings_.push_back(reading);
+    Reading reading;
+    reading.seq = seq;
+    reading.timestampNs = sample.timestampNs;
+    reading.counts = sample.counts;
+    const Vec3 v(sample.counts[0] * scale, sample.counts[1] * scale, sample.counts[2] * scale);
+    Vec3 a = calibration_.model().correct(v);
+    if (config_.applyMountMatrix && device_) {
+        const auto& m = device_->mountMatrix;
+        a = Vec3(m[0] * a.x() + m[1] * a.y() + m[2] * a.z(),
+                 m[3] * a.x() + m[4] * a.y() + m[5] * a.z(),
+                 m[6] * a.x() + m[7] * a.y() + m[8] * a.z());
     }
-    if (readings_.empty())
+    reading.raw = {v.x(), v.y(), v.z()};
+    reading.corrected = {a.x(), a.y(), a.z()};
+    return reading;
+}
+
+void Daemon::onSamples(std::span<const Sample> samples) {
+    if (samples.empty())
         return;
-    latest_ = readings_.back();
+    readings_.clear();
+    for (const Sample& sample : samples)
+        readings_.push_back(correct(sample, ++seq_));
+    latest_ = samples.back();
     stream_->publish(readings_);
     bus_->wizard().feed(samples);
+    // The device is up once its data flows, not merely once it opened.
+    if (!ready_)
+        notifyStatus();
 }
 
 std::optional<Reading> Daemon::latestReading() const {
-    return latest_;
+    // Corrected now, with the calibration in effect now: a Save or Reset
+    // shows in the very next GetReading.
+    if (!latest_ || state_ != "streaming")
+        return std::nullopt;
+    return correct(*latest_, seq_);
 }
 
 Result<void> Daemon::commitCalibration(const CalibrationRecord& record) {
@@ -199,9 +207,10 @@ void Daemon::notifyStatus() {
                              calibration_.active() ? "calibrated" : "uncalibrated");
     else
         status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
-    // READY=1 once the bus name, the device and the socket are all up
-    // (the first two exist as soon as setUp() got this far).
-    if (!ready_ && state_ == "streaming" && bus_ && stream_) {
+    // READY=1 once the bus name, the device and the socket are all up: the
+    // name and the socket exist as soon as setUp() got this far, the device
+    // once its first samples arrived.
+    if (!ready_ && state_ == "streaming" && latest_ && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
         log::info("Ready: {}", status);

@@ -46,6 +46,7 @@ private:
     void onOpened(const SourceInfo& info);
     void onLost(const std::string& reason);
     void onSamples(std::span<const Sample> samples);
+    Reading correct(const Sample& sample, uint64_t seq) const;
     void reload();
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
                         void* userdata) noexcept;
@@ -66,7 +67,7 @@ private:
 
     std::string state_ = "no-device";
     std::optional<SourceInfo> device_;
-    std::optional<Reading> latest_;
+    std::optional<Sample> latest_; // newest sample, corrected on demand
     uint64_t seq_ = 0;
     std::vector<Reading> readings_; // reused per batch
     bool ready_ = false;
