@@ -64,6 +64,8 @@ RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
                         nextCost <= equations.cost + kArmijo * alpha * slope) {
                         x = next;
                         stepped = true;
+                        result.shortenedSteps += alpha < 1;
+                        result.dampedSteps += damping > 0;
                         break;
                     }
                 }

@@ -16,6 +16,8 @@ struct RefineResult {
     CalibrationModel model; // the last iterate (S not yet made positive definite)
     int iterations = 0;     // Gauss-Newton steps computed
     bool converged = false;
+    int shortenedSteps = 0; // steps the line search cut below alpha = 1
+    int dampedSteps = 0;    // steps that needed Levenberg-Marquardt damping
 };
 
 /*
@@ -34,6 +36,10 @@ struct RefineResult {
  * offsets and cross terms that are near zero (pitfall 7).  Here the step
  * must satisfy |dx_l| < tolerance (|x_l| + 1) for every l, in normalised
  * units: relative for the scale factors (~1), absolute for the rest.
+ *
+ * The start matters: from an offset outside the data (more than 1 g) the
+ * iteration drifts towards S = 0 and stops at the cap, not converged.  The
+ * ellipsoid start, or S = I, O = 0, is always inside.
  */
 RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
                     const RefineOptions& options);

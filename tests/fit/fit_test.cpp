@@ -128,6 +128,25 @@ TEST(Fit, EllipsoidStartFallsBackWhenPointsAreCoplanar) {
     EXPECT_FALSE(fit::ellipsoidStart(u));
 }
 
+TEST(Fit, LineSearchBringsAFarStartHome) {
+    // Far from the solution the Gauss-Newton model overshoots; the line
+    // search must shorten those steps and still reach the minimum.
+    const CalibrationModel truth = edgeOfDatasheet();
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, nominalDesign(12), kLocalG))
+        u.push_back(v / kLocalG);
+    CalibrationModel far;
+    far.S = 0.3 * Mat3::Identity(); // 70 % scale error
+    far.O = Vec3(0.6, -0.5, 0.4);   // offsets of half a g
+    const fit::RefineResult refined = fit::refine(u, far, {100, 1.6e-6});
+    std::printf("[ figures  ] far start: %d iterations, %d shortened, %d damped steps\n",
+                refined.iterations, refined.shortenedSteps, refined.dampedSteps);
+    ASSERT_TRUE(refined.converged);
+    EXPECT_GT(refined.shortenedSteps, 0);
+    EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT((refined.model.O * kLocalG - truth.O).cwiseAbs().maxCoeff(), 1e-8);
+}
+
 TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {
     /*
      * An ideal sensor: O = 0 and no cross terms.  The paper's Eq. 9 divides
