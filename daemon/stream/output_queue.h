@@ -13,6 +13,7 @@ public:
     size_t size() const { return data_.size() - head_; }
     bool empty() const { return size() == 0; }
     std::string_view pending() const { return std::string_view(data_).substr(head_); }
+    size_t capacity() const { return data_.capacity(); }
 
     // Appending goes straight into the buffer, no temporaries.
     std::string& tail() { return data_; }
@@ -25,14 +26,18 @@ public:
             // A burst may have grown the buffer; do not keep it per idle client.
             if (data_.capacity() > kKeepCapacity)
                 std::string().swap(data_);
-        } else if (head_ > kKeepCapacity && head_ > data_.size() / 2) {
+        } else if (head_ >= kCompactAt && head_ >= data_.size() / 2) {
+            // Moves at most as many bytes as were sent since the last
+            // compaction, and keeps the buffer within twice what is pending,
+            // for a client that never quite catches up.
             data_.erase(0, head_);
             head_ = 0;
         }
     }
 
 private:
-    static constexpr size_t kKeepCapacity = 64 * 1024;
+    static constexpr size_t kKeepCapacity = 16 * 1024;
+    static constexpr size_t kCompactAt = 4096;
     std::string data_;
     size_t head_ = 0;
 };

@@ -114,6 +114,14 @@ int main(int argc, char** argv) {
             fprintf(stderr, "Failed to send the watch command: %s\n", strerror(errno));
             return 1;
         }
+        /* Readings up to the WATCH reply are still at the old rate. */
+        do {
+            if (read_line(&reader, line, sizeof(line)) < 0) {
+                fprintf(stderr, "Connection closed before the WATCH reply\n");
+                return 1;
+            }
+        } while (!strstr(line, "\"class\":\"WATCH\""));
+        fprintf(stderr, "%s\n", line);
     }
 
     long printed = 0;

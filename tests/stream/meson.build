@@ -1,7 +1,7 @@
 # Readings socket: pure protocol/session tests, in-process server tests with
 # real sockets, process-level tests (pytest) against stream-harness, the
 # example clients, and the benchmark.
-foreach name : ['protocol', 'line_reader', 'client_session']
+foreach name : ['protocol', 'line_reader', 'output_queue', 'client_session']
     exe = executable('stream-' + name.replace('_', '-') + '-test', name + '_test.cpp',
         dependencies: [stream_dep, gtest_dep])
     test('stream-' + name.replace('_', '-'), exe, suite: 'unit')
@@ -57,4 +57,12 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
                '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
         env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
         depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
+endif
+if is_variable('accelcald') and is_variable('emulated_mpu6050')
+    foreach b : [['1000', '64'], ['50', '1']]
+        benchmark('stream-accelcald-@0@hz-@1@-clients'.format(b[0], b[1]), emulated_mpu6050,
+            args: ['--rate', b[0], '--', python3.full_path(), files('bench_daemon.py'),
+                   accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20'],
+            depends: [accelcald, stream_bench], suite: 'stream', timeout: 120)
+    endforeach
 endif

@@ -11,6 +11,7 @@
  * and checks that every client got every reading in order.
  *
  *   stream-bench --harness PATH [--rate 1000] [--clients 64] [--batch 1] [--seconds 10]
+ *   stream-bench --connect SOCKET --pid PID [--clients 64] [--seconds 10]   (accelcald)
  */
 #include <algorithm>
 #include <cerrno>
@@ -162,7 +163,13 @@ int main(int argc, char** argv) {
     double rate = 1000;
     unsigned clientCount = 64, batch = 1;
     double seconds = 10, warmup = 1;
-    app.add_option("--harness", harnessPath, "stream-harness executable")->required();
+    std::string connectPath;
+    pid_t serverPid = -1;
+    auto* harnessOption = app.add_option("--harness", harnessPath, "stream-harness executable");
+    app.add_option("--connect", connectPath,
+                   "measure a running server (accelcald) on this socket instead")
+        ->excludes(harnessOption);
+    app.add_option("--pid", serverPid, "with --connect: the server's pid");
     app.add_option("--rate", rate);
     app.add_option("--clients", clientCount);
     app.add_option("--batch", batch);
@@ -174,12 +181,19 @@ int main(int argc, char** argv) {
     char dir[] = "/tmp/accelcal-bench-XXXXXX";
     if (!mkdtemp(dir))
         return 1;
-    const std::string path = std::string(dir) + "/readings.sock";
+    // With --connect the readings' t_ns is the driver's clock, not ours:
+    // latency is only measured against the harness.
+    const bool external = !connectPath.empty();
+    const std::string path = external ? connectPath : std::string(dir) + "/readings.sock";
     Harness harness;
-    if (!harness.start(harnessPath, {"--socket", path, "--rate", fmt::format("{}", rate), "--batch",
-                                     fmt::format("{}", batch), "--log-level", "warning"}) ||
-        !harness.readLine().starts_with("ready")) {
-        fmt::print(stderr, "Failed to start {}\n", harnessPath);
+    if (external) {
+        harness.pid = serverPid;
+    } else if (harnessPath.empty() ||
+               !harness.start(harnessPath,
+                              {"--socket", path, "--rate", fmt::format("{}", rate), "--batch",
+                               fmt::format("{}", batch), "--log-level", "warning"}) ||
+               !harness.readLine().starts_with("ready")) {
+        fmt::print(stderr, "Failed to start the harness {}\n", harnessPath);
         return 1;
     }
 
@@ -197,7 +211,8 @@ int main(int argc, char** argv) {
         epoll_event event{EPOLLIN, {.ptr = &client}};
         epoll_ctl(epoll, EPOLL_CTL_ADD, client.fd, &event);
     }
-    harness.command("start");
+    if (!external)
+        harness.command("start");
 
     std::vector<int64_t> latencies;
     latencies.reserve(size_t(rate * seconds * clientCount) + 1024);
@@ -226,14 +241,18 @@ int main(int argc, char** argv) {
                 continue;
             }
             client.buffer.append(chunk.data(), size_t(got));
-            consume(client, receivedAt, measuring, latencies);
+            consume(client, receivedAt, measuring && !external, latencies);
         }
     }
     const uint64_t cpuEnd = cpuNs(harness.pid);
     const size_t rss = statusKiB(harness.pid, "VmRSS:");
     const size_t hwm = statusKiB(harness.pid, "VmHWM:");
-    harness.command("stop");
-    harness.stop();
+    // Anonymous memory is the process's own; file pages are shared libraries.
+    const size_t anon = statusKiB(harness.pid, "RssAnon:");
+    if (!external) {
+        harness.command("stop");
+        harness.stop();
+    }
 
     std::sort(latencies.begin(), latencies.end());
     auto percentile = [&](double p) {
@@ -249,11 +268,17 @@ int main(int argc, char** argv) {
         close(client.fd);
     }
     const double cpuPercent = double(cpuEnd - cpuStart) / (seconds * 1e9) * 100;
-    fmt::print("rate {} Hz, batch {}, {} clients, {} s: server CPU {:.2f} % of one core, "
-               "RSS {} KiB (start {}, peak {}), latency p50 {:.0f} us p99 {:.0f} us max "
-               "{:.0f} us, {} readings received, {}/{} clients lossless and in order\n",
-               rate, batch, clientCount, seconds, cpuPercent, rss, rssStart, hwm, percentile(0.5),
-               percentile(0.99), percentile(1.0), received, lossless, clientCount);
+    const std::string latency =
+        external ? std::string("latency not measured (driver clock)")
+                 : fmt::format("latency p50 {:.0f} us p99 {:.0f} us max {:.0f} us", percentile(0.5),
+                               percentile(0.99), percentile(1.0));
+    fmt::print(
+        "{}: {} clients, {} s: server CPU {:.2f} % of one core, RSS {} KiB (anon {}, "
+        "start {}, peak {}), {}, {} readings received, {}/{} clients lossless and in order\n",
+        external ? fmt::format("{} (pid {})", path, serverPid)
+                 : fmt::format("harness at {} Hz in batches of {}", rate, batch),
+        clientCount, seconds, cpuPercent, rss, anon, rssStart, hwm, latency, received, lossless,
+        clientCount);
     std::filesystem::remove_all(dir);
     return lossless == clientCount ? 0 : 1;
 }
