@@ -7,6 +7,7 @@
 
 #include <fmt/core.h>
 #include <systemd/sd-daemon.h>
+#include <systemd/sd-journal.h>
 
 #include "api.h"
 #include "base/log.h"
@@ -14,6 +15,13 @@
 #include "fit/gravity.h"
 
 namespace accel {
+
+namespace {
+
+// MESSAGE_ID of "calibration committed" journal entries (a fixed random id).
+constexpr const char* kCalibrationCommittedId = "5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c7";
+
+} // namespace
 
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config)
     : event_(event), commandLine_(std::move(commandLine)), config_(std::move(config)),
@@ -82,6 +90,7 @@ Result<void> Daemon::setUp() {
             [this](const SourceInfo& info) { onOpened(info); },
             [this](const std::string& reason) { onLost(reason); },
             [this](std::span<const Sample> samples) { onSamples(samples); },
+            [this](const Error& error) { onOpenFailed(error); },
         });
     source_->start();
     notifyStatus();
@@ -104,6 +113,17 @@ void Daemon::onOpened(const SourceInfo& info) {
         bus_->wizard().abandon("the sensor's full-scale setting changed");
     calibration_.setDeviceScale(info.scale);
     publishCalibration();
+    publishSensorStatus();
+    notifyStatus();
+}
+
+void Daemon::onOpenFailed(const Error& error) {
+    // Absent is the normal case of a board without the sensor (yet); a
+    // device that is there but cannot be used is an error worth showing.
+    const char* state = error.code == -ENODEV || error.code == -ENOENT ? "no-device" : "error";
+    if (state_ == state)
+        return;
+    state_ = state;
     publishSensorStatus();
     notifyStatus();
 }
@@ -160,6 +180,12 @@ std::optional<Reading> Daemon::latestReading() const {
 Result<void> Daemon::commitCalibration(const CalibrationRecord& record) {
     if (Result<void> done = calibration_.commit(record); !done)
         return done;
+    // A structured event, like timedated's: found with
+    // journalctl MESSAGE_ID=<kCalibrationCommitted>.
+    sd_journal_send("MESSAGE=Calibration %s stored in %s and applied", record.id.c_str(),
+                    calibration_.path().c_str(), "MESSAGE_ID=%s", kCalibrationCommittedId,
+                    "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s", record.id.c_str(),
+                    "ACCELCAL_METHOD=%s", record.method.c_str(), nullptr);
     log::notice("Calibration {} stored in {} and applied", record.id, calibration_.path());
     publishCalibration();
     notifyStatus();

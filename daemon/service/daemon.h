@@ -45,6 +45,7 @@ private:
     Result<void> setUp();
     void onOpened(const SourceInfo& info);
     void onLost(const std::string& reason);
+    void onOpenFailed(const Error& error);
     void onSamples(std::span<const Sample> samples);
     Reading correct(const Sample& sample, uint64_t seq) const;
     void reload();

@@ -48,28 +48,30 @@ void SourceRunner::restart(double rateHz) {
 
 void SourceRunner::tryOpen() {
     retry_.reset();
-    auto fail = [this](const std::string& message) {
+    auto fail = [this](const Error& error) {
         // The first failure is worth a warning; the retries are not.
-        if (failures_++ == 0 || message != lastError_)
-            log::warning("{}; retrying", message);
+        if (failures_++ == 0 || error.message != lastError_)
+            log::warning("{}; retrying", error.message);
         else
-            log::debug("{}; retrying in {} ms", message, retryUs_ / 1000);
-        lastError_ = message;
+            log::debug("{}; retrying in {} ms", error.message, retryUs_ / 1000);
+        lastError_ = error.message;
         scheduleRetry();
+        if (callbacks_.openFailed)
+            callbacks_.openFailed(error);
     };
 
     Result<std::unique_ptr<SampleSource>> opened = opener_();
     if (!opened)
-        return fail(opened.error().message);
+        return fail(opened.error());
     std::unique_ptr<SampleSource> source = std::move(*opened);
     if (Result<void> started = source->start(rateHz_); !started)
-        return fail(started.error().message);
+        return fail(started.error());
 
     sd_event_source* io = nullptr;
     int r = sd_event_add_io(event_, &io, source->fd(), EPOLLIN, &SourceRunner::onReadable, this);
     if (r < 0) {
         source->stop();
-        return fail(std::string("Failed to watch the sensor: ") + strerror(-r));
+        return fail(Error{r, std::string("Failed to watch the sensor: ") + strerror(-r)});
     }
     io_.reset(io);
     source_ = std::move(source);

@@ -29,6 +29,8 @@ public:
         std::function<void(const SourceInfo&)> opened;
         std::function<void(const std::string& reason)> lost;
         std::function<void(std::span<const Sample>)> samples;
+        // Opening failed (and a retry is scheduled).
+        std::function<void(const Error& error)> openFailed;
     };
 
     // Backoff between reopen attempts.

@@ -117,7 +117,7 @@ class NotifySocket:
 class Accelcald:
     """accelcald on the private bus, its socket and store in `directory`."""
 
-    def __init__(self, bus, directory, extra=(), config_text="", wait_ready=True):
+    def __init__(self, bus, directory, extra=(), config_text="", wait_ready=True, env=None):
         self.bus = bus
         self.directory = directory
         self.calibration = os.path.join(directory, "store", "calibration.conf")
@@ -126,6 +126,7 @@ class Accelcald:
         self.extra = list(extra)
         self.config_text = config_text
         self.wait_ready = wait_ready
+        self.env = env or {}
         self.process = None
         self.notify = None
         self.log_path = os.path.join(directory, "accelcald.log")
@@ -137,7 +138,7 @@ class Accelcald:
                 f.write(self.config_text)
         if self.notify is None:
             self.notify = NotifySocket(self.directory)
-        env = dict(os.environ, NOTIFY_SOCKET=self.notify.path)
+        env = dict(os.environ, NOTIFY_SOCKET=self.notify.path, **self.env)
         self.log = open(self.log_path, "ab")
         self.process = subprocess.Popen(
             [accelcald_path(), "--config", self.config, "--bus", self.bus.address,
@@ -163,6 +164,8 @@ class Accelcald:
         rc = self.process.returncode if self.process else None
         self.process = None
         if self.notify:
+            self.notify.poll()
+            self.stopped_messages = self.notify.messages
             self.notify.close()
             os.unlink(self.notify.path)
             self.notify = None

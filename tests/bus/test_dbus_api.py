@@ -276,3 +276,52 @@ def test_sighup_with_a_broken_config_keeps_the_running_one(daemon, client):
     finally:
         with open(daemon.config, "w") as f:
             f.write(good)
+
+
+def own_daemon(workdir, name, **kwargs):
+    """A second accelcald needs a bus of its own (the module's owns the name)."""
+    from accelcal_bus import PrivateBus
+    directory = os.path.join(workdir, name)
+    os.makedirs(directory, exist_ok=True)
+    bus = PrivateBus(directory).__enter__()
+    return bus, Accelcald(bus, directory, **kwargs)
+
+
+def test_flags_win_over_the_config_file(workdir):
+    bus, d = own_daemon(workdir, "config", config_text="[accelcald]\nrate = 100\ngravity = 9.79\n")
+    try:
+        with d:
+            c = Client(bus.address)
+            # --rate 50 on the command line wins; gravity comes from the file.
+            assert c.sensor_property("SampleRate") == pytest.approx(50)
+            assert c.sensor_property("Gravity") == pytest.approx(9.79)
+            c.close()
+    finally:
+        bus.__exit__()
+
+
+def test_a_bad_flag_or_config_stops_the_start_with_a_reason(workdir):
+    import subprocess
+    from accelcal_bus import accelcald_path
+    out = subprocess.run([accelcald_path(), "--config", "/nonexistent/accelcald.conf"],
+                         capture_output=True, text=True, timeout=30)
+    assert out.returncode != 0
+    assert "/nonexistent/accelcald.conf" in out.stderr
+    empty = os.path.join(workdir, "empty.conf")
+    open(empty, "w").close()
+    out = subprocess.run([accelcald_path(), "--config", empty, "--rate", "fast"],
+                         capture_output=True, text=True, timeout=30)
+    assert out.returncode != 0
+    assert "--rate" in out.stderr and "fast" in out.stderr
+
+
+def test_watchdog_and_clean_shutdown(workdir):
+    bus, d = own_daemon(workdir, "watchdog", env={"WATCHDOG_USEC": "200000"})
+    try:
+        d.start()
+        wait_until(lambda: d.notify.has("WATCHDOG", "1"), "a WATCHDOG=1 ping")
+        assert d.stop(signal.SIGTERM) == 0
+        assert any(m.get("STOPPING") == "1" for m in d.stopped_messages)
+        assert "accelcald stopping" in d.log_text()
+    finally:
+        bus.__exit__()
