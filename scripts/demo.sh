@@ -18,7 +18,9 @@ build=$(cd "${1:-$here/build}" && pwd)
 
 if [ -z "${ACCELCAL_EMU_CONTROL:-}" ]; then
     [ "$(id -u)" = 0 ] || { echo "demo: run as root (the emulator makes a mount namespace)" >&2; exit 1; }
-    exec "$here/tests/emulator/emulated-mpu6050" --seed "${ACCELCAL_DEMO_SEED:-7}" -- "$0" "$build"
+    # Local g of Chongqing, where the paper was measured: not 9.80665.
+    exec "$here/tests/emulator/emulated-mpu6050" --seed "${ACCELCAL_DEMO_SEED:-7}" \
+        --gravity "${ACCELCAL_DEMO_GRAVITY:-9.7915}" -- "$0" "$build"
 fi
 
 wizard="$build/tools/calib_wizard/calib-wizard"
@@ -61,7 +63,7 @@ cat >"$work/bus.conf" <<CONF
   </policy>
 </busconfig>
 CONF
-dbus-daemon --config-file="$work/bus.conf" --nofork --nopidfile &
+dbus-daemon --config-file="$work/bus.conf" --nofork --nopidfile 2>"$work/dbus.log" &
 pids+=($!)
 bus="unix:path=$work/bus"
 for _ in $(seq 100); do [ -S "$work/bus" ] && break; sleep 0.1; done
@@ -87,6 +89,17 @@ python3 "$here/tests/cli/play_person.py" -- \
 
 step "The calibration in use"
 "$wizard" --bus "$bus" show
+
+step "Against the emulated sensor's true S and O (which a correct calibration recovers)"
+"$wizard" --bus "$bus" show --json | python3 -c '
+import json, sys
+shown = json.load(sys.stdin)
+truth = json.load(open(sys.argv[1]))
+ds = max(abs(shown["S"][i][j] - truth["S_true"][i][j]) for i in range(3) for j in range(3))
+do = max(abs(shown["O"][i] - truth["O_true"][i]) for i in range(3))
+print("  largest error in S: %.5f (%.3f %%)" % (ds, 100 * ds))
+print("  largest error in O: %.5f m/s^2 (%.2f mg)" % (do, do / 9.80665e-3))
+' "$ACCELCAL_EMU_TRUTH"
 
 step "Corrected readings: the board lies flat, so |a| should be g = $gravity m/s^2"
 "$here/tests/emulator/emuctl" orient 0 0 1 >/dev/null

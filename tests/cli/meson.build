@@ -20,6 +20,10 @@ test('cli-fit-offline', python3,
     args: cli_pytest_args + [files('test_fit_offline.py')],
     env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
 
+test('cli-completion-man', python3,
+    args: cli_pytest_args + [files('test_completion.py')],
+    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 60)
+
 # With the daemon: only once accelcald links (it needs the libiio source).
 if is_variable('accelcald') and is_variable('emulated_mpu6050')
     cli_env.set('ACCELCALD', accelcald.full_path())

@@ -136,8 +136,10 @@ def test_watch_streams_corrected_readings(setup):
     human = wizard(bus, "watch", "--count", "3", "--raw", timeout=60)
     assert human.returncode == 0
     assert "calibrated" in human.stdout.splitlines()[0]
-    assert len([l for l in human.stdout.splitlines() if "|a|" in l]) == 3
-    assert "raw" in human.stdout.splitlines()[-1]
+    readings = [l for l in human.stdout.splitlines() if not l.startswith("#") and "|a|" in l]
+    assert len(readings) == 3
+    assert all("raw" in l for l in readings)
+    assert "# 3 readings: mean |a|" in human.stdout.splitlines()[-1]
     harness.emuctl("orient", 0, 0, 1)
 
 

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -66,6 +67,8 @@ Outcome<void> watchCommand(const Options& options) {
 
     unsigned shown = 0;
     bool headerShown = false;
+    // Running mean and spread of |a|: calibrated, it is local g at rest.
+    double sum = 0, sumSquares = 0;
     while (options.watch.count == 0 || shown < options.watch.count) {
         if (interrupted())
             return {};
@@ -92,6 +95,11 @@ Outcome<void> watchCommand(const Options& options) {
                 headerShown = true;
             }
             printLine(describeAccel(message, options.watch.raw));
+            double x = field<double>(message, "x", 0), y = field<double>(message, "y", 0),
+                   z = field<double>(message, "z", 0);
+            double norm = std::sqrt(x * x + y * y + z * z);
+            sum += norm;
+            sumSquares += norm * norm;
             shown++;
         } else if (kind == "DROPPED") {
             printLine(fmt::format("# {} readings dropped: this terminal is too slow",
@@ -101,6 +109,12 @@ Outcome<void> watchCommand(const Options& options) {
         } else if (kind == "ERROR") {
             printLine("# error from accelcald: " + field<std::string>(message, "message", **line));
         }
+    }
+    if (!options.json && shown > 1) {
+        double mean = sum / shown;
+        double spread = std::sqrt(std::max(0.0, sumSquares / shown - mean * mean));
+        printLine(fmt::format("# {} readings: mean |a| {:.5f} m/s^2, standard deviation {:.5f}",
+                              shown, mean, spread));
     }
     return {};
 }

@@ -1,0 +1,43 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The bash completion and the man page know every subcommand and option
+that calib-wizard's own --help lists, so neither can silently fall behind."""
+
+import os
+import re
+import subprocess
+
+import pytest
+
+WIZARD = os.environ.get("CALIB_WIZARD", "calib-wizard")
+ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
+COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
+MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
+COMMANDS = ["run", "status", "show", "reset", "watch", "fit", "export"]
+
+
+def options(*command):
+    out = subprocess.run([WIZARD, *command, "--help"], capture_output=True, text=True,
+                         check=True).stdout
+    found = set(re.findall(r"(?<![\w-])(--[a-z][a-z-]*)", out))
+    return found - {"--help", "--version"}
+
+
+def test_completion_is_valid_bash():
+    subprocess.run(["bash", "-n", COMPLETION], check=True)
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_completion_and_man_page_cover_every_option(command):
+    completion = open(COMPLETION, encoding="utf-8").read()
+    man = open(MAN, encoding="utf-8").read().replace("\\-", "-")
+    assert command in completion
+    assert ".B %s" % command in man or ".BI %s" % command in man
+    for option in options(command):
+        assert option in completion, "%s %s missing from the completion" % (command, option)
+        assert option in man, "%s %s missing from the man page" % (command, option)
+
+
+def test_every_exit_code_is_documented():
+    man = open(MAN, encoding="utf-8").read()
+    section = man[man.index(".SH EXIT STATUS"):man.index(".SH EXAMPLES")]
+    assert re.findall(r"^\.B (\d+)$", section, re.M) == [str(n) for n in range(9)]
