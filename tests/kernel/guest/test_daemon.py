@@ -3,8 +3,8 @@
 the emulated chip.  Runs in the kernel rig's guest: rig_test.py test_daemon.
 
 The tests are steps of one story and run in name order: find the device,
-stream at 50 and 500 Hz, calibrate, live with EBUSY and EINVAL, lose the
-driver and get it back."""
+stream at 50 Hz, calibrate, live with EBUSY and EINVAL, lose the driver and
+get it back, stream at 500 Hz."""
 import errno
 import json
 import random
@@ -87,14 +87,7 @@ class DaemonTest(unittest.TestCase):
         self.daemon.wait_state("streaming")
         self.check_lossless_stream(50, 100)
 
-    def test_03_streams_500_hz_without_loss(self):
-        d = self.restart("--rate", "500")
-        d.wait_state("streaming")
-        self.assertEqual(d.get(SENSOR, "SampleRate"), 500)
-        self.check_lossless_stream(500, 1000)
-        self.restart("--rate", "50").wait_state("streaming")
-
-    def test_04_nine_pose_calibration_finds_the_true_S_and_O(self):
+    def test_03_nine_pose_calibration_finds_the_true_S_and_O(self):
         d = self.daemon
         watch = PropertyWatch(self.bus, WIZARD)
         wizard = run_wizard(self.bus, "run", "--yes", "--json", "--poses", "9", "--seconds", "0.5",
@@ -136,7 +129,7 @@ class DaemonTest(unittest.TestCase):
         for got, want in zip(d.get(SENSOR, "Offset"), o_true):
             self.assertAlmostEqual(got, want, delta=0.5 * MILLI_G)
 
-    def test_05_calibrated_readings_are_true_at_held_out_orientations(self):
+    def test_04_calibrated_readings_are_true_at_held_out_orientations(self):
         d = self.daemon
         self.assertTrue(d.get(SENSOR, "Calibrated"))
         rng = random.Random(8)
@@ -158,7 +151,7 @@ class DaemonTest(unittest.TestCase):
         print(f"held-out errors, mg: {', '.join(f'{e:.2f}' for e in errors)}")
         self.assertLess(max(errors), HELD_OUT_LIMIT_MG)
 
-    def test_06_raw_reads_by_others_are_busy_while_the_daemon_streams(self):
+    def test_05_raw_reads_by_others_are_busy_while_the_daemon_streams(self):
         d = self.daemon
         device = find_device()
         self.assertEqual(read_errno(device / "in_accel_x_raw"), errno.EBUSY)
@@ -167,7 +160,7 @@ class DaemonTest(unittest.TestCase):
         self.assertGreater(timestamp, 0)
         self.assertAlmostEqual(norm(corrected), G, delta=3 * MILLI_G)
 
-    def test_07_waits_out_a_buffer_held_by_another_process(self):
+    def test_06_waits_out_a_buffer_held_by_another_process(self):
         self.daemon.stop()
         device = find_device()
         with Buffer(device) as other:
@@ -185,7 +178,7 @@ class DaemonTest(unittest.TestCase):
         finally:
             readings.close()
 
-    def test_08_bad_scale_writes_fail_and_a_new_full_scale_invalidates_the_calibration(self):
+    def test_07_bad_scale_writes_fail_and_a_new_full_scale_invalidates_the_calibration(self):
         d = self.daemon
         device = find_device()
         scale = device / "in_accel_scale"
@@ -207,7 +200,7 @@ class DaemonTest(unittest.TestCase):
         d.wait_state("streaming")
         self.assertTrue(d.get(SENSOR, "Calibrated"))
 
-    def test_09_survives_rmmod_of_the_driver_and_recovers_on_modprobe(self):
+    def test_08_survives_rmmod_of_the_driver_and_recovers_on_modprobe(self):
         d = self.daemon
         d.wait_state("streaming")
         readings = Readings(d.socket)
@@ -229,3 +222,9 @@ class DaemonTest(unittest.TestCase):
         self.assertEqual(len(batch), 20)
         self.assertIsNone(d.process.poll())
 
+    def test_09_streams_500_hz_without_loss(self):
+        # Last: the one restart at 500 Hz needs no way back to 50 Hz.
+        d = self.restart("--rate", "500")
+        d.wait_state("streaming")
+        self.assertEqual(d.get(SENSOR, "SampleRate"), 500)
+        self.check_lossless_stream(500, 1000)

@@ -43,6 +43,7 @@
 #include <linux/string.h>
 
 #define CHIP_ADDR 0x68
+#define WHO_AM_I_MPU6050 0x68 /* equal to the address by coincidence */
 
 /* Registers, as named in the MPU-6000/6050 register map, revision 4.2. */
 #define REG_SMPLRT_DIV 0x19
@@ -328,7 +329,7 @@ static void chip_reset(void)
 {
 	memset(chip.regs, 0, sizeof(chip.regs));
 	chip.regs[REG_PWR_MGMT_1] = PWR1_SLEEP;
-	chip.regs[REG_WHO_AM_I] = CHIP_ADDR;
+	chip.regs[REG_WHO_AM_I] = WHO_AM_I_MPU6050;
 	chip.fifo_head = 0;
 	chip.fifo_len = 0;
 	update_period();
