@@ -12,6 +12,7 @@
 #include "fit/ellipsoid_start.h"
 #include "fit/fit.h"
 #include "fit/levenberg_marquardt.h"
+#include "support/held_out.h"
 #include "support/pose_designs.h"
 #include "support/simulated_mpu6050.h"
 
@@ -145,6 +146,27 @@ TEST(Fit, LineSearchBringsAFarStartHome) {
     EXPECT_GT(refined.shortenedSteps, 0);
     EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);
     EXPECT_LT((refined.model.O * kLocalG - truth.O).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+TEST(Fit, DampingTakesOverWhenTheLineSearchFails) {
+    // A start with large cross terms on ten random poses: along some
+    // Gauss-Newton directions no step of 1/16 or more lowers the cost, and
+    // Levenberg-Marquardt damping has to turn the step towards the gradient.
+    const CalibrationModel truth = edgeOfDatasheet();
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, test::randomOrientations(10, 61), kLocalG))
+        u.push_back(v / kLocalG);
+    CalibrationModel start;
+    start.S << 0.477, 0.279, 0.061, //
+        0.279, 0.477, -0.170,       //
+        0.061, -0.170, 0.477;
+    start.O = Vec3(0.654, -0.499, 0.624);
+    const fit::RefineResult refined = fit::refine(u, start, {100, 1.6e-6});
+    std::printf("[ figures  ] hard start: %d iterations, %d shortened, %d damped steps\n",
+                refined.iterations, refined.shortenedSteps, refined.dampedSteps);
+    ASSERT_TRUE(refined.converged);
+    EXPECT_GT(refined.dampedSteps, 0);
+    EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {
