@@ -1,0 +1,53 @@
+#!/bin/bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+#
+# Runs every libFuzzer target in tests/fuzz for SECONDS each (default 60),
+# built with clang, ASan and UBSan, starting from the seed corpora in
+# tests/fuzz/corpus.  New inputs go to build-fuzz/corpus/<target> (never into
+# the repository); a crash leaves its input in build-fuzz/artifacts and makes
+# the script fail.
+#   scripts/fuzz.sh [SECONDS] [TARGET...]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+seconds=${1:-60}
+shift || true
+dir=build-fuzz
+clangxx=$(command -v clang++-19 || true)
+[ -n "$clangxx" ] || { echo "fuzz: clang++-19 is missing (apt-get install clang-19 libclang-rt-19-dev)" >&2; exit 1; }
+
+if [ ! -f "$dir/build.ninja" ]; then
+    # clang's warnings differ from g++'s; the g++ build is the one that
+    # enforces -Werror, this one looks for crashes.
+    CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
+        -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Dbuildtype=debugoptimized >/dev/null
+fi
+
+targets=("$@")
+if [ ${#targets[@]} -eq 0 ]; then
+    mapfile -t targets < <(ls tests/fuzz/corpus)
+fi
+ninja -C "$dir" $(printf 'tests/fuzz/fuzz_%s ' "${targets[@]}") >/dev/null
+
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+export ASAN_OPTIONS=detect_leaks=1
+mkdir -p "$dir/artifacts"
+rc=0
+printf '%-20s %12s %8s %8s %s\n' target executions cov ft result
+for t in "${targets[@]}"; do
+    mkdir -p "$dir/corpus/$t"
+    log="$dir/fuzz-$t.log"
+    if "$dir/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -max_len=65536 -timeout=10 \
+        -artifact_prefix="$dir/artifacts/$t-" -print_final_stats=1 \
+        "$dir/corpus/$t" "tests/fuzz/corpus/$t" >"$log" 2>&1; then
+        result=ok
+    else
+        result="CRASH (see $log)"
+        rc=1
+    fi
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+    cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+    ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
+    printf '%-20s %12s %8s %8s %s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$result"
+done
+exit $rc
