@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <vector>
@@ -11,14 +12,17 @@
 
 namespace accel {
 
+// Above this many poses leave-one-out is skipped even when asked for: those are raw samples.
+inline constexpr size_t kMaxLeaveOneOutPoses = 1000;
+
 struct FitOptions {
     double gravity = 9.80665; // local g, m/s^2; callers should pass the local value
     int maxIterations = 50;
     // Stop rule (paper Eq. 9, made safe near zero): stop when every parameter
     // step |dx_l| < tolerance * (|x_l| + 1), x in the normalised units.
     double tolerance = 1.6e-6;
-    // Leave-one-out refits (one per pose, only when poses > 9).  Off for fits
-    // on thousands of raw samples, where it would cost one fit per sample.
+    // Leave-one-out refits, one per pose, when 9 < poses <= kMaxLeaveOneOutPoses.
+    // Turn off for fits on raw samples, where it would cost a fit per sample.
     bool leaveOneOut = true;
     // Designs whose normalised Jacobian is worse conditioned than this are
     // rejected: the data would not determine all nine parameters.

@@ -345,6 +345,15 @@ TEST(Fit, SkipsLeaveOneOutWhenAskedTo) {
     EXPECT_FALSE(result->leaveOneOutRms);
 }
 
+TEST(Fit, SkipsLeaveOneOutOnRawSampleCounts) {
+    const auto readings = exactReadings(
+        edgeOfDatasheet(), test::randomOrientations(kMaxLeaveOneOutPoses + 1, 5), kLocalG);
+    const auto result = fitCalibration(readings, localOptions());
+    ASSERT_TRUE(result);
+    EXPECT_FALSE(result->leaveOneOutRms);
+    EXPECT_LT((result->model.S - edgeOfDatasheet().S).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 TEST(Fit, IgnoresPoseOrder) {
     // Labels and order carry no information the fit may use.
     auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(12), kLocalG);
