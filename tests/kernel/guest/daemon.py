@@ -201,8 +201,15 @@ class Readings:
 
 
 def run_wizard(bus: PrivateBus, *args: str) -> subprocess.Popen:
-    return subprocess.Popen([str(CALIB_WIZARD), "--bus", bus.address, *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    """calib-wizard in the background; its messages (stderr) go to a file so
+    that a chatty run never blocks on a full pipe: see wizard_messages()."""
+    with open(RUNTIME / "calib-wizard.log", "w") as messages:
+        return subprocess.Popen([str(CALIB_WIZARD), "--bus", bus.address, *args],
+                                stdout=subprocess.PIPE, stderr=messages, text=True)
+
+
+def wizard_messages() -> str:
+    return (RUNTIME / "calib-wizard.log").read_text(errors="replace")
 
 
 def settle(seconds: float):

@@ -8,11 +8,12 @@ get it back, stream at 500 Hz."""
 import errno
 import json
 import random
+import time
 import unittest
 
 import rig_test
 from chip import find_device, norm, read_attr, read_errno, run, write_attr, write_errno
-from daemon import SENSOR, WIZARD, Daemon, PrivateBus, PropertyWatch, Readings, run_wizard, settle
+from daemon import SENSOR, WIZARD, Daemon, PrivateBus, PropertyWatch, Readings, run_wizard, settle, wizard_messages
 from iio_buffer import Buffer
 
 G = 9.80665
@@ -96,8 +97,13 @@ class DaemonTest(unittest.TestCase):
         # is the pose's direction (1 g).  Changes come from the monitor; a
         # quiet second also reads Pose, in case the monitor started late.
         asked = 0
+        deadline = time.monotonic() + 150
         try:
             while wizard.poll() is None:
+                if time.monotonic() > deadline:
+                    wizard.kill()
+                    out, _ = wizard.communicate()
+                    self.fail(f"calib-wizard did not finish:\n{wizard_messages()}\n{out}\n{d.log_text()}")
                 change = watch.get(timeout=1.0)
                 if change is None:
                     pose = d.get(WIZARD, "Pose")
@@ -111,8 +117,8 @@ class DaemonTest(unittest.TestCase):
                     asked = pose
         finally:
             watch.close()
-        out, err = wizard.communicate()
-        self.assertEqual(wizard.returncode, 0, f"calib-wizard failed: {err}\n{out}\n{d.log_text()}")
+        out, _ = wizard.communicate()
+        self.assertEqual(wizard.returncode, 0, f"calib-wizard failed: {wizard_messages()}\n{out}\n{d.log_text()}")
         result = json.loads(out[out.index("{"):])  # --json: one object, indented
         self.assertEqual(result["status"], "ok")
         self.assertTrue(result["saved"])
