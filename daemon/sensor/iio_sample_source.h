@@ -51,9 +51,9 @@ public:
     // Samples per refill at a rate: about 40 ms of data, at least one, so
     // that even a blocking refill finishes well within libiio's 1 s timeout.
     static size_t samplesPerRefill(double rateHz);
-    // The kernel buffer holds this many refills (libiio's "blocks"), which
-    // gives the event loop over half a second of slack before data is lost.
-    static constexpr unsigned kKernelBlocks = 16;
+    // The kernel buffer holds this many refills (libiio's "blocks"): about
+    // 2.5 s of data, slack for a loaded event loop before samples are lost.
+    static constexpr unsigned kKernelBlocks = 64;
     // After this much silence the device is probed (and declared gone).
     static constexpr int64_t kMinSilenceNs = 2'000'000'000;
 

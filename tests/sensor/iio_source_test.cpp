@@ -169,6 +169,29 @@ TEST_F(EmulatedDevice, BufferedNeverBusyLoops) {
     EXPECT_LE(c.wakeups, 150u + 10u);
 }
 
+TEST_F(EmulatedDevice, BufferedOverrunIsCountedAndVisible) {
+    // A reader that stalls longer than the kernel buffer lasts loses
+    // samples; the source must say so (overrun, gap, lost count).
+    auto source = openStarted(200);
+    ASSERT_TRUE(source);
+    Capture first = readSamples(*source, 20, 5);
+    ASSERT_EQ(first.samples.size(), 20u);
+    double bufferSeconds = double(source->info().bufferSamples * IioSampleSource::kKernelBlocks) /
+                           source->info().rateHz;
+    timespec stall{time_t(bufferSeconds) + 2, 0};
+    nanosleep(&stall, nullptr);
+    Capture after = readSamples(*source, 1000, 10);
+    ASSERT_FALSE(after.error) << after.error->message;
+    SourceStats st = source->stats();
+    EXPECT_GE(st.overruns, 1u);
+    EXPECT_GE(st.gaps, 1u);
+    EXPECT_GT(st.lostSamples, 100u);
+    EXPECT_EQ(st.backwardSteps, 0u);
+    Result<nlohmann::json> status = emu_->status();
+    ASSERT_TRUE(status);
+    EXPECT_EQ((*status)["dropped"].get<uint64_t>(), st.lostSamples);
+}
+
 TEST_F(EmulatedDevice, BufferedReportsTheRateTheDriverChose) {
     auto source = openStarted(300);
     ASSERT_TRUE(source);
