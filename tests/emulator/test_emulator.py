@@ -153,3 +153,21 @@ def test_fifo_overflow_is_counted(emu):
         with open(os.path.join(DEV, "buffer/enable"), "w") as f:
             f.write("0")
         os.close(fd)
+
+
+def test_contexts_survive_concurrent_rewrites(emu):
+    # The simulator rewrites raw attributes in place while libiio scans the
+    # tree: no entry may ever vanish between readdir and stat.
+    for _ in range(30):
+        assert "iio:device0: mpu6050" in iio("iio_info", "-u", "local:").stdout
+
+
+def test_emuctl_cli(emu):
+    here = os.path.dirname(os.path.abspath(__file__))
+    ok = subprocess.run([os.path.join(here, "emuctl"), "status"], capture_output=True, text=True)
+    assert ok.returncode == 0
+    assert '"present": true' in ok.stdout
+    bad = subprocess.run([os.path.join(here, "emuctl"), "orient", "x"], capture_output=True,
+                         text=True)
+    assert bad.returncode == 1
+    assert bad.stderr.startswith("emuctl: error")
