@@ -7,7 +7,7 @@
 # COMMAND's, as the guest reports it on the serial console.  Every variable
 # ACCELCAL_* of the caller's environment is passed to COMMAND.
 #
-# usage: run-rig.sh [--work DIR] [--name NAME] [--timeout SECONDS] -- COMMAND [ARG...]
+# usage: run-rig.sh [--work DIR] [--name NAME] [--timeout SECONDS] [--cpus N] -- COMMAND [ARG...]
 #
 # DIR (default ~/.cache/accelcal-kernel-rig) caches the vmlinux and the
 # initramfs and keeps the console log NAME.log; it must not be under /tmp or
@@ -19,6 +19,7 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 work=${XDG_CACHE_HOME:-$HOME/.cache}/accelcal-kernel-rig
 name=job
 timeout=150
+cpus=1
 
 usage() { sed -n 's/^# usage: //p' "$0" >&2; exit 2; }
 while [ $# -gt 0 ]; do
@@ -26,6 +27,7 @@ while [ $# -gt 0 ]; do
     --work) work=$2; shift 2 ;;
     --name) name=$2; shift 2 ;;
     --timeout) timeout=$2; shift 2 ;;
+    --cpus) cpus=$2; shift 2 ;;
     --) shift; break ;;
     *) usage ;;
     esac
@@ -79,7 +81,7 @@ log=$work/$name.log
 started=$(date +%s.%N)
 rc=0
 timeout -k 5 "$timeout" qemu-system-x86_64 \
-    -nodefaults -no-user-config -machine pc,accel=tcg -m 768 -smp 1 \
+    -nodefaults -no-user-config -machine pc,accel=tcg -m 768 -smp "$cpus" \
     -display none -serial stdio -no-reboot \
     -kernel "$vmlinux" -initrd "$initramfs" \
     -append "console=ttyS0 quiet panic=-1 8250.nr_uarts=1 i8042.noaux i8042.nokbd accelcal.job=$job" \
