@@ -411,22 +411,30 @@ Result<void> IioSampleSource::refill() {
     if (r < 0)
         return std::unexpected(failure(int(r), "read samples"));
 
+    // Walk the records with libiio's own layout (first/step/end), each
+    // element where the scan elements put it.
     auto* end = static_cast<const uint8_t*>(iio_buffer_end(buffer_));
     ptrdiff_t step = iio_buffer_step(buffer_);
-    std::array<const uint8_t*, 3> p;
-    for (size_t i = 0; i < p.size(); ++i)
-        p[i] = static_cast<const uint8_t*>(iio_buffer_first(buffer_, accel_[i]));
-    const uint8_t* t =
-        timestamp_ ? static_cast<const uint8_t*>(iio_buffer_first(buffer_, timestamp_)) : nullptr;
-    int64_t fallbackTs = t ? 0 : nowNs(CLOCK_REALTIME);
-    for (; p[2] + 2 <= end; t = t ? t + step : t) {
+    auto* record = static_cast<const uint8_t*>(iio_buffer_start(buffer_));
+    std::array<ptrdiff_t, 3> offset;
+    for (size_t i = 0; i < offset.size(); ++i)
+        offset[i] = static_cast<const uint8_t*>(iio_buffer_first(buffer_, accel_[i])) - record;
+    ptrdiff_t tsOffset =
+        timestamp_ ? static_cast<const uint8_t*>(iio_buffer_first(buffer_, timestamp_)) - record
+                   : 0;
+    for (; step > 0 && record + step <= end; record += step) {
         Sample s;
-        for (size_t i = 0; i < p.size(); ++i) {
-            s.counts[i] = toCount(convertElement(accel_[i], p[i]));
-            p[i] += step;
-        }
-        s.timestampNs = t ? convertElement(timestamp_, t) : fallbackTs;
+        for (size_t i = 0; i < offset.size(); ++i)
+            s.counts[i] = toCount(convertElement(accel_[i], record + offset[i]));
+        s.timestampNs = timestamp_ ? convertElement(timestamp_, record + tsOffset) : 0;
         pending_.push_back(s);
+    }
+    if (!timestamp_) {
+        // No timestamp channel: the records are one period apart and the
+        // last one is about now.
+        int64_t now = nowNs(CLOCK_REALTIME);
+        for (size_t i = 0; i < pending_.size(); ++i)
+            pending_[i].timestampNs = now - int64_t(pending_.size() - 1 - i) * periodNs_;
     }
 
     // Draining a whole kernel buffer in one go means it was full, and the

@@ -293,6 +293,9 @@ TEST_F(EmulatedDevice, BufferedLayoutComesFromTheScanElements) {
     Result<nlohmann::json> st = emu_->status();
     ASSERT_TRUE(st);
     EXPECT_EQ((*st)["record_bytes"].get<int>(), 6);
+    for (size_t i = 1; i < c.samples.size(); ++i)
+        EXPECT_GT(c.samples[i].timestampNs, c.samples[i - 1].timestampNs);
+    EXPECT_EQ(source->stats().backwardSteps, 0u);
     std::array<double, 3> want = EmuControl::expectedCounts(truth_, {0, 0, 1}, 0.000598);
     EXPECT_NEAR(meanCounts(c.samples)[2], want[2], 25);
 }
