@@ -43,6 +43,15 @@ std::vector<Vec3> exactReadings(const CalibrationModel& truth, const std::vector
     return readings;
 }
 
+// The same, divided by g: the fit's internal, normalised readings.
+std::vector<Vec3> normalisedReadings(const CalibrationModel& truth,
+                                     const std::vector<Vec3>& directions) {
+    std::vector<Vec3> u;
+    for (const Vec3& v : exactReadings(truth, directions, kLocalG))
+        u.push_back(v / kLocalG);
+    return u;
+}
+
 FitOptions localOptions() {
     FitOptions options;
     options.gravity = kLocalG;
@@ -67,9 +76,7 @@ TEST(Fit, RecoversTheModelExactlyWhenDataIsNoiseFree) {
 
 TEST(Fit, ConvergesFromTheNominalStartInAFewGaussNewtonSteps) {
     const CalibrationModel truth = edgeOfDatasheet();
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(truth, nominalDesign(9), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(truth, nominalDesign(9));
 
     const fit::RefineResult fromNominal = fit::refine(u, CalibrationModel{}, {50, 1.6e-6});
     ASSERT_TRUE(fromNominal.converged);
@@ -81,9 +88,7 @@ TEST(Fit, ConvergesFromTheNominalStartInAFewGaussNewtonSteps) {
 
 TEST(Fit, ConvergesInOneStepFromTheEllipsoidStartWhenNinePosesAreExact) {
     const CalibrationModel truth = edgeOfDatasheet();
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(truth, nominalDesign(9), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(truth, nominalDesign(9));
 
     // Nine points determine the quadric: the closed form is the solution.
     const auto start = fit::ellipsoidStart(u);
@@ -133,9 +138,7 @@ TEST(Fit, LineSearchBringsAFarStartHome) {
     // Far from the solution the Gauss-Newton model overshoots; the line
     // search must shorten those steps and still reach the minimum.
     const CalibrationModel truth = edgeOfDatasheet();
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(truth, nominalDesign(12), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(truth, nominalDesign(12));
     CalibrationModel far;
     far.S = 0.3 * Mat3::Identity(); // 70 % scale error
     far.O = Vec3(0.6, -0.5, 0.4);   // offsets of half a g
@@ -153,9 +156,7 @@ TEST(Fit, DampingTakesOverWhenTheLineSearchFails) {
     // Gauss-Newton directions no step of 1/16 or more lowers the cost, and
     // Levenberg-Marquardt damping has to turn the step towards the gradient.
     const CalibrationModel truth = edgeOfDatasheet();
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(truth, test::randomOrientations(10, 61), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(truth, test::randomOrientations(10, 61));
     CalibrationModel start;
     start.S << 0.477, 0.279, 0.061, //
         0.279, 0.477, -0.170,       //
@@ -176,9 +177,7 @@ TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {
      * (or rounding noise) for six of the nine here, so it never fires.
      */
     const CalibrationModel ideal;
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(ideal, nominalDesign(9), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(ideal, nominalDesign(9));
 
     CalibrationModel start;
     start.S = Vec3(1.02, 0.98, 1.01).asDiagonal();
@@ -191,10 +190,7 @@ TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {
 }
 
 TEST(Fit, ReportsNotConvergedWhenTheIterationCapIsReached) {
-    const auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(9), kLocalG);
-    std::vector<Vec3> u;
-    for (const Vec3& v : readings)
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(edgeOfDatasheet(), nominalDesign(9));
     const fit::RefineResult capped = fit::refine(u, CalibrationModel{}, {1, 1.6e-6});
     EXPECT_FALSE(capped.converged);
     EXPECT_EQ(capped.iterations, 1);
@@ -203,9 +199,7 @@ TEST(Fit, ReportsNotConvergedWhenTheIterationCapIsReached) {
 TEST(Fit, ReturnsPositiveDefiniteSWhenTheIterationLandsOnMinusS) {
     // -S fits exactly as well (pitfall 3): the iteration started at -I stays there.
     const CalibrationModel truth = edgeOfDatasheet();
-    std::vector<Vec3> u;
-    for (const Vec3& v : exactReadings(truth, nominalDesign(12), kLocalG))
-        u.push_back(v / kLocalG);
+    const std::vector<Vec3> u = normalisedReadings(truth, nominalDesign(12));
     CalibrationModel mirrored;
     mirrored.S = -Mat3::Identity();
     const fit::RefineResult refined = fit::refine(u, mirrored, {50, 1.6e-6});

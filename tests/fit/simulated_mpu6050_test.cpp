@@ -105,13 +105,14 @@ TEST(Fit, SimulatedSensorPlacesPosesOneDegreeOffWhenAsked) {
     options.noiseDensityUg = 0;
     SimulatedMpu6050 sensor(options);
     const CalibrationModel truth = sensor.truth();
-    const Vec3 reading = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
-    // The corrected reading is the true force up to the (small) rotation of S's
-    // polar decomposition; the direction it lands in is about 1 degree from +z.
-    const Vec3 corrected = truth.correct(reading).normalized();
-    const double angle = std::acos(std::clamp(corrected.z(), -1.0, 1.0)) * 180 / std::numbers::pi;
-    EXPECT_GT(angle, 0.0);
-    EXPECT_LT(angle, 4.0);
+    const Vec3 placed = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
+    const Vec3 intended = sensor.expectedReading(Vec3::UnitZ() * options.gravity);
+    // truth.correct() returns R f for one fixed rotation R, so the angle
+    // between the corrected readings is the angle between the true forces.
+    const double cosine =
+        truth.correct(placed).normalized().dot(truth.correct(intended).normalized());
+    const double angle = std::acos(std::clamp(cosine, -1.0, 1.0)) * 180 / std::numbers::pi;
+    EXPECT_NEAR(angle, 1.0, 0.02); // quantisation: 0.000598 / 9.8 rad = 0.0035 degrees
 }
 
 TEST(Fit, SimulatedSensorJumpsItsOffsetBetweenPoses) {
