@@ -14,3 +14,11 @@ test('packaging-conf', python3,
     env: packaging_env,
     suite: 'packaging',
     timeout: 120)
+
+# Builds the .deb (several minutes on two cores), so it runs alone.
+test('packaging-deb', python3,
+    args: packaging_pytest + [files('test_package.py')],
+    env: packaging_env,
+    suite: 'packaging',
+    is_parallel: false,
+    timeout: 1800)

@@ -1,0 +1,174 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The Debian package: built by dpkg-buildpackage from the tracked tree (what
+a clone has), its contents, conffiles and maintainer scripts checked, its
+units verified and scored where it installs them, and lintian clean of
+errors.
+
+The build here runs with DEB_BUILD_OPTIONS=nocheck to stay within minutes
+on two cores: the unit suite it would run is a CI suite of its own, and
+debian/rules runs it in every normal package build."""
+
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from packaging_support import MAX_EXPOSURE, SOURCE_ROOT, exposure, run, verify_units
+
+PACKAGE = "accelcal"
+UNIT_DIR = "lib/systemd/system"
+
+REQUIRED = [
+    "usr/sbin/accelcald",
+    "usr/bin/calib-wizard",
+    f"{UNIT_DIR}/accelcald.service",
+    f"{UNIT_DIR}/accelcald.socket",
+    "lib/udev/rules.d/60-accelcal.rules",
+    "usr/share/dbus-1/system.d/io.accelcal.Calibrator1.conf",
+    "usr/share/dbus-1/system-services/io.accelcal.Calibrator1.service",
+    "usr/share/dbus-1/interfaces/io.accelcal.Calibrator1.xml",
+    "usr/share/polkit-1/actions/io.accelcal.Calibrator1.policy",
+    "usr/lib/sysusers.d/accelcal.conf",
+    "usr/lib/tmpfiles.d/accelcal.conf",
+    "etc/accelcal/accelcald.conf",
+    "usr/share/doc/accelcal/copyright",
+    # dh_compress gzips documents over 4 KiB.
+    re.compile(r"usr/share/doc/accelcal/configuration\.md(\.gz)?"),
+]
+
+
+def copy_tracked_tree(destination):
+    """The files git tracks, as they are in the work tree: the package must
+    build from what a fresh clone has, not from build leftovers."""
+    listed = run(["git", "-C", str(SOURCE_ROOT), "ls-files", "-z"]).stdout.split("\0")
+    for name in filter(None, listed):
+        source = SOURCE_ROOT / name
+        if not source.exists() and not source.is_symlink():
+            continue  # deleted in the work tree, not yet in git
+        target = destination / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(source, target, follow_symlinks=False)
+
+
+def build_package(work):
+    tree = work / PACKAGE
+    copy_tracked_tree(tree)
+    env = dict(os.environ, DEB_BUILD_OPTIONS=f"nocheck parallel={os.cpu_count() or 2}")
+    env.pop("MAKEFLAGS", None)
+    log = work / "build.log"
+    with open(log, "w") as out:
+        code = subprocess.run(["dpkg-buildpackage", "-us", "-uc", "-b"], cwd=tree, env=env,
+                              stdout=out, stderr=subprocess.STDOUT).returncode
+    if code != 0:
+        pytest.fail(f"dpkg-buildpackage failed ({code}):\n" + log.read_text()[-6000:])
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    # ACCELCAL_PACKAGE_DIR: a directory holding an already built .deb and
+    # .changes, to iterate on these checks without a rebuild (never in CI).
+    prebuilt = os.environ.get("ACCELCAL_PACKAGE_DIR")
+    if prebuilt:
+        work = Path(prebuilt)
+    else:
+        work = tmp_path_factory.mktemp("deb")
+        build_package(work)
+    unpacked = tmp_path_factory.mktemp("unpacked")
+    debs = sorted(work.glob(f"{PACKAGE}_*.deb"))
+    changes = sorted(work.glob(f"{PACKAGE}_*.changes"))
+    assert len(debs) == 1, debs
+    root = unpacked / "root"
+    run(["dpkg-deb", "-x", str(debs[0]), str(root)])
+    control = unpacked / "control"
+    run(["dpkg-deb", "-e", str(debs[0]), str(control)])
+    return {"deb": debs[0], "changes": changes[0], "root": root, "control": control}
+
+
+def package_files(built):
+    listing = run(["dpkg-deb", "-c", str(built["deb"])]).stdout
+    return {line.split()[-1].removeprefix("./").rstrip("/") for line in listing.splitlines()
+            if not line.startswith("d")} | {
+        line.split()[-3].removeprefix("./") for line in listing.splitlines() if " -> " in line}
+
+
+def test_package_contains_the_system_integration(built):
+    files = package_files(built)
+    missing = [str(path) for path in REQUIRED
+               if not (any(map(path.fullmatch, files)) if isinstance(path, re.Pattern)
+                       else path in files)]
+    assert not missing, f"missing from the package: {missing}\n" + "\n".join(sorted(files))
+
+
+def test_package_ships_the_man_pages_in_the_tree(built):
+    files = package_files(built)
+    tracked = run(["git", "-C", str(SOURCE_ROOT), "ls-files", "docs/man"]).stdout.split()
+    pages = [Path(p) for p in tracked if re.fullmatch(r".*\.[1-8]", p)]
+    assert pages, "no man pages in docs/man"
+    for page in pages:
+        section = page.suffix[1:]
+        assert f"usr/share/man/man{section}/{page.name}.gz" in files, page.name
+
+
+def test_package_ships_no_calibration_and_no_build_leftovers(built):
+    files = package_files(built)
+    assert "etc/accelcal/calibration.conf" not in files
+    leftovers = [f for f in files if f.startswith(("usr/include", "usr/lib/x86_64-linux-gnu"))
+                 or f.endswith((".a", ".o"))]
+    assert not leftovers, leftovers
+
+
+def test_only_the_settings_file_is_a_conffile(built):
+    conffiles = (built["control"] / "conffiles").read_text().split()
+    assert conffiles == ["/etc/accelcal/accelcald.conf"], conffiles
+
+
+def test_maintainer_scripts_set_the_system_up_the_debian_way(built):
+    postinst = (built["control"] / "postinst").read_text()
+    postrm = (built["control"] / "postrm").read_text()
+    assert "systemd-sysusers" in postinst, "dh_installsysusers snippet missing"
+    assert "systemd-tmpfiles" in postinst, "dh_installtmpfiles snippet missing"
+    assert re.search(r"deb-systemd-helper .*accelcald\.socket", postinst), \
+        "accelcald.socket is not enabled"
+    purge = postrm[postrm.index('"$1" = "purge"'):]
+    assert "/etc/accelcal/calibration.conf" in purge, "calibration not removed on purge"
+
+
+def test_shipped_units_verify(built):
+    root = built["root"]
+    code, problems = verify_units(
+        [root / UNIT_DIR / "accelcald.service", root / UNIT_DIR / "accelcald.socket"],
+        {"/usr/sbin/accelcald": str(root / "usr/sbin/accelcald")})
+    assert code == 0 and not problems, "\n".join(problems)
+
+
+def test_shipped_service_exposure_is_at_most_two(built):
+    score, report = exposure(built["root"] / UNIT_DIR / "accelcald.service")
+    print(f"exposure of the packaged accelcald.service: {score}")
+    assert score <= MAX_EXPOSURE, report
+
+
+def test_shipped_xml_is_valid(built):
+    root = built["root"]
+    run(["xmllint", "--noout", str(root / "usr/share/dbus-1/system.d/io.accelcal.Calibrator1.conf")])
+    run(["xmllint", "--noout", "--dtdvalid", "/usr/share/polkit-1/policyconfig-1.dtd",
+         str(root / "usr/share/polkit-1/actions/io.accelcal.Calibrator1.policy")])
+    run(["xmllint", "--noout",
+         str(root / "usr/share/dbus-1/interfaces/io.accelcal.Calibrator1.xml")])
+
+
+def test_shipped_programs_run(built):
+    root = built["root"]
+    version = run([str(root / "usr/sbin/accelcald"), "--version"]).stdout
+    assert re.search(r"\d+\.\d+\.\d+", version), version
+    run([str(root / "usr/bin/calib-wizard"), "--help"])
+
+
+def test_lintian_reports_no_errors(built):
+    result = run(["lintian", "--fail-on", "error", "--display-info", "--no-tag-display-limit",
+                  str(built["changes"])], check=False)
+    print(result.stdout)
+    errors = [line for line in result.stdout.splitlines() if line.startswith("E:")]
+    assert result.returncode == 0 and not errors, result.stdout + result.stderr
