@@ -174,13 +174,8 @@ Result<void> IioSampleSource::readDeviceInfo() {
     }
     timestamp_ = iio_device_find_channel(dev_, "timestamp", false);
 
-    Result<std::string> scale = readAttr(dev_, accel_[0], "scale");
-    if (!scale)
-        return fail(failure(scale.error().code, "read in_accel_scale"), "Failed to open");
-    Result<double> value = parseIioScale(*scale);
-    if (!value)
-        return fail(value.error(), fmt::format("Device {}", info_.device));
-    info_.scale = *value;
+    if (Result<void> r = readScale(); !r)
+        return r;
 
     // The mount matrix is optional and only informative: a bad one is
     // reported but does not stop the sensor from streaming.
@@ -190,6 +185,17 @@ Result<void> IioSampleSource::readDeviceInfo() {
         else
             log::warning("Device {}: {}; assuming identity", info_.device, m.error().message);
     }
+    return {};
+}
+
+Result<void> IioSampleSource::readScale() {
+    Result<std::string> text = readAttr(dev_, accel_[0], "scale");
+    if (!text)
+        return std::unexpected(failure(text.error().code, "read in_accel_scale"));
+    Result<double> value = parseIioScale(*text);
+    if (!value)
+        return fail(value.error(), fmt::format("Device {}", info_.device));
+    info_.scale = *value;
     return {};
 }
 
@@ -232,14 +238,8 @@ Result<void> IioSampleSource::setRate(double rateHz) {
 Result<void> IioSampleSource::start(double rateHz) {
     stop();
     // The full-scale range may have changed since open (it is writable).
-    Result<std::string> scale = readAttr(dev_, accel_[0], "scale");
-    if (!scale)
-        return std::unexpected(failure(scale.error().code, "read in_accel_scale"));
-    Result<double> value = parseIioScale(*scale);
-    if (!value)
-        return fail(value.error(), fmt::format("Device {}", info_.device));
-    info_.scale = *value;
-
+    if (Result<void> r = readScale(); !r)
+        return r;
     if (Result<void> r = setRate(rateHz); !r)
         return r;
 

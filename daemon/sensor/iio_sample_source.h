@@ -65,6 +65,7 @@ private:
     IioSampleSource() = default;
 
     Result<void> readDeviceInfo();
+    Result<void> readScale();
     Result<void> setRate(double rateHz);
     Result<void> startBuffered();
     Result<void> startPolled();

@@ -6,9 +6,7 @@
  */
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
-#include <numeric>
 
 #include <fmt/core.h>
 #include <gtest/gtest.h>
