@@ -132,6 +132,13 @@ def test_maintainer_scripts_set_the_system_up_the_debian_way(built):
     assert "systemd-tmpfiles" in postinst, "dh_installtmpfiles snippet missing"
     assert re.search(r"deb-systemd-helper .*accelcald\.socket", postinst), \
         "accelcald.socket is not enabled"
+    # The service needs the sensor to become ready: never started on a fresh
+    # install (udev starts it), only restarted after an upgrade if running.
+    starts = [l for l in postinst.splitlines() if "deb-systemd-invoke" in l and "start" in l]
+    assert all("accelcald.service" not in l or "try-restart" in l for l in starts), starts
+    assert any("accelcald.socket" in l for l in starts), starts
+    prerm = (built["control"] / "prerm").read_text()
+    assert "stop accelcald.service" in prerm
     purge = postrm[postrm.index('"$1" = "purge"'):]
     assert "/etc/accelcal/calibration.conf" in purge, "calibration not removed on purge"
 
