@@ -42,30 +42,10 @@ trap cleanup EXIT
 step() { printf '\n==> %s\n' "$*"; }
 
 step "A private D-Bus daemon"
-cat >"$work/bus.conf" <<CONF
-<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-Bus Bus Configuration 1.0//EN"
- "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
-<busconfig>
-  <type>session</type>
-  <listen>unix:path=$work/bus</listen>
-  <auth>EXTERNAL</auth>
-  <policy context="default">
-    <allow user="*"/>
-    <allow own="*"/>
-    <allow send_type="method_call"/>
-    <allow send_type="signal"/>
-    <allow send_type="method_return"/>
-    <allow send_type="error"/>
-    <allow receive_type="method_call"/>
-    <allow receive_type="signal"/>
-    <allow receive_type="method_return"/>
-    <allow receive_type="error"/>
-  </policy>
-</busconfig>
-CONF
-dbus-daemon --config-file="$work/bus.conf" --nofork --nopidfile 2>"$work/dbus.log" &
-pids+=($!)
 bus="unix:path=$work/bus"
+dbus-daemon --config-file="$here/tests/cli/private-bus.conf" --address="$bus" --nofork \
+    --nopidfile 2>"$work/dbus.log" &
+pids+=($!)
 for _ in $(seq 100); do [ -S "$work/bus" ] && break; sleep 0.1; done
 echo "bus: $bus"
 

@@ -19,26 +19,7 @@ ACCELCALD = os.environ.get("ACCELCALD", "accelcald")
 HERE = os.path.dirname(os.path.realpath(__file__))
 EMUCTL = os.path.join(HERE, "..", "emulator", "emuctl")
 
-BUS_CONFIG = """<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-Bus Bus Configuration 1.0//EN"
- "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
-<busconfig>
-  <type>session</type>
-  <listen>unix:path={path}</listen>
-  <auth>EXTERNAL</auth>
-  <policy context="default">
-    <allow user="*"/>
-    <allow own="*"/>
-    <allow send_type="method_call"/>
-    <allow send_type="signal"/>
-    <allow send_type="method_return"/>
-    <allow send_type="error"/>
-    <allow receive_type="method_call"/>
-    <allow receive_type="signal"/>
-    <allow receive_type="method_return"/>
-    <allow receive_type="error"/>
-  </policy>
-</busconfig>
-"""
+BUS_CONFIG = os.path.join(HERE, "private-bus.conf")
 
 
 def wait_for(predicate, timeout, what):
@@ -55,17 +36,17 @@ class PrivateBus:
     def __init__(self, directory):
         os.chmod(directory, 0o755)  # other users' clients may connect too
         self.path = os.path.join(directory, "bus")
-        config = os.path.join(directory, "bus.conf")
-        with open(config, "w", encoding="utf-8") as f:
-            f.write(BUS_CONFIG.format(path=self.path))
-        self.process = subprocess.Popen(["dbus-daemon", "--config-file=" + config, "--nofork",
-                                         "--nopidfile"])
-        wait_for(lambda: os.path.exists(self.path), 10, "dbus-daemon")
         self.address = "unix:path=" + self.path
+        self.log = open(os.path.join(directory, "dbus.log"), "w", encoding="utf-8")
+        self.process = subprocess.Popen(["dbus-daemon", "--config-file=" + BUS_CONFIG,
+                                         "--address=" + self.address, "--nofork", "--nopidfile"],
+                                        stderr=self.log)
+        wait_for(lambda: os.path.exists(self.path), 10, "dbus-daemon")
 
     def stop(self):
         self.process.terminate()
         self.process.wait(timeout=10)
+        self.log.close()
 
 
 class Daemon:

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <string_view>
+#include <type_traits>
 
 #include <fmt/format.h>
 #include <poll.h>
@@ -135,54 +136,39 @@ Outcome<BusMessage> BusClient::getProperty(const char* interface, const char* na
     return BusMessage(reply);
 }
 
-Outcome<std::string> BusClient::stringProperty(const char* interface, const char* name) {
-    auto reply = getProperty(interface, name, "s");
+// Wire is what sd-bus writes for the type: an int for "b", a pointer for "s".
+template <typename T, typename Wire>
+Outcome<T> BusClient::basicProperty(const char* interface, const char* name, const char* type) {
+    auto reply = getProperty(interface, name, type);
     if (!reply)
         return std::unexpected(reply.error());
-    const char* value = nullptr;
-    if (sd_bus_message_read(reply->get(), "s", &value) < 0)
+    Wire value{};
+    if (sd_bus_message_read(reply->get(), type, &value) < 0)
         return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
-    return std::string(value);
+    if constexpr (std::is_pointer_v<Wire>)
+        return T(value ? value : "");
+    else
+        return static_cast<T>(value);
+}
+
+Outcome<std::string> BusClient::stringProperty(const char* interface, const char* name) {
+    return basicProperty<std::string, const char*>(interface, name, "s");
 }
 
 Outcome<double> BusClient::doubleProperty(const char* interface, const char* name) {
-    auto reply = getProperty(interface, name, "d");
-    if (!reply)
-        return std::unexpected(reply.error());
-    double value = 0;
-    if (sd_bus_message_read(reply->get(), "d", &value) < 0)
-        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
-    return value;
+    return basicProperty<double>(interface, name, "d");
 }
 
 Outcome<bool> BusClient::boolProperty(const char* interface, const char* name) {
-    auto reply = getProperty(interface, name, "b");
-    if (!reply)
-        return std::unexpected(reply.error());
-    int value = 0;
-    if (sd_bus_message_read(reply->get(), "b", &value) < 0)
-        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
-    return value != 0;
+    return basicProperty<bool, int>(interface, name, "b");
 }
 
 Outcome<uint32_t> BusClient::uint32Property(const char* interface, const char* name) {
-    auto reply = getProperty(interface, name, "u");
-    if (!reply)
-        return std::unexpected(reply.error());
-    uint32_t value = 0;
-    if (sd_bus_message_read(reply->get(), "u", &value) < 0)
-        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
-    return value;
+    return basicProperty<uint32_t>(interface, name, "u");
 }
 
 Outcome<uint64_t> BusClient::uint64Property(const char* interface, const char* name) {
-    auto reply = getProperty(interface, name, "t");
-    if (!reply)
-        return std::unexpected(reply.error());
-    uint64_t value = 0;
-    if (sd_bus_message_read(reply->get(), "t", &value) < 0)
-        return failure(ExitCode::Failed, fmt::format("Failed to parse property {}", name));
-    return value;
+    return basicProperty<uint64_t>(interface, name, "t");
 }
 
 Outcome<std::vector<double>> BusClient::doublesProperty(const char* interface, const char* name) {
@@ -258,6 +244,21 @@ int BusClient::fd() const {
 short BusClient::events() const {
     int events = sd_bus_get_events(bus_);
     return events < 0 ? POLLIN : static_cast<short>(events);
+}
+
+Outcome<nlohmann::json> readProperties(const std::string& bus,
+                                       std::initializer_list<const char*> interfaces) {
+    auto client = BusClient::connect(bus);
+    if (!client)
+        return std::unexpected(client.error());
+    nlohmann::json all = nlohmann::json::object();
+    for (const char* interface : interfaces) {
+        auto properties = (*client)->allProperties(interface);
+        if (!properties)
+            return std::unexpected(properties.error());
+        all[interface] = std::move(*properties);
+    }
+    return all;
 }
 
 } // namespace accel::cli

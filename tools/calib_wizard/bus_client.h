@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -63,12 +64,18 @@ private:
     struct Subscription;
     BusClient(sd_bus* bus, std::string name);
     Outcome<BusMessage> getProperty(const char* interface, const char* name, const char* type);
+    template <typename T, typename Wire = T>
+    Outcome<T> basicProperty(const char* interface, const char* name, const char* type);
     Failure describe(const sd_bus_error& error, int code, const std::string& what) const;
 
     sd_bus* bus_ = nullptr;
     std::string name_;
     std::vector<std::unique_ptr<Subscription>> subscriptions_;
 };
+
+// Connects and reads every property of these interfaces, keyed by interface.
+Outcome<nlohmann::json> readProperties(const std::string& bus,
+                                       std::initializer_list<const char*> interfaces);
 
 // a{sv} <-> JSON, for Start() options and Fit() results.  Arrays of doubles
 // become JSON arrays; strings that hold JSON (Fit()'s "report") stay strings.

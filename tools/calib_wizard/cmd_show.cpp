@@ -23,13 +23,10 @@ std::vector<double> doubles(const nlohmann::json& object, const char* key) {
 } // namespace
 
 Outcome<void> showCommand(const Options& options) {
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto sensor = (*bus)->allProperties(api::kSensorInterface);
-    if (!sensor)
-        return std::unexpected(sensor.error());
-    const nlohmann::json& s = *sensor;
+    auto properties = readProperties(options.bus, {api::kSensorInterface});
+    if (!properties)
+        return std::unexpected(properties.error());
+    const nlohmann::json& s = (*properties)[api::kSensorInterface];
 
     bool calibrated = field<bool>(s, "Calibrated", false);
     auto model = modelFromArrays(doubles(s, "Matrix"), doubles(s, "Offset"));

@@ -54,18 +54,11 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
 } // namespace
 
 Outcome<void> statusCommand(const Options& options) {
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto sensor = (*bus)->allProperties(api::kSensorInterface);
-    if (!sensor)
-        return std::unexpected(sensor.error());
-    auto wizard = (*bus)->allProperties(api::kWizardInterface);
-    if (!wizard)
-        return std::unexpected(wizard.error());
-
-    const nlohmann::json& s = *sensor;
-    const nlohmann::json& w = *wizard;
+    auto properties = readProperties(options.bus, {api::kSensorInterface, api::kWizardInterface});
+    if (!properties)
+        return std::unexpected(properties.error());
+    const nlohmann::json& s = (*properties)[api::kSensorInterface];
+    const nlohmann::json& w = (*properties)[api::kWizardInterface];
     std::string state = field<std::string>(s, "State", "unknown");
     if (options.json)
         printJson({{"sensor", s}, {"wizard", w}});

@@ -68,7 +68,7 @@ std::vector<std::string> renderScreen(const RunSnapshot& s) {
     lines.push_back("");
     if (s.keys)
         lines.push_back("Keys: Enter = capture now   r = start over   q = quit");
-    else
+    else if (s.state != "review")
         lines.push_back("Ctrl-C = quit");
     return lines;
 }

@@ -383,6 +383,8 @@ Outcome<void> RunSession::run() {
             nextRefresh = Clock::now();
         }
     }
+    // The last frame, without the keys that no longer apply.
+    snapshot_.keys = false;
     show();
     // The keyboard mode stays for the save question: one key, no Enter.
     return review();

@@ -32,6 +32,14 @@ int appendVariant(sd_bus_message* m, const nlohmann::json& value) {
     }
 }
 
+template <typename T>
+int readBasic(sd_bus_message* m, const char* type, nlohmann::json& out) {
+    T value{};
+    int r = sd_bus_message_read(m, type, &value);
+    out = value;
+    return r;
+}
+
 Outcome<nlohmann::json> readVariant(sd_bus_message* m) {
     const char* contents = nullptr;
     char type = 0;
@@ -44,25 +52,15 @@ Outcome<nlohmann::json> readVariant(sd_bus_message* m) {
     nlohmann::json value;
     int r = 0;
     if (signature == "d") {
-        double d = 0;
-        r = sd_bus_message_read(m, "d", &d);
-        value = d;
+        r = readBasic<double>(m, "d", value);
     } else if (signature == "u") {
-        uint32_t u = 0;
-        r = sd_bus_message_read(m, "u", &u);
-        value = u;
+        r = readBasic<uint32_t>(m, "u", value);
     } else if (signature == "t") {
-        uint64_t t = 0;
-        r = sd_bus_message_read(m, "t", &t);
-        value = t;
+        r = readBasic<uint64_t>(m, "t", value);
     } else if (signature == "i") {
-        int32_t i = 0;
-        r = sd_bus_message_read(m, "i", &i);
-        value = i;
+        r = readBasic<int32_t>(m, "i", value);
     } else if (signature == "x") {
-        int64_t x = 0;
-        r = sd_bus_message_read(m, "x", &x);
-        value = x;
+        r = readBasic<int64_t>(m, "x", value);
     } else if (signature == "b") {
         int b = 0;
         r = sd_bus_message_read(m, "b", &b);
