@@ -2,6 +2,7 @@
 #include "stream/protocol.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -134,29 +135,27 @@ std::string_view formatName(WireFormat format) {
 }
 
 void appendAccelJson(std::string& out, const Reading& reading, bool raw) {
+    static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
+                                                                  R"(,"z":)"};
+    static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
+                                                                    R"(,"raw_z":)"};
     out += R"({"class":"ACCEL","seq":)";
     appendUnsigned(out, reading.seq);
     out += R"(,"t_ns":)";
     appendInteger(out, reading.timestampNs);
-    out += R"(,"x":)";
-    appendRounded(out, reading.corrected[0]);
-    out += R"(,"y":)";
-    appendRounded(out, reading.corrected[1]);
-    out += R"(,"z":)";
-    appendRounded(out, reading.corrected[2]);
+    for (size_t axis = 0; axis < 3; ++axis) {
+        out += corrected[axis];
+        appendRounded(out, reading.corrected[axis]);
+    }
     if (raw) {
-        out += R"(,"raw_x":)";
-        appendRounded(out, reading.raw[0]);
-        out += R"(,"raw_y":)";
-        appendRounded(out, reading.raw[1]);
-        out += R"(,"raw_z":)";
-        appendRounded(out, reading.raw[2]);
-        out += R"(,"counts":[)";
-        appendInteger(out, reading.counts[0]);
-        out += ',';
-        appendInteger(out, reading.counts[1]);
-        out += ',';
-        appendInteger(out, reading.counts[2]);
+        for (size_t axis = 0; axis < 3; ++axis) {
+            out += uncorrected[axis];
+            appendRounded(out, reading.raw[axis]);
+        }
+        for (size_t axis = 0; axis < 3; ++axis) {
+            out += axis == 0 ? R"(,"counts":[)" : ",";
+            appendInteger(out, reading.counts[axis]);
+        }
         out += ']';
     }
     out += "}\n";

@@ -42,9 +42,15 @@ test('stream-socket', python3,
 # `meson test --benchmark --suite stream` (figures in docs/benchmarks.md).
 stream_bench = executable('stream-bench', 'stream_bench.cpp',
     dependencies: [cli11_dep, fmt_dep])
-foreach b : [['1khz-64-clients', ['--rate', '1000', '--clients', '64', '--batch', '1']],
-             ['1khz-64-clients-batch10', ['--rate', '1000', '--clients', '64', '--batch', '10']],
-             ['50hz-1-client', ['--rate', '50', '--clients', '1', '--batch', '1']]]
+# accelcald publishes once per libiio refill of rate/25 samples (40 at 1 kHz,
+# 2 at 50 Hz); batch 1 is the worst case of one publish() per sample.
+foreach b : [['1khz-64-clients-batch40', ['--rate', '1000', '--clients', '64', '--batch', '40']],
+             ['1khz-64-clients-batch40-fifo', ['--rate', '1000', '--clients', '64', '--batch', '40', '--realtime']],
+             ['1khz-64-clients-batch1', ['--rate', '1000', '--clients', '64', '--batch', '1']],
+             ['1khz-64-clients-batch1-fifo', ['--rate', '1000', '--clients', '64', '--batch', '1', '--realtime']],
+             ['50hz-1-client-batch2', ['--rate', '50', '--clients', '1', '--batch', '2']],
+             ['50hz-1-client-batch1', ['--rate', '50', '--clients', '1', '--batch', '1']],
+             ['50hz-0-clients-batch1', ['--rate', '50', '--clients', '0', '--batch', '1']]]
     benchmark('stream-' + b[0], stream_bench,
         args: ['--harness', stream_harness.full_path(), '--seconds', '20'] + b[1],
         depends: stream_harness, suite: 'stream', timeout: 120)
@@ -59,7 +65,7 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
         depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
 endif
 if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    foreach b : [['1000', '64'], ['50', '1']]
+    foreach b : [['1000', '64'], ['1000', '0'], ['50', '1']]
         benchmark('stream-accelcald-@0@hz-@1@-clients'.format(b[0], b[1]), emulated_mpu6050,
             args: ['--rate', b[0], '--', python3.full_path(), files('bench_daemon.py'),
                    accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20'],

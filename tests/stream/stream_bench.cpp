@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 #include <fcntl.h>
 #include <fmt/core.h>
+#include <sched.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/epoll.h>
@@ -175,9 +176,20 @@ int main(int argc, char** argv) {
     app.add_option("--batch", batch);
     app.add_option("--seconds", seconds);
     app.add_option("--warmup", warmup);
+    bool realtime = false;
+    app.add_flag("--realtime", realtime,
+                 "run harness and clients SCHED_FIFO, above a busy machine's other work");
     CLI11_PARSE(app, argc, argv);
 
     signal(SIGPIPE, SIG_IGN);
+    if (realtime) {
+        // The harness inherits the policy through posix_spawn.
+        const sched_param param{.sched_priority = 10};
+        if (sched_setscheduler(0, SCHED_FIFO, &param) < 0) {
+            fmt::print(stderr, "Failed to set SCHED_FIFO: {}\n", std::strerror(errno));
+            return 1;
+        }
+    }
     char dir[] = "/tmp/accelcal-bench-XXXXXX";
     if (!mkdtemp(dir))
         return 1;
@@ -276,7 +288,8 @@ int main(int argc, char** argv) {
         "{}: {} clients, {} s: server CPU {:.2f} % of one core, RSS {} KiB (anon {}, "
         "start {}, peak {}), {}, {} readings received, {}/{} clients lossless and in order\n",
         external ? fmt::format("{} (pid {})", path, serverPid)
-                 : fmt::format("harness at {} Hz in batches of {}", rate, batch),
+                 : fmt::format("harness at {} Hz in batches of {}{}", rate, batch,
+                               realtime ? ", SCHED_FIFO" : ""),
         clientCount, seconds, cpuPercent, rss, anon, rssStart, hwm, latency, received, lossless,
         clientCount);
     std::filesystem::remove_all(dir);

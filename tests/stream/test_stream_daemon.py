@@ -3,19 +3,18 @@
 under tests/emulator/emulated-mpu6050 --rate 1000) on a private dbus-daemon,
 read by 64 real socket clients."""
 import json
-import struct
 import math
 import os
-import re
-import selectors
 import socket
+import struct
 import subprocess
 import tempfile
 import time
 
 import pytest
 
-ACCEL = re.compile(rb'^\{"class":"ACCEL","seq":(\d+),"t_ns":(-?\d+),')
+from stream_clients import connect_many, read_in_order
+
 # Bounds waits so that a broken daemon fails rather than hangs.
 PATIENCE = 60
 
@@ -66,46 +65,13 @@ def test_hello_describes_the_emulated_sensor(daemon):
 
 
 def test_sixty_four_clients_get_every_reading_in_order(daemon):
-    socks = []
-    for _ in range(64):
-        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        sock.connect(daemon)
-        sock.setblocking(False)
-        socks.append(sock)
-    selector = selectors.DefaultSelector()
-    state = {}
-    for sock in socks:
-        selector.register(sock, selectors.EVENT_READ)
-        state[sock] = {"buffer": b"", "first": None, "next": None, "count": 0}
-    wanted = 3000  # three seconds at 1 kHz
-    pending = set(socks)
-    deadline = time.monotonic() + PATIENCE
-    while pending and time.monotonic() < deadline:
-        for key, _ in selector.select(timeout=1):
-            sock = key.fileobj
-            data = sock.recv(1 << 20)
-            assert data, "accelcald closed a healthy client"
-            s = state[sock]
-            lines = (s["buffer"] + data).split(b"\n")
-            s["buffer"] = lines.pop()
-            for line in lines:
-                if line.startswith(b'{"class":"HELLO"'):
-                    continue
-                match = ACCEL.match(line)
-                assert match, line  # never a DROPPED for a client that keeps up
-                seq = int(match.group(1))
-                if s["next"] is not None:
-                    assert seq == s["next"], "reading missing or out of order"
-                s["next"] = seq + 1
-                s["count"] += 1
-                if s["count"] == 1:
-                    reading = json.loads(line)
-                    magnitude = math.sqrt(reading["x"] ** 2 + reading["y"] ** 2 +
-                                          reading["z"] ** 2)
-                    assert 9.0 < magnitude < 10.6, reading  # uncalibrated, still board
-            if s["count"] >= wanted:
-                pending.discard(sock)
-    assert not pending, f"{len(pending)} clients got fewer than {wanted} readings"
+    def still_board(line):
+        reading = json.loads(line)
+        magnitude = math.sqrt(reading["x"] ** 2 + reading["y"] ** 2 + reading["z"] ** 2)
+        assert 9.0 < magnitude < 10.6, reading  # uncalibrated, at rest
+
+    socks = connect_many(daemon, 64)
+    read_in_order(socks, 3000, on_first=still_board)  # three seconds at 1 kHz
     for sock in socks:
         sock.close()
 

@@ -3,8 +3,6 @@
 on sd-event with synthetic readings) and real clients, including the example
 clients of docs/examples."""
 import os
-import re
-import selectors
 import socket
 import stat
 import struct
@@ -12,7 +10,7 @@ import subprocess
 import threading
 import time
 
-ACCEL_SEQ = re.compile(rb'^\{"class":"ACCEL","seq":(\d+),')
+from stream_clients import connect_many, read_in_order
 
 
 def expected_x(seq):
@@ -21,43 +19,11 @@ def expected_x(seq):
 
 def test_sixty_four_clients_at_1khz_get_every_sample_in_order(harness_factory):
     harness = harness_factory("--rate", "1000", "--count", "3000")
-    socks = []
-    for _ in range(64):
-        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        sock.connect(harness.path)
-        sock.setblocking(False)
-        socks.append(sock)
+    socks = connect_many(harness.path, 64)
     while harness.stats()["clients"] < 64:
         time.sleep(0.01)
     assert harness.command("start") == "ok"
-
-    selector = selectors.DefaultSelector()
-    state = {}
-    for sock in socks:
-        selector.register(sock, selectors.EVENT_READ)
-        state[sock] = {"buffer": b"", "next": 1, "hello": False}
-    pending = set(socks)
-    deadline = time.monotonic() + 60
-    while pending and time.monotonic() < deadline:
-        for key, _ in selector.select(timeout=1):
-            sock = key.fileobj
-            data = sock.recv(1 << 20)
-            assert data, "server closed a healthy client"
-            s = state[sock]
-            lines = (s["buffer"] + data).split(b"\n")
-            s["buffer"] = lines.pop()
-            for line in lines:
-                if not s["hello"]:
-                    assert line.startswith(b'{"class":"HELLO","proto":1,')
-                    s["hello"] = True
-                    continue
-                match = ACCEL_SEQ.match(line)
-                assert match, line  # no DROPPED, nothing else
-                assert int(match.group(1)) == s["next"]
-                s["next"] += 1
-            if s["next"] > 3000:
-                pending.discard(sock)
-    assert not pending, f"{len(pending)} clients did not get all 3000 readings"
+    read_in_order(socks, 3000, first_seq=1)
     stats = harness.stats()
     assert stats["dropped"] == 0 and stats["clients"] == 64
     for sock in socks:
