@@ -133,6 +133,33 @@ def test_nine_pose_calibration_recovers_the_true_sensor(client, emu, truth, daem
     assert list(corrected) != list(raw)
 
 
+def test_twelve_poses_captured_automatically_report_leave_one_out(client, emu, truth):
+    """auto: the person only moves the board; each pose is captured once it
+    rests where the wizard asked.  Twelve poses leave room for an honest
+    accuracy estimate: leave-one-out."""
+    # Two seconds per pose: auto capture keeps the second of stillness that
+    # triggered it, so Progress starts half way and is seen moving.
+    client.start(poses=dbus.UInt32(12), seconds=dbus.Double(2.0),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(True))
+    assert client.wizard_property("PoseCount") == 12
+    for pose in range(1, 13):
+        wait_until(lambda: client.wizard_property("Pose") == pose, "pose %d to be asked" % pose)
+        # Carried from the last pose to this one, as a hand does.
+        emu.shake(2.0)
+        time.sleep(1.0)
+        hold(emu, [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]])
+        wait_until(lambda: [pose] in client.signals_named("PoseCaptured"),
+                   "pose %d to be captured by itself" % pose)
+    wait_until(lambda: client.wizard_property("State") == "review", "review")
+    assert any(0 < args[0] < 1 for args in client.signals_named("Progress"))
+    result = client.wizard.Fit()
+    assert float(result["loo_rms"]) < TOLERANCE
+    assert float(result["loo_max"]) >= float(result["loo_rms"])
+    ok, _ = wait_until(lambda: client.signals_named("Finished"), "Finished")[-1]
+    assert ok is True
+    client.wizard.Cancel()
+
+
 def test_a_moving_wrong_or_repeated_pose_is_rejected_with_its_reason(client, emu, truth):
     client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
                  g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
