@@ -38,10 +38,10 @@ def setup():
     shutil.rmtree(directory, ignore_errors=True)
 
 
-def play(bus, *args, fidget=0):
+def play(bus, *args, fidget=0, answer=None):
     cmd = [sys.executable, PLAYER, "--fidget", str(fidget), "--", harness.WIZARD, "--bus",
            bus.address, "run", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=400)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=400, input=answer)
 
 
 def check_close_to_truth(report, truth):
@@ -151,6 +151,25 @@ def test_a_pose_moved_during_capture_is_rejected_and_retried(setup):
     rejected_at = result.stdout.index("Pose 2 rejected:")
     assert "Pose 2 captured." in result.stdout[rejected_at:]
     assert "Saved" in result.stdout
+
+
+def test_twelve_poses_estimate_accuracy_and_a_discarded_result_changes_nothing(setup):
+    bus, daemon, truth, _ = setup
+    before = json.loads(wizard(bus, "show", "--json").stdout)
+    # Not --yes and not a terminal: the save question is answered on stdin.
+    result = play(bus, "--poses", "12", "--seconds", "1", "--g", repr(truth["gravity"]),
+                  answer="n\n")
+    assert result.returncode == 7, result.stdout + result.stderr + daemon.read_log()
+    assert "Pose 12 of 12" in result.stdout
+    assert "Calibration from 12 poses" in result.stdout
+    loo = [l for l in result.stdout.splitlines() if "leave-one-out over 12 poses" in l]
+    assert len(loo) == 1 and "mg RMS" in loo[0] and "mg max" in loo[0]
+    assert "cannot estimate" not in result.stdout
+    assert "Against the calibration in use" in result.stdout
+    assert "Save this calibration?" in result.stdout
+    assert "Discarded: the calibration in use is unchanged." in result.stdout
+    assert json.loads(wizard(bus, "show", "--json").stdout) == before
+    assert json.loads(wizard(bus, "status", "--json").stdout)["wizard"]["State"] == "idle"
 
 
 def test_reset_returns_to_raw_readings(setup):
