@@ -65,7 +65,7 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
 }
 
 void ClientSession::infoChanged(const StreamInfo& before, const StreamInfo& now) {
-    if (before.device != now.device || before.rateHz != now.rateHz) {
+    if (before.device != now.device || before.rateHz != now.rateHz || before.state != now.state) {
         view_.decimation = decimationFor(now.rateHz, requestedHz_);
         skip_ = 0;
         queueControl(deviceJson(now));

@@ -33,7 +33,8 @@ public:
     void receive(std::string_view bytes, const StreamInfo& info);
     // Queues this client's share of a batch, dropping what does not fit.
     void offer(EncodedBatch& batch);
-    // Announces a change of calibration (CALIBRATION) or device/rate (DEVICE).
+    // Announces a change of calibration (CALIBRATION) or device, rate or
+    // state (DEVICE).
     void infoChanged(const StreamInfo& before, const StreamInfo& now);
 
     std::string_view pending() const { return output_.pending(); }

@@ -187,6 +187,8 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     json["units"] = kUnits;
     json["calibrated"] = info.calibrated;
     json["calibration_id"] = nullable(info.calibrationId);
+    if (!info.state.empty())
+        json["state"] = info.state;
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["decimation"] = view.decimation;
@@ -210,6 +212,8 @@ std::string deviceJson(const StreamInfo& info) {
     json["class"] = "DEVICE";
     json["device"] = info.device;
     json["rate_hz"] = number(info.rateHz);
+    if (!info.state.empty())
+        json["state"] = info.state;
     return dump(json);
 }
 

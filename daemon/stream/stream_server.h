@@ -49,6 +49,10 @@ struct StreamInfo {
     double rateHz = 0;
     bool calibrated = false;
     std::string calibrationId; // empty when not calibrated
+    // The sensor's state as on D-Bus ("streaming", "no-device", "error"), so
+    // that a client can tell an unplugged sensor from a stalled stream;
+    // empty: not announced.
+    std::string state;
 };
 
 struct Reading {

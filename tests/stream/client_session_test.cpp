@@ -142,6 +142,22 @@ TEST(ClientSession, AnnouncesCalibrationAndRateChanges) {
     EXPECT_EQ(session.view().decimation, 2u);
 }
 
+TEST(ClientSession, AnnouncesTheSensorGoingAwayAndComingBack) {
+    StreamInfo streaming = kInfo;
+    streaming.state = "streaming";
+    ClientSession session({}, streaming);
+    EXPECT_EQ(drain(session)[0]["state"], "streaming");
+    StreamInfo gone = streaming;
+    gone.state = "no-device";
+    session.infoChanged(streaming, gone);
+    session.infoChanged(gone, streaming);
+    const auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 2u);
+    EXPECT_EQ(lines[0]["class"], "DEVICE");
+    EXPECT_EQ(lines[0]["state"], "no-device");
+    EXPECT_EQ(lines[1]["state"], "streaming");
+}
+
 TEST(ClientSession, SwitchesToBinaryAfterTheWatchReply) {
     ClientSession session({}, kInfo);
     drain(session);

@@ -20,8 +20,10 @@ class Harness:
             cmd = ["systemd-socket-activate", "-l", self.path, exe, *args]
         else:
             cmd = [exe, "--socket", self.path, *args]
-        self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                     text=True, bufsize=1)
+        self.log_path = tmp_path / f"harness-{len(os.listdir(tmp_path))}.log"
+        with open(self.log_path, "wb") as log:
+            self.proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                         stderr=log, text=True, bufsize=1)
         self.activate = activate
         if not activate:
             self.ready = self.proc.stdout.readline().strip()
@@ -48,6 +50,9 @@ class Harness:
                 if line.startswith("VmRSS:"):
                     return int(line.split()[1])
         raise AssertionError("no VmRSS")
+
+    def log(self):
+        return self.log_path.read_text(errors="replace")
 
     def close(self):
         if self.proc.poll() is None:
@@ -106,6 +111,9 @@ class Client:
 
     def send(self, text):
         self.sock.sendall(text.encode() if isinstance(text, str) else text)
+
+    def log(self):
+        return self.log_path.read_text(errors="replace")
 
     def close(self):
         self.sock.close()

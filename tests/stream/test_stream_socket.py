@@ -161,6 +161,14 @@ def test_socket_is_0660_and_in_its_group(harness_factory):
     assert st.st_gid == 1
 
 
+def test_peer_credentials_are_logged_at_debug(harness_factory, connect):
+    harness = harness_factory("--log-level", "debug")
+    client = connect(harness.path)
+    client.json()
+    harness.stats()  # a round trip: the accept has been logged
+    assert f"pid {os.getpid()} uid {os.getuid()} gid {os.getgid()}" in harness.log()
+
+
 def test_socket_activation(harness_factory, connect, tmp_path):
     harness = harness_factory(activate=True)
     deadline = time.monotonic() + 10
