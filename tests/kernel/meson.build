@@ -1,6 +1,7 @@
 # The real, unmodified inv_mpu6050 driver on Debian's stock kernel under QEMU,
 # with the project's emulated MPU6050 i2c chip module (docs/kernel-rig.md).
-# Suite 'kernel'.  Each test boots the guest once (about 15 s under TCG).
+# Suite 'kernel'.  Each test boots the guest once; boot and Python start-up take
+# 7-25 s of it under TCG, depending on the host load (docs/kernel-rig.md).
 kernel_rig = get_option('kernel-rig')
 if kernel_rig.disabled()
     subdir_done()
