@@ -196,6 +196,10 @@ Result<void> validateCalibration(const CalibrationRecord& record,
         return fail(-EINVAL, fmt::format("calibration was made at scale {} but the device now "
                                          "reports {}: recalibrate at this full-scale range",
                                          formatDouble(record.scale), formatDouble(*deviceScale)));
+    // Years 0-9999 only: what ISO 8601 in four digits can say and read back.
+    if (parseTimestampUs(formatTimestampUs(record.createdAtUs)) != record.createdAtUs)
+        return fail(-EINVAL,
+                    fmt::format("creation time {} us is out of range", record.createdAtUs));
     for (const std::string* text : {&record.device, &record.method, &record.id})
         if (!storable(*text))
             return fail(-EINVAL, fmt::format("'{}' contains characters a calibration file cannot "

@@ -265,6 +265,9 @@ TEST(CalibrationStore, ValidationChecksMatrixNumbersAndScale) {
     r = sampleRecord();
     r.metrics["with space"] = 1;
     EXPECT_FALSE(validateCalibration(r));
+    r = sampleRecord();
+    r.createdAtUs = std::numeric_limits<int64_t>::min();
+    EXPECT_FALSE(validateCalibration(r));
 }
 
 TEST(CalibrationStore, SaveAndLoadRoundTrip) {
