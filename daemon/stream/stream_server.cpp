@@ -47,6 +47,7 @@ struct StreamClient {
     bool idle = true;                  // nothing queued after the last flush
     uint64_t progressUs = 0;           // last time output moved (or started waiting)
     const char* closeReason = nullptr; // set: to be removed
+    bool cutOff = false;               // the server's decision, not the client's
 
     StreamClient(const stream::SessionLimits& limits, const StreamInfo& info)
         : session(limits, info) {}
@@ -61,6 +62,7 @@ public:
     void setInfo(const StreamInfo& info);
     void publish(std::span<const Reading> readings);
 
+    const StreamInfo& info() const { return info_; }
     size_t clientCount() const { return clients_.size(); }
     const StreamStats& stats() const { return stats_; }
     const std::string& path() const { return path_; }
@@ -77,6 +79,7 @@ private:
     void flush(StreamClient& client);
     void setEvents(StreamClient& client, uint32_t events);
     void sweep();
+    void cutOff(StreamClient& client, const char* reason);
     void reap();
     uint64_t now() const;
 
@@ -93,6 +96,7 @@ private:
     stream::EncodedBatch batch_;
     StreamStats stats_;
     uint64_t nextClientId_ = 1;
+    uint64_t refusedInARow_ = 0;
     std::array<char, kReadChunk> readBuffer_{};
 };
 
@@ -187,6 +191,7 @@ void StreamServer::Private::acceptClients() {
             log::debug("Readings client {} connected: pid {} uid {} gid {}", client->id, cred.pid,
                        cred.uid, cred.gid);
         ++stats_.accepted;
+        refusedInARow_ = 0;
         StreamClient& ref = *client;
         clients_.push_back(std::move(client));
         flush(ref); // HELLO
@@ -197,7 +202,9 @@ void StreamServer::Private::acceptClients() {
 
 void StreamServer::Private::refuse(UniqueFd fd) {
     ++stats_.refused;
-    log::notice("Refusing a readings client: {} clients connected", clients_.size());
+    // Once per burst: a client retrying in a loop must not flood the journal.
+    if (refusedInARow_++ == 0)
+        log::notice("Refusing readings clients: the limit of {} is reached", options_.maxClients);
     std::string line;
     stream::appendControl(
         line, stream::WireFormat::Json,
@@ -240,8 +247,7 @@ void StreamServer::Private::readInput(StreamClient& client) {
         if (n > 0) {
             client.session.receive(std::string_view(readBuffer_.data(), size_t(n)), info_);
             if (client.session.overflowed()) {
-                client.closeReason = "its replies overflowed (it does not read)";
-                ++stats_.cutOff;
+                cutOff(client, "its replies overflowed (it does not read)");
                 return;
             }
             continue;
@@ -318,8 +324,7 @@ void StreamServer::Private::sweep() {
         if (client->idle || client->closeReason)
             continue;
         if (current - client->progressUs >= options_.stallTimeoutUs) {
-            client->closeReason = "stalled (it stopped reading)";
-            ++stats_.cutOff;
+            cutOff(*client, "stalled (it stopped reading)");
         }
     }
     reap();
@@ -329,6 +334,12 @@ void StreamServer::Private::sweep() {
     }
 }
 
+void StreamServer::Private::cutOff(StreamClient& client, const char* reason) {
+    client.closeReason = reason;
+    client.cutOff = true;
+    ++stats_.cutOff;
+}
+
 void StreamServer::Private::reap() {
     auto dead = std::stable_partition(clients_.begin(), clients_.end(),
                                       [](const auto& client) { return !client->closeReason; });
@@ -336,8 +347,7 @@ void StreamServer::Private::reap() {
         StreamClient& client = **it;
         log::debug("Readings client {} closed: {}; {} readings dropped", client.id,
                    client.closeReason, client.session.droppedTotal());
-        if (std::strncmp(client.closeReason, "stalled", 7) == 0 ||
-            std::strncmp(client.closeReason, "its replies", 11) == 0)
+        if (client.cutOff)
             log::notice("Disconnected readings client {}: {}", client.id, client.closeReason);
         sd_event_source_disable_unref(client.source);
     }
@@ -386,6 +396,30 @@ Result<std::unique_ptr<StreamServer>> StreamServer::create(sd_event* event,
 
 void StreamServer::setInfo(const StreamInfo& info) {
     d_->setInfo(info);
+}
+
+void StreamServer::setCalibration(bool calibrated, const std::string& calibrationId) {
+    StreamInfo info = d_->info();
+    info.calibrated = calibrated;
+    info.calibrationId = calibrationId;
+    d_->setInfo(info);
+}
+
+void StreamServer::setDevice(const std::string& device, double rateHz) {
+    StreamInfo info = d_->info();
+    info.device = device;
+    info.rateHz = rateHz;
+    d_->setInfo(info);
+}
+
+void StreamServer::setState(const std::string& state) {
+    StreamInfo info = d_->info();
+    info.state = state;
+    d_->setInfo(info);
+}
+
+const StreamInfo& StreamServer::info() const {
+    return d_->info();
 }
 
 void StreamServer::publish(std::span<const Reading> readings) {

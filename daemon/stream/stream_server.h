@@ -83,6 +83,13 @@ public:
     // Updates what new clients' HELLO says; when the calibration state or id
     // changes, connected clients get a CALIBRATION line.
     void setInfo(const StreamInfo& info);
+    // The same for one part of it, keeping the rest: callers that learn the
+    // calibration and the device state in different places cannot make each
+    // other's part flap.
+    void setCalibration(bool calibrated, const std::string& calibrationId);
+    void setDevice(const std::string& device, double rateHz);
+    void setState(const std::string& state);
+    const StreamInfo& info() const;
 
     // Fans readings out to every watching client; never blocks.
     void publish(std::span<const Reading> readings);

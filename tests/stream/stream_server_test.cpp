@@ -246,6 +246,29 @@ TEST(StreamServer, AnnouncesCalibrationChanges) {
     EXPECT_EQ((*change)["calibration_id"], "cal-2");
 }
 
+TEST(StreamServer, PartialSettersChangeOnlyTheirPart) {
+    Fixture f;
+    auto client = f.connect();
+    f.waitForClients(1);
+    f.server->setState("streaming");
+    f.server->setCalibration(false, "");
+    f.server->setState("streaming"); // unchanged: no line
+    f.server->setDevice("mpu6500", 500);
+    ASSERT_TRUE(f.loop.runUntil([&] {
+        client->poll();
+        return client->buffer().find("mpu6500") != std::string::npos;
+    }));
+    std::vector<std::string> classes;
+    while (auto line = client->nextJson())
+        classes.push_back((*line)["class"]);
+    EXPECT_EQ(classes, (std::vector<std::string>{"HELLO", "DEVICE", "CALIBRATION", "DEVICE"}));
+    const StreamInfo info = f.server->info();
+    EXPECT_EQ(info.device, "mpu6500");
+    EXPECT_EQ(info.rateHz, 500);
+    EXPECT_FALSE(info.calibrated);
+    EXPECT_EQ(info.state, "streaming");
+}
+
 TEST(StreamServer, AHalfClosedClientStillReceives) {
     Fixture f;
     auto client = f.connect();
