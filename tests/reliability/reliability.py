@@ -1,0 +1,92 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Helpers of the reliability tests.  The private bus, accelcald and the
+D-Bus client come from the bus tests (tests/bus/accelcal_bus.py), imported,
+not copied; what is here is only what those lack: the daemon's own store
+validator as a command, fast calibration sessions to Save, and the resource
+figures of a process."""
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.environ.get("ACCELCAL_BUS_TESTS_DIR",
+                                  os.path.join(os.path.dirname(__file__), "..", "bus")))
+
+import dbus  # noqa: E402
+
+from accelcal_bus import (ERROR, PATIENCE, Accelcald, Client, EmuClient,  # noqa: E402,F401
+                          PrivateBus, wait_until)
+
+# Samples of the previous orientation still in the pipeline (one libiio
+# refill of rate/25 samples plus the emulator's watermark) must not reach a
+# capture: at 200 Hz that is well under this.
+SETTLE = 0.15
+
+
+def store_check(path, scale=None):
+    """The file as accelcald's parser and validator see it: a dict (id, S
+    row-major, O, scale, ...) or raises AssertionError with the reason."""
+    args = [os.environ["ACCELCAL_STORE_CHECK"], path] + ([repr(scale)] if scale else [])
+    out = subprocess.run(args, capture_output=True, text=True, timeout=PATIENCE)
+    assert out.returncode == 0, "store refused: %s" % out.stderr.strip()
+    return json.loads(out.stdout)
+
+
+def store_valid(path, scale=None):
+    out = subprocess.run([os.environ["ACCELCAL_STORE_CHECK"], path] +
+                         ([repr(scale)] if scale else []),
+                         capture_output=True, text=True, timeout=PATIENCE)
+    return out.returncode == 0
+
+
+def calibrate(client, emu, gravity, seconds=1.0, poses=9):
+    """Runs a wizard session to review with manual captures (the test holds
+    the board in each pose asked for); returns Fit()'s S and O.  A pose the
+    wizard rejects (samples of the previous pose still arriving) is held
+    again, a bounded number of times."""
+    client.start(poses=dbus.UInt32(poses), seconds=dbus.Double(seconds),
+                 g=dbus.Double(gravity), auto=dbus.Boolean(False))
+    for pose in range(1, poses + 1):
+        direction = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]]
+        for attempt in range(5):
+            emu.still()
+            emu.orient(*direction)
+            time.sleep(SETTLE * (attempt + 1))
+            captured = len(client.signals_named("PoseCaptured"))
+            rejected = len(client.signals_named("PoseRejected"))
+            client.wizard.Capture(dbus.UInt32(pose))
+            wait_until(lambda: len(client.signals_named("PoseCaptured")) > captured or
+                       len(client.signals_named("PoseRejected")) > rejected,
+                       "pose %d to be captured or rejected" % pose)
+            if len(client.signals_named("PoseCaptured")) > captured:
+                break
+        else:
+            raise AssertionError("pose %d rejected 5 times: %s" %
+                                 (pose, client.signals_named("PoseRejected")[-1]))
+    assert client.wizard_property("State") == "review"
+    result = client.wizard.Fit()
+    return [float(v) for v in result["S"]], [float(v) for v in result["O"]]
+
+
+def process_figures(pid):
+    """Open fds and resident memory (kB) of a process, from /proc."""
+    fds = len(os.listdir("/proc/%d/fd" % pid))
+    rss = None
+    with open("/proc/%d/status" % pid) as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                rss = int(line.split()[1])
+    return fds, rss
+
+
+def fd_targets(pid):
+    """What the fds point at (for a readable message when they grow)."""
+    out = []
+    for fd in sorted(os.listdir("/proc/%d/fd" % pid), key=int):
+        try:
+            out.append(os.readlink("/proc/%d/fd/%s" % (pid, fd)))
+        except OSError:
+            pass
+    return out

@@ -1,0 +1,201 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""accelcald on a bus configured like the system bus, whose only hole for
+accelcal is the project's own policy (conf/io.accelcal.Calibrator1.conf,
+included as system.d/*.conf are): what an unprivileged uid can and cannot
+do, and who may connect to the readings socket.
+
+Unlike tests/bus (an open bus, where the daemon alone refuses), here the
+bus policy is part of what is tested: a policy that let 'nobody' own the
+name, or that closed reading, fails these tests."""
+
+import grp
+import json
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+
+import pytest
+
+from reliability import ERROR, PATIENCE, Accelcald, Client, wait_until
+from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+GROUP = "accelcal"
+
+
+class SystemLikeBus:
+    """dbus-daemon with system-like-bus.conf.in, the policy file included."""
+
+    def __init__(self, directory):
+        self.directory = directory
+        self.path = os.path.join(directory, "system_bus_socket")
+        self.address = "unix:path=" + self.path
+        self.config = os.path.join(directory, "system-like-bus.conf")
+
+    def __enter__(self):
+        with open(os.path.join(HERE, "system-like-bus.conf.in")) as f:
+            text = f.read().replace("@POLICY@", os.environ["ACCELCAL_DBUS_POLICY"])
+        with open(self.config, "w") as f:
+            f.write(text)
+        self.process = subprocess.Popen(
+            ["dbus-daemon", "--nofork", "--nosyslog", "--config-file=" + self.config,
+             "--address=" + self.address, "--print-address=1"],
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        if not self.process.stdout.readline():
+            raise RuntimeError("dbus-daemon did not start: " + self.process.stderr.read().decode())
+        return self
+
+    def __exit__(self, *exc):
+        self.process.terminate()
+        self.process.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def group():
+    """The group the readings socket belongs to: the system's, or one made
+    for the test and removed after it."""
+    try:
+        yield grp.getgrnam(GROUP).gr_gid
+        return
+    except KeyError:
+        pass
+    subprocess.run(["groupadd", "--system", GROUP], check=True)
+    try:
+        yield grp.getgrnam(GROUP).gr_gid
+    finally:
+        subprocess.run(["groupdel", GROUP], check=True)
+
+
+@pytest.fixture(scope="module")
+def system(group):
+    with tempfile.TemporaryDirectory(prefix="accelcal-security.") as d:
+        os.chmod(d, 0o755)
+        with SystemLikeBus(d) as bus:
+            daemon = Accelcald(bus, os.path.join(d, "daemon"))
+            os.makedirs(daemon.directory, exist_ok=True)
+            os.chmod(daemon.directory, 0o755)
+            with daemon:
+                yield bus, daemon
+
+
+def as_nobody(bus, *steps):
+    return call_as(NOBODY, bus.address, [list(s) for s in steps])[1:]
+
+
+def test_nobody_can_read_properties_and_readings(system):
+    bus, daemon = system
+    results = as_nobody(bus, ["get", SENSOR, "State"], ["get", SENSOR, "Matrix"],
+                        ["get", WIZARD, "State"],
+                        [SENSOR, "GetReading", "", []],
+                        ["org.freedesktop.DBus.Properties", "GetAll", "s", [SENSOR]])
+    for r in results:
+        assert "error" not in r, r
+    assert results[0]["value"] == "streaming"
+    assert len(results[1]["value"]) == 9
+    assert results[2]["value"] == "idle"
+
+
+@pytest.mark.parametrize("interface,method,signature,args", [
+    (WIZARD, "Start", "a{sv}", [{}]),
+    (WIZARD, "Save", "", []),
+    (SENSOR, "Reset", "", []),
+])
+def test_nobody_cannot_start_save_or_reset(system, interface, method, signature, args):
+    bus, daemon = system
+    result = as_nobody(bus, [interface, method, signature, args])[0]
+    # The policy lets the call through (reading must stay open) and the
+    # daemon refuses it; a bus refusal (AccessDenied) would be as safe.
+    assert result.get("error") in (ERROR + "NotAuthorized",
+                                   "org.freedesktop.DBus.Error.AccessDenied"), result
+    c = Client(bus.address)
+    try:
+        assert c.wizard_property("State") == "idle"
+        assert c.wizard_property("Owner") == ""
+    finally:
+        c.close()
+    assert daemon.alive()
+
+
+def test_nobody_cannot_set_properties(system):
+    bus, daemon = system
+    result = as_nobody(bus, ["org.freedesktop.DBus.Properties", "Set", "ssv",
+                             [SENSOR, "SampleRate", 10.0]])[0]
+    assert result.get("error") == "org.freedesktop.DBus.Error.AccessDenied", result
+
+
+def test_root_may_change_the_calibration(system):
+    """The same bus does let root through: the refusals above are about
+    the caller, not a bus that refuses everything."""
+    bus, daemon = system
+    c = Client(bus.address)
+    try:
+        c.start()
+        assert c.wizard_property("Owner") == c.unique_name()
+        c.wizard.Cancel()
+    finally:
+        c.close()
+
+
+OWN_NAME = r"""
+import sys, dbus
+c = dbus.bus.BusConnection(sys.argv[1])
+try:
+    print(int(c.request_name(sys.argv[2], dbus.bus.NAME_FLAG_DO_NOT_QUEUE)))
+except dbus.DBusException as e:
+    print(e.get_dbus_name())
+"""
+
+
+@pytest.mark.parametrize("name", [BUS_NAME, "io.accelcal.Calibrator1.Impostor"])
+def test_nobody_cannot_own_the_bus_name(system, name):
+    bus, daemon = system
+    out = subprocess.run(["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY,
+                          "--clear-groups", sys.executable, "-c", OWN_NAME, bus.address, name],
+                         capture_output=True, text=True, timeout=PATIENCE)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "org.freedesktop.DBus.Error.AccessDenied", out.stdout
+    # The daemon still owns its name.
+    c = Client(bus.address)
+    try:
+        assert c.connection.get_name_owner(BUS_NAME) != ""
+        assert c.sensor_property("State") == "streaming"
+    finally:
+        c.close()
+
+
+CONNECT = r"""
+import json, socket, sys
+s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+s.settimeout(30)
+try:
+    s.connect(sys.argv[1])
+except OSError as e:
+    print("refused errno=%d" % e.errno)
+    sys.exit(0)
+print(json.loads(s.makefile().readline())["class"])
+"""
+
+
+def connect_as(path, uid, groups):
+    args = ["setpriv", "--reuid=%d" % uid, "--regid=%d" % uid]
+    args += ["--groups=" + ",".join(str(g) for g in groups)] if groups else ["--clear-groups"]
+    out = subprocess.run(args + [sys.executable, "-c", CONNECT, path],
+                         capture_output=True, text=True, timeout=PATIENCE)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
+def test_readings_socket_is_0660_group_accelcal(system, group):
+    bus, daemon = system
+    st = os.stat(daemon.socket)
+    assert st.st_mode & 0o777 == 0o660, oct(st.st_mode)
+    assert st.st_gid == group
+
+
+def test_only_members_of_group_accelcal_may_connect_to_the_readings_socket(system, group):
+    bus, daemon = system
+    import errno
+    assert connect_as(daemon.socket, NOBODY, []) == "refused errno=%d" % errno.EACCES
+    assert connect_as(daemon.socket, NOBODY, [group]) == "HELLO"
