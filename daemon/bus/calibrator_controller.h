@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -45,12 +46,18 @@ public:
     // The newest sample, corrected and raw; nullopt while there is no device.
     virtual std::optional<Reading> latestReading() const = 0;
 
-    // Stores `record` atomically and applies it at once.  On failure the
-    // previous calibration stays stored and active.
-    virtual Result<void> commitCalibration(const CalibrationRecord& record) = 0;
+    // Runs on the event loop once a change is stored (or failed).
+    using Completion = std::function<void(Result<void>)>;
+
+    /*
+     * Stores `record` atomically and applies it at once.  The write (with
+     * its fsyncs) runs off the event loop; `done` runs on the loop after it.
+     * On failure the previous calibration stays stored and active.
+     */
+    virtual void commitCalibration(const CalibrationRecord& record, Completion done) = 0;
 
     // Back to the identity (uncalibrated): the stored file is removed.
-    virtual Result<void> resetCalibration() = 0;
+    virtual void resetCalibration(Completion done) = 0;
 };
 
 } // namespace accel

@@ -44,4 +44,10 @@ using SdBusCredsPtr = std::unique_ptr<sd_bus_creds, SdBusCredsDeleter>;
 using SdEventPtr = std::unique_ptr<sd_event, SdEventDeleter>;
 using SdEventSourcePtr = std::unique_ptr<sd_event_source, SdEventSourceDeleter>;
 
+// A method call kept for a deferred reply, in a copyable handle (for
+// std::function completions).
+inline std::shared_ptr<sd_bus_message> holdMessage(sd_bus_message* message) {
+    return std::shared_ptr<sd_bus_message>(sd_bus_message_ref(message), SdBusMessageDeleter{});
+}
+
 } // namespace accel

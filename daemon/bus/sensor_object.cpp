@@ -154,11 +154,16 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error* error) {
 }
 
 int SensorObject::reset(sd_bus_message* call, sd_bus_error* error) {
-    return authorizer_.authorize(call, error, [this](sd_bus_message* m, sd_bus_error* e) {
-        Result<void> done = controller_.resetCalibration();
-        if (!done)
-            return setBusError(e, api::kErrorStoreFailed, done.error().message);
-        return sd_bus_reply_method_return(m, "");
+    return authorizer_.authorize(call, error, [this](sd_bus_message* m, sd_bus_error*) {
+        // The reply follows the store's removal, which runs off the loop.
+        controller_.resetCalibration([held = holdMessage(m)](Result<void> done) {
+            if (!done)
+                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
+                                           done.error().message.c_str());
+            else
+                sd_bus_reply_method_return(held.get(), "");
+        });
+        return 1;
     });
 }
 

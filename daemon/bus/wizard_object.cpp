@@ -434,21 +434,33 @@ int WizardObject::saveAuthorized(sd_bus_message* call, sd_bus_error* error) {
     if (report->sixPositionRms)
         record.metrics["six_position_rms"] = *report->sixPositionRms;
 
-    Result<void> committed = controller_.commitCalibration(record);
-    if (!committed)
-        return setBusError(error, api::kErrorStoreFailed, committed.error().message);
-
-    log::notice("Calibration {} saved by {}", record.id, owner_);
-    (void)wizard_.finish();
-    releaseOwnership();
-    syncProperties();
-    return sd_bus_reply_method_return(call, "");
+    if (saving_)
+        return setBusError(error, api::kErrorBusy, "Failed to save: a save is in progress");
+    saving_ = true;
+    // The write runs off the loop; the reply follows it.
+    controller_.commitCalibration(
+        record, [this, held = holdMessage(call), id = record.id](Result<void> committed) {
+            saving_ = false;
+            if (!committed) {
+                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
+                                           committed.error().message.c_str());
+                return;
+            }
+            log::notice("Calibration {} saved by {}", id, owner_);
+            (void)wizard_.finish();
+            releaseOwnership();
+            syncProperties();
+            sd_bus_reply_method_return(held.get(), "");
+        });
+    return 1;
 }
 
 int WizardObject::cancel(sd_bus_message* call, sd_bus_error* error) {
     int r = checkOwner(call, error);
     if (r < 0)
         return r;
+    if (saving_)
+        return setBusError(error, api::kErrorBusy, "Failed to cancel: the result is being saved");
     log::info("Calibration cancelled by {}", owner_);
     wizard_.cancel();
     releaseOwnership();

@@ -97,6 +97,7 @@ private:
     SdBusTrackPtr track_;
     std::string owner_;
     double signalledProgress_ = 0; // the last Progress signal's fraction
+    bool saving_ = false;          // a Save's write is in progress
 
     // What the last PropertiesChanged said, to emit only real changes.
     struct Shown {

@@ -22,16 +22,6 @@ std::string directoryOf(const std::string& path) {
     return slash == 0 ? "/" : path.substr(0, slash);
 }
 
-// Removes the store durably; a store that is already gone is fine.
-Result<void> removeStore(const std::string& path) {
-    if (::unlink(path.c_str()) < 0 && errno != ENOENT)
-        return fail(-errno, fmt::format("Failed to remove {}: {}", path, strerror(errno)));
-    UniqueFd dir(::open(directoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
-    if (dir && ::fsync(dir.get()) < 0)
-        log::warning("Failed to sync the directory of {}: {}, ignoring", path, strerror(errno));
-    return {};
-}
-
 } // namespace
 
 CalibrationState::CalibrationState(std::string path) : path_(std::move(path)) {
@@ -80,24 +70,41 @@ void CalibrationState::reevaluate() {
     model_ = active_ ? active_->model : CalibrationModel{};
 }
 
-Result<void> CalibrationState::commit(const CalibrationRecord& record) {
+Result<void> CalibrationState::check(const CalibrationRecord& record) const {
     if (Result<void> valid = validateCalibration(record, deviceScale_); !valid)
         return fail(valid.error(), "Failed to save the calibration");
-    if (Result<void> saved = saveCalibration(path_, record); !saved)
-        return fail(saved.error(), fmt::format("Failed to save the calibration to {}", path_));
-    stored_ = record;
-    loadError_.clear();
-    reevaluate();
     return {};
 }
 
-Result<void> CalibrationState::reset() {
-    if (Result<void> removed = removeStore(path_); !removed)
-        return fail(removed.error(), "Failed to reset the calibration");
+Result<void> CalibrationState::writeStore(const std::string& path,
+                                          const CalibrationRecord& record) {
+    if (Result<void> saved = saveCalibration(path, record); !saved)
+        return fail(saved.error(), fmt::format("Failed to save the calibration to {}", path));
+    return {};
+}
+
+Result<void> CalibrationState::removeStore(const std::string& path) {
+    // Durably: the directory is synced, so the removal survives a crash.
+    // A store that is already gone is fine.
+    if (::unlink(path.c_str()) < 0 && errno != ENOENT)
+        return fail(-errno, fmt::format("Failed to reset the calibration: removing {}: {}", path,
+                                        strerror(errno)));
+    UniqueFd dir(::open(directoryOf(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (dir && ::fsync(dir.get()) < 0)
+        log::warning("Failed to sync the directory of {}: {}, ignoring", path, strerror(errno));
+    return {};
+}
+
+void CalibrationState::adopt(const CalibrationRecord& record) {
+    stored_ = record;
+    loadError_.clear();
+    reevaluate();
+}
+
+void CalibrationState::adoptIdentity() {
     stored_.reset();
     loadError_.clear();
     reevaluate();
-    return {};
 }
 
 CalibrationStatus CalibrationState::status(double localGravity) const {

@@ -30,8 +30,17 @@ public:
     // The device's scale, once known: decides whether the store applies.
     void setDeviceScale(std::optional<double> scale);
 
-    Result<void> commit(const CalibrationRecord& record);
-    Result<void> reset();
+    /*
+     * A change in two steps, so that the write can run off the event loop:
+     * check() (on the loop) validates against the device, then the caller
+     * runs writeStore()/removeStore() (anywhere: they touch only the file),
+     * then adopt()/adoptIdentity() (on the loop) once the file is written.
+     */
+    Result<void> check(const CalibrationRecord& record) const;
+    static Result<void> writeStore(const std::string& path, const CalibrationRecord& record);
+    static Result<void> removeStore(const std::string& path);
+    void adopt(const CalibrationRecord& record);
+    void adoptIdentity();
 
     // The model applied to every sample (identity when none applies).
     const CalibrationModel& model() const { return model_; }

@@ -26,11 +26,15 @@ constexpr const char* kCalibrationCommittedId = "5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config)
     : event_(event), commandLine_(std::move(commandLine)), config_(std::move(config)),
       calibration_(config_.calibrationPath.empty() ? api::kDefaultCalibrationPath
-                                                   : config_.calibrationPath) {
+                                                   : config_.calibrationPath),
+      writer_(event) {
 }
 
 Daemon::~Daemon() {
     sd_notify(0, "STOPPING=1");
+    // A store write in progress completes (the file is whole either way);
+    // its reply is dropped with the bus.
+    writer_.abandon();
     // The source first: no sample may reach a half-destroyed daemon.
     source_.reset();
     bus_.reset();
@@ -177,28 +181,50 @@ std::optional<Reading> Daemon::latestReading() const {
     return correct(*latest_, seq_);
 }
 
-Result<void> Daemon::commitCalibration(const CalibrationRecord& record) {
-    if (Result<void> done = calibration_.commit(record); !done)
-        return done;
-    // A structured event, like timedated's: found with
-    // journalctl MESSAGE_ID=<kCalibrationCommitted>.
-    sd_journal_send("MESSAGE=Calibration %s stored in %s and applied", record.id.c_str(),
-                    calibration_.path().c_str(), "MESSAGE_ID=%s", kCalibrationCommittedId,
-                    "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s", record.id.c_str(),
-                    "ACCELCAL_METHOD=%s", record.method.c_str(), nullptr);
-    log::notice("Calibration {} stored in {} and applied", record.id, calibration_.path());
-    publishCalibration();
-    notifyStatus();
-    return {};
+void Daemon::commitCalibration(const CalibrationRecord& record, Completion done) {
+    if (Result<void> valid = calibration_.check(record); !valid)
+        return done(std::unexpected(valid.error()));
+    Result<void> started = writer_.run(
+        [path = calibration_.path(), record] { return CalibrationState::writeStore(path, record); },
+        [this, record, done = std::move(done)](Result<void> written) {
+            if (written) {
+                calibration_.adopt(record);
+                // A structured event, like timedated's: found with
+                // journalctl MESSAGE_ID=<kCalibrationCommittedId>.
+                sd_journal_send("MESSAGE=Calibration %s stored in %s and applied",
+                                record.id.c_str(), calibration_.path().c_str(), "MESSAGE_ID=%s",
+                                kCalibrationCommittedId, "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s",
+                                record.id.c_str(), "ACCELCAL_METHOD=%s", record.method.c_str(),
+                                nullptr);
+                log::notice("Calibration {} stored in {} and applied", record.id,
+                            calibration_.path());
+                publishCalibration();
+                notifyStatus();
+            } else {
+                log::error("{}; the previous calibration stays in effect", written.error().message);
+            }
+            done(std::move(written));
+        });
+    if (!started)
+        done(std::unexpected(started.error()));
 }
 
-Result<void> Daemon::resetCalibration() {
-    if (Result<void> done = calibration_.reset(); !done)
-        return done;
-    log::notice("Calibration reset to identity; {} removed", calibration_.path());
-    publishCalibration();
-    notifyStatus();
-    return {};
+void Daemon::resetCalibration(Completion done) {
+    Result<void> started = writer_.run(
+        [path = calibration_.path()] { return CalibrationState::removeStore(path); },
+        [this, done = std::move(done)](Result<void> removed) {
+            if (removed) {
+                calibration_.adoptIdentity();
+                log::notice("Calibration reset to identity; {} removed", calibration_.path());
+                publishCalibration();
+                notifyStatus();
+            } else {
+                log::error("{}; the calibration stays in effect", removed.error().message);
+            }
+            done(std::move(removed));
+        });
+    if (!started)
+        done(std::unexpected(started.error()));
 }
 
 void Daemon::publishCalibration() {

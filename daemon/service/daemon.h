@@ -13,6 +13,7 @@
 #include "bus/bus_service.h"
 #include "bus/calibrator_controller.h"
 #include "bus/sd_ptr.h"
+#include "service/background_task.h"
 #include "service/calibration_state.h"
 #include "service/service_options.h"
 #include "service/source_runner.h"
@@ -36,8 +37,8 @@ public:
 
     // CalibratorController
     std::optional<Reading> latestReading() const override;
-    Result<void> commitCalibration(const CalibrationRecord& record) override;
-    Result<void> resetCalibration() override;
+    void commitCalibration(const CalibrationRecord& record, Completion done) override;
+    void resetCalibration(Completion done) override;
 
 private:
     Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config);
@@ -61,6 +62,7 @@ private:
     CommandLine commandLine_;
     DaemonConfig config_;
     CalibrationState calibration_;
+    BackgroundTask writer_; // store writes, off the loop
     std::unique_ptr<StreamServer> stream_;
     std::unique_ptr<BusService> bus_;
     std::unique_ptr<SourceRunner> source_;

@@ -1,13 +1,15 @@
 # accelcald: the event loop that ties the sensor, the calibration, the
 # readings socket and the D-Bus face together.
 service_sources = files(
+    'background_task.cpp',
     'calibration_state.cpp',
     'daemon.cpp',
     'service_options.cpp',
     'source_runner.cpp',
 )
 
-service_deps = [bus_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep]
+service_deps = [bus_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep,
+                threads_dep]
 if is_variable('sensor_dep')
     service_deps += sensor_dep
 endif

@@ -7,7 +7,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
-from accelcal_bus import Accelcald, EmuClient, PrivateBus  # noqa: E402
+from accelcal_bus import Accelcald, Client, EmuClient, PrivateBus  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -48,3 +48,15 @@ def emu():
 @pytest.fixture(scope="module")
 def truth():
     return EmuClient.truth()
+
+
+@pytest.fixture
+def client(daemon, bus):
+    """A client of the module's daemon; a session it left open is cancelled."""
+    c = Client(bus.address)
+    yield c
+    try:
+        if c.wizard_property("Owner") == c.unique_name():
+            c.wizard.Cancel()
+    finally:
+        c.close()

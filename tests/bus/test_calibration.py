@@ -21,17 +21,6 @@ TOLERANCE = 2.5e-3 * 9.80665
 SETTLE = 0.3  # s: lets samples of the previous orientation drain from the pipeline
 
 
-@pytest.fixture
-def client(daemon, bus):
-    c = Client(bus.address)
-    yield c
-    try:
-        if c.wizard_property("Owner") == c.unique_name():
-            c.wizard.Cancel()
-    finally:
-        c.close()
-
-
 def hold(emu, direction):
     emu.still()
     emu.orient(*direction)

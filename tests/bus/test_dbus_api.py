@@ -15,17 +15,6 @@ from accelcal_bus import (ERROR, SENSOR, WIZARD, Accelcald, Client, call_as_nobo
                           dbus_error_name, wait_until)
 
 
-@pytest.fixture
-def client(daemon, bus):
-    c = Client(bus.address)
-    yield c
-    try:
-        if c.wizard_property("Owner") == c.unique_name():
-            c.wizard.Cancel()
-    finally:
-        c.close()
-
-
 def test_ready_only_once_bus_device_and_socket_are_up(daemon, client):
     assert daemon.notify.has("READY", "1")
     assert client.sensor_property("State") == "streaming"
