@@ -114,10 +114,12 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
         report.warnings.push_back(std::move(warning));
     const bool drop = options.dropRejectedPoses.value_or(capture.fromRecording);
     if (!screening.rejections.empty()) {
-        if (!drop)
-            return failure(fmt::format("{} of {} poses rejected", screening.rejections.size(),
-                                       capture.poses.size()),
-                           std::move(screening.rejections));
+        if (!drop) {
+            // The reason first: the rejections are moved into the failure.
+            std::string reason = fmt::format("{} of {} poses rejected", screening.rejections.size(),
+                                             capture.poses.size());
+            return failure(std::move(reason), std::move(screening.rejections));
+        }
         for (const PoseRejection& r : screening.rejections)
             report.warnings.push_back(
                 fmt::format("pose {} ({}) not used: {}", r.pose, r.label, r.reason));

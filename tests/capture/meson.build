@@ -2,9 +2,14 @@
 # the calibration pipeline; real recorded data from ../shared/data/real.
 real_data_dir = meson.project_source_root() / '..' / 'shared' / 'data' / 'real'
 
-capture_test_args = ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"']
+foreach name : ['capture_format', 'capture_still_detector', 'capture_pose_design',
+        'capture_screening', 'capture_calibrate']
+    exe = executable(name.replace('_', '-') + '-test', name + '_test.cpp',
+        dependencies: [capture_dep, test_support_dep, gtest_dep])
+    test(name.replace('_', '-'), exe, suite: 'unit')
+endforeach
 
-real_data_test = executable('capture-real-data-test', 'real_data_test.cpp',
-    cpp_args: capture_test_args,
+real_data_test = executable('capture-real-data-test', 'capture_real_data_test.cpp',
+    cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
     dependencies: [capture_dep, gtest_dep])
 test('capture-real-data', real_data_test, suite: 'unit', timeout: 120)

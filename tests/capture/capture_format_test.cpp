@@ -1,0 +1,224 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "capture/capture.h"
+#include "capture/recording.h"
+
+namespace accel {
+namespace {
+
+Capture sampleCapture() {
+    Capture capture;
+    capture.scale = 0.000598;
+    capture.gravity = 9.7915;
+    capture.rateHz = 50;
+    capture.device = "mpu6050";
+    capture.poses.push_back({"+Z up", {{-12, -812, 15032}, {-208, -828, 14796}}});
+    capture.poses.push_back({"+X+Y tilt", {{11500, 11600, -30}, {11499, 11610, -32768}}});
+    return capture;
+}
+
+TEST(Unit, CaptureJsonRoundTripsExactly) {
+    const Capture capture = sampleCapture();
+    const std::string text = formatCaptureJson(capture);
+    const auto back = parseCaptureJson(text);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->scale, capture.scale);
+    EXPECT_EQ(back->gravity, capture.gravity);
+    EXPECT_EQ(back->rateHz, capture.rateHz);
+    EXPECT_EQ(back->device, capture.device);
+    ASSERT_EQ(back->poses.size(), 2u);
+    for (size_t i = 0; i < 2; ++i) {
+        EXPECT_EQ(back->poses[i].label, capture.poses[i].label);
+        EXPECT_EQ(back->poses[i].counts, capture.poses[i].counts);
+    }
+    EXPECT_EQ(formatCaptureJson(*back), text);
+}
+
+TEST(Unit, CaptureJsonHasTheDesignedShape) {
+    const std::string text = formatCaptureJson(sampleCapture());
+    EXPECT_NE(text.find("\"format\":\"accelcal-capture/1\""), std::string::npos);
+    EXPECT_NE(text.find("\"samples\":[[-12,-812,15032]"), std::string::npos);
+    EXPECT_NE(text.find("\"g\":9.7915"), std::string::npos);
+    EXPECT_NE(text.find("\"rate_hz\":50"), std::string::npos);
+}
+
+TEST(Unit, CaptureJsonOptionalFieldsMayBeAbsent) {
+    const auto capture = parseCaptureJson(
+        R"({"format":"accelcal-capture/1","scale":0.000598,"poses":[{"samples":[[1,2,3]]}]})");
+    ASSERT_TRUE(capture) << capture.error().message;
+    EXPECT_FALSE(capture->gravity);
+    EXPECT_EQ(capture->rateHz, 0);
+    EXPECT_EQ(capture->poses[0].label, "");
+}
+
+TEST(Unit, CaptureJsonKeepsGarbageSamplesForScreening) {
+    // Strings, null and out-of-int16 values are kept (as NaN or as they are)
+    // so that the screening counts and drops them, naming the pose.
+    const auto capture = parseCaptureJson(
+        R"({"format":"accelcal-capture/1","scale":0.000598,
+            "poses":[{"label":"a","samples":[[1,"x",3],[null,2,3],[40000,0,1.5]]}]})");
+    ASSERT_TRUE(capture) << capture.error().message;
+    const auto& counts = capture->poses[0].counts;
+    EXPECT_TRUE(std::isnan(counts[0][1]));
+    EXPECT_TRUE(std::isnan(counts[1][0]));
+    EXPECT_EQ(counts[2][0], 40000);
+    EXPECT_EQ(counts[2][2], 1.5);
+    // NaN is written as null and reads back as NaN.
+    const auto back = parseCaptureJson(formatCaptureJson(*capture));
+    ASSERT_TRUE(back);
+    EXPECT_TRUE(std::isnan(back->poses[0].counts[0][1]));
+}
+
+struct Malformed {
+    const char* text;
+    const char* message; // part of the error
+};
+
+class MalformedCapture : public testing::TestWithParam<Malformed> {};
+
+TEST_P(MalformedCapture, IsRefusedWithAReason) {
+    const auto capture = parseCaptureJson(GetParam().text);
+    ASSERT_FALSE(capture);
+    EXPECT_EQ(capture.error().code, -EINVAL);
+    EXPECT_NE(capture.error().message.find(GetParam().message), std::string::npos)
+        << capture.error().message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Unit, MalformedCapture,
+    testing::Values(
+        Malformed{"{\"format\":\n\"accelcal-capture/1\",\n\"scale\": 1,,}", "line 3"},
+        Malformed{"", "Failed to parse capture"}, Malformed{"[1, 2]", "not a JSON object"},
+        Malformed{R"({"format":"accelcal-capture/2","scale":1,"poses":[]})", "accelcal-capture/2"},
+        Malformed{R"({"scale":1,"poses":[]})", "missing \"format\""},
+        Malformed{R"({"format":"accelcal-capture/1","poses":[]})", "missing \"scale\""},
+        Malformed{R"({"format":"accelcal-capture/1","scale":-1,"poses":[]})", "positive"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":"1","poses":[]})", "positive"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[]})", "no poses"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":{}})", "must be an array"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[]}]})",
+                  "pose 1 has no samples"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"label":"a"}]})",
+                  "pose 1: \"samples\""},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2]]}]})",
+                  "pose 1, sample 1: expected [x, y, z]"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2,3]]},
+                      {"label":7,"samples":[[1,2,3]]}]})",
+                  "pose 2: \"label\""},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"g":NaN,"poses":[]})", "line 1"}));
+
+TEST(Unit, RecordingCsvWithRateHeader) {
+    const auto recording = parseRecording("Fs,100\nLogging Type,0\nInitialization time,36.5\n"
+                                          "Waiting time,3\nax,ay,az,gx,gy,gz\n"
+                                          "-12,-812,15032,-447,156,-86\r\n"
+                                          "-208,-828,14796,-398,132,-63\n");
+    ASSERT_TRUE(recording) << recording.error().message;
+    EXPECT_EQ(recording->rateHz, 100);
+    EXPECT_EQ(recording->initStaticSeconds, 36.5);
+    ASSERT_EQ(recording->counts.size(), 2u);
+    EXPECT_EQ(recording->counts[1], (std::array<double, 3>{-208, -828, 14796}));
+}
+
+TEST(Unit, RecordingCsvRateFromTimeColumn) {
+    const auto recording = parseRecording("t,ax,ay,az\n0,1,2,3\n0.02,1,2,3\n0.04,1,2,3\n");
+    ASSERT_TRUE(recording) << recording.error().message;
+    EXPECT_NEAR(recording->rateHz, 50, 1e-9);
+}
+
+TEST(Unit, RecordingImuTkWhitespaceText) {
+    const auto recording = parseRecording("   2.9840000e-02   3.3108000e+04   3.3329000e+04   "
+                                          "3.6429000e+04\n 3.9840000e-02 33096 33336 36437\n");
+    ASSERT_TRUE(recording) << recording.error().message;
+    EXPECT_NEAR(recording->rateHz, 100, 1e-6);
+    EXPECT_EQ(recording->counts[0][0], 33108);
+}
+
+TEST(Unit, RecordingErrorsNameTheLine) {
+    struct Case {
+        const char* text;
+        const char* message;
+    };
+    for (const Case& c : {
+             Case{"Fs,100\nax,ay,az\n1,2,3\n1,2\n", "line 4: expected 3 fields, found 2"},
+             Case{"Fs,100\nax,ay,az\n1,2,3\n1,zz,3\n", "line 4: field 2 (\"zz\") is not a number"},
+             Case{"ax,ay,az\n1,2,3\n", "no sample rate"},
+             Case{"Fs,fast\nax,ay,az\n1,2,3\n", "line 1: rate"},
+             Case{"Fs,100\nsome,thing,else\n", "line 2"},
+             Case{"0.0 1 2 3\n0.01 1 2\n", "line 2: expected 4 fields"},
+             Case{"0.0 1 2 3\n0.01 1 two 3\n", "line 2: field 3"},
+             Case{"\n\n", "empty"},
+             Case{"Fs,100\nax,ay,az\n", "no samples"},
+         }) {
+        const auto recording = parseRecording(c.text);
+        ASSERT_FALSE(recording) << c.text;
+        EXPECT_NE(recording.error().message.find(c.message), std::string::npos)
+            << recording.error().message;
+    }
+}
+
+class TempFile {
+public:
+    explicit TempFile(const std::string& text) {
+        char name[] = "/tmp/accelcal-capture-XXXXXX";
+        const int fd = mkstemp(name);
+        path_ = name;
+        std::ofstream(path_) << text;
+        close(fd);
+    }
+    ~TempFile() { std::remove(path_.c_str()); }
+    const std::string& path() const { return path_; }
+
+private:
+    std::string path_;
+};
+
+TEST(Unit, LoadCaptureFileReadsJsonAndRecordings) {
+    TempFile json(formatCaptureJson(sampleCapture()));
+    const auto fromJson = loadCaptureFile(json.path());
+    ASSERT_TRUE(fromJson) << fromJson.error().message;
+    EXPECT_FALSE(fromJson->fromRecording);
+    EXPECT_EQ(fromJson->poses.size(), 2u);
+
+    // A recording: 3 s still, a shake, 3 s still in another orientation.
+    std::string csv = "Fs,50\nax,ay,az\n";
+    for (int i = 0; i < 150; ++i)
+        csv += std::to_string(i % 7) + "," + std::to_string(i % 5) + ",16384\n";
+    for (int i = 0; i < 50; ++i)
+        csv +=
+            std::to_string((i * 7919) % 9000) + ",0," + std::to_string((i * 104729) % 16000) + "\n";
+    for (int i = 0; i < 150; ++i)
+        csv += "16384," + std::to_string(i % 5) + "," + std::to_string(i % 3) + "\n";
+    TempFile recording(csv);
+    const auto fromCsv = loadCaptureFile(recording.path());
+    ASSERT_TRUE(fromCsv) << fromCsv.error().message;
+    EXPECT_TRUE(fromCsv->fromRecording);
+    EXPECT_EQ(fromCsv->rateHz, 50);
+    EXPECT_EQ(fromCsv->scale, kMpu6050Scale2g);
+    ASSERT_EQ(fromCsv->poses.size(), 2u);
+    EXPECT_EQ(fromCsv->poses[0].counts.front()[2], 16384);
+    EXPECT_EQ(fromCsv->poses[1].counts.back()[0], 16384);
+}
+
+TEST(Unit, LoadCaptureFileReportsMissingFiles) {
+    const auto capture = loadCaptureFile("/nonexistent/capture.json");
+    ASSERT_FALSE(capture);
+    EXPECT_EQ(capture.error().code, -ENOENT);
+    EXPECT_NE(capture.error().message.find("/nonexistent/capture.json"), std::string::npos);
+}
+
+TEST(Unit, LoadCaptureFileNamesTheFileOnParseErrors) {
+    TempFile bad("Fs,50\nax,ay,az\n1,2,3\n4,5\n");
+    const auto capture = loadCaptureFile(bad.path());
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find(bad.path()), std::string::npos);
+    EXPECT_NE(capture.error().message.find("line 4"), std::string::npos);
+}
+
+} // namespace
+} // namespace accel
