@@ -28,6 +28,10 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
         args: ['--'] + rel_pytest + [files('test_crash_save.py')],
         env: rel_env, depends: [accelcald, store_check],
         suite: 'integration', timeout: 300, is_parallel: false)
+    test('reliability-faults', emulated_mpu6050,
+        args: ['--'] + rel_pytest + [files('test_faults.py')],
+        env: rel_env, depends: [accelcald, store_check],
+        suite: 'integration', timeout: 600, is_parallel: false)
     test('reliability-security', emulated_mpu6050,
         args: ['--'] + rel_pytest + [files('test_security.py')],
         env: rel_env, depends: [accelcald],

@@ -8,17 +8,16 @@ Unlike tests/bus (an open bus, where the daemon alone refuses), here the
 bus policy is part of what is tested: a policy that let 'nobody' own the
 name, or that closed reading, fails these tests."""
 
+import errno
 import grp
-import json
 import os
-import socket
 import subprocess
 import sys
 import tempfile
 
 import pytest
 
-from reliability import ERROR, PATIENCE, Accelcald, Client, wait_until
+from reliability import ERROR, PATIENCE, Accelcald, Client, NotifyDrain
 from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -76,7 +75,7 @@ def system(group):
             daemon = Accelcald(bus, os.path.join(d, "daemon"))
             os.makedirs(daemon.directory, exist_ok=True)
             os.chmod(daemon.directory, 0o755)
-            with daemon:
+            with daemon, NotifyDrain(daemon):
                 yield bus, daemon
 
 
@@ -196,6 +195,5 @@ def test_readings_socket_is_0660_group_accelcal(system, group):
 
 def test_only_members_of_group_accelcal_may_connect_to_the_readings_socket(system, group):
     bus, daemon = system
-    import errno
     assert connect_as(daemon.socket, NOBODY, []) == "refused errno=%d" % errno.EACCES
     assert connect_as(daemon.socket, NOBODY, [group]) == "HELLO"

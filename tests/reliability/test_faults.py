@@ -1,0 +1,245 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""accelcald under faults, on the emulated MPU6050 and a private bus:
+
+* the device vanishing and returning RELIABILITY_PLUG_CYCLES (100) times
+  while a client streams: every time the daemon reports no-device, recovers
+  by itself and the client gets fresh readings, and afterwards it holds no
+  more fds and (within a bound) no more memory than before;
+* a sensor that saturates or freezes: the wizard rejects the pose with the
+  reason and the readings keep flowing;
+* a full disk during Save: a refused Save with a named error, the previous
+  calibration stored and in effect, the session kept for a retry;
+* SIGHUP with a config that is broken only in part: nothing of it applied.
+
+RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
+
+import errno
+import json
+import os
+import signal
+import subprocess
+import tempfile
+import time
+
+import dbus
+import pytest
+
+from reliability import (ERROR, Accelcald, Client, EmuClient, NotifyDrain, PrivateBus,
+                         calibrate, fd_targets, process_figures, store_check, wait_until)
+
+from accelcal_bus import Readings  # noqa: E402
+
+CYCLES = int(os.environ.get("RELIABILITY_PLUG_CYCLES", "100"))
+WARM_UP = 3
+# Allocator arenas and libiio's caches settle during the warm-up; a leak of
+# one libiio context (a parsed XML tree, channel arrays: tens of kB) per
+# cycle would exceed this ten times over after 100 cycles.
+RSS_SLACK_KB = 512
+
+
+def record(name, figures):
+    directory = os.environ.get("RELIABILITY_FIGURES")
+    if directory:
+        with open(os.path.join(directory, name + ".json"), "w") as f:
+            json.dump(figures, f)
+    print(name, json.dumps(figures))
+
+
+@pytest.fixture(scope="module")
+def workdir():
+    with tempfile.TemporaryDirectory(prefix="accelcal-faults.", dir="/var/tmp") as d:
+        os.chmod(d, 0o755)
+        yield d
+
+
+@pytest.fixture(scope="module")
+def bus(workdir):
+    with PrivateBus(workdir) as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def daemon(bus, workdir):
+    d = Accelcald(bus, os.path.join(workdir, "daemon"))
+    os.makedirs(d.directory, exist_ok=True)
+    with d, NotifyDrain(d):
+        yield d
+    print(d.log_text()[-20000:])
+
+
+@pytest.fixture
+def emu():
+    with EmuClient() as e:
+        e.normal()
+        e.still()
+        e.orient(0, 0, 1)
+        yield e
+        e.normal()
+        e.still()
+
+
+@pytest.fixture
+def client(daemon, bus):
+    c = Client(bus.address)
+    yield c
+    try:
+        if c.wizard_property("Owner") == c.unique_name():
+            c.wizard.Cancel()
+    finally:
+        c.close()
+
+
+def fresh_reading(readings, after_ns):
+    """Reads the socket until a reading taken after `after_ns` (the
+    emulator's timestamps are CLOCK_REALTIME) arrives."""
+    while True:
+        line = readings.accel(1)[0]
+        if line["t_ns"] > after_ns:
+            return line
+
+
+def test_device_unplugged_and_replugged_leaks_no_fd_and_no_memory(daemon, client, emu):
+    readings = Readings(daemon.socket)
+    pid = daemon.process.pid
+
+    def cycle():
+        emu.unplug()
+        wait_until(lambda: client.sensor_property("State") == "no-device", "state no-device")
+        plugged = time.time_ns()
+        emu.plug()
+        wait_until(lambda: client.sensor_property("State") == "streaming", "state streaming")
+        # The same client, not a new one: streaming resumed for it.
+        fresh_reading(readings, plugged)
+
+    try:
+        for _ in range(WARM_UP):
+            cycle()
+        fds_before, rss_before = process_figures(pid)
+        targets_before = fd_targets(pid)
+        for _ in range(CYCLES):
+            cycle()
+        fds_after, rss_after = process_figures(pid)
+    finally:
+        readings.close()
+    figures = {"cycles": CYCLES, "fds_before": fds_before, "fds_after": fds_after,
+               "rss_kb_before": rss_before, "rss_kb_after": rss_after}
+    record("unplug-plug", figures)
+    assert daemon.alive()
+    assert fds_after <= fds_before, (figures, targets_before, fd_targets(pid))
+    assert rss_after - rss_before <= RSS_SLACK_KB, figures
+
+
+@pytest.mark.parametrize("mode,reason", [("saturate", "saturated"), ("freeze", "stuck")])
+def test_a_saturated_or_frozen_sensor_is_rejected_and_streaming_goes_on(client, emu, daemon,
+                                                                        mode, reason):
+    truth = EmuClient.truth()
+    readings = Readings(daemon.socket)
+    try:
+        client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
+                     g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+        emu.orient(*[float(v) for v in client.wizard.DescribePose(dbus.UInt32(1))[2]])
+        time.sleep(0.2)
+        changed = time.time_ns()
+        getattr(emu, mode)()
+        time.sleep(0.2)
+        client.wizard.Capture(dbus.UInt32(1))
+        wait_until(lambda: client.signals_named("PoseRejected") or
+                   client.signals_named("PoseCaptured"), "pose 1 to be judged")
+        assert not client.signals_named("PoseCaptured"), "a %s sensor was accepted" % mode
+        pose, why = client.signals_named("PoseRejected")[-1]
+        assert pose == 1 and reason in why, why
+        # The session asks for the same pose again, and the sensor still
+        # streams (the bad readings are delivered as they are).
+        assert client.wizard_property("Pose") == 1
+        assert client.sensor_property("State") == "streaming"
+        during = fresh_reading(readings, changed)
+        emu.normal()
+        recovered = time.time_ns()
+        after = fresh_reading(readings, recovered)
+        assert after["seq"] > during["seq"]
+        assert client.sensor_property("State") == "streaming"
+        client.wizard.Cancel()
+    finally:
+        readings.close()
+    assert daemon.alive()
+
+
+def test_sighup_with_a_partly_broken_config_applies_none_of_it(daemon, client):
+    """Besides tests/bus (rate = fast keeps the rate): a valid new gravity
+    next to a broken line must not be applied either, and a streaming
+    client is not disturbed."""
+    with open(daemon.config) as f:
+        good = f.read()
+    gravity = client.sensor_property("Gravity")
+    readings = Readings(daemon.socket)
+    try:
+        with open(daemon.config, "w") as f:
+            f.write("[accelcald]\ngravity = 9.70\nmax-clients = lots\n")
+        before = daemon.log_text().count("keeping the running one")
+        daemon.process.send_signal(signal.SIGHUP)
+        wait_until(lambda: daemon.log_text().count("keeping the running one") > before,
+                   "the reload to be refused")
+        sent = time.time_ns()
+        fresh_reading(readings, sent)
+        assert client.sensor_property("Gravity") == gravity
+        assert client.sensor_property("ReadingsSocket") == daemon.socket
+        # The valid file is taken on the next SIGHUP: the refusal was about
+        # the file, not a stuck reload.
+        with open(daemon.config, "w") as f:
+            f.write("[accelcald]\ngravity = 9.70\n")
+        daemon.process.send_signal(signal.SIGHUP)
+        wait_until(lambda: abs(client.sensor_property("Gravity") - 9.70) < 1e-12,
+                   "the good config to be applied")
+    finally:
+        readings.close()
+        with open(daemon.config, "w") as f:
+            f.write(good)
+        daemon.process.send_signal(signal.SIGHUP)
+    assert daemon.alive()
+
+
+def test_save_on_a_full_disk_keeps_the_old_calibration(client, emu, daemon):
+    truth = EmuClient.truth()
+    store = os.path.dirname(daemon.calibration)
+    if not os.path.exists(daemon.calibration):
+        calibrate(client, emu, truth["gravity"])
+        client.wizard.Save()
+    with open(daemon.calibration, "rb") as f:
+        before = f.read()
+    matrix = client.sensor_property("Matrix")
+    # A 64 KiB tmpfs over the store directory, holding the old file, then
+    # filled to the last byte.
+    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,mode=0755", "accelcal-full", store],
+                   check=True)
+    try:
+        with open(daemon.calibration, "wb") as f:
+            f.write(before)
+        fill = os.open(os.path.join(store, "filler"), os.O_WRONLY | os.O_CREAT, 0o644)
+        try:
+            for chunk in (4096, 1):
+                try:
+                    while True:
+                        os.write(fill, b"\0" * chunk)
+                except OSError as e:
+                    assert e.errno == errno.ENOSPC, e
+        finally:
+            os.close(fill)
+        calibrate(client, emu, truth["gravity"])
+        with pytest.raises(dbus.DBusException) as e:
+            client.wizard.Save()
+        assert e.value.get_dbus_name() == ERROR + "StoreFailed", e.value.get_dbus_message()
+        assert daemon.calibration in e.value.get_dbus_message()
+        with open(daemon.calibration, "rb") as f:
+            assert f.read() == before
+        store_check(daemon.calibration)
+        assert client.sensor_property("Matrix") == matrix
+        assert client.wizard_property("State") == "review"
+        assert sorted(os.listdir(store)) == sorted(["filler", os.path.basename(daemon.calibration)])
+        # Room again: the kept session saves.
+        os.unlink(os.path.join(store, "filler"))
+        client.wizard.Save()
+        now = store_check(daemon.calibration)
+        assert client.sensor_property("Matrix") == now["S"]
+    finally:
+        subprocess.run(["umount", store], check=True)
+    assert daemon.alive()
