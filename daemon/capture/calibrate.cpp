@@ -87,9 +87,14 @@ const char* gravitySourceName(GravitySource source) {
 
 std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& input,
                                                                const CalibrateOptions& options) {
-    Capture capture = input;
-    if (options.scale)
-        capture.scale = *options.scale;
+    // Copy the samples only when the scale is overridden: a capture can be
+    // megabytes of counts.
+    std::optional<Capture> rescaled;
+    if (options.scale) {
+        rescaled = input;
+        rescaled->scale = *options.scale;
+    }
+    const Capture& capture = rescaled ? *rescaled : input;
     if (!(capture.scale > 0) || !std::isfinite(capture.scale))
         return failure("the capture has no valid scale (m/s^2 per count)");
     if (capture.poses.empty())

@@ -76,20 +76,26 @@ TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
     EXPECT_GT(report.designConditioning, 50);
     EXPECT_TRUE(isSymmetricPositiveDefinite(report.fit.model.S));
     RecordProperty("loo_rms_mg", std::to_string(*report.fit.leaveOneOutRms / kMg));
+    RecordProperty("loo_max_mg", std::to_string(*report.fit.leaveOneOutMax / kMg));
+    RecordProperty("residual_rms_mg", std::to_string(report.fit.residualRms / kMg));
+    RecordProperty("conditioning", std::to_string(report.designConditioning));
 }
 
 TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
     const CalibrationReport report = calibrateTenPoses();
+    double worst = 0;
     for (const char* name : {"imu_static_test.csv", "imu_90_x_rot.csv"}) {
         const auto capture = loadCaptureFile(dataPath(std::string("mpu6050_tomisuarez2/") + name));
         ASSERT_TRUE(capture) << capture.error().message;
         ASSERT_FALSE(capture->poses.empty()) << name;
         for (const RawPose& pose : capture->poses) {
             const Vec3 corrected = report.fit.model.correct(meanCounts(pose) * capture->scale);
-            EXPECT_LE(std::abs(corrected.norm() - report.gravity), 2.0 * kMg)
-                << name << " " << pose.label;
+            const double error = std::abs(corrected.norm() - report.gravity);
+            EXPECT_LE(error, 2.0 * kMg) << name << " " << pose.label;
+            worst = std::max(worst, error);
         }
     }
+    RecordProperty("held_out_worst_mg", std::to_string(worst / kMg));
     // The "90 degree" capture holds two orientations about a right angle apart
     // (turned by hand: 100 degrees).
     const auto rotated = loadCaptureFile(dataPath("mpu6050_tomisuarez2/imu_90_x_rot.csv"));
@@ -141,6 +147,7 @@ TEST(Unit, RealXsensReproducesImuTkCost) {
         cost += 0.5 * r * r;
     }
     EXPECT_NEAR(cost, 0.120131, 0.120131 * 2e-3);
+    RecordProperty("cost", std::to_string(cost));
 
     Mat3 t;
     t << 1, -0.0033593, -0.00890639, 0, 1, -0.0213341, 0, 0, 1;
@@ -149,6 +156,7 @@ TEST(Unit, RealXsensReproducesImuTkCost) {
     const Mat3 ours = sCounts.transpose() * sCounts;
     const Mat3 theirs = tk.transpose() * tk;
     EXPECT_LT((ours - theirs).norm() / theirs.norm(), 2e-4);
+    RecordProperty("metric_difference", std::to_string((ours - theirs).norm() / theirs.norm()));
     const Vec3 bias = fit->model.O / kScale + Vec3::Constant(kOrigin);
     EXPECT_LT((bias - Vec3(33124.2, 33275.2, 32364.4)).cwiseAbs().maxCoeff(), 1.0);
 }

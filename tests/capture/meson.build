@@ -13,3 +13,10 @@ real_data_test = executable('capture-real-data-test', 'capture_real_data_test.cp
     cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
     dependencies: [capture_dep, gtest_dep])
 test('capture-real-data', real_data_test, suite: 'unit', timeout: 120)
+
+if benchmark_dep.found()
+    capture_benchmark = executable('capture-benchmark', 'capture_benchmark.cpp',
+        cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
+        dependencies: [capture_dep, test_support_dep, benchmark_dep])
+    benchmark('capture-calibrate', capture_benchmark, timeout: 300)
+endif
