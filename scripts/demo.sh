@@ -64,6 +64,7 @@ done
 "$wizard" --bus "$bus" status
 
 step "calib-wizard run --yes: the simulated person turns the board as the screen asks"
+"$here/tests/emulator/emuctl" orient 1 1 1 >/dev/null # lying askew, in no pose yet
 python3 "$here/tests/cli/play_person.py" -- \
     "$wizard" --bus "$bus" run --yes --poses 9 --seconds 2 --g "$gravity"
 

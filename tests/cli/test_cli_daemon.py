@@ -31,7 +31,7 @@ def setup():
     bus = harness.PrivateBus(directory)
     truth = harness.truth()
     daemon = harness.Daemon(directory, bus, truth["gravity"])
-    harness.emuctl("orient", 0, 0, 1)
+    harness.emuctl("orient", 1, 1, 1)
     yield bus, daemon, truth, directory
     daemon.stop()
     bus.stop()
@@ -140,7 +140,7 @@ def test_watch_streams_corrected_readings(setup):
     assert len(readings) == 3
     assert all("raw" in l for l in readings)
     assert "# 3 readings: mean |a|" in human.stdout.splitlines()[-1]
-    harness.emuctl("orient", 0, 0, 1)
+    harness.emuctl("orient", 1, 1, 1)
 
 
 def test_a_pose_moved_during_capture_is_rejected_and_retried(setup):
@@ -203,7 +203,7 @@ def test_a_second_run_while_one_is_in_progress_is_busy(setup):
     assert "cancelled" in err
     harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
                      ["wizard"]["State"] == "idle", 30, "the wizard to be idle")
-    harness.emuctl("orient", 0, 0, 1)
+    harness.emuctl("orient", 1, 1, 1)
 
 
 def test_export_without_a_session_says_why(setup):

@@ -70,7 +70,8 @@ def setup():
     bus = harness.PrivateBus(directory)
     truth = harness.truth()
     daemon = harness.Daemon(directory, bus, truth["gravity"])
-    harness.emuctl("orient", 0, 0, 1)
+    # In no pose of the design: nothing is captured before the person acts.
+    harness.emuctl("orient", 1, 1, 1)
     yield bus, daemon, truth
     daemon.stop()
     bus.stop()

@@ -4,11 +4,14 @@ that calib-wizard's own --help lists, so neither can silently fall behind."""
 
 import os
 import re
+import shlex
 import subprocess
 
 import pytest
 
-WIZARD = os.environ.get("CALIB_WIZARD", "calib-wizard")
+# A cross build runs the binary through meson's exe_wrapper (qemu-user).
+WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
+          os.environ.get("CALIB_WIZARD", "calib-wizard")]
 ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
 COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
 MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
@@ -16,7 +19,7 @@ COMMANDS = ["run", "status", "show", "reset", "watch", "fit", "export"]
 
 
 def options(*command):
-    out = subprocess.run([WIZARD, *command, "--help"], capture_output=True, text=True,
+    out = subprocess.run([*WIZARD, *command, "--help"], capture_output=True, text=True,
                          check=True).stdout
     found = set(re.findall(r"(?<![\w-])(--[a-z][a-z-]*)", out))
     return found - {"--help", "--version"}

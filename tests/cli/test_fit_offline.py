@@ -6,6 +6,7 @@ $CALIB_WIZARD is the binary under test; no daemon is involved.
 
 import json
 import os
+import shlex
 import subprocess
 import sys
 
@@ -16,11 +17,13 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 
 import simulated_capture as sim  # noqa: E402
 
-WIZARD = os.environ.get("CALIB_WIZARD", "calib-wizard")
+# A cross build runs the binary through meson's exe_wrapper (qemu-user).
+WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
+          os.environ.get("CALIB_WIZARD", "calib-wizard")]
 
 
 def fit(*args):
-    return subprocess.run([WIZARD, "fit", *args], capture_output=True, text=True, timeout=60)
+    return subprocess.run([*WIZARD, "fit", *args], capture_output=True, text=True, timeout=60)
 
 
 def test_nine_pose_capture_recovers_s_and_o(tmp_path):

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 #include <poll.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include "api.h"
@@ -246,6 +247,9 @@ Outcome<void> RunSession::exportCapture() {
 bool RunSession::confirmSave() {
     if (options_.run.yes)
         return true;
+    // Keys pressed during the run must not answer this question.
+    if (stdinIsTerminal())
+        tcflush(STDIN_FILENO, TCIFLUSH);
     std::fputs("Save this calibration? It is used at once. [y/N] ", stdout);
     std::fflush(stdout);
     // One key on a terminal, one line elsewhere.
@@ -276,7 +280,7 @@ Outcome<void> RunSession::review() {
             (void)exportCapture();
         if (options_.json)
             printJson({{"status", "rejected"}, {"reason", reply.error().message}});
-        bus_.call(api::kWizardInterface, "Cancel");
+        (void)bus_.call(api::kWizardInterface, "Cancel");
         return failure(reply.error().code,
                        reply.error().message +
                            "\nThe calibration in use is unchanged. Run 'calib-wizard run' "
@@ -303,7 +307,7 @@ Outcome<void> RunSession::review() {
     if (auto change = changeToJson(report, inUse_))
         out["change"] = *change;
     if (!save) {
-        bus_.call(api::kWizardInterface, "Cancel");
+        (void)bus_.call(api::kWizardInterface, "Cancel");
         if (options_.json)
             printJson(out);
         return failure(ExitCode::Cancelled, "Discarded: the calibration in use is unchanged.");
@@ -336,7 +340,7 @@ Outcome<void> RunSession::run() {
     auto nextRefresh = Clock::now();
     for (;;) {
         if (interrupted()) {
-            bus_.call(api::kWizardInterface, "Cancel");
+            (void)bus_.call(api::kWizardInterface, "Cancel");
             return failure(ExitCode::Cancelled,
                            "Interrupted: calibration cancelled, the calibration in use is "
                            "unchanged.");
@@ -375,7 +379,7 @@ Outcome<void> RunSession::run() {
             if (auto handled = handleKey(*key, quit); !handled)
                 return handled;
             if (quit) {
-                bus_.call(api::kWizardInterface, "Cancel");
+                (void)bus_.call(api::kWizardInterface, "Cancel");
                 return failure(ExitCode::Cancelled,
                                "Quit: calibration cancelled, the calibration in use is "
                                "unchanged.");
