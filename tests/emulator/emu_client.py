@@ -69,6 +69,10 @@ class EmuClient:
     def normal(self):
         return self._mark(self.command("normal"))
 
+    def clockjump(self, ns):
+        """Step the timestamp clock by ns (negative: backwards)."""
+        return self._mark(self.command("clockjump %d" % int(ns)))
+
     def unplug(self):
         self.command("unplug")
 

@@ -484,6 +484,11 @@ class Simulator:
                 self.mode = cmd
                 self.frozen = None
                 return "ok " + self._mark()
+            if cmd == "clockjump" and len(args) == 1:
+                # The clock the driver stamps with (realtime) is stepped, as
+                # by settimeofday or an NTP step: later records jump by NS.
+                self.real0 += int(args[0])
+                return "ok " + self._mark()
             if cmd == "unplug" and not args:
                 self.unplug()
                 return "ok"
