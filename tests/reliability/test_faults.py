@@ -243,3 +243,56 @@ def test_save_on_a_full_disk_keeps_the_old_calibration(client, emu, daemon):
     finally:
         subprocess.run(["umount", store], check=True)
     assert daemon.alive()
+
+
+# The wizard measures stillness and its capture timeout on the sample
+# timestamps; after a backward step both wait for the clock to catch up (an
+# hour here), so the capture is neither completed nor rejected
+# (daemon/wizard/calibration_wizard.cpp: track() keeps a window Pending while
+# timestamps are behind its front, and the timeout is on the same clock).
+# Strict: once the wizard copes, this fails and the mark must go.
+BACKWARD_STEP_BUG = pytest.mark.xfail(
+    strict=True, reason="wizard waits for the sample clock to catch up after a backward step")
+
+
+@pytest.mark.parametrize("jump_s", [3600, pytest.param(-3600, marks=BACKWARD_STEP_BUG)])
+def test_a_clock_jump_neither_fakes_a_capture_nor_stops_streaming(client, emu, daemon, jump_s):
+    """The driver stamps samples with CLOCK_REALTIME; a step of that clock
+    in the middle of a pose must not pass for an hour of stillness (a pose
+    of a few samples accepted) nor leave the capture waiting forever, and
+    the readings go on."""
+    truth = EmuClient.truth()
+    rate = client.sensor_property("SampleRate")
+    seconds = 1.0
+    readings = Readings(daemon.socket)
+    try:
+        client.start(poses=dbus.UInt32(9), seconds=dbus.Double(seconds),
+                     g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+        emu.still()
+        emu.orient(*[float(v) for v in client.wizard.DescribePose(dbus.UInt32(1))[2]])
+        time.sleep(0.3)
+        client.wizard.Capture(dbus.UInt32(1))
+        time.sleep(0.2)
+        mark = emu.clockjump(int(jump_s * 1e9))
+        # Within the wizard's capture timeout (20 s) plus slack: a capture
+        # ends, one way or the other.
+        wait_until(lambda: client.signals_named("PoseRejected") or
+                   client.signals_named("PoseCaptured"), "pose 1 to be judged", timeout=40)
+        if client.signals_named("PoseCaptured"):
+            path = os.path.join(daemon.directory, "clockjump%d.json" % jump_s)
+            if os.path.exists(path):
+                os.unlink(path)
+            client.wizard.ExportCapture(path)
+            with open(path) as f:
+                samples = json.load(f)["poses"][0]["samples"]
+            # A still second really held: not cut short by the jump.
+            assert len(samples) >= 0.9 * seconds * rate, len(samples)
+        # The readings go on past the jump, with the jumped timestamps.
+        line = readings.accel(1)[0]
+        while line["seq"] < mark["seq"]:
+            line = readings.accel(1)[0]
+        assert client.sensor_property("State") == "streaming"
+        client.wizard.Cancel()
+    finally:
+        readings.close()
+    assert daemon.alive()
