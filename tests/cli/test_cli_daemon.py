@@ -92,6 +92,8 @@ def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
     assert report["g"] == pytest.approx(truth["gravity"])
     check_close_to_truth(report, truth)
     assert out["change"]["against"] == "raw"
+    # Not a terminal: plain lines, no escape sequences (colour, cursor movement).
+    assert "\x1b" not in result.stdout
     # The person was guided through every pose and told when each was captured.
     for pose in range(1, 10):
         assert "Pose %d of 9" % pose in result.stdout

@@ -29,6 +29,33 @@ def test_completion_is_valid_bash():
     subprocess.run(["bash", "-n", COMPLETION], check=True)
 
 
+def complete(line):
+    """What bash offers for the last word of `line`, through bash-completion."""
+    script = """
+source /usr/share/bash-completion/bash_completion
+source "$1"
+COMP_LINE="$2"
+COMP_POINT=${#COMP_LINE}
+read -r -a COMP_WORDS <<< "$COMP_LINE"
+[[ $COMP_LINE == *" " ]] && COMP_WORDS+=("")
+COMP_CWORD=$((${#COMP_WORDS[@]} - 1))
+_calib_wizard calib-wizard
+printf '%s\n' "${COMPREPLY[@]}"
+"""
+    out = subprocess.run(["bash", "-c", script, "complete", COMPLETION, line],
+                         capture_output=True, text=True, check=True).stdout
+    return set(out.split())
+
+
+def test_completion_offers_commands_and_their_options():
+    assert complete("calib-wizard ") == set(COMMANDS)
+    assert complete("calib-wizard --bus x:y s") == {"show", "status"}
+    assert complete("calib-wizard run --po") == {"--poses"}
+    assert complete("calib-wizard run --poses ") == {"9", "12", "18"}
+    assert "--count" in complete("calib-wizard watch --")
+    assert "--poses" not in complete("calib-wizard watch --")
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_completion_and_man_page_cover_every_option(command):
     completion = open(COMPLETION, encoding="utf-8").read()

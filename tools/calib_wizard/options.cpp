@@ -48,7 +48,7 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     app.require_subcommand(1, 1);
     app.footer("Exit status: 0 ok, 1 rejected or failed, 2 usage, 3 daemon unreachable, 4 not "
                "authorized, 5 no device, 6 busy, 7 cancelled, 8 bad input file. See "
-               "calib-wizard(1).");
+               "calib-wizard(1).\n");
     app.add_option("--bus", options.bus,
                    "Bus to reach accelcald on: system (default), session or a D-Bus address")
         ->check(CLI::Validator(checkBus, "BUS"));
