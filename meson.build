@@ -26,6 +26,13 @@ add_project_arguments(cxx.get_supported_arguments([
         '-Wundef',
         '-Wno-missing-field-initializers',
     ]), language: 'cpp')
+# 32-bit glibc targets (armhf on Debian 12) default to a 32-bit time_t: ask for
+# the 64-bit one (glibc >= 2.34; it needs _FILE_OFFSET_BITS=64, which meson
+# always sets), so calibration dates past 2038 format and parse.  No library
+# we link has time_t in its ABI.
+if cxx.sizeof('time_t', prefix: '#include <time.h>') < 8
+    add_project_arguments('-D_TIME_BITS=64', language: 'cpp')
+endif
 
 # Every dependency is a Debian package found through pkg-config.  Header-only
 # third-party code is marked 'system' so its warnings do not fail our build.

@@ -1,0 +1,329 @@
+#!/bin/bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
+#
+# Resource budgets of accelcal on the boards it is built for (docs/benchmarks.md,
+# "## budgets").  A benchmark, not a test: it measures, prints each figure with
+# the command that gives it, and exits 1 only if a budget is exceeded (2 if a
+# measurement could not be made).
+#
+#   scripts/budgets.sh [--native DIR] [--cross DIR]... [--seconds N] [--runs N]
+#                      [--no-runtime] [--no-callgrind]
+#
+#   --native DIR   native build dir (default: $ACCELCAL_BUILD_DIR or build);
+#                  its accelcald is the one that runs on the emulated MPU6050
+#   --cross DIR    a cross build dir whose binaries are only sized (default:
+#                  build-arm64 and build-armhf, where they exist)
+#   --seconds N    length of the RSS and callgrind windows (default 20)
+#   --runs N       start-ups timed (default 5)
+#
+# Figures:
+#   size      stripped size of accelcald and calib-wizard, per architecture
+#             (the target's own strip, --strip-all), and their NEEDED libraries
+#   rss       accelcald at 1 kHz with 8 socket clients on the emulated device:
+#             VmHWM from /proc/PID/status (budget < 8 MiB), with RssAnon,
+#             RssFile and Pss (smaps_rollup) to say what the peak is made of
+#   startup   accelcald's start to READY=1 on NOTIFY_SOCKET (as systemd sees a
+#             Type=notify service), on the emulated device
+#   callgrind instructions per sample end to end, i.e. inside the sensor fd's
+#             event callback (SourceRunner::onReadable: libiio refill and
+#             decode, correction, JSON encoding, send to every client), counted
+#             by valgrind --tool=callgrind over a window of --seconds at 1 kHz,
+#             with 1 and with 8 clients; the difference / 7 is the cost of one
+#             more client.  User-space instructions only (the kernel's side of
+#             read() and send() is not counted).
+#
+# Needs root (the emulator makes a mount namespace), python3, dbus-daemon and,
+# for the instruction counts, Debian's valgrind.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+
+native=${ACCELCAL_BUILD_DIR:-build}
+cross=()
+seconds=20
+runs=5
+runtime=1
+callgrind=1
+rss_budget_kib=$((8 * 1024))
+
+while [ $# -gt 0 ]; do
+    case "$1" in
+    --native) native=$2; shift 2 ;;
+    --cross) cross+=("$2"); shift 2 ;;
+    --seconds) seconds=$2; shift 2 ;;
+    --runs) runs=$2; shift 2 ;;
+    --no-runtime) runtime=0; shift ;;
+    --no-callgrind) callgrind=0; shift ;;
+    -h | --help) sed -n '3,/^set -euo/p' "$0" | sed -e '$d' -e 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "budgets: unknown argument $1" >&2; exit 2 ;;
+    esac
+done
+if [ ${#cross[@]} -eq 0 ]; then
+    for d in build-arm64 build-armhf; do [ -d "$d" ] && cross+=("$d"); done
+fi
+
+work=$(mktemp -d /tmp/accelcal-budgets.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+status=0
+over() { echo "  OVER BUDGET: $*"; status=1; }
+broken() { echo "  FAILED: $*"; [ $status -ne 0 ] || status=2; }
+
+# ---------------------------------------------------------------------------
+# Stripped sizes.  The strip program follows the binary's ELF machine, so a
+# cross build dir needs no configuration here.
+strip_for() {
+    case "$(readelf -h "$1" | sed -n 's/^ *Machine: *//p')" in
+    AArch64) echo aarch64-linux-gnu-strip ;;
+    ARM) echo arm-linux-gnueabihf-strip ;;
+    *) echo strip ;;
+    esac
+}
+arch_of() {
+    case "$(readelf -h "$1" | sed -n 's/^ *Machine: *//p')" in
+    AArch64) echo arm64 ;;
+    ARM) echo armhf ;;
+    *X86-64*) echo amd64 ;;
+    *) echo unknown ;;
+    esac
+}
+
+echo "== stripped size =="
+for dir in "$native" "${cross[@]}"; do
+    for bin in daemon/service/accelcald tools/calib_wizard/calib-wizard; do
+        f=$dir/$bin
+        if [ ! -x "$f" ]; then
+            broken "$f is not built (ninja -C $dir $bin)"
+            continue
+        fi
+        s=$(strip_for "$f")
+        out=$work/$(basename "$f").$(arch_of "$f")
+        "$s" --strip-all -o "$out" "$f"
+        bytes=$(stat -c %s "$out")
+        needed=$(readelf -d "$out" | sed -n 's/.*Shared library: \[\(.*\)\]/\1/p' | tr '\n' ' ')
+        printf '  %-6s %-13s %8d bytes (%d KiB)  [%s --strip-all -o OUT %s; stat -c %%s OUT]\n' \
+            "$(arch_of "$f")" "$(basename "$f")" "$bytes" $((bytes / 1024)) "$s" "$f"
+        printf '         needs: %s\n' "$needed"
+    done
+done
+
+[ $runtime -eq 1 ] || exit $status
+
+# ---------------------------------------------------------------------------
+# Run-time figures, on the emulated MPU6050 (tests/emulator/) with a private
+# dbus-daemon.  The helper runs inside the emulator's mount namespace.
+daemon=$native/daemon/service/accelcald
+[ -x "$daemon" ] || { broken "$daemon is not built"; exit $status; }
+[ "$(id -u)" = 0 ] || { broken "run-time figures need root (mount namespace)"; exit $status; }
+
+cat >"$work/budget_run.py" <<'EOF'
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""Runs accelcald (optionally under valgrind) with a NOTIFY_SOCKET listener
+and N readings-socket clients.  Prints one JSON object of figures."""
+import json
+import os
+import selectors
+import shlex
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def wait_ready(notify, daemon, timeout):
+    notify.settimeout(0.2)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if daemon.poll() is not None:
+            raise SystemExit(f"accelcald exited with {daemon.returncode} before READY=1")
+        try:
+            msg = notify.recv(4096).decode()
+        except socket.timeout:
+            continue
+        if "READY=1" in msg.split("\n"):
+            return time.monotonic()
+    raise SystemExit("no READY=1 within %d s" % timeout)
+
+
+def status_kib(pid, key, name="status"):
+    with open(f"/proc/{pid}/{name}") as f:
+        for line in f:
+            if line.startswith(key + ":"):
+                return int(line.split()[1])
+    return None
+
+
+def top_mappings(pid, count=6):
+    """Resident KiB per mapped file (or [heap], [stack], anonymous), largest first."""
+    rss, name = {}, None
+    with open(f"/proc/{pid}/smaps") as f:
+        for line in f:
+            fields = line.split()
+            if "-" in fields[0] and not fields[0].endswith(":"):
+                name = os.path.basename(fields[5]) if len(fields) > 5 else "[anon]"
+            elif fields[0] == "Rss:":
+                rss[name] = rss.get(name, 0) + int(fields[1])
+    top = sorted(rss.items(), key=lambda kv: -kv[1])[:count]
+    return " ".join(f"{n}={k}" for n, k in top)
+
+
+class Clients:
+    def __init__(self, path, count):
+        self.sel = selectors.DefaultSelector()
+        self.lines = [0] * count
+        self.dropped = 0
+        for i in range(count):
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            s.connect(path)
+            s.setblocking(False)
+            self.sel.register(s, selectors.EVENT_READ, i)
+
+    def pump(self, seconds):
+        deadline = time.monotonic() + seconds
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                return
+            for key, _ in self.sel.select(left):
+                data = key.fileobj.recv(1 << 16)
+                if not data:
+                    raise SystemExit("accelcald closed a client")
+                self.lines[key.data] += data.count(b"\n")
+                self.dropped += data.count(b'"DROPPED"')
+
+    def readings(self):
+        return self.lines[0] - 1  # the HELLO line
+
+
+def main():
+    mode, daemon_path, rate, clients, seconds, runs, out = sys.argv[1:8]
+    clients, seconds, runs = int(clients), float(seconds), int(runs)
+    tmp = tempfile.mkdtemp(prefix="accelcal-budget.")
+    bus = subprocess.Popen(["dbus-daemon", "--session", "--nofork", "--nosyslog",
+                            "--address=unix:path=" + os.path.join(tmp, "bus.sock"),
+                            "--print-address=1"], stdout=subprocess.PIPE)
+    address = bus.stdout.readline().decode().strip()
+    path = os.path.join(tmp, "readings.sock")
+    config = os.path.join(tmp, "accelcald.conf")
+    open(config, "w").close()
+    notify_path = os.path.join(tmp, "notify.sock")
+    notify = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
+    notify.bind(notify_path)
+    env = dict(os.environ, NOTIFY_SOCKET=notify_path)
+    command = [daemon_path, "--config", config, "--bus", address, "--socket", path,
+               "--rate", rate, "--log-level", "warning",
+               "--calibration", os.path.join(tmp, "calibration.conf")]
+    result = {}
+    try:
+        if mode == "startup":
+            times = []
+            for _ in range(runs):
+                start = time.monotonic()
+                daemon = subprocess.Popen(command, env=env)
+                times.append(wait_ready(notify, daemon, 60) - start)
+                daemon.terminate()
+                daemon.wait(timeout=20)
+            times.sort()
+            result = {"runs": runs, "min_ms": times[0] * 1e3,
+                      "median_ms": times[len(times) // 2] * 1e3, "max_ms": times[-1] * 1e3}
+        elif mode == "rss":
+            daemon = subprocess.Popen(command, env=env)
+            wait_ready(notify, daemon, 60)
+            c = Clients(path, clients)
+            c.pump(seconds)
+            pid = daemon.pid
+            result = {"clients": clients, "seconds": seconds, "readings": c.readings(),
+                      "dropped": c.dropped,
+                      "VmHWM_kib": status_kib(pid, "VmHWM"), "VmRSS_kib": status_kib(pid, "VmRSS"),
+                      "RssAnon_kib": status_kib(pid, "RssAnon"),
+                      "RssFile_kib": status_kib(pid, "RssFile"),
+                      "Pss_kib": status_kib(pid, "Pss", "smaps_rollup"),
+                      "top_kib": top_mappings(pid)}
+            daemon.terminate()
+            daemon.wait(timeout=20)
+        elif mode == "callgrind":
+            # Instrumentation starts off (start-up runs at near native speed)
+            # and, once on, counts only inside the sensor fd's callback.
+            cg_out = os.path.join(out, f"callgrind.{clients}.out")
+            valgrind = ["valgrind", "--tool=callgrind", "--instr-atstart=no",
+                        "--collect-atstart=no",
+                        "--toggle-collect=accel::SourceRunner::onReadable*",
+                        "--callgrind-out-file=" + cg_out]
+            daemon = subprocess.Popen(valgrind + command, env=env,
+                                      stderr=open(os.path.join(out, f"valgrind.{clients}.log"), "w"))
+            wait_ready(notify, daemon, 300)
+            c = Clients(path, clients)
+            c.pump(3)  # warm up: every client past HELLO, the queues steady
+            subprocess.run(["callgrind_control", "-i", "on", str(daemon.pid)], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            first = c.readings()
+            c.pump(seconds)
+            subprocess.run(["callgrind_control", "-i", "off", str(daemon.pid)], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            last = c.readings()
+            daemon.terminate()
+            daemon.wait(timeout=60)
+            ir = None
+            with open(cg_out) as f:
+                for line in f:
+                    if line.startswith(("summary:", "totals:")):
+                        ir = int(line.split()[1])
+            samples = last - first
+            result = {"clients": clients, "samples": samples, "instructions": ir,
+                      "per_sample": ir / samples if ir and samples else None,
+                      "dropped": c.dropped, "command": " ".join(map(shlex.quote, valgrind))}
+    finally:
+        bus.terminate()
+        bus.wait(timeout=10)
+    print(json.dumps(result))
+
+
+if __name__ == "__main__":
+    main()
+EOF
+
+emulate() { tests/emulator/emulated-mpu6050 --rate 1000 -- python3 "$work/budget_run.py" "$@"; }
+field() { python3 -c 'import json,sys; v=json.loads(sys.argv[1])[sys.argv[2]]; print(round(v) if isinstance(v,float) else v)' "$1" "$2"; }
+
+echo "== peak RSS: accelcald at 1 kHz, 8 clients, ${seconds} s =="
+if r=$(emulate rss "$daemon" 1000 8 "$seconds" 1 "$work" | tail -1); then
+    hwm=$(field "$r" VmHWM_kib)
+    echo "  VmHWM $hwm KiB (VmRSS $(field "$r" VmRSS_kib), RssAnon $(field "$r" RssAnon_kib)," \
+        "RssFile $(field "$r" RssFile_kib), Pss $(field "$r" Pss_kib) KiB);" \
+        "$(field "$r" readings) readings per client, $(field "$r" dropped) DROPPED"
+    echo "  largest resident mappings (KiB): $(field "$r" top_kib)"
+    echo "  [tests/emulator/emulated-mpu6050 --rate 1000 -- accelcald --rate 1000 ...;" \
+        "8 clients; grep VmHWM /proc/PID/status]"
+    [ "$hwm" -lt "$rss_budget_kib" ] || over "VmHWM $hwm KiB >= $rss_budget_kib KiB"
+else
+    broken "RSS run"
+fi
+
+echo "== start-up to READY=1 on the emulated device, $runs runs =="
+if r=$(emulate startup "$daemon" 1000 0 0 "$runs" "$work" | tail -1); then
+    echo "  min $(field "$r" min_ms) ms, median $(field "$r" median_ms) ms," \
+        "max $(field "$r" max_ms) ms"
+    echo "  [NOTIFY_SOCKET=SOCK accelcald --rate 1000 ...; time from exec to the READY=1 datagram]"
+else
+    broken "start-up run"
+fi
+
+[ $callgrind -eq 1 ] || exit $status
+command -v valgrind >/dev/null || { broken "valgrind is not installed"; exit $status; }
+echo "== instructions per sample (callgrind, 1 kHz, ${seconds} s window) =="
+declare -A per
+for n in 1 8; do
+    if r=$(emulate callgrind "$daemon" 1000 "$n" "$seconds" 1 "$work" | tail -1); then
+        per[$n]=$(field "$r" per_sample)
+        echo "  $n client(s): $(field "$r" instructions) instructions / $(field "$r" samples)" \
+            "samples = ${per[$n]} per sample ($(field "$r" dropped) DROPPED)"
+        [ "$n" != 1 ] || echo "  [$(field "$r" command) accelcald ...; callgrind_control -i on|off PID]"
+    else
+        broken "callgrind run with $n clients"
+    fi
+done
+if [ -n "${per[1]:-}" ] && [ -n "${per[8]:-}" ]; then
+    echo "  per extra client: $(((per[8] - per[1]) / 7)) instructions per sample"
+fi
+exit $status
