@@ -8,25 +8,25 @@ namespace accel {
 
 namespace {
 
-struct WindowStats {
-    std::array<double, 3> mean{};
-    double maxStd = 0;
-};
+double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
+    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+}
 
-// Mean and the largest per-axis standard deviation of samples [begin, end),
-// in m/s^2.  Two passes: the spread is tiny next to the mean.
-WindowStats windowStats(RawSamples counts, size_t begin, size_t end, double scale) {
+} // namespace
+
+// Two passes: the spread is tiny next to the mean.
+WindowStats windowStats(RawSamples counts, double scale) {
     WindowStats stats;
-    const double n = static_cast<double>(end - begin);
-    for (size_t i = begin; i < end; ++i)
+    const double n = static_cast<double>(counts.size());
+    for (const auto& c : counts)
         for (int a = 0; a < 3; ++a)
-            stats.mean[a] += counts[i][a];
+            stats.mean[a] += c[a];
     for (int a = 0; a < 3; ++a)
         stats.mean[a] /= n;
     for (int a = 0; a < 3; ++a) {
         double sum = 0;
-        for (size_t i = begin; i < end; ++i) {
-            const double d = counts[i][a] - stats.mean[a];
+        for (const auto& c : counts) {
+            const double d = c[a] - stats.mean[a];
             sum += d * d;
         }
         stats.maxStd = std::max(stats.maxStd, std::sqrt(sum / std::max(1.0, n - 1)) * scale);
@@ -34,12 +34,6 @@ WindowStats windowStats(RawSamples counts, size_t begin, size_t end, double scal
     }
     return stats;
 }
-
-double distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-    return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
-
-} // namespace
 
 std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, double scale,
                                            const StillOptions& options) {
@@ -56,7 +50,7 @@ std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, dou
     bool inRun = false;
     for (size_t w = 0; w < windows; ++w) {
         const size_t begin = w * window;
-        const WindowStats stats = windowStats(counts, begin, begin + window, scale);
+        const WindowStats stats = windowStats(counts.subspan(begin, window), scale);
         const bool quiet = stats.maxStd <= options.maxStd;
         if (inRun && quiet && distance(stats.mean, runStart) <= options.maxDrift) {
             run.end = begin + window;

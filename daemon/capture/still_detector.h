@@ -19,6 +19,15 @@ struct SampleRange {
     size_t size() const { return end - begin; }
 };
 
+// Mean (m/s^2) and the largest per-axis standard deviation (m/s^2) of a
+// stretch of samples: what "still" is judged on, here and in the wizard.
+struct WindowStats {
+    std::array<double, 3> mean{};
+    double maxStd = 0;
+};
+
+WindowStats windowStats(RawSamples counts, double scale);
+
 /*
  * Finding the still part of one pose.  The samples are cut into windows of
  * `windowSeconds`; a window is quiet when every axis's standard deviation

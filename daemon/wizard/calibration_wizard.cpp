@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "capture/screening.h"
+#include "capture/still_detector.h"
 #include "fit/gravity.h"
 
 namespace accel {
@@ -24,6 +25,9 @@ const StillOptions kStill{};
 // letting go.
 constexpr double kSettledSeconds = 1.0;
 
+// Time allowed beyond secondsPerPose for the board to come to rest.
+constexpr double kSettleMarginSeconds = 17.0;
+
 // |reading| must be gravity within this fraction, or the scale is wrong or
 // the board was accelerating.
 constexpr double kMagnitudeTolerance = 0.15;
@@ -32,28 +36,17 @@ double seconds(int64_t ns) {
     return static_cast<double>(ns) / kNsPerSecond;
 }
 
-std::array<double, 3> meanOf(std::span<const Sample> samples, double scale) {
-    std::array<double, 3> mean{};
+std::vector<std::array<double, 3>> countsOf(std::span<const Sample> samples) {
+    std::vector<std::array<double, 3>> counts;
+    counts.reserve(samples.size());
     for (const Sample& s : samples)
-        for (int a = 0; a < 3; ++a)
-            mean[a] += s.counts[a];
-    for (int a = 0; a < 3; ++a)
-        mean[a] = mean[a] / static_cast<double>(samples.size()) * scale;
-    return mean;
+        counts.push_back({double(s.counts[0]), double(s.counts[1]), double(s.counts[2])});
+    return counts;
 }
 
-double maxStdOf(std::span<const Sample> samples, const std::array<double, 3>& mean, double scale) {
-    double worst = 0;
-    for (int a = 0; a < 3; ++a) {
-        double sum = 0;
-        for (const Sample& s : samples) {
-            const double d = s.counts[a] * scale - mean[a];
-            sum += d * d;
-        }
-        const double n = static_cast<double>(samples.size());
-        worst = std::max(worst, std::sqrt(sum / std::max(1.0, n - 1)));
-    }
-    return worst;
+Vec3 averageCounts(const std::vector<std::array<double, 3>>& counts) {
+    const WindowStats stats = windowStats(counts, 1.0);
+    return Vec3(stats.mean[0], stats.mean[1], stats.mean[2]);
 }
 
 } // namespace
@@ -93,8 +86,6 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
         return fail(-EINVAL, "Failed to start: latitude must be -90 to 90 degrees");
     if (options.altitudeM && !(*options.altitudeM >= -500 && *options.altitudeM <= 10000))
         return fail(-EINVAL, "Failed to start: altitude must be -500 to 10000 m");
-    if (!(options.captureTimeoutSeconds > options.secondsPerPose))
-        return fail(-EINVAL, "Failed to start: the capture timeout must exceed seconds per pose");
 
     options_ = options;
     design_ = poseDesign(options.poses);
@@ -142,9 +133,9 @@ CalibrationWizard::WindowVerdict CalibrationWizard::track(StillTracker& tracker,
         return WindowVerdict::Pending;
     }
     // The window is complete; this sample starts the next one.
-    const auto mean = meanOf(tracker.window, options_.scale);
-    const bool quiet = tracker.window.size() >= 3 &&
-                       maxStdOf(tracker.window, mean, options_.scale) <= kStill.maxStd;
+    const WindowStats stats = windowStats(countsOf(tracker.window), options_.scale);
+    const auto& mean = stats.mean;
+    const bool quiet = tracker.window.size() >= 3 && stats.maxStd <= kStill.maxStd;
     WindowVerdict verdict = WindowVerdict::Moved;
     if (quiet && !tracker.run.empty() &&
         std::hypot(mean[0] - tracker.runMean[0], mean[1] - tracker.runMean[1],
@@ -181,11 +172,8 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         needMotion_ = false;
     if (needMotion_ || runSeconds(tracker_) < options_.autoStillSeconds)
         return;
-    Vec3 mean = Vec3::Zero();
-    for (const Sample& s : tracker_.run)
-        for (int a = 0; a < 3; ++a)
-            mean[a] += s.counts[a];
-    if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg))
+    if (!poseMatchAngle(design_[pose_ - 1], averageCounts(countsOf(tracker_.run)),
+                        kPoseToleranceDeg))
         return;
     // The board rests in the pose asked for: capture, keeping the still
     // samples already seen.
@@ -224,10 +212,13 @@ void CalibrationWizard::feedCapturing(const Sample& sample) {
         completeCapture();
         return;
     }
-    if (seconds(sample.timestampNs - *captureStartNs_) > options_.captureTimeoutSeconds)
+    // Long captures get the same margin to settle as short ones.
+    const double timeout =
+        std::max(options_.captureTimeoutSeconds, options_.secondsPerPose + kSettleMarginSeconds);
+    if (seconds(sample.timestampNs - *captureStartNs_) > timeout)
         rejectCapture(fmt::format("the board was never still for {:.1f} s within {:.0f} s; "
                                   "put it down and let go",
-                                  options_.secondsPerPose, options_.captureTimeoutSeconds));
+                                  options_.secondsPerPose, timeout));
 }
 
 std::optional<std::string>
@@ -285,11 +276,8 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
 
 void CalibrationWizard::completeCapture() {
     const std::vector<Sample>& samples = tracker_.run;
-    Vec3 mean = Vec3::Zero();
-    for (const Sample& s : samples)
-        for (int a = 0; a < 3; ++a)
-            mean[a] += s.counts[a];
-    mean /= static_cast<double>(samples.size());
+    std::vector<std::array<double, 3>> counts = countsOf(samples);
+    const Vec3 mean = averageCounts(counts);
 
     unsigned target = pose_;
     if (const auto reason = checkCapturedPose(target, mean, samples)) {
@@ -300,9 +288,7 @@ void CalibrationWizard::completeCapture() {
     pose.mean = mean;
     pose.firstNs = samples.front().timestampNs;
     pose.lastNs = samples.back().timestampNs;
-    pose.counts.reserve(samples.size());
-    for (const Sample& s : samples)
-        pose.counts.push_back({double(s.counts[0]), double(s.counts[1]), double(s.counts[2])});
+    pose.counts = std::move(counts);
     captured_[target - 1] = std::move(pose);
     tracker_ = {};
     needMotion_ = true;

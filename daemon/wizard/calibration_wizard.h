@@ -33,7 +33,8 @@ struct WizardOptions {
     double scale = 0;        // in_accel_scale of the device, m/s^2 per count (required)
     double rateHz = 0;       // nominal sample rate, for the exported capture (0: measured)
     std::string device;      // device name, for the exported capture
-    // A capture that is not still for secondsPerPose within this long fails.
+    // A capture that is not still for secondsPerPose within this long (at
+    // least secondsPerPose + 17 s) fails.
     double captureTimeoutSeconds = 20.0;
     // Auto capture starts after the board has been still this long.
     double autoStillSeconds = 1.0;
