@@ -25,6 +25,10 @@ const StillOptions kStill{};
 // letting go.
 constexpr double kSettledSeconds = 1.0;
 
+// No driver leaves a second between samples: a larger step, or one
+// backwards, is the clock being set.
+constexpr int64_t kMaxSampleGapNs = 1'000'000'000;
+
 // Time allowed beyond secondsPerPose for the board to come to rest.
 constexpr double kSettleMarginSeconds = 17.0;
 
@@ -94,6 +98,10 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     detect_ = false;
     needMotion_ = false;
     tracker_ = {};
+    lastTimestampNs_.reset();
+    timeNs_ = 0;
+    periodNs_ = options.rateHz > 0 ? static_cast<int64_t>(kNsPerSecond / options.rateHz)
+                                   : 20'000'000; // 50 Hz until the samples tell
     report_.reset();
     lastError_.clear();
     setProgress(0);
@@ -115,8 +123,24 @@ Result<void> CalibrationWizard::capture(unsigned pose) {
     return {};
 }
 
-void CalibrationWizard::feed(std::span<const Sample> samples) {
-    for (const Sample& sample : samples) {
+int64_t CalibrationWizard::sampleTime(int64_t timestampNs) {
+    if (!lastTimestampNs_) {
+        lastTimestampNs_ = timestampNs;
+        return timeNs_;
+    }
+    int64_t step = timestampNs - *lastTimestampNs_;
+    lastTimestampNs_ = timestampNs;
+    if (step <= 0 || step > kMaxSampleGapNs)
+        step = periodNs_;
+    else
+        periodNs_ = step;
+    timeNs_ += step;
+    return timeNs_;
+}
+
+void CalibrationWizard::feed(std::span<const Sample> input) {
+    for (Sample sample : input) {
+        sample.timestampNs = sampleTime(sample.timestampNs);
         if (state_ == WizardState::Waiting && options_.autoCapture)
             feedWaiting(sample);
         else if (state_ == WizardState::Capturing)

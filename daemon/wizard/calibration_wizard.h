@@ -141,6 +141,7 @@ private:
                                                  std::span<const Sample> samples) const;
     unsigned nextUncaptured(unsigned after) const;
     std::optional<double> resolvedGravity() const;
+    int64_t sampleTime(int64_t timestampNs);
 
     Listener* listener_;
     WizardState state_ = WizardState::Idle;
@@ -152,6 +153,12 @@ private:
     bool needMotion_ = false; // auto capture waits for the board to move first
     double progress_ = 0;
     std::optional<int64_t> captureStartNs_; // timestamp of the capture's first sample
+    // The wizard's own time line, built from the sample timestamps' steps:
+    // a step of the driver's clock (it may be CLOCK_REALTIME) counts as one
+    // sample period instead of shortening or stalling a capture.
+    std::optional<int64_t> lastTimestampNs_;
+    int64_t timeNs_ = 0;
+    int64_t periodNs_ = 0;
     StillTracker tracker_;
     std::optional<CalibrationReport> report_;
     std::string lastError_;

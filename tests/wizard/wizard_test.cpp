@@ -307,6 +307,25 @@ TEST_F(WizardTest, ExportedCaptureRefitsToTheSameCalibration) {
     EXPECT_LT((refit->fit.model.O - report->fit.model.O).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+// The driver may stamp samples with CLOCK_REALTIME, which can be set while
+// a pose is captured: the capture neither completes early nor stalls.
+TEST_F(WizardTest, ClockStepsNeitherShortenNorStallACapture) {
+    for (const int64_t stepNs : {int64_t{3600} * 1'000'000'000, int64_t{-3600} * 1'000'000'000}) {
+        ASSERT_TRUE(wizard_.start(options(false)));
+        ASSERT_TRUE(wizard_.capture(1));
+        auto samples = sensor_.pose(direction(1), 4.0); // 200 samples
+        for (size_t i = 75; i < samples.size(); ++i)
+            samples[i].timestampNs += stepNs;
+        const std::span<const Sample> all(samples);
+        wizard_.feed(all.first(120)); // 2.4 s of samples, across the step
+        EXPECT_EQ(wizard_.state(), WizardState::Capturing) << stepNs;
+        wizard_.feed(all.subspan(120));
+        EXPECT_TRUE(wizard_.isCaptured(1)) << stepNs;
+        EXPECT_TRUE(events_.rejected.empty()) << stepNs;
+        wizard_.cancel();
+    }
+}
+
 TEST_F(WizardTest, DescribePoseForTheBus) {
     EXPECT_FALSE(wizard_.describePose(1));
     ASSERT_TRUE(wizard_.start(options(true)));
