@@ -41,7 +41,7 @@ out, workers, seconds = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 total = {}
 for path in glob.glob(out + "/worker-*.json"):
     for k, v in json.load(open(path)).items():
-        if k in ("iterations", "old", "new", "acked", "save_errors"):
+        if k in ("iterations", "old", "new", "acked"):
             total[k] = total.get(k, 0) + v
         elif k in ("temp_files_left", "save_latency_s", "max_delay_s"):
             total[k] = max(total.get(k, 0), v)

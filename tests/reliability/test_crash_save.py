@@ -96,7 +96,7 @@ def test_sigkill_around_save_leaves_the_old_or_the_new_calibration(setup):
     client.close()
     store_check(store, scale)
 
-    figures = {"iterations": 0, "old": 0, "new": 0, "acked": 0, "save_errors": 0,
+    figures = {"iterations": 0, "old": 0, "new": 0, "acked": 0,
                "temp_files_left": 0, "save_latency_s": save_latency, "seed": SEED,
                "max_delay_s": 0.0}
     for i in range(ITERATIONS):
