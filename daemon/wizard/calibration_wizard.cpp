@@ -196,9 +196,22 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         needMotion_ = false;
     if (needMotion_ || runSeconds(tracker_) < options_.autoStillSeconds)
         return;
-    if (!poseMatchAngle(design_[pose_ - 1], averageCounts(countsOf(tracker_.run)),
-                        kPoseToleranceDeg))
+    const Vec3 mean = averageCounts(countsOf(tracker_.run));
+    if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg)) {
+        // Resting somewhere else for a whole capture's time: say why it is not
+        // captured (once per rest), so the person is not left waiting.
+        if (runSeconds(tracker_) >= options_.secondsPerPose) {
+            unsigned target = pose_;
+            const auto reason = checkCapturedPose(target, mean, tracker_.run);
+            needMotion_ = true;
+            if (reason) {
+                lastError_ = *reason;
+                if (listener_)
+                    listener_->poseRejected(pose_, *reason);
+            }
+        }
         return;
+    }
     // The board rests in the pose asked for: capture, keeping the still
     // samples already seen.
     StillTracker carried = std::move(tracker_);
@@ -277,6 +290,11 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
         target = static_cast<unsigned>(*match + 1);
     } else if (!poseMatchAngle(design_[target - 1], meanCounts, kPoseToleranceDeg)) {
         const PoseSpec& asked = design_[target - 1];
+        if (match && captured_[*match])
+            return fmt::format("this is pose {} ({}) again, already captured; pose {} ({}) is "
+                               "next: {}",
+                               *match + 1, design_[*match].label, target, asked.label,
+                               asked.instruction);
         if (match)
             return fmt::format("this looks like pose {} ({}), not pose {} ({}): {}", *match + 1,
                                design_[*match].label, target, asked.label, asked.instruction);

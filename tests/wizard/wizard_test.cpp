@@ -189,16 +189,34 @@ TEST_F(WizardTest, WrongPoseIsRejectedWithWhatItLooksLike) {
 
 TEST_F(WizardTest, AutoCaptureWaitsForThePoseAskedFor) {
     ASSERT_TRUE(wizard_.start(options(true)));
-    place(direction(4), 6); // resting, but not in pose 1
+    place(direction(4), 6); // resting, but not in pose 1: said once, not captured
     EXPECT_EQ(wizard_.state(), WizardState::Waiting);
     EXPECT_TRUE(events_.captured.empty());
-    EXPECT_TRUE(events_.rejected.empty());
+    ASSERT_EQ(events_.rejected.size(), 1u);
+    EXPECT_EQ(events_.rejected[0].first, 1u);
+    EXPECT_NE(events_.rejected[0].second.find("looks like pose 4 (-X up), not pose 1 (+Z up)"),
+              std::string::npos)
+        << events_.rejected[0].second;
     place(direction(1));
     EXPECT_EQ(events_.captured, std::vector<unsigned>{1});
     EXPECT_EQ(wizard_.pose(), 2u);
-    // Left where it was, the board does not capture anything else.
+    // Left where it was, the board neither captures nor complains.
     still(direction(1), 6);
     EXPECT_EQ(events_.captured.size(), 1u);
+    EXPECT_EQ(events_.rejected.size(), 1u);
+}
+
+TEST_F(WizardTest, AutoCaptureSaysWhenAPoseIsRepeated) {
+    ASSERT_TRUE(wizard_.start(options(true)));
+    place(direction(1));
+    place(direction(2));
+    place(direction(1), 6); // back to pose 1 instead of pose 3
+    ASSERT_EQ(events_.rejected.size(), 1u);
+    EXPECT_EQ(events_.rejected[0].first, 3u);
+    EXPECT_NE(events_.rejected[0].second.find("this is pose 1 (+Z up) again, already captured"),
+              std::string::npos)
+        << events_.rejected[0].second;
+    EXPECT_EQ(events_.captured, (std::vector<unsigned>{1, 2}));
 }
 
 TEST_F(WizardTest, AutoCaptureAcceptsAHandHeldTilt) {
