@@ -154,6 +154,29 @@ def status_kib(pid, key, name="status"):
     return None
 
 
+def callgrind_totals(path, callee):
+    """Total instructions, and the calls made to functions whose name
+    contains `callee` (callgrind names a function once, then by its id)."""
+    names, current, ir, calls = {}, None, None, 0
+    with open(path) as f:
+        for line in f:
+            if line.startswith(("summary:", "totals:")):
+                ir = int(line.split()[1])
+            elif line.startswith("cfn="):
+                ref = line[4:].strip()
+                key, _, name = ref.partition(" ")
+                if name:
+                    names[key] = name
+                current = names.get(key, key)
+            elif line.startswith("calls=") and current and callee in current:
+                calls += int(line[6:].split()[0])
+            elif line.startswith("fn="):
+                key, _, name = line[3:].strip().partition(" ")
+                if name:
+                    names[key] = name
+    return ir, calls
+
+
 def top_mappings(pid, count=6):
     """Resident KiB per mapped file (or [heap], [stack], anonymous), largest first."""
     rss, name = {}, None
@@ -264,14 +287,12 @@ def main():
             last = c.readings()
             daemon.terminate()
             daemon.wait(timeout=60)
-            ir = None
-            with open(cg_out) as f:
-                for line in f:
-                    if line.startswith(("summary:", "totals:")):
-                        ir = int(line.split()[1])
+            ir, publishes = callgrind_totals(cg_out, "StreamServer::publish")
             samples = last - first
             result = {"clients": clients, "samples": samples, "instructions": ir,
                       "per_sample": ir / samples if ir and samples else None,
+                      "publishes": publishes,
+                      "per_publish": ir / publishes if ir and publishes else None,
                       "dropped": c.dropped, "command": " ".join(map(shlex.quote, valgrind))}
     finally:
         bus.terminate()
@@ -312,18 +333,25 @@ fi
 [ $callgrind -eq 1 ] || exit $status
 command -v valgrind >/dev/null || { broken "valgrind is not installed"; exit $status; }
 echo "== instructions per sample (callgrind, 1 kHz, ${seconds} s window) =="
-declare -A per
+declare -A per pub batch
 for n in 1 8; do
     if r=$(emulate callgrind "$daemon" 1000 "$n" "$seconds" 1 "$work" | tail -1); then
         per[$n]=$(field "$r" per_sample)
         echo "  $n client(s): $(field "$r" instructions) instructions / $(field "$r" samples)" \
-            "samples = ${per[$n]} per sample ($(field "$r" dropped) DROPPED)"
+            "samples = ${per[$n]} per sample; $(field "$r" publishes) publish() calls =" \
+            "$(field "$r" per_publish) per publish ($(field "$r" dropped) DROPPED)"
+        pub[$n]=$(field "$r" per_publish)
+        batch[$n]=$(python3 -c "print(round($(field "$r" samples) / $(field "$r" publishes), 1))")
         [ "$n" != 1 ] || echo "  [$(field "$r" command) accelcald ...; callgrind_control -i on|off PID]"
     else
         broken "callgrind run with $n clients"
     fi
 done
 if [ -n "${per[1]:-}" ] && [ -n "${per[8]:-}" ]; then
-    echo "  per extra client: $(((per[8] - per[1]) / 7)) instructions per sample"
+    # Compare runs with similar samples per publish(): the per-publish work
+    # (a refill, a wake-up) is spread over the batch, which grows when the
+    # instrumented daemon falls behind the sensor.
+    echo "  per extra client: $(((per[8] - per[1]) / 7)) instructions per sample" \
+        "(samples per publish: ${batch[1]} with 1 client, ${batch[8]} with 8)"
 fi
 exit $status
