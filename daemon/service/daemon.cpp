@@ -231,9 +231,10 @@ void Daemon::publishCalibration() {
     const CalibrationStatus status = calibration_.status(localGravity());
     if (bus_)
         bus_->sensor().setCalibration(status);
+    // Only the calibration part: the device part comes from
+    // publishSensorStatus(), so clients never see the two disagree.
     if (stream_)
-        stream_->setInfo(StreamInfo{device_ ? device_->device : std::string(),
-                                    device_ ? device_->rateHz : 0, status.calibrated, status.id});
+        stream_->setCalibration(status.calibrated, status.id);
 }
 
 void Daemon::publishSensorStatus() {
@@ -246,10 +247,12 @@ void Daemon::publishSensorStatus() {
     status.readingsSocket = stream_ ? stream_->path() : std::string();
     if (bus_)
         bus_->sensor().setStatus(status);
-    if (stream_ && device_)
-        stream_->setInfo(StreamInfo{device_->device, device_->rateHz,
-                                    calibration_.active().has_value(),
-                                    calibration_.active() ? calibration_.active()->id : ""});
+    if (stream_) {
+        if (device_)
+            stream_->setDevice(device_->device, device_->rateHz);
+        // Clients get a DEVICE line saying "no-device" rather than silence.
+        stream_->setState(state_);
+    }
 }
 
 void Daemon::notifyStatus() {
