@@ -89,6 +89,11 @@ def client(daemon, bus):
         c.close()
 
 
+def sanitized(pid):
+    with open("/proc/%d/maps" % pid) as f:
+        return "libasan" in f.read()
+
+
 def fresh_reading(readings, after_ns):
     """Reads the socket until a reading taken after `after_ns` (the
     emulator's timestamps are CLOCK_REALTIME) arrives."""
@@ -126,7 +131,11 @@ def test_device_unplugged_and_replugged_leaks_no_fd_and_no_memory(daemon, client
     record("unplug-plug", figures)
     assert daemon.alive()
     assert fds_after <= fds_before, (figures, targets_before, fd_targets(pid))
-    assert rss_after - rss_before <= RSS_SLACK_KB, figures
+    if not sanitized(pid):
+        assert rss_after - rss_before <= RSS_SLACK_KB, figures
+    # else ASan's quarantine holds freed memory (RSS grows by design), and
+    # LeakSanitizer checks at the daemon's exit instead (scripts/sanitize.sh
+    # fails on its report).
 
 
 @pytest.mark.parametrize("mode,reason", [("saturate", "saturated"), ("freeze", "stuck")])
