@@ -254,17 +254,7 @@ def test_save_on_a_full_disk_keeps_the_old_calibration(client, emu, daemon):
     assert daemon.alive()
 
 
-# The wizard measures stillness and its capture timeout on the sample
-# timestamps; after a backward step both wait for the clock to catch up (an
-# hour here), so the capture is neither completed nor rejected
-# (daemon/wizard/calibration_wizard.cpp: track() keeps a window Pending while
-# timestamps are behind its front, and the timeout is on the same clock).
-# Strict: once the wizard copes, this fails and the mark must go.
-BACKWARD_STEP_BUG = pytest.mark.xfail(
-    strict=True, reason="wizard waits for the sample clock to catch up after a backward step")
-
-
-@pytest.mark.parametrize("jump_s", [3600, pytest.param(-3600, marks=BACKWARD_STEP_BUG)])
+@pytest.mark.parametrize("jump_s", [3600, -3600])
 def test_a_clock_jump_neither_fakes_a_capture_nor_stops_streaming(client, emu, daemon, jump_s):
     """The driver stamps samples with CLOCK_REALTIME; a step of that clock
     in the middle of a pose must not pass for an hour of stillness (a pose
