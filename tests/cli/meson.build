@@ -13,6 +13,10 @@ cli_env = environment({
     'PYTHONDONTWRITEBYTECODE': '1',
     'CALIB_WIZARD': calib_wizard.full_path(),
 })
+if meson.is_cross_build()
+    # python3 is native, so meson does not set MESON_EXE_WRAPPER for these.
+    cli_env.set('MESON_EXE_WRAPPER', meson.get_external_property('exe_wrapper_command', ''))
+endif
 # test() takes no program objects in args: the interpreter as a path.
 cli_pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
 cli_pytest = [python3.full_path()] + cli_pytest_args
