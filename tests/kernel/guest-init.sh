@@ -26,9 +26,11 @@ while read -r module; do
 done </lib/modules/load-order
 
 job=
+keep=
 for arg in $(cat /proc/cmdline); do
     case "$arg" in
     accelcal.job=*) job=${arg#accelcal.job=} ;;
+    accelcal.keep=*) keep=${arg#accelcal.keep=} ;;
     esac
 done
 [ -n "$job" ] || { echo "guest-init: no accelcal.job= on the command line"; finish 91; }
@@ -42,8 +44,18 @@ mount -o bind /dev /host/dev
 mkdir -p /host/dev/pts /host/dev/shm
 mount -t devpts devpts /host/dev/pts
 mount -t tmpfs tmpfs /host/dev/shm
+# A second view of the host's / without the tmpfs below, for the host
+# paths under /tmp or /run that the job needs (accelcal.keep=A:B:...).
+mkdir -p /hostview
+mount -o bind /host /hostview
 mount -t tmpfs tmpfs /host/tmp
 mount -t tmpfs tmpfs /host/run
+IFS_SAVED=$IFS
+IFS=:
+for path in $keep; do
+    mkdir -p "/host$path" && mount -o bind "/hostview$path" "/host$path" || finish 93
+done
+IFS=$IFS_SAVED
 ip link set lo up 2>/dev/null
 echo "guest-init: host mounted after $(cut -d ' ' -f 1 /proc/uptime) s, running $job"
 

@@ -10,8 +10,7 @@
 # usage: run-rig.sh [--work DIR] [--name NAME] [--timeout SECONDS] [--cpus N] -- COMMAND [ARG...]
 #
 # DIR (default ~/.cache/accelcal-kernel-rig) caches the vmlinux and the
-# initramfs and keeps the console log NAME.log; it must not be under /tmp or
-# /run, which the guest replaces.  Exit status 77 (skip) only when QEMU or
+# initramfs and keeps the console log NAME.log.  Exit status 77 (skip) only when QEMU or
 # the Debian kernel are missing.
 set -euo pipefail
 
@@ -45,9 +44,6 @@ version=$("$here/kernel-version.sh") ||
 
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
-case "$work/" in
-/tmp/* | /run/*) echo "run-rig: --work $work is hidden from the guest" >&2; exit 2 ;;
-esac
 
 # Shared by concurrent runs: prepare the boot files under a lock.
 vmlinux=$work/vmlinux-$version
@@ -76,6 +72,24 @@ log=$work/$name.log
     printf '\n'
 } >"$job"
 
+# The guest mounts fresh tmpfs on /tmp and /run.  Host paths the job needs
+# that live there (a clone or build directory under /tmp, as CI may use) are
+# bound back in by guest-init.sh from the command line's accelcal.keep=.
+keep=
+for path in "$work" "$PWD" "$here" $(env | sed -n 's/^ACCELCAL_[A-Za-z0-9_]*=\(\/.*\)/\1/p'); do
+    [ -f "$path" ] && path=$(dirname "$path")
+    [ -d "$path" ] || continue
+    path=$(cd "$path" && pwd -P)
+    case "$path" in
+    /tmp/* | /run/*) ;;
+    *) continue ;;
+    esac
+    case "$path" in
+    *[[:space:]:]*) echo "run-rig: cannot share $path (blank or ':' in it) with the guest" >&2; exit 2 ;;
+    esac
+    case ":$keep:" in *":$path:"*) ;; *) keep=${keep:+$keep:}$path ;; esac
+done
+
 # -nodefaults: no VGA, NIC or floppy to probe.  PVH entry of the ELF vmlinux.
 # 8250.nr_uarts=1 and the i8042 options skip probing absent hardware.
 started=$(date +%s.%N)
@@ -84,7 +98,7 @@ timeout -k 5 "$timeout" qemu-system-x86_64 \
     -nodefaults -no-user-config -machine pc,accel=tcg -m 768 -smp "$cpus" \
     -display none -serial stdio -no-reboot \
     -kernel "$vmlinux" -initrd "$initramfs" \
-    -append "console=ttyS0 quiet panic=-1 8250.nr_uarts=1 i8042.noaux i8042.nokbd accelcal.job=$job" \
+    -append "console=ttyS0 quiet panic=-1 8250.nr_uarts=1 i8042.noaux i8042.nokbd accelcal.job=$job${keep:+ accelcal.keep=$keep}" \
     -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap \
     </dev/null 2>&1 | tr -d '\r' | tee "$log" || rc=$?
 elapsed=$(echo "$(date +%s.%N) - $started" | bc)
