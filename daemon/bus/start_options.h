@@ -33,7 +33,9 @@ struct StartRequest {
 };
 
 // Accepted ranges, also in docs/dbus-api.md.
-inline constexpr double kMinSecondsPerPose = 0.5;
+// Below a second the still detector (capture/still_detector.h) cannot find
+// a still window, and every pose would be rejected at Fit.
+inline constexpr double kMinSecondsPerPose = 1.0;
 inline constexpr double kMaxSecondsPerPose = 120;
 inline constexpr double kMinGravity = 9.0; // as accelcald.conf accepts (store/daemon_config)
 inline constexpr double kMaxGravity = 10.5;

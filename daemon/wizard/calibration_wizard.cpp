@@ -80,8 +80,12 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     if (!isSupportedPoseCount(options.poses))
         return fail(-EINVAL, fmt::format("Failed to start: {} poses is not a design (9, 12 or 18)",
                                          options.poses));
-    if (!(options.secondsPerPose >= 0.5 && options.secondsPerPose <= 600))
-        return fail(-EINVAL, "Failed to start: seconds per pose must be 0.5-600");
+    // The still detector needs a window of at least minStillSeconds: a
+    // shorter pose could never pass screening.
+    if (!(options.secondsPerPose >= StillOptions{}.minStillSeconds &&
+          options.secondsPerPose <= 600))
+        return fail(-EINVAL, fmt::format("Failed to start: seconds per pose must be {}-600",
+                                         StillOptions{}.minStillSeconds));
     if (!(options.scale > 0) || !std::isfinite(options.scale))
         return fail(-EINVAL, "Failed to start: the device scale is unknown");
     if (options.gravity && !(*options.gravity >= 9.7 && *options.gravity <= 9.9))

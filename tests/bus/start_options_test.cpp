@@ -82,6 +82,8 @@ TEST(StartOptions, RejectsWrongTypesNamingTheOption) {
 
 TEST(StartOptions, RejectsValuesOutOfRange) {
     expectInvalid({{"seconds", d(0)}}, "'seconds'");
+    // Shorter than the still window Fit needs: every pose would be rejected.
+    expectInvalid({{"seconds", d(0.5)}}, "'seconds'");
     expectInvalid({{"seconds", d(1e6)}}, "'seconds'");
     expectInvalid({{"seconds", d(std::nan(""))}}, "'seconds'");
     expectInvalid({{"g", d(1.62)}}, "'g'");

@@ -57,7 +57,7 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     run->add_option("--poses", options.run.poses, "Number of poses: 9, 12 or 18")
         ->check(CLI::IsMember({9u, 12u, 18u}));
     run->add_option("--seconds", options.run.seconds, "Seconds of still data per pose")
-        ->check(CLI::Range(0.5, 120.0));
+        ->check(CLI::Range(1.0, 120.0));
     addGravityOptions(run, options.run.gravity);
     run->add_flag("--yes,-y", options.run.yes,
                   "Ask nothing: capture each pose when it is still, save the result");
