@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <fmt/core.h>
 #include <sys/stat.h>
@@ -92,6 +93,27 @@ Result<void> linkTemporary(TemporaryFile& file, int dirFd, const std::string& di
     return failErrno(EEXIST, "link a temporary file in", dir);
 }
 
+// Removes temporary files of earlier writes that a crash (SIGKILL between
+// linkTemporary() and the rename) left behind.  accelcald is the only writer
+// of the store, so any such name is stale by the time a new write starts.
+void removeStaleTemporaries(int dirFd, std::string_view base) {
+    const std::string prefix = fmt::format(".{}.", base);
+    UniqueFd scanFd(::openat(dirFd, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    DIR* dir = scanFd ? ::fdopendir(scanFd.get()) : nullptr;
+    if (!dir)
+        return;
+    scanFd.release(); // closedir() closes it
+    while (const struct dirent* entry = ::readdir(dir)) {
+        const std::string_view name(entry->d_name);
+        const bool ours =
+            name.size() == prefix.size() + 16 && name.starts_with(prefix) &&
+            name.find_first_not_of("0123456789abcdef", prefix.size()) == std::string_view::npos;
+        if (ours && ::unlinkat(dirFd, entry->d_name, 0) == 0)
+            log::notice("Removed {}, left by an interrupted write", entry->d_name);
+    }
+    ::closedir(dir);
+}
+
 } // namespace
 
 Result<std::string> readFileLimited(const std::string& path, size_t maxSize) {
@@ -126,6 +148,7 @@ Result<void> writeFileAtomic(const std::string& path, std::string_view contents,
     if (!dirFd)
         return failErrno(errno, "open directory", dir);
 
+    removeStaleTemporaries(dirFd.get(), base);
     auto file = createTemporary(dirFd.get(), dir, base, mode);
     if (!file)
         return fail(file.error().code, file.error().message);

@@ -334,6 +334,19 @@ TEST(CalibrationStore, LoadReportsMissingAndBadFiles) {
     EXPECT_EQ(huge.error().code, -EFBIG);
 }
 
+TEST(CalibrationStore, SaveRemovesTemporariesLeftByAnInterruptedWrite) {
+    test::TempDir dir;
+    const std::string path = dir.file("calibration.conf");
+    // What a SIGKILL between linking the temporary file and the rename
+    // leaves; a file of the user's own with a similar name stays.
+    std::ofstream(dir.file(".calibration.conf.0123456789abcdef")) << "torn";
+    std::ofstream(dir.file(".calibration.conf.keep-me")) << "mine";
+    ASSERT_TRUE(saveCalibration(path, sampleRecord()));
+    EXPECT_FALSE(std::filesystem::exists(dir.file(".calibration.conf.0123456789abcdef")));
+    EXPECT_TRUE(std::filesystem::exists(dir.file(".calibration.conf.keep-me")));
+    EXPECT_TRUE(sameRecord(*loadCalibration(path), sampleRecord()));
+}
+
 TEST(CalibrationStore, SaveIntoMissingDirectoryFails) {
     test::TempDir dir;
     auto saved = saveCalibration(dir.file("no/such/dir/calibration.conf"), sampleRecord());
