@@ -91,11 +91,17 @@ test)
     rc=0
     run_tests || rc=1
     run_cross_tests || rc=1
+    # The unit suite again under g++'s ASan and UBSan (the whole suite,
+    # integration too, is scripts/sanitize.sh; it takes longer than CI has).
+    scripts/sanitize.sh --no-suite integration || rc=1
+    # Every parser fuzzed for a bounded time (docs/reliability.md has the
+    # long runs).
+    scripts/fuzz.sh 30 || rc=1
     # One closing line for everything.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure.
     python3 scripts/test-summary.py "$build/meson-logs/testlog.json" \
-        build-arm64/meson-logs/cross-arm64.json || rc=1
+        build-arm64/meson-logs/cross-arm64.json build-asan/meson-logs/sanitize.json || rc=1
     exit $rc
     ;;
 *)

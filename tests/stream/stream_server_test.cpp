@@ -15,6 +15,18 @@
 #include "stream/stream_server.h"
 #include "stream_test_util.h"
 
+// g++ says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
+#if defined(__SANITIZE_ADDRESS__)
+#define ACCELCAL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ACCELCAL_ASAN 1
+#endif
+#endif
+#ifndef ACCELCAL_ASAN
+#define ACCELCAL_ASAN 0
+#endif
+
 namespace accel {
 namespace {
 
@@ -385,7 +397,11 @@ TEST(StreamServer, AThousandConnectDisconnectCyclesLeakNothing) {
     const size_t rss = testing::residentKiB();
     cycle(1000);
     EXPECT_EQ(testing::openFdCount(), fds);
+#if !ACCELCAL_ASAN
+    // Under AddressSanitizer freed memory is quarantined, so RSS grows by
+    // design; LeakSanitizer checks for leaks there instead.
     EXPECT_LE(testing::residentKiB(), rss + 256) << "RSS grew from " << rss << " KiB";
+#endif
     EXPECT_EQ(f.server->stats().accepted, 1100u);
 }
 
