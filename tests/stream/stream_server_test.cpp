@@ -394,7 +394,7 @@ TEST(StreamServer, AThousandConnectDisconnectCyclesLeakNothing) {
     };
     cycle(100); // allocator and sd-event reach their steady state
     const size_t fds = testing::openFdCount();
-    const size_t rss = testing::residentKiB();
+    [[maybe_unused]] const size_t rss = testing::residentKiB();
     cycle(1000);
     EXPECT_EQ(testing::openFdCount(), fds);
 #if !ACCELCAL_ASAN
