@@ -9,8 +9,9 @@ namespace accel::cli {
 
 namespace {
 
-// The paper's nine-pose design has a conditioning of about 13; random poses
-// are an order of magnitude worse and their fits land anywhere.
+// On fit/design.h's scale (everything normalised by g) the paper's nine-pose
+// design with 45-degree tilts measures about 3.6; nine random poses have a
+// median of about 56, and their fits land anywhere.
 constexpr double kGoodConditioning = 30;
 constexpr double kPoorConditioning = 100;
 
@@ -62,7 +63,7 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
                           : conditioning <= kPoorConditioning ? "fair"
                                                               : "poor: add or spread out tilts";
     lines.push_back(fmt::format("  Design conditioning: {:.1f} ({}; the paper's nine poses: "
-                                "about 13)",
+                                "about 3.6)",
                                 conditioning, verdict));
 
     if (has(report, "loo_rms")) {
