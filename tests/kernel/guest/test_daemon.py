@@ -91,7 +91,7 @@ class DaemonTest(unittest.TestCase):
     def test_03_nine_pose_calibration_finds_the_true_S_and_O(self):
         d = self.daemon
         watch = PropertyWatch(self.bus, WIZARD)
-        wizard = run_wizard(self.bus, "run", "--yes", "--json", "--poses", "9", "--seconds", "0.5",
+        wizard = run_wizard(self.bus, "run", "--yes", "--json", "--poses", "9", "--seconds", "1",
                             "--g", str(G))
         # Hold the board as the wizard asks: the chip's true specific force
         # is the pose's direction (1 g).  Changes come from the monitor; a
@@ -199,8 +199,8 @@ class DaemonTest(unittest.TestCase):
             self.assertEqual(d.get(SENSOR, "Scale"), 0.001196)
             self.assertFalse(d.get(SENSOR, "Calibrated"))
             self.assertIn("scale", d.get(SENSOR, "CalibrationError").lower())
-            d.stop()
         finally:
+            d.stop()  # the scale is busy while anyone streams
             write_attr(scale, "0.000598")
         d = self.restart("--rate", "50")
         d.wait_state("streaming")
