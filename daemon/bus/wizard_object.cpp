@@ -390,6 +390,9 @@ int WizardObject::fit(sd_bus_message* call, sd_bus_error* error) {
     if (report.fit.leaveOneOutMax &&
         (r = appendDictDouble(raw, "loo_max", *report.fit.leaveOneOutMax)) < 0)
         return r;
+    if (report.fit.leaveOneOutExpectedRms &&
+        (r = appendDictDouble(raw, "loo_expected_rms", *report.fit.leaveOneOutExpectedRms)) < 0)
+        return r;
     if (report.sixPositionRms &&
         (r = appendDictDouble(raw, "six_position_rms", *report.sixPositionRms)) < 0)
         return r;
@@ -431,6 +434,8 @@ int WizardObject::saveAuthorized(sd_bus_message* call, sd_bus_error* error) {
         record.metrics["loo_rms"] = *report->fit.leaveOneOutRms;
     if (report->fit.leaveOneOutMax)
         record.metrics["loo_max"] = *report->fit.leaveOneOutMax;
+    if (report->fit.leaveOneOutExpectedRms)
+        record.metrics["loo_expected_rms"] = *report->fit.leaveOneOutExpectedRms;
     if (report->sixPositionRms)
         record.metrics["six_position_rms"] = *report->sixPositionRms;
 

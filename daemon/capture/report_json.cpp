@@ -47,6 +47,8 @@ json reportToJson(const CalibrationReport& report) {
         out["loo_rms"] = *report.fit.leaveOneOutRms;
     if (report.fit.leaveOneOutMax)
         out["loo_max"] = *report.fit.leaveOneOutMax;
+    if (report.fit.leaveOneOutExpectedRms)
+        out["loo_expected_rms"] = *report.fit.leaveOneOutExpectedRms;
     if (report.sixPosition) {
         json six = {{"bias", vector(report.sixPosition->bias)},
                     {"scale", vector(report.sixPosition->scale)}};

@@ -114,6 +114,7 @@ Result<FitResult> fitCalibration(std::span<const Vec3> poseMeans, const FitOptio
         if (const auto loo = fit::leaveOneOut(u, normalised, refineOptions)) {
             result.leaveOneOutRms = loo->rms * g;
             result.leaveOneOutMax = loo->max * g;
+            result.leaveOneOutExpectedRms = loo->expectedRms * g;
         }
     }
     return result;

@@ -36,7 +36,10 @@ struct FitResult {
     double residualRms = 0;        // m/s^2, RMS of |A_k| - g over the poses used
     std::vector<double> residuals; // per pose, |A_k| - g, m/s^2
     double conditioning = 0;       // condition number of the normalised Jacobian at the solution
-    std::optional<double> leaveOneOutRms, leaveOneOutMax; // m/s^2, only when poses > 9
+    // m/s^2, only when poses > 9 (fit/leave_one_out.h): the RMS and largest
+    // error predicting each pose from the others, and from them the expected
+    // RMS error at an orientation the fit never saw.
+    std::optional<double> leaveOneOutRms, leaveOneOutMax, leaveOneOutExpectedRms;
 };
 
 /*

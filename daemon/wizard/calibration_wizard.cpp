@@ -395,9 +395,11 @@ std::expected<CalibrationReport, CalibrationFailure> CalibrationWizard::fit() {
     if (listener_) {
         std::string summary = fmt::format("calibrated from {} poses; design conditioning {:.1f}",
                                           result->poses.size(), result->designConditioning);
-        if (result->fit.leaveOneOutRms)
-            summary += fmt::format("; leave-one-out error {:.2f} mg",
-                                   *result->fit.leaveOneOutRms / 9.80665e-3);
+        if (result->fit.leaveOneOutRms && result->fit.leaveOneOutExpectedRms)
+            summary += fmt::format("; leave-one-out error {:.2f} mg at the poses, {:.2f} mg "
+                                   "expected at new orientations",
+                                   *result->fit.leaveOneOutRms / 9.80665e-3,
+                                   *result->fit.leaveOneOutExpectedRms / 9.80665e-3);
         listener_->finished(true, summary);
     }
     return result;

@@ -56,6 +56,10 @@ TEST(Unit, CalibrateWithEighteenPosesEstimatesItsOwnError) {
     const double ratio = looMg / heldOutMg;
     EXPECT_LT(ratio, 3.0);
     EXPECT_GT(ratio, 1 / 3.0);
+    ASSERT_TRUE(report->fit.leaveOneOutExpectedRms);
+    const double expected = *report->fit.leaveOneOutExpectedRms / kMg / heldOutMg;
+    EXPECT_LT(expected, 2.0);
+    EXPECT_GT(expected, 0.5);
 }
 
 TEST(Unit, CalibrateNeverTrustsPoseLabels) {
@@ -185,9 +189,10 @@ TEST(Unit, ReportJsonCarriesTheContractKeys) {
     EXPECT_EQ(json["S"][0].size(), 3u);
     EXPECT_EQ(json["S"][1][2], report->fit.model.S(1, 2));
     EXPECT_EQ(json["O"][2], report->fit.model.O[2]);
-    for (const char* key : {"scale", "g", "g_source", "frame", "residual_rms", "iterations",
-                            "converged", "conditioning", "fit_conditioning", "loo_rms", "loo_max",
-                            "six_position", "six_position_rms", "poses", "warnings", "rejections"})
+    for (const char* key :
+         {"scale", "g", "g_source", "frame", "residual_rms", "iterations", "converged",
+          "conditioning", "fit_conditioning", "loo_rms", "loo_max", "loo_expected_rms",
+          "six_position", "six_position_rms", "poses", "warnings", "rejections"})
         EXPECT_TRUE(json.contains(key)) << key;
     ASSERT_EQ(json["poses"].size(), 12u);
     for (const char* key :

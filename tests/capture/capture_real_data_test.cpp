@@ -77,6 +77,8 @@ TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
     EXPECT_TRUE(isSymmetricPositiveDefinite(report.fit.model.S));
     RecordProperty("loo_rms_mg", std::to_string(*report.fit.leaveOneOutRms / kMg));
     RecordProperty("loo_max_mg", std::to_string(*report.fit.leaveOneOutMax / kMg));
+    ASSERT_TRUE(report.fit.leaveOneOutExpectedRms);
+    RecordProperty("loo_expected_rms_mg", std::to_string(*report.fit.leaveOneOutExpectedRms / kMg));
     RecordProperty("residual_rms_mg", std::to_string(report.fit.residualRms / kMg));
     RecordProperty("conditioning", std::to_string(report.designConditioning));
 }
@@ -84,6 +86,8 @@ TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
 TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
     const CalibrationReport report = calibrateTenPoses();
     double worst = 0;
+    double squares = 0;
+    size_t count = 0;
     for (const char* name : {"imu_static_test.csv", "imu_90_x_rot.csv"}) {
         const auto capture = loadCaptureFile(dataPath(std::string("mpu6050_tomisuarez2/") + name));
         ASSERT_TRUE(capture) << capture.error().message;
@@ -93,9 +97,23 @@ TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
             const double error = std::abs(corrected.norm() - report.gravity);
             EXPECT_LE(error, 2.0 * kMg) << name << " " << pose.label;
             worst = std::max(worst, error);
+            squares += error * error;
+            ++count;
         }
     }
+    const double rms = std::sqrt(squares / static_cast<double>(count));
     RecordProperty("held_out_worst_mg", std::to_string(worst / kMg));
+    RecordProperty("held_out_rms_mg", std::to_string(rms / kMg));
+    /*
+     * The design is weak (no tilt in the x-y plane), and the error away from
+     * the poses is ten times what predicting each pose from the others
+     * shows.  The leave-one-out estimate referred to new orientations
+     * (fit/leave_one_out.h) sees that from the leverages; the figure at the
+     * poses does not.
+     */
+    ASSERT_TRUE(report.fit.leaveOneOutRms && report.fit.leaveOneOutExpectedRms);
+    EXPECT_LT(*report.fit.leaveOneOutRms, rms / 3);
+    EXPECT_NEAR(*report.fit.leaveOneOutExpectedRms, rms, 0.3 * rms);
     // The "90 degree" capture holds two orientations about a right angle apart
     // (turned by hand: 100 degrees).
     const auto rotated = loadCaptureFile(dataPath("mpu6050_tomisuarez2/imu_90_x_rot.csv"));

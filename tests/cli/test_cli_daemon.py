@@ -166,6 +166,7 @@ def test_twelve_poses_estimate_accuracy_and_a_discarded_result_changes_nothing(s
     assert "Calibration from 12 poses" in result.stdout
     loo = [l for l in result.stdout.splitlines() if "leave-one-out over 12 poses" in l]
     assert len(loo) == 1 and "mg RMS" in loo[0] and "mg max" in loo[0]
+    assert "expected at orientations it never saw" in result.stdout
     assert "cannot estimate" not in result.stdout
     assert "Against the calibration in use" in result.stdout
     assert "Save this calibration?" in result.stdout

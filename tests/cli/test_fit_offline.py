@@ -50,6 +50,7 @@ def test_eighteen_poses_give_a_leave_one_out_estimate(tmp_path):
     report = json.loads(result.stdout)
     assert len(report["poses"]) == 18
     assert 0 < report["loo_rms"] < 0.01  # m/s^2: about a milli-g at most
+    assert 0 < report["loo_expected_rms"] < 0.01
 
 
 def test_human_output_explains_the_result(tmp_path):

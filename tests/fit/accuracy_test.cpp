@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "fit/fit.h"
@@ -29,7 +30,7 @@ constexpr double kSecondsPerPose =
     20; // 1000 samples: noise 0.06 mg, far below the systematic errors
 
 struct Figures {
-    std::vector<double> rms, max, looRms, sixRms, iterations, conditioning;
+    std::vector<double> rms, max, looRms, looExpected, sixRms, iterations, conditioning;
 };
 
 Figures measure(unsigned poses, SensorOptions (*makeOptions)(uint64_t)) {
@@ -54,14 +55,17 @@ Figures measure(unsigned poses, SensorOptions (*makeOptions)(uint64_t)) {
         figures.max.push_back(error.maxMg);
         figures.iterations.push_back(result->iterations);
         figures.conditioning.push_back(result->conditioning);
-        if (result->leaveOneOutRms)
+        if (result->leaveOneOutRms && result->leaveOneOutExpectedRms) {
             figures.looRms.push_back(*result->leaveOneOutRms / kMg);
+            figures.looExpected.push_back(*result->leaveOneOutExpectedRms / kMg);
+        }
         if (const auto six = fitSixPosition(means, options.gravity))
             figures.sixRms.push_back(heldOutError(six->model, sensor, directions).rmsMg);
     }
     const std::string loo = figures.looRms.empty()
                                 ? std::string("n/a (nine poses)")
-                                : std::to_string(median(figures.looRms)).substr(0, 4) + " mg";
+                                : fmt::format("{:.2f} mg at the poses, {:.2f} mg expected",
+                                              median(figures.looRms), median(figures.looExpected));
     std::printf("[ figures  ] %2u poses: held-out %.2f mg RMS / %.2f mg max, leave-one-out %s, "
                 "six-position %.2f mg RMS, %.0f iterations, conditioning %.2f "
                 "(medians of %d sensors)\n",
@@ -95,19 +99,41 @@ TEST(Fit, StaysWithinTargetOnHeldOutOrientationsWithEighteenPosesOfARealisticSen
     const Figures eighteen = measure(18, SensorOptions::realistic);
     EXPECT_LE(median(eighteen.rms), 1.2); // issue 2
     EXPECT_LT(median(eighteen.rms), median(eighteen.sixRms));
-    ASSERT_EQ(eighteen.looRms.size(), eighteen.rms.size());
-    const double ratio = median(eighteen.looRms) / median(eighteen.rms);
-    std::printf("[ figures  ] 18 poses: leave-one-out / held-out = %.2f\n", ratio);
+    ASSERT_EQ(eighteen.looExpected.size(), eighteen.rms.size());
+    const double atPoses = median(eighteen.looRms) / median(eighteen.rms);
+    const double expected = median(eighteen.looExpected) / median(eighteen.rms);
+    std::printf("[ figures  ] 18 poses: leave-one-out / held-out = %.2f at the poses, %.2f "
+                "expected at new orientations\n",
+                atPoses, expected);
     /*
-     * Issue 2 asks for within 30 %.  Measured: 1.39.  Leave-one-out is
-     * unbiased for random per-pose errors (ratio 1.13-1.17 with offset jumps
-     * alone) but conservative for the quadratic nonlinearity, whose error in
-     * |A| is cubic in the direction and largest at the faces, where the
-     * refits without a face must extrapolate (ratio 1.66 with nonlinearity
-     * alone).  It must never flatter the fit, and stay a useful estimate.
+     * Issue 2: the estimate within 30 % of the held-out error.  Measured 1.23
+     * referred to new orientations, 1.39 at the poses (fit/leave_one_out.h
+     * has why the poses overstate it).  What is left is the quadratic
+     * nonlinearity, whose error in |A| is largest at the faces where the
+     * refits without a face extrapolate: conservative, as an estimate users
+     * act on should be, and never flattering.
      */
-    EXPECT_GE(ratio, 1.0);
-    EXPECT_LT(ratio, 1.5);
+    EXPECT_GE(expected, 1.0);
+    EXPECT_LE(expected, 1.3);
+    EXPECT_GT(atPoses, expected);
+}
+
+SensorOptions offsetJumpsOnly(uint64_t seed) {
+    SensorOptions options = SensorOptions::realistic(seed);
+    options.nonlinearityFs = 0;
+    return options;
+}
+
+TEST(Fit, LeaveOneOutExpectedErrorIsUnbiasedForRandomPoseErrors) {
+    // Independent errors per pose are what the leverage correction assumes
+    // (fit/leave_one_out.h): there it must neither flatter nor inflate.
+    const Figures eighteen = measure(18, offsetJumpsOnly);
+    const double ratio = median(eighteen.looExpected) / median(eighteen.rms);
+    std::printf("[ figures  ] 18 poses, offset jumps only: expected / held-out = %.2f, at the "
+                "poses %.2f\n",
+                ratio, median(eighteen.looRms) / median(eighteen.rms));
+    EXPECT_GT(ratio, 0.8);
+    EXPECT_LT(ratio, 1.2);
 }
 
 TEST(Fit, ImprovesWithTwelvePosesOverNineOnARealisticSensor) {

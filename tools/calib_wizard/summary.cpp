@@ -71,6 +71,9 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
             fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max", poses,
                         mg(number(report, "loo_rms")),
                         has(report, "loo_max") ? mg(number(report, "loo_max")) : std::string("?")));
+        if (has(report, "loo_expected_rms"))
+            lines.push_back(fmt::format("    expected at orientations it never saw: {} RMS",
+                                        mg(number(report, "loo_expected_rms"))));
     } else {
         lines.push_back("  Accuracy: not estimated. Nine poses cannot estimate their own "
                         "accuracy: the");
