@@ -91,9 +91,11 @@ test)
     rc=0
     run_tests || rc=1
     run_cross_tests || rc=1
-    # The unit suite again under g++'s ASan and UBSan (the whole suite,
-    # integration too, is scripts/sanitize.sh; it takes longer than CI has).
-    scripts/sanitize.sh --no-suite integration || rc=1
+    # The unit and integration suites again under g++'s ASan, UBSan and
+    # LSan: the daemon, the CLI and the stream harness the integration tests
+    # start are the sanitized builds (the kernel rig boots its own guest and
+    # stays native).
+    scripts/sanitize.sh || rc=1
     # Every parser fuzzed for a bounded time (docs/reliability.md has the
     # long runs).
     scripts/fuzz.sh 30 || rc=1

@@ -17,6 +17,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 
 import dbus
@@ -88,29 +89,47 @@ class PrivateBus:
 
 
 class NotifySocket:
-    """The receiving end of sd_notify(): what systemd would see."""
+    """The receiving end of sd_notify(): what systemd would see.
+
+    Read continuously in a thread, as systemd reads it: a datagram socket's
+    queue holds only a few messages (net.unix.max_dgram_qlen), and
+    sd_notify() blocks the daemon's event loop on a full one, so a test with
+    many state changes (unplug cycles, Saves) must never leave it unread."""
 
     def __init__(self, directory):
         self.path = os.path.join(directory, "notify.sock")
         self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
         self.sock.bind(self.path)
-        self.sock.setblocking(False)
+        self.sock.settimeout(0.1)
         self.messages = []
+        self._lock = threading.Lock()
+        self._closing = threading.Event()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
 
-    def poll(self):
-        while True:
+    def _read(self):
+        while not self._closing.is_set():
             try:
                 data = self.sock.recv(4096)
-            except BlockingIOError:
-                break
-            self.messages.append(dict(line.split("=", 1) for line in data.decode().splitlines()
-                                      if "=" in line))
-        return self.messages
+            except socket.timeout:
+                continue
+            except OSError:
+                return
+            message = dict(line.split("=", 1) for line in data.decode().splitlines() if "=" in line)
+            with self._lock:
+                self.messages.append(message)
+
+    def poll(self):
+        """Every message received so far (a copy)."""
+        with self._lock:
+            return list(self.messages)
 
     def has(self, key, value=None):
         return any(key in m and (value is None or m[key] == value) for m in self.poll())
 
     def close(self):
+        self._closing.set()
+        self._reader.join(timeout=5)
         self.sock.close()
 
 
@@ -164,9 +183,8 @@ class Accelcald:
         rc = self.process.returncode if self.process else None
         self.process = None
         if self.notify:
-            self.notify.poll()
-            self.stopped_messages = self.notify.messages
             self.notify.close()
+            self.stopped_messages = self.notify.poll()
             os.unlink(self.notify.path)
             self.notify = None
         return rc

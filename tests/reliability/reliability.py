@@ -9,7 +9,6 @@ import json
 import os
 import subprocess
 import sys
-import threading
 import time
 
 sys.path.insert(0, os.environ.get("ACCELCAL_BUS_TESTS_DIR",
@@ -91,32 +90,3 @@ def fd_targets(pid):
         except OSError:
             pass
     return out
-
-
-class NotifyDrain:
-    """Reads accelcald's sd_notify datagrams in the background, as systemd
-    does.  The bus tests' NotifySocket is read only when polled; a test with
-    many state changes (unplug cycles, Saves) would otherwise fill its
-    receive queue, and sd_notify() blocks the daemon's loop on a full one."""
-
-    def __init__(self, daemon):
-        self.daemon = daemon
-        self.stop = threading.Event()
-        self.thread = threading.Thread(target=self._run, daemon=True)
-
-    def _run(self):
-        while not self.stop.wait(0.05):
-            notify = self.daemon.notify
-            try:
-                if notify is not None:
-                    notify.poll()
-            except OSError:
-                pass  # closed by a restart meanwhile
-
-    def __enter__(self):
-        self.thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self.stop.set()
-        self.thread.join(timeout=5)

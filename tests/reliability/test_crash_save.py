@@ -22,7 +22,7 @@ import time
 import pytest
 from gi.repository import GLib
 
-from reliability import (Accelcald, Client, EmuClient, NotifyDrain, PrivateBus, calibrate,
+from reliability import (Accelcald, Client, EmuClient, PrivateBus, calibrate,
                          store_check)
 
 ITERATIONS = int(os.environ.get("RELIABILITY_CRASH_ITERATIONS", "3"))
@@ -38,7 +38,7 @@ def setup():
         with PrivateBus(d) as bus:
             daemon = Accelcald(bus, os.path.join(d, "daemon"))
             os.makedirs(daemon.directory, exist_ok=True)
-            with daemon, NotifyDrain(daemon), EmuClient() as emu:
+            with daemon, EmuClient() as emu:
                 emu.normal()
                 yield bus, daemon, emu, EmuClient.truth()
 

@@ -24,7 +24,7 @@ import time
 import dbus
 import pytest
 
-from reliability import (ERROR, Accelcald, Client, EmuClient, NotifyDrain, PrivateBus,
+from reliability import (ERROR, Accelcald, Client, EmuClient, PrivateBus,
                          calibrate, fd_targets, process_figures, store_check, wait_until)
 
 from accelcal_bus import Readings  # noqa: E402
@@ -62,7 +62,7 @@ def bus(workdir):
 def daemon(bus, workdir):
     d = Accelcald(bus, os.path.join(workdir, "daemon"))
     os.makedirs(d.directory, exist_ok=True)
-    with d, NotifyDrain(d):
+    with d:
         yield d
     print(d.log_text()[-20000:])
 

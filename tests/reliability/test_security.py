@@ -17,7 +17,7 @@ import tempfile
 
 import pytest
 
-from reliability import ERROR, PATIENCE, Accelcald, Client, NotifyDrain
+from reliability import ERROR, PATIENCE, Accelcald, Client
 from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -75,7 +75,7 @@ def system(group):
             daemon = Accelcald(bus, os.path.join(d, "daemon"))
             os.makedirs(daemon.directory, exist_ok=True)
             os.chmod(daemon.directory, 0o755)
-            with daemon, NotifyDrain(daemon):
+            with daemon:
                 yield bus, daemon
 
 

@@ -51,6 +51,12 @@ class Harness:
                     return int(line.split()[1])
         raise AssertionError("no VmRSS")
 
+    def sanitized(self):
+        """Built with ASan: its quarantine keeps freed memory, so RSS grows
+        by design and LeakSanitizer (at exit) checks for leaks instead."""
+        with open(f"/proc/{self.pid}/maps") as maps:
+            return "libasan" in maps.read()
+
     def log(self):
         return self.log_path.read_text(errors="replace")
 

@@ -106,7 +106,8 @@ def test_a_thousand_connect_disconnect_cycles_leak_nothing(harness_factory):
     fds, rss = harness.fd_count(), harness.rss_kib()
     cycles(1000)
     assert harness.fd_count() == fds
-    assert harness.rss_kib() <= rss + 256, (rss, harness.rss_kib())
+    if not harness.sanitized():
+        assert harness.rss_kib() <= rss + 256, (rss, harness.rss_kib())
     assert harness.stats()["accepted"] == 1100
 
 
