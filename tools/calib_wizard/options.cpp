@@ -88,7 +88,9 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     addGravityOptions(fit, options.fit.gravity);
     fit->add_flag("--json", options.json, "Print JSON");
 
-    auto* exportCommand = app.add_subcommand("export", "Save the last capture to a file");
+    auto* exportCommand = app.add_subcommand(
+        "export", "Write the capture of the session in progress to a file (its owner only; "
+                  "run --export keeps a run's capture)");
     exportCommand->add_option("PATH", options.exportPath, "Where the daemon writes the capture")
         ->required();
 
