@@ -11,9 +11,14 @@ import subprocess
 import tempfile
 import time
 
+import sys
+
 import pytest
 
 from stream_clients import connect_many, read_in_order
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
+from sd_notify import NotifySocket  # noqa: E402
 
 # Bounds waits so that a broken daemon fails rather than hangs.
 PATIENCE = 60
@@ -31,18 +36,22 @@ def daemon():
         config = os.path.join(tmp, "accelcald.conf")
         open(config, "w").close()
         log = open(os.path.join(tmp, "accelcald.log"), "wb")
+        # READY=1 comes once the socket listens and the sensor streams: the
+        # socket file alone exists from bind(), before listen().
+        notify = NotifySocket(tmp)
         proc = subprocess.Popen([os.environ["ACCELCALD"], "--config", config, "--bus", address,
                                  "--socket", path, "--rate", "1000", "--calibration",
                                  os.path.join(tmp, "calibration.conf"), "--log-level", "debug"],
-                                stdout=log, stderr=log)
+                                stdout=log, stderr=log, env=dict(os.environ, NOTIFY_SOCKET=notify.path))
         deadline = time.monotonic() + PATIENCE
-        while not os.path.exists(path):
+        while not notify.has("READY", "1"):
             assert proc.poll() is None, open(log.name).read()
-            assert time.monotonic() < deadline, "no readings socket"
+            assert time.monotonic() < deadline, "no READY=1:\n" + open(log.name).read()
             time.sleep(0.05)
         yield path
         proc.terminate()
         assert proc.wait(timeout=20) == 0, open(log.name).read()
+        notify.close()
         bus.terminate()
         bus.wait(timeout=10)
 
