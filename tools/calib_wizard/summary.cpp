@@ -51,11 +51,11 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
             lines.push_back(line);
 
     bool converged = report.value("converged", true);
-    lines.push_back(fmt::format("  Fit: {} after {} iterations; residual at the calibration "
+    const int iterations = static_cast<int>(number(report, "iterations"));
+    lines.push_back(fmt::format("  Fit: {} after {} iteration{}; residual at the calibration "
                                 "poses {} RMS{}",
-                                converged ? "converged" : "NOT converged",
-                                static_cast<int>(number(report, "iterations")),
-                                mg(number(report, "residual_rms")),
+                                converged ? "converged" : "NOT converged", iterations,
+                                iterations == 1 ? "" : "s", mg(number(report, "residual_rms")),
                                 poses <= 9 ? " (zero by construction with nine poses)" : ""));
 
     double conditioning = number(report, "conditioning");
