@@ -155,6 +155,10 @@ TEST(Fit, DampingTakesOverWhenTheLineSearchFails) {
     // A start with large cross terms on ten random poses: along some
     // Gauss-Newton directions no step of 1/16 or more lowers the cost, and
     // Levenberg-Marquardt damping has to turn the step towards the gradient.
+    // The start is far enough out that the outcome depends on the poses: on
+    // most other seeds the descent runs off towards a degenerate ellipsoid
+    // (one eigenvalue of S -> 0) and stops at the cap.  That is why the pose
+    // set must be the same on every architecture (see the next test).
     const CalibrationModel truth = edgeOfDatasheet();
     const std::vector<Vec3> u = normalisedReadings(truth, test::randomOrientations(10, 61));
     CalibrationModel start;
@@ -168,6 +172,21 @@ TEST(Fit, DampingTakesOverWhenTheLineSearchFails) {
     ASSERT_TRUE(refined.converged);
     EXPECT_GT(refined.dampedSteps, 0);
     EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Fit, RandomPoseSetsAreTheSameOnEveryArchitecture) {
+    // randomOrientations() once drew Vec3(normal(rng), normal(rng),
+    // normal(rng)): the argument order is unspecified, GCC evaluates right
+    // to left on x86-64 and left to right on ARM, so the test above fitted
+    // other poses on ARM and ran off (100 iterations, not converged).  These
+    // are the x86-64 draws; the tolerance allows libm's last bits.
+    const std::vector<Vec3> d = test::randomOrientations(2, 61);
+    EXPECT_NEAR(d[0].x(), 0.73431413614079744, 1e-12);
+    EXPECT_NEAR(d[0].y(), 0.43497417026752899, 1e-12);
+    EXPECT_NEAR(d[0].z(), -0.52113359195495079, 1e-12);
+    EXPECT_NEAR(d[1].x(), -0.51311661052984125, 1e-12);
+    EXPECT_NEAR(d[1].y(), -0.83469780174325803, 1e-12);
+    EXPECT_NEAR(d[1].z(), -0.19997730812104605, 1e-12);
 }
 
 TEST(Fit, StopRuleConvergesWhenParametersAreExactlyZero) {

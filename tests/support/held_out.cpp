@@ -14,7 +14,14 @@ std::vector<Vec3> randomOrientations(size_t count, uint64_t seed) {
     std::vector<Vec3> directions;
     directions.reserve(count);
     while (directions.size() < count) {
-        const Vec3 v(normal(rng), normal(rng), normal(rng));
+        // One draw per statement: the order of evaluation of function
+        // arguments is unspecified (GCC goes right to left on x86-64, left to
+        // right on ARM), so Vec3(normal(rng), ...) gave each architecture
+        // other directions.  z first keeps the x86-64 sequence.
+        const double z = normal(rng);
+        const double y = normal(rng);
+        const double x = normal(rng);
+        const Vec3 v(x, y, z);
         if (v.norm() > 1e-9)
             directions.push_back(v.normalized());
     }

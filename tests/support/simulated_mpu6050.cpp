@@ -25,7 +25,11 @@ Vec3 randomUnit(std::mt19937_64& rng) {
     std::normal_distribution<double> normal;
     Vec3 v;
     do {
-        v = Vec3(normal(rng), normal(rng), normal(rng));
+        // One draw per statement, z first: see randomOrientations().
+        const double z = normal(rng);
+        const double y = normal(rng);
+        const double x = normal(rng);
+        v = Vec3(x, y, z);
     } while (v.norm() < 1e-9);
     return v.normalized();
 }
