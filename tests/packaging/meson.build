@@ -15,6 +15,13 @@ test('packaging-conf', python3,
     suite: 'packaging',
     timeout: 120)
 
+# debian/control's Build-Depends resolve for dpkg-buildpackage -a arm64/armhf.
+test('packaging-cross-deps', python3,
+    args: packaging_pytest + [files('test_cross_build_deps.py')],
+    env: packaging_env,
+    suite: 'packaging',
+    timeout: 120)
+
 # Builds the .deb (several minutes on two cores), so it runs alone.
 test('packaging-deb', python3,
     args: packaging_pytest + [files('test_package.py')],
