@@ -70,11 +70,7 @@ run_cross_tests() {
         meson setup "$dir" --cross-file cross/arm64.ini -Dkernel-rig=disabled
     fi
     meson compile -C "$dir"
-    # Known: from one deliberately pathological start the fit does not
-    # converge within 100 iterations on ARM (9 on x86-64); excluded here until
-    # the line search is made robust to it (see docs/embedded.md).
-    GTEST_FILTER=-Fit.DampingTakesOverWhenTheLineSearchFails \
-        meson test -C "$dir" --suite unit --print-errorlogs --num-processes 2 \
+    meson test -C "$dir" --suite unit --print-errorlogs --num-processes 2 \
         --logbase cross-arm64
 }
 
