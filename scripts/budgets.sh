@@ -19,9 +19,14 @@
 # Figures:
 #   size      stripped size of accelcald and calib-wizard, per architecture
 #             (the target's own strip, --strip-all), and their NEEDED libraries
-#   rss       accelcald at 1 kHz with 8 socket clients on the emulated device:
-#             VmHWM from /proc/PID/status (budget < 8 MiB), with RssAnon,
-#             RssFile and Pss (smaps_rollup) to say what the peak is made of
+#   rss       accelcald at 1 kHz with 8 socket clients on the emulated device,
+#             started as the package starts it (the readings socket passed
+#             by systemd, LISTEN_FDS): VmHWM from /proc/PID/status (budget
+#             < 8 MiB), with RssAnon, RssFile, Pss (smaps_rollup) and the
+#             resident pages by what brings them in (smaps: the program, each
+#             linked library with the libraries it pulls in, dlopen()ed
+#             modules, heap, stack); then, not budgeted, the same with the
+#             daemon binding the socket itself
 #   startup   accelcald's start to READY=1 on NOTIFY_SOCKET (as systemd sees a
 #             Type=notify service), on the emulated device
 #   callgrind instructions per sample end to end, i.e. inside the sensor fd's
@@ -124,6 +129,7 @@ import json
 import os
 import selectors
 import shlex
+import shutil
 import socket
 import subprocess
 import sys
@@ -191,6 +197,96 @@ def top_mappings(pid, count=6):
     return " ".join(f"{n}={k}" for n, k in top)
 
 
+def dynamic(path):
+    """SONAME and NEEDED entries of an ELF file (readelf -d)."""
+    out = subprocess.run(["readelf", "-d", path], capture_output=True, text=True).stdout
+    soname, needed = None, []
+    for line in out.splitlines():
+        if "(SONAME)" in line:
+            soname = line.split("[", 1)[1].rstrip("]")
+        elif "(NEEDED)" in line:
+            needed.append(line.split("[", 1)[1].rstrip("]"))
+    return soname, needed
+
+
+def breakdown(pid, exe):
+    """Resident KiB by who brings the pages in: the program, each library it
+    links directly together with the libraries only that one pulls in
+    (libiio -> libxml2 -> ICU, ...), the dynamic loader, libraries loaded
+    later with dlopen() (NSS modules), and anonymous memory (heap, stack,
+    other).  Each group: [resident, of which anonymous = private dirty]."""
+    mappings, path = [], None
+    with open(f"/proc/{pid}/smaps") as f:
+        for line in f:
+            fields = line.split()
+            if "-" in fields[0] and not fields[0].endswith(":"):
+                path = fields[5] if len(fields) > 5 else "[anon]"
+                mappings.append([path, 0, 0])
+            elif fields[0] == "Rss:":
+                mappings[-1][1] += int(fields[1])
+            elif fields[0] == "Anonymous:":
+                mappings[-1][2] += int(fields[1])
+    files = sorted({m[0] for m in mappings if m[0].startswith("/")})
+    by_soname, needs = {}, {}
+    for f in files:
+        soname, needed = dynamic(f)
+        by_soname[soname or os.path.basename(f)] = f
+        needs[f] = needed
+    exe = os.path.realpath(exe)
+    exe_path = next((f for f in files if os.path.realpath(f) == exe), None)
+    owner = {}
+    if exe_path:
+        owner[exe_path] = "accelcald"
+        direct = [by_soname[n] for n in needs[exe_path] if n in by_soname]
+        for d in direct:
+            owner[d] = os.path.basename(d)
+        # Breadth first from the direct libraries in link order: a library
+        # needed by several goes to the first.
+        queue = list(direct)
+        while queue:
+            lib = queue.pop(0)
+            for n in needs.get(lib, []):
+                dep = by_soname.get(n)
+                if dep and dep not in owner:
+                    owner[dep] = owner[lib]
+                    queue.append(dep)
+    groups = {}
+    for path, rss, anon in mappings:
+        if path.startswith("/"):
+            base = os.path.basename(path)
+            if base.startswith("ld-linux"):
+                key = "ld.so"
+            else:
+                key = owner.get(path, "dlopen: " + base)
+        elif path in ("[heap]", "[stack]"):
+            key = path
+        else:
+            key = "[anon, vdso]"
+        g = groups.setdefault(key, [0, 0, set()])
+        g[0] += rss
+        g[1] += anon
+        if path.startswith("/") and key != os.path.basename(path):
+            g[2].add(os.path.basename(path).split(".so")[0])
+    return {k: [v[0], v[1], sorted(v[2])] for k, v in
+            sorted(groups.items(), key=lambda kv: -kv[1][0]) if v[0]}
+
+
+def start_daemon(command, env, listen_path):
+    """accelcald as systemd starts it from accelcald.socket: the listening
+    socket already bound and passed as fd 3 with LISTEN_FDS=1 and LISTEN_PID
+    (set by a shell that then execs the daemon, so the PID is the daemon's).
+    Without listen_path the daemon binds the socket itself (--socket)."""
+    if listen_path is None:
+        return subprocess.Popen(command, env=env), None
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    listener.bind(listen_path)
+    listener.listen(64)
+    daemon = subprocess.Popen(["/bin/sh", "-c", 'LISTEN_PID=$$ exec "$@"', "sh"] + command,
+                              env=dict(env, LISTEN_FDS="1"), pass_fds=(3,),
+                              preexec_fn=lambda: os.dup2(listener.fileno(), 3))
+    return daemon, listener
+
+
 class Clients:
     def __init__(self, path, count):
         self.sel = selectors.DefaultSelector()
@@ -250,8 +346,8 @@ def main():
             times.sort()
             result = {"runs": runs, "min_ms": times[0] * 1e3,
                       "median_ms": times[len(times) // 2] * 1e3, "max_ms": times[-1] * 1e3}
-        elif mode == "rss":
-            daemon = subprocess.Popen(command, env=env)
+        elif mode in ("rss", "rss-own-socket"):
+            daemon, listener = start_daemon(command, env, path if mode == "rss" else None)
             wait_ready(notify, daemon, 60)
             c = Clients(path, clients)
             c.pump(seconds)
@@ -262,7 +358,9 @@ def main():
                       "RssAnon_kib": status_kib(pid, "RssAnon"),
                       "RssFile_kib": status_kib(pid, "RssFile"),
                       "Pss_kib": status_kib(pid, "Pss", "smaps_rollup"),
-                      "top_kib": top_mappings(pid)}
+                      "Threads": status_kib(pid, "Threads"),
+                      "top_kib": top_mappings(pid),
+                      "breakdown": breakdown(pid, daemon_path)}
             daemon.terminate()
             daemon.wait(timeout=20)
         elif mode == "callgrind":
@@ -297,6 +395,7 @@ def main():
     finally:
         bus.terminate()
         bus.wait(timeout=10)
+        shutil.rmtree(tmp, ignore_errors=True)
     print(json.dumps(result))
 
 
@@ -307,18 +406,50 @@ EOF
 emulate() { tests/emulator/emulated-mpu6050 --rate 1000 -- python3 "$work/budget_run.py" "$@"; }
 field() { python3 -c 'import json,sys; v=json.loads(sys.argv[1])[sys.argv[2]]; print(round(v) if isinstance(v,float) else v)' "$1" "$2"; }
 
-echo "== peak RSS: accelcald at 1 kHz, 8 clients, ${seconds} s =="
+print_breakdown() {
+    python3 -c '
+import json, sys
+for group, (rss, anon, pulls) in json.loads(sys.argv[1])["breakdown"].items():
+    extra = (" (with " + ", ".join(pulls) + ")") if pulls else ""
+    print(f"    {rss:6d} KiB  {anon:5d} anon  {group}{extra}")' "$1"
+}
+
+# The budget run starts accelcald the way the package does: systemd binds
+# the readings socket (accelcald.socket) and passes it; the daemon creates
+# nothing itself.  The second run, informational, lets the daemon bind the
+# socket (--socket): it then looks the group "accelcal" up for the socket's
+# owner, and where that group is not in /etc/group (a build machine without
+# the package) glibc goes on to the next NSS module of nsswitch.conf and
+# dlopen()s libnss_systemd.  On a board the package's sysusers.d entry puts
+# the group in /etc/group, so files answers and no module is loaded.
+echo "== peak RSS: accelcald at 1 kHz, 8 clients, ${seconds} s, socket from systemd (budget) =="
 if r=$(emulate rss "$daemon" 1000 8 "$seconds" 1 "$work" | tail -1); then
     hwm=$(field "$r" VmHWM_kib)
     echo "  VmHWM $hwm KiB (VmRSS $(field "$r" VmRSS_kib), RssAnon $(field "$r" RssAnon_kib)," \
-        "RssFile $(field "$r" RssFile_kib), Pss $(field "$r" Pss_kib) KiB);" \
-        "$(field "$r" readings) readings per client, $(field "$r" dropped) DROPPED"
-    echo "  largest resident mappings (KiB): $(field "$r" top_kib)"
-    echo "  [tests/emulator/emulated-mpu6050 --rate 1000 -- accelcald --rate 1000 ...;" \
-        "8 clients; grep VmHWM /proc/PID/status]"
-    [ "$hwm" -lt "$rss_budget_kib" ] || over "VmHWM $hwm KiB >= $rss_budget_kib KiB"
+        "RssFile $(field "$r" RssFile_kib), Pss $(field "$r" Pss_kib) KiB; $(field "$r" Threads)" \
+        "thread(s)); $(field "$r" readings) readings per client, $(field "$r" dropped) DROPPED"
+    echo "  resident at the end, by what brings it in (anon = private dirty: heap, relocated data):"
+    print_breakdown "$r"
+    echo "  [tests/emulator/emulated-mpu6050 --rate 1000 -- accelcald --rate 1000 ...," \
+        "LISTEN_FDS=1 as from accelcald.socket; 8 clients; grep VmHWM /proc/PID/status;" \
+        "/proc/PID/smaps]"
+    if [ "$hwm" -lt "$rss_budget_kib" ]; then
+        echo "  within budget: VmHWM $hwm KiB < $rss_budget_kib KiB"
+    else
+        over "VmHWM $hwm KiB >= $rss_budget_kib KiB"
+    fi
 else
     broken "RSS run"
+fi
+echo "== peak RSS, the same with the daemon binding the socket itself (not budgeted) =="
+if r=$(emulate rss-own-socket "$daemon" 1000 8 "$seconds" 1 "$work" | tail -1); then
+    echo "  VmHWM $(field "$r" VmHWM_kib) KiB (RssAnon $(field "$r" RssAnon_kib), RssFile" \
+        "$(field "$r" RssFile_kib) KiB); $(field "$r" dropped) DROPPED;" \
+        "libraries loaded with dlopen():" \
+        "$(python3 -c 'import json,sys; print(" ".join(f"{k[8:]}={v[0]}" for k, v in json.loads(sys.argv[1])["breakdown"].items() if k.startswith("dlopen: ")) or "none")' "$r")"
+    echo "  [accelcald --socket PATH --rate 1000 ...]"
+else
+    broken "RSS run with the daemon's own socket"
 fi
 
 echo "== start-up to READY=1 on the emulated device, $runs runs =="
