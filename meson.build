@@ -26,6 +26,13 @@ add_project_arguments(cxx.get_supported_arguments([
         '-Wundef',
         '-Wno-missing-field-initializers',
     ]), language: 'cpp')
+# On 32-bit ARM, g++ notes each std::span or iterator of Eigen vectors passed
+# by value that GCC 7.1 changed the passing of: every object linked here is
+# built by one compiler, so there is no old ABI to meet, and the notes would
+# only bury real diagnostics.
+if host_machine.cpu_family() == 'arm'
+    add_project_arguments('-Wno-psabi', language: 'cpp')
+endif
 # 32-bit glibc targets (armhf on Debian 12) default to a 32-bit time_t: ask for
 # the 64-bit one (glibc >= 2.34; it needs _FILE_OFFSET_BITS=64, which meson
 # always sets), so calibration dates past 2038 format and parse.  No library

@@ -62,16 +62,18 @@ run_tests() {
     return $rc
 }
 
-# The unit tests again, cross-built for an arm64 board and run under
-# qemu-user: catches byte-order, alignment and type-width assumptions.
+# The unit tests again, cross-built for a board (arm64, armhf) and run under
+# qemu-user: catches byte-order, alignment and type-width assumptions
+# (armhf: 32-bit long and pointers, and the 64-bit time_t that meson.build
+# asks for).
 run_cross_tests() {
-    local dir=build-arm64
+    local arch=$1 dir=build-$1
     if [ ! -f "$dir/build.ninja" ]; then
-        meson setup "$dir" --cross-file cross/arm64.ini -Dkernel-rig=disabled
+        meson setup "$dir" --cross-file "cross/$arch.ini" -Dkernel-rig=disabled
     fi
     meson compile -C "$dir"
     meson test -C "$dir" --suite unit --print-errorlogs --num-processes 2 \
-        --logbase cross-arm64
+        --logbase "cross-$arch"
 }
 
 case "${1:-}" in
@@ -86,7 +88,8 @@ test)
     build
     rc=0
     run_tests || rc=1
-    run_cross_tests || rc=1
+    run_cross_tests arm64 || rc=1
+    run_cross_tests armhf || rc=1
     # The unit and integration suites again under g++'s ASan, UBSan and
     # LSan: the daemon, the CLI and the stream harness the integration tests
     # start are the sanitized builds (the kernel rig boots its own guest and
@@ -99,7 +102,8 @@ test)
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure.
     python3 scripts/test-summary.py "$build/meson-logs/testlog.json" \
-        build-arm64/meson-logs/cross-arm64.json build-asan/meson-logs/sanitize.json || rc=1
+        build-arm64/meson-logs/cross-arm64.json build-armhf/meson-logs/cross-armhf.json \
+        build-asan/meson-logs/sanitize.json || rc=1
     exit $rc
     ;;
 *)
