@@ -24,10 +24,11 @@ import time
 import dbus
 import pytest
 
-from reliability import (ERROR, Accelcald, Client, EmuClient, PrivateBus,
-                         calibrate, fd_targets, process_figures, store_check, wait_until)
+from reliability import (ERROR, EmuClient, calibrate, fd_targets, process_figures, store_check,
+                         wait_until)
 
 from accelcal_bus import Readings  # noqa: E402
+from daemon_fixtures import bus, client, daemon, emu  # noqa: E402,F401
 
 CYCLES = int(os.environ.get("RELIABILITY_PLUG_CYCLES", "100"))
 WARM_UP = 3
@@ -47,46 +48,11 @@ def record(name, figures):
 
 @pytest.fixture(scope="module")
 def workdir():
+    # The store on a disk filesystem (/var/tmp, as the crash test's), where
+    # /tmp may be a tmpfs.
     with tempfile.TemporaryDirectory(prefix="accelcal-faults.", dir="/var/tmp") as d:
         os.chmod(d, 0o755)
         yield d
-
-
-@pytest.fixture(scope="module")
-def bus(workdir):
-    with PrivateBus(workdir) as b:
-        yield b
-
-
-@pytest.fixture(scope="module")
-def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"))
-    os.makedirs(d.directory, exist_ok=True)
-    with d:
-        yield d
-    print(d.log_text()[-20000:])
-
-
-@pytest.fixture
-def emu():
-    with EmuClient() as e:
-        e.normal()
-        e.still()
-        e.orient(0, 0, 1)
-        yield e
-        e.normal()
-        e.still()
-
-
-@pytest.fixture
-def client(daemon, bus):
-    c = Client(bus.address)
-    yield c
-    try:
-        if c.wizard_property("Owner") == c.unique_name():
-            c.wizard.Cancel()
-    finally:
-        c.close()
 
 
 def sanitized(pid):
