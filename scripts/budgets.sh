@@ -136,6 +136,9 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.environ["ACCELCAL_TEST_SUPPORT"])
+from session_bus import start_session_bus  # noqa: E402
+
 
 def wait_ready(notify, daemon, timeout):
     notify.settimeout(0.2)
@@ -319,10 +322,7 @@ def main():
     mode, daemon_path, rate, clients, seconds, runs, out = sys.argv[1:8]
     clients, seconds, runs = int(clients), float(seconds), int(runs)
     tmp = tempfile.mkdtemp(prefix="accelcal-budget.")
-    bus = subprocess.Popen(["dbus-daemon", "--session", "--nofork", "--nosyslog",
-                            "--address=unix:path=" + os.path.join(tmp, "bus.sock"),
-                            "--print-address=1"], stdout=subprocess.PIPE)
-    address = bus.stdout.readline().decode().strip()
+    bus, address = start_session_bus(tmp)
     path = os.path.join(tmp, "readings.sock")
     config = os.path.join(tmp, "accelcald.conf")
     open(config, "w").close()
@@ -403,7 +403,10 @@ if __name__ == "__main__":
     main()
 EOF
 
-emulate() { tests/emulator/emulated-mpu6050 --rate 1000 -- python3 "$work/budget_run.py" "$@"; }
+emulate() {
+    ACCELCAL_TEST_SUPPORT=$here/tests/support \
+        tests/emulator/emulated-mpu6050 --rate 1000 -- python3 "$work/budget_run.py" "$@"
+}
 field() { python3 -c 'import json,sys; v=json.loads(sys.argv[1])[sys.argv[2]]; print(round(v) if isinstance(v,float) else v)' "$1" "$2"; }
 
 print_breakdown() {

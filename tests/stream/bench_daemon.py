@@ -11,13 +11,13 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from session_bus import start_session_bus  # noqa: E402
+
 
 def main(accelcald, bench, rate, clients, seconds):
     with tempfile.TemporaryDirectory(prefix="accelcal-bench.") as tmp:
-        bus = subprocess.Popen(["dbus-daemon", "--session", "--nofork", "--nosyslog",
-                                "--address=unix:path=" + os.path.join(tmp, "bus.sock"),
-                                "--print-address=1"], stdout=subprocess.PIPE)
-        address = bus.stdout.readline().decode().strip()
+        bus, address = start_session_bus(tmp)
         path = os.path.join(tmp, "readings.sock")
         config = os.path.join(tmp, "accelcald.conf")
         open(config, "w").close()

@@ -19,6 +19,7 @@ from stream_clients import connect_many, read_in_order
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
 from sd_notify import NotifySocket  # noqa: E402
+from session_bus import start_session_bus  # noqa: E402
 
 # Bounds waits so that a broken daemon fails rather than hangs.
 PATIENCE = 60
@@ -27,11 +28,7 @@ PATIENCE = 60
 @pytest.fixture(scope="module")
 def daemon():
     with tempfile.TemporaryDirectory(prefix="accelcal-stream-e2e.") as tmp:
-        bus = subprocess.Popen(["dbus-daemon", "--session", "--nofork", "--nosyslog",
-                                "--address=unix:path=" + os.path.join(tmp, "bus.sock"),
-                                "--print-address=1"], stdout=subprocess.PIPE)
-        address = bus.stdout.readline().decode().strip()
-        assert address, "dbus-daemon did not start"
+        bus, address = start_session_bus(tmp)
         path = os.path.join(tmp, "run", "readings.sock")
         config = os.path.join(tmp, "accelcald.conf")
         open(config, "w").close()
