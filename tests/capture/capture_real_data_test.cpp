@@ -25,6 +25,11 @@ std::string dataPath(const std::string& name) {
 
 std::string readAll(const std::string& path) {
     std::ifstream in(path);
+    // The recordings live outside the source tree; without them this suite
+    // has tested nothing, so it fails (never skips) and says where it looked.
+    if (!in)
+        ADD_FAILURE() << "cannot read " << path
+                      << ": the real-data suite needs the recordings (meson -Dreal-data-dir=DIR)";
     std::ostringstream text;
     text << in.rdbuf();
     return text.str();

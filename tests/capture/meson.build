@@ -1,6 +1,12 @@
 # Capture formats, recordings, still detection, screening, pose design and
-# the calibration pipeline; real recorded data from ../shared/data/real.
-real_data_dir = meson.project_source_root() / '..' / 'shared' / 'data' / 'real'
+# the calibration pipeline.  Recordings made by other people (outside this
+# tree: -Dreal-data-dir, default ../shared/data/real) are their own suite,
+# 'real-data': a source package has no such folder, so its build runs only
+# the self-contained 'unit' suite, and CI runs 'real-data' by name.
+real_data_dir = get_option('real-data-dir')
+if real_data_dir == ''
+    real_data_dir = meson.project_source_root() / '..' / 'shared' / 'data' / 'real'
+endif
 
 foreach name : ['capture_format', 'capture_still_detector', 'capture_pose_design',
         'capture_screening', 'capture_calibrate']
@@ -12,7 +18,7 @@ endforeach
 real_data_test = executable('capture-real-data-test', 'capture_real_data_test.cpp',
     cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
     dependencies: [capture_dep, gtest_dep])
-test('capture-real-data', real_data_test, suite: 'unit', timeout: 120)
+test('capture-real-data', real_data_test, suite: 'real-data', timeout: 120)
 
 if benchmark_dep.found()
     capture_benchmark = executable('capture-benchmark', 'capture_benchmark.cpp',
