@@ -5,21 +5,30 @@
 #   scripts/quickstart.sh demo   install, build, calibrate the emulated MPU6050, stream readings
 #   scripts/quickstart.sh test   install, build, run every test suite
 #
-# It installs only Debian packages (the lists in scripts/deps/), builds in
-# ./build, and never touches the host's /etc, /sys or system bus: the demo and
-# the tests run in a private mount namespace with a private dbus-daemon.
+# It installs only Debian packages (the lists in scripts/deps/: `demo` the
+# ones the demo needs, `test` all of them), builds in ./build, and never
+# touches the host's /etc, /sys or system bus: the demo and the tests run in a
+# private mount namespace with a private dbus-daemon.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 build=${ACCELCAL_BUILD_DIR:-build}
+jobs=${ACCELCAL_JOBS:-$(nproc)}
 
 die() { echo "quickstart: $*" >&2; exit 1; }
 
+# What the demo needs: the compilers and libraries of the build (its unit
+# test programs too, which meson builds by default), the emulated sensor and
+# a private D-Bus.  Not the kernel rig, the cross toolchains, clang or the
+# packaging tools: those are for `test` only.
+demo_lists=(base fit capture sensor stream bus cli)
+
 install_deps() {
     [ "$(id -u)" = 0 ] || die "run as root (it installs packages and makes a mount namespace)"
-    local wanted missing=() arch
-    wanted=$(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' scripts/deps/*.txt | sort -u)
+    local wanted missing=() arch list files=()
+    for list in "$@"; do files+=("scripts/deps/$list.txt"); done
+    wanted=$(sed -e 's/#.*//' -e '/^[[:space:]]*$/d' "${files[@]}" | sort -u)
     # Cross-build dependencies are named pkg:arch; their architecture must be
     # known to dpkg before apt-get update.
     for arch in $(printf '%s\n' $wanted | sed -n 's/.*:\([a-z0-9]*\)$/\1/p' | sort -u); do
@@ -38,11 +47,19 @@ install_deps() {
     fi
 }
 
-build() {
-    if [ ! -f "$build/build.ninja" ]; then
+all_lists() {
+    local f
+    for f in scripts/deps/*.txt; do basename "$f" .txt; done
+}
+
+setup_native() {
+    [ -f "$build/build.ninja" ] ||
         meson setup "$build" --prefix=/usr --sysconfdir=/etc --localstatedir=/var
-    fi
-    meson compile -C "$build"
+}
+
+build() {
+    setup_native
+    meson compile -C "$build" -j "$jobs"
 }
 
 check_format() {
@@ -53,58 +70,151 @@ check_format() {
     clang-format --dry-run --Werror $files
 }
 
-run_tests() {
-    local suites=(unit integration packaging kernel)
-    local args=()
-    for s in "${suites[@]}"; do args+=(--suite "$s"); done
-    local rc=0
-    meson test -C "$build" "${args[@]}" --print-errorlogs --num-processes 2 || rc=$?
-    return $rc
+# --- step timing --------------------------------------------------------------
+# Every step of `test` is timed, and the summary at the end lists them all, so
+# that a growing suite shows where the time goes.  A step that fails does not
+# stop the others: the run reports everything, then fails.
+steps=()
+failed=0
+t0=$SECONDS
+
+record() {  # record NAME SECONDS EXIT-STATUS
+    local result=ok
+    [ "$3" = 0 ] || { result="FAILED (exit $3)"; failed=1; }
+    steps+=("$(printf '%-52s %4d:%02d  %s' "$1" $(($2 / 60)) $(($2 % 60)) "$result")")
+    echo "quickstart: === $1: $result after $2 s (at $((SECONDS - t0)) s)"
+}
+
+step() {  # step NAME COMMAND...: runs in the foreground
+    local name=$1 start=$SECONDS rc=0
+    shift
+    echo "quickstart: === $name"
+    "$@" || rc=$?
+    record "$name" $((SECONDS - start)) $rc
+    return 0
+}
+
+# A step in the background, at the lowest CPU priority: it soaks up the time
+# the foreground tests leave idle (most integration tests wait on the
+# emulated sensor's clock) without taking CPU from them when they need it.
+# Its output goes to a log, printed when it is joined.
+declare -A bg_pid=() bg_start=() bg_log=()
+background() {  # background NAME COMMAND...
+    local name=$1
+    shift
+    bg_log[$name]=$(mktemp /tmp/accelcal-step.XXXXXX)
+    bg_start[$name]=$SECONDS
+    echo "quickstart: === $name (in the background, nice 19)"
+    (
+        renice -n 19 -p "$BASHPID" >/dev/null
+        "$@"
+    ) >"${bg_log[$name]}" 2>&1 &
+    bg_pid[$name]=$!
+}
+
+join() {  # join NAME: waits for a background step and records it
+    local name=$1 rc=0
+    wait "${bg_pid[$name]}" || rc=$?
+    echo "quickstart: --- output of $name:"
+    cat "${bg_log[$name]}"
+    rm -f "${bg_log[$name]}"
+    record "$name (background)" $((SECONDS - bg_start[$name])) $rc
+}
+
+# --- the test run ---------------------------------------------------------------
+# Most integration tests wait on the emulated sensor's clock, and each runs
+# alone in its meson invocation (is_parallel: false).  So the run is laid out
+# in lanes: the native suites in the foreground, while the system suites
+# (the .deb build, the kernel rig) and the next builds use the idle CPU at a
+# lower priority; then the sanitized suites in the foreground while the cross
+# and fuzzing builds run beside them.  Every lane writes its own meson log
+# (--logbase), and no lane rebuilds (--no-rebuild): each build dir is built
+# by one step only.
+native_tests() {
+    meson test -C "$build" --no-rebuild --suite unit --suite integration --suite real-data \
+        --print-errorlogs --num-processes "$jobs" --logbase native
+}
+
+system_tests() {
+    meson test -C "$build" --no-rebuild --suite packaging --suite kernel \
+        --print-errorlogs --num-processes "$jobs" --logbase system
 }
 
 # The unit tests again, cross-built for a board (arm64, armhf) and run under
 # qemu-user: catches byte-order, alignment and type-width assumptions
 # (armhf: 32-bit long and pointers, and the 64-bit time_t that meson.build
-# asks for).
-run_cross_tests() {
-    local arch=$1 dir=build-$1
+# asks for).  Only the unit suite's programs are built (the daemon is
+# checked natively and by the package builds), as one unity build without
+# debug information: qemu-user runs them, nobody debugs them there.
+cross_build() {
+    local arch=$1 dir=build-$1 targets
     if [ ! -f "$dir/build.ninja" ]; then
-        meson setup "$dir" --cross-file "cross/$arch.ini" -Dkernel-rig=disabled
+        meson setup "$dir" --cross-file "cross/$arch.ini" -Dkernel-rig=disabled \
+            -Dunity=on -Ddebug=false >/dev/null || return 1
     fi
-    meson compile -C "$dir"
-    meson test -C "$dir" --suite unit --print-errorlogs --num-processes 2 \
-        --logbase "cross-$arch"
+    targets=$(scripts/suite-targets.py "$dir" unit) || return 1
+    # shellcheck disable=SC2086
+    ninja -C "$dir" -j "$jobs" $targets
 }
 
-case "${1:-}" in
-demo)
-    install_deps
-    build
-    exec scripts/demo.sh "$build"
-    ;;
-test)
-    install_deps
-    check_format
-    build
-    rc=0
-    run_tests || rc=1
-    run_cross_tests arm64 || rc=1
-    run_cross_tests armhf || rc=1
+cross_tests() {
+    local arch=$1 dir=build-$1
+    meson test -C "$dir" --suite unit --no-rebuild --print-errorlogs \
+        --num-processes "$jobs" --logbase "cross-$arch"
+}
+
+later_builds() {
+    local rc=0
+    cross_build arm64 || rc=1
+    cross_build armhf || rc=1
+    scripts/fuzz.sh --build-only || rc=1
+    return $rc
+}
+
+run_test() {
+    # shellcheck disable=SC2046
+    step "install packages (apt-get)" install_deps $(all_lists)
+    step "format check (clang-format)" check_format
+    step "build (native)" build
+    background "packaging + kernel suites" system_tests
+    background "build (ASan/UBSan)" scripts/sanitize.sh --build-only
+    step "native unit, integration, real-data suites" native_tests
+    join "build (ASan/UBSan)"
+    background "builds: arm64, armhf (unit programs), fuzzers" later_builds
     # The unit and integration suites again under g++'s ASan, UBSan and
     # LSan: the daemon, the CLI and the stream harness the integration tests
     # start are the sanitized builds (the kernel rig boots its own guest and
     # stays native).
-    scripts/sanitize.sh || rc=1
+    step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
+    join "packaging + kernel suites"
+    join "builds: arm64, armhf (unit programs), fuzzers"
+    step "arm64 unit suite (qemu-user)" cross_tests arm64
+    step "armhf unit suite (qemu-user)" cross_tests armhf
     # Every parser fuzzed for a bounded time (docs/reliability.md has the
-    # long runs).
-    scripts/fuzz.sh 30 || rc=1
-    # One closing line for everything.  A test that skips here (root,
+    # long runs), two at a time.
+    step "fuzzers, 30 s each" scripts/fuzz.sh 30
+    # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
-    # counts as a failure.
-    python3 scripts/test-summary.py "$build/meson-logs/testlog.json" \
+    # counts as a failure, and so does a lane whose log is missing.
+    step "summary of every test log" python3 scripts/test-summary.py \
+        "$build/meson-logs/native.json" "$build/meson-logs/system.json" \
         build-arm64/meson-logs/cross-arm64.json build-armhf/meson-logs/cross-armhf.json \
-        build-asan/meson-logs/sanitize.json || rc=1
-    exit $rc
+        build-asan/meson-logs/sanitize.json
+    echo
+    echo "quickstart: step times (min:s; background steps overlap the others)"
+    printf '  %s\n' "${steps[@]}"
+    printf '  %-52s %4d:%02d\n' "total" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60))
+    return $failed
+}
+
+case "${1:-}" in
+demo)
+    install_deps "${demo_lists[@]}"
+    build
+    exec scripts/demo.sh "$build"
+    ;;
+test)
+    run_test
     ;;
 *)
     echo "usage: $0 demo|test" >&2

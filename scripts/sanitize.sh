@@ -7,19 +7,36 @@
 # at every exit, and the test logs are searched for reports afterwards in
 # case a test swallowed a child's exit status.
 #   scripts/sanitize.sh [MESON-TEST-ARGS...]     e.g. scripts/sanitize.sh bus-dbus-api
+#   scripts/sanitize.sh --build-only             only build (CI builds while other steps run)
+#   scripts/sanitize.sh --no-build [ARGS...]     only test what is built
 # Build dir: build-asan (ACCELCAL_ASAN_BUILD_DIR overrides).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
+do_build=1 do_test=1
+case "${1:-}" in
+--build-only) do_test=0; shift ;;
+--no-build) do_build=0; shift ;;
+esac
+
 dir=${ACCELCAL_ASAN_BUILD_DIR:-build-asan}
 if [ ! -f "$dir/build.ninja" ]; then
     # b_lundef=false: the sanitizer runtimes resolve symbols at load time.
+    # unity=on: each library compiles as a few translation units, so its
+    # headers are parsed once (the native build stays per-file, so that a
+    # file that does not include what it uses is still caught).
     # The kernel rig boots QEMU and gains nothing from a sanitized host.
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
         -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debug \
-        -Dkernel-rig=disabled >/dev/null
+        -Dkernel-rig=disabled -Dunity=on >/dev/null
 fi
-ninja -C "$dir" -j"${ACCELCAL_JOBS:-2}"
+if [ $do_build = 1 ]; then
+    # What the two suites run, not the benchmarks.
+    targets=$(scripts/suite-targets.py "$dir" unit integration)
+    # shellcheck disable=SC2086
+    ninja -C "$dir" -j"${ACCELCAL_JOBS:-$(nproc)}" $targets
+fi
+[ $do_test = 1 ] || exit 0
 
 # Children of the tests (accelcald, calib-wizard, the stream harness) inherit
 # these.  abort_on_error leaves a core-like exit that no caller mistakes for
@@ -31,8 +48,8 @@ export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:dete
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
 
 rc=0
-meson test -C "$dir" --suite unit --suite integration --print-errorlogs \
-    --num-processes "${ACCELCAL_JOBS:-2}" --logbase sanitize \
+meson test -C "$dir" --suite unit --suite integration --print-errorlogs --no-rebuild \
+    --num-processes "${ACCELCAL_JOBS:-$(nproc)}" --logbase sanitize \
     -t "${ACCELCAL_TIMEOUT_MULTIPLIER:-3}" "$@" || rc=$?
 
 found=0
