@@ -74,7 +74,7 @@
     <method name="Capture">
       <arg name="pose" type="u" direction="in"/>
     </method>
-    <!-- Fit the captured poses: S, O, metrics and the full JSON report. -->
+    <!-- Fit the captured poses: one key, report s, the JSON report (S, O, every metric, the poses). -->
     <method name="Fit">
       <arg name="result" type="a{sv}" direction="out"/>
     </method>

@@ -11,5 +11,6 @@ subdir('wizard')    # wizard_dep:  the nine-position wizard state machine (pure)
 subdir('store')     # store_dep:   calibration store and daemon configuration
 subdir('sensor')    # sensor_dep:  the sample-source seam and its libiio implementation
 subdir('stream')    # stream_dep:  readings-socket protocol and server
+subdir('session')   # session_dep: the calibration session (wizard, owner, save, record)
 subdir('bus')       # bus_dep:     sd-bus service, polkit
 subdir('service')   # accelcald:   the event loop that ties it together

@@ -3,30 +3,80 @@
 
 #include <expected>
 #include <string>
+#include <string_view>
 #include <utility>
 
 namespace accel {
 
 /*
- * An error as the rest of the system understands it: a negative errno, for
- * callers that map it onto D-Bus or exit codes, and a sentence for people.
- * Messages read "Failed to X: why" or name the offending input.
+ * What kind of failure an Error is, in the domain's words.  This is the one
+ * vocabulary the daemon speaks: daemon/bus/bus_error.cpp maps it onto the
+ * D-Bus error names of api.h (one table), and calib-wizard maps those names
+ * onto its exit codes (one table, tools/calib_wizard/exit_code.cpp).  An
+ * errno is not a kind: it stays in Error::code where an OS call failed.
+ */
+enum class ErrorKind {
+    Failed,        // anything else; `code` says which OS call failed, if one did
+    InvalidArgs,   // the request itself is wrong (an option, a pose number, a path)
+    InvalidState,  // not now: the session is not in a state that allows it
+    Busy,          // someone else holds it: a session, a save, an authorization
+    Rejected,      // understood and refused on its merits (a pose captured twice)
+    NoDevice,      // the sensor is absent or not streaming
+    NotAuthorized, // the caller may not do this
+    StoreFailed,   // the calibration store could not be written
+};
+
+// "failed", "invalid-args", ... (for logs and tests).
+constexpr std::string_view errorKindName(ErrorKind kind) {
+    switch (kind) {
+    case ErrorKind::Failed:
+        return "failed";
+    case ErrorKind::InvalidArgs:
+        return "invalid-args";
+    case ErrorKind::InvalidState:
+        return "invalid-state";
+    case ErrorKind::Busy:
+        return "busy";
+    case ErrorKind::Rejected:
+        return "rejected";
+    case ErrorKind::NoDevice:
+        return "no-device";
+    case ErrorKind::NotAuthorized:
+        return "not-authorized";
+    case ErrorKind::StoreFailed:
+        return "store-failed";
+    }
+    return "failed";
+}
+
+/*
+ * An error as the rest of the system understands it: its kind, the negative
+ * errno of the OS call that failed (0 when none did), and a sentence for
+ * people.  Messages read "Failed to X: why" or name the offending input.
  */
 struct Error {
-    int code = 0; // negative errno, e.g. -EINVAL
+    int code = 0; // negative errno, e.g. -ENOENT, when an OS call failed
     std::string message;
+    ErrorKind kind = ErrorKind::Failed; // last, so that Error{code, message} stays an OS error
 };
 
 template <typename T>
 using Result = std::expected<T, Error>;
 
+// A failed OS call (or a parser that reports -EINVAL/-EBADMSG as before).
 inline std::unexpected<Error> fail(int code, std::string message) {
-    return std::unexpected<Error>(Error{code, std::move(message)});
+    return std::unexpected<Error>(Error{code, std::move(message), ErrorKind::Failed});
 }
 
-// Prefix an error's message with context, keeping its code.
+// A domain failure: no errno behind it.
+inline std::unexpected<Error> fail(ErrorKind kind, std::string message) {
+    return std::unexpected<Error>(Error{0, std::move(message), kind});
+}
+
+// Prefix an error's message with context, keeping its kind and code.
 inline std::unexpected<Error> fail(const Error& inner, std::string_view context) {
-    return std::unexpected<Error>(Error{inner.code, std::string(context) + ": " + inner.message});
+    return std::unexpected<Error>(
+        Error{inner.code, std::string(context) + ": " + inner.message, inner.kind});
 }
 
 } // namespace accel

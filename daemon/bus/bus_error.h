@@ -17,10 +17,14 @@ namespace accel {
  */
 int setBusError(sd_bus_error* error, const char* name, const std::string& message);
 
-// Maps an Error onto the named error that matches its code (EBUSY -> Busy,
-// EACCES/EPERM -> NotAuthorized, ENODEV -> NoDevice, EINVAL -> InvalidArgs);
-// other codes give `fallbackName`.
-int setBusError(sd_bus_error* error, const Error& cause, const char* fallbackName);
+// The D-Bus error name of a kind: the one table (bus_error.cpp).
+const char* busErrorName(ErrorKind kind);
+
+// Fills `error` with the named error of `cause`'s kind and its message.
+int setBusError(sd_bus_error* error, const Error& cause);
+
+// The same for a kind and a message.
+int setBusError(sd_bus_error* error, ErrorKind kind, const std::string& message);
 
 /*
  * Runs `body` on behalf of a C callback (vtable handler, property getter,

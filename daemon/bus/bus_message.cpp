@@ -11,7 +11,8 @@ namespace accel {
 namespace {
 
 std::unexpected<Error> readFailure(int r) {
-    return fail(r, fmt::format("Failed to read the options: {}", strerror(-r)));
+    return std::unexpected(Error{r, fmt::format("Failed to read the options: {}", strerror(-r)),
+                                 ErrorKind::InvalidArgs});
 }
 
 // Reads the variant's value, positioned inside the variant.
@@ -117,7 +118,7 @@ Result<OptionMap> readOptionMap(sd_bus_message* message) {
             (r = sd_bus_message_exit_container(message)) < 0)
             return readFailure(r);
         if (!options.emplace(key, std::move(value)).second)
-            return fail(-EINVAL, fmt::format("Option '{}' is given twice", key));
+            return fail(ErrorKind::InvalidArgs, fmt::format("Option '{}' is given twice", key));
     }
     r = sd_bus_message_exit_container(message);
     if (r < 0)

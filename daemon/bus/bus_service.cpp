@@ -47,7 +47,7 @@ Result<SdBusPtr> connectBus(const std::string& bus) {
 
 Result<std::unique_ptr<BusService>> BusService::create(sd_event* event, const std::string& bus,
                                                        CalibratorController& controller,
-                                                       const WizardDefaults& defaults) {
+                                                       CalibrationSession& session) {
     std::unique_ptr<BusService> service(new BusService());
     Result<SdBusPtr> connection = connectBus(bus);
     if (!connection)
@@ -69,7 +69,7 @@ Result<std::unique_ptr<BusService>> BusService::create(sd_event* event, const st
         return std::unexpected(sensor.error());
     service->sensor_ = std::move(*sensor);
     Result<std::unique_ptr<WizardObject>> wizard =
-        WizardObject::create(b, controller, *service->authorizer_, *service->sensor_, defaults);
+        WizardObject::create(b, session, *service->authorizer_);
     if (!wizard)
         return std::unexpected(wizard.error());
     service->wizard_ = std::move(*wizard);

@@ -13,6 +13,7 @@
 #include "bus/sd_ptr.h"
 #include "bus/sensor_object.h"
 #include "bus/wizard_object.h"
+#include "session/calibration_session.h"
 
 namespace accel {
 
@@ -29,13 +30,12 @@ public:
      */
     static Result<std::unique_ptr<BusService>> create(sd_event* event, const std::string& bus,
                                                       CalibratorController& controller,
-                                                      const WizardDefaults& defaults);
+                                                      CalibrationSession& session);
     ~BusService();
     BusService(const BusService&) = delete;
     BusService& operator=(const BusService&) = delete;
 
     SensorObject& sensor() { return *sensor_; }
-    WizardObject& wizard() { return *wizard_; }
     sd_bus* bus() const { return bus_.get(); }
 
 private:

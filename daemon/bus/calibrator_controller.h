@@ -8,7 +8,7 @@
 #include <string>
 
 #include "base/result.h"
-#include "store/calibration_store.h"
+#include "session/calibration_committer.h"
 #include "stream/stream_server.h"
 
 namespace accel {
@@ -39,22 +39,12 @@ struct CalibrationStatus {
  * and the sample pipeline, so that the bus objects never touch the device,
  * the store or the socket themselves.
  */
-class CalibratorController {
+class CalibratorController : public CalibrationCommitter {
 public:
-    virtual ~CalibratorController() = default;
-
     // The newest sample, corrected and raw; nullopt while there is no device.
     virtual std::optional<Reading> latestReading() const = 0;
 
-    // Runs on the event loop once a change is stored (or failed).
-    using Completion = std::function<void(Result<void>)>;
-
-    /*
-     * Stores `record` atomically and applies it at once.  The write (with
-     * its fsyncs) runs off the event loop; `done` runs on the loop after it.
-     * On failure the previous calibration stays stored and active.
-     */
-    virtual void commitCalibration(const CalibrationRecord& record, Completion done) = 0;
+    // (commitCalibration(), from CalibrationCommitter, stores a new one.)
 
     // Back to the identity (uncalibrated): the stored file is removed.
     virtual void resetCalibration(Completion done) = 0;

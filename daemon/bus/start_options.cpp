@@ -32,7 +32,7 @@ std::optional<double> asNumber(const OptionValue& option) {
 }
 
 std::unexpected<Error> invalid(std::string message) {
-    return fail(-EINVAL, std::move(message));
+    return fail(ErrorKind::InvalidArgs, std::move(message));
 }
 
 Result<double> numberInRange(const std::string& name, const OptionValue& option, double min,

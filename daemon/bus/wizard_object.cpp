@@ -17,8 +17,6 @@
 #include "bus/bus_message.h"
 #include "bus/emit.h"
 #include "bus/start_options.h"
-#include "capture/capture.h"
-#include "store/calibration_store.h"
 
 namespace accel {
 
@@ -34,7 +32,7 @@ constexpr double kProgressStep = 0.02;
  */
 Result<void> writeNewFile(const std::string& path, std::string_view contents) {
     if (path.empty() || path[0] != '/')
-        return fail(-EINVAL,
+        return fail(ErrorKind::InvalidArgs,
                     fmt::format("Failed to export to '{}': the path must be absolute", path));
     UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644));
     if (!fd)
@@ -59,20 +57,10 @@ Result<void> writeNewFile(const std::string& path, std::string_view contents) {
     return {};
 }
 
-int wizardError(sd_bus_error* error, const Error& cause) {
-    const char* name = api::kErrorInvalidState;
-    if (cause.code == -EINVAL)
-        name = api::kErrorInvalidArgs;
-    else if (cause.code == -EALREADY)
-        name = api::kErrorRejected;
-    return setBusError(error, name, cause.message);
-}
-
-std::string rejectionText(const CalibrationFailure& failure) {
-    std::string text = failure.reason;
-    for (const PoseRejection& r : failure.rejections)
-        text += fmt::format("; pose {} ({}): {}", r.pose, r.label, r.reason);
-    return text;
+// The caller's unique bus name: how the session knows its callers.
+std::string senderOf(sd_bus_message* call) {
+    const char* sender = sd_bus_message_get_sender(call);
+    return sender ? sender : "";
 }
 
 } // namespace
@@ -120,20 +108,18 @@ const sd_bus_vtable WizardObject::kVtable[] = {
 
 #undef ACCEL_WIZARD_PROPERTY
 
-WizardObject::WizardObject(sd_bus* bus, CalibratorController& controller,
-                           PolkitAuthorizer& authorizer, const SensorObject& sensor,
-                           const WizardDefaults& defaults)
-    : bus_(bus), controller_(controller), authorizer_(authorizer), sensor_(sensor),
-      defaults_(defaults), wizard_(this) {
+WizardObject::WizardObject(sd_bus* bus, CalibrationSession& session, PolkitAuthorizer& authorizer)
+    : bus_(bus), session_(session), authorizer_(authorizer) {
+    session_.setListener(this);
 }
 
-WizardObject::~WizardObject() = default;
+WizardObject::~WizardObject() {
+    session_.setListener(nullptr);
+}
 
-Result<std::unique_ptr<WizardObject>>
-WizardObject::create(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer,
-                     const SensorObject& sensor, const WizardDefaults& defaults) {
-    std::unique_ptr<WizardObject> object(
-        new WizardObject(bus, controller, authorizer, sensor, defaults));
+Result<std::unique_ptr<WizardObject>> WizardObject::create(sd_bus* bus, CalibrationSession& session,
+                                                           PolkitAuthorizer& authorizer) {
+    std::unique_ptr<WizardObject> object(new WizardObject(bus, session, authorizer));
     sd_bus_slot* slot = nullptr;
     int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kWizardInterface, kVtable,
                                      object.get());
@@ -141,22 +127,6 @@ WizardObject::create(sd_bus* bus, CalibratorController& controller, PolkitAuthor
         return fail(r, std::string("Failed to register the Wizard interface: ") + strerror(-r));
     object->slot_.reset(slot);
     return object;
-}
-
-void WizardObject::feed(std::span<const Sample> samples) {
-    if (wizard_.state() == WizardState::Idle)
-        return;
-    wizard_.feed(samples);
-    syncProperties();
-}
-
-void WizardObject::abandon(const std::string& reason) {
-    if (wizard_.state() == WizardState::Idle)
-        return;
-    log::warning("Cancelling the calibration of {}: {}", owner_, reason);
-    wizard_.cancel();
-    releaseOwnership();
-    syncProperties();
 }
 
 // Properties
@@ -171,25 +141,32 @@ int WizardObject::getProperty(sd_bus*, const char*, const char*, const char* pro
 int WizardObject::appendProperty(const char* property, sd_bus_message* reply,
                                  sd_bus_error* error) const {
     const std::string_view name(property);
+    const CalibrationWizard& wizard = session_.wizard();
     if (name == "State")
-        return sd_bus_message_append(reply, "s", wizardStateName(wizard_.state()));
+        return sd_bus_message_append(reply, "s", wizardStateName(wizard.state()));
     if (name == "Pose")
-        return sd_bus_message_append(reply, "u", wizard_.pose());
+        return sd_bus_message_append(reply, "u", wizard.pose());
     if (name == "PoseCount")
-        return sd_bus_message_append(reply, "u", wizard_.poseCount());
+        return sd_bus_message_append(reply, "u", wizard.poseCount());
     if (name == "Progress")
-        return sd_bus_message_append(reply, "d", wizard_.progress());
+        return sd_bus_message_append(reply, "d", wizard.progress());
     if (name == "Owner")
-        return sd_bus_message_append(reply, "s", owner_.c_str());
+        return sd_bus_message_append(reply, "s", session_.owner().c_str());
     if (name == "LastError")
-        return sd_bus_message_append(reply, "s", wizard_.lastError().c_str());
+        return sd_bus_message_append(reply, "s", wizard.lastError().c_str());
     return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
 }
 
-void WizardObject::syncProperties() {
+void WizardObject::sessionChanged() {
+    // The session ended or changed hands: stop watching the old owner.
+    if (session_.owner() != tracked_) {
+        track_.reset();
+        tracked_.clear();
+    }
+    const CalibrationWizard& wizard = session_.wizard();
     std::vector<const char*> changed;
-    Shown now{wizard_.state(),    wizard_.pose(), wizard_.poseCount(),
-              wizard_.progress(), owner_,         wizard_.lastError()};
+    Shown now{wizard.state(),    wizard.pose(),    wizard.poseCount(),
+              wizard.progress(), session_.owner(), wizard.lastError()};
     if (now.state != shown_.state)
         changed.push_back("State");
     if (now.pose != shown_.pose)
@@ -212,24 +189,12 @@ void WizardObject::syncProperties() {
 
 // Ownership
 
-int WizardObject::checkOwner(sd_bus_message* call, sd_bus_error* error) const {
-    if (owner_.empty())
-        return setBusError(error, api::kErrorInvalidState,
-                           "No calibration is in progress: call Start first");
-    const char* sender = sd_bus_message_get_sender(call);
-    if (!sender || owner_ != sender)
-        return setBusError(error, api::kErrorBusy,
-                           fmt::format("The calibration in progress belongs to {}", owner_));
-    return 0;
-}
-
-Result<void> WizardObject::takeOwnership(sd_bus_message* call) {
+Result<void> WizardObject::trackOwner(sd_bus_message* call) {
     const char* sender = sd_bus_message_get_sender(call);
     if (!sender)
-        return fail(-EINVAL, "Failed to start: the caller has no bus name");
-    if (owner_ == sender)
+        return fail(ErrorKind::InvalidArgs, "Failed to start: the caller has no bus name");
+    if (tracked_ == sender)
         return {};
-    releaseOwnership();
     sd_bus_track* track = nullptr;
     int r = sd_bus_track_new(bus_, &track, &WizardObject::onOwnerGone, this);
     SdBusTrackPtr owned(track);
@@ -238,19 +203,17 @@ Result<void> WizardObject::takeOwnership(sd_bus_message* call) {
     if ((r = sd_bus_track_add_sender(track, call)) < 0)
         return fail(r, fmt::format("Failed to track the caller: {}", strerror(-r)));
     track_ = std::move(owned);
-    owner_ = sender;
+    tracked_ = sender;
     return {};
-}
-
-void WizardObject::releaseOwnership() {
-    track_.reset();
-    owner_.clear();
 }
 
 int WizardObject::onOwnerGone(sd_bus_track*, void* userdata) noexcept {
     auto* self = static_cast<WizardObject*>(userdata);
     return guardCallback("owner disconnect", [&] {
-        self->abandon(fmt::format("its owner {} left the bus", self->owner_));
+        const std::string gone = self->tracked_;
+        self->track_.reset();
+        self->tracked_.clear();
+        self->session_.callerLeft(gone);
         return 0;
     });
 }
@@ -261,73 +224,29 @@ int WizardObject::start(sd_bus_message* call, sd_bus_error* error) {
     // Arguments first, so that a bad call is answered the same for anyone.
     Result<OptionMap> map = readOptionMap(call);
     if (!map)
-        return setBusError(error, api::kErrorInvalidArgs, map.error().message);
+        return setBusError(error, map.error());
     Result<StartRequest> request = parseStartOptions(*map);
     if (!request)
-        return setBusError(error, api::kErrorInvalidArgs, request.error().message);
-
-    const char* sender = sd_bus_message_get_sender(call);
-    if (!owner_.empty() && (!sender || owner_ != sender))
-        return setBusError(
-            error, api::kErrorBusy,
-            fmt::format("A calibration is already in progress, owned by {}", owner_));
-
-    WizardOptions options;
-    options.poses = request->poses;
-    if (request->secondsPerPose)
-        options.secondsPerPose = *request->secondsPerPose;
-    if (request->autoCapture)
-        options.autoCapture = *request->autoCapture;
-    if (request->gravity || request->latitude) {
-        options.gravity = request->gravity;
-        options.latitudeDeg = request->latitude;
-        options.altitudeM = request->altitude;
-    } else {
-        options.gravity = defaults_.gravity;
-        options.latitudeDeg = defaults_.latitude;
-        options.altitudeM = defaults_.altitude;
-    }
-
-    return authorizer_.authorize(call, error, [this, options](sd_bus_message* m, sd_bus_error* e) {
-        return startAuthorized(m, e, options);
-    });
+        return setBusError(error, request.error());
+    if (Result<void> allowed = session_.checkStart(senderOf(call)); !allowed)
+        return setBusError(error, allowed.error());
+    return authorizer_.authorize(call, error,
+                                 [this, request = *request](sd_bus_message* m, sd_bus_error* e) {
+                                     return startAuthorized(m, e, request);
+                                 });
 }
 
 int WizardObject::startAuthorized(sd_bus_message* call, sd_bus_error* error,
-                                  const WizardOptions& requested) {
-    // Re-checked: another caller may have started while polkit was asked.
-    const char* sender = sd_bus_message_get_sender(call);
-    if (!owner_.empty() && (!sender || owner_ != sender))
-        return setBusError(
-            error, api::kErrorBusy,
-            fmt::format("A calibration is already in progress, owned by {}", owner_));
-    const SensorStatus& sensor = sensor_.status();
-    if (sensor.state != "streaming" || sensor.scale <= 0)
-        return setBusError(error, api::kErrorNoDevice,
-                           fmt::format("Failed to start: the sensor is {}", sensor.state));
-
-    WizardOptions options = requested;
-    options.scale = sensor.scale;
-    options.rateHz = sensor.sampleRate;
-    options.device = sensor.device;
-
-    // The owner restarting: begin afresh whatever state the session is in.
-    if (wizard_.state() != WizardState::Idle)
-        wizard_.cancel();
-    Result<void> started = wizard_.start(options);
+                                  const StartRequest& request) {
+    const std::string caller = senderOf(call);
+    // Watched first, so that an owner who leaves at once ends its session.
+    if (Result<void> tracked = trackOwner(call); !tracked)
+        return setBusError(error, tracked.error());
+    Result<void> started = session_.start(caller, request);
     if (!started) {
-        syncProperties();
-        return wizardError(error, started.error());
+        sessionChanged(); // drops the track unless the caller owns a session
+        return setBusError(error, started.error());
     }
-    Result<void> owned = takeOwnership(call);
-    if (!owned) {
-        wizard_.cancel();
-        syncProperties();
-        return setBusError(error, owned.error(), api::kErrorInvalidState);
-    }
-    log::info("Calibration started by {}: {} poses, {} s per pose, auto capture {}", owner_,
-              options.poses, options.secondsPerPose, options.autoCapture ? "on" : "off");
-    syncProperties();
     return sd_bus_reply_method_return(call, "");
 }
 
@@ -336,67 +255,23 @@ int WizardObject::capture(sd_bus_message* call, sd_bus_error* error) {
     int r = sd_bus_message_read(call, "u", &pose);
     if (r < 0)
         return r;
-    if ((r = checkOwner(call, error)) < 0)
-        return r;
-    Result<void> captured = wizard_.capture(pose);
-    syncProperties();
-    if (!captured)
-        return wizardError(error, captured.error());
+    if (Result<void> captured = session_.capture(senderOf(call), pose); !captured)
+        return setBusError(error, captured.error());
     return sd_bus_reply_method_return(call, "");
 }
 
 int WizardObject::fit(sd_bus_message* call, sd_bus_error* error) {
-    int r = checkOwner(call, error);
-    if (r < 0)
-        return r;
-    if (wizard_.state() != WizardState::Review)
-        return setBusError(error, api::kErrorInvalidState,
-                           fmt::format("Failed to fit: {} of {} poses captured",
-                                       wizard_.capturedCount(), wizard_.poseCount()));
-    // Nine to eighteen pose means and their leave-one-out refits: a few
-    // milliseconds, well within a method call.
-    auto outcome = wizard_.fit();
-    syncProperties();
-    if (!outcome)
-        return setBusError(error, api::kErrorRejected,
-                           "Calibration rejected: " + rejectionText(outcome.error()));
-
-    const CalibrationReport& report = *outcome;
-    const CalibrationModel& model = report.fit.model;
-    std::array<double, 9> S{};
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-            S[size_t(i * 3 + j)] = model.S(i, j);
-    const std::array<double, 3> O{model.O.x(), model.O.y(), model.O.z()};
-
+    Result<std::string> report = session_.fit(senderOf(call));
+    if (!report)
+        return setBusError(error, report.error());
     sd_bus_message* raw = nullptr;
-    r = sd_bus_message_new_method_return(call, &raw);
+    int r = sd_bus_message_new_method_return(call, &raw);
     SdBusMessagePtr reply(raw);
     if (r < 0)
         return r;
+    // One key: the report carries every figure (docs/dbus-api.md).
     if ((r = sd_bus_message_open_container(raw, 'a', "{sv}")) < 0 ||
-        (r = appendDictDoubles(raw, "S", S)) < 0 || (r = appendDictDoubles(raw, "O", O)) < 0 ||
-        (r = appendDictDouble(raw, "residual_rms", report.fit.residualRms)) < 0 ||
-        (r = appendDictDouble(raw, "conditioning", report.designConditioning)) < 0 ||
-        (r = appendDictDouble(raw, "fit_conditioning", report.fit.conditioning)) < 0 ||
-        (r = appendDictUint(raw, "iterations", uint32_t(report.fit.iterations))) < 0 ||
-        (r = appendDictBool(raw, "converged", report.fit.converged)) < 0 ||
-        (r = appendDictDouble(raw, "g", report.gravity)) < 0 ||
-        (r = appendDictDouble(raw, "scale", report.scale)) < 0)
-        return r;
-    if (report.fit.leaveOneOutRms &&
-        (r = appendDictDouble(raw, "loo_rms", *report.fit.leaveOneOutRms)) < 0)
-        return r;
-    if (report.fit.leaveOneOutMax &&
-        (r = appendDictDouble(raw, "loo_max", *report.fit.leaveOneOutMax)) < 0)
-        return r;
-    if (report.fit.leaveOneOutExpectedRms &&
-        (r = appendDictDouble(raw, "loo_expected_rms", *report.fit.leaveOneOutExpectedRms)) < 0)
-        return r;
-    if (report.sixPositionRms &&
-        (r = appendDictDouble(raw, "six_position_rms", *report.sixPositionRms)) < 0)
-        return r;
-    if ((r = appendDictString(raw, "report", reportToJson(report).dump())) < 0 ||
+        (r = appendDictString(raw, "report", *report)) < 0 ||
         (r = sd_bus_message_close_container(raw)) < 0)
         return r;
     return sd_bus_send(nullptr, raw, nullptr);
@@ -410,66 +285,26 @@ int WizardObject::save(sd_bus_message* call, sd_bus_error* error) {
 }
 
 int WizardObject::saveAuthorized(sd_bus_message* call, sd_bus_error* error) {
-    // Checked after polkit answered: the session may have gone meanwhile.
-    int r = checkOwner(call, error);
-    if (r < 0)
-        return r;
-    const std::optional<CalibrationReport>& report = wizard_.report();
-    if (wizard_.state() != WizardState::Review || !report)
-        return setBusError(error, api::kErrorInvalidState,
-                           "Failed to save: there is no accepted fit (call Fit first)");
-
-    CalibrationRecord record;
-    record.model = report->fit.model;
-    record.scale = report->scale;
-    record.gravity = report->gravity;
-    record.device = sensor_.status().device;
-    record.method = fmt::format("gauss-newton/{}", report->poses.size());
-    record.createdAtUs = currentTimeUs();
-    record.id = newCalibrationId();
-    record.metrics["residual_rms"] = report->fit.residualRms;
-    record.metrics["conditioning"] = report->designConditioning;
-    record.metrics["iterations"] = report->fit.iterations;
-    if (report->fit.leaveOneOutRms)
-        record.metrics["loo_rms"] = *report->fit.leaveOneOutRms;
-    if (report->fit.leaveOneOutMax)
-        record.metrics["loo_max"] = *report->fit.leaveOneOutMax;
-    if (report->fit.leaveOneOutExpectedRms)
-        record.metrics["loo_expected_rms"] = *report->fit.leaveOneOutExpectedRms;
-    if (report->sixPositionRms)
-        record.metrics["six_position_rms"] = *report->sixPositionRms;
-
-    if (saving_)
-        return setBusError(error, api::kErrorBusy, "Failed to save: a save is in progress");
-    saving_ = true;
     // The write runs off the loop; the reply follows it.
-    controller_.commitCalibration(
-        record, [this, held = holdMessage(call), id = record.id](Result<void> committed) {
-            saving_ = false;
-            if (!committed) {
-                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
-                                           committed.error().message.c_str());
+    Result<void> saving =
+        session_.save(senderOf(call), [held = holdMessage(call)](Result<void> saved) {
+            if (!saved) {
+                sd_bus_error e = SD_BUS_ERROR_NULL;
+                setBusError(&e, saved.error());
+                sd_bus_reply_method_error(held.get(), &e);
+                sd_bus_error_free(&e);
                 return;
             }
-            log::notice("Calibration {} saved by {}", id, owner_);
-            (void)wizard_.finish();
-            releaseOwnership();
-            syncProperties();
             sd_bus_reply_method_return(held.get(), "");
         });
+    if (!saving)
+        return setBusError(error, saving.error());
     return 1;
 }
 
 int WizardObject::cancel(sd_bus_message* call, sd_bus_error* error) {
-    int r = checkOwner(call, error);
-    if (r < 0)
-        return r;
-    if (saving_)
-        return setBusError(error, api::kErrorBusy, "Failed to cancel: the result is being saved");
-    log::info("Calibration cancelled by {}", owner_);
-    wizard_.cancel();
-    releaseOwnership();
-    syncProperties();
+    if (Result<void> cancelled = session_.cancel(senderOf(call)); !cancelled)
+        return setBusError(error, cancelled.error());
     return sd_bus_reply_method_return(call, "");
 }
 
@@ -478,18 +313,12 @@ int WizardObject::exportCapture(sd_bus_message* call, sd_bus_error* error) {
     int r = sd_bus_message_read(call, "s", &path);
     if (r < 0)
         return r;
-    if ((r = checkOwner(call, error)) < 0)
-        return r;
-    if (wizard_.capturedCount() == 0)
-        return setBusError(error, api::kErrorInvalidState,
-                           "Failed to export: no pose has been captured yet");
-    Result<void> written = writeNewFile(path, formatCaptureJson(wizard_.exportCapture()));
-    if (!written) {
-        const char* name =
-            written.error().code == -EINVAL ? api::kErrorInvalidArgs : SD_BUS_ERROR_FAILED;
-        return setBusError(error, name, written.error().message);
-    }
-    log::info("Capture of {} poses exported to {}", wizard_.capturedCount(), path);
+    Result<std::string> document = session_.exportCapture(senderOf(call));
+    if (!document)
+        return setBusError(error, document.error());
+    if (Result<void> written = writeNewFile(path, *document); !written)
+        return setBusError(error, written.error());
+    log::info("Capture of {} poses exported to {}", session_.wizard().capturedCount(), path);
     return sd_bus_reply_method_return(call, "");
 }
 
@@ -498,17 +327,9 @@ int WizardObject::describePose(sd_bus_message* call, sd_bus_error* error) {
     int r = sd_bus_message_read(call, "u", &pose);
     if (r < 0)
         return r;
-    // Outside a session, the default design (what Start would use).
-    std::optional<PoseSpec> spec = wizard_.describePose(pose);
-    if (!spec && wizard_.state() == WizardState::Idle) {
-        std::vector<PoseSpec> design = poseDesign(9);
-        if (pose >= 1 && pose <= design.size())
-            spec = design[pose - 1];
-    }
+    Result<PoseSpec> spec = session_.describePose(pose);
     if (!spec)
-        return setBusError(error, api::kErrorInvalidArgs,
-                           fmt::format("No pose {} in a design of {} poses", pose,
-                                       wizard_.poseCount() ? wizard_.poseCount() : 9u));
+        return setBusError(error, spec.error());
     sd_bus_message* raw = nullptr;
     r = sd_bus_message_new_method_return(call, &raw);
     SdBusMessagePtr reply(raw);
@@ -522,15 +343,13 @@ int WizardObject::describePose(sd_bus_message* call, sd_bus_error* error) {
     return sd_bus_send(nullptr, raw, nullptr);
 }
 
-// Listener: the wizard's events as signals
+// The session's events as signals
 
 void WizardObject::poseCaptured(unsigned pose) {
-    log::info("Pose {} captured", pose);
     sd_bus_emit_signal(bus_, api::kObjectPath, api::kWizardInterface, "PoseCaptured", "u", pose);
 }
 
 void WizardObject::poseRejected(unsigned pose, const std::string& reason) {
-    log::info("Pose {} rejected: {}", pose, reason);
     sd_bus_emit_signal(bus_, api::kObjectPath, api::kWizardInterface, "PoseRejected", "us", pose,
                        reason.c_str());
 }

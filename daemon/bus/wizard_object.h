@@ -9,53 +9,30 @@
 #include <systemd/sd-bus.h>
 
 #include "base/result.h"
-#include "bus/calibrator_controller.h"
 #include "bus/polkit.h"
 #include "bus/sd_ptr.h"
-#include "bus/sensor_object.h"
-#include "sensor/sample.h"
-#include "wizard/calibration_wizard.h"
+#include "session/calibration_session.h"
 
 namespace accel {
 
-// Where Start() takes g from when its options do not say (the daemon's config).
-struct WizardDefaults {
-    std::optional<double> gravity;
-    std::optional<double> latitude;
-    std::optional<double> altitude;
-};
-
 /*
- * io.accelcal.Calibrator1.Wizard: thin D-Bus handlers around the pure
- * CalibrationWizard.  One session at a time, owned by the peer that called
- * Start(); others get Error.Busy, and the session is cancelled when the
- * owner leaves the bus (sd_bus_track).  The wizard's events become the
- * PoseCaptured, PoseRejected, Progress and Finished signals.
+ * io.accelcal.Calibrator1.Wizard: the D-Bus face of the CalibrationSession.
+ * It translates calls into session calls (the caller named by its unique
+ * bus name), session errors into named D-Bus errors, the session's events
+ * into the PoseCaptured, PoseRejected, Progress and Finished signals and
+ * PropertiesChanged, and tracks the owner on the bus (sd_bus_track), so
+ * that the session ends when its owner leaves.
  */
-class WizardObject : private CalibrationWizard::Listener {
+class WizardObject : private CalibrationSession::Listener {
 public:
-    static Result<std::unique_ptr<WizardObject>>
-    create(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer,
-           const SensorObject& sensor, const WizardDefaults& defaults);
+    static Result<std::unique_ptr<WizardObject>> create(sd_bus* bus, CalibrationSession& session,
+                                                        PolkitAuthorizer& authorizer);
     ~WizardObject() override;
     WizardObject(const WizardObject&) = delete;
     WizardObject& operator=(const WizardObject&) = delete;
 
-    // Live samples, in time order; ignored while no session runs.
-    void feed(std::span<const Sample> samples);
-
-    // New defaults (a configuration reload); a running session keeps its own.
-    void setDefaults(const WizardDefaults& defaults) { defaults_ = defaults; }
-
-    // The device went away or changed scale: a session cannot continue.
-    void abandon(const std::string& reason);
-
-    const CalibrationWizard& wizard() const { return wizard_; }
-    const std::string& owner() const { return owner_; }
-
 private:
-    WizardObject(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer,
-                 const SensorObject& sensor, const WizardDefaults& defaults);
+    WizardObject(sd_bus* bus, CalibrationSession& session, PolkitAuthorizer& authorizer);
 
     static const sd_bus_vtable kVtable[];
     static int getProperty(sd_bus* bus, const char* path, const char* interface,
@@ -65,7 +42,7 @@ private:
 
     int appendProperty(const char* property, sd_bus_message* reply, sd_bus_error* error) const;
     int start(sd_bus_message* call, sd_bus_error* error);
-    int startAuthorized(sd_bus_message* call, sd_bus_error* error, const WizardOptions& options);
+    int startAuthorized(sd_bus_message* call, sd_bus_error* error, const StartRequest& request);
     int capture(sd_bus_message* call, sd_bus_error* error);
     int fit(sd_bus_message* call, sd_bus_error* error);
     int save(sd_bus_message* call, sd_bus_error* error);
@@ -74,30 +51,23 @@ private:
     int exportCapture(sd_bus_message* call, sd_bus_error* error);
     int describePose(sd_bus_message* call, sd_bus_error* error);
 
-    // Error.Busy / InvalidState unless the caller owns the session.
-    int checkOwner(sd_bus_message* call, sd_bus_error* error) const;
-    Result<void> takeOwnership(sd_bus_message* call);
-    void releaseOwnership();
-    // Emits changes of State, Pose, PoseCount, Progress, Owner, LastError.
-    void syncProperties();
+    // Watches the session's owner on the bus, from its Start on.
+    Result<void> trackOwner(sd_bus_message* call);
 
-    // CalibrationWizard::Listener
+    // CalibrationSession::Listener
+    void sessionChanged() override;
     void poseCaptured(unsigned pose) override;
     void poseRejected(unsigned pose, const std::string& reason) override;
     void progress(double fraction) override;
     void finished(bool ok, const std::string& message) override;
 
     sd_bus* bus_;
-    CalibratorController& controller_;
+    CalibrationSession& session_;
     PolkitAuthorizer& authorizer_;
-    const SensorObject& sensor_;
-    WizardDefaults defaults_;
-    CalibrationWizard wizard_;
     SdBusSlotPtr slot_;
     SdBusTrackPtr track_;
-    std::string owner_;
+    std::string tracked_;          // the name track_ watches
     double signalledProgress_ = 0; // the last Progress signal's fraction
-    bool saving_ = false;          // a Save's write is in progress
 
     // What the last PropertiesChanged said, to emit only real changes.
     struct Shown {

@@ -30,7 +30,7 @@ void BackgroundTask::abandon() {
 
 Result<void> BackgroundTask::run(Work work, Done done) {
     if (thread_.joinable())
-        return fail(-EBUSY, "Failed to start: a write is already in progress");
+        return fail(ErrorKind::Busy, "Failed to start: a write is already in progress");
     if (!eventFd_) {
         eventFd_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
         if (!eventFd_)

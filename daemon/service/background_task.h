@@ -31,7 +31,7 @@ public:
     BackgroundTask(const BackgroundTask&) = delete;
     BackgroundTask& operator=(const BackgroundTask&) = delete;
 
-    // -EBUSY while a task runs.
+    // ErrorKind::Busy while a task runs.
     Result<void> run(Work work, Done done);
     bool running() const { return thread_.joinable(); }
     // Waits for a running task and drops its `done` uncalled.

@@ -38,6 +38,7 @@ Daemon::~Daemon() {
     // The source first: no sample may reach a half-destroyed daemon.
     source_.reset();
     bus_.reset();
+    session_.reset();
     stream_.reset();
 }
 
@@ -72,9 +73,10 @@ Result<void> Daemon::setUp() {
         return std::unexpected(stream.error());
     stream_ = std::move(*stream);
 
-    WizardDefaults defaults{config_.gravity, config_.latitude, config_.altitude};
+    session_ = std::make_unique<CalibrationSession>(
+        *this, SessionDefaults{config_.gravity, config_.latitude, config_.altitude});
     Result<std::unique_ptr<BusService>> bus =
-        BusService::create(event_, config_.bus, *this, defaults);
+        BusService::create(event_, config_.bus, *this, *session_);
     if (!bus)
         return std::unexpected(bus.error());
     bus_ = std::move(*bus);
@@ -110,11 +112,8 @@ double Daemon::localGravity() const {
 }
 
 void Daemon::onOpened(const SourceInfo& info) {
-    const bool scaleChanged = device_ && device_->scale != info.scale;
     device_ = info;
     state_ = "streaming";
-    if (scaleChanged)
-        bus_->wizard().abandon("the sensor's full-scale setting changed");
     calibration_.setDeviceScale(info.scale);
     publishCalibration();
     publishSensorStatus();
@@ -167,7 +166,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
         readings_.push_back(correct(sample, ++seq_));
     latest_ = samples.back();
     stream_->publish(readings_);
-    bus_->wizard().feed(samples);
+    session_->feed(samples);
     // The device is up once its data flows, not merely once it opened.
     if (!ready_)
         notifyStatus();
@@ -247,6 +246,12 @@ void Daemon::publishSensorStatus() {
     status.readingsSocket = stream_ ? stream_->path() : std::string();
     if (bus_)
         bus_->sensor().setStatus(status);
+    // A new scale abandons a running session (the session decides).
+    if (session_)
+        session_->setDevice(state_ == "streaming" && device_
+                                ? std::optional<SessionDevice>(SessionDevice{
+                                      device_->device, device_->scale, device_->rateHz})
+                                : std::nullopt);
     if (stream_) {
         if (device_)
             stream_->setDevice(device_->device, device_->rateHz);
@@ -308,7 +313,7 @@ void Daemon::reload() {
     config_.latitude = next.latitude;
     config_.altitude = next.altitude;
     config_.applyMountMatrix = next.applyMountMatrix;
-    bus_->wizard().setDefaults(WizardDefaults{config_.gravity, config_.latitude, config_.altitude});
+    session_->setDefaults(SessionDefaults{config_.gravity, config_.latitude, config_.altitude});
     calibration_.load();
     publishCalibration();
     if (rateChanged)

@@ -17,6 +17,7 @@
 #include "service/calibration_state.h"
 #include "service/service_options.h"
 #include "service/source_runner.h"
+#include "session/calibration_session.h"
 #include "store/daemon_config.h"
 #include "stream/stream_server.h"
 
@@ -25,7 +26,8 @@ namespace accel {
 /*
  * accelcald: one sd-event loop that ties the sensor, the calibration, the
  * readings socket and the D-Bus face together.  Every sample goes
- * source -> A = S (V - O) -> socket clients and the wizard; the calibration
+ * source -> A = S (V - O) -> socket clients, and raw to the calibration
+ * session; the calibration
  * in effect is swapped on the loop, so a new one applies from the next
  * sample on.
  */
@@ -64,6 +66,7 @@ private:
     CalibrationState calibration_;
     BackgroundTask writer_; // store writes, off the loop
     std::unique_ptr<StreamServer> stream_;
+    std::unique_ptr<CalibrationSession> session_; // outlives bus_, its D-Bus face
     std::unique_ptr<BusService> bus_;
     std::unique_ptr<SourceRunner> source_;
     SdEventSourcePtr sighup_;

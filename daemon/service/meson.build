@@ -8,7 +8,7 @@ service_sources = files(
     'source_runner.cpp',
 )
 
-service_deps = [bus_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep,
+service_deps = [bus_dep, session_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep,
                 threads_dep]
 if is_variable('sensor_dep')
     service_deps += sensor_dep

@@ -76,24 +76,27 @@ CalibrationWizard::CalibrationWizard(Listener* listener) : listener_(listener) {
 
 Result<void> CalibrationWizard::start(const WizardOptions& options) {
     if (state_ == WizardState::Capturing)
-        return fail(-EBUSY, "Failed to start: a pose is being captured");
+        return fail(ErrorKind::InvalidState, "Failed to start: a pose is being captured");
     if (!isSupportedPoseCount(options.poses))
-        return fail(-EINVAL, fmt::format("Failed to start: {} poses is not a design (9, 12 or 18)",
-                                         options.poses));
+        return fail(
+            ErrorKind::InvalidArgs,
+            fmt::format("Failed to start: {} poses is not a design (9, 12 or 18)", options.poses));
     // The still detector needs a window of at least minStillSeconds: a
     // shorter pose could never pass screening.
     if (!(options.secondsPerPose >= StillOptions{}.minStillSeconds &&
           options.secondsPerPose <= 600))
-        return fail(-EINVAL, fmt::format("Failed to start: seconds per pose must be {}-600",
-                                         StillOptions{}.minStillSeconds));
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("Failed to start: seconds per pose must be {}-600",
+                                StillOptions{}.minStillSeconds));
     if (!(options.scale > 0) || !std::isfinite(options.scale))
-        return fail(-EINVAL, "Failed to start: the device scale is unknown");
+        return fail(ErrorKind::InvalidArgs, "Failed to start: the device scale is unknown");
     if (options.gravity && !(*options.gravity >= 9.7 && *options.gravity <= 9.9))
-        return fail(-EINVAL, "Failed to start: g must be a local gravity, 9.7-9.9 m/s^2");
+        return fail(ErrorKind::InvalidArgs,
+                    "Failed to start: g must be a local gravity, 9.7-9.9 m/s^2");
     if (options.latitudeDeg && !(std::abs(*options.latitudeDeg) <= 90))
-        return fail(-EINVAL, "Failed to start: latitude must be -90 to 90 degrees");
+        return fail(ErrorKind::InvalidArgs, "Failed to start: latitude must be -90 to 90 degrees");
     if (options.altitudeM && !(*options.altitudeM >= -500 && *options.altitudeM <= 10000))
-        return fail(-EINVAL, "Failed to start: altitude must be -500 to 10000 m");
+        return fail(ErrorKind::InvalidArgs, "Failed to start: altitude must be -500 to 10000 m");
 
     options_ = options;
     design_ = poseDesign(options.poses);
@@ -115,14 +118,17 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
 
 Result<void> CalibrationWizard::capture(unsigned pose) {
     if (state_ != WizardState::Waiting)
-        return fail(-EBUSY, fmt::format("Failed to capture: the wizard is {}, not waiting",
-                                        wizardStateName(state_)));
+        return fail(ErrorKind::InvalidState,
+                    fmt::format("Failed to capture: the wizard is {}, not waiting",
+                                wizardStateName(state_)));
     if (pose > design_.size())
-        return fail(-EINVAL, fmt::format("Failed to capture: pose {} is not in the {}-pose design",
-                                         pose, design_.size()));
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("Failed to capture: pose {} is not in the {}-pose design", pose,
+                                design_.size()));
     if (pose > 0 && captured_[pose - 1])
-        return fail(-EALREADY, fmt::format("Failed to capture: pose {} ({}) is already captured",
-                                           pose, design_[pose - 1].label));
+        return fail(ErrorKind::Rejected,
+                    fmt::format("Failed to capture: pose {} ({}) is already captured", pose,
+                                design_[pose - 1].label));
     beginCapture(pose > 0 ? pose : pose_, pose == 0, std::nullopt);
     return {};
 }
@@ -407,7 +413,8 @@ std::expected<CalibrationReport, CalibrationFailure> CalibrationWizard::fit() {
 
 Result<void> CalibrationWizard::finish() {
     if (state_ != WizardState::Review || !report_)
-        return fail(-EBUSY, "Failed to finish: there is no fitted calibration to finish");
+        return fail(ErrorKind::InvalidState,
+                    "Failed to finish: there is no fitted calibration to finish");
     setState(WizardState::Idle);
     return {};
 }

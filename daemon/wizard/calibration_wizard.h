@@ -72,22 +72,23 @@ public:
 
     explicit CalibrationWizard(Listener* listener = nullptr);
 
-    // From idle or failed (or review: restarts).  -EBUSY while a capture
-    // is in progress, -EINVAL for bad options (pose count, seconds, scale, g).
+    // From idle or failed (or review: restarts).  InvalidState while a
+    // capture is in progress, InvalidArgs for bad options (pose count,
+    // seconds, scale, g).
     Result<void> start(const WizardOptions& options);
 
     /*
      * Asks for pose `pose` (1-based) to be captured now, or, with 0, for
      * whatever pose of the design the board is found in.  Only in waiting
-     * (-EBUSY otherwise); -EINVAL for a pose outside the design or one
-     * already captured (-EALREADY).
+     * (InvalidState otherwise); InvalidArgs for a pose outside the design,
+     * Rejected for one already captured.
      */
     Result<void> capture(unsigned pose);
 
     // Feeds live samples (any batch size, in time order).
     void feed(std::span<const Sample> samples);
 
-    // Fits the captured poses.  Only in review (-EBUSY-like failure otherwise).
+    // Fits the captured poses.  Only in review (a failure otherwise).
     std::expected<CalibrationReport, CalibrationFailure> fit();
 
     // Review -> idle once the caller has stored the result.

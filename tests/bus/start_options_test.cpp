@@ -28,7 +28,7 @@ OptionValue b(bool v) {
 void expectInvalid(const OptionMap& options, const std::string& mentions) {
     Result<StartRequest> r = parseStartOptions(options);
     ASSERT_FALSE(r.has_value()) << "accepted, expected an error mentioning " << mentions;
-    EXPECT_EQ(r.error().code, -EINVAL);
+    EXPECT_EQ(r.error().kind, ErrorKind::InvalidArgs);
     EXPECT_NE(r.error().message.find(mentions), std::string::npos) << r.error().message;
 }
 

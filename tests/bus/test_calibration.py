@@ -4,6 +4,7 @@ holds the board in each pose the wizard asks for (emuctl orient), and the
 result is judged against the simulator's true S and O, and at held-out
 orientations the fit never saw.  Then the ways a run can go wrong."""
 
+import json
 import math
 import os
 import random
@@ -73,13 +74,16 @@ def test_nine_pose_calibration_recovers_the_true_sensor(client, emu, truth, daem
     g = truth["gravity"]
     run_poses(client, emu, truth)
     result = client.wizard.Fit()
-    S = [float(v) for v in result["S"]]
-    O = [float(v) for v in result["O"]]
+    # The figures come once: in the report, nowhere else.
+    assert set(result.keys()) == {"report"}
+    report = json.loads(str(result["report"]))
+    assert report["status"] == "ok"
+    S = [float(v) for row in report["S"] for v in row]
+    O = [float(v) for v in report["O"]]
     assert len(S) == 9 and len(O) == 3
-    for key in ("residual_rms", "conditioning", "iterations", "report", "six_position_rms"):
-        assert key in result, key
-    assert "loo_rms" not in result  # nine poses: nothing held out
-    assert '"status": "ok"' in str(result["report"]) or '"status":"ok"' in str(result["report"])
+    for key in ("residual_rms", "conditioning", "iterations", "six_position_rms", "poses"):
+        assert key in report, key
+    assert "loo_rms" not in report  # nine poses: nothing held out
 
     client.wizard.Save()
     assert client.wizard_property("State") == "idle"
@@ -141,9 +145,9 @@ def test_twelve_poses_captured_automatically_report_leave_one_out(client, emu, t
                    "pose %d to be captured by itself" % pose)
     wait_until(lambda: client.wizard_property("State") == "review", "review")
     assert any(0 < args[0] < 1 for args in client.signals_named("Progress"))
-    result = client.wizard.Fit()
-    assert float(result["loo_rms"]) < TOLERANCE
-    assert float(result["loo_max"]) >= float(result["loo_rms"])
+    report = json.loads(str(client.wizard.Fit()["report"]))
+    assert float(report["loo_rms"]) < TOLERANCE
+    assert float(report["loo_max"]) >= float(report["loo_rms"])
     ok, _ = wait_until(lambda: client.signals_named("Finished"), "Finished")[-1]
     assert ok is True
     client.wizard.Cancel()

@@ -66,8 +66,8 @@ def calibrate(client, emu, gravity, seconds=1.0, poses=9):
             raise AssertionError("pose %d rejected 5 times: %s" %
                                  (pose, client.signals_named("PoseRejected")[-1]))
     assert client.wizard_property("State") == "review"
-    result = client.wizard.Fit()
-    return [float(v) for v in result["S"]], [float(v) for v in result["O"]]
+    report = json.loads(str(client.wizard.Fit()["report"]))
+    return [float(v) for row in report["S"] for v in row], [float(v) for v in report["O"]]
 
 
 def process_figures(pid):

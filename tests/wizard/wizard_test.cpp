@@ -163,7 +163,7 @@ TEST_F(WizardTest, RepeatedPoseIsRejected) {
 
     const auto again = wizard_.capture(1);
     ASSERT_FALSE(again);
-    EXPECT_EQ(again.error().code, -EALREADY);
+    EXPECT_EQ(again.error().kind, ErrorKind::Rejected);
 
     ASSERT_TRUE(wizard_.capture(0)); // "detect", but the board was not turned
     still(direction(1), 4);
@@ -262,7 +262,7 @@ TEST_F(WizardTest, CancelAbandonsTheRun) {
     EXPECT_FALSE(events_.ends[0].first);
     EXPECT_EQ(events_.ends[0].second, "cancelled");
     EXPECT_TRUE(wizard_.exportCapture().poses.empty());
-    EXPECT_EQ(wizard_.capture(1).error().code, -EBUSY);
+    EXPECT_EQ(wizard_.capture(1).error().kind, ErrorKind::InvalidState);
     EXPECT_FALSE(wizard_.fit());
     // And a new run can start.
     EXPECT_TRUE(wizard_.start(options(true)));
@@ -271,23 +271,23 @@ TEST_F(WizardTest, CancelAbandonsTheRun) {
 TEST_F(WizardTest, StartValidatesOptions) {
     WizardOptions o = options(true);
     o.poses = 10;
-    EXPECT_EQ(wizard_.start(o).error().code, -EINVAL);
+    EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     o = options(true);
     o.scale = 0;
-    EXPECT_EQ(wizard_.start(o).error().code, -EINVAL);
+    EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     o = options(true);
     o.gravity = 1.0;
-    EXPECT_EQ(wizard_.start(o).error().code, -EINVAL);
+    EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     o = options(true);
     o.secondsPerPose = 0;
-    EXPECT_EQ(wizard_.start(o).error().code, -EINVAL);
+    EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     EXPECT_EQ(wizard_.state(), WizardState::Idle);
 
     ASSERT_TRUE(wizard_.start(options(false)));
     ASSERT_TRUE(wizard_.capture(1));
-    EXPECT_EQ(wizard_.start(options(false)).error().code, -EBUSY);
-    EXPECT_EQ(wizard_.capture(2).error().code, -EBUSY);
-    EXPECT_EQ(wizard_.capture(10).error().code, -EBUSY);
+    EXPECT_EQ(wizard_.start(options(false)).error().kind, ErrorKind::InvalidState);
+    EXPECT_EQ(wizard_.capture(2).error().kind, ErrorKind::InvalidState);
+    EXPECT_EQ(wizard_.capture(10).error().kind, ErrorKind::InvalidState);
 }
 
 TEST_F(WizardTest, FitBeforeAllPosesFails) {
@@ -295,7 +295,7 @@ TEST_F(WizardTest, FitBeforeAllPosesFails) {
     const auto report = wizard_.fit();
     ASSERT_FALSE(report);
     EXPECT_NE(report.error().reason.find("0 of 9 poses captured"), std::string::npos);
-    EXPECT_EQ(wizard_.capture(10).error().code, -EINVAL);
+    EXPECT_EQ(wizard_.capture(10).error().kind, ErrorKind::InvalidArgs);
 }
 
 TEST_F(WizardTest, ExportedCaptureRefitsToTheSameCalibration) {

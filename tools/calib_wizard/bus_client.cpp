@@ -27,12 +27,32 @@ std::string describeBus(const std::string& bus) {
     return "the bus at " + bus;
 }
 
-bool isOneOf(std::string_view name, std::initializer_list<std::string_view> names) {
-    for (std::string_view n : names)
-        if (name == n)
-            return true;
-    return false;
-}
+/*
+ * The one table from the daemon's error vocabulary (its D-Bus error names,
+ * daemon/bus/bus_error.cpp) and the bus's own errors to calib-wizard's exit
+ * codes.  Names not listed are a refusal: ExitCode::Failed.
+ */
+struct ErrorExit {
+    std::string_view name;
+    ExitCode code;
+};
+constexpr ErrorExit kErrorExits[] = {
+    {"org.freedesktop.DBus.Error.ServiceUnknown", ExitCode::Unreachable},
+    {"org.freedesktop.DBus.Error.NameHasNoOwner", ExitCode::Unreachable},
+    {"org.freedesktop.DBus.Error.NoReply", ExitCode::Unreachable},
+    {"org.freedesktop.DBus.Error.Disconnected", ExitCode::Unreachable},
+    {"org.freedesktop.DBus.Error.UnknownObject", ExitCode::Unreachable},
+    {api::kErrorNotAuthorized, ExitCode::NotAuthorized},
+    {"org.freedesktop.DBus.Error.AccessDenied", ExitCode::NotAuthorized},
+    {"org.freedesktop.DBus.Error.InteractiveAuthorizationRequired", ExitCode::NotAuthorized},
+    {api::kErrorNoDevice, ExitCode::NoDevice},
+    {api::kErrorBusy, ExitCode::Busy},
+    {api::kErrorInvalidArgs, ExitCode::Usage},
+    {"org.freedesktop.DBus.Error.InvalidArgs", ExitCode::Usage},
+    {api::kErrorInvalidState, ExitCode::Failed},
+    {api::kErrorRejected, ExitCode::Failed},
+    {api::kErrorStoreFailed, ExitCode::Failed},
+};
 
 } // namespace
 
@@ -90,39 +110,47 @@ Outcome<std::unique_ptr<BusClient>> BusClient::connect(const std::string& bus) {
     return std::unique_ptr<BusClient>(new BusClient(handle, bus));
 }
 
+ExitCode exitCodeForBusError(std::string_view name) {
+    for (const ErrorExit& entry : kErrorExits)
+        if (entry.name == name)
+            return entry.code;
+    return ExitCode::Failed;
+}
+
 Failure BusClient::describe(const sd_bus_error& error, int code, const std::string& what) const {
     std::string name = error.name ? error.name : "";
     std::string detail = error.message ? error.message : std::strerror(code > 0 ? code : -code);
-    if (isOneOf(name,
-                {"org.freedesktop.DBus.Error.ServiceUnknown",
-                 "org.freedesktop.DBus.Error.NameHasNoOwner", "org.freedesktop.DBus.Error.NoReply",
-                 "org.freedesktop.DBus.Error.Disconnected",
-                 "org.freedesktop.DBus.Error.UnknownObject"}) ||
-        (name.empty() && (code == -ECONNRESET || code == -ENOTCONN || code == -ETIMEDOUT)))
+    ExitCode exit = exitCodeForBusError(name);
+    // No reply at all: the connection broke or timed out.
+    if (name.empty() && (code == -ECONNRESET || code == -ENOTCONN || code == -ETIMEDOUT))
+        exit = ExitCode::Unreachable;
+    switch (exit) {
+    case ExitCode::Unreachable:
         return {ExitCode::Unreachable,
                 fmt::format("Failed to {}: accelcald is not running on {} ({}). Start it with "
                             "'systemctl start accelcald', or pass --bus to reach a test daemon.",
                             what, describeBus(name_), detail)};
-    if (isOneOf(name, {api::kErrorNotAuthorized, "org.freedesktop.DBus.Error.AccessDenied",
-                       "org.freedesktop.DBus.Error.InteractiveAuthorizationRequired"}))
+    case ExitCode::NotAuthorized:
         return {ExitCode::NotAuthorized,
                 fmt::format("Failed to {}: not authorized ({}). Run it as root (sudo "
                             "calib-wizard ...) or ask an administrator to grant the polkit "
                             "action {}.",
                             what, detail, api::kPolkitActionCalibrate)};
-    if (name == api::kErrorNoDevice)
+    case ExitCode::NoDevice:
         return {ExitCode::NoDevice,
                 fmt::format("Failed to {}: accelcald has no MPU6050 ({}). Check the wiring and "
                             "that the inv_mpu6050 driver is loaded (ls /sys/bus/iio/devices/).",
                             what, detail)};
-    if (name == api::kErrorBusy)
+    case ExitCode::Busy:
         return {ExitCode::Busy,
                 fmt::format("Failed to {}: another calibration is in progress ({}). Wait for it "
                             "to finish; 'calib-wizard status' shows who owns it.",
                             what, detail)};
-    if (name == api::kErrorInvalidArgs || name == "org.freedesktop.DBus.Error.InvalidArgs")
+    case ExitCode::Usage:
         return {ExitCode::Usage, fmt::format("Failed to {}: {}", what, detail)};
-    return {ExitCode::Failed, fmt::format("Failed to {}: {}", what, detail)};
+    default:
+        return {ExitCode::Failed, fmt::format("Failed to {}: {}", what, detail)};
+    }
 }
 
 Outcome<BusMessage> BusClient::getProperty(const char* interface, const char* name,

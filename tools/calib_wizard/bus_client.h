@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -72,6 +73,9 @@ private:
     std::string name_;
     std::vector<std::unique_ptr<Subscription>> subscriptions_;
 };
+
+// The exit code for a D-Bus error name: the one table (bus_client.cpp).
+ExitCode exitCodeForBusError(std::string_view name);
 
 // Connects and reads every property of these interfaces, keyed by interface.
 Outcome<nlohmann::json> readProperties(const std::string& bus,

@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "session/start_request.h"
+
+namespace accel {
+
+WizardOptions resolveStartRequest(const StartRequest& request, const SessionDefaults& defaults,
+                                  const SessionDevice& device) {
+    WizardOptions options;
+    options.poses = request.poses;
+    if (request.secondsPerPose)
+        options.secondsPerPose = *request.secondsPerPose;
+    if (request.autoCapture)
+        options.autoCapture = *request.autoCapture;
+    if (request.gravity || request.latitude) {
+        options.gravity = request.gravity;
+        options.latitudeDeg = request.latitude;
+        options.altitudeM = request.altitude;
+    } else {
+        options.gravity = defaults.gravity;
+        options.latitudeDeg = defaults.latitude;
+        options.altitudeM = defaults.altitude;
+    }
+    options.scale = device.scale;
+    options.rateHz = device.rateHz;
+    options.device = device.name;
+    return options;
+}
+
+} // namespace accel

@@ -1,0 +1,52 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <optional>
+
+#include "wizard/calibration_wizard.h"
+
+namespace accel {
+
+// What a caller asks of a new session (Wizard.Start's options, validated).
+struct StartRequest {
+    unsigned poses = 9;
+    std::optional<double> secondsPerPose;
+    std::optional<double> gravity;  // m/s^2
+    std::optional<double> latitude; // degrees
+    std::optional<double> altitude; // metres
+    std::optional<bool> autoCapture;
+};
+
+// Accepted ranges, also in docs/dbus-api.md.
+// Below a second the still detector (capture/still_detector.h) cannot find
+// a still window, and every pose would be rejected at Fit.
+inline constexpr double kMinSecondsPerPose = 1.0;
+inline constexpr double kMaxSecondsPerPose = 120;
+inline constexpr double kMinGravity = 9.0; // as accelcald.conf accepts (store/daemon_config)
+inline constexpr double kMaxGravity = 10.5;
+inline constexpr double kMinAltitude = -500;
+inline constexpr double kMaxAltitude = 10000;
+
+// Where a session takes g from when its request does not say (the daemon's config).
+struct SessionDefaults {
+    std::optional<double> gravity;
+    std::optional<double> latitude;
+    std::optional<double> altitude;
+};
+
+// The device a session calibrates, as the sensor runs it now.
+struct SessionDevice {
+    std::string name;
+    double scale = 0;  // m/s^2 per count
+    double rateHz = 0; // as the driver runs
+};
+
+/*
+ * The wizard's options for `request` on `device`: what the request gives,
+ * else the defaults.  Gravity comes as a whole from one or the other (a g
+ * in the request overrides a configured latitude, and the reverse).
+ */
+WizardOptions resolveStartRequest(const StartRequest& request, const SessionDefaults& defaults,
+                                  const SessionDevice& device);
+
+} // namespace accel

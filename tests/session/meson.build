@@ -1,0 +1,6 @@
+# The calibration session (daemon/session), pure: no bus, no loop.  The
+# store is a committer the test completes; samples come from the simulated
+# MPU6050.
+session_test = executable('session-test', 'session_test.cpp',
+    dependencies: [session_dep, test_support_dep, gtest_dep])
+test('session', session_test, suite: 'unit')
