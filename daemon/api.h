@@ -3,9 +3,11 @@
 
 /*
  * The names that accelcald, calib-wizard, packaging and other applications
- * share.  This is the one daemon header that tools/ may include.  The D-Bus
- * interface itself is specified by conf/io.accelcal.Calibrator1.xml and the
- * socket protocol by docs/socket-protocol.md.
+ * share.  Part of the daemon's public surface (daemon/public/, README
+ * "Layout"): tools/ may include it, and base/, fit/ and capture/, and nothing
+ * else of daemon/.  The D-Bus interface itself is specified by
+ * conf/io.accelcal.Calibrator1.xml and the socket protocol (whose version
+ * the HELLO line carries, stream/protocol.h) by docs/socket-protocol.md.
  */
 namespace accel::api {
 
@@ -27,7 +29,5 @@ inline constexpr const char* kPolkitActionCalibrate = "io.accelcal.calibrate";
 inline constexpr const char* kDefaultSocketPath = "/run/accelcal/readings.sock";
 inline constexpr const char* kDefaultCalibrationPath = "/etc/accelcal/calibration.conf";
 inline constexpr const char* kDefaultConfigPath = "/etc/accelcal/accelcald.conf";
-
-inline constexpr int kSocketProtocolVersion = 1;
 
 } // namespace accel::api

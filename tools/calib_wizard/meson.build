@@ -21,16 +21,17 @@ cli_sources = files(
     'vardict.cpp',
 )
 
-# api.h for names; the capture library (with fit) for the offline `fit`.
-cli_deps = [capture_dep, fit_dep, fmt_dep, json_dep, cli11_dep, systemd_dep, eigen_dep]
+# Only the daemon's public surface (daemon/meson.build, README "Layout"):
+# api.h for names, capture/ and fit/ for the offline `fit`.
+cli_deps = [public_dep, fmt_dep, json_dep, cli11_dep, systemd_dep, eigen_dep]
 
 cli_lib = static_library('calib_wizard', cli_sources,
-    include_directories: [daemon_inc, config_inc],
+    include_directories: [config_inc],
     dependencies: cli_deps)
 
 cli_dep = declare_dependency(
     link_with: cli_lib,
-    include_directories: [include_directories('.'), daemon_inc, config_inc],
+    include_directories: [include_directories('.'), config_inc],
     dependencies: cli_deps)
 
 calib_wizard = executable('calib-wizard', 'main.cpp',
