@@ -77,7 +77,8 @@ int readBasic(sd_bus_message* message, char type, OptionValue& out) {
     case SD_BUS_TYPE_SIGNATURE: {
         const char* v = nullptr;
         int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = std::string(v ? v : "");
+        // One byte past the bound is enough to refuse it; no more is copied.
+        out.value = std::string(v ? v : "", v ? strnlen(v, kMaxOptionStringBytes + 1) : 0);
         return r;
     }
     default:
@@ -98,10 +99,16 @@ Result<OptionMap> readOptionMap(sd_bus_message* message) {
             return readFailure(r);
         if (r == 0)
             break;
+        if (options.size() == kMaxOptions)
+            return fail(ErrorKind::InvalidArgs,
+                        fmt::format("Too many options: at most {}", kMaxOptions));
         const char* key = nullptr;
         r = sd_bus_message_read_basic(message, SD_BUS_TYPE_STRING, &key);
         if (r < 0)
             return readFailure(r);
+        if (strnlen(key, kMaxOptionKeyBytes + 1) > kMaxOptionKeyBytes)
+            return fail(ErrorKind::InvalidArgs,
+                        fmt::format("Option names are at most {} bytes", kMaxOptionKeyBytes));
         const char* contents = nullptr;
         r = sd_bus_message_peek_type(message, nullptr, &contents);
         if (r < 0)
@@ -117,6 +124,10 @@ Result<OptionMap> readOptionMap(sd_bus_message* message) {
         if ((r = sd_bus_message_exit_container(message)) < 0 ||
             (r = sd_bus_message_exit_container(message)) < 0)
             return readFailure(r);
+        if (const auto* text = std::get_if<std::string>(&value.value);
+            text && text->size() > kMaxOptionStringBytes)
+            return fail(ErrorKind::InvalidArgs, fmt::format("Option '{}' is longer than {} bytes",
+                                                            key, kMaxOptionStringBytes));
         if (!options.emplace(key, std::move(value)).second)
             return fail(ErrorKind::InvalidArgs, fmt::format("Option '{}' is given twice", key));
     }

@@ -12,9 +12,20 @@
 namespace accel {
 
 /*
+ * Bounds on an a{sv} options dictionary, checked while it is read, so that
+ * a hostile caller's million keys cost a few dozen entries' work and no
+ * memory: the known options are six.
+ */
+inline constexpr size_t kMaxOptions = 32;
+inline constexpr size_t kMaxOptionKeyBytes = 64;
+inline constexpr size_t kMaxOptionStringBytes = 256;
+
+/*
  * Reads an a{sv} argument into an OptionMap.  Values of basic types are
  * decoded; containers are skipped and kept with only their signature, so
  * that validation can refuse them by name rather than fail the whole call.
+ * Fails (InvalidArgs) at the first entry past kMaxOptions, a key or string
+ * longer than its bound, or a key given twice, before reading further.
  */
 Result<OptionMap> readOptionMap(sd_bus_message* message);
 

@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include <fmt/core.h>
+
 #include "api.h"
 #include "base/log.h"
 #include "bus/bus_error.h"
@@ -47,6 +49,19 @@ int PolkitAuthorizer::authorize(sd_bus_message* call, sd_bus_error* error, Conti
     if (!sender)
         return setBusError(error, api::kErrorNotAuthorized, "Caller has no bus name");
 
+    // Bounded before anything is sent: see the class comment.
+    size_t ofUid = 0;
+    for (const Pending& p : pending_)
+        ofUid += p.uid == *uid;
+    if (ofUid >= kMaxPendingPerUid)
+        return setBusError(error, ErrorKind::Busy,
+                           fmt::format("An authorization for uid {} is already pending: wait for "
+                                       "its answer",
+                                       *uid));
+    if (pending_.size() >= kMaxPending)
+        return setBusError(error, ErrorKind::Busy,
+                           "Too many authorizations are pending: try again in a moment");
+
     sd_bus_message* raw = nullptr;
     int r = sd_bus_message_new_method_call(bus_, &raw, kPolkitService, kPolkitPath,
                                            kPolkitInterface, "CheckAuthorization");
@@ -66,6 +81,7 @@ int PolkitAuthorizer::authorize(sd_bus_message* call, sd_bus_error* error, Conti
     pending_.emplace_back();
     Pending& pending = pending_.back();
     pending.owner = this;
+    pending.uid = *uid;
     pending.self = std::prev(pending_.end());
     pending.call.reset(sd_bus_message_ref(call));
     pending.next = std::move(next);

@@ -5,6 +5,7 @@
 #include <list>
 #include <string>
 
+#include <sys/types.h>
 #include <systemd/sd-bus.h>
 
 #include "bus/sd_ptr.h"
@@ -21,12 +22,21 @@ namespace accel {
  * (referenced) until polkit answers, then either the continuation runs and
  * replies, or the call gets Error.NotAuthorized.  No polkit on the bus means
  * no authorization: deny.
+ *
+ * Checks in flight are bounded, so that a flood of (interactive) calls can
+ * neither pile up here nor push the daemon's connection to the bus's limit
+ * of pending replies (128 by default), past which polkit could not be asked
+ * for anyone: one per uid, kMaxPending in all; other calls get Error.Busy
+ * at once.
  */
 class PolkitAuthorizer {
 public:
     // Completes an authorized call: like an sd-bus method handler it replies
     // (returns >= 0) or fills `error` and returns a negative errno.
     using Continuation = std::function<int(sd_bus_message* call, sd_bus_error* error)>;
+
+    static constexpr size_t kMaxPending = 16;
+    static constexpr size_t kMaxPendingPerUid = 1;
 
     PolkitAuthorizer(sd_bus* bus, std::string action);
     ~PolkitAuthorizer();
@@ -44,6 +54,7 @@ public:
 private:
     struct Pending {
         PolkitAuthorizer* owner = nullptr;
+        uid_t uid = 0;
         SdBusMessagePtr call;
         SdBusSlotPtr slot;
         Continuation next;

@@ -4,11 +4,13 @@ holds the board in each pose the wizard asks for (emuctl orient), and the
 result is judged against the simulator's true S and O, and at held-out
 orientations the fit never saw.  Then the ways a run can go wrong."""
 
+import contextlib
 import json
 import math
 import os
 import random
 import signal
+import stat
 import subprocess
 import time
 
@@ -302,3 +304,113 @@ def test_kill_9_during_save_never_leaves_a_torn_file(bus, emu, truth, daemon, de
     finally:
         c.close()
     assert not [n for n in leftovers if not n.startswith(".")], leftovers
+
+
+def loop_mount(image, target):
+    """mount -o loop, inside the emulator's private /dev (a tmpfs with the
+    usual nodes only): the loop nodes it needs are made first."""
+    if not os.path.exists("/dev/loop-control"):
+        os.mknod("/dev/loop-control", 0o600 | stat.S_IFCHR, os.makedev(10, 237))
+    free = subprocess.run(["losetup", "-f"], capture_output=True, text=True,
+                          check=True).stdout.strip()
+    if not os.path.exists(free):
+        os.mknod(free, 0o600 | stat.S_IFBLK, os.makedev(7, int(free[len("/dev/loop"):])))
+    subprocess.run(["mount", "-o", "loop=" + free, image, target], check=True)
+
+
+@contextlib.contextmanager
+def store_on_its_own_filesystem(daemon, workdir):
+    """The daemon's store directory on a small ext4 of its own, so that the
+    test can freeze it (fsfreeze): a Save then stays in progress, its write
+    blocked, for as long as the test needs.  The store's files are carried
+    over; the daemon is restarted around the mount."""
+    image = os.path.join(workdir, "store.img")
+    store = os.path.dirname(daemon.calibration)
+    subprocess.run(["truncate", "-s", "16M", image], check=True)
+    subprocess.run(["mkfs.ext4", "-q", "-F", image], check=True)
+    daemon.stop()
+    kept = {n: open(os.path.join(store, n), "rb").read() for n in os.listdir(store)
+            if os.path.isfile(os.path.join(store, n))}
+    loop_mount(image, store)
+    try:
+        for name, data in kept.items():
+            with open(os.path.join(store, name), "wb") as f:
+                f.write(data)
+        daemon.start()
+        yield store
+    finally:
+        subprocess.run(["fsfreeze", "-u", store], capture_output=True)
+        daemon.stop()
+        subprocess.run(["umount", store], check=True)
+        os.unlink(image)
+        daemon.start()
+
+
+@contextlib.contextmanager
+def frozen(store):
+    subprocess.run(["fsfreeze", "-f", store], check=True)
+    try:
+        yield
+    finally:
+        subprocess.run(["fsfreeze", "-u", store], check=True)
+
+
+def dbus_error(call):
+    try:
+        call()
+    except dbus.DBusException as e:
+        return e.get_dbus_name()
+    return None
+
+
+def test_while_a_save_is_written_no_session_starts_and_its_end_touches_only_its_own(
+        bus, emu, truth, daemon, workdir):
+    """Issue 15: a Save in progress.  Its owner's Start (which used to be
+    accepted, then orphaned by the Save's completion) and anyone else's get
+    Busy; if the owner leaves during the write, the next caller still waits
+    for it, then gets a session that the completion leaves alone; the log
+    names the caller who asked for the Save."""
+    with store_on_its_own_filesystem(daemon, workdir) as store:
+        owner = Client(bus.address)
+        other = Client(bus.address)
+        try:
+            # The owner stays.
+            run_poses(owner, emu, truth)
+            owner.wizard.Fit()
+            replies = []
+            with frozen(store):
+                owner.wizard.Save(reply_handler=lambda: replies.append("ok"),
+                                  error_handler=lambda e: replies.append(e.get_dbus_name()))
+                time.sleep(0.5)
+                assert not replies  # still writing
+                assert dbus_error(lambda: owner.start(g=dbus.Double(truth["gravity"]))) == \
+                    ERROR + "Busy"
+                assert dbus_error(lambda: other.start(g=dbus.Double(truth["gravity"]))) == \
+                    ERROR + "Busy"
+                assert dbus_error(owner.wizard.Cancel) == ERROR + "Busy"
+            wait_until(lambda: replies, "the Save's reply")
+            assert replies == ["ok"]
+            assert owner.wizard_property("State") == "idle"
+            assert owner.wizard_property("Owner") == ""
+
+            # The owner leaves while its Save is written.
+            run_poses(owner, emu, truth)
+            owner.wizard.Fit()
+            saver = owner.unique_name()
+            with frozen(store):
+                owner.wizard.Save(reply_handler=lambda: None, error_handler=lambda e: None)
+                time.sleep(0.5)
+                owner.close()
+                wait_until(lambda: other.wizard_property("Owner") == "", "the session to end")
+                assert dbus_error(lambda: other.start(g=dbus.Double(truth["gravity"]))) == \
+                    ERROR + "Busy"
+            wait_until(lambda: "saved by %s (its session had already ended)" % saver
+                       in daemon.log_text(), "the Save to complete")
+            other.start(g=dbus.Double(truth["gravity"]))
+            time.sleep(0.5)
+            assert other.wizard_property("Owner") == other.unique_name()
+            assert other.wizard_property("State") == "waiting"
+            other.wizard.Cancel()
+        finally:
+            other.close()
+            owner.close()

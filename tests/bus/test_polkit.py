@@ -7,14 +7,17 @@ rule of the test's own: 'nobody' may calibrate, nobody else without
 authenticating.  The bind mounts stay inside the emulator's private mount
 namespace."""
 
+import json
 import os
 import shutil
 import subprocess
+import sys
+import time
 
 import dbus
 import pytest
 
-from accelcal_bus import (ERROR, NOBODY, SENSOR, WIZARD, Client,
+from accelcal_bus import (ERROR, NOBODY, PATIENCE, SENSOR, WIZARD, Client,
                           call_as, wait_until)
 
 POLKITD = "/usr/lib/polkit-1/polkitd"
@@ -102,3 +105,73 @@ def test_bad_arguments_are_refused_before_asking_polkit(polkit_bus, daemon):
                        [[WIZARD, "Start", "a{sv}", [{"poses": "nine"}]]])
     assert start.get("error") == ERROR + "InvalidArgs", start
     assert daemon.log_text().count("Asked polkit") == before
+
+
+# 'daemon' asks for interactive authorization many times at once, as an
+# attacker would: 50 calls on each of several connections (the bus limits
+# each connection's own pending calls); prints once the calls are on their
+# way, then what each got.
+FLOOD = r"""
+import json, sys
+from gi.repository import Gio, GLib
+address, member, count = sys.argv[1], sys.argv[2], int(sys.argv[3])
+interface = "io.accelcal.Calibrator1.Sensor" if member == "Reset" else "io.accelcal.Calibrator1.Wizard"
+args = None if member == "Reset" else GLib.Variant("(a{sv})", ({},))
+connections = [Gio.DBusConnection.new_for_address_sync(
+    address, Gio.DBusConnectionFlags.AUTHENTICATION_CLIENT |
+    Gio.DBusConnectionFlags.MESSAGE_BUS_CONNECTION, None, None) for _ in range(count // 50)]
+loop = GLib.MainLoop()
+results = []
+def done(connection, result):
+    try:
+        connection.call_finish(result)
+        results.append("ok")
+    except GLib.Error as e:
+        results.append(Gio.DBusError.get_remote_error(e) or e.message)
+    if len(results) == count:
+        loop.quit()
+for i in range(count):
+    connections[i % len(connections)].call(
+        "io.accelcal.Calibrator1", "/io/accelcal/Calibrator1", interface, member, args, None,
+        Gio.DBusCallFlags.ALLOW_INTERACTIVE_AUTHORIZATION, 120000, None, done)
+for c in connections:
+    c.flush_sync(None)
+print("sent", flush=True)
+loop.run()
+print(json.dumps(results))
+"""
+
+
+@pytest.mark.parametrize("member", ["Reset", "Start"])
+def test_a_flood_of_interactive_authorizations_leaves_room_for_others(client, polkit_bus,
+                                                                      daemon, member):
+    """200 concurrent interactive calls from one unprivileged uid get one
+    polkit check between them (the rest: Busy), the daemon's pending checks
+    stay below the bus's pending-reply limit, and a caller polkit allows is
+    answered in the same moment."""
+    flood = subprocess.Popen(["setpriv", "--reuid=%d" % DAEMON_UID, "--regid=%d" % DAEMON_UID,
+                              "--clear-groups", sys.executable, "-c", FLOOD,
+                              polkit_bus.address, member, "200"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert flood.stdout.readline().strip() == "sent", flood.stderr.read()
+        began = time.monotonic()
+        steps = [[SENSOR, "Reset", "", []]] if member == "Reset" else \
+            [[WIZARD, "Start", "a{sv}", [{}]], [WIZARD, "Cancel", "", []]]
+        legitimate = call_as(NOBODY, polkit_bus.address, steps)[1]
+        seconds = time.monotonic() - began
+        out, err = flood.communicate(timeout=PATIENCE)
+    finally:
+        if flood.poll() is None:
+            flood.kill()
+    results = json.loads(out.splitlines()[-1])
+    counts = {name: results.count(name) for name in set(results)}
+    print("flood of %s: %s; the allowed caller answered in %.3f s: %s" %
+          (member, counts, seconds, legitimate))
+    assert "error" not in legitimate, legitimate
+    assert len(results) == 200
+    # One check for the uid at a time: the rest are Busy at once.
+    assert counts.get(ERROR + "Busy", 0) >= 190, counts
+    assert set(counts) <= {ERROR + "Busy", ERROR + "NotAuthorized"}, counts
+    assert "LimitsExceeded" not in daemon.log_text()
+    assert daemon.alive()

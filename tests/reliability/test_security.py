@@ -10,6 +10,7 @@ name, or that closed reading, fails these tests."""
 
 import errno
 import grp
+import json
 import os
 import subprocess
 import sys
@@ -17,7 +18,7 @@ import tempfile
 
 import pytest
 
-from reliability import ERROR, PATIENCE, Accelcald, Client
+from reliability import ERROR, PATIENCE, Accelcald, Client, process_figures
 from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -197,3 +198,81 @@ def test_only_members_of_group_accelcal_may_connect_to_the_readings_socket(syste
     bus, daemon = system
     assert connect_as(daemon.socket, NOBODY, []) == "refused errno=%d" % errno.EACCES
     assert connect_as(daemon.socket, NOBODY, [group]) == "HELLO"
+
+
+# Hostile callers (issue 15).  Figures go to docs/reliability.md.
+
+BIG_START = r"""
+import json, sys, time, dbus
+count = int(sys.argv[2])
+c = dbus.bus.BusConnection(sys.argv[1])
+wizard = dbus.Interface(c.get_object("io.accelcal.Calibrator1", "/io/accelcal/Calibrator1",
+                                     introspect=False), "io.accelcal.Calibrator1.Wizard")
+options = dbus.Dictionary({"%x" % i: dbus.Boolean(True) for i in range(count)}, signature="sv")
+began = time.monotonic()
+try:
+    wizard.Start(options, timeout=120)
+    result = {"value": None}
+except dbus.DBusException as e:
+    result = {"error": e.get_dbus_name(), "message": e.get_dbus_message()[:200]}
+result["seconds"] = time.monotonic() - began
+print(json.dumps(result))
+"""
+
+
+PROBE = r"""
+import json, sys, time, dbus
+c = dbus.bus.BusConnection(sys.argv[1])
+o = c.get_object("io.accelcal.Calibrator1", "/io/accelcal/Calibrator1", introspect=False)
+worst, end = 0.0, time.monotonic() + float(sys.argv[2])
+while time.monotonic() < end:
+    began = time.monotonic()
+    o.Get("io.accelcal.Calibrator1.Sensor", "State", dbus_interface=dbus.PROPERTIES_IFACE)
+    worst = max(worst, time.monotonic() - began)
+    time.sleep(0.02)
+print(json.dumps({"worst": worst}))
+"""
+
+
+def peak_rss_kb(pid):
+    with open("/proc/%d/status" % pid) as f:
+        for line in f:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1])
+    return None
+
+
+def test_a_huge_start_dictionary_is_refused_while_read(system):
+    """Start(a{sv}) with a million unknown keys from 'nobody': refused after
+    the first few dozen entries, before anything is built; the daemon's
+    memory stays where it was and its loop keeps answering."""
+    bus, daemon = system
+    pid = daemon.process.pid
+    _, rss_before = process_figures(pid)
+    peak_before = peak_rss_kb(pid)
+    probe = subprocess.Popen([sys.executable, "-c", PROBE, bus.address, "12"],
+                             stdout=subprocess.PIPE, text=True)
+    out = subprocess.run(["setpriv", "--reuid=%d" % NOBODY, "--regid=%d" % NOBODY,
+                          "--clear-groups", sys.executable, "-c", BIG_START, bus.address,
+                          "1000000"], capture_output=True, text=True, timeout=300)
+    probed = json.loads(probe.communicate(timeout=60)[0])
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    _, rss_after = process_figures(pid)
+    peak_after = peak_rss_kb(pid)
+    print("big dictionary: %s; RSS %d -> %d kB, peak %d -> %d kB; worst Get %.3f s" %
+          (result, rss_before, rss_after, peak_before, peak_after, probed["worst"]))
+    assert result.get("error") == ERROR + "InvalidArgs", result
+    assert "too many" in result["message"].lower(), result
+    # The message itself (about 24 MB) has to pass through sd-bus's buffer;
+    # nothing is built from it beyond the bound.
+    assert peak_after - peak_before < 40 * 1024, (peak_before, peak_after)
+    assert rss_after - rss_before < 16 * 1024, (rss_before, rss_after)
+    assert probed["worst"] < 0.5, probed
+    c = Client(bus.address)
+    try:
+        assert c.sensor_property("State") == "streaming"
+        assert c.wizard_property("State") == "idle"
+    finally:
+        c.close()
+    assert daemon.alive()
