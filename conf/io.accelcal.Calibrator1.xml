@@ -81,9 +81,9 @@
     <!-- Store the fit atomically and apply it at once. Authorized. -->
     <method name="Save"/>
     <method name="Cancel"/>
-    <!-- Write the captured poses as an accelcal-capture/1 file (new file, absolute path). -->
+    <!-- Write the captured poses as an accelcal-capture/1 document into a regular file the caller opened for writing; the daemon opens no path. -->
     <method name="ExportCapture">
-      <arg name="path" type="s" direction="in"/>
+      <arg name="file" type="h" direction="in"/>
     </method>
     <!-- How to hold the board for pose N of the session's (or the default) design. -->
     <method name="DescribePose">

@@ -8,11 +8,11 @@
 
 #include <fcntl.h>
 #include <fmt/core.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "api.h"
 #include "base/log.h"
-#include "base/unique_fd.h"
 #include "bus/bus_error.h"
 #include "bus/bus_message.h"
 #include "bus/emit.h"
@@ -26,34 +26,33 @@ namespace {
 constexpr double kProgressStep = 0.02;
 
 /*
- * ExportCapture writes where the caller asks, with the daemon's rights: so
- * only a new file (never over an existing one, never through a symlink), at
- * an absolute path.
+ * ExportCapture writes into a file the caller opened (and so may write): the
+ * daemon never opens a path a caller names, and the file lands where the
+ * caller sees it, not in the service's private /tmp.  Only a regular file
+ * opened for writing is taken: a pipe or socket nobody reads would stall
+ * the loop.
  */
-Result<void> writeNewFile(const std::string& path, std::string_view contents) {
-    if (path.empty() || path[0] != '/')
+Result<void> writeToCallerFile(int fd, std::string_view contents) {
+    struct stat st {};
+    if (::fstat(fd, &st) < 0)
+        return fail(-errno, fmt::format("Failed to export: {}", strerror(errno)));
+    if (!S_ISREG(st.st_mode))
         return fail(ErrorKind::InvalidArgs,
-                    fmt::format("Failed to export to '{}': the path must be absolute", path));
-    UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644));
-    if (!fd)
-        return fail(-errno, fmt::format("Failed to create {}: {}", path, strerror(errno)));
+                    "Failed to export: the descriptor must be a regular file");
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (flags < 0 || (flags & O_ACCMODE) == O_RDONLY)
+        return fail(ErrorKind::InvalidArgs, "Failed to export: the file must be open for writing");
     size_t done = 0;
     while (done < contents.size()) {
-        ssize_t n = ::write(fd.get(), contents.data() + done, contents.size() - done);
+        ssize_t n = ::write(fd, contents.data() + done, contents.size() - done);
         if (n < 0 && errno == EINTR)
             continue;
-        if (n < 0) {
-            int e = errno;
-            ::unlink(path.c_str());
-            return fail(-e, fmt::format("Failed to write {}: {}", path, strerror(e)));
-        }
+        if (n < 0)
+            return fail(-errno, fmt::format("Failed to export: {}", strerror(errno)));
         done += size_t(n);
     }
-    if (::fsync(fd.get()) < 0) {
-        int e = errno;
-        ::unlink(path.c_str());
-        return fail(-e, fmt::format("Failed to write {}: {}", path, strerror(e)));
-    }
+    if (::fsync(fd) < 0 && errno != EINVAL)
+        return fail(-errno, fmt::format("Failed to export: {}", strerror(errno)));
     return {};
 }
 
@@ -92,7 +91,7 @@ const sd_bus_vtable WizardObject::kVtable[] = {
     SD_BUS_METHOD_WITH_ARGS("Cancel", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
                             (&methodTrampoline<WizardObject, &WizardObject::cancel>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("ExportCapture", SD_BUS_ARGS("s", path), SD_BUS_NO_RESULT,
+    SD_BUS_METHOD_WITH_ARGS("ExportCapture", SD_BUS_ARGS("h", file), SD_BUS_NO_RESULT,
                             (&methodTrampoline<WizardObject, &WizardObject::exportCapture>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
     SD_BUS_METHOD_WITH_ARGS("DescribePose", SD_BUS_ARGS("u", pose),
@@ -309,16 +308,17 @@ int WizardObject::cancel(sd_bus_message* call, sd_bus_error* error) {
 }
 
 int WizardObject::exportCapture(sd_bus_message* call, sd_bus_error* error) {
-    const char* path = nullptr;
-    int r = sd_bus_message_read(call, "s", &path);
+    int fd = -1; // owned by the message
+    int r = sd_bus_message_read(call, "h", &fd);
     if (r < 0)
         return r;
     Result<std::string> document = session_.exportCapture(senderOf(call));
     if (!document)
         return setBusError(error, document.error());
-    if (Result<void> written = writeNewFile(path, *document); !written)
+    if (Result<void> written = writeToCallerFile(fd, *document); !written)
         return setBusError(error, written.error());
-    log::info("Capture of {} poses exported to {}", session_.wizard().capturedCount(), path);
+    log::info("Capture of {} poses exported to {}'s file", session_.wizard().capturedCount(),
+              senderOf(call));
     return sd_bus_reply_method_return(call, "");
 }
 

@@ -232,21 +232,37 @@ def test_save_to_a_read_only_store_keeps_the_old_calibration(client, emu, truth,
     client.wizard.Cancel()
 
 
-def test_export_capture_writes_a_new_file_only(client, emu, truth, daemon):
+def test_export_capture_writes_into_the_callers_file_only(client, emu, truth, daemon):
     client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
                  g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
     assert capture(client, emu, 1) == ("captured", None)
+    # The caller opens the file and hands it over: the daemon opens no path.
     path = os.path.join(daemon.directory, "capture.json")
-    client.wizard.ExportCapture(path)
-    import json
+    with open(path, "x") as f:
+        client.wizard.ExportCapture(dbus.types.UnixFd(f))
     with open(path) as f:
         doc = json.load(f)
     assert doc["format"] == "accelcal-capture/1"
     assert len(doc["poses"]) == 1 and doc["poses"][0]["samples"]
     assert doc["scale"] == pytest.approx(truth["scale"])
-    for bad in (path, "relative.json"):
-        with pytest.raises(dbus.DBusException):
-            client.wizard.ExportCapture(bad)
+    # Not a regular file open for writing: refused, and the daemon goes on.
+    # (A pipe nobody reads would stall a daemon that wrote into it.)
+    reader, writer = os.pipe()
+    try:
+        with pytest.raises(dbus.DBusException) as e:
+            client.wizard.ExportCapture(dbus.types.UnixFd(writer))
+        assert e.value.get_dbus_name() == ERROR + "InvalidArgs"
+    finally:
+        os.close(reader)
+        os.close(writer)
+    with open(path) as f:
+        with pytest.raises(dbus.DBusException) as e:
+            client.wizard.ExportCapture(dbus.types.UnixFd(f))
+        assert e.value.get_dbus_name() == ERROR + "InvalidArgs"
+    # A path is no longer an argument.
+    with pytest.raises(dbus.DBusException) as e:
+        client.wizard.ExportCapture(path)
+    assert client.wizard_property("Owner") == client.unique_name()
     client.wizard.Cancel()
 
 

@@ -247,7 +247,8 @@ def test_a_clock_jump_neither_fakes_a_capture_nor_stops_streaming(client, emu, d
             path = os.path.join(daemon.directory, "clockjump%d.json" % jump_s)
             if os.path.exists(path):
                 os.unlink(path)
-            client.wizard.ExportCapture(path)
+            with open(path, "x") as f:
+                client.wizard.ExportCapture(dbus.types.UnixFd(f))
             with open(path) as f:
                 samples = json.load(f)["poses"][0]["samples"]
             # A still second really held: not cut short by the jump.

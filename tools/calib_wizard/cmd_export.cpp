@@ -1,5 +1,10 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-#include <filesystem>
+#include <cerrno>
+#include <cstring>
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
 
 #include "api.h"
 #include "bus_client.h"
@@ -8,23 +13,31 @@
 
 namespace accel::cli {
 
-Outcome<void> exportCommand(const Options& options) {
-    // The daemon writes the file, so it needs an absolute path; relative
-    // paths are the caller's, resolved here.
-    std::error_code ec;
-    std::filesystem::path path = std::filesystem::absolute(options.exportPath, ec);
-    if (ec)
+Outcome<void> exportCaptureTo(BusClient& bus, const std::string& path) {
+    // Opened here, with the user's rights, and handed over: the daemon never
+    // opens a path, and the file is where the user sees it.  A new file, so
+    // that an export never replaces one.
+    int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
         return failure(ExitCode::BadInput,
-                       "Failed to resolve " + options.exportPath + ": " + ec.message());
+                       fmt::format("Failed to create {}: {}", path, std::strerror(errno)));
+    auto reply = bus.call(api::kWizardInterface, "ExportCapture",
+                          [&](sd_bus_message* m) { return sd_bus_message_append(m, "h", fd); });
+    ::close(fd);
+    if (!reply) {
+        ::unlink(path.c_str());
+        return std::unexpected(reply.error());
+    }
+    return {};
+}
+
+Outcome<void> exportCommand(const Options& options) {
     auto bus = BusClient::connect(options.bus);
     if (!bus)
         return std::unexpected(bus.error());
-    auto reply = (*bus)->call(api::kWizardInterface, "ExportCapture", [&](sd_bus_message* m) {
-        return sd_bus_message_append(m, "s", path.c_str());
-    });
-    if (!reply)
-        return std::unexpected(reply.error());
-    printLine("Capture written to " + path.string());
+    if (auto exported = exportCaptureTo(**bus, options.exportPath); !exported)
+        return exported;
+    printLine("Capture written to " + options.exportPath);
     return {};
 }
 

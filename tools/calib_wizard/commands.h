@@ -16,4 +16,8 @@ Outcome<void> watchCommand(const Options& options);
 Outcome<void> fitCommand(const Options& options);
 Outcome<void> exportCommand(const Options& options);
 
+class BusClient;
+// Creates `path` (a new file) and has the daemon write the session's capture into it.
+Outcome<void> exportCaptureTo(BusClient& bus, const std::string& path);
+
 } // namespace accel::cli

@@ -91,7 +91,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     auto* exportCommand = app.add_subcommand(
         "export", "Write the capture of the session in progress to a file (its owner only; "
                   "run --export keeps a run's capture)");
-    exportCommand->add_option("PATH", options.exportPath, "Where the daemon writes the capture")
+    exportCommand
+        ->add_option("PATH", options.exportPath, "The file to create for the capture (a new file)")
         ->required();
 
     try {

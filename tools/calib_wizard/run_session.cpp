@@ -12,6 +12,7 @@
 
 #include "api.h"
 #include "calibration_view.h"
+#include "commands.h"
 #include "output.h"
 #include "terminal.h"
 
@@ -233,14 +234,9 @@ Outcome<void> RunSession::handleKey(char key, bool& quit) {
 }
 
 Outcome<void> RunSession::exportCapture() {
-    std::error_code ec;
-    std::filesystem::path path = std::filesystem::absolute(*options_.run.exportPath, ec);
-    auto reply = bus_.call(api::kWizardInterface, "ExportCapture", [&](sd_bus_message* m) {
-        return sd_bus_message_append(m, "s", path.c_str());
-    });
-    if (!reply)
-        return std::unexpected(reply.error());
-    say("Capture written to " + path.string());
+    if (auto exported = exportCaptureTo(bus_, *options_.run.exportPath); !exported)
+        return exported;
+    say("Capture written to " + *options_.run.exportPath);
     return {};
 }
 
