@@ -80,6 +80,18 @@ def system(group):
                 yield bus, daemon
 
 
+def assert_untouched(bus, daemon):
+    """After an attack: the daemon runs, streams, and no session began."""
+    c = Client(bus.address)
+    try:
+        assert c.sensor_property("State") == "streaming"
+        assert c.wizard_property("State") == "idle"
+        assert c.wizard_property("Owner") == ""
+    finally:
+        c.close()
+    assert daemon.alive()
+
+
 def as_nobody(bus, *steps):
     return call_as(NOBODY, bus.address, [list(s) for s in steps])[1:]
 
@@ -109,13 +121,7 @@ def test_nobody_cannot_start_save_or_reset(system, interface, method, signature,
     # daemon refuses it; a bus refusal (AccessDenied) would be as safe.
     assert result.get("error") in (ERROR + "NotAuthorized",
                                    "org.freedesktop.DBus.Error.AccessDenied"), result
-    c = Client(bus.address)
-    try:
-        assert c.wizard_property("State") == "idle"
-        assert c.wizard_property("Owner") == ""
-    finally:
-        c.close()
-    assert daemon.alive()
+    assert_untouched(bus, daemon)
 
 
 def test_nobody_cannot_set_properties(system):
@@ -270,10 +276,4 @@ def test_a_huge_start_dictionary_is_refused_while_read(system):
     assert rss_after - rss_before < 16 * 1024, (rss_before, rss_after)
     # The worst property read is a figure (docs/reliability.md), not a
     # check: much of it is dbus-daemon relaying the 24 MB message.
-    c = Client(bus.address)
-    try:
-        assert c.sensor_property("State") == "streaming"
-        assert c.wizard_property("State") == "idle"
-    finally:
-        c.close()
-    assert daemon.alive()
+    assert_untouched(bus, daemon)
