@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
-#include <exception>
 #include <string>
 
 #include <systemd/sd-bus.h>
 
-#include "base/log.h"
+#include "base/guard_callback.h"
 #include "base/result.h"
 
 namespace accel {
@@ -25,23 +24,6 @@ int setBusError(sd_bus_error* error, const Error& cause);
 
 // The same for a kind and a message.
 int setBusError(sd_bus_error* error, ErrorKind kind, const std::string& message);
-
-/*
- * Runs `body` on behalf of a C callback (vtable handler, property getter,
- * reply or track handler): sd-bus is C, so no exception may leave.  An
- * escaping exception is a bug; it is logged and turned into -EIO.
- */
-template <typename Body>
-int guardCallback(const char* what, Body&& body) noexcept {
-    try {
-        return body();
-    } catch (const std::exception& e) {
-        log::error("Failed to handle {}: unexpected exception: {}", what, e.what());
-    } catch (...) {
-        log::error("Failed to handle {}: unexpected exception", what);
-    }
-    return -EIO;
-}
 
 /*
  * The C trampoline for a method handler that is a member function:

@@ -8,9 +8,9 @@
 #include <systemd/sd-event.h>
 
 #include "base/result.h"
+#include "base/sd_ptr.h"
 #include "bus/calibrator_controller.h"
 #include "bus/polkit.h"
-#include "bus/sd_ptr.h"
 #include "bus/sensor_object.h"
 #include "bus/wizard_object.h"
 #include "session/calibration_session.h"

@@ -8,7 +8,7 @@
 #include <sys/types.h>
 #include <systemd/sd-bus.h>
 
-#include "bus/sd_ptr.h"
+#include "base/sd_ptr.h"
 
 namespace accel {
 

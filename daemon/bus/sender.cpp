@@ -4,7 +4,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "bus/sd_ptr.h"
+#include "base/sd_ptr.h"
 
 namespace accel {
 

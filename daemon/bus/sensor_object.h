@@ -6,9 +6,9 @@
 #include <systemd/sd-bus.h>
 
 #include "base/result.h"
+#include "base/sd_ptr.h"
 #include "bus/calibrator_controller.h"
 #include "bus/polkit.h"
-#include "bus/sd_ptr.h"
 
 namespace accel {
 

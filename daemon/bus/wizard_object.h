@@ -9,8 +9,8 @@
 #include <systemd/sd-bus.h>
 
 #include "base/result.h"
+#include "base/sd_ptr.h"
 #include "bus/polkit.h"
-#include "bus/sd_ptr.h"
 #include "session/calibration_session.h"
 
 namespace accel {

@@ -10,8 +10,8 @@
 #include <sys/eventfd.h>
 #include <unistd.h>
 
+#include "base/guard_callback.h"
 #include "base/log.h"
-#include "bus/bus_error.h"
 
 namespace accel {
 

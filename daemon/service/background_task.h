@@ -8,8 +8,8 @@
 #include <systemd/sd-event.h>
 
 #include "base/result.h"
+#include "base/sd_ptr.h"
 #include "base/unique_fd.h"
-#include "bus/sd_ptr.h"
 
 namespace accel {
 

@@ -10,8 +10,8 @@
 #include <systemd/sd-journal.h>
 
 #include "api.h"
+#include "base/guard_callback.h"
 #include "base/log.h"
-#include "bus/bus_error.h"
 #include "fit/gravity.h"
 
 namespace accel {

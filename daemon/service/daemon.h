@@ -10,9 +10,9 @@
 #include <systemd/sd-event.h>
 
 #include "base/result.h"
+#include "base/sd_ptr.h"
 #include "bus/bus_service.h"
 #include "bus/calibrator_controller.h"
-#include "bus/sd_ptr.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
 #include "service/service_options.h"

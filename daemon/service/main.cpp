@@ -13,7 +13,7 @@
 
 #include "accelcal-config.h"
 #include "base/log.h"
-#include "bus/sd_ptr.h"
+#include "base/sd_ptr.h"
 #include "service/daemon.h"
 #include "service/service_options.h"
 

@@ -6,8 +6,8 @@
 
 #include <sys/epoll.h>
 
+#include "base/guard_callback.h"
 #include "base/log.h"
-#include "bus/bus_error.h"
 
 namespace accel {
 

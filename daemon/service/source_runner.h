@@ -10,7 +10,7 @@
 #include <systemd/sd-event.h>
 
 #include "base/result.h"
-#include "bus/sd_ptr.h"
+#include "base/sd_ptr.h"
 #include "sensor/sample_source.h"
 
 namespace accel {

@@ -11,7 +11,9 @@
 #include <systemd/sd-event.h>
 #include <unistd.h>
 
+#include "base/guard_callback.h"
 #include "base/log.h"
+#include "base/sd_ptr.h"
 #include "base/unique_fd.h"
 #include "stream/client_session.h"
 #include "stream/encoded_batch.h"
@@ -40,7 +42,7 @@ struct StreamClient {
     StreamServer::Private* server = nullptr;
     uint64_t id = 0;
     UniqueFd fd;
-    sd_event_source* source = nullptr;
+    SdEventSourcePtr source;
     ClientSession session;
     uint32_t events = EPOLLIN;
     bool inputClosed = false;
@@ -88,8 +90,8 @@ private:
     std::string path_;
     bool ownsPath_ = false;
     UniqueFd listenFd_;
-    sd_event_source* listenSource_ = nullptr;
-    sd_event_source* sweepSource_ = nullptr;
+    SdEventSourcePtr listenSource_;
+    SdEventSourcePtr sweepSource_;
     bool listenPaused_ = false;
     StreamInfo info_;
     std::vector<std::unique_ptr<StreamClient>> clients_;
@@ -101,11 +103,11 @@ private:
 };
 
 StreamServer::Private::~Private() {
-    for (auto& client : clients_)
-        sd_event_source_disable_unref(client->source);
+    // Every source is disabled as it is released: none fires into a
+    // half-destroyed server.
     clients_.clear();
-    sd_event_source_disable_unref(sweepSource_);
-    sd_event_source_disable_unref(listenSource_);
+    sweepSource_.reset();
+    listenSource_.reset();
     if (ownsPath_)
         unlink(path_.c_str());
 }
@@ -126,16 +128,20 @@ Result<void> StreamServer::Private::start() {
         ownsPath_ = true;
     }
 
-    int r = sd_event_add_io(event_, &listenSource_, listenFd_.get(), EPOLLIN, onListenReady, this);
+    sd_event_source* listen = nullptr;
+    int r = sd_event_add_io(event_, &listen, listenFd_.get(), EPOLLIN, onListenReady, this);
     if (r < 0)
         return fail(r, fmt::format("Failed to watch socket {}: {}", path_, std::strerror(-r)));
+    listenSource_.reset(listen);
     const uint64_t interval = sweepIntervalUs(options_.stallTimeoutUs);
-    r = sd_event_add_time_relative(event_, &sweepSource_, CLOCK_MONOTONIC, interval, interval / 10,
+    sd_event_source* sweep = nullptr;
+    r = sd_event_add_time_relative(event_, &sweep, CLOCK_MONOTONIC, interval, interval / 10,
                                    onSweep, this);
     if (r < 0)
         return fail(r, fmt::format("Failed to add the client sweep timer: {}", std::strerror(-r)));
-    sd_event_source_set_description(listenSource_, "stream-listen");
-    sd_event_source_set_description(sweepSource_, "stream-sweep");
+    sweepSource_.reset(sweep);
+    sd_event_source_set_description(listenSource_.get(), "stream-listen");
+    sd_event_source_set_description(sweepSource_.get(), "stream-sweep");
     log::info("Serving readings on {}{}", path_, ownsPath_ ? "" : " (inherited socket)");
     return {};
 }
@@ -147,12 +153,13 @@ uint64_t StreamServer::Private::now() const {
     return usec;
 }
 
+// The callbacks return 0 even when the body failed: a negative return would
+// make sd-event disable the source, and the socket would stop serving.
 int StreamServer::Private::onListenReady(sd_event_source*, int, uint32_t, void* userdata) noexcept {
-    try {
+    (void)guardCallback("a readings connection", [&] {
         static_cast<Private*>(userdata)->acceptClients();
-    } catch (const std::exception& e) {
-        log::error("Failed to accept a readings client: {}", e.what());
-    }
+        return 0;
+    });
     return 0;
 }
 
@@ -165,7 +172,7 @@ void StreamServer::Private::acceptClients() {
             // Out of fds: the listening socket stays readable, so pause it
             // until the sweep instead of spinning.
             log::warning("Failed to accept a readings client: {}; pausing", std::strerror(errno));
-            sd_event_source_set_enabled(listenSource_, SD_EVENT_OFF);
+            sd_event_source_set_enabled(listenSource_.get(), SD_EVENT_OFF);
             listenPaused_ = true;
             return;
         }
@@ -179,12 +186,14 @@ void StreamServer::Private::acceptClients() {
         client->server = this;
         client->id = nextClientId_++;
         client->fd = std::move(fd);
-        int r = sd_event_add_io(event_, &client->source, client->fd.get(), EPOLLIN, onClientReady,
-                                client.get());
+        sd_event_source* io = nullptr;
+        int r =
+            sd_event_add_io(event_, &io, client->fd.get(), EPOLLIN, onClientReady, client.get());
         if (r < 0) {
             log::warning("Failed to watch readings client: {}", std::strerror(-r));
             continue;
         }
+        client->source.reset(io);
         ucred cred{};
         socklen_t length = sizeof(cred);
         if (getsockopt(client->fd.get(), SOL_SOCKET, SO_PEERCRED, &cred, &length) == 0)
@@ -218,12 +227,12 @@ int StreamServer::Private::onClientReady(sd_event_source*, int, uint32_t revents
                                          void* userdata) noexcept {
     auto* client = static_cast<StreamClient*>(userdata);
     Private* self = client->server;
-    try {
+    const int r = guardCallback("a readings client", [&] {
         self->handleClient(*client, revents);
-    } catch (const std::exception& e) {
-        log::error("Failed to serve readings client {}: {}", client->id, e.what());
+        return 0;
+    });
+    if (r < 0)
         client->closeReason = "internal error";
-    }
     // `client` may be freed here; nothing touches it afterwards.
     self->reap();
     return 0;
@@ -297,7 +306,7 @@ void StreamServer::Private::flush(StreamClient& client) {
 void StreamServer::Private::setEvents(StreamClient& client, uint32_t events) {
     if (events == client.events)
         return;
-    const int r = sd_event_source_set_io_events(client.source, events);
+    const int r = sd_event_source_set_io_events(client.source.get(), events);
     if (r < 0) {
         log::warning("Failed to update readings client {}: {}", client.id, std::strerror(-r));
         client.closeReason = "internal error";
@@ -308,11 +317,10 @@ void StreamServer::Private::setEvents(StreamClient& client, uint32_t events) {
 
 int StreamServer::Private::onSweep(sd_event_source* source, uint64_t, void* userdata) noexcept {
     auto* self = static_cast<Private*>(userdata);
-    try {
+    (void)guardCallback("the readings client sweep", [&] {
         self->sweep();
-    } catch (const std::exception& e) {
-        log::error("Failed to check readings clients: {}", e.what());
-    }
+        return 0;
+    });
     sd_event_source_set_time_relative(source, sweepIntervalUs(self->options_.stallTimeoutUs));
     sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
     return 0;
@@ -330,7 +338,7 @@ void StreamServer::Private::sweep() {
     reap();
     if (listenPaused_) {
         listenPaused_ = false;
-        sd_event_source_set_enabled(listenSource_, SD_EVENT_ON);
+        sd_event_source_set_enabled(listenSource_.get(), SD_EVENT_ON);
     }
 }
 
@@ -349,7 +357,7 @@ void StreamServer::Private::reap() {
                    client.closeReason, client.session.droppedTotal());
         if (client.cutOff)
             log::notice("Disconnected readings client {}: {}", client.id, client.closeReason);
-        sd_event_source_disable_unref(client.source);
+        client.source.reset();
     }
     clients_.erase(dead, clients_.end());
 }

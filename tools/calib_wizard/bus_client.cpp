@@ -58,8 +58,7 @@ constexpr ErrorExit kErrorExits[] = {
 
 struct BusClient::Subscription {
     SignalHandler handler;
-    sd_bus_slot* slot = nullptr;
-    ~Subscription() { sd_bus_slot_unref(slot); }
+    SdBusSlotPtr slot;
 
     // The C trampoline: nothing may escape into sd-bus.
     static int dispatch(sd_bus_message* m, void* userdata, sd_bus_error*) noexcept {
@@ -73,32 +72,34 @@ struct BusClient::Subscription {
     }
 };
 
-BusClient::BusClient(sd_bus* bus, std::string name) : bus_(bus), name_(std::move(name)) {
+BusClient::BusClient(SdBusPtr bus, std::string name)
+    : bus_(std::move(bus)), name_(std::move(name)) {
 }
 
 BusClient::~BusClient() {
+    // The match slots before the bus they are attached to.
     subscriptions_.clear();
-    sd_bus_flush_close_unref(bus_);
 }
 
 Outcome<std::unique_ptr<BusClient>> BusClient::connect(const std::string& bus) {
-    sd_bus* handle = nullptr;
+    sd_bus* opened = nullptr;
     int r;
     if (bus == "system") {
-        r = sd_bus_open_system(&handle);
+        r = sd_bus_open_system(&opened);
     } else if (bus == "session") {
-        r = sd_bus_open_user(&handle);
+        r = sd_bus_open_user(&opened);
     } else {
-        r = sd_bus_new(&handle);
+        r = sd_bus_new(&opened);
+    }
+    SdBusPtr handle(opened);
+    if (r >= 0 && bus != "system" && bus != "session") {
+        r = sd_bus_set_address(handle.get(), bus.c_str());
         if (r >= 0)
-            r = sd_bus_set_address(handle, bus.c_str());
+            r = sd_bus_set_bus_client(handle.get(), 1);
         if (r >= 0)
-            r = sd_bus_set_bus_client(handle, 1);
-        if (r >= 0)
-            r = sd_bus_start(handle);
+            r = sd_bus_start(handle.get());
     }
     if (r < 0) {
-        sd_bus_unref(handle);
         return failure(ExitCode::Unreachable,
                        fmt::format("Failed to connect to {}: {}. Is D-Bus running? Use --bus to "
                                    "pick another bus.",
@@ -106,8 +107,8 @@ Outcome<std::unique_ptr<BusClient>> BusClient::connect(const std::string& bus) {
     }
     // Let polkit ask for a password on a terminal instead of refusing outright.
     if (isatty(STDIN_FILENO))
-        sd_bus_set_allow_interactive_authorization(handle, 1);
-    return std::unique_ptr<BusClient>(new BusClient(handle, bus));
+        sd_bus_set_allow_interactive_authorization(handle.get(), 1);
+    return std::unique_ptr<BusClient>(new BusClient(std::move(handle), bus));
 }
 
 ExitCode exitCodeForBusError(std::string_view name) {
@@ -157,7 +158,7 @@ Outcome<BusMessage> BusClient::getProperty(const char* interface, const char* na
                                            const char* type) {
     BusErrorGuard error;
     sd_bus_message* reply = nullptr;
-    int r = sd_bus_get_property(bus_, api::kBusName, api::kObjectPath, interface, name,
+    int r = sd_bus_get_property(bus_.get(), api::kBusName, api::kObjectPath, interface, name,
                                 &error.error, &reply, type);
     if (r < 0)
         return std::unexpected(describe(error.error, r, fmt::format("read property {}", name)));
@@ -222,7 +223,7 @@ Outcome<nlohmann::json> BusClient::allProperties(const char* interface) {
 Outcome<BusMessage> BusClient::call(const char* interface, const char* method,
                                     const Appender& append) {
     sd_bus_message* request = nullptr;
-    int r = sd_bus_message_new_method_call(bus_, &request, api::kBusName, api::kObjectPath,
+    int r = sd_bus_message_new_method_call(bus_.get(), &request, api::kBusName, api::kObjectPath,
                                            interface, method);
     BusMessage owned(request);
     if (r >= 0 && append)
@@ -234,7 +235,7 @@ Outcome<BusMessage> BusClient::call(const char* interface, const char* method,
     BusErrorGuard error;
     sd_bus_message* reply = nullptr;
     // Fit() on 18 poses and polkit dialogs take a while: a generous timeout.
-    r = sd_bus_call(bus_, request, 120 * 1000 * 1000ULL, &error.error, &reply);
+    r = sd_bus_call(bus_.get(), request, 120 * 1000 * 1000ULL, &error.error, &reply);
     if (r < 0)
         return std::unexpected(describe(error.error, r, fmt::format("call {}", method)));
     return BusMessage(reply);
@@ -244,8 +245,10 @@ Outcome<void> BusClient::onSignal(const char* interface, const char* member,
                                   SignalHandler handler) {
     auto subscription = std::make_unique<Subscription>();
     subscription->handler = std::move(handler);
-    int r = sd_bus_match_signal(bus_, &subscription->slot, api::kBusName, api::kObjectPath,
-                                interface, member, &Subscription::dispatch, subscription.get());
+    sd_bus_slot* slot = nullptr;
+    int r = sd_bus_match_signal(bus_.get(), &slot, api::kBusName, api::kObjectPath, interface,
+                                member, &Subscription::dispatch, subscription.get());
+    subscription->slot.reset(slot);
     if (r < 0)
         return failure(ExitCode::Unreachable,
                        fmt::format("Failed to subscribe to {}: {}", member, std::strerror(-r)));
@@ -255,7 +258,7 @@ Outcome<void> BusClient::onSignal(const char* interface, const char* member,
 
 Outcome<void> BusClient::process() {
     for (;;) {
-        int r = sd_bus_process(bus_, nullptr);
+        int r = sd_bus_process(bus_.get(), nullptr);
         if (r < 0)
             return failure(ExitCode::Unreachable,
                            fmt::format("Lost the connection to {}: {}", describeBus(name_),
@@ -266,11 +269,11 @@ Outcome<void> BusClient::process() {
 }
 
 int BusClient::fd() const {
-    return sd_bus_get_fd(bus_);
+    return sd_bus_get_fd(bus_.get());
 }
 
 short BusClient::events() const {
-    int events = sd_bus_get_events(bus_);
+    int events = sd_bus_get_events(bus_.get());
     return events < 0 ? POLLIN : static_cast<short>(events);
 }
 

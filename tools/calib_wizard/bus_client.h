@@ -12,14 +12,13 @@
 #include <nlohmann/json.hpp>
 #include <systemd/sd-bus.h>
 
+#include "base/sd_ptr.h"
 #include "exit_code.h"
 
 namespace accel::cli {
 
-struct BusMessageUnref {
-    void operator()(sd_bus_message* m) const { sd_bus_message_unref(m); }
-};
-using BusMessage = std::unique_ptr<sd_bus_message, BusMessageUnref>;
+// The daemon's own owners (base/sd_ptr.h): one set of deleters in the tree.
+using BusMessage = SdBusMessagePtr;
 
 /*
  * A small client for accelcald's object on the bus: properties, method calls
@@ -63,13 +62,13 @@ public:
 
 private:
     struct Subscription;
-    BusClient(sd_bus* bus, std::string name);
+    BusClient(SdBusPtr bus, std::string name);
     Outcome<BusMessage> getProperty(const char* interface, const char* name, const char* type);
     template <typename T, typename Wire = T>
     Outcome<T> basicProperty(const char* interface, const char* name, const char* type);
     Failure describe(const sd_bus_error& error, int code, const std::string& what) const;
 
-    sd_bus* bus_ = nullptr;
+    SdBusPtr bus_;
     std::string name_;
     std::vector<std::unique_ptr<Subscription>> subscriptions_;
 };
