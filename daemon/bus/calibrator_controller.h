@@ -8,8 +8,8 @@
 #include <string>
 
 #include "base/result.h"
+#include "sensor/reading.h"
 #include "session/calibration_committer.h"
-#include "stream/stream_server.h"
 
 namespace accel {
 

@@ -12,8 +12,8 @@ bus_sources = files(
     'wizard_object.cpp',
 )
 
-# The session layer below it; stream_dep only for Reading (GetReading).
-bus_deps = [base_dep, systemd_dep, fmt_dep, session_dep, stream_dep]
+# The session layer below it; reading_dep for Reading (GetReading).
+bus_deps = [base_dep, systemd_dep, fmt_dep, session_dep, reading_dep]
 
 bus_lib = static_library('accel_bus', bus_sources,
     include_directories: [daemon_inc, config_inc],

@@ -1,3 +1,15 @@
+# Reading and its correction (reading.h, correction.h): what a sample becomes
+# on its way to the socket and the bus.  Its own small library so that the
+# stream and bus layers get the type without linking libiio.
+reading_lib = static_library('accel_reading', files('correction.cpp'),
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, fit_dep])
+
+reading_dep = declare_dependency(
+    link_with: reading_lib,
+    include_directories: [daemon_inc, config_inc],
+    dependencies: [base_dep, fit_dep])
+
 # The sample-source seam (sample_source.h) and its libiio implementation.
 # Only iio_sample_source.cpp includes <iio.h>; the rest is pure and unit-tested.
 sensor_sources = files(

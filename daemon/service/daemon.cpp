@@ -139,31 +139,22 @@ void Daemon::onLost(const std::string& reason) {
     notifyStatus();
 }
 
-Reading Daemon::correct(const Sample& sample, uint64_t seq) const {
-    const double scale = device_ ? device_->scale : 0;
-    Reading reading;
-    reading.seq = seq;
-    reading.timestampNs = sample.timestampNs;
-    reading.counts = sample.counts;
-    const Vec3 v(sample.counts[0] * scale, sample.counts[1] * scale, sample.counts[2] * scale);
-    Vec3 a = calibration_.model().correct(v);
-    if (config_.applyMountMatrix && device_) {
-        const auto& m = device_->mountMatrix;
-        a = Vec3(m[0] * a.x() + m[1] * a.y() + m[2] * a.z(),
-                 m[3] * a.x() + m[4] * a.y() + m[5] * a.z(),
-                 m[6] * a.x() + m[7] * a.y() + m[8] * a.z());
-    }
-    reading.raw = {v.x(), v.y(), v.z()};
-    reading.corrected = {a.x(), a.y(), a.z()};
-    return reading;
+Correction Daemon::correction() const {
+    Correction correction;
+    correction.scale = device_ ? device_->scale : 0;
+    correction.model = calibration_.model();
+    if (config_.applyMountMatrix && device_)
+        correction.mountMatrix = &device_->mountMatrix;
+    return correction;
 }
 
 void Daemon::onSamples(std::span<const Sample> samples) {
     if (samples.empty())
         return;
     readings_.clear();
+    const Correction current = correction();
     for (const Sample& sample : samples)
-        readings_.push_back(correct(sample, ++seq_));
+        readings_.push_back(current.apply(sample, ++seq_));
     latest_ = samples.back();
     stream_->publish(readings_);
     session_->feed(samples);
@@ -177,7 +168,7 @@ std::optional<Reading> Daemon::latestReading() const {
     // shows in the very next GetReading.
     if (!latest_ || state_ != "streaming")
         return std::nullopt;
-    return correct(*latest_, seq_);
+    return correction().apply(*latest_, seq_);
 }
 
 void Daemon::commitCalibration(const CalibrationRecord& record, Completion done) {

@@ -13,6 +13,7 @@
 #include "base/sd_ptr.h"
 #include "bus/bus_service.h"
 #include "bus/calibrator_controller.h"
+#include "sensor/correction.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
 #include "service/service_options.h"
@@ -50,7 +51,7 @@ private:
     void onLost(const std::string& reason);
     void onOpenFailed(const Error& error);
     void onSamples(std::span<const Sample> samples);
-    Reading correct(const Sample& sample, uint64_t seq) const;
+    Correction correction() const;
     void reload();
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
                         void* userdata) noexcept;

@@ -9,7 +9,6 @@
 #include "stream/line_reader.h"
 #include "stream/output_queue.h"
 #include "stream/protocol.h"
-#include "stream/stream_server.h"
 
 namespace accel::stream {
 

@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "sensor/reading.h"
 #include "stream/protocol.h"
-#include "stream/stream_server.h"
 
 namespace accel::stream {
 

@@ -9,7 +9,23 @@
 #include <string_view>
 #include <variant>
 
-#include "stream/stream_server.h"
+#include "sensor/reading.h"
+
+namespace accel {
+
+// What HELLO and CALIBRATION lines announce.
+struct StreamInfo {
+    std::string device;
+    double rateHz = 0;
+    bool calibrated = false;
+    std::string calibrationId; // empty when not calibrated
+    // The sensor's state as on D-Bus ("streaming", "no-device", "error"), so
+    // that a client can tell an unplugged sensor from a stalled stream;
+    // empty: not announced.
+    std::string state;
+};
+
+} // namespace accel
 
 /*
  * The readings-socket wire protocol, version 1 (docs/socket-protocol.md),

@@ -10,6 +10,8 @@
 #include <sys/types.h>
 
 #include "base/result.h"
+#include "sensor/reading.h"
+#include "stream/protocol.h"
 
 typedef struct sd_event sd_event;
 
@@ -41,26 +43,6 @@ struct StreamOptions {
     uint64_t stallTimeoutUs = 5'000'000;
     // Longest command line a client may send (bytes, newline excluded).
     size_t maxLineBytes = 4096;
-};
-
-// What HELLO and CALIBRATION lines announce.
-struct StreamInfo {
-    std::string device;
-    double rateHz = 0;
-    bool calibrated = false;
-    std::string calibrationId; // empty when not calibrated
-    // The sensor's state as on D-Bus ("streaming", "no-device", "error"), so
-    // that a client can tell an unplugged sensor from a stalled stream;
-    // empty: not announced.
-    std::string state;
-};
-
-struct Reading {
-    uint64_t seq = 0;                  // monotonically increasing, gaps mean lost samples
-    int64_t timestampNs = 0;           // the driver's timestamp
-    std::array<double, 3> corrected{}; // A = S (V - O), m/s^2
-    std::array<double, 3> raw{};       // V = counts x scale, m/s^2, uncalibrated
-    std::array<int16_t, 3> counts{};
 };
 
 struct StreamStats {

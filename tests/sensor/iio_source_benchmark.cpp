@@ -15,6 +15,7 @@
 #include <poll.h>
 
 #include "fit/model.h"
+#include "sensor/correction.h"
 #include "sensor/sample_source.h"
 
 namespace accel {
@@ -43,7 +44,8 @@ void bufferToCorrectedSample(benchmark::State& state) {
     model.O << 0.1, -0.2, 0.3;
 
     std::vector<Sample> samples(256);
-    std::vector<Vec3> corrected(samples.size());
+    const Correction correction{scale, model};
+    std::vector<Reading> corrected(samples.size());
     uint64_t total = 0;
     double cpu = 0;
     const double wall0 = clockSeconds(CLOCK_MONOTONIC);
@@ -59,11 +61,8 @@ void bufferToCorrectedSample(benchmark::State& state) {
             state.SkipWithError(n.error().message.c_str());
             break;
         }
-        for (size_t i = 0; i < *n; ++i) {
-            Vec3 v(samples[i].counts[0] * scale, samples[i].counts[1] * scale,
-                   samples[i].counts[2] * scale);
-            corrected[i] = model.correct(v);
-        }
+        for (size_t i = 0; i < *n; ++i)
+            corrected[i] = correction.apply(samples[i], total + i);
         benchmark::DoNotOptimize(corrected.data());
         cpu += clockSeconds(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
         total += *n;

@@ -6,6 +6,9 @@ foreach t : ['iio_text', 'timestamp_tracker', 'inv_mpu6050_family']
         executable(t + '_test', t + '_test.cpp', dependencies: [sensor_dep, gtest_dep]),
         suite: 'unit')
 endforeach
+test('sensor-correction',
+    executable('correction_test', 'correction_test.cpp', dependencies: [reading_dep, gtest_dep]),
+    suite: 'unit')
 
 iio_source_test = executable('iio_source_test', 'iio_source_test.cpp', 'emu_control.cpp',
     dependencies: [sensor_dep, gtest_dep, json_dep, eigen_dep, fmt_dep])
@@ -31,7 +34,7 @@ test('sensor-iio-network', emulator_prog,
 # (docs/benchmarks.md, "## sensor").
 if benchmark_dep.found()
     iio_source_benchmark = executable('iio_source_benchmark', 'iio_source_benchmark.cpp',
-        dependencies: [sensor_dep, fit_dep, benchmark_dep])
+        dependencies: [sensor_dep, reading_dep, benchmark_dep])
     benchmark('sensor-iio-1khz', emulator_prog,
         args: ['--rate', '1000', '--', iio_source_benchmark], timeout: 120)
 endif

@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "sensor/correction.h"
+
+namespace accel {
+
+Reading Correction::apply(const Sample& sample, uint64_t seq) const {
+    Reading reading;
+    reading.seq = seq;
+    reading.timestampNs = sample.timestampNs;
+    reading.counts = sample.counts;
+    const Vec3 v = Vec3(sample.counts[0], sample.counts[1], sample.counts[2]) * scale;
+    Vec3 a = model.correct(v);
+    if (mountMatrix)
+        a = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mountMatrix->data()) * a;
+    reading.raw = {v.x(), v.y(), v.z()};
+    reading.corrected = {a.x(), a.y(), a.z()};
+    return reading;
+}
+
+} // namespace accel

@@ -1,0 +1,22 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+namespace accel {
+
+/*
+ * One sample after the correction (sensor/correction.h): what the readings
+ * socket, GetReading() and the encoded batches carry.  Plain data, so that
+ * the stream and bus layers need neither Eigen nor the sensor's code.
+ */
+struct Reading {
+    uint64_t seq = 0;                  // monotonically increasing, gaps mean lost samples
+    int64_t timestampNs = 0;           // the driver's timestamp
+    std::array<double, 3> corrected{}; // A = S (V - O), m/s^2
+    std::array<double, 3> raw{};       // V = counts x scale, m/s^2, uncalibrated
+    std::array<int16_t, 3> counts{};
+};
+
+} // namespace accel

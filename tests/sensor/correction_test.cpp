@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// The one correction from a driver sample to a reading: V = counts x scale,
+// A = S (V - O), then the mount matrix when asked for.
+#include <array>
+
+#include <gtest/gtest.h>
+
+#include "sensor/correction.h"
+
+namespace accel {
+namespace {
+
+Sample sampleOf(int16_t x, int16_t y, int16_t z, int64_t t = 123) {
+    Sample s;
+    s.counts = {x, y, z};
+    s.timestampNs = t;
+    return s;
+}
+
+TEST(Correction, IdentityGivesCountsTimesScale) {
+    const Correction c{0.000598, {}, nullptr};
+    const Reading r = c.apply(sampleOf(100, -200, 16384, 42), 7);
+    EXPECT_EQ(r.seq, 7u);
+    EXPECT_EQ(r.timestampNs, 42);
+    EXPECT_EQ(r.counts, (std::array<int16_t, 3>{100, -200, 16384}));
+    EXPECT_DOUBLE_EQ(r.raw[0], 100 * 0.000598);
+    EXPECT_DOUBLE_EQ(r.raw[1], -200 * 0.000598);
+    EXPECT_DOUBLE_EQ(r.raw[2], 16384 * 0.000598);
+    EXPECT_EQ(r.corrected, r.raw);
+}
+
+TEST(Correction, AppliesTheModel) {
+    CalibrationModel model;
+    model.S << 1.02, 0.01, 0, 0.01, 0.98, 0, 0, 0, 1.0;
+    model.O << 0.1, -0.2, 0.3;
+    const Correction c{0.001, model, nullptr};
+    const Reading r = c.apply(sampleOf(1000, 2000, 3000), 1);
+    // S (V - O) by hand: V = (1, 2, 3), V - O = (0.9, 2.2, 2.7).
+    EXPECT_NEAR(r.corrected[0], 1.02 * 0.9 + 0.01 * 2.2, 1e-12);
+    EXPECT_NEAR(r.corrected[1], 0.01 * 0.9 + 0.98 * 2.2, 1e-12);
+    EXPECT_NEAR(r.corrected[2], 2.7, 1e-12);
+    EXPECT_NEAR(r.raw[0], 1.0, 1e-12); // raw stays uncalibrated
+}
+
+TEST(Correction, MountMatrixIsRowMajorAndAppliedAfterTheModel) {
+    CalibrationModel model;
+    model.O << 1, 0, 0;
+    // Rows: x' = y, y' = -x, z' = z (the driver's "0, 1, 0; -1, 0, 0; 0, 0, 1").
+    const std::array<double, 9> mount{0, 1, 0, -1, 0, 0, 0, 0, 1};
+    const Correction c{1.0, model, &mount};
+    const Reading r = c.apply(sampleOf(3, 5, 7), 1);
+    // A = S (V - O) = (2, 5, 7); rotated: (5, -2, 7).
+    EXPECT_DOUBLE_EQ(r.corrected[0], 5);
+    EXPECT_DOUBLE_EQ(r.corrected[1], -2);
+    EXPECT_DOUBLE_EQ(r.corrected[2], 7);
+    EXPECT_EQ(r.raw, (std::array<double, 3>{3, 5, 7}));
+}
+
+} // namespace
+} // namespace accel
