@@ -11,9 +11,13 @@ reading_dep = declare_dependency(
     dependencies: [base_dep, fit_dep])
 
 # The sample-source seam (sample_source.h) and its libiio implementation.
-# Only iio_sample_source.cpp includes <iio.h>; the rest is pure and unit-tested.
+# Two sources, one per mode, over one device handle (iio_device.h): buffered
+# capture and polled raw attributes.  Only the iio_*.cpp files include <iio.h>;
+# the rest is pure and unit-tested.
 sensor_sources = files(
-    'iio_sample_source.cpp',
+    'iio_buffered_source.cpp',
+    'iio_device.cpp',
+    'iio_polled_source.cpp',
     'iio_text.cpp',
     'inv_mpu6050_family.cpp',
     'timestamp_tracker.cpp',

@@ -71,7 +71,8 @@ struct SourceConfig {
     double rateHz = 50;
 };
 
-// The libiio implementation (sensor/iio_sample_source.cpp).  Fails with
+// The libiio implementation (sensor/iio_device.cpp): a buffered source where
+// the device has a buffer, a polled one otherwise.  Fails with
 // -ENODEV when no matching device exists.
 Result<std::unique_ptr<SampleSource>> openIioSource(const SourceConfig& config);
 

@@ -23,8 +23,10 @@ constexpr const char* kCalibrationCommittedId = "5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c
 
 } // namespace
 
-Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config)
+Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
+               SourceOpener openSource)
     : event_(event), commandLine_(std::move(commandLine)), config_(std::move(config)),
+      openSource_(std::move(openSource)),
       calibration_(config_.calibrationPath.empty() ? api::kDefaultCalibrationPath
                                                    : config_.calibrationPath),
       writer_(event) {
@@ -43,8 +45,11 @@ Daemon::~Daemon() {
 }
 
 Result<std::unique_ptr<Daemon>> Daemon::create(sd_event* event, CommandLine commandLine,
-                                               DaemonConfig config) {
-    std::unique_ptr<Daemon> daemon(new Daemon(event, std::move(commandLine), std::move(config)));
+                                               DaemonConfig config, SourceOpener openSource) {
+    if (!openSource)
+        return fail(-EINVAL, "Failed to start: no sample source");
+    std::unique_ptr<Daemon> daemon(
+        new Daemon(event, std::move(commandLine), std::move(config), std::move(openSource)));
     if (Result<void> up = daemon->setUp(); !up)
         return std::unexpected(up.error());
     return daemon;
@@ -91,7 +96,7 @@ Result<void> Daemon::setUp() {
 
     SourceConfig sourceConfig{config_.uri, config_.device, config_.rateHz};
     source_ = std::make_unique<SourceRunner>(
-        event_, [sourceConfig] { return openIioSource(sourceConfig); }, config_.rateHz,
+        event_, [this, sourceConfig] { return openSource_(sourceConfig); }, config_.rateHz,
         SourceRunner::Callbacks{
             [this](const SourceInfo& info) { onOpened(info); },
             [this](const std::string& reason) { onLost(reason); },

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <span>
@@ -34,8 +35,12 @@ namespace accel {
  */
 class Daemon final : public CalibratorController {
 public:
+    // Opens the sample source for the configured uri and device: the libiio
+    // one in accelcald (openIioSource), a scripted one in the tests.
+    using SourceOpener = std::function<Result<std::unique_ptr<SampleSource>>(const SourceConfig&)>;
+
     static Result<std::unique_ptr<Daemon>> create(sd_event* event, CommandLine commandLine,
-                                                  DaemonConfig config);
+                                                  DaemonConfig config, SourceOpener openSource);
     ~Daemon() override;
 
     // CalibratorController
@@ -44,7 +49,7 @@ public:
     void resetCalibration(Completion done) override;
 
 private:
-    Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config);
+    Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config, SourceOpener openSource);
 
     Result<void> setUp();
     void onOpened(const SourceInfo& info);
@@ -64,6 +69,7 @@ private:
     sd_event* event_;
     CommandLine commandLine_;
     DaemonConfig config_;
+    SourceOpener openSource_;
     CalibrationState calibration_;
     BackgroundTask writer_; // store writes, off the loop
     std::unique_ptr<StreamServer> stream_;

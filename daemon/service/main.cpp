@@ -14,6 +14,7 @@
 #include "accelcal-config.h"
 #include "base/log.h"
 #include "base/sd_ptr.h"
+#include "sensor/sample_source.h"
 #include "service/daemon.h"
 #include "service/service_options.h"
 
@@ -65,7 +66,7 @@ int run(int argc, char** argv) {
         log::warning("Failed to enable the watchdog: {}, ignoring", strerror(-r));
 
     Result<std::unique_ptr<Daemon>> daemon =
-        Daemon::create(event.get(), parsed.commandLine, std::move(*config));
+        Daemon::create(event.get(), parsed.commandLine, std::move(*config), openIioSource);
     if (!daemon) {
         log::error("{}", daemon.error().message);
         sd_notifyf(0, "STATUS=%s\nERRNO=%d", daemon.error().message.c_str(), -daemon.error().code);

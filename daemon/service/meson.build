@@ -8,11 +8,11 @@ service_sources = files(
     'source_runner.cpp',
 )
 
-service_deps = [bus_dep, session_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep, fmt_dep,
-                threads_dep]
-if is_variable('sensor_dep')
-    service_deps += sensor_dep
-endif
+# The library needs only the sample-source seam (sensor/sample_source.h): the
+# source is injected into Daemon::create, so tests/service/ drives it with a
+# scripted one.  The libiio implementation is linked into accelcald alone.
+service_deps = [bus_dep, session_dep, store_dep, stream_dep, fit_dep, systemd_dep, cli11_dep,
+                fmt_dep, threads_dep]
 
 service_lib = static_library('accel_service', service_sources,
     include_directories: [daemon_inc, config_inc],
@@ -23,11 +23,7 @@ service_dep = declare_dependency(
     include_directories: [daemon_inc, config_inc],
     dependencies: service_deps)
 
-# openIioSource() comes with sensor_dep; without it there is nothing to link
-# the daemon against yet, and the rest of the tree still builds.
-if is_variable('sensor_dep')
-    accelcald = executable('accelcald', 'main.cpp',
-        dependencies: service_dep,
-        install: true,
-        install_dir: get_option('sbindir'))
-endif
+accelcald = executable('accelcald', 'main.cpp',
+    dependencies: [service_dep, sensor_dep],
+    install: true,
+    install_dir: get_option('sbindir'))

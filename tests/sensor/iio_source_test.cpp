@@ -14,7 +14,7 @@
 #include <time.h>
 
 #include "emu_control.h"
-#include "sensor/iio_sample_source.h"
+#include "sensor/iio_buffered_source.h"
 #include "sensor/sample_source.h"
 
 namespace accel {
@@ -174,7 +174,7 @@ TEST_F(EmulatedDevice, BufferedOverrunIsCountedAndVisible) {
     ASSERT_TRUE(source);
     Capture first = readSamples(*source, 20, 5);
     ASSERT_EQ(first.samples.size(), 20u);
-    double bufferSeconds = double(source->info().bufferSamples * IioSampleSource::kKernelBlocks) /
+    double bufferSeconds = double(source->info().bufferSamples * IioBufferedSource::kKernelBlocks) /
                            source->info().rateHz;
     timespec stall{time_t(bufferSeconds) + 2, 0};
     nanosleep(&stall, nullptr);

@@ -1,0 +1,336 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "sensor/iio_buffered_source.h"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <ctime>
+
+#include <fmt/core.h>
+#include <iio.h>
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+
+#include "base/log.h"
+#include "sensor/iio_text.h"
+
+namespace accel {
+
+using iio::errnoText;
+using iio::nowNs;
+
+namespace {
+
+constexpr int64_t kWatchdogIntervalNs = 500'000'000;
+
+// Checks that a scan element decodes into what the code stores.
+Result<void> checkFormat(const iio_channel* chn, const char* name, unsigned maxBits) {
+    const iio_data_format* f = iio_channel_get_data_format(chn);
+    bool storageOk = f->length == 16 || f->length == 32 || f->length == 64;
+    if (!storageOk || f->bits > maxBits || f->bits == 0 || !f->is_signed || f->repeat > 1)
+        return fail(-ENOTSUP, fmt::format("Unsupported scan format for {}: {}e:{}{}/{}>>{}", name,
+                                          f->is_be ? 'b' : 'l', f->is_signed ? 's' : 'u', f->bits,
+                                          f->length, f->shift));
+    return {};
+}
+
+// One element of a scan record, converted by libiio to a host integer.
+int64_t convertElement(const iio_channel* chn, const void* src) {
+    const iio_data_format* f = iio_channel_get_data_format(chn);
+    switch (f->length) {
+    case 16: {
+        int16_t v;
+        iio_channel_convert(chn, &v, src);
+        return v;
+    }
+    case 32: {
+        int32_t v;
+        iio_channel_convert(chn, &v, src);
+        return v;
+    }
+    default: {
+        int64_t v;
+        iio_channel_convert(chn, &v, src);
+        return v;
+    }
+    }
+}
+
+int16_t toCount(int64_t v) {
+    return static_cast<int16_t>(std::clamp<int64_t>(v, INT16_MIN, INT16_MAX));
+}
+
+} // namespace
+
+void IioBufferedSource::BufferDeleter::operator()(iio_buffer* buffer) const {
+    iio_buffer_destroy(buffer); // disables the kernel buffer
+}
+
+IioBufferedSource::IioBufferedSource(std::unique_ptr<IioDevice> device)
+    : IioSource(std::move(device)) {
+    device_->info().buffered = true;
+}
+
+IioBufferedSource::~IioBufferedSource() {
+    stop();
+}
+
+size_t IioBufferedSource::samplesPerRefill(double rateHz) {
+    return std::max<size_t>(1, size_t(std::lround(rateHz / 25)));
+}
+
+Result<void> IioBufferedSource::start(double rateHz) {
+    stop();
+    // The full-scale range may have changed since open (it is writable).
+    if (Result<void> r = prepare(rateHz); !r)
+        return r;
+
+    epoll_.reset(epoll_create1(EPOLL_CLOEXEC));
+    pendingEvent_.reset(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
+    if (!epoll_ || !pendingEvent_) {
+        int err = errno;
+        stop();
+        return fail(-err, "Failed to create the sensor's event fds: " + errnoText(err));
+    }
+    Result<void> started = selectTrigger();
+    if (started)
+        started = createBuffer();
+    if (started)
+        started = watch(pendingEvent_.get());
+    if (!started) {
+        stop();
+        return started;
+    }
+    lastSampleMonoNs_ = nowNs(CLOCK_MONOTONIC);
+    return {};
+}
+
+Result<void> IioBufferedSource::watch(int fd) {
+    epoll_event ev{};
+    ev.events = EPOLLIN;
+    ev.data.fd = fd;
+    if (epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, fd, &ev) < 0)
+        return fail(-errno, "Failed to watch a sensor fd: " + errnoText(errno));
+    return {};
+}
+
+Result<void> IioBufferedSource::selectTrigger() {
+    SourceInfo& info = device_->info();
+    for (size_t i = 0; i < IioDevice::kAxes.size(); ++i)
+        if (Result<void> r = checkFormat(device_->axis(i), IioDevice::kAxes[i], 16); !r)
+            return r;
+    if (iio_channel* ts = device_->timestamp())
+        if (Result<void> r = checkFormat(ts, "timestamp", 64); !r)
+            return r;
+
+    // The driver's trigger is its default; set it only if someone changed it.
+    const iio_device* dev = device_->device();
+    const iio_device* trigger = nullptr;
+    if (int r = iio_device_get_trigger(dev, &trigger); r < 0 && r != -ENXIO)
+        return std::unexpected(failure(r, "read the current trigger"));
+    if (!trigger) {
+        Result<unsigned> n = iioDeviceNumber(iio_device_get_id(dev));
+        std::string wanted = fmt::format("{}-dev{}", info.device, n ? *n : 0);
+        trigger = iio_context_find_device(device_->context(), wanted.c_str());
+        if (!trigger)
+            return fail(-ENXIO, fmt::format("Device {} has no trigger {}", info.device, wanted));
+        if (int r = iio_device_set_trigger(dev, trigger); r < 0)
+            return std::unexpected(failure(r, "set the trigger " + wanted));
+    }
+    const char* trigName = iio_device_get_name(trigger);
+    info.trigger = trigName ? trigName : iio_device_get_id(trigger);
+    return {};
+}
+
+Result<void> IioBufferedSource::createBuffer() {
+    SourceInfo& info = device_->info();
+    const iio_device* dev = device_->device();
+    unsigned channels = iio_device_get_channels_count(dev);
+    for (unsigned i = 0; i < channels; ++i)
+        iio_channel_disable(iio_device_get_channel(dev, i));
+    for (size_t i = 0; i < IioDevice::kAxes.size(); ++i)
+        iio_channel_enable(device_->axis(i));
+    if (iio_channel* ts = device_->timestamp())
+        iio_channel_enable(ts);
+
+    info.bufferSamples = samplesPerRefill(info.rateHz);
+    if (int r = iio_device_set_kernel_buffers_count(dev, kKernelBlocks); r < 0)
+        log::debug("Device {}: cannot set the kernel buffer count: {}", info.device, errnoText(r));
+    errno = 0;
+    buffer_.reset(iio_device_create_buffer(dev, info.bufferSamples, false));
+    if (!buffer_) {
+        int err = errno ? errno : EIO;
+        return std::unexpected(failure(-err, "create the capture buffer"));
+    }
+
+    pollFd_ = iio_buffer_get_poll_fd(buffer_.get());
+    if (pollFd_ >= 0 && iio_buffer_set_blocking_mode(buffer_.get(), false) == 0) {
+        timerPaced_ = false;
+        if (Result<void> r = watch(pollFd_); !r)
+            return r;
+    } else {
+        pollFd_ = -1;
+        // No pollable fd (the network backend): refill on a clock, one
+        // buffer's worth of samples per tick, so a refill rarely waits.
+        timerPaced_ = true;
+        // A refill then blocks the caller's loop: bound it to about a second
+        // rather than the network backend's 5 s, so a lost device is noticed.
+        int64_t refillNs = periodNs_ * int64_t(info.bufferSamples);
+        if (int r = iio_context_set_timeout(
+                device_->context(), unsigned(std::max<int64_t>(1000, 4 * refillNs / 1'000'000)));
+            r < 0)
+            log::debug("Device {}: cannot set the refill timeout: {}", info.device, errnoText(r));
+        Result<UniqueFd> t = iio::makeTimer(refillNs);
+        if (!t)
+            return std::unexpected(t.error());
+        refillTimer_ = std::move(*t);
+        if (Result<void> r = watch(refillTimer_.get()); !r)
+            return r;
+    }
+
+    Result<UniqueFd> w = iio::makeTimer(kWatchdogIntervalNs);
+    if (!w)
+        return std::unexpected(w.error());
+    watchdog_ = std::move(*w);
+    return watch(watchdog_.get());
+}
+
+void IioBufferedSource::stop() {
+    buffer_.reset();
+    epoll_.reset();
+    refillTimer_.reset();
+    watchdog_.reset();
+    pendingEvent_.reset();
+    pending_.clear();
+    pendingPos_ = 0;
+    pendingSignalled_ = false;
+    pollFd_ = -1;
+    drainedSinceEmpty_ = 0;
+    overrunCounted_ = false;
+}
+
+Result<void> IioBufferedSource::refill() {
+    pending_.clear();
+    pendingPos_ = 0;
+    iio_buffer* buffer = buffer_.get();
+    ssize_t r = iio_buffer_refill(buffer);
+    if (r == -EAGAIN) {
+        drainedSinceEmpty_ = 0;
+        overrunCounted_ = false;
+        return {};
+    }
+    if (r < 0)
+        return std::unexpected(failure(int(r), "read samples"));
+
+    // Walk the records with libiio's own layout (first/step/end), each
+    // element where the scan elements put it.
+    iio_channel* timestamp = device_->timestamp();
+    auto* end = static_cast<const uint8_t*>(iio_buffer_end(buffer));
+    ptrdiff_t step = iio_buffer_step(buffer);
+    auto* record = static_cast<const uint8_t*>(iio_buffer_start(buffer));
+    std::array<ptrdiff_t, 3> offset;
+    for (size_t i = 0; i < offset.size(); ++i)
+        offset[i] =
+            static_cast<const uint8_t*>(iio_buffer_first(buffer, device_->axis(i))) - record;
+    ptrdiff_t tsOffset =
+        timestamp ? static_cast<const uint8_t*>(iio_buffer_first(buffer, timestamp)) - record : 0;
+    for (; step > 0 && record + step <= end; record += step) {
+        Sample s;
+        for (size_t i = 0; i < offset.size(); ++i)
+            s.counts[i] = toCount(convertElement(device_->axis(i), record + offset[i]));
+        s.timestampNs = timestamp ? convertElement(timestamp, record + tsOffset) : 0;
+        pending_.push_back(s);
+    }
+    if (!timestamp) {
+        // No timestamp channel: the records are one period apart and the
+        // last one is about now.
+        int64_t now = nowNs(CLOCK_REALTIME);
+        for (size_t i = 0; i < pending_.size(); ++i)
+            pending_[i].timestampNs = now - int64_t(pending_.size() - 1 - i) * periodNs_;
+    }
+
+    // Draining a whole kernel buffer in one go means it was full, and the
+    // driver dropped what came after: count it once per episode.
+    const size_t bufferSamples = device_->info().bufferSamples;
+    drainedSinceEmpty_ += pending_.size();
+    if (!overrunCounted_ && drainedSinceEmpty_ >= bufferSamples * kKernelBlocks) {
+        ++stats_.overruns;
+        overrunCounted_ = true;
+    }
+    if (pending_.size() < bufferSamples) {
+        drainedSinceEmpty_ = 0;
+        overrunCounted_ = false;
+    }
+    return {};
+}
+
+Result<size_t> IioBufferedSource::read(std::span<Sample> out) {
+    if (!epoll_)
+        return fail(-EBADFD, fmt::format("Device {} is not streaming", info().device));
+    // One call tells which of fd()'s members are ready; only those are
+    // touched.  Timer ticks must be consumed, or fd() would stay readable
+    // and spin the caller's loop.
+    std::array<epoll_event, 4> events;
+    int ready = epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
+    bool dataReady = false;
+    bool watchdogFired = false;
+    for (int i = 0; i < ready; ++i) {
+        int fd = events[size_t(i)].data.fd;
+        if (fd == watchdog_.get())
+            watchdogFired = iio::timerExpirations(fd) > 0;
+        else if (fd == refillTimer_.get())
+            dataReady = iio::timerExpirations(fd) > 0;
+        else if (fd == pollFd_)
+            dataReady = true;
+    }
+
+    size_t count = 0;
+    while (count < out.size()) {
+        if (pendingPos_ == pending_.size()) {
+            if (!dataReady)
+                break;
+            if (Result<void> r = refill(); !r)
+                return std::unexpected(r.error());
+            // A short refill drained the kernel buffer: no need to ask again.
+            dataReady = !timerPaced_ && pending_.size() == info().bufferSamples;
+            if (pending_.empty())
+                break;
+        }
+        while (count < out.size() && pendingPos_ < pending_.size())
+            deliver(pending_[pendingPos_++], out, count);
+    }
+    updatePendingEvent();
+    if (count > 0)
+        lastSampleMonoNs_ = nowNs(CLOCK_MONOTONIC);
+    else if (watchdogFired)
+        if (Result<void> r = checkSilence(); !r)
+            return std::unexpected(r.error());
+    return count;
+}
+
+void IioBufferedSource::updatePendingEvent() {
+    // Keep fd() readable while decoded samples wait for a bigger out span.
+    bool waiting = pendingPos_ < pending_.size();
+    if (waiting == pendingSignalled_)
+        return;
+    uint64_t value = 1;
+    ssize_t r = waiting ? ::write(pendingEvent_.get(), &value, sizeof(value))
+                        : ::read(pendingEvent_.get(), &value, sizeof(value));
+    if (r < 0 && errno != EAGAIN)
+        log::debug("Device {}: eventfd failed: {}", info().device, errnoText(errno));
+    pendingSignalled_ = waiting;
+}
+
+Result<void> IioBufferedSource::checkSilence() {
+    int64_t silence = nowNs(CLOCK_MONOTONIC) - lastSampleMonoNs_;
+    if (silence < std::max(kMinSilenceNs, 20 * periodNs_))
+        return {};
+    const SourceInfo& info = device_->info();
+    if (!device_->present())
+        return fail(-ENODEV, fmt::format("Device {} ({}) went away", info.device, info.uri));
+    return fail(-ETIMEDOUT, fmt::format("Device {} sent no samples for {:.1f} s", info.device,
+                                        double(silence) * 1e-9));
+}
+
+} // namespace accel

@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "base/unique_fd.h"
+#include "sensor/iio_device.h"
+
+struct iio_buffer;
+
+namespace accel {
+
+/*
+ * Buffered capture (the normal case): the driver's own trigger, a
+ * non-blocking libiio buffer of accel x/y/z + timestamp, decoded with the
+ * scan elements' formats (iio_channel_convert), never a hard-coded layout.
+ *
+ * fd() is an epoll descriptor gathering everything that can make read()
+ * useful: the buffer's poll fd (or, on the network backend, which has none,
+ * a refill clock), decoded samples still waiting, and a watchdog timer.  A
+ * device that vanishes leaves its buffer silent (the kernel never wakes
+ * poll() after an unbind), so the watchdog probes the device after a
+ * silence and read() then fails with -ENODEV.
+ */
+class IioBufferedSource final : public IioSource {
+public:
+    explicit IioBufferedSource(std::unique_ptr<IioDevice> device);
+    ~IioBufferedSource() override;
+
+    Result<void> start(double rateHz) override;
+    void stop() override;
+    int fd() const override { return epoll_.get(); }
+    Result<size_t> read(std::span<Sample> out) override;
+
+    // Samples per refill at a rate: about 40 ms of data, at least one, so
+    // that even a blocking refill finishes well within libiio's 1 s timeout.
+    static size_t samplesPerRefill(double rateHz);
+    // The kernel buffer holds this many refills (libiio's "blocks"): about
+    // 2.5 s of data, slack for a loaded event loop before samples are lost.
+    static constexpr unsigned kKernelBlocks = 64;
+    // After this much silence the device is probed (and declared gone).
+    static constexpr int64_t kMinSilenceNs = 2'000'000'000;
+
+private:
+    struct BufferDeleter {
+        void operator()(iio_buffer* buffer) const;
+    };
+
+    Result<void> selectTrigger();
+    Result<void> createBuffer();
+    Result<void> watch(int fd);
+    Result<void> refill();
+    Result<void> checkSilence();
+    void updatePendingEvent();
+
+    // Destroying the buffer disables the kernel's: before the device goes.
+    std::unique_ptr<iio_buffer, BufferDeleter> buffer_;
+    int pollFd_ = -1;         // the buffer's, owned by libiio
+    bool timerPaced_ = false; // no poll fd (network backend): refill on a timer
+
+    UniqueFd epoll_;
+    UniqueFd refillTimer_; // timer-paced only
+    UniqueFd watchdog_;
+    UniqueFd pendingEvent_;
+    std::vector<Sample> pending_;
+    size_t pendingPos_ = 0;
+    bool pendingSignalled_ = false;
+
+    int64_t lastSampleMonoNs_ = 0;
+    size_t drainedSinceEmpty_ = 0;
+    bool overrunCounted_ = false;
+};
+
+} // namespace accel

@@ -1,0 +1,310 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/*
+ * The daemon as one piece: Daemon::create with a scripted sample source, a
+ * private dbus-daemon, the readings socket and a NOTIFY_SOCKET, all real, on
+ * one sd-event loop that the test runs.  What is checked is what systemd, a
+ * socket client and a D-Bus caller see.
+ */
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <systemd/sd-bus.h>
+#include <unistd.h>
+
+#include "api.h"
+#include "base/sd_ptr.h"
+#include "scripted_source.h"
+#include "service/daemon.h"
+#include "stream_test_util.h"
+
+extern char** environ;
+
+namespace accel {
+namespace {
+
+using testing::EventLoop;
+using testing::Script;
+using testing::TestClient;
+using namespace std::chrono_literals;
+
+// A private message bus (tests/bus/test-bus.conf) at `dir`/bus.
+class PrivateBus {
+public:
+    explicit PrivateBus(const std::string& dir) : path_(dir + "/bus") {
+        const char* conf = std::getenv("ACCELCAL_TEST_BUS_CONF");
+        std::string config = std::string("--config-file=") + (conf ? conf : "test-bus.conf");
+        std::string address = "--address=unix:path=" + path_;
+        std::vector<char*> argv{const_cast<char*>("dbus-daemon"),
+                                config.data(),
+                                address.data(),
+                                const_cast<char*>("--nofork"),
+                                const_cast<char*>("--nopidfile"),
+                                nullptr};
+        if (posix_spawnp(&pid_, "dbus-daemon", nullptr, nullptr, argv.data(), environ) != 0)
+            pid_ = -1;
+        for (int i = 0; i < 500 && pid_ > 0 && !std::filesystem::exists(path_); ++i)
+            usleep(10'000);
+    }
+    ~PrivateBus() {
+        if (pid_ > 0) {
+            kill(pid_, SIGTERM);
+            waitpid(pid_, nullptr, 0);
+        }
+    }
+    bool up() const { return pid_ > 0 && std::filesystem::exists(path_); }
+    std::string address() const { return "unix:path=" + path_; }
+
+private:
+    std::string path_;
+    pid_t pid_ = -1;
+};
+
+// What systemd would receive on NOTIFY_SOCKET.
+class NotifyReceiver {
+public:
+    explicit NotifyReceiver(const std::string& dir) : path_(dir + "/notify.sock") {
+        fd_.reset(socket(AF_UNIX, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0));
+        sockaddr_un address{};
+        address.sun_family = AF_UNIX;
+        std::strncpy(address.sun_path, path_.c_str(), sizeof(address.sun_path) - 1);
+        if (bind(fd_.get(), reinterpret_cast<sockaddr*>(&address), sizeof(address)) != 0)
+            fd_.reset();
+        setenv("NOTIFY_SOCKET", path_.c_str(), 1);
+    }
+    ~NotifyReceiver() { unsetenv("NOTIFY_SOCKET"); }
+    bool valid() const { return fd_.valid(); }
+
+    // Reads every datagram waiting; returns true if any line is `line`.
+    bool has(const std::string& line) {
+        char buf[4096];
+        ssize_t n;
+        while ((n = recv(fd_.get(), buf, sizeof(buf), 0)) > 0)
+            messages_.emplace_back(buf, size_t(n));
+        for (const std::string& m : messages_)
+            for (size_t at = 0; at < m.size();) {
+                size_t end = m.find('\n', at);
+                if (end == std::string::npos)
+                    end = m.size();
+                if (m.compare(at, end - at, line) == 0)
+                    return true;
+                at = end + 1;
+            }
+        return false;
+    }
+    const std::vector<std::string>& messages() const { return messages_; }
+
+private:
+    std::string path_;
+    UniqueFd fd_;
+    std::vector<std::string> messages_;
+};
+
+std::vector<Sample> samples(std::initializer_list<std::array<int16_t, 3>> counts,
+                            int64_t firstNs = 1'000'000'000, int64_t periodNs = 20'000'000) {
+    std::vector<Sample> out;
+    for (const auto& c : counts) {
+        Sample s;
+        s.counts = c;
+        s.timestampNs = firstNs + int64_t(out.size()) * periodNs;
+        out.push_back(s);
+    }
+    return out;
+}
+
+class DaemonTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        // As in accelcald's main(): signals reach the loop through signalfd.
+        sigset_t signals;
+        sigemptyset(&signals);
+        sigaddset(&signals, SIGHUP);
+        ASSERT_EQ(sigprocmask(SIG_BLOCK, &signals, nullptr), 0);
+        char pattern[] = "/tmp/accelcal-service-XXXXXX";
+        ASSERT_NE(mkdtemp(pattern), nullptr);
+        dir_ = pattern;
+        bus_.emplace(dir_);
+        ASSERT_TRUE(bus_->up()) << "dbus-daemon did not start";
+        notify_.emplace(dir_);
+        ASSERT_TRUE(notify_->valid());
+        config_.socketPath = dir_ + "/readings.sock";
+        config_.calibrationPath = dir_ + "/calibration.conf";
+        config_.bus = bus_->address();
+        config_.logLevel = "warning";
+    }
+    void TearDown() override {
+        daemon_.reset();
+        notify_.reset();
+        bus_.reset();
+        std::filesystem::remove_all(dir_);
+    }
+
+    void start() {
+        Result<std::unique_ptr<Daemon>> d =
+            Daemon::create(loop_.get(), CommandLine{}, config_,
+                           [this](const SourceConfig& c) { return script_.open(c); });
+        ASSERT_TRUE(d) << d.error().message;
+        daemon_ = std::move(*d);
+    }
+
+    // The next JSON line of `class` on `client`, running the loop meanwhile.
+    std::optional<nlohmann::json> waitFor(TestClient& client, const std::string& cls,
+                                          std::chrono::milliseconds limit = 5s) {
+        std::optional<nlohmann::json> found;
+        loop_.runUntil(
+            [&] {
+                client.poll();
+                while (auto j = client.nextJson())
+                    if (j->is_object() && j->value("class", "") == cls) {
+                        found = *j;
+                        return true;
+                    }
+                return false;
+            },
+            limit);
+        return found;
+    }
+
+    // A Sensor property read over the bus, asynchronously so that the
+    // daemon's loop (the same one) can answer.
+    template <typename T>
+    std::optional<T> sensorProperty(const char* name, const char* type) {
+        sd_bus* raw = nullptr;
+        if (sd_bus_new(&raw) < 0)
+            return std::nullopt;
+        SdBusPtr bus(raw);
+        if (sd_bus_set_address(bus.get(), bus_->address().c_str()) < 0 ||
+            sd_bus_set_bus_client(bus.get(), 1) < 0 || sd_bus_start(bus.get()) < 0 ||
+            sd_bus_attach_event(bus.get(), loop_.get(), 0) < 0)
+            return std::nullopt;
+        struct Pending {
+            std::optional<T> value;
+            bool done = false;
+            const char* type;
+        } pending{std::nullopt, false, type};
+        auto onReply = [](sd_bus_message* m, void* userdata, sd_bus_error*) -> int {
+            auto* p = static_cast<Pending*>(userdata);
+            p->done = true;
+            if (sd_bus_message_is_method_error(m, nullptr))
+                return 0;
+            if (sd_bus_message_enter_container(m, 'v', p->type) < 0)
+                return 0;
+            if constexpr (std::is_same_v<T, std::string>) {
+                const char* s = nullptr;
+                if (sd_bus_message_read_basic(m, 's', &s) >= 0)
+                    p->value = s;
+            } else {
+                T v{};
+                if (sd_bus_message_read_basic(m, p->type[0], &v) >= 0)
+                    p->value = v;
+            }
+            return 0;
+        };
+        sd_bus_slot* slot = nullptr;
+        if (sd_bus_call_method_async(bus.get(), &slot, api::kBusName, api::kObjectPath,
+                                     "org.freedesktop.DBus.Properties", "Get", onReply, &pending,
+                                     "ss", api::kSensorInterface, name) < 0)
+            return std::nullopt;
+        SdBusSlotPtr owned(slot);
+        loop_.runUntil([&] { return pending.done; }, 5s);
+        owned.reset();
+        sd_bus_detach_event(bus.get());
+        return pending.value;
+    }
+
+    std::string dir_;
+    std::optional<PrivateBus> bus_;
+    std::optional<NotifyReceiver> notify_;
+    EventLoop loop_;
+    Script script_;
+    DaemonConfig config_;
+    std::unique_ptr<Daemon> daemon_;
+};
+
+TEST_F(DaemonTest, SamplesReachTheSocketAsCountsTimesScale) {
+    start();
+    ASSERT_NE(script_.current, nullptr);
+    TestClient client(config_.socketPath);
+    ASSERT_TRUE(client.connected());
+    std::optional<nlohmann::json> hello = waitFor(client, "HELLO");
+    ASSERT_TRUE(hello);
+    EXPECT_EQ((*hello)["device"], "mpu6050");
+
+    script_.current->push(samples({{100, -200, 16384}, {0, 0, -16384}}));
+    std::optional<nlohmann::json> first = waitFor(client, "ACCEL");
+    ASSERT_TRUE(first);
+    EXPECT_NEAR((*first)["x"].get<double>(), 100 * 0.000598, 1e-6);
+    EXPECT_NEAR((*first)["y"].get<double>(), -200 * 0.000598, 1e-6);
+    EXPECT_NEAR((*first)["z"].get<double>(), 16384 * 0.000598, 1e-6);
+    EXPECT_EQ((*first)["t_ns"].get<int64_t>(), 1'000'000'000);
+    std::optional<nlohmann::json> second = waitFor(client, "ACCEL");
+    ASSERT_TRUE(second);
+    EXPECT_EQ((*second)["seq"].get<uint64_t>(), (*first)["seq"].get<uint64_t>() + 1);
+    EXPECT_NEAR((*second)["z"].get<double>(), -16384 * 0.000598, 1e-6);
+}
+
+TEST_F(DaemonTest, MountMatrixRotatesReadingsWhenAsked) {
+    script_.info.mountMatrix = {0, 1, 0, -1, 0, 0, 0, 0, 1};
+    config_.applyMountMatrix = true;
+    start();
+    ASSERT_NE(script_.current, nullptr);
+    TestClient client(config_.socketPath);
+    ASSERT_TRUE(waitFor(client, "HELLO"));
+    script_.current->push(samples({{1000, 2000, 3000}}));
+    std::optional<nlohmann::json> a = waitFor(client, "ACCEL");
+    ASSERT_TRUE(a);
+    EXPECT_NEAR((*a)["x"].get<double>(), 2000 * 0.000598, 1e-6);
+    EXPECT_NEAR((*a)["y"].get<double>(), -1000 * 0.000598, 1e-6);
+    EXPECT_NEAR((*a)["z"].get<double>(), 3000 * 0.000598, 1e-6);
+}
+
+TEST_F(DaemonTest, ReadyOnceTheFirstSamplesArrive) {
+    start();
+    ASSERT_NE(script_.current, nullptr);
+    EXPECT_FALSE(notify_->has("READY=1")) << "ready before the device delivered anything";
+    script_.current->push(samples({{0, 0, 16384}}));
+    EXPECT_TRUE(loop_.runUntil([&] { return notify_->has("READY=1"); }, 5s));
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "streaming");
+}
+
+TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
+    start();
+    ASSERT_NE(script_.current, nullptr);
+    TestClient client(config_.socketPath);
+    ASSERT_TRUE(waitFor(client, "HELLO"));
+    script_.current->push(samples({{0, 0, 16384}}));
+    ASSERT_TRUE(waitFor(client, "ACCEL"));
+
+    script_.present = false;
+    script_.current->failWith(Error{-ENODEV, "Device mpu6050 (local:) went away"});
+    std::optional<nlohmann::json> gone = waitFor(client, "DEVICE");
+    ASSERT_TRUE(gone);
+    EXPECT_EQ((*gone)["state"], "no-device");
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "no-device");
+
+    // Absent for a second: retried with a backoff, never in a busy loop.
+    const unsigned before = script_.opens;
+    loop_.runUntil([] { return false; }, 1s);
+    EXPECT_GE(script_.opens - before, 1u);
+    EXPECT_LE(script_.opens - before, 4u);
+
+    script_.present = true;
+    ASSERT_TRUE(loop_.runUntil([&] { return script_.current != nullptr; }, 10s));
+    std::optional<nlohmann::json> back = waitFor(client, "DEVICE");
+    ASSERT_TRUE(back);
+    EXPECT_EQ((*back)["state"], "streaming");
+    script_.current->push(samples({{1, 2, 3}}));
+    EXPECT_TRUE(waitFor(client, "ACCEL"));
+}
+
+} // namespace
+} // namespace accel

@@ -1,0 +1,9 @@
+# The daemon as one piece (Daemon::create) with a scripted sample source:
+# real readiness fds, a private dbus-daemon, the readings socket and a
+# NOTIFY_SOCKET, one sd-event loop.  No emulator; 'integration' for the bus.
+service_test = executable('service-daemon-test', 'daemon_test.cpp', 'scripted_source.cpp',
+    include_directories: include_directories('../stream'),
+    link_with: stream_test_util,
+    dependencies: [service_dep, gtest_dep, json_dep])
+test('service-daemon', service_test, suite: 'integration', timeout: 60, is_parallel: false,
+    env: {'ACCELCAL_TEST_BUS_CONF': meson.project_source_root() / 'tests/bus/test-bus.conf'})
