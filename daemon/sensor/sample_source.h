@@ -68,7 +68,6 @@ public:
 struct SourceConfig {
     std::string uri = "local:"; // "local:" or "ip:HOST"
     std::string device;         // IIO device name or id; empty = first inv_mpu6050-family device
-    double rateHz = 50;
 };
 
 // The libiio implementation (sensor/iio_device.cpp): a buffered source where

@@ -94,7 +94,7 @@ Result<void> Daemon::setUp() {
         return fail(r, fmt::format("Failed to watch SIGHUP: {}", strerror(-r)));
     sighup_.reset(hup);
 
-    SourceConfig sourceConfig{config_.uri, config_.device, config_.rateHz};
+    SourceConfig sourceConfig{config_.uri, config_.device};
     source_ = std::make_unique<SourceRunner>(
         event_, [this, sourceConfig] { return openSource_(sourceConfig); }, config_.rateHz,
         SourceRunner::Callbacks{

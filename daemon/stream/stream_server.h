@@ -9,6 +9,7 @@
 
 #include <sys/types.h>
 
+#include "api.h"
 #include "base/result.h"
 #include "sensor/reading.h"
 #include "stream/protocol.h"
@@ -27,7 +28,7 @@ namespace accel {
 struct StreamOptions {
     // Socket to create when listenFd < 0.  A stale socket at the path is
     // replaced and the parent directory is created.
-    std::string path = "/run/accelcal/readings.sock";
+    std::string path = api::kDefaultSocketPath;
     // An already listening socket (systemd socket activation, sd_listen_fds):
     // used as is; the server takes ownership.  -1: create `path`.
     int listenFd = -1;

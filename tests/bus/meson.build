@@ -5,27 +5,25 @@ bus_unit_tests = executable('bus-unit-tests', 'start_options_test.cpp',
     dependencies: [bus_dep, gtest_dep])
 test('bus-start-options', bus_unit_tests, suite: 'unit')
 
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    bus_test_env = environment({
-        'PYTHONDONTWRITEBYTECODE': '1',
-        'ACCELCALD': accelcald.full_path(),
-        'ACCELCAL_INTROSPECTION_XML': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.xml',
-        'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
-    })
-    # Debian's interpreter: python3-dbus and python3-gi are installed for it,
-    # whatever other python3 comes first on PATH.
-    bus_python = find_program('/usr/bin/python3', 'python3')
-    bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
-    test('bus-dbus-api', emulated_mpu6050,
-        args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
-        env: bus_test_env, depends: accelcald,
-        suite: 'integration', timeout: 300, is_parallel: false)
-    test('bus-polkit', emulated_mpu6050,
-        args: ['--'] + bus_pytest + [files('test_polkit.py')],
-        env: bus_test_env, depends: accelcald,
-        suite: 'integration', timeout: 120, is_parallel: false)
-    test('bus-calibration', emulated_mpu6050,
-        args: ['--'] + bus_pytest + [files('test_calibration.py')],
-        env: bus_test_env, depends: accelcald,
-        suite: 'integration', timeout: 600, is_parallel: false)
-endif
+bus_test_env = environment({
+    'PYTHONDONTWRITEBYTECODE': '1',
+    'ACCELCALD': accelcald.full_path(),
+    'ACCELCAL_INTROSPECTION_XML': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.xml',
+    'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
+})
+# Debian's interpreter: python3-dbus and python3-gi are installed for it,
+# whatever other python3 comes first on PATH.
+bus_python = find_program('/usr/bin/python3', 'python3')
+bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+test('bus-dbus-api', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 300, is_parallel: false)
+test('bus-polkit', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_polkit.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 120, is_parallel: false)
+test('bus-calibration', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_calibration.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 600, is_parallel: false)

@@ -29,14 +29,12 @@ test('cli-completion-man', python3,
     env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 60)
 
 # With the daemon: only once accelcald links (it needs the libiio source).
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    cli_env.set('ACCELCALD', accelcald.full_path())
-    test('cli-daemon', emulated_mpu6050,
-        args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
-        env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-        timeout: 600, is_parallel: false)
-    test('cli-interactive', emulated_mpu6050,
-        args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
-        env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-        timeout: 600, is_parallel: false)
-endif
+cli_env.set('ACCELCALD', accelcald.full_path())
+test('cli-daemon', emulated_mpu6050,
+    args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
+    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+    timeout: 600, is_parallel: false)
+test('cli-interactive', emulated_mpu6050,
+    args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
+    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+    timeout: 600, is_parallel: false)

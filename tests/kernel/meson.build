@@ -52,18 +52,15 @@ benchmark('kernel-rig', run_rig,
     depends: rig_depends,
     timeout: 240)
 
-# The host-built daemon and CLI on the real driver: registered once both
-# programs exist in the tree (daemon/service links once sensor_dep is there).
-if is_variable('accelcald') and is_variable('calib_wizard')
-    daemon_vars = rig_vars + {
-        'ACCELCAL_ACCELCALD': accelcald.full_path(),
-        'ACCELCAL_CALIB_WIZARD': calib_wizard.full_path(),
-    }
-    test('kernel-daemon', run_rig,
-        args: ['--work', rig_work, '--name', 'daemon', '--timeout', '280', '--',
-               guest_tests + ['test_daemon']],
-        env: daemon_vars,
-        depends: rig_depends + [accelcald, calib_wizard],
-        suite: 'kernel',
-        timeout: 300)
-endif
+# The host-built daemon and CLI on the real driver.
+daemon_vars = rig_vars + {
+    'ACCELCAL_ACCELCALD': accelcald.full_path(),
+    'ACCELCAL_CALIB_WIZARD': calib_wizard.full_path(),
+}
+test('kernel-daemon', run_rig,
+    args: ['--work', rig_work, '--name', 'daemon', '--timeout', '280', '--',
+           guest_tests + ['test_daemon']],
+    env: daemon_vars,
+    depends: rig_depends + [accelcald, calib_wizard],
+    suite: 'kernel',
+    timeout: 300)

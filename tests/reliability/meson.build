@@ -11,29 +11,27 @@
 store_check = executable('store-check', 'store_check.cpp',
     dependencies: [store_dep, json_dep])
 
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    rel_python = find_program('/usr/bin/python3', 'python3')
-    rel_pytest = [rel_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
-    rel_env = environment({
-        'PYTHONDONTWRITEBYTECODE': '1',
-        'ACCELCALD': accelcald.full_path(),
-        'ACCELCAL_STORE_CHECK': store_check.full_path(),
-        'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
-        'ACCELCAL_BUS_TESTS_DIR': meson.project_source_root() / 'tests' / 'bus',
-        'ACCELCAL_DBUS_POLICY': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.conf',
-    })
-    # The CI run: a few dozen kills (RELIABILITY_CRASH_ITERATIONS overrides;
-    # scripts/crash-save-run.sh does the recorded >= 1000).
-    test('reliability-crash-save', emulated_mpu6050,
-        args: ['--'] + rel_pytest + [files('test_crash_save.py')],
-        env: rel_env, depends: [accelcald, store_check],
-        suite: 'integration', timeout: 300, is_parallel: false)
-    test('reliability-faults', emulated_mpu6050,
-        args: ['--'] + rel_pytest + [files('test_faults.py')],
-        env: rel_env, depends: [accelcald, store_check],
-        suite: 'integration', timeout: 600, is_parallel: false)
-    test('reliability-security', emulated_mpu6050,
-        args: ['--'] + rel_pytest + [files('test_security.py')],
-        env: rel_env, depends: [accelcald],
-        suite: 'integration', timeout: 300, is_parallel: false)
-endif
+rel_python = find_program('/usr/bin/python3', 'python3')
+rel_pytest = [rel_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+rel_env = environment({
+    'PYTHONDONTWRITEBYTECODE': '1',
+    'ACCELCALD': accelcald.full_path(),
+    'ACCELCAL_STORE_CHECK': store_check.full_path(),
+    'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
+    'ACCELCAL_BUS_TESTS_DIR': meson.project_source_root() / 'tests' / 'bus',
+    'ACCELCAL_DBUS_POLICY': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.conf',
+})
+# The CI run: a few dozen kills (RELIABILITY_CRASH_ITERATIONS overrides;
+# scripts/crash-save-run.sh does the recorded >= 1000).
+test('reliability-crash-save', emulated_mpu6050,
+    args: ['--'] + rel_pytest + [files('test_crash_save.py')],
+    env: rel_env, depends: [accelcald, store_check],
+    suite: 'integration', timeout: 300, is_parallel: false)
+test('reliability-faults', emulated_mpu6050,
+    args: ['--'] + rel_pytest + [files('test_faults.py')],
+    env: rel_env, depends: [accelcald, store_check],
+    suite: 'integration', timeout: 600, is_parallel: false)
+test('reliability-security', emulated_mpu6050,
+    args: ['--'] + rel_pytest + [files('test_security.py')],
+    env: rel_env, depends: [accelcald],
+    suite: 'integration', timeout: 300, is_parallel: false)

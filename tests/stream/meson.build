@@ -57,18 +57,14 @@ foreach b : [['1khz-64-clients-batch40', ['--rate', '1000', '--clients', '64', '
 endforeach
 
 # End to end with the real daemon on the emulated MPU6050 at 1 kHz.
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    test('stream-daemon', emulated_mpu6050,
-        args: ['--rate', '1000', '--', find_program('/usr/bin/python3', 'python3').full_path(),
-               '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
-        env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
-        depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
-endif
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    foreach b : [['1000', '64'], ['1000', '0'], ['50', '1']]
-        benchmark('stream-accelcald-@0@hz-@1@-clients'.format(b[0], b[1]), emulated_mpu6050,
-            args: ['--rate', b[0], '--', python3.full_path(), files('bench_daemon.py'),
-                   accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20'],
-            depends: [accelcald, stream_bench], suite: 'stream', timeout: 120)
-    endforeach
-endif
+test('stream-daemon', emulated_mpu6050,
+    args: ['--rate', '1000', '--', find_program('/usr/bin/python3', 'python3').full_path(),
+           '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
+    env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
+    depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
+foreach b : [['1000', '64'], ['1000', '0'], ['50', '1']]
+    benchmark('stream-accelcald-@0@hz-@1@-clients'.format(b[0], b[1]), emulated_mpu6050,
+        args: ['--rate', b[0], '--', python3.full_path(), files('bench_daemon.py'),
+               accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20'],
+        depends: [accelcald, stream_bench], suite: 'stream', timeout: 120)
+endforeach
