@@ -263,10 +263,14 @@ void Daemon::notifyStatus() {
                              calibration_.active() ? "calibrated" : "uncalibrated");
     else
         status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
-    // READY=1 once the bus name, the device and the socket are all up: the
-    // name and the socket exist as soon as setUp() got this far, the device
-    // once its first samples arrived.
-    if (!ready_ && state_ == "streaming" && latest_ && bus_ && stream_) {
+    // READY=1 once the bus name and the socket are up and the sensor's state
+    // is known: streaming once its first samples arrived, or no-device /
+    // error after the first attempt to open it.  A board without the sensor
+    // is a state the daemon serves (Sensor.State, the socket's DEVICE line),
+    // not a start that never finishes: waiting for the device would make
+    // D-Bus and socket activation time out and Restart= loop.
+    const bool sensorKnown = state_ == "streaming" ? bool(latest_) : source_ != nullptr;
+    if (!ready_ && sensorKnown && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
         log::info("Ready: {}", status);

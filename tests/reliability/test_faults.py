@@ -9,7 +9,9 @@
   reason and the readings keep flowing;
 * a full disk during Save: a refused Save with a named error, the previous
   calibration stored and in effect, the session kept for a retry;
-* SIGHUP with a config that is broken only in part: nothing of it applied.
+* SIGHUP with a config that is broken only in part: nothing of it applied;
+* a board without the sensor: READY=1 on a real NOTIFY_SOCKET once the bus
+  name and the socket are up, State no-device.
 
 RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
 
@@ -27,7 +29,7 @@ import pytest
 from reliability import (ERROR, EmuClient, calibrate, fd_targets, process_figures, store_check,
                          wait_until)
 
-from accelcal_bus import Readings  # noqa: E402
+from accelcal_bus import Accelcald, Client, PrivateBus, Readings  # noqa: E402
 from daemon_fixtures import bus, client, daemon, emu  # noqa: E402,F401
 
 CYCLES = int(os.environ.get("RELIABILITY_PLUG_CYCLES", "100"))
@@ -262,3 +264,39 @@ def test_a_clock_jump_neither_fakes_a_capture_nor_stops_streaming(client, emu, d
     finally:
         readings.close()
     assert daemon.alive()
+
+
+def test_a_board_without_the_sensor_is_ready_and_says_no_device(workdir):
+    """No device (a name the board does not have, so the emulated one does
+    not count): accelcald must still send READY=1, once its bus name and
+    socket are up, or D-Bus/socket activation would hit the start timeout and
+    Restart= would loop.  The state is no-device, on D-Bus and the socket, and
+    the daemon keeps looking (the name comes back when the device does)."""
+    directory = os.path.join(workdir, "no-device")
+    os.makedirs(directory, exist_ok=True)
+    with PrivateBus(directory) as own_bus:
+        d = Accelcald(own_bus, directory, extra=["--device", "bmi160"], wait_ready=False)
+        with d:
+            started = time.monotonic()
+            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(),
+                       "READY=1 from accelcald without a device", timeout=15)
+            ready_s = time.monotonic() - started
+            assert d.alive(), d.log_text()
+            ready = [m for m in d.notify.poll() if m.get("READY") == "1"][0]
+            assert "sensor" in ready.get("STATUS", ""), ready
+            c = Client(own_bus.address)
+            try:
+                assert c.sensor_property("State") == "no-device"
+                assert c.sensor_property("ReadingsSocket") == d.socket
+            finally:
+                c.close()
+            readings = Readings(d.socket)
+            try:
+                assert readings.hello["class"] == "HELLO"
+            finally:
+                readings.close()
+            # Still alive and still ready a while later: no restart loop.
+            time.sleep(1.5)
+            assert d.alive()
+            assert sum(1 for m in d.notify.poll() if m.get("READY") == "1") == 1
+    record("no_device_ready", {"ready_s": round(ready_s, 3)})

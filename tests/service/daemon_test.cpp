@@ -276,6 +276,26 @@ TEST_F(DaemonTest, ReadyOnceTheFirstSamplesArrive) {
     EXPECT_EQ(sensorProperty<std::string>("State", "s"), "streaming");
 }
 
+TEST_F(DaemonTest, ReadyWithoutADeviceInStateNoDevice) {
+    // A board without the sensor: ready once the bus name and the socket
+    // are up, or activation would time out.
+    script_.present = false;
+    start();
+    EXPECT_TRUE(loop_.runUntil([&] { return notify_->has("READY=1"); }, 5s));
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "no-device");
+    TestClient client(config_.socketPath);
+    ASSERT_TRUE(client.connected());
+    EXPECT_TRUE(waitFor(client, "HELLO"));
+}
+
+TEST_F(DaemonTest, ABrokenDeviceIsReadyInStateError) {
+    script_.present = false;
+    script_.absent = Error{-EINVAL, "Device mpu6050: in_accel_scale 1e+308 is not one of ..."};
+    start();
+    EXPECT_TRUE(loop_.runUntil([&] { return notify_->has("READY=1"); }, 5s));
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "error");
+}
+
 TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
     start();
     ASSERT_NE(script_.current, nullptr);
