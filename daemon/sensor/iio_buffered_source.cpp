@@ -103,6 +103,7 @@ Result<void> IioBufferedSource::start(double rateHz) {
         return started;
     }
     lastSampleMonoNs_ = nowNs(CLOCK_MONOTONIC);
+    reportedRateHz_ = info().rateHz;
     return {};
 }
 
@@ -206,6 +207,8 @@ void IioBufferedSource::stop() {
     pendingPos_ = 0;
     pendingSignalled_ = false;
     pollFd_ = -1;
+    steps_.clear();
+    havePrevious_ = false;
     drainedSinceEmpty_ = 0;
     overrunCounted_ = false;
 }
@@ -297,8 +300,11 @@ Result<size_t> IioBufferedSource::read(std::span<Sample> out) {
             if (pending_.empty())
                 break;
         }
-        while (count < out.size() && pendingPos_ < pending_.size())
+        while (count < out.size() && pendingPos_ < pending_.size()) {
+            if (device_->timestamp())
+                measureRate(pending_[pendingPos_].timestampNs);
             deliver(pending_[pendingPos_++], out, count);
+        }
     }
     updatePendingEvent();
     if (count > 0)
@@ -307,6 +313,52 @@ Result<size_t> IioBufferedSource::read(std::span<Sample> out) {
         if (Result<void> r = checkSilence(); !r)
             return std::unexpected(r.error());
     return count;
+}
+
+void IioBufferedSource::measureRate(int64_t timestampNs) {
+    // Checked, not trusted: a driver may report one sampling_frequency and
+    // deliver another (333 Hz reported, 48/s delivered).  The median step
+    // of a window is the delivered period: lost samples (a few long steps)
+    // and repeats (a few short ones) do not move it.  Without a timestamp
+    // channel the stamps are our own, spaced by the reported period, and
+    // tell nothing, so this runs only with one.
+    if (!havePrevious_ || timestampNs <= previousNs_) {
+        // The first sample, or a clock step back: start a window afresh.
+        havePrevious_ = true;
+        previousNs_ = timestampNs;
+        windowStartNs_ = timestampNs;
+        steps_.clear();
+        return;
+    }
+    steps_.push_back(timestampNs - previousNs_);
+    previousNs_ = timestampNs;
+    if (timestampNs - windowStartNs_ < kRateWindowNs || steps_.size() < 8)
+        return;
+    auto middle = steps_.begin() + std::ptrdiff_t(steps_.size() / 2);
+    std::nth_element(steps_.begin(), middle, steps_.end());
+    const double measuredHz = 1e9 / double(*middle);
+    steps_.clear();
+    windowStartNs_ = timestampNs;
+
+    SourceInfo& info = device_->info();
+    // Against the reported rate first: once the driver delivers what it
+    // says again, that is the rate, exactly.
+    const bool matchesReported =
+        std::abs(measuredHz - reportedRateHz_) <= kRateTolerance * reportedRateHz_;
+    const double rate = matchesReported ? reportedRateHz_ : std::round(measuredHz * 10) / 10;
+    if (rate == info.rateHz)
+        return;
+    if (matchesReported)
+        log::notice("Device {}: the timestamps agree with sampling_frequency again ({} Hz)",
+                    info.device, rate);
+    else
+        log::warning("Device {}: sampling_frequency says {} Hz but the timestamps say {}/s; "
+                     "using the measured rate",
+                     info.device, reportedRateHz_, rate);
+    info.rateHz = rate;
+    periodNs_ = std::llround(1e9 / rate);
+    // Gaps counted against a wrong period were not gaps: count afresh.
+    tracker_ = TimestampTracker(periodNs_);
 }
 
 void IioBufferedSource::updatePendingEvent() {

@@ -44,6 +44,11 @@ public:
     static constexpr unsigned kKernelBlocks = 64;
     // After this much silence the device is probed (and declared gone).
     static constexpr int64_t kMinSilenceNs = 2'000'000'000;
+    // The delivered rate is measured over windows of at least this long
+    // (and 8 steps) of driver timestamps; a rate off sampling_frequency by
+    // more than kRateTolerance is reported and used instead.
+    static constexpr int64_t kRateWindowNs = 1'000'000'000;
+    static constexpr double kRateTolerance = 0.10;
 
 private:
     struct BufferDeleter {
@@ -56,6 +61,7 @@ private:
     Result<void> refill();
     Result<void> checkSilence();
     void updatePendingEvent();
+    void measureRate(int64_t timestampNs);
 
     // Destroying the buffer disables the kernel's: before the device goes.
     std::unique_ptr<iio_buffer, BufferDeleter> buffer_;
@@ -69,6 +75,13 @@ private:
     std::vector<Sample> pending_;
     size_t pendingPos_ = 0;
     bool pendingSignalled_ = false;
+
+    // The rate measurement: timestamp steps of the current window.
+    std::vector<int64_t> steps_;
+    int64_t windowStartNs_ = 0;
+    int64_t previousNs_ = 0;
+    bool havePrevious_ = false;
+    double reportedRateHz_ = 0; // what sampling_frequency said at start
 
     int64_t lastSampleMonoNs_ = 0;
     size_t drainedSinceEmpty_ = 0;

@@ -21,6 +21,9 @@ namespace {
 
 constexpr double kMinRateHz = 4; // the driver's sampling_frequency range
 constexpr double kMaxRateHz = 1000;
+// The widest range of the family, +-16 g in 16 bits, is 0.004785 m/s^2 per
+// count: anything far above is no accelerometer scale.
+constexpr double kMaxScale = 0.01;
 
 const iio_device* findDevice(const iio_context* ctx, const std::string& wanted, std::string& seen) {
     if (!wanted.empty())
@@ -159,6 +162,24 @@ Result<void> IioDevice::readScale() {
     Result<double> value = parseIioScale(*text);
     if (!value)
         return fail(value.error(), fmt::format("Device {}", info_.device));
+    // Checked, not trusted: every reading is counts x scale, so a scale the
+    // driver cannot have (1e308 from a broken driver or a tampered tree)
+    // would stream garbage and void the calibration.  The driver lists what
+    // it can do; without that list, the family's widest range bounds it.
+    if (Result<std::string> listed = readAttr(accel_[0], "scale_available"); listed) {
+        Result<std::vector<double>> available = parseIioScaleList(*listed);
+        if (!available)
+            return fail(available.error(), fmt::format("Device {}", info_.device));
+        if (!isListedScale(*value, *available))
+            return fail(-ERANGE,
+                        fmt::format("Device {}: in_accel_scale '{}' is not one of the "
+                                    "driver's scales ({}); refusing to stream with it",
+                                    info_.device, printableAttr(*text), printableAttr(*listed)));
+    } else if (*value > kMaxScale) {
+        return fail(-ERANGE, fmt::format("Device {}: in_accel_scale '{}' is above {} m/s^2 per "
+                                         "count; refusing to stream with it",
+                                         info_.device, printableAttr(*text), kMaxScale));
+    }
     info_.scale = *value;
     return {};
 }

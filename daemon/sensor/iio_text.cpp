@@ -26,6 +26,53 @@ Result<double> parseIioScale(std::string_view text) {
     return parsePositive(text, "in_accel_scale");
 }
 
+Result<std::vector<double>> parseIioScaleList(std::string_view text) {
+    constexpr size_t kMaxScales = 32;
+    std::vector<double> scales;
+    size_t pos = 0;
+    while (pos < text.size()) {
+        if (text[pos] == ' ' || text[pos] == '\t' || text[pos] == '\n') {
+            ++pos;
+            continue;
+        }
+        size_t end = text.find_first_of(" \t\n", pos);
+        std::string_view item = text.substr(pos, end == std::string_view::npos ? end : end - pos);
+        std::optional<double> value = parseDouble(item);
+        if (!value || !(*value > 0) || scales.size() == kMaxScales)
+            return fail(-EINVAL,
+                        fmt::format("Invalid in_accel_scale_available '{}'", printableAttr(text)));
+        scales.push_back(*value);
+        if (end == std::string_view::npos)
+            break;
+        pos = end;
+    }
+    if (scales.empty())
+        return fail(-EINVAL, "Invalid in_accel_scale_available: empty");
+    return scales;
+}
+
+bool isListedScale(double scale, std::span<const double> available) {
+    for (double s : available)
+        if (std::abs(scale - s) <= 1e-6 * s)
+            return true;
+    return false;
+}
+
+std::string printableAttr(std::string_view text) {
+    constexpr size_t kMaxBytes = 64;
+    std::string out;
+    for (size_t i = 0; i < text.size() && i < kMaxBytes; ++i) {
+        const auto c = static_cast<unsigned char>(text[i]);
+        if (c >= 0x20 && c < 0x7f && c != '\\')
+            out += char(c);
+        else
+            out += fmt::format("\\x{:02x}", c);
+    }
+    if (text.size() > kMaxBytes)
+        out += "...";
+    return out;
+}
+
 Result<double> parseIioFrequency(std::string_view text) {
     return parsePositive(text, "sampling_frequency");
 }

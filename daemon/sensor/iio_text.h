@@ -2,7 +2,10 @@
 #pragma once
 
 #include <array>
+#include <span>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "base/result.h"
 
@@ -14,6 +17,18 @@ namespace accel {
 
 // in_accel_scale: a positive, finite number ("0.000598").
 Result<double> parseIioScale(std::string_view text);
+
+// in_accel_scale_available: the driver's scales, space-separated
+// ("0.000598 0.001196 0.002392 0.004785").  At most 32 of them.
+Result<std::vector<double>> parseIioScaleList(std::string_view text);
+
+// Whether `scale` is one of `available`, to the 1e-6 relative precision
+// the driver prints them with.
+bool isListedScale(double scale, std::span<const double> available);
+
+// An attribute's text fit for a log line: at most 64 bytes, anything but
+// printable ASCII as \xNN, so that a broken driver cannot forge log lines.
+std::string printableAttr(std::string_view text);
 
 // sampling_frequency as read back: a positive, finite number ("50", "333").
 Result<double> parseIioFrequency(std::string_view text);

@@ -102,6 +102,7 @@ Result<void> Daemon::setUp() {
             [this](const std::string& reason) { onLost(reason); },
             [this](std::span<const Sample> samples) { onSamples(samples); },
             [this](const Error& error) { onOpenFailed(error); },
+            [this](const SourceInfo& info) { onChanged(info); },
         });
     source_->start();
     notifyStatus();
@@ -121,6 +122,14 @@ void Daemon::onOpened(const SourceInfo& info) {
     state_ = "streaming";
     calibration_.setDeviceScale(info.scale);
     publishCalibration();
+    publishSensorStatus();
+    notifyStatus();
+}
+
+void Daemon::onChanged(const SourceInfo& info) {
+    // The measured rate, not the reported one, is what clients get
+    // (SampleRate, the socket's DEVICE line, STATUS=).
+    device_ = info;
     publishSensorStatus();
     notifyStatus();
 }

@@ -55,6 +55,7 @@ private:
     void onOpened(const SourceInfo& info);
     void onLost(const std::string& reason);
     void onOpenFailed(const Error& error);
+    void onChanged(const SourceInfo& info);
     void onSamples(std::span<const Sample> samples);
     Correction correction() const;
     void reload();

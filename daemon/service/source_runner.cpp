@@ -79,6 +79,7 @@ void SourceRunner::tryOpen() {
     retryUs_ = kMinRetryUs;
     lastError_.clear();
     const SourceInfo& info = source_->info();
+    rateSeen_ = info.rateHz;
     log::info("Streaming {} ({}) at {} Hz, {}", info.device, info.uri, info.rateHz,
               info.buffered ? "buffered" : "polled");
     if (callbacks_.opened)
@@ -109,8 +110,15 @@ void SourceRunner::readAvailable(uint32_t revents) {
     }
     // Readable with nothing to read and the other end gone: the device
     // went away.  Waiting for the next wake-up would spin.
-    if (source_ && total == 0 && (revents & (EPOLLHUP | EPOLLERR)))
+    if (source_ && total == 0 && (revents & (EPOLLHUP | EPOLLERR))) {
         close("Failed to read the sensor: the device hung up", true);
+        return;
+    }
+    if (source_ && source_->info().rateHz != rateSeen_) {
+        rateSeen_ = source_->info().rateHz;
+        if (callbacks_.changed)
+            callbacks_.changed(source_->info());
+    }
 }
 
 void SourceRunner::close(const std::string& reason, bool retry) {

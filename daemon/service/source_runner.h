@@ -31,6 +31,9 @@ public:
         std::function<void(std::span<const Sample>)> samples;
         // Opening failed (and a retry is scheduled).
         std::function<void(const Error& error)> openFailed;
+        // What the open source says about itself changed (the rate it
+        // measured differs from the one the driver reported).
+        std::function<void(const SourceInfo&)> changed;
     };
 
     // Backoff between reopen attempts.
@@ -69,6 +72,7 @@ private:
     SdEventSourcePtr retry_;
     uint64_t retryUs_ = kMinRetryUs;
     unsigned failures_ = 0;
+    double rateSeen_ = 0; // the source's info().rateHz last passed on
     std::string lastError_;
     std::vector<Sample> buffer_;
 };

@@ -73,6 +73,11 @@ class EmuClient:
         """Step the timestamp clock by ns (negative: backwards)."""
         return self._mark(self.command("clockjump %d" % int(ns)))
 
+    def deliver(self, hz):
+        """The chip delivers hz records a second whatever sampling_frequency
+        says (None: what it says)."""
+        return self._mark(self.command("deliver %s" % ("off" if hz is None else repr(float(hz)))))
+
     def unplug(self):
         self.command("unplug")
 

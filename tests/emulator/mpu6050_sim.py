@@ -192,6 +192,7 @@ class Simulator:
         self.next_raw = 0.0
         self.last_written = {}
         self.pinned = {}
+        self.delivered_hz = None  # "deliver HZ": the chip's real rate, whatever sampling_frequency says
         for rel in tree.WATCHED:
             path = self.dev.path(rel)
             if os.path.exists(path):
@@ -199,7 +200,20 @@ class Simulator:
 
     @property
     def period_ns(self):
+        if self.delivered_hz:
+            return round(1e9 / self.delivered_hz)  # a driver whose sampling_frequency is wrong
         return (self.divider + 1) * 1_000_000  # the chip runs at 1 kHz / (divider + 1)
+
+    def _set_delivery(self, hz):
+        """Records come at `hz` (None: at sampling_frequency) from the next
+        one on, their timestamps continuing from the last one written."""
+        if self.enabled:
+            next_real = self.real0 + (self.k + 1) * self.period_ns
+            next_mono = self.mono0 + (self.k + 1) * self.period_ns
+        self.delivered_hz = hz
+        if self.enabled:
+            self.real0 = next_real - (self.k + 1) * self.period_ns
+            self.mono0 = next_mono - (self.k + 1) * self.period_ns
 
     @property
     def rate_hz(self):
@@ -488,6 +502,14 @@ class Simulator:
                 # The clock the driver stamps with (realtime) is stepped, as
                 # by settimeofday or an NTP step: later records jump by NS.
                 self.real0 += int(args[0])
+                return "ok " + self._mark()
+            if cmd == "deliver" and len(args) == 1:
+                # The chip delivers at HZ while sampling_frequency keeps
+                # saying what was asked ("deliver off": back to it).
+                hz = None if args[0] == "off" else float(args[0])
+                if hz is not None and not (0.5 <= hz <= 1000):
+                    return "error deliver needs 0.5-1000 Hz or off"
+                self._set_delivery(hz)
                 return "ok " + self._mark()
             if cmd == "unplug" and not args:
                 self.unplug()

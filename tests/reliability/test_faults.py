@@ -11,7 +11,9 @@
   calibration stored and in effect, the session kept for a retry;
 * SIGHUP with a config that is broken only in part: nothing of it applied;
 * a board without the sensor: READY=1 on a real NOTIFY_SOCKET once the bus
-  name and the socket are up, State no-device.
+  name and the socket are up, State no-device;
+* driver values checked: a rate other than sampling_frequency is measured,
+  reported and used; a scale the driver does not list is State error.
 
 RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
 
@@ -300,3 +302,54 @@ def test_a_board_without_the_sensor_is_ready_and_says_no_device(workdir):
             assert d.alive()
             assert sum(1 for m in d.notify.poll() if m.get("READY") == "1") == 1
     record("no_device_ready", {"ready_s": round(ready_s, 3)})
+
+
+def test_a_rate_off_sampling_frequency_is_measured_reported_and_used(daemon, client, emu):
+    """sampling_frequency says 50 Hz, the chip delivers 20/s: the log says
+    so, SampleRate and the socket's HELLO carry the measured rate, and once
+    the chip delivers what the driver says again, that rate is back."""
+    wait_until(lambda: client.sensor_property("State") == "streaming", "streaming")
+    assert client.sensor_property("SampleRate") == 50
+    warned = daemon.log_text().count("the timestamps say")
+    emu.deliver(20)
+    try:
+        started = time.monotonic()
+        wait_until(lambda: abs(client.sensor_property("SampleRate") - 20) < 0.5,
+                   "SampleRate to show the measured 20/s", timeout=15)
+        detected_s = time.monotonic() - started
+        assert daemon.log_text().count("the timestamps say") > warned
+        readings = Readings(daemon.socket)
+        try:
+            assert abs(readings.hello["rate_hz"] - 20) < 0.5, readings.hello
+        finally:
+            readings.close()
+    finally:
+        emu.deliver(None)
+    wait_until(lambda: client.sensor_property("SampleRate") == 50, "SampleRate back to 50")
+    record("measured_rate", {"detected_s": round(detected_s, 2)})
+
+
+def test_a_scale_the_driver_does_not_list_is_an_error_with_a_message(workdir, emu):
+    """in_accel_scale = 1e308 (accepted before): every reading would be
+    garbage.  The sensor is in State error, the log and STATUS= say why,
+    and the daemon is ready (it serves its state)."""
+    directory = os.path.join(workdir, "bad-scale")
+    os.makedirs(directory, exist_ok=True)
+    emu.attr("in_accel_scale", "1e308")
+    try:
+        with PrivateBus(directory) as own_bus:
+            d = Accelcald(own_bus, directory, wait_ready=False)
+            with d:
+                wait_until(lambda: d.notify.has("READY", "1") or not d.alive(),
+                           "READY=1 from accelcald", timeout=15)
+                assert d.alive(), d.log_text()
+                c = Client(own_bus.address)
+                try:
+                    assert c.sensor_property("State") == "error"
+                finally:
+                    c.close()
+                message = "in_accel_scale '1e308' is not one of the driver's scales"
+                assert message in d.log_text()
+                assert any(message in m.get("STATUS", "") for m in d.notify.poll())
+    finally:
+        emu.restore()

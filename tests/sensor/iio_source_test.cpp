@@ -201,6 +201,40 @@ TEST_F(EmulatedDevice, BufferedReportsTheRateTheDriverChose) {
     EXPECT_EQ(c.samples[1].timestampNs - c.samples[0].timestampNs, 3'000'000);
 }
 
+TEST_F(EmulatedDevice, BufferedMeasuresTheDeliveredRate) {
+    // The driver says 333 Hz, the chip delivers 48/s: the timestamps tell,
+    // and the source reports (and uses) what they say.
+    ASSERT_TRUE(emu_->command("deliver 48"));
+    auto source = openStarted(300);
+    ASSERT_TRUE(source);
+    EXPECT_DOUBLE_EQ(source->info().rateHz, 333); // what sampling_frequency says
+    Capture c = readSamples(*source, 100, 10);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 100u);
+    EXPECT_NEAR(source->info().rateHz, 48, 0.2);
+    EXPECT_EQ(readFile(std::string(kDevDir) + "/sampling_frequency"), "333");
+    // Counted against the measured period, nothing was lost.
+    Capture more = readSamples(*source, 50, 5);
+    ASSERT_FALSE(more.error) << more.error->message;
+    EXPECT_EQ(source->stats().gaps, 0u);
+    EXPECT_EQ(source->stats().lostSamples, 0u);
+
+    // Delivering what it says again: the reported rate, exactly.
+    ASSERT_TRUE(emu_->command("deliver off"));
+    Capture back = readSamples(*source, 800, 10);
+    ASSERT_FALSE(back.error) << back.error->message;
+    EXPECT_DOUBLE_EQ(source->info().rateHz, 333);
+}
+
+TEST_F(EmulatedDevice, BufferedRateWithinToleranceIsTheReportedOne) {
+    ASSERT_TRUE(emu_->command("deliver 48")); // 4 % off 50 Hz: the chip's oscillator
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    Capture c = readSamples(*source, 100, 10);
+    ASSERT_FALSE(c.error) << c.error->message;
+    EXPECT_DOUBLE_EQ(source->info().rateHz, 50);
+}
+
 TEST_F(EmulatedDevice, BufferedRefusesRatesOutsideTheDriversRange) {
     Result<std::unique_ptr<SampleSource>> s = openIioSource({});
     ASSERT_TRUE(s) << s.error().message;
@@ -329,6 +363,25 @@ TEST_F(EmulatedDevice, MalformedGarbageScale) {
     EXPECT_EQ(s.error().code, -EINVAL);
     EXPECT_NE(s.error().message.find("Invalid in_accel_scale 'garbage'"), std::string::npos)
         << s.error().message;
+}
+
+TEST_F(EmulatedDevice, MalformedScaleOutsideTheDriversListIsRefused) {
+    // A number, but no scale this driver has (in_accel_scale_available):
+    // every reading would be garbage.  An error that says so, not -ENODEV.
+    ASSERT_TRUE(emu_->command("attr in_accel_scale 1e308"));
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_FALSE(s);
+    EXPECT_EQ(s.error().code, -ERANGE);
+    EXPECT_NE(s.error().message.find("in_accel_scale '1e308' is not one of the driver's scales "
+                                     "(0.000598 0.001196 0.002392 0.004785)"),
+              std::string::npos)
+        << s.error().message;
+
+    // Without the list, the family's widest range bounds it.
+    ASSERT_TRUE(emu_->command("remove in_accel_scale_available"));
+    s = openIioSource({});
+    ASSERT_FALSE(s);
+    EXPECT_EQ(s.error().code, -ERANGE) << s.error().message;
 }
 
 TEST_F(EmulatedDevice, MalformedGarbageFrequency) {

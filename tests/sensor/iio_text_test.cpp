@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <cerrno>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -26,6 +28,33 @@ TEST(IioText, ScaleRejectsGarbage) {
         EXPECT_EQ(r.error().code, -EINVAL);
         EXPECT_NE(r.error().message.find("in_accel_scale"), std::string::npos);
     }
+}
+
+TEST(IioText, ScaleListParsesTheDriversTable) {
+    Result<std::vector<double>> r = parseIioScaleList("0.000598 0.001196 0.002392 0.004785");
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(*r, (std::vector<double>{0.000598, 0.001196, 0.002392, 0.004785}));
+    EXPECT_TRUE(isListedScale(0.002392, *r));
+    EXPECT_TRUE(isListedScale(0.0023920000001, *r));
+    EXPECT_FALSE(isListedScale(1e308, *r));
+    EXPECT_FALSE(isListedScale(0.0024, *r));
+    EXPECT_FALSE(isListedScale(0.000598 * 2.5, *r));
+}
+
+TEST(IioText, ScaleListRejectsGarbageAndIsBounded) {
+    for (const char* text : {"", "  ", "0.000598 x", "0.000598 -1", "nan", "0.1,0.2"})
+        EXPECT_FALSE(parseIioScaleList(text)) << text;
+    std::string many;
+    for (int i = 0; i < 33; ++i)
+        many += "0.001 ";
+    EXPECT_FALSE(parseIioScaleList(many));
+}
+
+TEST(IioText, PrintableAttrEscapesAndBounds) {
+    EXPECT_EQ(printableAttr("0.000598"), "0.000598");
+    EXPECT_EQ(printableAttr("1\n<3>forged"), "1\\x0a<3>forged");
+    EXPECT_EQ(printableAttr("a\\b"), "a\\x5cb");
+    EXPECT_EQ(printableAttr(std::string(100, 'x')), std::string(64, 'x') + "...");
 }
 
 TEST(IioText, Frequency) {

@@ -296,6 +296,24 @@ TEST_F(DaemonTest, ABrokenDeviceIsReadyInStateError) {
     EXPECT_EQ(sensorProperty<std::string>("State", "s"), "error");
 }
 
+TEST_F(DaemonTest, AMeasuredRateReachesSampleRateAndTheSocket) {
+    start();
+    ASSERT_NE(script_.current, nullptr);
+    TestClient client(config_.socketPath);
+    ASSERT_TRUE(waitFor(client, "HELLO"));
+    script_.current->push(samples({{0, 0, 16384}}));
+    ASSERT_TRUE(waitFor(client, "ACCEL"));
+    EXPECT_EQ(sensorProperty<double>("SampleRate", "d"), 50.0); // the rate asked for
+
+    // The source found that the driver delivers 48/s.
+    script_.current->mutableInfo().rateHz = 48;
+    script_.current->push(samples({{0, 0, 16384}}, 2'000'000'000));
+    std::optional<nlohmann::json> device = waitFor(client, "DEVICE");
+    ASSERT_TRUE(device);
+    EXPECT_EQ((*device)["rate_hz"].get<double>(), 48);
+    EXPECT_EQ(sensorProperty<double>("SampleRate", "d"), 48.0);
+}
+
 TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
     start();
     ASSERT_NE(script_.current, nullptr);
