@@ -16,6 +16,7 @@
 #include "base/sd_ptr.h"
 #include "sensor/sample_source.h"
 #include "service/daemon.h"
+#include "service/library_stderr.h"
 #include "service/service_options.h"
 
 namespace {
@@ -26,6 +27,8 @@ int run(int argc, char** argv) {
     ParsedCommandLine parsed = parseCommandLine(argc, argv);
     if (parsed.exitCode)
         return *parsed.exitCode;
+    // Before libiio is first used: its own messages get a priority too.
+    prioritizeLibraryStderr();
 
     Result<DaemonConfig> config = loadEffectiveConfig(parsed.commandLine);
     if (!config) {

@@ -4,6 +4,7 @@ service_sources = files(
     'background_task.cpp',
     'calibration_state.cpp',
     'daemon.cpp',
+    'library_stderr.cpp',
     'service_options.cpp',
     'source_runner.cpp',
 )

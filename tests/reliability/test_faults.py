@@ -13,7 +13,8 @@
 * a board without the sensor: READY=1 on a real NOTIFY_SOCKET once the bus
   name and the socket are up, State no-device;
 * driver values checked: a rate other than sampling_frequency is measured,
-  reported and used; a scale the driver does not list is State error.
+  reported and used; a scale the driver does not list is State error;
+* libiio's own stderr lines reach the journal with a priority.
 
 RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
 
@@ -353,3 +354,18 @@ def test_a_scale_the_driver_does_not_list_is_an_error_with_a_message(workdir, em
                 assert any(message in m.get("STATUS", "") for m in d.notify.poll())
     finally:
         emu.restore()
+
+
+def test_every_line_on_stderr_has_a_priority_libiios_too(daemon, client):
+    """journald files a line by its "<N>" prefix; libiio writes its own
+    ("WARNING: High-speed mode not enabled" on the emulated device, whose
+    FIFO has no mmap) without one.  Every line accelcald wrote has one, and
+    libiio's keep their word's priority."""
+    wait_until(lambda: client.sensor_property("State") == "streaming", "streaming")
+    lines = [line for line in daemon.log_text().splitlines() if line]
+    assert lines
+    unprefixed = [line for line in lines
+                  if not (len(line) > 3 and line[0] == "<" and line[1] in "01234567"
+                          and line[2] == ">")]
+    assert not unprefixed, unprefixed[:5]
+    assert "<4>WARNING: High-speed mode not enabled" in lines

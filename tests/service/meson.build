@@ -7,3 +7,8 @@ service_test = executable('service-daemon-test', 'daemon_test.cpp', 'scripted_so
     dependencies: [service_dep, gtest_dep, json_dep])
 test('service-daemon', service_test, suite: 'integration', timeout: 60, is_parallel: false,
     env: {'ACCELCAL_TEST_BUS_CONF': meson.project_source_root() / 'tests/bus/test-bus.conf'})
+
+test('service-library-stderr',
+    executable('service-library-stderr-test', 'library_stderr_test.cpp',
+        dependencies: [service_dep, gtest_dep]),
+    suite: 'unit')
