@@ -3,6 +3,7 @@
 stream_sources = files(
     'client_session.cpp',
     'encoded_batch.cpp',
+    'fd_budget.cpp',
     'listen_socket.cpp',
     'protocol.cpp',
     'stream_server.cpp',

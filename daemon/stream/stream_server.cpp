@@ -17,6 +17,7 @@
 #include "base/unique_fd.h"
 #include "stream/client_session.h"
 #include "stream/encoded_batch.h"
+#include "stream/fd_budget.h"
 #include "stream/listen_socket.h"
 #include "stream/protocol.h"
 
@@ -75,7 +76,7 @@ private:
     static int onSweep(sd_event_source*, uint64_t usec, void* userdata) noexcept;
 
     void acceptClients();
-    void refuse(UniqueFd fd);
+    void refuse(UniqueFd fd, bool forDescriptors);
     void handleClient(StreamClient& client, uint32_t revents);
     void readInput(StreamClient& client);
     void flush(StreamClient& client);
@@ -99,6 +100,7 @@ private:
     StreamStats stats_;
     uint64_t nextClientId_ = 1;
     uint64_t refusedInARow_ = 0;
+    uint64_t fdLimit_ = 0; // the soft RLIMIT_NOFILE, after raising it
     std::array<char, kReadChunk> readBuffer_{};
 };
 
@@ -127,6 +129,20 @@ Result<void> StreamServer::Private::start() {
         path_ = options_.path;
         ownsPath_ = true;
     }
+
+    // What max-clients needs, within the hard limit; say so when it is not
+    // there, rather than failing on the first client too many.
+    const uint64_t needed =
+        uint64_t(options_.maxClients) + stream::kFdBaseline + options_.fdReserve;
+    fdLimit_ = stream::raiseFdSoftLimit(needed);
+    if (fdLimit_ < needed)
+        log::warning("The descriptor limit {} leaves room for about {} of max-clients {} readings "
+                     "clients; raise LimitNOFILE= to {}",
+                     fdLimit_,
+                     fdLimit_ > stream::kFdBaseline + options_.fdReserve
+                         ? fdLimit_ - stream::kFdBaseline - options_.fdReserve
+                         : 0,
+                     options_.maxClients, needed);
 
     sd_event_source* listen = nullptr;
     int r = sd_event_add_io(event_, &listen, listenFd_.get(), EPOLLIN, onListenReady, this);
@@ -164,9 +180,18 @@ int StreamServer::Private::onListenReady(sd_event_source*, int, uint32_t, void* 
 }
 
 void StreamServer::Private::acceptClients() {
+    // Counted once per wake-up (a directory read), then kept up to date;
+    // the limit read again too, as prlimit(1) may change it at any time.
+    size_t openFds = stream::openFdCount();
+    fdLimit_ = stream::fdSoftLimit();
+    const uint64_t fdLimit = fdLimit_;
     for (int i = 0; i < kAcceptsPerWakeup; ++i) {
         UniqueFd fd(accept4(listenFd_.get(), nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC));
-        if (!fd) {
+        if (fd) {
+            // The kernel hands out the lowest free number, so every one
+            // below it is in use: a floor where /proc cannot be read.
+            openFds = std::max(openFds + 1, size_t(fd.get()) + 1);
+        } else {
             if (errno == EAGAIN || errno == EINTR || errno == ECONNABORTED)
                 return;
             // Out of fds: the listening socket stays readable, so pause it
@@ -177,7 +202,15 @@ void StreamServer::Private::acceptClients() {
             return;
         }
         if (clients_.size() >= options_.maxClients) {
-            refuse(std::move(fd));
+            refuse(std::move(fd), false);
+            --openFds;
+            continue;
+        }
+        // Never into the reserve: with it the daemon can still notify
+        // systemd, write its store and reload.
+        if (openFds + options_.fdReserve > fdLimit) {
+            refuse(std::move(fd), true);
+            --openFds;
             continue;
         }
 
@@ -209,16 +242,26 @@ void StreamServer::Private::acceptClients() {
     }
 }
 
-void StreamServer::Private::refuse(UniqueFd fd) {
+void StreamServer::Private::refuse(UniqueFd fd, bool forDescriptors) {
     ++stats_.refused;
     // Once per burst: a client retrying in a loop must not flood the journal.
-    if (refusedInARow_++ == 0)
-        log::notice("Refusing readings clients: the limit of {} is reached", options_.maxClients);
+    if (refusedInARow_++ == 0) {
+        if (forDescriptors)
+            log::warning("Refusing readings clients: {} connected and the descriptor limit {} "
+                         "is reached ({} kept for the daemon)",
+                         clients_.size(), fdLimit_, options_.fdReserve);
+        else
+            log::notice("Refusing readings clients: the limit of {} is reached",
+                        options_.maxClients);
+    }
+    const std::string message =
+        forDescriptors
+            ? fmt::format("Too many clients ({} connected, out of descriptors), try later",
+                          clients_.size())
+            : fmt::format("Too many clients (limit {}), try later", options_.maxClients);
     std::string line;
-    stream::appendControl(
-        line, stream::WireFormat::Json,
-        stream::errorJson("too-many-clients", fmt::format("Too many clients (limit {}), try later",
-                                                          options_.maxClients)));
+    stream::appendControl(line, stream::WireFormat::Json,
+                          stream::errorJson("too-many-clients", message));
     // Best effort: a fresh socket always has room for one line.
     (void)send(fd.get(), line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
 }

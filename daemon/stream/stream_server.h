@@ -12,6 +12,7 @@
 #include "api.h"
 #include "base/result.h"
 #include "sensor/reading.h"
+#include "stream/fd_budget.h"
 #include "stream/protocol.h"
 
 typedef struct sd_event sd_event;
@@ -36,6 +37,9 @@ struct StreamOptions {
     // Group that owns a socket we create, when that group exists.
     std::string group = "accelcal";
     unsigned maxClients = 64;
+    // Descriptors never given to clients (stream/fd_budget.h): a client
+    // that would leave fewer free is refused like one over maxClients.
+    size_t fdReserve = stream::kFdReserve;
     // Bytes of unsent output one client may have queued; further readings
     // for that client are dropped (and counted) until it catches up.
     size_t queueLimitBytes = 256 * 1024;

@@ -14,13 +14,18 @@
   name and the socket are up, State no-device;
 * driver values checked: a rate other than sampling_frequency is measured,
   reported and used; a scale the driver does not list is State error;
-* libiio's own stderr lines reach the journal with a priority.
+* libiio's own stderr lines reach the journal with a priority;
+* idle clients under a low descriptor limit: refused before the daemon's
+  reserve is touched, WATCHDOG=1 and reloads go on; the soft limit is
+  raised to what max-clients needs.
 
 RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
 
 import errno
 import json
 import os
+import resource
+import socket
 import signal
 import subprocess
 import tempfile
@@ -369,3 +374,112 @@ def test_every_line_on_stderr_has_a_priority_libiios_too(daemon, client):
                           and line[2] == ">")]
     assert not unprefixed, unprefixed[:5]
     assert "<4>WARNING: High-speed mode not enabled" in lines
+
+
+def first_lines(socks):
+    """The first line every socket received, as JSON (None: closed first)."""
+    out = []
+    for s in socks:
+        data = b""
+        while b"\n" not in data:
+            chunk = s.recv(4096)
+            if not chunk:
+                break
+            data += chunk
+        out.append(json.loads(data.split(b"\n", 1)[0]) if b"\n" in data else None)
+    return out
+
+
+def watchdog_pings(notify):
+    return sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
+
+
+def test_idle_clients_never_take_the_descriptors_the_daemon_needs(workdir):
+    """max-clients 1000 under a limit of 256 descriptors (prlimit on the
+    running daemon): 400 idle clients connect.  The daemon refuses the ones
+    that would eat into its reserve with a reason, and keeps what systemd
+    and the admin need: WATCHDOG=1 goes on (sd_notify needs a socket), a
+    SIGHUP reload completes (RELOADING=1 then READY=1), D-Bus answers."""
+    directory = os.path.join(workdir, "fd-reserve")
+    os.makedirs(directory, exist_ok=True)
+    with PrivateBus(directory) as own_bus:
+        d = Accelcald(own_bus, directory, extra=["--device", "bmi160", "--max-clients", "1000"],
+                      wait_ready=False, env={"WATCHDOG_USEC": "200000"})
+        with d:
+            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(), "READY=1", timeout=15)
+            assert d.alive(), d.log_text()
+            resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE, (256, 256))
+            socks = []
+            try:
+                for _ in range(400):
+                    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                    s.settimeout(10)
+                    s.connect(d.socket)
+                    socks.append(s)
+                lines = first_lines(socks)
+                accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
+                refused = sum(1 for j in lines if j and j.get("code") == "too-many-clients")
+                assert accepted + refused == len(socks), lines[-3:]
+                assert 100 < accepted < 256 - 32, accepted
+                pings = watchdog_pings(d.notify)
+                time.sleep(1.0)
+                pings_per_s = watchdog_pings(d.notify) - pings
+                assert pings_per_s >= 3, "WATCHDOG=1 stopped"
+                reloads = sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
+                d.process.send_signal(signal.SIGHUP)
+                wait_until(lambda: sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
+                           > reloads and d.log_text().count("Configuration reloaded") >= 1,
+                           "the reload to complete", timeout=10)
+                c = Client(own_bus.address)
+                try:
+                    assert c.sensor_property("State") == "no-device"
+                finally:
+                    c.close()
+                assert "the descriptor limit 256 is reached" in d.log_text()
+            finally:
+                for s in socks:
+                    s.close()
+            assert d.alive()
+    record("fd_reserve", {"limit": 256, "clients_tried": 400, "accepted": accepted,
+                          "refused": refused, "watchdog_pings_per_s": pings_per_s})
+
+
+def test_the_soft_descriptor_limit_is_raised_for_max_clients(workdir):
+    """Started with the default soft limit of 1024 (and a higher hard one),
+    max-clients 1500: the daemon raises its soft limit to what 1500 clients
+    need and serves 1200 of them."""
+    directory = os.path.join(workdir, "fd-raise")
+    os.makedirs(directory, exist_ok=True)
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    if hard != resource.RLIM_INFINITY and hard < 4096:
+        pytest.fail("the hard descriptor limit %d is below 4096" % hard)
+    with PrivateBus(directory) as own_bus:
+        d = Accelcald(own_bus, directory, extra=["--device", "bmi160", "--max-clients", "1500"],
+                      wait_ready=False)
+        resource.setrlimit(resource.RLIMIT_NOFILE, (1024, hard))
+        try:
+            d.start()
+        finally:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+        try:
+            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(), "READY=1", timeout=15)
+            assert d.alive(), d.log_text()
+            raised = resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE)[0]
+            assert raised >= 1500 + 32, raised
+            socks = []
+            try:
+                for _ in range(1200):
+                    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                    s.settimeout(10)
+                    s.connect(d.socket)
+                    socks.append(s)
+                lines = first_lines(socks)
+                accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
+                assert accepted == 1200, [j for j in lines if not j or j["class"] != "HELLO"][:3]
+            finally:
+                for s in socks:
+                    s.close()
+            assert d.alive()
+        finally:
+            d.stop()
+    record("fd_raise", {"soft_before": 1024, "soft_after": raised, "clients": 1200})

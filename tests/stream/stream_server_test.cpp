@@ -5,8 +5,10 @@
 #include <memory>
 #include <vector>
 
+#include <fcntl.h>
 #include <grp.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
@@ -209,6 +211,67 @@ TEST(StreamServer, RefusesClientsOverTheLimitWithAReason) {
     EXPECT_EQ((*refusal)["code"], "too-many-clients");
     EXPECT_EQ(f.server->clientCount(), 2u);
     EXPECT_EQ(f.server->stats().refused, 1u);
+}
+
+// Idle clients under a descriptor limit lower than max-clients needs: the
+// server refuses them before the reserve is touched, so the process can
+// still open what notify, the store and a reload need.  In a child process
+// (a death test's fork): it lowers the hard limit, which cannot be undone.
+[[noreturn]] void runClientsUnderALowDescriptorLimit() {
+    const size_t limit = testing::openFdCount() + 120;
+    const rlimit low{limit, limit};
+    if (setrlimit(RLIMIT_NOFILE, &low) != 0)
+        std::exit(10);
+    Fixture f({.maxClients = 1000, .fdReserve = 32});
+    std::vector<std::unique_ptr<TestClient>> clients;
+    bool refused = false;
+    // Both ends live in this process: two descriptors per client.
+    while (!refused && clients.size() < 200) {
+        auto client = std::make_unique<TestClient>(f.server->path());
+        if (!client->connected())
+            std::exit(11); // the test's own socket() failed first
+        if (!f.loop.runUntil([&] {
+                client->poll();
+                return client->buffer().find('\n') != std::string::npos || client->closed();
+            }))
+            std::exit(12);
+        auto line = client->nextJson();
+        refused = line && (*line)["class"] == "ERROR" && (*line)["code"] == "too-many-clients";
+        clients.push_back(std::move(client));
+    }
+    if (!refused)
+        std::exit(13);
+    // The reserve is there: 30 more descriptors open.
+    std::vector<UniqueFd> spare;
+    for (int i = 0; i < 30; ++i) {
+        spare.emplace_back(open("/dev/null", O_RDONLY | O_CLOEXEC));
+        if (!spare.back())
+            std::exit(14);
+    }
+    // And the server still serves the clients it took.
+    std::exit(f.server->clientCount() + 1 == clients.size() ? 0 : 15);
+}
+
+TEST(StreamServerDeathTest, IdleClientsNeverTakeTheDescriptorReserve) {
+    EXPECT_EXIT(runClientsUnderALowDescriptorLimit(), ::testing::ExitedWithCode(0), "");
+}
+
+TEST(StreamServer, RaisesTheSoftDescriptorLimitToWhatMaxClientsNeeds) {
+    rlimit before{};
+    ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &before), 0);
+    const rlim_t needed = 2000 + 64 + 32;
+    if (before.rlim_max != RLIM_INFINITY && before.rlim_max < needed)
+        GTEST_FAIL() << "the hard limit " << before.rlim_max << " is below " << needed;
+    rlimit soft = before;
+    soft.rlim_cur = 1024;
+    ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &soft), 0);
+    {
+        Fixture f({.maxClients = 2000});
+        rlimit after{};
+        ASSERT_EQ(getrlimit(RLIMIT_NOFILE, &after), 0);
+        EXPECT_EQ(after.rlim_cur, needed);
+    }
+    ASSERT_EQ(setrlimit(RLIMIT_NOFILE, &before), 0);
 }
 
 TEST(StreamServer, GarbageAndAMegabyteLineGetErrorsAndEveryoneCarriesOn) {
