@@ -21,6 +21,7 @@
 
 RELIABILITY_FIGURES names a directory for the measured figures (JSON)."""
 
+import contextlib
 import errno
 import json
 import os
@@ -77,6 +78,63 @@ def fresh_reading(readings, after_ns):
         line = readings.accel(1)[0]
         if line["t_ns"] > after_ns:
             return line
+
+
+@contextlib.contextmanager
+def own_daemon(workdir, name, extra=(), env=None, soft_fd_limit=None):
+    """An accelcald of the test's own on its own private bus (the module's
+    daemon holds the bus name), started with the soft descriptor limit given
+    and waited for until READY=1.  The start is timed: daemon.ready_s."""
+    directory = os.path.join(workdir, name)
+    os.makedirs(directory, exist_ok=True)
+    with PrivateBus(directory) as own_bus:
+        d = Accelcald(own_bus, directory, extra=extra, wait_ready=False, env=env)
+        soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+        if soft_fd_limit:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (soft_fd_limit, hard))
+        try:
+            d.start()  # inherits the limit
+        finally:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
+        try:
+            started = time.monotonic()
+            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(),
+                       "READY=1 from accelcald", timeout=15)
+            d.ready_s = time.monotonic() - started
+            assert d.alive(), d.log_text()
+            yield d, own_bus
+        finally:
+            d.stop()
+
+
+@contextlib.contextmanager
+def idle_clients(path, count):
+    """`count` clients connected to the readings socket that read only their
+    first line; yields those lines as JSON (None: closed before one)."""
+    socks = []
+    try:
+        for _ in range(count):
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            s.settimeout(10)
+            s.connect(path)
+            socks.append(s)
+        lines = []
+        for s in socks:
+            data = b""
+            while b"\n" not in data:
+                chunk = s.recv(4096)
+                if not chunk:
+                    break
+                data += chunk
+            lines.append(json.loads(data.split(b"\n", 1)[0]) if b"\n" in data else None)
+        yield lines
+    finally:
+        for s in socks:
+            s.close()
+
+
+def watchdog_pings(notify):
+    return sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
 
 
 def test_device_unplugged_and_replugged_leaks_no_fd_and_no_memory(daemon, client, emu):
@@ -280,34 +338,25 @@ def test_a_board_without_the_sensor_is_ready_and_says_no_device(workdir):
     socket are up, or D-Bus/socket activation would hit the start timeout and
     Restart= would loop.  The state is no-device, on D-Bus and the socket, and
     the daemon keeps looking (the name comes back when the device does)."""
-    directory = os.path.join(workdir, "no-device")
-    os.makedirs(directory, exist_ok=True)
-    with PrivateBus(directory) as own_bus:
-        d = Accelcald(own_bus, directory, extra=["--device", "bmi160"], wait_ready=False)
-        with d:
-            started = time.monotonic()
-            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(),
-                       "READY=1 from accelcald without a device", timeout=15)
-            ready_s = time.monotonic() - started
-            assert d.alive(), d.log_text()
-            ready = [m for m in d.notify.poll() if m.get("READY") == "1"][0]
-            assert "sensor" in ready.get("STATUS", ""), ready
-            c = Client(own_bus.address)
-            try:
-                assert c.sensor_property("State") == "no-device"
-                assert c.sensor_property("ReadingsSocket") == d.socket
-            finally:
-                c.close()
-            readings = Readings(d.socket)
-            try:
-                assert readings.hello["class"] == "HELLO"
-            finally:
-                readings.close()
-            # Still alive and still ready a while later: no restart loop.
-            time.sleep(1.5)
-            assert d.alive()
-            assert sum(1 for m in d.notify.poll() if m.get("READY") == "1") == 1
-    record("no_device_ready", {"ready_s": round(ready_s, 3)})
+    with own_daemon(workdir, "no-device", extra=["--device", "bmi160"]) as (d, own_bus):
+        ready = [m for m in d.notify.poll() if m.get("READY") == "1"][0]
+        assert "sensor" in ready.get("STATUS", ""), ready
+        c = Client(own_bus.address)
+        try:
+            assert c.sensor_property("State") == "no-device"
+            assert c.sensor_property("ReadingsSocket") == d.socket
+        finally:
+            c.close()
+        readings = Readings(d.socket)
+        try:
+            assert readings.hello["class"] == "HELLO"
+        finally:
+            readings.close()
+        # Still alive and still ready a while later: no restart loop.
+        time.sleep(1.5)
+        assert d.alive()
+        assert sum(1 for m in d.notify.poll() if m.get("READY") == "1") == 1
+    record("no_device_ready", {"ready_s": round(d.ready_s, 3)})
 
 
 def test_a_rate_off_sampling_frequency_is_measured_reported_and_used(daemon, client, emu):
@@ -339,24 +388,17 @@ def test_a_scale_the_driver_does_not_list_is_an_error_with_a_message(workdir, em
     """in_accel_scale = 1e308 (accepted before): every reading would be
     garbage.  The sensor is in State error, the log and STATUS= say why,
     and the daemon is ready (it serves its state)."""
-    directory = os.path.join(workdir, "bad-scale")
-    os.makedirs(directory, exist_ok=True)
     emu.attr("in_accel_scale", "1e308")
     try:
-        with PrivateBus(directory) as own_bus:
-            d = Accelcald(own_bus, directory, wait_ready=False)
-            with d:
-                wait_until(lambda: d.notify.has("READY", "1") or not d.alive(),
-                           "READY=1 from accelcald", timeout=15)
-                assert d.alive(), d.log_text()
-                c = Client(own_bus.address)
-                try:
-                    assert c.sensor_property("State") == "error"
-                finally:
-                    c.close()
-                message = "in_accel_scale '1e308' is not one of the driver's scales"
-                assert message in d.log_text()
-                assert any(message in m.get("STATUS", "") for m in d.notify.poll())
+        with own_daemon(workdir, "bad-scale") as (d, own_bus):
+            c = Client(own_bus.address)
+            try:
+                assert c.sensor_property("State") == "error"
+            finally:
+                c.close()
+            message = "in_accel_scale '1e308' is not one of the driver's scales"
+            assert message in d.log_text()
+            assert any(message in m.get("STATUS", "") for m in d.notify.poll())
     finally:
         emu.restore()
 
@@ -376,70 +418,37 @@ def test_every_line_on_stderr_has_a_priority_libiios_too(daemon, client):
     assert "<4>WARNING: High-speed mode not enabled" in lines
 
 
-def first_lines(socks):
-    """The first line every socket received, as JSON (None: closed first)."""
-    out = []
-    for s in socks:
-        data = b""
-        while b"\n" not in data:
-            chunk = s.recv(4096)
-            if not chunk:
-                break
-            data += chunk
-        out.append(json.loads(data.split(b"\n", 1)[0]) if b"\n" in data else None)
-    return out
-
-
-def watchdog_pings(notify):
-    return sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
-
-
 def test_idle_clients_never_take_the_descriptors_the_daemon_needs(workdir):
     """max-clients 1000 under a limit of 256 descriptors (prlimit on the
     running daemon): 400 idle clients connect.  The daemon refuses the ones
     that would eat into its reserve with a reason, and keeps what systemd
     and the admin need: WATCHDOG=1 goes on (sd_notify needs a socket), a
-    SIGHUP reload completes (RELOADING=1 then READY=1), D-Bus answers."""
-    directory = os.path.join(workdir, "fd-reserve")
-    os.makedirs(directory, exist_ok=True)
-    with PrivateBus(directory) as own_bus:
-        d = Accelcald(own_bus, directory, extra=["--device", "bmi160", "--max-clients", "1000"],
-                      wait_ready=False, env={"WATCHDOG_USEC": "200000"})
-        with d:
-            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(), "READY=1", timeout=15)
-            assert d.alive(), d.log_text()
-            resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE, (256, 256))
-            socks = []
+    SIGHUP reload completes (RELOADING=1, then the log says so), D-Bus
+    answers."""
+    with own_daemon(workdir, "fd-reserve", extra=["--device", "bmi160", "--max-clients", "1000"],
+                    env={"WATCHDOG_USEC": "200000"}) as (d, own_bus):
+        resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE, (256, 256))
+        with idle_clients(d.socket, 400) as lines:
+            accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
+            refused = sum(1 for j in lines if j and j.get("code") == "too-many-clients")
+            assert accepted + refused == len(lines), lines[-3:]
+            assert 100 < accepted < 256 - 32, accepted
+            pings = watchdog_pings(d.notify)
+            time.sleep(1.0)
+            pings_per_s = watchdog_pings(d.notify) - pings
+            assert pings_per_s >= 3, "WATCHDOG=1 stopped"
+            reloads = sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
+            d.process.send_signal(signal.SIGHUP)
+            wait_until(lambda: sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
+                       > reloads and d.log_text().count("Configuration reloaded") >= 1,
+                       "the reload to complete", timeout=10)
+            c = Client(own_bus.address)
             try:
-                for _ in range(400):
-                    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-                    s.settimeout(10)
-                    s.connect(d.socket)
-                    socks.append(s)
-                lines = first_lines(socks)
-                accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
-                refused = sum(1 for j in lines if j and j.get("code") == "too-many-clients")
-                assert accepted + refused == len(socks), lines[-3:]
-                assert 100 < accepted < 256 - 32, accepted
-                pings = watchdog_pings(d.notify)
-                time.sleep(1.0)
-                pings_per_s = watchdog_pings(d.notify) - pings
-                assert pings_per_s >= 3, "WATCHDOG=1 stopped"
-                reloads = sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
-                d.process.send_signal(signal.SIGHUP)
-                wait_until(lambda: sum(1 for m in d.notify.poll() if m.get("RELOADING") == "1")
-                           > reloads and d.log_text().count("Configuration reloaded") >= 1,
-                           "the reload to complete", timeout=10)
-                c = Client(own_bus.address)
-                try:
-                    assert c.sensor_property("State") == "no-device"
-                finally:
-                    c.close()
-                assert "the descriptor limit 256 is reached" in d.log_text()
+                assert c.sensor_property("State") == "no-device"
             finally:
-                for s in socks:
-                    s.close()
-            assert d.alive()
+                c.close()
+            assert "the descriptor limit 256 is reached" in d.log_text()
+        assert d.alive()
     record("fd_reserve", {"limit": 256, "clients_tried": 400, "accepted": accepted,
                           "refused": refused, "watchdog_pings_per_s": pings_per_s})
 
@@ -448,38 +457,15 @@ def test_the_soft_descriptor_limit_is_raised_for_max_clients(workdir):
     """Started with the default soft limit of 1024 (and a higher hard one),
     max-clients 1500: the daemon raises its soft limit to what 1500 clients
     need and serves 1200 of them."""
-    directory = os.path.join(workdir, "fd-raise")
-    os.makedirs(directory, exist_ok=True)
-    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    hard = resource.getrlimit(resource.RLIMIT_NOFILE)[1]
     if hard != resource.RLIM_INFINITY and hard < 4096:
         pytest.fail("the hard descriptor limit %d is below 4096" % hard)
-    with PrivateBus(directory) as own_bus:
-        d = Accelcald(own_bus, directory, extra=["--device", "bmi160", "--max-clients", "1500"],
-                      wait_ready=False)
-        resource.setrlimit(resource.RLIMIT_NOFILE, (1024, hard))
-        try:
-            d.start()
-        finally:
-            resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
-        try:
-            wait_until(lambda: d.notify.has("READY", "1") or not d.alive(), "READY=1", timeout=15)
-            assert d.alive(), d.log_text()
-            raised = resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE)[0]
-            assert raised >= 1500 + 32, raised
-            socks = []
-            try:
-                for _ in range(1200):
-                    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-                    s.settimeout(10)
-                    s.connect(d.socket)
-                    socks.append(s)
-                lines = first_lines(socks)
-                accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
-                assert accepted == 1200, [j for j in lines if not j or j["class"] != "HELLO"][:3]
-            finally:
-                for s in socks:
-                    s.close()
-            assert d.alive()
-        finally:
-            d.stop()
+    with own_daemon(workdir, "fd-raise", extra=["--device", "bmi160", "--max-clients", "1500"],
+                    soft_fd_limit=1024) as (d, _own_bus):
+        raised = resource.prlimit(d.process.pid, resource.RLIMIT_NOFILE)[0]
+        assert raised >= 1500 + 32, raised
+        with idle_clients(d.socket, 1200) as lines:
+            accepted = sum(1 for j in lines if j and j["class"] == "HELLO")
+            assert accepted == 1200, [j for j in lines if not j or j["class"] != "HELLO"][:3]
+        assert d.alive()
     record("fd_raise", {"soft_before": 1024, "soft_after": raised, "clients": 1200})

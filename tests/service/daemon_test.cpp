@@ -142,6 +142,7 @@ protected:
         config_.logLevel = "warning";
     }
     void TearDown() override {
+        client_.reset();
         daemon_.reset();
         notify_.reset();
         bus_.reset();
@@ -154,6 +155,17 @@ protected:
                            [this](const SourceConfig& c) { return script_.open(c); });
         ASSERT_TRUE(d) << d.error().message;
         daemon_ = std::move(*d);
+    }
+
+    // Starts the daemon, connects a client and streams one sample to it.
+    void startStreaming() {
+        start();
+        ASSERT_NE(script_.current, nullptr);
+        client_.emplace(config_.socketPath);
+        ASSERT_TRUE(client_->connected());
+        ASSERT_TRUE(waitFor(*client_, "HELLO"));
+        script_.current->push(samples({{0, 0, 16384}}));
+        ASSERT_TRUE(waitFor(*client_, "ACCEL"));
     }
 
     // The next JSON line of `class` on `client`, running the loop meanwhile.
@@ -228,6 +240,7 @@ protected:
     Script script_;
     DaemonConfig config_;
     std::unique_ptr<Daemon> daemon_;
+    std::optional<TestClient> client_;
 };
 
 TEST_F(DaemonTest, SamplesReachTheSocketAsCountsTimesScale) {
@@ -297,12 +310,8 @@ TEST_F(DaemonTest, ABrokenDeviceIsReadyInStateError) {
 }
 
 TEST_F(DaemonTest, AMeasuredRateReachesSampleRateAndTheSocket) {
-    start();
-    ASSERT_NE(script_.current, nullptr);
-    TestClient client(config_.socketPath);
-    ASSERT_TRUE(waitFor(client, "HELLO"));
-    script_.current->push(samples({{0, 0, 16384}}));
-    ASSERT_TRUE(waitFor(client, "ACCEL"));
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    TestClient& client = *client_;
     EXPECT_EQ(sensorProperty<double>("SampleRate", "d"), 50.0); // the rate asked for
 
     // The source found that the driver delivers 48/s.
@@ -315,12 +324,8 @@ TEST_F(DaemonTest, AMeasuredRateReachesSampleRateAndTheSocket) {
 }
 
 TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
-    start();
-    ASSERT_NE(script_.current, nullptr);
-    TestClient client(config_.socketPath);
-    ASSERT_TRUE(waitFor(client, "HELLO"));
-    script_.current->push(samples({{0, 0, 16384}}));
-    ASSERT_TRUE(waitFor(client, "ACCEL"));
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    TestClient& client = *client_;
 
     script_.present = false;
     script_.current->failWith(Error{-ENODEV, "Device mpu6050 (local:) went away"});
