@@ -6,18 +6,14 @@
 #include <gtest/gtest.h>
 
 #include "run_screen.h"
+#include "screen_text.h"
 
 namespace accel::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string joined(const std::vector<std::string>& lines) {
-    std::string text;
-    for (const std::string& l : lines)
-        text += l + "\n";
-    return text;
-}
+using test::joinedLines;
 
 RunSnapshot waitingFor(unsigned pose) {
     RunSnapshot s;
@@ -30,7 +26,7 @@ RunSnapshot waitingFor(unsigned pose) {
 }
 
 TEST(RunScreen, PoseHeaderCarriesTheTargetForScripts) {
-    std::string text = joined(renderPoseHeader(1, 9, waitingFor(1).poseInfo.value()));
+    std::string text = joinedLines(renderPoseHeader(1, 9, waitingFor(1).poseInfo.value()));
     EXPECT_NE(text.find("Pose 1 of 9: +Z up"), std::string::npos);
     EXPECT_NE(text.find("gravity along (+0.000, +0.000, +1.000)"), std::string::npos);
     EXPECT_NE(text.find("Lay the board flat, chip up."), std::string::npos);
@@ -40,13 +36,13 @@ TEST(RunScreen, PoseHeaderCarriesTheTargetForScripts) {
 TEST(RunScreen, ScreenShowsTiltProgressAndKeys) {
     RunSnapshot s = waitingFor(2);
     s.keys = true;
-    std::string text = joined(renderScreen(s));
+    std::string text = joinedLines(renderScreen(s));
     EXPECT_NE(text.find("Tilt error"), std::string::npos);
     EXPECT_NE(text.find("raise the -X side"), std::string::npos);
     EXPECT_NE(text.find("Enter = capture now"), std::string::npos);
     s.state = "capturing";
     s.progress = 0.5;
-    text = joined(renderScreen(s));
+    text = joinedLines(renderScreen(s));
     EXPECT_NE(text.find("HOLD STILL"), std::string::npos);
     EXPECT_NE(text.find(" 50%"), std::string::npos);
 }
@@ -55,22 +51,22 @@ TEST(RunScreen, PlainLogPrintsEachEventOnce) {
     PlainLog log;
     auto t = Clock::now();
     RunSnapshot s = waitingFor(1);
-    std::string first = joined(log.update(s, t));
+    std::string first = joinedLines(log.update(s, t));
     EXPECT_NE(first.find("Pose 1 of 9"), std::string::npos);
-    EXPECT_EQ(joined(log.update(s, t)), ""); // nothing changed
+    EXPECT_EQ(joinedLines(log.update(s, t)), ""); // nothing changed
 
     s.state = "capturing";
     s.progress = 0.3;
-    std::string capturing = joined(log.update(s, t));
+    std::string capturing = joinedLines(log.update(s, t));
     EXPECT_NE(capturing.find("Capturing pose 1: hold still"), std::string::npos);
     EXPECT_NE(capturing.find(" 30%"), std::string::npos);
     s.progress = 0.4; // same quarter: not repeated
-    EXPECT_EQ(joined(log.update(s, t)), "");
+    EXPECT_EQ(joinedLines(log.update(s, t)), "");
 
     // Rejected: the same pose is asked for again, and shown again.
     s.state = "waiting";
     s.message = "Pose 1 rejected: moved. Try again";
-    std::string again = joined(log.update(s, t));
+    std::string again = joinedLines(log.update(s, t));
     EXPECT_NE(again.find("Pose 1 rejected: moved"), std::string::npos);
     EXPECT_NE(again.find("Pose 1 of 9"), std::string::npos);
 }
@@ -79,13 +75,13 @@ TEST(RunScreen, PlainLogRepeatsTheTiltOnlyWhenItMoved) {
     PlainLog log;
     auto t = Clock::now();
     RunSnapshot s = waitingFor(1);
-    EXPECT_NE(joined(log.update(s, t)).find("Tilt error"), std::string::npos);
-    EXPECT_EQ(joined(log.update(s, t + std::chrono::seconds(5))).find("Tilt error"),
+    EXPECT_NE(joinedLines(log.update(s, t)).find("Tilt error"), std::string::npos);
+    EXPECT_EQ(joinedLines(log.update(s, t + std::chrono::seconds(5))).find("Tilt error"),
               std::string::npos);
     s.reading = Vec3(3, 0, 9);
-    EXPECT_EQ(joined(log.update(s, t + std::chrono::milliseconds(500))).find("Tilt error"),
+    EXPECT_EQ(joinedLines(log.update(s, t + std::chrono::milliseconds(500))).find("Tilt error"),
               std::string::npos); // too soon
-    EXPECT_NE(joined(log.update(s, t + std::chrono::seconds(6))).find("Tilt error"),
+    EXPECT_NE(joinedLines(log.update(s, t + std::chrono::seconds(6))).find("Tilt error"),
               std::string::npos);
 }
 

@@ -6,17 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "calibration_view.h"
+#include "screen_text.h"
 #include "summary.h"
 
 namespace accel::cli {
 namespace {
 
-std::string joined(const std::vector<std::string>& lines) {
-    std::string text;
-    for (const std::string& l : lines)
-        text += l + "\n";
-    return text;
-}
+using test::joinedLines;
 
 nlohmann::json report(size_t poses) {
     nlohmann::json r{{"status", "ok"},
@@ -36,7 +32,7 @@ nlohmann::json report(size_t poses) {
 }
 
 TEST(Summary, NinePosesSayTheyCannotEstimateTheirAccuracy) {
-    std::string text = joined(formatReport(report(9), std::nullopt));
+    std::string text = joinedLines(formatReport(report(9), std::nullopt));
     EXPECT_NE(text.find("Calibration from 9 poses"), std::string::npos);
     EXPECT_NE(text.find("cannot estimate their own"), std::string::npos);
     EXPECT_EQ(text.find("leave-one-out over"), std::string::npos);
@@ -51,7 +47,7 @@ TEST(Summary, MorePosesReportLeaveOneOut) {
     nlohmann::json r = report(18);
     r["loo_rms"] = 0.0098;
     r["loo_max"] = 0.0245;
-    std::string text = joined(formatReport(r, std::nullopt));
+    std::string text = joinedLines(formatReport(r, std::nullopt));
     EXPECT_NE(text.find("leave-one-out over 18 poses): 1.00 mg RMS, 2.50 mg max"),
               std::string::npos);
     EXPECT_EQ(text.find("cannot estimate"), std::string::npos);
@@ -60,11 +56,11 @@ TEST(Summary, MorePosesReportLeaveOneOut) {
 TEST(Summary, ComparesAgainstTheCalibrationInUse) {
     nlohmann::json r = report(9);
     InUse same{true, *modelFromJson(r)};
-    std::string text = joined(formatReport(r, same));
+    std::string text = joinedLines(formatReport(r, same));
     EXPECT_NE(text.find("Against the calibration in use: readings change by 0.00 mg RMS"),
               std::string::npos);
     InUse raw;
-    text = joined(formatReport(r, raw));
+    text = joinedLines(formatReport(r, raw));
     EXPECT_NE(text.find("Against raw readings"), std::string::npos);
     auto change = changeToJson(r, raw);
     ASSERT_TRUE(change);
@@ -77,7 +73,7 @@ TEST(Summary, RejectionNamesEachPose) {
         {"status", "rejected"},
         {"reason", "pose 3 moved"},
         {"rejections", {{{"pose", 3}, {"label", "+Y up"}, {"reason", "never still"}}}}};
-    std::string text = joined(formatRejection(failure));
+    std::string text = joinedLines(formatRejection(failure));
     EXPECT_NE(text.find("Calibration rejected: pose 3 moved"), std::string::npos);
     EXPECT_NE(text.find("pose 3 (+Y up): never still"), std::string::npos);
 }
