@@ -181,10 +181,12 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     Json json;
     json["class"] = "HELLO";
     json["proto"] = kProtocolVersion;
+    json["proto_minor"] = kProtocolMinor;
     json["version"] = ACCELCAL_VERSION;
     json["device"] = info.device;
     json["rate_hz"] = number(info.rateHz);
     json["units"] = kUnits;
+    json["clock"] = kTimestampClock;
     json["calibrated"] = info.calibrated;
     json["calibration_id"] = nullable(info.calibrationId);
     if (!info.state.empty())

@@ -36,6 +36,14 @@ struct StreamInfo {
 namespace accel::stream {
 
 inline constexpr int kProtocolVersion = 1;
+// Compatible additions within version 1 (docs/socket-protocol.md,
+// "Versioning"): 1 = HELLO names the clock of t_ns and carries this number.
+inline constexpr int kProtocolMinor = 1;
+// The clock of t_ns: the IIO timestamp channel's, which the driver takes from
+// the device's current_timestamp_clock (CLOCK_REALTIME unless someone changed
+// it; accelcald never does), or CLOCK_REALTIME read by accelcald where the
+// device has no timestamp channel.  Named as current_timestamp_clock names it.
+inline constexpr std::string_view kTimestampClock = "realtime";
 inline constexpr std::string_view kUnits = "m/s^2";
 // JSON values are rounded to 1e-6 m/s^2, far below one count of the sensor
 // (0.000598 m/s^2 at +-2 g), which keeps lines short.

@@ -122,6 +122,9 @@ TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
     const auto hello = nlohmann::json::parse(helloJson({"mpu6050", 50, true, "2026-01-01"}, {}));
     EXPECT_EQ(hello["class"], "HELLO");
     EXPECT_EQ(hello["proto"], 1);
+    EXPECT_EQ(hello["proto_minor"], 1);
+    // t_ns is the IIO timestamp, CLOCK_REALTIME as the driver's default names it.
+    EXPECT_EQ(hello["clock"], "realtime");
     EXPECT_EQ(hello["device"], "mpu6050");
     EXPECT_EQ(hello["rate_hz"], 50);
     EXPECT_EQ(hello["units"], "m/s^2");

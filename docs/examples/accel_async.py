@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""asyncio: raw and corrected readings, binary records, for 5 s or COUNT readings."""
+import asyncio, sys, accelcal
+
+
+async def main(count):
+    async with accelcal.AsyncClient(raw=True, binary=True) as client:
+        print("#", client.info.device, "calibrated" if client.info.calibrated else "uncalibrated")
+        async for r in client:
+            print(r.seq, r.t_ns, r.x, r.y, r.z, *r.raw)
+            count -= 1
+            if count == 0:
+                break
+
+asyncio.run(asyncio.wait_for(main(int(sys.argv[1]) if len(sys.argv) > 1 else 10), 5))
