@@ -1,4 +1,4 @@
-project('accelcal', 'cpp',
+project('accelcal', 'cpp', 'c',
     version: '0.1.0',
     license: 'LGPL-2.1-or-later',
     meson_version: '>= 1.0.0',
@@ -62,6 +62,10 @@ config_inc = include_directories('.')
 python3 = find_program('python3')
 
 subdir('daemon')
+# The client library of the readings socket (C, for applications).
+subdir('lib')
+# The Python module accelcal (pure Python).
+subdir('python')
 subdir('tools')
 subdir('conf')
 if get_option('tests').allowed()

@@ -1,6 +1,6 @@
 # Readings socket: pure protocol/session tests, in-process server tests with
-# real sockets, process-level tests (pytest) against stream-harness, the
-# example clients, and the benchmark.
+# real sockets, process-level tests (pytest) against stream-harness, and
+# the benchmark (the example clients are tests/client's).
 foreach name : ['protocol', 'line_reader', 'output_queue', 'client_session']
     exe = executable('stream-' + name.replace('_', '-') + '-test', name + '_test.cpp',
         dependencies: [stream_dep, gtest_dep])
@@ -18,25 +18,14 @@ test('stream-server', stream_server_test, suite: 'unit', timeout: 120)
 stream_harness = executable('stream-harness', 'stream_harness.cpp',
     dependencies: [stream_dep, cli11_dep])
 
-# The example clients of docs/examples: the C one is built here (and so
-# compiles with the project's warnings), both are run against a real server.
-add_languages('c', native: false, required: true)
-accel_client_c = executable('accel-client-example',
-    meson.project_source_root() / 'docs/examples/accel_client.c',
-    override_options: ['c_std=c11'],
-    c_args: ['-D_GNU_SOURCE'])
-
 test('stream-socket', python3,
     args: ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_socket.py')],
     suite: 'integration', timeout: 300, is_parallel: false,
     workdir: meson.current_source_dir(),
-    depends: [stream_harness, accel_client_c],
+    depends: [stream_harness],
     env: {
         'PYTHONDONTWRITEBYTECODE': '1',
         'STREAM_HARNESS': stream_harness.full_path(),
-        'ACCEL_CLIENT_C': accel_client_c.full_path(),
-        'ACCEL_CLIENT_PY': meson.project_source_root() / 'docs/examples/accel_client.py',
-        'PYTHON': python3.full_path(),
     })
 
 # `meson test --benchmark --suite stream` (figures in docs/benchmarks.md).

@@ -1,12 +1,11 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 """The readings socket at process level: a stream-harness process (StreamServer
-on sd-event with synthetic readings) and real clients, including the example
-clients of docs/examples."""
+on sd-event with synthetic readings) and real clients (the example clients of
+docs/examples are tests/client's)."""
 import os
 import socket
 import stat
 import struct
-import subprocess
 import threading
 import time
 
@@ -183,44 +182,3 @@ def test_socket_activation(harness_factory, connect, tmp_path):
     assert harness.command("publish 2") == "ok"
     assert [client.json()["seq"] for _ in range(2)] == [1, 2]
 
-
-def run_example(cmd):
-    result = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
-    assert result.returncode == 0, result.stderr
-    lines = result.stdout.splitlines()
-    assert '"class":"HELLO"' in lines[0].replace(" ", "")
-    return [line.split() for line in lines[1:]]
-
-
-def publish_in_background(harness):
-    assert harness.command("start") == "ok"
-
-
-def check_rows(rows, count, step=1, raw=False):
-    assert len(rows) == count
-    seqs = [int(row[0]) for row in rows]
-    assert seqs == list(range(seqs[0], seqs[0] + step * count, step))
-    for row in rows:
-        assert abs(float(row[2]) - expected_x(int(row[0]))) < 1e-5
-        assert abs(float(row[4]) - 9.80665) < 1e-5
-        if raw:
-            assert abs(float(row[5]) - float(row[2]) - 0.5) < 1e-5
-
-
-def test_c_example_client(harness_factory):
-    harness = harness_factory("--rate", "500")
-    publish_in_background(harness)
-    check_rows(run_example([os.environ["ACCEL_CLIENT_C"], "-n", "20", harness.path]), 20)
-    check_rows(run_example([os.environ["ACCEL_CLIENT_C"], "-n", "5", "-r", "50",
-                            harness.path]), 5, step=10)
-
-
-def test_python_example_client(harness_factory):
-    harness = harness_factory("--rate", "500")
-    publish_in_background(harness)
-    example = [os.environ["PYTHON"], os.environ["ACCEL_CLIENT_PY"]]
-    check_rows(run_example(example + ["--count", "20", harness.path]), 20)
-    check_rows(run_example(example + ["--count", "20", "--raw", "--binary", harness.path]),
-               20, raw=True)
-    check_rows(run_example(example + ["--count", "5", "--rate", "100", harness.path]),
-               5, step=5)

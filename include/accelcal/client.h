@@ -1,0 +1,157 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+#pragma once
+
+/*
+ * libaccelcal: a client of accelcald's readings socket (docs/socket-protocol.md).
+ *
+ *     accelcal_client *c = accelcal_client_new(NULL);
+ *     struct accelcal_reading r;
+ *     while (accelcal_client_read(c, &r, -1) > 0)
+ *         printf("%" PRIu64 " %f %f %f\n", r.seq, r.x, r.y, r.z);
+ *     accelcal_client_free(c);
+ *
+ * A client is one connection that reconnects by itself when the daemon
+ * restarts.  It allocates only in accelcal_client_new(); reading never
+ * allocates.  One client must not be used by two threads at once; different
+ * clients are independent.  Functions that can fail return a negative errno
+ * value (accelcal_client_new() returns NULL and sets errno).  See
+ * libaccelcal(3).
+ */
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#if defined(__GNUC__) && defined(ACCELCAL_BUILDING_LIBRARY)
+#define ACCELCAL_EXPORT __attribute__((visibility("default")))
+#else
+#define ACCELCAL_EXPORT
+#endif
+
+/* The protocol version this library speaks (HELLO "proto"). */
+#define ACCELCAL_PROTOCOL 1
+/* The default socket; $ACCELCAL_SOCKET overrides it. */
+#define ACCELCAL_DEFAULT_SOCKET "/run/accelcal/readings.sock"
+
+typedef struct accelcal_client accelcal_client;
+
+enum accelcal_format {
+    ACCELCAL_FORMAT_JSON = 0,   /* newline-delimited JSON (the default) */
+    ACCELCAL_FORMAT_BINARY = 1, /* fixed binary records, for high rates */
+};
+
+/* accelcal_reading.flags */
+enum {
+    /* raw_x/raw_y/raw_z and counts are set (accelcal_client_set_raw()). */
+    ACCELCAL_READING_RAW = 1u << 0,
+    /* temp_c is set (the daemon sent a temperature). */
+    ACCELCAL_READING_TEMPERATURE = 1u << 1,
+    /* The first reading of a new connection: the daemon (re)started or the
+     * client reconnected; accelcal_client_get_info() has its new HELLO. */
+    ACCELCAL_READING_CONNECTED = 1u << 2,
+    /* The calibration, the device or its state changed since the previous
+     * reading (CALIBRATION or DEVICE message); see accelcal_client_get_info(). */
+    ACCELCAL_READING_INFO_CHANGED = 1u << 3,
+};
+
+struct accelcal_reading {
+    uint64_t seq;   /* +1 per sensor sample; a gap means samples lost before the socket */
+    int64_t t_ns;   /* the sample's time, ns, on the clock HELLO names (info.clock) */
+    double x, y, z; /* corrected specific force A = S (V - O), m/s^2 */
+    double raw_x, raw_y, raw_z; /* V = counts x scale, m/s^2; NaN unless ACCELCAL_READING_RAW */
+    double temp_c;     /* chip temperature, degrees C; NaN unless ACCELCAL_READING_TEMPERATURE */
+    int16_t counts[3]; /* the chip's registers; 0 unless ACCELCAL_READING_RAW */
+    uint16_t reserved0;
+    uint32_t flags;   /* ACCELCAL_READING_* */
+    uint64_t dropped; /* readings the daemon dropped for this client just before this one */
+    uint64_t reserved[4];
+};
+
+/* What the daemon announced (HELLO, then CALIBRATION, DEVICE and WATCH). */
+struct accelcal_info {
+    int proto;                /* HELLO "proto" (1) */
+    int proto_minor;          /* HELLO "proto_minor"; 0 from daemons older than it */
+    char version[32];         /* accelcald's version */
+    char device[64];          /* IIO device name; "" before a device was found */
+    char state[32];           /* "streaming", "no-device", "error", ...; "" if not announced */
+    char clock[32];           /* clock of t_ns ("realtime"); "" if not announced */
+    char calibration_id[128]; /* "" when not calibrated */
+    int calibrated;           /* x/y/z are corrected by a stored calibration */
+    int format;               /* enum accelcal_format in force */
+    int raw;                  /* raw values on */
+    int temperature;          /* temperature granted */
+    int latency_ms;           /* latency granted, ms; -1 if the daemon did not say */
+    unsigned decimation;      /* every n-th sensor reading is delivered */
+    double rate_hz;           /* the sensor's rate */
+    double client_rate_hz;    /* the rate this client gets */
+    uint64_t connections;     /* HELLOs seen: 1 on the first connection, +1 per reconnection */
+    uint64_t dropped;         /* readings dropped for this client, all connections together */
+    uint64_t protocol_errors; /* lines or records from the daemon that were refused */
+};
+
+/*
+ * A client of the socket at `address`: a path, or "tcp:HOST:PORT" (a lab
+ * network, docs/socket-protocol.md); NULL means $ACCELCAL_SOCKET when it is
+ * set, else ACCELCAL_DEFAULT_SOCKET.  Does not connect yet: the first read
+ * or accelcal_client_connect() does.  NULL with errno on failure.
+ */
+ACCELCAL_EXPORT accelcal_client* accelcal_client_new(const char* address);
+ACCELCAL_EXPORT void accelcal_client_free(accelcal_client* client);
+
+/*
+ * Settings, sent to the daemon on every (re)connection and at once when
+ * connected.  The daemon's WATCH reply says what it granted
+ * (accelcal_client_get_info()).
+ */
+/* Readings per second for this client (decimated by the daemon); 0: every reading. */
+ACCELCAL_EXPORT int accelcal_client_set_rate(accelcal_client* client, double rate_hz);
+/* Uncorrected values and counts as well. */
+ACCELCAL_EXPORT int accelcal_client_set_raw(accelcal_client* client, int enable);
+ACCELCAL_EXPORT int accelcal_client_set_format(accelcal_client* client,
+                                               enum accelcal_format format);
+/* Asks for temp_c in readings; daemons that do not offer it ignore the request. */
+ACCELCAL_EXPORT int accelcal_client_set_temperature(accelcal_client* client, int enable);
+/* Asks for at most `ms` of latency (batching); 0 withdraws the request.
+ * Daemons that do not offer it ignore it. */
+ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms);
+/* Reconnect after the connection is lost (default on): 0.1 s, doubling to 2 s. */
+ACCELCAL_EXPORT int accelcal_client_set_reconnect(accelcal_client* client, int enable);
+
+/*
+ * Waits up to `timeout_ms` (-1: for ever) until connected and HELLO is in.
+ * 0, or -ETIMEDOUT, or the connection's error (-ENOENT, -ECONNREFUSED,
+ * -EACCES, -EPROTONOSUPPORT for a protocol version this library does not know).
+ */
+ACCELCAL_EXPORT int accelcal_client_connect(accelcal_client* client, int timeout_ms);
+
+/*
+ * The next reading, waiting up to `timeout_ms` (0: do not wait, -1: for
+ * ever).  1: `reading` is filled in; 0: none within the timeout; negative
+ * errno on an error that reconnecting does not cure (-EPROTONOSUPPORT, and
+ * with reconnection off, -ECONNRESET once the connection is gone).
+ */
+ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelcal_reading* reading,
+                                         int timeout_ms);
+
+/*
+ * A file descriptor for the caller's poll()/epoll loop: readable when
+ * accelcal_client_read(client, &r, 0) has something to do.  It stays the same
+ * across reconnections.  When it is readable, call accelcal_client_read()
+ * with timeout 0 until it returns 0.
+ */
+ACCELCAL_EXPORT int accelcal_client_get_fd(const accelcal_client* client);
+
+/* Copies the daemon's announcements into `info` (`size` = sizeof(*info)). */
+ACCELCAL_EXPORT int accelcal_client_get_info(const accelcal_client* client,
+                                             struct accelcal_info* info, size_t size);
+/* 1 while connected and HELLO is in, else 0. */
+ACCELCAL_EXPORT int accelcal_client_is_connected(const accelcal_client* client);
+/* The address in use (path or tcp:HOST:PORT). */
+ACCELCAL_EXPORT const char* accelcal_client_get_address(const accelcal_client* client);
+
+#ifdef __cplusplus
+}
+#endif

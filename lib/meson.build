@@ -1,0 +1,33 @@
+# libaccelcal: the C client library of the readings socket
+# (include/accelcal/client.h, libaccelcal(3)).  Plain C and libc only, so
+# applications in any language get it without libstdc++; exports exactly
+# what the version script lists (hidden by default, ACCELCAL_EXPORT marks
+# the definitions).
+libaccelcal_soversion = '0'
+libaccelcal_version = '0.1.0'
+accelcal_inc = include_directories('../include')
+libaccelcal_map = files('libaccelcal.sym')
+libm = meson.get_compiler('c').find_library('m', required: false)
+
+libaccelcal = shared_library('accelcal', 'client.c',
+    version: libaccelcal_version,
+    soversion: libaccelcal_soversion,
+    include_directories: accelcal_inc,
+    c_args: ['-D_GNU_SOURCE', '-DACCELCAL_BUILDING_LIBRARY'],
+    gnu_symbol_visibility: 'hidden',
+    link_args: ['-Wl,--version-script=' + (meson.current_source_dir() / 'libaccelcal.sym')],
+    link_depends: libaccelcal_map,
+    dependencies: libm,
+    override_options: ['c_std=c11'],
+    install: true)
+
+install_headers('../include/accelcal/client.h', subdir: 'accelcal')
+
+import('pkgconfig').generate(libaccelcal,
+    name: 'accelcal',
+    filebase: 'accelcal',
+    description: 'Client library for the accelcald readings socket',
+    url: 'https://accelcal.example.org/')
+
+libaccelcal_dep = declare_dependency(link_with: libaccelcal, include_directories: accelcal_inc)
+install_man(files('../docs/man/libaccelcal.3'))

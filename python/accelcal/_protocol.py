@@ -1,0 +1,333 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""The readings-socket protocol (docs/socket-protocol.md) without I/O: a
+decoder fed the bytes the daemon sent, and the watch command.  The blocking
+and the asyncio clients share it."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import struct
+from dataclasses import dataclass, field
+from typing import Any, Iterator, Optional, Tuple
+
+PROTOCOL = 1
+DEFAULT_SOCKET = "/run/accelcal/readings.sock"
+# The server's lines are "a few hundred bytes; none exceeds 8 KiB": more than
+# twice that is not ours to hold, whoever sent it.
+MAX_LINE = 16384
+
+_HEADER = struct.Struct("<2sBBHH")
+_ACCEL = struct.Struct("<Qq3f")
+_ACCEL_RAW = struct.Struct("<Qq3f3f3hH")
+_TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_TEXT = 1, 2, 3
+
+
+class ProtocolError(Exception):
+    """The daemon speaks a protocol version this module does not know."""
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """One reading: corrected x, y, z in m/s^2 (A = S (V - O))."""
+
+    seq: int
+    t_ns: int
+    x: float
+    y: float
+    z: float
+    #: V = counts x scale, m/s^2, with raw=True
+    raw: Optional[Tuple[float, float, float]] = None
+    counts: Optional[Tuple[int, int, int]] = None
+    #: chip temperature, degrees C, where the daemon sends it (temperature=True)
+    temp_c: Optional[float] = None
+    #: readings the daemon dropped for this client just before this one
+    dropped: int = 0
+    #: the first reading of a (new) connection: the daemon (re)started
+    connected: bool = False
+    #: the calibration or the device changed since the previous reading
+    info_changed: bool = False
+
+
+@dataclass(slots=True)
+class Info:
+    """What the daemon announced: HELLO, then CALIBRATION, DEVICE, WATCH."""
+
+    proto: int = 0
+    proto_minor: int = 0
+    version: str = ""
+    device: str = ""
+    state: str = ""
+    #: clock of t_ns ("realtime"); "" from daemons that do not say
+    clock: str = ""
+    calibrated: bool = False
+    calibration_id: Optional[str] = None
+    rate_hz: float = 0.0
+    client_rate_hz: float = 0.0
+    format: str = "json"
+    raw: bool = False
+    decimation: int = 1
+    temperature: bool = False
+    #: latency granted, ms; None if the daemon did not say
+    latency_ms: Optional[int] = None
+    connections: int = 0
+    dropped: int = 0
+    protocol_errors: int = 0
+    #: the last HELLO as sent, members this module does not know included
+    hello: dict = field(default_factory=dict)
+
+
+def default_address() -> str:
+    return os.environ.get("ACCELCAL_SOCKET") or DEFAULT_SOCKET
+
+
+def parse_address(address: str) -> Tuple[str, Any]:
+    """("unix", path) or ("tcp", (host, port)) for a path or tcp:HOST:PORT."""
+    if not address.startswith("tcp:"):
+        if address.startswith("@"):
+            return "unix", "\0" + address[1:]
+        return "unix", address
+    host, sep, port = address[4:].rpartition(":")
+    if not sep or not host or not port.isdigit():
+        raise ValueError(f"not tcp:HOST:PORT: {address!r}")
+    if host.startswith("[") and host.endswith("]"):
+        host = host[1:-1]
+    return "tcp", (host, int(port))
+
+
+def _number(value: Any) -> Optional[float]:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    return float(value)
+
+
+def _text(value: Any, limit: int = 128) -> str:
+    """A string from the daemon, safe to print: no control characters."""
+    if not isinstance(value, str):
+        return ""
+    return "".join("?" if ord(c) < 0x20 or ord(c) == 0x7F else c for c in value[:limit])
+
+
+def watch_command(rate_hz: Optional[float], raw: bool, binary: bool,
+                  temperature: bool, latency_ms: Optional[int]) -> bytes:
+    """The watch command for these settings.  "temp" and "latency_ms" go out
+    only when asked for: daemons that do not offer them ignore them."""
+    command: dict = {"cmd": "watch", "enable": True, "rate_hz": rate_hz or 0, "raw": raw,
+                     "format": "binary" if binary else "json"}
+    if temperature:
+        command["temp"] = True
+    if latency_ms:
+        command["latency_ms"] = int(latency_ms)
+    return json.dumps(command, separators=(",", ":")).encode() + b"\n"
+
+
+class Decoder:
+    """Bytes in, readings out; control messages update `info`."""
+
+    def __init__(self, info: Info, watch_after_hello: bool = False) -> None:
+        self.info = info
+        #: the client sends a watch command on each HELLO
+        self.watch_after_hello = watch_after_hello
+        self.hello = False
+        self._buffer = bytearray()
+        self._binary = False
+        self._skip = 0
+        self._discarding = False
+        self._dropped = 0
+        self._connected = False
+        self._changed = False
+        #: a watch command went out with the HELLO: readings before its
+        #: WATCH reply are not in this client's settings (rate, raw)
+        self.awaiting_watch = False
+
+    def reset(self) -> None:
+        """A new connection: JSON again, nothing of the old one."""
+        self.__init__(self.info, self.watch_after_hello)  # type: ignore[misc]
+
+    def feed(self, data: bytes) -> Iterator[Reading]:
+        self._buffer += data
+        while True:
+            reading = self._next()
+            if reading is None:
+                return
+            if reading is not _CONTROL:
+                yield reading
+
+    def _next(self) -> Any:
+        buf = self._buffer
+        if self._skip:
+            n = min(self._skip, len(buf))
+            del buf[:n]
+            self._skip -= n
+            return _CONTROL if n else None
+        if not self._binary:
+            nl = buf.find(b"\n")
+            if nl < 0:
+                if len(buf) > MAX_LINE:
+                    if not self._discarding:
+                        self.info.protocol_errors += 1
+                    self._discarding = True
+                    buf.clear()
+                return None
+            line = bytes(buf[:nl]).rstrip(b"\r")
+            del buf[:nl + 1]
+            if self._discarding:
+                self._discarding = False
+                return _CONTROL
+            if not line:
+                return _CONTROL
+            return self._message(line)
+        if len(buf) < _HEADER.size:
+            return None
+        magic, version, kind, length, _ = _HEADER.unpack_from(buf)
+        if (magic != b"AC" or version != 1 or length < _HEADER.size
+                or (kind == _TYPE_ACCEL and length < _ACCEL.size + 8)
+                or (kind == _TYPE_ACCEL_RAW and length < _ACCEL_RAW.size + 8)):
+            self.info.protocol_errors += 1
+            buf.clear()
+            raise ConnectionResetError("binary framing lost")
+        if length > MAX_LINE:
+            if kind == _TYPE_TEXT:
+                self.info.protocol_errors += 1
+            self._skip = length
+            return _CONTROL
+        if len(buf) < length:
+            return None
+        record = bytes(buf[:length])
+        del buf[:length]
+        if kind in (_TYPE_ACCEL, _TYPE_ACCEL_RAW) and self.awaiting_watch:
+            return _CONTROL
+        if kind == _TYPE_ACCEL:
+            seq, t_ns, x, y, z = _ACCEL.unpack_from(record, 8)
+            return self._reading(Reading(seq, t_ns, x, y, z))
+        if kind == _TYPE_ACCEL_RAW:
+            seq, t_ns, x, y, z, rx, ry, rz, cx, cy, cz, _ = _ACCEL_RAW.unpack_from(record, 8)
+            return self._reading(Reading(seq, t_ns, x, y, z, (rx, ry, rz), (cx, cy, cz)))
+        if kind == _TYPE_TEXT:
+            return self._message(record[8:])
+        return _CONTROL  # a newer daemon's record type: skipped by its length
+
+    def _reading(self, reading: Reading) -> Reading:
+        if self._dropped or self._connected or self._changed:
+            reading = dataclasses.replace(reading, dropped=self._dropped,
+                                          connected=self._connected, info_changed=self._changed)
+            self._dropped, self._connected, self._changed = 0, False, False
+        return reading
+
+    def _message(self, text: bytes) -> Any:
+        try:
+            message = json.loads(text)
+        except (ValueError, RecursionError):
+            message = None
+        if not isinstance(message, dict) or not isinstance(message.get("class"), str):
+            self.info.protocol_errors += 1
+            return _CONTROL
+        kind = message["class"]
+        if kind == "ACCEL":
+            return _CONTROL if self.awaiting_watch else self._accel(message)
+        info = self.info
+        if kind == "HELLO":
+            if message.get("proto") != PROTOCOL:
+                info.proto = message.get("proto") if isinstance(message.get("proto"), int) else 0
+                raise ProtocolError(f"protocol {message.get('proto')!r} is not {PROTOCOL}")
+            info.hello = message
+            info.proto = PROTOCOL
+            minor = message.get("proto_minor")
+            info.proto_minor = minor if isinstance(minor, int) and not isinstance(minor, bool) else 0
+            info.version = _text(message.get("version"))
+            info.clock = _text(message.get("clock"))
+            info.state = ""
+            info.latency_ms = None
+            info.temperature = False
+            info.decimation = 1
+            self._device(message)
+            self._calibration(message)
+            self._view(message)
+            if not self.hello:
+                self.hello = True
+                self.awaiting_watch = self.watch_after_hello
+                self._connected = True
+                info.connections += 1
+        elif kind == "WATCH":
+            self._view(message)
+            self.awaiting_watch = False
+            if message.get("format") in ("json", "binary"):
+                # The WATCH reply is the last message in the old format.
+                self._binary = message["format"] == "binary"
+        elif kind == "DROPPED":
+            count = message.get("count")
+            if isinstance(count, int) and not isinstance(count, bool) and count >= 0:
+                self._dropped += count
+                info.dropped += count
+        elif kind == "CALIBRATION":
+            self._calibration(message)
+            self._changed = True
+        elif kind == "DEVICE":
+            self._device(message)
+            self._changed = True
+        # PONG, ERROR and classes of newer daemons: nothing to do.
+        return _CONTROL
+
+    def _accel(self, m: dict) -> Any:
+        seq, t_ns = m.get("seq"), m.get("t_ns")
+        xyz = [_axis(m[k]) if k in m else None for k in ("x", "y", "z")]
+        if (not isinstance(seq, int) or not isinstance(t_ns, int) or isinstance(seq, bool)
+                or any(v is None for v in xyz)):
+            self.info.protocol_errors += 1
+            return _CONTROL
+        raw = None
+        raw_xyz = [_axis(m[k]) if k in m else None for k in ("raw_x", "raw_y", "raw_z")]
+        if all(v is not None for v in raw_xyz):
+            raw = (raw_xyz[0], raw_xyz[1], raw_xyz[2])
+        counts = m.get("counts")
+        if not (isinstance(counts, list) and len(counts) == 3
+                and all(isinstance(c, int) and not isinstance(c, bool) for c in counts)):
+            counts = None
+        temp = _number(m.get("temp_c"))
+        return self._reading(Reading(seq, t_ns, xyz[0], xyz[1], xyz[2], raw,  # type: ignore[arg-type]
+                                     tuple(counts) if counts else None,  # type: ignore[arg-type]
+                                     temp if temp is not None and math.isfinite(temp) else None))
+
+    def _device(self, m: dict) -> None:
+        if "device" in m:
+            self.info.device = _text(m["device"], 64)
+        if "state" in m:
+            self.info.state = _text(m["state"], 32)
+        rate = _number(m.get("rate_hz"))
+        if rate is not None and rate >= 0:
+            self.info.rate_hz = rate
+            self.info.client_rate_hz = rate / max(self.info.decimation, 1)
+
+    def _calibration(self, m: dict) -> None:
+        if isinstance(m.get("calibrated"), bool):
+            self.info.calibrated = m["calibrated"]
+        if "calibration_id" in m:
+            cid = m["calibration_id"]
+            self.info.calibration_id = _text(cid) if isinstance(cid, str) else None
+
+    def _view(self, m: dict) -> None:
+        info = self.info
+        if m.get("format") in ("json", "binary"):
+            info.format = m["format"]
+        if isinstance(m.get("raw"), bool):
+            info.raw = m["raw"]
+        if isinstance(m.get("temp"), bool):
+            info.temperature = m["temp"]
+        decimation = m.get("decimation")
+        if isinstance(decimation, int) and not isinstance(decimation, bool) and decimation >= 1:
+            info.decimation = decimation
+        latency = m.get("latency_ms")
+        if isinstance(latency, (int, float)) and not isinstance(latency, bool) and latency >= 0:
+            info.latency_ms = int(latency)
+        info.client_rate_hz = info.rate_hz / info.decimation
+
+
+def _axis(value: Any) -> Optional[float]:
+    """An axis value: a number, or null for one the daemon could not spell."""
+    if value is None:
+        return math.nan
+    return _number(value)
+
+
+_CONTROL = object()

@@ -1,0 +1,61 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
+/*
+ * libaccelcal from a process, for the tests against accelcald:
+ *   client-probe COUNT [rate=HZ] [raw] [binary] [temp] [latency=MS]
+ * prints "hello PROTO MINOR CLOCK DEVICE CALIBRATED" once connected, then per
+ * reading "SEQ T_NS X Y Z RAW_X RAW_Y RAW_Z FLAGS DROPPED CONNECTIONS", and
+ * exits 0 after COUNT readings (2 on a library error, with its text).
+ * The address comes from $ACCELCAL_SOCKET.
+ */
+#include <accelcal/client.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+int main(int argc, char** argv) {
+    if (argc < 2)
+        return 2;
+    long count = atol(argv[1]);
+    accelcal_client* client = accelcal_client_new(NULL);
+    if (!client) {
+        perror("accelcal_client_new");
+        return 2;
+    }
+    for (int i = 2; i < argc; ++i) {
+        if (strncmp(argv[i], "rate=", 5) == 0)
+            accelcal_client_set_rate(client, atof(argv[i] + 5));
+        else if (strcmp(argv[i], "raw") == 0)
+            accelcal_client_set_raw(client, 1);
+        else if (strcmp(argv[i], "binary") == 0)
+            accelcal_client_set_format(client, ACCELCAL_FORMAT_BINARY);
+        else if (strcmp(argv[i], "temp") == 0)
+            accelcal_client_set_temperature(client, 1);
+        else if (strncmp(argv[i], "latency=", 8) == 0)
+            accelcal_client_set_latency(client, (unsigned)atoi(argv[i] + 8));
+    }
+    int r = accelcal_client_connect(client, 30000);
+    if (r < 0) {
+        fprintf(stderr, "connect: %s\n", strerror(-r));
+        return 2;
+    }
+    struct accelcal_info info;
+    accelcal_client_get_info(client, &info, sizeof(info));
+    printf("hello %d %d %s %s %d\n", info.proto, info.proto_minor, info.clock, info.device,
+           info.calibrated);
+    fflush(stdout);
+    struct accelcal_reading reading;
+    while (count > 0 && (r = accelcal_client_read(client, &reading, 30000)) == 1) {
+        accelcal_client_get_info(client, &info, sizeof(info));
+        printf("%" PRIu64 " %" PRId64 " %.6f %.6f %.6f %.6f %.6f %.6f %" PRIu32 " %" PRIu64
+               " %" PRIu64 "\n",
+               reading.seq, reading.t_ns, reading.x, reading.y, reading.z, reading.raw_x,
+               reading.raw_y, reading.raw_z, reading.flags, reading.dropped, info.connections);
+        fflush(stdout);
+        count--;
+    }
+    if (count > 0)
+        fprintf(stderr, "read: %s\n", r < 0 ? strerror(-r) : "timed out");
+    accelcal_client_free(client);
+    return count > 0 ? 2 : 0;
+}

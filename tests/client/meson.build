@@ -1,0 +1,48 @@
+# libaccelcal and the Python module accelcal: the C library against the
+# stream server in process ('unit'), both against accelcald on the emulated
+# MPU6050 and through a TCP socket-proxyd ('integration').
+client_test = executable('client-test', 'client_test.cpp',
+    link_with: stream_test_util,
+    include_directories: include_directories('../stream'),
+    dependencies: [stream_dep, libaccelcal_dep, gtest_dep])
+test('client-library', client_test, suite: 'unit', timeout: 120)
+
+# The examples of docs/examples, built here against the library in the tree
+# (the packaging suite builds one against the installed package).
+client_examples = []
+foreach example : ['accel_client', 'accel_poll']
+    client_examples += executable(example.replace('_', '-') + '-example',
+        meson.project_source_root() / 'docs/examples' / example + '.c',
+        dependencies: libaccelcal_dep,
+        override_options: ['c_std=c11'])
+endforeach
+client_probe = executable('client-probe', 'client_probe.c',
+    dependencies: libaccelcal_dep,
+    override_options: ['c_std=c11'])
+
+client_env = {
+    'PYTHONDONTWRITEBYTECODE': '1',
+    'PYTHONPATH': python_module_dir,
+    'STREAM_HARNESS': stream_harness.full_path(),
+    'ACCEL_CLIENT_C': client_examples[0].full_path(),
+    'ACCEL_POLL_C': client_examples[1].full_path(),
+    'CLIENT_PROBE': client_probe.full_path(),
+    'ACCELCAL_SOURCE_ROOT': meson.project_source_root(),
+}
+test('client-examples', python3,
+    args: ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_examples.py')],
+    suite: 'integration', timeout: 300, is_parallel: false,
+    workdir: meson.current_source_dir(),
+    depends: [stream_harness, client_examples],
+    env: client_env)
+
+# Against accelcald on the emulated MPU6050, restarts and TCP included.
+if is_variable('accelcald') and is_variable('emulated_mpu6050')
+    test('client-daemon', emulated_mpu6050,
+        args: ['--rate', '200', '--', find_program('/usr/bin/python3', 'python3').full_path(),
+               '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_daemon.py')],
+        env: client_env + {'ACCELCALD': accelcald.full_path()},
+        workdir: meson.current_source_dir(),
+        depends: [accelcald, client_probe], suite: 'integration', timeout: 300,
+        is_parallel: false)
+endif

@@ -1,0 +1,147 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""libaccelcal (through tests/client/client_probe.c) and the Python module
+against the real accelcald on the emulated MPU6050 (real libiio, run under
+tests/emulator/emulated-mpu6050 --rate 200): negotiation, a daemon restart,
+and the readings socket on TCP through systemd-socket-proxyd started as
+conf/accelcal-tcp.socket and conf/accelcal-tcp.service start it."""
+import asyncio
+import math
+import os
+import shlex
+import socket
+import subprocess
+import time
+
+import accelcal
+
+PROBE = os.environ["CLIENT_PROBE"]
+CONF = os.path.join(os.environ["ACCELCAL_SOURCE_ROOT"], "conf")
+
+
+def probe(address, *args, count=100):
+    result = subprocess.run([PROBE, str(count), *args], capture_output=True, text=True,
+                            timeout=120, env=dict(os.environ, ACCELCAL_SOCKET=address))
+    assert result.returncode == 0, result.stderr
+    hello, *rows = result.stdout.splitlines()
+    return hello.split(), [row.split() for row in rows]
+
+
+def at_rest(x, y, z):
+    return 9.0 < math.sqrt(x * x + y * y + z * z) < 10.6  # uncalibrated, at rest
+
+
+def check_probe_rows(rows, count, step=1, raw=False):
+    assert len(rows) == count
+    seqs = [int(row[0]) for row in rows]
+    assert all(b - a == step for a, b in zip(seqs, seqs[1:])), seqs
+    for row in rows:
+        x, y, z = map(float, row[2:5])
+        assert at_rest(x, y, z), row
+        raw_values = [float(v) for v in row[5:8]]
+        if raw:
+            assert all(abs(r - c) < 1e-5 for r, c in zip(raw_values, (x, y, z))), row
+        else:
+            assert all(math.isnan(v) for v in raw_values), row
+
+
+def test_c_library_hello_and_readings(daemon):
+    hello, rows = probe(daemon.path, count=100)
+    assert hello == ["hello", "1", "1", "realtime", "mpu6050", "0"]
+    check_probe_rows(rows, 100)
+    assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
+    # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
+    assert abs(int(rows[-1][1]) - time.time_ns()) < 60e9
+
+
+def test_c_library_rate_raw_and_binary(daemon):
+    _, rows = probe(daemon.path, "rate=50", "raw", "binary", "temp", "latency=100", count=20)
+    check_probe_rows(rows, 20, step=4, raw=True)
+
+
+def test_python_module_against_the_daemon(daemon):
+    with accelcal.Client(daemon.path, rate_hz=100, raw=True, timeout=30) as client:
+        readings = [client.read() for _ in range(20)]
+        assert client.info.device == "mpu6050" and client.info.rate_hz == 200
+        assert client.info.clock == "realtime" and client.info.proto_minor == 1
+        assert client.info.decimation == 2
+    assert all(b.seq - a.seq == 2 for a, b in zip(readings, readings[1:]))
+    for r in readings:
+        assert at_rest(r.x, r.y, r.z) and r.raw is not None and r.counts is not None
+
+    async def main():
+        async with accelcal.AsyncClient(daemon.path, binary=True) as client:
+            return [await client.read() for _ in range(50)]
+
+    readings = asyncio.run(asyncio.wait_for(main(), 30))
+    assert all(b.seq - a.seq == 1 for a, b in zip(readings, readings[1:]))
+
+
+def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
+    proc = subprocess.Popen([PROBE, "100000"], stdout=subprocess.PIPE, text=True,
+                            env=dict(os.environ, ACCELCAL_SOCKET=daemon.path))
+    client = accelcal.Client(daemon.path, timeout=30).connect(30)
+    try:
+        assert proc.stdout.readline().startswith("hello ")
+        for _ in range(20):
+            assert len(proc.stdout.readline().split()) == 11
+        assert client.read() is not None
+        daemon.stop()
+        daemon.start()
+        # The C client: a reading flagged CONNECTED, on its second connection.
+        deadline = time.monotonic() + 60
+        while True:
+            assert time.monotonic() < deadline
+            row = proc.stdout.readline().split()
+            assert len(row) == 11, row
+            if int(row[8]) & 4:
+                break
+        assert row[10] == "2"
+        # The Python one.
+        while True:
+            r = client.read()
+            assert r is not None and time.monotonic() < deadline
+            if r.connected:
+                break
+        assert client.info.connections == 2
+    finally:
+        proc.kill()
+        proc.wait()
+        client.close()
+
+
+def unit_value(path, key):
+    """The value of `key=` in a unit file (continuation lines joined)."""
+    with open(path) as unit:
+        text = unit.read().replace("\\\n", " ")
+    values = [line.split("=", 1)[1].strip() for line in text.splitlines()
+              if line.startswith(key + "=")]
+    assert values, f"no {key}= in {path}"
+    return values[-1]
+
+
+def test_tcp_through_the_socket_proxy(daemon):
+    # systemd-socket-proxyd exactly as accelcal-tcp.service runs it, on a TCP
+    # socket passed the way accelcal-tcp.socket passes it (LISTEN_FDS=1, fd 3).
+    command = shlex.split(unit_value(os.path.join(CONF, "accelcal-tcp.service"), "ExecStart"))
+    assert command[-1] == accelcal.DEFAULT_SOCKET
+    command[-1] = daemon.path
+    assert unit_value(os.path.join(CONF, "accelcal-tcp.socket"), "ListenStream")
+    listener = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(16)
+    port = listener.getsockname()[1]
+    proxy = subprocess.Popen(["/bin/sh", "-c", 'LISTEN_PID=$$ exec "$@"', "sh"] + command,
+                             env=dict(os.environ, LISTEN_FDS="1"), pass_fds=(3,),
+                             preexec_fn=lambda: os.dup2(listener.fileno(), 3))
+    try:
+        address = f"tcp:127.0.0.1:{port}"
+        hello, rows = probe(address, "binary", count=50)
+        assert hello[:5] == ["hello", "1", "1", "realtime", "mpu6050"]
+        check_probe_rows(rows, 50)
+        with accelcal.Client(address, rate_hz=20, timeout=30) as client:
+            readings = [client.read() for _ in range(5)]
+        assert all(b.seq - a.seq == 10 for a, b in zip(readings, readings[1:]))
+    finally:
+        proxy.terminate()
+        proxy.wait(timeout=10)
+        listener.close()
