@@ -14,7 +14,7 @@ project('accelcal', 'cpp', 'c',
 cxx = meson.get_compiler('cpp')
 if get_option('fuzzing')
     # Coverage feedback for libFuzzer in every library the targets link.
-    add_project_arguments('-fsanitize=fuzzer-no-link', language: 'cpp')
+    add_project_arguments('-fsanitize=fuzzer-no-link', language: ['cpp', 'c'])
 endif
 # C++23 as g++ 12 has it: std::expected, std::span, designated initialisers.
 add_project_arguments('-std=c++2b', language: 'cpp')

@@ -699,19 +699,23 @@ static bool settings_are_default(const accelcal_client* client) {
            !client->temperature && client->latency_ms == 0;
 }
 
-static void add_socket(accelcal_client* client, int fd, bool connecting) {
-    struct epoll_event ev = {.events = EPOLLIN | (connecting ? EPOLLOUT : 0), .data.fd = fd};
-    epoll_ctl(client->epoll_fd, EPOLL_CTL_ADD, fd, &ev);
-    client->sock = fd;
-    client->want_out = connecting;
-    client->state = connecting ? STATE_CONNECTING : STATE_OPEN;
-    /* A new connection starts in JSON with nothing of the old one. */
+/* A new connection starts in JSON with nothing of the old one. */
+static void reset_input(accelcal_client* client) {
     client->framing = ACCELCAL_FORMAT_JSON;
     client->in_len = 0;
     client->skip = 0;
     client->discarding_line = false;
     client->temperature_sent = client->latency_sent = false;
     client->awaiting_watch = false;
+}
+
+static void add_socket(accelcal_client* client, int fd, bool connecting) {
+    struct epoll_event ev = {.events = EPOLLIN | (connecting ? EPOLLOUT : 0), .data.fd = fd};
+    epoll_ctl(client->epoll_fd, EPOLL_CTL_ADD, fd, &ev);
+    client->sock = fd;
+    client->want_out = connecting;
+    client->state = connecting ? STATE_CONNECTING : STATE_OPEN;
+    reset_input(client);
 }
 
 static int connect_unix(accelcal_client* client) {
@@ -1325,4 +1329,46 @@ ACCELCAL_EXPORT int accelcal_client_is_connected(const accelcal_client* client) 
 
 ACCELCAL_EXPORT const char* accelcal_client_get_address(const accelcal_client* client) {
     return client ? client->address : NULL;
+}
+
+/*
+ * For tests/fuzz only (hidden, and local in the version script): `data` as
+ * the bytes a peer sent over successive connections, through the same
+ * parser, without a socket.  The first byte chooses the settings, so that
+ * both the default and the negotiating paths are reached.
+ */
+int accelcal_fuzz_feed(const uint8_t* data, size_t size);
+int accelcal_fuzz_feed(const uint8_t* data, size_t size) {
+    accelcal_client* client = calloc(1, sizeof(*client));
+    if (!client || size == 0) {
+        free(client);
+        return 0;
+    }
+    client->sock = client->epoll_fd = client->timer_fd = -1;
+    client->c_locale = newlocale(LC_ALL_MASK, "C", (locale_t)0);
+    client->reconnect = true;
+    client->backoff_ms = BACKOFF_FIRST_MS;
+    client->info.decimation = 1;
+    client->raw = data[0] & 1;
+    client->format = (data[0] & 2) ? ACCELCAL_FORMAT_BINARY : ACCELCAL_FORMAT_JSON;
+    client->rate_hz = (data[0] & 4) ? 10 : 0;
+    client->state = STATE_OPEN;
+    size_t at = 1;
+    while (client->c_locale && at < size && client->state != STATE_FATAL) {
+        if (client->state != STATE_OPEN) {
+            /* Dropped (lost framing): the next bytes are a new connection. */
+            client->state = STATE_OPEN;
+            reset_input(client);
+        }
+        size_t room = sizeof(client->in) - client->in_len;
+        size_t n = size - at < room ? size - at : room;
+        memcpy(client->in + client->in_len, data + at, n);
+        client->in_len += n;
+        at += n;
+        struct accelcal_reading reading;
+        while (drain(client, &reading) == 1) {
+        }
+    }
+    accelcal_client_free(client);
+    return 0;
 }

@@ -9,16 +9,22 @@ accelcal_inc = include_directories('../include')
 libaccelcal_map = files('libaccelcal.sym')
 libm = meson.get_compiler('c').find_library('m', required: false)
 
-libaccelcal = shared_library('accelcal', 'client.c',
-    version: libaccelcal_version,
-    soversion: libaccelcal_soversion,
+# Compiled once: the objects make the shared library, and the fuzz target
+# (tests/fuzz) links them to reach the hidden accelcal_fuzz_feed().
+libaccelcal_objects = static_library('accelcal-objects', 'client.c',
+    pic: true,
     include_directories: accelcal_inc,
     c_args: ['-D_GNU_SOURCE', '-DACCELCAL_BUILDING_LIBRARY'],
     gnu_symbol_visibility: 'hidden',
+    dependencies: libm,
+    override_options: ['c_std=c11'])
+libaccelcal = shared_library('accelcal',
+    link_whole: libaccelcal_objects,
+    version: libaccelcal_version,
+    soversion: libaccelcal_soversion,
     link_args: ['-Wl,--version-script=' + (meson.current_source_dir() / 'libaccelcal.sym')],
     link_depends: libaccelcal_map,
     dependencies: libm,
-    override_options: ['c_std=c11'],
     install: true)
 
 install_headers('../include/accelcal/client.h', subdir: 'accelcal')

@@ -10,7 +10,7 @@ import math
 import os
 import struct
 from dataclasses import dataclass, field
-from typing import Any, Iterator, Optional, Tuple
+from typing import Any, Dict, Iterator, Optional, Tuple
 
 PROTOCOL = 1
 DEFAULT_SOCKET = "/run/accelcal/readings.sock"
@@ -75,7 +75,7 @@ class Info:
     dropped: int = 0
     protocol_errors: int = 0
     #: the last HELLO as sent, members this module does not know included
-    hello: dict = field(default_factory=dict)
+    hello: Dict[str, Any] = field(default_factory=dict)
 
 
 def default_address() -> str:
@@ -113,7 +113,7 @@ def watch_command(rate_hz: Optional[float], raw: bool, binary: bool,
                   temperature: bool, latency_ms: Optional[int]) -> bytes:
     """The watch command for these settings.  "temp" and "latency_ms" go out
     only when asked for: daemons that do not offer them ignore them."""
-    command: dict = {"cmd": "watch", "enable": True, "rate_hz": rate_hz or 0, "raw": raw,
+    command: Dict[str, Any] = {"cmd": "watch", "enable": True, "rate_hz": rate_hz or 0, "raw": raw,
                      "format": "binary" if binary else "json"}
     if temperature:
         command["temp"] = True
@@ -229,7 +229,8 @@ class Decoder:
         info = self.info
         if kind == "HELLO":
             if message.get("proto") != PROTOCOL:
-                info.proto = message.get("proto") if isinstance(message.get("proto"), int) else 0
+                proto = message.get("proto")
+                info.proto = proto if isinstance(proto, int) else 0
                 raise ProtocolError(f"protocol {message.get('proto')!r} is not {PROTOCOL}")
             info.hello = message
             info.proto = PROTOCOL
@@ -269,7 +270,7 @@ class Decoder:
         # PONG, ERROR and classes of newer daemons: nothing to do.
         return _CONTROL
 
-    def _accel(self, m: dict) -> Any:
+    def _accel(self, m: Dict[str, Any]) -> Any:
         seq, t_ns = m.get("seq"), m.get("t_ns")
         xyz = [_axis(m[k]) if k in m else None for k in ("x", "y", "z")]
         if (not isinstance(seq, int) or not isinstance(t_ns, int) or isinstance(seq, bool)
@@ -289,7 +290,7 @@ class Decoder:
                                      tuple(counts) if counts else None,  # type: ignore[arg-type]
                                      temp if temp is not None and math.isfinite(temp) else None))
 
-    def _device(self, m: dict) -> None:
+    def _device(self, m: Dict[str, Any]) -> None:
         if "device" in m:
             self.info.device = _text(m["device"], 64)
         if "state" in m:
@@ -299,14 +300,14 @@ class Decoder:
             self.info.rate_hz = rate
             self.info.client_rate_hz = rate / max(self.info.decimation, 1)
 
-    def _calibration(self, m: dict) -> None:
+    def _calibration(self, m: Dict[str, Any]) -> None:
         if isinstance(m.get("calibrated"), bool):
             self.info.calibrated = m["calibrated"]
         if "calibration_id" in m:
             cid = m["calibration_id"]
             self.info.calibration_id = _text(cid) if isinstance(cid, str) else None
 
-    def _view(self, m: dict) -> None:
+    def _view(self, m: Dict[str, Any]) -> None:
         info = self.info
         if m.get("format") in ("json", "binary"):
             info.format = m["format"]

@@ -9,6 +9,7 @@ fuzz_targets = {
     'daemon_config': [store_dep],
     'client_command': [stream_dep],
     'start_options': [bus_dep],
+    'client_library': [declare_dependency(link_with: libaccelcal_objects, dependencies: libm)],
 }
 
 if get_option('fuzzing')
