@@ -1281,7 +1281,9 @@ ACCELCAL_EXPORT int accelcal_client_connect(accelcal_client* client, int timeout
         int r = wait_events(client, deadline);
         if (r < 0)
             return r;
-        if (r == 0 && deadline >= 0 && now_ms() >= deadline) {
+        /* Whatever came: a peer that keeps sending but never a HELLO does
+         * not keep us past the deadline. */
+        if (deadline >= 0 && now_ms() >= deadline) {
             drain_to_hello(client);
             if (client->hello)
                 return 0;
@@ -1305,7 +1307,7 @@ ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelca
         int r = wait_events(client, deadline);
         if (r < 0)
             return r;
-        if (r == 0 && (deadline < 0 || now_ms() >= deadline))
+        if (deadline >= 0 && now_ms() >= deadline)
             return drain(client, reading) == 1 ? 1 : 0;
     }
 }

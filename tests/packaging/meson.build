@@ -29,3 +29,14 @@ test('packaging-deb', python3,
     suite: 'packaging',
     is_parallel: false,
     timeout: 1800)
+
+# The client packages (libaccelcal0, libaccelcal-dev, python3-accelcal):
+# builds the .deb set too, installs the client packages and builds an
+# application against them.  Needs root (dpkg -i) and the stream harness.
+test('packaging-client', python3,
+    args: packaging_pytest + [files('test_client_package.py')],
+    env: packaging_env,
+    depends: stream_harness,
+    suite: 'packaging',
+    is_parallel: false,
+    timeout: 1800)

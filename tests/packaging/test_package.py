@@ -105,7 +105,8 @@ def test_package_contains_the_system_integration(built):
 def test_package_ships_the_man_pages_in_the_tree(built):
     files = package_files(built)
     tracked = run(["git", "-C", str(SOURCE_ROOT), "ls-files", "docs/man"]).stdout.split()
-    pages = [Path(p) for p in tracked if re.fullmatch(r".*\.[1-8]", p)]
+    # Section 3 (libaccelcal) is libaccelcal-dev's: test_client_package.py.
+    pages = [Path(p) for p in tracked if re.fullmatch(r".*\.[124-8]", p)]
     assert pages, "no man pages in docs/man"
     for page in pages:
         section = page.suffix[1:]
