@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "capture/calibrate.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -69,7 +71,157 @@ double sixPositionHeldOutRms(const SixPositionResult& six, std::span<const Vec3>
     return std::sqrt(sum / static_cast<double>(n));
 }
 
+double median(std::vector<double> values) {
+    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+    return values[values.size() / 2];
+}
+
+// Means of the finite rows of each pose, in the file's own numbers.
+std::vector<Vec3> rawPoseMeans(const Capture& capture) {
+    std::vector<Vec3> means;
+    for (const RawPose& pose : capture.poses) {
+        Vec3 sum = Vec3::Zero();
+        size_t n = 0;
+        for (const auto& c : pose.counts) {
+            const Vec3 v(c[0], c[1], c[2]);
+            if (v.allFinite()) {
+                sum += v;
+                ++n;
+            }
+        }
+        if (n > 0)
+            means.push_back(sum / static_cast<double>(n));
+    }
+    return means;
+}
+
+// Unsigned 16-bit counts centred on 32768 (imu_tk's Xsens data): every axis
+// of every pose reads within 20480 of the middle (a 16-bit part at +-2 g
+// reads 32768 +- 16384 plus its offset).
+bool looksOffsetBinary(std::span<const Vec3> means) {
+    return std::all_of(means.begin(), means.end(), [](const Vec3& m) {
+        return (m.array() > 32768 - 20480).all() && (m.array() < 32768 + 20480).all();
+    });
+}
+
+CaptureUnits unitsFromMagnitude(double magnitude) {
+    if (magnitude >= 0.5 && magnitude <= 2.0)
+        return CaptureUnits::G;
+    if (magnitude >= 5.0 && magnitude <= 20.0)
+        return CaptureUnits::MetresPerSecond2;
+    return CaptureUnits::Counts;
+}
+
+// Pooled RMS spread of the residuals about their orientation group's mean.
+std::optional<double> repeatSpread(std::span<const double> residuals,
+                                   std::span<const size_t> groups) {
+    std::map<size_t, std::vector<double>> byGroup;
+    for (size_t i = 0; i < residuals.size(); ++i)
+        byGroup[groups[i]].push_back(residuals[i]);
+    double squares = 0;
+    size_t freedom = 0;
+    for (const auto& [group, values] : byGroup) {
+        if (values.size() < 2)
+            continue;
+        double mean = 0;
+        for (double v : values)
+            mean += v;
+        mean /= static_cast<double>(values.size());
+        for (double v : values)
+            squares += (v - mean) * (v - mean);
+        freedom += values.size() - 1;
+    }
+    if (freedom == 0)
+        return std::nullopt;
+    return std::sqrt(squares / static_cast<double>(freedom));
+}
+
 } // namespace
+
+std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
+                                                       const CalibrateOptions& options,
+                                                       double gravity,
+                                                       std::vector<std::string>& notes) {
+    const std::vector<Vec3> means = rawPoseMeans(capture);
+    CaptureValues values;
+    // g++ 12 sees a maybe-uninitialized optional in the ?: form.
+    bool isStated = true;
+    CaptureUnits statedUnits = capture.units;
+    if (options.units)
+        statedUnits = *options.units;
+    else if (!capture.unitsStated)
+        isStated = false;
+    double offset = options.countOffset.value_or(capture.countOffset);
+    if (means.empty()) {
+        values.units = isStated ? statedUnits : CaptureUnits::Counts;
+        values.scale = options.scale.value_or(capture.scale);
+        values.countOffset = offset;
+        return values; // nothing to judge: screening says why per pose
+    }
+    std::vector<double> magnitudes;
+    for (const Vec3& m : means)
+        magnitudes.push_back(m.norm());
+    const double raw = median(magnitudes);
+    const bool offsetBinary = looksOffsetBinary(means);
+    const CaptureUnits detected = unitsFromMagnitude(raw);
+
+    values.units = isStated ? statedUnits : detected;
+    if (!isStated) {
+        if (detected == CaptureUnits::Counts && offsetBinary && !options.countOffset) {
+            offset = 32768;
+            notes.push_back("every axis reads about 32768: the counts were taken as "
+                            "offset-binary (--count-offset 32768)");
+        }
+        notes.push_back(fmt::format("the file does not state its unit: |v| is {:.4g} on "
+                                    "average, so the values were taken as {}; pass --units to "
+                                    "state it",
+                                    raw, captureUnitsName(detected)));
+    }
+    values.countOffset = values.units == CaptureUnits::Counts ? offset : 0;
+    values.scale = values.units == CaptureUnits::Counts ? options.scale.value_or(capture.scale)
+                   : values.units == CaptureUnits::G    ? kStandardGravity
+                                                        : 1.0;
+    if (!(values.scale > 0) || !std::isfinite(values.scale))
+        return std::unexpected("the capture has no valid scale (m/s^2 per count): pass --scale");
+
+    magnitudes.clear();
+    for (const Vec3& m : means)
+        magnitudes.push_back(((m - Vec3::Constant(values.countOffset)) * values.scale).norm());
+    const double magnitude = median(magnitudes);
+    if (std::abs(magnitude / gravity - 1) <= 0.25)
+        return values;
+
+    // One sentence for the whole file: the cause and the option that fixes it.
+    if (values.units == CaptureUnits::Counts) {
+        if (offsetBinary && values.countOffset == 0)
+            return std::unexpected(fmt::format(
+                "every axis reads about 32768 counts: the data are offset-binary (unsigned) "
+                "counts; pass --count-offset 32768, and --scale with the sensor's m/s^2 per "
+                "count"));
+        if (detected != CaptureUnits::Counts)
+            return std::unexpected(fmt::format(
+                "the readings are {:.4g} m/s^2 taken as counts at {:.6g} m/s^2 per count, not "
+                "gravity ({:.4f}): the values (|v| = {:.4g}) look like {}; pass --units {}",
+                magnitude, values.scale, gravity, raw, captureUnitsName(detected),
+                captureUnitsName(detected)));
+        const double counts = magnitude / values.scale;
+        return std::unexpected(fmt::format(
+            "the readings are {:.4g} m/s^2 ({:.0f} counts at {:.6g} m/s^2 per count), not gravity "
+            "({:.4f}): the scale is wrong; pass --scale with the sensor's m/s^2 per count "
+            "(about {:.4g} would make them read g)",
+            magnitude, counts, values.scale, gravity, gravity / counts));
+    }
+    if (detected == CaptureUnits::Counts)
+        return std::unexpected(fmt::format(
+            "the readings are {:.4g} m/s^2 taken as {}, not gravity ({:.4f}): the values (|v| = "
+            "{:.4g}) look like raw counts; pass --units counts and --scale",
+            magnitude, captureUnitsName(values.units), gravity, raw));
+    return std::unexpected(fmt::format(
+        "the readings are {:.4g} m/s^2 taken as {}, not gravity ({:.4f}): the values (|v| = "
+        "{:.4g}) look like {}; pass --units {}",
+        magnitude, captureUnitsName(values.units), gravity, raw, captureUnitsName(detected),
+        captureUnitsName(detected)));
+}
 
 const char* gravitySourceName(GravitySource source) {
     switch (source) {
@@ -87,15 +239,9 @@ const char* gravitySourceName(GravitySource source) {
 
 std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& input,
                                                                const CalibrateOptions& options) {
-    // Copy the samples only when the scale is overridden: a capture can be
-    // megabytes of counts.
-    std::optional<Capture> rescaled;
-    if (options.scale) {
-        rescaled = input;
-        rescaled->scale = *options.scale;
-    }
-    const Capture& capture = rescaled ? *rescaled : input;
-    if (!(capture.scale > 0) || !std::isfinite(capture.scale))
+    const Capture& capture = input;
+    if (!options.scale && capture.units == CaptureUnits::Counts && capture.unitsStated &&
+        !(capture.scale > 0 && std::isfinite(capture.scale)))
         return failure("the capture has no valid scale (m/s^2 per count)");
     if (capture.poses.empty())
         return failure("the capture has no poses");
@@ -105,8 +251,16 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
         return failure(fmt::format("g = {} m/s^2 is not a local gravity on Earth ({}-{} m/s^2)",
                                    g.value, kMinGravity, kMaxGravity));
 
+    std::vector<std::string> notes = capture.warnings;
+    const auto values = resolveUnits(capture, options, g.value, notes);
+    if (!values)
+        return failure(values.error());
+
     CalibrationReport report;
-    report.scale = capture.scale;
+    report.warnings = std::move(notes);
+    report.scale = values->scale;
+    report.units = values->units;
+    report.countOffset = values->countOffset;
     report.gravity = g.value;
     report.gravitySource = g.source;
     if (g.source == GravitySource::Default)
@@ -114,7 +268,10 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
             "no local g given: used 9.80665 m/s^2 (standard gravity); local g differs by up to "
             "0.3 %, which scales every reading; pass g or latitude and altitude");
 
-    ScreeningResult screening = screenCapture(capture, options.screening);
+    if (capture.meansOnly)
+        report.warnings.push_back("pose means only: stillness, motion and invalid samples could "
+                                  "not be screened; each mean is trusted as a still pose");
+    ScreeningResult screening = screenCapture(capture, options.screening, *values);
     for (auto& warning : screening.warnings)
         report.warnings.push_back(std::move(warning));
     const bool drop = options.dropRejectedPoses.value_or(capture.fromRecording);
@@ -132,10 +289,16 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     }
 
     std::vector<Vec3> means;
-    for (const ScreenedPose& pose : screening.accepted)
+    std::vector<size_t> groups;
+    for (const ScreenedPose& pose : screening.accepted) {
         means.push_back(pose.mean);
-    if (const auto reason = checkDesignSpans(means))
+        groups.push_back(pose.group);
+    }
+    std::string designWarning;
+    if (const auto reason = checkDesignSpans(means, &designWarning))
         return failure(*reason, std::move(report.rejections));
+    if (!designWarning.empty())
+        report.warnings.push_back(designWarning);
     report.designConditioning = designConditioning(means);
     if (report.designConditioning > kWarnConditioning)
         report.warnings.push_back(fmt::format(
@@ -147,6 +310,7 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     fitOptions.gravity = g.value;
     fitOptions.maxIterations = options.maxIterations;
     fitOptions.maxConditioning = 1000;
+    fitOptions.groups = groups;
     auto fit = fitCalibration(means, fitOptions);
     if (!fit)
         return failure(fit.error().message, std::move(report.rejections));
@@ -165,10 +329,18 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     for (const std::string& w : plausibility.warnings)
         report.warnings.push_back(w);
 
-    if (means.size() == 9)
+    report.distinct = screening.distinct;
+    report.repeats = means.size() - screening.distinct;
+    report.repeatSpread = repeatSpread(report.fit.residuals, groups);
+
+    if (screening.distinct == 9)
         report.warnings.push_back(
-            "nine poses: the fit passes through them exactly, so they cannot show its accuracy; "
-            "capture 12 or 18 poses for a leave-one-out estimate");
+            means.size() == 9
+                ? "nine poses: the fit passes through them exactly, so they cannot show its "
+                  "accuracy; capture 12 or 18 poses for a leave-one-out estimate"
+                : "nine distinct orientations: the fit passes through them (repeats only average "
+                  "them), so they cannot show its accuracy; capture 12 or 18 orientations for a "
+                  "leave-one-out estimate");
     if (report.fit.leaveOneOutRms && *report.fit.leaveOneOutRms > kWarnLeaveOneOut)
         report.warnings.push_back(fmt::format(
             "leave-one-out error {:.2f} mg: a pose may have moved, or the sensor is not linear",
@@ -191,6 +363,7 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
         summary.dropped = pose.dropped;
         summary.total = pose.total;
         summary.residual = i < report.fit.residuals.size() ? report.fit.residuals[i] : 0.0;
+        summary.repeatOf = pose.repeatOf;
         report.poses.push_back(std::move(summary));
     }
     return report;

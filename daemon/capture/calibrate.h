@@ -24,6 +24,11 @@ struct CalibrateOptions {
     std::optional<double> altitudeM;
     // Overrides capture.scale (m/s^2 per count) when set.
     std::optional<double> scale;
+    // What the values are, and the offset of offset-binary counts.  Unset:
+    // the capture's own (an accelcal-capture/1 file holds counts); for a
+    // recording or means file, detected from |v| and said in a warning.
+    std::optional<CaptureUnits> units;
+    std::optional<double> countOffset;
     ScreeningOptions screening;
     // Drop rejected poses and fit the rest (when nine or more remain and
     // they span) instead of failing.  Default: only for recordings.
@@ -45,6 +50,7 @@ struct PoseSummary {
     size_t dropped = 0; // invalid samples removed
     size_t total = 0;
     double residual = 0; // |A| - g at this pose after the fit, m/s^2 (zero-ish by construction)
+    size_t repeatOf = 0; // 1-based pose whose orientation this one repeats; 0: none
 };
 
 struct CalibrationReport {
@@ -60,6 +66,18 @@ struct CalibrationReport {
     std::optional<double> sixPositionRms;
     std::vector<std::string> warnings;
     std::vector<PoseRejection> rejections; // poses dropped (only with dropRejectedPoses)
+    CaptureUnits units = CaptureUnits::Counts;
+    double countOffset = 0;
+    size_t distinct = 0; // orientations among the poses fitted
+    size_t repeats = 0;  // poses that repeat an earlier orientation (poses - distinct)
+    /*
+     * How well the sensor repeats itself, m/s^2: the RMS spread of |A| - g
+     * between the poses of one orientation (about each group's own mean,
+     * pooled over the groups with repeats).  Placement scatter of a few
+     * degrees moves |A| by far less than this, so it measures the offset's
+     * repeatability and the noise of a pose mean.  Unset without repeats.
+     */
+    std::optional<double> repeatSpread;
 };
 
 struct CalibrationFailure {
@@ -69,7 +87,11 @@ struct CalibrationFailure {
 
 /*
  * Screening, design check, fit, plausibility: the whole offline pipeline.
- * The calibration (S, O) is in the capture's units: V = counts x scale.
+ * The calibration (S, O) is in the capture's units: V = (value - offset) x
+ * scale, scale 9.80665 for values in g and 1 for m/s^2.  Before anything
+ * else the magnitude of the readings is checked against g: a wrong unit or
+ * scale fails with one reason naming the cause and the option that fixes
+ * it, instead of a rejection per pose.
  */
 std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& capture,
                                                                const CalibrateOptions& options);
@@ -84,6 +106,18 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& ca
  * All accelerations in m/s^2.
  */
 nlohmann::json reportToJson(const CalibrationReport& report);
+
+/*
+ * The unit and scale of a capture as calibrate() takes them: the stated
+ * ones, or detected from the median |v| of the pose means (about 1: g;
+ * about 9.8: m/s^2; else counts, offset-binary when every axis reads about
+ * 32768).  Fails with one sentence when |V| is not gravity within 25 %.
+ * `notes` receives what was assumed.
+ */
+std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
+                                                       const CalibrateOptions& options,
+                                                       double gravity,
+                                                       std::vector<std::string>& notes);
 
 // {"status": "rejected", "reason": .., "rejections": [{"pose", "label", "reason"}]}
 nlohmann::json failureToJson(const CalibrationFailure& failure);

@@ -19,7 +19,27 @@ namespace accel {
 struct RawPose {
     std::string label;
     std::vector<std::array<double, 3>> counts;
+    // Rows that were not three entries ([x, y], [x, y, z, w], a string):
+    // dropped when read, counted here so that screening reports them.
+    size_t malformed = 0;
 };
+
+/*
+ * What the numbers of a capture are.  Counts: raw ADC counts, V = (count -
+ * countOffset) x scale (offset-binary data such as imu_tk's have an offset
+ * of 32768).  G: multiples of standard gravity, V = value x 9.80665.
+ * MetresPerSecond2: V = value.  Only counts are screened as int16.
+ */
+enum class CaptureUnits { Counts, G, MetresPerSecond2 };
+
+// "counts", "g", "m/s2"; and back (nullopt for anything else).
+const char* captureUnitsName(CaptureUnits units);
+std::optional<CaptureUnits> parseCaptureUnits(std::string_view name);
+
+// Caps that keep memory bounded whatever a file holds.
+inline constexpr size_t kMaxCaptureFileBytes = 64u << 20;
+// 20 minutes at 50 Hz: a pose needs seconds.
+inline constexpr size_t kMaxPoseSamples = 60000;
 
 /*
  * A calibration capture: the input of an offline fit and what the wizard
@@ -35,6 +55,16 @@ struct Capture {
     // True when the poses were cut out of a continuous recording
     // automatically (so repeated orientations are expected, not mistakes).
     bool fromRecording = false;
+    CaptureUnits units = CaptureUnits::Counts;
+    double countOffset = 0;
+    // False for recordings and means files: their unit is detected (and
+    // said) unless the user states it.  An accelcal-capture/1 file is
+    // counts by definition.
+    bool unitsStated = true;
+    // One mean per pose (--means): nothing about stillness can be screened.
+    bool meansOnly = false;
+    // What the reader dropped or assumed (rows skipped, a rate assumed).
+    std::vector<std::string> warnings;
 };
 
 inline constexpr std::string_view kCaptureFormat = "accelcal-capture/1";
@@ -45,10 +75,12 @@ inline constexpr std::string_view kCaptureFormat = "accelcal-capture/1";
  *    "rate_hz": 50, "device": "mpu6050",
  *    "poses": [{"label": "+Z up", "samples": [[x, y, z], ...]}, ...]}
  * "g", "rate_hz", "device" and "label" are optional.  Structural errors
- * (bad JSON, wrong format tag, a sample that is not three entries) fail with
- * -EINVAL and say where; a sample entry that is not a number (a string,
- * null, NaN written as a string) is kept as NaN for the screening to count
- * and drop.
+ * (not JSON, wrong format tag, no poses) fail with -EINVAL and say where, in
+ * our words.  One bad sample never loses the file: a row that is not three
+ * entries is dropped and counted (RawPose::malformed); an entry that is not
+ * a number (a string, null) is kept as NaN for the screening to count and
+ * drop.  The document is read as a stream (no DOM): memory is the samples
+ * kept, and a pose over kMaxPoseSamples fails with a message saying so.
  */
 Result<Capture> parseCaptureJson(std::string_view text);
 std::string formatCaptureJson(const Capture& capture);
@@ -61,6 +93,18 @@ std::string formatCaptureJson(const Capture& capture);
  * MPU6050's +-2 g value, 9.80665 / 16384).
  */
 Result<Capture> loadCaptureFile(const std::string& path, double scale = 0);
+
+/*
+ * A file of pose means: CSV (or blank-separated) rows of ax, ay, az, one row
+ * a pose, with an optional header naming the columns (other columns are
+ * ignored).  Rows that are short, long or not numbers are dropped and
+ * counted.  The unit is detected unless stated.
+ */
+Result<Capture> parseMeans(std::string_view text);
+Result<Capture> loadMeansFile(const std::string& path);
+
+// The whole file, refused above kMaxCaptureFileBytes.
+Result<std::string> readCaptureFile(const std::string& path);
 
 // in_accel_scale of the MPU6050 at +-2 g, as the datasheet gives it (16384 LSB/g).
 inline constexpr double kMpu6050Scale2g = 9.80665 / 16384.0;

@@ -1,5 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -12,71 +14,245 @@ namespace {
 
 using nlohmann::json;
 
-/*
- * nlohmann's DOM parser, with the error kept instead of thrown: its
- * message carries the line and column ("at line 3, column 14").
- */
-class DomParser : public nlohmann::detail::json_sax_dom_parser<json> {
-public:
-    explicit DomParser(json& document) : json_sax_dom_parser(document, false) {}
+// Line and column (1-based) of a byte offset, for messages people can act on.
+std::string whereIs(std::string_view text, size_t offset) {
+    offset = std::min(offset, text.size());
+    size_t line = 1;
+    size_t column = 1;
+    for (size_t i = 0; i < offset; ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            column = 1;
+        } else {
+            ++column;
+        }
+    }
+    return fmt::format("line {}, column {}", line, column);
+}
 
-    bool parse_error(std::size_t /*position*/, const std::string& /*lastToken*/,
-                     const nlohmann::detail::exception& ex) {
-        error_ = ex.what();
+/*
+ * The capture document read as a stream of SAX events: nothing but the
+ * samples is kept, so memory is 24 bytes a sample whatever the file looks
+ * like (a DOM costs about 20 times the text).  Each open container is a
+ * frame; the frame and the last key decide what a value means.  Returning
+ * false stops the parse with error_ set.
+ */
+class CaptureReader {
+public:
+    explicit CaptureReader(std::string_view text) : text_(text) {}
+
+    bool null() { return scalar(Scalar::Other, 0, nullptr); }
+    bool boolean(bool /*value*/) { return scalar(Scalar::Other, 0, nullptr); }
+    bool number_integer(json::number_integer_t value) {
+        return scalar(Scalar::Number, static_cast<double>(value), nullptr);
+    }
+    bool number_unsigned(json::number_unsigned_t value) {
+        return scalar(Scalar::Number, static_cast<double>(value), nullptr);
+    }
+    bool number_float(json::number_float_t value, const json::string_t& /*text*/) {
+        return scalar(Scalar::Number, value, nullptr);
+    }
+    bool string(json::string_t& value) { return scalar(Scalar::String, 0, &value); }
+    bool binary(json::binary_t& /*value*/) { return scalar(Scalar::Other, 0, nullptr); }
+    bool key(json::string_t& name) {
+        key_ = name;
+        return true;
+    }
+    bool start_object(std::size_t /*elements*/) { return open(false); }
+    bool start_array(std::size_t /*elements*/) { return open(true); }
+    bool end_object() { return close(); }
+    bool end_array() { return close(); }
+
+    bool parse_error(std::size_t position, const std::string& /*lastToken*/,
+                     const nlohmann::detail::exception& /*ex*/) {
+        // nlohmann's own text names its internals ("syntax error while
+        // parsing value - invalid literal; last read: ..."); say it plainly.
+        if (position > text_.size())
+            error_ = fmt::format("the file is not valid JSON: it ends early (at {})",
+                                 whereIs(text_, text_.size()));
+        else
+            error_ = fmt::format("the file is not valid JSON at {}", whereIs(text_, position - 1));
         return false;
     }
 
     const std::string& error() const { return error_; }
+    bool sawRoot() const { return sawRoot_; }
+
+    std::optional<std::string> format;
+    std::optional<double> scale, gravity, rate;
+    bool scaleBad = false, gravityBad = false, rateBad = false;
+    std::optional<std::string> device;
+    bool sawPoses = false;
+    std::vector<RawPose> poses;
 
 private:
+    enum class Frame { Top, Poses, Pose, Samples, Row, Skip };
+    enum class Scalar { Number, String, Other };
+
+    bool failWith(std::string message) {
+        error_ = std::move(message);
+        return false;
+    }
+
+    size_t poseNumber() const { return poses.size(); }
+
+    bool scalar(Scalar kind, double value, const std::string* text) {
+        if (frames_.empty())
+            return failWith("not a JSON object");
+        switch (frames_.back()) {
+        case Frame::Top:
+            return topValue(kind, value, text);
+        case Frame::Poses:
+            return failWith(fmt::format("pose {} is not an object", poses.size() + 1));
+        case Frame::Pose:
+            if (key_ == "label") {
+                if (kind != Scalar::String)
+                    return failWith(
+                        fmt::format("pose {}: \"label\" must be a string", poseNumber()));
+                poses.back().label = *text;
+            } else if (key_ == "samples") {
+                return failWith(fmt::format("pose {}: \"samples\" must be an array", poseNumber()));
+            }
+            return true;
+        case Frame::Samples:
+            // A row that is not an array: dropped and counted.
+            ++poses.back().malformed;
+            return true;
+        case Frame::Row:
+            if (rowEntries_ < 3)
+                row_[rowEntries_] = kind == Scalar::Number ? value : std::nan("");
+            ++rowEntries_;
+            return true;
+        case Frame::Skip:
+            return true;
+        }
+        return true;
+    }
+
+    bool topValue(Scalar kind, double value, const std::string* text) {
+        if (key_ == "format") {
+            if (kind == Scalar::String)
+                format = *text;
+            else
+                format = std::string();
+        } else if (key_ == "scale") {
+            numberKey(kind, value, scale, scaleBad);
+        } else if (key_ == "g") {
+            numberKey(kind, value, gravity, gravityBad);
+        } else if (key_ == "rate_hz") {
+            numberKey(kind, value, rate, rateBad);
+        } else if (key_ == "device") {
+            if (kind != Scalar::String)
+                return failWith("\"device\" must be a string");
+            device = *text;
+        } else if (key_ == "poses") {
+            return failWith("\"poses\" must be an array");
+        }
+        return true;
+    }
+
+    static void numberKey(Scalar kind, double value, std::optional<double>& out, bool& bad) {
+        bad = !(kind == Scalar::Number && std::isfinite(value) && value > 0);
+        out = value;
+    }
+
+    bool open(bool array) {
+        if (frames_.empty()) {
+            sawRoot_ = true;
+            if (array)
+                return failWith("not a JSON object");
+            frames_.push_back(Frame::Top);
+            return true;
+        }
+        switch (frames_.back()) {
+        case Frame::Top:
+            if (key_ == "poses") {
+                if (!array)
+                    return failWith("\"poses\" must be an array");
+                sawPoses = true;
+                frames_.push_back(Frame::Poses);
+                return true;
+            }
+            if (key_ == "format" || key_ == "scale" || key_ == "g" || key_ == "rate_hz" ||
+                key_ == "device")
+                return topValue(Scalar::Other, 0, nullptr) && push(Frame::Skip);
+            return push(Frame::Skip);
+        case Frame::Poses:
+            if (array)
+                return failWith(fmt::format("pose {} is not an object", poses.size() + 1));
+            poses.emplace_back();
+            samplesSeen_ = false;
+            key_.clear();
+            return push(Frame::Pose);
+        case Frame::Pose:
+            if (key_ == "samples") {
+                if (!array)
+                    return failWith(
+                        fmt::format("pose {}: \"samples\" must be an array", poseNumber()));
+                samplesSeen_ = true;
+                return push(Frame::Samples);
+            }
+            if (key_ == "label")
+                return failWith(fmt::format("pose {}: \"label\" must be a string", poseNumber()));
+            return push(Frame::Skip);
+        case Frame::Samples:
+            if (!array) {
+                ++poses.back().malformed;
+                return push(Frame::Skip);
+            }
+            rowEntries_ = 0;
+            rowNested_ = false;
+            return push(Frame::Row);
+        case Frame::Row:
+            rowNested_ = true;
+            return push(Frame::Skip);
+        case Frame::Skip:
+            return push(Frame::Skip);
+        }
+        return true;
+    }
+
+    bool push(Frame frame) {
+        frames_.push_back(frame);
+        return true;
+    }
+
+    bool close() {
+        const Frame frame = frames_.back();
+        frames_.pop_back();
+        if (frame == Frame::Row) {
+            RawPose& pose = poses.back();
+            if (rowEntries_ != 3 || rowNested_) {
+                ++pose.malformed;
+                return true;
+            }
+            if (pose.counts.size() >= kMaxPoseSamples)
+                return failWith(fmt::format("pose {} has more than {} samples: a pose needs "
+                                            "seconds of data, not minutes; split the capture",
+                                            poseNumber(), kMaxPoseSamples));
+            pose.counts.push_back(row_);
+        } else if (frame == Frame::Pose) {
+            const RawPose& pose = poses.back();
+            if (!samplesSeen_)
+                return failWith(fmt::format("pose {}: \"samples\" must be an array", poseNumber()));
+            if (pose.counts.empty() && pose.malformed == 0)
+                return failWith(fmt::format("pose {} has no samples", poseNumber()));
+        } else if (frame == Frame::Skip && !frames_.empty() && frames_.back() == Frame::Samples) {
+            // An object in place of a row was counted when it opened.
+        }
+        return true;
+    }
+
+    std::string_view text_;
     std::string error_;
+    std::vector<Frame> frames_;
+    std::string key_;
+    bool sawRoot_ = false;
+    bool samplesSeen_ = false;
+    std::array<double, 3> row_{};
+    size_t rowEntries_ = 0;
+    bool rowNested_ = false;
 };
-
-// A sample entry: a number, or NaN for anything else (string, null, bool)
-// so that the screening counts and drops it instead of refusing the file.
-double sampleValue(const json& value) {
-    if (value.is_number())
-        return value.get<double>();
-    return std::nan("");
-}
-
-Result<double> positiveNumber(const json& doc, const char* key, bool required) {
-    const auto it = doc.find(key);
-    if (it == doc.end()) {
-        if (required)
-            return fail(-EINVAL, fmt::format("missing \"{}\"", key));
-        return 0.0;
-    }
-    if (!it->is_number() || !std::isfinite(it->get<double>()) || it->get<double>() <= 0)
-        return fail(-EINVAL, fmt::format("\"{}\" must be a positive number", key));
-    return it->get<double>();
-}
-
-Result<RawPose> parsePose(const json& entry, size_t index) {
-    if (!entry.is_object())
-        return fail(-EINVAL, fmt::format("pose {} is not an object", index + 1));
-    RawPose pose;
-    if (const auto label = entry.find("label"); label != entry.end()) {
-        if (!label->is_string())
-            return fail(-EINVAL, fmt::format("pose {}: \"label\" must be a string", index + 1));
-        pose.label = label->get<std::string>();
-    }
-    const auto samples = entry.find("samples");
-    if (samples == entry.end() || !samples->is_array())
-        return fail(-EINVAL, fmt::format("pose {}: \"samples\" must be an array", index + 1));
-    if (samples->empty())
-        return fail(-EINVAL, fmt::format("pose {} has no samples", index + 1));
-    pose.counts.reserve(samples->size());
-    for (size_t i = 0; i < samples->size(); ++i) {
-        const json& sample = (*samples)[i];
-        if (!sample.is_array() || sample.size() != 3)
-            return fail(-EINVAL,
-                        fmt::format("pose {}, sample {}: expected [x, y, z]", index + 1, i + 1));
-        pose.counts.push_back(
-            {sampleValue(sample[0]), sampleValue(sample[1]), sampleValue(sample[2])});
-    }
-    return pose;
-}
 
 // Integral counts are written as integers: the file stays compact and reads
 // back bit-identical; anything else (NaN, fractions) as what it is.
@@ -90,53 +266,59 @@ json countValue(double value) {
 
 } // namespace
 
+const char* captureUnitsName(CaptureUnits units) {
+    switch (units) {
+    case CaptureUnits::Counts:
+        return "counts";
+    case CaptureUnits::G:
+        return "g";
+    case CaptureUnits::MetresPerSecond2:
+        return "m/s2";
+    }
+    return "counts";
+}
+
+std::optional<CaptureUnits> parseCaptureUnits(std::string_view name) {
+    if (name == "counts")
+        return CaptureUnits::Counts;
+    if (name == "g")
+        return CaptureUnits::G;
+    if (name == "m/s2" || name == "m/s^2")
+        return CaptureUnits::MetresPerSecond2;
+    return std::nullopt;
+}
+
 Result<Capture> parseCaptureJson(std::string_view text) {
-    json doc;
-    DomParser parser(doc);
-    if (!json::sax_parse(text.begin(), text.end(), &parser) || doc.is_discarded())
-        return fail(-EINVAL, "Failed to parse capture: " + parser.error());
-    if (!doc.is_object())
+    CaptureReader reader(text);
+    if (!json::sax_parse(text.begin(), text.end(), &reader))
+        return fail(-EINVAL, "Failed to parse capture: " + reader.error());
+    if (!reader.sawRoot())
         return fail(-EINVAL, "Failed to parse capture: not a JSON object");
 
-    const auto format = doc.find("format");
-    if (format == doc.end() || !format->is_string())
+    if (!reader.format)
         return fail(-EINVAL, "Failed to parse capture: missing \"format\"");
-    if (format->get<std::string>() != kCaptureFormat)
+    if (*reader.format != kCaptureFormat)
         return fail(-EINVAL, fmt::format("Failed to parse capture: format \"{}\" is not \"{}\"",
-                                         format->get<std::string>(), kCaptureFormat));
+                                         *reader.format, kCaptureFormat));
+    if (!reader.scale)
+        return fail(-EINVAL, "Failed to parse capture: missing \"scale\"");
+    if (reader.scaleBad)
+        return fail(-EINVAL, "Failed to parse capture: \"scale\" must be a positive number");
+    if (reader.gravityBad)
+        return fail(-EINVAL, "Failed to parse capture: \"g\" must be a positive number");
+    if (reader.rateBad)
+        return fail(-EINVAL, "Failed to parse capture: \"rate_hz\" must be a positive number");
+    if (!reader.sawPoses)
+        return fail(-EINVAL, "Failed to parse capture: \"poses\" must be an array");
+    if (reader.poses.empty())
+        return fail(-EINVAL, "Failed to parse capture: no poses");
 
     Capture capture;
-    const auto scale = positiveNumber(doc, "scale", true);
-    if (!scale)
-        return fail(scale.error(), "Failed to parse capture");
-    capture.scale = *scale;
-    if (doc.contains("g")) {
-        const auto g = positiveNumber(doc, "g", true);
-        if (!g)
-            return fail(g.error(), "Failed to parse capture");
-        capture.gravity = *g;
-    }
-    const auto rate = positiveNumber(doc, "rate_hz", false);
-    if (!rate)
-        return fail(rate.error(), "Failed to parse capture");
-    capture.rateHz = *rate;
-    if (const auto device = doc.find("device"); device != doc.end()) {
-        if (!device->is_string())
-            return fail(-EINVAL, "Failed to parse capture: \"device\" must be a string");
-        capture.device = device->get<std::string>();
-    }
-
-    const auto poses = doc.find("poses");
-    if (poses == doc.end() || !poses->is_array())
-        return fail(-EINVAL, "Failed to parse capture: \"poses\" must be an array");
-    if (poses->empty())
-        return fail(-EINVAL, "Failed to parse capture: no poses");
-    for (size_t i = 0; i < poses->size(); ++i) {
-        auto pose = parsePose((*poses)[i], i);
-        if (!pose)
-            return fail(pose.error(), "Failed to parse capture");
-        capture.poses.push_back(std::move(*pose));
-    }
+    capture.scale = *reader.scale;
+    capture.gravity = reader.gravity;
+    capture.rateHz = reader.rate.value_or(0);
+    capture.device = reader.device.value_or(std::string());
+    capture.poses = std::move(reader.poses);
     return capture;
 }
 

@@ -95,6 +95,11 @@ std::optional<double> rateFromTimes(std::vector<double> times) {
     return 1.0 / step;
 }
 
+void dropRow(Recording& recording, std::string why) {
+    if (recording.droppedRows++ == 0)
+        recording.firstDropped = std::move(why);
+}
+
 struct Columns {
     int x = -1, y = -1, z = -1, t = -1;
     size_t count = 0;
@@ -154,28 +159,40 @@ Result<Recording> parseCsv(std::string_view text) {
 
     while (reader.next(line, number)) {
         const auto fields = splitFields(line, true);
-        if (fields.size() != columns->count)
-            return fail(-EINVAL, fmt::format("line {}: expected {} fields, found {}", number,
-                                             columns->count, fields.size()));
+        if (fields.size() != columns->count) {
+            dropRow(recording, fmt::format("line {}: expected {} fields, found {}", number,
+                                           columns->count, fields.size()));
+            continue;
+        }
         std::array<double, 3> sample{};
         const int axes[3] = {columns->x, columns->y, columns->z};
-        for (int a = 0; a < 3; ++a) {
+        bool ok = true;
+        for (int a = 0; a < 3 && ok; ++a) {
             const auto value = parseDouble(fields[axes[a]]);
-            if (!value)
-                return fail(-EINVAL, fmt::format("line {}: field {} (\"{}\") is not a number",
-                                                 number, axes[a] + 1, fields[axes[a]]));
+            if (!value) {
+                dropRow(recording, fmt::format("line {}: field {} (\"{}\") is not a number", number,
+                                               axes[a] + 1, fields[axes[a]]));
+                ok = false;
+                break;
+            }
             sample[a] = *value;
         }
+        if (!ok)
+            continue;
         if (columns->t >= 0) {
             const auto t = parseDouble(fields[columns->t]);
-            if (!t)
-                return fail(-EINVAL, fmt::format("line {}: time \"{}\" is not a number", number,
-                                                 fields[columns->t]));
+            if (!t) {
+                dropRow(recording, fmt::format("line {}: time \"{}\" is not a number", number,
+                                               fields[columns->t]));
+                continue;
+            }
             recording.timesS.push_back(*t);
         }
         recording.counts.push_back(sample);
     }
 
+    if (recording.counts.empty())
+        return recording; // parseRecording() says why
     if (declaredRate)
         recording.rateHz = *declaredRate;
     else if (const auto rate = rateFromTimes(recording.timesS))
@@ -193,20 +210,30 @@ Result<Recording> parseWhitespace(std::string_view text) {
     size_t number = 0;
     while (reader.next(line, number)) {
         const auto fields = splitFields(line, false);
-        if (fields.size() != 4)
-            return fail(-EINVAL, fmt::format("line {}: expected 4 fields (t ax ay az), found {}",
-                                             number, fields.size()));
+        if (fields.size() != 4) {
+            dropRow(recording, fmt::format("line {}: expected 4 fields (t ax ay az), found {}",
+                                           number, fields.size()));
+            continue;
+        }
         double values[4];
-        for (int i = 0; i < 4; ++i) {
+        bool ok = true;
+        for (int i = 0; i < 4 && ok; ++i) {
             const auto value = parseDouble(fields[i]);
-            if (!value)
-                return fail(-EINVAL, fmt::format("line {}: field {} (\"{}\") is not a number",
-                                                 number, i + 1, fields[i]));
+            if (!value) {
+                dropRow(recording, fmt::format("line {}: field {} (\"{}\") is not a number", number,
+                                               i + 1, fields[i]));
+                ok = false;
+                break;
+            }
             values[i] = *value;
         }
+        if (!ok)
+            continue;
         recording.timesS.push_back(values[0]);
         recording.counts.push_back({values[1], values[2], values[3]});
     }
+    if (recording.counts.empty())
+        return recording; // parseRecording() says why
     const auto rate = rateFromTimes(recording.timesS);
     if (!rate)
         return fail(-EINVAL, "no sample rate: the time column does not increase");
@@ -226,8 +253,13 @@ Result<Recording> parseRecording(std::string_view text) {
         first.find(',') != std::string_view::npos ? parseCsv(text) : parseWhitespace(text);
     if (!recording)
         return fail(recording.error(), "Failed to parse recording");
-    if (recording->counts.empty())
+    if (recording->counts.empty()) {
+        if (recording->droppedRows > 0)
+            return fail(-EINVAL, fmt::format("Failed to parse recording: no valid rows ({} "
+                                             "dropped; the first: {})",
+                                             recording->droppedRows, recording->firstDropped));
         return fail(-EINVAL, "Failed to parse recording: no samples");
+    }
     return recording;
 }
 
@@ -248,6 +280,12 @@ Result<Capture> captureFromRecording(const Recording& recording, double scale,
     capture.scale = scale;
     capture.rateHz = recording.rateHz;
     capture.fromRecording = true;
+    capture.unitsStated = false;
+    if (recording.droppedRows > 0)
+        capture.warnings.push_back(fmt::format(
+            "dropped {} rows of the recording that were short, long or not numbers (the first: "
+            "{})",
+            recording.droppedRows, recording.firstDropped));
     for (size_t i = 0; i < intervals.size(); ++i) {
         const SampleRange& range = intervals[i];
         RawPose pose;

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -19,7 +20,10 @@ namespace accel {
  *    (other columns, e.g. gx..gz or t, are ignored), then rows;
  *  - imu_tk's whitespace-separated "t ax ay az" (the rate is taken from
  *    the timestamps).
- * Errors name the line: "line 17: expected 6 fields, found 5".
+ * A row that is short, long or not numbers is dropped and counted (one bad
+ * row never loses a recording); the first one is named in `firstDropped`
+ * ("line 17: expected 6 fields, found 5").  Only a file with no header or no
+ * rate is an error.
  */
 struct Recording {
     double rateHz = 0;
@@ -28,6 +32,8 @@ struct Recording {
     // Length of the static period at the start, when the file says
     // ("Initialization time,36.5"): the reference for interval detection.
     std::optional<double> initStaticSeconds;
+    size_t droppedRows = 0;
+    std::string firstDropped;
 };
 
 Result<Recording> parseRecording(std::string_view text);

@@ -43,6 +43,13 @@ json reportToJson(const CalibrationReport& report) {
     out["conditioning"] = report.designConditioning;
     out["fit_conditioning"] = report.fit.conditioning;
     out["pose_count"] = report.poses.size();
+    out["units"] = captureUnitsName(report.units);
+    if (report.countOffset != 0)
+        out["count_offset"] = report.countOffset;
+    out["distinct"] = report.distinct;
+    out["repeats"] = report.repeats;
+    if (report.repeatSpread)
+        out["repeat_spread"] = *report.repeatSpread;
     if (report.fit.leaveOneOutRms)
         out["loo_rms"] = *report.fit.leaveOneOutRms;
     if (report.fit.leaveOneOutMax)
@@ -67,7 +74,8 @@ json reportToJson(const CalibrationReport& report) {
                          {"count", p.count},
                          {"dropped", p.dropped},
                          {"total", p.total},
-                         {"residual", p.residual}});
+                         {"residual", p.residual},
+                         {"repeat_of", p.repeatOf}});
     out["poses"] = std::move(poses);
     out["warnings"] = report.warnings;
     out["rejections"] = rejectionsJson(report.rejections);

@@ -15,9 +15,39 @@ namespace {
 
 constexpr const char* kAxisNames[] = {"x", "y", "z"};
 
-bool isValidCount(double value) {
-    return std::isfinite(value) && value == std::trunc(value) && value >= kCountMin &&
-           value <= kCountMax;
+// Beyond any MPU6050 full-scale range (+-16 g): not a reading.
+constexpr double kMaxAcceleration = 16 * 9.80665;
+
+enum class Validity { Valid, NonNumeric, OutOfRange };
+
+Validity validity(double value, const ScreeningOptions& options, double scale) {
+    if (!std::isfinite(value))
+        return Validity::NonNumeric;
+    if (options.units == CaptureUnits::Counts) {
+        const double count = value - options.countOffset;
+        return value == std::trunc(value) && count >= kCountMin && count <= kCountMax
+                   ? Validity::Valid
+                   : Validity::OutOfRange;
+    }
+    return std::abs(value * scale) <= kMaxAcceleration ? Validity::Valid : Validity::OutOfRange;
+}
+
+// "3 not numbers, 1 outside int16, 2 malformed rows": only what happened.
+std::string droppedBreakdown(size_t nonNumeric, size_t outOfRange, size_t malformed,
+                             CaptureUnits units) {
+    std::vector<std::string> parts;
+    if (nonNumeric > 0)
+        parts.push_back(fmt::format("{} not numbers", nonNumeric));
+    if (outOfRange > 0)
+        parts.push_back(fmt::format("{} {}", outOfRange,
+                                    units == CaptureUnits::Counts ? "not integers within int16"
+                                                                  : "beyond 16 g"));
+    if (malformed > 0)
+        parts.push_back(fmt::format("{} malformed rows (not [x, y, z])", malformed));
+    std::string out;
+    for (size_t i = 0; i < parts.size(); ++i)
+        out += (i ? ", " : "") + parts[i];
+    return out;
 }
 
 PoseRejection reject(size_t index, const RawPose& pose, std::string reason) {
@@ -54,15 +84,52 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
                                                       const ScreeningOptions& options) {
     std::vector<std::array<double, 3>> valid;
     valid.reserve(pose.counts.size());
-    for (const auto& c : pose.counts)
-        if (isValidCount(c[0]) && isValidCount(c[1]) && isValidCount(c[2]))
-            valid.push_back(c);
-    const size_t dropped = pose.counts.size() - valid.size();
-    if (valid.size() < options.minSamples || dropped * 2 > pose.counts.size())
-        return std::unexpected(
-            reject(index, pose,
-                   fmt::format("only {} of {} samples are valid ({} non-numeric or outside int16)",
-                               valid.size(), pose.counts.size(), dropped)));
+    size_t nonNumeric = 0, outOfRange = 0;
+    for (const auto& c : pose.counts) {
+        // A row with any non-number counts as non-numeric, else as out of range.
+        Validity worst = Validity::Valid;
+        for (int a = 0; a < 3; ++a) {
+            const Validity v = validity(c[a], options, scale);
+            if (v == Validity::NonNumeric ||
+                (v == Validity::OutOfRange && worst == Validity::Valid))
+                worst = v;
+        }
+        if (worst == Validity::Valid)
+            valid.push_back({c[0] - options.countOffset, c[1] - options.countOffset,
+                             c[2] - options.countOffset});
+        else
+            ++(worst == Validity::NonNumeric ? nonNumeric : outOfRange);
+    }
+    const size_t total = pose.counts.size() + pose.malformed;
+    const size_t dropped = total - valid.size();
+    const size_t needed = options.meansOnly ? 1 : options.minSamples;
+    if (valid.empty() || (dropped > 0 && dropped * 2 > total))
+        return std::unexpected(reject(
+            index, pose,
+            fmt::format("only {} of {} samples are valid ({})", valid.size(), total,
+                        droppedBreakdown(nonNumeric, outOfRange, pose.malformed, options.units))));
+    if (valid.size() < needed)
+        return std::unexpected(reject(
+            index, pose,
+            fmt::format("only {} valid samples{}: a pose needs at least {} ({:.1f} s at 50 Hz)",
+                        valid.size(),
+                        dropped > 0 ? " (" +
+                                          droppedBreakdown(nonNumeric, outOfRange, pose.malformed,
+                                                           options.units) +
+                                          " dropped)"
+                                    : std::string(),
+                        needed, static_cast<double>(needed) / 50.0)));
+
+    if (options.meansOnly) {
+        ScreenedPose out;
+        out.pose = index;
+        out.label = pose.label;
+        out.total = out.count = 1;
+        out.window = {0, 1};
+        out.meanCounts = Vec3(valid[0][0], valid[0][1], valid[0][2]);
+        out.mean = out.meanCounts * scale;
+        return out;
+    }
 
     const auto window = options.wholePoseIsStill
                             ? std::optional<SampleRange>(SampleRange{0, valid.size()})
@@ -77,7 +144,7 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
     ScreenedPose out;
     out.pose = index;
     out.label = pose.label;
-    out.total = pose.counts.size();
+    out.total = total;
     out.dropped = dropped;
     out.count = window->size();
     out.window = *window;
@@ -86,7 +153,8 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
         double sum = 0;
         for (size_t i = window->begin; i < window->end; ++i) {
             const double v = valid[i][a];
-            rails += (v == kCountMin || v == kCountMax) ? 1 : 0;
+            rails +=
+                options.units == CaptureUnits::Counts && (v == kCountMin || v == kCountMax) ? 1 : 0;
             sum += v;
         }
         const double mean = sum / static_cast<double>(window->size());
@@ -102,7 +170,7 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
         if (var == 0)
             return std::unexpected(
                 reject(index, pose,
-                       fmt::format("axis {} is stuck at {} counts (no change over {} samples)",
+                       fmt::format("axis {} is stuck at {} (no change over {} samples)",
                                    kAxisNames[a], mean, window->size())));
         out.meanCounts[a] = mean;
         out.stdCounts[a] =
@@ -113,21 +181,29 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
 }
 
 ScreeningResult screenCapture(const Capture& capture, const ScreeningOptions& options) {
+    return screenCapture(capture, options,
+                         CaptureValues{capture.units, capture.scale, capture.countOffset});
+}
+
+ScreeningResult screenCapture(const Capture& capture, const ScreeningOptions& options,
+                              const CaptureValues& values) {
     ScreeningResult result;
     double rate = capture.rateHz;
-    if (rate <= 0) {
+    if (rate <= 0 && !capture.meansOnly) {
         rate = 50;
         result.warnings.push_back("the capture has no rate_hz: assumed 50 Hz");
     }
-    // In a recording, coming back to an orientation is normal; only a repeat
-    // that is the same reading within a degree is treated as a duplicate.
-    const double duplicateDeg = capture.fromRecording ? 1.0 : options.duplicateAngleDeg;
     ScreeningOptions poseOptions = options;
     poseOptions.wholePoseIsStill = options.wholePoseIsStill || capture.fromRecording;
+    poseOptions.units = values.units;
+    poseOptions.countOffset = values.countOffset;
+    poseOptions.meansOnly = capture.meansOnly;
 
+    std::vector<Vec3> firsts; // the first mean of each orientation group
+    std::vector<size_t> firstPose;
     for (size_t i = 0; i < capture.poses.size(); ++i) {
         const RawPose& raw = capture.poses[i];
-        auto pose = screenPose(raw, i + 1, capture.scale, rate, poseOptions);
+        auto pose = screenPose(raw, i + 1, values.scale, rate, poseOptions);
         if (!pose) {
             result.rejections.push_back(std::move(pose.error()));
             continue;
@@ -135,31 +211,53 @@ ScreeningResult screenCapture(const Capture& capture, const ScreeningOptions& op
         if (pose->dropped > 0)
             result.warnings.push_back(fmt::format("pose {} ({}): dropped {} invalid samples", i + 1,
                                                   raw.label, pose->dropped));
-        const ScreenedPose* repeat = nullptr;
-        double angle = 0;
-        for (const ScreenedPose& earlier : result.accepted) {
-            angle = angleBetweenDeg(earlier.mean, pose->mean);
-            if (angle < duplicateDeg) {
-                repeat = &earlier;
+        pose->group = firsts.size();
+        for (size_t g = 0; g < firsts.size(); ++g) {
+            if (angleBetweenDeg(firsts[g], pose->mean) < kRepeatAngleDeg) {
+                pose->group = g;
+                pose->repeatOf = firstPose[g];
                 break;
             }
         }
-        if (repeat) {
-            result.rejections.push_back(
-                {i + 1, raw.label,
-                 fmt::format("repeats pose {} ({}): the directions are only {:.1f} degrees apart",
-                             repeat->pose, repeat->label, angle)});
-            continue;
+        if (pose->group == firsts.size()) {
+            firsts.push_back(pose->mean);
+            firstPose.push_back(pose->pose);
         }
         result.accepted.push_back(std::move(*pose));
     }
+    result.distinct = firsts.size();
     return result;
 }
 
-std::optional<std::string> checkDesignSpans(std::span<const Vec3> means) {
-    if (means.size() < 9)
-        return fmt::format("only {} usable poses: nine are needed for the nine parameters",
-                           means.size());
+std::vector<size_t> orientationGroups(std::span<const Vec3> means) {
+    std::vector<size_t> groups(means.size());
+    std::vector<Vec3> firsts;
+    for (size_t i = 0; i < means.size(); ++i) {
+        groups[i] = firsts.size();
+        for (size_t g = 0; g < firsts.size(); ++g) {
+            if (angleBetweenDeg(firsts[g], means[i]) < kRepeatAngleDeg) {
+                groups[i] = g;
+                break;
+            }
+        }
+        if (groups[i] == firsts.size())
+            firsts.push_back(means[i]);
+    }
+    return groups;
+}
+
+namespace {
+
+// The geometric reason a design may not determine the nine parameters.
+std::optional<std::string> designGeometry(std::span<const Vec3> means) {
+    const std::vector<size_t> groups = orientationGroups(means);
+    const size_t distinct =
+        groups.empty() ? 0 : *std::max_element(groups.begin(), groups.end()) + 1;
+    if (distinct < 9)
+        return fmt::format("only {} distinct orientations among {} usable poses (the others "
+                           "repeat one within {:.0f} degrees): nine distinct orientations are "
+                           "needed for the nine parameters",
+                           distinct, means.size(), kRepeatAngleDeg);
     std::vector<Vec3> tilts;
     for (const Vec3& m : means)
         if (isTilt(m))
@@ -167,22 +265,40 @@ std::optional<std::string> checkDesignSpans(std::span<const Vec3> means) {
     if (tilts.empty())
         return std::string("no tilted pose: the cross-axis terms cannot be determined from faces "
                            "alone; add tilts of 20-60 degrees in three planes");
+    for (int normal = 0; normal < 3; ++normal) {
+        const bool allInPlane = std::all_of(tilts.begin(), tilts.end(), [&](const Vec3& t) {
+            return std::abs(t[normal]) < std::sin(10.0 * M_PI / 180.0);
+        });
+        if (allInPlane)
+            return fmt::format("all tilted poses lie in the {}-{} plane: the design does not "
+                               "determine the nine parameters; tilt in three planes",
+                               kAxisNames[(normal + 1) % 3], kAxisNames[(normal + 2) % 3]);
+    }
+    return std::nullopt;
+}
 
+} // namespace
+
+std::optional<std::string> checkDesignSpans(std::span<const Vec3> means, std::string* warning) {
+    if (means.size() < 9)
+        return fmt::format("only {} usable poses: nine distinct orientations are needed for the "
+                           "nine parameters",
+                           means.size());
     const double conditioning = designConditioning(means);
-    if (!(conditioning <= 1000)) {
-        // Diagnose the usual cause: every tilt lies in one plane.
-        for (int normal = 0; normal < 3; ++normal) {
-            const bool allInPlane = std::all_of(tilts.begin(), tilts.end(), [&](const Vec3& t) {
-                return std::abs(t[normal]) < std::sin(10.0 * M_PI / 180.0);
-            });
-            if (allInPlane)
-                return fmt::format("all tilted poses lie in the {}-{} plane: the design does not "
-                                   "determine the nine parameters; tilt in three planes",
-                                   kAxisNames[(normal + 1) % 3], kAxisNames[(normal + 2) % 3]);
-        }
+    const auto geometry = designGeometry(means);
+    if (geometry) {
+        if (!(conditioning <= kDegenerateDesignLimit))
+            return *geometry;
+        if (warning)
+            *warning = fmt::format("{}; but the placements differ enough to determine them "
+                                   "(design conditioning {:.0f}): the cross-axis terms rest on "
+                                   "those few degrees",
+                                   *geometry, conditioning);
+        return std::nullopt;
+    }
+    if (!(conditioning <= kMaxDesignConditioning))
         return fmt::format("the poses do not determine the nine parameters (conditioning {:.3g})",
                            conditioning);
-    }
     return std::nullopt;
 }
 

@@ -111,7 +111,7 @@ Result<FitResult> fitCalibration(std::span<const Vec3> poseMeans, const FitOptio
     result.residualRms = std::sqrt(sum / static_cast<double>(u.size()));
 
     if (options.leaveOneOut && u.size() <= kMaxLeaveOneOutPoses) {
-        if (const auto loo = fit::leaveOneOut(u, normalised, refineOptions)) {
+        if (const auto loo = fit::leaveOneOut(u, normalised, refineOptions, options.groups)) {
             result.leaveOneOutRms = loo->rms * g;
             result.leaveOneOutMax = loo->max * g;
             result.leaveOneOutExpectedRms = loo->expectedRms * g;

@@ -27,6 +27,10 @@ struct FitOptions {
     // Designs whose normalised Jacobian is worse conditioned than this are
     // rejected: the data would not determine all nine parameters.
     double maxConditioning = kMaxDesignConditioning;
+    // Orientation group of each pose (same size as the poses, or empty: each
+    // pose its own).  Leave-one-out leaves a whole group out: predicting a
+    // pose from a fit that still holds its repeat would flatter the fit.
+    std::vector<size_t> groups;
 };
 
 struct FitResult {

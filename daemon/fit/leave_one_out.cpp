@@ -45,38 +45,66 @@ double meanLeverageOnTheSphere(const CalibrationModel& solution,
 } // namespace
 
 std::optional<LeaveOneOut> leaveOneOut(std::span<const Vec3> u, const CalibrationModel& solution,
-                                       const RefineOptions& options) {
+                                       const RefineOptions& options,
+                                       std::span<const size_t> groups) {
     if (u.size() <= 9)
         return std::nullopt;
+    const bool grouped = groups.size() == u.size();
+    auto groupOf = [&](size_t k) { return grouped ? groups[k] : k; };
+    if (grouped) {
+        // Nine orientations or fewer: leaving one out leaves a fit that cannot
+        // determine the parameters, whatever its repeats.
+        std::vector<size_t> distinct(groups.begin(), groups.end());
+        std::sort(distinct.begin(), distinct.end());
+        if (std::unique(distinct.begin(), distinct.end()) - distinct.begin() <= 9)
+            return std::nullopt;
+    }
 
     // fitCalibration() has checked the conditioning: J^T J is well inside
     // positive definite here.
     const Eigen::LDLT<Hessian> inverse(normalEquations(solution, u).jtj);
     if (inverse.info() != Eigen::Success)
         return std::nullopt;
+    std::vector<double> leverage(u.size());
+    for (size_t k = 0; k < u.size(); ++k) {
+        Row j;
+        residualAndGradient(solution, u[k], j);
+        leverage[k] = j.dot(inverse.solve(j.transpose()));
+    }
 
     LeaveOneOut estimate;
     std::vector<Vec3> rest;
     rest.reserve(u.size() - 1);
+    std::vector<bool> done(u.size(), false);
     double squares = 0;
     double weighted = 0;
     for (size_t k = 0; k < u.size(); ++k) {
+        if (done[k])
+            continue;
+        const size_t group = groupOf(k);
         rest.clear();
+        std::vector<size_t> members;
+        double groupLeverage = 0;
         for (size_t j = 0; j < u.size(); ++j) {
-            if (j != k)
+            if (groupOf(j) == group) {
+                members.push_back(j);
+                groupLeverage += leverage[j];
+            } else {
                 rest.push_back(u[j]);
+            }
         }
-        const RefineResult refit = refine(rest, solution, options);
-        const double prediction = std::abs(residual(refit.model, u[k]));
-        if (!std::isfinite(prediction))
+        if (rest.size() < 9)
             return std::nullopt;
-        estimate.max = std::max(estimate.max, prediction);
-        squares += prediction * prediction;
-
-        Row j;
-        residualAndGradient(solution, u[k], j);
-        const double leverage = j.dot(inverse.solve(j.transpose()));
-        weighted += std::clamp(1 - leverage, 0.0, 1.0) * prediction * prediction;
+        const RefineResult refit = refine(rest, solution, options);
+        for (size_t m : members) {
+            done[m] = true;
+            const double prediction = std::abs(residual(refit.model, u[m]));
+            if (!std::isfinite(prediction))
+                return std::nullopt;
+            estimate.max = std::max(estimate.max, prediction);
+            squares += prediction * prediction;
+            weighted += std::clamp(1 - groupLeverage, 0.0, 1.0) * prediction * prediction;
+        }
     }
     const double n = static_cast<double>(u.size());
     estimate.rms = std::sqrt(squares / n);

@@ -45,10 +45,17 @@ struct LeaveOneOut {
  * (few poses beyond nine, a plane without tilts) h is large and the estimate
  * rises above the plain RMS, as the error away from the poses does.
  *
- * nullopt with nine poses or fewer (nothing is left to check against), or
- * when a refit does not yield a finite model.
+ * With `groups` (an orientation group per pose, see FitOptions::groups) a
+ * refit leaves out the whole group of pose k, and h_k is the group's summed
+ * leverage: a repeat of the same orientation left in the fit would predict
+ * its twin almost exactly.  Groups are visited once each.
+ *
+ * nullopt with nine poses or fewer (nothing is left to check against), when
+ * leaving a group out leaves fewer than nine poses, or when a refit does not
+ * yield a finite model.
  */
 std::optional<LeaveOneOut> leaveOneOut(std::span<const Vec3> u, const CalibrationModel& solution,
-                                       const RefineOptions& options);
+                                       const RefineOptions& options,
+                                       std::span<const size_t> groups = {});
 
 } // namespace accel::fit

@@ -319,7 +319,7 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
         if (!captured_[i])
             continue;
         const double angle = angleBetweenDeg(captured_[i]->mean, meanCounts);
-        if (angle < ScreeningOptions{}.duplicateAngleDeg)
+        if (angle < kRepeatAngleDeg)
             return fmt::format("repeats pose {} ({}): only {:.1f} degrees from it", i + 1,
                                design_[i].label, angle);
     }

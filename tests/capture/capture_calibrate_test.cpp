@@ -1,9 +1,12 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <algorithm>
 
+#include <Eigen/Geometry>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "capture/calibrate.h"
+#include "fit/gravity.h"
 #include "support/held_out.h"
 #include "test_poses.h"
 
@@ -167,15 +170,168 @@ TEST(Unit, CalibrateRejectsADesignThatDoesNotSpan) {
 }
 
 TEST(Unit, CalibrateRejectsAnImplausibleSensor) {
-    // A capture made with the wrong scale (the +-4 g value at +-2 g): the fit
-    // succeeds, but S is twice off the datasheet.
+    // A scale 15 % off: |V| is near enough g to fit, but S is outside any
+    // MPU6050's tolerance.
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 18});
+    Capture capture = test::simulatedCapture(sensor, 9, 2.0);
+    capture.scale *= 1.15;
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_FALSE(report);
+    EXPECT_NE(report.error().reason.find("implausible"), std::string::npos)
+        << report.error().reason;
+}
+
+// Issue 13: a wrong unit gave one line per pose and never said why.
+TEST(Unit, AWrongScaleGivesOneReasonNamingTheOption) {
+    // The +-4 g value at +-2 g: every reading is twice g.
     SimulatedMpu6050 sensor(SensorOptions{.seed = 18});
     Capture capture = test::simulatedCapture(sensor, 9, 2.0);
     capture.scale *= 2;
     const auto report = calibrate(capture, CalibrateOptions{});
     ASSERT_FALSE(report);
-    EXPECT_NE(report.error().reason.find("implausible"), std::string::npos)
+    EXPECT_TRUE(report.error().rejections.empty());
+    EXPECT_NE(report.error().reason.find("not gravity"), std::string::npos)
         << report.error().reason;
+    EXPECT_NE(report.error().reason.find("pass --scale"), std::string::npos)
+        << report.error().reason;
+}
+
+// The same capture written in g, or offset-binary, or stated wrongly.
+Capture inUnits(const Capture& counts, CaptureUnits units, double offset = 0) {
+    Capture out = counts;
+    out.units = units;
+    out.unitsStated = false;
+    for (RawPose& pose : out.poses)
+        for (auto& c : pose.counts)
+            for (double& v : c)
+                v = units == CaptureUnits::G                  ? v * counts.scale / kStandardGravity
+                    : units == CaptureUnits::MetresPerSecond2 ? v * counts.scale
+                                                              : v + offset;
+    return out;
+}
+
+TEST(Unit, UnitsAreDetectedAndSaid) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 21});
+    const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
+    const auto reference = calibrate(counts, CalibrateOptions{});
+    ASSERT_TRUE(reference);
+    for (auto units : {CaptureUnits::G, CaptureUnits::MetresPerSecond2}) {
+        const auto report = calibrate(inUnits(counts, units), CalibrateOptions{});
+        ASSERT_TRUE(report) << report.error().reason;
+        EXPECT_EQ(report->units, units);
+        EXPECT_LT((report->fit.model.S - reference->fit.model.S).norm(), 1e-6);
+        EXPECT_LT((report->fit.model.O - reference->fit.model.O).norm(), 1e-6);
+        const bool said = std::any_of(
+            report->warnings.begin(), report->warnings.end(), [&](const std::string& w) {
+                return w.find(std::string("taken as ") + captureUnitsName(units)) !=
+                       std::string::npos;
+            });
+        EXPECT_TRUE(said);
+    }
+}
+
+TEST(Unit, OffsetBinaryCountsNeedTheOffsetAndSaySo) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 22});
+    const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
+    Capture shifted = inUnits(counts, CaptureUnits::Counts, 32768);
+    shifted.unitsStated = true; // a file that says counts, but not the offset
+    const auto refused = calibrate(shifted, CalibrateOptions{});
+    ASSERT_FALSE(refused);
+    EXPECT_TRUE(refused.error().rejections.empty());
+    EXPECT_NE(refused.error().reason.find("pass --count-offset 32768"), std::string::npos)
+        << refused.error().reason;
+    CalibrateOptions options;
+    options.countOffset = 32768;
+    const auto report = calibrate(shifted, options);
+    ASSERT_TRUE(report) << report.error().reason;
+    EXPECT_EQ(report->countOffset, 32768);
+}
+
+TEST(Unit, AStatedUnitThatIsWrongNamesTheRightOne) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 23});
+    const Capture inG = inUnits(test::simulatedCapture(sensor, 9, 2.0), CaptureUnits::G);
+    CalibrateOptions options;
+    options.units = CaptureUnits::MetresPerSecond2;
+    const auto report = calibrate(inG, options);
+    ASSERT_FALSE(report);
+    EXPECT_TRUE(report.error().rejections.empty());
+    EXPECT_NE(report.error().reason.find("look like g; pass --units g"), std::string::npos)
+        << report.error().reason;
+}
+
+// Issue 13: a 30-pose capture (faces repeated 3-4 times, 12 tilts) was
+// thrown away as "10 of 30 poses rejected ... repeats pose 1".
+TEST(Unit, ThirtyPoseCaptureWithRepeatsIsFitted) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 24});
+    const auto design = poseDesign(18);
+    Capture capture;
+    capture.scale = kMpu6050Scale2g;
+    capture.rateHz = 50;
+    capture.gravity = sensor.options().gravity;
+    // Six faces four times (the last two three times), then the 12 edges.
+    for (int round = 0; round < 4; ++round)
+        for (int face = 0; face < (round < 3 ? 6 : 0); ++face)
+            capture.poses.push_back(
+                test::rawPose(design[face].label, sensor.pose(design[face].direction, 2.0)));
+    for (size_t edge = 6; edge < 18; ++edge)
+        capture.poses.push_back(
+            test::rawPose(design[edge].label, sensor.pose(design[edge].direction, 2.0)));
+    ASSERT_EQ(capture.poses.size(), 30u);
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->poses.size(), 30u);
+    EXPECT_EQ(report->distinct, 18u);
+    EXPECT_EQ(report->repeats, 12u);
+    EXPECT_TRUE(report->rejections.empty());
+    ASSERT_TRUE(report->repeatSpread);
+    EXPECT_LT(*report->repeatSpread, 1.0 * 9.80665e-3);
+    ASSERT_TRUE(report->fit.leaveOneOutRms);
+    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * 9.80665e-3);
+    EXPECT_EQ(report->poses[6].repeatOf, 1u);
+}
+
+// Issue 13: an over-determined 12-pose capture with two poses 6.5 degrees
+// apart was refused as a "duplicate".
+TEST(Unit, TwelvePosesWithTwoCloseOnesAreAccepted) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 25});
+    const auto design = poseDesign(12);
+    Capture capture;
+    capture.scale = kMpu6050Scale2g;
+    capture.rateHz = 50;
+    for (size_t i = 0; i < 12; ++i) {
+        Vec3 direction = design[i].direction;
+        if (i == 11) // the last tilt turned to 6.5 degrees from the first
+            direction = Eigen::AngleAxisd(6.5 * M_PI / 180, Vec3::UnitZ()) * design[6].direction;
+        capture.poses.push_back(test::rawPose(design[i].label, sensor.pose(direction, 2.0)));
+    }
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->poses.size(), 12u);
+    EXPECT_EQ(report->repeats, 1u);
+    EXPECT_EQ(report->poses[11].repeatOf, 7u);
+}
+
+TEST(Unit, MeansAreFittedWithAWarning) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 26});
+    const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
+    std::string text = "ax,ay,az\n";
+    for (const RawPose& pose : counts.poses) {
+        Vec3 mean = Vec3::Zero();
+        for (const auto& c : pose.counts)
+            mean += Vec3(c[0], c[1], c[2]);
+        mean *= counts.scale / kStandardGravity / static_cast<double>(pose.counts.size());
+        text += fmt::format("{},{},{}\n", mean[0], mean[1], mean[2]);
+    }
+    const auto means = parseMeans(text);
+    ASSERT_TRUE(means);
+    const auto report = calibrate(*means, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->units, CaptureUnits::G);
+    EXPECT_TRUE(
+        std::any_of(report->warnings.begin(), report->warnings.end(),
+                    [](const std::string& w) { return w.find("stillness") != std::string::npos; }));
+    ASSERT_TRUE(report->fit.leaveOneOutRms);
+    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * 9.80665e-3);
 }
 
 TEST(Unit, ReportJsonCarriesTheContractKeys) {

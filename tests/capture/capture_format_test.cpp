@@ -93,7 +93,9 @@ TEST_P(MalformedCapture, IsRefusedWithAReason) {
 INSTANTIATE_TEST_SUITE_P(
     Unit, MalformedCapture,
     testing::Values(
-        Malformed{"{\"format\":\n\"accelcal-capture/1\",\n\"scale\": 1,,}", "line 3"},
+        Malformed{"{\"format\":\n\"accelcal-capture/1\",\n\"scale\": 1,,}",
+                  "not valid JSON at line 3, column 12"},
+        Malformed{"{\"format\": \"accelcal-capture/1\", \"poses\": [", "ends early"},
         Malformed{"", "Failed to parse capture"}, Malformed{"[1, 2]", "not a JSON object"},
         Malformed{R"({"format":"accelcal-capture/2","scale":1,"poses":[]})", "accelcal-capture/2"},
         Malformed{R"({"scale":1,"poses":[]})", "missing \"format\""},
@@ -106,8 +108,6 @@ INSTANTIATE_TEST_SUITE_P(
                   "pose 1 has no samples"},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"label":"a"}]})",
                   "pose 1: \"samples\""},
-        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2]]}]})",
-                  "pose 1, sample 1: expected [x, y, z]"},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2,3]]},
                       {"label":7,"samples":[[1,2,3]]}]})",
                   "pose 2: \"label\""},
@@ -145,13 +145,13 @@ TEST(Unit, RecordingErrorsNameTheLine) {
         const char* message;
     };
     for (const Case& c : {
-             Case{"Fs,100\nax,ay,az\n1,2,3\n1,2\n", "line 4: expected 3 fields, found 2"},
-             Case{"Fs,100\nax,ay,az\n1,2,3\n1,zz,3\n", "line 4: field 2 (\"zz\") is not a number"},
+             Case{"Fs,100\nax,ay,az\n1,2\n", "no valid rows (1 dropped; the first: line 3: "
+                                             "expected 3 fields, found 2)"},
+             Case{"Fs,100\nax,ay,az\n1,zz,3\n", "line 3: field 2 (\"zz\") is not a number"},
              Case{"ax,ay,az\n1,2,3\n", "no sample rate"},
              Case{"Fs,fast\nax,ay,az\n1,2,3\n", "line 1: rate"},
              Case{"Fs,100\nsome,thing,else\n", "line 2"},
-             Case{"0.0 1 2 3\n0.01 1 2\n", "line 2: expected 4 fields"},
-             Case{"0.0 1 2 3\n0.01 1 two 3\n", "line 2: field 3"},
+             Case{"0.0 1 2\n0.01 1 2\n", "line 1: expected 4 fields"},
              Case{"\n\n", "empty"},
              Case{"Fs,100\nax,ay,az\n", "no samples"},
          }) {
@@ -213,11 +213,95 @@ TEST(Unit, LoadCaptureFileReportsMissingFiles) {
 }
 
 TEST(Unit, LoadCaptureFileNamesTheFileOnParseErrors) {
-    TempFile bad("Fs,50\nax,ay,az\n1,2,3\n4,5\n");
+    TempFile bad("Fs,50\nax,ay,az\n1,2\n4,5\n");
     const auto capture = loadCaptureFile(bad.path());
     ASSERT_FALSE(capture);
     EXPECT_NE(capture.error().message.find(bad.path()), std::string::npos);
-    EXPECT_NE(capture.error().message.find("line 4"), std::string::npos);
+    EXPECT_NE(capture.error().message.find("line 3"), std::string::npos) << capture.error().message;
+}
+
+// Issue 13: one short row made the whole file fail to parse.
+TEST(Unit, CaptureJsonDropsAndCountsShortLongAndNonArrayRows) {
+    const auto capture = parseCaptureJson(
+        R"({"format":"accelcal-capture/1","scale":0.000598,
+            "poses":[{"label":"a","samples":[[1,2,3],[1,2],[1,2,3,4],"row",{"x":1},[[1],2,3],
+                                             [4,5,6]]}]})");
+    ASSERT_TRUE(capture) << capture.error().message;
+    ASSERT_EQ(capture->poses.size(), 1u);
+    EXPECT_EQ(capture->poses[0].counts.size(), 2u);
+    EXPECT_EQ(capture->poses[0].malformed, 5u);
+    EXPECT_EQ(capture->poses[0].counts[1], (std::array<double, 3>{4, 5, 6}));
+}
+
+TEST(Unit, CaptureJsonIgnoresUnknownKeysAtAnyDepth) {
+    const auto capture = parseCaptureJson(
+        R"({"format":"accelcal-capture/1","extra":{"poses":7,"label":[1]},"scale":0.000598,
+            "poses":[{"label":"a","temperature_c":25.5,"meta":{"samples":1},
+                      "samples":[[1,2,3]]}]})");
+    ASSERT_TRUE(capture) << capture.error().message;
+    ASSERT_EQ(capture->poses.size(), 1u);
+    EXPECT_EQ(capture->poses[0].label, "a");
+    EXPECT_EQ(capture->poses[0].counts.size(), 1u);
+}
+
+// Issue 13: bad JSON printed nlohmann's own text ("syntax error while parsing ...").
+TEST(Unit, BadJsonGivesOurMessageNotTheLibrarys) {
+    const auto capture = parseCaptureJson("{\"format\": \"accelcal-capture/1\", \"scale\": tru}");
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("not valid JSON at line 1"), std::string::npos)
+        << capture.error().message;
+    for (const char* library : {"syntax error", "parse_error", "last read", "[json.exception"})
+        EXPECT_EQ(capture.error().message.find(library), std::string::npos)
+            << capture.error().message;
+}
+
+TEST(Unit, APoseOverTheSampleCapIsRefusedSayingSo) {
+    std::string text = R"({"format":"accelcal-capture/1","scale":0.000598,"poses":[{"samples":[)";
+    for (size_t i = 0; i <= kMaxPoseSamples; ++i)
+        text += i ? ",[1,2,3]" : "[1,2,3]";
+    text += "]}]}";
+    const auto capture = parseCaptureJson(text);
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("more than 60000 samples"), std::string::npos)
+        << capture.error().message;
+}
+
+TEST(Unit, AFileOverTheSizeCapIsRefusedSayingSo) {
+    TempFile big(std::string(kMaxCaptureFileBytes + 1, ' '));
+    const auto capture = loadCaptureFile(big.path());
+    ASSERT_FALSE(capture);
+    EXPECT_EQ(capture.error().code, -EFBIG);
+    EXPECT_NE(capture.error().message.find("larger than 64 MiB"), std::string::npos)
+        << capture.error().message;
+}
+
+TEST(Unit, RecordingDropsAndCountsBadRows) {
+    const auto recording =
+        parseRecording("Fs,100\nax,ay,az\n1,2,3\n1,2\n1,2,3,4\n1,two,3\n4,5,6\n");
+    ASSERT_TRUE(recording) << recording.error().message;
+    EXPECT_EQ(recording->counts.size(), 2u);
+    EXPECT_EQ(recording->droppedRows, 3u);
+    EXPECT_NE(recording->firstDropped.find("line 4: expected 3 fields, found 2"), std::string::npos)
+        << recording->firstDropped;
+    const auto blanks = parseRecording("0.0 1 2 3\n0.01 1 2\n0.02 1 two 3\n0.03 1 2 3\n");
+    ASSERT_TRUE(blanks) << blanks.error().message;
+    EXPECT_EQ(blanks->counts.size(), 2u);
+    EXPECT_EQ(blanks->droppedRows, 2u);
+}
+
+TEST(Unit, MeansFileReadsOneRowAPoseAndCountsBadRows) {
+    const auto means = parseMeans("ax,ay,az\n0.01,0.02,1.0\n-0.99,0,0.01\n0.5,x,1\n0,1\n");
+    ASSERT_TRUE(means) << means.error().message;
+    EXPECT_TRUE(means->meansOnly);
+    EXPECT_FALSE(means->unitsStated);
+    ASSERT_EQ(means->poses.size(), 2u);
+    EXPECT_EQ(means->poses[1].counts[0], (std::array<double, 3>{-0.99, 0, 0.01}));
+    ASSERT_EQ(means->warnings.size(), 1u);
+    EXPECT_NE(means->warnings[0].find("dropped 2 rows"), std::string::npos) << means->warnings[0];
+    const auto noHeader = parseMeans("1 2 3\n4 5 6\n");
+    ASSERT_TRUE(noHeader);
+    EXPECT_EQ(noHeader->poses.size(), 2u);
+    EXPECT_FALSE(parseMeans("a,b,c\n1,2,3\n"));
 }
 
 } // namespace

@@ -81,7 +81,8 @@ TEST(Unit, ScreeningRejectsMotion) {
         << screened.error().reason;
 }
 
-TEST(Unit, ScreeningRejectsDuplicatePosesNamingBoth) {
+// Issue 13: a repeated orientation is a measurement, kept and grouped.
+TEST(Unit, ScreeningKeepsRepeatedPosesAndGroupsThem) {
     SimulatedMpu6050 sensor(SensorOptions{});
     Capture capture;
     capture.scale = kScale;
@@ -91,12 +92,41 @@ TEST(Unit, ScreeningRejectsDuplicatePosesNamingBoth) {
     capture.poses[0].label = "+Z up";
     capture.poses[2].label = "-Z up"; // mislabelled: the data says +Z again
     const auto result = screenCapture(capture, ScreeningOptions{});
-    EXPECT_EQ(result.accepted.size(), 2u);
-    ASSERT_EQ(result.rejections.size(), 1u);
-    EXPECT_EQ(result.rejections[0].pose, 3u);
-    EXPECT_EQ(result.rejections[0].label, "-Z up");
-    EXPECT_NE(result.rejections[0].reason.find("repeats pose 1 (+Z up)"), std::string::npos)
-        << result.rejections[0].reason;
+    ASSERT_EQ(result.accepted.size(), 3u);
+    EXPECT_TRUE(result.rejections.empty());
+    EXPECT_EQ(result.distinct, 2u);
+    EXPECT_EQ(result.accepted[2].group, result.accepted[0].group);
+    EXPECT_EQ(result.accepted[2].repeatOf, 1u);
+    EXPECT_EQ(result.accepted[1].repeatOf, 0u);
+}
+
+// Issue 13: "only 2 of 2 samples are valid (0 non-numeric ...)" contradicted itself.
+TEST(Unit, TooFewSamplesSaysSoWithoutClaimingInvalidOnes) {
+    SimulatedMpu6050 sensor(SensorOptions{});
+    RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
+    pose.counts.resize(2);
+    const auto screened = screenPose(pose, 1, kScale, 50, ScreeningOptions{});
+    ASSERT_FALSE(screened);
+    EXPECT_NE(screened.error().reason.find("only 2 valid samples: a pose needs at least 20"),
+              std::string::npos)
+        << screened.error().reason;
+    EXPECT_EQ(screened.error().reason.find("of 2"), std::string::npos) << screened.error().reason;
+    EXPECT_EQ(screened.error().reason.find(" 0 "), std::string::npos) << screened.error().reason;
+}
+
+TEST(Unit, DroppedSamplesAreCountedByKind) {
+    SimulatedMpu6050 sensor(SensorOptions{});
+    RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
+    pose.counts.resize(10);
+    pose.counts[0][1] = std::nan("");
+    pose.counts[1][2] = 40000;
+    pose.malformed = 12;
+    const auto screened = screenPose(pose, 1, kScale, 50, ScreeningOptions{});
+    ASSERT_FALSE(screened);
+    EXPECT_NE(screened.error().reason.find("only 8 of 22 samples are valid (1 not numbers, 1 not "
+                                           "integers within int16, 12 malformed rows"),
+              std::string::npos)
+        << screened.error().reason;
 }
 
 std::vector<Vec3> faces() {
@@ -105,9 +135,20 @@ std::vector<Vec3> faces() {
 }
 
 TEST(Unit, DesignWithoutTiltDoesNotSpan) {
+    // Three more orientations, 9 degrees off a face: distinct, but no tilt.
+    // A perfect sensor would determine the cross terms from them
+    // (conditioning 10), so the geometry alone does not reject it...
     auto design = faces();
-    for (const Vec3& nearFace : {Vec3(1, 0.03, 0), Vec3(0, 1, 0.03), Vec3(0.03, 0, 1)})
+    const double off = std::tan(9 * M_PI / 180);
+    for (const Vec3& nearFace : {Vec3(1, off, 0), Vec3(0, 1, off), Vec3(off, 0, 1)})
         design.push_back(nearFace * 9.8);
+    std::string warning;
+    EXPECT_FALSE(checkDesignSpans(design, &warning));
+    EXPECT_NE(warning.find("no tilted pose"), std::string::npos) << warning;
+    // ...while faces with the three offsets in one axis pair do not.
+    design.resize(6);
+    for (double deg : {9.0, 18.0, -9.0})
+        design.push_back(Vec3(1, std::tan(deg * M_PI / 180), 0));
     const auto reason = checkDesignSpans(design);
     ASSERT_TRUE(reason);
     EXPECT_NE(reason->find("no tilted pose"), std::string::npos) << *reason;
@@ -120,6 +161,16 @@ TEST(Unit, DesignWithTiltsInOnePlaneDoesNotSpan) {
     const auto reason = checkDesignSpans(design);
     ASSERT_TRUE(reason);
     EXPECT_NE(reason->find("x-y plane"), std::string::npos) << *reason;
+}
+
+TEST(Unit, RepeatsDoNotCountAsDistinctOrientations) {
+    auto design = faces();
+    for (const Vec3& repeat : {Vec3(0, 0, 1.001), Vec3(0.999, 0, 0), Vec3(0, -1.002, 0)})
+        design.push_back(repeat);
+    const auto reason = checkDesignSpans(design);
+    ASSERT_TRUE(reason);
+    EXPECT_NE(reason->find("only 6 distinct orientations among 9 usable poses"), std::string::npos)
+        << *reason;
 }
 
 TEST(Unit, DesignWithTooFewPosesDoesNotSpan) {

@@ -5,6 +5,7 @@ $CALIB_WIZARD is the binary under test; no daemon is involved.
 """
 
 import json
+import math
 import os
 import shlex
 import subprocess
@@ -109,3 +110,102 @@ def test_a_missing_file_exits_8(tmp_path):
     result = fit(str(tmp_path / "nope.json"))
     assert result.returncode == 8
     assert "nope.json" in result.stderr
+
+
+# Issue 13: each message a new user met, as a regression test.
+
+def test_one_short_row_is_dropped_and_counted_not_the_file(tmp_path):
+    capture = sim.capture(count=18)
+    capture["poses"][3]["samples"][10] = [1, 2]
+    capture["poses"][3]["samples"][11] = [1, 2, 3, 4]
+    capture["poses"][5]["samples"][0] = "x"
+    path = tmp_path / "short.json"
+    path.write_text(json.dumps(capture))
+    result = fit(str(path), "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["poses"][3]["dropped"] == 2
+    assert report["poses"][3]["total"] == 300
+    assert report["poses"][5]["dropped"] == 1
+    assert any("pose 4" in w and "dropped 2" in w for w in report["warnings"])
+
+
+def test_two_samples_say_too_few_not_invalid(tmp_path):
+    capture = sim.capture()
+    capture["poses"] = [{"label": "a", "samples": p["samples"][:2]} for p in capture["poses"]]
+    path = tmp_path / "valid-nine.json"
+    path.write_text(json.dumps(capture))
+    result = fit(str(path), "--json")
+    assert result.returncode == 1
+    reasons = [r["reason"] for r in json.loads(result.stdout)["rejections"]]
+    assert reasons and all("only 2 valid samples: a pose needs at least 20" in r
+                           for r in reasons), reasons
+    assert not any("of 2" in r for r in reasons)
+
+
+def test_bad_json_gives_our_message(tmp_path):
+    path = tmp_path / "bad.json"
+    path.write_text('{"format": "accelcal-capture/1",\n "scale": 0.000598,\n "poses": [}')
+    result = fit(str(path))
+    assert result.returncode == 8
+    assert "not valid JSON at line 3" in result.stderr, result.stderr
+    for library in ("syntax error", "parse_error", "last read", "json.exception"):
+        assert library not in result.stderr
+
+
+def test_a_wrong_unit_gives_one_message_naming_the_option(tmp_path):
+    # A recording in g with no unit stated, told it is counts.
+    rows = ["Fs,50", "ax,ay,az"]
+    for direction in sim.design(18):
+        for n in range(150):
+            rows.append(",".join("%.6f" % (x + 0.0005 * ((n * 7 + i) % 5 - 2))
+                                 for i, x in enumerate(direction)))
+        for n in range(40):  # turning to the next pose
+            rows.append(",".join("%.6f" % (0.5 * math.sin(n + i)) for i in range(3)))
+    path = tmp_path / "in-g.csv"
+    path.write_text("\n".join(rows) + "\n")
+    result = fit(str(path), "--units", "counts")
+    assert result.returncode == 1
+    lines = [line for line in result.stdout.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stdout
+    assert "not gravity" in lines[0] and "pass --units g" in lines[0], lines[0]
+    # Unstated, the unit is detected and said.
+    detected = fit(str(path), "--json")
+    assert detected.returncode == 0, detected.stdout
+    report = json.loads(detected.stdout)
+    assert report["units"] == "g"
+    assert any("taken as g" in w for w in report["warnings"])
+
+
+def test_means_are_fitted_with_a_warning(tmp_path):
+    capture = sim.capture(count=18)
+    lines = ["ax,ay,az"]
+    for pose in capture["poses"]:
+        n = len(pose["samples"])
+        lines.append(",".join("%.7f" % (sum(s[i] for s in pose["samples"]) / n * sim.SCALE)
+                              for i in range(3)))
+    path = tmp_path / "means.csv"
+    path.write_text("\n".join(lines) + "\n")
+    result = fit(str(path), "--means", "--units", "m/s2", "--json")
+    assert result.returncode == 0, result.stdout
+    report = json.loads(result.stdout)
+    assert len(report["poses"]) == 18
+    assert any("stillness" in w for w in report["warnings"])
+    for i in range(3):
+        assert report["O"][i] == pytest.approx(sim.O_TRUE[i], abs=0.01)
+
+
+def test_repeats_are_kept_and_their_spread_reported(tmp_path):
+    capture = sim.capture(count=18)
+    again = sim.capture(count=18, seed=11)
+    capture["poses"] += again["poses"][:6]  # the six faces a second time
+    path = tmp_path / "repeats.json"
+    path.write_text(json.dumps(capture))
+    result = fit(str(path), "--json")
+    assert result.returncode == 0, result.stdout
+    report = json.loads(result.stdout)
+    assert report["repeats"] == 6 and report["distinct"] == 18
+    assert 0 < report["repeat_spread"] < 0.005
+    assert [p["repeat_of"] for p in report["poses"][18:]] == [1, 2, 3, 4, 5, 6]
+    human = fit(str(path))
+    assert "Repeats: 6 of the 24 poses" in human.stdout

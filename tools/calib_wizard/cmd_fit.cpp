@@ -14,7 +14,8 @@ namespace accel::cli {
  * check, fit, plausibility), on a file, with no daemon.
  */
 Outcome<void> fitCommand(const Options& options) {
-    Result<Capture> capture = loadCaptureFile(options.fit.file);
+    Result<Capture> capture =
+        options.fit.means ? loadMeansFile(options.fit.file) : loadCaptureFile(options.fit.file);
     if (!capture) {
         if (options.json)
             printJson({{"status", "error"}, {"reason", capture.error().message}});
@@ -25,6 +26,10 @@ Outcome<void> fitCommand(const Options& options) {
     calibrateOptions.gravity = options.fit.gravity.gravity;
     calibrateOptions.latitudeDeg = options.fit.gravity.latitude;
     calibrateOptions.altitudeM = options.fit.gravity.altitude;
+    calibrateOptions.scale = options.fit.scale;
+    calibrateOptions.countOffset = options.fit.countOffset;
+    if (options.fit.units)
+        calibrateOptions.units = parseCaptureUnits(*options.fit.units);
     auto outcome = calibrate(*capture, calibrateOptions);
     if (!outcome) {
         nlohmann::json rejected = failureToJson(outcome.error());

@@ -30,6 +30,22 @@ void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
     altitude->needs(latitude);
 }
 
+// What the numbers of a file are: calibrate() checks them against g.
+void addUnitOptions(CLI::App* app, FitFileOptions& fit) {
+    app->add_option("--units", fit.units,
+                    "What the values are: counts, g or m/s2 (default: "
+                    "the file's own, else detected and said)")
+        ->check(CLI::IsMember({"counts", "g", "m/s2"}));
+    app->add_option("--scale", fit.scale,
+                    "m/s^2 per count (default: the file's, else the "
+                    "MPU6050's at +-2 g)")
+        ->check(CLI::PositiveNumber);
+    app->add_option("--count-offset", fit.countOffset,
+                    "Subtract this from every count (offset-binary data: 32768)")
+        ->check(CLI::Range(-65536.0, 65536.0));
+    app->add_flag("--means", fit.means, "FILE holds one mean per pose (CSV ax,ay,az)");
+}
+
 // --bus takes a well-known bus or a D-Bus address ("unix:path=...").
 std::string checkBus(const std::string& value) {
     if (value == "system" || value == "session" || value.find(':') != std::string::npos)
@@ -86,6 +102,7 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     fit->add_option("FILE", options.fit.file, "accelcal-capture/1 JSON or a CSV recording")
         ->required();
     addGravityOptions(fit, options.fit.gravity);
+    addUnitOptions(fit, options.fit);
     fit->add_flag("--json", options.json, "Print JSON");
 
     auto* exportCommand = app.add_subcommand(

@@ -35,6 +35,10 @@ struct WatchOptions {
 struct FitFileOptions {
     std::string file;
     GravityOptions gravity;
+    std::optional<std::string> units; // counts, g, m/s2; unset: stated by the file or detected
+    std::optional<double> scale;      // m/s^2 per count
+    std::optional<double> countOffset;
+    bool means = false; // FILE holds one mean per pose
 };
 
 struct Options {

@@ -42,8 +42,11 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
     size_t poses = poseCount(report);
     double gravity = number(report, "g", 9.80665);
     std::string source = report.value("g_source", std::string());
-    lines.push_back(fmt::format("Calibration from {} poses, local g = {:.5f} m/s^2{}", poses,
-                                gravity, source.empty() ? "" : " (" + source + ")"));
+    const size_t repeats = static_cast<size_t>(number(report, "repeats"));
+    lines.push_back(fmt::format(
+        "Calibration from {} poses{}, local g = {:.5f} m/s^2{}", poses,
+        repeats > 0 ? fmt::format(" ({} distinct orientations)", poses - repeats) : std::string(),
+        gravity, source.empty() ? "" : " (" + source + ")"));
 
     auto model = modelFromJson(report);
     if (model)
@@ -74,12 +77,27 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
         if (has(report, "loo_expected_rms"))
             lines.push_back(fmt::format("    expected at orientations it never saw: {} RMS",
                                         mg(number(report, "loo_expected_rms"))));
-    } else {
+    } else if (repeats == 0) {
         lines.push_back("  Accuracy: not estimated. Nine poses cannot estimate their own "
                         "accuracy: the");
         lines.push_back("    nine-parameter fit passes through every pose. Use --poses 12 or 18 "
                         "for a");
         lines.push_back("    leave-one-out estimate.");
+    } else {
+        lines.push_back(fmt::format("  Accuracy: not estimated. {} poses but only {} distinct "
+                                    "orientations: leaving one",
+                                    poses, poses - repeats));
+        lines.push_back("    orientation out leaves too few to fit. Add orientations (tilts) "
+                        "for a leave-one-out estimate.");
+    }
+    if (repeats > 0) {
+        lines.push_back(fmt::format("  Repeats: {} of the {} poses repeat an earlier orientation "
+                                    "(kept: they average noise)",
+                                    repeats, poses));
+        if (has(report, "repeat_spread"))
+            lines.push_back(fmt::format("    spread between repeats: {} RMS (how well the sensor "
+                                        "repeats its offset)",
+                                        mg(number(report, "repeat_spread"))));
     }
 
     if (has(report, "six_position_rms"))
