@@ -4,9 +4,11 @@
  * pipeline must do on real recordings what it promises on simulated ones.
  */
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "capture/calibrate.h"
@@ -182,6 +184,95 @@ TEST(Unit, RealXsensReproducesImuTkCost) {
     RecordProperty("metric_difference", std::to_string((ours - theirs).norm() / theirs.norm()));
     const Vec3 bias = fit->model.O / kScale + Vec3::Constant(kOrigin);
     EXPECT_LT((bias - Vec3(33124.2, 33275.2, 32364.4)).cwiseAbs().maxCoeff(), 1.0);
+}
+
+/*
+ * CK-Explorer's acc_log.csv: 160 consecutive static poses of exactly 100
+ * samples each, in g (multiples of 1/16384), about half of them repeating an
+ * earlier orientation within a few degrees.  Issue 13: this capture ended in
+ * "88 of 160 poses rejected".  The pose boundaries are implicit, every 100
+ * rows (ORIGIN.md), so the poses are cut here.
+ */
+Capture ckExplorerCapture() {
+    const auto recording =
+        parseRecording("Fs,100\n" + readAll(dataPath("ck_explorer_acclog/acc_log.csv")));
+    EXPECT_TRUE(recording) << recording.error().message;
+    Capture capture;
+    capture.units = CaptureUnits::G;
+    capture.scale = kStandardGravity;
+    capture.rateHz = 100;
+    for (size_t begin = 0; begin + 100 <= recording->counts.size(); begin += 100) {
+        RawPose pose;
+        pose.label = fmt::format("rows {}-{}", begin + 2, begin + 101);
+        pose.counts.assign(recording->counts.begin() + static_cast<std::ptrdiff_t>(begin),
+                           recording->counts.begin() + static_cast<std::ptrdiff_t>(begin + 100));
+        capture.poses.push_back(std::move(pose));
+    }
+    return capture;
+}
+
+TEST(Unit, RealCkExplorerWithRepeatsIsFitted) {
+    const Capture capture = ckExplorerCapture();
+    ASSERT_EQ(capture.poses.size(), 160u);
+    CalibrateOptions options;
+    options.gravity = kStandardGravity; // values in g: only ratios to g matter
+    const auto report = calibrate(capture, options);
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->poses.size() + report->rejections.size(), 160u);
+    EXPECT_EQ(report->distinct + report->repeats, report->poses.size());
+    EXPECT_GE(report->repeats, 80u);
+    ASSERT_TRUE(report->fit.leaveOneOutRms && report->repeatSpread);
+    EXPECT_LT(report->fit.residualRms, 1.5 * kMg);
+    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * kMg);
+    RecordProperty("poses", std::to_string(report->poses.size()));
+    RecordProperty("distinct", std::to_string(report->distinct));
+    RecordProperty("repeats", std::to_string(report->repeats));
+    RecordProperty("residual_rms_mg", std::to_string(report->fit.residualRms / kMg));
+    RecordProperty("loo_rms_mg", std::to_string(*report->fit.leaveOneOutRms / kMg));
+    RecordProperty("loo_expected_rms_mg",
+                   std::to_string(report->fit.leaveOneOutExpectedRms.value_or(-1) / kMg));
+    RecordProperty("repeat_spread_mg", std::to_string(*report->repeatSpread / kMg));
+    std::printf("ck_explorer: %zu poses, %zu distinct, %zu repeats, %zu rejected; residual %.3f "
+                "mg, loo %.3f mg (expected %.3f), repeat spread %.3f mg\n",
+                report->poses.size(), report->distinct, report->repeats, report->rejections.size(),
+                report->fit.residualRms / kMg, *report->fit.leaveOneOutRms / kMg,
+                report->fit.leaveOneOutExpectedRms.value_or(-1) / kMg, *report->repeatSpread / kMg);
+}
+
+// The distinct poses alone predict the repeats they never saw, and their
+// leave-one-out figure says so beforehand.
+TEST(Unit, RealCkExplorerDistinctPosesPredictTheRepeats) {
+    const Capture all = ckExplorerCapture();
+    CalibrateOptions options;
+    options.gravity = kStandardGravity;
+    const auto full = calibrate(all, options);
+    ASSERT_TRUE(full);
+    Capture distinct = all;
+    distinct.poses.clear();
+    std::vector<Vec3> heldOut;
+    for (const PoseSummary& pose : full->poses) {
+        if (pose.repeatOf == 0)
+            distinct.poses.push_back(all.poses[pose.pose - 1]);
+        else
+            heldOut.push_back(pose.meanCounts * full->scale);
+    }
+    const auto report = calibrate(distinct, options);
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->repeats, 0u);
+    double squares = 0;
+    for (const Vec3& v : heldOut) {
+        const double e = report->fit.model.correct(v).norm() - kStandardGravity;
+        squares += e * e;
+    }
+    const double rms = std::sqrt(squares / static_cast<double>(heldOut.size()));
+    ASSERT_TRUE(report->fit.leaveOneOutRms);
+    EXPECT_LT(rms, 2.0 * kMg);
+    EXPECT_NEAR(*report->fit.leaveOneOutRms, rms, 0.5 * rms);
+    RecordProperty("held_out_rms_mg", std::to_string(rms / kMg));
+    std::printf("ck_explorer distinct: %zu poses fitted, %zu held out: %.3f mg RMS; loo %.3f mg "
+                "(expected %.3f)\n",
+                report->poses.size(), heldOut.size(), rms / kMg, *report->fit.leaveOneOutRms / kMg,
+                report->fit.leaveOneOutExpectedRms.value_or(-1) / kMg);
 }
 
 } // namespace

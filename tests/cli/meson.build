@@ -24,6 +24,13 @@ test('cli-fit-offline', python3,
     args: cli_pytest_args + [files('test_fit_offline.py')],
     env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
 
+# Public recordings (../shared/data/real): their own suite, like capture-real-data.
+cli_real_env = cli_env
+cli_real_env.set('ACCELCAL_REAL_DATA', real_data_dir)
+test('cli-real-data', python3,
+    args: cli_pytest_args + ['-s', files('test_real_data_cli.py')],
+    env: cli_real_env, depends: calib_wizard, suite: 'real-data', timeout: 300)
+
 test('cli-completion-man', python3,
     args: cli_pytest_args + [files('test_completion.py')],
     env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 60)

@@ -1,0 +1,75 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""calib-wizard on public recordings nobody on this team wrote (../shared/data/real).
+
+$CALIB_WIZARD is the binary under test, $ACCELCAL_REAL_DATA the data directory
+(see its ORIGIN.md).  In the real-data suite: a source tree alone does not
+have the data.
+"""
+
+import json
+import os
+import shlex
+import subprocess
+
+import pytest
+
+WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
+          os.environ.get("CALIB_WIZARD", "calib-wizard")]
+DATA = os.environ.get("ACCELCAL_REAL_DATA", "")
+
+
+def wizard(*args):
+    return subprocess.run([*WIZARD, *args], capture_output=True, text=True, timeout=120)
+
+
+def data(name):
+    path = os.path.join(DATA, name)
+    assert os.path.exists(path), "the real-data suite needs %s" % path
+    return path
+
+
+def test_imu_tk_xsens_without_options_says_what_to_pass():
+    # Offset-binary counts of an unknown scale: one message, not forty.
+    result = wizard("fit", data("imu_tk_xsens/xsens_acc.mat"))
+    assert result.returncode == 1
+    lines = [line for line in result.stdout.splitlines() if line.strip()]
+    assert len(lines) == 1, result.stdout
+    assert "pass --scale" in lines[0], lines[0]
+    assert "only 0 of" not in result.stdout
+
+
+def test_imu_tk_xsens_fits_with_its_units():
+    # imu_tk's own settings: g = 9.81744, counts around 32768, ~0.0024 m/s^2 per count.
+    result = wizard("fit", data("imu_tk_xsens/xsens_acc.mat"), "--units", "counts",
+                    "--count-offset", "32768", "--scale", "0.00242", "--g", "9.81744", "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["units"] == "counts" and report["count_offset"] == 32768
+    assert len(report["poses"]) >= 30
+    assert report["repeats"] > 0
+    assert report["loo_rms"] < 0.5 * 9.80665e-3
+    # imu_tk's bias, b = (33124.2, 33275.2, 32364.4) counts, within a count.
+    for i, b in enumerate((33124.2, 33275.2, 32364.4)):
+        assert report["O"][i] / 0.00242 + 32768 == pytest.approx(b, abs=1.0)
+    print("xsens: %d poses, %d distinct, residual %.3f mg, loo %.3f mg, repeat spread %.3f mg" % (
+        len(report["poses"]), report["distinct"], report["residual_rms"] / 9.80665e-3,
+        report["loo_rms"] / 9.80665e-3, report["repeat_spread"] / 9.80665e-3))
+
+
+def test_imu_tk_t265_fits_in_metres_per_second2():
+    # The fork's settings: g = 9.8016, values in m/s^2 (detected; stated here).
+    result = wizard("fit", data("imu_tk_t265/t265_acc.mat"), "--units", "m/s2",
+                    "--g", "9.8016", "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["units"] == "m/s2"
+    # Six faces only, each repeated: fitted, and the report says on what.
+    assert report["distinct"] == 6 and report["repeats"] > 30
+    assert any("distinct orientations" in w for w in report["warnings"])
+    assert report["residual_rms"] < 1.0 * 9.80665e-3
+    # imu_tk's reported bias (-0.19119, 0.57394, -0.231325) m/s^2, to a few mg.
+    for i, b in enumerate((-0.19119, 0.57394, -0.231325)):
+        assert report["O"][i] == pytest.approx(b, abs=0.01)
+    print("t265: %d poses, %d distinct, residual %.3f mg, repeat spread %.3f mg" % (
+        len(report["poses"]), report["distinct"], report["residual_rms"] / 9.80665e-3,
+        report["repeat_spread"] / 9.80665e-3))
