@@ -9,6 +9,7 @@
 
 #include "base/number_format.h"
 #include "capture/pose_design.h"
+#include "fit/gravity.h"
 
 namespace accel {
 
@@ -68,7 +69,8 @@ Result<StartRequest> parseStartOptions(const OptionMap& options) {
                 return std::unexpected(v.error());
             request.secondsPerPose = *v;
         } else if (name == "g") {
-            Result<double> v = numberInRange(name, option, kMinGravity, kMaxGravity, "m/s^2");
+            Result<double> v =
+                numberInRange(name, option, kMinLocalGravity, kMaxLocalGravity, "m/s^2");
             if (!v)
                 return std::unexpected(v.error());
             request.gravity = *v;

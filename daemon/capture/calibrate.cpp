@@ -18,10 +18,6 @@ namespace {
 
 constexpr double kMg = 9.80665e-3; // m/s^2 per mg
 
-// Local g anywhere on the Earth's surface lies within these bounds.
-constexpr double kMinGravity = 9.7;
-constexpr double kMaxGravity = 9.9;
-
 // Above this, the design is usable but weakly determines some terms.
 constexpr double kWarnConditioning = 50.0;
 
@@ -34,20 +30,32 @@ std::unexpected<CalibrationFailure> failure(std::string reason,
     return std::unexpected(CalibrationFailure{std::move(reason), std::move(rejections)});
 }
 
-struct Gravity {
+struct LocalGravity {
     double value;
     GravitySource source;
 };
 
-Gravity resolveGravity(const Capture& capture, const CalibrateOptions& options) {
-    if (options.gravity)
-        return {*options.gravity, GravitySource::Option};
-    if (capture.gravity)
-        return {*capture.gravity, GravitySource::Capture};
-    if (options.latitudeDeg)
-        return {normalGravity(*options.latitudeDeg, options.altitudeM.value_or(0)),
-                GravitySource::Location};
-    return {kStandardGravity, GravitySource::Default};
+// The one rule (fit/gravity.h) for whichever source gives g.
+Result<LocalGravity> resolveGravity(const Capture& capture, const CalibrateOptions& options) {
+    if (options.gravity) {
+        auto g = Gravity::fromValue(*options.gravity);
+        if (!g)
+            return fail(g.error(), "g");
+        return LocalGravity{g->value(), GravitySource::Option};
+    }
+    if (capture.gravity) {
+        auto g = Gravity::fromValue(*capture.gravity);
+        if (!g)
+            return fail(g.error(), "the capture's g");
+        return LocalGravity{g->value(), GravitySource::Capture};
+    }
+    if (options.latitudeDeg) {
+        auto g = Gravity::fromLocation(*options.latitudeDeg, options.altitudeM.value_or(0));
+        if (!g)
+            return fail(g.error(), "local gravity");
+        return LocalGravity{g->value(), GravitySource::Location};
+    }
+    return LocalGravity{kStandardGravity, GravitySource::Default};
 }
 
 bool isFace(const Vec3& mean) {
@@ -246,10 +254,10 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     if (capture.poses.empty())
         return failure("the capture has no poses");
 
-    const Gravity g = resolveGravity(capture, options);
-    if (!(g.value >= kMinGravity && g.value <= kMaxGravity))
-        return failure(fmt::format("g = {} m/s^2 is not a local gravity on Earth ({}-{} m/s^2)",
-                                   g.value, kMinGravity, kMaxGravity));
+    const auto resolved = resolveGravity(capture, options);
+    if (!resolved)
+        return failure(resolved.error().message);
+    const LocalGravity g = *resolved;
 
     std::vector<std::string> notes = capture.warnings;
     const auto values = resolveUnits(capture, options, g.value, notes);

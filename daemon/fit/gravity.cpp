@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
+
 namespace accel {
 
 namespace {
@@ -34,6 +36,72 @@ double normalGravity(double latitudeDeg, double altitudeM) {
     const double h = altitudeM / kSemiMajorAxis;
     const double linear = 2.0 * (1.0 + kFlattening + kGravityRatio - 2.0 * kFlattening * sin2) * h;
     return surface * (1.0 - linear + 3.0 * h * h);
+}
+
+} // namespace accel
+
+namespace accel {
+
+Result<void> Gravity::checkValue(double g) {
+    if (!(g >= kMinLocalGravity && g <= kMaxLocalGravity))
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("{} m/s^2 is not a local gravity on Earth ({}-{} m/s^2; "
+                                "give m/s^2, not g)",
+                                g, kMinLocalGravity, kMaxLocalGravity));
+    return {};
+}
+
+Result<void> Gravity::checkLatitude(double degrees) {
+    if (!(degrees >= kMinLatitudeDeg && degrees <= kMaxLatitudeDeg))
+        return fail(ErrorKind::InvalidArgs, fmt::format("latitude {} is not {} to {} degrees",
+                                                        degrees, kMinLatitudeDeg, kMaxLatitudeDeg));
+    return {};
+}
+
+Result<void> Gravity::checkAltitude(double metres) {
+    if (!(metres >= kMinAltitudeM && metres <= kMaxAltitudeM))
+        return fail(ErrorKind::InvalidArgs, fmt::format("altitude {} is not {} to {} m", metres,
+                                                        kMinAltitudeM, kMaxAltitudeM));
+    return {};
+}
+
+Result<Gravity> Gravity::fromValue(double g) {
+    if (auto ok = checkValue(g); !ok)
+        return std::unexpected(ok.error());
+    return Gravity(g, Source::Value);
+}
+
+Result<Gravity> Gravity::fromLocation(double latitudeDeg, double altitudeM) {
+    if (auto ok = checkLatitude(latitudeDeg); !ok)
+        return std::unexpected(ok.error());
+    if (auto ok = checkAltitude(altitudeM); !ok)
+        return std::unexpected(ok.error());
+    const double g = normalGravity(latitudeDeg, altitudeM);
+    if (auto ok = checkValue(g); !ok)
+        return std::unexpected(ok.error());
+    return Gravity(g, Source::Location);
+}
+
+Result<std::optional<Gravity>> Gravity::fromParts(std::optional<double> value,
+                                                  std::optional<double> latitudeDeg,
+                                                  std::optional<double> altitudeM) {
+    if (value && (latitudeDeg || altitudeM))
+        return fail(ErrorKind::InvalidArgs, "give g or a latitude (and altitude), not both");
+    if (altitudeM && !latitudeDeg)
+        return fail(ErrorKind::InvalidArgs, "an altitude needs a latitude as well");
+    if (value) {
+        auto g = fromValue(*value);
+        if (!g)
+            return std::unexpected(g.error());
+        return std::optional(*g);
+    }
+    if (latitudeDeg) {
+        auto g = fromLocation(*latitudeDeg, altitudeM.value_or(0));
+        if (!g)
+            return std::unexpected(g.error());
+        return std::optional(*g);
+    }
+    return std::optional<Gravity>();
 }
 
 } // namespace accel

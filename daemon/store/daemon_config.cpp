@@ -11,6 +11,7 @@
 
 #include "base/log.h"
 #include "base/number_format.h"
+#include "fit/gravity.h"
 #include "store/file_io.h"
 #include "store/ini_document.h"
 
@@ -123,18 +124,22 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
                        "info, debug or 0-7)");
         config.logLevel = value;
     } else if (key == "gravity") {
-        auto v = number(key, value, 9.0, 10.5, false,
-                        "a local gravity in m/s^2 in [9.0, 10.5] (Earth's surface)");
+        // The one rule for g (fit/gravity.h): what loads here, Start accepts.
+        auto v = number(key, value, kMinLocalGravity, kMaxLocalGravity, false,
+                        fmt::format("a local gravity in m/s^2 in [{}, {}] (Earth's surface)",
+                                    kMinLocalGravity, kMaxLocalGravity));
         if (!v)
             return std::unexpected(v.error());
         config.gravity = *v;
     } else if (key == "latitude") {
-        auto v = number(key, value, -90, 90, false, "a latitude in degrees in [-90, 90]");
+        auto v = number(key, value, kMinLatitudeDeg, kMaxLatitudeDeg, false,
+                        "a latitude in degrees in [-90, 90]");
         if (!v)
             return std::unexpected(v.error());
         config.latitude = *v;
     } else if (key == "altitude") {
-        auto v = number(key, value, -500, 10000, false, "an altitude in metres in [-500, 10000]");
+        auto v = number(key, value, kMinAltitudeM, kMaxAltitudeM, false,
+                        "an altitude in metres in [-500, 10000]");
         if (!v)
             return std::unexpected(v.error());
         config.altitude = *v;

@@ -90,13 +90,18 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
                                 StillOptions{}.minStillSeconds));
     if (!(options.scale > 0) || !std::isfinite(options.scale))
         return fail(ErrorKind::InvalidArgs, "Failed to start: the device scale is unknown");
-    if (options.gravity && !(*options.gravity >= 9.7 && *options.gravity <= 9.9))
-        return fail(ErrorKind::InvalidArgs,
-                    "Failed to start: g must be a local gravity, 9.7-9.9 m/s^2");
-    if (options.latitudeDeg && !(std::abs(*options.latitudeDeg) <= 90))
-        return fail(ErrorKind::InvalidArgs, "Failed to start: latitude must be -90 to 90 degrees");
-    if (options.altitudeM && !(*options.altitudeM >= -500 && *options.altitudeM <= 10000))
-        return fail(ErrorKind::InvalidArgs, "Failed to start: altitude must be -500 to 10000 m");
+    // The one rule for g (fit/gravity.h), as accelcald.conf and Start apply it.
+    if (options.gravity) {
+        if (auto ok = Gravity::fromValue(*options.gravity); !ok)
+            return fail(ok.error(), "Failed to start: g");
+    } else if (options.latitudeDeg) {
+        if (auto ok = Gravity::fromLocation(*options.latitudeDeg, options.altitudeM.value_or(0));
+            !ok)
+            return fail(ok.error(), "Failed to start");
+    } else if (options.altitudeM) {
+        if (auto ok = Gravity::checkAltitude(*options.altitudeM); !ok)
+            return fail(ok.error(), "Failed to start");
+    }
 
     options_ = options;
     design_ = poseDesign(options.poses);

@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "fit/gravity.h"
@@ -27,6 +29,36 @@ TEST(Fit, NormalGravityFallsByTheFreeAirGradientWithHeight) {
     EXPECT_NEAR(gradient, -3.086e-6, 0.003e-6);
     // Chongqing (29.6 N, ~250 m), the paper's site: its Table 4 norms average 9.792.
     EXPECT_NEAR(normalGravity(29.6, 250), 9.7923, 0.0005);
+}
+
+// Issue 13: one rule for g, whatever gives it.
+TEST(Fit, GravityHasOneRangeForValuesAndLocations) {
+    EXPECT_TRUE(Gravity::fromValue(9.7915));
+    for (double bad : {9.5, 9.0, 10.4, 0.0, 1.0, 98.0665, std::nan("")}) {
+        const auto g = Gravity::fromValue(bad);
+        ASSERT_FALSE(g) << bad;
+        EXPECT_EQ(g.error().kind, ErrorKind::InvalidArgs);
+        EXPECT_NE(g.error().message.find("9.7-9.9 m/s^2"), std::string::npos) << g.error().message;
+    }
+    const auto mendoza = Gravity::fromLocation(-32.89, 750);
+    ASSERT_TRUE(mendoza);
+    EXPECT_EQ(mendoza->source(), Gravity::Source::Location);
+    EXPECT_DOUBLE_EQ(mendoza->value(), normalGravity(-32.89, 750));
+    EXPECT_FALSE(Gravity::fromLocation(91, 0));
+    EXPECT_FALSE(Gravity::fromLocation(45, 20000));
+    // The extremes of the accepted location are inside the value range.
+    for (double latitude : {0.0, 90.0})
+        for (double altitude : {kMinAltitudeM, kMaxAltitudeM})
+            EXPECT_TRUE(Gravity::fromLocation(latitude, altitude)) << latitude << " " << altitude;
+}
+
+TEST(Fit, GravityFromPartsRefusesContradictions) {
+    EXPECT_FALSE(*Gravity::fromParts(std::nullopt, std::nullopt, std::nullopt));
+    EXPECT_EQ((*Gravity::fromParts(9.8, std::nullopt, std::nullopt))->value(), 9.8);
+    EXPECT_FALSE(Gravity::fromParts(9.8, 45.0, std::nullopt));
+    EXPECT_FALSE(Gravity::fromParts(std::nullopt, std::nullopt, 100.0));
+    EXPECT_FALSE(Gravity::fromParts(9.5, std::nullopt, std::nullopt));
+    EXPECT_TRUE(*Gravity::fromParts(std::nullopt, 45.0, 100.0));
 }
 
 } // namespace

@@ -61,6 +61,18 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
 }
 
+// Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
+TEST(DaemonConfig, GravityHasTheFitsRange) {
+    DaemonConfig config;
+    EXPECT_TRUE(applyDaemonSetting(config, "gravity", "9.7915"));
+    for (const char* bad : {"9.5", "10.4", "9.0"}) {
+        const auto result = applyDaemonSetting(config, "gravity", bad);
+        ASSERT_FALSE(result) << bad;
+        EXPECT_NE(result.error().message.find("[9.7, 9.9]"), std::string::npos)
+            << result.error().message;
+    }
+}
+
 TEST(DaemonConfig, EveryNameIsASetting) {
     // The list docs and conf/accelcald.conf are written from: each name must
     // be accepted by applyDaemonSetting (a bad value, not an unknown key).

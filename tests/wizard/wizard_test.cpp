@@ -240,6 +240,19 @@ TEST_F(WizardTest, SaturatedPoseIsRejected) {
         << events_.rejected[0].second;
 }
 
+// The same rule for g as accelcald.conf and Start (fit/gravity.h).
+TEST_F(WizardTest, StartRefusesGravityOutsideTheOneRange) {
+    WizardOptions bad = options(true);
+    bad.gravity = 9.5;
+    const auto started = wizard_.start(bad);
+    ASSERT_FALSE(started);
+    EXPECT_NE(started.error().message.find("9.7-9.9 m/s^2"), std::string::npos)
+        << started.error().message;
+    bad.gravity.reset();
+    bad.latitudeDeg = 95;
+    EXPECT_FALSE(wizard_.start(bad));
+}
+
 TEST_F(WizardTest, NeverStillTimesOut) {
     ASSERT_TRUE(wizard_.start(options(false)));
     ASSERT_TRUE(wizard_.capture(2));

@@ -7,19 +7,15 @@
 
 #include "accelcal-config.h"
 #include "exit_code.h"
+#include "fit/gravity.h"
 
 namespace accel::cli {
 
 namespace {
 
-// Earth's surface gravity lies between about 9.76 and 9.84 m/s^2; anything
-// outside this range is a typo (or g in units of g), not a location.
-constexpr double kMinGravity = 9.7;
-constexpr double kMaxGravity = 9.9;
-
 void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
     auto* g = app->add_option("--g", gravity.gravity, "Local gravity in m/s^2 (e.g. 9.8067)")
-                  ->check(CLI::Range(kMinGravity, kMaxGravity));
+                  ->check(CLI::Range(kMinLocalGravity, kMaxLocalGravity));
     auto* latitude = app->add_option("--latitude", gravity.latitude,
                                      "Latitude in degrees, to compute local gravity (WGS-84)")
                          ->check(CLI::Range(-90.0, 90.0));
