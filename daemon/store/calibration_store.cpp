@@ -14,6 +14,8 @@
 #include <fmt/core.h>
 
 #include "base/number_format.h"
+#include "fit/gravity.h"
+#include "fit/plausibility.h"
 #include "store/file_io.h"
 #include "store/ini_document.h"
 
@@ -297,6 +299,22 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
 
     if (auto ok = validateCalibration(record, std::nullopt); !ok)
         return fail(ok.error().code, ok.error().message);
+    /*
+     * The fit's own plausibility limits (fit/plausibility.h): an S of 1e6 I
+     * or an offset of 3 g is as wrong read from a file (hand-edited, from
+     * another sensor, corrupted in a way that still parses) as out of a fit.
+     * Warnings (slightly outside the datasheet) are not a reason to refuse
+     * a calibration that the fit accepted.
+     */
+    const Plausibility plausibility = checkPlausible(record.model);
+    if (!plausibility.ok()) {
+        std::string reason = "implausible calibration: ";
+        for (size_t i = 0; i < plausibility.rejections.size(); ++i)
+            reason += (i ? "; " : "") + plausibility.rejections[i];
+        return fail(-EINVAL, reason);
+    }
+    if (auto ok = Gravity::checkValue(record.gravity); !ok)
+        return fail(ok.error(), "gravity");
     return record;
 }
 

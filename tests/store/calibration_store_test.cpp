@@ -59,6 +59,18 @@ int lineOf(const std::string& key) {
     return -1;
 }
 
+// Issue 13: an S of 1e6 I loaded; the fit's plausibility checks apply on load.
+TEST(CalibrationStore, ImplausibleCalibrationIsRefusedOnLoad) {
+    CalibrationRecord record = sampleRecord();
+    record.model.S = 1e6 * Mat3::Identity();
+    const auto parsed = parseCalibration(formatCalibration(record));
+    ASSERT_FALSE(parsed);
+    EXPECT_EQ(parsed.error().code, -EINVAL);
+    EXPECT_NE(parsed.error().message.find("implausible calibration: Scale factor Sxx"),
+              std::string::npos)
+        << parsed.error().message;
+}
+
 TEST(CalibrationStore, FormatIsVersionedAndReadable) {
     std::string text = formatCalibration(sampleRecord());
     EXPECT_NE(text.find("[calibration]\nformat = accelcal-calibration/1\n"), std::string::npos)
@@ -194,6 +206,10 @@ std::vector<Malformed> malformedFiles() {
          edited("S.row2", "S.row2 = -0.00027182818284590 "
                           "0.00012345678901234 -1"),
          "S is not positive definite"},
+        // Issue 13: the store gets the fit's plausibility checks.
+        {"offset of 3 g", edited("O", "O = 0 29.4 0"), "implausible calibration: Offset Oy"},
+        {"gravity in g", edited("gravity", "gravity = 1"),
+         "gravity: 1 m/s^2 is not a local gravity"},
         {"nul byte", std::string("[calibration]\nformat = x\0y\n", 27), "line 2: NUL byte"},
         {"overlong line", edited("method", "method = " + std::string(300, 'm')),
          line("method") + ": longer than"},
