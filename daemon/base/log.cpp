@@ -9,6 +9,8 @@
 
 #include <unistd.h>
 
+#include "base/text_escape.h"
+
 namespace accel::log {
 
 namespace {
@@ -62,7 +64,9 @@ void write(Level level, std::string_view message) {
         line += static_cast<char>('0' + static_cast<int>(level));
         line += '>';
     }
-    line += message;
+    // One message, one line: text from files, devices and peers cannot
+    // forge a second line or drive the terminal (base/text_escape.h).
+    line += hasControl(message) ? escapeControl(message) : std::string(message);
     line += '\n';
 
     const char* data = line.data();

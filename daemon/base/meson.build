@@ -1,6 +1,7 @@
 base_sources = files(
     'log.cpp',
     'number_format.cpp',
+    'text_escape.cpp',
 )
 
 base_lib = static_library('accel_base', base_sources,

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "base/text_escape.h"
 #include "capture/capture.h"
 #include "capture/recording.h"
 
@@ -302,6 +303,22 @@ TEST(Unit, MeansFileReadsOneRowAPoseAndCountsBadRows) {
     ASSERT_TRUE(noHeader);
     EXPECT_EQ(noHeader->poses.size(), 2u);
     EXPECT_FALSE(parseMeans("a,b,c\n1,2,3\n"));
+}
+
+// Issue 13: untrusted text is never printed raw.
+TEST(Unit, ControlCharactersAreEscapedForPrinting) {
+    EXPECT_EQ(escapeControl("+Z up"), "+Z up");
+    EXPECT_EQ(escapeControl("caf\u00e9 \u00b0"), "caf\u00e9 \u00b0"); // UTF-8 stays
+    EXPECT_EQ(escapeControl("a\x1b]0;owned\x07"
+                            "b"),
+              "a\\x1b]0;owned\\x07b");
+    EXPECT_EQ(escapeControl("one\ntwo\r\t"), "one\\ntwo\\r\\t");
+    EXPECT_EQ(escapeControl("\x7f"), "\\x7f");
+    EXPECT_EQ(escapeControl("\xc2\x9b"
+                            "31m"),
+              "\\u009b31m"); // C1 CSI in UTF-8
+    EXPECT_FALSE(hasControl("plain text, 9.81 m/s^2"));
+    EXPECT_TRUE(hasControl(std::string("nul\0", 4)));
 }
 
 } // namespace

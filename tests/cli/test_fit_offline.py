@@ -209,3 +209,21 @@ def test_repeats_are_kept_and_their_spread_reported(tmp_path):
     assert [p["repeat_of"] for p in report["poses"][18:]] == [1, 2, 3, 4, 5, 6]
     human = fit(str(path))
     assert "Repeats: 6 of the 24 poses" in human.stdout
+
+
+def test_control_characters_in_a_file_are_not_printed_raw(tmp_path):
+    capture = sim.capture(moving_pose=2)
+    capture["poses"][1]["label"] = "evil\x1b]0;owned\x07\nforged line \x9b31m"
+    path = tmp_path / "evil.json"
+    path.write_text(json.dumps(capture))
+    result = fit(str(path))
+    assert result.returncode == 1
+    for raw in ("\x1b", "\x07", "\x9b", "\nforged"):
+        assert raw not in result.stdout, repr(result.stdout)
+    assert "evil\\x1b]0;owned\\x07\\nforged line \\u009b31m" in result.stdout, result.stdout
+    # A recording's bad field, quoted in an error, is escaped too.
+    bad = tmp_path / "evil.csv"
+    bad.write_text("Fs,50\nax,ay,az\n1,\x1b[2J,3\n")
+    result = fit(str(bad))
+    assert result.returncode == 8
+    assert "\x1b" not in result.stderr and "\\x1b[2J" in result.stderr, repr(result.stderr)

@@ -5,6 +5,8 @@
 #include <string>
 #include <utility>
 
+#include "base/text_escape.h"
+
 namespace accel::cli {
 
 /*
@@ -37,8 +39,10 @@ struct Failure {
 template <typename T>
 using Outcome = std::expected<T, Failure>;
 
+// The message often carries text from a file or the daemon: escaped here,
+// once, so that main() can print it as it is.
 inline std::unexpected<Failure> failure(ExitCode code, std::string message) {
-    return std::unexpected<Failure>(Failure{code, std::move(message)});
+    return std::unexpected<Failure>(Failure{code, escapeControl(message)});
 }
 
 } // namespace accel::cli

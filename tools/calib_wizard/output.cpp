@@ -4,12 +4,24 @@
 #include <cstdio>
 #include <ctime>
 
+#include "base/text_escape.h"
+
 namespace accel::cli {
 
-void printLine(const std::string& line) {
+namespace {
+
+void writeLine(const std::string& line) {
     std::fwrite(line.data(), 1, line.size(), stdout);
     std::fputc('\n', stdout);
     std::fflush(stdout);
+}
+
+} // namespace
+
+void printLine(const std::string& untrusted) {
+    // Labels, reasons and file text come from files people exchange and
+    // from the daemon: never let them drive the terminal.
+    writeLine(escapeControl(untrusted));
 }
 
 void printLines(const std::vector<std::string>& lines) {
@@ -19,7 +31,9 @@ void printLines(const std::vector<std::string>& lines) {
 
 void printJson(const nlohmann::json& value) {
     // Replace invalid UTF-8 rather than throw: a device name is not ours.
-    printLine(value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
+    // JSON escapes control characters in strings itself; its own line
+    // breaks are the pretty-printing.
+    writeLine(value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 std::string formatTimestampUs(uint64_t microseconds) {

@@ -7,6 +7,8 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include "base/text_escape.h"
+
 namespace accel::cli {
 
 namespace {
@@ -61,7 +63,9 @@ void redrawScreen(const std::vector<std::string>& lines) {
     // Home the cursor and clear below it: one write per frame, no flicker.
     std::string frame = "\033[H\033[J";
     for (const std::string& line : lines) {
-        frame += line;
+        // The lines carry the daemon's and the files' text: only this frame's
+        // own sequences may drive the terminal.
+        frame += escapeControl(line);
         frame += '\n';
     }
     std::fwrite(frame.data(), 1, frame.size(), stdout);
