@@ -35,36 +35,110 @@ WindowStats windowStats(RawSamples counts, double scale) {
     return stats;
 }
 
+StillDetector::StillDetector(const StillOptions& options) : options_(options) {
+}
+
+void StillDetector::reset() {
+    *this = StillDetector(options_);
+}
+
+StillDetector::Verdict StillDetector::add(int64_t timestampNs,
+                                          const std::array<double, 3>& reading) {
+    Verdict verdict = Verdict::Pending;
+    const int64_t windowNs = static_cast<int64_t>(options_.windowSeconds * 1e9);
+    if (windowSize_ > 0 && timestampNs - windowFirstNs_ >= windowNs)
+        verdict = closeWindow(); // this reading begins the next window
+    if (windowSize_ == 0) {
+        windowBegin_ = count_;
+        windowFirstNs_ = timestampNs;
+        windowOrigin_ = reading;
+        sum_ = {};
+        squares_ = {};
+    } else {
+        lastStepNs_ = timestampNs - lastNs_;
+    }
+    for (int a = 0; a < 3; ++a) {
+        const double d = reading[a] - windowOrigin_[a];
+        sum_[a] += d;
+        squares_[a] += d * d;
+    }
+    ++windowSize_;
+    lastNs_ = timestampNs;
+    ++count_;
+    return verdict;
+}
+
+StillDetector::Verdict StillDetector::finish() {
+    const int64_t windowNs = static_cast<int64_t>(options_.windowSeconds * 1e9);
+    if (windowSize_ < 2 || lastNs_ - windowFirstNs_ + lastStepNs_ < windowNs)
+        return Verdict::Pending;
+    return closeWindow();
+}
+
+StillDetector::Verdict StillDetector::closeWindow() {
+    const double n = static_cast<double>(windowSize_);
+    std::array<double, 3> mean{};
+    double maxStd = 0;
+    for (int a = 0; a < 3; ++a) {
+        mean[a] = windowOrigin_[a] + sum_[a] / n;
+        const double variance =
+            std::max(0.0, (squares_[a] - sum_[a] * sum_[a] / n) / std::max(1.0, n - 1));
+        maxStd = std::max(maxStd, std::sqrt(variance));
+    }
+    const bool quiet = windowSize_ >= 3 && maxStd <= options_.maxStd;
+    const uint64_t end = windowBegin_ + windowSize_;
+    Verdict verdict = Verdict::Moved;
+    if (quiet && still() && distance(mean, runMean_) <= options_.maxDrift) {
+        runEnd_ = end;
+        runLastNs_ = lastNs_;
+        verdict = Verdict::Still;
+    } else if (quiet) {
+        // A new run: the first still window, or the board slid and settled
+        // elsewhere (which is motion as far as the old run is concerned).
+        verdict = still() ? Verdict::Moved : Verdict::Still;
+        runBegin_ = windowBegin_;
+        runEnd_ = end;
+        runFirstNs_ = windowFirstNs_;
+        runLastNs_ = lastNs_;
+        runMean_ = mean;
+    } else {
+        runBegin_ = runEnd_ = end;
+    }
+    windowSize_ = 0;
+    windowBegin_ = end;
+    return verdict;
+}
+
+double StillDetector::stillSeconds() const {
+    const uint64_t n = runEnd_ - runBegin_;
+    if (n < 2)
+        return 0;
+    return static_cast<double>(runLastNs_ - runFirstNs_) / 1e9 * static_cast<double>(n) /
+           static_cast<double>(n - 1);
+}
+
 std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, double scale,
                                            const StillOptions& options) {
     if (rateHz <= 0 || scale <= 0 || counts.empty())
         return std::nullopt;
-    const size_t window =
-        std::max<size_t>(5, static_cast<size_t>(std::lround(options.windowSeconds * rateHz)));
     const size_t minSamples = static_cast<size_t>(std::ceil(options.minStillSeconds * rateHz));
-    const size_t windows = counts.size() / window;
 
+    // The samples' own clock: sample i at i / rate.
+    StillDetector detector(options);
     SampleRange best;
-    SampleRange run;
-    std::array<double, 3> runStart{};
-    bool inRun = false;
-    for (size_t w = 0; w < windows; ++w) {
-        const size_t begin = w * window;
-        const WindowStats stats = windowStats(counts.subspan(begin, window), scale);
-        const bool quiet = stats.maxStd <= options.maxStd;
-        if (inRun && quiet && distance(stats.mean, runStart) <= options.maxDrift) {
-            run.end = begin + window;
-        } else if (quiet) {
-            // A new run: the board came to rest, or slid to a new resting place.
-            run = {begin, begin + window};
-            runStart = stats.mean;
-            inRun = true;
-        } else {
-            inRun = false;
-        }
-        if (inRun && run.size() > best.size())
-            best = run;
+    auto keepLongest = [&] {
+        if (detector.still() && detector.runEnd() - detector.runBegin() > best.size())
+            best = {detector.runBegin(), detector.runEnd()};
+    };
+    for (size_t i = 0; i < counts.size(); ++i) {
+        const std::array<double, 3> reading = {counts[i][0] * scale, counts[i][1] * scale,
+                                               counts[i][2] * scale};
+        const auto t = static_cast<int64_t>(std::llround(static_cast<double>(i) * 1e9 / rateHz));
+        if (detector.add(t, reading) != StillDetector::Verdict::Pending)
+            keepLongest();
     }
+    if (detector.finish() != StillDetector::Verdict::Pending)
+        keepLongest();
     if (best.size() == 0 || best.size() < minSamples)
         return std::nullopt;
     return best;

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -43,6 +44,65 @@ struct StillOptions {
     double maxStd = 0.15;
     double maxDrift = 0.15; // m/s^2, ~0.9 degrees of tilt
     double minStillSeconds = 1.0;
+};
+
+/*
+ * The one still detector, fed reading by reading: the offline screening
+ * (findStillWindow), the wizard's live capture and calib-wizard's "hold
+ * still" indicator all decide stillness here, with one StillOptions.
+ *
+ * Readings (m/s^2, with timestamps in ns) are cut into windows of
+ * options.windowSeconds by time; a window is complete when a reading
+ * arrives at least windowSeconds after the window's first.  A window is
+ * quiet when it holds at least three readings and every axis's standard
+ * deviation is at most maxStd.  Consecutive quiet windows whose means stay
+ * within maxDrift of the run's first window form a still run; a slide of the
+ * board to a new resting place starts a new run.  Readings are numbered from
+ * 0 in the order added, so that a caller can keep the samples of the run
+ * (runBegin()..runEnd()) without the detector storing any.
+ */
+class StillDetector {
+public:
+    enum class Verdict {
+        Pending, // the window is still filling
+        Still,   // the completed window extended the still run, or began the first
+        Moved,   // the completed window broke the run (motion, or rest elsewhere)
+    };
+
+    StillDetector() = default;
+    explicit StillDetector(const StillOptions& options);
+
+    Verdict add(int64_t timestampNs, const std::array<double, 3>& reading);
+    // At the end of the data: judges the window in progress if it spans a
+    // whole window (the next reading would have completed it).
+    Verdict finish();
+    void reset();
+
+    bool still() const { return runEnd_ > runBegin_; }
+    // Length of the run: n readings span n sample periods.
+    double stillSeconds() const;
+    uint64_t runBegin() const { return runBegin_; }
+    uint64_t runEnd() const { return runEnd_; }
+    // First reading of the window in progress: the oldest one a caller that
+    // keeps samples may still need (with runBegin() while still()).
+    uint64_t windowBegin() const { return windowBegin_; }
+    uint64_t readings() const { return count_; }
+    const StillOptions& options() const { return options_; }
+
+private:
+    Verdict closeWindow();
+
+    StillOptions options_;
+    uint64_t count_ = 0;
+    // The window in progress: sums of the readings less its first one.
+    uint64_t windowBegin_ = 0;
+    size_t windowSize_ = 0;
+    int64_t windowFirstNs_ = 0, lastNs_ = 0, lastStepNs_ = 0;
+    std::array<double, 3> windowOrigin_{}, sum_{}, squares_{};
+    // The still run, and its first window's mean.
+    uint64_t runBegin_ = 0, runEnd_ = 0;
+    int64_t runFirstNs_ = 0, runLastNs_ = 0;
+    std::array<double, 3> runMean_{};
 };
 
 // The still window of a pose, or nullopt when it is never still for

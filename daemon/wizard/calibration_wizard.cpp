@@ -17,10 +17,6 @@ namespace {
 constexpr double kNsPerSecond = 1e9;
 constexpr const char* kAxisNames[] = {"x", "y", "z"};
 
-// Still means what the offline screening calls still, so that a pose the
-// wizard accepts is one the fit accepts.
-const StillOptions kStill{};
-
 // Seconds of stillness after which motion is a moved pose, not the hand
 // letting go.
 constexpr double kSettledSeconds = 1.0;
@@ -163,44 +159,35 @@ void CalibrationWizard::feed(std::span<const Sample> input) {
     }
 }
 
+std::span<const Sample> CalibrationWizard::StillTracker::run() const {
+    if (!detector.still())
+        return {};
+    return std::span<const Sample>(samples).subspan(detector.runBegin() - first,
+                                                    detector.runEnd() - detector.runBegin());
+}
+
 CalibrationWizard::WindowVerdict CalibrationWizard::track(StillTracker& tracker,
                                                           const Sample& sample) const {
-    const int64_t windowNs = static_cast<int64_t>(kStill.windowSeconds * kNsPerSecond);
-    if (tracker.window.empty() ||
-        sample.timestampNs - tracker.window.front().timestampNs < windowNs) {
-        tracker.window.push_back(sample);
-        return WindowVerdict::Pending;
+    const std::array<double, 3> reading = {sample.counts[0] * options_.scale,
+                                           sample.counts[1] * options_.scale,
+                                           sample.counts[2] * options_.scale};
+    const WindowVerdict verdict = tracker.detector.add(sample.timestampNs, reading);
+    tracker.samples.push_back(sample);
+    if (verdict != WindowVerdict::Pending) {
+        // Drop what neither the run nor the window in progress holds.
+        const uint64_t keep = tracker.detector.still() ? std::min(tracker.detector.runBegin(),
+                                                                  tracker.detector.windowBegin())
+                                                       : tracker.detector.windowBegin();
+        tracker.samples.erase(tracker.samples.begin(),
+                              tracker.samples.begin() +
+                                  static_cast<std::ptrdiff_t>(keep - tracker.first));
+        tracker.first = keep;
     }
-    // The window is complete; this sample starts the next one.
-    const WindowStats stats = windowStats(countsOf(tracker.window), options_.scale);
-    const auto& mean = stats.mean;
-    const bool quiet = tracker.window.size() >= 3 && stats.maxStd <= kStill.maxStd;
-    WindowVerdict verdict = WindowVerdict::Moved;
-    if (quiet && !tracker.run.empty() &&
-        std::hypot(mean[0] - tracker.runMean[0], mean[1] - tracker.runMean[1],
-                   mean[2] - tracker.runMean[2]) <= kStill.maxDrift) {
-        tracker.run.insert(tracker.run.end(), tracker.window.begin(), tracker.window.end());
-        verdict = WindowVerdict::Still;
-    } else if (quiet) {
-        // A new run: the first still window, or the board slid and settled
-        // elsewhere (which is motion as far as the old run is concerned).
-        verdict = tracker.run.empty() ? WindowVerdict::Still : WindowVerdict::Moved;
-        tracker.run = tracker.window;
-        tracker.runMean = mean;
-    } else {
-        tracker.run.clear();
-    }
-    tracker.window.assign(1, sample);
     return verdict;
 }
 
 double CalibrationWizard::runSeconds(const StillTracker& tracker) const {
-    if (tracker.run.size() < 2)
-        return 0;
-    // Each sample stands for one sample period: n samples span n periods.
-    const double span = seconds(tracker.run.back().timestampNs - tracker.run.front().timestampNs);
-    return span * static_cast<double>(tracker.run.size()) /
-           static_cast<double>(tracker.run.size() - 1);
+    return tracker.detector.stillSeconds();
 }
 
 void CalibrationWizard::feedWaiting(const Sample& sample) {
@@ -211,13 +198,13 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         needMotion_ = false;
     if (needMotion_ || runSeconds(tracker_) < options_.autoStillSeconds)
         return;
-    const Vec3 mean = averageCounts(countsOf(tracker_.run));
+    const Vec3 mean = averageCounts(countsOf(tracker_.run()));
     if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg)) {
         // Resting somewhere else for a whole capture's time: say why it is not
         // captured (once per rest), so the person is not left waiting.
         if (runSeconds(tracker_) >= options_.secondsPerPose) {
             unsigned target = pose_;
-            const auto reason = checkCapturedPose(target, mean, tracker_.run);
+            const auto reason = checkCapturedPose(target, mean, tracker_.run());
             needMotion_ = true;
             if (reason) {
                 lastError_ = *reason;
@@ -230,7 +217,7 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
     // The board rests in the pose asked for: capture, keeping the still
     // samples already seen.
     StillTracker carried = std::move(tracker_);
-    beginCapture(pose_, false, carried.run.front().timestampNs);
+    beginCapture(pose_, false, carried.run().front().timestampNs);
     tracker_ = std::move(carried);
     setProgress(std::min(1.0, runSeconds(tracker_) / options_.secondsPerPose));
 }
@@ -332,7 +319,7 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
 }
 
 void CalibrationWizard::completeCapture() {
-    const std::vector<Sample>& samples = tracker_.run;
+    const std::span<const Sample> samples = tracker_.run();
     std::vector<std::array<double, 3>> counts = countsOf(samples);
     const Vec3 mean = averageCounts(counts);
 

@@ -13,6 +13,7 @@
 #include "capture/calibrate.h"
 #include "capture/capture.h"
 #include "capture/pose_design.h"
+#include "capture/still_detector.h"
 #include "sensor/sample.h"
 
 namespace accel {
@@ -120,14 +121,15 @@ private:
         int64_t firstNs = 0, lastNs = 0;
     };
 
-    // Statistics of consecutive windows of samples, by timestamp, for
-    // telling still from moving while the samples stream in.
+    // The one still detector (capture/still_detector.h) over the live
+    // samples, and the samples it may still need: its run and its window.
     struct StillTracker {
-        std::vector<Sample> window;      // the window being filled
-        std::vector<Sample> run;         // samples of the current still run
-        std::array<double, 3> runMean{}; // first window's mean of the run, m/s^2
+        StillDetector detector;
+        std::vector<Sample> samples; // detector readings from `first` on
+        uint64_t first = 0;
+        std::span<const Sample> run() const;
     };
-    enum class WindowVerdict { Pending, Still, Moved };
+    using WindowVerdict = StillDetector::Verdict;
 
     WindowVerdict track(StillTracker& tracker, const Sample& sample) const;
     double runSeconds(const StillTracker& tracker) const;

@@ -84,5 +84,70 @@ TEST(Unit, StillIntervalsOfARecording) {
     EXPECT_EQ(findStillIntervals(recording.counts, 50, options).size(), 3u);
 }
 
+// The one detector (issue 19): fed reading by reading, by timestamp.
+TEST(Unit, StillDetectorFollowsRunsAndMotion) {
+    StillDetector detector;
+    using Verdict = StillDetector::Verdict;
+    int64_t t = 0;
+    const int64_t period = 20'000'000; // 50 Hz
+    auto feed = [&](int count, std::array<double, 3> at, double wobble) {
+        std::vector<Verdict> verdicts;
+        for (int i = 0; i < count; ++i, t += period) {
+            const double w = (i % 2 ? 1 : -1) * wobble;
+            const auto v = detector.add(t, {at[0] + w, at[1], at[2] - w});
+            if (v != Verdict::Pending)
+                verdicts.push_back(v);
+        }
+        return verdicts;
+    };
+    // One second still: the first window closes when the 26th reading comes.
+    auto v = feed(51, {0, 0, 9.8}, 0.01);
+    ASSERT_EQ(v.size(), 2u);
+    EXPECT_EQ(v[0], Verdict::Still);
+    EXPECT_EQ(v[1], Verdict::Still);
+    EXPECT_TRUE(detector.still());
+    EXPECT_EQ(detector.runBegin(), 0u);
+    EXPECT_EQ(detector.runEnd(), 50u);
+    EXPECT_NEAR(detector.stillSeconds(), 1.0, 1e-9);
+    // Shaking breaks the run.
+    v = feed(25, {0, 0, 9.8}, 1.0);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0], Verdict::Moved);
+    EXPECT_FALSE(detector.still());
+    // Resting elsewhere starts a new run, which is motion for the old one.
+    feed(50, {9.8, 0, 0}, 0.01);
+    EXPECT_TRUE(detector.still());
+    EXPECT_EQ(detector.runBegin(), 100u); // the first window without the shake
+    // A slow slide beyond maxDrift (0.15 m/s^2) from the run's first window is motion.
+    v = feed(26, {9.8, 0.3, 0}, 0.01);
+    EXPECT_EQ(v.back(), Verdict::Moved);
+    EXPECT_EQ(detector.runBegin(), 125u);
+}
+
+TEST(Unit, StillDetectorNeedsThreeReadingsAWindow) {
+    // calib-wizard polls about 7 readings a second: 3-4 a window are enough,
+    // 2 are not.
+    StillDetector detector;
+    for (int i = 0; i < 12; ++i)
+        detector.add(i * 300'000'000LL, {0, 0, 9.8 + (i % 2) * 0.01});
+    EXPECT_FALSE(detector.still());
+    detector.reset();
+    for (int i = 0; i < 12; ++i)
+        detector.add(i * 150'000'000LL, {0, 0, 9.8 + (i % 2) * 0.01});
+    EXPECT_TRUE(detector.still());
+}
+
+TEST(Unit, StillDetectorFinishJudgesAWholeLastWindowOnly) {
+    StillDetector detector;
+    for (int i = 0; i < 25; ++i)
+        EXPECT_EQ(detector.add(i * 20'000'000LL, {0, 0, 9.8}), StillDetector::Verdict::Pending);
+    EXPECT_EQ(detector.finish(), StillDetector::Verdict::Still);
+    EXPECT_EQ(detector.runEnd(), 25u);
+    StillDetector partial;
+    for (int i = 0; i < 20; ++i)
+        partial.add(i * 20'000'000LL, {0, 0, 9.8});
+    EXPECT_EQ(partial.finish(), StillDetector::Verdict::Pending);
+}
+
 } // namespace
 } // namespace accel

@@ -25,23 +25,6 @@ using Clock = std::chrono::steady_clock;
 // Properties and a reading are fetched this often: enough for the tilt to
 // follow a hand, cheap for the daemon.
 constexpr auto kRefreshInterval = std::chrono::milliseconds(150);
-// Readings (about a second of them) that must agree for "still".
-constexpr size_t kStillWindow = 6;
-constexpr double kStillSpread = 0.25; // m/s^2, as PX4's still test
-
-bool isMoving(const std::deque<Vec3>& recent) {
-    if (recent.size() < kStillWindow)
-        return true;
-    Vec3 mean = Vec3::Zero();
-    for (const Vec3& v : recent)
-        mean += v;
-    mean /= static_cast<double>(recent.size());
-    for (const Vec3& v : recent)
-        if ((v - mean).cwiseAbs().maxCoeff() > kStillSpread)
-            return true;
-    return false;
-}
-
 } // namespace
 
 RunSession::RunSession(BusClient& bus, const Options& options)
@@ -178,10 +161,14 @@ Outcome<void> RunSession::refresh() {
         // The uncorrected vector: what the pose is judged on before any
         // calibration, the same as the daemon's pose check.
         snapshot_.reading = Vec3(u[0], u[1], u[2]);
-        recent_.push_back(*snapshot_.reading);
-        while (recent_.size() > kStillWindow)
-            recent_.pop_front();
-        snapshot_.moving = isMoving(recent_);
+        // "Still" is what the daemon's wizard and the fit call still: the
+        // one detector, on the readings as they come (a repeat of the last
+        // one, with its timestamp, adds nothing).
+        if (!lastReadingNs_ || *lastReadingNs_ != timestamp) {
+            lastReadingNs_ = timestamp;
+            stillness_.add(static_cast<int64_t>(timestamp), {u[0], u[1], u[2]});
+        }
+        snapshot_.moving = !stillness_.still();
     } else {
         snapshot_.reading.reset();
     }

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
-#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -10,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bus_client.h"
+#include "capture/still_detector.h"
 #include "options.h"
 #include "run_screen.h"
 #include "summary.h"
@@ -49,7 +49,8 @@ private:
     PlainLog plain_;
     std::vector<std::string> shownScreen_;
     std::map<unsigned, PoseInfo> poses_;
-    std::deque<Vec3> recent_;
+    StillDetector stillness_;
+    std::optional<uint64_t> lastReadingNs_;
     InUse inUse_;
     std::optional<std::string> finished_;
 };
