@@ -24,8 +24,10 @@ Validity validity(double value, const ScreeningOptions& options, double scale) {
     if (!std::isfinite(value))
         return Validity::NonNumeric;
     if (options.units == CaptureUnits::Counts) {
+        // A mean of counts is a fraction; a sample is an integer.
         const double count = value - options.countOffset;
-        return value == std::trunc(value) && count >= kCountMin && count <= kCountMax
+        return (options.meansOnly || value == std::trunc(value)) && count >= kCountMin &&
+                       count <= kCountMax
                    ? Validity::Valid
                    : Validity::OutOfRange;
     }

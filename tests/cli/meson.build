@@ -31,6 +31,10 @@ test('cli-real-data', python3,
     args: cli_pytest_args + ['-s', files('test_real_data_cli.py')],
     env: cli_real_env, depends: calib_wizard, suite: 'real-data', timeout: 300)
 
+test('cli-check-offline', python3,
+    args: cli_pytest_args + [files('test_check_offline.py')],
+    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
+
 test('cli-completion-man', python3,
     args: cli_pytest_args + [files('test_completion.py')],
     env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 60)

@@ -15,7 +15,7 @@ WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
 ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
 COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
 MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
-COMMANDS = ["run", "status", "show", "reset", "watch", "fit", "export"]
+COMMANDS = ["run", "status", "show", "reset", "watch", "fit", "check", "export"]
 
 
 def options(*command):

@@ -73,3 +73,30 @@ def test_imu_tk_t265_fits_in_metres_per_second2():
     print("t265: %d poses, %d distinct, residual %.3f mg, repeat spread %.3f mg" % (
         len(report["poses"]), report["distinct"], report["residual_rms"] / 9.80665e-3,
         report["repeat_spread"] / 9.80665e-3))
+
+
+def test_check_scores_the_later_mpu6050_captures(tmp_path):
+    # Fitted on its ten-pose recording (Mendoza, 32.89 S, ~750 m) ...
+    fit = wizard("fit", data("mpu6050_tomisuarez2/example_data_calibration.csv"),
+                 "--latitude", "-32.89", "--altitude", "750", "--json")
+    assert fit.returncode == 0, fit.stdout
+    calibration = tmp_path / "fit.json"
+    calibration.write_text(fit.stdout)
+    # ... and checked on the later captures of the same sensor: 1-2 mg.
+    errors = []
+    for name in ("imu_static_test.csv", "imu_90_x_rot.csv"):
+        result = wizard("check", data("mpu6050_tomisuarez2/" + name), "--calibration",
+                        str(calibration), "--json")
+        assert result.returncode == 0, result.stdout + result.stderr
+        report = json.loads(result.stdout)
+        assert report["count"] >= 1
+        errors += [o["error_mg"] for o in report["orientations"]]
+    assert len(errors) == 3
+    rms = (sum(e * e for e in errors) / len(errors)) ** 0.5
+    assert 0.5 < rms < 2.5 and max(abs(e) for e in errors) < 3.0, errors
+    print("tomisuarez2 later captures: %s mg; RMS %.2f mg" % (
+        ", ".join("%+.2f" % e for e in errors), rms))
+    # A factory bound: 1.5 mg fails on the worse of them.
+    strict = wizard("check", data("mpu6050_tomisuarez2/imu_90_x_rot.csv"), "--calibration",
+                    str(calibration), "--max-mg", "1.5")
+    assert strict.returncode == 1 and "FAIL" in strict.stdout

@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
         case Command::Fit:
             outcome = fitCommand(*options);
             break;
+        case Command::Check:
+            outcome = checkCommand(*options);
+            break;
         case Command::Export:
             outcome = exportCommand(*options);
             break;

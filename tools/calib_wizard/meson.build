@@ -3,6 +3,7 @@
 cli_sources = files(
     'bus_client.cpp',
     'calibration_view.cpp',
+    'cmd_check.cpp',
     'cmd_export.cpp',
     'cmd_fit.cpp',
     'cmd_reset.cpp',

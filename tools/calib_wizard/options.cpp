@@ -101,6 +101,33 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     addUnitOptions(fit, options.fit);
     fit->add_flag("--json", options.json, "Print JSON");
 
+    auto* check = app.add_subcommand(
+        "check", "Score a calibration on data it was not fitted on: FILE, or live poses");
+    check->add_option("FILE", options.check.file,
+                      "A capture, recording or means file (none: live, turn the board)");
+    check->add_option("--calibration", options.check.calibration,
+                      "Calibration to check: a store file or fit --json output (default: the "
+                      "one in use)");
+    check->add_option("--max-mg", options.check.maxMg, "Exit 1 when an orientation is off by more")
+        ->check(CLI::PositiveNumber);
+    check->add_option("--units", options.check.units, "What FILE's values are: counts, g or m/s2")
+        ->check(CLI::IsMember({"counts", "g", "m/s2"}));
+    check->add_option("--scale", options.check.scale, "m/s^2 per count of FILE")
+        ->check(CLI::PositiveNumber);
+    check
+        ->add_option("--count-offset", options.check.countOffset,
+                     "Subtract this from every count of FILE")
+        ->check(CLI::Range(-65536.0, 65536.0));
+    check->add_flag("--means", options.check.means, "FILE holds one mean per pose");
+    check
+        ->add_option("--seconds", options.check.seconds,
+                     "Live: seconds still before an orientation is scored")
+        ->check(CLI::Range(1.0, 60.0));
+    check->add_option("--count,-n", options.check.count, "Live: stop after N orientations");
+    check->add_option("--socket", options.check.socketPath,
+                      "Live: readings socket (default: the daemon's ReadingsSocket)");
+    check->add_flag("--json", options.json, "Print JSON");
+
     auto* exportCommand = app.add_subcommand(
         "export", "Write the capture of the session in progress to a file (its owner only; "
                   "run --export keeps a run's capture)");
@@ -128,6 +155,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         options.command = Command::Watch;
     else if (fit->parsed())
         options.command = Command::Fit;
+    else if (check->parsed())
+        options.command = Command::Check;
     else if (exportCommand->parsed())
         options.command = Command::Export;
     return options;

@@ -8,7 +8,7 @@
 
 namespace accel::cli {
 
-enum class Command { Run, Status, Show, Reset, Watch, Fit, Export };
+enum class Command { Run, Status, Show, Reset, Watch, Fit, Export, Check };
 
 // Where local gravity comes from: --g, or --latitude [--altitude].
 struct GravityOptions {
@@ -41,6 +41,20 @@ struct FitFileOptions {
     bool means = false; // FILE holds one mean per pose
 };
 
+// check [FILE]: a calibration scored on data it was not fitted on.
+struct CheckFileOptions {
+    std::optional<std::string> file; // unset: live, from the readings socket
+    std::optional<std::string> calibration;
+    std::optional<double> maxMg;
+    std::optional<std::string> units;
+    std::optional<double> scale;
+    std::optional<double> countOffset;
+    bool means = false;
+    double seconds = 2.0; // live: still this long to score an orientation
+    unsigned count = 0;   // live: stop after N orientations (0: until interrupted)
+    std::optional<std::string> socketPath;
+};
+
 struct Options {
     std::string bus = "system";
     Command command = Command::Status;
@@ -48,6 +62,7 @@ struct Options {
     RunOptions run;
     WatchOptions watch;
     FitFileOptions fit;
+    CheckFileOptions check;
     std::string exportPath;
 };
 
