@@ -45,6 +45,10 @@ test('cli-daemon', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
     timeout: 600, is_parallel: false)
+test('cli-check-live', emulated_mpu6050,
+    args: ['--'] + cli_pytest + [files('test_check_live.py')],
+    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+    timeout: 600, is_parallel: false)
 test('cli-interactive', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
