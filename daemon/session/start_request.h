@@ -22,8 +22,7 @@ struct StartRequest {
 // a still window, and every pose would be rejected at Fit.
 inline constexpr double kMinSecondsPerPose = 1.0;
 inline constexpr double kMaxSecondsPerPose = 120;
-inline constexpr double kMinGravity = 9.0; // as accelcald.conf accepts (store/daemon_config)
-inline constexpr double kMaxGravity = 10.5;
+// g has one rule for every caller: fit/gravity.h (kMinLocalGravity..kMaxLocalGravity).
 inline constexpr double kMinAltitude = -500;
 inline constexpr double kMaxAltitude = 10000;
 

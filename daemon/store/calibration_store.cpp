@@ -314,7 +314,7 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
         return fail(-EINVAL, reason);
     }
     if (auto ok = Gravity::checkValue(record.gravity); !ok)
-        return fail(ok.error(), "gravity");
+        return fail(-EINVAL, "gravity: " + ok.error().message);
     return record;
 }
 
