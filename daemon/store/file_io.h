@@ -12,7 +12,9 @@
 namespace accel {
 
 // The whole of a regular file of at most `maxSize` bytes (config files, the
-// calibration store: a larger one is refused, not read half).
+// calibration store: a larger one is refused, not read half).  The open
+// never blocks and never follows a symbolic link: a FIFO, a device, a socket
+// or a link in place of the file is refused with a message naming what it is.
 Result<std::string> readFileLimited(const std::string& path, size_t maxSize);
 
 /*
