@@ -20,8 +20,9 @@ sysusersdir = systemd_pc.found() \
     ? systemd_pc.get_variable(pkgconfig: 'sysusersdir') : prefix / 'lib' / 'sysusers.d'
 tmpfilesdir = systemd_pc.found() \
     ? systemd_pc.get_variable(pkgconfig: 'tmpfilesdir') : prefix / 'lib' / 'tmpfiles.d'
-udevrulesdir = (udev_pc.found() \
-    ? udev_pc.get_variable(pkgconfig: 'udevdir') : prefix / 'lib' / 'udev') / 'rules.d'
+udevdir = udev_pc.found() \
+    ? udev_pc.get_variable(pkgconfig: 'udevdir') : prefix / 'lib' / 'udev'
+udevrulesdir = udevdir / 'rules.d'
 
 unit_conf = configuration_data()
 unit_conf.set('sbindir', prefix / get_option('sbindir'))
@@ -33,6 +34,8 @@ accelcald_service = configure_file(
 install_data('accelcald.socket', install_dir: systemdsystemunitdir)
 
 install_data('60-accelcal.rules', install_dir: udevrulesdir)
+# RUN+= of the rule: a program named without a path is looked for in udevdir.
+install_data('accelcal-iio-permissions', install_dir: udevdir, install_mode: 'rwxr-xr-x')
 install_data('sysusers.conf', install_dir: sysusersdir, rename: 'accelcal.conf')
 install_data('tmpfiles.conf', install_dir: tmpfilesdir, rename: 'accelcal.conf')
 
@@ -49,3 +52,6 @@ endif
 # it is written at run time and never installed (a shipped one would become
 # a conffile that dpkg protects against the daemon's own updates).
 install_data('accelcald.conf', install_dir: sysconfdir / 'accelcal')
+
+# accelcald.conf(5), the page of the file installed just above.
+install_man(files('../docs/man/accelcald.conf.5'))

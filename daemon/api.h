@@ -27,7 +27,7 @@ inline constexpr const char* kErrorStoreFailed = "io.accelcal.Calibrator1.Error.
 inline constexpr const char* kPolkitActionCalibrate = "io.accelcal.calibrate";
 
 inline constexpr const char* kDefaultSocketPath = "/run/accelcal/readings.sock";
-inline constexpr const char* kDefaultCalibrationPath = "/etc/accelcal/calibration.conf";
+inline constexpr const char* kDefaultCalibrationPath = "/etc/accelcal/calibration/calibration.conf";
 inline constexpr const char* kDefaultConfigPath = "/etc/accelcal/accelcald.conf";
 
 } // namespace accel::api

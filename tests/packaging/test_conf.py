@@ -3,6 +3,7 @@
 sysusers and tmpfiles entries, checked with the tools that will read them."""
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -37,9 +38,15 @@ def test_service_has_the_agreed_settings():
     assert service("WatchdogSec"), "no watchdog"
     assert service("Restart") == ["on-failure"]
     assert service("RuntimeDirectory") == ["accelcal"]
-    assert service("User") == ["accelcal"]
+    # Its own user and group; the readers' group only to hand them a socket.
+    assert service("User") == ["accelcald"]
+    assert service("Group") == ["accelcald"]
+    assert service("SupplementaryGroups") == ["accelcal"]
     assert service("ProtectSystem") == ["strict"]
-    assert service("ReadWritePaths") == ["/etc/accelcal"]
+    # The store directory alone: accelcald.conf next to it stays out of reach.
+    assert service("ReadWritePaths") == ["/etc/accelcal/calibration"]
+    # systemd would chown a ConfigurationDirectory= to User=.
+    assert not service("ConfigurationDirectory")
     assert service("DeviceAllow") == ["char-iio rw"]
     assert service("RestrictAddressFamilies") == ["AF_UNIX"]
     assert service("CapabilityBoundingSet") == [""]
@@ -48,6 +55,26 @@ def test_service_has_the_agreed_settings():
     for forbidden in ("PrivateDevices", "ProtectKernelTunables"):
         assert not service(forbidden), f"{forbidden}= breaks IIO access"
     assert service("ExecStart") == ["/usr/sbin/accelcald"]
+
+
+def test_descriptor_limit_covers_the_largest_max_clients():
+    """One descriptor per client: LimitNOFILE= is the largest max-clients
+    the daemon accepts plus 256 for its own and its reserve."""
+    limit = unit_settings(SERVICE)[("Service", "LimitNOFILE")]
+    assert len(limit) == 1 and limit[0].isdigit(), limit
+    accelcald = BUILD_ROOT / "daemon" / "service" / "accelcald"
+    largest = 4096
+    with tempfile.NamedTemporaryFile("w", suffix=".conf") as empty:
+        for count, accepted in ((largest, True), (largest + 1, False)):
+            # Settings are checked before anything is opened: a refused value
+            # exits at once with the reason, an accepted one goes on to fail
+            # on the bus that is not there.
+            result = run([str(accelcald), "--config", empty.name, "--max-clients", str(count),
+                          "--bus", "unix:path=/nonexistent", "--socket", "/nonexistent/s"],
+                         check=False, timeout=30)
+            refused = "max-clients" in result.stderr
+            assert result.returncode != 0 and refused != accepted, (count, result.stderr)
+    assert int(limit[0]) == largest + 256, limit
 
 
 def test_socket_matches_the_contract():
@@ -86,7 +113,7 @@ def test_bus_policy_names_the_destination_in_every_rule():
             assert attrs.get("send_destination") == BUS_NAME, \
                 f"<{rule.tag} {attrs}> in <policy {policy.attrib}> lacks send_destination"
             assert not any(k.startswith("receive_") for k in attrs), attrs
-    assert owners == {"accelcal", "root"}, owners
+    assert owners == {"accelcald", "root"}, owners
 
 
 def test_polkit_action_needs_admin():
@@ -103,29 +130,109 @@ def test_udev_rule_starts_the_service_on_an_mpu6050():
     assert 'SUBSYSTEM!="iio"' in rules
     assert "mpu6050" in rules
     assert 'TAG+="systemd", ENV{SYSTEMD_WANTS}+="accelcald.service"' in rules
-    assert 'GROUP="accelcal", MODE="0660"' in rules
 
 
-def test_sysusers_and_tmpfiles_make_user_and_store_directory(tmp_path):
-    # A fresh root with an empty user database, as on a new board.
-    (tmp_path / "etc").mkdir()
+def test_udev_rule_gives_the_sensor_to_the_daemon_group_only():
+    """The device node and the attributes go to group accelcald; the readers'
+    group accelcal is not named by any assignment (only by the helper, to
+    take back what earlier versions gave it)."""
+    rules = (CONF / "60-accelcal.rules").read_text()
+    code = [line for line in rules.splitlines() if line and not line.startswith("#")]
+    assert 'GROUP="accelcald", MODE="0660"' in code
+    assert 'RUN+="accelcal-iio-permissions /sys%p accelcald"' in code
+    assert not [line for line in code if re.search(r"(?<![\w-])accelcal(?![\w-])", line)], code
+    helper = (CONF / "accelcal-iio-permissions").read_text()
+    assert os.access(CONF / "accelcal-iio-permissions", os.X_OK)
+    run(["sh", "-n", str(CONF / "accelcal-iio-permissions")])
+    # Never a blanket chmod: only named attributes become group-writable.
+    assert "chgrp -R" not in helper and "-exec chmod g+w" not in helper
+
+
+def fresh_root():
+    """An empty root with a user database holding only root, reachable by
+    other users (pytest's tmp_path is root's alone)."""
+    root = Path(tempfile.mkdtemp(prefix="accelcal-root-"))
+    root.chmod(0o755)
+    (root / "etc").mkdir()
     for name in ("passwd", "group", "shadow", "gshadow"):
-        (tmp_path / "etc" / name).write_text("root:x:0:0:root:/root:/bin/sh\n"
-                                             if name == "passwd" else
-                                             "root:x:0:\n" if name == "group" else "")
-    run(["systemd-sysusers", f"--root={tmp_path}", str(CONF / "sysusers.conf")])
-    passwd = (tmp_path / "etc" / "passwd").read_text()
-    group = (tmp_path / "etc" / "group").read_text()
-    user = next(l for l in passwd.splitlines() if l.startswith("accelcal:")).split(":")
-    assert any(l.startswith("accelcal:") for l in group.splitlines()), group
-    uid = int(user[2])
-    assert 0 < uid < 1000, f"accelcal must be a system user, got uid {uid}"
+        (root / "etc" / name).write_text("root:x:0:0:root:/root:/bin/sh\n"
+                                         if name == "passwd" else
+                                         "root:x:0:\n" if name == "group" else "")
+    return root
 
-    run(["systemd-tmpfiles", f"--root={tmp_path}", "--create", str(CONF / "tmpfiles.conf")])
-    store = tmp_path / "etc" / "accelcal"
-    assert store.is_dir()
-    assert store.stat().st_uid == uid, "Save needs /etc/accelcal writable by accelcal"
-    assert oct(store.stat().st_mode & 0o7777) == "0o755"
+
+def entry(root, database, name):
+    lines = (root / "etc" / database).read_text().splitlines()
+    found = [l.split(":") for l in lines if l.startswith(name + ":")]
+    assert found, f"{name} not in {database}: {lines}"
+    return found[0]
+
+
+def test_sysusers_and_tmpfiles_make_users_and_store_directory():
+    root = fresh_root()
+    try:
+        run(["systemd-sysusers", f"--root={root}", str(CONF / "sysusers.conf")])
+        user = entry(root, "passwd", "accelcald")
+        uid, gid = int(user[2]), int(user[3])
+        assert 0 < uid < 1000, f"accelcald must be a system user, got uid {uid}"
+        assert int(entry(root, "group", "accelcald")[2]) == gid
+        readers = entry(root, "group", "accelcal")
+        assert int(readers[2]) != gid and readers[3] == "", readers
+
+        run(["systemd-tmpfiles", f"--root={root}", "--create", str(CONF / "tmpfiles.conf")])
+        etc = root / "etc" / "accelcal"
+        store = etc / "calibration"
+        assert (etc.stat().st_uid, etc.stat().st_gid) == (0, 0), "accelcald.conf's dir is root's"
+        assert oct(etc.stat().st_mode & 0o7777) == "0o755"
+        assert (store.stat().st_uid, store.stat().st_gid) == (uid, gid), \
+            "Save needs /etc/accelcal/calibration writable by accelcald"
+        assert oct(store.stat().st_mode & 0o7777) == "0o755"
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+def test_tmpfiles_take_etc_accelcal_back_from_an_earlier_version():
+    """Earlier versions made /etc/accelcal the daemon's (user accelcal); the
+    same tmpfiles.d run on upgrade gives it back to root."""
+    root = fresh_root()
+    try:
+        with open(root / "etc" / "passwd", "a") as f:
+            f.write("accelcal:x:990:990::/:/usr/sbin/nologin\n")
+        with open(root / "etc" / "group", "a") as f:
+            f.write("accelcal:x:990:\n")
+        etc = root / "etc" / "accelcal"
+        etc.mkdir()
+        os.chown(etc, 990, 990)
+        run(["systemd-sysusers", f"--root={root}", str(CONF / "sysusers.conf")])
+        assert int(entry(root, "group", "accelcal")[2]) == 990, "the readers' group is kept"
+        run(["systemd-tmpfiles", f"--root={root}", "--create", str(CONF / "tmpfiles.conf")])
+        assert (etc.stat().st_uid, etc.stat().st_gid) == (0, 0)
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="needs root to act as another user")
+def test_the_daemon_user_can_write_the_store_directory_and_nothing_else_there():
+    root = fresh_root()
+    try:
+        run(["systemd-sysusers", f"--root={root}", str(CONF / "sysusers.conf")])
+        run(["systemd-tmpfiles", f"--root={root}", "--create", str(CONF / "tmpfiles.conf")])
+        uid, gid = (int(v) for v in entry(root, "passwd", "accelcald")[2:4])
+        etc = root / "etc" / "accelcal"
+        (etc / "accelcald.conf").write_text("[accelcald]\n")
+
+        def write_as_daemon(path):
+            return run(["setpriv", f"--reuid={uid}", f"--regid={gid}", "--clear-groups",
+                        "sh", "-c", 'echo x > "$1" && mv "$1" "$1.renamed"', "sh", str(path)],
+                       check=False)
+
+        assert write_as_daemon(etc / "calibration" / ".calibration.conf.new").returncode == 0
+        for target in (etc / "accelcald.conf", etc / "other.conf"):
+            result = write_as_daemon(target)
+            assert result.returncode != 0 and "Permission denied" in result.stderr, target
+        assert (etc / "accelcald.conf").read_text() == "[accelcald]\n"
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
 
 
 @pytest.fixture
@@ -177,7 +284,7 @@ def request_name(address, as_nobody):
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="needs root to act as another user")
-def test_bus_policy_lets_only_root_and_accelcal_own_the_name(policy_bus):
+def test_bus_policy_lets_only_root_and_accelcald_own_the_name(policy_bus):
     denied = request_name(policy_bus, as_nobody=True)
     assert denied.returncode != 0 and "AccessDenied" in denied.stderr, denied
     allowed = request_name(policy_bus, as_nobody=False)
