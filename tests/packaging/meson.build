@@ -15,6 +15,23 @@ test('packaging-conf', python3,
     suite: 'packaging',
     timeout: 120)
 
+# The maintainer scripts' upgrade path (the store moved into its directory),
+# run in a private mount namespace on a scratch /etc.
+test('packaging-upgrade', python3,
+    args: packaging_pytest + [files('test_upgrade.py')],
+    env: packaging_env,
+    suite: 'packaging',
+    timeout: 120)
+
+# The package build's test selection (debian/rules) passes without
+# ../shared, and leaves out exactly the real-data suite.
+test('packaging-self-contained', python3,
+    args: packaging_pytest + [files('test_self_contained.py')],
+    env: packaging_env,
+    suite: 'packaging',
+    is_parallel: false,
+    timeout: 1200)
+
 # debian/control's Build-Depends resolve for dpkg-buildpackage -a arm64/armhf.
 test('packaging-cross-deps', python3,
     args: packaging_pytest + [files('test_cross_build_deps.py')],

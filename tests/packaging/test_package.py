@@ -27,6 +27,7 @@ REQUIRED = [
     f"{UNIT_DIR}/accelcald.service",
     f"{UNIT_DIR}/accelcald.socket",
     "lib/udev/rules.d/60-accelcal.rules",
+    "lib/udev/accelcal-iio-permissions",
     "usr/share/dbus-1/system.d/io.accelcal.Calibrator1.conf",
     "usr/share/dbus-1/system-services/io.accelcal.Calibrator1.service",
     "usr/share/dbus-1/interfaces/io.accelcal.Calibrator1.xml",
@@ -37,6 +38,11 @@ REQUIRED = [
     "usr/share/doc/accelcal/copyright",
     # dh_compress gzips documents over 4 KiB.
     re.compile(r"usr/share/doc/accelcal/configuration\.md(\.gz)?"),
+    re.compile(r"usr/share/doc/accelcal/calibration\.md(\.gz)?"),
+    re.compile(r"usr/share/doc/accelcal/dbus-api\.md(\.gz)?"),
+    re.compile(r"usr/share/doc/accelcal/socket-protocol\.md(\.gz)?"),
+    re.compile(r"usr/share/doc/accelcal/examples/accel_client\.c(\.gz)?"),
+    re.compile(r"usr/share/doc/accelcal/examples/accel_client\.py(\.gz)?"),
 ]
 
 
@@ -141,7 +147,58 @@ def test_maintainer_scripts_set_the_system_up_the_debian_way(built):
     prerm = (built["control"] / "prerm").read_text()
     assert "stop accelcald.service" in prerm
     purge = postrm[postrm.index('"$1" = "purge"'):]
-    assert "/etc/accelcal/calibration.conf" in purge, "calibration not removed on purge"
+    assert "/etc/accelcal/calibration/calibration.conf" in purge, "calibration not removed on purge"
+    # The store's move from /etc/accelcal/calibration.conf comes before
+    # #DEBHELPER#'s restart of the service on the new path.
+    assert postinst.index("migrate_store\n") < postinst.index("deb-systemd-invoke"), postinst
+
+
+def test_the_permission_helper_is_executable(built):
+    listing = run(["dpkg-deb", "-c", str(built["deb"])]).stdout
+    line = next(l for l in listing.splitlines() if l.endswith("/lib/udev/accelcal-iio-permissions"))
+    assert line.startswith("-rwxr-xr-x root/root"), line
+
+
+def test_control_names_a_real_maintainer():
+    control = (SOURCE_ROOT / "debian" / "control").read_text()
+    maintainer = re.search(r"^Maintainer: (.+)$", control, re.M).group(1)
+    assert re.fullmatch(r"[^<>]+ <[^@<>\s]+@[^@<>\s]+\.[a-z]+>", maintainer), maintainer
+    assert not re.search(r"example\.(org|com|net)|invalid|localhost|placeholder|TODO",
+                         maintainer, re.I), maintainer
+
+
+def copyright_stanzas():
+    text = (SOURCE_ROOT / "debian" / "copyright").read_text()
+    stanzas = []
+    for block in text.split("\n\n"):
+        fields = dict(re.findall(r"^(Files|License): (.+)$", block, re.M))
+        if "Files" in fields:
+            stanzas.append((fields["Files"].split(), fields["License"].strip()))
+    return stanzas
+
+
+def test_copyright_gives_every_tracked_file_its_spdx_licence():
+    """The last matching Files: stanza wins (DEP-5); its licence must be the
+    one the file's SPDX line states."""
+    import fnmatch
+    spdx = {"LGPL-2.1-or-later": "LGPL-2.1+", "GPL-2.0-only": "GPL-2.0-only"}
+    stanzas = copyright_stanzas()
+    wrong = []
+    for name in run(["git", "-C", str(SOURCE_ROOT), "ls-files"]).stdout.split():
+        path = SOURCE_ROOT / name
+        if not path.is_file():
+            continue
+        head = path.read_bytes()[:400].decode(errors="replace")
+        found = re.search(r"SPDX-License-Identifier: ([\w.+-]+)", head)
+        if not found:
+            continue
+        licence = None
+        for patterns, stanza_licence in stanzas:
+            if any(fnmatch.fnmatchcase(name, p) for p in patterns):
+                licence = stanza_licence
+        if licence != spdx.get(found.group(1), found.group(1)):
+            wrong.append((name, found.group(1), licence))
+    assert not wrong, wrong
 
 
 def test_shipped_units_verify(built):
