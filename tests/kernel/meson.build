@@ -64,3 +64,14 @@ test('kernel-daemon', run_rig,
     depends: rig_depends + [accelcald, calib_wizard],
     suite: 'kernel',
     timeout: 300)
+
+# The package's udev rule run by systemd-udevd on the driver's real "add"
+# uevent: the device and the attributes accelcald writes go to group
+# accelcald, nothing to the readers' group accelcal (issue 15).
+test('kernel-udev', run_rig,
+    args: ['--work', rig_work, '--name', 'udev', '--timeout', '220', '--',
+           guest_tests + ['test_udev']],
+    env: daemon_vars,
+    depends: rig_depends + [accelcald],
+    suite: 'kernel',
+    timeout: 240)
