@@ -144,8 +144,12 @@ def test_udev_rule_gives_the_sensor_to_the_daemon_group_only():
     helper = (CONF / "accelcal-iio-permissions").read_text()
     assert os.access(CONF / "accelcal-iio-permissions", os.X_OK)
     run(["sh", "-n", str(CONF / "accelcal-iio-permissions")])
-    # Never a blanket chmod: only named attributes become group-writable.
-    assert "chgrp -R" not in helper and "-exec chmod g+w" not in helper
+    # Never a blanket grant: only the named attributes ("$@") are given to
+    # the group or made group-writable, nothing recursive.
+    grants = [l.strip() for l in helper.splitlines()
+              if not l.lstrip().startswith("#") and ("g+w" in l or 'chgrp "$group"' in l)]
+    assert grants == ['chgrp "$group" "$@"', 'find "$@" -prune -perm -u=w -exec chmod g+w {} +'], \
+        grants
 
 
 def fresh_root():
