@@ -12,20 +12,26 @@ on SIGHUP a stopped event loop and so no watchdog.  Now:
   is there, readings uncalibrated, the thing left as it is, SIGTERM obeyed;
 * accelcald.conf a FIFO on SIGHUP: READY=1 again, the running settings kept;
 * accelcald.conf a FIFO at start: a prompt exit with the reason (a broken
-  config never starts the daemon, docs/configuration.md), never a hang.
+  config never starts the daemon, docs/configuration.md), never a hang;
+* and descriptors: under the unit's LimitNOFILE= (conf/accelcald.service.in)
+  the largest max-clients (4096) connects, and the daemon still reloads
+  (the config and the store need descriptors) and answers on the bus.
 
 Each wait is bounded by BOUND: a daemon that hangs fails the test, and one
 that did not obey SIGTERM is killed afterwards so nothing is left running."""
 
 import contextlib
 import os
+import re
+import resource
 import signal
+import socket
 import stat
 import time
 
 import pytest
 
-from reliability import wait_until
+from reliability import process_figures, wait_until
 
 from accelcal_bus import Accelcald, Client, Readings  # noqa: E402
 from daemon_fixtures import bus, workdir  # noqa: E402,F401
@@ -35,6 +41,9 @@ from daemon_fixtures import bus, workdir  # noqa: E402,F401
 BOUND = 15.0
 # The daemon's limit for the store and the config (daemon/store).
 MAX_FILE = 64 * 1024
+UNIT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "conf",
+                    "accelcald.service.in")
+MAX_CLIENTS = 4096  # the largest max-clients accelcald accepts
 
 
 @contextlib.contextmanager
@@ -191,3 +200,65 @@ def test_a_config_that_is_a_fifo_at_start_stops_the_start_at_once(bus, workdir):
         assert daemon.process.poll() not in (None, 0), "accelcald hung or started on it"
         assert not daemon.notify.has("READY", "1")
         assert "%s: a FIFO, not a regular file" % daemon.config in daemon.log_text()
+
+
+def unit_nofile():
+    found = re.findall(r"^LimitNOFILE=(\d+)$", open(UNIT).read(), re.M)
+    assert len(found) == 1, found
+    return int(found[0])
+
+
+def test_the_unit_s_descriptor_limit_holds_the_largest_max_clients(bus, workdir):
+    limit = unit_nofile()
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    assert hard >= limit + MAX_CLIENTS + 64, "this test needs a hard limit of %d" % (
+        limit + MAX_CLIENTS + 64)
+    daemon = new_daemon(bus, workdir, "nofile", extra=["--max-clients", str(MAX_CLIENTS)])
+    clients = []
+    try:
+        # accelcald inherits the limit accelcald.service gives it.
+        resource.setrlimit(resource.RLIMIT_NOFILE, (limit, hard))
+        with running(daemon):
+            daemon.start()
+            resource.setrlimit(resource.RLIMIT_NOFILE, (limit + MAX_CLIENTS + 64, hard))
+            wait_ready(daemon)
+            pid = daemon.process.pid
+            assert int(open("/proc/%d/limits" % pid).read().split("Max open files")[1].split()[0]) \
+                == limit
+            idle_fds = process_figures(pid)[0]
+            for _ in range(MAX_CLIENTS):
+                c = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                c.settimeout(BOUND)
+                c.connect(daemon.socket)
+                clients.append(c)
+            for c in clients:
+                hello = c.recv(4096)
+                assert b'"HELLO"' in hello, hello[:200]
+            busy_fds = process_figures(pid)[0]
+            # One more is refused with a reason, not left hanging.
+            extra = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            extra.settimeout(BOUND)
+            extra.connect(daemon.socket)
+            assert b"too-many-clients" in extra.recv(4096)
+            extra.close()
+            # Full: a reload still opens the config and the store, the bus
+            # still answers.
+            reload(daemon)
+            assert "Configuration reloaded" in daemon.log_text()
+            client = Client(bus.address)
+            try:
+                assert client.sensor_property("State") == "streaming"
+            finally:
+                client.close()
+            print("descriptors: %d idle, %d with %d clients, limit %d" %
+                  (idle_fds, busy_fds, MAX_CLIENTS, limit))
+            assert busy_fds - idle_fds >= MAX_CLIENTS
+            for c in clients:
+                c.close()
+            clients = []
+            assert_serving(daemon, bus)
+            stop_cleanly(daemon)
+    finally:
+        for c in clients:
+            c.close()
+        resource.setrlimit(resource.RLIMIT_NOFILE, (soft, hard))
