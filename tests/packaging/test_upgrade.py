@@ -131,3 +131,16 @@ def test_fresh_install_moves_nothing():
             "the directory is tmpfiles.d's (the #DEBHELPER# snippet) to make"
     finally:
         shutil.rmtree(etc, ignore_errors=True)
+
+
+def test_each_maintainer_script_has_one_debhelper_marker_on_its_own_line():
+    """debhelper replaces the marker wherever it stands, a comment included:
+    one in a comment put its snippets (the restart) before the store's move
+    and left postinst a shell syntax error."""
+    for script in sorted((SOURCE_ROOT / "debian").glob("accelcal.*")):
+        if script.suffix not in (".postinst", ".postrm", ".preinst", ".prerm"):
+            continue
+        text = script.read_text()
+        assert text.count("#DEBHELPER#") == 1, script.name
+        assert "\n#DEBHELPER#\n" in text, script.name
+        subprocess.run(["sh", "-n", str(script)], check=True)
