@@ -214,17 +214,26 @@ def test_the_unit_s_descriptor_limit_holds_the_largest_max_clients(bus, workdir)
     assert hard >= limit + MAX_CLIENTS + 64, "this test needs a hard limit of %d" % (
         limit + MAX_CLIENTS + 64)
     daemon = new_daemon(bus, workdir, "nofile", extra=["--max-clients", str(MAX_CLIENTS)])
+    # accelcald with the limits accelcald.service gives it, soft and hard.
+    wrapper = os.path.join(daemon.directory, "accelcald-limited")
+    with open(wrapper, "w") as f:
+        f.write('#!/bin/sh\nexec prlimit --nofile=%d:%d "%s" "$@"\n' %
+                (limit, limit, os.environ["ACCELCALD"]))
+    os.chmod(wrapper, 0o755)
+    real = os.environ["ACCELCALD"]
     clients = []
     try:
-        # accelcald inherits the limit accelcald.service gives it.
-        resource.setrlimit(resource.RLIMIT_NOFILE, (limit, hard))
+        resource.setrlimit(resource.RLIMIT_NOFILE, (limit + MAX_CLIENTS + 64, hard))
         with running(daemon):
-            daemon.start()
-            resource.setrlimit(resource.RLIMIT_NOFILE, (limit + MAX_CLIENTS + 64, hard))
+            os.environ["ACCELCALD"] = wrapper
+            try:
+                daemon.start()
+            finally:
+                os.environ["ACCELCALD"] = real
             wait_ready(daemon)
             pid = daemon.process.pid
-            assert int(open("/proc/%d/limits" % pid).read().split("Max open files")[1].split()[0]) \
-                == limit
+            assert open("/proc/%d/limits" % pid).read().split("Max open files")[1].split()[:2] \
+                == [str(limit)] * 2
             idle_fds = process_figures(pid)[0]
             for _ in range(MAX_CLIENTS):
                 c = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
