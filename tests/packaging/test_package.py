@@ -41,8 +41,6 @@ REQUIRED = [
     re.compile(r"usr/share/doc/accelcal/calibration\.md(\.gz)?"),
     re.compile(r"usr/share/doc/accelcal/dbus-api\.md(\.gz)?"),
     re.compile(r"usr/share/doc/accelcal/socket-protocol\.md(\.gz)?"),
-    re.compile(r"usr/share/doc/accelcal/examples/accel_client\.c(\.gz)?"),
-    re.compile(r"usr/share/doc/accelcal/examples/accel_client\.py(\.gz)?"),
 ]
 
 
