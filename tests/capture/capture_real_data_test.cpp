@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -57,11 +58,15 @@ Vec3 meanCounts(const RawPose& pose) {
 CalibrationReport calibrateTenPoses() {
     const auto capture =
         loadCaptureFile(dataPath("mpu6050_tomisuarez2/example_data_calibration.csv"));
-    EXPECT_TRUE(capture) << capture.error().message;
+    // A helper cannot ASSERT; an exception ends the test with the reason
+    // (gtest reports it) instead of going on with nothing.
+    if (!capture)
+        throw std::runtime_error(capture.error().message);
     CalibrateOptions options;
     options.gravity = mendozaGravity();
     auto report = calibrate(*capture, options);
-    EXPECT_TRUE(report) << failureToJson(report.error()).dump();
+    if (!report)
+        throw std::runtime_error(failureToJson(report.error()).dump());
     return *report;
 }
 
@@ -196,7 +201,8 @@ TEST(Unit, RealXsensReproducesImuTkCost) {
 Capture ckExplorerCapture() {
     const auto recording =
         parseRecording("Fs,100\n" + readAll(dataPath("ck_explorer_acclog/acc_log.csv")));
-    EXPECT_TRUE(recording) << recording.error().message;
+    if (!recording)
+        throw std::runtime_error(recording.error().message);
     Capture capture;
     capture.units = CaptureUnits::G;
     capture.scale = kStandardGravity;
