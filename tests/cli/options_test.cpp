@@ -96,10 +96,62 @@ TEST(Options, BusMustBeKnownOrAnAddress) {
     EXPECT_TRUE(parse({"--bus", "session", "status"}).options);
 }
 
-TEST(Options, ExactlyOneSubcommand) {
-    EXPECT_EQ(parse({}).options.error(), 2);
-    EXPECT_EQ(parse({"dance"}).options.error(), 2);
+TEST(Options, AtMostOneSubcommandAndBareIsStatus) {
+    Parsed bare = parse({});
+    ASSERT_TRUE(bare.options);
+    EXPECT_EQ(bare.options->command, Command::Status); // as timedatectl
+    Parsed dance = parse({"dance"});
+    EXPECT_EQ(dance.options.error(), 2);
+    EXPECT_EQ(dance.err, "calib-wizard: unknown command 'dance'; see calib-wizard --help\n");
+    EXPECT_EQ(parse({"--bus", "session", "dance"}).options.error(), 2);
     EXPECT_EQ(parse({"export"}).options.error(), 2); // needs PATH
+    EXPECT_EQ(parse({"status", "show"}).options.error(), 2);
+}
+
+TEST(Options, JsonPrettyOrShortAndBare) {
+    EXPECT_EQ(parse({"status", "--json"}).options->jsonFormat, "pretty");
+    EXPECT_EQ(parse({"show", "--json=short"}).options->jsonFormat, "short");
+    Parsed bare = parse({"--json=short"});
+    ASSERT_TRUE(bare.options);
+    EXPECT_TRUE(bare.options->json);
+    EXPECT_EQ(bare.options->command, Command::Status);
+    EXPECT_FALSE(parse({"status"}).options->json);
+    EXPECT_EQ(parse({"status", "--json=long"}).options.error(), 2);
+    // A flag: it never takes fit's FILE as its value.
+    Parsed fit = parse({"fit", "--json", "capture.json"});
+    ASSERT_TRUE(fit.options);
+    EXPECT_EQ(fit.options->fit.file, "capture.json");
+}
+
+TEST(Options, HostAndMachineAreCarriedInTheBus) {
+    EXPECT_EQ(parse({"-H", "pi@board", "status"}).options->bus, "@host:pi@board");
+    EXPECT_EQ(parse({"-M", "box", "show"}).options->bus, "@machine:box");
+    EXPECT_EQ(parse({"-H", "a", "-M", "b"}).options.error(), 2);
+    EXPECT_EQ(parse({"-H", "a", "--bus", "session"}).options.error(), 2);
+}
+
+TEST(Options, RangesArePrintedAsPeopleWriteThem) {
+    Parsed rate = parse({"watch", "--rate", "0"});
+    EXPECT_EQ(rate.options.error(), 2);
+    EXPECT_NE(rate.err.find("expected more than 0 Hz"), std::string::npos) << rate.err;
+    EXPECT_LT(rate.err.size(), 200u) << rate.err; // no 309-digit double
+    Parsed seconds = parse({"run", "--seconds", "500"});
+    EXPECT_NE(seconds.err.find("expected 1 to 120 s"), std::string::npos) << seconds.err;
+    Parsed g = parse({"run", "--g", "1"});
+    EXPECT_NE(g.err.find("expected 9.7 to 9.9 m/s^2"), std::string::npos) << g.err;
+    for (const Parsed& p : {rate, seconds, g})
+        EXPECT_EQ(p.err.find(".."), std::string::npos) << p.err;
+}
+
+TEST(Options, HelpShowsDefaultsAndUnits) {
+    Parsed run = parse({"run", "--help"});
+    EXPECT_NE(run.out.find("1 to 120"), std::string::npos) << run.out;
+    EXPECT_NE(run.out.find("m/s^2"), std::string::npos);
+    EXPECT_NE(run.out.find("9"), std::string::npos);
+    EXPECT_NE(run.out.find("--no"), std::string::npos);
+    Parsed top = parse({"--help"});
+    EXPECT_NE(top.out.find("system"), std::string::npos);
+    EXPECT_NE(top.out.find("-H"), std::string::npos);
 }
 
 TEST(Options, HelpExitsZeroAndListsExitCodes) {

@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..
 from emu_client import EmuClient  # noqa: E402
 
 POSE_RE = re.compile(r"Pose (\d+) of (\d+): (.*)")
-TARGET_RE = re.compile(r"gravity along \(([-+0-9.]+), ([-+0-9.]+), ([-+0-9.]+)\)")
+TARGET_RE = re.compile(r"along \(([-+0-9.]+), ([-+0-9.]+), ([-+0-9.]+)\)")
 REJECTED_RE = re.compile(r"Pose (\d+) rejected: (.*)")
 
 

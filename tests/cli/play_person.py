@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 # SPDX-License-Identifier: LGPL-2.1-or-later
-"""play_person.py [--seed N] [--fidget POSE] -- CMD ARGS...
+"""play_person.py [--seed N] [--fidget POSE] [--stdout FILE] -- CMD ARGS...
 
 Runs CMD (calib-wizard run ...), passes its output through, and plays the
 person holding the emulated board: whenever the output asks for a pose, the
@@ -28,6 +28,8 @@ def main(argv):
     parser = argparse.ArgumentParser(usage=__doc__.strip().splitlines()[0])
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--fidget", type=int, default=0)
+    parser.add_argument("--stdout", help="send CMD's stdout to this file and follow its stderr "
+                        "(as `calib-wizard run --json > FILE` in a shell)")
     opts = parser.parse_args(argv[:split])
     cmd = argv[split + 1:]
     if not cmd:
@@ -35,12 +37,19 @@ def main(argv):
 
     person = Person(seed=opts.seed)
     # The person reads the whole terminal: stdout and stderr.
-    child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                             bufsize=1)
+    if opts.stdout:
+        with open(opts.stdout, "w") as data:
+            child = subprocess.Popen(cmd, stdout=data, stderr=subprocess.PIPE, text=True,
+                                     bufsize=1)
+        seen = child.stderr
+    else:
+        child = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                 bufsize=1)
+        seen = child.stdout
     pose = None
     fidgeted = False
     actions = []
-    for line in child.stdout:
+    for line in seen:
         sys.stdout.write(line)
         sys.stdout.flush()
         m = POSE_RE.search(line)

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <chrono>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -7,6 +8,7 @@
 
 #include "run_screen.h"
 #include "screen_text.h"
+#include "terminal.h"
 
 namespace accel::cli {
 namespace {
@@ -86,4 +88,99 @@ TEST(RunScreen, PlainLogRepeatsTheTiltOnlyWhenItMoved) {
 }
 
 } // namespace
+std::vector<std::string> words(const std::string& text) {
+    std::vector<std::string> out;
+    size_t pos = 0;
+    while ((pos = text.find_first_not_of(' ', pos)) != std::string::npos) {
+        size_t end = text.find(' ', pos);
+        out.push_back(text.substr(pos, end == std::string::npos ? end : end - pos));
+        pos = end;
+    }
+    return out;
+}
+
+TEST(Wrap, BreaksAtSpacesKeepsTheIndentAndNeverSplitsAWord) {
+    const std::string text =
+        "  Stand the board on its long edge, +Y side down, and lean it against something "
+        "heavy so that it cannot slide while it is captured.";
+    for (unsigned width : {80u, 60u, 41u, 23u}) {
+        std::vector<std::string> lines = wrapText(text, width);
+        std::vector<std::string> all;
+        for (const std::string& line : lines) {
+            EXPECT_LE(line.size(), width) << line;
+            EXPECT_TRUE(line.starts_with("  ")) << line;
+            for (std::string& w : words(line))
+                all.push_back(w);
+        }
+        EXPECT_EQ(all, words(text)) << width; // the same words, none cut
+    }
+    EXPECT_EQ(wrapText("short", 60), std::vector<std::string>{"short"});
+    // A vector in parentheses stays on one line, for the scripts that read it.
+    EXPECT_EQ(wrapText("the gravity along (+0.707, +0.000, +0.707)", 34),
+              (std::vector<std::string>{"the gravity", "along (+0.707, +0.000, +0.707)"}));
+    // Only a word longer than the line is split.
+    EXPECT_EQ(wrapText("abcdefghij", 4), (std::vector<std::string>{"abcd", "efgh", "ij"}));
+}
+
+// Every pose of the 9-, 12- and 18-pose designs has an axis or a 45-degree
+// edge as its direction: each must fit 80x24 and 60x20 with its title.
+TEST(RunScreen, EveryPoseFitsTheTerminalWithItsTitle) {
+    const double h = std::sqrt(0.5);
+    const Vec3 directions[] = {Vec3(0, 0, 1), Vec3(0, 0, -1), Vec3(1, 0, 0),  Vec3(-1, 0, 0),
+                               Vec3(0, 1, 0), Vec3(0, -1, 0), Vec3(h, h, 0),  Vec3(h, 0, h),
+                               Vec3(0, h, h), Vec3(-h, 0, h), Vec3(0, -h, -h)};
+    const TerminalSize sizes[] = {{80, 24}, {60, 20}, {100, 40}};
+    for (const TerminalSize& size : sizes) {
+        for (const Vec3& d : directions) {
+            RunSnapshot s = waitingFor(4);
+            s.poseInfo = PoseInfo{"edge",
+                                  "Stand the board on its edge, lean it against a wall "
+                                  "or a heavy book so that it cannot slide.",
+                                  d};
+            s.keys = true;
+            s.message = "Pose 3 rejected: the board moved during the capture. Try again: hold "
+                        "it as drawn and keep it still.";
+            std::vector<std::string> lines = renderScreen(s, size);
+            EXPECT_LE(lines.size(), size.rows - 1u) << size.columns << "x" << size.rows;
+            bool title = false;
+            for (const std::string& line : lines) {
+                EXPECT_LE(line.size(), size.columns) << line;
+                title |= line.starts_with("Pose 4 of 9: edge");
+            }
+            EXPECT_TRUE(title) << joinedLines(lines);
+            std::string text = joinedLines(lines);
+            // Scripts (and the tests' person) read the vector on one line.
+            bool vector = false;
+            for (const std::string& line : lines)
+                vector |= line.find("along (") != std::string::npos &&
+                          line.find(')') != std::string::npos;
+            EXPECT_TRUE(vector) << text;
+            EXPECT_NE(text.find("q = quit"), std::string::npos);
+            if (size.rows >= 40) { // room: the whole drawing
+                EXPECT_NE(text.find("table"), std::string::npos);
+            }
+        }
+    }
+}
+
+TEST(RunScreen, ColourOnlyWhenAskedAndNeverCountedAsWidth) {
+    RunSnapshot s = waitingFor(1);
+    EXPECT_EQ(joinedLines(renderScreen(s, {60, 20}, false)).find('\033'), std::string::npos);
+    s.state = "capturing";
+    std::string coloured = joinedLines(renderScreen(s, {60, 20}, true));
+    EXPECT_NE(coloured.find("\033[1mPose 1 of 9"), std::string::npos);
+    EXPECT_NE(coloured.find("\033[32mHOLD STILL"), std::string::npos);
+}
+
+TEST(RunScreen, PlainLogOnAShortTerminalKeepsTheTitleOnScreen) {
+    PlainLog log;
+    log.setRows(20);
+    RunSnapshot s = waitingFor(1);
+    s.poseInfo->direction = Vec3(1, 0, 0); // an edge: the tallest drawing
+    std::vector<std::string> lines = log.update(s, Clock::now());
+    EXPECT_LE(lines.size(), 14u) << joinedLines(lines);
+    EXPECT_NE(joinedLines(lines).find("Pose 1 of 9"), std::string::npos);
+    EXPECT_NE(joinedLines(lines).find("gravity along"), std::string::npos);
+}
+
 } // namespace accel::cli

@@ -38,9 +38,10 @@ def setup():
     shutil.rmtree(directory, ignore_errors=True)
 
 
-def play(bus, *args, fidget=0, answer=None):
-    cmd = [sys.executable, PLAYER, "--fidget", str(fidget), "--", harness.WIZARD, "--bus",
-           bus.address, "run", *args]
+def play(bus, *args, fidget=0, answer=None, stdout=None):
+    cmd = [sys.executable, PLAYER, "--fidget", str(fidget)] + \
+        (["--stdout", stdout] if stdout else []) + ["--", harness.WIZARD, "--bus", bus.address,
+                                                     "run", *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=400, input=answer)
 
 
@@ -150,6 +151,8 @@ def test_a_pose_moved_during_capture_is_rejected_and_retried(setup):
     result = play(bus, "--yes", "--seconds", "2", "--g", repr(truth["gravity"]), fidget=2)
     assert result.returncode == 0, result.stdout + result.stderr + daemon.read_log()
     assert "Pose 2 rejected:" in result.stdout
+    # The daemon's reason inside the wizard's sentence: one full stop, not two.
+    assert ".." not in result.stdout.replace("...", ""), result.stdout
     rejected_at = result.stdout.index("Pose 2 rejected:")
     assert "Pose 2 captured." in result.stdout[rejected_at:]
     assert "Saved" in result.stdout
@@ -173,6 +176,39 @@ def test_twelve_poses_estimate_accuracy_and_a_discarded_result_changes_nothing(s
     assert "Discarded: the calibration in use is unchanged." in result.stdout
     assert json.loads(wizard(bus, "show", "--json").stdout) == before
     assert json.loads(wizard(bus, "status", "--json").stdout)["wizard"]["State"] == "idle"
+
+
+def test_run_json_to_a_file_is_only_json_and_the_question_goes_to_stderr(setup):
+    bus, daemon, truth, directory = setup
+    before = json.loads(wizard(bus, "show", "--json").stdout)
+    data = os.path.join(directory, "run.json")
+    # As `calib-wizard run --json > run.json` with the answer piped in.
+    result = play(bus, "--json", "--seconds", "1", "--g", repr(truth["gravity"]), stdout=data,
+                  answer="n\n")
+    assert result.returncode == 7, result.stdout + result.stderr + daemon.read_log()
+    with open(data) as f:
+        out = json.load(f)  # the whole file: one JSON document, nothing else
+    assert out["status"] == "ok" and out["saved"] is False
+    assert len(out["report"]["poses"]) == 9
+    # The person saw the poses, the summary and the question, on stderr.
+    assert "Pose 9 of 9" in result.stdout
+    assert "Save this calibration? It is used at once. [y/N]" in result.stdout
+    assert "Discarded" not in open(data).read()
+    assert json.loads(wizard(bus, "show", "--json").stdout) == before
+
+
+def test_run_no_discards_without_asking(setup):
+    bus, daemon, truth, directory = setup
+    before = json.loads(wizard(bus, "show", "--json").stdout)
+    data = os.path.join(directory, "run-no.json")
+    result = play(bus, "--no", "--json", "--seconds", "1", "--g", repr(truth["gravity"]),
+                  stdout=data)
+    assert result.returncode == 7, result.stdout + result.stderr + daemon.read_log()
+    with open(data) as f:
+        assert json.load(f)["saved"] is False
+    assert "Save this calibration?" not in result.stdout
+    assert json.loads(wizard(bus, "show", "--json").stdout) == before
+    assert wizard(bus, "run", "--yes", "--no").returncode == 2
 
 
 def test_reset_returns_to_raw_readings(setup):

@@ -30,16 +30,23 @@ SCREEN_TIMEOUT = 120  # seconds any one expected screen may take to appear
 class Pane:
     """calib-wizard in a tmux pane of its own server."""
 
-    def __init__(self, command, name):
+    def __init__(self, command, name, width=110, height=58, term="xterm", raw=None):
         self.server = ["tmux", "-L", "accelcal-%d-%s" % (os.getpid(), name), "-f", "/dev/null"]
-        shell = "%s; echo EXIT=$?; sleep 3600" % command
-        subprocess.run(self.server + ["new-session", "-d", "-s", name, "-x", "110", "-y", "58",
-                                      "sh", "-c", shell], check=True,
-                       env=dict(os.environ, TERM="xterm"))
+        # With raw, what the program writes is also kept byte for byte (escapes
+        # included): the command waits a moment so that none of it is missed.
+        shell = "%s%s; echo EXIT=$?; sleep 3600" % ("sleep 1; " if raw else "", command)
+        subprocess.run(self.server + ["new-session", "-d", "-s", name, "-x", str(width), "-y",
+                                      str(height), "env", "TERM=" + term, "sh", "-c", shell],
+                       check=True, env=dict(os.environ, TERM="xterm"))
+        if raw:
+            subprocess.run(self.server + ["pipe-pane", "-t", name, "cat >> " + shlex.quote(raw)],
+                           check=True)
         self.name = name
 
-    def screen(self, history=False):
-        args = ["capture-pane", "-p", "-t", self.name] + (["-S", "-300"] if history else [])
+    def screen(self, history=False, joined=False):
+        # joined (-J): a line the terminal wrapped comes back as one line.
+        args = ["capture-pane", "-p", "-t", self.name] + (["-S", "-300"] if history else []) + \
+            (["-J"] if joined else [])
         return subprocess.run(self.server + args, capture_output=True, text=True,
                               check=True).stdout
 
@@ -177,3 +184,102 @@ def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
     assert status["wizard"]["State"] == "idle"
     after = json.loads(wizard(bus, "show", "--json").stdout)
     assert after == before
+
+
+def follow_poses(pane, person, poses, check):
+    """Holds the board as asked for the first `poses` poses, calling check(text, pose) on
+    each new pose's screen, then quits with q (or, after the last, answers no)."""
+    done = []
+    while len(done) < poses:
+        # From the scrollback too: plain lines (TERM=dumb) scroll.
+        deadline = time.monotonic() + SCREEN_TIMEOUT
+        while True:
+            request = parse_request(pane.screen(history=True))
+            if request and request[0] not in done:
+                break
+            assert time.monotonic() < deadline, "no pose %d: %s" % (len(done) + 1,
+                                                                    pane.screen(True))
+            time.sleep(0.2)
+        pose, _, label, direction = request
+        check(pane.screen(joined=True), pose)
+        done.append(pose)
+        person.hold(direction, label)
+        deadline = time.monotonic() + SCREEN_TIMEOUT
+        while "Pose %d captured." % pose not in pane.screen(history=True):
+            assert time.monotonic() < deadline, "pose %d never captured: %s" % (
+                pose, pane.screen(True))
+            time.sleep(0.2)
+    if poses == 9:  # all done: the save question, answered no
+        pane.wait_for(lambda t: "Save this calibration?" in t, "the save question")
+        pane.keys("n")
+    else:
+        pane.keys("q")
+    pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+    assert pane.exit_code() == 7, pane.screen(True)
+
+
+@pytest.mark.parametrize("width,height", [(80, 24), (60, 20)])
+def test_every_pose_fits_the_terminal_and_redraws_in_place(setup, width, height):
+    bus, daemon, truth = setup
+    person = Person(seed=20 + width)
+    harness.emuctl("orient", 1, 1, 1)
+    pane = Pane(run_command(bus, truth), "fit%d" % width, width, height)
+
+    def check(text, pose):
+        lines = text.splitlines()
+        # Nothing longer than the terminal: no line was wrapped (cut) by it.
+        for line in lines:
+            assert len(line.rstrip()) <= width, "cut at %d columns: %r" % (width, line)
+        assert len(lines) <= height
+        assert any(line.startswith("Pose %d of 9: " % pose) for line in lines), text
+        assert "q = quit" in text, text
+
+    try:
+        follow_poses(pane, person, 9, check)
+        # Redrawn in place: the screen's title was never pushed into the scrollback.
+        history = pane.screen(history=True)
+        assert history.count("calib-wizard  --") == 1, history
+    finally:
+        pane.close()
+
+
+def test_a_dumb_terminal_gets_plain_wrapped_lines_and_no_escapes(setup, tmp_path):
+    bus, daemon, truth = setup
+    person = Person(seed=30)
+    harness.emuctl("orient", 1, 1, 1)
+    raw = str(tmp_path / "raw")
+    pane = Pane(run_command(bus, truth), "dumb", 60, 20, term="dumb", raw=raw)
+
+    def check(text, pose):
+        for line in text.splitlines():
+            assert len(line.rstrip()) <= 60, "cut at 60 columns: %r" % line
+        # The title is on the screen, not scrolled away by the drawing.
+        assert "Pose %d of 9" % pose in text, text
+
+    try:
+        follow_poses(pane, person, 3, check)
+    finally:
+        pane.close()
+    output = open(raw, "rb").read()
+    assert b"Pose 3 of 9" in output
+    assert b"\x1b" not in output, output[:400]
+
+
+def test_colour_on_a_colour_terminal_and_never_with_no_color(setup, tmp_path):
+    bus, daemon, truth = setup
+    harness.emuctl("orient", 1, 1, 1)
+    for no_color, coloured in ((None, True), ("1", False)):
+        raw = str(tmp_path / ("raw-%s" % no_color))
+        command = run_command(bus, truth)
+        if no_color:
+            command = "NO_COLOR=1 " + command
+        pane = Pane(command, "colour%s" % no_color, 80, 24, raw=raw)
+        try:
+            pane.wait_for(lambda t: parse_request(t), "the first pose")
+            pane.keys("q")
+            pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+        finally:
+            pane.close()
+        output = open(raw, "rb").read()
+        assert b"\x1b[H" in output  # a terminal that can: the screen is redrawn
+        assert (b"\x1b[1mPose 1 of 9" in output) == coloured, output[:400]

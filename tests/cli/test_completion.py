@@ -54,6 +54,17 @@ def test_completion_offers_commands_and_their_options():
     assert complete("calib-wizard run --poses ") == {"9", "12", "18"}
     assert "--count" in complete("calib-wizard watch --")
     assert "--poses" not in complete("calib-wizard watch --")
+    assert {"-y", "-n", "--yes", "--no"} <= complete("calib-wizard run -")
+    assert {"-H", "-M", "--json"} <= complete("calib-wizard -")
+    assert complete("calib-wizard status --json=s") == {"--json=short"}
+
+
+def test_completion_and_man_page_cover_the_global_options():
+    completion = open(COMPLETION, encoding="utf-8").read()
+    man = open(MAN, encoding="utf-8").read().replace("\\-", "-")
+    for option in options() | {"-H", "-M"}:
+        assert option in completion, "%s missing from the completion" % option
+        assert option in man, "%s missing from the man page" % option
 
 
 @pytest.mark.parametrize("command", COMMANDS)

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <poll.h>
+#include <pwd.h>
 #include <unistd.h>
 
 #include "api.h"
@@ -20,12 +21,6 @@ struct BusErrorGuard {
     sd_bus_error error = SD_BUS_ERROR_NULL;
     ~BusErrorGuard() { sd_bus_error_free(&error); }
 };
-
-std::string describeBus(const std::string& bus) {
-    if (bus == "system" || bus == "session")
-        return "the " + bus + " bus";
-    return "the bus at " + bus;
-}
 
 /*
  * The one table from the daemon's error vocabulary (its D-Bus error names,
@@ -55,6 +50,27 @@ constexpr ErrorExit kErrorExits[] = {
 };
 
 } // namespace
+
+std::string escapeForTerminal(std::string_view text) {
+    std::string out;
+    for (unsigned char c : text.substr(0, 64)) {
+        if (c < 0x20 || c == 0x7f || c == '\\')
+            out += fmt::format("\\x{:02x}", c);
+        else
+            out += static_cast<char>(c);
+    }
+    return out;
+}
+
+std::string describeBus(const std::string& bus) {
+    if (bus == "system" || bus == "session")
+        return "the " + bus + " bus";
+    if (bus.starts_with(kHostPrefix))
+        return "the system bus of " + bus.substr(kHostPrefix.size());
+    if (bus.starts_with(kMachinePrefix))
+        return "the system bus of container " + bus.substr(kMachinePrefix.size());
+    return "the bus at " + bus;
+}
 
 struct BusClient::Subscription {
     SignalHandler handler;
@@ -88,11 +104,19 @@ Outcome<std::unique_ptr<BusClient>> BusClient::connect(const std::string& bus) {
         r = sd_bus_open_system(&opened);
     } else if (bus == "session") {
         r = sd_bus_open_user(&opened);
+    } else if (bus.starts_with(kHostPrefix)) {
+        // -H [user@]host: over ssh, as systemctl -H.
+        r = sd_bus_open_system_remote(&opened, bus.substr(kHostPrefix.size()).c_str());
+    } else if (bus.starts_with(kMachinePrefix)) {
+        // -M machine: a local container's system bus, as systemctl -M.
+        r = sd_bus_open_system_machine(&opened, bus.substr(kMachinePrefix.size()).c_str());
     } else {
         r = sd_bus_new(&opened);
     }
     SdBusPtr handle(opened);
-    if (r >= 0 && bus != "system" && bus != "session") {
+    bool address = bus != "system" && bus != "session" && !bus.starts_with(kHostPrefix) &&
+                   !bus.starts_with(kMachinePrefix);
+    if (r >= 0 && address) {
         r = sd_bus_set_address(handle.get(), bus.c_str());
         if (r >= 0)
             r = sd_bus_set_bus_client(handle.get(), 1);
@@ -266,6 +290,38 @@ Outcome<void> BusClient::process() {
         if (r == 0)
             return {};
     }
+}
+
+std::string BusClient::describePeer(const std::string& uniqueName) {
+    if (uniqueName.empty())
+        return uniqueName;
+    sd_bus_creds* creds = nullptr;
+    if (sd_bus_get_name_creds(bus_.get(), uniqueName.c_str(),
+                              SD_BUS_CREDS_UID | SD_BUS_CREDS_PID | SD_BUS_CREDS_COMM |
+                                  SD_BUS_CREDS_AUGMENT,
+                              &creds) < 0)
+        return uniqueName;
+    uid_t uid = 0;
+    pid_t pid = 0;
+    const char* comm = nullptr;
+    std::string text;
+    if (sd_bus_creds_get_uid(creds, &uid) >= 0) {
+        struct passwd entry {};
+        struct passwd* found = nullptr;
+        char buffer[1024];
+        if (getpwuid_r(uid, &entry, buffer, sizeof(buffer), &found) == 0 && found)
+            text = fmt::format("{} (uid {})", escapeForTerminal(found->pw_name), uid);
+        else
+            text = fmt::format("uid {}", uid);
+    }
+    if (sd_bus_creds_get_pid(creds, &pid) >= 0) {
+        // comm is the peer's own choice: escaped before it reaches a terminal.
+        bool named = sd_bus_creds_get_comm(creds, &comm) >= 0 && comm;
+        text += fmt::format("{}{}[{}]", text.empty() ? "" : ", ",
+                            named ? escapeForTerminal(comm) : "pid", pid);
+    }
+    sd_bus_creds_unref(creds);
+    return text.empty() ? uniqueName : text + " (" + uniqueName + ")";
 }
 
 int BusClient::fd() const {

@@ -26,9 +26,21 @@ using BusMessage = SdBusMessagePtr;
  * codes and messages that say what to do.  Only names from daemon/api.h are
  * used; the interface itself is conf/io.accelcal.Calibrator1.xml.
  */
+// How -H and -M are carried in Options::bus: no D-Bus address starts with '@'.
+inline constexpr std::string_view kHostPrefix = "@host:";
+inline constexpr std::string_view kMachinePrefix = "@machine:";
+
+// Text from another process, safe to print: control characters and '\\'
+// as \xNN, at most 64 bytes of it.
+std::string escapeForTerminal(std::string_view text);
+
+// "the system bus", "the system bus of pi@board", "the bus at unix:path=...".
+std::string describeBus(const std::string& bus);
+
 class BusClient {
 public:
-    // bus: "system", "session", or a D-Bus address such as "unix:path=/tmp/bus".
+    // bus: "system", "session", a D-Bus address such as "unix:path=/tmp/bus",
+    // or kHostPrefix/kMachinePrefix and a host or container name.
     static Outcome<std::unique_ptr<BusClient>> connect(const std::string& bus);
     ~BusClient();
     BusClient(const BusClient&) = delete;
@@ -59,6 +71,11 @@ public:
     short events() const;
 
     const std::string& busName() const { return name_; }
+
+    // A bus peer as people know it, from the bus's credentials of its unique
+    // name: "alice (uid 1000), calib-wizard[4242]"; the name itself if the
+    // bus will not say.
+    std::string describePeer(const std::string& uniqueName);
 
 private:
     struct Subscription;

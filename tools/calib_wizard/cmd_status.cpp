@@ -11,13 +11,10 @@ namespace accel::cli {
 namespace {
 
 std::vector<std::string> describe(const Options& options, const nlohmann::json& s,
-                                  const nlohmann::json& w) {
+                                  const nlohmann::json& w, const std::string& owner) {
     std::string state = field<std::string>(s, "State", "unknown");
     std::vector<std::string> lines;
-    lines.push_back(
-        fmt::format("accelcald on {}", options.bus == "system" || options.bus == "session"
-                                           ? "the " + options.bus + " bus"
-                                           : options.bus));
+    lines.push_back(fmt::format("accelcald on {}", describeBus(options.bus)));
     lines.push_back(fmt::format("  Sensor:      {} ({}), {}", field<std::string>(s, "Device", "?"),
                                 field<std::string>(s, "Uri", "?"), state));
     if (state == "streaming")
@@ -44,8 +41,7 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
     else
         lines.push_back(fmt::format("  Wizard:      {}, pose {} of {}, owned by {}", wizardState,
                                     field<uint32_t>(w, "Pose", 0),
-                                    field<uint32_t>(w, "PoseCount", 0),
-                                    field<std::string>(w, "Owner", "?")));
+                                    field<uint32_t>(w, "PoseCount", 0), owner));
     if (std::string error = field<std::string>(w, "LastError", ""); !error.empty())
         lines.push_back("               last error: " + error);
     return lines;
@@ -54,16 +50,23 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
 } // namespace
 
 Outcome<void> statusCommand(const Options& options) {
-    auto properties = readProperties(options.bus, {api::kSensorInterface, api::kWizardInterface});
-    if (!properties)
-        return std::unexpected(properties.error());
-    const nlohmann::json& s = (*properties)[api::kSensorInterface];
-    const nlohmann::json& w = (*properties)[api::kWizardInterface];
+    auto bus = BusClient::connect(options.bus);
+    if (!bus)
+        return std::unexpected(bus.error());
+    auto sensor = (*bus)->allProperties(api::kSensorInterface);
+    if (!sensor)
+        return std::unexpected(sensor.error());
+    auto wizard = (*bus)->allProperties(api::kWizardInterface);
+    if (!wizard)
+        return std::unexpected(wizard.error());
+    const nlohmann::json& s = *sensor;
+    const nlohmann::json& w = *wizard;
     std::string state = field<std::string>(s, "State", "unknown");
     if (options.json)
         printJson({{"sensor", s}, {"wizard", w}});
     else
-        printLines(describe(options, s, w));
+        printLines(
+            describe(options, s, w, (*bus)->describePeer(field<std::string>(w, "Owner", ""))));
     if (state == "no-device")
         return failure(ExitCode::NoDevice,
                        "accelcald has no MPU6050. Check the wiring and that the inv_mpu6050 "

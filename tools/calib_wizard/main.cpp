@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "options.h"
+#include "output.h"
 
 /*
  * calib-wizard: the command-line client of accelcald.  Exit codes are
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
     if (!options)
         return options.error();
 
+    setJsonShort(options->jsonFormat == "short");
     Outcome<void> outcome;
     // Library code below reports errors as values; this catch only keeps a
     // bug (or bad_alloc) from ending in std::terminate without a word.

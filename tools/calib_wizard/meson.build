@@ -14,6 +14,7 @@ cli_sources = files(
     'output.cpp',
     'pose_drawing.cpp',
     'progress_bar.cpp',
+    'prompt.cpp',
     'readings_client.cpp',
     'run_screen.cpp',
     'run_session.cpp',

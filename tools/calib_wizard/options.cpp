@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "options.h"
 
+#include <cmath>
 #include <ostream>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 
 #include "accelcal-config.h"
+#include "bus_client.h"
 #include "exit_code.h"
 #include "fit/gravity.h"
 
@@ -13,15 +16,59 @@ namespace accel::cli {
 
 namespace {
 
+// A range written as people write it ("1 to 120 s"), not as CLI11 does (all
+// 309 digits of the largest double for an open end).
+std::string human(double value) {
+    return fmt::format("{:g}", value);
+}
+
+CLI::Validator between(double low, double high, const std::string& unit) {
+    std::string range = human(low) + " to " + human(high) + (unit.empty() ? "" : " " + unit);
+    return CLI::Validator(
+        [=](const std::string& text) -> std::string {
+            double value = 0;
+            if (!CLI::detail::lexical_cast(text, value))
+                return "'" + text + "' is not a number";
+            if (!(value >= low && value <= high))
+                return "'" + text + "' is out of range: expected " + range;
+            return {};
+        },
+        range);
+}
+
+CLI::Validator above(double low, const std::string& unit) {
+    return CLI::Validator(
+        [=](const std::string& text) -> std::string {
+            double value = 0;
+            if (!CLI::detail::lexical_cast(text, value))
+                return "'" + text + "' is not a number";
+            if (!(value > low) || !std::isfinite(value))
+                return "'" + text + "' is out of range: expected more than " + human(low) + " " +
+                       unit;
+            return {};
+        },
+        "more than " + human(low) + " " + unit);
+}
+
+// --json, --json=pretty, --json=short (as systemd's tools).
+void addJson(CLI::App* app, std::string& format, const std::string& what) {
+    app->add_flag("--json{pretty}", format, what + " (--json=short: one line)")
+        ->check(CLI::IsMember({"pretty", "short"}));
+}
+
 void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
-    auto* g = app->add_option("--g", gravity.gravity, "Local gravity in m/s^2 (e.g. 9.8067)")
-                  ->check(CLI::Range(kMinLocalGravity, kMaxLocalGravity));
+    auto* g = app->add_option("--g", gravity.gravity,
+                              "Local gravity in m/s^2, 9.7 to 9.9 (e.g. 9.8067); default: the "
+                              "daemon's configured value")
+                  ->check(between(kMinLocalGravity, kMaxLocalGravity, "m/s^2"));
     auto* latitude = app->add_option("--latitude", gravity.latitude,
-                                     "Latitude in degrees, to compute local gravity (WGS-84)")
-                         ->check(CLI::Range(-90.0, 90.0));
+                                     "Latitude in degrees, -90 to 90, to compute local gravity "
+                                     "(WGS-84)")
+                         ->check(between(-90.0, 90.0, "degrees"));
     auto* altitude = app->add_option("--altitude", gravity.altitude,
-                                     "Altitude in metres above sea level (with --latitude)")
-                         ->check(CLI::Range(-500.0, 9000.0));
+                                     "Altitude in metres above sea level, -500 to 9000 (with "
+                                     "--latitude; default 0)")
+                         ->check(between(-500.0, 9000.0, "m"));
     g->excludes(latitude);
     altitude->needs(latitude);
 }
@@ -57,49 +104,69 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     CLI::App app{"Calibrate the MPU6050 accelerometer served by accelcald, and inspect it.",
                  "calib-wizard"};
     app.set_version_flag("--version", ACCELCAL_VERSION);
-    app.require_subcommand(1, 1);
+    // Bare calib-wizard is status, as timedatectl and hostnamectl.
+    app.require_subcommand(0, 1);
     app.footer("Exit status: 0 ok, 1 rejected or failed, 2 usage, 3 daemon unreachable, 4 not "
                "authorized, 5 no device, 6 busy, 7 cancelled, 8 bad input file. See "
                "calib-wizard(1).\n");
-    app.add_option("--bus", options.bus,
-                   "Bus to reach accelcald on: system (default), session or a D-Bus address")
-        ->check(CLI::Validator(checkBus, "BUS"));
+    auto* bus = app.add_option("--bus", options.bus,
+                               "Bus to reach accelcald on: system, session or a D-Bus address")
+                    ->check(CLI::Validator(checkBus, "BUS"))
+                    ->capture_default_str();
+    std::string host, machine;
+    auto* hostOption =
+        app.add_option("-H,--host", host, "Reach accelcald on [USER@]HOST's system bus, over ssh");
+    auto* machineOption = app.add_option("-M,--machine", machine,
+                                         "Reach accelcald in a local container's system bus");
+    hostOption->excludes(bus)->excludes(machineOption);
+    machineOption->excludes(bus);
+    addJson(&app, options.jsonFormat, "Print status as JSON");
 
     auto* run = app.add_subcommand("run", "Guide a person through the calibration poses");
-    run->add_option("--poses", options.run.poses, "Number of poses: 9, 12 or 18")
-        ->check(CLI::IsMember({9u, 12u, 18u}));
-    run->add_option("--seconds", options.run.seconds, "Seconds of still data per pose")
-        ->check(CLI::Range(1.0, 120.0));
+    run->add_option("--poses", options.run.poses,
+                    "Number of poses: 9, 12 or 18 (12 and 18 estimate the accuracy)")
+        ->check(CLI::IsMember({9u, 12u, 18u}))
+        ->capture_default_str();
+    run->add_option("--seconds", options.run.seconds,
+                    "Seconds of still data per pose, 1 to 120; default: the daemon's (3)")
+        ->check(between(1.0, 120.0, "s"));
     addGravityOptions(run, options.run.gravity);
-    run->add_flag("--yes,-y", options.run.yes,
-                  "Ask nothing: capture each pose when it is still, save the result");
+    auto* yes = run->add_flag("--yes,-y", options.run.yes,
+                              "Ask nothing: capture each pose when it is still, save the result");
+    run->add_flag("--no,-n", options.run.no,
+                  "Ask nothing: capture each pose when it is still, discard the result")
+        ->excludes(yes);
     run->add_option("--export", options.run.exportPath,
                     "Also write the capture (accelcal-capture/1) to this file");
-    run->add_flag("--json", options.json, "Print the result as JSON at the end");
+    addJson(run, options.jsonFormat,
+            "Print the result as JSON on stdout at the end; questions go to the terminal");
 
     auto* status = app.add_subcommand("status", "Show the daemon, the sensor and the wizard");
-    status->add_flag("--json", options.json, "Print JSON");
+    addJson(status, options.jsonFormat, "Print JSON");
 
     auto* show = app.add_subcommand("show", "Show the calibration in use");
-    show->add_flag("--json", options.json, "Print JSON");
+    addJson(show, options.jsonFormat, "Print JSON");
 
     auto* reset = app.add_subcommand("reset", "Forget the calibration (readings become raw)");
 
     auto* watch = app.add_subcommand("watch", "Stream corrected readings from the daemon");
-    watch->add_option("--count,-n", options.watch.count, "Stop after N readings (0: never)");
-    watch->add_option("--rate", options.watch.rateHz, "Readings per second to ask for")
-        ->check(CLI::PositiveNumber);
+    watch->add_option("--count,-n", options.watch.count, "Stop after N readings (0: never)")
+        ->capture_default_str();
+    watch
+        ->add_option("--rate", options.watch.rateHz,
+                     "Readings per second to ask for, more than 0 Hz; default: every sample")
+        ->check(above(0, "Hz"));
     watch->add_flag("--raw", options.watch.raw, "Also show the uncorrected values");
     watch->add_option("--socket", options.watch.socketPath,
                       "Readings socket (default: the daemon's ReadingsSocket property)");
-    watch->add_flag("--json", options.json, "Print the socket's JSON lines as they come");
+    addJson(watch, options.jsonFormat, "Print the socket's JSON lines as they come");
 
     auto* fit = app.add_subcommand("fit", "Fit a calibration offline from a capture file");
     fit->add_option("FILE", options.fit.file, "accelcal-capture/1 JSON or a CSV recording")
         ->required();
     addGravityOptions(fit, options.fit.gravity);
     addUnitOptions(fit, options.fit);
-    fit->add_flag("--json", options.json, "Print JSON");
+    addJson(fit, options.jsonFormat, "Print JSON");
 
     auto* check = app.add_subcommand(
         "check", "Score a calibration on data it was not fitted on: FILE, or live poses");
@@ -122,11 +189,11 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     check
         ->add_option("--seconds", options.check.seconds,
                      "Live: seconds still before an orientation is scored")
-        ->check(CLI::Range(1.0, 60.0));
+        ->check(between(1.0, 60.0, "s"));
     check->add_option("--count,-n", options.check.count, "Live: stop after N orientations");
     check->add_option("--socket", options.check.socketPath,
                       "Live: readings socket (default: the daemon's ReadingsSocket)");
-    check->add_flag("--json", options.json, "Print JSON");
+    addJson(check, options.jsonFormat, "Print JSON");
 
     auto* exportCommand = app.add_subcommand(
         "export", "Write the capture of the session in progress to a file (its owner only; "
@@ -139,9 +206,25 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         // CLI11 reports through exceptions; they end here, at the edge.
+        // A word where a command belongs is an unknown command, said so.
+        if (dynamic_cast<const CLI::ExtrasError*>(&e) && app.get_subcommands().empty()) {
+            for (const std::string& word : app.remaining()) {
+                if (!word.starts_with("-")) {
+                    err << "calib-wizard: unknown command '" << word
+                        << "'; see calib-wizard --help\n";
+                    return std::unexpected(toInt(ExitCode::Usage));
+                }
+            }
+        }
         int code = app.exit(e, out, err);
         return std::unexpected(code == 0 ? 0 : toInt(ExitCode::Usage));
     }
+
+    options.json = !options.jsonFormat.empty();
+    if (!host.empty())
+        options.bus = std::string(kHostPrefix) + host;
+    else if (!machine.empty())
+        options.bus = std::string(kMachinePrefix) + machine;
 
     if (run->parsed())
         options.command = Command::Run;

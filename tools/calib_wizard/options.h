@@ -21,7 +21,8 @@ struct RunOptions {
     unsigned poses = 9;
     std::optional<double> seconds; // per pose; unset = the daemon's default
     GravityOptions gravity;
-    bool yes = false;                      // no questions: capture automatically, save at the end
+    bool yes = false; // no questions: capture automatically, save at the end
+    bool no = false;  // no questions: capture automatically, discard at the end
     std::optional<std::string> exportPath; // write the capture here before saving
 };
 
@@ -58,7 +59,8 @@ struct CheckFileOptions {
 struct Options {
     std::string bus = "system";
     Command command = Command::Status;
-    bool json = false;
+    bool json = false;      // any --json
+    std::string jsonFormat; // "pretty" or "short" with --json, else empty
     RunOptions run;
     WatchOptions watch;
     FitFileOptions fit;

@@ -29,11 +29,19 @@ void printLines(const std::vector<std::string>& lines) {
         printLine(line);
 }
 
+namespace {
+bool jsonShort = false;
+} // namespace
+
+void setJsonShort(bool enabled) {
+    jsonShort = enabled;
+}
+
 void printJson(const nlohmann::json& value) {
     // Replace invalid UTF-8 rather than throw: a device name is not ours.
     // JSON escapes control characters in strings itself; its own line
     // breaks are the pretty-printing.
-    writeLine(value.dump(2, ' ', false, nlohmann::json::error_handler_t::replace));
+    writeLine(value.dump(jsonShort ? -1 : 2, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 std::string formatTimestampUs(uint64_t microseconds) {

@@ -28,8 +28,10 @@ T field(const nlohmann::json& object, const char* key, T fallback) {
 
 void printLines(const std::vector<std::string>& lines);
 void printLine(const std::string& line);
-// One JSON document on stdout, pretty-printed, newline-terminated.
+// One JSON document on stdout, newline-terminated: pretty-printed, or on
+// one line after setJsonShort(true) (--json=short).
 void printJson(const nlohmann::json& value);
+void setJsonShort(bool enabled);
 
 // "2026-12-12 10:15:00 UTC" from microseconds since the epoch ("never" for 0).
 std::string formatTimestampUs(uint64_t microseconds);

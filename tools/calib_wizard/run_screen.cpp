@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "run_screen.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
 
+#include "base/text_escape.h"
 #include "pose_drawing.h"
 #include "progress_bar.h"
 
@@ -53,23 +55,92 @@ std::string renderLiveLine(const RunSnapshot& s) {
                        s.moving ? "moving" : "still");
 }
 
-std::vector<std::string> renderScreen(const RunSnapshot& s) {
+namespace {
+
+// The parts of the screen, from which a layout keeps what fits.
+struct ScreenParts {
+    std::vector<std::string> top;     // the title and the pose heading
+    std::vector<std::string> drawing; // the board, the table, the caption
+    std::vector<std::string> bottom;  // tilt, state, message, keys
+};
+
+void appendWrapped(std::vector<std::string>& out, const std::string& line, unsigned width) {
+    for (std::string& part : wrapText(line, width))
+        out.push_back(std::move(part));
+}
+
+std::vector<std::string> layOut(const ScreenParts& parts, unsigned width, bool blanks,
+                                size_t drawingRows) {
     std::vector<std::string> lines;
-    lines.push_back(
+    lines.push_back(parts.top.front());
+    if (blanks)
+        lines.push_back("");
+    for (size_t i = 1; i < parts.top.size(); ++i)
+        appendWrapped(lines, parts.top[i], width);
+    for (size_t i = 0; i < drawingRows && i < parts.drawing.size(); ++i)
+        appendWrapped(lines, parts.drawing[i], width);
+    for (const std::string& line : parts.bottom)
+        if (blanks || !line.empty())
+            appendWrapped(lines, line, width);
+    return lines;
+}
+
+} // namespace
+
+std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, bool colour) {
+    ScreenParts parts;
+    parts.top.push_back(
         fmt::format("calib-wizard  --  {} of {} poses captured", s.captured, s.poseCount));
-    lines.push_back("");
-    if (s.poseInfo && s.pose > 0)
-        for (const std::string& line : renderPoseHeader(s.pose, s.poseCount, *s.poseInfo))
-            lines.push_back(line);
-    lines.push_back("");
-    lines.push_back(renderLiveLine(s));
-    lines.push_back(stateLine(s));
-    lines.push_back(s.message);
-    lines.push_back("");
+    if (s.poseInfo && s.pose > 0) {
+        std::vector<std::string> header = renderPoseHeader(s.pose, s.poseCount, *s.poseInfo);
+        std::vector<std::string> drawing = drawPose(s.poseInfo->direction.normalized());
+        // The header ends with the drawing: split them.
+        size_t textRows = header.size() - drawing.size();
+        parts.top.insert(parts.top.end(), header.begin(),
+                         header.begin() + static_cast<long>(textRows));
+        parts.drawing = std::move(drawing);
+    }
+    parts.bottom.push_back("");
+    parts.bottom.push_back(renderLiveLine(s));
+    parts.bottom.push_back(stateLine(s));
+    parts.bottom.push_back(s.message);
+    parts.bottom.push_back("");
     if (s.keys)
-        lines.push_back("Keys: Enter = capture now   r = start over   q = quit");
+        parts.bottom.push_back("Keys: Enter = capture now   r = start over   q = quit");
     else if (s.state != "review")
-        lines.push_back("Ctrl-C = quit");
+        parts.bottom.push_back("Ctrl-C = quit");
+
+    // The lines carry the daemon's and the files' text: escaped before they
+    // are wrapped, so that the escapes count as the columns they take.
+    for (std::vector<std::string>* part : {&parts.top, &parts.bottom})
+        for (std::string& line : *part)
+            line = escapeControl(line);
+
+    const unsigned width = std::max(size.columns, 20u);
+    const size_t rows = std::max(size.rows, 2u) - 1;
+    // The drawing ends with the table, its label and the caption: the
+    // label and the caption go first, the board itself last.
+    const size_t full = parts.drawing.size();
+    auto fit = [&] {
+        for (bool blanks : {true, false})
+            for (size_t drawingRows : {full, full > 2 ? full - 2 : full, size_t{0}})
+                if (auto lines = layOut(parts, width, blanks, drawingRows); lines.size() <= rows)
+                    return lines;
+        // A tiny terminal: the title first, what fits below it.
+        auto lines = layOut(parts, width, false, 0);
+        lines.resize(rows);
+        return lines;
+    };
+    std::vector<std::string> lines = fit();
+    if (colour) {
+        // After wrapping and fitting, so that escapes never count as columns.
+        for (std::string& line : lines) {
+            if (line.starts_with("Pose "))
+                line = "\033[1m" + line + "\033[0m";
+            else if (line.starts_with("HOLD STILL"))
+                line = "\033[32m" + line + "\033[0m";
+        }
+    }
     return lines;
 }
 
@@ -86,7 +157,11 @@ std::vector<std::string> PlainLog::update(const RunSnapshot& s,
     bool again = s.state == "waiting" && shownState_ == "capturing" && s.pose == shownPose_;
     if ((newPose || again) && s.state != "review") {
         lines.push_back("");
-        for (const std::string& line : renderPoseHeader(s.pose, s.poseCount, *s.poseInfo))
+        std::vector<std::string> header = renderPoseHeader(s.pose, s.poseCount, *s.poseInfo);
+        // Room below the title for the state and two tilt lines.
+        if (rows_ > 0 && header.size() + 6 > rows_)
+            header.resize(header.size() - drawPose(s.poseInfo->direction.normalized()).size());
+        for (const std::string& line : header)
             lines.push_back(line);
         shownPose_ = s.pose;
         shownTilt_ = -1;

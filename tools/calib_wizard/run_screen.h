@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fit/model.h"
+#include "terminal.h"
 
 namespace accel::cli {
 
@@ -38,8 +39,16 @@ std::vector<std::string> renderPoseHeader(unsigned pose, unsigned count, const P
 // "tilt error 12.3 degrees, raise the +X side, moving".
 std::string renderLiveLine(const RunSnapshot& snapshot);
 
-// The whole terminal screen.
-std::vector<std::string> renderScreen(const RunSnapshot& snapshot);
+/*
+ * The whole terminal screen, laid out for `size`: every line wrapped at
+ * spaces to the width, and at most rows - 1 lines, so that a redraw never
+ * scrolls.  Drawn for 80x24; on a smaller terminal the drawing loses its
+ * caption, then goes (the Target line still says the pose), then the blank
+ * lines go.  The pose title is always there.  `colour` makes the title bold
+ * and the hold-still line green.
+ */
+std::vector<std::string> renderScreen(const RunSnapshot& snapshot, TerminalSize size = {},
+                                      bool colour = false);
 
 /*
  * Plain output, for pipes, files and serial consoles: the same information
@@ -50,8 +59,12 @@ class PlainLog {
 public:
     std::vector<std::string> update(const RunSnapshot& snapshot,
                                     std::chrono::steady_clock::time_point now);
+    // On a terminal of this many rows (TERM=dumb), a pose whose drawing
+    // would push its title off the screen is shown without the drawing.
+    void setRows(unsigned rows) { rows_ = rows; }
 
 private:
+    unsigned rows_ = 0; // 0: not a terminal, no limit
     unsigned shownPose_ = 0;
     std::string shownState_;
     std::string shownMessage_;

@@ -7,13 +7,13 @@
 
 #include <fmt/format.h>
 #include <poll.h>
-#include <termios.h>
 #include <unistd.h>
 
 #include "api.h"
 #include "calibration_view.h"
 #include "commands.h"
 #include "output.h"
+#include "prompt.h"
 #include "terminal.h"
 
 namespace accel::cli {
@@ -25,21 +25,45 @@ using Clock = std::chrono::steady_clock;
 // Properties and a reading are fetched this often: enough for the tilt to
 // follow a hand, cheap for the daemon.
 constexpr auto kRefreshInterval = std::chrono::milliseconds(150);
+// The daemon's reasons are sentences of their own; inside ours they lose
+// their full stop, so that no message ends in "..".
+std::string withoutFullStop(std::string text) {
+    while (!text.empty() && (text.back() == '.' || text.back() == ' '))
+        text.pop_back();
+    return text;
+}
+
 } // namespace
 
 RunSession::RunSession(BusClient& bus, const Options& options)
     : bus_(bus), options_(options),
-      screen_(stdoutIsTerminal() && !options.json && !options.run.yes) {
-    snapshot_.keys = !options.run.yes && stdinIsTerminal();
+      screen_(cursorControl() && !options.json && !options.run.yes && !options.run.no),
+      colour_(screen_ && colourWanted()) {
+    snapshot_.keys = !options.run.yes && !options.run.no && stdinIsTerminal();
 }
 
 void RunSession::say(const std::string& line) {
     // With --json, stdout carries only the result document.
-    if (options_.json) {
-        std::fprintf(stderr, "%s\n", line.c_str());
-        return;
+    FILE* to = options_.json ? stderr : stdout;
+    // On a terminal (TERM=dumb too), wrapped at spaces rather than cut by it.
+    std::vector<std::string> lines;
+    auto size = terminalSize();
+    bool wrap = size && isatty(fileno(to));
+    for (size_t start = 0;;) {
+        size_t end = line.find('\n', start);
+        std::string part = line.substr(start, end == std::string::npos ? end : end - start);
+        if (wrap)
+            for (std::string& piece : wrapText(part, size->columns))
+                lines.push_back(std::move(piece));
+        else
+            lines.push_back(std::move(part));
+        if (end == std::string::npos)
+            break;
+        start = end + 1;
     }
-    printLine(line);
+    for (const std::string& part : lines)
+        std::fprintf(to, "%s\n", part.c_str());
+    std::fflush(to);
 }
 
 Outcome<void> RunSession::prepare() {
@@ -70,7 +94,7 @@ Outcome<void> RunSession::prepare() {
             if (sd_bus_message_read(m, "us", &pose, &reason) >= 0)
                 snapshot_.message = fmt::format(
                     "Pose {} rejected: {}. Try again: hold it as drawn and keep it still.", pose,
-                    reason ? reason : "no reason given");
+                    withoutFullStop(reason ? reason : "no reason given"));
         });
     if (subscribed)
         subscribed =
@@ -177,13 +201,18 @@ Outcome<void> RunSession::refresh() {
 
 void RunSession::show() {
     if (screen_) {
-        std::vector<std::string> lines = renderScreen(snapshot_);
+        if (takeResized())
+            shownScreen_.clear(); // redraw for the new size even if nothing else changed
+        std::vector<std::string> lines =
+            renderScreen(snapshot_, terminalSize().value_or(TerminalSize{}), colour_);
         if (lines != shownScreen_) {
             redrawScreen(lines);
             shownScreen_ = std::move(lines);
         }
         return;
     }
+    if (auto size = terminalSize(); size && !options_.json)
+        plain_.setRows(size->rows);
     for (const std::string& line : plain_.update(snapshot_, Clock::now()))
         say(line);
 }
@@ -228,32 +257,12 @@ Outcome<void> RunSession::exportCapture() {
 }
 
 bool RunSession::confirmSave() {
+    std::optional<bool> preset;
     if (options_.run.yes)
-        return true;
-    // Keys pressed during the run must not answer this question.
-    if (stdinIsTerminal())
-        tcflush(STDIN_FILENO, TCIFLUSH);
-    std::fputs("Save this calibration? It is used at once. [y/N] ", stdout);
-    std::fflush(stdout);
-    // One key on a terminal, one line elsewhere.
-    std::string answer;
-    for (;;) {
-        struct pollfd pfd {
-            STDIN_FILENO, POLLIN, 0
-        };
-        if (poll(&pfd, 1, 250) < 0 || interrupted())
-            break;
-        if (!(pfd.revents & (POLLIN | POLLHUP)))
-            continue;
-        char c = 0;
-        if (read(STDIN_FILENO, &c, 1) != 1 || c == '\n' || c == '\r')
-            break;
-        answer += c;
-        if (stdinIsTerminal())
-            break;
-    }
-    std::fputs("\n", stdout);
-    return !answer.empty() && (answer[0] == 'y' || answer[0] == 'Y');
+        preset = true;
+    else if (options_.run.no)
+        preset = false;
+    return askYesNo("Save this calibration? It is used at once. [y/N] ", preset);
 }
 
 Outcome<void> RunSession::review() {
@@ -269,6 +278,11 @@ Outcome<void> RunSession::review() {
                            "\nThe calibration in use is unchanged. Run 'calib-wizard run' "
                            "again, holding each pose still as drawn.");
     }
+    // Signals sent before Fit's reply (the last PoseCaptured) are queued
+    // behind it: show them before the summary.
+    if (auto processed = bus_.process(); !processed)
+        return processed;
+    show();
     auto result = readVardict(reply->get());
     if (!result)
         return std::unexpected(result.error());
@@ -338,8 +352,8 @@ Outcome<void> RunSession::run() {
                 auto why = bus_.stringProperty(api::kWizardInterface, "LastError");
                 std::string reason = finished_ ? *finished_ : why ? *why : "";
                 return failure(ExitCode::Failed,
-                               fmt::format("The calibration stopped ({}){}", snapshot_.state,
-                                           reason.empty() ? "" : ": " + reason));
+                               fmt::format("The calibration stopped ({}){}.", snapshot_.state,
+                                           reason.empty() ? "" : ": " + withoutFullStop(reason)));
             }
             show();
         }

@@ -45,6 +45,7 @@ private:
     BusClient& bus_;
     const Options& options_;
     bool screen_ = false; // redraw a terminal screen; else plain lines
+    bool colour_ = false;
     RunSnapshot snapshot_;
     PlainLog plain_;
     std::vector<std::string> shownScreen_;

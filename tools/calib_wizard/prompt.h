@@ -1,0 +1,20 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <optional>
+#include <string>
+
+namespace accel::cli {
+
+/*
+ * Asks the person a yes/no question without touching stdout, which may be
+ * the JSON a script reads (`run --json > file`).
+ *
+ * With a terminal on stdin the question goes to /dev/tty and one key press
+ * answers it; otherwise it goes to stderr and a line on stdin answers it (a
+ * script can pipe "y").  A preset answer (--yes/--no) is returned at once.
+ * End of input, an interrupt or anything but y/Y is "no".
+ */
+bool askYesNo(const std::string& question, std::optional<bool> preset = std::nullopt);
+
+} // namespace accel::cli
