@@ -8,6 +8,7 @@ play_person.py, which turns the board only when calib-wizard's output asks.
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -67,6 +68,15 @@ def test_status_describes_the_sensor_and_the_idle_wizard(setup):
     assert human.returncode == 0
     assert "mpu6050" in human.stdout and "streaming" in human.stdout
     assert "Wizard:      idle" in human.stdout
+    # Bare calib-wizard is status; --json=short is one line.
+    bare = wizard(bus)
+    assert bare.returncode == 0 and bare.stdout == human.stdout
+    short = wizard(bus, "--json=short")
+    assert short.returncode == 0 and short.stdout.count("\n") == 1
+    assert json.loads(short.stdout)["wizard"]["State"] == "idle"
+    unknown = wizard(bus, "dance")
+    assert unknown.returncode == 2
+    assert unknown.stderr == "calib-wizard: unknown command 'dance'; see calib-wizard --help\n"
 
 
 def test_show_before_any_calibration_says_raw(setup):
@@ -234,7 +244,9 @@ def test_a_second_run_while_one_is_in_progress_is_busy(setup):
         assert "another calibration is in progress" in second.stderr
         status = json.loads(wizard(bus, "status", "--json").stdout)
         assert status["wizard"]["Owner"]
-        assert "owned by" in wizard(bus, "status").stdout
+        # A person and a process, from the bus's credentials, not ":1.16".
+        human = wizard(bus, "status").stdout
+        assert re.search(r"owned by root \(uid 0\), calib-wizard\[%d\]" % first.pid, human), human
     finally:
         first.send_signal(signal.SIGINT)
         out, err = first.communicate(timeout=30)
