@@ -1,12 +1,37 @@
 # The daemon's code is split into small libraries, one folder each, so that
 # the daemon, calib-wizard and every test link exactly the code they need and
-# no source is compiled twice.  Order matters: a folder may only use the
-# dependencies of folders above it.
+# no source is compiled twice.
 daemon_inc = include_directories('.')
 
-subdir('base')      # base_dep:    Result/Error, logging, fds, number formatting
-subdir('fit')       # fit_dep:     the calibration model and its fit (pure maths)
-subdir('capture')   # capture_dep: capture files, recordings, screening, pose design
+# Each folder's meson.build names its sources and the dependencies they use
+# (<library>_sources, <library>_deps); this loop makes every library the same
+# way: a static library, and <library>_dep, which passes those dependencies on
+# to whatever links it.  Order matters: a folder may only use the libraries
+# of folders above it.
+foreach folder : [
+        ['base', ['base']],         # Result/Error, logging, escaping, numbers; event-loop helpers
+        ['fit', ['fit']],           # the calibration model and its fit (pure maths)
+        ['capture', ['capture']],   # capture files, recordings, screening, pose design
+        ['wizard', ['wizard']],     # the nine-position wizard state machine (pure)
+        ['store', ['store']],       # calibration store and daemon configuration
+        ['sensor', ['reading', 'sensor']], # Reading and its correction; the libiio sources
+        ['stream', ['stream']],     # readings-socket protocol and server
+        ['session', ['session']],   # the calibration session (wizard, owner, save, record)
+        ['bus', ['bus']],           # sd-bus service, polkit
+    ]
+    subdir(folder[0])
+    foreach name : folder[1]
+        deps = get_variable(name + '_deps')
+        lib = static_library('accel_' + name, get_variable(name + '_sources'),
+            include_directories: [daemon_inc, config_inc],
+            dependencies: deps)
+        set_variable(name + '_lib', lib)
+        set_variable(name + '_dep', declare_dependency(
+            link_with: lib,
+            include_directories: [daemon_inc, config_inc],
+            dependencies: deps))
+    endforeach
+endforeach
 
 # The public surface: what tools/ (calib-wizard) and the coming client
 # library may include, as libcamera splits include/libcamera from its
@@ -21,10 +46,5 @@ public_dep = declare_dependency(
     link_with: [capture_lib, fit_lib, base_lib],
     include_directories: [public_inc],
     dependencies: [eigen_dep, json_dep, fmt_dep])
-subdir('wizard')    # wizard_dep:  the nine-position wizard state machine (pure)
-subdir('store')     # store_dep:   calibration store and daemon configuration
-subdir('sensor')    # sensor_dep:  the sample-source seam and its libiio implementation
-subdir('stream')    # stream_dep:  readings-socket protocol and server
-subdir('session')   # session_dep: the calibration session (wizard, owner, save, record)
-subdir('bus')       # bus_dep:     sd-bus service, polkit
-subdir('service')   # accelcald:   the event loop that ties it together
+
+subdir('service')   # accelcald: the event loop that ties it together

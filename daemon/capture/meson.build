@@ -11,11 +11,4 @@ capture_sources = files(
     'still_detector.cpp',
 )
 
-capture_lib = static_library('accel_capture', capture_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep, json_dep, fmt_dep])
-
-capture_dep = declare_dependency(
-    link_with: capture_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep, json_dep, fmt_dep])
+capture_deps = [base_dep, fit_dep, json_dep, fmt_dep]

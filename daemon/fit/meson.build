@@ -12,11 +12,4 @@ fit_sources = files(
     'six_position.cpp',
 )
 
-fit_lib = static_library('accel_fit', fit_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, eigen_dep, fmt_dep])
-
-fit_dep = declare_dependency(
-    link_with: fit_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, eigen_dep])
+fit_deps = [base_dep, eigen_dep, fmt_dep]

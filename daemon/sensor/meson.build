@@ -1,14 +1,8 @@
 # Reading and its correction (reading.h, correction.h): what a sample becomes
 # on its way to the socket and the bus.  Its own small library so that the
 # stream and bus layers get the type without linking libiio.
-reading_lib = static_library('accel_reading', files('correction.cpp'),
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep])
-
-reading_dep = declare_dependency(
-    link_with: reading_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep])
+reading_sources = files('correction.cpp')
+reading_deps = [base_dep, fit_dep]
 
 # The sample-source seam (sample_source.h) and its libiio implementation.
 # Two sources, one per mode, over one device handle (iio_device.h): buffered
@@ -23,11 +17,4 @@ sensor_sources = files(
     'timestamp_tracker.cpp',
 )
 
-sensor_lib = static_library('accel_sensor', sensor_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, iio_dep, fmt_dep])
-
-sensor_dep = declare_dependency(
-    link_with: sensor_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, iio_dep, fmt_dep])
+sensor_deps = [base_dep, iio_dep, fmt_dep]

@@ -9,12 +9,3 @@ session_sources = files(
 )
 
 session_deps = [base_dep, fmt_dep, json_dep, wizard_dep, store_dep]
-
-session_lib = static_library('accel_session', session_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: session_deps)
-
-session_dep = declare_dependency(
-    link_with: session_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: session_deps)

@@ -12,11 +12,4 @@ store_sources = files(
     'ini_document.cpp',
 )
 
-store_lib = static_library('accel_store', store_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep, inih_c_dep, eigen_dep])
-
-store_dep = declare_dependency(
-    link_with: store_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [base_dep, fit_dep, inih_c_dep, eigen_dep])
+store_deps = [base_dep, fit_dep, inih_c_dep, eigen_dep]

@@ -9,11 +9,4 @@ stream_sources = files(
     'stream_server.cpp',
 )
 
-stream_lib = static_library('accel_stream', stream_sources,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [event_loop_dep, reading_dep, json_dep, fmt_dep])
-
-stream_dep = declare_dependency(
-    link_with: stream_lib,
-    include_directories: [daemon_inc, config_inc],
-    dependencies: [event_loop_dep, reading_dep, json_dep, fmt_dep])
+stream_deps = [event_loop_dep, reading_dep, json_dep, fmt_dep]
