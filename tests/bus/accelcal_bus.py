@@ -276,3 +276,47 @@ def read_store(path):
     S = [[float(v) for v in values["S.row%d" % i].split()] for i in range(3)]
     O = [float(v) for v in values["O"].split()]
     return S, O, values
+
+
+def capture_and_wait(client, pose):
+    """Asks the wizard to capture `pose` and waits for the PoseCaptured or
+    PoseRejected it answers with; returns ("captured", None) or
+    ("rejected", the rejection's arguments)."""
+    captured = len(client.signals_named("PoseCaptured"))
+    rejected = len(client.signals_named("PoseRejected"))
+    client.wizard.Capture(dbus.UInt32(pose))
+    wait_until(lambda: len(client.signals_named("PoseCaptured")) > captured or
+               len(client.signals_named("PoseRejected")) > rejected,
+               "pose %d to be captured or rejected" % pose)
+    if len(client.signals_named("PoseRejected")) > rejected:
+        return "rejected", client.signals_named("PoseRejected")[-1]
+    assert client.signals_named("PoseCaptured")[-1] == [pose]
+    return "captured", None
+
+
+def reload_refused(daemon, config_text):
+    """Writes `config_text` as the daemon's config, sends SIGHUP and waits
+    for the daemon to log that it keeps the running configuration."""
+    with open(daemon.config, "w") as f:
+        f.write(config_text)
+    before = daemon.log_text().count("keeping the running one")
+    daemon.process.send_signal(signal.SIGHUP)
+    wait_until(lambda: daemon.log_text().count("keeping the running one") > before,
+               "the reload to be refused")
+
+
+def restart_calibrated(daemon, address, matrix=None, offset=None):
+    """Restarts the daemon and checks that it loaded its store as a valid
+    calibration (and, when given, that it applies `matrix` and `offset`)."""
+    daemon.stop()
+    daemon.start()
+    c = Client(address)
+    try:
+        assert c.sensor_property("Calibrated") is True
+        assert c.sensor_property("CalibrationError") == ""
+        if matrix is not None:
+            assert c.sensor_property("Matrix") == matrix
+        if offset is not None:
+            assert c.sensor_property("Offset") == offset
+    finally:
+        c.close()

@@ -17,7 +17,8 @@ import time
 import dbus
 import pytest
 
-from accelcal_bus import ERROR, Accelcald, Client, Readings, read_store, wait_until
+from accelcal_bus import (ERROR, Accelcald, Client, Readings, capture_and_wait, read_store,
+                          restart_calibrated, wait_until)
 
 # Held-out accuracy the daemon must reach (issue 4): 2.5 mg.
 TOLERANCE = 2.5e-3 * 9.80665
@@ -36,16 +37,7 @@ def capture(client, emu, pose, direction=None):
     if direction is None:
         direction = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]]
     hold(emu, direction)
-    captured = len(client.signals_named("PoseCaptured"))
-    rejected = len(client.signals_named("PoseRejected"))
-    client.wizard.Capture(dbus.UInt32(pose))
-    wait_until(lambda: len(client.signals_named("PoseCaptured")) > captured or
-               len(client.signals_named("PoseRejected")) > rejected,
-               "pose %d to be captured or rejected" % pose)
-    if len(client.signals_named("PoseRejected")) > rejected:
-        return "rejected", client.signals_named("PoseRejected")[-1]
-    assert client.signals_named("PoseCaptured")[-1] == [pose]
-    return "captured", None
+    return capture_and_wait(client, pose)
 
 
 def run_poses(client, emu, truth, poses=9, seconds=1.0):
@@ -56,6 +48,14 @@ def run_poses(client, emu, truth, poses=9, seconds=1.0):
         outcome, reason = capture(client, emu, pose)
         assert outcome == "captured", reason
     assert client.wizard_property("State") == "review"
+
+
+def ensure_saved(client, emu, truth, daemon):
+    """Saves a calibration from a full run unless the store already holds one."""
+    if not os.path.exists(daemon.calibration):
+        run_poses(client, emu, truth)
+        client.wizard.Fit()
+        client.wizard.Save()
 
 
 def held_out_directions(count, seed=4):
@@ -197,10 +197,7 @@ def test_a_moving_wrong_or_repeated_pose_is_rejected_with_its_reason(client, emu
 
 
 def test_save_to_a_read_only_store_keeps_the_old_calibration(client, emu, truth, daemon):
-    if not os.path.exists(daemon.calibration):
-        run_poses(client, emu, truth)
-        client.wizard.Fit()
-        client.wizard.Save()
+    ensure_saved(client, emu, truth, daemon)
     with open(daemon.calibration) as f:
         before = f.read()
     matrix = client.sensor_property("Matrix")
@@ -267,10 +264,7 @@ def test_export_capture_writes_into_the_callers_file_only(client, emu, truth, da
 
 
 def test_reset_returns_to_identity(client, emu, truth, daemon):
-    if not os.path.exists(daemon.calibration):
-        run_poses(client, emu, truth)
-        client.wizard.Fit()
-        client.wizard.Save()
+    ensure_saved(client, emu, truth, daemon)
     client.sensor.Reset()
     assert not os.path.exists(daemon.calibration)
     assert client.sensor_property("Calibrated") is False
@@ -285,10 +279,7 @@ def test_kill_9_during_save_never_leaves_a_torn_file(bus, emu, truth, daemon, de
     old calibration or the new one, complete, and the daemon loads it."""
     client = Client(bus.address)
     try:
-        if not os.path.exists(daemon.calibration):
-            run_poses(client, emu, truth)
-            client.wizard.Fit()
-            client.wizard.Save()
+        ensure_saved(client, emu, truth, daemon)
         with open(daemon.calibration) as f:
             old = f.read()
         run_poses(client, emu, truth)
@@ -311,14 +302,7 @@ def test_kill_9_during_save_never_leaves_a_torn_file(bus, emu, truth, daemon, de
     leftovers = [n for n in os.listdir(os.path.dirname(daemon.calibration))
                  if n != os.path.basename(daemon.calibration)]
     # A restarted daemon loads it as valid.
-    daemon.stop()
-    daemon.start()
-    c = Client(bus.address)
-    try:
-        assert c.sensor_property("Calibrated") is True
-        assert c.sensor_property("CalibrationError") == ""
-    finally:
-        c.close()
+    restart_calibrated(daemon, bus.address)
     assert not [n for n in leftovers if not n.startswith(".")], leftovers
 
 

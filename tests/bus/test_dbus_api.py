@@ -12,7 +12,7 @@ import dbus
 import pytest
 
 from accelcal_bus import (ERROR, SENSOR, WIZARD, Accelcald, Client, call_as_nobody,
-                          dbus_error_name, wait_until)
+                          dbus_error_name, reload_refused, wait_until)
 
 
 def test_ready_only_once_bus_device_and_socket_are_up(daemon, client):
@@ -253,12 +253,7 @@ def test_sighup_with_a_broken_config_keeps_the_running_one(daemon, client):
     with open(daemon.config) as f:
         good = f.read()
     try:
-        with open(daemon.config, "w") as f:
-            f.write("[accelcald]\nrate = fast\n")
-        before = daemon.log_text().count("keeping the running one")
-        daemon.process.send_signal(signal.SIGHUP)
-        wait_until(lambda: daemon.log_text().count("keeping the running one") > before,
-                   "the reload to be refused")
+        reload_refused(daemon, "[accelcald]\nrate = fast\n")
         assert daemon.alive()
         assert client.sensor_property("State") == "streaming"
         assert client.sensor_property("SampleRate") == pytest.approx(50)

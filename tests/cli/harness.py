@@ -6,8 +6,10 @@ device); the bus is the tests' own dbus-daemon with its own configuration,
 never the host's system bus.
 """
 
+import contextlib
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -138,3 +140,20 @@ def ensure_ptys():
 
 def tempdir():
     return tempfile.mkdtemp(prefix="accelcal-cli-")
+
+
+@contextlib.contextmanager
+def daemon_on_private_bus():
+    """A private bus and accelcald on it, the board held at (1, 1, 1);
+    yields (bus, daemon, truth, directory) and stops and removes them."""
+    directory = tempdir()
+    bus = PrivateBus(directory)
+    ground_truth = truth()
+    daemon = Daemon(directory, bus, ground_truth["gravity"])
+    emuctl("orient", 1, 1, 1)
+    try:
+        yield bus, daemon, ground_truth, directory
+    finally:
+        daemon.stop()
+        bus.stop()
+        shutil.rmtree(directory, ignore_errors=True)

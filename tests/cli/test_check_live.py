@@ -10,7 +10,6 @@ import json
 import math
 import os
 import random
-import shutil
 import subprocess
 import sys
 import time
@@ -28,19 +27,12 @@ PLAYER = os.path.join(harness.HERE, "play_person.py")
 
 @pytest.fixture(scope="module")
 def calibrated():
-    directory = harness.tempdir()
-    bus = harness.PrivateBus(directory)
-    truth = harness.truth()
-    daemon = harness.Daemon(directory, bus, truth["gravity"])
-    harness.emuctl("orient", 1, 1, 1)
-    run = subprocess.run([sys.executable, PLAYER, "--", harness.WIZARD, "--bus", bus.address,
-                          "run", "--yes", "--seconds", "1", "--g", repr(truth["gravity"])],
-                         capture_output=True, text=True, timeout=400)
-    assert run.returncode == 0, run.stdout + run.stderr + daemon.read_log()
-    yield bus, daemon, truth
-    daemon.stop()
-    bus.stop()
-    shutil.rmtree(directory, ignore_errors=True)
+    with harness.daemon_on_private_bus() as (bus, daemon, truth, _):
+        run = subprocess.run([sys.executable, PLAYER, "--", harness.WIZARD, "--bus", bus.address,
+                              "run", "--yes", "--seconds", "1", "--g", repr(truth["gravity"])],
+                             capture_output=True, text=True, timeout=400)
+        assert run.returncode == 0, run.stdout + run.stderr + daemon.read_log()
+        yield bus, daemon, truth
 
 
 def angle_deg(a, b):

@@ -28,15 +28,8 @@ PLAYER = os.path.join(harness.HERE, "play_person.py")
 
 @pytest.fixture(scope="module")
 def setup():
-    directory = harness.tempdir()
-    bus = harness.PrivateBus(directory)
-    truth = harness.truth()
-    daemon = harness.Daemon(directory, bus, truth["gravity"])
-    harness.emuctl("orient", 1, 1, 1)
-    yield bus, daemon, truth, directory
-    daemon.stop()
-    bus.stop()
-    shutil.rmtree(directory, ignore_errors=True)
+    with harness.daemon_on_private_bus() as setup:
+        yield setup
 
 
 def play(bus, *args, fidget=0, answer=None, stdout=None):

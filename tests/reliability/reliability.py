@@ -17,7 +17,7 @@ sys.path.insert(0, os.environ.get("ACCELCAL_BUS_TESTS_DIR",
 import dbus  # noqa: E402
 
 from accelcal_bus import (ERROR, PATIENCE, Accelcald, Client, EmuClient,  # noqa: E402,F401
-                          PrivateBus, wait_until)
+                          PrivateBus, capture_and_wait, restart_calibrated, wait_until)
 
 # Samples of the previous orientation still in the pipeline (one libiio
 # refill of rate/25 samples plus the emulator's watermark) must not reach a
@@ -54,13 +54,8 @@ def calibrate(client, emu, gravity, seconds=1.0, poses=9):
             emu.still()
             emu.orient(*direction)
             time.sleep(SETTLE * (attempt + 1))
-            captured = len(client.signals_named("PoseCaptured"))
-            rejected = len(client.signals_named("PoseRejected"))
-            client.wizard.Capture(dbus.UInt32(pose))
-            wait_until(lambda: len(client.signals_named("PoseCaptured")) > captured or
-                       len(client.signals_named("PoseRejected")) > rejected,
-                       "pose %d to be captured or rejected" % pose)
-            if len(client.signals_named("PoseCaptured")) > captured:
+            outcome, _ = capture_and_wait(client, pose)
+            if outcome == "captured":
                 break
         else:
             raise AssertionError("pose %d rejected 5 times: %s" %

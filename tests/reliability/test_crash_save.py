@@ -23,7 +23,7 @@ import pytest
 from gi.repository import GLib
 
 from reliability import (Accelcald, Client, EmuClient, PrivateBus, calibrate,
-                         store_check)
+                         restart_calibrated, store_check)
 
 ITERATIONS = int(os.environ.get("RELIABILITY_CRASH_ITERATIONS", "3"))
 SEED = int(os.environ.get("RELIABILITY_CRASH_SEED", str(os.getpid())))
@@ -128,16 +128,7 @@ def test_sigkill_around_save_leaves_the_old_or_the_new_calibration(setup):
         figures["temp_files_left"] = max(figures["temp_files_left"], len(leftovers))
 
         # The restarted daemon loads it as valid and applies it.
-        daemon.stop()
-        daemon.start()
-        c = Client(bus.address)
-        try:
-            assert c.sensor_property("Calibrated") is True
-            assert c.sensor_property("CalibrationError") == ""
-            assert c.sensor_property("Matrix") == now["S"]
-            assert c.sensor_property("Offset") == now["O"]
-        finally:
-            c.close()
+        restart_calibrated(daemon, bus.address, matrix=now["S"], offset=now["O"])
         figures["iterations"] += 1
         write_report(figures)
 

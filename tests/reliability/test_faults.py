@@ -38,7 +38,7 @@ import pytest
 from reliability import (ERROR, EmuClient, calibrate, fd_targets, process_figures, store_check,
                          wait_until)
 
-from accelcal_bus import Accelcald, Client, PrivateBus, Readings  # noqa: E402
+from accelcal_bus import Accelcald, Client, PrivateBus, Readings, reload_refused  # noqa: E402
 from daemon_fixtures import bus, client, daemon, emu  # noqa: E402,F401
 
 CYCLES = int(os.environ.get("RELIABILITY_PLUG_CYCLES", "100"))
@@ -216,12 +216,7 @@ def test_sighup_with_a_partly_broken_config_applies_none_of_it(daemon, client):
     gravity = client.sensor_property("Gravity")
     readings = Readings(daemon.socket)
     try:
-        with open(daemon.config, "w") as f:
-            f.write("[accelcald]\ngravity = 9.70\nmax-clients = lots\n")
-        before = daemon.log_text().count("keeping the running one")
-        daemon.process.send_signal(signal.SIGHUP)
-        wait_until(lambda: daemon.log_text().count("keeping the running one") > before,
-                   "the reload to be refused")
+        reload_refused(daemon, "[accelcald]\ngravity = 9.70\nmax-clients = lots\n")
         sent = time.time_ns()
         fresh_reading(readings, sent)
         assert client.sensor_property("Gravity") == gravity
