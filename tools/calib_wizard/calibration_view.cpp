@@ -88,4 +88,13 @@ CalibrationChange compareModels(const CalibrationModel& before, const Calibratio
     return {std::sqrt(sum / kDirections), max};
 }
 
+std::vector<double> jsonNumbers(const nlohmann::json& object, const char* key) {
+    std::vector<double> values;
+    if (auto it = object.find(key); it != object.end() && it->is_array())
+        for (const auto& v : *it)
+            if (v.is_number())
+                values.push_back(v.get<double>());
+    return values;
+}
+
 } // namespace accel::cli

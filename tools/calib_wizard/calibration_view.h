@@ -21,6 +21,10 @@ std::vector<std::string> formatModel(const CalibrationModel& model);
 std::optional<CalibrationModel> modelFromJson(const nlohmann::json& object);
 nlohmann::json modelToJson(const CalibrationModel& model);
 
+// The numbers of the array `key` of a JSON object (a status or show
+// document); anything else in it is skipped.
+std::vector<double> jsonNumbers(const nlohmann::json& object, const char* key);
+
 // From the Sensor interface's Matrix (9, row-major) and Offset (3).
 std::optional<CalibrationModel> modelFromArrays(const std::vector<double>& matrix,
                                                 const std::vector<double>& offset);

@@ -55,15 +55,6 @@ Outcome<CheckCalibration> calibrationFromFile(const std::string& path) {
     return out;
 }
 
-std::vector<double> doubles(const nlohmann::json& object, const char* key) {
-    std::vector<double> values;
-    if (auto it = object.find(key); it != object.end() && it->is_array())
-        for (const auto& v : *it)
-            if (v.is_number())
-                values.push_back(v.get<double>());
-    return values;
-}
-
 // The calibration to check: --calibration F, else the one accelcald uses.
 Outcome<CheckCalibration> calibrationInUse(const Options& options) {
     if (options.check.calibration)
@@ -81,7 +72,7 @@ Outcome<CheckCalibration> calibrationInUse(const Options& options) {
     if (!field<bool>(s, "Calibrated", false))
         return failure(ExitCode::Failed, "no calibration in use: run 'calib-wizard run', or give "
                                          "one with --calibration");
-    auto model = modelFromArrays(doubles(s, "Matrix"), doubles(s, "Offset"));
+    auto model = modelFromArrays(jsonNumbers(s, "Matrix"), jsonNumbers(s, "Offset"));
     if (!model)
         return failure(ExitCode::Failed, "accelcald's Matrix and Offset are not a calibration");
     CheckCalibration out;

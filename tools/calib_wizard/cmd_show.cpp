@@ -9,18 +9,7 @@
 
 namespace accel::cli {
 
-namespace {
-
-std::vector<double> doubles(const nlohmann::json& object, const char* key) {
-    std::vector<double> values;
-    if (auto it = object.find(key); it != object.end() && it->is_array())
-        for (const auto& v : *it)
-            if (v.is_number())
-                values.push_back(v.get<double>());
-    return values;
-}
-
-} // namespace
+namespace {} // namespace
 
 Outcome<void> showCommand(const Options& options) {
     auto properties = readProperties(options.bus, {api::kSensorInterface});
@@ -29,7 +18,7 @@ Outcome<void> showCommand(const Options& options) {
     const nlohmann::json& s = (*properties)[api::kSensorInterface];
 
     bool calibrated = field<bool>(s, "Calibrated", false);
-    auto model = modelFromArrays(doubles(s, "Matrix"), doubles(s, "Offset"));
+    auto model = modelFromArrays(jsonNumbers(s, "Matrix"), jsonNumbers(s, "Offset"));
     uint64_t at = field<uint64_t>(s, "CalibratedAt", 0);
     if (options.json) {
         nlohmann::json out{{"calibrated", calibrated},
