@@ -15,6 +15,7 @@ constexpr size_t kMaxLine = 4096;
 struct Prioritizer {
     int fd;
     std::string pending;
+    bool owned = true; // deleted by cookieClose
 
     void writeAll(const std::string& text) const {
         const char* data = text.data();
@@ -79,7 +80,8 @@ int cookieClose(void* cookie) {
     auto* self = static_cast<Prioritizer*>(cookie);
     if (!self->pending.empty())
         self->emit(self->pending);
-    delete self;
+    if (self->owned)
+        delete self;
     return 0;
 }
 
@@ -101,24 +103,36 @@ int libraryLinePriority(std::string_view line) {
     return 4;
 }
 
-FILE* openPrioritizingStream(int fd) {
-    auto* prioritizer = new Prioritizer{fd, {}};
+namespace {
+
+FILE* openCookieStream(Prioritizer* prioritizer) {
     cookie_io_functions_t functions{};
     functions.write = cookieWrite;
     functions.close = cookieClose;
     FILE* stream = fopencookie(prioritizer, "w", functions);
-    if (!stream) {
+    if (stream)
+        setvbuf(stream, nullptr, _IONBF, 0);
+    return stream;
+}
+
+} // namespace
+
+FILE* openPrioritizingStream(int fd) {
+    auto* prioritizer = new Prioritizer{fd, {}};
+    FILE* stream = openCookieStream(prioritizer);
+    if (!stream)
         delete prioritizer;
-        return nullptr;
-    }
-    setvbuf(stream, nullptr, _IONBF, 0);
     return stream;
 }
 
 void prioritizeLibraryStderr() {
     if (isatty(STDERR_FILENO) == 1)
         return; // a person reading: no prefixes, as in our own log
-    if (FILE* stream = openPrioritizingStream(STDERR_FILENO))
+    // The new stderr lives as long as the process, so its state is static:
+    // nothing to free at exit, and nothing LeakSanitizer must be told about
+    // (glibc never closes stderr, so a heap cookie would be reported).
+    static Prioritizer prioritizer{STDERR_FILENO, {}, false};
+    if (FILE* stream = openCookieStream(&prioritizer))
         stderr = stream; // the old stream stays open: fd 2 is still ours
 }
 

@@ -217,11 +217,13 @@ TEST(StreamServer, RefusesClientsOverTheLimitWithAReason) {
 // server refuses them before the reserve is touched, so the process can
 // still open what notify, the store and a reload need.  In a child process
 // (a death test's fork): it lowers the hard limit, which cannot be undone.
+// The child reports by _exit(): no exit handlers or static destructors run
+// in the fork (under the sanitizers, gtest's would be checked twice).
 [[noreturn]] void runClientsUnderALowDescriptorLimit() {
     const size_t limit = testing::openFdCount() + 120;
     const rlimit low{limit, limit};
     if (setrlimit(RLIMIT_NOFILE, &low) != 0)
-        std::exit(10);
+        _exit(10);
     Fixture f({.maxClients = 1000, .fdReserve = 32});
     std::vector<std::unique_ptr<TestClient>> clients;
     bool refused = false;
@@ -229,27 +231,27 @@ TEST(StreamServer, RefusesClientsOverTheLimitWithAReason) {
     while (!refused && clients.size() < 200) {
         auto client = std::make_unique<TestClient>(f.server->path());
         if (!client->connected())
-            std::exit(11); // the test's own socket() failed first
+            _exit(11); // the test's own socket() failed first
         if (!f.loop.runUntil([&] {
                 client->poll();
                 return client->buffer().find('\n') != std::string::npos || client->closed();
             }))
-            std::exit(12);
+            _exit(12);
         auto line = client->nextJson();
         refused = line && (*line)["class"] == "ERROR" && (*line)["code"] == "too-many-clients";
         clients.push_back(std::move(client));
     }
     if (!refused)
-        std::exit(13);
+        _exit(13);
     // The reserve is there: 30 more descriptors open.
     std::vector<UniqueFd> spare;
     for (int i = 0; i < 30; ++i) {
         spare.emplace_back(open("/dev/null", O_RDONLY | O_CLOEXEC));
         if (!spare.back())
-            std::exit(14);
+            _exit(14);
     }
     // And the server still serves the clients it took.
-    std::exit(f.server->clientCount() + 1 == clients.size() ? 0 : 15);
+    _exit(f.server->clientCount() + 1 == clients.size() ? 0 : 15);
 }
 
 TEST(StreamServerDeathTest, IdleClientsNeverTakeTheDescriptorReserve) {
