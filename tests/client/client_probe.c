@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     int r = accelcal_client_connect(client, 30000);
     if (r < 0) {
         fprintf(stderr, "connect: %s\n", strerror(-r));
+        accelcal_client_free(client);
         return 2;
     }
     struct accelcal_info info;
