@@ -128,7 +128,9 @@ std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, dou
     SampleRange best;
     auto keepLongest = [&] {
         if (detector.still() && detector.runEnd() - detector.runBegin() > best.size())
-            best = {detector.runBegin(), detector.runEnd()};
+            // Reading indices of this recording, which fits in memory: size_t.
+            best = {static_cast<size_t>(detector.runBegin()),
+                    static_cast<size_t>(detector.runEnd())};
     };
     for (size_t i = 0; i < counts.size(); ++i) {
         const std::array<double, 3> reading = {counts[i][0] * scale, counts[i][1] * scale,
