@@ -85,3 +85,11 @@ def fd_targets(pid):
         except OSError:
             pass
     return out
+
+
+def sanitized(pid):
+    """True for an accelcald built with AddressSanitizer: its RSS grows by
+    design (shadow memory, the quarantine), so memory bounds apply only to an
+    unsanitized daemon and LeakSanitizer stands in for them."""
+    with open("/proc/%d/maps" % pid) as f:
+        return "libasan" in f.read()

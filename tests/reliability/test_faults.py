@@ -36,7 +36,7 @@ import dbus
 import pytest
 
 from reliability import (ERROR, EmuClient, calibrate, fd_targets, process_figures, store_check,
-                         wait_until)
+                         sanitized, wait_until)
 
 from accelcal_bus import Accelcald, Client, PrivateBus, Readings, reload_refused  # noqa: E402
 from daemon_fixtures import bus, client, daemon, emu  # noqa: E402,F401
@@ -64,11 +64,6 @@ def workdir():
     with tempfile.TemporaryDirectory(prefix="accelcal-faults.", dir="/var/tmp") as d:
         os.chmod(d, 0o755)
         yield d
-
-
-def sanitized(pid):
-    with open("/proc/%d/maps" % pid) as f:
-        return "libasan" in f.read()
 
 
 def fresh_reading(readings, after_ns):

@@ -18,7 +18,7 @@ import tempfile
 
 import pytest
 
-from reliability import ERROR, PATIENCE, Accelcald, Client, process_figures
+from reliability import ERROR, PATIENCE, Accelcald, Client, process_figures, sanitized
 from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -272,8 +272,9 @@ def test_a_huge_start_dictionary_is_refused_while_read(system):
     assert "too many" in result["message"].lower(), result
     # The message itself (about 24 MB) has to pass through sd-bus's buffer;
     # nothing is built from it beyond the bound.
-    assert peak_after - peak_before < 40 * 1024, (peak_before, peak_after)
-    assert rss_after - rss_before < 16 * 1024, (rss_before, rss_after)
+    if not sanitized(pid):
+        assert peak_after - peak_before < 40 * 1024, (peak_before, peak_after)
+        assert rss_after - rss_before < 16 * 1024, (rss_before, rss_after)
     # The worst property read is a figure (docs/reliability.md), not a
     # check: much of it is dbus-daemon relaying the 24 MB message.
     assert_untouched(bus, daemon)
