@@ -27,7 +27,8 @@ clangxx=$(command -v clang++-19 || true)
 if [ ! -f "$dir/build.ninja" ]; then
     # clang's warnings differ from g++'s; the g++ build is the one that
     # enforces -Werror, this one looks for crashes.
-    CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
+    # Both compilers: libaccelcal (C) is fuzzed too.
+    CC=${clangxx%++} CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
         -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Dbuildtype=debugoptimized \
         -Dunity=on >/dev/null
 fi
