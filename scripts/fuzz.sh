@@ -28,7 +28,7 @@ if [ ! -f "$dir/build.ninja" ]; then
     # clang's warnings differ from g++'s; the g++ build is the one that
     # enforces -Werror, this one looks for crashes.
     # Both compilers: libaccelcal (C) is fuzzed too.
-    CC=${clangxx%++} CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
+    CC=${clangxx/clang++/clang} CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
         -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Dbuildtype=debugoptimized \
         -Dunity=on >/dev/null
 fi
