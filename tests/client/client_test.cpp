@@ -83,18 +83,7 @@ accelcal_info infoOf(const Client& client) {
     return info;
 }
 
-class TempDir {
-public:
-    TempDir() {
-        char name[] = "/tmp/accelcal-client-XXXXXX";
-        path_ = mkdtemp(name);
-    }
-    ~TempDir() { std::filesystem::remove_all(path_); }
-    std::string operator/(const std::string& leaf) const { return path_ + "/" + leaf; }
-
-private:
-    std::string path_;
-};
+using testing::TempDir;
 
 Reading reading(uint64_t seq) {
     Reading r;

@@ -35,18 +35,7 @@ namespace {
 using testing::EventLoop;
 using testing::TestClient;
 
-class TempDir {
-public:
-    TempDir() {
-        char name[] = "/tmp/accelcal-stream-XXXXXX";
-        path_ = mkdtemp(name);
-    }
-    ~TempDir() { std::filesystem::remove_all(path_); }
-    std::string operator/(const std::string& leaf) const { return path_ + "/" + leaf; }
-
-private:
-    std::string path_;
-};
+using testing::TempDir;
 
 Reading reading(uint64_t seq) {
     Reading r;

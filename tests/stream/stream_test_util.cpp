@@ -2,6 +2,7 @@
 #include "stream_test_util.h"
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -105,6 +106,17 @@ size_t residentKiB() {
         status.ignore(4096, '\n');
     }
     return 0;
+}
+
+TempDir::TempDir() {
+    char name[] = "/tmp/accelcal-test-XXXXXX";
+    if (char* made = mkdtemp(name))
+        path_ = made;
+}
+
+TempDir::~TempDir() {
+    if (!path_.empty())
+        std::filesystem::remove_all(path_);
 }
 
 } // namespace accel::testing

@@ -56,6 +56,19 @@ private:
     bool closed_ = false;
 };
 
+// A directory of its own under /tmp for a test's sockets, removed with it.
+class TempDir {
+public:
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    std::string operator/(const std::string& leaf) const { return path_ + "/" + leaf; }
+
+private:
+    std::string path_;
+};
+
 size_t openFdCount();
 size_t residentKiB();
 
