@@ -80,4 +80,16 @@ for t in "${targets[@]}"; do
     ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
     printf '%-20s %12s %8s %8s %s\n' "$t" "${execs:-?}" "${cov:-?}" "${ft:-?}" "$result"
 done
+# A clean clone's CI keeps only what is printed: show each crash's report
+# and the input that caused it, escaped.
+for t in "${targets[@]}"; do
+    [ "$(cat "$dir/fuzz-$t.result" 2>/dev/null)" = ok ] && continue
+    echo "--- $t: $dir/fuzz-$t.log (last 40 lines)"
+    tail -n 40 "$dir/fuzz-$t.log" 2>/dev/null || true
+    for input in "$dir/artifacts/$t-"*; do
+        [ -f "$input" ] || continue
+        echo "--- $t: input $input ($(stat -c %s "$input") bytes, first 2 KiB, C-escaped)"
+        head -c 2048 "$input" | od -An -c | head -n 64
+    done
+done
 exit $rc

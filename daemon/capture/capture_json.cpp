@@ -232,11 +232,11 @@ private:
                                             poseNumber(), kMaxPoseSamples));
             pose.counts.push_back(row_);
         } else if (frame == Frame::Pose) {
-            const RawPose& pose = poses.back();
+            // An empty "samples" array is a pose like one whose rows were all
+            // dropped: screening rejects that pose, and the file is kept (and
+            // whatever this reader accepts, formatCaptureJson writes back).
             if (!samplesSeen_)
                 return failWith(fmt::format("pose {}: \"samples\" must be an array", poseNumber()));
-            if (pose.counts.empty() && pose.malformed == 0)
-                return failWith(fmt::format("pose {} has no samples", poseNumber()));
         } else if (frame == Frame::Skip && !frames_.empty() && frames_.back() == Frame::Samples) {
             // An object in place of a row was counted when it opened.
         }

@@ -105,6 +105,8 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
     const size_t total = pose.counts.size() + pose.malformed;
     const size_t dropped = total - valid.size();
     const size_t needed = options.meansOnly ? 1 : options.minSamples;
+    if (total == 0)
+        return std::unexpected(reject(index, pose, "no samples"));
     if (valid.empty() || (dropped > 0 && dropped * 2 > total))
         return std::unexpected(reject(
             index, pose,

@@ -76,6 +76,23 @@ TEST(Unit, CaptureJsonKeepsGarbageSamplesForScreening) {
     EXPECT_TRUE(std::isnan(back->poses[0].counts[0][1]));
 }
 
+// A pose with an empty "samples" array, or with only malformed rows, is
+// kept for screening to reject, and what the reader accepts is written back
+// in a form it accepts again (the fuzzer found the pair disagreeing).
+TEST(Unit, CaptureJsonKeepsAnEmptyPoseAndWritesItBack) {
+    const auto capture = parseCaptureJson(
+        R"({"format":"accelcal-capture/1","scale":1,
+            "poses":[{"label":"a","samples":[[1,2,3]]},{"label":"b","samples":[]},
+                     {"label":"c","samples":[[1,2],[4,5,6,7]]}]})");
+    ASSERT_TRUE(capture) << capture.error().message;
+    ASSERT_EQ(capture->poses.size(), 3u);
+    EXPECT_TRUE(capture->poses[1].counts.empty());
+    EXPECT_EQ(capture->poses[2].malformed, 2u);
+    const auto back = parseCaptureJson(formatCaptureJson(*capture));
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->poses.size(), 3u);
+}
+
 struct Malformed {
     const char* text;
     const char* message; // part of the error
@@ -105,8 +122,6 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{R"({"format":"accelcal-capture/1","scale":"1","poses":[]})", "positive"},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[]})", "no poses"},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":{}})", "must be an array"},
-        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[]}]})",
-                  "pose 1 has no samples"},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"label":"a"}]})",
                   "pose 1: \"samples\""},
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2,3]]},

@@ -48,6 +48,12 @@ TEST(Unit, ScreeningRejectsAPoseOfMostlyGarbage) {
         << screened.error().reason;
 }
 
+TEST(Unit, ScreeningRejectsAPoseWithoutSamples) {
+    const auto screened = screen(test::rawPose("empty", {}));
+    ASSERT_FALSE(screened);
+    EXPECT_EQ(screened.error().reason, "no samples");
+}
+
 TEST(Unit, ScreeningRejectsSaturation) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
