@@ -15,63 +15,37 @@ std::unexpected<Error> readFailure(int r) {
                                  ErrorKind::InvalidArgs});
 }
 
+// One basic value of the wire type, held as the OptionValue's alternative
+// (every integer widens to int64_t or uint64_t by its signedness).
+template <typename Wire, typename Held>
+int readAs(sd_bus_message* message, char type, OptionValue& out) {
+    Wire v{};
+    int r = sd_bus_message_read_basic(message, type, &v);
+    out.value = static_cast<Held>(v);
+    return r;
+}
+
 // Reads the variant's value, positioned inside the variant.
 int readBasic(sd_bus_message* message, char type, OptionValue& out) {
     switch (type) {
-    case SD_BUS_TYPE_BOOLEAN: {
-        int v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = v != 0;
-        return r;
-    }
-    case SD_BUS_TYPE_BYTE: {
-        uint8_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = uint64_t(v);
-        return r;
-    }
-    case SD_BUS_TYPE_INT16: {
-        int16_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = int64_t(v);
-        return r;
-    }
-    case SD_BUS_TYPE_UINT16: {
-        uint16_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = uint64_t(v);
-        return r;
-    }
-    case SD_BUS_TYPE_INT32: {
-        int32_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = int64_t(v);
-        return r;
-    }
-    case SD_BUS_TYPE_UINT32: {
-        uint32_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = uint64_t(v);
-        return r;
-    }
-    case SD_BUS_TYPE_INT64: {
-        int64_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = v;
-        return r;
-    }
-    case SD_BUS_TYPE_UINT64: {
-        uint64_t v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = v;
-        return r;
-    }
-    case SD_BUS_TYPE_DOUBLE: {
-        double v = 0;
-        int r = sd_bus_message_read_basic(message, type, &v);
-        out.value = v;
-        return r;
-    }
+    case SD_BUS_TYPE_BOOLEAN:
+        return readAs<int, bool>(message, type, out);
+    case SD_BUS_TYPE_BYTE:
+        return readAs<uint8_t, uint64_t>(message, type, out);
+    case SD_BUS_TYPE_INT16:
+        return readAs<int16_t, int64_t>(message, type, out);
+    case SD_BUS_TYPE_UINT16:
+        return readAs<uint16_t, uint64_t>(message, type, out);
+    case SD_BUS_TYPE_INT32:
+        return readAs<int32_t, int64_t>(message, type, out);
+    case SD_BUS_TYPE_UINT32:
+        return readAs<uint32_t, uint64_t>(message, type, out);
+    case SD_BUS_TYPE_INT64:
+        return readAs<int64_t, int64_t>(message, type, out);
+    case SD_BUS_TYPE_UINT64:
+        return readAs<uint64_t, uint64_t>(message, type, out);
+    case SD_BUS_TYPE_DOUBLE:
+        return readAs<double, double>(message, type, out);
     case SD_BUS_TYPE_STRING:
     case SD_BUS_TYPE_OBJECT_PATH:
     case SD_BUS_TYPE_SIGNATURE: {

@@ -73,17 +73,18 @@ Result<StartRequest> parseStartOptions(const OptionMap& options) {
                 numberInRange(name, option, kMinLocalGravity, kMaxLocalGravity, "m/s^2");
             if (!v)
                 return std::unexpected(v.error());
-            request.gravity = *v;
+            request.gravity.value = *v;
         } else if (name == "latitude") {
-            Result<double> v = numberInRange(name, option, -90, 90, "degrees");
+            Result<double> v =
+                numberInRange(name, option, kMinLatitudeDeg, kMaxLatitudeDeg, "degrees");
             if (!v)
                 return std::unexpected(v.error());
-            request.latitude = *v;
+            request.gravity.latitudeDeg = *v;
         } else if (name == "altitude") {
-            Result<double> v = numberInRange(name, option, kMinAltitude, kMaxAltitude, "metres");
+            Result<double> v = numberInRange(name, option, kMinAltitudeM, kMaxAltitudeM, "metres");
             if (!v)
                 return std::unexpected(v.error());
-            request.altitude = *v;
+            request.gravity.altitudeM = *v;
         } else if (name == "auto") {
             const auto* b = std::get_if<bool>(&option.value);
             if (!b)
@@ -95,9 +96,10 @@ Result<StartRequest> parseStartOptions(const OptionMap& options) {
                 "Unknown option '{}' (known: poses, seconds, g, latitude, altitude, auto)", name));
         }
     }
-    if (request.gravity && (request.latitude || request.altitude))
+    const GravitySetting& g = request.gravity;
+    if (g.value && (g.latitudeDeg || g.altitudeM))
         return invalid("Option 'g' conflicts with 'latitude'/'altitude': give one or the other");
-    if (request.altitude && !request.latitude)
+    if (g.altitudeM && !g.latitudeDeg)
         return invalid("Option 'altitude' needs 'latitude' as well");
     return request;
 }

@@ -37,8 +37,8 @@ struct LocalGravity {
 
 // The one rule (fit/gravity.h) for whichever source gives g.
 Result<LocalGravity> resolveGravity(const Capture& capture, const CalibrateOptions& options) {
-    if (options.gravity) {
-        auto g = Gravity::fromValue(*options.gravity);
+    if (options.gravity.value) {
+        auto g = Gravity::fromValue(*options.gravity.value);
         if (!g)
             return fail(g.error(), "g");
         return LocalGravity{g->value(), GravitySource::Option};
@@ -49,12 +49,11 @@ Result<LocalGravity> resolveGravity(const Capture& capture, const CalibrateOptio
             return fail(g.error(), "the capture's g");
         return LocalGravity{g->value(), GravitySource::Capture};
     }
-    if (options.latitudeDeg) {
-        auto g = Gravity::fromLocation(*options.latitudeDeg, options.altitudeM.value_or(0));
-        if (!g)
-            return fail(g.error(), "local gravity");
-        return LocalGravity{g->value(), GravitySource::Location};
-    }
+    auto g = options.gravity.resolve();
+    if (!g)
+        return fail(g.error(), "local gravity");
+    if (*g)
+        return LocalGravity{(*g)->value(), GravitySource::Location};
     return LocalGravity{kStandardGravity, GravitySource::Default};
 }
 

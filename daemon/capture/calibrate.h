@@ -11,17 +11,16 @@
 #include "capture/capture.h"
 #include "capture/screening.h"
 #include "fit/fit.h"
+#include "fit/gravity.h"
 #include "fit/six_position.h"
 
 namespace accel {
 
 struct CalibrateOptions {
-    // Local g, m/s^2.  Overrides capture.gravity; when neither is given,
-    // latitude/altitude (WGS-84 normal gravity) are used; failing that,
-    // 9.80665 as an explicit, warned default.
-    std::optional<double> gravity;
-    std::optional<double> latitudeDeg;
-    std::optional<double> altitudeM;
+    // Local g.  A value overrides capture.gravity; when neither is given,
+    // the location (WGS-84 normal gravity) is used; failing that, 9.80665 as
+    // an explicit, warned default.
+    GravitySetting gravity;
     // Overrides capture.scale (m/s^2 per count) when set.
     std::optional<double> scale;
     // What the values are, and the offset of offset-binary counts.  Unset:

@@ -82,25 +82,22 @@ Result<Gravity> Gravity::fromLocation(double latitudeDeg, double altitudeM) {
     return Gravity(g, Source::Location);
 }
 
-Result<std::optional<Gravity>> Gravity::fromParts(std::optional<double> value,
-                                                  std::optional<double> latitudeDeg,
-                                                  std::optional<double> altitudeM) {
-    if (value && (latitudeDeg || altitudeM))
-        return fail(ErrorKind::InvalidArgs, "give g or a latitude (and altitude), not both");
-    if (altitudeM && !latitudeDeg)
-        return fail(ErrorKind::InvalidArgs, "an altitude needs a latitude as well");
+Result<std::optional<Gravity>> GravitySetting::resolve() const {
     if (value) {
-        auto g = fromValue(*value);
+        auto g = Gravity::fromValue(*value);
         if (!g)
             return std::unexpected(g.error());
         return std::optional(*g);
     }
     if (latitudeDeg) {
-        auto g = fromLocation(*latitudeDeg, altitudeM.value_or(0));
+        auto g = Gravity::fromLocation(*latitudeDeg, altitudeM.value_or(0));
         if (!g)
             return std::unexpected(g.error());
         return std::optional(*g);
     }
+    if (altitudeM)
+        if (auto ok = Gravity::checkAltitude(*altitudeM); !ok)
+            return std::unexpected(ok.error());
     return std::optional<Gravity>();
 }
 

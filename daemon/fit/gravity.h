@@ -43,15 +43,6 @@ public:
 
     static Result<Gravity> fromValue(double metresPerSecond2);
     static Result<Gravity> fromLocation(double latitudeDeg, double altitudeM = 0);
-    /*
-     * From the optional parts a user gives: a value, or a latitude with an
-     * optional altitude (a value together with a location, or an altitude
-     * alone, is refused).  nullopt when nothing is given.
-     */
-    static Result<std::optional<Gravity>> fromParts(std::optional<double> value,
-                                                    std::optional<double> latitudeDeg,
-                                                    std::optional<double> altitudeM);
-
     static Result<void> checkValue(double metresPerSecond2);
     static Result<void> checkLatitude(double degrees);
     static Result<void> checkAltitude(double metres);
@@ -64,6 +55,30 @@ private:
 
     double value_;
     Source source_;
+};
+
+/*
+ * What a user gave for local g, before it is checked: a value, or a
+ * latitude with an optional altitude, or nothing.  One such setting travels
+ * from accelcald.conf, Wizard.Start and the command line to the fit, and
+ * each place that needs the number resolves it by the rule above.  Inputs
+ * that must not be ambiguous (Start, the command line) refuse a value
+ * together with a location where they are parsed; accelcald.conf documents
+ * that the value wins.
+ */
+struct GravitySetting {
+    std::optional<double> value;       // m/s^2
+    std::optional<double> latitudeDeg; // degrees north, for WGS-84 normal gravity
+    std::optional<double> altitudeM;   // metres above the ellipsoid; 0 with a latitude alone
+
+    bool given() const { return value || latitudeDeg; }
+    /*
+     * The checked g: from the value when there is one, else from the
+     * location; nullopt when neither is given (an altitude alone is only
+     * checked).
+     */
+    Result<std::optional<Gravity>> resolve() const;
+    bool operator==(const GravitySetting&) const = default;
 };
 
 } // namespace accel

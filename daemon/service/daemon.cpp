@@ -78,8 +78,7 @@ Result<void> Daemon::setUp() {
         return std::unexpected(stream.error());
     stream_ = std::move(*stream);
 
-    session_ = std::make_unique<CalibrationSession>(
-        *this, SessionDefaults{config_.gravity, config_.latitude, config_.altitude});
+    session_ = std::make_unique<CalibrationSession>(*this, SessionDefaults{config_.gravity});
     Result<std::unique_ptr<BusService>> bus =
         BusService::create(event_, config_.bus, *this, *session_);
     if (!bus)
@@ -110,11 +109,9 @@ Result<void> Daemon::setUp() {
 }
 
 double Daemon::localGravity() const {
-    if (config_.gravity)
-        return *config_.gravity;
-    if (config_.latitude)
-        return normalGravity(*config_.latitude, config_.altitude.value_or(0));
-    return kStandardGravity;
+    // Checked when the configuration was loaded.
+    const auto g = config_.gravity.resolve();
+    return g && *g ? (*g)->value() : kStandardGravity;
 }
 
 void Daemon::onOpened(const SourceInfo& info) {
@@ -319,10 +316,8 @@ void Daemon::reload() {
     config_.logLevel = next.logLevel;
     config_.rateHz = next.rateHz;
     config_.gravity = next.gravity;
-    config_.latitude = next.latitude;
-    config_.altitude = next.altitude;
     config_.applyMountMatrix = next.applyMountMatrix;
-    session_->setDefaults(SessionDefaults{config_.gravity, config_.latitude, config_.altitude});
+    session_->setDefaults(SessionDefaults{config_.gravity});
     calibration_.load();
     publishCalibration();
     if (rateChanged)

@@ -11,15 +11,7 @@ WizardOptions resolveStartRequest(const StartRequest& request, const SessionDefa
         options.secondsPerPose = *request.secondsPerPose;
     if (request.autoCapture)
         options.autoCapture = *request.autoCapture;
-    if (request.gravity || request.latitude) {
-        options.gravity = request.gravity;
-        options.latitudeDeg = request.latitude;
-        options.altitudeM = request.altitude;
-    } else {
-        options.gravity = defaults.gravity;
-        options.latitudeDeg = defaults.latitude;
-        options.altitudeM = defaults.altitude;
-    }
+    options.gravity = request.gravity.given() ? request.gravity : defaults.gravity;
     options.scale = device.scale;
     options.rateHz = device.rateHz;
     options.device = device.name;

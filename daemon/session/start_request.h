@@ -3,6 +3,7 @@
 
 #include <optional>
 
+#include "fit/gravity.h"
 #include "wizard/calibration_wizard.h"
 
 namespace accel {
@@ -11,9 +12,7 @@ namespace accel {
 struct StartRequest {
     unsigned poses = 9;
     std::optional<double> secondsPerPose;
-    std::optional<double> gravity;  // m/s^2
-    std::optional<double> latitude; // degrees
-    std::optional<double> altitude; // metres
+    GravitySetting gravity; // unambiguous: a value or a location (start_options.cpp)
     std::optional<bool> autoCapture;
 };
 
@@ -22,15 +21,11 @@ struct StartRequest {
 // a still window, and every pose would be rejected at Fit.
 inline constexpr double kMinSecondsPerPose = 1.0;
 inline constexpr double kMaxSecondsPerPose = 120;
-// g has one rule for every caller: fit/gravity.h (kMinLocalGravity..kMaxLocalGravity).
-inline constexpr double kMinAltitude = -500;
-inline constexpr double kMaxAltitude = 10000;
+// g, latitude and altitude have one rule for every caller: fit/gravity.h.
 
 // Where a session takes g from when its request does not say (the daemon's config).
 struct SessionDefaults {
-    std::optional<double> gravity;
-    std::optional<double> latitude;
-    std::optional<double> altitude;
+    GravitySetting gravity;
 };
 
 // The device a session calibrates, as the sensor runs it now.

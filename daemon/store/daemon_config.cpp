@@ -130,19 +130,19 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
                                     kMinLocalGravity, kMaxLocalGravity));
         if (!v)
             return std::unexpected(v.error());
-        config.gravity = *v;
+        config.gravity.value = *v;
     } else if (key == "latitude") {
         auto v = number(key, value, kMinLatitudeDeg, kMaxLatitudeDeg, false,
                         "a latitude in degrees in [-90, 90]");
         if (!v)
             return std::unexpected(v.error());
-        config.latitude = *v;
+        config.gravity.latitudeDeg = *v;
     } else if (key == "altitude") {
         auto v = number(key, value, kMinAltitudeM, kMaxAltitudeM, false,
                         "an altitude in metres in [-500, 10000]");
         if (!v)
             return std::unexpected(v.error());
-        config.altitude = *v;
+        config.gravity.altitudeM = *v;
     } else if (key == "max-clients") {
         auto v = integer(key, value, 1, 4096, "a client count in [1, 4096]");
         if (!v)

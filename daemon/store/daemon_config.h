@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "base/result.h"
+#include "fit/gravity.h"
 
 /*
  * accelcald's settings, as read from /etc/accelcal/accelcald.conf (INI,
@@ -21,18 +22,16 @@
 namespace accel {
 
 struct DaemonConfig {
-    std::string uri = "local:";     // libiio context URI: local:, ip:HOST, usb:..., serial:...
-    std::string device;             // IIO device name; empty = first of the mpu6050 family
-    double rateHz = 50;             // sampling rate asked of the driver, Hz
-    std::string socketPath;         // empty = api::kDefaultSocketPath
-    std::string calibrationPath;    // empty = api::kDefaultCalibrationPath
-    std::string bus = "system";     // system, session or a D-Bus address (unix:path=...)
-    std::string logLevel = "info";  // emerg ... debug, or 0-7
-    std::optional<double> gravity;  // local g, m/s^2; wins over latitude/altitude
-    std::optional<double> latitude; // degrees north, for WGS-84 normal gravity
-    std::optional<double> altitude; // metres above the ellipsoid (default 0 with latitude)
-    unsigned maxClients = 64;       // readings-socket connection limit
-    bool applyMountMatrix = false;  // rotate by in_accel_mount_matrix after S, O
+    std::string uri = "local:";    // libiio context URI: local:, ip:HOST, usb:..., serial:...
+    std::string device;            // IIO device name; empty = first of the mpu6050 family
+    double rateHz = 50;            // sampling rate asked of the driver, Hz
+    std::string socketPath;        // empty = api::kDefaultSocketPath
+    std::string calibrationPath;   // empty = api::kDefaultCalibrationPath
+    std::string bus = "system";    // system, session or a D-Bus address (unix:path=...)
+    std::string logLevel = "info"; // emerg ... debug, or 0-7
+    GravitySetting gravity;        // local g: a value wins over latitude/altitude
+    unsigned maxClients = 64;      // readings-socket connection limit
+    bool applyMountMatrix = false; // rotate by in_accel_mount_matrix after S, O
     // Readings-socket tuning; unset = the stream server's defaults.
     std::optional<size_t> queueLimitBytes;  // queue-limit: bytes per client before drops
     std::optional<uint64_t> stallTimeoutUs; // stall-timeout (seconds in the file)

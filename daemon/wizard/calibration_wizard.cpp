@@ -87,17 +87,8 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     if (!(options.scale > 0) || !std::isfinite(options.scale))
         return fail(ErrorKind::InvalidArgs, "Failed to start: the device scale is unknown");
     // The one rule for g (fit/gravity.h), as accelcald.conf and Start apply it.
-    if (options.gravity) {
-        if (auto ok = Gravity::fromValue(*options.gravity); !ok)
-            return fail(ok.error(), "Failed to start: g");
-    } else if (options.latitudeDeg) {
-        if (auto ok = Gravity::fromLocation(*options.latitudeDeg, options.altitudeM.value_or(0));
-            !ok)
-            return fail(ok.error(), "Failed to start");
-    } else if (options.altitudeM) {
-        if (auto ok = Gravity::checkAltitude(*options.altitudeM); !ok)
-            return fail(ok.error(), "Failed to start");
-    }
+    if (auto ok = options.gravity.resolve(); !ok)
+        return fail(ok.error(), options.gravity.value ? "Failed to start: g" : "Failed to start");
 
     options_ = options;
     design_ = poseDesign(options.poses);
@@ -440,11 +431,11 @@ std::optional<PoseSpec> CalibrationWizard::describePose(unsigned pose) const {
 }
 
 std::optional<double> CalibrationWizard::resolvedGravity() const {
-    if (options_.gravity)
-        return options_.gravity;
-    if (options_.latitudeDeg)
-        return normalGravity(*options_.latitudeDeg, options_.altitudeM.value_or(0));
-    return std::nullopt;
+    // Checked by start().
+    const auto g = options_.gravity.resolve();
+    if (!g || !*g)
+        return std::nullopt;
+    return (*g)->value();
 }
 
 Capture CalibrationWizard::exportCapture() const {

@@ -14,6 +14,7 @@
 #include "capture/capture.h"
 #include "capture/pose_design.h"
 #include "capture/still_detector.h"
+#include "fit/gravity.h"
 #include "sensor/sample.h"
 
 namespace accel {
@@ -26,10 +27,8 @@ const char* wizardStateName(WizardState state);
 struct WizardOptions {
     unsigned poses = 9;          // 9, 12 or 18 (poseDesign())
     double secondsPerPose = 3.0; // still data kept per pose
-    // Local g; or latitude/altitude; else 9.80665 with a warning in the report.
-    std::optional<double> gravity;
-    std::optional<double> latitudeDeg;
-    std::optional<double> altitudeM;
+    // Local g; else 9.80665 with a warning in the report.
+    GravitySetting gravity;
     bool autoCapture = true; // capture as soon as the board rests in the pose asked for
     double scale = 0;        // in_accel_scale of the device, m/s^2 per count (required)
     double rateHz = 0;       // nominal sample rate, for the exported capture (0: measured)

@@ -84,9 +84,12 @@ class _Base:
         return delay
 
     def _received(self, data: bytes) -> Optional[bytes]:
-        """Decodes `data`; returns the watch command to send when it brought
-        this connection's HELLO.  Raises ProtocolError for a protocol this
-        module does not know, ConnectionResetError for lost framing."""
+        """Decodes `data` (empty: the daemon closed the connection); returns
+        the watch command to send when it brought this connection's HELLO.
+        Raises ProtocolError for a protocol this module does not know,
+        ConnectionResetError for a lost connection or lost framing."""
+        if not data:
+            raise ConnectionResetError("accelcald closed the connection")
         had_hello = self._decoder.hello
         try:
             self._pending.extend(self._decoder.feed(data))
@@ -97,6 +100,13 @@ class _Base:
             self._backoff = _BACKOFF_FIRST
             return self._settings.watch()
         return None
+
+    def _reconnects(self) -> bool:
+        """After a lost connection: whether to try again (after the next
+        backoff); without reconnect the client is closed."""
+        if not self._settings.reconnect:
+            self._closed = True
+        return not self._closed
 
 
 class Client(_Base):
@@ -203,13 +213,10 @@ class Client(_Base):
         except OSError:
             data = b""
         try:
-            if not data:
-                raise ConnectionResetError("accelcald closed the connection")
             command = self._received(data)
         except ConnectionResetError:
             self._drop()
-            if not self._settings.reconnect:
-                self._closed = True
+            if not self._reconnects():
                 raise
             time.sleep(self._next_backoff())
             return
@@ -295,13 +302,10 @@ class AsyncClient(_Base):
         except OSError:
             data = b""
         try:
-            if not data:
-                raise ConnectionResetError("accelcald closed the connection")
             command = self._received(data)
         except ConnectionResetError:
             await self._drop()
-            if not self._settings.reconnect:
-                self._closed = True
+            if not self._reconnects():
                 raise
             await asyncio.sleep(self._next_backoff())
             return

@@ -37,7 +37,7 @@ TEST(StartOptions, DefaultsToNinePosesWhenEmpty) {
     ASSERT_TRUE(r.has_value()) << r.error().message;
     EXPECT_EQ(r->poses, 9u);
     EXPECT_FALSE(r->secondsPerPose);
-    EXPECT_FALSE(r->gravity);
+    EXPECT_FALSE(r->gravity.given());
     EXPECT_FALSE(r->autoCapture);
 }
 
@@ -47,14 +47,14 @@ TEST(StartOptions, AcceptsEveryOptionInRange) {
     ASSERT_TRUE(r.has_value()) << r.error().message;
     EXPECT_EQ(r->poses, 12u);
     EXPECT_DOUBLE_EQ(*r->secondsPerPose, 2.5);
-    EXPECT_DOUBLE_EQ(*r->gravity, 9.7915);
+    EXPECT_DOUBLE_EQ(*r->gravity.value, 9.7915);
     EXPECT_FALSE(*r->autoCapture);
 
     r = parseStartOptions({{"poses", u(18)}, {"latitude", d(48.1)}, {"altitude", d(520)}});
     ASSERT_TRUE(r.has_value()) << r.error().message;
     EXPECT_EQ(r->poses, 18u);
-    EXPECT_DOUBLE_EQ(*r->latitude, 48.1);
-    EXPECT_DOUBLE_EQ(*r->altitude, 520);
+    EXPECT_DOUBLE_EQ(*r->gravity.latitudeDeg, 48.1);
+    EXPECT_DOUBLE_EQ(*r->gravity.altitudeM, 520);
 }
 
 TEST(StartOptions, AcceptsIntegersWhereNumbersAreExpected) {

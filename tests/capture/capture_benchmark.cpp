@@ -49,7 +49,7 @@ void BM_CalibrateRealRecording(benchmark::State& state) {
             break;
         }
         CalibrateOptions options;
-        options.gravity = 9.7925;
+        options.gravity.value = 9.7925;
         auto report = calibrate(*capture, options);
         benchmark::DoNotOptimize(report);
     }

@@ -83,7 +83,7 @@ TEST(Unit, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 14, .gravity = 9.7925});
     Capture capture = test::simulatedCapture(sensor, 9, 2.0);
     CalibrateOptions options;
-    options.gravity = 9.80;
+    options.gravity.value = 9.80;
     auto report = calibrate(capture, options);
     ASSERT_TRUE(report);
     EXPECT_EQ(report->gravity, 9.80);
@@ -95,7 +95,7 @@ TEST(Unit, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
 
     capture.gravity.reset();
     options = {};
-    options.latitudeDeg = 45;
+    options.gravity.latitudeDeg = 45;
     report = calibrate(capture, options);
     ASSERT_TRUE(report);
     EXPECT_EQ(report->gravitySource, GravitySource::Location);
@@ -109,7 +109,7 @@ TEST(Unit, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
     EXPECT_EQ(reportToJson(*report)["g_source"], "default");
 
     options = {};
-    options.gravity = 1.0; // g in g, not m/s^2
+    options.gravity.value = 1.0; // g in g, not m/s^2
     const auto refused = calibrate(capture, options);
     ASSERT_FALSE(refused);
     EXPECT_NE(refused.error().reason.find("not a local gravity"), std::string::npos);

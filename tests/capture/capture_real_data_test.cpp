@@ -63,7 +63,7 @@ CalibrationReport calibrateTenPoses() {
     if (!capture)
         throw std::runtime_error(capture.error().message);
     CalibrateOptions options;
-    options.gravity = mendozaGravity();
+    options.gravity.value = mendozaGravity();
     auto report = calibrate(*capture, options);
     if (!report)
         throw std::runtime_error(failureToJson(report.error()).dump());
@@ -221,7 +221,7 @@ TEST(Unit, RealCkExplorerWithRepeatsIsFitted) {
     const Capture capture = ckExplorerCapture();
     ASSERT_EQ(capture.poses.size(), 160u);
     CalibrateOptions options;
-    options.gravity = kStandardGravity; // values in g: only ratios to g matter
+    options.gravity.value = kStandardGravity; // values in g: only ratios to g matter
     const auto report = calibrate(capture, options);
     ASSERT_TRUE(report) << failureToJson(report.error()).dump();
     EXPECT_EQ(report->poses.size() + report->rejections.size(), 160u);
@@ -250,7 +250,7 @@ TEST(Unit, RealCkExplorerWithRepeatsIsFitted) {
 TEST(Unit, RealCkExplorerDistinctPosesPredictTheRepeats) {
     const Capture all = ckExplorerCapture();
     CalibrateOptions options;
-    options.gravity = kStandardGravity;
+    options.gravity.value = kStandardGravity;
     const auto full = calibrate(all, options);
     ASSERT_TRUE(full);
     Capture distinct = all;

@@ -33,7 +33,7 @@ TEST(Options, RunDefaultsToNinePosesOnTheSystemBus) {
     EXPECT_EQ(p.options->run.poses, 9u);
     EXPECT_FALSE(p.options->run.yes);
     EXPECT_FALSE(p.options->run.seconds);
-    EXPECT_FALSE(p.options->run.gravity.gravity);
+    EXPECT_FALSE(p.options->run.gravity.value);
 }
 
 TEST(Options, RunTakesPosesSecondsGravityAndYes) {
@@ -43,7 +43,7 @@ TEST(Options, RunTakesPosesSecondsGravityAndYes) {
     EXPECT_EQ(p.options->bus, "unix:path=/tmp/bus");
     EXPECT_EQ(p.options->run.poses, 18u);
     EXPECT_DOUBLE_EQ(*p.options->run.seconds, 2.5);
-    EXPECT_DOUBLE_EQ(*p.options->run.gravity.gravity, 9.7915);
+    EXPECT_DOUBLE_EQ(*p.options->run.gravity.value, 9.7915);
     EXPECT_TRUE(p.options->run.yes);
     EXPECT_TRUE(p.options->json);
     EXPECT_EQ(*p.options->run.exportPath, "/tmp/c.json");
@@ -61,8 +61,8 @@ TEST(Options, GravityOrLocationNotBoth) {
     EXPECT_EQ(parse({"run", "--altitude", "300"}).options.error(), 2);
     Parsed p = parse({"run", "--latitude", "45.5", "--altitude", "300"});
     ASSERT_TRUE(p.options);
-    EXPECT_DOUBLE_EQ(*p.options->run.gravity.latitude, 45.5);
-    EXPECT_DOUBLE_EQ(*p.options->run.gravity.altitude, 300);
+    EXPECT_DOUBLE_EQ(*p.options->run.gravity.latitudeDeg, 45.5);
+    EXPECT_DOUBLE_EQ(*p.options->run.gravity.altitudeM, 300);
 }
 
 TEST(Options, GravityInGIsATypo) {

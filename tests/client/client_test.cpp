@@ -25,18 +25,6 @@
 #include "stream/stream_server.h"
 #include "stream_test_util.h"
 
-// g++ says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
-#if defined(__SANITIZE_ADDRESS__)
-#define ACCELCAL_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define ACCELCAL_ASAN 1
-#endif
-#endif
-#ifndef ACCELCAL_ASAN
-#define ACCELCAL_ASAN 0
-#endif
-
 #if !ACCELCAL_ASAN
 // Allocations made by this thread while counting is on: the library must
 // make none per reading.  glibc's own entry points do the work.
@@ -85,47 +73,8 @@ accelcal_info infoOf(const Client& client) {
 
 using testing::TempDir;
 
-Reading reading(uint64_t seq) {
-    Reading r;
-    r.seq = seq;
-    r.timestampNs = 1'765'534'512'345'678'901 + int64_t(seq) * 1'000'000;
-    r.corrected = {0.001 * double(seq % 1000), -0.02, 9.80665};
-    r.raw = {0.5, -0.5, 9.8};
-    r.counts = {int16_t(seq % 1000), -836, 16400};
-    return r;
-}
-
-// Publishes `count` readings, `perTick` every millisecond, from a timer on
-// the server's loop as the daemon does from the sensor's buffer.
-class Publisher {
-public:
-    Publisher(sd_event* event, StreamServer& server, uint64_t count, unsigned perTick = 1)
-        : server_(server), count_(count), perTick_(perTick) {
-        sd_event_add_time_relative(event, &source_, CLOCK_MONOTONIC, 1000, 1, onTick, this);
-    }
-    ~Publisher() { sd_event_source_disable_unref(source_); }
-    bool done() const { return next_ > count_; }
-
-private:
-    static int onTick(sd_event_source* source, uint64_t, void* userdata) {
-        auto* self = static_cast<Publisher*>(userdata);
-        std::vector<Reading> batch;
-        for (unsigned i = 0; i < self->perTick_ && !self->done(); ++i)
-            batch.push_back(reading(self->next_++));
-        self->server_.publish(batch);
-        if (!self->done()) {
-            sd_event_source_set_time_relative(source, 1000);
-            sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
-        }
-        return 0;
-    }
-
-    StreamServer& server_;
-    uint64_t count_;
-    unsigned perTick_;
-    uint64_t next_ = 1;
-    sd_event_source* source_ = nullptr;
-};
+using testing::Publisher;
+constexpr auto reading = testing::testReading;
 
 std::unique_ptr<StreamServer> startServer(EventLoop& loop, const std::string& path,
                                           StreamOptions options = {}) {

@@ -52,13 +52,24 @@ TEST(Fit, GravityHasOneRangeForValuesAndLocations) {
             EXPECT_TRUE(Gravity::fromLocation(latitude, altitude)) << latitude << " " << altitude;
 }
 
-TEST(Fit, GravityFromPartsRefusesContradictions) {
-    EXPECT_FALSE(*Gravity::fromParts(std::nullopt, std::nullopt, std::nullopt));
-    EXPECT_EQ((*Gravity::fromParts(9.8, std::nullopt, std::nullopt))->value(), 9.8);
-    EXPECT_FALSE(Gravity::fromParts(9.8, 45.0, std::nullopt));
-    EXPECT_FALSE(Gravity::fromParts(std::nullopt, std::nullopt, 100.0));
-    EXPECT_FALSE(Gravity::fromParts(9.5, std::nullopt, std::nullopt));
-    EXPECT_TRUE(*Gravity::fromParts(std::nullopt, 45.0, 100.0));
+TEST(Fit, GravitySettingResolvesByTheOneRule) {
+    EXPECT_FALSE(GravitySetting{}.given());
+    EXPECT_FALSE(*GravitySetting{}.resolve());
+    const auto value = GravitySetting{.value = 9.8}.resolve();
+    ASSERT_TRUE(value && *value);
+    EXPECT_EQ((*value)->value(), 9.8);
+    EXPECT_EQ((*value)->source(), Gravity::Source::Value);
+    // The value wins over a location (accelcald.conf's documented rule).
+    EXPECT_EQ((*GravitySetting{.value = 9.8, .latitudeDeg = 45.0}.resolve())->value(), 9.8);
+    const auto location = GravitySetting{.latitudeDeg = 45.0, .altitudeM = 100.0}.resolve();
+    ASSERT_TRUE(location && *location);
+    EXPECT_DOUBLE_EQ((*location)->value(), normalGravity(45, 100));
+    EXPECT_EQ((*location)->source(), Gravity::Source::Location);
+    EXPECT_FALSE(GravitySetting{.value = 9.5}.resolve());
+    EXPECT_FALSE(GravitySetting{.latitudeDeg = 91.0}.resolve());
+    // An altitude alone gives no g, but is still checked.
+    EXPECT_FALSE(*GravitySetting{.altitudeM = 100.0}.resolve());
+    EXPECT_FALSE(GravitySetting{.altitudeM = 20000.0}.resolve());
 }
 
 } // namespace

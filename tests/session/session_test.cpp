@@ -58,7 +58,7 @@ protected:
     StartRequest request() const {
         StartRequest r;
         r.secondsPerPose = 2;
-        r.gravity = sensor_.options().gravity;
+        r.gravity.value = sensor_.options().gravity;
         return r;
     }
 
@@ -244,22 +244,19 @@ TEST_F(SessionTest, DescribesTheDefaultDesignWhenIdle) {
 }
 
 TEST(StartRequest, GravityComesWholeFromTheRequestOrTheDefaults) {
-    const SessionDefaults defaults{std::nullopt, 48.1, 500};
+    const SessionDefaults defaults{GravitySetting{.latitudeDeg = 48.1, .altitudeM = 500}};
     const SessionDevice device{"mpu6050", 0.0006, 50};
     WizardOptions fromDefaults = resolveStartRequest(StartRequest{}, defaults, device);
-    EXPECT_EQ(fromDefaults.latitudeDeg, 48.1);
-    EXPECT_EQ(fromDefaults.altitudeM, 500);
-    EXPECT_FALSE(fromDefaults.gravity);
+    EXPECT_EQ(fromDefaults.gravity, defaults.gravity);
     EXPECT_EQ(fromDefaults.scale, 0.0006);
     EXPECT_EQ(fromDefaults.rateHz, 50);
     EXPECT_EQ(fromDefaults.device, "mpu6050");
 
     StartRequest withG;
-    withG.gravity = 9.81;
+    withG.gravity.value = 9.81;
     WizardOptions fromRequest = resolveStartRequest(withG, defaults, device);
-    EXPECT_EQ(fromRequest.gravity, 9.81);
-    EXPECT_FALSE(fromRequest.latitudeDeg); // not mixed with the configured latitude
-    EXPECT_FALSE(fromRequest.altitudeM);
+    // Not mixed with the configured latitude.
+    EXPECT_EQ(fromRequest.gravity, GravitySetting{.value = 9.81});
 }
 
 TEST(CalibrationRecord, CarriesTheFitAndItsMetrics) {

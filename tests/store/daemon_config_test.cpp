@@ -20,7 +20,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_EQ(config->bus, "system");
     EXPECT_EQ(config->logLevel, "info");
     EXPECT_EQ(config->maxClients, 64u);
-    EXPECT_FALSE(config->gravity);
+    EXPECT_FALSE(config->gravity.given());
     EXPECT_FALSE(config->applyMountMatrix);
     EXPECT_TRUE(config->socketPath.empty());
     EXPECT_TRUE(config->calibrationPath.empty());
@@ -52,9 +52,9 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->calibrationPath, "/var/lib/accelcal/calibration.conf");
     EXPECT_EQ(config->bus, "unix:path=/tmp/bus");
     EXPECT_EQ(config->logLevel, "debug");
-    EXPECT_EQ(config->gravity, 9.7915);
-    EXPECT_EQ(config->latitude, 52.52);
-    EXPECT_EQ(config->altitude, 34);
+    EXPECT_EQ(config->gravity.value, 9.7915);
+    EXPECT_EQ(config->gravity.latitudeDeg, 52.52);
+    EXPECT_EQ(config->gravity.altitudeM, 34);
     EXPECT_EQ(config->maxClients, 8u);
     EXPECT_TRUE(config->applyMountMatrix);
     EXPECT_EQ(config->queueLimitBytes, 65536u);

@@ -8,7 +8,7 @@ foreach name : ['protocol', 'line_reader', 'output_queue', 'client_session']
 endforeach
 
 stream_test_util = static_library('stream-test-util', 'stream_test_util.cpp',
-    dependencies: [base_dep, systemd_dep, json_dep])
+    dependencies: [stream_dep, systemd_dep, json_dep])
 stream_server_test = executable('stream-server-test', 'stream_server_test.cpp',
     link_with: stream_test_util,
     dependencies: [stream_dep, gtest_dep])

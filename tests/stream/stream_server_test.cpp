@@ -17,18 +17,6 @@
 #include "stream/stream_server.h"
 #include "stream_test_util.h"
 
-// g++ says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
-#if defined(__SANITIZE_ADDRESS__)
-#define ACCELCAL_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define ACCELCAL_ASAN 1
-#endif
-#endif
-#ifndef ACCELCAL_ASAN
-#define ACCELCAL_ASAN 0
-#endif
-
 namespace accel {
 namespace {
 
@@ -37,44 +25,8 @@ using testing::TestClient;
 
 using testing::TempDir;
 
-Reading reading(uint64_t seq) {
-    Reading r;
-    r.seq = seq;
-    r.timestampNs = int64_t(seq) * 1'000'000;
-    r.corrected = {0.01 * double(seq % 100), -0.02, 9.81};
-    r.raw = {0.0, 0.0, 9.8};
-    r.counts = {0, 0, 16400};
-    return r;
-}
-
-// Publishes one reading per millisecond from a timer on the loop, like the
-// daemon does from the sensor's buffer.
-class Publisher {
-public:
-    Publisher(EventLoop& loop, StreamServer& server, uint64_t count)
-        : server_(server), count_(count) {
-        sd_event_add_time_relative(loop.get(), &source_, CLOCK_MONOTONIC, 1000, 1, onTick, this);
-    }
-    ~Publisher() { sd_event_source_disable_unref(source_); }
-    bool done() const { return next_ > count_; }
-
-private:
-    static int onTick(sd_event_source* source, uint64_t, void* userdata) {
-        auto* self = static_cast<Publisher*>(userdata);
-        const Reading r = reading(self->next_++);
-        self->server_.publish(std::span(&r, 1));
-        if (!self->done()) {
-            sd_event_source_set_time_relative(source, 1000);
-            sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
-        }
-        return 0;
-    }
-
-    StreamServer& server_;
-    uint64_t count_;
-    uint64_t next_ = 1;
-    sd_event_source* source_ = nullptr;
-};
+using testing::Publisher;
+constexpr auto reading = testing::testReading;
 
 struct Fixture {
     TempDir dir;
@@ -124,7 +76,7 @@ TEST(StreamServer, SixtyFourClientsAtOneKilohertzGetEverySampleInOrder) {
         clients.push_back(f.connect());
     f.waitForClients(64);
 
-    Publisher publisher(f.loop, *f.server, 1000);
+    Publisher publisher(f.loop.get(), *f.server, 1000);
     ASSERT_TRUE(f.loop.runUntil([&] {
         for (auto& client : clients)
             client->poll();

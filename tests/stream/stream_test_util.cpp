@@ -6,9 +6,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <sys/socket.h>
 #include <sys/un.h>
+
+#include "stream/stream_server.h"
 
 namespace accel::testing {
 
@@ -117,6 +120,38 @@ TempDir::TempDir() {
 TempDir::~TempDir() {
     if (!path_.empty())
         std::filesystem::remove_all(path_);
+}
+
+Reading testReading(uint64_t seq) {
+    Reading r;
+    r.seq = seq;
+    r.timestampNs = 1'765'534'512'345'678'901 + int64_t(seq) * 1'000'000;
+    r.corrected = {0.001 * double(seq % 1000), -0.02, 9.80665};
+    r.raw = {0.5, -0.5, 9.8};
+    r.counts = {int16_t(seq % 1000), -836, 16400};
+    return r;
+}
+
+Publisher::Publisher(sd_event* event, StreamServer& server, uint64_t count, unsigned perTick)
+    : server_(server), count_(count), perTick_(perTick) {
+    sd_event_add_time_relative(event, &source_, CLOCK_MONOTONIC, 1000, 1, onTick, this);
+}
+
+Publisher::~Publisher() {
+    sd_event_source_disable_unref(source_);
+}
+
+int Publisher::onTick(sd_event_source* source, uint64_t, void* userdata) {
+    auto* self = static_cast<Publisher*>(userdata);
+    std::vector<Reading> batch;
+    for (unsigned i = 0; i < self->perTick_ && !self->done(); ++i)
+        batch.push_back(testReading(self->next_++));
+    self->server_.publish(batch);
+    if (!self->done()) {
+        sd_event_source_set_time_relative(source, 1000);
+        sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
+    }
+    return 0;
 }
 
 } // namespace accel::testing

@@ -11,6 +11,21 @@
 #include <systemd/sd-event.h>
 
 #include "base/unique_fd.h"
+#include "sensor/reading.h"
+
+// Whether AddressSanitizer is in: it replaces malloc and grows memory by
+// design, so the tests that count allocations or bound memory step aside.
+// g++ says __SANITIZE_ADDRESS__, clang __has_feature(address_sanitizer).
+#if defined(__SANITIZE_ADDRESS__)
+#define ACCELCAL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ACCELCAL_ASAN 1
+#endif
+#endif
+#ifndef ACCELCAL_ASAN
+#define ACCELCAL_ASAN 0
+#endif
 
 /*
  * Real-socket helpers for the in-process server tests: an sd-event loop that
@@ -18,6 +33,10 @@
  * lines.  Deadlines only stop a broken test from hanging; nothing asserts on
  * time.
  */
+namespace accel {
+class StreamServer;
+}
+
 namespace accel::testing {
 
 class EventLoop {
@@ -71,5 +90,29 @@ private:
 
 size_t openFdCount();
 size_t residentKiB();
+
+// Reading number `seq` of a made-up stream at 1 kHz: x follows seq, the
+// rest is constant, so a test can check any line it receives.
+Reading testReading(uint64_t seq);
+
+// Publishes readings 1..count, `perTick` every millisecond, from a timer on
+// the server's loop as the daemon does from the sensor's buffer.
+class Publisher {
+public:
+    Publisher(sd_event* event, StreamServer& server, uint64_t count, unsigned perTick = 1);
+    ~Publisher();
+    Publisher(const Publisher&) = delete;
+    Publisher& operator=(const Publisher&) = delete;
+    bool done() const { return next_ > count_; }
+
+private:
+    static int onTick(sd_event_source* source, uint64_t usec, void* userdata);
+
+    StreamServer& server_;
+    uint64_t count_;
+    unsigned perTick_;
+    uint64_t next_ = 1;
+    sd_event_source* source_ = nullptr;
+};
 
 } // namespace accel::testing

@@ -43,7 +43,7 @@ protected:
         WizardOptions o;
         o.poses = 9;
         o.secondsPerPose = 3;
-        o.gravity = sensor_.options().gravity;
+        o.gravity.value = sensor_.options().gravity;
         o.autoCapture = autoCapture;
         o.scale = sensor_.options().scale;
         o.device = "mpu6050";
@@ -243,13 +243,13 @@ TEST_F(WizardTest, SaturatedPoseIsRejected) {
 // The same rule for g as accelcald.conf and Start (fit/gravity.h).
 TEST_F(WizardTest, StartRefusesGravityOutsideTheOneRange) {
     WizardOptions bad = options(true);
-    bad.gravity = 9.5;
+    bad.gravity.value = 9.5;
     const auto started = wizard_.start(bad);
     ASSERT_FALSE(started);
     EXPECT_NE(started.error().message.find("9.7-9.9 m/s^2"), std::string::npos)
         << started.error().message;
-    bad.gravity.reset();
-    bad.latitudeDeg = 95;
+    bad.gravity = {};
+    bad.gravity.latitudeDeg = 95;
     EXPECT_FALSE(wizard_.start(bad));
 }
 
@@ -289,7 +289,7 @@ TEST_F(WizardTest, StartValidatesOptions) {
     o.scale = 0;
     EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     o = options(true);
-    o.gravity = 1.0;
+    o.gravity.value = 1.0;
     EXPECT_EQ(wizard_.start(o).error().kind, ErrorKind::InvalidArgs);
     o = options(true);
     o.secondsPerPose = 0;
@@ -313,9 +313,9 @@ TEST_F(WizardTest, FitBeforeAllPosesFails) {
 
 TEST_F(WizardTest, ExportedCaptureRefitsToTheSameCalibration) {
     WizardOptions o = options(true);
-    o.gravity.reset();
-    o.latitudeDeg = 45;
-    o.altitudeM = 200;
+    o.gravity = {};
+    o.gravity.latitudeDeg = 45;
+    o.gravity.altitudeM = 200;
     ASSERT_TRUE(wizard_.start(o));
     for (unsigned pose = 1; pose <= 9; ++pose)
         place(direction(pose));

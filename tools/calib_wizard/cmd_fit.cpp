@@ -23,9 +23,7 @@ Outcome<void> fitCommand(const Options& options) {
     }
 
     CalibrateOptions calibrateOptions;
-    calibrateOptions.gravity = options.fit.gravity.gravity;
-    calibrateOptions.latitudeDeg = options.fit.gravity.latitude;
-    calibrateOptions.altitudeM = options.fit.gravity.altitude;
+    calibrateOptions.gravity = options.fit.gravity;
     calibrateOptions.scale = options.fit.scale;
     calibrateOptions.countOffset = options.fit.countOffset;
     if (options.fit.units)

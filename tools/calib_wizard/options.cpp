@@ -57,15 +57,15 @@ void addJson(CLI::App* app, std::string& format, const std::string& what) {
 }
 
 void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
-    auto* g = app->add_option("--g", gravity.gravity,
+    auto* g = app->add_option("--g", gravity.value,
                               "Local gravity in m/s^2, 9.7 to 9.9 (e.g. 9.8067); default: the "
                               "daemon's configured value")
                   ->check(between(kMinLocalGravity, kMaxLocalGravity, "m/s^2"));
-    auto* latitude = app->add_option("--latitude", gravity.latitude,
+    auto* latitude = app->add_option("--latitude", gravity.latitudeDeg,
                                      "Latitude in degrees, -90 to 90, to compute local gravity "
                                      "(WGS-84)")
                          ->check(between(-90.0, 90.0, "degrees"));
-    auto* altitude = app->add_option("--altitude", gravity.altitude,
+    auto* altitude = app->add_option("--altitude", gravity.altitudeM,
                                      "Altitude in metres above sea level, -500 to 9000 (with "
                                      "--latitude; default 0)")
                          ->check(between(-500.0, 9000.0, "m"));

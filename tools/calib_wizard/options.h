@@ -6,16 +6,14 @@
 #include <optional>
 #include <string>
 
+#include "fit/gravity.h"
+
 namespace accel::cli {
 
 enum class Command { Run, Status, Show, Reset, Watch, Fit, Export, Check };
 
 // Where local gravity comes from: --g, or --latitude [--altitude].
-struct GravityOptions {
-    std::optional<double> gravity;  // m/s^2
-    std::optional<double> latitude; // degrees
-    std::optional<double> altitude; // metres
-};
+using GravityOptions = GravitySetting;
 
 struct RunOptions {
     unsigned poses = 9;

@@ -119,12 +119,13 @@ Outcome<void> RunSession::start() {
     nlohmann::json request{{"poses", options_.run.poses}, {"auto", true}};
     if (options_.run.seconds)
         request["seconds"] = *options_.run.seconds;
-    if (options_.run.gravity.gravity)
-        request["g"] = *options_.run.gravity.gravity;
-    if (options_.run.gravity.latitude)
-        request["latitude"] = *options_.run.gravity.latitude;
-    if (options_.run.gravity.altitude)
-        request["altitude"] = *options_.run.gravity.altitude;
+    const GravitySetting& gravity = options_.run.gravity;
+    if (gravity.value)
+        request["g"] = *gravity.value;
+    if (gravity.latitudeDeg)
+        request["latitude"] = *gravity.latitudeDeg;
+    if (gravity.altitudeM)
+        request["altitude"] = *gravity.altitudeM;
     auto reply = bus_.call(api::kWizardInterface, "Start",
                            [&](sd_bus_message* m) { return appendVardict(m, request); });
     if (!reply)
