@@ -10,6 +10,7 @@ fit_sources = files(
     'plausibility.cpp',
     'residual.cpp',
     'six_position.cpp',
+    'thermal.cpp',
 )
 
 fit_deps = [base_dep, eigen_dep, fmt_dep]

@@ -8,6 +8,7 @@ fit_tests = [
     'plausibility',
     'simulated_mpu6050',
     'six_position',
+    'thermal',
 ]
 
 foreach name : fit_tests

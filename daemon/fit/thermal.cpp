@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "fit/thermal.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/QR>
+#include <fmt/core.h>
+
+namespace accel {
+
+namespace {
+
+constexpr double kMg = 9.80665e-3;
+// More bins than this are merged into wider ones: the fit is a few
+// unknowns, and a long recording must not cost memory by its length.
+constexpr size_t kMaxBins = 4096;
+// Drift slopes beyond this are not an MPU6050's zero-g drift (0.9 mg/degC
+// at most): something else moved.
+constexpr double kMaxPlausibleSlope = 2.0 * kMg;
+
+struct ThermalBin {
+    double sumC = 0;
+    Vec3 sum = Vec3::Zero();
+    size_t count = 0;
+
+    double temperatureC() const { return sumC / double(count); }
+    Vec3 mean() const { return sum / double(count); }
+};
+
+// {constant, c1, c2} up to `degree`, by least squares weighted by the
+// samples per bin, over the bins `use(i)` selects.
+template <typename Select>
+Eigen::Vector3d fitAxis(const std::vector<ThermalBin>& bins, double referenceC, int axis,
+                        unsigned degree, Select use) {
+    const Eigen::Index columns = Eigen::Index(degree) + 1;
+    size_t rows = 0;
+    for (size_t i = 0; i < bins.size(); ++i)
+        rows += use(i) ? 1 : 0;
+    Eigen::MatrixXd design(Eigen::Index(rows), columns);
+    Eigen::VectorXd target{Eigen::Index(rows)};
+    Eigen::Index row = 0;
+    for (size_t i = 0; i < bins.size(); ++i) {
+        if (!use(i))
+            continue;
+        const double weight = std::sqrt(double(bins[i].count));
+        const double x = bins[i].temperatureC() - referenceC;
+        for (Eigen::Index c = 0; c < columns; ++c)
+            design(row, c) = weight * std::pow(x, double(c));
+        target(row) = weight * bins[i].mean()[axis];
+        ++row;
+    }
+    Eigen::Vector3d coefficients = Eigen::Vector3d::Zero();
+    coefficients.head(columns) = design.colPivHouseholderQr().solve(target);
+    return coefficients;
+}
+
+double evaluate(const Eigen::Vector3d& c, double x) {
+    return c[0] + c[1] * x + c[2] * x * x;
+}
+
+// RMS over all bins of the error at each bin by the fit of the folds that
+// did not hold it.
+double heldOutRms(const std::vector<ThermalBin>& bins, double referenceC, int axis, unsigned degree,
+                  unsigned folds) {
+    double sum = 0;
+    double weight = 0;
+    for (unsigned fold = 0; fold < folds; ++fold) {
+        const Eigen::Vector3d c =
+            fitAxis(bins, referenceC, axis, degree, [&](size_t i) { return i % folds != fold; });
+        for (size_t i = fold; i < bins.size(); i += folds) {
+            const double e =
+                bins[i].mean()[axis] - evaluate(c, bins[i].temperatureC() - referenceC);
+            sum += double(bins[i].count) * e * e;
+            weight += double(bins[i].count);
+        }
+    }
+    return std::sqrt(sum / weight);
+}
+
+} // namespace
+
+Vec3 ThermalDrift::offsetAt(double temperatureC) const {
+    const double x = std::clamp(temperatureC, minC, maxC) - referenceC;
+    Vec3 d;
+    for (int a = 0; a < 3; ++a)
+        d[a] = coefficients[a][0] * x + coefficients[a][1] * x * x;
+    return d;
+}
+
+Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, double referenceC,
+                                   const ThermalFitOptions& options) {
+    ThermalFit result;
+    if (!std::isfinite(referenceC))
+        return fail(ErrorKind::InvalidArgs,
+                    "the calibration's temperature is unknown: calibrate again with a "
+                    "temperature reading first");
+    double lowC = INFINITY;
+    double highC = -INFINITY;
+    for (const ThermalSample& s : samples) {
+        if (!std::isfinite(s.temperatureC) || !s.acceleration.allFinite()) {
+            ++result.dropped;
+            continue;
+        }
+        lowC = std::min(lowC, s.temperatureC);
+        highC = std::max(highC, s.temperatureC);
+        ++result.samples;
+    }
+    result.spanC = result.samples > 0 ? highC - lowC : 0;
+    if (!(result.spanC >= options.minSpanC))
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("the recording spans {:.1f} degC; thermal compensation needs "
+                                "at least {:.0f} degC of warming or cooling",
+                                result.spanC, options.minSpanC));
+
+    const double binC = std::max(options.binC, result.spanC / double(kMaxBins - 1));
+    std::vector<ThermalBin> bins(size_t(std::floor(result.spanC / binC)) + 1);
+    for (const ThermalSample& s : samples) {
+        if (!std::isfinite(s.temperatureC) || !s.acceleration.allFinite())
+            continue;
+        ThermalBin& bin = bins[std::min(bins.size() - 1, size_t((s.temperatureC - lowC) / binC))];
+        bin.sumC += s.temperatureC;
+        bin.sum += s.acceleration;
+        ++bin.count;
+    }
+    std::erase_if(bins, [](const ThermalBin& b) { return b.count == 0; });
+    result.bins = bins.size();
+    const unsigned folds = std::max(2u, options.folds);
+    if (bins.size() < 3 * size_t(folds))
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("only {} temperatures of {:.2f} degC were seen; the fit needs "
+                                "{} (a recording that changes temperature smoothly has them)",
+                                bins.size(), binC, 3 * folds));
+
+    ThermalDrift& drift = result.drift;
+    drift.referenceC = referenceC;
+    // Between T0 and the recording, d is interpolated towards zero at T0.
+    drift.minC = std::min(lowC, referenceC);
+    drift.maxC = std::max(highC, referenceC);
+    for (int a = 0; a < 3; ++a) {
+        const double constant = heldOutRms(bins, referenceC, a, 0, folds);
+        const double linear = heldOutRms(bins, referenceC, a, 1, folds);
+        const double quadratic = heldOutRms(bins, referenceC, a, 2, folds);
+        const bool curved = quadratic < (1.0 - options.quadraticGain) * linear;
+        drift.degree[a] = curved ? 2 : 1;
+        result.heldOutUncompensated[a] = constant;
+        result.heldOutCompensated[a] = curved ? quadratic : linear;
+        const Eigen::Vector3d c =
+            fitAxis(bins, referenceC, a, drift.degree[a], [](size_t) { return true; });
+        drift.coefficients[a] = {c[1], c[2]};
+    }
+
+    const char* const axes = "xyz";
+    if (result.heldOutCompensated.maxCoeff() > options.maxResidual)
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("the readings scatter by {:.1f} mg around the drift: the board "
+                                "moved or was not still during the recording",
+                                result.heldOutCompensated.maxCoeff() / kMg));
+    for (int a = 0; a < 3; ++a) {
+        for (double t : {lowC, highC}) {
+            const double slope =
+                drift.coefficients[a][0] + 2 * drift.coefficients[a][1] * (t - referenceC);
+            if (std::abs(slope) > kMaxPlausibleSlope) {
+                result.warnings.push_back(
+                    fmt::format("the {} offset drifts by {:.2f} mg/degC at {:.1f} degC, more than "
+                                "an MPU6050's zero-g drift: check that nothing else changed",
+                                axes[a], slope / kMg, t));
+                break;
+            }
+        }
+    }
+    if (lowC - referenceC > 2 || referenceC - highC > 2)
+        result.warnings.push_back(fmt::format(
+            "the recording ({:.1f}-{:.1f} degC) does not reach the calibration's {:.1f} degC: "
+            "the drift in between is extrapolated",
+            lowC, highC, referenceC));
+    return result;
+}
+
+} // namespace accel

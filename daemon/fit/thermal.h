@@ -1,0 +1,85 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "base/result.h"
+#include "fit/model.h"
+
+namespace accel {
+
+/*
+ * The offset's drift with temperature, O(T).  The MPU6050's zero-g level
+ * moves by up to +-35 mg (X, Y) and +-60 mg (Z) over 0-70 degC (datasheet
+ * PS-MPU-6000A 6.2): 0.5 and 0.9 mg/degC, ten times the calibration's own
+ * error for a board that warms by 15 degC after power-on.  A calibration
+ * holds O at the temperature it was made at, T0; this is what to add to it
+ * at another temperature:
+ *
+ *     O(T) = O + d(T),   d(T) = c1 (T - T0) + c2 (T - T0)^2   per axis.
+ *
+ * Outside the range it was fitted over, d is held at its value at the edge:
+ * a quadratic extrapolated by 20 degC is a guess, a held value an honest
+ * bound.
+ */
+struct ThermalDrift {
+    double referenceC = 0; // T0, where d is zero: the calibration's temperature
+    // Per axis {c1, c2}, m/s^2 per degC and per degC^2 (c2 = 0 where linear).
+    std::array<std::array<double, 2>, 3> coefficients{};
+    std::array<unsigned, 3> degree{1, 1, 1};
+    double minC = 0; // the temperatures it was fitted over
+    double maxC = 0;
+
+    Vec3 offsetAt(double temperatureC) const;
+};
+
+struct ThermalSample {
+    double temperatureC = 0;
+    Vec3 acceleration = Vec3::Zero(); // m/s^2, the board still in one orientation
+};
+
+struct ThermalFitOptions {
+    double minSpanC = 10; // less than this does not determine a slope well enough
+    double binC = 0.25;   // samples are averaged per bin of this width first
+    unsigned folds = 5;   // interleaved folds of bins for the held-out choice
+    // The quadratic term is kept only where it lowers the held-out error of
+    // the linear model by more than this fraction: noise always looks a
+    // little curved.
+    double quadraticGain = 0.1;
+    // Held-out residual (m/s^2) beyond which the board cannot have been
+    // still: 10 mg, a hundred times the noise of a bin.
+    double maxResidual = 0.098;
+};
+
+struct ThermalFit {
+    ThermalDrift drift;
+    double spanC = 0;
+    size_t samples = 0; // used
+    size_t dropped = 0; // not finite
+    size_t bins = 0;
+    // RMS error at the bins each fold did not see, m/s^2 per axis: holding
+    // the offset constant (what no compensation leaves), and with d(T).
+    Vec3 heldOutUncompensated = Vec3::Zero();
+    Vec3 heldOutCompensated = Vec3::Zero();
+    std::vector<std::string> warnings;
+};
+
+/*
+ * Fits d(T) from a thermal recording: the board at rest in any one
+ * orientation while its temperature changes by at least minSpanC.  In one
+ * orientation a constant per axis (gravity's component) is fitted beside
+ * d; the axis along gravity also folds its sensitivity drift (up to
+ * 0.02 %/degC, 0.2 mg/degC at 1 g) into d, which is right in that
+ * orientation and off by at most that much in the others.
+ *
+ * Fails (InvalidArgs) when the span is too small, too few bins are filled,
+ * or the residual shows the board moved.
+ */
+Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, double referenceC,
+                                   const ThermalFitOptions& options = {});
+
+} // namespace accel

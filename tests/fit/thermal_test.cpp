@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// The thermal drift fit on a simulated warm-up, scored at orientations the
+// recording never held.
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fit/thermal.h"
+
+namespace accel {
+namespace {
+
+constexpr double kG = 9.80665;
+constexpr double kMg = kG / 1000;
+constexpr double kAmbientC = 25;
+
+struct Drifting {
+    Vec3 linearMgPerC{0.5, 0.5, 0.9}; // the figures, datasheet-sized
+    Vec3 quadraticMgPerC2 = Vec3::Zero();
+    Vec3 sensitivityPerC = Vec3::Zero(); // fraction per degC (datasheet: up to 2e-4)
+    double noiseMg = 3;                  // per sample, 50 Hz (MPU6050 at 44 Hz DLPF)
+
+    Vec3 offset(double c) const {
+        const double x = c - kAmbientC;
+        return (linearMgPerC * x + quadraticMgPerC2 * x * x) * kMg;
+    }
+    Vec3 read(const Vec3& truth, double c, std::mt19937& rng) const {
+        std::normal_distribution<double> noise(0, noiseMg * kMg);
+        const Vec3 scaled =
+            truth.cwiseProduct(Vec3::Ones() + sensitivityPerC * (c - kAmbientC)) + offset(c);
+        return scaled + Vec3(noise(rng), noise(rng), noise(rng));
+    }
+};
+
+// The die warms by `riseC` after power-on with a 5-minute time constant;
+// 30 minutes at 50 Hz, the board resting in `orientation`.
+std::vector<ThermalSample> warmUp(const Drifting& sensor, const Vec3& orientation, double riseC,
+                                  unsigned seed = 1) {
+    std::mt19937 rng(seed);
+    std::vector<ThermalSample> samples;
+    for (int i = 0; i < 30 * 60 * 50; ++i) {
+        const double t = i / 50.0;
+        const double c = kAmbientC + riseC * (1 - std::exp(-t / 300.0));
+        samples.push_back({c, sensor.read(orientation.normalized() * kG, c, rng)});
+    }
+    return samples;
+}
+
+// RMS of |a| - g at 26 orientations (faces, edges, corners) other than
+// the recording's, at temperature `c`, with and without the drift applied.
+struct HeldOut {
+    double uncompensatedMg;
+    double compensatedMg;
+};
+HeldOut heldOutError(const Drifting& sensor, const ThermalDrift& drift, double c) {
+    double before = 0, after = 0;
+    int n = 0;
+    for (int x = -1; x <= 1; ++x)
+        for (int y = -1; y <= 1; ++y)
+            for (int z = -1; z <= 1; ++z) {
+                if (x == 0 && y == 0 && z == 0)
+                    continue;
+                Drifting quiet = sensor;
+                quiet.noiseMg = 0;
+                std::mt19937 rng(0);
+                const Vec3 reading = quiet.read(Vec3(x, y, z).normalized() * kG, c, rng);
+                before += std::pow(reading.norm() - kG, 2);
+                after += std::pow((reading - drift.offsetAt(c)).norm() - kG, 2);
+                ++n;
+            }
+    return {std::sqrt(before / n) / kMg, std::sqrt(after / n) / kMg};
+}
+
+const Vec3 kResting{0.05, -0.03, 1.0}; // flat on a bench, a little off level
+
+TEST(Thermal, RecoversALinearDriftAndRemovesItAtOtherOrientations) {
+    const Drifting sensor;
+    const auto samples = warmUp(sensor, kResting, 15);
+    const auto fit = fitThermalDrift(samples, kAmbientC);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_GE(fit->spanC, 14);
+    EXPECT_EQ(fit->samples, samples.size());
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(fit->drift.degree[a], 1u) << a;
+        EXPECT_NEAR(fit->drift.coefficients[a][0] / kMg, sensor.linearMgPerC[a], 0.05) << a;
+    }
+    EXPECT_TRUE(fit->warnings.empty());
+    // The held-out folds of the recording itself: the drift is what
+    // compensation removes.
+    EXPECT_GT(fit->heldOutUncompensated.maxCoeff() / kMg, 3);
+    EXPECT_LT(fit->heldOutCompensated.maxCoeff() / kMg, 0.5);
+
+    const HeldOut warm = heldOutError(sensor, fit->drift, 40);
+    std::printf("15 degC warm-up, 0.5/0.5/0.9 mg/degC: |a|-g at 26 held-out orientations "
+                "%.2f mg uncompensated, %.2f mg compensated\n",
+                warm.uncompensatedMg, warm.compensatedMg);
+    EXPECT_GT(warm.uncompensatedMg, 5);
+    EXPECT_LE(warm.compensatedMg, 1.0);
+    // At the calibration's temperature the drift is zero.
+    EXPECT_EQ(fit->drift.offsetAt(kAmbientC), Vec3::Zero());
+}
+
+TEST(Thermal, KeepsACurvatureOnlyWhereTheDataShowsIt) {
+    Drifting sensor;
+    sensor.quadraticMgPerC2 = {0, 0, 0.06};
+    const auto fit = fitThermalDrift(warmUp(sensor, kResting, 15, 2), kAmbientC);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_EQ(fit->drift.degree[0], 1u);
+    EXPECT_EQ(fit->drift.degree[1], 1u);
+    EXPECT_EQ(fit->drift.degree[2], 2u);
+    EXPECT_NEAR(fit->drift.coefficients[2][1] / kMg, 0.06, 0.01);
+    EXPECT_LE(heldOutError(sensor, fit->drift, 40).compensatedMg, 1.0);
+}
+
+// The datasheet's worst sensitivity drift cannot be seen from one
+// orientation: it stays, and the figure says how much.
+TEST(Thermal, SensitivityDriftIsWhatRemains) {
+    Drifting sensor;
+    sensor.sensitivityPerC = {2e-4, 2e-4, 2e-4};
+    const auto fit = fitThermalDrift(warmUp(sensor, kResting, 15, 3), kAmbientC);
+    ASSERT_TRUE(fit) << fit.error().message;
+    const HeldOut warm = heldOutError(sensor, fit->drift, 40);
+    std::printf("with 0.02 %%/degC sensitivity drift as well: %.2f mg uncompensated, %.2f mg "
+                "compensated\n",
+                warm.uncompensatedMg, warm.compensatedMg);
+    EXPECT_LT(warm.compensatedMg, warm.uncompensatedMg);
+    // 15 degC x 0.02 %/degC of g is 2.9 mg: the floor of offset-only
+    // compensation, at every orientation.
+    EXPECT_LT(warm.compensatedMg, 4.0);
+}
+
+TEST(Thermal, HoldsTheDriftOutsideTheFittedRange) {
+    const auto fit = fitThermalDrift(warmUp(Drifting{}, kResting, 15), kAmbientC);
+    ASSERT_TRUE(fit);
+    EXPECT_EQ(fit->drift.offsetAt(80), fit->drift.offsetAt(fit->drift.maxC));
+    EXPECT_EQ(fit->drift.offsetAt(-20), fit->drift.offsetAt(kAmbientC));
+}
+
+TEST(Thermal, RefusesWhatDoesNotDetermineTheDrift) {
+    const Drifting sensor;
+    auto small = fitThermalDrift(warmUp(sensor, kResting, 6), kAmbientC);
+    ASSERT_FALSE(small);
+    EXPECT_NE(small.error().message.find("at least 10 degC"), std::string::npos)
+        << small.error().message;
+
+    EXPECT_FALSE(fitThermalDrift({}, kAmbientC));
+    EXPECT_FALSE(fitThermalDrift(warmUp(sensor, kResting, 15), std::nan("")));
+
+    // The board turned half-way through.
+    auto moved = warmUp(sensor, kResting, 15);
+    for (size_t i = moved.size() / 2; i < moved.size(); ++i)
+        moved[i].acceleration =
+            Vec3(moved[i].acceleration.z(), moved[i].acceleration.x(), moved[i].acceleration.y());
+    const auto fit = fitThermalDrift(moved, kAmbientC);
+    ASSERT_FALSE(fit);
+    EXPECT_NE(fit.error().message.find("not still"), std::string::npos) << fit.error().message;
+}
+
+TEST(Thermal, DropsSamplesThatAreNotNumbersAndBoundsItsMemory) {
+    auto samples = warmUp(Drifting{}, kResting, 15);
+    samples[10].temperatureC = std::nan("");
+    samples[20].acceleration.x() = INFINITY;
+    ThermalFitOptions fine;
+    fine.binC = 1e-6;
+    const auto fit = fitThermalDrift(samples, kAmbientC, fine);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_EQ(fit->dropped, 2u);
+    EXPECT_LE(fit->bins, 4096u);
+}
+
+TEST(Thermal, WarnsWhenTheRecordingDoesNotReachTheCalibrationTemperature) {
+    const auto fit = fitThermalDrift(warmUp(Drifting{}, kResting, 15), kAmbientC - 5);
+    ASSERT_TRUE(fit) << fit.error().message;
+    ASSERT_EQ(fit->warnings.size(), 1u);
+    EXPECT_NE(fit->warnings[0].find("extrapolated"), std::string::npos);
+}
+
+} // namespace
+} // namespace accel
