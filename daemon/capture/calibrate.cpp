@@ -16,7 +16,7 @@ namespace accel {
 
 namespace {
 
-constexpr double kMg = 9.80665e-3; // m/s^2 per mg
+constexpr double kMg = kMilliG;
 
 // Above this, the design is usable but weakly determines some terms.
 constexpr double kWarnConditioning = 50.0;

@@ -7,11 +7,13 @@
 #include <Eigen/QR>
 #include <fmt/core.h>
 
+#include "fit/gravity.h"
+
 namespace accel {
 
 namespace {
 
-constexpr double kMg = 9.80665e-3;
+constexpr double kMg = kMilliG;
 // More bins than this are merged into wider ones: the fit is a few
 // unknowns, and a long recording must not cost memory by its length.
 constexpr size_t kMaxBins = 4096;

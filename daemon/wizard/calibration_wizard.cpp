@@ -387,8 +387,8 @@ std::expected<CalibrationReport, CalibrationFailure> CalibrationWizard::fit() {
         if (result->fit.leaveOneOutRms && result->fit.leaveOneOutExpectedRms)
             summary += fmt::format("; leave-one-out error {:.2f} mg at the poses, {:.2f} mg "
                                    "expected at new orientations",
-                                   *result->fit.leaveOneOutRms / 9.80665e-3,
-                                   *result->fit.leaveOneOutExpectedRms / 9.80665e-3);
+                                   *result->fit.leaveOneOutRms / kMilliG,
+                                   *result->fit.leaveOneOutExpectedRms / kMilliG);
         listener_->finished(true, summary);
     }
     return result;

@@ -7,12 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fit/gravity.h" // kMilliG
 #include "fit/model.h"
 
 namespace accel::cli {
-
-// 1 mg in m/s^2: people compare accelerometer errors in milli-g.
-inline constexpr double kMilliG = 9.80665e-3;
 
 // "S = [ ... ]" rows and the offset, in fixed columns.
 std::vector<std::string> formatModel(const CalibrationModel& model);
