@@ -25,6 +25,11 @@ constexpr double kSettledSeconds = 1.0;
 // backwards, is the clock being set.
 constexpr int64_t kMaxSampleGapNs = 1'000'000'000;
 
+// A rest longer than this many capture times keeps only its newest samples:
+// a board left lying for hours costs no memory, and a capture still gets
+// more than secondsPerPose of still data.
+constexpr double kKeptRunCaptures = 2.0;
+
 // Time allowed beyond secondsPerPose for the board to come to rest.
 constexpr double kSettleMarginSeconds = 17.0;
 
@@ -95,7 +100,7 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     captured_.assign(design_.size(), std::nullopt);
     pose_ = 1;
     detect_ = false;
-    needMotion_ = false;
+    settledRun_.reset();
     tracker_ = {};
     lastTimestampNs_.reset();
     timeNs_ = 0;
@@ -121,6 +126,13 @@ Result<void> CalibrationWizard::capture(unsigned pose) {
         return fail(ErrorKind::Rejected,
                     fmt::format("Failed to capture: pose {} ({}) is already captured", pose,
                                 design_[pose - 1].label));
+    // A rest not judged yet counts towards the capture; one already dealt
+    // with (captured, or rejected for where it lies) does not: the caller
+    // is about to put the board somewhere new, and the capture starts now.
+    if (runSettled()) {
+        tracker_ = {};
+        settledRun_.reset();
+    }
     beginCapture(pose > 0 ? pose : pose_, pose == 0, std::nullopt);
     return {};
 }
@@ -143,7 +155,7 @@ int64_t CalibrationWizard::sampleTime(int64_t timestampNs) {
 void CalibrationWizard::feed(std::span<const Sample> input) {
     for (Sample sample : input) {
         sample.timestampNs = sampleTime(sample.timestampNs);
-        if (state_ == WizardState::Waiting && options_.autoCapture)
+        if (state_ == WizardState::Waiting)
             feedWaiting(sample);
         else if (state_ == WizardState::Capturing)
             feedCapturing(sample);
@@ -153,8 +165,9 @@ void CalibrationWizard::feed(std::span<const Sample> input) {
 std::span<const Sample> CalibrationWizard::StillTracker::run() const {
     if (!detector.still())
         return {};
-    return std::span<const Sample>(samples).subspan(detector.runBegin() - first,
-                                                    detector.runEnd() - detector.runBegin());
+    // A long rest's oldest samples may be gone (kKeptRunCaptures).
+    const uint64_t begin = std::max(detector.runBegin(), first);
+    return std::span<const Sample>(samples).subspan(begin - first, detector.runEnd() - begin);
 }
 
 CalibrationWizard::WindowVerdict CalibrationWizard::track(StillTracker& tracker,
@@ -165,10 +178,15 @@ CalibrationWizard::WindowVerdict CalibrationWizard::track(StillTracker& tracker,
     const WindowVerdict verdict = tracker.detector.add(sample.timestampNs, reading);
     tracker.samples.push_back(sample);
     if (verdict != WindowVerdict::Pending) {
-        // Drop what neither the run nor the window in progress holds.
-        const uint64_t keep = tracker.detector.still() ? std::min(tracker.detector.runBegin(),
-                                                                  tracker.detector.windowBegin())
-                                                       : tracker.detector.windowBegin();
+        // Drop what neither the run nor the window in progress holds, and
+        // the oldest part of a long run.
+        const StillDetector& d = tracker.detector;
+        uint64_t keep = d.still() ? std::min(d.runBegin(), d.windowBegin()) : d.windowBegin();
+        const auto kept = static_cast<uint64_t>(
+            std::ceil(kKeptRunCaptures * options_.secondsPerPose * kNsPerSecond /
+                      static_cast<double>(std::max<int64_t>(periodNs_, 1))));
+        if (d.readings() > kept)
+            keep = std::max(keep, std::min(d.windowBegin(), d.readings() - kept));
         tracker.samples.erase(tracker.samples.begin(),
                               tracker.samples.begin() +
                                   static_cast<std::ptrdiff_t>(keep - tracker.first));
@@ -181,13 +199,18 @@ double CalibrationWizard::runSeconds(const StillTracker& tracker) const {
     return tracker.detector.stillSeconds();
 }
 
+bool CalibrationWizard::runSettled() const {
+    return tracker_.detector.still() && settledRun_ == tracker_.detector.runBegin();
+}
+
 void CalibrationWizard::feedWaiting(const Sample& sample) {
-    const auto verdict = track(tracker_, sample);
-    if (verdict == WindowVerdict::Pending)
+    // Tracked with or without auto capture: Capture() uses the rest so far.
+    if (track(tracker_, sample) == WindowVerdict::Pending || !options_.autoCapture)
         return;
-    if (verdict == WindowVerdict::Moved)
-        needMotion_ = false;
-    if (needMotion_ || runSeconds(tracker_) < options_.autoStillSeconds)
+    // No latch but the rest already dealt with: whatever came before (a
+    // rejection, a tap, a capture), a new rest is judged on its own.
+    if (!tracker_.detector.still() || runSettled() ||
+        runSeconds(tracker_) < options_.autoStillSeconds)
         return;
     const Vec3 mean = averageCounts(countsOf(tracker_.run()));
     if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg)) {
@@ -196,7 +219,7 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         if (runSeconds(tracker_) >= options_.secondsPerPose) {
             unsigned target = pose_;
             const auto reason = checkCapturedPose(target, mean, tracker_.run());
-            needMotion_ = true;
+            settledRun_ = tracker_.detector.runBegin();
             if (reason) {
                 lastError_ = *reason;
                 if (listener_)
@@ -205,18 +228,17 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         }
         return;
     }
-    // The board rests in the pose asked for: capture, keeping the still
+    // The board rests in the pose asked for: capture, counting the still
     // samples already seen.
-    StillTracker carried = std::move(tracker_);
-    beginCapture(pose_, false, carried.run().front().timestampNs);
-    tracker_ = std::move(carried);
+    beginCapture(pose_, false, tracker_.run().front().timestampNs);
     setProgress(std::min(1.0, runSeconds(tracker_) / options_.secondsPerPose));
 }
 
 void CalibrationWizard::beginCapture(unsigned target, bool detect, std::optional<int64_t> startNs) {
+    // The tracker goes on: a board already still when Capture() is called
+    // has that much of its capture done.
     pose_ = target;
     detect_ = detect;
-    tracker_ = {};
     captureStartNs_ = startNs;
     setProgress(0);
     setState(WizardState::Capturing);
@@ -229,12 +251,15 @@ void CalibrationWizard::feedCapturing(const Sample& sample) {
     if (track(tracker_, sample) == WindowVerdict::Pending)
         return;
     const double run = runSeconds(tracker_);
-    // Motion once the board has settled is a moved pose; before, it is the
-    // hand letting go, and the capture simply starts over.
-    if (run < before && before >= kSettledSeconds) {
+    // Motion once the board has settled in this capture is a moved pose;
+    // before, it is the hand letting go (or the board leaving where it lay
+    // when Capture() was called), and the capture simply starts over.
+    const double settled = std::min(before, seconds(sample.timestampNs - *captureStartNs_));
+    if (run < before && settled >= kSettledSeconds) {
         rejectCapture(fmt::format("the board moved during the capture (after {:.1f} s still); "
                                   "hold it still until the capture completes",
-                                  before));
+                                  settled),
+                      false);
         return;
     }
     setProgress(std::min(1.0, run / options_.secondsPerPose));
@@ -248,7 +273,8 @@ void CalibrationWizard::feedCapturing(const Sample& sample) {
     if (seconds(sample.timestampNs - *captureStartNs_) > timeout)
         rejectCapture(fmt::format("the board was never still for {:.1f} s within {:.0f} s; "
                                   "put it down and let go",
-                                  options_.secondsPerPose, timeout));
+                                  options_.secondsPerPose, timeout),
+                      false);
 }
 
 std::optional<std::string>
@@ -316,7 +342,7 @@ void CalibrationWizard::completeCapture() {
 
     unsigned target = pose_;
     if (const auto reason = checkCapturedPose(target, mean, samples)) {
-        rejectCapture(*reason);
+        rejectCapture(*reason, true);
         return;
     }
     CapturedPose pose;
@@ -325,8 +351,9 @@ void CalibrationWizard::completeCapture() {
     pose.lastNs = samples.back().timestampNs;
     pose.counts = std::move(counts);
     captured_[target - 1] = std::move(pose);
-    tracker_ = {};
-    needMotion_ = true;
+    // The board still lies there: this rest is done with, the next pose
+    // needs a new one.
+    settledRun_ = tracker_.detector.runBegin();
     lastError_.clear();
     if (listener_)
         listener_->poseCaptured(target);
@@ -341,12 +368,14 @@ void CalibrationWizard::completeCapture() {
     setState(WizardState::Waiting);
 }
 
-void CalibrationWizard::rejectCapture(const std::string& reason) {
+void CalibrationWizard::rejectCapture(const std::string& reason, bool settled) {
     const unsigned pose = pose_;
     lastError_ = reason;
-    tracker_ = {};
-    // The board is likely still where it was: auto capture waits for it to move.
-    needMotion_ = true;
+    // The tracker goes on: after motion or a timeout the rest that follows
+    // is captured as soon as it is long enough (nothing of it is lost).
+    // A rest rejected for where it lies is not tried again.
+    if (settled && tracker_.detector.still())
+        settledRun_ = tracker_.detector.runBegin();
     setProgress(0);
     setState(WizardState::Waiting);
     if (listener_)

@@ -51,6 +51,15 @@ struct WizardOptions {
  *                                         (or review after the last pose)
  *   capturing --moved / never still / duplicate / wrong pose / rails-->
  *             waiting (poseRejected; the same pose is asked for again)
+ *
+ * One still detector follows the live samples in every state, so that a
+ * rejection or a capture never costs the stillness already seen.  Auto
+ * capture starts whenever the board has been still for autoStillSeconds in
+ * the pose asked for, whatever happened before, and completes once it has
+ * been still for secondsPerPose (plus at most one detector window).  The
+ * only memory of the past is the still run that has been dealt with (a
+ * capture, or a rejection of what the board rests in): that same rest is
+ * neither captured nor reported again; any new rest is judged afresh.
  *   review --fit() ok--> review (report kept) --finish()--> idle
  *   review --fit() fails--> failed --start()--> waiting
  *   any --cancel()--> idle
@@ -138,7 +147,10 @@ private:
     void feedCapturing(const Sample& sample);
     void beginCapture(unsigned target, bool detect, std::optional<int64_t> startNs);
     void completeCapture();
-    void rejectCapture(const std::string& reason);
+    // `settled`: the reason is the rest itself (not motion or time), so the
+    // same rest is not tried again.
+    void rejectCapture(const std::string& reason, bool settled);
+    bool runSettled() const;
     std::optional<std::string> checkCapturedPose(unsigned& target, const Vec3& meanCounts,
                                                  std::span<const Sample> samples) const;
     unsigned nextUncaptured(unsigned after) const;
@@ -151,8 +163,10 @@ private:
     std::vector<PoseSpec> design_;
     std::vector<std::optional<CapturedPose>> captured_;
     unsigned pose_ = 0;
-    bool detect_ = false;     // the capture in progress was asked with pose 0
-    bool needMotion_ = false; // auto capture waits for the board to move first
+    bool detect_ = false; // the capture in progress was asked with pose 0
+    // The still run (its first reading) already captured, or rejected for
+    // the pose it rests in: a rest is judged once, and a new one afresh.
+    std::optional<uint64_t> settledRun_;
     double progress_ = 0;
     std::optional<int64_t> captureStartNs_; // timestamp of the capture's first sample
     // The wizard's own time line, built from the sample timestamps' steps:

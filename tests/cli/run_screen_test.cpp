@@ -37,6 +37,7 @@ TEST(RunScreen, PoseHeaderCarriesTheTargetForScripts) {
 
 TEST(RunScreen, ScreenShowsTiltProgressAndKeys) {
     RunSnapshot s = waitingFor(2);
+    s.reading = Vec3(5, 0, 8.4); // 31 degrees off: outside the tolerance
     s.keys = true;
     std::string text = joinedLines(renderScreen(s));
     EXPECT_NE(text.find("Tilt error"), std::string::npos);
@@ -47,6 +48,31 @@ TEST(RunScreen, ScreenShowsTiltProgressAndKeys) {
     text = joinedLines(renderScreen(s));
     EXPECT_NE(text.find("HOLD STILL"), std::string::npos);
     EXPECT_NE(text.find(" 50%"), std::string::npos);
+}
+
+// The hint says what the wizard will accept: inside the tolerance there is
+// nothing to correct (the "raise the +X side" at 1.9 degrees).
+TEST(RunScreen, HintRespectsTheTolerance) {
+    RunSnapshot s = waitingFor(1);
+    const double rad = M_PI / 180;
+    s.reading = 9.8 * Vec3(std::sin(1.9 * rad), 0, std::cos(1.9 * rad));
+    std::string line = renderLiveLine(s);
+    EXPECT_NE(line.find("Tilt error   1.9 degrees, good, hold still"), std::string::npos) << line;
+    EXPECT_EQ(line.find("raise"), std::string::npos) << line;
+    s.reading = 9.8 * Vec3(std::sin(24 * rad), 0, std::cos(24 * rad));
+    EXPECT_NE(renderLiveLine(s).find("good, hold still"), std::string::npos);
+    s.reading = 9.8 * Vec3(std::sin(30 * rad), 0, std::cos(30 * rad));
+    line = renderLiveLine(s);
+    EXPECT_NE(line.find("Tilt error  30.0 degrees, raise the -X side"), std::string::npos) << line;
+
+    // A tilt is taken anywhere on its arc (20-70 degrees from its faces).
+    s.poseInfo = PoseInfo{"+X+Y tilt", "", Vec3(1, 1, 0).normalized()};
+    s.reading = 9.8 * Vec3(std::cos(25 * rad), std::sin(25 * rad), 0);
+    EXPECT_NE(renderLiveLine(s).find("Tilt error  20.0 degrees, good, hold still"),
+              std::string::npos)
+        << renderLiveLine(s);
+    s.reading = 9.8 * Vec3(std::cos(10 * rad), std::sin(10 * rad), 0);
+    EXPECT_NE(renderLiveLine(s).find(", raise the"), std::string::npos) << renderLiveLine(s);
 }
 
 TEST(RunScreen, PlainLogPrintsEachEventOnce) {

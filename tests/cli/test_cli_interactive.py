@@ -7,6 +7,7 @@ against accelcald on a private bus.
 """
 
 import json
+import math
 import os
 import re
 import shlex
@@ -85,10 +86,10 @@ def setup():
     shutil.rmtree(directory, ignore_errors=True)
 
 
-def run_command(bus, truth, *extra):
+def run_command(bus, truth, *extra, seconds=2):
     return " ".join(shlex.quote(a) for a in [harness.WIZARD, "--bus", bus.address, "run",
-                                              "--seconds", "2", "--g", repr(truth["gravity"]),
-                                              *extra])
+                                              "--seconds", str(seconds),
+                                              "--g", repr(truth["gravity"]), *extra])
 
 
 def test_a_person_calibrates_by_following_the_screen(setup):
@@ -283,3 +284,60 @@ def test_colour_on_a_colour_terminal_and_never_with_no_color(setup, tmp_path):
         output = open(raw, "rb").read()
         assert b"\x1b[H" in output  # a terminal that can: the screen is redrawn
         assert (b"\x1b[1mPose 1 of 9" in output) == coloured, output[:400]
+
+
+def live_line(text):
+    m = re.search(r"Tilt error\s+([0-9.]+) degrees, ([^|]*?)\s+\|a\|", text)
+    return (float(m.group(1)), m.group(2)) if m else None
+
+
+def test_a_board_moved_during_the_capture_is_captured_once_it_rests(setup):
+    """The issue's stall, as a person meets it: the board starts tilted 14 degrees
+    (accepted: the capture starts), is moved into the exact pose 2 s into the
+    capture, and held still.  The move is rejected and the rest is captured; the
+    hint never asks for a correction inside the tolerance."""
+    bus, daemon, truth = setup
+    harness.emuctl("orient", 1, 1, 1)
+    pane = Pane(run_command(bus, truth, seconds=4), "stall", 80, 24)
+    try:
+        text = pane.wait_for(lambda t: parse_request(t), "the first pose")
+        pose, _, _, direction = parse_request(text)
+        assert pose == 1 and direction == (0.0, 0.0, 1.0), text
+        tilt = math.radians(14)
+        harness.emuctl("orient", math.sin(tilt), 0, math.cos(tilt))
+        text = pane.wait_for(lambda t: "HOLD STILL" in t, "the capture starting at 14 degrees")
+        error, hint = live_line(text)
+        assert 12 < error < 16 and hint == "good, hold still", text
+        time.sleep(2)
+        # One step into the exact pose: a move far shorter than a detector window.
+        harness.emuctl("orient", 0, 0, 1)
+        rejected = time.monotonic()
+        text = pane.wait_for(lambda t: "Pose 1 rejected: the board moved" in t, "the rejection",
+                             timeout=10)
+        text = pane.wait_for(lambda t: "Pose 1 captured." in t,
+                             "pose 1 captured after the rest", timeout=15)
+        took = time.monotonic() - rejected
+        print("[stall] captured %.1f s after the move (capture time 4 s)" % took)
+        assert took < 4 + 3, took
+        pane.keys("q")
+        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+    finally:
+        pane.close()
+
+
+def test_the_hint_respects_the_tolerance(setup):
+    bus, daemon, truth = setup
+    harness.emuctl("orient", 1, 1, 1)
+    pane = Pane(run_command(bus, truth), "hint", 80, 24)
+    try:
+        pane.wait_for(lambda t: parse_request(t), "the first pose")
+        # Far off: a direction to move; inside the tolerance: nothing to correct.
+        harness.emuctl("orient", math.sin(math.radians(40)), 0, math.cos(math.radians(40)))
+        # (The emulated sensor's own errors add a few degrees.)
+        text = pane.wait_for(lambda t: live_line(t) and 34 < live_line(t)[0] < 50,
+                             "a 40 degree tilt")
+        assert live_line(text)[1].startswith("raise the "), text
+        pane.keys("q")
+        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+    finally:
+        pane.close()

@@ -219,6 +219,44 @@ TEST_F(WizardTest, AutoCaptureSaysWhenAPoseIsRepeated) {
     EXPECT_EQ(events_.captured, (std::vector<unsigned>{1, 2}));
 }
 
+// The stall: the board starts 14 degrees off pose 1 (accepted, so
+// the capture starts), is moved into the exact pose 2 s into the rest
+// (a rejection) and then held still.  It used to wait for a motion that had
+// already happened; the rest is captured within the capture time.
+TEST_F(WizardTest, RestAfterAMoveDuringTheCaptureIsCaptured) {
+    ASSERT_TRUE(wizard_.start(options(true)));
+    const double tilt = 14 * M_PI / 180;
+    still(Vec3(std::sin(tilt), 0, std::cos(tilt)), 1.5);
+    ASSERT_EQ(wizard_.state(), WizardState::Capturing);  // counting the rest so far
+    still(Vec3(std::sin(tilt), 0, std::cos(tilt)), 0.8); // 2.3 s still, 2/3 captured
+    wizard_.feed(sensor_.transition(Vec3(std::sin(tilt), 0, std::cos(tilt)), direction(1), 0.14,
+                                    4.0)); // quick: inside one detector window
+    still(direction(1), 3.6);
+    ASSERT_EQ(events_.rejected.size(), 1u);
+    EXPECT_NE(events_.rejected[0].second.find("moved during the capture"), std::string::npos)
+        << events_.rejected[0].second;
+    EXPECT_EQ(events_.captured, std::vector<unsigned>{1});
+    EXPECT_EQ(wizard_.pose(), 2u);
+}
+
+// A tap shorter than one detector window, during the capture or after a
+// rejection, leaves a rest that is captured like any other.
+TEST_F(WizardTest, TapShorterThanAWindowDoesNotStall) {
+    ASSERT_TRUE(wizard_.start(options(true)));
+    place(direction(4), 4); // the wrong pose: said once
+    ASSERT_EQ(events_.rejected.size(), 1u);
+    place(direction(1), 2); // capturing pose 1 ...
+    ASSERT_EQ(wizard_.state(), WizardState::Capturing);
+    auto samples = sensor_.pose(direction(1), 0.1);
+    for (Sample& s : samples)
+        s.counts[0] = static_cast<int16_t>(s.counts[0] + 6000); // ... a tap
+    wizard_.feed(samples);
+    still(direction(1), 3.6);
+    ASSERT_EQ(events_.rejected.size(), 2u);
+    EXPECT_NE(events_.rejected[1].second.find("moved during the capture"), std::string::npos);
+    EXPECT_EQ(events_.captured, std::vector<unsigned>{1});
+}
+
 TEST_F(WizardTest, AutoCaptureAcceptsAHandHeldTilt) {
     ASSERT_TRUE(wizard_.start(options(true)));
     for (unsigned pose = 1; pose <= 6; ++pose)

@@ -152,8 +152,8 @@ Outcome<void> checkFile(const Options& options, const CheckCalibration& calibrat
 /*
  * check with no file: the person turns the board to any orientations; each
  * still period of --seconds is scored once, as it happens, from the
- * corrected readings on the socket.  The board must move before the next
- * orientation counts.
+ * corrected readings on the socket.  Each rest counts once; the next one
+ * (after motion, or a slide elsewhere: a new still run) counts afresh.
  */
 Outcome<void> checkLive(const Options& options, const CheckCalibration& calibration) {
     std::string path;
@@ -180,7 +180,9 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
     StillDetector detector;
     std::deque<Vec3> readings; // from detector reading `first` on
     uint64_t first = 0;
-    bool needMotion = false;
+    // The rest already scored (its first reading): each rest counts once,
+    // and any new one (after motion or a slide) counts afresh.
+    std::optional<uint64_t> scoredRun;
     std::vector<ScoredOrientation> scored;
     while (options.check.count == 0 || scored.size() < options.check.count) {
         if (interrupted())
@@ -209,8 +211,6 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
         readings.push_back(a);
         if (verdict == StillDetector::Verdict::Pending)
             continue;
-        if (verdict == StillDetector::Verdict::Moved)
-            needMotion = false;
         const uint64_t keep = detector.still()
                                   ? std::min(detector.runBegin(), detector.windowBegin())
                                   : detector.windowBegin();
@@ -218,7 +218,8 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
             readings.pop_front();
             ++first;
         }
-        if (needMotion || !detector.still() || detector.stillSeconds() < options.check.seconds)
+        if (!detector.still() || scoredRun == detector.runBegin() ||
+            detector.stillSeconds() < options.check.seconds)
             continue;
         Vec3 sum = Vec3::Zero();
         for (uint64_t i = detector.runBegin(); i < detector.runEnd(); ++i)
@@ -233,7 +234,7 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
         if (!options.json)
             printLine(formatOrientation(s));
         scored.push_back(std::move(s));
-        needMotion = true;
+        scoredRun = detector.runBegin();
     }
     return finish(options, calibration, scored);
 }

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "base/text_escape.h"
+#include "capture/pose_design.h"
 #include "pose_drawing.h"
 #include "progress_bar.h"
 
@@ -45,11 +46,24 @@ std::vector<std::string> renderPoseHeader(unsigned pose, unsigned count, const P
     return lines;
 }
 
+bool withinTolerance(const PoseInfo& pose, const Vec3& reading) {
+    // The daemon's own rule (capture/pose_design.h): DescribePose gives the
+    // direction, and a tilt is the one whose direction lies between two axes.
+    PoseSpec spec;
+    spec.direction = pose.direction.normalized();
+    spec.tilt = (spec.direction.array().abs() > 1e-6).count() == 2;
+    return poseMatchAngle(spec, reading, kPoseToleranceDeg).has_value();
+}
+
 std::string renderLiveLine(const RunSnapshot& s) {
     if (!s.reading || !s.poseInfo)
         return "Sensor: no reading yet";
     double error = tiltErrorDegrees(s.poseInfo->direction, *s.reading);
-    std::string hint = tiltHint(s.poseInfo->direction, *s.reading);
+    // Inside the tolerance the wizard takes the pose as it is: a hint to
+    // move would only make the person chase a degree.
+    std::string hint = withinTolerance(*s.poseInfo, *s.reading)
+                           ? "good, hold still"
+                           : tiltHint(s.poseInfo->direction, *s.reading);
     return fmt::format("Tilt error {:5.1f} degrees{}   |a| = {:.3f} m/s^2   {}", error,
                        hint.empty() ? "" : ", " + hint, s.reading->norm(),
                        s.moving ? "moving" : "still");

@@ -36,7 +36,12 @@ struct RunSnapshot {
 // drawing.  "Target: ... (x, y, z)" is also what scripts follow.
 std::vector<std::string> renderPoseHeader(unsigned pose, unsigned count, const PoseInfo& info);
 
-// "tilt error 12.3 degrees, raise the +X side, moving".
+// Whether the daemon accepts `reading` (uncorrected, m/s^2) as the pose:
+// within kPoseToleranceDeg of a face, or anywhere along a tilt's arc.
+bool withinTolerance(const PoseInfo& pose, const Vec3& reading);
+
+// "Tilt error  12.3 degrees, raise the +X side ... moving"; inside the
+// tolerance "good, hold still" instead of a direction.
 std::string renderLiveLine(const RunSnapshot& snapshot);
 
 /*
