@@ -5,7 +5,9 @@
     emu = EmuClient()              # $ACCELCAL_EMU_CONTROL
     mark = emu.orient(0, 0, 1)     # {'seq': N, 't_ns': T}: first sample in the new pose
     emu.status()["written"]
-    EmuClient.truth()              # $ACCELCAL_EMU_TRUTH: S_true, O_true, scale, gravity, rate
+    emu.temperature("warmup", 15, 60)  # the die warms by 15 degC, tau 60 s
+    emu.temperature()["die_c"]
+    EmuClient.truth()              # $ACCELCAL_EMU_TRUTH: S_true, O_true, scale, gravity, rate, thermal
 
 Each command is one line; each reply one line, "ok ..." or "error ...".
 """
@@ -77,6 +79,14 @@ class EmuClient:
         """The chip delivers hz records a second whatever sampling_frequency
         says (None: what it says)."""
         return self._mark(self.command("deliver %s" % ("off" if hz is None else repr(float(hz)))))
+
+    def temperature(self, *args):
+        """temperature(): the thermal state (die_c, ambient_c, raw, ...);
+        temperature("set", 40), ("ramp", 40, 60), ("curve", t1, c1, ...),
+        ("warmup", rise, tau), ("drift", x, y, z[, qx, qy, qz]),
+        ("sensitivity", ppm): a change, returning its mark."""
+        reply = self.command(" ".join(["temperature"] + [str(a) for a in args]))
+        return self._mark(reply) if args else json.loads(reply)
 
     def unplug(self):
         self.command("unplug")

@@ -26,6 +26,7 @@ import struct
 import time
 from decimal import Decimal, InvalidOperation
 
+import mpu6050_thermal as thermal
 import mpu6050_tree as tree
 
 G0 = 9.80665
@@ -113,6 +114,7 @@ class Simulator:
         self.o_true = truth["O_true"]
         self.s_inv = mat_inverse(self.s_true)
         self.gravity = gravity
+        self.thermal = thermal.ThermalModel(truth.get("thermal", {}), time.monotonic())
         self.direction = [0.0, 0.0, 1.0]
         self.shake = 0.0
         self.shake_phase = [self.rng.uniform(0, 2 * math.pi) for _ in range(9)]
@@ -376,11 +378,19 @@ class Simulator:
                                          + 0.2 * math.sin(2 * math.pi * 5.9 * t + p[2]))
         return a
 
-    def counts(self, t):
+    def reading(self, a, temp_c):
+        """V (m/s^2) for specific force a at die temperature temp_c."""
+        gain = self.thermal.gain(temp_c)
+        shift = self.thermal.offset_shift(temp_c)
+        return [gain * x + o + d for x, o, d in zip(mat_vec(self.s_inv, a), self.o_true, shift)]
+
+    def counts(self, t, mono_s):
+        """t: the sample's timestamp (s), for the motion; mono_s: its time
+        on the monotonic clock, for the temperature."""
         if self.mode == "freeze" and self.frozen is not None:
             return self.frozen
         a = self.specific_force(t)
-        v = [x + o for x, o in zip(mat_vec(self.s_inv, a), self.o_true)]
+        v = self.reading(a, self.thermal.die_c(mono_s))
         if self.mode == "saturate":
             return [32767 if x >= 0 else -32768 for x in v]
         sigma = self._sigma_counts()
@@ -393,16 +403,17 @@ class Simulator:
         return out
 
     def true_counts(self):
-        """The noise-free reading for the current pose (for status)."""
-        v = [x + o for x, o in zip(mat_vec(self.s_inv, self.specific_force(0)), self.o_true)]
+        """The noise-free reading for the current pose and temperature (for status)."""
+        v = self.reading(self.specific_force(0), self.thermal.die_c(time.monotonic()))
         return [x / self.scale for x in v]
 
     def record(self, k):
         t_ns = self.real0 + (k + 1) * self.period_ns
-        c = self.counts(t_ns * 1e-9)
+        mono_s = (self.mono0 + (k + 1) * self.period_ns) * 1e-9
+        c = self.counts(t_ns * 1e-9, mono_s)
         values = {
             "in_accel_x": c[0], "in_accel_y": c[1], "in_accel_z": c[2],
-            "in_temp": -3920 + self.rng.randint(-3, 3),
+            "in_temp": self.thermal.raw(mono_s, self.rng),
             "in_anglvel_x": self.rng.randint(-4, 4), "in_anglvel_y": self.rng.randint(-4, 4),
             "in_anglvel_z": self.rng.randint(-4, 4),
         }
@@ -441,9 +452,11 @@ class Simulator:
                         self.dropped += 1
 
     def refresh_raw(self):
-        c = self.counts(time.monotonic())
-        for axis, value in zip("xyz", c):
-            rel = "in_accel_%s_raw" % axis
+        now = time.monotonic()
+        c = self.counts(now, now)
+        values = [("in_accel_%s_raw" % axis, value) for axis, value in zip("xyz", c)]
+        values.append(("in_temp_raw", self.thermal.raw(now, self.rng)))
+        for rel, value in values:
             if rel not in self.pinned and os.path.exists(self.dev.path(rel)):
                 self._write(rel, str(value))
 
@@ -460,6 +473,7 @@ class Simulator:
             "scan": [f[0] for f in self.fields], "next_seq": self.k,
             "next_t_ns": self.real0 + (self.k + 1) * self.period_ns if self.enabled else None,
             "true_counts": self.true_counts(),
+            "temperature": self.thermal.status(time.monotonic()),
         }
 
     def _mark(self):
@@ -511,6 +525,12 @@ class Simulator:
                     return "error deliver needs 0.5-1000 Hz or off"
                 self._set_delivery(hz)
                 return "ok " + self._mark()
+            if cmd == "temperature":
+                state = self.thermal.command(args, time.monotonic())
+                if state is not None:
+                    return "ok " + json.dumps(state)
+                self.frozen = None
+                return "ok " + self._mark()
             if cmd == "unplug" and not args:
                 self.unplug()
                 return "ok"
@@ -536,6 +556,8 @@ class Simulator:
             if cmd == "restore" and not args:
                 self.unplug()
                 self.plug()
+                # A fresh part at the temperature the emulator started with.
+                self.thermal.reset(time.monotonic())
                 return "ok"
         except (ValueError, OSError) as e:
             return "error %s: %s" % (cmd, e)
@@ -564,7 +586,9 @@ class Simulator:
     def plug(self):
         if self.present:
             return
-        self.dev.build(raw=[round(c) for c in self.true_counts()])
+        self.thermal.power_cycle(time.monotonic())
+        self.dev.build(raw=[round(c) for c in self.true_counts()],
+                       temp_raw=self.thermal.raw(time.monotonic()))
         self._reset_device_state()
         self._watch()
         if self.dev.buffered:

@@ -113,7 +113,7 @@ class DeviceTree:
     def path(self, rel):
         return os.path.join(self.io_device_dir, rel)
 
-    def build(self, raw=(0, 0, 16384)):
+    def build(self, raw=(0, 0, 16384), temp_raw=-3920):
         """(Re)create every file with the values a fresh probe shows."""
         d = self.io_device_dir
         for sub in ("", "power") + (("buffer", "buffer0", "scan_elements", "trigger") if self.buffered else ()):
@@ -140,7 +140,7 @@ class DeviceTree:
         w("in_anglvel_scale_available", " ".join(format_micro(s, 9) for s in ANGLVEL_SCALES))
         w("in_anglvel_mount_matrix", IDENTITY_MATRIX)
         w("in_gyro_matrix", DEPRECATED_MATRIX)
-        w("in_temp_raw", "-3920")
+        w("in_temp_raw", str(temp_raw))  # -3920: 25 degC
         w("in_temp_offset", str(TEMP_OFFSET))
         w("in_temp_scale", TEMP_SCALE)
         w("power/runtime_status", "active")

@@ -171,3 +171,106 @@ def test_emuctl_cli(emu):
                          text=True)
     assert bad.returncode == 1
     assert bad.stderr.startswith("emuctl: error")
+
+
+# ----- temperature (docs/emulator.md, "Temperature") -----------------------
+
+def temp_c(raw):
+    # What the driver's attributes say: m degC = (raw + in_temp_offset) * in_temp_scale.
+    return (raw + 12420) * 2.941176 / 1000
+
+
+def read_temp_attr():
+    return int(iio("iio_attr", "-u", "local:", "-c", "mpu6050", "temp", "raw").stdout)
+
+
+def temp_records(data):
+    # accel xyz + temp = 8 bytes, timestamp aligned to 8: 16 bytes a record.
+    assert len(data) % 16 == 0
+    return [struct.unpack(">hhhh", data[i:i + 8]) + struct.unpack("<q", data[i + 8:i + 16])
+            for i in range(0, len(data), 16)]
+
+
+def test_temperature_attributes_are_the_drivers(emu):
+    with open(os.path.join(DEV, "in_temp_offset")) as f:
+        assert f.read() == "12420\n"
+    with open(os.path.join(DEV, "in_temp_scale")) as f:
+        assert f.read() == "2.941176\n"
+    assert "temp:  (input, index: 3, format: be:S16/16>>0)" in iio("iio_info", "-u", "local:").stdout
+    assert temp_c(read_temp_attr()) == pytest.approx(25.0, abs=0.02)
+    thermal = EmuClient.truth()["thermal"]
+    assert thermal["reference_c"] == 25.0
+    # The seed's part is within the datasheet: 0.5, 0.5, 0.9 mg/degC, 0.02 %/degC.
+    for c, bound in zip(thermal["offset_drift_mg_per_c"], (0.5, 0.5, 0.9)):
+        assert abs(c) <= bound
+    assert abs(thermal["sensitivity_drift_ppm_per_c"]) <= 200
+
+
+def test_temperature_set_moves_the_register_and_the_offset(emu):
+    emu.temperature("drift", 1.0, -0.5, 0.8)
+    emu.temperature("sensitivity", 0)
+    cold = emu.status()["true_counts"]
+    emu.temperature("set", 45)
+    assert temp_c(read_temp_attr()) == pytest.approx(45.0, abs=0.02)
+    hot = emu.status()["true_counts"]
+    scale = EmuClient.truth()["scale"]
+    for axis, mg in enumerate((20.0, -10.0, 16.0)):  # 20 degC times the drift
+        assert (hot[axis] - cold[axis]) * scale == pytest.approx(mg * 1e-3 * 9.80665, rel=1e-6)
+    state = emu.temperature()
+    assert state["die_c"] == pytest.approx(45.0)
+    assert state["offset_shift_mg"] == pytest.approx([20.0, -10.0, 16.0])
+
+
+def test_quadratic_drift_and_sensitivity(emu):
+    emu.temperature("drift", 0, 0, 0, 0.01, 0, 0)
+    emu.temperature("sensitivity", 200)
+    cold = emu.status()["true_counts"]
+    emu.temperature("set", 15)
+    hot = emu.status()["true_counts"]
+    scale = EmuClient.truth()["scale"]
+    assert (hot[0] - cold[0]) * scale == pytest.approx(0.01 * 100 * 1e-3 * 9.80665, rel=1e-3)
+    # z carries ~1 g: -10 degC at 200 ppm/degC is -0.2 % of it (offsets aside).
+    o_z = EmuClient.truth()["O_true"][2]
+    assert (hot[2] * scale - o_z) / (cold[2] * scale - o_z) == pytest.approx(1 - 0.002, abs=1e-9)
+
+
+def test_buffered_capture_carries_the_warm_up(emu):
+    emu.temperature("warmup", 10, 1.0)
+    data = read_dev(100, 2, channels=("accel_x", "accel_y", "accel_z", "temp", "timestamp"))
+    recs = temp_records(data)
+    assert len(recs) == 100
+    temps = [temp_c(r[3]) for r in recs]
+    assert temps[0] < 25 + 10 * (1 - math.exp(-1.5))  # read_dev starts well within 1.5 s
+    assert temps[-1] - temps[0] > 3
+    # Exponential: each record's temperature against the one 1 s (50 records) later.
+    for a, b in zip(temps[:50], temps[50:]):
+        assert 35 - b == pytest.approx((35 - a) * math.exp(-1.0), abs=0.05)
+    assert emu.temperature()["die_c"] > temps[-1] - 0.05
+
+
+def test_scripted_ambient_curve(emu):
+    import time
+    emu.temperature("curve", 0.5, 30, 1.0, 20)
+    time.sleep(0.25)
+    assert 25 < temp_c(read_temp_attr()) < 30
+    time.sleep(1.0)
+    assert temp_c(read_temp_attr()) == pytest.approx(20.0, abs=0.02)
+    emu.temperature("ramp", 40, 100)
+    state = emu.temperature()
+    assert state["curve"][-1] == pytest.approx([100, 40], abs=0.1)
+
+
+def test_restore_brings_back_the_start_temperature(emu):
+    emu.temperature("set", 60)
+    emu.restore()
+    assert emu.temperature()["die_c"] == pytest.approx(25.0)
+    assert temp_c(read_temp_attr()) == pytest.approx(25.0, abs=0.02)
+
+
+@pytest.mark.parametrize("args", ["set 200", "set nan", "ramp 30 -1", "curve 5 30 2 31",
+                                  "curve 1", "drift 1 2", "drift 100 0 0", "warmup 10 0",
+                                  "sensitivity 1e9", "bogus"])
+def test_temperature_command_rejects_bad_arguments(emu, args):
+    with pytest.raises(Exception):
+        emu.command("temperature " + args)
+    assert emu.temperature()["die_c"] == pytest.approx(25.0)
