@@ -8,6 +8,7 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
     reading.seq = seq;
     reading.timestampNs = sample.timestampNs;
     reading.counts = sample.counts;
+    reading.temperatureC = sample.temperatureC;
     const Vec3 v = Vec3(sample.counts[0], sample.counts[1], sample.counts[2]) * scale;
     Vec3 a = model.correct(v);
     if (mountMatrix)

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace accel {
 
@@ -17,6 +18,8 @@ struct Reading {
     std::array<double, 3> corrected{}; // A = S (V - O), m/s^2
     std::array<double, 3> raw{};       // V = counts x scale, m/s^2, uncalibrated
     std::array<int16_t, 3> counts{};
+    // The sample's die temperature, degrees C; NaN when the device gives none.
+    double temperatureC = std::numeric_limits<double>::quiet_NaN();
 };
 
 } // namespace accel

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 namespace accel {
 
@@ -10,11 +11,15 @@ namespace accel {
  * One accelerometer reading exactly as the driver delivered it: raw counts
  * per axis (the chip's signed 16-bit registers) and the driver's timestamp.
  * Conversion to m/s^2 (counts x in_accel_scale) and the calibration are
- * applied downstream, so that captures keep the raw data.
+ * applied downstream, so that captures keep the raw data.  The die
+ * temperature comes from the same scan (or read) as the counts; it is
+ * already in degrees C because only the source knows in_temp_offset/scale.
  */
 struct Sample {
     std::array<int16_t, 3> counts{}; // x, y, z in the sensor's own frame
     int64_t timestampNs = 0;         // driver timestamp (CLOCK_REALTIME/BOOTTIME per driver)
+    // Die temperature, degrees C; NaN when the device has no temperature channel.
+    double temperatureC = std::numeric_limits<double>::quiet_NaN();
 };
 
 } // namespace accel

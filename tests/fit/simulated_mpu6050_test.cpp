@@ -159,5 +159,65 @@ TEST(Fit, NominalDesignsHaveTheAgreedSizesAndUnitDirections) {
     EXPECT_TRUE(nominalDesign(7).empty());
 }
 
+TEST(Fit, SimulatedSensorStaysAtTheReferenceTemperatureByDefault) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 9});
+    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 100);
+    for (const Sample& s : samples)
+        EXPECT_NEAR(s.temperatureC, 25.0, 0.0015); // TEMP_OUT's resolution: 1/340 degC
+    EXPECT_EQ(sensor.offsetAt(sensor.temperature()), sensor.offset());
+}
+
+TEST(Fit, SimulatedSensorWarmsUpExponentiallyAndItsOffsetFollows) {
+    SensorOptions options;
+    options.seed = 10;
+    options.noiseDensityUg = 0;
+    options.thermal = ThermalOptions::warmup(15, 60);
+    SimulatedMpu6050 sensor(options);
+    EXPECT_DOUBLE_EQ(sensor.temperatureAt(0), 25);
+    EXPECT_NEAR(sensor.temperatureAt(60), 25 + 15 * (1 - std::exp(-1.0)), 1e-12);
+    EXPECT_NEAR(sensor.temperatureAt(1e5), 40, 1e-9);
+
+    // The register's temperature in each sample, on the sample clock.
+    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 50 * 600); // ten minutes
+    EXPECT_NEAR(samples.front().temperatureC, 25, 0.0015);
+    EXPECT_NEAR(samples[50 * 60].temperatureC, sensor.temperatureAt(60), 0.0015);
+    EXPECT_NEAR(samples.back().temperatureC, 40, 0.01);
+
+    // 15 degC at 0.5, 0.5, 0.9 mg/degC: 7.5, 7.5, 13.5 mg (and z's 1 g grows 0.3 %).
+    const Vec3 drift = (sensor.offsetAt(40) - sensor.offset()) / kMg;
+    EXPECT_NEAR(drift.x(), 7.5, 1e-9);
+    EXPECT_NEAR(drift.y(), 7.5, 1e-9);
+    EXPECT_NEAR(drift.z(), 13.5, 1e-9);
+    // Each sample is the noise-free reading at its own (register's) temperature,
+    // to the half count of quantisation (1/680 degC of register rounding is
+    // 0.6 ug at 0.9 mg/degC).
+    for (size_t k : {size_t(0), size_t(50 * 60), samples.size() - 1}) {
+        const Vec3 want =
+            sensor.expectedReading(Vec3(0, 0, 9.80665), Vec3::Zero(), samples[k].temperatureC);
+        for (int i = 0; i < 3; ++i)
+            EXPECT_NEAR(samples[k].counts[i] * options.scale, want[i], 0.51 * options.scale) << k;
+    }
+    // And the warm part reads 7.5, 7.5, 13.5 mg higher, plus 0.3 % of z's 1 g.
+    const Vec3 shift = sensor.expectedReading(Vec3(0, 0, 9.80665), Vec3::Zero(), 40) -
+                       sensor.expectedReading(Vec3(0, 0, 9.80665));
+    EXPECT_NEAR(shift.z() / kMg, 13.5 + 15 * 2e-4 * sensor.sensitivity()(2, 2) * 1000, 0.01);
+}
+
+TEST(Fit, SimulatedSensorFollowsItsAmbientCurveAndTheQuadraticDrift) {
+    SensorOptions options;
+    options.seed = 12;
+    options.thermal.ambientCurve = {{10, 20}, {20, 40}, {30, 40}};
+    options.thermal.offsetDriftMgPerC2 = Vec3(0.01, 0, -0.02);
+    SimulatedMpu6050 sensor(options);
+    EXPECT_DOUBLE_EQ(sensor.temperatureAt(0), 20); // held before the first point
+    EXPECT_DOUBLE_EQ(sensor.temperatureAt(15), 30);
+    EXPECT_DOUBLE_EQ(sensor.temperatureAt(100), 40); // and after the last
+    const Vec3 drift = (sensor.offsetAt(45) - sensor.offset()) / kMg;
+    EXPECT_NEAR(drift.x(), 0.01 * 400, 1e-9);
+    EXPECT_NEAR(drift.z(), -0.02 * 400, 1e-9);
+    sensor.samples(Vec3::UnitZ(), 50 * 15);
+    EXPECT_NEAR(sensor.temperature(), 30, 1e-9);
+}
+
 } // namespace
 } // namespace accel::test

@@ -2,6 +2,7 @@
 // The one correction from a driver sample to a reading: V = counts x scale,
 // A = S (V - O), then the mount matrix when asked for.
 #include <array>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -54,6 +55,14 @@ TEST(Correction, MountMatrixIsRowMajorAndAppliedAfterTheModel) {
     EXPECT_DOUBLE_EQ(r.corrected[1], -2);
     EXPECT_DOUBLE_EQ(r.corrected[2], 7);
     EXPECT_EQ(r.raw, (std::array<double, 3>{3, 5, 7}));
+}
+
+TEST(Correction, CarriesTheTemperatureOrItsAbsence) {
+    const Correction c{0.001, CalibrationModel{}, nullptr};
+    Sample s = sampleOf(1, 2, 3);
+    EXPECT_TRUE(std::isnan(c.apply(s, 1).temperatureC)); // a device without the channel
+    s.temperatureC = 31.25;
+    EXPECT_EQ(c.apply(s, 2).temperatureC, 31.25);
 }
 
 } // namespace

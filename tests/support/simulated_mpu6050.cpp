@@ -36,6 +36,15 @@ Vec3 randomUnit(std::mt19937_64& rng) {
 
 } // namespace
 
+ThermalOptions ThermalOptions::warmup(double riseC, double tauS) {
+    ThermalOptions thermal;
+    thermal.warmupRiseC = riseC;
+    thermal.warmupTauS = tauS;
+    thermal.offsetDriftMgPerC = Vec3(0.5, 0.5, 0.9);
+    thermal.sensitivityDriftPerC = 2e-4;
+    return thermal;
+}
+
 SensorOptions SensorOptions::realistic(uint64_t seed) {
     SensorOptions options;
     options.seed = seed;
@@ -91,9 +100,56 @@ Vec3 SimulatedMpu6050::placed(const Vec3& direction) {
     return Eigen::AngleAxisd(angle, axis) * d;
 }
 
-Vec3 SimulatedMpu6050::expectedReading(const Vec3& specificForce, const Vec3& offsetJump) const {
-    const Vec3 linear = sensitivity_ * specificForce;
-    return linear + quadratic_.cwiseProduct(linear.cwiseAbs2()) + offset_ + offsetJump;
+Vec3 SimulatedMpu6050::expectedReading(const Vec3& specificForce, const Vec3& offsetJump,
+                                       double temperatureC) const {
+    const ThermalOptions& thermal = options_.thermal;
+    const double gain =
+        1 + thermal.sensitivityDriftPerC * (temperatureC - ThermalOptions::kReferenceC);
+    const Vec3 linear = gain * (sensitivity_ * specificForce);
+    return linear + quadratic_.cwiseProduct(linear.cwiseAbs2()) + offsetAt(temperatureC) +
+           offsetJump;
+}
+
+double SimulatedMpu6050::temperatureAt(double seconds) const {
+    const ThermalOptions& thermal = options_.thermal;
+    double ambient = thermal.ambientC;
+    const auto& curve = thermal.ambientCurve;
+    if (!curve.empty()) {
+        ambient = curve.back().second;
+        if (seconds <= curve.front().first)
+            ambient = curve.front().second;
+        for (size_t i = 1; i < curve.size(); ++i) {
+            const auto& [t0, c0] = curve[i - 1];
+            const auto& [t1, c1] = curve[i];
+            if (seconds > t0 && seconds <= t1) {
+                ambient = c0 + (c1 - c0) * (seconds - t0) / (t1 - t0);
+                break;
+            }
+        }
+    }
+    if (thermal.warmupRiseC == 0 || seconds <= 0)
+        return ambient;
+    return ambient + thermal.warmupRiseC * (1 - std::exp(-seconds / thermal.warmupTauS));
+}
+
+double SimulatedMpu6050::temperature() const {
+    return temperatureAt(elapsedSeconds());
+}
+
+Vec3 SimulatedMpu6050::offsetAt(double temperatureC) const {
+    const ThermalOptions& thermal = options_.thermal;
+    const double d = temperatureC - ThermalOptions::kReferenceC;
+    const Vec3 driftMg = thermal.offsetDriftMgPerC * d + thermal.offsetDriftMgPerC2 * (d * d);
+    return offset_ + driftMg / kMgPerG * kStandardG;
+}
+
+double SimulatedMpu6050::registerTemperature(double temperatureC) {
+    // The driver's attributes: m degC = (raw + 12420) x 2.941176.
+    constexpr double kOffset = 12420, kScaleMilli = 2.941176;
+    const double raw = std::clamp(std::round(temperatureC * 1000 / kScaleMilli - kOffset),
+                                  double(std::numeric_limits<int16_t>::min()),
+                                  double(std::numeric_limits<int16_t>::max()));
+    return (raw + kOffset) * kScaleMilli / 1000;
 }
 
 int16_t SimulatedMpu6050::quantise(double value) const {
@@ -104,11 +160,13 @@ int16_t SimulatedMpu6050::quantise(double value) const {
 }
 
 Sample SimulatedMpu6050::sample(const Vec3& specificForce) {
-    const Vec3 mean = expectedReading(specificForce, currentJump_);
+    const double temperatureC = temperature();
+    const Vec3 mean = expectedReading(specificForce, currentJump_, temperatureC);
     Sample out;
     for (int i = 0; i < 3; ++i)
         out.counts[i] = quantise(mean[i] + noise_(rng_));
     out.timestampNs = timestampNs_;
+    out.temperatureC = registerTemperature(temperatureC);
     timestampNs_ += std::llround(1e9 / options_.rateHz);
     return out;
 }

@@ -4,12 +4,40 @@
 #include <cstdint>
 #include <random>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "fit/model.h"
 #include "sensor/sample.h"
 
 namespace accel::test {
+
+/*
+ * The die temperature and what it does (PS-MPU-6000A section 6.2: zero-g
+ * change +-35 mg for x, y and +-60 mg for z over 0-70 degC, i.e. up to 0.5,
+ * 0.5, 0.9 mg/degC; sensitivity +-0.02 %/degC).  Time is the sensor's own
+ * sample clock since power-on (construction):
+ *   T(t) = ambient(t) + warmupRiseC (1 - exp(-t / warmupTauS))
+ * with ambient(t) piecewise linear through ambientCurve (held after its last
+ * point), or ambientC when the curve is empty.  With dT = T - referenceC:
+ *   offset(T) = O + (offsetDriftMgPerC dT + offsetDriftMgPerC2 dT^2) g0 / 1000
+ *   gain(T)   = 1 + sensitivityDriftPerC dT   (scales K f)
+ * The defaults keep the die at the reference: no drift at all.
+ */
+struct ThermalOptions {
+    static constexpr double kReferenceC = 25; // where K and O are the sensor's
+    double ambientC = kReferenceC;
+    std::vector<std::pair<double, double>> ambientCurve; // (seconds, degC), times increasing
+    double warmupRiseC = 0;
+    double warmupTauS = 300;
+    Vec3 offsetDriftMgPerC = Vec3::Zero();
+    Vec3 offsetDriftMgPerC2 = Vec3::Zero();
+    double sensitivityDriftPerC = 0; // 2e-4 = 0.02 %/degC
+
+    // A warm-up of riseC with the datasheet-edge drift of 0.5, 0.5,
+    // 0.9 mg/degC and 0.02 %/degC.
+    static ThermalOptions warmup(double riseC, double tauS);
+};
 
 /*
  * What the simulated sensor does besides the datasheet spread.  Defaults are
@@ -30,6 +58,7 @@ struct SensorOptions {
     double nonlinearityFs = 0;
     double placementErrorDeg = 0; // each pose lands this far from the intended direction
     double offsetJumpMg = 0;      // each pose's offset differs from nominal by this much
+    ThermalOptions thermal;
 
     static SensorOptions realistic(uint64_t seed);
 };
@@ -66,8 +95,21 @@ public:
     // count raw samples for an exact specific force (m/s^2), no placement error or jump.
     std::vector<Sample> samples(const Vec3& specificForce, size_t count);
 
-    // The noise-free reading (m/s^2, before quantisation) for a specific force and offset jump.
-    Vec3 expectedReading(const Vec3& specificForce, const Vec3& offsetJump = Vec3::Zero()) const;
+    // The noise-free reading (m/s^2, before quantisation) for a specific force
+    // and offset jump, at a die temperature (the reference: no drift).
+    Vec3 expectedReading(const Vec3& specificForce, const Vec3& offsetJump = Vec3::Zero(),
+                         double temperatureC = ThermalOptions::kReferenceC) const;
+
+    // The die temperature at `seconds` after power-on, and at the next sample.
+    double temperatureAt(double seconds) const;
+    double temperature() const;
+    // The offset (m/s^2) at a die temperature: offset() plus the thermal drift.
+    Vec3 offsetAt(double temperatureC) const;
+    // What TEMP_OUT reads for a temperature, as the driver's in_temp_offset
+    // (12420) and in_temp_scale (2.941176 m degC) turn it back into degC.
+    static double registerTemperature(double temperatureC);
+    // Seconds since power-on of the next sample.
+    double elapsedSeconds() const { return double(timestampNs_) * 1e-9; }
 
     /*
      * The calibration a perfect fit of this sensor's linear part recovers:
