@@ -128,6 +128,11 @@ Result<void> assignField(CalibrationRecord& record, const IniEntry& entry) {
         if (!v)
             return fail(v.error(), key);
         (key == "scale" ? record.scale : record.gravity) = *v;
+    } else if (key == "temperature") {
+        auto v = parseFinite(value);
+        if (!v)
+            return fail(v.error(), key);
+        record.temperatureC = *v;
     } else if (key == "created") {
         auto t = parseTimestampUs(value);
         if (!t)
@@ -191,6 +196,12 @@ Result<void> validateCalibration(const CalibrationRecord& record,
     if (!std::isfinite(record.gravity) || !(record.gravity > 0))
         return fail(-EINVAL, fmt::format("gravity {} is not a positive number of m/s^2",
                                          formatDouble(record.gravity)));
+    if (record.temperatureC && !(*record.temperatureC >= kCalibrationTemperatureMinC &&
+                                 *record.temperatureC <= kCalibrationTemperatureMaxC))
+        return fail(-EINVAL, fmt::format("temperature {} degC is outside {}..{} degC",
+                                         formatDouble(*record.temperatureC),
+                                         formatDouble(kCalibrationTemperatureMinC),
+                                         formatDouble(kCalibrationTemperatureMaxC)));
     // in_accel_scale is printed by the kernel with 6 or 9 decimals, so the
     // same setting always reads the same; relative 1e-6 absorbs only print
     // rounding, never the factor of 2 between full-scale ranges.
@@ -229,6 +240,11 @@ std::string formatCalibration(const CalibrationRecord& record) {
     out += "\ngravity = ";
     appendDouble(out, record.gravity);
     out += '\n';
+    if (record.temperatureC) {
+        out += "temperature = ";
+        appendDouble(out, *record.temperatureC);
+        out += '\n';
+    }
     for (size_t row = 0; row < kRowKeys.size(); ++row) {
         out += kRowKeys[row];
         out += " = ";

@@ -26,6 +26,7 @@
  *   method = gauss-newton/9
  *   scale = 0.000598
  *   gravity = 9.80665
+ *   temperature = 31.4
  *   S.row0 = 1.001 0.0002 -0.0001
  *   S.row1 = ...
  *   S.row2 = ...
@@ -40,6 +41,10 @@
 namespace accel {
 
 inline constexpr std::string_view kCalibrationFormat = "accelcal-calibration/1";
+// A die temperature outside this is a broken channel, not a calibration's
+// (the part works from -40 to 85 degC; the die runs warmer than the air).
+inline constexpr double kCalibrationTemperatureMinC = -40;
+inline constexpr double kCalibrationTemperatureMaxC = 125;
 
 struct CalibrationRecord {
     CalibrationModel model;
@@ -49,6 +54,9 @@ struct CalibrationRecord {
     std::string method;      // how S and O were obtained, e.g. "gauss-newton/9"
     int64_t createdAtUs = 0; // µs since the Unix epoch (UTC)
     std::string id;          // opaque, unique per calibration
+    // The die temperature (degC) the poses were captured at, their mean;
+    // absent for a device without a temperature channel and in older files.
+    std::optional<double> temperatureC;
     std::map<std::string, double> metrics; // residual_rms, conditioning, loo_rms, ...
 };
 
@@ -72,7 +80,8 @@ Result<CalibrationRecord> loadCalibration(const std::string& path);
 Result<void> saveCalibration(const std::string& path, const CalibrationRecord& record);
 
 // Numbers finite, S symmetric positive-definite, scale and gravity positive,
-// and, when `deviceScale` is given, the scale equal to it (relative 1e-6).
+// a temperature (if any) within kCalibrationTemperatureRangeC, and, when
+// `deviceScale` is given, the scale equal to it (relative 1e-6).
 Result<void> validateCalibration(const CalibrationRecord& record,
                                  std::optional<double> deviceScale = std::nullopt);
 

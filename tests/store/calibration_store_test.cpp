@@ -210,6 +210,12 @@ std::vector<Malformed> malformedFiles() {
         {"offset of 3 g", edited("O", "O = 0 29.4 0"), "implausible calibration: Offset Oy"},
         {"gravity in g", edited("gravity", "gravity = 1"),
          "gravity: 1 m/s^2 is not a local gravity"},
+        {"temperature word", edited("gravity", "gravity = 9.80665\ntemperature = warm"),
+         std::to_string(lineOf("gravity") + 1) + ": temperature: 'warm' is not a number"},
+        {"temperature nan", edited("gravity", "gravity = 9.80665\ntemperature = nan"),
+         "temperature: 'nan' is not a finite number"},
+        {"temperature out of range", edited("gravity", "gravity = 9.80665\ntemperature = 300"),
+         "temperature 300 degC is outside -40..125 degC"},
         {"nul byte", std::string("[calibration]\nformat = x\0y\n", 27), "line 2: NUL byte"},
         {"overlong line", edited("method", "method = " + std::string(300, 'm')),
          line("method") + ": longer than"},
@@ -224,6 +230,29 @@ TEST(CalibrationStore, MalformedFilesAreRefusedWithReason) {
             << m.name << ": '" << parsed.error().message << "' lacks '" << m.message << "'";
         EXPECT_LT(parsed.error().code, 0) << m.name;
     }
+}
+
+// Issue 16: the die temperature the calibration was made at, optional so
+// that files written before it (and devices without the channel) load.
+TEST(CalibrationStore, TemperatureIsOptionalAndRoundTripsExactly) {
+    CalibrationRecord record = sampleRecord();
+    EXPECT_EQ(formatCalibration(record).find("temperature"), std::string::npos);
+    auto older = parseCalibration(formatCalibration(record));
+    ASSERT_TRUE(older) << older.error().message;
+    EXPECT_FALSE(older->temperatureC);
+
+    record.temperatureC = 31.412345678901232;
+    const std::string text = formatCalibration(record);
+    EXPECT_NE(text.find("\ngravity = 9.80665\ntemperature = 31.412345678901232\n"),
+              std::string::npos)
+        << text;
+    auto parsed = parseCalibration(text);
+    ASSERT_TRUE(parsed) << parsed.error().message;
+    EXPECT_TRUE(sameRecord(*parsed, record));
+    for (double t : {-40.0, 125.0})
+        EXPECT_TRUE(validateCalibration((record.temperatureC = t, record)));
+    for (double t : {-40.5, 125.5, std::numeric_limits<double>::quiet_NaN()})
+        EXPECT_FALSE(validateCalibration((record.temperatureC = t, record))) << t;
 }
 
 TEST(CalibrationStore, HandWrittenFileWithCommentsAndBlanksIsAccepted) {
