@@ -148,6 +148,24 @@ class Chip:
     def offset_g(self) -> list:
         return [v / 1e6 for v in self._read_vector("offset")]
 
+    def set_temperature(self, celsius: float) -> None:
+        write_attr(PARAMS / "temp", int(round(celsius * 1000)))
+
+    def temperature(self) -> float:
+        return int(read_attr(PARAMS / "temp")) / 1000
+
+    def set_temp_drift(self, mg_per_c) -> None:
+        """Zero-g drift per axis in mg/degC from 25 degC."""
+        self._write_vector("temp_drift", [v * 1000 for v in mg_per_c])
+
+    def temp_drift_g(self) -> list:
+        return [v / 1e6 for v in self._read_vector("temp_drift")]
+
+    @staticmethod
+    def expected_temp_raw(celsius: float) -> int:
+        """TEMP_OUT: the datasheet's degC = raw / 340 + 36.53."""
+        return round(340 * celsius - 12420.2)
+
     def set_noise(self, micro_g: int) -> None:
         write_attr(PARAMS / "noise", micro_g)
 
@@ -160,7 +178,9 @@ class Chip:
     def expected_counts(self, g_vector, full_scale: int = 0) -> list:
         """What the chip outputs for g_vector without noise."""
         lsb = LSB_PER_G >> full_scale
-        g = [x + o for x, o in zip(mat_vec(self.gain(), g_vector), self.offset_g())]
+        dt = self.temperature() - 25
+        g = [x + o + d * dt for x, o, d in zip(mat_vec(self.gain(), g_vector), self.offset_g(),
+                                             self.temp_drift_g())]
         return [max(-32768, min(32767, round(v * lsb))) for v in g]
 
     def truth(self, scale: float, gravity: float):

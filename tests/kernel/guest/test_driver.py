@@ -110,6 +110,44 @@ class DriverTest(unittest.TestCase):
         self.assertTrue(all(s > 0 for s in steps))
         self.assertAlmostEqual(statistics.median(steps), 20e6, delta=2e6)
 
+    def test_temperature_is_the_temp_out_register(self):
+        # The driver's in_temp_offset/scale turn TEMP_OUT back into degC.
+        offset = int(read_attr(self.device / "in_temp_offset"))
+        scale = float(read_attr(self.device / "in_temp_scale"))
+        self.assertEqual((offset, scale), (12420, 2.941176))
+        try:
+            for celsius in (25.0, 41.5, -10.0):
+                self.chip.set_temperature(celsius)
+                want = self.chip.expected_temp_raw(celsius)
+                got = wait_for(lambda: int(read_attr(self.device / "in_temp_raw")) == want,
+                               f"in_temp_raw {want}")
+                self.assertTrue(got)
+                self.assertAlmostEqual((want + offset) * scale / 1000, celsius, delta=1 / 340)
+        finally:
+            self.chip.set_temperature(25)
+
+    def test_buffer_carries_the_temperature_and_the_drift_follows_it(self):
+        # accel xyz + temp (the driver's own mask) + timestamp: 8 + 8 bytes.
+        with quiet(self.chip):
+            self.chip.set_temp_drift((1.0, 0.0, -0.5))
+            self.chip.set_temperature(45)
+            try:
+                want = self.chip.expected_counts(FLAT)
+                out = subprocess.run(
+                    ["iio_readdev", "-u", "local:", "-T", "5000", "-b", "10", "-s", "40",
+                     "mpu6050", "accel_x", "accel_y", "accel_z", "temp", "timestamp"],
+                    capture_output=True, check=True).stdout
+            finally:
+                self.chip.set_temperature(25)
+                self.chip.set_temp_drift((0.0, 0.0, 0.0))
+        self.assertEqual(len(out), 40 * 16)
+        records = [struct.unpack_from(">hhhh", out, 16 * i) for i in range(40)]
+        # 20 degC at 1 mg/degC: x reads 20 mg = 328 counts above its 25 degC value.
+        self.assertAlmostEqual(want[0] - self.chip.expected_counts(FLAT)[0], 0.020 * 16384, delta=1)
+        for record in records:
+            self.assertEqual(record[3], self.chip.expected_temp_raw(45))
+            self.assertTrue(close(record[:3], want), (record, want))
+
     def test_raw_reads_and_scale_writes_are_busy_while_the_buffer_runs(self):
         with Buffer(self.device) as buffer:
             buffer.read(5)

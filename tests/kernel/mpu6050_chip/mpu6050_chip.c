@@ -17,12 +17,17 @@
  *   gain    the chip's sensitivity matrix, parts per million, row-major
  *   offset  the chip's zero-g offset, micro-g, "x,y,z"
  *   noise   white noise added to each axis, micro-g RMS
+ *   temp    die temperature, milli-degrees C (TEMP_OUT, and the drift below)
+ *   temp_drift  zero-g drift, micro-g per degree C from 25 degrees, "x,y,z"
  *   gyro_counter  gyro x carries the sample number instead of 0: a test
  *           enabling that channel sees every lost sample
  * and the chip outputs, per axis i at full scale fs (16384 >> fs LSB/g),
  *   raw_i = round((16384 >> fs) * (sum_j gain_ij * 1e-6 * accel_j
- *                                  + offset_i + n_i) * 1e-6)
- * clamped to 16 bits.  With gain symmetric positive-definite, a correct
+ *                                  + offset_i + drift_i + n_i) * 1e-6)
+ *   drift_i = temp_drift_i * (temp - 25000) / 1000
+ * clamped to 16 bits, and TEMP_OUT = round(340 * (temp / 1000 - 36.53)), the
+ * datasheet's degC = TEMP_OUT / 340 + 36.53 (which the driver's
+ * in_temp_offset 12420 and in_temp_scale 2.941176 restate).  With gain symmetric positive-definite, a correct
  * calibration (A = S (V - O)) recovers S proportional to gain^-1 and O
  * proportional to offset.  Counters (samples, interrupts, overflows) let the
  * test prove that nothing was lost.
@@ -80,7 +85,11 @@
 #define FIFO_SIZE 1024
 /* Bound the work done in one (hard interrupt) timer tick after a stall. */
 #define MAX_CATCH_UP FIFO_SIZE
-#define TEMP_RAW_25C (-3920) /* (raw + 12420) / 340 = 25 degrees C */
+/* TEMP_OUT = temp * 340 / 1000 - 12420.2 (the datasheet's 36.53 degC at 0). */
+#define TEMP_LSB_PER_C 340
+#define TEMP_OFFSET_MILLI_LSB 12420200LL
+#define TEMP_REFERENCE_MC 25000
+#define TEMP_LIMIT_MC 150000 /* well beyond the part's -40..85 degC */
 #define MICRO 1000000LL
 /* Keeps the fixed-point arithmetic below inside 64 bits. */
 #define PARAM_LIMIT 134000000
@@ -109,6 +118,8 @@ static int gain[9] = { 1020000, 3000,  -2000, 3000,   985000,
 		       4000,	-2000, 4000,  1010000 };
 static int offset[3] = { 30000, -20000, 45000 };
 static unsigned int noise = 1000;
+static int temp = TEMP_REFERENCE_MC;
+static int temp_drift[3];
 static unsigned int seed = 1;
 static bool gyro_counter;
 static unsigned long samples;
@@ -183,6 +194,8 @@ static const struct kernel_param_ops vector_ops = {
 static struct vector_param accel_param = { accel, ARRAY_SIZE(accel) };
 static struct vector_param gain_param = { gain, ARRAY_SIZE(gain) };
 static struct vector_param offset_param = { offset, ARRAY_SIZE(offset) };
+static struct vector_param temp_drift_param = { temp_drift,
+						ARRAY_SIZE(temp_drift) };
 
 module_param_cb(accel, &vector_ops, &accel_param, 0644);
 MODULE_PARM_DESC(accel, "True specific force, micro-g, x,y,z");
@@ -192,6 +205,32 @@ module_param_cb(offset, &vector_ops, &offset_param, 0644);
 MODULE_PARM_DESC(offset, "Zero-g offset, micro-g, x,y,z");
 module_param(noise, uint, 0644);
 MODULE_PARM_DESC(noise, "White noise per axis, micro-g RMS");
+
+static int temp_set(const char *val, const struct kernel_param *kp)
+{
+	unsigned long flags;
+	int parsed, ret;
+
+	ret = kstrtoint(val, 10, &parsed);
+	if (ret)
+		return ret;
+	if (abs(parsed) > TEMP_LIMIT_MC)
+		return -ERANGE;
+	spin_lock_irqsave(&chip.lock, flags);
+	temp = parsed;
+	spin_unlock_irqrestore(&chip.lock, flags);
+	return 0;
+}
+
+static const struct kernel_param_ops temp_ops = {
+	.set = temp_set,
+	.get = param_get_int,
+};
+
+module_param_cb(temp, &temp_ops, &temp, 0644);
+MODULE_PARM_DESC(temp, "Die temperature, milli-degrees C");
+module_param_cb(temp_drift, &vector_ops, &temp_drift_param, 0644);
+MODULE_PARM_DESC(temp_drift, "Zero-g drift, micro-g per degree C, x,y,z");
 module_param(gyro_counter, bool, 0644);
 MODULE_PARM_DESC(gyro_counter,
 		 "Gyro x reads the sample number (loss detector)");
@@ -226,10 +265,22 @@ static s16 accel_counts(int axis)
 
 	for (j = 0; j < 3; j++)
 		sum += (s64)gain[axis * 3 + j] * accel[j];
-	ug = div_s64(sum, MICRO) + offset[axis] + (noise ? noise_sample() : 0);
+	ug = div_s64(sum, MICRO) + offset[axis] +
+	     div_s64((s64)temp_drift[axis] * (temp - TEMP_REFERENCE_MC), 1000) +
+	     (noise ? noise_sample() : 0);
 	counts = div_s64(ug * lsb_per_g + (ug < 0 ? -MICRO / 2 : MICRO / 2),
 			 MICRO);
 	return clamp_t(s64, counts, S16_MIN, S16_MAX);
+}
+
+static s16 temp_counts(void)
+{
+	s64 milli_lsb = (s64)temp * TEMP_LSB_PER_C - TEMP_OFFSET_MILLI_LSB;
+
+	/* Round half away from zero, as accel_counts() does. */
+	return clamp_t(s64, div_s64(milli_lsb + (milli_lsb < 0 ? -500 : 500),
+				    1000),
+		       S16_MIN, S16_MAX);
 }
 
 static void put_be16(unsigned int reg, s16 value)
@@ -252,7 +303,7 @@ static void update_data_registers(void)
 		if (!(chip.regs[REG_PWR_MGMT_2] & (PWR2_STBY_XA >> axis)))
 			put_be16(REG_ACCEL_XOUT_H + 2 * axis,
 				 accel_counts(axis));
-	put_be16(REG_TEMP_OUT_H, TEMP_RAW_25C);
+	put_be16(REG_TEMP_OUT_H, temp_counts());
 	/* The gyro sees no rotation. */
 	put_be16(REG_GYRO_XOUT_H, gyro_counter ? (s16)samples : 0);
 }
