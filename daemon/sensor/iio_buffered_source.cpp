@@ -154,6 +154,18 @@ Result<void> IioBufferedSource::createBuffer() {
         iio_channel_enable(device_->axis(i));
     if (iio_channel* ts = device_->timestamp())
         iio_channel_enable(ts);
+    tempInBuffer_ = false;
+    if (iio_channel* temp = device_->temperature(); temp && iio_channel_is_scan_element(temp)) {
+        // Optional: a format we cannot store leaves the samples without it.
+        if (Result<void> r = checkFormat(temp, "temp", 16); r) {
+            iio_channel_enable(temp);
+            tempInBuffer_ = true;
+        } else {
+            log::warning("Device {}: {}; streaming without the temperature", info.device,
+                         r.error().message);
+        }
+    }
+    info.temperature = tempInBuffer_;
 
     info.bufferSamples = samplesPerRefill(info.rateHz);
     if (int r = iio_device_set_kernel_buffers_count(dev, kKernelBlocks); r < 0)
@@ -238,11 +250,16 @@ Result<void> IioBufferedSource::refill() {
             static_cast<const uint8_t*>(iio_buffer_first(buffer, device_->axis(i))) - record;
     ptrdiff_t tsOffset =
         timestamp ? static_cast<const uint8_t*>(iio_buffer_first(buffer, timestamp)) - record : 0;
+    iio_channel* temp = tempInBuffer_ ? device_->temperature() : nullptr;
+    ptrdiff_t tempOffset =
+        temp ? static_cast<const uint8_t*>(iio_buffer_first(buffer, temp)) - record : 0;
     for (; step > 0 && record + step <= end; record += step) {
         Sample s;
         for (size_t i = 0; i < offset.size(); ++i)
             s.counts[i] = toCount(convertElement(device_->axis(i), record + offset[i]));
         s.timestampNs = timestamp ? convertElement(timestamp, record + tsOffset) : 0;
+        if (temp)
+            s.temperatureC = device_->temperatureC(convertElement(temp, record + tempOffset));
         pending_.push_back(s);
     }
     if (!timestamp) {

@@ -16,8 +16,11 @@ namespace accel {
 
 /*
  * Buffered capture (the normal case): the driver's own trigger, a
- * non-blocking libiio buffer of accel x/y/z + timestamp, decoded with the
- * scan elements' formats (iio_channel_convert), never a hard-coded layout.
+ * non-blocking libiio buffer of accel x/y/z (+ the die temperature where it
+ * is a scan element: accel + temp is one of the driver's scan masks, and its
+ * two bytes fill the padding before the timestamp, so it costs no wake-up
+ * and no record size) + timestamp, decoded with the scan elements' formats
+ * (iio_channel_convert), never a hard-coded layout.
  *
  * fd() is an epoll descriptor gathering everything that can make read()
  * useful: the buffer's poll fd (or, on the network backend, which has none,
@@ -65,8 +68,9 @@ private:
 
     // Destroying the buffer disables the kernel's: before the device goes.
     std::unique_ptr<iio_buffer, BufferDeleter> buffer_;
-    int pollFd_ = -1;         // the buffer's, owned by libiio
-    bool timerPaced_ = false; // no poll fd (network backend): refill on a timer
+    int pollFd_ = -1;           // the buffer's, owned by libiio
+    bool timerPaced_ = false;   // no poll fd (network backend): refill on a timer
+    bool tempInBuffer_ = false; // the temp scan element is enabled
 
     UniqueFd epoll_;
     UniqueFd refillTimer_; // timer-paced only

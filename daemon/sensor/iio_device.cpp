@@ -3,13 +3,16 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <ctime>
+#include <limits>
 
 #include <fmt/core.h>
 #include <iio.h>
 #include <sys/timerfd.h>
 
 #include "base/log.h"
+#include "base/number_format.h"
 #include "sensor/iio_buffered_source.h"
 #include "sensor/iio_polled_source.h"
 #include "sensor/iio_text.h"
@@ -129,6 +132,7 @@ Result<void> IioDevice::readDeviceInfo() {
 
     if (Result<void> r = readScale(); !r)
         return r;
+    findTemperature();
 
     // The mount matrix is optional and only informative: a bad one is
     // reported but does not stop the sensor from streaming.
@@ -139,6 +143,50 @@ Result<void> IioDevice::readDeviceInfo() {
             log::warning("Device {}: {}; assuming identity", info_.device, m.error().message);
     }
     return {};
+}
+
+void IioDevice::findTemperature() {
+    temp_ = nullptr;
+    info_.temperature = false;
+    iio_channel* chn = iio_device_find_channel(dev_, "temp", false);
+    if (!chn)
+        return;
+    // Both attributes are optional in the IIO ABI (raw is then m degC);
+    // present but malformed means a broken driver: no temperature at all
+    // rather than a wrong one.
+    TemperatureConversion conversion;
+    if (Result<std::string> text = readAttr(chn, "offset"); text) {
+        Result<double> v = parseIioTemperatureOffset(*text);
+        if (!v) {
+            log::warning("Device {}: {}; no temperature", info_.device, v.error().message);
+            return;
+        }
+        conversion.offset = *v;
+    }
+    if (Result<std::string> text = readAttr(chn, "scale"); text) {
+        Result<double> v = parseIioTemperatureScale(*text);
+        if (!v) {
+            log::warning("Device {}: {}; no temperature", info_.device, v.error().message);
+            return;
+        }
+        conversion.scaleMilli = *v;
+    }
+    temp_ = chn;
+    tempConversion_ = conversion;
+    info_.temperature = true;
+}
+
+double IioDevice::readTemperatureC() const {
+    constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+    if (!temp_)
+        return kNaN;
+    Result<std::string> text = readAttr(temp_, "raw");
+    if (!text)
+        return kNaN;
+    std::optional<long long> raw = parseInteger(*text);
+    if (!raw || *raw < INT16_MIN || *raw > INT16_MAX)
+        return kNaN; // TEMP_OUT is 16 bits: anything else is garbage
+    return temperatureC(*raw);
 }
 
 bool IioDevice::hasBuffer() const {

@@ -9,6 +9,7 @@
 
 #include "base/result.h"
 #include "base/unique_fd.h"
+#include "sensor/iio_text.h"
 #include "sensor/sample_source.h"
 #include "sensor/timestamp_tracker.h"
 
@@ -42,6 +43,13 @@ public:
     iio_channel* timestamp() const { return timestamp_; }
     // True when the accel channels are scan elements (a triggered buffer).
     bool hasBuffer() const;
+    // The die temperature channel ("temp"), or null: the device has none, or
+    // its in_temp_offset/scale are unusable.  It is optional: a device
+    // without it streams, with NaN temperatures.
+    iio_channel* temperature() const { return temp_; }
+    double temperatureC(int64_t raw) const { return tempConversion_.celsius(double(raw)); }
+    // in_temp_raw read now, in degC; NaN when it cannot be read.
+    double readTemperatureC() const;
 
     SourceInfo& info() { return info_; }
     const SourceInfo& info() const { return info_; }
@@ -65,11 +73,14 @@ private:
 
     IioDevice() = default;
     Result<void> readDeviceInfo();
+    void findTemperature();
 
     std::unique_ptr<iio_context, ContextDeleter> ctx_;
     const iio_device* dev_ = nullptr;
     std::array<iio_channel*, 3> accel_{};
     iio_channel* timestamp_ = nullptr;
+    iio_channel* temp_ = nullptr;
+    TemperatureConversion tempConversion_;
     SourceInfo info_;
 };
 

@@ -34,6 +34,8 @@ Result<void> IioPolledSource::start(double rateHz) {
 
 void IioPolledSource::stop() {
     timer_.reset();
+    temperatureReadNs_ = 0;
+    temperatureC_ = std::numeric_limits<double>::quiet_NaN();
 }
 
 Result<size_t> IioPolledSource::read(std::span<Sample> out) {
@@ -60,6 +62,14 @@ Result<size_t> IioPolledSource::read(std::span<Sample> out) {
     }
     // Raw reads carry no driver timestamp; the driver's clock is realtime.
     s.timestampNs = iio::nowNs(CLOCK_REALTIME);
+    if (device_->temperature()) {
+        const int64_t now = iio::nowNs(CLOCK_MONOTONIC);
+        if (temperatureReadNs_ == 0 || now - temperatureReadNs_ >= kTemperatureIntervalNs) {
+            temperatureC_ = device_->readTemperatureC(); // NaN if it fails: not fatal
+            temperatureReadNs_ = now;
+        }
+        s.temperatureC = temperatureC_;
+    }
     size_t count = 0;
     deliver(s, out, count);
     return count;

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 
@@ -14,7 +16,9 @@ namespace accel {
  * A device without a buffer: the raw attributes, read once per tick of a
  * timerfd at the driver's rate.  fd() is that timerfd.  Raw reads carry no
  * driver timestamp, so samples are stamped on the driver's clock (realtime)
- * as they are read.
+ * as they are read.  in_temp_raw is read in the same tick, at most once per
+ * kTemperatureIntervalNs (a die warms over minutes; every read of a chip
+ * attribute costs an i2c transfer), and the samples in between carry it.
  */
 class IioPolledSource final : public IioSource {
 public:
@@ -26,8 +30,12 @@ public:
     int fd() const override { return timer_.get(); }
     Result<size_t> read(std::span<Sample> out) override;
 
+    static constexpr int64_t kTemperatureIntervalNs = 1'000'000'000;
+
 private:
     UniqueFd timer_;
+    int64_t temperatureReadNs_ = 0; // CLOCK_MONOTONIC of the last in_temp_raw read
+    double temperatureC_ = std::numeric_limits<double>::quiet_NaN();
 };
 
 } // namespace accel

@@ -101,6 +101,24 @@ Result<std::array<double, 9>> parseMountMatrix(std::string_view text) {
     return m;
 }
 
+Result<double> parseIioTemperatureOffset(std::string_view text) {
+    constexpr double kMaxOffset = 1e6;
+    std::optional<double> value = parseDouble(text);
+    if (!value || !(std::abs(*value) <= kMaxOffset))
+        return fail(-EINVAL, fmt::format("Invalid in_temp_offset '{}': not a number within +-{}",
+                                         printableAttr(text), kMaxOffset));
+    return *value;
+}
+
+Result<double> parseIioTemperatureScale(std::string_view text) {
+    constexpr double kMaxScale = 1e4;
+    std::optional<double> value = parseDouble(text);
+    if (!value || !(*value > 0 && *value <= kMaxScale))
+        return fail(-EINVAL, fmt::format("Invalid in_temp_scale '{}': not a number in (0, {}]",
+                                         printableAttr(text), kMaxScale));
+    return *value;
+}
+
 Result<unsigned> iioDeviceNumber(std::string_view id) {
     constexpr std::string_view prefix = "iio:device";
     if (!id.starts_with(prefix))

@@ -36,6 +36,20 @@ Result<double> parseIioFrequency(std::string_view text);
 // in_accel_mount_matrix: "a, b, c; d, e, f; g, h, i", row-major.
 Result<std::array<double, 9>> parseMountMatrix(std::string_view text);
 
+/*
+ * The driver's conversion of a temperature count to milli-degrees C,
+ * (raw + in_temp_offset) x in_temp_scale (inv_mpu6050: 12420 and 2.941176).
+ * Bounded so that a broken tree cannot make any raw value read as a
+ * temperature: |offset| <= 1e6 counts, 0 < scale <= 1e4 m degC per count.
+ */
+struct TemperatureConversion {
+    double offset = 0;
+    double scaleMilli = 1; // the IIO ABI's default: raw in m degC
+    double celsius(double raw) const { return (raw + offset) * scaleMilli / 1000; }
+};
+Result<double> parseIioTemperatureOffset(std::string_view text);
+Result<double> parseIioTemperatureScale(std::string_view text);
+
 // The N in "iio:deviceN", for the driver's "<name>-devN" trigger.
 Result<unsigned> iioDeviceNumber(std::string_view id);
 

@@ -22,6 +22,7 @@ struct SourceInfo {
     bool buffered = false;    // true: triggered buffer; false: polled raw attributes
     std::string trigger;      // the trigger in use, e.g. "mpu6050-dev0"; empty when polled
     size_t bufferSamples = 0; // samples per libiio refill (buffered)
+    bool temperature = false; // the device has a usable die temperature channel
     std::array<double, 9> mountMatrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // in_accel_mount_matrix
 };
 

@@ -312,8 +312,8 @@ TEST_F(EmulatedDevice, BufferedScaleChangeIsPickedUp) {
 }
 
 TEST_F(EmulatedDevice, BufferedLayoutComesFromTheScanElements) {
-    // Only accel, no timestamp: the source must still decode the records
-    // (6 bytes each) and stamp them itself.
+    // Only accel and temp, no timestamp: the source must still decode the
+    // records (8 bytes each) and stamp them itself.
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_en"));
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_index"));
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_type"));
@@ -324,7 +324,8 @@ TEST_F(EmulatedDevice, BufferedLayoutComesFromTheScanElements) {
     ASSERT_EQ(c.samples.size(), 20u);
     Result<nlohmann::json> st = emu_->status();
     ASSERT_TRUE(st);
-    EXPECT_EQ((*st)["record_bytes"].get<int>(), 6);
+    EXPECT_EQ((*st)["record_bytes"].get<int>(), 8);
+    EXPECT_NEAR(c.samples.back().temperatureC, 25, 0.01);
     for (size_t i = 1; i < c.samples.size(); ++i)
         EXPECT_GT(c.samples[i].timestampNs, c.samples[i - 1].timestampNs);
     EXPECT_EQ(source->stats().backwardSteps, 0u);
@@ -448,6 +449,85 @@ TEST_F(EmulatedDevice, DeviceSelection) {
     ASSERT_FALSE(b);
     EXPECT_EQ(b.error().code, -ENODEV);
     EXPECT_NE(b.error().message.find("bmi160"), std::string::npos);
+}
+
+// ---- the die temperature (issue 16) ------------------------------------------
+
+TEST_F(EmulatedDevice, BufferedCarriesTheDieTemperatureInTheSameRecords) {
+    ASSERT_TRUE(emu_->command("temperature set 40"));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_TRUE(source->info().temperature);
+    Capture c = readSamples(*source, 50, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 50u);
+    for (const Sample& s : c.samples)
+        EXPECT_NEAR(s.temperatureC, 40, 0.01); // +-2 LSB of 1/340 degC
+    // accel + temp + timestamp is 16 bytes, as accel + timestamp was: the
+    // temperature fills the padding, so no record grows and no wake-up is added.
+    Result<nlohmann::json> status = emu_->status();
+    ASSERT_TRUE(status);
+    EXPECT_EQ((*status)["record_bytes"].get<int>(), 16);
+    const auto scan = (*status)["scan"].get<std::vector<std::string>>();
+    EXPECT_EQ(scan, (std::vector<std::string>{"in_accel_x", "in_accel_y", "in_accel_z", "in_temp",
+                                              "in_timestamp"}));
+    EXPECT_LE(c.wakeups, 50u / source->info().bufferSamples + 3);
+
+    Result<int64_t> change = emu_->changeAt("temperature set 30.5");
+    ASSERT_TRUE(change);
+    Capture later = readSamples(*source, 60, 5);
+    ASSERT_FALSE(later.error) << later.error->message;
+    ASSERT_FALSE(later.samples.empty());
+    EXPECT_NEAR(later.samples.back().temperatureC, 30.5, 0.01);
+}
+
+TEST_F(EmulatedDevice, BufferedWithoutTemperatureChannelStreamsWithNaN) {
+    for (const char* f :
+         {"in_temp_raw", "in_temp_offset", "in_temp_scale", "scan_elements/in_temp_en",
+          "scan_elements/in_temp_index", "scan_elements/in_temp_type"})
+        ASSERT_TRUE(emu_->command(std::string("remove ") + f));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_FALSE(source->info().temperature);
+    Capture c = readSamples(*source, 25, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 25u);
+    for (const Sample& s : c.samples)
+        EXPECT_TRUE(std::isnan(s.temperatureC));
+}
+
+TEST_F(EmulatedDevice, MalformedTemperatureScaleLeavesTheAccelerometerStreaming) {
+    ASSERT_TRUE(emu_->command("attr in_temp_scale 1e308"));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_FALSE(source->info().temperature);
+    Capture c = readSamples(*source, 10, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 10u);
+    EXPECT_TRUE(std::isnan(c.samples.back().temperatureC));
+    Result<nlohmann::json> status = emu_->status();
+    ASSERT_TRUE(status);
+    const auto scan = (*status)["scan"].get<std::vector<std::string>>();
+    EXPECT_EQ(scan,
+              (std::vector<std::string>{"in_accel_x", "in_accel_y", "in_accel_z", "in_timestamp"}));
+}
+
+TEST_F(EmulatedDevice, PolledReadsTheTemperatureOncePerInterval) {
+    ASSERT_TRUE(emu_->command("temperature set 35"));
+    auto source = openStarted(50);
+    ASSERT_TRUE(source);
+    EXPECT_TRUE(source->info().temperature);
+    Capture c = readSamples(*source, 20, 5);
+    ASSERT_FALSE(c.error) << c.error->message;
+    ASSERT_EQ(c.samples.size(), 20u);
+    for (const Sample& s : c.samples)
+        EXPECT_NEAR(s.temperatureC, 35, 0.01);
+    // A garbage in_temp_raw is no reason to stop the accelerometer: NaN.
+    ASSERT_TRUE(emu_->command("attr in_temp_raw 12x"));
+    Capture bad = readSamples(*source, 100, 5); // > IioPolledSource::kTemperatureIntervalNs
+    ASSERT_FALSE(bad.error) << bad.error->message;
+    ASSERT_EQ(bad.samples.size(), 100u);
+    EXPECT_TRUE(std::isnan(bad.samples.back().temperatureC));
 }
 
 // ---- over the network: iiod serving the emulated device (with-iiod.sh) -------

@@ -91,5 +91,25 @@ TEST(IioText, DeviceNumber) {
     EXPECT_FALSE(iioDeviceNumber("iio:device-1"));
 }
 
+TEST(IioText, TemperatureConversionIsTheDrivers) {
+    Result<double> offset = parseIioTemperatureOffset("12420");
+    Result<double> scale = parseIioTemperatureScale("2.941176");
+    ASSERT_TRUE(offset && scale);
+    const TemperatureConversion conversion{*offset, *scale};
+    // The datasheet: degC = raw / 340 + 36.53; raw -3920 is 25 degC.
+    EXPECT_NEAR(conversion.celsius(-3920), 25.0, 1e-4);
+    EXPECT_NEAR(conversion.celsius(0), 36.53, 1e-3);
+    EXPECT_NEAR(conversion.celsius(3400), 46.53, 1e-3);
+    EXPECT_TRUE(parseIioTemperatureOffset("-500.5"));
+    EXPECT_EQ(TemperatureConversion{}.celsius(25000), 25.0); // no attributes: m degC
+}
+
+TEST(IioText, TemperatureConversionRejectsGarbage) {
+    for (const char* bad : {"", "abc", "nan", "inf", "1e7", "12420x", "1,5"})
+        EXPECT_FALSE(parseIioTemperatureOffset(bad)) << bad;
+    for (const char* bad : {"", "0", "-2.9", "nan", "1e5", "2.9 K"})
+        EXPECT_FALSE(parseIioTemperatureScale(bad)) << bad;
+}
+
 } // namespace
 } // namespace accel
