@@ -143,6 +143,25 @@ std::optional<double> repeatSpread(std::span<const double> residuals,
     return std::sqrt(squares / static_cast<double>(freedom));
 }
 
+// The poses' temperatures (issue 16): what the calibration was made at.
+void setPoseTemperatures(CalibrationReport& report, const Capture& capture) {
+    double sum = 0, lo = 0, hi = 0;
+    size_t n = 0;
+    for (const RawPose& pose : capture.poses) {
+        if (!pose.temperatureC)
+            continue;
+        const double t = *pose.temperatureC;
+        lo = n ? std::min(lo, t) : t;
+        hi = n ? std::max(hi, t) : t;
+        sum += t;
+        ++n;
+    }
+    if (n == 0)
+        return;
+    report.temperatureC = sum / double(n);
+    report.temperatureSpreadC = hi - lo;
+}
+
 } // namespace
 
 std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
@@ -274,6 +293,8 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
         report.warnings.push_back(
             "no local g given: used 9.80665 m/s^2 (standard gravity); local g differs by up to "
             "0.3 %, which scales every reading; pass g or latitude and altitude");
+
+    setPoseTemperatures(report, capture);
 
     if (capture.meansOnly)
         report.warnings.push_back("pose means only: stillness, motion and invalid samples could "

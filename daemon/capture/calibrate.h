@@ -77,6 +77,10 @@ struct CalibrationReport {
      * repeatability and the noise of a pose mean.  Unset without repeats.
      */
     std::optional<double> repeatSpread;
+    // The die temperature of the poses that carry one, degC: their mean and
+    // their spread (max - min).  Unset when none does.
+    std::optional<double> temperatureC;
+    std::optional<double> temperatureSpreadC;
 };
 
 struct CalibrationFailure {

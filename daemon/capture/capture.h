@@ -11,6 +11,11 @@
 
 namespace accel {
 
+// A die temperature outside this is a broken channel, not a sensor's (the
+// part works from -40 to 85 degC; the die runs warmer than the air).
+inline constexpr double kDieTemperatureMinC = -40;
+inline constexpr double kDieTemperatureMaxC = 125;
+
 /*
  * The raw data of one static pose: counts exactly as the driver delivered
  * them (x, y, z).  Doubles so that a capture file with garbage in it can be
@@ -22,6 +27,9 @@ struct RawPose {
     // Rows that were not three entries ([x, y], [x, y, z, w], a string):
     // dropped when read, counted here so that screening reports them.
     size_t malformed = 0;
+    // The pose's mean die temperature, degC (kDieTemperatureMinC..MaxC),
+    // when the device gave one ("temperature_c" in the file).
+    std::optional<double> temperatureC;
 };
 
 /*
@@ -73,8 +81,9 @@ inline constexpr std::string_view kCaptureFormat = "accelcal-capture/1";
  * The `accelcal-capture/1` JSON document (DESIGN.md):
  *   {"format": "accelcal-capture/1", "scale": 0.000598, "g": 9.7915,
  *    "rate_hz": 50, "device": "mpu6050",
- *    "poses": [{"label": "+Z up", "samples": [[x, y, z], ...]}, ...]}
- * "g", "rate_hz", "device" and "label" are optional.  Structural errors
+ *    "poses": [{"label": "+Z up", "temperature_c": 31.4, "samples": [[x, y, z], ...]}, ...]}
+ * "g", "rate_hz", "device", "label" and "temperature_c" (the pose's mean die
+ * temperature, a number within kDieTemperatureMinC..MaxC) are optional.  Structural errors
  * (not JSON, wrong format tag, no poses) fail with -EINVAL and say where, in
  * our words.  One bad sample never loses the file: a row that is not three
  * entries is dropped and counted (RawPose::malformed); an entry that is not

@@ -96,6 +96,12 @@ private:
 
     size_t poseNumber() const { return poses.size(); }
 
+    bool badTemperature() {
+        return failWith(fmt::format("pose {}: \"temperature_c\" must be a number of degC "
+                                    "within {}..{}",
+                                    poseNumber(), kDieTemperatureMinC, kDieTemperatureMaxC));
+    }
+
     bool scalar(Scalar kind, double value, const std::string* text) {
         if (frames_.empty())
             return failWith("not a JSON object");
@@ -112,6 +118,11 @@ private:
                 poses.back().label = *text;
             } else if (key_ == "samples") {
                 return failWith(fmt::format("pose {}: \"samples\" must be an array", poseNumber()));
+            } else if (key_ == "temperature_c") {
+                if (kind != Scalar::Number || !(value >= kDieTemperatureMinC) ||
+                    !(value <= kDieTemperatureMaxC))
+                    return badTemperature();
+                poses.back().temperatureC = value;
             }
             return true;
         case Frame::Samples:
@@ -194,6 +205,8 @@ private:
             }
             if (key_ == "label")
                 return failWith(fmt::format("pose {}: \"label\" must be a string", poseNumber()));
+            if (key_ == "temperature_c")
+                return badTemperature();
             return push(Frame::Skip);
         case Frame::Samples:
             if (!array) {
@@ -337,7 +350,11 @@ std::string formatCaptureJson(const Capture& capture) {
         json samples = json::array();
         for (const auto& c : pose.counts)
             samples.push_back(json::array({countValue(c[0]), countValue(c[1]), countValue(c[2])}));
-        poses.push_back(json{{"label", pose.label}, {"samples", std::move(samples)}});
+        json entry{{"label", pose.label}};
+        if (pose.temperatureC)
+            entry["temperature_c"] = *pose.temperatureC;
+        entry["samples"] = std::move(samples);
+        poses.push_back(std::move(entry));
     }
     doc["poses"] = std::move(poses);
     return doc.dump() + "\n";

@@ -15,6 +15,7 @@ CalibrationRecord makeCalibrationRecord(const CalibrationReport& report, const s
     record.method = fmt::format("gauss-newton/{}", report.poses.size());
     record.createdAtUs = createdAtUs;
     record.id = std::move(id);
+    record.temperatureC = report.temperatureC;
     record.metrics["residual_rms"] = report.fit.residualRms;
     record.metrics["conditioning"] = report.designConditioning;
     record.metrics["iterations"] = report.fit.iterations;

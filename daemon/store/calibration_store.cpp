@@ -196,12 +196,12 @@ Result<void> validateCalibration(const CalibrationRecord& record,
     if (!std::isfinite(record.gravity) || !(record.gravity > 0))
         return fail(-EINVAL, fmt::format("gravity {} is not a positive number of m/s^2",
                                          formatDouble(record.gravity)));
-    if (record.temperatureC && !(*record.temperatureC >= kCalibrationTemperatureMinC &&
-                                 *record.temperatureC <= kCalibrationTemperatureMaxC))
+    if (record.temperatureC && !(*record.temperatureC >= kDieTemperatureMinC &&
+                                 *record.temperatureC <= kDieTemperatureMaxC))
         return fail(-EINVAL, fmt::format("temperature {} degC is outside {}..{} degC",
                                          formatDouble(*record.temperatureC),
-                                         formatDouble(kCalibrationTemperatureMinC),
-                                         formatDouble(kCalibrationTemperatureMaxC)));
+                                         formatDouble(kDieTemperatureMinC),
+                                         formatDouble(kDieTemperatureMaxC)));
     // in_accel_scale is printed by the kernel with 6 or 9 decimals, so the
     // same setting always reads the same; relative 1e-6 absorbs only print
     // rounding, never the factor of 2 between full-scale ranges.

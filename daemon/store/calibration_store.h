@@ -9,6 +9,7 @@
 
 #include "base/result.h"
 #include "fit/model.h"
+#include "capture/capture.h"
 
 /*
  * The calibration store: one small text file (by default
@@ -41,10 +42,6 @@
 namespace accel {
 
 inline constexpr std::string_view kCalibrationFormat = "accelcal-calibration/1";
-// A die temperature outside this is a broken channel, not a calibration's
-// (the part works from -40 to 85 degC; the die runs warmer than the air).
-inline constexpr double kCalibrationTemperatureMinC = -40;
-inline constexpr double kCalibrationTemperatureMaxC = 125;
 
 struct CalibrationRecord {
     CalibrationModel model;
@@ -80,7 +77,7 @@ Result<CalibrationRecord> loadCalibration(const std::string& path);
 Result<void> saveCalibration(const std::string& path, const CalibrationRecord& record);
 
 // Numbers finite, S symmetric positive-definite, scale and gravity positive,
-// a temperature (if any) within kCalibrationTemperatureRangeC, and, when
+// a temperature (if any) within kDieTemperatureMinC..MaxC, and, when
 // `deviceScale` is given, the scale equal to it (relative 1e-6).
 Result<void> validateCalibration(const CalibrationRecord& record,
                                  std::optional<double> deviceScale = std::nullopt);

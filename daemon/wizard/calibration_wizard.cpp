@@ -49,6 +49,23 @@ std::vector<std::array<double, 3>> countsOf(std::span<const Sample> samples) {
     return counts;
 }
 
+// The samples' mean die temperature; none when no sample carries a usable one.
+std::optional<double> meanTemperature(std::span<const Sample> samples) {
+    double sum = 0;
+    size_t n = 0;
+    for (const Sample& s : samples) {
+        if (std::isfinite(s.temperatureC)) {
+            sum += s.temperatureC;
+            ++n;
+        }
+    }
+    const double mean = n ? sum / double(n) : 0;
+    // Outside the part's range it is a broken channel, not a temperature.
+    if (n == 0 || mean < kDieTemperatureMinC || mean > kDieTemperatureMaxC)
+        return std::nullopt;
+    return mean;
+}
+
 Vec3 averageCounts(const std::vector<std::array<double, 3>>& counts) {
     const WindowStats stats = windowStats(counts, 1.0);
     return Vec3(stats.mean[0], stats.mean[1], stats.mean[2]);
@@ -350,6 +367,7 @@ void CalibrationWizard::completeCapture() {
     pose.firstNs = samples.front().timestampNs;
     pose.lastNs = samples.back().timestampNs;
     pose.counts = std::move(counts);
+    pose.temperatureC = meanTemperature(samples);
     captured_[target - 1] = std::move(pose);
     // The board still lies there: this rest is done with, the next pose
     // needs a new one.
@@ -479,6 +497,7 @@ Capture CalibrationWizard::exportCapture() const {
             continue;
         const CapturedPose& pose = *captured_[i];
         capture.poses.push_back({design_[i].label, pose.counts});
+        capture.poses.back().temperatureC = pose.temperatureC;
         if (pose.counts.size() > 1) {
             measuredSamples += static_cast<double>(pose.counts.size() - 1);
             measuredSeconds += seconds(pose.lastNs - pose.firstNs);

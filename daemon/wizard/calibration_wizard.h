@@ -127,6 +127,7 @@ private:
         std::vector<std::array<double, 3>> counts;
         Vec3 mean = Vec3::Zero(); // counts
         int64_t firstNs = 0, lastNs = 0;
+        std::optional<double> temperatureC; // mean die temperature, when known
     };
 
     // The one still detector (capture/still_detector.h) over the live

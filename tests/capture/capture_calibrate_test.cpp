@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <algorithm>
+#include <cmath>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -43,6 +44,31 @@ TEST(Unit, CalibrateRecoversTheSimulatedSensorFromNinePoses) {
     ASSERT_TRUE(report->sixPosition);
     ASSERT_TRUE(report->sixPositionRms);
     EXPECT_GT(*report->sixPositionRms, report->fit.residualRms);
+}
+
+TEST(Unit, CalibrateReportsThePosesTemperature) {
+    SensorOptions options{.seed = 12};
+    options.thermal = test::ThermalOptions::warmup(15, 60);
+    SimulatedMpu6050 sensor(options);
+    const Capture capture = test::simulatedCapture(sensor, 9, 3.0);
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    ASSERT_TRUE(report->temperatureC && report->temperatureSpreadC);
+    // 27 s of warm-up with tau 60 s: pose means from about 25.4 to 30.2 degC.
+    const double first = *capture.poses.front().temperatureC;
+    const double last = *capture.poses.back().temperatureC;
+    EXPECT_NEAR(first, 25 + 15 * (1 - std::exp(-1.5 / 60)), 0.01);
+    EXPECT_NEAR(*report->temperatureSpreadC, last - first, 1e-12);
+    EXPECT_GT(*report->temperatureC, first);
+    EXPECT_LT(*report->temperatureC, last);
+
+    Capture without = capture;
+    for (RawPose& pose : without.poses)
+        pose.temperatureC.reset();
+    const auto older = calibrate(without, CalibrateOptions{});
+    ASSERT_TRUE(older);
+    EXPECT_FALSE(older->temperatureC);
+    EXPECT_FALSE(older->temperatureSpreadC);
 }
 
 TEST(Unit, CalibrateWithEighteenPosesEstimatesItsOwnError) {

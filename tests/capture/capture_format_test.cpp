@@ -41,6 +41,22 @@ TEST(Unit, CaptureJsonRoundTripsExactly) {
     EXPECT_EQ(formatCaptureJson(*back), text);
 }
 
+// Issue 16: the pose's mean die temperature, optional; files without it
+// (all of them before) read as before.
+TEST(Unit, CaptureJsonCarriesTheOptionalPoseTemperature) {
+    Capture capture = sampleCapture();
+    EXPECT_EQ(formatCaptureJson(capture).find("temperature_c"), std::string::npos);
+    capture.poses[0].temperatureC = 31.412345678901232;
+    const std::string text = formatCaptureJson(capture);
+    EXPECT_NE(text.find("{\"label\":\"+Z up\",\"samples\":[[-12"), std::string::npos) << text;
+    EXPECT_NE(text.find("\"temperature_c\":31.412345678901232"), std::string::npos) << text;
+    const auto back = parseCaptureJson(text);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->poses[0].temperatureC, 31.412345678901232);
+    EXPECT_FALSE(back->poses[1].temperatureC);
+    EXPECT_EQ(formatCaptureJson(*back), text);
+}
+
 TEST(Unit, CaptureJsonHasTheDesignedShape) {
     const std::string text = formatCaptureJson(sampleCapture());
     EXPECT_NE(text.find("\"format\":\"accelcal-capture/1\""), std::string::npos);
@@ -127,7 +143,19 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2,3]]},
                       {"label":7,"samples":[[1,2,3]]}]})",
                   "pose 2: \"label\""},
-        Malformed{R"({"format":"accelcal-capture/1","scale":1,"g":NaN,"poses":[]})", "line 1"}));
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"g":NaN,"poses":[]})", "line 1"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"temperature_c":"warm",
+                      "samples":[[1,2,3]]}]})",
+                  "pose 1: \"temperature_c\" must be a number of degC within -40..125"},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"samples":[[1,2,3]],
+                      "temperature_c":300}]})",
+                  "pose 1: \"temperature_c\""},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"temperature_c":[25],
+                      "samples":[[1,2,3]]}]})",
+                  "pose 1: \"temperature_c\""},
+        Malformed{R"({"format":"accelcal-capture/1","scale":1,"poses":[{"temperature_c":null,
+                      "samples":[[1,2,3]]}]})",
+                  "pose 1: \"temperature_c\""}));
 
 TEST(Unit, RecordingCsvWithRateHeader) {
     const auto recording = parseRecording("Fs,100\nLogging Type,0\nInitialization time,36.5\n"

@@ -12,10 +12,16 @@
 
 namespace accel::test {
 
+// The pose as the wizard keeps it: the counts and their mean temperature.
 inline RawPose rawPose(const std::string& label, const std::vector<Sample>& samples) {
     RawPose pose{label, {}};
-    for (const Sample& s : samples)
+    double temperature = 0;
+    for (const Sample& s : samples) {
         pose.counts.push_back({double(s.counts[0]), double(s.counts[1]), double(s.counts[2])});
+        temperature += s.temperatureC;
+    }
+    if (!samples.empty() && std::isfinite(temperature))
+        pose.temperatureC = temperature / double(samples.size());
     return pose;
 }
 

@@ -15,5 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     auto again = accel::parseCaptureJson(accel::formatCaptureJson(*capture));
     if (!again || again->poses.size() != capture->poses.size())
         std::abort();
+    // The optional per-pose temperature comes back exactly, or stays absent.
+    for (size_t i = 0; i < capture->poses.size(); ++i)
+        if (again->poses[i].temperatureC != capture->poses[i].temperatureC)
+            std::abort();
     return 0;
 }

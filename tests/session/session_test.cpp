@@ -281,6 +281,9 @@ TEST(CalibrationRecord, CarriesTheFitAndItsMetrics) {
     EXPECT_EQ(record.metrics.at("conditioning"), 3.5);
     EXPECT_EQ(record.metrics.at("loo_rms"), 0.004);
     EXPECT_EQ(record.metrics.count("loo_max"), 0u);
+    EXPECT_FALSE(record.temperatureC); // a device without a temperature channel
+    report.temperatureC = 31.5;
+    EXPECT_EQ(makeCalibrationRecord(report, "mpu6050", 1234, "id-1").temperatureC, 31.5);
 }
 
 } // namespace
