@@ -99,6 +99,8 @@ def test_nine_pose_calibration_recovers_the_true_sensor(client, emu, truth, daem
             assert stored_S[i][j] == pytest.approx(S[3 * i + j], abs=1e-12)
         assert stored_O[i] == pytest.approx(truth["O_true"][i], abs=0.01)
     assert float(fields["scale"]) == pytest.approx(truth["scale"], rel=1e-9)
+    # ... made at the emulated die's temperature (issue 16), read from the buffer.
+    assert float(fields["temperature"]) == pytest.approx(truth["thermal"]["ambient_c"], abs=0.01)
 
     # ... and is in effect at once, announced with PropertiesChanged.
     assert client.sensor_property("Calibrated") is True
