@@ -15,6 +15,7 @@ foreach folder : [
         ['wizard', ['wizard']],     # the nine-position wizard state machine (pure)
         ['store', ['store']],       # calibration store and daemon configuration
         ['sensor', ['reading', 'sensor']], # Reading and its correction; the libiio sources
+        ['drift', ['drift']],       # the drift watch over the natural still periods (pure)
         ['stream', ['stream']],     # readings-socket protocol and server
         ['session', ['session']],   # the calibration session (wizard, owner, save, record)
         ['bus', ['bus']],           # sd-bus service, polkit

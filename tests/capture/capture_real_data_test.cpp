@@ -14,6 +14,7 @@
 
 #include "capture/calibrate.h"
 #include "capture/recording.h"
+#include "drift/drift_estimator.h"
 #include "fit/fit.h"
 #include "fit/gravity.h"
 
@@ -132,6 +133,69 @@ TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
     ASSERT_EQ(rotated->poses.size(), 2u);
     const Vec3 a = meanCounts(rotated->poses[0]), b = meanCounts(rotated->poses[1]);
     EXPECT_NEAR(std::acos(a.normalized().dot(b.normalized())) * 180 / M_PI, 90, 15);
+}
+
+/*
+ * The drift watch on the same later captures, streamed as the daemon would
+ * stream them (every sample, corrected by the ten-pose calibration, with
+ * the recording's clock): it finds the rests itself and must tell what the
+ * pose-by-pose score above says, about 1.6 mg RMS, above its 1 mg bound.
+ * The static capture rests where the rotated one starts: two orientations,
+ * one short of the evidence an advice needs, so none is given.
+ */
+TEST(Unit, RealMpu6050LaterCapturesScoredByTheDriftWatch) {
+    const CalibrationReport report = calibrateTenPoses();
+    DriftOptions options;
+    options.gravity = report.gravity;
+    DriftEstimator watch(options);
+    unsigned advices = 0;
+    int64_t startNs = 0;
+    uint64_t seq = 0;
+    double squares = 0;
+    size_t poses = 0;
+    for (const char* name : {"imu_static_test.csv", "imu_90_x_rot.csv"}) {
+        const std::string path = dataPath(std::string("mpu6050_tomisuarez2/") + name);
+        const auto recording = parseRecording(readAll(path));
+        ASSERT_TRUE(recording) << recording.error().message;
+        ASSERT_GT(recording->rateHz, 0);
+        for (size_t i = 0; i < recording->counts.size(); ++i) {
+            Reading reading;
+            reading.seq = seq++;
+            reading.timestampNs =
+                startNs + static_cast<int64_t>(std::llround(double(i) * 1e9 / recording->rateHz));
+            const auto& c = recording->counts[i];
+            const Vec3 v = Vec3(c[0], c[1], c[2]) * report.scale;
+            const Vec3 a = report.fit.model.correct(v);
+            reading.raw = {v.x(), v.y(), v.z()};
+            reading.corrected = {a.x(), a.y(), a.z()};
+            if (watch.add(reading) == DriftEstimator::Event::Advised)
+                ++advices;
+        }
+        if (watch.flush() == DriftEstimator::Event::Advised)
+            ++advices;
+        startNs += 3'600'000'000'000; // the next capture, an hour later
+        // The pose-by-pose score of the same captures, for comparison.
+        const auto capture = loadCaptureFile(path);
+        ASSERT_TRUE(capture) << capture.error().message;
+        for (const RawPose& pose : capture->poses) {
+            const double error =
+                report.fit.model.correct(meanCounts(pose) * capture->scale).norm() - report.gravity;
+            squares += error * error;
+            ++poses;
+        }
+    }
+    const double poseRmsMg = std::sqrt(squares / static_cast<double>(poses)) / kMg;
+    const DriftEstimate& estimate = watch.estimate();
+    RecordProperty("drift_rms_mg", std::to_string(estimate.rmsMg));
+    RecordProperty("pose_rms_mg", std::to_string(poseRmsMg));
+    RecordProperty("still_periods", std::to_string(estimate.stillPeriods));
+    RecordProperty("orientations", std::to_string(estimate.orientations));
+    EXPECT_EQ(estimate.orientations, 2u);
+    EXPECT_GE(estimate.stillPeriods, 3u);
+    EXPECT_NEAR(estimate.rmsMg, poseRmsMg, 0.25 * poseRmsMg);
+    EXPECT_GT(estimate.rmsMg, options.boundMg);
+    EXPECT_EQ(advices, 0u);
+    EXPECT_FALSE(watch.advised());
 }
 
 /*

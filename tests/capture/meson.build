@@ -17,7 +17,7 @@ endforeach
 
 real_data_test = executable('capture-real-data-test', 'capture_real_data_test.cpp',
     cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
-    dependencies: [capture_dep, gtest_dep])
+    dependencies: [capture_dep, drift_dep, gtest_dep])
 test('capture-real-data', real_data_test, suite: 'real-data', timeout: 120)
 
 if benchmark_dep.found()

@@ -140,7 +140,7 @@ Vec3 SimulatedMpu6050::offsetAt(double temperatureC) const {
     const ThermalOptions& thermal = options_.thermal;
     const double d = temperatureC - ThermalOptions::kReferenceC;
     const Vec3 driftMg = thermal.offsetDriftMgPerC * d + thermal.offsetDriftMgPerC2 * (d * d);
-    return offset_ + driftMg / kMgPerG * kStandardG;
+    return offset_ + offsetDrift_ + driftMg / kMgPerG * kStandardG;
 }
 
 double SimulatedMpu6050::registerTemperature(double temperatureC) {

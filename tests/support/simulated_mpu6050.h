@@ -103,7 +103,8 @@ public:
     // The die temperature at `seconds` after power-on, and at the next sample.
     double temperatureAt(double seconds) const;
     double temperature() const;
-    // The offset (m/s^2) at a die temperature: offset() plus the thermal drift.
+    // The offset (m/s^2) at a die temperature: offset() plus the thermal drift
+    // (and the lasting change of setOffsetDrift()).
     Vec3 offsetAt(double temperatureC) const;
     // What TEMP_OUT reads for a temperature, as the driver's in_temp_offset
     // (12420) and in_temp_scale (2.941176 m degC) turn it back into degC.
@@ -125,6 +126,15 @@ public:
     // A random offset jump of the configured size (m/s^2), from the sensor's own stream.
     Vec3 drawOffsetJump();
 
+    /*
+     * A lasting change of the offset (m/s^2) from now on, while streaming,
+     * at every temperature (what age does, or a jump a test scripts; truth()
+     * keeps the offset at the calibration, offsetAt() and so
+     * expectedReading() and heldOutError() include it).
+     */
+    void setOffsetDrift(const Vec3& drift) { offsetDrift_ = drift; }
+    const Vec3& offsetDrift() const { return offsetDrift_; }
+
 private:
     Vec3 placed(const Vec3& direction);
     Sample sample(const Vec3& specificForce); // one noisy, quantised, timestamped reading
@@ -137,6 +147,7 @@ private:
     Vec3 offset_;
     Vec3 quadratic_; // k per axis, 1 / (m/s^2)
     Vec3 currentJump_ = Vec3::Zero();
+    Vec3 offsetDrift_ = Vec3::Zero();
     int64_t timestampNs_ = 0;
 };
 

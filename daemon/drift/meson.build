@@ -1,0 +1,9 @@
+# The drift watch: |a| - g of the board's natural rests, per orientation,
+# against the calibration in use (and, opt-in, a refined offset).  Pure code
+# fed corrected readings: the service wires it beside the stream and the
+# session.
+drift_sources = files(
+    'drift_estimator.cpp',
+)
+
+drift_deps = [base_dep, fit_dep, capture_dep, reading_dep, fmt_dep]

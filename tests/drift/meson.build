@@ -1,0 +1,5 @@
+# The drift watch (daemon/drift), pure: the simulated MPU6050 calibrated by
+# the product's pipeline, then used for simulated hours.
+drift_estimator_test = executable('drift-estimator-test', 'drift_estimator_test.cpp',
+    dependencies: [drift_dep, capture_dep, test_support_dep, gtest_dep])
+test('drift-estimator', drift_estimator_test, suite: 'unit', timeout: 120)
