@@ -42,6 +42,20 @@
     <property name="CalibrationError" type="s" access="read"/>
     <!-- Path of the readings socket. -->
     <property name="ReadingsSocket" type="s" access="read"/>
+    <!-- The drift watch: RMS of |a| - g in mg over the board's natural rests with the
+         calibration in effect, one value per orientation (NaN until a rest is seen, and
+         while uncalibrated).  Always on; starts afresh with every calibration. -->
+    <property name="Drift" type="d" access="read"/>
+    <!-- The rests Drift rests on (the last three per orientation). -->
+    <property name="DriftStillPeriods" type="u" access="read"/>
+    <!-- The orientations among them (at most 24). -->
+    <property name="DriftOrientations" type="u" access="read"/>
+    <!-- Start of the oldest of those rests, µs since the epoch (0: none). -->
+    <property name="DriftSince" type="t" access="read"/>
+    <!-- drift-bound, mg: recalibration is advised above it in 3 or more orientations. -->
+    <property name="DriftBound" type="d" access="read"/>
+    <!-- Why recalibration is advised ("" until it is): RecalibrationAdvised's reason. -->
+    <property name="DriftAdvice" type="s" access="read"/>
     <!-- The newest sample: A = S (V - O) and V, m/s^2, and the driver's timestamp. -->
     <method name="GetReading">
       <arg name="corrected" type="(ddd)" direction="out"/>
@@ -50,6 +64,10 @@
     </method>
     <!-- Back to uncalibrated (identity); removes the stored calibration. Authorized. -->
     <method name="Reset"/>
+    <!-- Drift exceeded DriftBound in 3 or more orientations: once per calibration. -->
+    <signal name="RecalibrationAdvised">
+      <arg name="reason" type="s"/>
+    </signal>
   </interface>
 
   <!-- The calibration wizard: one session at a time, owned by its caller. -->

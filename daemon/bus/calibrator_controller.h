@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -32,6 +33,22 @@ struct CalibrationStatus {
     double gravity = 0; // m/s^2: the calibration's, else the configured local g
     std::string id;     // empty when not calibrated
     std::string error;  // why a stored calibration was not loaded, or empty
+};
+
+/*
+ * The drift watch (drift/drift_estimator.h), as the Sensor interface shows
+ * it: the RMS of |a| - g over the board's natural rests with the calibration
+ * in effect, and what that figure rests on.
+ */
+struct DriftStatus {
+    double driftMg = std::numeric_limits<double>::quiet_NaN(); // NaN until known
+    uint32_t stillPeriods = 0;                                 // rests it rests on
+    uint32_t orientations = 0;                                 // their orientations
+    uint64_t sinceUs = 0; // the oldest of them, µs since the epoch (0: none)
+    double boundMg = 0;   // recalibration is advised above this (drift-bound)
+    std::string advice;   // why recalibration is advised; "" until it is
+
+    bool operator==(const DriftStatus&) const = default;
 };
 
 /*

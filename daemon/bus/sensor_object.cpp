@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "bus/sensor_object.h"
 
+#include <cmath>
 #include <cstring>
 #include <string_view>
 #include <vector>
@@ -32,6 +33,12 @@ const sd_bus_vtable SensorObject::kVtable[] = {
     ACCEL_SENSOR_PROPERTY("CalibrationId", "s"),
     ACCEL_SENSOR_PROPERTY("CalibrationError", "s"),
     ACCEL_SENSOR_PROPERTY("ReadingsSocket", "s"),
+    ACCEL_SENSOR_PROPERTY("Drift", "d"),
+    ACCEL_SENSOR_PROPERTY("DriftStillPeriods", "u"),
+    ACCEL_SENSOR_PROPERTY("DriftOrientations", "u"),
+    ACCEL_SENSOR_PROPERTY("DriftSince", "t"),
+    ACCEL_SENSOR_PROPERTY("DriftBound", "d"),
+    ACCEL_SENSOR_PROPERTY("DriftAdvice", "s"),
     SD_BUS_METHOD_WITH_ARGS(
         "GetReading", SD_BUS_NO_ARGS,
         SD_BUS_RESULT("(ddd)", corrected, "(ddd)", uncorrected, "t", timestamp_ns),
@@ -39,6 +46,7 @@ const sd_bus_vtable SensorObject::kVtable[] = {
     SD_BUS_METHOD_WITH_ARGS("Reset", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
                             (&methodTrampoline<SensorObject, &SensorObject::reset>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_SIGNAL_WITH_ARGS("RecalibrationAdvised", SD_BUS_ARGS("s", reason), 0),
     SD_BUS_VTABLE_END,
 };
 
@@ -99,6 +107,33 @@ void SensorObject::setCalibration(const CalibrationStatus& calibration) {
     emitPropertiesChanged(bus_, api::kSensorInterface, changed);
 }
 
+void SensorObject::setDrift(const DriftStatus& drift) {
+    std::vector<const char*> changed;
+    // NaN (not known yet) equals NaN here: no change to announce.
+    const bool bothUnknown = std::isnan(drift.driftMg) && std::isnan(drift_.driftMg);
+    if (!bothUnknown && drift.driftMg != drift_.driftMg)
+        changed.push_back("Drift");
+    if (drift.stillPeriods != drift_.stillPeriods)
+        changed.push_back("DriftStillPeriods");
+    if (drift.orientations != drift_.orientations)
+        changed.push_back("DriftOrientations");
+    if (drift.sinceUs != drift_.sinceUs)
+        changed.push_back("DriftSince");
+    if (drift.boundMg != drift_.boundMg)
+        changed.push_back("DriftBound");
+    if (drift.advice != drift_.advice)
+        changed.push_back("DriftAdvice");
+    drift_ = drift;
+    emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+}
+
+void SensorObject::adviseRecalibration(const std::string& reason) {
+    int r = sd_bus_emit_signal(bus_, api::kObjectPath, api::kSensorInterface,
+                               "RecalibrationAdvised", "s", reason.c_str());
+    if (r < 0)
+        log::warning("Failed to emit RecalibrationAdvised: {}", strerror(-r));
+}
+
 int SensorObject::getProperty(sd_bus*, const char*, const char*, const char* property,
                               sd_bus_message* reply, void* userdata, sd_bus_error* error) noexcept {
     auto* self = static_cast<SensorObject*>(userdata);
@@ -137,6 +172,19 @@ int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
         return sd_bus_message_append(reply, "s", c.id.c_str());
     if (name == "CalibrationError")
         return sd_bus_message_append(reply, "s", c.error.c_str());
+    const DriftStatus& d = drift_;
+    if (name == "Drift")
+        return sd_bus_message_append(reply, "d", d.driftMg);
+    if (name == "DriftStillPeriods")
+        return sd_bus_message_append(reply, "u", d.stillPeriods);
+    if (name == "DriftOrientations")
+        return sd_bus_message_append(reply, "u", d.orientations);
+    if (name == "DriftSince")
+        return sd_bus_message_append(reply, "t", d.sinceUs);
+    if (name == "DriftBound")
+        return sd_bus_message_append(reply, "d", d.boundMg);
+    if (name == "DriftAdvice")
+        return sd_bus_message_append(reply, "s", d.advice.c_str());
     return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
 }
 

@@ -28,9 +28,13 @@ public:
 
     void setStatus(const SensorStatus& status);
     void setCalibration(const CalibrationStatus& calibration);
+    void setDrift(const DriftStatus& drift);
+    // The RecalibrationAdvised(s reason) signal.
+    void adviseRecalibration(const std::string& reason);
 
     const SensorStatus& status() const { return status_; }
     const CalibrationStatus& calibration() const { return calibration_; }
+    const DriftStatus& drift() const { return drift_; }
 
 private:
     SensorObject(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer);
@@ -50,6 +54,7 @@ private:
     SdBusSlotPtr slot_;
     SensorStatus status_;
     CalibrationStatus calibration_;
+    DriftStatus drift_;
 };
 
 } // namespace accel

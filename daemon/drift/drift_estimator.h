@@ -115,6 +115,9 @@ public:
     // here and is used when long enough.
     Event flush();
 
+    // A new bound (a reload) keeps the evidence; it is judged at the next rest.
+    void setBoundMg(double boundMg) { options_.boundMg = boundMg; }
+
     const DriftEstimate& estimate() const { return estimate_; }
     bool advised() const { return advised_; }
     // Why recalibration is advised, in a sentence with the figures of the

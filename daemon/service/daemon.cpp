@@ -145,6 +145,9 @@ void Daemon::onOpenFailed(const Error& error) {
 void Daemon::onLost(const std::string& reason) {
     state_ = "no-device";
     latest_.reset();
+    // A rest in progress ends with the stream (the board may move unseen).
+    if (drift_.flush() != DriftEstimator::Event::None)
+        publishDrift();
     log::warning("No device: {}", reason);
     publishSensorStatus();
     notifyStatus();
@@ -169,6 +172,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     latest_ = samples.back();
     stream_->publish(readings_);
     session_->feed(samples);
+    watchDrift(readings_);
     // The device is up once its data flows, not merely once it opened.
     if (!ready_)
         notifyStatus();
@@ -232,6 +236,19 @@ void Daemon::publishCalibration() {
     const CalibrationStatus status = calibration_.status(localGravity());
     if (bus_)
         bus_->sensor().setCalibration(status);
+    // Every rest so far was judged against the calibration that was: a new
+    // one (or none) starts the watch afresh.  A reload may change the bound.
+    std::optional<std::string> judged;
+    if (status.calibrated)
+        judged = status.id;
+    if (judged != driftCalibration_ || status.gravity != drift_.options().gravity) {
+        DriftOptions options;
+        options.gravity = status.gravity;
+        drift_ = DriftEstimator(options);
+        driftCalibration_ = std::move(judged);
+    }
+    drift_.setBoundMg(config_.driftBoundMg);
+    publishDrift();
     // Only the calibration part: the device part comes from
     // publishSensorStatus(), so clients never see the two disagree.
     if (stream_)
@@ -260,6 +277,40 @@ void Daemon::publishSensorStatus() {
         // Clients get a DEVICE line saying "no-device" rather than silence.
         stream_->setState(state_);
     }
+}
+
+void Daemon::watchDrift(std::span<const Reading> readings) {
+    // Uncalibrated readings are off by tens of mg by design: nothing to watch.
+    if (!driftCalibration_)
+        return;
+    DriftEstimator::Event event = DriftEstimator::Event::None;
+    for (const Reading& reading : readings)
+        event = std::max(event, drift_.add(reading));
+    if (event == DriftEstimator::Event::None)
+        return;
+    publishDrift();
+    if (event == DriftEstimator::Event::Advised) {
+        // Once per calibration (the watch says it once): one journal line.
+        log::warning("Recalibration advised for calibration {}: {}", *driftCalibration_,
+                     drift_.reason());
+        if (bus_)
+            bus_->sensor().adviseRecalibration(drift_.reason());
+    }
+}
+
+void Daemon::publishDrift() {
+    if (!bus_)
+        return;
+    const DriftEstimate& estimate = drift_.estimate();
+    DriftStatus status;
+    status.driftMg = estimate.rmsMg;
+    status.stillPeriods = static_cast<uint32_t>(estimate.stillPeriods);
+    status.orientations = estimate.orientations;
+    // The readings' clock is CLOCK_REALTIME (stream/protocol.h).
+    status.sinceUs = estimate.sinceNs > 0 ? static_cast<uint64_t>(estimate.sinceNs / 1000) : 0;
+    status.boundMg = drift_.options().boundMg;
+    status.advice = drift_.reason();
+    bus_->sensor().setDrift(status);
 }
 
 void Daemon::notifyStatus() {
@@ -317,6 +368,7 @@ void Daemon::reload() {
     config_.rateHz = next.rateHz;
     config_.gravity = next.gravity;
     config_.applyMountMatrix = next.applyMountMatrix;
+    config_.driftBoundMg = next.driftBoundMg;
     session_->setDefaults(SessionDefaults{config_.gravity});
     calibration_.load();
     publishCalibration();

@@ -14,6 +14,7 @@
 #include "base/sd_ptr.h"
 #include "bus/bus_service.h"
 #include "bus/calibrator_controller.h"
+#include "drift/drift_estimator.h"
 #include "sensor/correction.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
@@ -28,10 +29,10 @@ namespace accel {
 /*
  * accelcald: one sd-event loop that ties the sensor, the calibration, the
  * readings socket and the D-Bus face together.  Every sample goes
- * source -> A = S (V - O) -> socket clients, and raw to the calibration
- * session; the calibration
- * in effect is swapped on the loop, so a new one applies from the next
- * sample on.
+ * source -> A = S (V - O) -> socket clients, raw to the calibration
+ * session, and corrected to the drift watch; the calibration in effect is
+ * swapped on the loop, so a new one applies from the next sample on (and
+ * the drift watch starts afresh with it).
  */
 class Daemon final : public CalibratorController {
 public:
@@ -66,6 +67,8 @@ private:
     void publishCalibration();
     void publishSensorStatus();
     void notifyStatus();
+    void watchDrift(std::span<const Reading> readings);
+    void publishDrift();
 
     sd_event* event_;
     CommandLine commandLine_;
@@ -84,6 +87,10 @@ private:
     std::optional<Sample> latest_; // newest sample, corrected on demand
     uint64_t seq_ = 0;
     std::vector<Reading> readings_; // reused per batch
+    // The drift watch, always on while a calibration applies: it takes the
+    // samples that flow and never asks for any (it keeps no buffer awake).
+    DriftEstimator drift_;
+    std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
     bool ready_ = false;
 };
 

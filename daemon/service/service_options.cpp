@@ -32,6 +32,7 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"apply-mount-matrix", "rotate readings by in_accel_mount_matrix (true/false)"},
     {"queue-limit", "bytes queued per socket client before readings are dropped"},
     {"stall-timeout", "seconds before a socket client that reads nothing is cut off"},
+    {"drift-bound", "RMS of |a| - g in mg above which the drift watch advises recalibration"},
 };
 
 } // namespace

@@ -19,10 +19,10 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 14> kNames = {
-    "uri",         "device",        "rate",     "socket",   "calibration", "bus",
-    "log-level",   "gravity",       "latitude", "altitude", "max-clients", "apply-mount-matrix",
-    "queue-limit", "stall-timeout",
+constexpr std::array<std::string_view, 15> kNames = {
+    "uri",         "device",        "rate",        "socket",   "calibration", "bus",
+    "log-level",   "gravity",       "latitude",    "altitude", "max-clients", "apply-mount-matrix",
+    "queue-limit", "stall-timeout", "drift-bound",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -163,6 +163,13 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.stallTimeoutUs = uint64_t(std::llround(*v * 1e6));
+    } else if (key == "drift-bound") {
+        // Below 0.1 mg the noise of a rest would advise; a rest beyond 30 mg
+        // is dropped as no rest on the ground (drift/drift_estimator.h).
+        auto v = number(key, value, 0.1, 30, false, "an RMS of |a| - g in mg in [0.1, 30]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.driftBoundMg = *v;
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

@@ -35,6 +35,8 @@ struct DaemonConfig {
     // Readings-socket tuning; unset = the stream server's defaults.
     std::optional<size_t> queueLimitBytes;  // queue-limit: bytes per client before drops
     std::optional<uint64_t> stallTimeoutUs; // stall-timeout (seconds in the file)
+    // The drift watch advises recalibration above this RMS of |a| - g, mg.
+    double driftBoundMg = 1.0;
 };
 
 // The one section of accelcald.conf.

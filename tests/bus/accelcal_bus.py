@@ -294,6 +294,36 @@ def capture_and_wait(client, pose):
     return "captured", None
 
 
+SETTLE = 0.3  # s: lets samples of the previous orientation drain from the pipeline
+
+
+def hold(emu, direction):
+    emu.still()
+    emu.orient(*direction)
+    time.sleep(SETTLE)
+
+
+def capture(client, emu, pose, direction=None):
+    """Holds the board in `pose` (or `direction`) and captures it; returns
+    ("captured", None) or ("rejected", reason)."""
+    if direction is None:
+        direction = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]]
+    hold(emu, direction)
+    return capture_and_wait(client, pose)
+
+
+def run_poses(client, emu, truth, poses=9, seconds=1.0):
+    """A whole run of the wizard, the board held in each pose it asks for;
+    ends in review."""
+    client.start(poses=dbus.UInt32(poses), seconds=dbus.Double(seconds),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+    for pose in range(1, poses + 1):
+        assert client.wizard_property("Pose") == pose
+        outcome, reason = capture(client, emu, pose)
+        assert outcome == "captured", reason
+    assert client.wizard_property("State") == "review"
+
+
 def reload_refused(daemon, config_text):
     """Writes `config_text` as the daemon's config, sends SIGHUP and waits
     for the daemon to log that it keeps the running configuration."""

@@ -27,3 +27,11 @@ test('bus-calibration', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_calibration.py')],
     env: bus_test_env, depends: accelcald,
     suite: 'integration', timeout: 600, is_parallel: false)
+# The drift watch: calibrated through the wizard, an offset jump scripted on
+# the emulator, RecalibrationAdvised and calib-wizard status.
+bus_drift_env = bus_test_env
+bus_drift_env.set('CALIB_WIZARD', calib_wizard.full_path())
+test('bus-drift', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_drift.py')],
+    env: bus_drift_env, depends: [accelcald, calib_wizard],
+    suite: 'integration', timeout: 300, is_parallel: false)

@@ -17,37 +17,11 @@ import time
 import dbus
 import pytest
 
-from accelcal_bus import (ERROR, Accelcald, Client, Readings, capture_and_wait, read_store,
-                          restart_calibrated, wait_until)
+from accelcal_bus import (ERROR, SETTLE, Accelcald, Client, Readings, capture, hold,
+                          read_store, restart_calibrated, run_poses, wait_until)
 
 # Held-out accuracy the daemon must reach (issue 4): 2.5 mg.
 TOLERANCE = 2.5e-3 * 9.80665
-SETTLE = 0.3  # s: lets samples of the previous orientation drain from the pipeline
-
-
-def hold(emu, direction):
-    emu.still()
-    emu.orient(*direction)
-    time.sleep(SETTLE)
-
-
-def capture(client, emu, pose, direction=None):
-    """Holds the board in `pose` (or `direction`) and captures it; returns
-    ("captured", None) or ("rejected", reason)."""
-    if direction is None:
-        direction = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(pose))[2]]
-    hold(emu, direction)
-    return capture_and_wait(client, pose)
-
-
-def run_poses(client, emu, truth, poses=9, seconds=1.0):
-    client.start(poses=dbus.UInt32(poses), seconds=dbus.Double(seconds),
-                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
-    for pose in range(1, poses + 1):
-        assert client.wizard_property("Pose") == pose
-        outcome, reason = capture(client, emu, pose)
-        assert outcome == "captured", reason
-    assert client.wizard_property("State") == "review"
 
 
 def ensure_saved(client, emu, truth, daemon):

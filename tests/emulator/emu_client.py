@@ -71,6 +71,10 @@ class EmuClient:
     def normal(self):
         return self._mark(self.command("normal"))
 
+    def offset(self, x, y, z):
+        """The offset moves by (x, y, z) m/s^2 from O_true from now on."""
+        return self._mark(self.command("offset %r %r %r" % (float(x), float(y), float(z))))
+
     def clockjump(self, ns):
         """Step the timestamp clock by ns (negative: backwards)."""
         return self._mark(self.command("clockjump %d" % int(ns)))

@@ -112,6 +112,9 @@ class Simulator:
         self.rng = random.Random(seed ^ 0x5EED)
         self.s_true = truth["S_true"]
         self.o_true = truth["O_true"]
+        # A lasting step of the offset after the truth was written, at every
+        # temperature (age, a knock; the thermal drift is apart): `offset`.
+        self.o_drift = [0.0, 0.0, 0.0]
         self.s_inv = mat_inverse(self.s_true)
         self.gravity = gravity
         self.thermal = thermal.ThermalModel(truth.get("thermal", {}), time.monotonic())
@@ -382,7 +385,8 @@ class Simulator:
         """V (m/s^2) for specific force a at die temperature temp_c."""
         gain = self.thermal.gain(temp_c)
         shift = self.thermal.offset_shift(temp_c)
-        return [gain * x + o + d for x, o, d in zip(mat_vec(self.s_inv, a), self.o_true, shift)]
+        return [gain * x + o + d + e for x, o, d, e in
+                zip(mat_vec(self.s_inv, a), self.o_true, shift, self.o_drift)]
 
     def counts(self, t, mono_s):
         """t: the sample's timestamp (s), for the motion; mono_s: its time
@@ -472,7 +476,7 @@ class Simulator:
             "sessions": self.sessions, "synchronous_writes": self.fanotify >= 0, "record_bytes": self.record_bytes, "watermark": self.watermark,
             "scan": [f[0] for f in self.fields], "next_seq": self.k,
             "next_t_ns": self.real0 + (self.k + 1) * self.period_ns if self.enabled else None,
-            "true_counts": self.true_counts(),
+            "true_counts": self.true_counts(), "offset_drift": self.o_drift,
             "temperature": self.thermal.status(time.monotonic()),
         }
 
@@ -511,6 +515,14 @@ class Simulator:
             if cmd in ("saturate", "freeze", "normal") and not args:
                 self.mode = cmd
                 self.frozen = None
+                return "ok " + self._mark()
+            if cmd == "offset" and len(args) == 3:
+                # The offset moves by D (m/s^2) from O_true, from the next
+                # sample on ("offset 0 0 0": back); the truth file keeps O_true.
+                d = [float(a) for a in args]
+                if not all(math.isfinite(x) and abs(x) <= 2.0 for x in d):
+                    return "error offset needs three finite values within +-2 m/s^2"
+                self.o_drift = d
                 return "ok " + self._mark()
             if cmd == "clockjump" and len(args) == 1:
                 # The clock the driver stamps with (realtime) is stepped, as
@@ -554,6 +566,7 @@ class Simulator:
                 self.last_written.pop(rel, None)
                 return "ok"
             if cmd == "restore" and not args:
+                self.o_drift = [0.0, 0.0, 0.0]
                 self.unplug()
                 self.plug()
                 # A fresh part at the temperature the emulator started with.

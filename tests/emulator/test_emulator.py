@@ -81,6 +81,22 @@ def test_orientation_changes_the_raw_attributes(emu):
     assert abs(target[0]) > 15000
 
 
+def test_offset_moves_the_readings_and_restore_ends_it(emu):
+    before = emu.status()["true_counts"]
+    scale = emu.status()["scale"]
+    emu.offset(0.03, -0.02, 0.01)  # m/s^2: 50, -33, 17 counts
+    after = emu.status()
+    assert after["offset_drift"] == [0.03, -0.02, 0.01]
+    for axis, d in enumerate((0.03, -0.02, 0.01)):
+        assert after["true_counts"][axis] - before[axis] == pytest.approx(d / scale, abs=0.5)
+    recs = records(read_dev(200, 8))
+    assert abs(sum(r[0] for r in recs) / len(recs) - after["true_counts"][0]) < 10
+    with pytest.raises(Exception):
+        emu.command("offset 0 0 5")
+    emu.command("restore")
+    assert emu.status()["offset_drift"] == [0.0, 0.0, 0.0]
+
+
 def test_sampling_frequency_is_normalised_like_the_driver(emu):
     iio("iio_attr", "-u", "local:", "-d", "mpu6050", "sampling_frequency", "300")
     out = iio("iio_attr", "-u", "local:", "-d", "mpu6050", "sampling_frequency").stdout.strip()

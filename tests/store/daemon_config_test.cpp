@@ -24,6 +24,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_FALSE(config->applyMountMatrix);
     EXPECT_TRUE(config->socketPath.empty());
     EXPECT_TRUE(config->calibrationPath.empty());
+    EXPECT_EQ(config->driftBoundMg, 1.0);
 }
 
 TEST(DaemonConfig, EverySettingIsRead) {
@@ -42,7 +43,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "max-clients = 8\n"
                        "apply-mount-matrix = yes\n"
                        "queue-limit = 65536\n"
-                       "stall-timeout = 2.5\n";
+                       "stall-timeout = 2.5\n"
+                       "drift-bound = 2.5\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -58,6 +60,7 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->maxClients, 8u);
     EXPECT_TRUE(config->applyMountMatrix);
     EXPECT_EQ(config->queueLimitBytes, 65536u);
+    EXPECT_EQ(config->driftBoundMg, 2.5);
     EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
 }
 
@@ -142,6 +145,8 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\napply-mount-matrix = maybe\n", "apply-mount-matrix: 'maybe' is not true"},
         {"[accelcald]\nstall-timeout = -1\n", "stall-timeout: '-1' is not"},
         {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
+        {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
+        {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},
         {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
         {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
         {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},

@@ -51,9 +51,12 @@ test('stream-daemon', emulated_mpu6050,
            '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
     env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
     depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
-foreach b : [['1000', '64'], ['1000', '0'], ['50', '1']]
-    benchmark('stream-accelcald-@0@hz-@1@-clients'.format(b[0], b[1]), emulated_mpu6050,
+foreach b : [['1000', '64', ''], ['1000', '0', ''], ['50', '1', ''],
+             ['1000', '1', 'calibrated']]
+    benchmark('stream-accelcald-@0@hz-@1@-clients@2@'.format(b[0], b[1],
+                                                           b[2] == '' ? '' : '-' + b[2]),
+        emulated_mpu6050,
         args: ['--rate', b[0], '--', python3.full_path(), files('bench_daemon.py'),
-               accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20'],
+               accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20', b[2]],
         depends: [accelcald, stream_bench], suite: 'stream', timeout: 120)
 endforeach

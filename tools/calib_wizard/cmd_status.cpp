@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cmath>
+
 #include <fmt/format.h>
 
 #include "api.h"
@@ -9,6 +11,30 @@
 namespace accel::cli {
 
 namespace {
+
+// The drift watch (docs/dbus-api.md, Sensor.Drift): what the calibration
+// reads now at the board's own rests, and what that figure rests on.
+void describeDrift(const nlohmann::json& s, std::vector<std::string>& lines) {
+    const double drift = field<double>(s, "Drift", std::nan(""));
+    const double bound = field<double>(s, "DriftBound", 0);
+    if (!std::isfinite(drift)) {
+        lines.push_back("  Drift:       not known yet (the board has not rested 2 s since the "
+                        "calibration was applied)");
+        return;
+    }
+    const auto orientations = field<uint32_t>(s, "DriftOrientations", 0);
+    lines.push_back(fmt::format("  Drift:       {:.2f} mg RMS of |a| - g over {} orientation{} "
+                                "({} still periods since {}), bound {:.2f} mg",
+                                drift, orientations, orientations == 1 ? "" : "s",
+                                field<uint32_t>(s, "DriftStillPeriods", 0),
+                                formatTimestampUs(field<uint64_t>(s, "DriftSince", 0)), bound));
+    if (std::string advice = field<std::string>(s, "DriftAdvice", ""); !advice.empty())
+        lines.push_back("               recalibration advised: " + advice +
+                        "; run 'calib-wizard run'");
+    else if (drift > bound && orientations < 3)
+        lines.push_back("               above the bound in fewer than 3 orientations: not enough "
+                        "evidence to advise yet");
+}
 
 std::vector<std::string> describe(const Options& options, const nlohmann::json& s,
                                   const nlohmann::json& w, const std::string& owner) {
@@ -33,6 +59,8 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
         lines.push_back("  Calibration: none (readings are raw); run 'calib-wizard run'");
     if (std::string error = field<std::string>(s, "CalibrationError", ""); !error.empty())
         lines.push_back("               stored calibration ignored: " + error);
+    if (field<bool>(s, "Calibrated", false))
+        describeDrift(s, lines);
     lines.push_back("  Readings:    " + field<std::string>(s, "ReadingsSocket", "?"));
 
     std::string wizardState = field<std::string>(w, "State", "unknown");
