@@ -4,6 +4,7 @@
 # session.
 drift_sources = files(
     'drift_estimator.cpp',
+    'offset_refinement.cpp',
 )
 
-drift_deps = [base_dep, fit_dep, capture_dep, reading_dep, fmt_dep]
+drift_deps = [base_dep, fit_dep, capture_dep, reading_dep, eigen_dep, fmt_dep]

@@ -12,6 +12,7 @@
 #include "api.h"
 #include "base/guard_callback.h"
 #include "base/log.h"
+#include "drift/offset_refinement.h"
 #include "fit/gravity.h"
 
 namespace accel {
@@ -289,6 +290,8 @@ void Daemon::watchDrift(std::span<const Reading> readings) {
     if (event == DriftEstimator::Event::None)
         return;
     publishDrift();
+    if (config_.refineOffset)
+        refineOffset();
     if (event == DriftEstimator::Event::Advised) {
         // Once per calibration (the watch says it once): one journal line.
         log::warning("Recalibration advised for calibration {}: {}", *driftCalibration_,
@@ -296,6 +299,42 @@ void Daemon::watchDrift(std::span<const Reading> readings) {
         if (bus_)
             bus_->sensor().adviseRecalibration(drift_.reason());
     }
+}
+
+void Daemon::refineOffset() {
+    const std::optional<CalibrationRecord>& active = calibration_.active();
+    if (refining_ || !active)
+        return;
+    RefinementOptions options;
+    options.gravity = drift_.options().gravity;
+    const auto refined = accel::refineOffset(calibration_.model(), drift_.clusters(), options);
+    if (!refined) {
+        log::debug("Offset not refined: {}", refined.error());
+        return;
+    }
+    // A new calibration through the normal save path, never an edit of the
+    // stored one: S, scale and g stay, O and the record's identity change.
+    CalibrationRecord record = *active;
+    record.model.O = refined->offset;
+    record.method = "offset-refinement";
+    record.createdAtUs = currentTimeUs();
+    record.id = newCalibrationId();
+    record.metrics["refined_before_mg"] = refined->beforeMg;
+    record.metrics["refined_held_out_mg"] = refined->heldOutMg;
+    record.metrics["refined_orientations"] = refined->orientations;
+    record.metrics["refined_still_periods"] = static_cast<double>(refined->stillPeriods);
+    const Vec3 from = active->model.O, to = refined->offset;
+    log::notice("Offset refined from calibration {}: O ({:.6f}, {:.6f}, {:.6f}) -> ({:.6f}, "
+                "{:.6f}, {:.6f}) m/s^2; |a| - g over {} orientations {:.2f} -> {:.2f} mg RMS "
+                "(each from a refit without it); saving it as calibration {}",
+                active->id, from.x(), from.y(), from.z(), to.x(), to.y(), to.z(),
+                refined->orientations, refined->beforeMg, refined->heldOutMg, record.id);
+    refining_ = true;
+    commitCalibration(record, [this](Result<void> saved) {
+        refining_ = false;
+        if (!saved)
+            log::warning("The refined offset was not saved: {}", saved.error().message);
+    });
 }
 
 void Daemon::publishDrift() {
@@ -369,6 +408,7 @@ void Daemon::reload() {
     config_.gravity = next.gravity;
     config_.applyMountMatrix = next.applyMountMatrix;
     config_.driftBoundMg = next.driftBoundMg;
+    config_.refineOffset = next.refineOffset;
     session_->setDefaults(SessionDefaults{config_.gravity});
     calibration_.load();
     publishCalibration();

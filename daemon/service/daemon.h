@@ -69,6 +69,7 @@ private:
     void notifyStatus();
     void watchDrift(std::span<const Reading> readings);
     void publishDrift();
+    void refineOffset();
 
     sd_event* event_;
     CommandLine commandLine_;
@@ -91,6 +92,7 @@ private:
     // samples that flow and never asks for any (it keeps no buffer awake).
     DriftEstimator drift_;
     std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
+    bool refining_ = false;                       // a refined offset is being saved
     bool ready_ = false;
 };
 

@@ -33,6 +33,7 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"queue-limit", "bytes queued per socket client before readings are dropped"},
     {"stall-timeout", "seconds before a socket client that reads nothing is cut off"},
     {"drift-bound", "RMS of |a| - g in mg above which the drift watch advises recalibration"},
+    {"refine-offset", "refit the offset from the drift watch's rests and save it (true/false)"},
 };
 
 } // namespace

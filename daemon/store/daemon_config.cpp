@@ -19,10 +19,11 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 15> kNames = {
-    "uri",         "device",        "rate",        "socket",   "calibration", "bus",
-    "log-level",   "gravity",       "latitude",    "altitude", "max-clients", "apply-mount-matrix",
-    "queue-limit", "stall-timeout", "drift-bound",
+constexpr std::array<std::string_view, 16> kNames = {
+    "uri",         "device",        "rate",        "socket",
+    "calibration", "bus",           "log-level",   "gravity",
+    "latitude",    "altitude",      "max-clients", "apply-mount-matrix",
+    "queue-limit", "stall-timeout", "drift-bound", "refine-offset",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -170,6 +171,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.driftBoundMg = *v;
+    } else if (key == "refine-offset") {
+        auto v = parseBool(value);
+        if (!v)
+            return bad(key, value, "true or false");
+        config.refineOffset = *v;
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

@@ -37,6 +37,9 @@ struct DaemonConfig {
     std::optional<uint64_t> stallTimeoutUs; // stall-timeout (seconds in the file)
     // The drift watch advises recalibration above this RMS of |a| - g, mg.
     double driftBoundMg = 1.0;
+    // Refit O (S fixed) from the drift watch's rests and save it as a new
+    // calibration when that clearly helps (opt-in).
+    bool refineOffset = false;
 };
 
 // The one section of accelcald.conf.

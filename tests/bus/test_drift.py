@@ -3,17 +3,20 @@
 calibrated through the wizard, then the board rests in a few orientations
 as it would in use; the emulator moves the sensor's offset (as age or
 temperature does) and Sensor.Drift follows, RecalibrationAdvised arrives
-once, the journal says it once, and calib-wizard status shows it."""
+once, the journal says it once, and calib-wizard status shows it.  With
+refine-offset on, the offset is refitted from the rests and saved as a new
+calibration, S untouched."""
 
 import math
 import os
+import signal
 import subprocess
 import threading
 import time
 
 import pytest
 
-from accelcal_bus import SENSOR, Accelcald, Client, Readings, hold, run_poses, wait_until
+from accelcal_bus import SENSOR, Accelcald, Readings, hold, read_store, run_poses, wait_until
 
 BOUND_MG = 1.5
 # 5 mg along (1, 1, 1): each face below reads about 2.9 mg more than g.
@@ -104,6 +107,7 @@ def test_an_offset_jump_after_calibration_is_advised_once(client, emu, truth, da
     wait_until(lambda: advices(client), "RecalibrationAdvised")
     reason = advices(client)[0][0]
     assert "3 orientations" in reason and "bound of 1.50 mg" in reason, reason
+    print("drift %.2f mg before the jump; advised: %s" % (before, reason))
     drift = client.sensor_property("Drift")
     assert drift > BOUND_MG, drift
     assert client.sensor_property("DriftAdvice") == reason
@@ -128,3 +132,63 @@ def test_an_offset_jump_after_calibration_is_advised_once(client, emu, truth, da
     client.sensor.Reset()
     wait_until(lambda: math.isnan(client.sensor_property("Drift")), "Drift reset")
     assert client.sensor_property("DriftAdvice") == ""
+
+
+SIX_FACES = ([0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 0, -1], [0, 1, 0], [-1, 0, 0])
+
+
+def test_refine_offset_saves_a_new_calibration_with_s_untouched(client, emu, truth, daemon,
+                                                                 listener):
+    # Opt-in: turned on by a reload.
+    with open(daemon.config, "w") as f:
+        f.write("[accelcald]\nrefine-offset = true\n")
+    reloads = daemon.log_text().count("Configuration reloaded")
+    daemon.process.send_signal(signal.SIGHUP)
+    wait_until(lambda: daemon.log_text().count("Configuration reloaded") > reloads, "the reload")
+
+    run_poses(client, emu, truth)
+    client.wizard.Fit()
+    client.wizard.Save()
+    first = client.sensor_property("CalibrationId")
+    matrix = client.sensor_property("Matrix")
+    offset = client.sensor_property("Offset")
+
+    jump = [4e-3 * 9.80665, -3e-3 * 9.80665, 3e-3 * 9.80665]  # 5.8 mg
+    emu.offset(*jump)
+    for _ in range(2):
+        for face in SIX_FACES:
+            rest(emu, face)
+    emu.shake(3.0)
+    wait_until(lambda: client.sensor_property("CalibrationId") != first, "a refined calibration")
+    emu.still()
+
+    # S untouched, O moved by the jump, saved through the store as a new one.
+    assert client.sensor_property("Matrix") == matrix
+    moved = [b - a for a, b in zip(offset, client.sensor_property("Offset"))]
+    for axis in range(3):
+        assert moved[axis] == pytest.approx(jump[axis], abs=1e-3 * 9.80665), (moved, jump)
+    _, stored_offset, fields = read_store(daemon.calibration)
+    assert fields["method"] == "offset-refinement"
+    assert fields["id"] == client.sensor_property("CalibrationId")
+    assert stored_offset == pytest.approx(client.sensor_property("Offset"), abs=1e-12)
+    assert float(fields["refined_orientations"]) == 6
+    assert "Offset refined from calibration %s" % first in daemon.log_text()
+    # The watch starts afresh against the new calibration.
+    assert client.sensor_property("DriftOrientations") <= 1
+
+    # At an orientation none of the rests saw, the stale offset read 5.6 mg
+    # more than g; refined, what is left is the calibration's own error (its
+    # 1 s poses: within the 2.5 mg the emulated calibrations are held to).
+    direction = [0.48, -0.6, 0.64]
+    hold(emu, direction)
+    readings = Readings(daemon.socket)
+    try:
+        readings.accel(20)
+        mean = readings.mean(200)
+    finally:
+        readings.close()
+    error_mg = (math.sqrt(sum(v * v for v in mean)) - truth["gravity"]) / 9.80665e-3
+    print("refined: %s; held-out |a| - g %.2f mg" % (
+        [line for line in daemon.log_text().splitlines() if "Offset refined" in line][-1],
+        error_mg))
+    assert abs(error_mg) < 2.5, error_mg

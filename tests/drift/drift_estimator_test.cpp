@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 /*
- * The drift watch on the simulated MPU6050: a board calibrated with the
- * product's own pipeline, then used (rests in orientations, moved by hand
- * between them), simulated as fast as the machine goes.
+ * The drift watch and its offset refinement on the simulated MPU6050: a
+ * board calibrated with the product's own pipeline, then used (rests in
+ * orientations, moved by hand between them), simulated as fast as the
+ * machine goes.
  */
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -14,6 +17,7 @@
 #include "capture/calibrate.h"
 #include "capture/test_poses.h"
 #include "drift/drift_estimator.h"
+#include "drift/offset_refinement.h"
 #include "sensor/correction.h"
 #include "support/held_out.h"
 
@@ -82,6 +86,11 @@ SensorOptions usualSensor(uint64_t seed) {
     options.placementErrorDeg = 1;
     options.nonlinearityFs = 0.0005;
     return options;
+}
+
+std::vector<Vec3> sixFaces() {
+    return {Vec3::UnitZ(),  -Vec3::UnitY(), Vec3::UnitX(),
+            -Vec3::UnitZ(), Vec3::UnitY(),  -Vec3::UnitX()};
 }
 
 Vec3 randomUnit(std::mt19937_64& rng) {
@@ -219,9 +228,7 @@ TEST(DriftEstimator, ThreeMgOffsetChangeIsReportedWithinTenStillPeriods) {
         {"tetrahedron", {Vec3(t, t, t), Vec3(t, -t, -t), Vec3(-t, t, -t), Vec3(-t, -t, t)}},
         {"five faces",
          {Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitZ(), Vec3::UnitY(), -Vec3::UnitX()}},
-        {"six faces",
-         {Vec3::UnitZ(), -Vec3::UnitY(), Vec3::UnitX(), -Vec3::UnitZ(), Vec3::UnitY(),
-          -Vec3::UnitX()}},
+        {"six faces", sixFaces()},
     };
     for (const ChangeCase& c : cases) {
         uint64_t worst = 0;
@@ -300,6 +307,91 @@ TEST(DriftEstimator, TheBoundAndTheEvidenceAreSettings) {
             board.rest(face, 5);
     EXPECT_EQ(board.advices(), 0u);
     EXPECT_NEAR(board.watch().estimate().rmsMg, 2.0, 0.4);
+}
+
+/*
+ * Offset refinement, the figure: a stale offset of 3 mg (any direction)
+ * back to <= 1 mg RMS at 200 held-out orientations, S untouched, from two
+ * rests on each face of the board.
+ */
+TEST(OffsetRefinement, StaleOffsetOf3MgComesBackBelow1MgHeldOut) {
+    const std::vector<Vec3> faces = {Vec3::UnitZ(),  -Vec3::UnitY(), Vec3::UnitX(),
+                                     -Vec3::UnitZ(), Vec3::UnitY(),  -Vec3::UnitX()};
+    std::vector<double> fresh, stale, refined;
+    for (uint64_t seed = 1; seed <= 8; ++seed) {
+        BoardInUse board(usualSensor(seed));
+        const CalibrationModel model = board.correction().model;
+        const auto heldOut = test::randomOrientations(200, 100 + seed);
+        fresh.push_back(test::heldOutError(model, board.sensor(), heldOut).rmsMg);
+        std::mt19937_64 rng(seed);
+        board.sensor().setOffsetDrift(randomUnit(rng) * 3 * kMg);
+        stale.push_back(test::heldOutError(model, board.sensor(), heldOut).rmsMg);
+        for (int cycle = 0; cycle < 2; ++cycle)
+            for (const Vec3& face : faces)
+                board.rest(face, 5);
+        board.watch().flush();
+
+        RefinementOptions options;
+        options.gravity = board.sensor().options().gravity;
+        const auto refinement = refineOffset(model, board.watch().clusters(), options);
+        ASSERT_TRUE(refinement) << "seed " << seed << ": " << refinement.error();
+        EXPECT_EQ(refinement->orientations, 6u);
+        EXPECT_LT(refinement->heldOutMg, 0.5 * refinement->beforeMg);
+        CalibrationModel next = model;
+        next.O = refinement->offset;
+        refined.push_back(test::heldOutError(next, board.sensor(), heldOut).rmsMg);
+        EXPECT_LE(refined.back(), 1.0) << "seed " << seed;
+        EXPECT_GT(stale.back(), 1.2) << "seed " << seed;
+        // The offset moved by the drift, within a fraction of it.
+        const Vec3 moved = (refinement->offset - model.O) - board.sensor().offsetDrift();
+        EXPECT_LT(moved.norm(), 0.5 * kMg) << "seed " << seed;
+    }
+    RecordProperty("fresh_median_mg", std::to_string(test::median(fresh)));
+    RecordProperty("stale_median_mg", std::to_string(test::median(stale)));
+    RecordProperty("refined_median_mg", std::to_string(test::median(refined)));
+    RecordProperty("refined_worst_mg",
+                   std::to_string(*std::max_element(refined.begin(), refined.end())));
+}
+
+TEST(OffsetRefinement, RefusedWithoutOrientationsThatSpanTheSphere) {
+    BoardInUse board(usualSensor(21));
+    board.sensor().setOffsetDrift(Vec3(2, -2, 2) * kMg);
+    RefinementOptions options;
+    options.gravity = board.sensor().options().gravity;
+    // Three faces: three unknowns, nothing left to judge the refit on.
+    for (int cycle = 0; cycle < 2; ++cycle)
+        for (const Vec3& face : std::vector<Vec3>{Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()})
+            board.rest(face, 5);
+    board.watch().flush();
+    auto refused = refineOffset(board.correction().model, board.watch().clusters(), options);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().find("3 orientations"), std::string::npos) << refused.error();
+
+    // Six orientations, all turned about the y axis: O's y does not show.
+    board.watch().reset();
+    for (int cycle = 0; cycle < 2; ++cycle)
+        for (int k = 0; k < 6; ++k) {
+            const double angle = k * std::numbers::pi / 3;
+            board.rest(Vec3(std::cos(angle), 0, std::sin(angle)), 5);
+        }
+    board.watch().flush();
+    ASSERT_GE(board.watch().estimate().orientations, 6u);
+    refused = refineOffset(board.correction().model, board.watch().clusters(), options);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().find("do not span"), std::string::npos) << refused.error();
+}
+
+TEST(OffsetRefinement, RefusedWhenTheCalibrationStillHolds) {
+    BoardInUse board(usualSensor(22));
+    for (int cycle = 0; cycle < 2; ++cycle)
+        for (const Vec3& face : sixFaces())
+            board.rest(face, 5);
+    board.watch().flush();
+    RefinementOptions options;
+    options.gravity = board.sensor().options().gravity;
+    const auto refused = refineOffset(board.correction().model, board.watch().clusters(), options);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().find("no clear gain"), std::string::npos) << refused.error();
 }
 
 } // namespace

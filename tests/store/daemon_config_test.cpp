@@ -25,6 +25,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_TRUE(config->socketPath.empty());
     EXPECT_TRUE(config->calibrationPath.empty());
     EXPECT_EQ(config->driftBoundMg, 1.0);
+    EXPECT_FALSE(config->refineOffset);
 }
 
 TEST(DaemonConfig, EverySettingIsRead) {
@@ -44,7 +45,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "apply-mount-matrix = yes\n"
                        "queue-limit = 65536\n"
                        "stall-timeout = 2.5\n"
-                       "drift-bound = 2.5\n";
+                       "drift-bound = 2.5\n"
+                       "refine-offset = on\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -61,6 +63,7 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_TRUE(config->applyMountMatrix);
     EXPECT_EQ(config->queueLimitBytes, 65536u);
     EXPECT_EQ(config->driftBoundMg, 2.5);
+    EXPECT_TRUE(config->refineOffset);
     EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
 }
 
@@ -147,6 +150,7 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
         {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
         {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},
+        {"[accelcald]\nrefine-offset = maybe\n", "refine-offset: 'maybe' is not true"},
         {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
         {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
         {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},
