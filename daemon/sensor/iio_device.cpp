@@ -250,6 +250,37 @@ Result<void> IioDevice::setRate(double rateHz) {
     return {};
 }
 
+Result<std::array<int32_t, 3>> IioDevice::readCalibbias() const {
+    std::array<int32_t, 3> registers{};
+    for (size_t i = 0; i < kAxes.size(); ++i) {
+        Result<std::string> text = readAttr(accel_[i], "calibbias");
+        if (!text)
+            return std::unexpected(
+                failure(text.error().code, fmt::format("read in_{}_calibbias", kAxes[i])));
+        // The driver prints the int16 register pair as a decimal integer.
+        std::optional<long long> value = parseInteger(*text);
+        if (!value || *value < INT16_MIN || *value > INT16_MAX)
+            return fail(-ERANGE, fmt::format("Device {}: in_{}_calibbias '{}' is not an int16 "
+                                             "register value",
+                                             info_.device, kAxes[i], printableAttr(*text)));
+        registers[i] = int32_t(*value);
+    }
+    return registers;
+}
+
+Result<void> IioDevice::writeCalibbias(const std::array<int32_t, 3>& registers) {
+    for (size_t i = 0; i < kAxes.size(); ++i) {
+        if (registers[i] < INT16_MIN || registers[i] > INT16_MAX)
+            return fail(-ERANGE,
+                        fmt::format("Offset register value {} is out of int16", registers[i]));
+        int r = iio_channel_attr_write_longlong(accel_[i], "calibbias", registers[i]);
+        if (r < 0)
+            return std::unexpected(
+                failure(r, fmt::format("write {} to in_{}_calibbias", registers[i], kAxes[i])));
+    }
+    return {};
+}
+
 bool IioDevice::present() const {
     Result<std::string> name = readAttr(nullptr, "name");
     return name && *name == info_.device;

@@ -59,6 +59,9 @@ public:
     // Writes sampling_frequency and reads back what the driver chose into
     // info().rateHz.
     Result<void> setRate(double rateHz);
+    // in_accel_{x,y,z}_calibbias: the offset registers, as integers.
+    Result<std::array<int32_t, 3>> readCalibbias() const;
+    Result<void> writeCalibbias(const std::array<int32_t, 3>& registers);
     // An attribute as text, of the device or of one of its channels.
     Result<std::string> readAttr(const iio_channel* channel, const char* attr) const;
     // Still there under the same name (an unbind leaves the handle stale).
@@ -92,6 +95,12 @@ class IioSource : public SampleSource {
 public:
     const SourceInfo& info() const override { return device_->info(); }
     SourceStats stats() const override;
+    Result<std::array<int32_t, 3>> readOffsetRegisters() override {
+        return device_->readCalibbias();
+    }
+    Result<void> writeOffsetRegisters(const std::array<int32_t, 3>& registers) override {
+        return device_->writeCalibbias(registers);
+    }
 
 protected:
     explicit IioSource(std::unique_ptr<IioDevice> device) : device_(std::move(device)) {}

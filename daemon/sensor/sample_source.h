@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -64,6 +65,19 @@ public:
 
     virtual const SourceInfo& info() const = 0;
     virtual SourceStats stats() const = 0;
+
+    /*
+     * The chip's accelerometer offset registers (in_accel_{x,y,z}_calibbias,
+     * store/hardware_offsets.h), where the source has them: -ENOTSUP where
+     * it does not.  Writes only before start() or after stop(): the driver
+     * refuses them (EBUSY) while its buffer runs.
+     */
+    virtual Result<std::array<int32_t, 3>> readOffsetRegisters() {
+        return fail(-ENOTSUP, "this source has no offset registers");
+    }
+    virtual Result<void> writeOffsetRegisters(const std::array<int32_t, 3>& /*registers*/) {
+        return fail(-ENOTSUP, "this source has no offset registers");
+    }
 };
 
 struct SourceConfig {

@@ -53,6 +53,15 @@ void CalibrationState::setDeviceScale(std::optional<double> scale) {
     reevaluate();
 }
 
+void CalibrationState::setDeviceRegisters(std::optional<OffsetRegisters> registers,
+                                          std::optional<OffsetRegisters> factory) {
+    if (registers == deviceRegisters_ && factory == factoryRegisters_)
+        return;
+    deviceRegisters_ = registers;
+    factoryRegisters_ = factory;
+    reevaluate();
+}
+
 void CalibrationState::reevaluate() {
     active_.reset();
     error_ = loadError_;
@@ -60,6 +69,10 @@ void CalibrationState::reevaluate() {
         // Without a device yet there is no scale to compare with; the store
         // is trusted until one shows up.
         Result<void> valid = validateCalibration(*stored_, deviceScale_);
+        if (valid && stored_->hardwareOffsets && !deviceRegisters_ && deviceScale_)
+            valid = fail(-ENOTSUP, "it moved part of the offset into the chip's offset "
+                                   "registers, and the device's in_accel_*_calibbias cannot "
+                                   "be read");
         if (valid) {
             active_ = stored_;
         } else {
@@ -68,6 +81,12 @@ void CalibrationState::reevaluate() {
         }
     }
     model_ = active_ ? active_->model : CalibrationModel{};
+    const std::optional<OffsetRegisters> madeAt =
+        !active_                   ? std::nullopt
+        : active_->hardwareOffsets ? std::optional(active_->hardwareOffsets->written)
+                                   : factoryRegisters_;
+    if (madeAt && deviceRegisters_)
+        model_.O = offsetAtRegisters(active_->model.O, active_->scale, *madeAt, *deviceRegisters_);
 }
 
 Result<void> CalibrationState::check(const CalibrationRecord& record) const {
@@ -116,8 +135,9 @@ CalibrationStatus CalibrationState::status(double localGravity) const {
     status.calibrated = true;
     for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j)
-            status.matrix[size_t(i * 3 + j)] = active_->model.S(i, j);
-        status.offset[size_t(i)] = active_->model.O(i);
+            status.matrix[size_t(i * 3 + j)] = model_.S(i, j);
+        // The offset applied now (with hardware offsets, the residual).
+        status.offset[size_t(i)] = model_.O(i);
     }
     status.calibratedAtUs = active_->createdAtUs > 0 ? uint64_t(active_->createdAtUs) : 0;
     status.gravity = active_->gravity;

@@ -29,6 +29,17 @@ public:
     void load();
     // The device's scale, once known: decides whether the store applies.
     void setDeviceScale(std::optional<double> scale);
+    /*
+     * What the chip's offset registers hold and their factory values
+     * (nullopt: unknown).  A record is applied with the O that is right for
+     * the registers as they are (offsetAtRegisters): a record with hardware
+     * offsets was made at its `written` values, one without at the factory
+     * values.  So readings stay correct whatever the registers hold, while a
+     * write is pending, after one failed, or after a power cycle.  A record
+     * with hardware offsets is not applied while the registers are unknown.
+     */
+    void setDeviceRegisters(std::optional<OffsetRegisters> registers,
+                            std::optional<OffsetRegisters> factory);
 
     /*
      * A change in two steps, so that the write can run off the event loop:
@@ -42,8 +53,11 @@ public:
     void adopt(const CalibrationRecord& record);
     void adoptIdentity();
 
-    // The model applied to every sample (identity when none applies).
+    // The model applied to every sample (identity when none applies); with
+    // hardware offsets, O is what remains with the registers as they are.
     const CalibrationModel& model() const { return model_; }
+    // The store as read (valid in itself), whether or not it applies.
+    const std::optional<CalibrationRecord>& stored() const { return stored_; }
     const std::optional<CalibrationRecord>& active() const { return active_; }
     const std::string& error() const { return error_; }
     const std::string& path() const { return path_; }
@@ -58,6 +72,8 @@ private:
     std::optional<CalibrationRecord> stored_; // parsed and valid in itself
     std::string loadError_;                   // why the file was not usable
     std::optional<double> deviceScale_;
+    std::optional<OffsetRegisters> deviceRegisters_;
+    std::optional<OffsetRegisters> factoryRegisters_;
     std::optional<CalibrationRecord> active_;
     CalibrationModel model_;
     std::string error_;

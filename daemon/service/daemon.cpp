@@ -96,7 +96,7 @@ Result<void> Daemon::setUp() {
 
     SourceConfig sourceConfig{config_.uri, config_.device};
     source_ = std::make_unique<SourceRunner>(
-        event_, [this, sourceConfig] { return openSource_(sourceConfig); }, config_.rateHz,
+        event_, [this, sourceConfig] { return openSource(sourceConfig); }, config_.rateHz,
         SourceRunner::Callbacks{
             [this](const SourceInfo& info) { onOpened(info); },
             [this](const std::string& reason) { onLost(reason); },
@@ -107,6 +107,90 @@ Result<void> Daemon::setUp() {
     source_->start();
     notifyStatus();
     return {};
+}
+
+Result<std::unique_ptr<SampleSource>> Daemon::openSource(const SourceConfig& config) {
+    Result<std::unique_ptr<SampleSource>> source = openSource_(config);
+    // Before the source starts: the driver refuses calibbias writes while
+    // its buffer runs.
+    if (source)
+        applyOffsetRegisters(**source);
+    return source;
+}
+
+std::optional<OffsetRegisters> Daemon::wantedRegisters() const {
+    const std::optional<CalibrationRecord>& active = calibration_.active();
+    if (active && active->hardwareOffsets && config_.hardwareOffsets && !restoringFactory_)
+        return active->hardwareOffsets->written;
+    // The factory values otherwise (turned off, Reset, a record made
+    // without): nothing to change while they are not known.
+    return factory_;
+}
+
+void Daemon::applyOffsetRegisters(SampleSource& source) {
+    const std::optional<CalibrationRecord>& stored = calibration_.stored();
+    const bool needed = config_.hardwareOffsets || (stored && stored->hardwareOffsets);
+    auto unknown = [&](const Error& error) {
+        if (needed || error.code != -ENOTSUP)
+            log::warning("Failed to read the offset registers: {}", error.message);
+        registers_.reset();
+        calibration_.setDeviceRegisters(std::nullopt, factory_);
+    };
+    Result<OffsetRegisters> found = source.readOffsetRegisters();
+    if (!found)
+        return unknown(found.error());
+    // The factory values: as the store recorded them before its write, or,
+    // before any store did, as the chip holds them when this process first
+    // sees it (nothing has written them: the registers hold what the chip
+    // loaded at power-up, and accelcald puts them back before it forgets
+    // a record that changed them).
+    if (stored && stored->hardwareOffsets)
+        factory_ = stored->hardwareOffsets->factory;
+    else if (!factory_)
+        factory_ = *found;
+    calibration_.setDeviceRegisters(*found, factory_);
+    calibration_.setDeviceScale(source.info().scale);
+
+    const std::optional<OffsetRegisters> wanted = wantedRegisters();
+    if (wanted && *wanted != *found) {
+        if (Result<void> written = source.writeOffsetRegisters(*wanted); !written)
+            log::warning("Failed to set the offset registers to {}: {}; accelcald corrects for "
+                         "what they hold",
+                         formatOffsetRegisters(*wanted), written.error().message);
+        else
+            log::info("Offset registers (in_accel_{{x,y,z}}_calibbias) set to {} (factory {})",
+                      formatOffsetRegisters(*wanted), formatOffsetRegisters(*factory_));
+        found = source.readOffsetRegisters();
+        if (!found)
+            return unknown(found.error());
+    }
+    registers_ = *found;
+    calibration_.setDeviceRegisters(registers_, factory_);
+}
+
+CalibrationRecord Daemon::placeOffset(const CalibrationRecord& fitted) const {
+    CalibrationRecord record = fitted;
+    record.hardwareOffsets.reset();
+    if (!registers_ || !factory_) {
+        if (config_.hardwareOffsets)
+            log::warning("hardware-offsets is on but the device's offset registers are unknown: "
+                         "the whole offset stays with accelcald");
+        return record;
+    }
+    // The poses were captured with the registers as they are now; the
+    // store keeps O as it is at the factory values or at what it writes.
+    record.model.O = offsetAtRegisters(fitted.model.O, fitted.scale, *registers_, *factory_);
+    if (!config_.hardwareOffsets)
+        return record;
+    Result<OffsetSplit> split = splitOffset(record.model.O, record.scale, *factory_);
+    if (!split) {
+        log::warning("Hardware offsets: {}; the whole offset stays with accelcald",
+                     split.error().message);
+        return record;
+    }
+    record.model.O = split->residual;
+    record.hardwareOffsets = HardwareOffsets{*factory_, split->written};
+    return record;
 }
 
 double Daemon::localGravity() const {
@@ -187,9 +271,13 @@ std::optional<Reading> Daemon::latestReading() const {
     return correction().apply(*latest_, seq_);
 }
 
-void Daemon::commitCalibration(const CalibrationRecord& record, Completion done) {
-    if (Result<void> valid = calibration_.check(record); !valid)
+void Daemon::commitCalibration(const CalibrationRecord& fitted, Completion done) {
+    if (Result<void> valid = calibration_.check(fitted); !valid)
         return done(std::unexpected(valid.error()));
+    // The store first, the registers after: a failed write leaves both as
+    // they were, and until the registers are written the new record is
+    // applied with the O that is right for what they hold.
+    const CalibrationRecord record = placeOffset(fitted);
     Result<void> started = writer_.run(
         [path = calibration_.path(), record] { return CalibrationState::writeStore(path, record); },
         [this, record, done = std::move(done)](Result<void> written) {
@@ -204,6 +292,8 @@ void Daemon::commitCalibration(const CalibrationRecord& record, Completion done)
                                 nullptr);
                 log::notice("Calibration {} stored in {} and applied", record.id,
                             calibration_.path());
+                if (source_->streaming() && registers_ && wantedRegisters() != registers_)
+                    source_->restart(config_.rateHz);
                 publishCalibration();
                 notifyStatus();
             } else {
@@ -216,6 +306,25 @@ void Daemon::commitCalibration(const CalibrationRecord& record, Completion done)
 }
 
 void Daemon::resetCalibration(Completion done) {
+    // The factory values back first, while the store still says what the
+    // registers were set to: if this or the removal fails, readings stay
+    // right.  A device that is not streaming gets them when it is back
+    // (wantedRegisters() without a record).
+    if (source_->streaming() && registers_ && factory_ && *registers_ != *factory_) {
+        // Poses captured so far were in other counts.
+        if (!session_->saving())
+            session_->abandon("the chip's offset registers go back to their factory values");
+        restoringFactory_ = true;
+        source_->restart(config_.rateHz);
+        restoringFactory_ = false;
+        if (registers_ != factory_)
+            return done(fail(ErrorKind::Failed,
+                             "Failed to reset: the chip's offset registers could not be put back "
+                             "to their factory values (see the log); the calibration stays in "
+                             "effect"));
+        log::notice("Offset registers back to their factory values {}",
+                    formatOffsetRegisters(*factory_));
+    }
     Result<void> started = writer_.run(
         [path = calibration_.path()] { return CalibrationState::removeStore(path); },
         [this, done = std::move(done)](Result<void> removed) {
@@ -410,9 +519,12 @@ void Daemon::reload() {
     config_.driftBoundMg = next.driftBoundMg;
     config_.refineOffset = next.refineOffset;
     session_->setDefaults(SessionDefaults{config_.gravity});
+    config_.hardwareOffsets = next.hardwareOffsets;
     calibration_.load();
     publishCalibration();
-    if (rateChanged)
+    // A new rate, or registers that should hold something else now (the
+    // setting turned on or off, the store edited).
+    if (rateChanged || (source_->streaming() && registers_ && wantedRegisters() != registers_))
         source_->restart(config_.rateHz);
     log::info("Configuration reloaded");
     sd_notify(0, "READY=1");

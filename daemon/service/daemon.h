@@ -46,13 +46,22 @@ public:
 
     // CalibratorController
     std::optional<Reading> latestReading() const override;
-    void commitCalibration(const CalibrationRecord& record, Completion done) override;
+    void commitCalibration(const CalibrationRecord& fitted, Completion done) override;
     void resetCalibration(Completion done) override;
 
 private:
     Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config, SourceOpener openSource);
 
     Result<void> setUp();
+    Result<std::unique_ptr<SampleSource>> openSource(const SourceConfig& config);
+    // Hardware offsets (store/hardware_offsets.h): what the registers should
+    // hold, and putting it there on a source that is open but not started.
+    std::optional<OffsetRegisters> wantedRegisters() const;
+    void applyOffsetRegisters(SampleSource& source);
+    // `fitted`'s O, made with the registers as they are now, for the store:
+    // moved into the registers with hardware-offsets on, or made relative
+    // to the factory values otherwise.
+    CalibrationRecord placeOffset(const CalibrationRecord& fitted) const;
     void onOpened(const SourceInfo& info);
     void onLost(const std::string& reason);
     void onOpenFailed(const Error& error);
@@ -94,6 +103,11 @@ private:
     std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
     bool refining_ = false;                       // a refined offset is being saved
     bool ready_ = false;
+    // The chip's offset registers as last read (nullopt: unknown), and their
+    // factory values once known (from the store, or as first found).
+    std::optional<OffsetRegisters> registers_;
+    std::optional<OffsetRegisters> factory_;
+    bool restoringFactory_ = false; // Reset: factory values whatever the store says
 };
 
 } // namespace accel

@@ -34,6 +34,7 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"stall-timeout", "seconds before a socket client that reads nothing is cut off"},
     {"drift-bound", "RMS of |a| - g in mg above which the drift watch advises recalibration"},
     {"refine-offset", "refit the offset from the drift watch's rests and save it (true/false)"},
+    {"hardware-offsets", "Save writes the offset to the chip's registers (true/false)"},
 };
 
 } // namespace

@@ -60,29 +60,20 @@ void appendVector(std::string& out, const auto& values) {
 
 // "a b c" -> three finite numbers.
 Result<Vec3> parseTriple(std::string_view text) {
+    const std::vector<std::string_view> words = splitWords(text);
+    if (words.size() != 3)
+        return fail(-EBADMSG, words.size() > 3
+                                  ? std::string("expected 3 numbers, got more")
+                                  : fmt::format("expected 3 numbers, got {}", words.size()));
     Vec3 v;
-    int count = 0;
-    size_t pos = 0;
-    while (true) {
-        pos = text.find_first_not_of(" \t", pos);
-        if (pos == std::string_view::npos)
-            break;
-        size_t end = text.find_first_of(" \t", pos);
-        std::string_view word = text.substr(pos, end - pos);
-        if (count == 3)
-            return fail(-EBADMSG, "expected 3 numbers, got more");
-        auto value = parseDouble(word, true);
+    for (size_t i = 0; i < 3; ++i) {
+        auto value = parseDouble(words[i], true);
         if (!value)
-            return fail(-EBADMSG, fmt::format("'{}' is not a number", word));
+            return fail(-EBADMSG, fmt::format("'{}' is not a number", words[i]));
         if (!std::isfinite(*value))
-            return fail(-EBADMSG, fmt::format("'{}' is not a finite number", word));
-        v[count++] = *value;
-        if (end == std::string_view::npos)
-            break;
-        pos = end;
+            return fail(-EBADMSG, fmt::format("'{}' is not a finite number", words[i]));
+        v[Eigen::Index(i)] = *value;
     }
-    if (count != 3)
-        return fail(-EBADMSG, fmt::format("expected 3 numbers, got {}", count));
     return v;
 }
 
@@ -221,6 +212,8 @@ Result<void> validateCalibration(const CalibrationRecord& record,
     for (const auto& [name, value] : record.metrics)
         if (!storableKey(name))
             return fail(-EINVAL, fmt::format("metric name '{}' is not [A-Za-z0-9_.-]+", name));
+    if (record.hardwareOffsets)
+        return validateHardwareOffsets(*record.hardwareOffsets);
     return {};
 }
 
@@ -263,6 +256,8 @@ std::string formatCalibration(const CalibrationRecord& record) {
             out += '\n';
         }
     }
+    if (record.hardwareOffsets)
+        appendHardwareOffsets(out, *record.hardwareOffsets);
     return out;
 }
 
@@ -299,6 +294,13 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
             if (!value)
                 return fail(value.error(), fmt::format("{}: {}", where, entry.key));
             record.metrics[entry.key] = *value;
+        } else if (entry.section == kHardwareOffsetsSection) {
+            if (!record.hardwareOffsets)
+                record.hardwareOffsets.emplace();
+            if (auto ok =
+                    assignHardwareOffsetsField(*record.hardwareOffsets, entry.key, entry.value);
+                !ok)
+                return fail(ok.error(), where);
         } else if (entry.section.empty()) {
             return fail(-EBADMSG, fmt::format("{}: '{}' outside a section", where, entry.key));
         } else {
@@ -312,6 +314,11 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
     for (const char* required : {"S.row0", "S.row1", "S.row2", "O", "scale", "gravity"})
         if (!seen.contains({"calibration", required}))
             return fail(-EBADMSG, fmt::format("[calibration] {} is missing", required));
+    if (record.hardwareOffsets)
+        for (const char* required : {"factory", "written"})
+            if (!seen.contains({kHardwareOffsetsSection, required}))
+                return fail(-EBADMSG,
+                            fmt::format("[{}] {} is missing", kHardwareOffsetsSection, required));
 
     if (auto ok = validateCalibration(record, std::nullopt); !ok)
         return fail(ok.error().code, ok.error().message);

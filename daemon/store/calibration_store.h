@@ -8,8 +8,9 @@
 #include <string_view>
 
 #include "base/result.h"
-#include "fit/model.h"
 #include "capture/capture.h"
+#include "fit/model.h"
+#include "store/hardware_offsets.h"
 
 /*
  * The calibration store: one small text file (by default
@@ -36,6 +37,10 @@
  *   [metrics]
  *   residual_rms = 0.0012
  *
+ * and, when part of O was moved into the chip's offset registers (the
+ * daemon's hardware-offsets setting), a [hardware-offsets] section
+ * (store/hardware_offsets.h).  Files without it read as before.
+ *
  * Numbers are written by base/number_format.h: locale-independent and
  * bit-exact on the way back.
  */
@@ -55,6 +60,9 @@ struct CalibrationRecord {
     // absent for a device without a temperature channel and in older files.
     std::optional<double> temperatureC;
     std::map<std::string, double> metrics; // residual_rms, conditioning, loo_rms, ...
+    // Set when part of O lives in the chip's offset registers: O is then the
+    // residual with hardwareOffsets->written in them.
+    std::optional<HardwareOffsets> hardwareOffsets;
 };
 
 // Parses the text of a calibration file and validates it (without a device

@@ -19,11 +19,13 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 16> kNames = {
-    "uri",         "device",        "rate",        "socket",
-    "calibration", "bus",           "log-level",   "gravity",
-    "latitude",    "altitude",      "max-clients", "apply-mount-matrix",
-    "queue-limit", "stall-timeout", "drift-bound", "refine-offset",
+constexpr std::array<std::string_view, 17> kNames = {
+    "uri",           "device",           "rate",
+    "socket",        "calibration",      "bus",
+    "log-level",     "gravity",          "latitude",
+    "altitude",      "max-clients",      "apply-mount-matrix",
+    "queue-limit",   "stall-timeout",    "drift-bound",
+    "refine-offset", "hardware-offsets",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -149,11 +151,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.maxClients = unsigned(*v);
-    } else if (key == "apply-mount-matrix") {
+    } else if (key == "apply-mount-matrix" || key == "hardware-offsets") {
         auto v = parseBool(value);
         if (!v)
             return bad(key, value, "true or false");
-        config.applyMountMatrix = *v;
+        (key == "hardware-offsets" ? config.hardwareOffsets : config.applyMountMatrix) = *v;
     } else if (key == "queue-limit") {
         auto v = integer(key, value, 4096, 64 << 20, "a byte count in [4096, 67108864]");
         if (!v)

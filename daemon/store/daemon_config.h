@@ -32,6 +32,9 @@ struct DaemonConfig {
     GravitySetting gravity;        // local g: a value wins over latitude/altitude
     unsigned maxClients = 64;      // readings-socket connection limit
     bool applyMountMatrix = false; // rotate by in_accel_mount_matrix after S, O
+    // Save moves the offset into the chip's registers (in_accel_*_calibbias),
+    // for every reader of the device; store/hardware_offsets.h.
+    bool hardwareOffsets = false;
     // Readings-socket tuning; unset = the stream server's defaults.
     std::optional<size_t> queueLimitBytes;  // queue-limit: bytes per client before drops
     std::optional<uint64_t> stallTimeoutUs; // stall-timeout (seconds in the file)

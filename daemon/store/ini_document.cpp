@@ -88,4 +88,15 @@ Result<std::vector<IniEntry>> parseIni(std::string_view text) {
     return std::move(state.entries);
 }
 
+std::vector<std::string_view> splitWords(std::string_view value) {
+    std::vector<std::string_view> words;
+    size_t pos = 0;
+    while ((pos = value.find_first_not_of(" \t", pos)) != std::string_view::npos) {
+        size_t end = value.find_first_of(" \t", pos);
+        words.push_back(value.substr(pos, end - pos));
+        pos = end;
+    }
+    return words;
+}
+
 } // namespace accel

@@ -26,4 +26,7 @@ struct IniEntry {
 // 'key = value' or '[section]'".  NUL bytes and over-long lines are refused.
 Result<std::vector<IniEntry>> parseIni(std::string_view text);
 
+// The blank-separated (space, tab) words of a value: "1 -2  3" -> 1, -2, 3.
+std::vector<std::string_view> splitWords(std::string_view value);
+
 } // namespace accel

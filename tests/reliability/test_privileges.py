@@ -57,7 +57,9 @@ NOBODY = 65534
 # What accelcald writes through libiio 0.24 (strace -e openat on this very
 # device, docs/reliability.md), relative to the device directory.
 WRITTEN = ["sampling_frequency", "buffer/enable", "buffer/length", "buffer/watermark",
-           "trigger/current_trigger"]
+           "trigger/current_trigger",
+           # hardware offsets (accelcald.conf(5)): the accelerometer's only
+           "in_accel_x_calibbias", "in_accel_y_calibbias", "in_accel_z_calibbias"]
 
 # Run as another user: which of the device's files it can open for writing,
 # and how it fares opening the device node.
@@ -162,7 +164,9 @@ def test_the_daemon_user_can_write_exactly_what_the_daemon_writes(applied):
     seen = probe(applied["uid"], applied["gid"], [applied["readers"]])
     assert seen["writable"] == expected_writable()
     assert "in_accel_scale" not in seen["writable"]
-    assert not [p for p in seen["writable"] if "calibbias" in p]
+    assert "in_anglvel_x_calibbias" not in seen["writable"], "the gyroscope is not ours"
+    assert [p for p in seen["writable"] if "calibbias" in p] == [
+        "in_accel_%s_calibbias" % axis for axis in "xyz"]
     assert seen["node"]["rw"] == "ok", seen["node"]
 
 

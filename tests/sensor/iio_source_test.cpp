@@ -594,6 +594,23 @@ TEST_F(EmulatedDevice, PolledGarbageRawIsAnError) {
     EXPECT_NE(c.error->message.find("in_accel_x_raw '12x'"), std::string::npos) << c.error->message;
 }
 
+TEST_F(EmulatedDevice, PolledOffsetRegistersAreTheCalibbiasAttributes) {
+    Result<std::unique_ptr<SampleSource>> s = openIioSource({});
+    ASSERT_TRUE(s) << s.error().message;
+    SampleSource& source = **s;
+    Result<std::array<int32_t, 3>> before = source.readOffsetRegisters();
+    ASSERT_TRUE(before) << before.error().message;
+    ASSERT_TRUE(source.writeOffsetRegisters({-2916, 1600, 0}));
+    EXPECT_EQ(source.readOffsetRegisters(), (std::array<int32_t, 3>{-2916, 1600, 0}));
+    // Never a value the register cannot hold.
+    EXPECT_FALSE(source.writeOffsetRegisters({32768, 0, 0}));
+    ASSERT_TRUE(emu_->command("attr in_accel_y_calibbias 12x"));
+    Result<std::array<int32_t, 3>> garbage = source.readOffsetRegisters();
+    ASSERT_FALSE(garbage);
+    EXPECT_NE(garbage.error().message.find("in_accel_y_calibbias '12x'"), std::string::npos)
+        << garbage.error().message;
+}
+
 // ---- another family member (emulated-mpu6050 --name icm20608) ---------------
 
 TEST_F(EmulatedDevice, FamilyMemberIsFoundByDefault) {

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 #include <systemd/sd-bus.h>
 #include <unistd.h>
 
+#include "../store/store_test_support.h"
 #include "api.h"
 #include "base/sd_ptr.h"
 #include "scripted_source.h"
@@ -174,6 +176,9 @@ protected:
         std::optional<nlohmann::json> found;
         loop_.runUntil(
             [&] {
+                // Drained as systemd would: a full datagram queue (ten by
+                // default) would block the daemon's next sd_notify.
+                notify_->has("");
                 client.poll();
                 while (auto j = client.nextJson())
                     if (j->is_object() && j->value("class", "") == cls) {
@@ -233,7 +238,37 @@ protected:
         return pending.value;
     }
 
+    // A Save or Reset as the session asks for it, run to its completion.
+    Result<void> commit(const CalibrationRecord& record) {
+        std::optional<Result<void>> result;
+        daemon_->commitCalibration(record, [&](Result<void> r) { result = std::move(r); });
+        if (!loop_.runUntil([&] { return result.has_value(); }, 10s))
+            return fail(-ETIMEDOUT, "the commit did not complete");
+        return *result;
+    }
+    Result<void> reset() {
+        std::optional<Result<void>> result;
+        daemon_->resetCalibration([&](Result<void> r) { result = std::move(r); });
+        if (!loop_.runUntil([&] { return result.has_value(); }, 10s))
+            return fail(-ETIMEDOUT, "the reset did not complete");
+        return *result;
+    }
+
+    // The corrected reading of one sample pushed now (true counts: as the
+    // chip reads with its factory offsets).
+    std::optional<std::array<double, 3>> readingOf(std::array<int16_t, 3> counts) {
+        if (!script_.current || !client_)
+            return std::nullopt;
+        script_.current->push(samples({counts}, 5'000'000'000 + int64_t(++pushed_) * 20'000'000));
+        std::optional<nlohmann::json> a = waitFor(*client_, "ACCEL");
+        if (!a)
+            return std::nullopt;
+        return std::array<double, 3>{(*a)["x"].get<double>(), (*a)["y"].get<double>(),
+                                     (*a)["z"].get<double>()};
+    }
+
     std::string dir_;
+    unsigned pushed_ = 0;
     std::optional<PrivateBus> bus_;
     std::optional<NotifyReceiver> notify_;
     EventLoop loop_;
@@ -347,6 +382,112 @@ TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
     EXPECT_EQ((*back)["state"], "streaming");
     script_.current->push(samples({{1, 2, 3}}));
     EXPECT_TRUE(waitFor(client, "ACCEL"));
+}
+
+// A fitted record: S = I, O = 100.4, -37 and 3 counts at +-2 g.
+CalibrationRecord fittedRecord() {
+    CalibrationRecord r = test::sampleRecord();
+    r.model.S.setIdentity();
+    r.model.O << 100.4 * 0.000598, -37 * 0.000598, 3 * 0.000598;
+    return r;
+}
+
+void expectCorrected(const std::optional<std::array<double, 3>>& got,
+                     std::array<double, 3> wantCounts) {
+    ASSERT_TRUE(got);
+    for (size_t i = 0; i < 3; ++i)
+        EXPECT_NEAR((*got)[i], wantCounts[i] * 0.000598, 2e-6) << "axis " << i;
+}
+
+std::string fileText(const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+const std::array<int32_t, 3> kFactory{-2915, 1601, 1235};
+
+TEST_F(DaemonTest, HardwareOffsetsGoToTheRegistersAreRestoredAndReset) {
+    script_.factory = kFactory;
+    script_.powerCycle();
+    config_.hardwareOffsets = true;
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    EXPECT_EQ(script_.registerWrites, 0u) << "nothing to write before a Save";
+
+    ASSERT_TRUE(commit(fittedRecord()));
+    // -12.55, 4.625 and -0.375 units of 8 counts, in steps of two: bit 0
+    // stays the chip's.
+    EXPECT_EQ(script_.registers, (std::array<int32_t, 3>{-2915 - 12, 1601 + 4, 1235}));
+    const std::string stored = fileText(config_.calibrationPath);
+    EXPECT_NE(stored.find("[hardware-offsets]\n"), std::string::npos) << stored;
+    EXPECT_NE(stored.find("factory = -2915 1601 1235\n"), std::string::npos) << stored;
+    EXPECT_NE(stored.find("written = -2927 1605 1235\n"), std::string::npos) << stored;
+    // The chip now removes 96 and -32 counts; accelcald the rest.
+    expectCorrected(readingOf({1000, 2000, 16384}), {1000 - 100.4, 2000 + 37, 16384 - 3});
+
+    // A power cycle resets the registers; the next start restores them.
+    client_.reset();
+    daemon_.reset();
+    script_.powerCycle();
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    EXPECT_EQ(script_.registers, (std::array<int32_t, 3>{-2927, 1605, 1235}));
+    expectCorrected(readingOf({-500, 0, -16384}), {-500 - 100.4, 37, -16384 - 3});
+
+    // And so does the device coming back.
+    script_.powerCycle();
+    const unsigned opens = script_.opens;
+    script_.current->failWith(Error{-ENODEV, "Device mpu6050 (local:) went away"});
+    ASSERT_TRUE(loop_.runUntil(
+        [&] { return script_.current && script_.current->started() && script_.opens > opens; },
+        10s));
+    EXPECT_EQ(script_.registers, (std::array<int32_t, 3>{-2927, 1605, 1235}));
+    expectCorrected(readingOf({0, 0, 0}), {-100.4, 37, -3});
+
+    // Reset: the factory values back, the store gone, readings raw.
+    ASSERT_TRUE(reset());
+    EXPECT_EQ(script_.registers, kFactory);
+    EXPECT_FALSE(std::filesystem::exists(config_.calibrationPath));
+    expectCorrected(readingOf({1000, 2000, 16384}), {1000, 2000, 16384});
+}
+
+TEST_F(DaemonTest, HardwareOffsetsAreOffByDefault) {
+    script_.factory = kFactory;
+    script_.powerCycle();
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    ASSERT_TRUE(commit(fittedRecord()));
+    EXPECT_EQ(script_.registerWrites, 0u);
+    EXPECT_EQ(script_.registers, kFactory);
+    EXPECT_EQ(fileText(config_.calibrationPath).find("hardware"), std::string::npos);
+    expectCorrected(readingOf({1000, 2000, 16384}), {1000 - 100.4, 2000 + 37, 16384 - 3});
+}
+
+TEST_F(DaemonTest, TurnedOffTheRegistersGoBackAndTheOffsetStaysRight) {
+    // A store made with hardware offsets, and the setting turned off since.
+    CalibrationRecord record = fittedRecord();
+    record.model.O << 4.4 * 0.000598, -5 * 0.000598, 3 * 0.000598;
+    record.hardwareOffsets = HardwareOffsets{kFactory, {-2927, 1605, 1235}};
+    ASSERT_TRUE(saveCalibration(config_.calibrationPath, record));
+    script_.factory = kFactory;
+    script_.registers = record.hardwareOffsets->written; // no power cycle since
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    EXPECT_EQ(script_.registers, kFactory);
+    // accelcald now applies the whole offset itself.
+    expectCorrected(readingOf({1000, 2000, 16384}), {1000 - 100.4, 2000 + 37, 16384 - 3});
+}
+
+TEST_F(DaemonTest, ASaveMadeWithOffsetRegistersInPlaceCountsThem) {
+    // The poses of a recalibration were captured with the registers at the
+    // previous Save's values: the new fit's O is relative to them.
+    script_.factory = kFactory;
+    script_.powerCycle();
+    config_.hardwareOffsets = true;
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    ASSERT_TRUE(commit(fittedRecord()));
+    CalibrationRecord again = fittedRecord();
+    again.id = "fedcba9876543210fedcba9876543210";
+    again.model.O << 4.4 * 0.000598, -5 * 0.000598, 3 * 0.000598; // what is left: same device
+    ASSERT_TRUE(commit(again));
+    EXPECT_EQ(script_.registers, (std::array<int32_t, 3>{-2927, 1605, 1235}));
+    expectCorrected(readingOf({1000, 2000, 16384}), {1000 - 100.4, 2000 + 37, 16384 - 3});
 }
 
 } // namespace

@@ -74,13 +74,38 @@ Result<size_t> ScriptedSource::read(std::span<Sample> out) {
         return std::unexpected(*failure_);
     size_t n = 0;
     while (n < out.size() && !queue_.empty()) {
-        out[n++] = queue_.front();
+        Sample sample = queue_.front();
         queue_.pop_front();
+        if (script_.registers)
+            for (size_t i = 0; i < 3; ++i)
+                sample.counts[i] =
+                    int16_t(sample.counts[i] + ((*script_.registers)[i] - script_.factory[i]) * 8);
+        out[n++] = sample;
     }
     stats_.samples += n;
     if (!queue_.empty())
         signal();
     return n;
+}
+
+} // namespace accel::testing
+
+namespace accel::testing {
+
+Result<std::array<int32_t, 3>> ScriptedSource::readOffsetRegisters() {
+    if (!script_.registers)
+        return fail(-ENOTSUP, "no offset registers");
+    return *script_.registers;
+}
+
+Result<void> ScriptedSource::writeOffsetRegisters(const std::array<int32_t, 3>& registers) {
+    if (!script_.registers)
+        return fail(-ENOTSUP, "no offset registers");
+    if (started())
+        return fail(-EBUSY, "Failed to write in_accel_x_calibbias: Device or resource busy");
+    ++script_.registerWrites;
+    script_.registers = registers;
+    return {};
 }
 
 } // namespace accel::testing

@@ -24,6 +24,14 @@ struct Script {
     unsigned opens = 0;
     ScriptedSource* current = nullptr;
     SourceInfo info;
+    // The chip's offset registers, when the test gives it some: they keep
+    // their value across opens (like the chip across a driver's buffer
+    // off/on) and add (register - factory) x 8 counts to every pushed
+    // sample (+-2 g).  powerCycle() puts the factory values back.
+    std::optional<std::array<int32_t, 3>> registers;
+    std::array<int32_t, 3> factory{};
+    unsigned registerWrites = 0;
+    void powerCycle() { registers = factory; }
 
     Script();
     Result<std::unique_ptr<SampleSource>> open(const SourceConfig& config);
@@ -40,6 +48,9 @@ public:
     Result<size_t> read(std::span<Sample> out) override;
     const SourceInfo& info() const override { return info_; }
     SourceStats stats() const override { return stats_; }
+    Result<std::array<int32_t, 3>> readOffsetRegisters() override;
+    // EBUSY while started, as the driver answers while its buffer runs.
+    Result<void> writeOffsetRegisters(const std::array<int32_t, 3>& registers) override;
 
     // Queues samples and makes fd() readable.
     void push(const std::vector<Sample>& samples);

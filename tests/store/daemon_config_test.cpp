@@ -22,6 +22,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_EQ(config->maxClients, 64u);
     EXPECT_FALSE(config->gravity.given());
     EXPECT_FALSE(config->applyMountMatrix);
+    EXPECT_FALSE(config->hardwareOffsets) << "opt-in: every reader of the device sees it";
     EXPECT_TRUE(config->socketPath.empty());
     EXPECT_TRUE(config->calibrationPath.empty());
     EXPECT_EQ(config->driftBoundMg, 1.0);
@@ -46,7 +47,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "queue-limit = 65536\n"
                        "stall-timeout = 2.5\n"
                        "drift-bound = 2.5\n"
-                       "refine-offset = on\n";
+                       "refine-offset = on\n"
+                       "hardware-offsets = on\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -65,6 +67,7 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->driftBoundMg, 2.5);
     EXPECT_TRUE(config->refineOffset);
     EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
+    EXPECT_TRUE(config->hardwareOffsets);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -147,6 +150,7 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
          "calibration: 'etc/calibration.conf'"},
         {"[accelcald]\napply-mount-matrix = maybe\n", "apply-mount-matrix: 'maybe' is not true"},
         {"[accelcald]\nstall-timeout = -1\n", "stall-timeout: '-1' is not"},
+        {"[accelcald]\nhardware-offsets = 2\n", "hardware-offsets: '2' is not true or false"},
         {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
         {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
         {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},

@@ -24,3 +24,8 @@ test('store-crash-consistency',
     executable('crash_consistency_test', 'crash_consistency_test.cpp',
         dependencies: [store_dep, gtest_dep]),
     suite: 'unit', env: store_test_env, timeout: 120)
+
+test('store-hardware-offsets',
+    executable('hardware_offsets_test', 'hardware_offsets_test.cpp',
+        dependencies: [store_dep, gtest_dep]),
+    suite: 'unit', env: store_test_env)

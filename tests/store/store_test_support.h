@@ -32,7 +32,7 @@ inline bool sameRecord(const CalibrationRecord& a, const CalibrationRecord& b) {
     return a.model.S == b.model.S && a.model.O == b.model.O && a.scale == b.scale &&
            a.gravity == b.gravity && a.device == b.device && a.method == b.method &&
            a.createdAtUs == b.createdAtUs && a.id == b.id && a.metrics == b.metrics &&
-           a.temperatureC == b.temperatureC;
+           a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets;
 }
 
 // A fresh directory under $TMPDIR, removed with the object.
