@@ -35,3 +35,7 @@ test('bus-drift', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_drift.py')],
     env: bus_drift_env, depends: [accelcald, calib_wizard],
     suite: 'integration', timeout: 300, is_parallel: false)
+test('bus-hardware-offsets', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_hardware_offsets.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 300, is_parallel: false)

@@ -7,7 +7,11 @@ bandwidth the driver picks, int16 quantisation and the rails.  The inverse
 model is what the calibration recovers:
 
     V = S^-1 A + O        (A: specific force, V: raw reading, both m/s^2)
-    counts = round(V / scale + noise), clipped to int16
+    counts = round(V / scale + noise + offset registers), clipped to int16
+
+O is the offset with the accelerometer offset registers at their factory
+trim; what in_accel_{x,y,z}_calibbias changes is added as the chip does:
+(register - factory) in units of 1/2048 g, bit 0 ignored.
 
 It reacts to the attribute writes libiio makes, as the driver does, and
 writes scan records into the FIFO that stands for /dev/iio:device0.
@@ -198,6 +202,8 @@ class Simulator:
         self.last_written = {}
         self.pinned = {}
         self.delivered_hz = None  # "deliver HZ": the chip's real rate, whatever sampling_frequency says
+        # The offset registers: the factory trim at power-up (plug).
+        self.accel_offset = list(tree.ACCEL_FACTORY_OFFSETS)
         for rel in tree.WATCHED:
             path = self.dev.path(rel)
             if os.path.exists(path):
@@ -322,7 +328,13 @@ class Simulator:
                 self._write(rel, old)
         elif rel.endswith("_calibbias"):
             value = parse_int(text)
-            self._write(rel, str(value) if value is not None and -32768 <= value <= 32767 else old)
+            # write_raw claims direct mode: EBUSY while the buffer runs.
+            if value is not None and -32768 <= value <= 32767 and not self.enabled:
+                self._write(rel, str(value))
+                if rel.startswith("in_accel_"):
+                    self.accel_offset["xyz".index(rel[len("in_accel_")])] = value
+            else:
+                self._write(rel, old)
         elif rel.startswith("scan_elements/"):
             value = parse_int(text)
             if value in (0, 1) and not self.enabled:
@@ -381,6 +393,14 @@ class Simulator:
                                          + 0.2 * math.sin(2 * math.pi * 5.9 * t + p[2]))
         return a
 
+    def offset_register_counts(self):
+        """What the offset registers add, in output counts: one unit is
+        1/2048 g at every full-scale range (8 counts at +-2 g); bit 0 is the
+        chip's temperature-compensation flag and adds nothing."""
+        per_unit = 8 >> tree.ACCEL_SCALES.index(self.accel_scale)
+        return [((r >> 1) - (f >> 1)) * 2 * per_unit
+                for r, f in zip(self.accel_offset, tree.ACCEL_FACTORY_OFFSETS)]
+
     def reading(self, a, temp_c):
         """V (m/s^2) for specific force a at die temperature temp_c."""
         gain = self.thermal.gain(temp_c)
@@ -399,17 +419,18 @@ class Simulator:
             return [32767 if x >= 0 else -32768 for x in v]
         sigma = self._sigma_counts()
         out = []
-        for x in v:
-            c = round(x / self.scale + self.rng.gauss(0.0, sigma))
+        for x, added in zip(v, self.offset_register_counts()):
+            c = round(x / self.scale + added + self.rng.gauss(0.0, sigma))
             out.append(max(-32768, min(32767, c)))
         if self.mode == "freeze":
             self.frozen = out
         return out
 
     def true_counts(self):
-        """The noise-free reading for the current pose and temperature (for status)."""
+        """The noise-free reading for the current pose and temperature (for
+        status), with what the offset registers add."""
         v = self.reading(self.specific_force(0), self.thermal.die_c(time.monotonic()))
-        return [x / self.scale for x in v]
+        return [x / self.scale + added for x, added in zip(v, self.offset_register_counts())]
 
     def record(self, k):
         t_ns = self.real0 + (k + 1) * self.period_ns
@@ -478,6 +499,8 @@ class Simulator:
             "next_t_ns": self.real0 + (self.k + 1) * self.period_ns if self.enabled else None,
             "true_counts": self.true_counts(), "offset_drift": self.o_drift,
             "temperature": self.thermal.status(time.monotonic()),
+            "accel_offset": self.accel_offset,
+            "offset_counts": self.offset_register_counts(),
         }
 
     def _mark(self):
@@ -600,6 +623,7 @@ class Simulator:
         if self.present:
             return
         self.thermal.power_cycle(time.monotonic())
+        self.accel_offset = list(tree.ACCEL_FACTORY_OFFSETS)  # a power cycle reloads the trim
         self.dev.build(raw=[round(c) for c in self.true_counts()],
                        temp_raw=self.thermal.raw(time.monotonic()))
         self._reset_device_state()

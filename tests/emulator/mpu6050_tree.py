@@ -18,6 +18,10 @@ RATE_AVAILABLE = "10 20 50 100 200 500"
 TEMP_OFFSET = 12420
 TEMP_SCALE = "2.941176"
 IDENTITY_MATRIX = "1, 0, 0; 0, 1, 0; 0, 0, 1"
+# The accelerometer offset registers' factory trim (XA_OFFS ... ZA_OFFS, what
+# in_accel_{x,y,z}_calibbias read after power-up): values of the size real
+# parts show, with bit 0 (reserved by the chip) both set and clear.
+ACCEL_FACTORY_OFFSETS = (-2915, 1601, 1234)
 DEPRECATED_MATRIX = "0, 0, 0; 0, 0, 0; 0, 0, 0"
 
 # (scan-element name, scan index, storage bytes, type string)
@@ -127,9 +131,9 @@ class DeviceTree:
         w("current_timestamp_clock", "realtime")
         w("sampling_frequency", "50")
         w("sampling_frequency_available", RATE_AVAILABLE)
-        for axis, value in zip("xyz", raw):
+        for axis, value, trim in zip("xyz", raw, ACCEL_FACTORY_OFFSETS):
             w("in_accel_%s_raw" % axis, str(value))
-            w("in_accel_%s_calibbias" % axis, "0")
+            w("in_accel_%s_calibbias" % axis, str(trim))
             w("in_anglvel_%s_raw" % axis, "0")
             w("in_anglvel_%s_calibbias" % axis, "0")
         w("in_accel_scale", format_micro(ACCEL_SCALES[0]))

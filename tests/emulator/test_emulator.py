@@ -122,6 +122,36 @@ def test_only_enabled_channels_are_in_the_record(emu):
     assert len(data) == 60  # accel xyz alone: 6 bytes, no timestamp
 
 
+def calibbias():
+    return [int(iio("iio_attr", "-u", "local:", "-c", "mpu6050", "accel_" + axis,
+                    "calibbias").stdout) for axis in "xyz"]
+
+
+def test_offset_registers_start_at_the_factory_trim_and_shift_the_output(emu):
+    assert calibbias() == [-2915, 1601, 1234]
+    before = emu.status()["true_counts"]
+    z0 = sum(r[2] for r in records(read_dev(50, 2))) / 50
+    # -12 and +4 units of 1/2048 g: -96 and +32 counts at +-2 g; on z, bit 0
+    # alone (the chip's temperature-compensation flag) changes nothing.
+    for axis, value in zip("xyz", (-2927, 1605, 1235)):
+        iio("iio_attr", "-u", "local:", "-c", "mpu6050", "accel_" + axis, "calibbias", str(value))
+    assert calibbias() == [-2927, 1605, 1235]
+    status = emu.status()
+    assert status["offset_counts"] == [-96, 32, 0]
+    assert [a - b for a, b in zip(status["true_counts"], before)] == pytest.approx([-96, 32, 0])
+    recs = records(read_dev(50, 2))
+    assert abs(sum(r[2] for r in recs) / 50 - z0) < 15  # noise ~30 counts/sample
+    assert abs(sum(r[0] for r in recs) / 50 - (before[0] - 96)) < 15
+    # At +-16 g one unit is one count.
+    iio("iio_attr", "-u", "local:", "-c", "mpu6050", "accel_x", "scale", "0.004785")
+    assert emu.status()["offset_counts"] == [-12, 4, 0]
+    # A power cycle brings the factory trim back.
+    emu.unplug()
+    emu.plug()
+    assert calibbias() == [-2915, 1601, 1234]
+    assert emu.status()["offset_counts"] == [0, 0, 0]
+
+
 def test_unplug_and_plug(emu):
     emu.unplug()
     assert not os.path.exists(DEV)
