@@ -17,6 +17,9 @@ IIO_DEVICES = Path("/sys/bus/iio/devices")
 DRIVER = "inv-mpu6050-i2c"
 DRIVER_MODULES = ["inv_mpu6050_i2c", "inv_mpu6050"]
 LSB_PER_G = 16384
+# One unit of the accelerometer offset registers (in_accel_*_calibbias) is
+# 1/2048 g at every full scale: 8 counts at +-2 g.
+OFFSET_UNIT_COUNTS = 8
 
 
 # Small 3-vector and 3x3 helpers: the guest needs no numpy.
@@ -55,6 +58,11 @@ def find_device(name: str = "mpu6050"):
         except OSError:
             continue
     return None
+
+
+def calibbias(device: Path) -> list:
+    """The accelerometer offset registers, read through the driver."""
+    return [int(read_attr(device / f"in_accel_{axis}_calibbias")) for axis in "xyz"]
 
 
 def find_trigger(name: str):
@@ -175,13 +183,23 @@ class Chip:
     def counter(self, name: str) -> int:
         return int(read_attr(PARAMS / name))
 
-    def expected_counts(self, g_vector, full_scale: int = 0) -> list:
-        """What the chip outputs for g_vector without noise."""
+    def trim(self) -> list:
+        """The offset registers' factory trim (what they hold after a reset)."""
+        return [int(v) for v in self._read_vector("trim")]
+
+    def expected_counts(self, g_vector, full_scale: int = 0, registers=None) -> list:
+        """What the chip outputs for g_vector without noise, with the offset
+        registers holding `registers` (None: the factory trim)."""
         lsb = LSB_PER_G >> full_scale
         dt = self.temperature() - 25
         g = [x + o + d * dt for x, o, d in zip(mat_vec(self.gain(), g_vector), self.offset_g(),
                                              self.temp_drift_g())]
-        return [max(-32768, min(32767, round(v * lsb))) for v in g]
+        added = [0, 0, 0]
+        if registers is not None:
+            # Bit 0 is the temperature-compensation flag, not offset.
+            added = [((r & ~1) - (t & ~1)) * (OFFSET_UNIT_COUNTS >> full_scale)
+                     for r, t in zip(registers, self.trim())]
+        return [max(-32768, min(32767, round(v * lsb) + a)) for v, a in zip(g, added)]
 
     def truth(self, scale: float, gravity: float):
         """S^-1 and O (m/s^2) of the model A = S (V - O), V = counts * scale,

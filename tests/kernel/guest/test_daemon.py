@@ -3,16 +3,21 @@
 the emulated chip.  Runs in the kernel rig's guest: rig_test.py test_daemon.
 
 The tests are steps of one story and run in name order: find the device,
-stream at 50 Hz, calibrate, live with EBUSY and EINVAL, lose the driver and
-get it back, stream at 500 Hz."""
+stream at 50 Hz, calibrate with hardware offsets on (the offset goes into the
+chip's offset registers, which iio_readdev then sees corrected), live with
+EBUSY and EINVAL, lose the driver and get it back (and the registers with
+it), stream at 500 Hz, and Reset to the factory trim."""
 import errno
 import json
 import random
+import struct
+import subprocess
 import time
 import unittest
 
 import rig_test
-from chip import find_device, norm, read_attr, read_errno, run, write_attr, write_errno
+from chip import (OFFSET_UNIT_COUNTS, calibbias, find_device, norm, read_attr, read_errno, run,
+                  wait_for, write_attr, write_errno)
 from daemon import SENSOR, WIZARD, Daemon, PrivateBus, PropertyWatch, Readings, run_wizard, settle, wizard_messages
 from iio_buffer import Buffer
 
@@ -20,6 +25,20 @@ G = 9.80665
 SCALE = 0.000598
 MILLI_G = G / 1000
 HELD_OUT_LIMIT_MG = 2.5
+# Every accelcald of the story moves the offset into the chip (issue 18).
+HARDWARE_OFFSETS = ("--hardware-offsets", "true")
+
+
+def readdev_means(g_vector, chip, samples=100):
+    """Mean raw counts of the accelerometer as iio_readdev, a program that
+    never heard of accelcal, reads them with the chip held at g_vector."""
+    chip.set_accel(g_vector)
+    out = subprocess.run(["iio_readdev", "-u", "local:", "-T", "5000", "-b", "10", "-s",
+                          str(samples), "mpu6050", "accel_x", "accel_y", "accel_z"],
+                         capture_output=True, check=True).stdout
+    records = [struct.unpack_from(">hhh", out, 6 * i) for i in range(len(out) // 6)]
+    assert len(records) == samples, len(out)
+    return [sum(r[i] for r in records) / samples for i in range(3)]
 
 
 class DaemonTest(unittest.TestCase):
@@ -30,7 +49,7 @@ class DaemonTest(unittest.TestCase):
     def setUpClass(cls):
         cls.chip = rig_test.chip()
         cls.bus = PrivateBus()
-        cls.daemon = Daemon(cls.bus, "--rate", "50")
+        cls.daemon = Daemon(cls.bus, "--rate", "50", *HARDWARE_OFFSETS)
 
     @classmethod
     def tearDownClass(cls):
@@ -41,7 +60,7 @@ class DaemonTest(unittest.TestCase):
 
     def restart(self, *flags):
         self.daemon.stop()
-        type(self).daemon = Daemon(self.bus, *flags)
+        type(self).daemon = Daemon(self.bus, *flags, *HARDWARE_OFFSETS)
         return self.daemon
 
     def check_lossless_stream(self, hz, count):
@@ -132,8 +151,21 @@ class DaemonTest(unittest.TestCase):
         for i in range(3):
             for j in range(3):
                 self.assertAlmostEqual(product[i][j], 1.0 if i == j else 0.0, delta=1e-3, msg=f"S {s}")
-        for got, want in zip(d.get(SENSOR, "Offset"), o_true):
-            self.assertAlmostEqual(got, want, delta=0.5 * MILLI_G)
+        # The registers took the offset in steps of 2 units (16 counts);
+        # Offset is the rest, at most half a step.
+        trim = self.chip.trim()
+        written = calibbias(find_device())
+        self.assertNotEqual(written, trim)
+        for got, w, t, want in zip(d.get(SENSOR, "Offset"), written, trim, o_true):
+            self.assertEqual((w - t) % 2, 0, "bit 0 is the chip's")
+            self.assertLessEqual(abs(got), OFFSET_UNIT_COUNTS * SCALE + 1e-9)
+            in_chip = ((w & ~1) - (t & ~1)) * OFFSET_UNIT_COUNTS * SCALE
+            self.assertAlmostEqual(got - in_chip, want, delta=0.5 * MILLI_G)
+        with open(d.calibration) as f:
+            store = f.read()
+        self.assertIn("\n[hardware-offsets]\n", store)
+        self.assertIn("\nfactory = %s\n" % " ".join(map(str, trim)), store)
+        self.assertIn("\nwritten = %s\n" % " ".join(map(str, written)), store)
 
     def test_04_calibrated_readings_are_true_at_held_out_orientations(self):
         d = self.daemon
@@ -157,6 +189,32 @@ class DaemonTest(unittest.TestCase):
         print(f"held-out errors, mg: {', '.join(f'{e:.2f}' for e in errors)}")
         self.assertLess(max(errors), HELD_OUT_LIMIT_MG)
 
+    def test_04a_iio_readdev_reads_offset_corrected_raw_values_at_1_g(self):
+        written = calibbias(find_device())
+        self.daemon.stop()  # the buffer is one reader's
+        try:
+            up = readdev_means((0.0, 0.0, 1.0), self.chip)
+            down = readdev_means((0.0, 0.0, -1.0), self.chip)
+        finally:
+            self.chip.set_accel((0.0, 0.0, 1.0))
+            d = self.restart("--rate", "50")
+        # What the chip outputs with the registers accelcald wrote ...
+        for got, want in zip(up, self.chip.expected_counts((0.0, 0.0, 1.0), registers=written)):
+            self.assertAlmostEqual(got, want, delta=8)  # noise: 16 counts / sqrt(100)
+        # ... which has no offset left: the zero-g output, the mean of +1 g
+        # and -1 g, is within a register step and the fit's error of zero,
+        # where the factory trim leaves the chip's 20-45 mg.
+        zero_g = [(a + b) / 2 for a, b in zip(up, down)]
+        before = [(a + b) / 2 for a, b in zip(self.chip.expected_counts((0.0, 0.0, 1.0)),
+                                              self.chip.expected_counts((0.0, 0.0, -1.0)))]
+        print(f"zero-g output, counts: {[round(v, 1) for v in zero_g]} (factory trim: {before})")
+        for corrected, factory in zip(zero_g, before):
+            self.assertLess(abs(corrected), 20)
+            self.assertGreater(abs(factory), 300)
+        d.wait_state("streaming")
+        self.assertEqual(calibbias(find_device()), written)
+        self.assertTrue(d.get(SENSOR, "Calibrated"))
+
     def test_05_raw_reads_by_others_are_busy_while_the_daemon_streams(self):
         d = self.daemon
         device = find_device()
@@ -171,7 +229,7 @@ class DaemonTest(unittest.TestCase):
         device = find_device()
         with Buffer(device) as other:
             other.read(2)
-            d = Daemon(self.bus, "--rate", "50")
+            d = Daemon(self.bus, "--rate", "50", *HARDWARE_OFFSETS)
             type(self).daemon = d
             # It tried, was refused, said so, and stays up to try again.
             d.wait(lambda: "busy" in d.log_text().lower(), "accelcald to report EBUSY")
@@ -209,15 +267,17 @@ class DaemonTest(unittest.TestCase):
     def test_08_survives_rmmod_of_the_driver_and_recovers_on_modprobe(self):
         d = self.daemon
         d.wait_state("streaming")
+        written = calibbias(find_device())
         readings = Readings(d.socket)
         try:
             readings.accel(5)
             self.chip.unbind_driver()
             d.wait_state("no-device")
             self.assertIsNone(d.process.poll(), "accelcald exited")
-            self.chip.bind_driver()
+            device = self.chip.bind_driver()  # the probe resets the chip: the trim
             d.wait_state("streaming")
             self.assertTrue(d.get(SENSOR, "Calibrated"))
+            wait_for(lambda: calibbias(device) == written, "the offset registers restored")
         finally:
             readings.close()
         readings = Readings(d.socket)
@@ -234,3 +294,16 @@ class DaemonTest(unittest.TestCase):
         d.wait_state("streaming")
         self.assertEqual(d.get(SENSOR, "SampleRate"), 500)
         self.check_lossless_stream(500, 1000)
+
+    def test_10_reset_puts_the_factory_trim_back(self):
+        d = self.daemon
+        d.wait_state("streaming")
+        d.call(SENSOR, "Reset")
+        self.assertEqual(calibbias(find_device()), self.chip.trim())
+        self.assertFalse(d.get(SENSOR, "Calibrated"))
+        d.wait_state("streaming")
+        d.stop()
+        up = readdev_means((0.0, 0.0, 1.0), self.chip)
+        self.chip.set_accel((0.0, 0.0, 1.0))
+        for got, want in zip(up, self.chip.expected_counts((0.0, 0.0, 1.0))):
+            self.assertAlmostEqual(got, want, delta=8)

@@ -11,7 +11,8 @@ import unittest
 from contextlib import contextmanager
 
 import rig_test
-from chip import PARAMS, find_trigger, read_attr, read_errno, run, wait_for, write_attr, write_errno
+from chip import (PARAMS, calibbias, find_trigger, read_attr, read_errno, run, wait_for, write_attr,
+                  write_errno)
 from iio_buffer import Buffer
 
 FLAT = (0.0, 0.0, 1.0)
@@ -147,6 +148,44 @@ class DriverTest(unittest.TestCase):
         for record in records:
             self.assertEqual(record[3], self.chip.expected_temp_raw(45))
             self.assertTrue(close(record[:3], want), (record, want))
+
+    def test_calibbias_is_the_offset_register_with_its_factory_trim(self):
+        device = self.device
+        trim = self.chip.trim()
+        self.assertEqual(calibbias(device), trim)
+        # -12 units of 1/2048 g on x: 96 counts less at +-2 g, 12 at +-16 g;
+        # +4 on y; on z only bit 0, the temperature-compensation flag.
+        moved = [trim[0] - 12, trim[1] + 4, trim[2] ^ 1]
+        try:
+            with quiet(self.chip):
+                for axis, value in zip("xyz", moved):
+                    write_attr(device / f"in_accel_{axis}_calibbias", value)
+                self.assertEqual(calibbias(device), moved)
+                want = self.chip.expected_counts(FLAT, registers=moved)
+                self.assertEqual([a - b for a, b in zip(want, self.chip.expected_counts(FLAT))],
+                                 [-96, 32, 0])
+                self.assertTrue(wait_raw(device, want))
+                write_attr(device / "in_accel_scale", "0.004785")
+                try:
+                    self.assertTrue(wait_raw(device, self.chip.expected_counts(FLAT, 3, moved)))
+                finally:
+                    write_attr(device / "in_accel_scale", "0.000598")
+                # The driver refuses while its buffer runs (write_raw claims
+                # direct mode); reading works.
+                with Buffer(device) as buffer:
+                    buffer.read(2)
+                    self.assertEqual(errname(write_errno(device / "in_accel_x_calibbias", trim[0])),
+                                     "EBUSY")
+                    self.assertEqual(calibbias(device), moved)
+        finally:
+            for axis, value in zip("xyz", trim):
+                write_attr(device / f"in_accel_{axis}_calibbias", value)
+        # The probe resets the chip: a rebind brings the trim back.
+        for axis, value in zip("xyz", moved):
+            write_attr(device / f"in_accel_{axis}_calibbias", value)
+        self.chip.unbind_driver()
+        self.device = self.chip.bind_driver()
+        self.assertEqual(calibbias(self.device), trim)
 
     def test_raw_reads_and_scale_writes_are_busy_while_the_buffer_runs(self):
         with Buffer(self.device) as buffer:

@@ -25,7 +25,7 @@ import sys
 import unittest
 from pathlib import Path
 
-from chip import find_device, run, wait_for
+from chip import calibbias, find_device, run, wait_for
 from daemon import ACCELCALD, RUNTIME, SOURCE_DIR, PrivateBus
 import rig_test
 
@@ -36,7 +36,9 @@ NOBODY = 65534
 # Run as another user: what it may open of the device (tests/support).
 PROBE = SOURCE_DIR / "tests" / "support" / "open_probe.py"
 WRITTEN = ["buffer/enable", "buffer/length", "buffer/watermark", "sampling_frequency",
-           "trigger/current_trigger"]
+           "trigger/current_trigger",
+           # hardware offsets: the accelerometer's offset registers only
+           "in_accel_x_calibbias", "in_accel_y_calibbias", "in_accel_z_calibbias"]
 
 
 def as_user(uid, gid, groups):
@@ -123,7 +125,21 @@ class UdevTest(unittest.TestCase):
         work.mkdir(exist_ok=True)
         os.chown(work, self.daemon_uid, self.daemon_gid)
         config = work / "accelcald.conf"
-        config.write_text("")
+        config.write_text("[accelcald]\nhardware-offsets = true\n")
+        # A store saved with hardware offsets, and a chip just reset: the
+        # daemon restores the registers as its own user.
+        trim = rig_test.chip().trim()
+        written = [trim[0] - 12, trim[1] + 4, trim[2]]
+        store = work / "calibration.conf"
+        store.write_text(
+            "[calibration]\nformat = accelcal-calibration/1\n"
+            "id = 0123456789abcdef0123456789abcdef\ndevice = mpu6050\n"
+            "created = 2026-12-12T10:37:01.123456Z\nmethod = gauss-newton/9\n"
+            "scale = 0.000598\ngravity = 9.80665\n"
+            "S.row0 = 1 0 0\nS.row1 = 0 1 0\nS.row2 = 0 0 1\nO = 0.001 0.002 0.003\n"
+            "\n[hardware-offsets]\nfactory = %s\nwritten = %s\n"
+            % (" ".join(map(str, trim)), " ".join(map(str, written))))
+        self.assertEqual(calibbias(self.device), trim)
         bus = PrivateBus()
         os.chmod(bus.address.removeprefix("unix:path="), 0o777)
         sock = work / "readings.sock"
@@ -148,7 +164,10 @@ class UdevTest(unittest.TestCase):
             self.assertIn('"HELLO"', hello)
             self.assertIn('"ACCEL"', first)
             self.assertNotIn("Permission denied", log.read_text(), log.read_text())
+            self.assertEqual(calibbias(self.device), written, log.read_text())
         finally:
             process.terminate()
             process.wait(timeout=20)
             bus.close()
+            for axis, value in zip("xyz", trim):
+                (self.device / f"in_accel_{axis}_calibbias").write_text(f"{value}\n")
