@@ -31,7 +31,8 @@ CONTENTS = {
                          "usr/lib/python3/dist-packages/accelcal/py.typed",
                          "usr/share/doc/python3-accelcal/examples/accel_client.py"],
     "accelcal": ["usr/share/doc/accelcal/examples/accelcal-tcp.socket",
-                 "usr/share/doc/accelcal/examples/accelcal-tcp.service"],
+                 "usr/share/doc/accelcal/examples/accelcal-tcp.service", "usr/sbin/accelcald"],
+    "calib-wizard": ["usr/bin/calib-wizard"],
 }
 
 
@@ -42,7 +43,7 @@ def debs(tmp_path_factory):
     if not prebuilt:
         build_package(work)
     found = {}
-    for name in CLIENT_PACKAGES + ["accelcal"]:
+    for name in CLIENT_PACKAGES + ["accelcal", "calib-wizard"]:
         matches = sorted(work.glob(f"{name}_*.deb"))
         assert len(matches) == 1, (name, matches)
         found[name] = matches[0]
@@ -62,6 +63,8 @@ def test_each_package_has_its_files_and_only_its_own(debs):
     assert not [f for f in files["accelcal"] if "accelcal.so" in f or "dist-packages" in f
                 or f.startswith("usr/include")]
     assert not [f for f in files["libaccelcal0"] if f.startswith(("usr/include", "usr/bin"))]
+    for name in CLIENT_PACKAGES:
+        assert not [f for f in files[name] if "calib-wizard" in f or "accelcald" in f], name
 
 
 def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):

@@ -1,8 +1,9 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
-"""The Debian package: built by dpkg-buildpackage from the tracked tree (what
-a clone has), its contents, conffiles and maintainer scripts checked, its
-units verified and scored where it installs them, and lintian clean of
-errors.
+"""The Debian packages of the daemon and the CLI: built by dpkg-buildpackage
+from the tracked tree (what a clone has), their contents, conffiles and
+maintainer scripts checked, the units verified and scored where the daemon's
+package installs them, the split between daemon and CLI (files, relations),
+and lintian clean of errors.
 
 The build here runs with DEB_BUILD_OPTIONS=nocheck to stay within minutes
 on two cores: the unit suite it would run is a CI suite of its own, and
@@ -19,11 +20,11 @@ import pytest
 from packaging_support import MAX_EXPOSURE, SOURCE_ROOT, exposure, run, verify_units
 
 PACKAGE = "accelcal"
+WIZARD = "calib-wizard"
 UNIT_DIR = "lib/systemd/system"
 
 REQUIRED = [
     "usr/sbin/accelcald",
-    "usr/bin/calib-wizard",
     f"{UNIT_DIR}/accelcald.service",
     f"{UNIT_DIR}/accelcald.socket",
     "lib/udev/rules.d/60-accelcal.rules",
@@ -81,18 +82,22 @@ def built(tmp_path_factory):
         work = tmp_path_factory.mktemp("deb")
         build_package(work)
     unpacked = tmp_path_factory.mktemp("unpacked")
-    debs = sorted(work.glob(f"{PACKAGE}_*.deb"))
     changes = sorted(work.glob(f"{PACKAGE}_*.changes"))
-    assert len(debs) == 1, debs
-    root = unpacked / "root"
-    run(["dpkg-deb", "-x", str(debs[0]), str(root)])
-    control = unpacked / "control"
-    run(["dpkg-deb", "-e", str(debs[0]), str(control)])
-    return {"deb": debs[0], "changes": changes[0], "root": root, "control": control}
+    built = {"changes": changes[0]}
+    for name, key in ((PACKAGE, ""), (WIZARD, "wizard_")):
+        debs = sorted(work.glob(f"{name}_*.deb"))
+        assert len(debs) == 1, debs
+        root = unpacked / name / "root"
+        root.mkdir(parents=True)
+        run(["dpkg-deb", "-x", str(debs[0]), str(root)])
+        control = unpacked / name / "control"
+        run(["dpkg-deb", "-e", str(debs[0]), str(control)])
+        built.update({key + "deb": debs[0], key + "root": root, key + "control": control})
+    return built
 
 
-def package_files(built):
-    listing = run(["dpkg-deb", "-c", str(built["deb"])]).stdout
+def package_files(built, key=""):
+    listing = run(["dpkg-deb", "-c", str(built[key + "deb"])]).stdout
     return {line.split()[-1].removeprefix("./").rstrip("/") for line in listing.splitlines()
             if not line.startswith("d")} | {
         line.split()[-3].removeprefix("./") for line in listing.splitlines() if " -> " in line}
@@ -107,14 +112,58 @@ def test_package_contains_the_system_integration(built):
 
 
 def test_package_ships_the_man_pages_in_the_tree(built):
-    files = package_files(built)
+    files = {"": package_files(built), "wizard_": package_files(built, "wizard_")}
     tracked = run(["git", "-C", str(SOURCE_ROOT), "ls-files", "docs/man"]).stdout.split()
     # Section 3 (libaccelcal) is libaccelcal-dev's: test_client_package.py.
     pages = [Path(p) for p in tracked if re.fullmatch(r".*\.[124-8]", p)]
     assert pages, "no man pages in docs/man"
     for page in pages:
         section = page.suffix[1:]
-        assert f"usr/share/man/man{section}/{page.name}.gz" in files, page.name
+        # Section 1 is the CLI's, in its package; the rest the daemon's.
+        key = "wizard_" if section == "1" else ""
+        assert f"usr/share/man/man{section}/{page.name}.gz" in files[key], page.name
+        other = "" if key else "wizard_"
+        assert f"usr/share/man/man{section}/{page.name}.gz" not in files[other], page.name
+
+
+def control_fields(control_dir):
+    fields, key = {}, None
+    for line in (control_dir / "control").read_text().splitlines():
+        if line[:1].isspace() and key:
+            fields[key] += " " + line.strip()
+        elif ":" in line:
+            key, _, value = line.partition(":")
+            fields[key] = value.strip()
+    return fields
+
+
+def test_the_daemon_and_the_cli_are_split(built):
+    """accelcal: the daemon and its system integration; calib-wizard: the
+    CLI, its man page and completion.  Each recommends the other: the CLI's
+    offline fit and check need no daemon, and an upgrade from the package
+    that held both keeps the CLI (apt installs new Recommends)."""
+    daemon, wizard = package_files(built), package_files(built, "wizard_")
+    cli = {"usr/bin/calib-wizard", "usr/share/man/man1/calib-wizard.1.gz",
+           "usr/share/bash-completion/completions/calib-wizard"}
+    assert cli <= wizard, wizard
+    assert not cli & daemon and not [f for f in daemon if f.startswith("usr/bin/")], daemon
+    assert not [f for f in wizard if f.startswith(("usr/sbin", "lib/", "etc/", "usr/share/dbus-1",
+                                                   "usr/share/polkit-1", "usr/lib/"))], wizard
+    assert not (built["wizard_control"] / "conffiles").exists()
+    ours, theirs = control_fields(built["control"]), control_fields(built["wizard_control"])
+    assert "calib-wizard" in ours["Recommends"].replace(",", " ").split(), ours
+    assert "accelcal" in theirs["Recommends"].replace(",", " ").split(), theirs
+    assert "accelcal" not in theirs["Depends"], theirs
+    version = ours["Version"]
+    # The files moved out of accelcal: Breaks + Replaces on the versions
+    # that held them, not on this one.
+    for relation in ("Breaks", "Replaces"):
+        match = re.fullmatch(r"accelcal \(<< ([^)]+)\)", theirs[relation])
+        assert match, theirs
+        assert run(["dpkg", "--compare-versions", version, "ge", match.group(1)],
+                   check=False).returncode == 0, (version, match.group(1))
+        assert run(["dpkg", "--compare-versions", "0.1.0", "lt", match.group(1)],
+                   check=False).returncode == 0, match.group(1)
 
 
 def test_package_ships_no_calibration_and_no_build_leftovers(built):
@@ -226,7 +275,7 @@ def test_shipped_programs_run(built):
     root = built["root"]
     version = run([str(root / "usr/sbin/accelcald"), "--version"]).stdout
     assert re.search(r"\d+\.\d+\.\d+", version), version
-    run([str(root / "usr/bin/calib-wizard"), "--help"])
+    run([str(built["wizard_root"] / "usr/bin/calib-wizard"), "--help"])
 
 
 def test_lintian_reports_no_errors(built):
