@@ -39,21 +39,16 @@ test('packaging-cross-deps', python3,
     suite: 'packaging',
     timeout: 120)
 
-# Builds the .deb (several minutes on two cores), so it runs alone.
+# The .deb set, built once by dpkg-buildpackage (several minutes on two
+# cores, so it runs alone; tests/packaging/conftest.py): the daemon and CLI
+# packages' contents, scripts and lintian (test_package.py), and the client
+# packages (libaccelcal0, libaccelcal-dev, python3-accelcal) installed and an
+# application built against them (test_client_package.py; root for dpkg -i,
+# and the stream harness).
 test('packaging-deb', python3,
-    args: packaging_pytest + [files('test_package.py')],
-    env: packaging_env,
-    suite: 'packaging',
-    is_parallel: false,
-    timeout: 1800)
-
-# The client packages (libaccelcal0, libaccelcal-dev, python3-accelcal):
-# builds the .deb set too, installs the client packages and builds an
-# application against them.  Needs root (dpkg -i) and the stream harness.
-test('packaging-client', python3,
-    args: packaging_pytest + [files('test_client_package.py')],
+    args: packaging_pytest + [files('test_package.py', 'test_client_package.py')],
     env: packaging_env,
     depends: stream_harness,
     suite: 'packaging',
     is_parallel: false,
-    timeout: 1800)
+    timeout: 2400)

@@ -16,7 +16,6 @@ from pathlib import Path
 import pytest
 
 from packaging_support import BUILD_ROOT, MAX_EXPOSURE, SOURCE_ROOT, exposure, run, verify_units
-from test_package import build_package
 
 MULTIARCH = run(["dpkg-architecture", "-qDEB_HOST_MULTIARCH"]).stdout.strip()
 LIBDIR = f"usr/lib/{MULTIARCH}"
@@ -37,11 +36,8 @@ CONTENTS = {
 
 
 @pytest.fixture(scope="module")
-def debs(tmp_path_factory):
-    prebuilt = os.environ.get("ACCELCAL_PACKAGE_DIR")
-    work = Path(prebuilt) if prebuilt else tmp_path_factory.mktemp("deb")
-    if not prebuilt:
-        build_package(work)
+def debs(package_dir):
+    work = package_dir
     found = {}
     for name in CLIENT_PACKAGES + ["accelcal", "calib-wizard"]:
         matches = sorted(work.glob(f"{name}_*.deb"))

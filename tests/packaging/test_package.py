@@ -72,15 +72,8 @@ def build_package(work):
 
 
 @pytest.fixture(scope="module")
-def built(tmp_path_factory):
-    # ACCELCAL_PACKAGE_DIR: a directory holding an already built .deb and
-    # .changes, to iterate on these checks without a rebuild (never in CI).
-    prebuilt = os.environ.get("ACCELCAL_PACKAGE_DIR")
-    if prebuilt:
-        work = Path(prebuilt)
-    else:
-        work = tmp_path_factory.mktemp("deb")
-        build_package(work)
+def built(package_dir, tmp_path_factory):
+    work = package_dir
     unpacked = tmp_path_factory.mktemp("unpacked")
     changes = sorted(work.glob(f"{PACKAGE}_*.changes"))
     built = {"changes": changes[0]}

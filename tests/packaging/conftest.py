@@ -1,0 +1,22 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
+"""One dpkg-buildpackage run for every test of the .deb set in this pytest
+session: test_package.py and test_client_package.py run together (the
+packaging-deb test), and the build takes minutes on two cores."""
+import os
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def package_dir(tmp_path_factory):
+    """The directory holding the built .debs and .changes.
+    ACCELCAL_PACKAGE_DIR names one already built, to iterate on the checks
+    without a rebuild (never in CI)."""
+    prebuilt = os.environ.get("ACCELCAL_PACKAGE_DIR")
+    if prebuilt:
+        return Path(prebuilt)
+    from test_package import build_package
+    work = tmp_path_factory.mktemp("deb")
+    build_package(work)
+    return work
