@@ -80,6 +80,19 @@ size_t IioBufferedSource::samplesPerRefill(double rateHz) {
     return std::max<size_t>(1, size_t(std::lround(rateHz / 25)));
 }
 
+size_t IioBufferedSource::samplesForLatency(int64_t latencyNs, int64_t periodNs) {
+    if (latencyNs <= 0 || periodNs <= 0)
+        return 1;
+    // A latency that is a whole number of periods, give or take rounding to
+    // the nanosecond, is that many (2 ms at 1 kHz: 2, not 1).
+    return size_t(std::clamp<int64_t>((latencyNs + periodNs / 1000) / periodNs, 1, 1'000'000));
+}
+
+size_t IioBufferedSource::refillSamples() const {
+    return refillLatencyNs_ > 0 ? samplesForLatency(refillLatencyNs_, periodNs_)
+                                : samplesPerRefill(info().rateHz);
+}
+
 Result<void> IioBufferedSource::start(double rateHz) {
     stop();
     // The full-scale range may have changed since open (it is writable).
@@ -167,8 +180,14 @@ Result<void> IioBufferedSource::createBuffer() {
     }
     info.temperature = tempInBuffer_;
 
-    info.bufferSamples = samplesPerRefill(info.rateHz);
-    if (int r = iio_device_set_kernel_buffers_count(dev, kKernelBlocks); r < 0)
+    info.bufferSamples = refillSamples();
+    // The same time's worth of kernel buffer whatever the refill size: a
+    // small refill needs many blocks.
+    const int64_t refillNs = periodNs_ * int64_t(info.bufferSamples);
+    const auto blocks = unsigned(std::clamp<int64_t>(
+        (kKernelBufferNs + refillNs - 1) / std::max<int64_t>(1, refillNs), kMinKernelBlocks, 4096));
+    info.kernelSamples = info.bufferSamples * blocks;
+    if (int r = iio_device_set_kernel_buffers_count(dev, blocks); r < 0)
         log::debug("Device {}: cannot set the kernel buffer count: {}", info.device, errnoText(r));
     errno = 0;
     buffer_.reset(iio_device_create_buffer(dev, info.bufferSamples, false));
@@ -189,7 +208,6 @@ Result<void> IioBufferedSource::createBuffer() {
         timerPaced_ = true;
         // A refill then blocks the caller's loop: bound it to about a second
         // rather than the network backend's 5 s, so a lost device is noticed.
-        int64_t refillNs = periodNs_ * int64_t(info.bufferSamples);
         if (int r = iio_context_set_timeout(
                 device_->context(), unsigned(std::max<int64_t>(1000, 4 * refillNs / 1'000'000)));
             r < 0)
@@ -207,6 +225,43 @@ Result<void> IioBufferedSource::createBuffer() {
         return std::unexpected(w.error());
     watchdog_ = std::move(*w);
     return watch(watchdog_.get());
+}
+
+Result<void> IioBufferedSource::setRefillLatency(int64_t latencyNs) {
+    refillLatencyNs_ = std::max<int64_t>(0, latencyNs);
+    const size_t before = info().bufferSamples;
+    if (!buffer_ || refillSamples() == before)
+        return {};
+    // What is decoded, and what the kernel holds now, survive the new buffer.
+    std::vector<Sample> kept(pending_.begin() + std::ptrdiff_t(pendingPos_), pending_.end());
+    if (!timerPaced_) {
+        const size_t maxRefills = info().kernelSamples / std::max<size_t>(1, before) + 1;
+        for (size_t i = 0; i < maxRefills; ++i) {
+            if (Result<void> r = refill(); !r) {
+                stop();
+                return r;
+            }
+            kept.insert(kept.end(), pending_.begin(), pending_.end());
+            if (pending_.size() < before)
+                break;
+        }
+    }
+    buffer_.reset(); // its poll fd leaves the epoll set as libiio closes it
+    pollFd_ = -1;
+    refillTimer_.reset();
+    watchdog_.reset();
+    if (Result<void> r = createBuffer(); !r) {
+        stop();
+        return r;
+    }
+    pending_ = std::move(kept);
+    pendingPos_ = 0;
+    drainedSinceEmpty_ = 0;
+    overrunCounted_ = false;
+    updatePendingEvent();
+    log::info("Device {}: {} samples per refill (was {})", info().device, info().bufferSamples,
+              before);
+    return {};
 }
 
 void IioBufferedSource::stop() {
@@ -274,7 +329,7 @@ Result<void> IioBufferedSource::refill() {
     // driver dropped what came after: count it once per episode.
     const size_t bufferSamples = device_->info().bufferSamples;
     drainedSinceEmpty_ += pending_.size();
-    if (!overrunCounted_ && drainedSinceEmpty_ >= bufferSamples * kKernelBlocks) {
+    if (!overrunCounted_ && drainedSinceEmpty_ >= device_->info().kernelSamples) {
         ++stats_.overruns;
         overrunCounted_ = true;
     }

@@ -38,13 +38,23 @@ public:
     void stop() override;
     int fd() const override { return epoll_.get(); }
     Result<size_t> read(std::span<Sample> out) override;
+    // Re-creates the buffer when the refill size changes (libiio fixes it,
+    // and the local backend's kernel watermark, at creation): what the
+    // kernel holds is read first, so only the samples of the re-creation
+    // itself (a few sysfs writes) are missed.
+    Result<void> setRefillLatency(int64_t latencyNs) override;
 
-    // Samples per refill at a rate: about 40 ms of data, at least one, so
-    // that even a blocking refill finishes well within libiio's 1 s timeout.
+    // Samples per refill at a rate without a latency set: about 40 ms of
+    // data, at least one, so that even a blocking refill finishes well
+    // within libiio's 1 s timeout.
     static size_t samplesPerRefill(double rateHz);
-    // The kernel buffer holds this many refills (libiio's "blocks"): about
-    // 2.5 s of data, slack for a loaded event loop before samples are lost.
-    static constexpr unsigned kKernelBlocks = 64;
+    // Samples per refill for a latency at a sample period.
+    static size_t samplesForLatency(int64_t latencyNs, int64_t periodNs);
+    // The kernel buffer holds about this much data whatever the refill
+    // size (libiio's "blocks" of one refill each): slack for a loaded event
+    // loop before samples are lost.
+    static constexpr int64_t kKernelBufferNs = 2'560'000'000;
+    static constexpr unsigned kMinKernelBlocks = 4;
     // After this much silence the device is probed (and declared gone).
     static constexpr int64_t kMinSilenceNs = 2'000'000'000;
     // The delivered rate is measured over windows of at least this long
@@ -60,6 +70,7 @@ private:
 
     Result<void> selectTrigger();
     Result<void> createBuffer();
+    size_t refillSamples() const;
     Result<void> watch(int fd);
     Result<void> refill();
     Result<void> checkSilence();
@@ -68,9 +79,10 @@ private:
 
     // Destroying the buffer disables the kernel's: before the device goes.
     std::unique_ptr<iio_buffer, BufferDeleter> buffer_;
-    int pollFd_ = -1;           // the buffer's, owned by libiio
-    bool timerPaced_ = false;   // no poll fd (network backend): refill on a timer
-    bool tempInBuffer_ = false; // the temp scan element is enabled
+    int pollFd_ = -1;             // the buffer's, owned by libiio
+    bool timerPaced_ = false;     // no poll fd (network backend): refill on a timer
+    bool tempInBuffer_ = false;   // the temp scan element is enabled
+    int64_t refillLatencyNs_ = 0; // setRefillLatency(); 0: samplesPerRefill()
 
     UniqueFd epoll_;
     UniqueFd refillTimer_; // timer-paced only

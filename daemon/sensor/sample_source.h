@@ -24,6 +24,7 @@ struct SourceInfo {
     std::string trigger;      // the trigger in use, e.g. "mpu6050-dev0"; empty when polled
     size_t bufferSamples = 0; // samples per libiio refill (buffered)
     bool temperature = false; // the device has a usable die temperature channel
+    size_t kernelSamples = 0; // the kernel buffer's length, samples (buffered)
     std::array<double, 9> mountMatrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // in_accel_mount_matrix
 };
 
@@ -57,6 +58,16 @@ public:
     // Becomes readable (POLLIN) when read() has samples to return.  Valid
     // between start() and stop().
     virtual int fd() const = 0;
+
+    // The longest a sample may wait in the source before read() returns it
+    // (a refill's worth of sample periods, rounded down, at least one);
+    // 0: the source's own default.  May be called before start() or while
+    // streaming; a source that cannot change it ignores it.  An error means
+    // the source stopped (as from read()).
+    virtual Result<void> setRefillLatency(int64_t latencyNs) {
+        (void)latencyNs;
+        return {};
+    }
 
     // Returns up to out.size() samples, 0 when none are ready.  An error
     // means the device is gone or broken: the caller drops the source and

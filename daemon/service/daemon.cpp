@@ -67,6 +67,7 @@ Result<void> Daemon::setUp() {
         streamOptions.queueLimitBytes = *config_.queueLimitBytes;
     if (config_.stallTimeoutUs)
         streamOptions.stallTimeoutUs = *config_.stallTimeoutUs;
+    streamOptions.defaultLatencyMs = config_.latencyMs;
     int fds = sd_listen_fds(1);
     if (fds < 0)
         log::warning("Failed to read the sockets passed by systemd: {}, ignoring", strerror(-fds));
@@ -78,6 +79,7 @@ Result<void> Daemon::setUp() {
     if (!stream)
         return std::unexpected(stream.error());
     stream_ = std::move(*stream);
+    stream_->setDemandListener([this] { onDemand(); });
 
     session_ = std::make_unique<CalibrationSession>(*this, SessionDefaults{config_.gravity});
     Result<std::unique_ptr<BusService>> bus =
@@ -104,6 +106,7 @@ Result<void> Daemon::setUp() {
             [this](const Error& error) { onOpenFailed(error); },
             [this](const SourceInfo& info) { onChanged(info); },
         });
+    onDemand(); // the first buffer already has the refill the clients need
     source_->start();
     notifyStatus();
     return {};
@@ -261,6 +264,13 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     // The device is up once its data flows, not merely once it opened.
     if (!ready_)
         notifyStatus();
+}
+
+void Daemon::onDemand() {
+    if (!source_ || !stream_)
+        return;
+    // The sensor's refill follows the most demanding client's latency.
+    source_->setRefillLatency(std::llround(stream_->refillLatencyMs() * 1e6));
 }
 
 std::optional<Reading> Daemon::latestReading() const {
@@ -518,6 +528,8 @@ void Daemon::reload() {
     config_.applyMountMatrix = next.applyMountMatrix;
     config_.driftBoundMg = next.driftBoundMg;
     config_.refineOffset = next.refineOffset;
+    config_.latencyMs = next.latencyMs;
+    stream_->setDefaultLatency(config_.latencyMs);
     session_->setDefaults(SessionDefaults{config_.gravity});
     config_.hardwareOffsets = next.hardwareOffsets;
     calibration_.load();

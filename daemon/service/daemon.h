@@ -67,6 +67,7 @@ private:
     void onOpenFailed(const Error& error);
     void onChanged(const SourceInfo& info);
     void onSamples(std::span<const Sample> samples);
+    void onDemand();
     Correction correction() const;
     void reload();
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,

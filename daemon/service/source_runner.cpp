@@ -28,6 +28,7 @@ SourceRunner::SourceRunner(sd_event* event, Opener opener, double rateHz, Callba
 SourceRunner::~SourceRunner() {
     io_.reset();
     retry_.reset();
+    grow_.reset();
     if (source_)
         source_->stop();
 }
@@ -44,6 +45,52 @@ void SourceRunner::restart(double rateHz) {
     retry_.reset();
     retryUs_ = kMinRetryUs;
     tryOpen();
+}
+
+void SourceRunner::setRefillLatency(int64_t latencyNs) {
+    wantedLatencyNs_ = latencyNs;
+    // 0 (the source's default) is the longest.
+    const auto longer = [](int64_t a, int64_t b) { return b != 0 && (a == 0 || a > b); };
+    if (latencyNs == appliedLatencyNs_) {
+        grow_.reset();
+        return;
+    }
+    if (!longer(latencyNs, appliedLatencyNs_)) {
+        grow_.reset();
+        applyLatency(latencyNs);
+        return;
+    }
+    if (grow_ || !source_) {
+        if (!source_)
+            appliedLatencyNs_ = latencyNs; // applied at the next open
+        return;
+    }
+    sd_event_source* timer = nullptr;
+    int r = sd_event_add_time_relative(event_, &timer, CLOCK_MONOTONIC, kGrowDelayUs, 100'000,
+                                       &SourceRunner::onGrow, this);
+    if (r < 0) {
+        log::warning("Failed to schedule the sensor's refill change: {}", strerror(-r));
+        applyLatency(latencyNs);
+        return;
+    }
+    grow_.reset(timer);
+}
+
+void SourceRunner::applyLatency(int64_t latencyNs) {
+    appliedLatencyNs_ = latencyNs;
+    if (!source_)
+        return;
+    if (Result<void> r = source_->setRefillLatency(latencyNs); !r)
+        close(r.error().message, true);
+}
+
+int SourceRunner::onGrow(sd_event_source*, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<SourceRunner*>(userdata);
+    return guardCallback("sensor refill change", [&] {
+        self->grow_.reset();
+        self->applyLatency(self->wantedLatencyNs_);
+        return 0;
+    });
 }
 
 void SourceRunner::tryOpen() {
@@ -64,6 +111,11 @@ void SourceRunner::tryOpen() {
     if (!opened)
         return fail(opened.error());
     std::unique_ptr<SampleSource> source = std::move(*opened);
+    // The latency wanted now, with no delay: nothing streams yet.
+    grow_.reset();
+    appliedLatencyNs_ = wantedLatencyNs_;
+    if (Result<void> set = source->setRefillLatency(appliedLatencyNs_); !set)
+        return fail(set.error());
     if (Result<void> started = source->start(rateHz_); !started)
         return fail(started.error());
 

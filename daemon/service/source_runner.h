@@ -49,6 +49,14 @@ public:
     void start();
     // Closes the source and opens it again (a new rate, a reload).
     void restart(double rateHz);
+    // The longest a sample may wait in the source (SampleSource::
+    // setRefillLatency; 0: its default).  A shorter one applies at once (a
+    // client asked for it); a longer one only once it has been wanted for
+    // kGrowDelayUs, so that clients coming and going do not make the
+    // buffer be re-created at every connection.
+    void setRefillLatency(int64_t latencyNs);
+    int64_t refillLatency() const { return appliedLatencyNs_; }
+    static constexpr uint64_t kGrowDelayUs = 2'000'000;
 
     bool streaming() const { return source_ != nullptr; }
     const SourceInfo* info() const { return source_ ? &source_->info() : nullptr; }
@@ -57,6 +65,8 @@ public:
 private:
     static int onReadable(sd_event_source* s, int fd, uint32_t revents, void* userdata) noexcept;
     static int onRetry(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
+    static int onGrow(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
+    void applyLatency(int64_t latencyNs);
 
     void tryOpen();
     void readAvailable(uint32_t revents);
@@ -70,6 +80,9 @@ private:
     std::unique_ptr<SampleSource> source_;
     SdEventSourcePtr io_;
     SdEventSourcePtr retry_;
+    SdEventSourcePtr grow_;
+    int64_t wantedLatencyNs_ = 0;
+    int64_t appliedLatencyNs_ = 0;
     uint64_t retryUs_ = kMinRetryUs;
     unsigned failures_ = 0;
     double rateSeen_ = 0; // the source's info().rateHz last passed on

@@ -19,13 +19,13 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 17> kNames = {
+constexpr std::array<std::string_view, 18> kNames = {
     "uri",           "device",           "rate",
     "socket",        "calibration",      "bus",
     "log-level",     "gravity",          "latitude",
     "altitude",      "max-clients",      "apply-mount-matrix",
     "queue-limit",   "stall-timeout",    "drift-bound",
-    "refine-offset", "hardware-offsets",
+    "refine-offset", "hardware-offsets", "latency",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -178,6 +178,12 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return bad(key, value, "true or false");
         config.refineOffset = *v;
+    } else if (key == "latency") {
+        // At most a second: a refill must finish within libiio's timeout.
+        auto v = number(key, value, 0, 1000, true, "a latency in ms in (0, 1000]");
+        if (!v)
+            return std::unexpected(v.error());
+        config.latencyMs = *v;
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

@@ -43,6 +43,9 @@ struct DaemonConfig {
     // Refit O (S fixed) from the drift watch's rests and save it as a new
     // calibration when that clearly helps (opt-in).
     bool refineOffset = false;
+    // Readings-socket latency of a client that asks for none, and the most
+    // granted: ms, the sensor is read in refills of about this much data.
+    double latencyMs = 40;
 };
 
 // The one section of accelcald.conf.

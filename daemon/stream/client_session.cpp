@@ -19,6 +19,7 @@ std::string_view trimLine(std::string_view line) {
 
 ClientSession::ClientSession(const SessionLimits& limits, const StreamInfo& info)
     : limits_(limits), lines_(limits.maxLineBytes) {
+    grantLatency(info);
     queueControl(helloJson(info, view_));
 }
 
@@ -53,7 +54,10 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
             view_.raw = *watch->raw;
         if (watch->rateHz)
             requestedHz_ = *watch->rateHz;
+        if (watch->latencyMs)
+            requestedLatencyMs_ = *watch->latencyMs;
         view_.decimation = decimationFor(info.rateHz, requestedHz_);
+        grantLatency(info);
         skip_ = 0;
         // The reply states the new settings but is the last message in the
         // old format: a client switching to binary reads it as a line.
@@ -64,7 +68,16 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
     }
 }
 
+void ClientSession::grantLatency(const StreamInfo& info) {
+    const LatencyGrant grant = latencyFor(info.rateHz, info.defaultLatencyMs, requestedLatencyMs_);
+    view_.latencyMs = grant.ms;
+    latencySamples_ = grant.samples;
+}
+
 void ClientSession::infoChanged(const StreamInfo& before, const StreamInfo& now) {
+    // A new rate or default changes the grant in samples (a WATCH or HELLO
+    // command states it again).
+    grantLatency(now);
     if (before.device != now.device || before.rateHz != now.rateHz || before.state != now.state) {
         view_.decimation = decimationFor(now.rateHz, requestedHz_);
         skip_ = 0;

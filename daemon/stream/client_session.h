@@ -45,6 +45,11 @@ public:
     bool overflowed() const { return overflowed_; }
     uint64_t droppedTotal() const { return droppedTotal_; }
     const ClientView& view() const { return view_; }
+    // Samples its latency allows to wait before they are sent (0: the rate
+    // is not known yet, send at once).
+    size_t latencySamples() const { return latencySamples_; }
+    // It takes readings now (watching, not cut off).
+    bool watching() const { return view_.enabled && !overflowed_; }
 
     // Room for control messages beyond the readings' queue limit, so that
     // HELLO, ERROR and DROPPED still get through to a client that lags.
@@ -56,12 +61,15 @@ private:
     void queueControl(std::string_view json, WireFormat format);
     void queueDropped();
     void take(EncodedBatch& batch, Encoding encoding, size_t index);
+    void grantLatency(const StreamInfo& info);
 
     SessionLimits limits_;
     LineReader lines_;
     OutputQueue output_;
     ClientView view_;
     double requestedHz_ = 0;
+    double requestedLatencyMs_ = 0; // 0: the default
+    size_t latencySamples_ = 0;
     unsigned skip_ = 0; // readings still to skip before the next one is sent
     uint64_t pendingDrops_ = 0;
     uint64_t droppedTotal_ = 0;

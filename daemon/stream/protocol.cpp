@@ -84,6 +84,11 @@ void putHeader(std::string& out, binary::RecordType type, size_t length) {
     putLe(out, static_cast<uint16_t>(0));
 }
 
+// Milliseconds to the microsecond: a period of 333 Hz is 3.003 ms.
+Json latencyNumber(double ms) {
+    return number(std::round(ms * 1000) / 1000);
+}
+
 Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
     Json json;
     json["class"] = cls;
@@ -92,6 +97,7 @@ Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
     json["raw"] = view.raw;
     json["decimation"] = view.decimation;
     json["rate_hz"] = number(info.rateHz / view.decimation);
+    json["latency_ms"] = latencyNumber(view.latencyMs);
     return json;
 }
 
@@ -124,6 +130,12 @@ std::expected<Command, CommandError> parseWatch(const Json& json) {
             watch.format = WireFormat::Binary;
         else
             return std::unexpected(badArgument("format", "\"json\" or \"binary\""));
+    }
+    if (auto it = json.find("latency_ms"); it != json.end()) {
+        const double latency = it->is_number() ? it->get<double>() : -1;
+        if (!std::isfinite(latency) || latency < 0)
+            return std::unexpected(badArgument("latency_ms", "a number >= 0"));
+        watch.latencyMs = latency;
     }
     return watch;
 }
@@ -194,6 +206,7 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["decimation"] = view.decimation;
+    json["latency_ms"] = latencyNumber(view.latencyMs);
     return dump(json);
 }
 
@@ -261,6 +274,22 @@ unsigned decimationFor(double deviceHz, double requestedHz) {
         return 1;
     const double ratio = std::round(deviceHz / requestedHz);
     return ratio > 1e6 ? 1'000'000 : static_cast<unsigned>(ratio);
+}
+
+LatencyGrant latencyFor(double deviceHz, double defaultMs, double requestedMs) {
+    const double wanted = requestedMs > 0 ? std::min(requestedMs, defaultMs) : defaultMs;
+    if (!(deviceHz > 0) || !std::isfinite(deviceHz))
+        return {0, wanted};
+    // The default rounds to the nearest period (40 ms at 333 Hz: 13 samples,
+    // 39 ms), a request down (a client asking for 2 ms must not get 3).
+    const double defaultSamples = std::max(1.0, std::round(defaultMs * deviceHz / 1000));
+    const double samples =
+        requestedMs > 0
+            ? std::clamp(std::floor(requestedMs * deviceHz / 1000 + 1e-9), 1.0, defaultSamples)
+            : defaultSamples;
+    // Bounded: the largest default (1 s) at the fastest rate is 1000 samples.
+    const size_t n = samples > 1e6 ? 1'000'000 : size_t(samples);
+    return {n, double(n) * 1000 / deviceHz};
 }
 
 std::expected<Command, CommandError> parseCommand(std::string_view line) {

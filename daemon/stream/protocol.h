@@ -23,6 +23,10 @@ struct StreamInfo {
     // that a client can tell an unplugged sensor from a stalled stream;
     // empty: not announced.
     std::string state;
+    // What a client that asks for no latency gets (accelcald.conf `latency`),
+    // and the most any client is granted: the daemon batches that much
+    // anyway (docs/socket-protocol.md, "Latency").
+    double defaultLatencyMs = 40;
 };
 
 } // namespace accel
@@ -91,6 +95,7 @@ struct ClientView {
     bool enabled = true;
     bool raw = false;
     unsigned decimation = 1;
+    double latencyMs = 0; // granted (latencyFor()); 0: the device rate is unknown yet
 };
 std::string helloJson(const StreamInfo& info, const ClientView& view);
 std::string watchJson(const StreamInfo& info, const ClientView& view);
@@ -109,6 +114,20 @@ void appendControl(std::string& out, WireFormat format, std::string_view json);
 // n-th one.  0 or unknown rates mean every reading.
 unsigned decimationFor(double deviceHz, double requestedHz);
 
+/*
+ * The latency a client is granted: the readings it gets are at most this
+ * old when the daemon sends them (plus the time to wake up and send).  The
+ * sensor is read in refills of `samples` samples, so the grant is a whole
+ * number of sample periods: the request rounded down, at least one period,
+ * at most the default (0 asks for the default).  `samples` is 0 when the
+ * rate is not known yet; `ms` is then the request bounded by the default.
+ */
+struct LatencyGrant {
+    size_t samples = 0;
+    double ms = 0;
+};
+LatencyGrant latencyFor(double deviceHz, double defaultMs, double requestedMs);
+
 // Commands, one JSON object per line.  Unknown keys are ignored (newer
 // clients talking to an older server); wrong types are errors.
 struct WatchCommand {
@@ -116,6 +135,7 @@ struct WatchCommand {
     std::optional<double> rateHz; // 0: the device rate
     std::optional<bool> raw;
     std::optional<WireFormat> format;
+    std::optional<double> latencyMs; // 0: the default
 };
 struct HelloCommand {};
 struct PingCommand {

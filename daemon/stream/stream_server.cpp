@@ -51,6 +51,8 @@ struct StreamClient {
     uint64_t progressUs = 0;           // last time output moved (or started waiting)
     const char* closeReason = nullptr; // set: to be removed
     bool cutOff = false;               // the server's decision, not the client's
+    size_t heldSamples = 0;            // sensor samples since its oldest unsent reading
+    uint64_t holdDeadlineUs = 0;       // held readings go out by then, whatever comes
 
     StreamClient(const stream::SessionLimits& limits, const StreamInfo& info)
         : session(limits, info) {}
@@ -58,7 +60,9 @@ struct StreamClient {
 
 class StreamServer::Private {
 public:
-    Private(sd_event* event, const StreamOptions& options) : event_(event), options_(options) {}
+    Private(sd_event* event, const StreamOptions& options) : event_(event), options_(options) {
+        info_.defaultLatencyMs = options.defaultLatencyMs;
+    }
     ~Private();
 
     Result<void> start();
@@ -69,11 +73,17 @@ public:
     size_t clientCount() const { return clients_.size(); }
     const StreamStats& stats() const { return stats_; }
     const std::string& path() const { return path_; }
+    double refillLatencyMs() const;
+    void setDemandListener(std::function<void()> listener) {
+        demandListener_ = std::move(listener);
+    }
 
 private:
     static int onListenReady(sd_event_source*, int fd, uint32_t revents, void* userdata) noexcept;
     static int onClientReady(sd_event_source*, int fd, uint32_t revents, void* userdata) noexcept;
     static int onSweep(sd_event_source*, uint64_t usec, void* userdata) noexcept;
+    static int onHoldExpired(sd_event_source*, uint64_t usec, void* userdata) noexcept;
+    void armHoldTimer();
 
     void acceptClients();
     void refuse(UniqueFd fd, bool forDescriptors);
@@ -84,6 +94,7 @@ private:
     void sweep();
     void cutOff(StreamClient& client, const char* reason);
     void reap();
+    void checkDemand();
     uint64_t now() const;
 
     sd_event* event_;
@@ -93,6 +104,8 @@ private:
     UniqueFd listenFd_;
     SdEventSourcePtr listenSource_;
     SdEventSourcePtr sweepSource_;
+    SdEventSourcePtr holdSource_;
+    uint64_t holdArmedUs_ = 0; // 0: off
     bool listenPaused_ = false;
     StreamInfo info_;
     std::vector<std::unique_ptr<StreamClient>> clients_;
@@ -102,6 +115,11 @@ private:
     uint64_t refusedInARow_ = 0;
     uint64_t fdLimit_ = 0; // the soft RLIMIT_NOFILE, after raising it
     std::array<char, kReadChunk> readBuffer_{};
+    std::function<void()> demandListener_;
+    bool demandDirty_ = true;
+    bool notifying_ = false;
+    size_t lastClients_ = 0;
+    double lastLatencyMs_ = 0;
 };
 
 StreamServer::Private::~Private() {
@@ -109,6 +127,7 @@ StreamServer::Private::~Private() {
     // half-destroyed server.
     clients_.clear();
     sweepSource_.reset();
+    holdSource_.reset();
     listenSource_.reset();
     if (ownsPath_)
         unlink(path_.c_str());
@@ -156,6 +175,14 @@ Result<void> StreamServer::Private::start() {
     if (r < 0)
         return fail(r, fmt::format("Failed to add the client sweep timer: {}", std::strerror(-r)));
     sweepSource_.reset(sweep);
+    // Off until a client holds readings (publish()).
+    sd_event_source* hold = nullptr;
+    r = sd_event_add_time(event_, &hold, CLOCK_MONOTONIC, 0, 1000, onHoldExpired, this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to add the batching timer: {}", std::strerror(-r)));
+    holdSource_.reset(hold);
+    sd_event_source_set_enabled(hold, SD_EVENT_OFF);
+    sd_event_source_set_description(hold, "stream-hold");
     sd_event_source_set_description(listenSource_.get(), "stream-listen");
     sd_event_source_set_description(sweepSource_.get(), "stream-sweep");
     log::info("Serving readings on {}{}", path_, ownsPath_ ? "" : " (inherited socket)");
@@ -173,7 +200,10 @@ uint64_t StreamServer::Private::now() const {
 // make sd-event disable the source, and the socket would stop serving.
 int StreamServer::Private::onListenReady(sd_event_source*, int, uint32_t, void* userdata) noexcept {
     (void)guardCallback("a readings connection", [&] {
-        static_cast<Private*>(userdata)->acceptClients();
+        auto* self = static_cast<Private*>(userdata);
+        self->acceptClients();
+        self->demandDirty_ = true;
+        self->checkDemand();
         return 0;
     });
     return 0;
@@ -297,6 +327,7 @@ void StreamServer::Private::readInput(StreamClient& client) {
     for (int i = 0; i < kReadsPerWakeup; ++i) {
         const ssize_t n = recv(client.fd.get(), readBuffer_.data(), readBuffer_.size(), 0);
         if (n > 0) {
+            demandDirty_ = true; // a watch command may change the latency
             client.session.receive(std::string_view(readBuffer_.data(), size_t(n)), info_);
             if (client.session.overflowed()) {
                 cutOff(client, "its replies overflowed (it does not read)");
@@ -319,6 +350,8 @@ void StreamServer::Private::readInput(StreamClient& client) {
 }
 
 void StreamServer::Private::flush(StreamClient& client) {
+    client.heldSamples = 0;
+    client.holdDeadlineUs = 0;
     if (client.idle) {
         client.idle = false;
         client.progressUs = now();
@@ -402,11 +435,43 @@ void StreamServer::Private::reap() {
             log::notice("Disconnected readings client {}: {}", client.id, client.closeReason);
         client.source.reset();
     }
+    if (dead != clients_.end())
+        demandDirty_ = true;
     clients_.erase(dead, clients_.end());
+    checkDemand();
+}
+
+double StreamServer::Private::refillLatencyMs() const {
+    double shortest = 0;
+    for (const auto& client : clients_)
+        if (!client->closeReason && client->session.watching() &&
+            (shortest == 0 || client->session.view().latencyMs < shortest))
+            shortest = client->session.view().latencyMs;
+    if (shortest > 0)
+        return shortest;
+    return stream::latencyFor(info_.rateHz, info_.defaultLatencyMs, 0).ms;
+}
+
+void StreamServer::Private::checkDemand() {
+    // The listener may reconfigure the sensor, which may come back here
+    // (a failure changes the state): the outer call sees the flag again.
+    if (!demandDirty_ || notifying_ || !demandListener_)
+        return;
+    demandDirty_ = false;
+    const size_t clients = clients_.size();
+    const double latency = refillLatencyMs();
+    if (clients == lastClients_ && latency == lastLatencyMs_)
+        return;
+    lastClients_ = clients;
+    lastLatencyMs_ = latency;
+    notifying_ = true;
+    demandListener_();
+    notifying_ = false;
 }
 
 void StreamServer::Private::setInfo(const StreamInfo& info) {
     const StreamInfo before = std::exchange(info_, info);
+    demandDirty_ = true;
     for (auto& client : clients_) {
         client->session.infoChanged(before, info_);
         flush(*client);
@@ -425,10 +490,59 @@ void StreamServer::Private::publish(std::span<const Reading> readings) {
         const uint64_t droppedBefore = client->session.droppedTotal();
         client->session.offer(batch_);
         stats_.dropped += client->session.droppedTotal() - droppedBefore;
+        if (client->session.pendingBytes() == 0)
+            continue; // decimated out, or not watching
+        // Batching (docs/socket-protocol.md, "Latency"): hold the readings
+        // while the next batch, as big as this one, would still come within
+        // the client's latency; a client whose socket is full is flushed
+        // as before.
+        client->heldSamples += readings.size();
+        const size_t budget = client->session.latencySamples();
+        if (budget > 0 && client->idle && client->heldSamples + readings.size() <= budget) {
+            // Should the sensor stop, the readings still go out in time.
+            if (client->holdDeadlineUs == 0)
+                client->holdDeadlineUs = now() + uint64_t(client->session.view().latencyMs * 1000);
+            continue;
+        }
         flush(*client);
     }
     batch_.reset({});
+    armHoldTimer();
+    // The fan-out is over: a demand change may now reconfigure the sensor.
     reap();
+}
+
+void StreamServer::Private::armHoldTimer() {
+    uint64_t earliest = 0;
+    for (const auto& client : clients_)
+        if (client->holdDeadlineUs && (earliest == 0 || client->holdDeadlineUs < earliest))
+            earliest = client->holdDeadlineUs;
+    // Clients hold in step (they start with the same batch), so the
+    // earliest deadline moves once per default latency, not per publish().
+    if (earliest == holdArmedUs_)
+        return;
+    holdArmedUs_ = earliest;
+    if (earliest == 0) {
+        sd_event_source_set_enabled(holdSource_.get(), SD_EVENT_OFF);
+        return;
+    }
+    sd_event_source_set_time(holdSource_.get(), earliest);
+    sd_event_source_set_enabled(holdSource_.get(), SD_EVENT_ONESHOT);
+}
+
+int StreamServer::Private::onHoldExpired(sd_event_source*, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<Private*>(userdata);
+    (void)guardCallback("the readings batching timer", [&] {
+        self->holdArmedUs_ = 0;
+        const uint64_t current = self->now();
+        for (auto& client : self->clients_)
+            if (client->holdDeadlineUs && client->holdDeadlineUs <= current && !client->closeReason)
+                self->flush(*client);
+        self->armHoldTimer();
+        self->reap();
+        return 0;
+    });
+    return 0;
 }
 
 StreamServer::StreamServer(std::unique_ptr<Private> d) : d_(std::move(d)) {
@@ -469,12 +583,26 @@ void StreamServer::setState(const std::string& state) {
     d_->setInfo(info);
 }
 
+void StreamServer::setDefaultLatency(double ms) {
+    StreamInfo info = d_->info();
+    info.defaultLatencyMs = ms;
+    d_->setInfo(info);
+}
+
 const StreamInfo& StreamServer::info() const {
     return d_->info();
 }
 
 void StreamServer::publish(std::span<const Reading> readings) {
     d_->publish(readings);
+}
+
+double StreamServer::refillLatencyMs() const {
+    return d_->refillLatencyMs();
+}
+
+void StreamServer::setDemandListener(std::function<void()> listener) {
+    d_->setDemandListener(std::move(listener));
 }
 
 size_t StreamServer::clientCount() const {

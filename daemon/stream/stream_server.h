@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -48,6 +49,9 @@ struct StreamOptions {
     uint64_t stallTimeoutUs = 5'000'000;
     // Longest command line a client may send (bytes, newline excluded).
     size_t maxLineBytes = 4096;
+    // The latency of a client that asks for none, and the most granted
+    // (StreamInfo::defaultLatencyMs).
+    double defaultLatencyMs = 40;
 };
 
 struct StreamStats {
@@ -76,10 +80,23 @@ public:
     void setCalibration(bool calibrated, const std::string& calibrationId);
     void setDevice(const std::string& device, double rateHz);
     void setState(const std::string& state);
+    void setDefaultLatency(double ms);
     const StreamInfo& info() const;
 
-    // Fans readings out to every watching client; never blocks.
+    // Fans readings out to every watching client; never blocks.  Each
+    // client's readings are sent once waiting for the next publish() (one
+    // more batch of the same size) would make them older than its latency:
+    // a client with the default latency costs one send() per default
+    // latency, whatever the others asked for.
     void publish(std::span<const Reading> readings);
+
+    // What the clients need of the sensor: the shortest latency a watching
+    // client was granted, ms (the default's when none watches), which the
+    // sensor's refill must not exceed.
+    double refillLatencyMs() const;
+    // Called when clientCount() or refillLatencyMs() changed, from the
+    // loop, never from inside publish()'s fan-out.
+    void setDemandListener(std::function<void()> listener);
 
     size_t clientCount() const;
     StreamStats stats() const;

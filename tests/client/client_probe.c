@@ -2,6 +2,7 @@
 /*
  * libaccelcal from a process, for the tests against accelcald:
  *   client-probe COUNT [rate=HZ] [raw] [binary] [temp] [latency=MS]
+ *   (prints a line "latency N" last: info.latency_ms)
  * prints "hello PROTO MINOR CLOCK DEVICE CALIBRATED" once connected, then per
  * reading "SEQ T_NS X Y Z RAW_X RAW_Y RAW_Z FLAGS DROPPED CONNECTIONS", and
  * exits 0 after COUNT readings (2 on a library error, with its text).
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
     }
     if (count > 0)
         fprintf(stderr, "read: %s\n", r < 0 ? strerror(-r) : "timed out");
+    /* What the daemon granted, once the readings asked for came. */
+    accelcal_client_get_info(client, &info, sizeof(info));
+    printf("latency %d\n", info.latency_ms);
     accelcal_client_free(client);
     return count > 0 ? 2 : 0;
 }

@@ -134,7 +134,7 @@ TEST(Client, HelloFieldsAndEveryReadingInOrder) {
     EXPECT_EQ(info.calibrated, 1);
     EXPECT_STREQ(info.calibration_id, "cal-1");
     EXPECT_EQ(info.format, ACCELCAL_FORMAT_JSON);
-    EXPECT_EQ(info.latency_ms, -1);
+    EXPECT_EQ(info.latency_ms, 40); // the server's default, granted to a client that asks none
     EXPECT_EQ(info.connections, 1u);
 
     Publisher publisher(f.loop.get(), *f.server, 300);

@@ -22,7 +22,9 @@ def probe(address, *args, count=100):
     result = subprocess.run([PROBE, str(count), *args], capture_output=True, text=True,
                             timeout=120, env=dict(os.environ, ACCELCAL_SOCKET=address))
     assert result.returncode == 0, result.stderr
-    hello, *rows = result.stdout.splitlines()
+    hello, *rows, latency = result.stdout.splitlines()
+    assert latency.startswith("latency ")
+    probe.latency_ms = int(latency.split()[1])
     return hello.split(), [row.split() for row in rows]
 
 
@@ -56,6 +58,10 @@ def test_c_library_hello_and_readings(daemon):
 def test_c_library_rate_raw_and_binary(daemon):
     _, rows = probe(daemon.path, "rate=50", "raw", "binary", "temp", "latency=100", count=20)
     check_probe_rows(rows, 20, step=4, raw=True)
+    assert probe.latency_ms == 40  # more than the default is granted the default
+    _, rows = probe(daemon.path, "latency=10", count=20)
+    check_probe_rows(rows, 20)
+    assert probe.latency_ms == 10
 
 
 def test_python_module_against_the_daemon(daemon):
@@ -64,7 +70,12 @@ def test_python_module_against_the_daemon(daemon):
         assert client.info.device == "mpu6050" and client.info.rate_hz == 200
         assert client.info.clock == "realtime" and client.info.proto_minor == 1
         assert client.info.decimation == 2
+        assert client.info.latency_ms == 40  # the daemon's default
     assert all(b.seq - a.seq == 2 for a, b in zip(readings, readings[1:]))
+    # Less than a sample period is granted as one period (5 ms at 200 Hz).
+    with accelcal.Client(daemon.path, latency_ms=2, timeout=30) as client:
+        client.read()
+        assert client.info.latency_ms == 5
     for r in readings:
         assert at_rest(r.x, r.y, r.z) and r.raw is not None and r.counts is not None
 

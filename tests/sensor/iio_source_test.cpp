@@ -167,6 +167,44 @@ TEST_F(EmulatedDevice, BufferedNeverBusyLoops) {
     EXPECT_LE(c.wakeups, 150u + 10u);
 }
 
+TEST_F(EmulatedDevice, BufferedRefillFollowsTheLatencyAndKeepsStreaming) {
+    // Set before start: the first buffer has it (2 ms at 1 kHz: 2 samples,
+    // the kernel's watermark too), with about the same time of kernel buffer.
+    Result<std::unique_ptr<SampleSource>> opened = openIioSource({});
+    ASSERT_TRUE(opened) << opened.error().message;
+    SampleSource& source = **opened;
+    ASSERT_TRUE(source.setRefillLatency(2'000'000));
+    ASSERT_TRUE(source.start(1000));
+    EXPECT_EQ(source.info().bufferSamples, 2u);
+    EXPECT_GE(source.info().kernelSamples, 2000u);
+    Capture before = readSamples(source, 200, 10);
+    ASSERT_EQ(before.samples.size(), 200u);
+    Result<nlohmann::json> status = emu_->status();
+    ASSERT_TRUE(status);
+    EXPECT_EQ((*status)["watermark"], 2);
+
+    // While streaming: the buffer is re-created, what waited is kept, and
+    // samples go on in order.
+    ASSERT_TRUE(source.setRefillLatency(40'000'000));
+    EXPECT_EQ(source.info().bufferSamples, 40u);
+    Capture after = readSamples(source, 200, 10);
+    ASSERT_FALSE(after.error) << after.error->message;
+    ASSERT_EQ(after.samples.size(), 200u);
+    EXPECT_GT(after.samples.front().timestampNs, before.samples.back().timestampNs);
+    for (size_t i = 1; i < after.samples.size(); ++i)
+        ASSERT_GT(after.samples[i].timestampNs, after.samples[i - 1].timestampNs);
+    status = emu_->status();
+    ASSERT_TRUE(status);
+    EXPECT_EQ((*status)["watermark"], 40);
+    // The same size again is no re-creation (the emulator counts sessions).
+    const auto sessions = (*status)["sessions"].get<int>();
+    ASSERT_TRUE(source.setRefillLatency(40'000'000));
+    EXPECT_EQ((*emu_->status())["sessions"].get<int>(), sessions);
+    // 0: the source's default, rate/25.
+    ASSERT_TRUE(source.setRefillLatency(0));
+    EXPECT_EQ(source.info().bufferSamples, 40u);
+}
+
 TEST_F(EmulatedDevice, BufferedOverrunIsCountedAndVisible) {
     // A reader that stalls longer than the kernel buffer lasts loses
     // samples; the source must say so (overrun, gap, lost count).
@@ -174,8 +212,7 @@ TEST_F(EmulatedDevice, BufferedOverrunIsCountedAndVisible) {
     ASSERT_TRUE(source);
     Capture first = readSamples(*source, 20, 5);
     ASSERT_EQ(first.samples.size(), 20u);
-    double bufferSeconds = double(source->info().bufferSamples * IioBufferedSource::kKernelBlocks) /
-                           source->info().rateHz;
+    double bufferSeconds = double(source->info().kernelSamples) / source->info().rateHz;
     timespec stall{time_t(bufferSeconds) + 2, 0};
     nanosleep(&stall, nullptr);
     Capture after = readSamples(*source, 1000, 10);

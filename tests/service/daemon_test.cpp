@@ -490,5 +490,29 @@ TEST_F(DaemonTest, ASaveMadeWithOffsetRegistersInPlaceCountsThem) {
     expectCorrected(readingOf({1000, 2000, 16384}), {1000 - 100.4, 2000 + 37, 16384 - 3});
 }
 
+TEST_F(DaemonTest, TheRefillFollowsTheMostDemandingClientWithHysteresis) {
+    config_.rateHz = 1000;
+    ASSERT_NO_FATAL_FAILURE(startStreaming());
+    // Before the first buffer: the default, 40 ms.
+    ASSERT_FALSE(script_.refillLatencies.empty());
+    EXPECT_EQ(script_.refillLatencies.front(), 40'000'000);
+    EXPECT_EQ(script_.refillLatencies.back(), 40'000'000);
+
+    std::optional<TestClient> fast(std::in_place, config_.socketPath);
+    ASSERT_TRUE(waitFor(*fast, "HELLO"));
+    fast->send("{\"cmd\":\"watch\",\"latency_ms\":2}\n");
+    std::optional<nlohmann::json> watch = waitFor(*fast, "WATCH");
+    ASSERT_TRUE(watch);
+    EXPECT_EQ((*watch)["latency_ms"], 2);
+    EXPECT_EQ(script_.refillLatencies.back(), 2'000'000); // at once
+
+    // It leaves: the default again only after the hysteresis.
+    const size_t calls = script_.refillLatencies.size();
+    fast.reset();
+    loop_.runUntil([] { return false; }, 500ms);
+    EXPECT_EQ(script_.refillLatencies.size(), calls);
+    EXPECT_TRUE(loop_.runUntil([&] { return script_.refillLatencies.back() == 40'000'000; }, 5s));
+}
+
 } // namespace
 } // namespace accel

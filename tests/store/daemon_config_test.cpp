@@ -48,7 +48,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "stall-timeout = 2.5\n"
                        "drift-bound = 2.5\n"
                        "refine-offset = on\n"
-                       "hardware-offsets = on\n";
+                       "hardware-offsets = on\n"
+                       "latency = 2\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -68,6 +69,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_TRUE(config->refineOffset);
     EXPECT_EQ(config->stallTimeoutUs, 2'500'000u);
     EXPECT_TRUE(config->hardwareOffsets);
+    EXPECT_EQ(config->latencyMs, 2);
+    EXPECT_EQ(DaemonConfig{}.latencyMs, 40);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -155,6 +158,8 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
         {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},
         {"[accelcald]\nrefine-offset = maybe\n", "refine-offset: 'maybe' is not true"},
+        {"[accelcald]\nlatency = 0\n", "latency: '0' is not a latency in ms in (0, 1000]"},
+        {"[accelcald]\nlatency = 1001\n", "latency: '1001' is not"},
         {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
         {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
         {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},

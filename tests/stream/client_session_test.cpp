@@ -52,6 +52,47 @@ TEST(ClientSession, GreetsWithHelloThenStreamsEveryReading) {
     }
 }
 
+TEST(ClientSession, GrantsLatencyInWholeSamplesBoundedByTheDefault) {
+    ClientSession session({}, kInfo);
+    auto lines = drain(session);
+    EXPECT_EQ(lines[0]["latency_ms"], 40); // the default, 40 samples at 1 kHz
+    EXPECT_EQ(session.latencySamples(), 40u);
+
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":2.7}\n", kInfo);
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_EQ(lines[0]["class"], "WATCH");
+    EXPECT_EQ(lines[0]["latency_ms"], 2); // rounded down to whole periods
+    EXPECT_EQ(session.latencySamples(), 2u);
+
+    // Other watch members keep it; a request beyond the default gets the
+    // default, less than a period gets one period, 0 withdraws it.
+    session.receive("{\"cmd\":\"watch\",\"raw\":true}\n", kInfo);
+    EXPECT_EQ(drain(session)[0]["latency_ms"], 2);
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":5000}\n", kInfo);
+    EXPECT_EQ(drain(session)[0]["latency_ms"], 40);
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":0.2}\n", kInfo);
+    EXPECT_EQ(drain(session)[0]["latency_ms"], 1);
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":0}\n", kInfo);
+    EXPECT_EQ(drain(session)[0]["latency_ms"], 40);
+
+    // A bad value is refused and changes nothing.
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":-1}\n", kInfo);
+    lines = drain(session);
+    EXPECT_EQ(lines[0]["class"], "ERROR");
+    EXPECT_EQ(lines[0]["code"], "bad-argument");
+    EXPECT_EQ(session.latencySamples(), 40u);
+
+    // At a new rate the grant is recomputed in that rate's periods.
+    session.receive("{\"cmd\":\"watch\",\"latency_ms\":10}\n", kInfo);
+    drain(session);
+    StreamInfo slower = kInfo;
+    slower.rateHz = 333;
+    session.infoChanged(kInfo, slower);
+    EXPECT_EQ(session.latencySamples(), 3u);
+    EXPECT_NEAR(session.view().latencyMs, 9.009, 1e-3);
+}
+
 TEST(ClientSession, DecimatesToTheRequestedRate) {
     ClientSession session({}, kInfo);
     session.receive("{\"cmd\":\"watch\",\"rate_hz\":100}\n", kInfo);

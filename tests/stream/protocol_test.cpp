@@ -131,6 +131,10 @@ TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
     EXPECT_EQ(hello["calibrated"], true);
     EXPECT_EQ(hello["calibration_id"], "2026-01-01");
     EXPECT_EQ(hello["format"], "json");
+    ClientView view;
+    view.latencyMs = 1000.0 / 333;
+    EXPECT_EQ(nlohmann::json::parse(helloJson({"mpu6050", 333, true, ""}, view))["latency_ms"],
+              3.003);
     const auto uncalibrated = nlohmann::json::parse(helloJson({"mpu6050", 50, false, ""}, {}));
     EXPECT_TRUE(uncalibrated["calibration_id"].is_null());
 }
@@ -152,6 +156,37 @@ TEST(Protocol, ParsesWatch) {
     EXPECT_EQ(watch.raw, true);
     EXPECT_EQ(watch.format, WireFormat::Binary);
     EXPECT_FALSE(watch.enable);
+    EXPECT_FALSE(watch.latencyMs);
+    command = parseCommand(R"({"cmd":"watch","latency_ms":2})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(std::get<WatchCommand>(*command).latencyMs, 2.0);
+    for (const char* bad :
+         {R"({"cmd":"watch","latency_ms":-2})", R"({"cmd":"watch","latency_ms":"2"})",
+          R"({"cmd":"watch","latency_ms":null})"}) {
+        auto refused = parseCommand(bad);
+        ASSERT_FALSE(refused) << bad;
+        EXPECT_EQ(refused.error().code, "bad-argument");
+    }
+}
+
+TEST(Protocol, LatencyIsGrantedInWholeSamplePeriods) {
+    // The default rounds to the nearest period, a request down, one period
+    // at least, the default at most.
+    EXPECT_EQ(latencyFor(1000, 40, 0).samples, 40u);
+    EXPECT_EQ(latencyFor(50, 40, 0).samples, 2u);
+    EXPECT_EQ(latencyFor(4, 40, 0).samples, 1u); // one period (250 ms) is the least
+    EXPECT_DOUBLE_EQ(latencyFor(4, 40, 0).ms, 250);
+    EXPECT_EQ(latencyFor(1000, 40, 2).samples, 2u);
+    EXPECT_DOUBLE_EQ(latencyFor(1000, 40, 2).ms, 2);
+    EXPECT_EQ(latencyFor(1000, 40, 2.999).samples, 2u);
+    EXPECT_EQ(latencyFor(1000, 40, 0.1).samples, 1u);
+    EXPECT_EQ(latencyFor(1000, 40, 1e300).samples, 40u);
+    EXPECT_EQ(latencyFor(333, 40, 0).samples, 13u);
+    EXPECT_NEAR(latencyFor(333, 40, 0).ms, 39.039, 1e-3);
+    // The rate unknown: no samples, the request bounded by the default.
+    EXPECT_EQ(latencyFor(0, 40, 2).samples, 0u);
+    EXPECT_DOUBLE_EQ(latencyFor(0, 40, 2).ms, 2);
+    EXPECT_DOUBLE_EQ(latencyFor(0, 40, 100).ms, 40);
 }
 
 TEST(Protocol, IgnoresUnknownKeysForNewerClients) {

@@ -54,6 +54,16 @@ struct Fixture {
     }
 };
 
+// Runs the loop until the client holds reading `seq`: the last readings of
+// a publisher that stopped are sent within the default latency (batching).
+void receiveUpTo(Fixture& f, TestClient& client, uint64_t seq) {
+    const std::string wanted = "\"seq\":" + std::to_string(seq) + ",";
+    EXPECT_TRUE(f.loop.runUntil([&] {
+        client.poll();
+        return client.buffer().find(wanted) != std::string::npos;
+    }));
+}
+
 // Checks the client's lines: HELLO, then ACCEL 1..count in order, no gaps.
 void expectEverySampleInOrder(TestClient& client, uint64_t count) {
     client.poll();
@@ -82,10 +92,72 @@ TEST(StreamServer, SixtyFourClientsAtOneKilohertzGetEverySampleInOrder) {
             client->poll();
         return publisher.done();
     }));
-    for (auto& client : clients)
+    for (auto& client : clients) {
+        receiveUpTo(f, *client, 1000);
         expectEverySampleInOrder(*client, 1000);
+    }
     EXPECT_EQ(f.server->stats().dropped, 0u);
     EXPECT_EQ(f.server->clientCount(), 64u);
+}
+
+size_t countOf(const std::string& text, std::string_view what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1))
+        ++n;
+    return n;
+}
+
+TEST(StreamServer, ALowLatencyClientGetsEveryBatchAndTheOthersTheirs) {
+    Fixture f; // 1 kHz, default latency 40 ms = 40 samples
+    unsigned demands = 0;
+    f.server->setDemandListener([&] { ++demands; });
+    auto fast = f.connect();
+    auto slow = f.connect();
+    f.waitForClients(2);
+    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 40);
+    fast->send("{\"cmd\":\"watch\",\"latency_ms\":2}\n");
+    ASSERT_TRUE(f.loop.runUntil([&] {
+        fast->poll();
+        return fast->buffer().find("WATCH") != std::string::npos;
+    }));
+    EXPECT_NE(fast->buffer().find("\"latency_ms\":2"), std::string::npos) << fast->buffer();
+    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 2);
+    EXPECT_GE(demands, 2u); // the clients came, then one asked for 2 ms
+    slow->poll();
+    slow->buffer().clear();
+    fast->buffer().clear();
+
+    // Batches of 2 (the refill the sensor now makes), published without
+    // running the loop: what a client holds was sent by publish() itself.
+    uint64_t seq = 1;
+    for (int batch = 1; batch <= 20; ++batch) {
+        const std::vector<Reading> readings{reading(seq), reading(seq + 1)};
+        seq += 2;
+        f.server->publish(readings);
+        fast->poll();
+        slow->poll();
+        EXPECT_EQ(countOf(fast->buffer(), "ACCEL"), size_t(2 * batch)) << batch;
+        // The slow client's 40 go out once the next batch would make the
+        // oldest older than 40 ms: with the 20th.
+        EXPECT_EQ(countOf(slow->buffer(), "ACCEL"), batch < 20 ? 0u : 40u) << batch;
+    }
+
+    // The low-latency client leaves: the default is the demand again.
+    fast.reset();
+    ASSERT_TRUE(f.loop.runUntil([&] { return f.server->clientCount() == 1; }));
+    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 40);
+}
+
+TEST(StreamServer, HeldReadingsGoOutWhenTheSensorStops) {
+    Fixture f;
+    auto client = f.connect();
+    f.waitForClients(1);
+    const Reading r = reading(1);
+    f.server->publish(std::span(&r, 1));
+    client->poll();
+    EXPECT_EQ(countOf(client->buffer(), "ACCEL"), 0u); // held: 39 more fit in 40 ms
+    // No further publish(): the batching timer sends it within the latency.
+    receiveUpTo(f, *client, 1);
 }
 
 TEST(StreamServer, AClientThatNeverReadsIsCutOffWithoutDelayingOthers) {
@@ -246,6 +318,7 @@ TEST(StreamServer, GarbageAndAMegabyteLineGetErrorsAndEveryoneCarriesOn) {
     EXPECT_EQ(errors, (std::vector<std::string>{"bad-json", "bad-json", "line-too-long"}));
     EXPECT_TRUE(pong);
     EXPECT_EQ(f.server->clientCount(), 2u);
+    receiveUpTo(f, *healthy, seq - 1);
     expectEverySampleInOrder(*healthy, seq - 1);
 }
 

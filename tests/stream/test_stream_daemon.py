@@ -18,6 +18,8 @@ import pytest
 from stream_clients import connect_many, read_in_order
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "emulator"))
+from emu_client import EmuClient  # noqa: E402
 from sd_notify import NotifySocket  # noqa: E402
 from session_bus import start_session_bus  # noqa: E402
 
@@ -107,3 +109,53 @@ def test_raw_binary_and_decimation_through_the_daemon(daemon):
         assert scales and all(abs(s - scales[0]) < 1e-6 for s in scales)
     assert all(b - a == 10 for a, b in zip(seqs, seqs[1:])), seqs
     sock.close()
+
+
+def until_class(stream, cls):
+    while True:
+        message = json.loads(stream.readline())
+        if message["class"] == cls:
+            return message
+
+
+def watermark_becomes(emu, value, seconds):
+    deadline = time.monotonic() + seconds
+    while emu.status()["watermark"] != value:
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def test_a_two_ms_client_gets_small_refills_and_the_others_keep_their_stream(daemon):
+    with EmuClient() as emu:
+        other, hello = hello_of(daemon)
+        assert hello["latency_ms"] == 40
+        other_stream = other.makefile("rb")
+        # The default: refills (and the kernel watermark) of 40 ms at 1 kHz.
+        assert watermark_becomes(emu, 40, PATIENCE)
+
+        fast, _ = hello_of(daemon)
+        fast_stream = fast.makefile("rb")
+        fast.sendall(b'{"cmd":"watch","latency_ms":2}\n')
+        assert until_class(fast_stream, "WATCH")["latency_ms"] == 2
+        assert watermark_becomes(emu, 2, 10)
+        # The buffer was re-created under the other client: its stream
+        # goes on, in order, with the gap of a re-creation at most.
+        previous = None
+        for _ in range(500):
+            reading = json.loads(other_stream.readline())
+            if reading["class"] != "ACCEL":
+                continue
+            if previous:
+                assert reading["seq"] == previous["seq"] + 1
+                assert reading["t_ns"] - previous["t_ns"] < 500e6
+            previous = reading
+
+        # Gone: the default again, but not at once (no re-creation per
+        # connection), within the hysteresis and a refill.
+        fast.close()
+        time.sleep(0.5)
+        assert emu.status()["watermark"] == 2
+        assert watermark_becomes(emu, 40, 10)
+        other.close()
