@@ -20,7 +20,9 @@
     <property name="Device" type="s" access="read"/>
     <!-- libiio context URI, e.g. "local:". -->
     <property name="Uri" type="s" access="read"/>
-    <!-- "streaming", "no-device" or "error". -->
+    <!-- "streaming", "idle" (nobody reads it: the sensor is off, see
+         idle-timeout; the next client or GetReading starts it), "no-device"
+         or "error". -->
     <property name="State" type="s" access="read"/>
     <!-- Samples per second, as the driver runs. -->
     <property name="SampleRate" type="d" access="read"/>

@@ -18,7 +18,7 @@ namespace accel {
 struct SensorStatus {
     std::string device;
     std::string uri;
-    std::string state = "no-device"; // streaming, no-device, error
+    std::string state = "no-device"; // streaming, idle, no-device, error
     double sampleRate = 0;           // Hz, as the driver runs
     double scale = 0;                // m/s^2 per count
     std::string readingsSocket;
@@ -60,6 +60,13 @@ class CalibratorController : public CalibrationCommitter {
 public:
     // The newest sample, corrected and raw; nullopt while there is no device.
     virtual std::optional<Reading> latestReading() const = 0;
+
+    // GetReading: the newest sample, now or, while the daemon is idle (the
+    // sensor off), once the sensor has started again; nullopt when there is
+    // none (no device, or it did not start in time).  Counts as a use of
+    // the sensor (the idle time starts again).
+    using ReadingDone = std::function<void(std::optional<Reading>)>;
+    virtual void requestReading(ReadingDone done) = 0;
 
     // (commitCalibration(), from CalibrationCommitter, stores a new one.)
 

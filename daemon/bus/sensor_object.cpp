@@ -188,17 +188,26 @@ int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
     return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
 }
 
-int SensorObject::getReading(sd_bus_message* call, sd_bus_error* error) {
-    std::optional<Reading> reading = controller_.latestReading();
-    if (!reading)
-        return setBusError(error, api::kErrorNoDevice,
-                           status_.state == "streaming"
-                               ? std::string("No reading yet: the sensor has just started")
-                               : "No reading: the sensor is " + status_.state);
-    const auto& a = reading->corrected;
-    const auto& v = reading->raw;
-    return sd_bus_reply_method_return(call, "(ddd)(ddd)t", a[0], a[1], a[2], v[0], v[1], v[2],
-                                      uint64_t(reading->timestampNs));
+int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
+    // Answered now, or once an idle sensor has started again.
+    controller_.requestReading([this, held = holdMessage(call)](std::optional<Reading> reading) {
+        if (!reading) {
+            const std::string message =
+                status_.state == "streaming"
+                    ? std::string("No reading yet: the sensor has just started")
+                    : "No reading: the sensor is " + status_.state;
+            sd_bus_error e = SD_BUS_ERROR_NULL;
+            setBusError(&e, api::kErrorNoDevice, message);
+            sd_bus_reply_method_error(held.get(), &e);
+            sd_bus_error_free(&e);
+            return;
+        }
+        const auto& a = reading->corrected;
+        const auto& v = reading->raw;
+        sd_bus_reply_method_return(held.get(), "(ddd)(ddd)t", a[0], a[1], a[2], v[0], v[1], v[2],
+                                   uint64_t(reading->timestampNs));
+    });
+    return 1;
 }
 
 int SensorObject::reset(sd_bus_message* call, sd_bus_error* error) {

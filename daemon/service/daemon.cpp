@@ -22,6 +22,12 @@ namespace {
 // MESSAGE_ID of "calibration committed" journal entries (a fixed random id).
 constexpr const char* kCalibrationCommittedId = "5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c7";
 
+// A GetReading that wakes the sensor waits at most this long for its first
+// sample (the chip's start-up is tens of ms, a refill at most a second).
+constexpr uint64_t kWakeReadingTimeoutUs = 3'000'000;
+// GetReadings waiting for a waking sensor at once; more are answered NoDevice.
+constexpr size_t kMaxReadingWaiters = 256;
+
 } // namespace
 
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
@@ -40,6 +46,9 @@ Daemon::~Daemon() {
     writer_.abandon();
     // The source first: no sample may reach a half-destroyed daemon.
     source_.reset();
+    readingWaiters_.clear(); // unanswered: the bus goes with the daemon
+    idleTimer_.reset();
+    readingTimeout_.reset();
     bus_.reset();
     session_.reset();
     stream_.reset();
@@ -82,6 +91,7 @@ Result<void> Daemon::setUp() {
     stream_->setDemandListener([this] { onDemand(); });
 
     session_ = std::make_unique<CalibrationSession>(*this, SessionDefaults{config_.gravity});
+    session_->setActivityListener([this] { updateIdle(); });
     Result<std::unique_ptr<BusService>> bus =
         BusService::create(event_, config_.bus, *this, *session_);
     if (!bus)
@@ -106,7 +116,23 @@ Result<void> Daemon::setUp() {
             [this](const Error& error) { onOpenFailed(error); },
             [this](const SourceInfo& info) { onChanged(info); },
         });
-    onDemand(); // the first buffer already has the refill the clients need
+    // Off until nobody used the sensor for idle-timeout.
+    sd_event_source* idle = nullptr;
+    r = sd_event_add_time(event_, &idle, CLOCK_MONOTONIC, 0, 100'000, &Daemon::onIdleTimer, this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to add the idle timer: {}", strerror(-r)));
+    idleTimer_.reset(idle);
+    sd_event_source_set_enabled(idle, SD_EVENT_OFF);
+    sd_event_source* wait = nullptr;
+    r = sd_event_add_time(event_, &wait, CLOCK_MONOTONIC, 0, 10'000, &Daemon::onReadingTimeout,
+                          this);
+    if (r < 0)
+        return fail(r, fmt::format("Failed to add the reading timer: {}", strerror(-r)));
+    readingTimeout_.reset(wait);
+    sd_event_source_set_enabled(wait, SD_EVENT_OFF);
+
+    onDemand();           // the first buffer already has the refill the clients need
+    lastUseUs_ = nowUs(); // streams for idle-timeout after start, READY=1 with samples
     source_->start();
     notifyStatus();
     return {};
@@ -196,6 +222,125 @@ CalibrationRecord Daemon::placeOffset(const CalibrationRecord& fitted) const {
     return record;
 }
 
+uint64_t Daemon::nowUs() const {
+    uint64_t now = 0;
+    sd_event_now(event_, CLOCK_MONOTONIC, &now);
+    return now;
+}
+
+bool Daemon::inUse() const {
+    return (stream_ && stream_->clientCount() > 0) || (session_ && session_->active());
+}
+
+void Daemon::updateIdle() {
+    if (!source_ || !idleTimer_)
+        return; // still setting up
+    if (inUse()) {
+        wasInUse_ = true;
+        sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_OFF);
+        if (idle_)
+            wake();
+        return;
+    }
+    if (wasInUse_) {
+        // The last client or calibration just went: the idle time starts.
+        wasInUse_ = false;
+        lastUseUs_ = nowUs();
+    }
+    if (config_.idleTimeoutUs == 0) {
+        sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_OFF);
+        if (idle_)
+            wake(); // idling was switched off by a reload
+        return;
+    }
+    if (idle_)
+        return;
+    // Nobody now: idle once nobody came for idle-timeout since the last use.
+    sd_event_source_set_time(idleTimer_.get(), lastUseUs_ + config_.idleTimeoutUs);
+    sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_ONESHOT);
+}
+
+int Daemon::onIdleTimer(sd_event_source*, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<Daemon*>(userdata);
+    return guardCallback("idle timer", [&] {
+        if (self->inUse() || self->idle_ || self->config_.idleTimeoutUs == 0)
+            return 0;
+        if (self->nowUs() < self->lastUseUs_ + self->config_.idleTimeoutUs)
+            self->updateIdle(); // a GetReading came meanwhile: later
+        else
+            self->goIdle();
+        return 0;
+    });
+}
+
+void Daemon::goIdle() {
+    idle_ = true;
+    // Closing the buffer disables it: no wake-up from the sensor, and the
+    // driver's runtime power management may suspend the chip.  Retries of
+    // an absent device stop too.
+    source_->suspend();
+    latest_.reset();
+    // The drift watch sees the board only while it streams: a rest in
+    // progress ends here, as when the device is lost.
+    if (drift_.flush() != DriftEstimator::Event::None)
+        publishDrift();
+    state_ = "idle";
+    log::info("Idle: no readings client, calibration or GetReading for {} s; the sensor is off",
+              double(config_.idleTimeoutUs) / 1e6);
+    publishSensorStatus();
+    notifyStatus();
+}
+
+void Daemon::wake() {
+    idle_ = false;
+    waking_ = true;
+    lastUseUs_ = nowUs();
+    log::info("Waking up: the sensor is needed again");
+    // State stays "idle" until the source opened (streaming) or failed.
+    source_->start();
+}
+
+void Daemon::requestReading(ReadingDone done) {
+    lastUseUs_ = nowUs();
+    if (std::optional<Reading> reading = latestReading())
+        return done(std::move(reading));
+    // Idle, or woken and not streaming yet: the first sample answers.
+    if (!(idle_ || waking_) || readingWaiters_.size() >= kMaxReadingWaiters)
+        return done(std::nullopt);
+    readingWaiters_.push_back(std::move(done));
+    if (readingWaiters_.size() == 1) {
+        sd_event_source_set_time(readingTimeout_.get(), nowUs() + kWakeReadingTimeoutUs);
+        sd_event_source_set_enabled(readingTimeout_.get(), SD_EVENT_ONESHOT);
+    }
+    if (idle_)
+        wake();
+    updateIdle();
+}
+
+void Daemon::answerReadings() {
+    waking_ = false;
+    if (readingWaiters_.empty())
+        return;
+    sd_event_source_set_enabled(readingTimeout_.get(), SD_EVENT_OFF);
+    const std::optional<Reading> reading = latestReading();
+    // Moved out first: an answer may come back here (it cannot today, but
+    // a callback must never see the list it is in being changed).
+    std::vector<ReadingDone> waiters = std::move(readingWaiters_);
+    readingWaiters_.clear();
+    for (ReadingDone& done : waiters)
+        done(reading);
+    // The GetReadings were a use: idle again after idle-timeout.
+    updateIdle();
+}
+
+int Daemon::onReadingTimeout(sd_event_source*, uint64_t, void* userdata) noexcept {
+    auto* self = static_cast<Daemon*>(userdata);
+    return guardCallback("reading timeout", [&] {
+        self->answerReadings();
+        return 0;
+    });
+}
+
 double Daemon::localGravity() const {
     // Checked when the configuration was loaded.
     const auto g = config_.gravity.resolve();
@@ -223,6 +368,7 @@ void Daemon::onOpenFailed(const Error& error) {
     // Absent is the normal case of a board without the sensor (yet); a
     // device that is there but cannot be used is an error worth showing.
     const char* state = error.code == -ENODEV || error.code == -ENOENT ? "no-device" : "error";
+    answerReadings(); // GetReadings that woke it get NoDevice
     if (state_ == state)
         return;
     state_ = state;
@@ -236,6 +382,7 @@ void Daemon::onLost(const std::string& reason) {
     // A rest in progress ends with the stream (the board may move unseen).
     if (drift_.flush() != DriftEstimator::Event::None)
         publishDrift();
+    answerReadings();
     log::warning("No device: {}", reason);
     publishSensorStatus();
     notifyStatus();
@@ -261,6 +408,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     stream_->publish(readings_);
     session_->feed(samples);
     watchDrift(readings_);
+    answerReadings(); // GetReadings that woke the sensor
     // The device is up once its data flows, not merely once it opened.
     if (!ready_)
         notifyStatus();
@@ -271,6 +419,7 @@ void Daemon::onDemand() {
         return;
     // The sensor's refill follows the most demanding client's latency.
     source_->setRefillLatency(std::llround(stream_->refillLatencyMs() * 1e6));
+    updateIdle(); // a first client wakes the sensor, the last one leaving starts the idle time
 }
 
 std::optional<Reading> Daemon::latestReading() const {
@@ -387,7 +536,7 @@ void Daemon::publishSensorStatus() {
         bus_->sensor().setStatus(status);
     // A new scale abandons a running session (the session decides).
     if (session_)
-        session_->setDevice(state_ == "streaming" && device_
+        session_->setDevice((state_ == "streaming" || state_ == "idle") && device_
                                 ? std::optional<SessionDevice>(SessionDevice{
                                       device_->device, device_->scale, device_->rateHz})
                                 : std::nullopt);
@@ -476,6 +625,8 @@ void Daemon::notifyStatus() {
     if (state_ == "streaming")
         status = fmt::format("Streaming {} at {} Hz, {}", device_->device, device_->rateHz,
                              calibration_.active() ? "calibrated" : "uncalibrated");
+    else if (state_ == "idle")
+        status = "Idle: nobody reads the sensor, it is off";
     else
         status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
     // READY=1 once the bus name and the socket are up and the sensor's state
@@ -484,7 +635,7 @@ void Daemon::notifyStatus() {
     // is a state the daemon serves (Sensor.State, the socket's DEVICE line),
     // not a start that never finishes: waiting for the device would make
     // D-Bus and socket activation time out and Restart= loop.
-    const bool sensorKnown = state_ == "streaming" ? bool(latest_) : source_ != nullptr;
+    const bool sensorKnown = state_ == "streaming" ? bool(latest_) : source_ != nullptr || idle_;
     if (!ready_ && sensorKnown && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
@@ -530,14 +681,19 @@ void Daemon::reload() {
     config_.refineOffset = next.refineOffset;
     config_.latencyMs = next.latencyMs;
     stream_->setDefaultLatency(config_.latencyMs);
+    config_.idleTimeoutUs = next.idleTimeoutUs;
     session_->setDefaults(SessionDefaults{config_.gravity});
     config_.hardwareOffsets = next.hardwareOffsets;
     calibration_.load();
     publishCalibration();
     // A new rate, or registers that should hold something else now (the
-    // setting turned on or off, the store edited).
-    if (rateChanged || (source_->streaming() && registers_ && wantedRegisters() != registers_))
+    // setting turned on or off, the store edited); while idle, applied when
+    // it wakes.
+    if (rateChanged && idle_)
+        source_->setRate(config_.rateHz);
+    else if (rateChanged || (source_->streaming() && registers_ && wantedRegisters() != registers_))
         source_->restart(config_.rateHz);
+    updateIdle(); // a new idle-timeout
     log::info("Configuration reloaded");
     sd_notify(0, "READY=1");
     notifyStatus();

@@ -46,6 +46,7 @@ public:
 
     // CalibratorController
     std::optional<Reading> latestReading() const override;
+    void requestReading(ReadingDone done) override;
     void commitCalibration(const CalibrationRecord& fitted, Completion done) override;
     void resetCalibration(Completion done) override;
 
@@ -68,6 +69,15 @@ private:
     void onChanged(const SourceInfo& info);
     void onSamples(std::span<const Sample> samples);
     void onDemand();
+    // Idle (Sensor.State "idle"): nobody uses the sensor, it is off.
+    bool inUse() const;
+    void updateIdle();
+    void goIdle();
+    void wake();
+    void answerReadings();
+    static int onIdleTimer(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
+    static int onReadingTimeout(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
+    uint64_t nowUs() const;
     Correction correction() const;
     void reload();
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
@@ -92,6 +102,13 @@ private:
     std::unique_ptr<BusService> bus_;
     std::unique_ptr<SourceRunner> source_;
     SdEventSourcePtr sighup_;
+    SdEventSourcePtr idleTimer_;      // fires idle-timeout after the last use
+    SdEventSourcePtr readingTimeout_; // bounds GetReading's wait for a waking sensor
+    bool idle_ = false;
+    bool waking_ = false; // woken, the first sample not in yet
+    bool wasInUse_ = false;
+    uint64_t lastUseUs_ = 0; // CLOCK_MONOTONIC
+    std::vector<ReadingDone> readingWaiters_;
 
     std::string state_ = "no-device";
     std::optional<SourceInfo> device_;

@@ -36,6 +36,7 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"refine-offset", "refit the offset from the drift watch's rests and save it (true/false)"},
     {"hardware-offsets", "Save writes the offset to the chip's registers (true/false)"},
     {"latency", "ms a socket client's readings may wait, unless it asks for less"},
+    {"idle-timeout", "seconds unused before the sensor is turned off (0: never)"},
 };
 
 } // namespace

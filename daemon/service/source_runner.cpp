@@ -38,6 +38,19 @@ void SourceRunner::start() {
         tryOpen();
 }
 
+void SourceRunner::suspend() {
+    io_.reset();
+    retry_.reset();
+    grow_.reset();
+    appliedLatencyNs_ = wantedLatencyNs_;
+    if (source_) {
+        source_->stop(); // disables the kernel buffer: the driver may suspend the chip
+        source_.reset();
+    }
+    retryUs_ = kMinRetryUs;
+    failures_ = 0;
+}
+
 void SourceRunner::restart(double rateHz) {
     rateHz_ = rateHz;
     if (source_)

@@ -47,8 +47,13 @@ public:
 
     // Tries to open now; on failure a retry is scheduled.
     void start();
+    // Closes the source and stops retrying, without the lost callback:
+    // nobody needs the sensor (the daemon is idle).  start() resumes.
+    void suspend();
     // Closes the source and opens it again (a new rate, a reload).
     void restart(double rateHz);
+    // The rate of the next open, without opening (while suspended).
+    void setRate(double rateHz) { rateHz_ = rateHz; }
     // The longest a sample may wait in the source (SampleSource::
     // setRefillLatency; 0: its default).  A shorter one applies at once (a
     // client asked for it); a longer one only once it has been wanted for

@@ -34,6 +34,8 @@ CalibrationSession::~CalibrationSession() = default;
 void CalibrationSession::changed() {
     if (listener_)
         listener_->sessionChanged();
+    if (activityListener_)
+        activityListener_();
 }
 
 void CalibrationSession::end() {

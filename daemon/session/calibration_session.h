@@ -52,6 +52,12 @@ public:
     CalibrationSession& operator=(const CalibrationSession&) = delete;
 
     void setListener(Listener* listener) { listener_ = listener; }
+    // Told whenever active() may have changed: the daemon keeps the sensor
+    // on while a session runs or saves.
+    void setActivityListener(std::function<void()> listener) {
+        activityListener_ = std::move(listener);
+    }
+    bool active() const { return !owner_.empty() || saving_.has_value(); }
 
     // New defaults (a configuration reload); a running session keeps its own.
     void setDefaults(const SessionDefaults& defaults) { defaults_ = defaults; }
@@ -126,6 +132,7 @@ private:
     std::optional<double> lastScale_; // of the last device seen, across losses
     CalibrationWizard wizard_;
     Listener* listener_ = nullptr;
+    std::function<void()> activityListener_;
     std::string owner_;
     uint64_t generation_ = 0; // counts sessions, so a late completion knows its own
     std::optional<Saving> saving_;

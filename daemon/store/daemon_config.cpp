@@ -19,13 +19,14 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 18> kNames = {
+constexpr std::array<std::string_view, 19> kNames = {
     "uri",           "device",           "rate",
     "socket",        "calibration",      "bus",
     "log-level",     "gravity",          "latitude",
     "altitude",      "max-clients",      "apply-mount-matrix",
     "queue-limit",   "stall-timeout",    "drift-bound",
     "refine-offset", "hardware-offsets", "latency",
+    "idle-timeout",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -184,6 +185,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.latencyMs = *v;
+    } else if (key == "idle-timeout") {
+        auto v = number(key, value, 0, 86400, false, "a time in seconds in [0, 86400] (0: never)");
+        if (!v)
+            return std::unexpected(v.error());
+        config.idleTimeoutUs = uint64_t(std::llround(*v * 1e6));
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

@@ -84,6 +84,7 @@ private:
     static int onSweep(sd_event_source*, uint64_t usec, void* userdata) noexcept;
     static int onHoldExpired(sd_event_source*, uint64_t usec, void* userdata) noexcept;
     void armHoldTimer();
+    void armSweep();
 
     void acceptClients();
     void refuse(UniqueFd fd, bool forDescriptors);
@@ -185,6 +186,8 @@ Result<void> StreamServer::Private::start() {
     sd_event_source_set_description(hold, "stream-hold");
     sd_event_source_set_description(listenSource_.get(), "stream-listen");
     sd_event_source_set_description(sweepSource_.get(), "stream-sweep");
+    // Only while there is something to sweep: no wake-up without clients.
+    sd_event_source_set_enabled(sweep, SD_EVENT_OFF);
     log::info("Serving readings on {}{}", path_, ownsPath_ ? "" : " (inherited socket)");
     return {};
 }
@@ -229,6 +232,7 @@ void StreamServer::Private::acceptClients() {
             log::warning("Failed to accept a readings client: {}; pausing", std::strerror(errno));
             sd_event_source_set_enabled(listenSource_.get(), SD_EVENT_OFF);
             listenPaused_ = true;
+            armSweep();
             return;
         }
         if (clients_.size() >= options_.maxClients) {
@@ -266,6 +270,7 @@ void StreamServer::Private::acceptClients() {
         refusedInARow_ = 0;
         StreamClient& ref = *client;
         clients_.push_back(std::move(client));
+        armSweep();
         flush(ref); // HELLO
         if (ref.closeReason)
             reap();
@@ -391,15 +396,25 @@ void StreamServer::Private::setEvents(StreamClient& client, uint32_t events) {
     client.events = events;
 }
 
-int StreamServer::Private::onSweep(sd_event_source* source, uint64_t, void* userdata) noexcept {
+int StreamServer::Private::onSweep(sd_event_source*, uint64_t, void* userdata) noexcept {
     auto* self = static_cast<Private*>(userdata);
     (void)guardCallback("the readings client sweep", [&] {
         self->sweep();
         return 0;
     });
-    sd_event_source_set_time_relative(source, sweepIntervalUs(self->options_.stallTimeoutUs));
-    sd_event_source_set_enabled(source, SD_EVENT_ONESHOT);
+    self->armSweep();
     return 0;
+}
+
+void StreamServer::Private::armSweep() {
+    if (clients_.empty() && !listenPaused_)
+        return; // off (a oneshot that fired, or never armed)
+    int enabled = SD_EVENT_OFF;
+    sd_event_source_get_enabled(sweepSource_.get(), &enabled);
+    if (enabled != SD_EVENT_OFF)
+        return;
+    sd_event_source_set_time_relative(sweepSource_.get(), sweepIntervalUs(options_.stallTimeoutUs));
+    sd_event_source_set_enabled(sweepSource_.get(), SD_EVENT_ONESHOT);
 }
 
 void StreamServer::Private::sweep() {

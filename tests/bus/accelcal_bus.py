@@ -119,13 +119,18 @@ class Accelcald:
         self.process = subprocess.Popen(
             [accelcald_path(), "--config", self.config, "--bus", self.bus.address,
              "--socket", self.socket, "--calibration", self.calibration, "--rate", "50",
-             "--log-level", "debug"] + self.extra,
+             "--log-level", "debug"] + self.extra + self.never_idle(),
             env=env, stdout=self.log, stderr=self.log)
         if self.wait_ready:
             wait_until(lambda: self.notify.has("READY", "1") or self.process.poll() is not None,
                        "READY=1 from accelcald")
             assert self.process.poll() is None, "accelcald exited: " + self.log_text()
         return self
+
+    def never_idle(self):
+        # These tests watch a daemon that streams between their calls; the
+        # idle tests give their own --idle-timeout.
+        return [] if "--idle-timeout" in self.extra else ["--idle-timeout", "0"]
 
     def __enter__(self):
         return self.start()

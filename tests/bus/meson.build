@@ -39,3 +39,7 @@ test('bus-hardware-offsets', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_hardware_offsets.py')],
     env: bus_test_env, depends: accelcald,
     suite: 'integration', timeout: 300, is_parallel: false)
+test('bus-idle', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_idle.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 300, is_parallel: false)

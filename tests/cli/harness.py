@@ -78,7 +78,7 @@ class Daemon:
         self.process = subprocess.Popen(
             [ACCELCALD, "--config", self.config, "--bus", self.bus.address, "--socket",
              self.socket_path, "--calibration", self.calibration, "--rate", "50",
-             "--gravity", repr(self.gravity)], env=env, stderr=self.log)
+             "--gravity", repr(self.gravity), "--idle-timeout", "0"], env=env, stderr=self.log)
         try:
             while True:
                 message = listener.recv(4096).decode()

@@ -52,7 +52,8 @@ class Daemon:
             self.proc = subprocess.Popen(
                 [os.environ["ACCELCALD"], "--config", self.config, "--bus", self.address,
                  "--socket", self.path, "--rate", str(self.rate), "--calibration",
-                 os.path.join(self.tmp, "calibration.conf"), "--log-level", "debug"],
+                 os.path.join(self.tmp, "calibration.conf"), "--log-level", "debug",
+                 "--idle-timeout", "0"],
                 stdout=log, stderr=log, env=dict(os.environ, NOTIFY_SOCKET=notify.path))
         deadline = time.monotonic() + PATIENCE
         while not any(m.get("READY") == "1" for m in notify.poll()[before:]):

@@ -49,7 +49,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "drift-bound = 2.5\n"
                        "refine-offset = on\n"
                        "hardware-offsets = on\n"
-                       "latency = 2\n";
+                       "latency = 2\n"
+                       "idle-timeout = 0.5\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -71,6 +72,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_TRUE(config->hardwareOffsets);
     EXPECT_EQ(config->latencyMs, 2);
     EXPECT_EQ(DaemonConfig{}.latencyMs, 40);
+    EXPECT_EQ(config->idleTimeoutUs, 500'000u);
+    EXPECT_EQ(DaemonConfig{}.idleTimeoutUs, 30'000'000u);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -160,6 +163,7 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\nrefine-offset = maybe\n", "refine-offset: 'maybe' is not true"},
         {"[accelcald]\nlatency = 0\n", "latency: '0' is not a latency in ms in (0, 1000]"},
         {"[accelcald]\nlatency = 1001\n", "latency: '1001' is not"},
+        {"[accelcald]\nidle-timeout = -1\n", "idle-timeout: '-1' is not a time in seconds"},
         {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
         {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
         {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},

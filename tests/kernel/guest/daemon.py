@@ -80,7 +80,7 @@ class Daemon:
             self.process = subprocess.Popen(
                 [str(ACCELCALD), "--config", str(config), "--bus", bus.address,
                  "--socket", str(self.socket), "--calibration", str(self.calibration),
-                 "--gravity", "9.80665", *flags],
+                 "--gravity", "9.80665", "--idle-timeout", "0", *flags],
                 stdout=log, stderr=subprocess.STDOUT)
         self.wait(lambda: self.owns_name(), "accelcald on the bus")
 
