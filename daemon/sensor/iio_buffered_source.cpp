@@ -326,49 +326,58 @@ Result<void> IioBufferedSource::refill() {
     }
 
     // Draining a whole kernel buffer in one go means it was full, and the
-    // driver dropped what came after: count it once per episode.
+    // driver dropped what came after: count it once per episode.  Full
+    // refills that follow each other faster than the sensor fills them are
+    // one backlog being drained (a refill that keeps up comes one refill
+    // period after the last).
     const size_t bufferSamples = device_->info().bufferSamples;
-    drainedSinceEmpty_ += pending_.size();
+    const int64_t now = nowNs(CLOCK_MONOTONIC);
+    const bool backlog = pending_.size() == bufferSamples &&
+                         now - lastRefillMonoNs_ < periodNs_ * int64_t(bufferSamples) / 2;
+    lastRefillMonoNs_ = now;
+    drainedSinceEmpty_ = backlog ? drainedSinceEmpty_ + pending_.size() : pending_.size();
     if (!overrunCounted_ && drainedSinceEmpty_ >= device_->info().kernelSamples) {
         ++stats_.overruns;
         overrunCounted_ = true;
     }
-    if (pending_.size() < bufferSamples) {
-        drainedSinceEmpty_ = 0;
+    if (!backlog && pending_.size() < bufferSamples)
         overrunCounted_ = false;
-    }
     return {};
 }
 
 Result<size_t> IioBufferedSource::read(std::span<Sample> out) {
     if (!epoll_)
         return fail(-EBADFD, fmt::format("Device {} is not streaming", info().device));
-    // One call tells which of fd()'s members are ready; only those are
-    // touched.  Timer ticks must be consumed, or fd() would stay readable
-    // and spin the caller's loop.
-    std::array<epoll_event, 4> events;
-    int ready = epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
-    bool dataReady = false;
+    // Timer ticks must be consumed, or fd() would stay readable and spin
+    // the caller's loop.  With a poll fd (the local backend), a wake-up is
+    // nearly always the kernel's (the watermark reached): refill at once,
+    // without asking the epoll set which member woke us, and look at the
+    // watchdog only when there was nothing to read.  One refill per call:
+    // a kernel buffer holding more keeps the poll fd readable, and the
+    // caller comes back (level-triggered).
+    bool dataReady = !timerPaced_;
     bool watchdogFired = false;
-    for (int i = 0; i < ready; ++i) {
-        int fd = events[size_t(i)].data.fd;
-        if (fd == watchdog_.get())
-            watchdogFired = iio::timerExpirations(fd) > 0;
-        else if (fd == refillTimer_.get())
-            dataReady = iio::timerExpirations(fd) > 0;
-        else if (fd == pollFd_)
-            dataReady = true;
+    if (timerPaced_) {
+        std::array<epoll_event, 4> events;
+        int ready = epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
+        for (int i = 0; i < ready; ++i) {
+            int fd = events[size_t(i)].data.fd;
+            if (fd == watchdog_.get())
+                watchdogFired = iio::timerExpirations(fd) > 0;
+            else if (fd == refillTimer_.get())
+                dataReady = iio::timerExpirations(fd) > 0;
+        }
     }
 
     size_t count = 0;
+    bool refilled = false;
     while (count < out.size()) {
         if (pendingPos_ == pending_.size()) {
-            if (!dataReady)
+            if (!dataReady || refilled)
                 break;
             if (Result<void> r = refill(); !r)
                 return std::unexpected(r.error());
-            // A short refill drained the kernel buffer: no need to ask again.
-            dataReady = !timerPaced_ && pending_.size() == info().bufferSamples;
+            refilled = true;
             if (pending_.empty())
                 break;
         }
@@ -379,6 +388,11 @@ Result<size_t> IioBufferedSource::read(std::span<Sample> out) {
         }
     }
     updatePendingEvent();
+    // A short refill means the watermark did not wake us: the watchdog did
+    // (or decoded samples waiting); its tick is consumed here (a read that
+    // finds none fails with EAGAIN, on these rare wake-ups only).
+    if (!timerPaced_ && refilled && pending_.size() < info().bufferSamples)
+        watchdogFired = iio::timerExpirations(watchdog_.get()) > 0;
     if (count > 0)
         lastSampleMonoNs_ = nowNs(CLOCK_MONOTONIC);
     else if (watchdogFired)

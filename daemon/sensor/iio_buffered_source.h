@@ -101,6 +101,7 @@ private:
 
     int64_t lastSampleMonoNs_ = 0;
     size_t drainedSinceEmpty_ = 0;
+    int64_t lastRefillMonoNs_ = 0;
     bool overrunCounted_ = false;
 };
 

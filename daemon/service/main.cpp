@@ -50,7 +50,10 @@ int run(int argc, char** argv) {
     }
 
     sd_event* raw = nullptr;
-    int r = sd_event_default(&raw);
+    // A loop of our own, not sd_event_default(): the default one checks at
+    // every iteration that it runs in its thread, one gettid() system call
+    // per wake-up (docs/benchmarks.md, "wake-up").
+    int r = sd_event_new(&raw);
     SdEventPtr event(raw);
     if (r < 0) {
         log::error("Failed to allocate the event loop: {}", strerror(-r));

@@ -455,9 +455,13 @@ class Simulator:
         wake-up), dropping those that do not fit like the chip's FIFO."""
         due = (now_ns - self.mono0) // self.period_ns
         # The kernel wakes poll() only once `watermark` samples wait (libiio
-        # sets it to its buffer size): hand them over in such groups.
-        if due - self.k < max(1, min(self.watermark, self.buffer_length)):
+        # sets it to its buffer size): hand them over in such groups, whole
+        # groups only (a FIFO is readable with any byte in it; the kernel's
+        # buffer is not, below the watermark), even when catching up.
+        group = max(1, min(self.watermark, self.buffer_length))
+        if due - self.k < group:
             return
+        due = self.k + (due - self.k) // group * group
         batch = []
         while self.k < due:
             batch.append(self.record(self.k))
