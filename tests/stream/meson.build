@@ -60,3 +60,11 @@ foreach b : [['1000', '64', ''], ['1000', '0', ''], ['50', '1', ''],
                accelcald.full_path(), stream_bench.full_path(), b[0], b[1], '20', b[2]],
         depends: [accelcald, stream_bench], suite: 'stream', timeout: 120)
 endforeach
+# End to end, sample time to client, with per-client latency (issue 17), the
+# idle daemon and iio_readdev in the same run (docs/benchmarks.md, "latency").
+foreach r : ['1000', '200']
+    benchmark('stream-latency-@0@hz'.format(r), emulated_mpu6050,
+        args: ['--rate', r, '--', python3.full_path(), files('bench_latency.py'),
+               accelcald.full_path(), stream_bench.full_path(), r, '20'],
+        depends: [accelcald, stream_bench], suite: 'stream', timeout: 600)
+endforeach

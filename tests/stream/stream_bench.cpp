@@ -12,6 +12,17 @@
  *
  *   stream-bench --harness PATH [--rate 1000] [--clients 64] [--batch 1] [--seconds 10]
  *   stream-bench --connect SOCKET --pid PID [--clients 64] [--seconds 10]   (accelcald)
+ *       [--fast N --fast-latency MS]
+ *   iio_readdev ... | stream-bench --records 16:8 --pid PID [--seconds 10]
+ *
+ * With --connect, t_ns is the sample's time on the driver's clock
+ * (CLOCK_REALTIME, HELLO's "clock"), so latency is end to end: from the
+ * sample to the moment the client holds its line.  --fast N makes the first
+ * N clients ask for --fast-latency ms ({"cmd":"watch","latency_ms":MS}); their
+ * latency is reported apart from the others'.  --records SIZE:OFFSET reads
+ * raw IIO scan records of SIZE bytes from stdin (iio_readdev's output), the
+ * little-endian s64 timestamp at OFFSET, and reports the same figures for
+ * the reader --pid (a bare libiio reader), per sample.
  */
 #include <algorithm>
 #include <cerrno>
@@ -41,10 +52,14 @@ extern char** environ;
 
 namespace {
 
-int64_t monotonicNs() {
+int64_t clockNs(clockid_t clock) {
     timespec now{};
-    clock_gettime(CLOCK_MONOTONIC, &now);
+    clock_gettime(clock, &now);
     return int64_t(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+}
+
+int64_t monotonicNs() {
+    return clockNs(CLOCK_MONOTONIC);
 }
 
 uint64_t cpuNs(pid_t pid) {
@@ -126,6 +141,9 @@ struct Client {
     uint64_t nextSeq = 0; // 0: waiting for HELLO
     uint64_t received = 0;
     bool broken = false;
+    bool fast = false;    // asked for --fast-latency
+    bool watched = false; // fast: its WATCH reply came (readings before it are not counted)
+    std::string granted;  // fast: the WATCH reply's latency_ms
 };
 
 // Handles complete lines; keeps the tail.
@@ -138,6 +156,16 @@ void consume(Client& client, int64_t nowNs, bool measuring, std::vector<int64_t>
             client.broken = client.nextSeq == 0;
             continue;
         }
+        if (line.starts_with(R"({"class":"WATCH")")) {
+            client.watched = true;
+            const size_t at = line.find(R"("latency_ms":)");
+            if (at != std::string_view::npos)
+                client.granted =
+                    std::string(line.substr(at + 13, line.find_first_of(",}", at) - at - 13));
+            continue;
+        }
+        if (line.starts_with(R"({"class":"DEVICE")"))
+            continue; // the idle daemon woke up: state streaming
         constexpr std::string_view seqKey = R"({"class":"ACCEL","seq":)";
         if (!line.starts_with(seqKey)) {
             client.broken = true; // DROPPED or anything else: not lossless
@@ -150,10 +178,60 @@ void consume(Client& client, int64_t nowNs, bool measuring, std::vector<int64_t>
         client.nextSeq = seq + 1;
         ++client.received;
         const size_t t = line.find(R"("t_ns":)");
-        if (measuring && t != std::string_view::npos)
+        if (measuring && t != std::string_view::npos && (!client.fast || client.watched))
             latencies.push_back(nowNs - std::strtoll(line.data() + t + 7, nullptr, 10));
     }
     client.buffer.erase(0, start);
+}
+
+double percentileUs(const std::vector<int64_t>& sorted, double p) {
+    return sorted.empty() ? 0.0 : double(sorted[size_t(p * double(sorted.size() - 1))]) / 1e3;
+}
+
+// iio_readdev's output on stdin: latency of each record and the reader's CPU.
+int readRecords(const std::string& layout, pid_t reader, double seconds, double warmup) {
+    size_t size = 0, offset = 0;
+    if (std::sscanf(layout.c_str(), "%zu:%zu", &size, &offset) != 2 || size == 0 ||
+        offset + 8 > size)
+        return 2;
+    std::vector<int64_t> latencies;
+    std::vector<char> chunk(1 << 16);
+    std::string pending;
+    const int64_t begin = monotonicNs();
+    const int64_t measureFrom = begin + int64_t(warmup * 1e9);
+    const int64_t end = measureFrom + int64_t(seconds * 1e9);
+    uint64_t cpuStart = 0, samples = 0;
+    bool measuring = false;
+    for (int64_t now = begin; now < end; now = monotonicNs()) {
+        if (!measuring && now >= measureFrom) {
+            measuring = true;
+            cpuStart = cpuNs(reader);
+            samples = 0;
+        }
+        const ssize_t got = read(STDIN_FILENO, chunk.data(), chunk.size());
+        const int64_t receivedAt = clockNs(CLOCK_REALTIME);
+        if (got <= 0)
+            break;
+        pending.append(chunk.data(), size_t(got));
+        size_t at = 0;
+        for (; at + size <= pending.size(); at += size) {
+            int64_t t = 0;
+            std::memcpy(&t, pending.data() + at + offset, sizeof(t)); // little-endian host
+            if (measuring) {
+                latencies.push_back(receivedAt - t);
+                ++samples;
+            }
+        }
+        pending.erase(0, at);
+    }
+    const uint64_t cpu = cpuNs(reader) - cpuStart;
+    std::sort(latencies.begin(), latencies.end());
+    fmt::print("reader (pid {}), {} s: CPU {:.3f} % of one core, {:.0f} ns per sample, {} samples, "
+               "latency (sample to reader) p50 {:.0f} us p99 {:.0f} us max {:.0f} us\n",
+               reader, seconds, double(cpu) / (seconds * 1e9) * 100,
+               samples ? double(cpu) / double(samples) : 0.0, samples, percentileUs(latencies, 0.5),
+               percentileUs(latencies, 0.99), percentileUs(latencies, 1.0));
+    return samples > 0 ? 0 : 1;
 }
 
 } // namespace
@@ -179,6 +257,14 @@ int main(int argc, char** argv) {
     bool realtime = false;
     app.add_flag("--realtime", realtime,
                  "run harness and clients SCHED_FIFO, above a busy machine's other work");
+    unsigned fastCount = 0;
+    double fastLatencyMs = 2;
+    app.add_option("--fast", fastCount, "with --connect: clients that ask for --fast-latency");
+    app.add_option("--fast-latency", fastLatencyMs, "ms");
+    std::string records;
+    app.add_option("--records", records,
+                   "SIZE:OFFSET: read IIO scan records from stdin, timestamp at OFFSET")
+        ->excludes(harnessOption);
     CLI11_PARSE(app, argc, argv);
 
     signal(SIGPIPE, SIG_IGN);
@@ -190,6 +276,8 @@ int main(int argc, char** argv) {
             return 1;
         }
     }
+    if (!records.empty())
+        return readRecords(records, serverPid, seconds, warmup);
     char dir[] = "/tmp/accelcal-bench-XXXXXX";
     if (!mkdtemp(dir))
         return 1;
@@ -211,7 +299,9 @@ int main(int argc, char** argv) {
 
     const int epoll = epoll_create1(EPOLL_CLOEXEC);
     std::vector<Client> clients(clientCount);
-    for (Client& client : clients) {
+    for (size_t i = 0; i < clients.size(); ++i) {
+        Client& client = clients[i];
+        client.fast = i < fastCount;
         client.fd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
         sockaddr_un address{};
         address.sun_family = AF_UNIX;
@@ -222,12 +312,22 @@ int main(int argc, char** argv) {
         }
         epoll_event event{EPOLLIN, {.ptr = &client}};
         epoll_ctl(epoll, EPOLL_CTL_ADD, client.fd, &event);
+        if (client.fast) {
+            const std::string watch =
+                fmt::format("{{\"cmd\":\"watch\",\"latency_ms\":{}}}\n", fastLatencyMs);
+            if (send(client.fd, watch.data(), watch.size(), MSG_NOSIGNAL) != ssize_t(watch.size()))
+                return 1;
+        }
     }
     if (!external)
         harness.command("start");
 
-    std::vector<int64_t> latencies;
+    std::vector<int64_t> latencies, fastLatencies;
     latencies.reserve(size_t(rate * seconds * clientCount) + 1024);
+    fastLatencies.reserve(size_t(rate * seconds * fastCount) + 1024);
+    // accelcald's t_ns is the sample's time on CLOCK_REALTIME, the harness's
+    // the publish() time on CLOCK_MONOTONIC.
+    const clockid_t clock = external ? CLOCK_REALTIME : CLOCK_MONOTONIC;
     const int64_t begin = monotonicNs();
     const int64_t measureFrom = begin + int64_t(warmup * 1e9);
     const int64_t end = measureFrom + int64_t(seconds * 1e9);
@@ -243,17 +343,18 @@ int main(int argc, char** argv) {
             rssStart = statusKiB(harness.pid, "VmRSS:");
         }
         const int n = epoll_wait(epoll, events.data(), int(events.size()), 100);
-        const int64_t receivedAt = monotonicNs();
         for (int i = 0; i < n; ++i) {
             auto& client = *static_cast<Client*>(events[i].data.ptr);
             const ssize_t got = recv(client.fd, chunk.data(), chunk.size(), 0);
+            // Taken per client, after its recv(): the moment it holds the data.
+            const int64_t receivedAt = clockNs(clock);
             if (got <= 0) {
                 client.broken = true;
                 epoll_ctl(epoll, EPOLL_CTL_DEL, client.fd, nullptr);
                 continue;
             }
             client.buffer.append(chunk.data(), size_t(got));
-            consume(client, receivedAt, measuring && !external, latencies);
+            consume(client, receivedAt, measuring, client.fast ? fastLatencies : latencies);
         }
     }
     const uint64_t cpuEnd = cpuNs(harness.pid);
@@ -267,11 +368,8 @@ int main(int argc, char** argv) {
     }
 
     std::sort(latencies.begin(), latencies.end());
-    auto percentile = [&](double p) {
-        return latencies.empty()
-                   ? 0.0
-                   : double(latencies[size_t(p * double(latencies.size() - 1))]) / 1e3;
-    };
+    std::sort(fastLatencies.begin(), fastLatencies.end());
+    auto percentile = [&](double p) { return percentileUs(latencies, p); };
     size_t lossless = 0;
     uint64_t received = 0;
     for (const Client& client : clients) {
@@ -280,18 +378,25 @@ int main(int argc, char** argv) {
         close(client.fd);
     }
     const double cpuPercent = double(cpuEnd - cpuStart) / (seconds * 1e9) * 100;
-    const std::string latency =
-        external ? std::string("latency not measured (driver clock)")
-                 : fmt::format("latency p50 {:.0f} us p99 {:.0f} us max {:.0f} us", percentile(0.5),
-                               percentile(0.99), percentile(1.0));
+    std::string latency = fmt::format("latency{} p50 {:.0f} us p99 {:.0f} us max {:.0f} us",
+                                      external ? " (sample to client)" : "", percentile(0.5),
+                                      percentile(0.99), percentile(1.0));
+    if (fastCount > 0)
+        latency +=
+            fmt::format(" ({} default clients), {} clients at {} ms (granted {}): p50 {:.0f} "
+                        "us p99 {:.0f} us max {:.0f} us",
+                        clientCount - fastCount, fastCount, fastLatencyMs, clients[0].granted,
+                        percentileUs(fastLatencies, 0.5), percentileUs(fastLatencies, 0.99),
+                        percentileUs(fastLatencies, 1.0));
     fmt::print(
-        "{}: {} clients, {} s: server CPU {:.2f} % of one core, RSS {} KiB (anon {}, "
-        "start {}, peak {}), {}, {} readings received, {}/{} clients lossless and in order\n",
+        "{}: {} clients, {} s: server CPU {:.2f} % of one core ({:.0f} ns per sample), RSS {} KiB "
+        "(anon {}, start {}, peak {}), {}, {} readings received, {}/{} clients lossless and in "
+        "order\n",
         external ? fmt::format("{} (pid {})", path, serverPid)
                  : fmt::format("harness at {} Hz in batches of {}{}", rate, batch,
                                realtime ? ", SCHED_FIFO" : ""),
-        clientCount, seconds, cpuPercent, rss, anon, rssStart, hwm, latency, received, lossless,
-        clientCount);
+        clientCount, seconds, cpuPercent, double(cpuEnd - cpuStart) / (rate * seconds), rss, anon,
+        rssStart, hwm, latency, received, lossless, clientCount);
     std::filesystem::remove_all(dir);
     return lossless == clientCount ? 0 : 1;
 }
