@@ -35,19 +35,6 @@ Json nullable(const std::string& text) {
     return text.empty() ? Json(nullptr) : Json(text);
 }
 
-void appendRounded(std::string& out, double value) {
-    // Rounded to 1e-6 m/s^2 so that the text is short ("9.80665"): an
-    // integer divided by an exact power of ten is the double nearest that
-    // decimal, and its shortest round-trip text is the decimal itself.
-    // Non-finite values cannot come from a sensor, and JSON cannot spell them.
-    if (!std::isfinite(value)) {
-        out += "null";
-        return;
-    }
-    const double rounded = std::round(value * kJsonScale) / kJsonScale;
-    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
-}
-
 void appendInteger(std::string& out, long long value) {
     char buffer[24];
     const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
@@ -58,6 +45,45 @@ void appendUnsigned(std::string& out, unsigned long long value) {
     char buffer[24];
     const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
     out.append(buffer, ec == std::errc() ? end : buffer);
+}
+
+void appendRounded(std::string& out, double value) {
+    // Rounded to 1e-6 m/s^2 so that the text is short ("9.80665"): an
+    // integer divided by an exact power of ten is the double nearest that
+    // decimal, and its shortest round-trip text is the decimal itself.
+    // Non-finite values cannot come from a sensor, and JSON cannot spell them.
+    if (!std::isfinite(value)) {
+        out += "null";
+        return;
+    }
+    const double micro = std::round(value * kJsonScale);
+    // The common case by hand: std::to_chars' shortest form was nearly half
+    // of the daemon's instructions per sample (docs/benchmarks.md,
+    // "wake-up").  From 0.001 to 10000 in magnitude the shortest text of
+    // micro / 1e6 is its plain decimal (a decimal of at most 15 digits is
+    // the double nearest it, and no shorter text names that double;
+    // scientific notation is never shorter there), which integer digits
+    // spell exactly.  Outside, and for zero, to_chars decides.
+    const double magnitude = std::fabs(micro);
+    if (magnitude >= 1e3 && magnitude < 1e10) {
+        auto units = static_cast<uint64_t>(magnitude);
+        if (micro < 0)
+            out += '-';
+        appendUnsigned(out, units / 1'000'000);
+        unsigned fraction = unsigned(units % 1'000'000);
+        if (fraction != 0) {
+            char digits[7] = {'.'};
+            int length = 7;
+            for (int i = 6; i >= 1; --i, fraction /= 10)
+                digits[i] = char('0' + fraction % 10);
+            while (digits[length - 1] == '0')
+                --length;
+            out.append(digits, size_t(length));
+        }
+        return;
+    }
+    const double rounded = micro / kJsonScale;
+    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
 }
 
 // Little-endian on every host, whatever its byte order.

@@ -679,9 +679,12 @@ class Simulator:
                 self.produce(now)
                 group = max(1, min(self.watermark, self.buffer_length))
                 next_due = self.mono0 + (self.k + group) * self.period_ns
-                # Never wake more often than every 2 ms: a batch keeps the
-                # exact timestamps, and the reader sees whole records anyway.
-                timeout = max(0.002, (next_due - now) / 1e9)
+                # Wake when the next group is due, as the kernel does at the
+                # watermark (counted from now, after this iteration's work:
+                # a timeout counted from before it would lag the reader by
+                # a period on average), but never more often than every
+                # millisecond: a batch keeps the exact timestamps.
+                timeout = max(0.001, (next_due - time.monotonic_ns()) / 1e9)
             elif self.present:
                 interval = 1.0 / min(self.rate_hz, RAW_REFRESH_MAX_HZ)
                 if now / 1e9 >= self.next_raw:

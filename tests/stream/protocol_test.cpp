@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <clocale>
+#include <cmath>
 #include <cstring>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "base/number_format.h"
 #include "stream/protocol.h"
 
 namespace accel::stream {
@@ -26,6 +29,33 @@ TEST(Protocol, AccelJsonIsOneCompactLine) {
     EXPECT_EQ(out, R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
                    R"("x":0.012346,"y":-9.80665,"z":0.5})"
                    "\n");
+}
+
+// The values' text is written by hand where that is faster: it must be
+// exactly what the shortest round-trip form of the rounded value is.
+TEST(Protocol, AccelJsonValuesAreTheShortestTextOfTheRoundedValue) {
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> exponent(-8, 5);
+    std::vector<double> values{0.001,     0.0009995, 0.000999, 0.0010004, 9999.999999, 9999.9999996,
+                               10000,     0.1,       1,        123.4565,  -0.00123,    -1e-7,
+                               0.0000005, 5e-7,      -5e-7,    1000,      100,         0.5};
+    for (int i = 0; i < 200000; ++i)
+        values.push_back((rng() & 1 ? -1 : 1) * std::pow(10.0, exponent(rng)));
+    for (double v : values) {
+        Reading r;
+        r.corrected = {v, -v, v / 3};
+        std::string out;
+        appendAccelJson(out, r, false);
+        std::string want = R"({"class":"ACCEL","seq":0,"t_ns":0)";
+        for (const char* key : {R"(,"x":)", R"(,"y":)", R"(,"z":)"}) {
+            const double x = key[2] == 'x' ? v : key[2] == 'y' ? -v : v / 3;
+            const double rounded = std::round(x * 1e6) / 1e6;
+            want += key;
+            want += formatDouble(rounded == 0 ? 0.0 : rounded);
+        }
+        want += "}\n";
+        ASSERT_EQ(out, want) << v;
+    }
 }
 
 TEST(Protocol, AccelJsonRawAddsUncorrectedValuesAndCounts) {
