@@ -86,7 +86,7 @@
     <property name="Owner" type="s" access="read"/>
     <!-- Why the last pose was rejected or the fit failed ("" when none). -->
     <property name="LastError" type="s" access="read"/>
-    <!-- Options: poses u (9, 12, 18), seconds d, g d or latitude d + altitude d, auto b. Authorized. -->
+    <!-- Options: poses u (9, 12, 18), seconds d, g d or latitude d + altitude d, auto b, order s ("guided" or "any"). Authorized. -->
     <method name="Start">
       <arg name="options" type="a{sv}" direction="in"/>
     </method>

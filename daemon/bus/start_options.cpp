@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "base/number_format.h"
+#include "base/text_escape.h"
 #include "capture/pose_design.h"
 #include "fit/gravity.h"
 
@@ -91,9 +92,19 @@ Result<StartRequest> parseStartOptions(const OptionMap& options) {
                 return invalid(
                     fmt::format("Option 'auto' must be a boolean (b), not '{}'", option.signature));
             request.autoCapture = *b;
+        } else if (name == "order") {
+            const auto* text = std::get_if<std::string>(&option.value);
+            if (!text)
+                return invalid(
+                    fmt::format("Option 'order' must be a string (s), not '{}'", option.signature));
+            if (*text != "guided" && *text != "any")
+                return invalid(fmt::format("Option 'order' must be 'guided' or 'any', not '{}'",
+                                           escapeControl(text->substr(0, 64))));
+            request.anyOrder = *text == "any";
         } else {
-            return invalid(fmt::format(
-                "Unknown option '{}' (known: poses, seconds, g, latitude, altitude, auto)", name));
+            return invalid(fmt::format("Unknown option '{}' (known: poses, seconds, g, latitude, "
+                                       "altitude, auto, order)",
+                                       name));
         }
     }
     const GravitySetting& g = request.gravity;

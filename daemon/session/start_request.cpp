@@ -11,6 +11,7 @@ WizardOptions resolveStartRequest(const StartRequest& request, const SessionDefa
         options.secondsPerPose = *request.secondsPerPose;
     if (request.autoCapture)
         options.autoCapture = *request.autoCapture;
+    options.anyOrder = request.anyOrder;
     options.gravity = request.gravity.given() ? request.gravity : defaults.gravity;
     options.scale = device.scale;
     options.rateHz = device.rateHz;

@@ -14,6 +14,7 @@ struct StartRequest {
     std::optional<double> secondsPerPose;
     GravitySetting gravity; // unambiguous: a value or a location (start_options.cpp)
     std::optional<bool> autoCapture;
+    bool anyOrder = false; // order "any": whichever pose still to do (WizardOptions)
 };
 
 // Accepted ranges, also in docs/dbus-api.md.

@@ -116,7 +116,7 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     design_ = poseDesign(options.poses);
     captured_.assign(design_.size(), std::nullopt);
     pose_ = 1;
-    detect_ = false;
+    detect_ = options.anyOrder;
     settledRun_.reset();
     tracker_ = {};
     lastTimestampNs_.reset();
@@ -230,17 +230,32 @@ void CalibrationWizard::feedWaiting(const Sample& sample) {
         runSeconds(tracker_) < options_.autoStillSeconds)
         return;
     const Vec3 mean = averageCounts(countsOf(tracker_.run()));
-    if (!poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg)) {
+    if (options_.anyOrder) {
+        // Whichever pose the board rests in, if it is still to do: the pose
+        // check at the end (detect_) names it again from all the data.
+        const auto match = matchPose(design_, mean, kPoseToleranceDeg);
+        if (match && !captured_[*match]) {
+            beginCapture(static_cast<unsigned>(*match + 1), true,
+                         tracker_.run().front().timestampNs);
+            setProgress(std::min(1.0, runSeconds(tracker_) / options_.secondsPerPose));
+            return;
+        }
+    }
+    if (options_.anyOrder || !poseMatchAngle(design_[pose_ - 1], mean, kPoseToleranceDeg)) {
         // Resting somewhere else for a whole capture's time: say why it is not
         // captured (once per rest), so the person is not left waiting.
         if (runSeconds(tracker_) >= options_.secondsPerPose) {
             unsigned target = pose_;
+            // Judged as the waiting state asks: the pose asked for, or (any
+            // order) whichever pose it is, never a past Capture(0)'s mode.
+            detect_ = options_.anyOrder;
             const auto reason = checkCapturedPose(target, mean, tracker_.run());
             settledRun_ = tracker_.detector.runBegin();
             if (reason) {
                 lastError_ = *reason;
+                // Any order: the rejection names the pose the board is in.
                 if (listener_)
-                    listener_->poseRejected(pose_, *reason);
+                    listener_->poseRejected(options_.anyOrder ? target : pose_, *reason);
             }
         }
         return;
@@ -321,9 +336,15 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
     const auto match = matchPose(design_, meanCounts, kPoseToleranceDeg);
     if (detect_) {
         if (!match)
-            return std::string("the board is in none of the design's poses; see the pose "
-                               "instructions");
+            return options_.anyOrder
+                       ? fmt::format("the board is in none of the design's poses; still to do: {}",
+                                     posesToDo())
+                       : std::string("the board is in none of the design's poses; see the pose "
+                                     "instructions");
         target = static_cast<unsigned>(*match + 1);
+        if (options_.anyOrder && captured_[*match])
+            return fmt::format("this is pose {} ({}) again, already captured; still to do: {}",
+                               target, design_[*match].label, posesToDo());
     } else if (!poseMatchAngle(design_[target - 1], meanCounts, kPoseToleranceDeg)) {
         const PoseSpec& asked = design_[target - 1];
         if (match && captured_[*match])
@@ -408,6 +429,14 @@ unsigned CalibrationWizard::nextUncaptured(unsigned after) const {
             return candidate;
     }
     return 0;
+}
+
+std::string CalibrationWizard::posesToDo() const {
+    std::string list;
+    for (size_t i = 0; i < captured_.size(); ++i)
+        if (!captured_[i])
+            list += fmt::format("{}{} ({})", list.empty() ? "" : ", ", i + 1, design_[i].label);
+    return list;
 }
 
 std::expected<CalibrationReport, CalibrationFailure> CalibrationWizard::fit() {

@@ -30,9 +30,13 @@ struct WizardOptions {
     // Local g; else 9.80665 with a warning in the report.
     GravitySetting gravity;
     bool autoCapture = true; // capture as soon as the board rests in the pose asked for
-    double scale = 0;        // in_accel_scale of the device, m/s^2 per count (required)
-    double rateHz = 0;       // nominal sample rate, for the exported capture (0: measured)
-    std::string device;      // device name, for the exported capture
+    // Auto capture takes whichever pose still to do the board rests in
+    // (PX4's "any of the orientations shown"), not only the pose asked for;
+    // pose() is then only a suggestion, the next one still to do.
+    bool anyOrder = false;
+    double scale = 0;   // in_accel_scale of the device, m/s^2 per count (required)
+    double rateHz = 0;  // nominal sample rate, for the exported capture (0: measured)
+    std::string device; // device name, for the exported capture
     // A capture that is not still for secondsPerPose within this long (at
     // least secondsPerPose + 17 s) fails.
     double captureTimeoutSeconds = 20.0;
@@ -63,6 +67,10 @@ struct WizardOptions {
  *   review --fit() ok--> review (report kept) --finish()--> idle
  *   review --fit() fails--> failed --start()--> waiting
  *   any --cancel()--> idle
+ *
+ * With anyOrder, auto capture starts whenever the board has been still for
+ * autoStillSeconds in any pose still to do, and a rest in a pose already
+ * captured is said once (poseRejected) and never taken as a new one.
  *
  * Poses are numbered from 1 in the design's order.
  */
@@ -155,6 +163,8 @@ private:
     std::optional<std::string> checkCapturedPose(unsigned& target, const Vec3& meanCounts,
                                                  std::span<const Sample> samples) const;
     unsigned nextUncaptured(unsigned after) const;
+    // "2 (-Z up), 5 (+Y up)": the poses still to do, for messages.
+    std::string posesToDo() const;
     std::optional<double> resolvedGravity() const;
     int64_t sampleTime(int64_t timestampNs);
 

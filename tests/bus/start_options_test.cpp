@@ -57,6 +57,20 @@ TEST(StartOptions, AcceptsEveryOptionInRange) {
     EXPECT_DOUBLE_EQ(*r->gravity.altitudeM, 520);
 }
 
+TEST(StartOptions, OrderIsGuidedByDefaultOrAny) {
+    EXPECT_FALSE(parseStartOptions({})->anyOrder);
+    EXPECT_FALSE(parseStartOptions({{"order", s("guided")}})->anyOrder);
+    EXPECT_TRUE(parseStartOptions({{"order", s("any")}})->anyOrder);
+    expectInvalid({{"order", s("random")}},
+                  "Option 'order' must be 'guided' or 'any', not 'random'");
+    expectInvalid({{"order", b(true)}}, "Option 'order' must be a string (s), not 'b'");
+    // What is echoed is escaped and bounded.
+    expectInvalid({{"order", s("\x1b[2J" + std::string(300, 'a'))}}, "not '\\x1b[2J");
+    Result<StartRequest> r = parseStartOptions({{"order", s(std::string(300, 'a'))}});
+    ASSERT_FALSE(r);
+    EXPECT_LT(r.error().message.size(), 150u);
+}
+
 TEST(StartOptions, AcceptsIntegersWhereNumbersAreExpected) {
     Result<StartRequest> r =
         parseStartOptions({{"poses", {"i", int64_t(9)}}, {"seconds", {"u", uint64_t(5)}}});

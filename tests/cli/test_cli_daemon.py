@@ -13,6 +13,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -22,6 +23,7 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 
 import harness  # noqa: E402
 from harness import wizard  # noqa: E402
+from person import Person  # noqa: E402
 
 PLAYER = os.path.join(harness.HERE, "play_person.py")
 
@@ -198,6 +200,71 @@ def test_run_json_to_a_file_is_only_json_and_the_question_goes_to_stderr(setup):
     assert "Save this calibration? It is used at once. [y/N]" in result.stdout
     assert "Discarded" not in open(data).read()
     assert json.loads(wizard(bus, "show", "--json").stdout) == before
+
+
+class Follower:
+    """Reads a running calib-wizard's stream line by line, beside the test."""
+
+    def __init__(self, stream):
+        self.lines = []
+        self.thread = threading.Thread(target=self._read, args=(stream,), daemon=True)
+        self.thread.start()
+
+    def _read(self, stream):
+        for line in stream:
+            self.lines.append(line)
+
+    def text(self):
+        return "".join(self.lines)
+
+    def wait_for(self, needle, timeout, after=0):
+        return harness.wait_for(lambda: needle in "".join(self.lines[after:]), timeout,
+                                repr(needle))
+
+
+# The nine-pose design's directions (daemon/capture/pose_design.cpp), by pose.
+R2 = 1 / math.sqrt(2)
+NINE_POSES = {1: (0, 0, 1), 2: (0, 0, -1), 3: (1, 0, 0), 4: (-1, 0, 0), 5: (0, 1, 0),
+              6: (0, -1, 0), 7: (R2, R2, 0), 8: (0, R2, R2), 9: (R2, 0, R2)}
+
+
+def test_any_order_captures_whichever_pose_still_to_do_the_board_rests_in(setup):
+    bus, daemon, truth, _ = setup
+    person = Person(seed=3)
+    child = subprocess.Popen([harness.WIZARD, "--bus", bus.address, "run", "--any-order",
+                              "--yes", "--json", "--seconds", "1", "--g", repr(truth["gravity"])],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = Follower(child.stderr)
+    try:
+        seen.wait_for("Any order: still to do: 1 +Z up, 2 -Z up, 3 +X up, 4 -X up, 5 +Y up, "
+                      "6 -Y up, 7 +X+Y tilt, 8 +Y+Z tilt, 9 +Z+X tilt\n", 30)
+        order = [7, 3, 9, 1, 5, 2, 8, 4, 6]
+        for i, pose in enumerate(order):
+            mark = len(seen.lines)
+            person.hold(NINE_POSES[pose], "pose %d" % pose)
+            seen.wait_for("Pose %d captured." % pose, 30, mark)
+            if i == 1:
+                # Back to a pose already done: said, never taken as a new one.
+                mark = len(seen.lines)
+                person.hold(NINE_POSES[7], "pose 7 again")
+                seen.wait_for("Pose 7 rejected: this is pose 7 (+X+Y tilt) again, already "
+                              "captured; still to do: 1 (+Z up), 2 (-Z up), 4 (-X up), 5 (+Y up), "
+                              "6 (-Y up), 8 (+Y+Z tilt), 9 (+Z+X tilt). Rest the board in a pose "
+                              "still to do.", 30, mark)
+                seen.wait_for("Any order: still to do: 1 +Z up, 2 -Z up, 4 -X up, 5 +Y up, "
+                              "6 -Y up, 8 +Y+Z tilt, 9 +Z+X tilt\n", 5)
+        out, _ = child.communicate(timeout=120)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    seen.thread.join(timeout=10)
+    assert child.returncode == 0, seen.text() + daemon.read_log()
+    captured = [int(m) for m in re.findall(r"Pose (\d) captured\.", seen.text())]
+    assert captured == order
+    result = json.loads(out)
+    assert result["saved"] is True and len(result["report"]["poses"]) == 9
+    check_close_to_truth(result["report"], truth)
 
 
 def test_run_no_discards_without_asking(setup):

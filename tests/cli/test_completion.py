@@ -51,6 +51,7 @@ def test_completion_offers_commands_and_their_options():
     assert complete("calib-wizard ") == set(COMMANDS)
     assert complete("calib-wizard --bus x:y s") == {"show", "status"}
     assert complete("calib-wizard run --po") == {"--poses"}
+    assert complete("calib-wizard run --an") == {"--any-order"}
     assert complete("calib-wizard run --poses ") == {"9", "12", "18"}
     assert "--count" in complete("calib-wizard watch --")
     assert "--poses" not in complete("calib-wizard watch --")

@@ -6,6 +6,7 @@
  */
 #include <cstdint>
 #include <cstring>
+#include <iterator>
 #include <string>
 #include <string_view>
 
@@ -42,7 +43,7 @@ private:
 };
 
 // Mostly real keys, so that the fuzzer reaches the validation of each.
-const char* const kKeys[] = {"poses", "seconds", "g", "latitude", "altitude", "auto"};
+const char* const kKeys[] = {"poses", "seconds", "g", "latitude", "altitude", "auto", "order"};
 
 } // namespace
 
@@ -51,7 +52,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     accel::OptionMap options;
     while (!in.empty() && options.size() < 8) {
         const uint8_t pick = in.byte();
-        std::string key = pick < 200 ? kKeys[pick % 6] : in.text();
+        std::string key = pick < 200 ? kKeys[pick % std::size(kKeys)] : in.text();
         accel::OptionValue value;
         switch (in.byte() % 7) {
         case 0:

@@ -129,6 +129,59 @@ TEST_F(WizardTest, DetectedPosesInAnyOrder) {
     EXPECT_TRUE(wizard_.fit());
 }
 
+// Any order (PX4's "any of the orientations shown"): auto capture takes
+// whichever pose still to do the board rests in; Pose is the next to do.
+TEST_F(WizardTest, AnyOrderCapturesWhicheverPoseStillToDoTheBoardRestsIn) {
+    WizardOptions o = options(true);
+    o.anyOrder = true;
+    ASSERT_TRUE(wizard_.start(o));
+    const std::vector<unsigned> order = {7, 3, 9, 1, 5, 2, 8, 4, 6};
+    for (size_t i = 0; i < order.size(); ++i) {
+        place(direction(order[i]));
+        ASSERT_EQ(events_.captured.size(), i + 1) << "pose " << order[i];
+        EXPECT_EQ(events_.captured.back(), order[i]);
+        EXPECT_TRUE(wizard_.isCaptured(order[i]));
+    }
+    EXPECT_EQ(events_.captured, order);
+    EXPECT_TRUE(events_.rejected.empty());
+    ASSERT_EQ(wizard_.state(), WizardState::Review);
+    const auto report = wizard_.fit();
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_LT(
+        test::heldOutError(report->fit.model, sensor_, test::randomOrientations(200, 3)).rmsMg,
+        1.0);
+}
+
+// A pose already done is never taken as a new one: said once per rest, with
+// what is still to do, and the next rest in a pose to do is captured.
+TEST_F(WizardTest, AnyOrderRefusesARepeatOfADonePoseAndSaysWhatIsLeft) {
+    WizardOptions o = options(true);
+    o.anyOrder = true;
+    ASSERT_TRUE(wizard_.start(o));
+    place(direction(5));
+    place(direction(2));
+    EXPECT_EQ(events_.captured, (std::vector<unsigned>{5, 2}));
+    EXPECT_EQ(wizard_.pose(), 3u); // the suggestion: the next pose to do
+    place(direction(5), 8);        // back to pose 5, a long rest
+    ASSERT_EQ(events_.rejected.size(), 1u);
+    EXPECT_EQ(events_.rejected[0].first, 5u);
+    EXPECT_EQ(events_.rejected[0].second,
+              "this is pose 5 (+Y up) again, already captured; still to do: 1 (+Z up), 3 (+X up), "
+              "4 (-X up), 6 (-Y up), 7 (+X+Y tilt), 8 (+Y+Z tilt), 9 (+Z+X tilt)");
+    EXPECT_EQ(wizard_.state(), WizardState::Waiting);
+    EXPECT_EQ(events_.captured.size(), 2u);
+    // A pose in none of the design's: said with what is left.
+    place(Vec3(1, 1, 1).normalized(), 8);
+    ASSERT_EQ(events_.rejected.size(), 2u);
+    EXPECT_NE(events_.rejected[1].second.find("none of the design's poses; still to do: 1 (+Z up)"),
+              std::string::npos)
+        << events_.rejected[1].second;
+    place(direction(9));
+    EXPECT_EQ(events_.captured, (std::vector<unsigned>{5, 2, 9}));
+    // Capture(0) and an explicit Capture(n) still work in any order.
+    EXPECT_FALSE(wizard_.capture(5));
+}
+
 TEST_F(WizardTest, MovedPoseIsRejectedAndRetried) {
     ASSERT_TRUE(wizard_.start(options(false)));
     ASSERT_TRUE(wizard_.capture(1));

@@ -130,6 +130,9 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     run->add_option("--seconds", options.run.seconds,
                     "Seconds of still data per pose, 1 to 120; default: the daemon's (3)")
         ->check(between(1.0, 120.0, "s"));
+    run->add_flag("--any-order", options.run.anyOrder,
+                  "Show the poses still to do and capture whichever one the board rests in "
+                  "(default: one pose after the other, as drawn)");
     addGravityOptions(run, options.run.gravity);
     auto* yes = run->add_flag("--yes,-y", options.run.yes,
                               "Ask nothing: capture each pose when it is still, save the result");

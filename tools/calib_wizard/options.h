@@ -19,8 +19,9 @@ struct RunOptions {
     unsigned poses = 9;
     std::optional<double> seconds; // per pose; unset = the daemon's default
     GravityOptions gravity;
-    bool yes = false; // no questions: capture automatically, save at the end
-    bool no = false;  // no questions: capture automatically, discard at the end
+    bool anyOrder = false; // whichever pose still to do the board rests in
+    bool yes = false;      // no questions: capture automatically, save at the end
+    bool no = false;       // no questions: capture automatically, discard at the end
     std::optional<std::string> exportPath; // write the capture here before saving
 };
 

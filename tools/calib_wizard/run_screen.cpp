@@ -22,6 +22,9 @@ constexpr double kTiltChangeDeg = 1.0;
 std::string stateLine(const RunSnapshot& s) {
     if (s.state == "capturing")
         return "HOLD STILL  " + progressBar(s.progress);
+    if (s.state == "waiting" && s.anyOrder)
+        return "Rest the board in any pose still to do and keep it still: capture starts by "
+               "itself.";
     if (s.state == "waiting")
         return "Move the board into this pose and keep it still: capture starts by itself.";
     if (s.state == "review")
@@ -32,6 +35,15 @@ std::string stateLine(const RunSnapshot& s) {
 }
 
 } // namespace
+
+std::string renderToDoLine(const RunSnapshot& s) {
+    if (!s.anyOrder || s.toDo.empty())
+        return "";
+    std::string line = "Any order: still to do: ";
+    for (size_t i = 0; i < s.toDo.size(); ++i)
+        line += (i ? ", " : "") + s.toDo[i];
+    return line;
+}
 
 std::vector<std::string> renderPoseHeader(unsigned pose, unsigned count, const PoseInfo& info) {
     std::vector<std::string> lines;
@@ -105,6 +117,8 @@ std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, b
     ScreenParts parts;
     parts.top.push_back(
         fmt::format("calib-wizard  --  {} of {} poses captured", s.captured, s.poseCount));
+    if (std::string toDo = renderToDoLine(s); !toDo.empty())
+        parts.top.push_back(toDo);
     if (s.poseInfo && s.pose > 0) {
         std::vector<std::string> header = renderPoseHeader(s.pose, s.poseCount, *s.poseInfo);
         std::vector<std::string> drawing = drawPose(s.poseInfo->direction.normalized());
@@ -165,6 +179,11 @@ std::vector<std::string> PlainLog::update(const RunSnapshot& s,
         if (!s.message.empty())
             lines.push_back(s.message);
         shownMessage_ = s.message;
+    }
+    if (std::string toDo = renderToDoLine(s); toDo != shownToDo_) {
+        if (!toDo.empty())
+            lines.push_back(toDo);
+        shownToDo_ = toDo;
     }
     bool newPose = s.pose != shownPose_ && s.pose > 0 && s.poseInfo;
     // A rejection asks for the same pose again: show it again.

@@ -30,7 +30,12 @@ struct RunSnapshot {
     unsigned captured = 0;
     std::string message; // the last event, e.g. "Pose 3 rejected: ..."
     bool keys = false;   // whether key presses are read (a terminal, no --yes)
+    bool anyOrder = false;
+    std::vector<std::string> toDo; // any order: the poses still to do, "2 -Z up"
 };
+
+// "Any order: still to do: 2 -Z up, 5 +Y up"; empty unless in any order.
+std::string renderToDoLine(const RunSnapshot& snapshot);
 
 // The heading of a pose: number, label, target direction, instruction and
 // drawing.  "Target: ... (x, y, z)" is also what scripts follow.
@@ -73,6 +78,7 @@ private:
     unsigned shownPose_ = 0;
     std::string shownState_;
     std::string shownMessage_;
+    std::string shownToDo_;
     int shownQuarter_ = -1;
     double shownTilt_ = -1;
     std::chrono::steady_clock::time_point tiltShownAt_{};

@@ -13,6 +13,7 @@
 #include "calibration_view.h"
 #include "commands.h"
 #include "output.h"
+#include "pose_drawing.h"
 #include "prompt.h"
 #include "terminal.h"
 
@@ -93,8 +94,10 @@ Outcome<void> RunSession::prepare() {
             const char* reason = nullptr;
             if (sd_bus_message_read(m, "us", &pose, &reason) >= 0)
                 snapshot_.message = fmt::format(
-                    "Pose {} rejected: {}. Try again: hold it as drawn and keep it still.", pose,
-                    withoutFullStop(reason ? reason : "no reason given"));
+                    "Pose {} rejected: {}. {}", pose,
+                    withoutFullStop(reason ? reason : "no reason given"),
+                    options_.run.anyOrder ? "Rest the board in a pose still to do."
+                                          : "Try again: hold it as drawn and keep it still.");
         });
     if (subscribed)
         subscribed =
@@ -102,6 +105,7 @@ Outcome<void> RunSession::prepare() {
                 uint32_t pose = 0;
                 if (sd_bus_message_read(m, "u", &pose) >= 0) {
                     snapshot_.captured++;
+                    capturedPoses_.insert(pose);
                     snapshot_.message = fmt::format("Pose {} captured.", pose);
                 }
             });
@@ -116,7 +120,9 @@ Outcome<void> RunSession::prepare() {
 }
 
 Outcome<void> RunSession::start() {
-    nlohmann::json request{{"poses", options_.run.poses}, {"auto", true}};
+    nlohmann::json request{{"poses", options_.run.poses},
+                           {"auto", true},
+                           {"order", options_.run.anyOrder ? "any" : "guided"}};
     if (options_.run.seconds)
         request["seconds"] = *options_.run.seconds;
     const GravitySetting& gravity = options_.run.gravity;
@@ -131,6 +137,7 @@ Outcome<void> RunSession::start() {
     if (!reply)
         return std::unexpected(reply.error());
     snapshot_.captured = 0;
+    capturedPoses_.clear();
     finished_.reset();
     return {};
 }
@@ -197,6 +204,38 @@ Outcome<void> RunSession::refresh() {
     } else {
         snapshot_.reading.reset();
     }
+    snapshot_.anyOrder = options_.run.anyOrder;
+    if (options_.run.anyOrder)
+        if (auto listed = listPosesToDo(); !listed)
+            return listed;
+    return {};
+}
+
+Outcome<void> RunSession::listPosesToDo() {
+    snapshot_.toDo.clear();
+    std::optional<unsigned> nearest;
+    double nearestDeg = 0;
+    for (unsigned n = 1; n <= snapshot_.poseCount; ++n) {
+        if (capturedPoses_.contains(n))
+            continue;
+        auto info = describePose(n);
+        if (!info)
+            return std::unexpected(info.error());
+        snapshot_.toDo.push_back(fmt::format("{} {}", n, info->label));
+        if (snapshot_.reading) {
+            const double deg = tiltErrorDegrees(info->direction, *snapshot_.reading);
+            if (!nearest || deg < nearestDeg) {
+                nearest = n;
+                nearestDeg = deg;
+            }
+        }
+    }
+    // On the screen the pose drawn while waiting is the one still to do that
+    // the board is nearest to: the daemon captures whichever it rests in.
+    if (screen_ && snapshot_.state == "waiting" && nearest) {
+        snapshot_.pose = *nearest;
+        snapshot_.poseInfo = poses_.at(*nearest);
+    }
     return {};
 }
 
@@ -224,15 +263,18 @@ Outcome<void> RunSession::handleKey(char key, bool& quit) {
     case '\r': {
         // Capture now, whatever the stillness detector thinks: the daemon
         // still checks the data and says why if it is not good.
+        // In any order, whichever pose the board is in (Capture(0)).
+        const unsigned pose = options_.run.anyOrder ? 0 : snapshot_.pose;
         auto reply = bus_.call(api::kWizardInterface, "Capture", [&](sd_bus_message* m) {
-            return sd_bus_message_append(m, "u", snapshot_.pose);
+            return sd_bus_message_append(m, "u", pose);
         });
         if (!reply) {
             if (reply.error().code == ExitCode::Unreachable)
                 return std::unexpected(reply.error());
             snapshot_.message = reply.error().message;
         } else {
-            snapshot_.message = fmt::format("Capturing pose {} now.", snapshot_.pose);
+            snapshot_.message = pose ? fmt::format("Capturing pose {} now.", pose)
+                                     : std::string("Capturing whichever pose the board is in now.");
         }
         return {};
     }

@@ -3,6 +3,7 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ private:
     Outcome<void> refresh();
     Outcome<void> handleKey(char key, bool& quit);
     Outcome<PoseInfo> describePose(unsigned pose);
+    Outcome<void> listPosesToDo();
     void show();
     void say(const std::string& line);
     Outcome<void> review();
@@ -50,6 +52,7 @@ private:
     PlainLog plain_;
     std::vector<std::string> shownScreen_;
     std::map<unsigned, PoseInfo> poses_;
+    std::set<unsigned> capturedPoses_; // from PoseCaptured, for any order
     StillDetector stillness_;
     std::optional<uint64_t> lastReadingNs_;
     InUse inUse_;
