@@ -38,6 +38,10 @@
     <property name="CalibratedAt" type="t" access="read"/>
     <!-- Local g, m/s^2: the calibration's, else the configured one. -->
     <property name="Gravity" type="d" access="read"/>
+    <!-- Local g, m/s^2, that a session started without g uses: accelcald.conf's, else 9.80665. -->
+    <property name="ConfiguredGravity" type="d" access="read"/>
+    <!-- Where ConfiguredGravity comes from: "value" (gravity), "location" (latitude/altitude) or "standard". -->
+    <property name="GravitySource" type="s" access="read"/>
     <!-- The calibration's id ("" when uncalibrated). -->
     <property name="CalibrationId" type="s" access="read"/>
     <!-- Why the stored calibration is not applied ("" when it is or none exists). -->

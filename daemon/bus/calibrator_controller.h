@@ -31,8 +31,13 @@ struct CalibrationStatus {
     std::array<double, 3> offset{};                          // O, m/s^2
     uint64_t calibratedAtUs = 0;                             // 0 when not calibrated
     double gravity = 0; // m/s^2: the calibration's, else the configured local g
-    std::string id;     // empty when not calibrated
-    std::string error;  // why a stored calibration was not loaded, or empty
+    // The g a new session uses when Start gives none, and where it comes
+    // from: "value" (gravity =), "location" (latitude/altitude) or
+    // "standard" (nothing configured: 9.80665).
+    double configuredGravity = 0;
+    std::string gravitySource = "standard";
+    std::string id;    // empty when not calibrated
+    std::string error; // why a stored calibration was not loaded, or empty
 };
 
 /*

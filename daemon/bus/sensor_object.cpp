@@ -30,6 +30,8 @@ const sd_bus_vtable SensorObject::kVtable[] = {
     ACCEL_SENSOR_PROPERTY("Offset", "ad"),
     ACCEL_SENSOR_PROPERTY("CalibratedAt", "t"),
     ACCEL_SENSOR_PROPERTY("Gravity", "d"),
+    ACCEL_SENSOR_PROPERTY("ConfiguredGravity", "d"),
+    ACCEL_SENSOR_PROPERTY("GravitySource", "s"),
     ACCEL_SENSOR_PROPERTY("CalibrationId", "s"),
     ACCEL_SENSOR_PROPERTY("CalibrationError", "s"),
     ACCEL_SENSOR_PROPERTY("ReadingsSocket", "s"),
@@ -99,6 +101,10 @@ void SensorObject::setCalibration(const CalibrationStatus& calibration) {
         changed.push_back("CalibratedAt");
     if (calibration.gravity != calibration_.gravity)
         changed.push_back("Gravity");
+    if (calibration.configuredGravity != calibration_.configuredGravity)
+        changed.push_back("ConfiguredGravity");
+    if (calibration.gravitySource != calibration_.gravitySource)
+        changed.push_back("GravitySource");
     if (calibration.id != calibration_.id)
         changed.push_back("CalibrationId");
     if (calibration.error != calibration_.error)
@@ -168,6 +174,10 @@ int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
         return sd_bus_message_append(reply, "t", c.calibratedAtUs);
     if (name == "Gravity")
         return sd_bus_message_append(reply, "d", c.gravity);
+    if (name == "ConfiguredGravity")
+        return sd_bus_message_append(reply, "d", c.configuredGravity);
+    if (name == "GravitySource")
+        return sd_bus_message_append(reply, "s", c.gravitySource.c_str());
     if (name == "CalibrationId")
         return sd_bus_message_append(reply, "s", c.id.c_str());
     if (name == "CalibrationError")

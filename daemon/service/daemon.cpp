@@ -502,7 +502,13 @@ void Daemon::resetCalibration(Completion done) {
 }
 
 void Daemon::publishCalibration() {
-    const CalibrationStatus status = calibration_.status(localGravity());
+    CalibrationStatus status = calibration_.status(localGravity());
+    // What a session started without g uses (SessionDefaults), so that a
+    // client can say it before the first pose; a value wins (the config's rule).
+    status.configuredGravity = localGravity();
+    status.gravitySource = config_.gravity.value         ? "value"
+                           : config_.gravity.latitudeDeg ? "location"
+                                                         : "standard";
     if (bus_)
         bus_->sensor().setCalibration(status);
     // Every rest so far was judged against the calibration that was: a new

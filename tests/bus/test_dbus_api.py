@@ -38,6 +38,9 @@ def test_missing_store_means_identity_and_says_so(client, daemon):
     assert client.sensor_property("CalibratedAt") == 0
     assert client.sensor_property("CalibrationError") == ""
     assert "uncalibrated" in daemon.log_text()
+    # Nothing configured: a session without g uses the standard value, and says so.
+    assert client.sensor_property("ConfiguredGravity") == 9.80665
+    assert client.sensor_property("GravitySource") == "standard"
 
 
 def test_get_reading_follows_the_board(client, emu, truth):
@@ -279,6 +282,23 @@ def test_flags_win_over_the_config_file(workdir):
             # --rate 50 on the command line wins; gravity comes from the file.
             assert c.sensor_property("SampleRate") == pytest.approx(50)
             assert c.sensor_property("Gravity") == pytest.approx(9.79)
+            # What a session without g uses, and where it comes from.
+            assert c.sensor_property("ConfiguredGravity") == pytest.approx(9.79)
+            assert c.sensor_property("GravitySource") == "value"
+            c.close()
+    finally:
+        bus.__exit__()
+
+
+def test_a_configured_location_is_the_gravity_source(workdir):
+    bus, d = own_daemon(workdir, "location",
+                        config_text="[accelcald]\nlatitude = 45\naltitude = 100\n")
+    try:
+        with d:
+            c = Client(bus.address)
+            # WGS-84 normal gravity at 45 degrees, less 0.3086 mGal/m x 100 m.
+            assert c.sensor_property("ConfiguredGravity") == pytest.approx(9.80589, abs=2e-5)
+            assert c.sensor_property("GravitySource") == "location"
             c.close()
     finally:
         bus.__exit__()

@@ -78,7 +78,10 @@ class Daemon:
         self.process = subprocess.Popen(
             [ACCELCALD, "--config", self.config, "--bus", self.bus.address, "--socket",
              self.socket_path, "--calibration", self.calibration, "--rate", "50",
-             "--gravity", repr(self.gravity), "--idle-timeout", "0"], env=env, stderr=self.log)
+             "--idle-timeout", "0"] +
+            # gravity None: none configured (the standard value, and run asks).
+            ([] if self.gravity is None else ["--gravity", repr(self.gravity)]),
+            env=env, stderr=self.log)
         try:
             while True:
                 message = listener.recv(4096).decode()
@@ -99,6 +102,21 @@ class Daemon:
             self.process.send_signal(signal.SIGTERM)
             self.process.wait(timeout=20)
         self.log.close()
+
+
+@contextlib.contextmanager
+def daemon_without_gravity(daemon):
+    """The daemon restarted with no local g configured, then as it was."""
+    gravity = daemon.gravity
+    daemon.stop()
+    daemon.gravity = None
+    daemon.start()
+    try:
+        yield daemon
+    finally:
+        daemon.stop()
+        daemon.gravity = gravity
+        daemon.start()
 
 
 def truth():

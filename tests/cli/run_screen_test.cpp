@@ -106,6 +106,21 @@ TEST(RunScreen, AnyOrderListsThePosesStillToDo) {
     EXPECT_EQ(joinedLines(renderScreen(s)).find("Any order"), std::string::npos);
 }
 
+// The g in use is on the screen until the first pose is captured.
+TEST(RunScreen, GravityStaysInSightUntilTheFirstCapture) {
+    RunSnapshot s = waitingFor(1);
+    s.gravity = "Gravity: 9.80665 m/s^2, the standard value: none is set with --g, --latitude or "
+                "in accelcald.conf.";
+    for (TerminalSize size : {TerminalSize{80, 24}, TerminalSize{60, 20}}) {
+        std::vector<std::string> lines = renderScreen(s, size);
+        EXPECT_LE(lines.size(), size.rows - 1);
+        EXPECT_NE(joinedLines(lines).find("Gravity: 9.80665 m/s^2, the standard value"),
+                  std::string::npos);
+    }
+    s.captured = 1;
+    EXPECT_EQ(joinedLines(renderScreen(s)).find("Gravity:"), std::string::npos);
+}
+
 TEST(RunScreen, PlainLogPrintsEachEventOnce) {
     PlainLog log;
     auto t = Clock::now();

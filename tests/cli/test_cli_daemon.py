@@ -100,6 +100,10 @@ def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
     assert out["change"]["against"] == "raw"
     # Not a terminal: plain lines, no escape sequences (colour, cursor movement).
     assert "\x1b" not in result.stdout
+    # The g, and where it comes from, before the first pose.
+    said = "Gravity: %.5f m/s^2, from --g.\n" % truth["gravity"]
+    assert said in result.stdout
+    assert result.stdout.index(said) < result.stdout.index("Pose 1 of 9")
     # The person was guided through every pose and told when each was captured.
     for pose in range(1, 10):
         assert "Pose %d of 9" % pose in result.stdout
@@ -265,6 +269,48 @@ def test_any_order_captures_whichever_pose_still_to_do_the_board_rests_in(setup)
     result = json.loads(out)
     assert result["saved"] is True and len(result["report"]["poses"]) == 9
     check_close_to_truth(result["report"], truth)
+
+
+def first_lines_of_a_run(bus, *args, answer=None):
+    """What `run ARGS` says until its first pose; then it is interrupted."""
+    child = subprocess.Popen([harness.WIZARD, "--bus", bus.address, "run", *args],
+                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    if answer:
+        child.stdin.write(answer)
+        child.stdin.flush()
+    seen = Follower(child.stdout)
+    try:
+        seen.wait_for("Pose 1 of 9", 30)
+    finally:
+        child.send_signal(signal.SIGINT)
+        child.communicate(timeout=30)
+    seen.thread.join(timeout=10)
+    return seen.text()
+
+
+def test_the_g_and_where_it_comes_from_is_said_before_the_first_pose(setup):
+    bus, daemon, truth, _ = setup
+    harness.emuctl("orient", 1, 1, 1)
+    text = first_lines_of_a_run(bus, "--yes")
+    assert "Gravity: %.5f m/s^2, from accelcald's configuration (gravity).\n" % \
+        truth["gravity"] in text
+    text = first_lines_of_a_run(bus, "--yes", "--latitude", "45", "--altitude", "100")
+    assert re.search(r"Gravity: 9\.805[89]\d m/s\^2, from --latitude 45 --altitude 100 "
+                     r"\(WGS-84 normal gravity\)\.\n", text), text
+    with harness.daemon_without_gravity(daemon):
+        status = json.loads(wizard(bus, "status", "--json").stdout)
+        assert status["wizard"]["State"] == "idle"
+        standard = ("Gravity: 9.80665 m/s^2, the standard value: none is set with --g, "
+                    "--latitude or in accelcald.conf, and {}. Local g differs from it by up to "
+                    "0.3 % (about 3 mg), which this calibration will carry; give --latitude or "
+                    "--g for a better one.\n")
+        assert standard.format("--yes asks nothing") in first_lines_of_a_run(bus, "--yes")
+        # Not a terminal: nobody is asked, whatever stdin holds.
+        text = first_lines_of_a_run(bus, answer="9.81\n")
+        assert standard.format("there is no terminal to ask on") in text
+        assert "Local gravity is not set" not in text
+    harness.emuctl("orient", 1, 1, 1)
 
 
 def test_run_no_discards_without_asking(setup):

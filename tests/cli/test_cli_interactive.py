@@ -341,3 +341,31 @@ def test_the_hint_respects_the_tolerance(setup):
         pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
     finally:
         pane.close()
+
+
+def test_with_no_g_anywhere_a_person_is_asked_once_before_the_first_pose(setup):
+    bus, daemon, truth = setup
+    harness.emuctl("orient", 1, 1, 1)
+    command = " ".join(shlex.quote(a) for a in [harness.WIZARD, "--bus", bus.address, "run",
+                                                 "--seconds", "2"])
+    with harness.daemon_without_gravity(daemon):
+        pane = Pane(command, "gravity", 80, 24)
+        try:
+            pane.wait_for(lambda t: "Local gravity is not set" in t, "the gravity question")
+            assert "Pose 1 of 9" not in pane.screen(True)  # asked before the first pose
+            pane.keys("abc", "Enter")
+            pane.wait_for(lambda t: "Not used: 'abc' is not understood" in t.replace("\n", " "),
+                          "the answer refused")
+            pane.keys("45 100", "Enter")
+            pane.wait_for(lambda t: parse_request(t), "the first pose")
+            said = " ".join(pane.screen().split())  # wrapped at the width
+            assert re.search(r"Gravity: 9\.805[89]\d m/s\^2, from latitude 45, altitude 100 m as "
+                             r"entered \(WGS-84 normal gravity\)\.", said), said
+            pane.keys("r")  # starting over does not ask again
+            pane.wait_for(lambda t: "Starting over" in t, "the restart")
+            assert "Local gravity is not set" not in pane.screen(True)
+            pane.keys("q")
+            pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+            assert pane.exit_code() == 7
+        finally:
+            pane.close()

@@ -12,6 +12,7 @@ cli_sources = files(
     'cmd_watch.cpp',
     'options.cpp',
     'output.cpp',
+    'gravity_choice.cpp',
     'pose_drawing.cpp',
     'progress_bar.cpp',
     'prompt.cpp',

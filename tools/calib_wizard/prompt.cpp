@@ -95,6 +95,27 @@ std::optional<bool> askTerminal(const std::string& question) {
 
 } // namespace
 
+std::optional<std::string> askLine(const std::string& question, size_t maxLength) {
+    if (!stdinIsTerminal())
+        return std::nullopt;
+    int fd = open("/dev/tty", O_RDWR | O_NOCTTY | O_CLOEXEC | O_NONBLOCK);
+    if (fd < 0)
+        return std::nullopt;
+    tcflush(fd, TCIFLUSH);
+    writeAll(fd, question);
+    std::string line;
+    std::optional<char> c;
+    while ((c = readByte(fd)) && *c != '\n' && *c != '\r')
+        if (line.size() < maxLength)
+            line += *c;
+    if (!c)
+        writeAll(fd, "\n");
+    close(fd);
+    if (!c)
+        return std::nullopt;
+    return line;
+}
+
 bool askYesNo(const std::string& question, std::optional<bool> preset) {
     if (preset)
         return *preset;

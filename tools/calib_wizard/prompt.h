@@ -17,4 +17,12 @@ namespace accel::cli {
  */
 bool askYesNo(const std::string& question, std::optional<bool> preset = std::nullopt);
 
+/*
+ * Asks the person at the terminal for a line (edited and echoed by the
+ * terminal, at most `maxLength` bytes kept), on /dev/tty like askYesNo.
+ * nullopt without a terminal on stdin, at end of input or on an interrupt:
+ * a question of this kind is only for a person.
+ */
+std::optional<std::string> askLine(const std::string& question, size_t maxLength = 128);
+
 } // namespace accel::cli

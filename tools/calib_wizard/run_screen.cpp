@@ -117,6 +117,10 @@ std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, b
     ScreenParts parts;
     parts.top.push_back(
         fmt::format("calib-wizard  --  {} of {} poses captured", s.captured, s.poseCount));
+    // The g in use stays in sight until the first pose is done (the
+    // screen clears what was said before it).
+    if (!s.gravity.empty() && s.captured == 0)
+        parts.top.push_back(s.gravity);
     if (std::string toDo = renderToDoLine(s); !toDo.empty())
         parts.top.push_back(toDo);
     if (s.poseInfo && s.pose > 0) {

@@ -31,6 +31,7 @@ struct RunSnapshot {
     std::string message; // the last event, e.g. "Pose 3 rejected: ..."
     bool keys = false;   // whether key presses are read (a terminal, no --yes)
     bool anyOrder = false;
+    std::string gravity;           // "Gravity: ... from --g.", shown until the first capture
     std::vector<std::string> toDo; // any order: the poses still to do, "2 -Z up"
 };
 

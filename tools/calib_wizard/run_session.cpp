@@ -12,6 +12,7 @@
 #include "api.h"
 #include "calibration_view.h"
 #include "commands.h"
+#include "gravity_choice.h"
 #include "output.h"
 #include "pose_drawing.h"
 #include "prompt.h"
@@ -125,7 +126,7 @@ Outcome<void> RunSession::start() {
                            {"order", options_.run.anyOrder ? "any" : "guided"}};
     if (options_.run.seconds)
         request["seconds"] = *options_.run.seconds;
-    const GravitySetting& gravity = options_.run.gravity;
+    const GravitySetting& gravity = gravity_;
     if (gravity.value)
         request["g"] = *gravity.value;
     if (gravity.latitudeDeg)
@@ -140,6 +141,47 @@ Outcome<void> RunSession::start() {
     capturedPoses_.clear();
     finished_.reset();
     return {};
+}
+
+void RunSession::chooseGravity() {
+    GravityChoice choice = gravityFromOptions(options_.run.gravity);
+    if (choice.origin == GravityOrigin::Standard) {
+        auto configured = bus_.doubleProperty(api::kSensorInterface, "ConfiguredGravity");
+        auto source = bus_.stringProperty(api::kSensorInterface, "GravitySource");
+        if (configured && source)
+            if (auto fromConfig = gravityFromConfig(*configured, *source))
+                choice = *fromConfig;
+    }
+    // Asked once, and only of a person: a script gets the standard value
+    // and the line that says so.
+    if (choice.origin == GravityOrigin::Standard) {
+        const bool ask = !options_.run.yes && !options_.run.no && stdinIsTerminal();
+        std::string question = gravityQuestion();
+        while (ask) {
+            std::optional<std::string> answer = askLine(question);
+            if (!answer)
+                break;
+            auto parsed = parseGravityAnswer(*answer);
+            if (!parsed) {
+                question = "Not used: " + parsed.error() + ": ";
+                continue;
+            }
+            if (*parsed) {
+                choice.origin = GravityOrigin::Answer;
+                choice.request = **parsed;
+                choice.value = gravityFromOptions(choice.request).value;
+            }
+            break;
+        }
+        if (choice.origin == GravityOrigin::Standard && !ask)
+            choice.whyNotAsked =
+                options_.run.yes || options_.run.no
+                    ? fmt::format("{} asks nothing", options_.run.yes ? "--yes" : "--no")
+                    : "there is no terminal to ask on";
+    }
+    gravity_ = choice.request;
+    snapshot_.gravity = describeGravity(choice);
+    say(snapshot_.gravity);
 }
 
 Outcome<PoseInfo> RunSession::describePose(unsigned pose) {
@@ -369,6 +411,7 @@ Outcome<void> RunSession::review() {
 Outcome<void> RunSession::run() {
     if (auto prepared = prepare(); !prepared)
         return prepared;
+    chooseGravity();
     if (auto started = start(); !started)
         return started;
     installInterruptHandler();

@@ -38,6 +38,8 @@ private:
     Outcome<void> handleKey(char key, bool& quit);
     Outcome<PoseInfo> describePose(unsigned pose);
     Outcome<void> listPosesToDo();
+    // Says the g the run uses and where it comes from; asks when none is set.
+    void chooseGravity();
     void show();
     void say(const std::string& line);
     Outcome<void> review();
@@ -53,6 +55,7 @@ private:
     std::vector<std::string> shownScreen_;
     std::map<unsigned, PoseInfo> poses_;
     std::set<unsigned> capturedPoses_; // from PoseCaptured, for any order
+    GravitySetting gravity_;           // what Start is given (empty: the daemon's)
     StillDetector stillness_;
     std::optional<uint64_t> lastReadingNs_;
     InUse inUse_;
