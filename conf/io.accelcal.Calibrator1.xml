@@ -98,6 +98,10 @@
     <method name="Capture">
       <arg name="pose" type="u" direction="in"/>
     </method>
+    <!-- In review: grow the session to the N-pose design (9 to 12 keeps every number); the poses added are asked for next. -->
+    <method name="Extend">
+      <arg name="poses" type="u" direction="in"/>
+    </method>
     <!-- Fit the captured poses: one key, report s, the JSON report (S, O, every metric, the poses). -->
     <method name="Fit">
       <arg name="result" type="a{sv}" direction="out"/>

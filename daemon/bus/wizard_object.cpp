@@ -82,6 +82,9 @@ const sd_bus_vtable WizardObject::kVtable[] = {
     SD_BUS_METHOD_WITH_ARGS("Capture", SD_BUS_ARGS("u", pose), SD_BUS_NO_RESULT,
                             (&methodTrampoline<WizardObject, &WizardObject::capture>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_METHOD_WITH_ARGS("Extend", SD_BUS_ARGS("u", poses), SD_BUS_NO_RESULT,
+                            (&methodTrampoline<WizardObject, &WizardObject::extend>),
+                            SD_BUS_VTABLE_UNPRIVILEGED),
     SD_BUS_METHOD_WITH_ARGS("Fit", SD_BUS_NO_ARGS, SD_BUS_RESULT("a{sv}", result),
                             (&methodTrampoline<WizardObject, &WizardObject::fit>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
@@ -256,6 +259,16 @@ int WizardObject::capture(sd_bus_message* call, sd_bus_error* error) {
         return r;
     if (Result<void> captured = session_.capture(senderOf(call), pose); !captured)
         return setBusError(error, captured.error());
+    return sd_bus_reply_method_return(call, "");
+}
+
+int WizardObject::extend(sd_bus_message* call, sd_bus_error* error) {
+    uint32_t poses = 0;
+    int r = sd_bus_message_read(call, "u", &poses);
+    if (r < 0)
+        return r;
+    if (Result<void> extended = session_.extend(senderOf(call), poses); !extended)
+        return setBusError(error, extended.error());
     return sd_bus_reply_method_return(call, "");
 }
 

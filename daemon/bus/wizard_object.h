@@ -44,6 +44,7 @@ private:
     int start(sd_bus_message* call, sd_bus_error* error);
     int startAuthorized(sd_bus_message* call, sd_bus_error* error, const StartRequest& request);
     int capture(sd_bus_message* call, sd_bus_error* error);
+    int extend(sd_bus_message* call, sd_bus_error* error);
     int fit(sd_bus_message* call, sd_bus_error* error);
     int save(sd_bus_message* call, sd_bus_error* error);
     int saveAuthorized(sd_bus_message* call, sd_bus_error* error);

@@ -91,12 +91,14 @@ std::vector<PoseSpec> poseDesign(unsigned count) {
         break;
     case 12:
         // Two tilts per plane, on both diagonals, so each cross-axis term
-        // is seen with both signs.
+        // is seen with both signs.  The first nine are the 9-pose design,
+        // in its order: a session of nine grows to twelve (Extend) with
+        // the poses it has keeping their numbers.
         design.push_back(tilt(kPX, kPY));
-        design.push_back(tilt(kPX, kNY));
         design.push_back(tilt(kPY, kPZ));
-        design.push_back(tilt(kNY, kPZ));
         design.push_back(tilt(kPZ, kPX));
+        design.push_back(tilt(kPX, kNY));
+        design.push_back(tilt(kNY, kPZ));
         design.push_back(tilt(kPZ, kNX));
         break;
     case 18:

@@ -30,7 +30,8 @@ struct PoseSpec {
  *   9: the paper's six faces plus three ~45 degree tilts in three different
  *      planes (+X/+Y, +Y/+Z, +Z/+X);
  *  12: six faces plus two tilts per plane, of opposite diagonal (so each
- *      cross-axis term is seen with both signs);
+ *      cross-axis term is seen with both signs); its first nine poses are
+ *      the 9-pose design, in the same order;
  *  18: six faces plus all twelve edges.
  * Any other count gives an empty vector.
  */

@@ -112,6 +112,16 @@ Result<void> CalibrationSession::capture(const std::string& caller, unsigned pos
     return captured;
 }
 
+Result<void> CalibrationSession::extend(const std::string& caller, unsigned poses) {
+    if (Result<void> owned = checkOwner(caller); !owned)
+        return owned;
+    if (saving_)
+        return fail(ErrorKind::Busy, "Failed to extend: the result is being saved");
+    Result<void> extended = wizard_.extend(poses);
+    changed();
+    return extended;
+}
+
 Result<std::string> CalibrationSession::fit(const std::string& caller) {
     if (Result<void> owned = checkOwner(caller); !owned)
         return std::unexpected(owned.error());

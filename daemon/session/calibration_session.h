@@ -77,6 +77,8 @@ public:
     // InvalidState without a session, Busy when it is someone else's.
     Result<void> checkOwner(const std::string& caller) const;
     Result<void> capture(const std::string& caller, unsigned pose);
+    // More poses for a session in review (CalibrationWizard::extend).
+    Result<void> extend(const std::string& caller, unsigned poses);
     /*
      * Fits the captured poses and returns the report, the JSON document that
      * `calib-wizard fit --json` prints (capture/report_json.cpp): the one

@@ -154,6 +154,46 @@ Result<void> CalibrationWizard::capture(unsigned pose) {
     return {};
 }
 
+Result<void> CalibrationWizard::extend(unsigned poses) {
+    if (state_ != WizardState::Review)
+        return fail(ErrorKind::InvalidState,
+                    fmt::format("Failed to extend: the wizard is {}, not in review",
+                                wizardStateName(state_)));
+    if (!isSupportedPoseCount(poses) || poses <= design_.size())
+        return fail(ErrorKind::InvalidArgs,
+                    fmt::format("Failed to extend: {} poses is not a larger design than the "
+                                "session's {} (9, 12 or 18)",
+                                poses, design_.size()));
+    std::vector<PoseSpec> design = poseDesign(poses);
+    // Every pose of the session must be in the new design; checked before
+    // anything moves, so that a refusal leaves the session as it was.
+    std::vector<size_t> place(design_.size());
+    for (size_t i = 0; i < design_.size(); ++i) {
+        const auto found = std::find_if(design.begin(), design.end(), [&](const PoseSpec& p) {
+            return p.label == design_[i].label;
+        });
+        if (found == design.end())
+            return fail(ErrorKind::InvalidArgs,
+                        fmt::format("Failed to extend: the {}-pose design has no pose {}", poses,
+                                    design_[i].label));
+        place[i] = static_cast<size_t>(found - design.begin());
+    }
+    std::vector<std::optional<CapturedPose>> captured(design.size());
+    for (size_t i = 0; i < design_.size(); ++i)
+        captured[place[i]] = std::move(captured_[i]);
+    options_.poses = poses;
+    design_ = std::move(design);
+    captured_ = std::move(captured);
+    report_.reset();
+    lastError_.clear();
+    // The board still lies in the last pose: that rest is dealt with
+    // (settledRun_), and the first pose added is asked for.
+    pose_ = nextUncaptured(static_cast<unsigned>(design_.size()));
+    setProgress(0);
+    setState(WizardState::Waiting);
+    return {};
+}
+
 int64_t CalibrationWizard::sampleTime(int64_t timestampNs) {
     if (!lastTimestampNs_) {
         lastTimestampNs_ = timestampNs;

@@ -65,6 +65,7 @@ struct WizardOptions {
  * capture, or a rejection of what the board rests in): that same rest is
  * neither captured nor reported again; any new rest is judged afresh.
  *   review --fit() ok--> review (report kept) --finish()--> idle
+ *   review --extend(n)--> waiting (the poses added)
  *   review --fit() fails--> failed --start()--> waiting
  *   any --cancel()--> idle
  *
@@ -101,6 +102,15 @@ public:
      * Rejected for one already captured.
      */
     Result<void> capture(unsigned pose);
+
+    /*
+     * Review -> waiting for more poses: the design becomes the `poses` one,
+     * which must be larger and hold every pose captured (by label); those
+     * keep their data, and the new ones are asked for next.  9 -> 12 keeps
+     * every number (pose_design.h).  InvalidState outside review,
+     * InvalidArgs for a design that cannot grow so.
+     */
+    Result<void> extend(unsigned poses);
 
     // Feeds live samples (any batch size, in time order).
     void feed(std::span<const Sample> samples);

@@ -54,10 +54,10 @@ class Pane:
     def keys(self, *keys):
         subprocess.run(self.server + ["send-keys", "-t", self.name, *keys], check=True)
 
-    def wait_for(self, predicate, what, timeout=SCREEN_TIMEOUT):
+    def wait_for(self, predicate, what, timeout=SCREEN_TIMEOUT, joined=False):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            text = self.screen()
+            text = self.screen(joined=joined)
             if predicate(text):
                 return text
             time.sleep(0.2)
@@ -99,12 +99,17 @@ def test_a_person_calibrates_by_following_the_screen(setup):
     wrong_pose = 3
     seen = {"drawing": False, "hold still": False, "tilt": False}
     reason = None
+    declined = False
     try:
         current = None
         while pane.exit_code() is None:
             text = pane.screen()
             if "Save this calibration?" in text:
                 break
+            if "capture three more" in pane.screen(joined=True) and not declined:
+                declined = True
+                pane.keys("n")  # nine are enough this time: the summary says what that costs
+                continue
             request = parse_request(text)
             seen["drawing"] |= "table" in text and "up" in text
             seen["hold still"] |= "HOLD STILL" in text and "%" in text
@@ -148,6 +153,7 @@ def test_a_person_calibrates_by_following_the_screen(setup):
         pane.close()
 
     assert reason and len(reason) > 5, reason
+    assert declined
     assert all(seen.values()), seen
     shown = json.loads(wizard(bus, "show", "--json").stdout)
     assert shown["calibrated"] is True
@@ -189,8 +195,25 @@ def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
 
 def follow_poses(pane, person, poses, check):
     """Holds the board as asked for the first `poses` poses, calling check(text, pose) on
-    each new pose's screen, then quits with q (or, after the last, answers no)."""
-    done = []
+    each new pose's screen, then quits with q (or, after the last, answers no to the
+    three more poses and to the save)."""
+    capture_poses(pane, person, poses, check, [])
+    if poses == 9:  # all done: the offer of three more, and the save question, answered no
+        # A question is written as it is: the terminal wraps it anywhere.
+        pane.wait_for(lambda t: "capture three more" in t, "the offer of three more poses",
+                      joined=True)
+        pane.keys("n")
+        pane.wait_for(lambda t: "Save this calibration?" in t, "the save question")
+        pane.keys("n")
+    else:
+        pane.keys("q")
+    pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+    assert pane.exit_code() == 7, pane.screen(True)
+
+
+def capture_poses(pane, person, poses, check, done):
+    """Holds the board as the screen asks until `poses` poses are done (`done`: those
+    already captured, extended in place)."""
     while len(done) < poses:
         # From the scrollback too: plain lines (TERM=dumb) scroll.
         deadline = time.monotonic() + SCREEN_TIMEOUT
@@ -210,13 +233,6 @@ def follow_poses(pane, person, poses, check):
             assert time.monotonic() < deadline, "pose %d never captured: %s" % (
                 pose, pane.screen(True))
             time.sleep(0.2)
-    if poses == 9:  # all done: the save question, answered no
-        pane.wait_for(lambda t: "Save this calibration?" in t, "the save question")
-        pane.keys("n")
-    else:
-        pane.keys("q")
-    pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-    assert pane.exit_code() == 7, pane.screen(True)
 
 
 @pytest.mark.parametrize("width,height", [(80, 24), (60, 20)])
@@ -369,3 +385,34 @@ def test_with_no_g_anywhere_a_person_is_asked_once_before_the_first_pose(setup):
             assert pane.exit_code() == 7
         finally:
             pane.close()
+
+
+def test_after_nine_poses_three_more_give_an_honest_accuracy_estimate(setup):
+    bus, daemon, truth = setup
+    harness.emuctl("orient", 1, 1, 1)
+    person = Person(seed=31)
+    pane = Pane(run_command(bus, truth, seconds=1), "twelve", 80, 24)
+    try:
+        done = []
+        capture_poses(pane, person, 9, lambda text, pose: None, done)
+        text = pane.wait_for(lambda t: "capture three more" in t, "the offer of three more",
+                             joined=True)
+        assert "All nine poses captured. Nine poses fit the calibration exactly and cannot " \
+            "say how accurate it is: capture three more (about a minute) for an honest " \
+            "accuracy estimate? [Y/n]" in text
+        pane.keys("Enter")  # the default: yes
+        pane.wait_for(lambda t: "Pose 10 of 12" in t, "pose 10 of 12")
+        assert "Three more poses, 10 to 12, for the accuracy estimate." in \
+            " ".join(pane.screen().split())
+        capture_poses(pane, person, 12, lambda text, pose: None, done)
+        assert sorted(done) == list(range(1, 13))
+        pane.wait_for(lambda t: "Save this calibration?" in t, "the save question")
+        summary = pane.screen(history=True, joined=True)
+        assert "leave-one-out over 12 poses" in summary, summary
+        assert "expected at orientations it never saw" in summary
+        assert "not estimated" not in summary
+        pane.keys("n")
+        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+        assert pane.exit_code() == 7
+    finally:
+        pane.close()

@@ -133,6 +133,7 @@ TEST_F(SessionTest, OthersAreBusyAndNoSessionIsInvalidState) {
     EXPECT_EQ(session_.checkStart("bob").error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.start("bob", request()).error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.capture("bob", 1).error().kind, ErrorKind::Busy);
+    EXPECT_EQ(session_.extend("bob", 12).error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.fit("bob").error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.cancel("bob").error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.exportCapture("bob").error().kind, ErrorKind::Busy);
@@ -141,6 +142,7 @@ TEST_F(SessionTest, OthersAreBusyAndNoSessionIsInvalidState) {
     EXPECT_EQ(session_.exportCapture("alice").error().kind, ErrorKind::InvalidState);
     EXPECT_EQ(session_.fit("alice").error().kind, ErrorKind::InvalidState);
     EXPECT_EQ(session_.capture("alice", 10).error().kind, ErrorKind::InvalidArgs);
+    EXPECT_EQ(session_.extend("alice", 12).error().kind, ErrorKind::InvalidState);
     // The owner may restart.
     EXPECT_TRUE(session_.start("alice", request()));
     EXPECT_TRUE(session_.cancel("alice"));
@@ -154,6 +156,7 @@ TEST_F(SessionTest, WhileSavingStartFitAndCancelAreBusy) {
     EXPECT_EQ(session_.start("alice", request()).error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.start("bob", request()).error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.fit("alice").error().kind, ErrorKind::Busy);
+    EXPECT_EQ(session_.extend("alice", 12).error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.cancel("alice").error().kind, ErrorKind::Busy);
     EXPECT_EQ(session_.save("alice", [](Result<void>) {}).error().kind, ErrorKind::Busy);
     EXPECT_EQ(committer_.records.size(), 1u);

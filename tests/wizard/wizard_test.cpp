@@ -182,6 +182,48 @@ TEST_F(WizardTest, AnyOrderRefusesARepeatOfADonePoseAndSaysWhatIsLeft) {
     EXPECT_FALSE(wizard_.capture(5));
 }
 
+// After nine poses, three more for an honest accuracy estimate: the
+// session grows to the 12-pose design without losing what it has.
+TEST_F(WizardTest, NinePosesGrowToTwelveForALeaveOneOutEstimate) {
+    ASSERT_TRUE(wizard_.start(options(true)));
+    EXPECT_FALSE(wizard_.extend(12)); // only in review
+    for (unsigned pose = 1; pose <= 9; ++pose)
+        place(direction(pose));
+    ASSERT_EQ(wizard_.state(), WizardState::Review);
+    ASSERT_TRUE(wizard_.fit());
+    EXPECT_FALSE(wizard_.report()->fit.leaveOneOutRms); // nine: not estimated
+    const auto refused = wizard_.extend(9);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().kind, ErrorKind::InvalidArgs);
+
+    ASSERT_TRUE(wizard_.extend(12));
+    EXPECT_EQ(wizard_.state(), WizardState::Waiting);
+    EXPECT_EQ(wizard_.poseCount(), 12u);
+    EXPECT_EQ(wizard_.capturedCount(), 9u);
+    EXPECT_FALSE(wizard_.report());
+    const auto twelve = poseDesign(12);
+    for (unsigned pose = 1; pose <= 9; ++pose) {
+        EXPECT_TRUE(wizard_.isCaptured(pose));
+        EXPECT_EQ(wizard_.describePose(pose)->label, poseDesign(9)[pose - 1].label);
+    }
+    // The board still lies in pose 9: that rest is not taken as pose 10.
+    still(direction(9), 4);
+    EXPECT_EQ(wizard_.pose(), 10u);
+    EXPECT_EQ(events_.captured.size(), 9u);
+    for (unsigned pose = 10; pose <= 12; ++pose) {
+        EXPECT_EQ(wizard_.pose(), pose);
+        place(twelve[pose - 1].direction);
+    }
+    EXPECT_EQ(events_.captured.size(), 12u);
+    ASSERT_EQ(wizard_.state(), WizardState::Review);
+    const auto report = wizard_.fit();
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    EXPECT_EQ(report->poses.size(), 12u);
+    ASSERT_TRUE(report->fit.leaveOneOutExpectedRms);
+    EXPECT_LT(*report->fit.leaveOneOutExpectedRms / kMilliG, 2.0);
+    EXPECT_EQ(wizard_.exportCapture().poses.size(), 12u);
+}
+
 TEST_F(WizardTest, MovedPoseIsRejectedAndRetried) {
     ASSERT_TRUE(wizard_.start(options(false)));
     ASSERT_TRUE(wizard_.capture(1));

@@ -60,12 +60,14 @@ std::optional<char> readByte(int fd) {
     }
 }
 
-bool isYes(const std::string& answer) {
-    return !answer.empty() && (answer[0] == 'y' || answer[0] == 'Y');
+bool isYes(const std::string& answer, bool enterIsYes) {
+    if (answer.empty() || answer[0] == '\n' || answer[0] == '\r')
+        return enterIsYes;
+    return answer[0] == 'y' || answer[0] == 'Y';
 }
 
 // The person at the terminal: one key, no Enter, nothing echoed to stdout.
-std::optional<bool> askTerminal(const std::string& question) {
+std::optional<bool> askTerminal(const std::string& question, bool enterIsYes) {
     if (!stdinIsTerminal())
         return std::nullopt;
     // O_NOCTTY: asking must not make this terminal ours; O_NONBLOCK: a
@@ -90,7 +92,7 @@ std::optional<bool> askTerminal(const std::string& question) {
     if (raw)
         tcsetattr(fd, TCSANOW, &saved);
     close(fd);
-    return key && isYes(std::string(1, *key));
+    return key && isYes(std::string(1, *key), enterIsYes);
 }
 
 } // namespace
@@ -116,23 +118,26 @@ std::optional<std::string> askLine(const std::string& question, size_t maxLength
     return line;
 }
 
-bool askYesNo(const std::string& question, std::optional<bool> preset) {
+bool askYesNo(const std::string& question, std::optional<bool> preset, bool enterIsYes) {
     if (preset)
         return *preset;
-    if (auto answer = askTerminal(question))
+    if (auto answer = askTerminal(question, enterIsYes))
         return *answer;
     // No terminal: the question on stderr, a line on stdin.
     std::fputs(question.c_str(), stderr);
     std::fflush(stderr);
     std::string answer;
+    bool ended = true; // end of input before a line: no answer, "no"
     while (std::optional<char> c = readByte(STDIN_FILENO)) {
-        if (*c == '\n' || *c == '\r')
+        if (*c == '\n' || *c == '\r') {
+            ended = false;
             break;
+        }
         if (answer.size() < 64)
             answer += *c;
     }
     std::fputs("\n", stderr);
-    return isYes(answer);
+    return !(ended && answer.empty()) && isYes(answer, enterIsYes);
 }
 
 } // namespace accel::cli

@@ -13,9 +13,11 @@ namespace accel::cli {
  * With a terminal on stdin the question goes to /dev/tty and one key press
  * answers it; otherwise it goes to stderr and a line on stdin answers it (a
  * script can pipe "y").  A preset answer (--yes/--no) is returned at once.
- * End of input, an interrupt or anything but y/Y is "no".
+ * End of input, an interrupt or anything but y/Y is "no"; with `enterIsYes`
+ * (a "[Y/n]" question) Enter, or an empty line, is "yes" too.
  */
-bool askYesNo(const std::string& question, std::optional<bool> preset = std::nullopt);
+bool askYesNo(const std::string& question, std::optional<bool> preset = std::nullopt,
+              bool enterIsYes = false);
 
 /*
  * Asks the person at the terminal for a line (edited and echoed by the

@@ -139,6 +139,7 @@ Outcome<void> RunSession::start() {
         return std::unexpected(reply.error());
     snapshot_.captured = 0;
     capturedPoses_.clear();
+    offeredMore_ = false;
     finished_.reset();
     return {};
 }
@@ -182,6 +183,35 @@ void RunSession::chooseGravity() {
     gravity_ = choice.request;
     snapshot_.gravity = describeGravity(choice);
     say(snapshot_.gravity);
+}
+
+Outcome<bool> RunSession::offerMorePoses() {
+    // Nine poses fit nine parameters exactly: only more poses can say how
+    // accurate the result is.  Offered once, to a person; --yes, --no and
+    // scripts keep the design they asked for (documented in calib-wizard(1)).
+    if (snapshot_.poseCount != 9 || offeredMore_)
+        return false;
+    offeredMore_ = true;
+    if (options_.run.yes || options_.run.no || !stdinIsTerminal())
+        return false;
+    show();
+    if (!askYesNo("All nine poses captured. Nine poses fit the calibration exactly and cannot "
+                  "say how accurate it is: capture three more (about a minute) for an honest "
+                  "accuracy estimate? [Y/n] ",
+                  std::nullopt, true))
+        return false;
+    auto reply = bus_.call(api::kWizardInterface, "Extend",
+                           [](sd_bus_message* m) { return sd_bus_message_append(m, "u", 12u); });
+    if (!reply) {
+        if (reply.error().code == ExitCode::Unreachable)
+            return std::unexpected(reply.error());
+        say("Failed to add poses (" + withoutFullStop(reply.error().message) +
+            "): fitting the nine.");
+        return false;
+    }
+    snapshot_.message = "Three more poses, 10 to 12, for the accuracy estimate.";
+    shownScreen_.clear(); // the question is on the screen: draw it anew
+    return true;
 }
 
 Outcome<PoseInfo> RunSession::describePose(unsigned pose) {
@@ -432,8 +462,15 @@ Outcome<void> RunSession::run() {
             if (auto refreshed = refresh(); !refreshed)
                 return refreshed;
             nextRefresh = Clock::now() + kRefreshInterval;
-            if (snapshot_.state == "review")
-                break;
+            if (snapshot_.state == "review") {
+                auto extended = offerMorePoses();
+                if (!extended)
+                    return std::unexpected(extended.error());
+                if (!*extended)
+                    break;
+                nextRefresh = Clock::now();
+                continue;
+            }
             if (snapshot_.state == "failed" || snapshot_.state == "idle") {
                 auto why = bus_.stringProperty(api::kWizardInterface, "LastError");
                 std::string reason = finished_ ? *finished_ : why ? *why : "";

@@ -40,6 +40,8 @@ private:
     Outcome<void> listPosesToDo();
     // Says the g the run uses and where it comes from; asks when none is set.
     void chooseGravity();
+    // After nine poses: three more for an accuracy estimate?  True when added.
+    Outcome<bool> offerMorePoses();
     void show();
     void say(const std::string& line);
     Outcome<void> review();
@@ -56,6 +58,7 @@ private:
     std::map<unsigned, PoseInfo> poses_;
     std::set<unsigned> capturedPoses_; // from PoseCaptured, for any order
     GravitySetting gravity_;           // what Start is given (empty: the daemon's)
+    bool offeredMore_ = false;         // the three more poses were offered
     StillDetector stillness_;
     std::optional<uint64_t> lastReadingNs_;
     InUse inUse_;
