@@ -352,19 +352,31 @@ void CalibrationWizard::feedCapturing(const Sample& sample) {
 std::optional<std::string>
 CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
                                      std::span<const Sample> samples) const {
+    // A frozen sensor repeats its last sample exactly.  Noise makes even a
+    // few equal readings in a row rare (1.8 mg RMS is 4 counts at +-16 g), so
+    // a long run of them is a freeze, also when it began part-way through a
+    // capture that counted stillness from before.
+    const size_t stuckRun = std::max<size_t>(8, samples.size() / 4);
     for (int a = 0; a < 3; ++a) {
         size_t rails = 0;
-        bool changes = false;
-        for (const Sample& s : samples) {
-            rails += (s.counts[a] == INT16_MIN || s.counts[a] == INT16_MAX) ? 1 : 0;
-            changes = changes || s.counts[a] != samples.front().counts[a];
+        size_t run = 0;
+        size_t longest = 0;
+        int16_t longestValue = 0;
+        for (size_t i = 0; i < samples.size(); ++i) {
+            const int16_t v = samples[i].counts[a];
+            rails += (v == INT16_MIN || v == INT16_MAX) ? 1 : 0;
+            run = i > 0 && v == samples[i - 1].counts[a] ? run + 1 : 1;
+            if (run > longest) {
+                longest = run;
+                longestValue = v;
+            }
         }
         if (rails > 0)
             return fmt::format("axis {} is saturated ({} samples at the int16 rail)", kAxisNames[a],
                                rails);
-        if (!changes)
-            return fmt::format("axis {} is stuck at {} counts", kAxisNames[a],
-                               samples.front().counts[a]);
+        if (longest >= stuckRun)
+            return fmt::format("axis {} is stuck at {} counts ({} of {} samples in a row)",
+                               kAxisNames[a], longestValue, longest, samples.size());
     }
 
     const double gravity = resolvedGravity().value_or(kStandardGravity);

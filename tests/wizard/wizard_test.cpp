@@ -105,6 +105,38 @@ TEST_F(WizardTest, FullNinePoseRunWithAutoCapture) {
     EXPECT_EQ(events_.states.back(), WizardState::Idle);
 }
 
+// A sensor that freezes part-way through a capture is rejected, also when
+// the capture counted the stillness from before the freeze (found by
+// reliability-faults once stillness carried over into Capture()).
+TEST_F(WizardTest, ASensorFrozenPartWayThroughACaptureIsRejected) {
+    ASSERT_TRUE(wizard_.start(options(false)));
+    still(direction(1), 0.5);
+    auto frozen = sensor_.pose(direction(1), 4);
+    for (Sample& s : frozen)
+        s.counts = frozen.front().counts;
+    wizard_.feed(std::span(frozen).first(10));
+    ASSERT_TRUE(wizard_.capture(1));
+    wizard_.feed(std::span(frozen).subspan(10));
+    EXPECT_TRUE(events_.captured.empty());
+    ASSERT_FALSE(events_.rejected.empty());
+    EXPECT_EQ(events_.rejected.back().first, 1u);
+    EXPECT_NE(events_.rejected.back().second.find("stuck"), std::string::npos)
+        << events_.rejected.back().second;
+}
+
+// Noise repeats a reading now and then; that is not a freeze.
+TEST_F(WizardTest, ShortRunsOfEqualReadingsAreNotAFreeze) {
+    ASSERT_TRUE(wizard_.start(options(false)));
+    auto samples = sensor_.pose(direction(1), 5);
+    for (size_t i = 20; i < samples.size(); i += 40)
+        for (size_t k = 1; k < 6 && i + k < samples.size(); ++k)
+            samples[i + k].counts = samples[i].counts;
+    ASSERT_TRUE(wizard_.capture(1));
+    wizard_.feed(samples);
+    EXPECT_EQ(events_.captured, std::vector<unsigned>{1});
+    EXPECT_TRUE(events_.rejected.empty()) << events_.rejected.front().second;
+}
+
 TEST_F(WizardTest, ProgressRisesWhileCapturing) {
     ASSERT_TRUE(wizard_.start(options(false)));
     ASSERT_TRUE(wizard_.capture(1));
