@@ -62,6 +62,11 @@
     <property name="DriftBound" type="d" access="read"/>
     <!-- Why recalibration is advised ("" until it is): RecalibrationAdvised's reason. -->
     <property name="DriftAdvice" type="s" access="read"/>
+    <!-- The die temperature, degC (NaN: no device or no temperature channel).
+         Announced when it moved by 0.1 degC, at most once a second. -->
+    <property name="Temperature" type="d" access="read"/>
+    <!-- The die temperature the calibration was made at, degC (NaN: unknown). -->
+    <property name="CalibrationTemperature" type="d" access="read"/>
     <!-- The newest sample: A = S (V - O) and V, m/s^2, and the driver's timestamp. -->
     <method name="GetReading">
       <arg name="corrected" type="(ddd)" direction="out"/>

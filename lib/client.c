@@ -42,8 +42,12 @@
 #define BINARY_ACCEL 1
 #define BINARY_ACCEL_RAW 2
 #define BINARY_TEXT 3
+#define BINARY_ACCEL_TEMP 4
+#define BINARY_ACCEL_RAW_TEMP 5
 #define BINARY_ACCEL_SIZE 36
 #define BINARY_ACCEL_RAW_SIZE 56
+#define BINARY_ACCEL_TEMP_SIZE 40
+#define BINARY_ACCEL_RAW_TEMP_SIZE 60
 
 enum state {
     STATE_WAITING,    /* for the retry timer */
@@ -1005,7 +1009,15 @@ static bool on_binary_accel(const unsigned char* rec, unsigned type,
     reading->z = lef32(rec + 32);
     reading->raw_x = reading->raw_y = reading->raw_z = NAN;
     reading->temp_c = NAN;
-    if (type == BINARY_ACCEL_RAW) {
+    if (type == BINARY_ACCEL_TEMP || type == BINARY_ACCEL_RAW_TEMP) {
+        /* Last in the record (offset 36 or 56); NaN: the device has none. */
+        float temp = lef32(rec + (type == BINARY_ACCEL_TEMP ? 36 : 56));
+        if (isfinite(temp)) {
+            reading->temp_c = temp;
+            reading->flags |= ACCELCAL_READING_TEMPERATURE;
+        }
+    }
+    if (type == BINARY_ACCEL_RAW || type == BINARY_ACCEL_RAW_TEMP) {
         reading->raw_x = lef32(rec + 36);
         reading->raw_y = lef32(rec + 40);
         reading->raw_z = lef32(rec + 44);
@@ -1061,7 +1073,9 @@ static int next_message(accelcal_client* client, struct accelcal_reading* readin
         size_t length = (size_t)in[4] | (size_t)in[5] << 8;
         if (in[0] != 'A' || in[1] != 'C' || in[2] != 1 || length < BINARY_HEADER ||
             (type == BINARY_ACCEL && length < BINARY_ACCEL_SIZE) ||
-            (type == BINARY_ACCEL_RAW && length < BINARY_ACCEL_RAW_SIZE)) {
+            (type == BINARY_ACCEL_RAW && length < BINARY_ACCEL_RAW_SIZE) ||
+            (type == BINARY_ACCEL_TEMP && length < BINARY_ACCEL_TEMP_SIZE) ||
+            (type == BINARY_ACCEL_RAW_TEMP && length < BINARY_ACCEL_RAW_TEMP_SIZE)) {
             /* Lost framing: nothing after this can be trusted. */
             protocol_error(client);
             client->in_len = 0;
@@ -1078,7 +1092,9 @@ static int next_message(accelcal_client* client, struct accelcal_reading* readin
             return 0;
         used = length;
         result = 2;
-        if ((type == BINARY_ACCEL || type == BINARY_ACCEL_RAW) && !client->awaiting_watch) {
+        if ((type == BINARY_ACCEL || type == BINARY_ACCEL_RAW || type == BINARY_ACCEL_TEMP ||
+             type == BINARY_ACCEL_RAW_TEMP) &&
+            !client->awaiting_watch) {
             on_binary_accel(in, type, reading);
             result = 1;
         } else if (type == BINARY_TEXT) {

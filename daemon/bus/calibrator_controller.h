@@ -38,6 +38,9 @@ struct CalibrationStatus {
     std::string gravitySource = "standard";
     std::string id;    // empty when not calibrated
     std::string error; // why a stored calibration was not loaded, or empty
+    // The die temperature the calibration was made at, degC; NaN: unknown
+    // (uncalibrated, no temperature channel, or an older store).
+    double temperatureC = std::numeric_limits<double>::quiet_NaN();
 };
 
 /*

@@ -41,6 +41,8 @@ const sd_bus_vtable SensorObject::kVtable[] = {
     ACCEL_SENSOR_PROPERTY("DriftSince", "t"),
     ACCEL_SENSOR_PROPERTY("DriftBound", "d"),
     ACCEL_SENSOR_PROPERTY("DriftAdvice", "s"),
+    ACCEL_SENSOR_PROPERTY("Temperature", "d"),
+    ACCEL_SENSOR_PROPERTY("CalibrationTemperature", "d"),
     SD_BUS_METHOD_WITH_ARGS(
         "GetReading", SD_BUS_NO_ARGS,
         SD_BUS_RESULT("(ddd)", corrected, "(ddd)", uncorrected, "t", timestamp_ns),
@@ -89,6 +91,29 @@ void SensorObject::setStatus(const SensorStatus& status) {
     emitPropertiesChanged(bus_, api::kSensorInterface, changed);
 }
 
+namespace {
+
+// NaN (unknown) equals NaN here: no PropertiesChanged for "still unknown".
+bool sameTemperature(double a, double b) {
+    return (std::isnan(a) && std::isnan(b)) || a == b;
+}
+
+} // namespace
+
+void SensorObject::setTemperature(double celsius) {
+    if (sameTemperature(celsius, temperatureC_))
+        return;
+    const auto now = std::chrono::steady_clock::now();
+    const bool known = !std::isnan(celsius);
+    if (known == !std::isnan(temperatureC_) &&
+        (std::fabs(celsius - temperatureC_) < kTemperatureStepC ||
+         now - temperatureAnnounced_ < kTemperatureInterval))
+        return;
+    temperatureC_ = celsius;
+    temperatureAnnounced_ = now;
+    emitPropertiesChanged(bus_, api::kSensorInterface, {"Temperature"});
+}
+
 void SensorObject::setCalibration(const CalibrationStatus& calibration) {
     std::vector<const char*> changed;
     if (calibration.calibrated != calibration_.calibrated)
@@ -109,6 +134,8 @@ void SensorObject::setCalibration(const CalibrationStatus& calibration) {
         changed.push_back("CalibrationId");
     if (calibration.error != calibration_.error)
         changed.push_back("CalibrationError");
+    if (!sameTemperature(calibration.temperatureC, calibration_.temperatureC))
+        changed.push_back("CalibrationTemperature");
     calibration_ = calibration;
     emitPropertiesChanged(bus_, api::kSensorInterface, changed);
 }
@@ -195,6 +222,10 @@ int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
         return sd_bus_message_append(reply, "d", d.boundMg);
     if (name == "DriftAdvice")
         return sd_bus_message_append(reply, "s", d.advice.c_str());
+    if (name == "Temperature")
+        return sd_bus_message_append(reply, "d", temperatureC_);
+    if (name == "CalibrationTemperature")
+        return sd_bus_message_append(reply, "d", c.temperatureC);
     return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
 }
 

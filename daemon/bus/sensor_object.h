@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <chrono>
+#include <limits>
 #include <memory>
 
 #include <systemd/sd-bus.h>
@@ -31,6 +33,18 @@ public:
     void setDrift(const DriftStatus& drift);
     // The RecalibrationAdvised(s reason) signal.
     void adviseRecalibration(const std::string& reason);
+    /*
+     * The newest die temperature (NaN: none), fed with every batch.
+     * Temperature shows, and PropertiesChanged announces, the value once it
+     * moved by kTemperatureStepC since the last announcement, at most once
+     * per kTemperatureInterval; NaN to a number and back at once.  A sensor
+     * at 1 kHz so costs a comparison per batch, not a signal per sample.
+     */
+    void setTemperature(double celsius);
+    double temperature() const { return temperatureC_; }
+
+    static constexpr double kTemperatureStepC = 0.1;
+    static constexpr std::chrono::milliseconds kTemperatureInterval{1000};
 
     const SensorStatus& status() const { return status_; }
     const CalibrationStatus& calibration() const { return calibration_; }
@@ -55,6 +69,8 @@ private:
     SensorStatus status_;
     CalibrationStatus calibration_;
     DriftStatus drift_;
+    double temperatureC_ = std::numeric_limits<double>::quiet_NaN(); // as announced
+    std::chrono::steady_clock::time_point temperatureAnnounced_{};
 };
 
 } // namespace accel

@@ -142,6 +142,8 @@ CalibrationStatus CalibrationState::status(double localGravity) const {
     status.calibratedAtUs = active_->createdAtUs > 0 ? uint64_t(active_->createdAtUs) : 0;
     status.gravity = active_->gravity;
     status.id = active_->id;
+    if (active_->temperatureC)
+        status.temperatureC = *active_->temperatureC;
     return status;
 }
 

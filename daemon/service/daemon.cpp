@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <limits>
 
 #include <fmt/core.h>
 #include <systemd/sd-daemon.h>
@@ -383,6 +384,7 @@ void Daemon::onLost(const std::string& reason) {
     if (drift_.flush() != DriftEstimator::Event::None)
         publishDrift();
     answerReadings();
+    bus_->sensor().setTemperature(std::numeric_limits<double>::quiet_NaN());
     log::warning("No device: {}", reason);
     publishSensorStatus();
     notifyStatus();
@@ -406,6 +408,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
         readings_.push_back(current.apply(sample, ++seq_));
     latest_ = samples.back();
     stream_->publish(readings_);
+    bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     watchDrift(readings_);
     answerReadings(); // GetReadings that woke the sensor
@@ -548,7 +551,7 @@ void Daemon::publishSensorStatus() {
                                 : std::nullopt);
     if (stream_) {
         if (device_)
-            stream_->setDevice(device_->device, device_->rateHz);
+            stream_->setDevice(device_->device, device_->rateHz, device_->temperature);
         // Clients get a DEVICE line saying "no-device" rather than silence.
         stream_->setState(state_);
     }

@@ -52,6 +52,8 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
         view_.enabled = watch->enable.value_or(true);
         if (watch->raw)
             view_.raw = *watch->raw;
+        if (watch->temp)
+            view_.temp = *watch->temp;
         if (watch->rateHz)
             requestedHz_ = *watch->rateHz;
         if (watch->latencyMs)
@@ -78,7 +80,8 @@ void ClientSession::infoChanged(const StreamInfo& before, const StreamInfo& now)
     // A new rate or default changes the grant in samples (a WATCH or HELLO
     // command states it again).
     grantLatency(now);
-    if (before.device != now.device || before.rateHz != now.rateHz || before.state != now.state) {
+    if (before.device != now.device || before.rateHz != now.rateHz || before.state != now.state ||
+        before.temperature != now.temperature) {
         view_.decimation = decimationFor(now.rateHz, requestedHz_);
         skip_ = 0;
         queueControl(deviceJson(now));
@@ -113,7 +116,7 @@ void ClientSession::queueDropped() {
 void ClientSession::offer(EncodedBatch& batch) {
     if (!view_.enabled || overflowed_ || batch.size() == 0)
         return;
-    const Encoding encoding = encodingFor(view_.format, view_.raw);
+    const Encoding encoding = encodingFor(view_.format, view_.raw, view_.temp);
 
     // The common case, every reading and room for all: one copy.
     if (view_.decimation == 1 && pendingDrops_ == 0) {

@@ -3,10 +3,14 @@
 
 namespace accel::stream {
 
-Encoding encodingFor(WireFormat format, bool raw) {
-    if (format == WireFormat::Binary)
-        return raw ? Encoding::BinaryRaw : Encoding::Binary;
-    return raw ? Encoding::JsonRaw : Encoding::Json;
+namespace {
+constexpr unsigned kRawBit = 1, kBinaryBit = 2, kTempBit = 4;
+} // namespace
+
+Encoding encodingFor(WireFormat format, bool raw, bool temp) {
+    return static_cast<Encoding>((raw ? kRawBit : 0) |
+                                 (format == WireFormat::Binary ? kBinaryBit : 0) |
+                                 (temp ? kTempBit : 0));
 }
 
 void EncodedBatch::reset(std::span<const Reading> readings) {
@@ -25,16 +29,18 @@ std::string_view EncodedBatch::records(Encoding encoding, size_t begin, size_t e
 }
 
 void EncodedBatch::encode(Encoding encoding, Encoded& encoded) {
-    const bool raw = encoding == Encoding::JsonRaw || encoding == Encoding::BinaryRaw;
-    const bool binary = encoding == Encoding::Binary || encoding == Encoding::BinaryRaw;
+    const auto bits = static_cast<unsigned>(encoding);
+    const bool raw = bits & kRawBit;
+    const bool binary = bits & kBinaryBit;
+    const bool temp = bits & kTempBit;
     encoded.bytes.clear();
     encoded.offsets.clear();
     encoded.offsets.push_back(0);
     for (const Reading& reading : readings_) {
         if (binary)
-            appendAccelBinary(encoded.bytes, reading, raw);
+            appendAccelBinary(encoded.bytes, reading, raw, temp);
         else
-            appendAccelJson(encoded.bytes, reading, raw);
+            appendAccelJson(encoded.bytes, reading, raw, temp);
         encoded.offsets.push_back(encoded.bytes.size());
     }
     encoded.valid = true;

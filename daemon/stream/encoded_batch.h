@@ -13,11 +13,20 @@
 
 namespace accel::stream {
 
-// The four ways a reading goes on the wire.
-enum class Encoding : unsigned { Json, JsonRaw, Binary, BinaryRaw };
-inline constexpr size_t kEncodingCount = 4;
+// The ways a reading goes on the wire: bit 0 raw, bit 1 binary, bit 2 temp.
+enum class Encoding : unsigned {
+    Json,
+    JsonRaw,
+    Binary,
+    BinaryRaw,
+    JsonTemp,
+    JsonRawTemp,
+    BinaryTemp,
+    BinaryRawTemp,
+};
+inline constexpr size_t kEncodingCount = 8;
 
-Encoding encodingFor(WireFormat format, bool raw);
+Encoding encodingFor(WireFormat format, bool raw, bool temp = false);
 
 /*
  * The readings of one publish() call, encoded lazily: the first client that

@@ -35,6 +35,17 @@ Json nullable(const std::string& text) {
     return text.empty() ? Json(nullptr) : Json(text);
 }
 
+// The die temperature to 1e-3 degC (the register's step is 1/340 degC);
+// null where the device has none.
+void appendTemperature(std::string& out, double celsius) {
+    if (!std::isfinite(celsius)) {
+        out += "null";
+        return;
+    }
+    const double rounded = std::round(celsius * kTemperatureJsonScale) / kTemperatureJsonScale;
+    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
+}
+
 void appendInteger(std::string& out, long long value) {
     char buffer[24];
     const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
@@ -121,6 +132,7 @@ Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
     json["enable"] = view.enabled;
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
+    json["temp"] = view.temp;
     json["decimation"] = view.decimation;
     json["rate_hz"] = number(info.rateHz / view.decimation);
     json["latency_ms"] = latencyNumber(view.latencyMs);
@@ -142,6 +154,11 @@ std::expected<Command, CommandError> parseWatch(const Json& json) {
         if (!it->is_boolean())
             return std::unexpected(badArgument("raw", "true or false"));
         watch.raw = it->get<bool>();
+    }
+    if (auto it = json.find("temp"); it != json.end()) {
+        if (!it->is_boolean())
+            return std::unexpected(badArgument("temp", "true or false"));
+        watch.temp = it->get<bool>();
     }
     if (auto it = json.find("rate_hz"); it != json.end()) {
         const double rate = it->is_number() ? it->get<double>() : -1;
@@ -172,7 +189,7 @@ std::string_view formatName(WireFormat format) {
     return format == WireFormat::Binary ? "binary" : "json";
 }
 
-void appendAccelJson(std::string& out, const Reading& reading, bool raw) {
+void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp) {
     static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
                                                                   R"(,"z":)"};
     static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
@@ -196,23 +213,36 @@ void appendAccelJson(std::string& out, const Reading& reading, bool raw) {
         }
         out += ']';
     }
+    if (temp) {
+        // null where the device has no temperature (NaN).
+        out += R"(,"temp_c":)";
+        appendTemperature(out, reading.temperatureC);
+    }
     out += "}\n";
 }
 
-void appendAccelBinary(std::string& out, const Reading& reading, bool raw) {
-    putHeader(out, raw ? binary::RecordType::AccelRaw : binary::RecordType::Accel,
-              raw ? binary::kAccelRawSize : binary::kAccelSize);
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp) {
+    using binary::RecordType;
+    if (temp)
+        putHeader(out, raw ? RecordType::AccelRawTemp : RecordType::AccelTemp,
+                  raw ? binary::kAccelRawTempSize : binary::kAccelTempSize);
+    else
+        putHeader(out, raw ? RecordType::AccelRaw : RecordType::Accel,
+                  raw ? binary::kAccelRawSize : binary::kAccelSize);
     putLe(out, reading.seq);
     putLe(out, reading.timestampNs);
     for (double value : reading.corrected)
         putFloat(out, value);
-    if (!raw)
-        return;
-    for (double value : reading.raw)
-        putFloat(out, value);
-    for (int16_t count : reading.counts)
-        putLe(out, count);
-    putLe(out, static_cast<uint16_t>(0));
+    if (raw) {
+        for (double value : reading.raw)
+            putFloat(out, value);
+        for (int16_t count : reading.counts)
+            putLe(out, count);
+        putLe(out, static_cast<uint16_t>(0));
+    }
+    // The new field goes last: a temp record is its plain one plus 4 bytes.
+    if (temp)
+        putFloat(out, reading.temperatureC);
 }
 
 std::string helloJson(const StreamInfo& info, const ClientView& view) {
@@ -229,8 +259,10 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     json["calibration_id"] = nullable(info.calibrationId);
     if (!info.state.empty())
         json["state"] = info.state;
+    json["temperature"] = info.temperature;
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
+    json["temp"] = view.temp;
     json["decimation"] = view.decimation;
     json["latency_ms"] = latencyNumber(view.latencyMs);
     return dump(json);
@@ -255,6 +287,7 @@ std::string deviceJson(const StreamInfo& info) {
     json["rate_hz"] = number(info.rateHz);
     if (!info.state.empty())
         json["state"] = info.state;
+    json["temperature"] = info.temperature;
     return dump(json);
 }
 

@@ -27,6 +27,9 @@ struct StreamInfo {
     // and the most any client is granted: the daemon batches that much
     // anyway (docs/socket-protocol.md, "Latency").
     double defaultLatencyMs = 40;
+    // The device has a die temperature channel: ACCEL records of clients
+    // that asked for it carry a number, not null.
+    bool temperature = false;
 };
 
 } // namespace accel
@@ -41,8 +44,10 @@ namespace accel::stream {
 
 inline constexpr int kProtocolVersion = 1;
 // Compatible additions within version 1 (docs/socket-protocol.md,
-// "Versioning"): 1 = HELLO names the clock of t_ns and carries this number.
-inline constexpr int kProtocolMinor = 1;
+// "Versioning"): 1 = HELLO names the clock of t_ns and carries this number;
+// 2 = the die temperature ("temp" in watch, "temp_c" in ACCEL, HELLO and
+// DEVICE "temperature", binary ACCEL_TEMP and ACCEL_RAW_TEMP).
+inline constexpr int kProtocolMinor = 2;
 // The clock of t_ns: the IIO timestamp channel's, which the driver takes from
 // the device's current_timestamp_clock (CLOCK_REALTIME unless someone changed
 // it; accelcald never does), or CLOCK_REALTIME read by accelcald where the
@@ -52,6 +57,8 @@ inline constexpr std::string_view kUnits = "m/s^2";
 // JSON values are rounded to 1e-6 m/s^2, far below one count of the sensor
 // (0.000598 m/s^2 at +-2 g), which keeps lines short.
 inline constexpr double kJsonScale = 1e6;
+// Temperatures to 1e-3 degC: the MPU6050's step is 1/340 degC.
+inline constexpr double kTemperatureJsonScale = 1e3;
 
 enum class WireFormat { Json, Binary };
 
@@ -79,21 +86,29 @@ enum class RecordType : uint8_t {
     // + the UTF-8 text of one JSON object of the JSON protocol (DROPPED,
     // CALIBRATION, ERROR, ...), no newline.
     Text = 3,
+    // Accel + f32 temp_c (NaN: the device has none)                  = 40 bytes
+    AccelTemp = 4,
+    // AccelRaw + f32 temp_c                                           = 60 bytes
+    AccelRawTemp = 5,
 };
 
 inline constexpr size_t kAccelSize = 36;
 inline constexpr size_t kAccelRawSize = 56;
+inline constexpr size_t kAccelTempSize = 40;
+inline constexpr size_t kAccelRawTempSize = 60;
 } // namespace binary
 
-// Appends the record of `reading` in the given format (a JSON line ends in '\n').
-void appendAccelJson(std::string& out, const Reading& reading, bool raw);
-void appendAccelBinary(std::string& out, const Reading& reading, bool raw);
+// Appends the record of `reading` in the given format (a JSON line ends in
+// '\n'); `temp` adds the die temperature.
+void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp = false);
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp = false);
 
 // Control messages, built as JSON text without the trailing newline.
 struct ClientView {
     WireFormat format = WireFormat::Json;
     bool enabled = true;
     bool raw = false;
+    bool temp = false;
     unsigned decimation = 1;
     double latencyMs = 0; // granted (latencyFor()); 0: the device rate is unknown yet
 };
@@ -134,6 +149,7 @@ struct WatchCommand {
     std::optional<bool> enable;
     std::optional<double> rateHz; // 0: the device rate
     std::optional<bool> raw;
+    std::optional<bool> temp;
     std::optional<WireFormat> format;
     std::optional<double> latencyMs; // 0: the default
 };

@@ -585,10 +585,11 @@ void StreamServer::setCalibration(bool calibrated, const std::string& calibratio
     d_->setInfo(info);
 }
 
-void StreamServer::setDevice(const std::string& device, double rateHz) {
+void StreamServer::setDevice(const std::string& device, double rateHz, bool temperature) {
     StreamInfo info = d_->info();
     info.device = device;
     info.rateHz = rateHz;
+    info.temperature = temperature;
     d_->setInfo(info);
 }
 

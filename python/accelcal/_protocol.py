@@ -21,7 +21,11 @@ MAX_LINE = 16384
 _HEADER = struct.Struct("<2sBBHH")
 _ACCEL = struct.Struct("<Qq3f")
 _ACCEL_RAW = struct.Struct("<Qq3f3f3hH")
+_ACCEL_TEMP = struct.Struct("<Qq3ff")
+_ACCEL_RAW_TEMP = struct.Struct("<Qq3f3f3hHf")
 _TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_TEXT = 1, 2, 3
+_TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP = 4, 5
+_ACCEL_TYPES = (_TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP)
 
 
 class ProtocolError(Exception):
@@ -100,6 +104,11 @@ def _number(value: Any) -> Optional[float]:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         return None
     return float(value)
+
+
+def _finite(value: float) -> Optional[float]:
+    """A binary record's temperature: NaN (the device has none) is None."""
+    return value if math.isfinite(value) else None
 
 
 def _text(value: Any, limit: int = 128) -> str:
@@ -183,7 +192,9 @@ class Decoder:
         magic, version, kind, length, _ = _HEADER.unpack_from(buf)
         if (magic != b"AC" or version != 1 or length < _HEADER.size
                 or (kind == _TYPE_ACCEL and length < _ACCEL.size + 8)
-                or (kind == _TYPE_ACCEL_RAW and length < _ACCEL_RAW.size + 8)):
+                or (kind == _TYPE_ACCEL_RAW and length < _ACCEL_RAW.size + 8)
+                or (kind == _TYPE_ACCEL_TEMP and length < _ACCEL_TEMP.size + 8)
+                or (kind == _TYPE_ACCEL_RAW_TEMP and length < _ACCEL_RAW_TEMP.size + 8)):
             self.info.protocol_errors += 1
             buf.clear()
             raise ConnectionResetError("binary framing lost")
@@ -196,7 +207,7 @@ class Decoder:
             return None
         record = bytes(buf[:length])
         del buf[:length]
-        if kind in (_TYPE_ACCEL, _TYPE_ACCEL_RAW) and self.awaiting_watch:
+        if kind in _ACCEL_TYPES and self.awaiting_watch:
             return _CONTROL
         if kind == _TYPE_ACCEL:
             seq, t_ns, x, y, z = _ACCEL.unpack_from(record, 8)
@@ -204,6 +215,14 @@ class Decoder:
         if kind == _TYPE_ACCEL_RAW:
             seq, t_ns, x, y, z, rx, ry, rz, cx, cy, cz, _ = _ACCEL_RAW.unpack_from(record, 8)
             return self._reading(Reading(seq, t_ns, x, y, z, (rx, ry, rz), (cx, cy, cz)))
+        if kind == _TYPE_ACCEL_TEMP:
+            seq, t_ns, x, y, z, temp = _ACCEL_TEMP.unpack_from(record, 8)
+            return self._reading(Reading(seq, t_ns, x, y, z, temp_c=_finite(temp)))
+        if kind == _TYPE_ACCEL_RAW_TEMP:
+            (seq, t_ns, x, y, z, rx, ry, rz, cx, cy, cz, _,
+             temp) = _ACCEL_RAW_TEMP.unpack_from(record, 8)
+            return self._reading(Reading(seq, t_ns, x, y, z, (rx, ry, rz), (cx, cy, cz),
+                                         _finite(temp)))
         if kind == _TYPE_TEXT:
             return self._message(record[8:])
         return _CONTROL  # a newer daemon's record type: skipped by its length

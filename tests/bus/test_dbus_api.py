@@ -6,6 +6,7 @@ authorization.  The full calibration is in test_calibration.py."""
 import math
 import os
 import signal
+import time
 import xml.etree.ElementTree as ET
 
 import dbus
@@ -83,6 +84,32 @@ def interfaces(root):
                                                    emits[0] if emits else "true")
         out[name] = members
     return out
+
+
+def test_temperature_follows_the_die_without_a_signal_per_sample(client, emu, truth):
+    """Sensor.Temperature is the emulated die's, from the buffer; a 5 degC
+    ramp over 3 s is announced in steps of >= 0.1 degC at most once a second,
+    not at 50 Hz; CalibrationTemperature is NaN while uncalibrated."""
+    ambient = truth["thermal"]["ambient_c"]
+    assert math.isnan(client.sensor_property("CalibrationTemperature"))
+    wait_until(lambda: abs(client.sensor_property("Temperature") - emu.temperature()["die_c"])
+               < 0.2, "Temperature to read the die")
+    client.changes.clear()
+    try:
+        emu.temperature("ramp", ambient + 5, 3)
+        started = time.monotonic()
+        wait_until(lambda: client.sensor_property("Temperature") > ambient + 4.8,
+                   "Temperature to follow the ramp")
+        wait_until(lambda: any(c.get("Temperature", 0) > ambient + 4.8 for _, c in client.changes),
+                   "PropertiesChanged(Temperature) at the top of the ramp")
+        elapsed = time.monotonic() - started
+        announced = [c["Temperature"] for s, c in client.changes
+                     if s == SENSOR and "Temperature" in c]
+        assert 2 <= len(announced) <= elapsed + 2, announced
+        steps = [b - a for a, b in zip(announced, announced[1:])]
+        assert all(step >= 0.1 for step in steps), announced
+    finally:
+        emu.temperature("set", ambient)
 
 
 def test_introspection_matches_the_reference_xml(client):

@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
     while (count > 0 && (r = accelcal_client_read(client, &reading, 30000)) == 1) {
         accelcal_client_get_info(client, &info, sizeof(info));
         printf("%" PRIu64 " %" PRId64 " %.6f %.6f %.6f %.6f %.6f %.6f %" PRIu32 " %" PRIu64
-               " %" PRIu64 "\n",
+               " %" PRIu64 " %.3f\n",
                reading.seq, reading.t_ns, reading.x, reading.y, reading.z, reading.raw_x,
-               reading.raw_y, reading.raw_z, reading.flags, reading.dropped, info.connections);
+               reading.raw_y, reading.raw_z, reading.flags, reading.dropped, info.connections,
+               reading.temp_c);
         fflush(stdout);
         count--;
     }

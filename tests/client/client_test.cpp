@@ -124,7 +124,7 @@ TEST(Client, HelloFieldsAndEveryReadingInOrder) {
 
     const accelcal_info info = infoOf(client);
     EXPECT_EQ(info.proto, 1);
-    EXPECT_EQ(info.proto_minor, 1);
+    EXPECT_EQ(info.proto_minor, 2);
     EXPECT_STREQ(info.clock, "realtime");
     EXPECT_STREQ(info.device, "mpu6050");
     EXPECT_STREQ(info.state, "streaming");
@@ -162,6 +162,7 @@ TEST(Client, RateRawAndBinaryAreNegotiated) {
         ASSERT_EQ(accelcal_client_set_rate(client.get(), 100), 0);
         ASSERT_EQ(accelcal_client_set_raw(client.get(), 1), 0);
         ASSERT_EQ(accelcal_client_set_format(client.get(), format), 0);
+        ASSERT_EQ(accelcal_client_set_temperature(client.get(), 1), 0);
         waitConnected(f, client);
         ASSERT_TRUE(f.loop.runUntil([&] {
             accelcal_reading r;
@@ -174,6 +175,7 @@ TEST(Client, RateRawAndBinaryAreNegotiated) {
         const accelcal_info info = infoOf(client);
         EXPECT_EQ(info.format, format);
         EXPECT_EQ(info.raw, 1);
+        EXPECT_EQ(info.temperature, 1);
         EXPECT_EQ(info.client_rate_hz, 100);
         ASSERT_EQ(got.size(), 40u);
         for (size_t i = 0; i < got.size(); ++i) {
@@ -190,6 +192,9 @@ TEST(Client, RateRawAndBinaryAreNegotiated) {
             EXPECT_EQ(got[i].counts[0], want.counts[0]);
             EXPECT_EQ(got[i].counts[1], -836);
             EXPECT_EQ(got[i].counts[2], 16400);
+            // JSON to 1e-3 degC, binary as float32.
+            EXPECT_TRUE(got[i].flags & ACCELCAL_READING_TEMPERATURE);
+            EXPECT_NEAR(got[i].temp_c, want.temperatureC, 6e-4);
         }
     }
 }

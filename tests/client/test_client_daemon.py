@@ -10,9 +10,13 @@ import os
 import shlex
 import socket
 import subprocess
+import sys
 import time
 
 import accelcal
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "emulator"))
+from emu_client import EmuClient  # noqa: E402
 
 PROBE = os.environ["CLIENT_PROBE"]
 CONF = os.path.join(os.environ["ACCELCAL_SOURCE_ROOT"], "conf")
@@ -48,7 +52,7 @@ def check_probe_rows(rows, count, step=1, raw=False):
 
 def test_c_library_hello_and_readings(daemon):
     hello, rows = probe(daemon.path, count=100)
-    assert hello == ["hello", "1", "1", "realtime", "mpu6050", "0"]
+    assert hello == ["hello", "1", "2", "realtime", "mpu6050", "0"]
     check_probe_rows(rows, 100)
     assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
     # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
@@ -59,6 +63,12 @@ def test_c_library_rate_raw_and_binary(daemon):
     _, rows = probe(daemon.path, "rate=50", "raw", "binary", "temp", "latency=100", count=20)
     check_probe_rows(rows, 20, step=4, raw=True)
     assert probe.latency_ms == 40  # more than the default is granted the default
+    # The emulated die's temperature, flagged (ACCELCAL_READING_TEMPERATURE).
+    ambient = EmuClient.truth()["thermal"]["ambient_c"]
+    for row in rows:
+        assert int(row[8]) & 2 and abs(float(row[11]) - ambient) < 0.05, row
+    _, rows = probe(daemon.path, count=5)
+    assert all(math.isnan(float(row[11])) and not int(row[8]) & 2 for row in rows)
     _, rows = probe(daemon.path, "latency=10", count=20)
     check_probe_rows(rows, 20)
     assert probe.latency_ms == 10
@@ -68,7 +78,7 @@ def test_python_module_against_the_daemon(daemon):
     with accelcal.Client(daemon.path, rate_hz=100, raw=True, timeout=30) as client:
         readings = [client.read() for _ in range(20)]
         assert client.info.device == "mpu6050" and client.info.rate_hz == 200
-        assert client.info.clock == "realtime" and client.info.proto_minor == 1
+        assert client.info.clock == "realtime" and client.info.proto_minor == 2
         assert client.info.decimation == 2
         assert client.info.latency_ms == 40  # the daemon's default
     assert all(b.seq - a.seq == 2 for a, b in zip(readings, readings[1:]))
@@ -79,12 +89,18 @@ def test_python_module_against_the_daemon(daemon):
     for r in readings:
         assert at_rest(r.x, r.y, r.z) and r.raw is not None and r.counts is not None
 
+    assert all(r.temp_c is None for r in readings)
+
     async def main():
-        async with accelcal.AsyncClient(daemon.path, binary=True) as client:
-            return [await client.read() for _ in range(50)]
+        async with accelcal.AsyncClient(daemon.path, binary=True, temperature=True) as client:
+            readings = [await client.read() for _ in range(50)]
+            assert client.info.temperature is True
+            return readings
 
     readings = asyncio.run(asyncio.wait_for(main(), 30))
     assert all(b.seq - a.seq == 1 for a, b in zip(readings, readings[1:]))
+    ambient = EmuClient.truth()["thermal"]["ambient_c"]
+    assert all(abs(r.temp_c - ambient) < 0.05 for r in readings), readings[:3]
 
 
 def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
@@ -94,7 +110,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
     try:
         assert proc.stdout.readline().startswith("hello ")
         for _ in range(20):
-            assert len(proc.stdout.readline().split()) == 11
+            assert len(proc.stdout.readline().split()) == 12
         assert client.read() is not None
         daemon.stop()
         daemon.start()
@@ -103,7 +119,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
         while True:
             assert time.monotonic() < deadline
             row = proc.stdout.readline().split()
-            assert len(row) == 11, row
+            assert len(row) == 12, row
             if int(row[8]) & 4:
                 break
         assert row[10] == "2"
@@ -147,7 +163,7 @@ def test_tcp_through_the_socket_proxy(daemon):
     try:
         address = f"tcp:127.0.0.1:{port}"
         hello, rows = probe(address, "binary", count=50)
-        assert hello[:5] == ["hello", "1", "1", "realtime", "mpu6050"]
+        assert hello[:5] == ["hello", "1", "2", "realtime", "mpu6050"]
         check_probe_rows(rows, 50)
         with accelcal.Client(address, rate_hz=20, timeout=30) as client:
             readings = [client.read() for _ in range(5)]

@@ -152,7 +152,9 @@ TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
     const auto hello = nlohmann::json::parse(helloJson({"mpu6050", 50, true, "2026-01-01"}, {}));
     EXPECT_EQ(hello["class"], "HELLO");
     EXPECT_EQ(hello["proto"], 1);
-    EXPECT_EQ(hello["proto_minor"], 1);
+    EXPECT_EQ(hello["proto_minor"], 2);
+    EXPECT_EQ(hello["temperature"], false);
+    EXPECT_EQ(hello["temp"], false);
     // t_ns is the IIO timestamp, CLOCK_REALTIME as the driver's default names it.
     EXPECT_EQ(hello["clock"], "realtime");
     EXPECT_EQ(hello["device"], "mpu6050");
@@ -176,6 +178,51 @@ TEST(Protocol, ErrorEscapesWhateverTheClientSent) {
     EXPECT_EQ(json["class"], "ERROR");
     EXPECT_EQ(json["code"], "bad-json");
     EXPECT_EQ(text.find('\n'), std::string::npos);
+}
+
+TEST(Protocol, TemperatureOnlyForClientsThatAsk) {
+    Reading r = sampleReading();
+    r.temperatureC = 31.41592;
+    std::string plain, json, none;
+    appendAccelJson(plain, r, false);
+    appendAccelJson(json, r, false, true);
+    EXPECT_EQ(plain.find("temp_c"), std::string::npos);
+    EXPECT_EQ(json, R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
+                    R"("x":0.012346,"y":-9.80665,"z":0.5,"temp_c":31.416})"
+                    "\n");
+    // A device without the channel: null, which JSON can spell (NaN it cannot).
+    appendAccelJson(none, sampleReading(), true, true);
+    EXPECT_NE(none.find(R"(,"temp_c":null})"), std::string::npos) << none;
+
+    std::string binary, binaryRaw;
+    appendAccelBinary(binary, r, false, true);
+    appendAccelBinary(binaryRaw, r, true, true);
+    ASSERT_EQ(binary.size(), binary::kAccelTempSize);
+    EXPECT_EQ(binary[3], 4);
+    EXPECT_EQ(u16(binary, 4), binary::kAccelTempSize);
+    EXPECT_EQ(f32(binary, 32), 0.5f);
+    EXPECT_EQ(f32(binary, 36), 31.41592f);
+    ASSERT_EQ(binaryRaw.size(), binary::kAccelRawTempSize);
+    EXPECT_EQ(binaryRaw[3], 5);
+    EXPECT_EQ(u16(binaryRaw, 4), binary::kAccelRawTempSize);
+    EXPECT_EQ(int16_t(u16(binaryRaw, 52)), 1000);
+    EXPECT_EQ(f32(binaryRaw, 56), 31.41592f);
+
+    const auto hello = nlohmann::json::parse(
+        helloJson({"mpu6050", 50, false, "", "streaming", true}, {.temp = true}));
+    EXPECT_EQ(hello["temperature"], true);
+    EXPECT_EQ(hello["temp"], true);
+    const auto device = nlohmann::json::parse(deviceJson({"mpu6050", 50, false, "", "", true}));
+    EXPECT_EQ(device["temperature"], true);
+}
+
+TEST(Protocol, ParsesWatchTemp) {
+    auto command = parseCommand(R"({"cmd":"watch","temp":true})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(std::get<WatchCommand>(*command).temp, true);
+    auto bad = parseCommand(R"({"cmd":"watch","temp":1})");
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error().code, "bad-argument");
 }
 
 TEST(Protocol, ParsesWatch) {

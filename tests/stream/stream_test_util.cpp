@@ -129,6 +129,7 @@ Reading testReading(uint64_t seq) {
     r.corrected = {0.001 * double(seq % 1000), -0.02, 9.80665};
     r.raw = {0.5, -0.5, 9.8};
     r.counts = {int16_t(seq % 1000), -836, 16400};
+    r.temperatureC = 30 + 0.001 * double(seq % 1000);
     return r;
 }
 

@@ -159,3 +159,56 @@ def test_a_two_ms_client_gets_small_refills_and_the_others_keep_their_stream(dae
         assert emu.status()["watermark"] == 2
         assert watermark_becomes(emu, 40, 10)
         other.close()
+
+
+def watch(sock, stream, command):
+    sock.sendall(json.dumps(dict(command, cmd="watch")).encode() + b"\n")
+    while True:
+        message = json.loads(stream.readline())
+        if message["class"] == "WATCH":
+            return message
+
+
+def binary_records(stream, kind, count):
+    out = []
+    while len(out) < count:
+        magic, version, got, length, _ = struct.unpack("<2sBBHH", stream.read(8))
+        assert magic == b"AC" and version == 1
+        body = stream.read(length - 8)
+        if got == kind:
+            out.append((length, body))
+    return out
+
+
+def test_temperature_in_json_and_binary_records(daemon):
+    """temp_c is the emulated die's temperature, from the same scan as x/y/z,
+    only for a client that asks; HELLO says the device has it."""
+    with EmuClient() as emu:
+        emu.temperature("set", 31.5)
+        try:
+            sock, hello = hello_of(daemon)
+            assert hello["proto_minor"] >= 2
+            assert hello["temperature"] is True and hello["temp"] is False
+            stream = sock.makefile("rb")
+            assert watch(sock, stream, {"rate_hz": 100})["temp"] is False
+            plain = json.loads(stream.readline())
+            assert plain["class"] == "ACCEL" and "temp_c" not in plain
+            assert watch(sock, stream, {"temp": True})["temp"] is True
+            deadline = time.monotonic() + PATIENCE
+            while True:
+                reading = json.loads(stream.readline())
+                if reading["class"] == "ACCEL" and abs(reading["temp_c"] - 31.5) < 0.05:
+                    break
+                assert time.monotonic() < deadline, reading
+            # Binary: ACCEL_TEMP (4), 40 bytes; with raw, ACCEL_RAW_TEMP (5), 60.
+            assert watch(sock, stream, {"format": "binary"})["format"] == "binary"
+            for length, body in binary_records(stream, 4, 5):
+                fields = struct.unpack("<Qq3ff", body)
+                assert length == 40 and abs(fields[5] - 31.5) < 0.05, fields
+            sock.sendall(b'{"cmd":"watch","raw":true}\n')
+            for length, body in binary_records(stream, 5, 5):
+                fields = struct.unpack("<Qq3f3f3hHf", body)
+                assert length == 60 and abs(fields[12] - 31.5) < 0.05, fields
+            sock.close()
+        finally:
+            emu.temperature("set", EmuClient.truth()["thermal"]["ambient_c"])

@@ -107,6 +107,28 @@ class DaemonTest(unittest.TestCase):
         self.daemon.wait_state("streaming")
         self.check_lossless_stream(50, 100)
 
+    def test_02a_the_die_temperature_reaches_d_bus_and_the_socket(self):
+        # The chip's TEMP_OUT through the real driver's accel + temp scan:
+        # Sensor.Temperature and temp_c for a client that asks for it.
+        d = self.daemon
+        d.wait_state("streaming")
+        before = self.chip.temperature()
+        self.chip.set_temperature(41.5)
+        try:
+            d.wait(lambda: abs(d.get(SENSOR, "Temperature") - 41.5) < 0.05,
+                   "Sensor.Temperature at 41.5 degC")
+            readings = Readings(d.socket, {"cmd": "watch", "temp": True})
+            try:
+                self.assertIs(readings.hello["temperature"], True)
+                self.assertIs(readings.next("WATCH")["temp"], True)
+                temps = [r["temp_c"] for r in readings.accel(25)]
+            finally:
+                readings.close()
+            for t in temps:
+                self.assertAlmostEqual(t, 41.5, delta=0.05)
+        finally:
+            self.chip.set_temperature(before)
+
     def test_03_nine_pose_calibration_finds_the_true_S_and_O(self):
         d = self.daemon
         watch = PropertyWatch(self.bus, WIZARD)
