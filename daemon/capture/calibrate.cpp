@@ -376,6 +376,23 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     if (!report.fit.converged)
         report.warnings.push_back("the fit stopped at its iteration limit before converging");
 
+    // The warm-up rule (calibrate.h): a fit whose poses the die's drift may
+    // have biased by more than its own accuracy figure is refused.
+    if (report.temperatureSpreadC) {
+        const double bias = kWorstOffsetDriftMgPerC * *report.temperatureSpreadC * kMg;
+        const double accuracy = report.fit.leaveOneOutRms.value_or(kThermalBiasLimitMg * kMg);
+        report.thermalBias = bias;
+        if (bias > accuracy)
+            return failure(fmt::format(
+                "the die temperature changed by {:.2f} degC across the poses: up to {:.2f} mg of "
+                "offset drift (the datasheet's worst {} mg/degC), more than the {:.2f} mg "
+                "accuracy {}; let the board warm up until its temperature settles, then run "
+                "again",
+                *report.temperatureSpreadC, bias / kMg, kWorstOffsetDriftMgPerC, accuracy / kMg,
+                report.fit.leaveOneOutRms ? "the fit's leave-one-out error states"
+                                          : "a nine-orientation fit is held to"));
+    }
+
     report.sixPosition = fitSixPosition(means, g.value);
     if (report.sixPosition)
         report.sixPositionRms = sixPositionHeldOutRms(*report.sixPosition, means, g.value);

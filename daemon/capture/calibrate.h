@@ -81,7 +81,22 @@ struct CalibrationReport {
     // their spread (max - min).  Unset when none does.
     std::optional<double> temperatureC;
     std::optional<double> temperatureSpreadC;
+    // kWorstOffsetDriftMgPerC x the spread, m/s^2: the most the warm-up can
+    // have biased the fit.  Unset with the spread.
+    std::optional<double> thermalBias;
 };
+
+/*
+ * The warm-up rule (issue 16, docs/calibration.md "Temperature"): the poses'
+ * die temperatures spread by s degC move the offset between poses by up to
+ * kWorstOffsetDriftMgPerC * s (the datasheet's worst zero-g drift,
+ * PS-MPU-6000A 6.2: +-60 mg over 0-70 degC on Z).  When that exceeds the
+ * accuracy the report states, the leave-one-out RMS (or, for nine distinct
+ * orientations, which state none, kThermalBiasLimitMg), the fit is refused:
+ * its accuracy figure would not hold.
+ */
+inline constexpr double kWorstOffsetDriftMgPerC = 0.9;
+inline constexpr double kThermalBiasLimitMg = 1.0;
 
 struct CalibrationFailure {
     std::string reason;

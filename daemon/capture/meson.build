@@ -9,6 +9,7 @@ capture_sources = files(
     'report_json.cpp',
     'screening.cpp',
     'still_detector.cpp',
+    'temperature_trend.cpp',
 )
 
 capture_deps = [base_dep, fit_dep, json_dep, fmt_dep]

@@ -52,6 +52,12 @@ json reportToJson(const CalibrationReport& report) {
         out["repeat_spread"] = *report.repeatSpread;
     if (report.fit.leaveOneOutRms)
         out["loo_rms"] = *report.fit.leaveOneOutRms;
+    if (report.temperatureC)
+        out["temperature_c"] = *report.temperatureC;
+    if (report.temperatureSpreadC)
+        out["temperature_spread_c"] = *report.temperatureSpreadC;
+    if (report.thermalBias)
+        out["thermal_bias"] = *report.thermalBias;
     if (report.fit.leaveOneOutMax)
         out["loo_max"] = *report.fit.leaveOneOutMax;
     if (report.fit.leaveOneOutExpectedRms)

@@ -48,17 +48,19 @@ TEST(Unit, CalibrateRecoversTheSimulatedSensorFromNinePoses) {
 
 TEST(Unit, CalibrateReportsThePosesTemperature) {
     SensorOptions options{.seed = 12};
-    options.thermal = test::ThermalOptions::warmup(15, 60);
+    options.thermal = test::ThermalOptions::warmup(1, 60);
     SimulatedMpu6050 sensor(options);
     const Capture capture = test::simulatedCapture(sensor, 9, 3.0);
     const auto report = calibrate(capture, CalibrateOptions{});
     ASSERT_TRUE(report) << failureToJson(report.error()).dump();
-    ASSERT_TRUE(report->temperatureC && report->temperatureSpreadC);
-    // 27 s of warm-up with tau 60 s: pose means from about 25.4 to 30.2 degC.
+    ASSERT_TRUE(report->temperatureC && report->temperatureSpreadC && report->thermalBias);
+    // 27 s of a 1 degC warm-up with tau 60 s: pose means 25.02 to 25.35 degC,
+    // up to 0.3 mg of drift: under the 1 mg a nine-pose fit is held to.
     const double first = *capture.poses.front().temperatureC;
     const double last = *capture.poses.back().temperatureC;
-    EXPECT_NEAR(first, 25 + 15 * (1 - std::exp(-1.5 / 60)), 0.01);
+    EXPECT_NEAR(first, 25 + 1 * (1 - std::exp(-1.5 / 60)), 0.01);
     EXPECT_NEAR(*report->temperatureSpreadC, last - first, 1e-12);
+    EXPECT_NEAR(*report->thermalBias, 0.9 * (last - first) * kMilliG, 1e-12);
     EXPECT_GT(*report->temperatureC, first);
     EXPECT_LT(*report->temperatureC, last);
 
@@ -69,6 +71,30 @@ TEST(Unit, CalibrateReportsThePosesTemperature) {
     ASSERT_TRUE(older);
     EXPECT_FALSE(older->temperatureC);
     EXPECT_FALSE(older->temperatureSpreadC);
+}
+
+TEST(Unit, CalibrateRefusesPosesTheWarmUpBiasedBeyondTheStatedAccuracy) {
+    // 15 degC of warm-up, tau 60 s: the poses spread by 4.8 degC, up to
+    // 4.3 mg of drift against the 1 mg a nine-pose fit is held to.
+    SensorOptions options{.seed = 12};
+    options.thermal = test::ThermalOptions::warmup(15, 60);
+    SimulatedMpu6050 sensor(options);
+    const auto refused = calibrate(test::simulatedCapture(sensor, 9, 3.0), CalibrateOptions{});
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().reason.find("the die temperature changed by 4.8"), std::string::npos)
+        << refused.error().reason;
+    EXPECT_NE(refused.error().reason.find("let the board warm up"), std::string::npos);
+
+    // Eighteen poses state their own accuracy (leave-one-out): the rule
+    // compares with it.  A board warmed up (steady at 40 degC) passes.
+    SensorOptions warm = SensorOptions::realistic(12);
+    warm.thermal = test::ThermalOptions::warmup(0, 60);
+    warm.thermal.ambientC = 40;
+    SimulatedMpu6050 settled(warm);
+    const auto report = calibrate(test::simulatedCapture(settled, 18, 2.0), CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    ASSERT_TRUE(report->fit.leaveOneOutRms && report->thermalBias);
+    EXPECT_LT(*report->thermalBias, *report->fit.leaveOneOutRms);
 }
 
 TEST(Unit, CalibrateWithEighteenPosesEstimatesItsOwnError) {

@@ -9,7 +9,7 @@ if real_data_dir == ''
 endif
 
 foreach name : ['capture_format', 'capture_still_detector', 'capture_pose_design',
-        'capture_screening', 'capture_calibrate']
+        'capture_screening', 'capture_calibrate', 'capture_temperature_trend']
     exe = executable(name.replace('_', '-') + '-test', name + '_test.cpp',
         dependencies: [capture_dep, test_support_dep, gtest_dep])
     test(name.replace('_', '-'), exe, suite: 'unit')

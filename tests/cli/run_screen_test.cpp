@@ -255,4 +255,29 @@ TEST(RunScreen, PlainLogOnAShortTerminalKeepsTheTitleOnScreen) {
     EXPECT_NE(joinedLines(lines).find("gravity along"), std::string::npos);
 }
 
+TEST(RunScreen, TheWarmUpIsShownOnScreenAndSaidOnceInPlainLines) {
+    RunSnapshot s = waitingFor(1);
+    EXPECT_EQ(renderTemperatureLine(s), ""); // no temperature channel: nothing
+    s.temperatureC = 31.44;
+    EXPECT_EQ(renderTemperatureLine(s), "Sensor temperature 31.4 degC");
+    s.temperatureRate = 0.2;
+    EXPECT_EQ(renderTemperatureLine(s), "Sensor temperature 31.4 degC, steady (+0.2 degC/min)");
+    s.temperatureRate = 2.35;
+    s.warming = true;
+    const std::string warning = renderTemperatureLine(s);
+    EXPECT_EQ(
+        warning.rfind("Still warming up: the sensor is at 31.4 degC and rising 2.4 degC/min", 0),
+        0u)
+        << warning;
+    EXPECT_NE(joinedLines(renderScreen(s)).find("Still warming up"), std::string::npos);
+
+    PlainLog log;
+    auto t = Clock::now();
+    EXPECT_NE(joinedLines(log.update(s, t)).find("Still warming up"), std::string::npos);
+    EXPECT_EQ(joinedLines(log.update(s, t)).find("Still warming up"), std::string::npos);
+    s.warming = false;
+    s.temperatureRate = 0.1;
+    EXPECT_NE(joinedLines(log.update(s, t)).find("warmed up."), std::string::npos);
+}
+
 } // namespace accel::cli

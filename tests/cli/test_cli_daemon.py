@@ -167,6 +167,28 @@ def test_a_pose_moved_during_capture_is_rejected_and_retried(setup):
     assert "Saved" in result.stdout
 
 
+def test_a_warming_sensor_is_announced_and_its_biased_poses_refused(setup):
+    """The emulated die warms by 15 degC (tau 120 s) from the run's start:
+    the run says it is still warming up while it captures, and the fit is
+    refused by the warm-up rule (docs/calibration.md, "Temperature"),
+    leaving the calibration in use as it was."""
+    bus, daemon, truth, _ = setup
+    before = json.loads(wizard(bus, "show", "--json").stdout)
+    harness.emuctl("temperature", "warmup", 15, 120)
+    try:
+        result = play(bus, "--yes", "--seconds", "4", "--g", repr(truth["gravity"]))
+    finally:
+        harness.emuctl("temperature", "warmup", 0)
+        harness.emuctl("temperature", "set", truth["thermal"]["ambient_c"])
+    seen = result.stdout + result.stderr
+    assert re.search(r"Still warming up: the sensor is at [0-9.]+ degC and rising [0-9.]+ degC/min",
+                     seen), seen + daemon.read_log()
+    assert result.returncode == 1, seen
+    assert "the die temperature changed by" in seen and "let the board warm up" in seen, seen
+    after = json.loads(wizard(bus, "show", "--json").stdout)
+    assert after.get("id") == before.get("id")
+
+
 def test_twelve_poses_estimate_accuracy_and_a_discarded_result_changes_nothing(setup):
     bus, daemon, truth, _ = setup
     before = json.loads(wizard(bus, "show", "--json").stdout)

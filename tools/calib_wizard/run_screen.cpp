@@ -113,6 +113,22 @@ std::vector<std::string> layOut(const ScreenParts& parts, unsigned width, bool b
 
 } // namespace
 
+std::string renderTemperatureLine(const RunSnapshot& s) {
+    if (!s.temperatureC)
+        return {};
+    if (s.warming && s.temperatureRate)
+        return fmt::format("Still {} up: the sensor is at {:.1f} degC and {} {:.1f} degC/min; its "
+                           "offset drifts with it (up to 0.9 mg/degC). For the best calibration "
+                           "wait until it settles (under 0.5 degC/min).",
+                           *s.temperatureRate > 0 ? "warming" : "cooling", *s.temperatureC,
+                           *s.temperatureRate > 0 ? "rising" : "falling",
+                           std::fabs(*s.temperatureRate));
+    if (s.temperatureRate)
+        return fmt::format("Sensor temperature {:.1f} degC, steady ({:+.1f} degC/min)",
+                           *s.temperatureC, *s.temperatureRate);
+    return fmt::format("Sensor temperature {:.1f} degC", *s.temperatureC);
+}
+
 std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, bool colour) {
     ScreenParts parts;
     parts.top.push_back(
@@ -135,6 +151,8 @@ std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, b
     parts.bottom.push_back("");
     parts.bottom.push_back(renderLiveLine(s));
     parts.bottom.push_back(stateLine(s));
+    if (std::string temperature = renderTemperatureLine(s); !temperature.empty())
+        parts.bottom.push_back(std::move(temperature));
     parts.bottom.push_back(s.message);
     parts.bottom.push_back("");
     if (s.keys)
@@ -171,6 +189,8 @@ std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, b
                 line = "\033[1m" + line + "\033[0m";
             else if (line.starts_with("HOLD STILL"))
                 line = "\033[32m" + line + "\033[0m";
+            else if (line.starts_with("Still warming") || line.starts_with("Still cooling"))
+                line = "\033[33m" + line + "\033[0m";
         }
     }
     return lines;
@@ -188,6 +208,14 @@ std::vector<std::string> PlainLog::update(const RunSnapshot& s,
         if (!toDo.empty())
             lines.push_back(toDo);
         shownToDo_ = toDo;
+    }
+    // The warm-up: said when it starts and when it ends, not per refresh.
+    if (s.warming != shownWarming_) {
+        if (s.warming)
+            lines.push_back(renderTemperatureLine(s));
+        else
+            lines.push_back(renderTemperatureLine(s) + ": warmed up.");
+        shownWarming_ = s.warming;
     }
     bool newPose = s.pose != shownPose_ && s.pose > 0 && s.poseInfo;
     // A rejection asks for the same pose again: show it again.

@@ -29,7 +29,12 @@ struct RunSnapshot {
     bool moving = false;
     unsigned captured = 0;
     std::string message; // the last event, e.g. "Pose 3 rejected: ..."
-    bool keys = false;   // whether key presses are read (a terminal, no --yes)
+    // Sensor.Temperature and its trend (capture/temperature_trend.h): unset
+    // for a device without the channel, the rate until 30 s are seen.
+    std::optional<double> temperatureC;
+    std::optional<double> temperatureRate; // degC per minute
+    bool warming = false;                  // |rate| above 0.5 degC/min
+    bool keys = false;                     // whether key presses are read (a terminal, no --yes)
     bool anyOrder = false;
     std::string gravity;           // "Gravity: ... from --g.", shown until the first capture
     std::vector<std::string> toDo; // any order: the poses still to do, "2 -Z up"
@@ -49,6 +54,10 @@ bool withinTolerance(const PoseInfo& pose, const Vec3& reading);
 // "Tilt error  12.3 degrees, raise the +X side ... moving"; inside the
 // tolerance "good, hold still" instead of a direction.
 std::string renderLiveLine(const RunSnapshot& snapshot);
+
+// "Sensor temperature 31.4 degC, steady", or while it changes faster than
+// 0.5 degC/min the warning "Still warming up: ..."; empty without one.
+std::string renderTemperatureLine(const RunSnapshot& snapshot);
 
 /*
  * The whole terminal screen, laid out for `size`: every line wrapped at
@@ -80,6 +89,7 @@ private:
     std::string shownState_;
     std::string shownMessage_;
     std::string shownToDo_;
+    bool shownWarming_ = false;
     int shownQuarter_ = -1;
     double shownTilt_ = -1;
     std::chrono::steady_clock::time_point tiltShownAt_{};

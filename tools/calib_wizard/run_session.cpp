@@ -2,6 +2,7 @@
 #include "run_session.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -255,6 +256,23 @@ Outcome<void> RunSession::refresh() {
         if (!info)
             return std::unexpected(info.error());
         snapshot_.poseInfo = *info;
+    }
+
+    // The die's temperature and whether it is still warming up (an older
+    // daemon has no Temperature: nothing shown).
+    if (auto celsius = bus_.doubleProperty(api::kSensorInterface, "Temperature");
+        celsius && std::isfinite(*celsius)) {
+        temperature_.add(
+            std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+                .count(),
+            *celsius);
+        snapshot_.temperatureC = *celsius;
+        snapshot_.temperatureRate = temperature_.ratePerMinute();
+        snapshot_.warming = temperature_.changing();
+    } else {
+        snapshot_.temperatureC.reset();
+        snapshot_.temperatureRate.reset();
+        snapshot_.warming = false;
     }
 
     auto reading = bus_.call(api::kSensorInterface, "GetReading");

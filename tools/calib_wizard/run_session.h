@@ -11,6 +11,7 @@
 
 #include "bus_client.h"
 #include "capture/still_detector.h"
+#include "capture/temperature_trend.h"
 #include "options.h"
 #include "run_screen.h"
 #include "summary.h"
@@ -60,6 +61,7 @@ private:
     GravitySetting gravity_;           // what Start is given (empty: the daemon's)
     bool offeredMore_ = false;         // the three more poses were offered
     StillDetector stillness_;
+    TemperatureTrend temperature_;
     std::optional<uint64_t> lastReadingNs_;
     InUse inUse_;
     std::optional<std::string> finished_;

@@ -100,6 +100,13 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
                                         mg(number(report, "repeat_spread"))));
     }
 
+    if (has(report, "temperature_c") && has(report, "temperature_spread_c"))
+        lines.push_back(fmt::format(
+            "  Temperature: {:.1f} degC, spread {:.2f} degC across the "
+            "poses (up to {} of warm-up drift)",
+            number(report, "temperature_c"), number(report, "temperature_spread_c"),
+            has(report, "thermal_bias") ? mg(number(report, "thermal_bias")) : std::string("?")));
+
     if (has(report, "six_position_rms"))
         lines.push_back(fmt::format("  Six-position method (per-axis bias and scale): {} RMS at "
                                     "the poses it did not use",
