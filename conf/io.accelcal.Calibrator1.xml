@@ -79,6 +79,18 @@
     <signal name="RecalibrationAdvised">
       <arg name="reason" type="s"/>
     </signal>
+    <!-- Thermal compensation (calib-wizard thermal): stores the offset's drift
+         O(T) = O + c1 (T - reference_c) + c2 (T - reference_c)^2 per axis (m/s^2,
+         held at the fitted range min_c..max_c, degC) with the calibration in
+         effect and applies it at each sample's temperature.  Empty c1 and c2
+         remove it.  Authorized like Save. -->
+    <method name="SetThermalDrift">
+      <arg name="reference_c" type="d" direction="in"/>
+      <arg name="min_c" type="d" direction="in"/>
+      <arg name="max_c" type="d" direction="in"/>
+      <arg name="c1" type="ad" direction="in"/>
+      <arg name="c2" type="ad" direction="in"/>
+    </method>
   </interface>
 
   <!-- The calibration wizard: one session at a time, owned by its caller. -->

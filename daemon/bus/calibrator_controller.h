@@ -9,6 +9,7 @@
 #include <string>
 
 #include "base/result.h"
+#include "fit/thermal.h"
 #include "sensor/reading.h"
 #include "session/calibration_committer.h"
 
@@ -80,6 +81,14 @@ public:
 
     // Back to the identity (uncalibrated): the stored file is removed.
     virtual void resetCalibration(Completion done) = 0;
+
+    /*
+     * Stores `drift` (calib-wizard thermal's O(T)) with the calibration in
+     * effect and applies it; nullopt removes it.  Fails InvalidState
+     * (-ENOENT) when there is no calibration to attach it to, InvalidArgs
+     * (-EINVAL) when the store refuses it.
+     */
+    virtual void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) = 0;
 };
 
 } // namespace accel

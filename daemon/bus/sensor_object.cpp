@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "bus/sensor_object.h"
 
+#include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <string_view>
@@ -51,6 +53,11 @@ const sd_bus_vtable SensorObject::kVtable[] = {
                             (&methodTrampoline<SensorObject, &SensorObject::reset>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
     SD_BUS_SIGNAL_WITH_ARGS("RecalibrationAdvised", SD_BUS_ARGS("s", reason), 0),
+    SD_BUS_METHOD_WITH_ARGS(
+        "SetThermalDrift",
+        SD_BUS_ARGS("d", reference_c, "d", min_c, "d", max_c, "ad", c1, "ad", c2), SD_BUS_NO_RESULT,
+        (&methodTrampoline<SensorObject, &SensorObject::setThermalDrift>),
+        SD_BUS_VTABLE_UNPRIVILEGED),
     SD_BUS_VTABLE_END,
 };
 
@@ -249,6 +256,52 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
                                    uint64_t(reading->timestampNs));
     });
     return 1;
+}
+
+int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
+    // Read before authorizing: a malformed call is refused without a
+    // polkit round trip.
+    ThermalDrift drift;
+    int r = sd_bus_message_read(call, "ddd", &drift.referenceC, &drift.minC, &drift.maxC);
+    if (r < 0)
+        return r;
+    std::array<size_t, 2> sizes{};
+    for (size_t term = 0; term < 2; ++term) {
+        const void* data = nullptr;
+        r = sd_bus_message_read_array(call, 'd', &data, &sizes[term]);
+        if (r < 0)
+            return r;
+        if (sizes[term] != 0 && sizes[term] != 3 * sizeof(double))
+            return setBusError(error, api::kErrorInvalidArgs,
+                               "c1 and c2 must hold 3 values each (x, y, z), or none to remove "
+                               "the thermal drift");
+        for (size_t a = 0; a < 3 && sizes[term]; ++a)
+            drift.coefficients[a][term] = static_cast<const double*>(data)[a];
+    }
+    if ((sizes[0] == 0) != (sizes[1] == 0))
+        return setBusError(error, api::kErrorInvalidArgs,
+                           "c1 and c2 must both hold 3 values, or both be empty");
+    for (size_t a = 0; a < 3; ++a)
+        drift.degree[a] = drift.coefficients[a][1] != 0 ? 2 : 1;
+    std::optional<ThermalDrift> wanted;
+    if (sizes[0] != 0)
+        wanted = drift;
+    return authorizer_.authorize(call, error, [this, wanted](sd_bus_message* m, sd_bus_error*) {
+        controller_.setThermalDrift(wanted, [held = holdMessage(m)](Result<void> done) {
+            if (done)
+                sd_bus_reply_method_return(held.get(), "");
+            else if (done.error().code == -ENOENT)
+                sd_bus_reply_method_errorf(held.get(), api::kErrorInvalidState, "%s",
+                                           done.error().message.c_str());
+            else if (done.error().code == -EINVAL)
+                sd_bus_reply_method_errorf(held.get(), api::kErrorInvalidArgs, "%s",
+                                           done.error().message.c_str());
+            else
+                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
+                                           done.error().message.c_str());
+        });
+        return 1;
+    });
 }
 
 int SensorObject::reset(sd_bus_message* call, sd_bus_error* error) {

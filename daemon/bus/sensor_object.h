@@ -61,6 +61,7 @@ private:
     int appendProperty(const char* property, sd_bus_message* reply, sd_bus_error* error) const;
     int getReading(sd_bus_message* call, sd_bus_error* error);
     int reset(sd_bus_message* call, sd_bus_error* error);
+    int setThermalDrift(sd_bus_message* call, sd_bus_error* error);
 
     sd_bus* bus_;
     CalibratorController& controller_;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "sensor/correction.h"
 
+#include <cmath>
+
 namespace accel {
 
 Reading Correction::apply(const Sample& sample, uint64_t seq) const {
@@ -10,7 +12,13 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
     reading.counts = sample.counts;
     reading.temperatureC = sample.temperatureC;
     const Vec3 v = Vec3(sample.counts[0], sample.counts[1], sample.counts[2]) * scale;
-    Vec3 a = model.correct(v);
+    Vec3 offset = model.O;
+    if (thermal && std::isfinite(sample.temperatureC)) {
+        offset += thermal->offsetAt(sample.temperatureC);
+        if (std::isfinite(calibrationTemperatureC))
+            offset -= thermal->offsetAt(calibrationTemperatureC);
+    }
+    Vec3 a = model.S * (v - offset);
     if (mountMatrix)
         a = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mountMatrix->data()) * a;
     reading.raw = {v.x(), v.y(), v.z()};

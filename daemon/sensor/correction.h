@@ -3,8 +3,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "fit/model.h"
+#include "fit/thermal.h"
 #include "sensor/reading.h"
 #include "sensor/sample.h"
 
@@ -21,6 +23,14 @@ struct Correction {
     CalibrationModel model;
     // Row-major, as the driver's attribute lists it; applied only when set.
     const std::array<double, 9>* mountMatrix = nullptr;
+    /*
+     * Thermal compensation (calib-wizard thermal), when set: O becomes
+     * O + d(T) - d(Tcal) at each sample's die temperature T, Tcal being the
+     * temperature O was fitted at (NaN: the drift's own reference, where d is
+     * zero).  A sample without a temperature is corrected with O alone.
+     */
+    const ThermalDrift* thermal = nullptr;
+    double calibrationTemperatureC = std::numeric_limits<double>::quiet_NaN();
 
     Reading apply(const Sample& sample, uint64_t seq) const;
 };

@@ -396,6 +396,11 @@ Correction Daemon::correction() const {
     correction.model = calibration_.model();
     if (config_.applyMountMatrix && device_)
         correction.mountMatrix = &device_->mountMatrix;
+    if (const auto& active = calibration_.active(); active && active->thermal) {
+        correction.thermal = &*active->thermal;
+        correction.calibrationTemperatureC =
+            active->temperatureC.value_or(std::numeric_limits<double>::quiet_NaN());
+    }
     return correction;
 }
 
@@ -502,6 +507,18 @@ void Daemon::resetCalibration(Completion done) {
         });
     if (!started)
         done(std::unexpected(started.error()));
+}
+
+void Daemon::setThermalDrift(std::optional<ThermalDrift> drift, Completion done) {
+    const std::optional<CalibrationRecord>& active = calibration_.active();
+    if (!active)
+        return done(fail(-ENOENT, "No calibration in effect to attach a thermal drift to: "
+                                  "calibrate first (calib-wizard run)"));
+    // The same record with O(T) added (or removed): a new store write,
+    // atomic as every other, the previous file kept on failure.
+    CalibrationRecord record = *active;
+    record.thermal = std::move(drift);
+    commitCalibration(record, std::move(done));
 }
 
 void Daemon::publishCalibration() {

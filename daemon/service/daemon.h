@@ -49,6 +49,7 @@ public:
     void requestReading(ReadingDone done) override;
     void commitCalibration(const CalibrationRecord& fitted, Completion done) override;
     void resetCalibration(Completion done) override;
+    void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) override;
 
 private:
     Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config, SourceOpener openSource);

@@ -143,6 +143,59 @@ Result<void> assignField(CalibrationRecord& record, const IniEntry& entry) {
     return {};
 }
 
+// Assigns one [thermal] key.
+Result<void> assignThermal(ThermalDrift& drift, const IniEntry& entry) {
+    const std::string& key = entry.key;
+    if (key == "reference") {
+        auto v = parseFinite(entry.value);
+        if (!v)
+            return fail(v.error(), key);
+        drift.referenceC = *v;
+    } else if (key == "range" || key == "c1" || key == "c2") {
+        if (key == "range") {
+            // Two numbers, low and high.
+            const std::string_view text = entry.value;
+            const size_t space = text.find_first_of(" \t");
+            const size_t next = space == std::string_view::npos
+                                    ? std::string_view::npos
+                                    : text.find_first_not_of(" \t", space);
+            if (next == std::string_view::npos)
+                return fail(-EBADMSG, "range: expected 2 numbers (degC)");
+            auto lo = parseFinite(text.substr(0, space));
+            auto hi = parseFinite(text.substr(next));
+            if (!lo || !hi)
+                return fail(-EBADMSG, "range: expected 2 numbers (degC)");
+            drift.minC = *lo;
+            drift.maxC = *hi;
+            return {};
+        }
+        auto v = parseTriple(entry.value);
+        if (!v)
+            return fail(v.error(), key);
+        for (int a = 0; a < 3; ++a)
+            drift.coefficients[size_t(a)][key == "c1" ? 0 : 1] = (*v)[a];
+    } else {
+        return fail(-EBADMSG, fmt::format("unknown key '{}' in [thermal]", key));
+    }
+    return {};
+}
+
+Result<void> checkThermal(const ThermalDrift& d) {
+    auto inRange = [](double c) { return c >= kDieTemperatureMinC && c <= kDieTemperatureMaxC; };
+    if (!inRange(d.referenceC) || !inRange(d.minC) || !inRange(d.maxC) || !(d.minC < d.maxC))
+        return fail(-EINVAL, fmt::format("[thermal] reference {} and range {}..{} degC must lie "
+                                         "within {}..{} degC, the range increasing",
+                                         formatDouble(d.referenceC), formatDouble(d.minC),
+                                         formatDouble(d.maxC), formatDouble(kDieTemperatureMinC),
+                                         formatDouble(kDieTemperatureMaxC)));
+    for (const auto& axis : d.coefficients)
+        if (!std::isfinite(axis[0]) || !std::isfinite(axis[1]) ||
+            std::abs(axis[0]) > kMaxThermalDriftPerC || std::abs(axis[1]) > kMaxThermalDriftPerC2)
+            return fail(-EINVAL, "[thermal] a drift coefficient is not finite or is beyond ten "
+                                 "times the datasheet's worst drift");
+    return {};
+}
+
 Result<void> checkFinite(const CalibrationRecord& record) {
     if (!record.model.S.allFinite())
         return fail(-EINVAL, "S has a non-finite entry");
@@ -213,7 +266,10 @@ Result<void> validateCalibration(const CalibrationRecord& record,
         if (!storableKey(name))
             return fail(-EINVAL, fmt::format("metric name '{}' is not [A-Za-z0-9_.-]+", name));
     if (record.hardwareOffsets)
-        return validateHardwareOffsets(*record.hardwareOffsets);
+        if (auto ok = validateHardwareOffsets(*record.hardwareOffsets); !ok)
+            return ok;
+    if (record.thermal)
+        return checkThermal(*record.thermal);
     return {};
 }
 
@@ -258,6 +314,21 @@ std::string formatCalibration(const CalibrationRecord& record) {
     }
     if (record.hardwareOffsets)
         appendHardwareOffsets(out, *record.hardwareOffsets);
+    if (record.thermal) {
+        const ThermalDrift& d = *record.thermal;
+        out += "\n[thermal]\nreference = ";
+        appendDouble(out, d.referenceC);
+        out += "\nrange = ";
+        appendDouble(out, d.minC);
+        out += ' ';
+        appendDouble(out, d.maxC);
+        for (size_t term = 0; term < 2; ++term) {
+            out += term == 0 ? "\nc1 = " : "\nc2 = ";
+            appendVector(out, Vec3(d.coefficients[0][term], d.coefficients[1][term],
+                                   d.coefficients[2][term]));
+        }
+        out += '\n';
+    }
     return out;
 }
 
@@ -301,6 +372,11 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
                     assignHardwareOffsetsField(*record.hardwareOffsets, entry.key, entry.value);
                 !ok)
                 return fail(ok.error(), where);
+        } else if (entry.section == "thermal") {
+            if (!record.thermal)
+                record.thermal.emplace();
+            if (auto ok = assignThermal(*record.thermal, entry); !ok)
+                return fail(ok.error(), where);
         } else if (entry.section.empty()) {
             return fail(-EBADMSG, fmt::format("{}: '{}' outside a section", where, entry.key));
         } else {
@@ -319,6 +395,13 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
             if (!seen.contains({kHardwareOffsetsSection, required}))
                 return fail(-EBADMSG,
                             fmt::format("[{}] {} is missing", kHardwareOffsetsSection, required));
+    if (record.thermal) {
+        for (const char* required : {"reference", "range", "c1", "c2"})
+            if (!seen.contains({"thermal", required}))
+                return fail(-EBADMSG, fmt::format("[thermal] {} is missing", required));
+        for (size_t a = 0; a < 3; ++a)
+            record.thermal->degree[a] = record.thermal->coefficients[a][1] != 0 ? 2 : 1;
+    }
 
     if (auto ok = validateCalibration(record, std::nullopt); !ok)
         return fail(ok.error().code, ok.error().message);

@@ -10,6 +10,7 @@
 #include "base/result.h"
 #include "capture/capture.h"
 #include "fit/model.h"
+#include "fit/thermal.h"
 #include "store/hardware_offsets.h"
 
 /*
@@ -40,6 +41,13 @@
  * and, when part of O was moved into the chip's offset registers (the
  * daemon's hardware-offsets setting), a [hardware-offsets] section
  * (store/hardware_offsets.h).  Files without it read as before.
+ *   [thermal]                  (optional: calib-wizard thermal's O(T))
+ *   reference = 31.4           T0, degC: where the drift is zero
+ *   range = 25.2 45.8          the temperatures it was fitted over, degC
+ *   c1 = 0.0049 -0.0012 0.0088 m/s^2 per degC, per axis
+ *   c2 = 0 0 0.00002           m/s^2 per degC^2 (0: linear on that axis)
+ *
+ * Older files have no [thermal] and stay valid.
  *
  * Numbers are written by base/number_format.h: locale-independent and
  * bit-exact on the way back.
@@ -63,7 +71,14 @@ struct CalibrationRecord {
     // Set when part of O lives in the chip's offset registers: O is then the
     // residual with hardwareOffsets->written in them.
     std::optional<HardwareOffsets> hardwareOffsets;
+    // The offset's drift with temperature (fit/thermal.h), when recorded.
+    std::optional<ThermalDrift> thermal;
 };
+
+// The largest drift coefficients a stored O(T) may have: ten times the
+// datasheet's worst (0.9 mg/degC); more is a broken recording, not a sensor.
+inline constexpr double kMaxThermalDriftPerC = 9.0 * 9.80665e-3;  // m/s^2 per degC
+inline constexpr double kMaxThermalDriftPerC2 = 0.9 * 9.80665e-3; // m/s^2 per degC^2
 
 // Parses the text of a calibration file and validates it (without a device
 // scale).  Errors name the line: "line 7: S.row1: expected 3 numbers".

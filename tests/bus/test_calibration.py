@@ -17,8 +17,8 @@ import time
 import dbus
 import pytest
 
-from accelcal_bus import (ERROR, SETTLE, Accelcald, Client, Readings, capture, hold,
-                          read_store, restart_calibrated, run_poses, wait_until)
+from accelcal_bus import (ERROR, SETTLE, Accelcald, Client, Readings, capture, dbus_error_name,
+                          hold, read_store, restart_calibrated, run_poses, wait_until)
 
 # Held-out accuracy the daemon must reach (issue 4): 2.5 mg.
 TOLERANCE = 2.5e-3 * 9.80665
@@ -390,3 +390,78 @@ def test_while_a_save_is_written_no_session_starts_and_its_end_touches_only_its_
         finally:
             other.close()
             owner.close()
+
+
+def corrected_error_mg(readings, g, direction):
+    """| |A| - g | at one orientation, mg, over 200 readings."""
+    readings.accel(10)  # what was queued before the move
+    mean = readings.mean(200)
+    return abs(math.sqrt(sum(v * v for v in mean)) - g) / 9.80665e-3
+
+
+def test_thermal_drift_is_stored_and_corrects_a_warm_board(emu, truth, daemon):
+    """A board 15 degC above its calibration drifts by up to 13.5 mg
+    (0.5, -0.5, 0.9 mg/degC); with the drift stored through SetThermalDrift
+    (the O(T) calib-wizard thermal fits) the corrected readings are back
+    within 1 mg of g.  Empty coefficients remove it again."""
+    # Its own connection: the daemon restarts in the middle, with a new
+    # unique name.
+    client = Client(daemon.bus.address)
+    ensure_saved(client, emu, truth, daemon)
+    g = truth["gravity"]
+    calibrated_at = client.sensor_property("CalibrationTemperature")
+    assert calibrated_at == pytest.approx(truth["thermal"]["ambient_c"], abs=0.05)
+    drift_mg = [0.5, -0.5, 0.9]
+    c1 = [d * 9.80665e-3 for d in drift_mg]  # m/s^2 per degC, as the emulator drifts
+    directions = ([0, 0, 1], [1, 0, 0], [0, -0.7071, 0.7071])
+    emu.temperature("drift", *drift_mg)
+    emu.temperature("sensitivity", 0)
+    emu.temperature("set", calibrated_at + 15)
+    readings = Readings(daemon.socket)
+    try:
+        wait_until(lambda: client.sensor_property("Temperature") > calibrated_at + 14.9,
+                   "the die at +15 degC")
+        uncompensated = []
+        for direction in directions:
+            hold(emu, direction)
+            uncompensated.append(corrected_error_mg(readings, g, direction))
+        assert max(uncompensated) > 3, uncompensated
+
+        client.sensor.SetThermalDrift(dbus.Double(calibrated_at), dbus.Double(calibrated_at - 5),
+                                      dbus.Double(calibrated_at + 20),
+                                      dbus.Array(c1, signature="d"),
+                                      dbus.Array([0.0, 0.0, 0.0], signature="d"))
+        _, _, fields = read_store(daemon.calibration)
+        assert [float(v) for v in fields["c1"].split()] == pytest.approx(c1, rel=1e-15)
+        compensated = []
+        for direction in directions:
+            hold(emu, direction)
+            compensated.append(corrected_error_mg(readings, g, direction))
+        assert max(compensated) < 1.0, (uncompensated, compensated)
+
+        # Kept across a restart (the store's [thermal] section)...
+        readings.close()
+        restart_calibrated(daemon, daemon.bus.address)
+        client.close()
+        client = Client(daemon.bus.address)
+        readings = Readings(daemon.socket)
+        hold(emu, directions[0])
+        assert corrected_error_mg(readings, g, directions[0]) < 1.0
+        # ... and removed by empty coefficients.
+        client.sensor.SetThermalDrift(dbus.Double(0), dbus.Double(0), dbus.Double(0),
+                                      dbus.Array([], signature="d"), dbus.Array([], signature="d"))
+        with pytest.raises(dbus.DBusException) as e:
+            client.sensor.SetThermalDrift(dbus.Double(25), dbus.Double(20), dbus.Double(40),
+                                          dbus.Array([1.0, 0, 0], signature="d"),
+                                          dbus.Array([0.0, 0, 0], signature="d"))
+        assert dbus_error_name(e) == ERROR + "InvalidArgs"
+        assert "c1" not in read_store(daemon.calibration)[2]
+        hold(emu, directions[0])
+        assert corrected_error_mg(readings, g, directions[0]) > 3
+    finally:
+        readings.close()
+        client.close()
+        thermal = truth["thermal"]
+        emu.temperature("drift", *thermal["offset_drift_mg_per_c"])
+        emu.temperature("sensitivity", thermal["sensitivity_drift_ppm_per_c"])
+        emu.temperature("set", thermal["ambient_c"])

@@ -214,6 +214,7 @@ def test_the_owner_leaving_cancels_the_session(daemon, bus):
     (WIZARD, "Start", "a{sv}", ({},)),
     (WIZARD, "Save", "", ()),
     (SENSOR, "Reset", "", ()),
+    (SENSOR, "SetThermalDrift", "dddadad", (25.0, 20.0, 40.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])),
 ])
 def test_an_unprivileged_caller_cannot_change_the_calibration(bus, daemon, client, interface,
                                                               method, signature, args):

@@ -65,5 +65,34 @@ TEST(Correction, CarriesTheTemperatureOrItsAbsence) {
     EXPECT_EQ(c.apply(s, 2).temperatureC, 31.25);
 }
 
+TEST(Correction, ThermalDriftIsAppliedAtEachSamplesTemperature) {
+    // O(T) = O + c1 (T - 30) per axis, the calibration made at 32 degC.
+    ThermalDrift drift;
+    drift.referenceC = 30;
+    drift.minC = 20;
+    drift.maxC = 50;
+    drift.coefficients = {{{0.01, 0}, {-0.02, 0}, {0.005, 0.001}}};
+    Correction c{0.001, CalibrationModel{}, nullptr};
+    c.model.O = Vec3(0.1, 0.2, 0.3);
+    c.thermal = &drift;
+    c.calibrationTemperatureC = 32;
+    Sample s = sampleOf(1000, 2000, 3000);
+    s.temperatureC = 42;
+    const Reading r = c.apply(s, 1);
+    // d(42) - d(32): x 0.01 x 10, y -0.02 x 10, z 0.005 x 10 + 0.001 (144 - 4).
+    EXPECT_NEAR(r.corrected[0], 1 - 0.1 - 0.1, 1e-12);
+    EXPECT_NEAR(r.corrected[1], 2 - 0.2 + 0.2, 1e-12);
+    EXPECT_NEAR(r.corrected[2], 3 - 0.3 - 0.05 - 0.14, 1e-12);
+    // Beyond the fitted range d is held at its edge: 60 degC reads as 50.
+    s.temperatureC = 60;
+    EXPECT_NEAR(c.apply(s, 2).corrected[0], 1 - 0.1 - 0.18, 1e-12);
+    // No temperature (or no drift): O alone.
+    s.temperatureC = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_NEAR(c.apply(s, 3).corrected[0], 0.9, 1e-12);
+    c.thermal = nullptr;
+    s.temperatureC = 42;
+    EXPECT_NEAR(c.apply(s, 4).corrected[0], 0.9, 1e-12);
+}
+
 } // namespace
 } // namespace accel

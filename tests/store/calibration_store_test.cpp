@@ -255,6 +255,48 @@ TEST(CalibrationStore, TemperatureIsOptionalAndRoundTripsExactly) {
         EXPECT_FALSE(validateCalibration((record.temperatureC = t, record))) << t;
 }
 
+// Issue 16: calib-wizard thermal's O(T) in its own [thermal] section; files
+// without one (all older files) load as before.
+TEST(CalibrationStore, ThermalDriftHasItsOwnSectionAndRoundTripsExactly) {
+    CalibrationRecord record = sampleRecord();
+    record.temperatureC = 31.4;
+    EXPECT_EQ(formatCalibration(record).find("[thermal]"), std::string::npos);
+    ThermalDrift drift;
+    drift.referenceC = 31.4;
+    drift.minC = 24.75;
+    drift.maxC = 45.5;
+    drift.coefficients = {{{0.0049033249999999998, 0}, {-0.0012, 0}, {0.00882, 2.5e-5}}};
+    drift.degree = {1, 1, 2};
+    record.thermal = drift;
+    const std::string text = formatCalibration(record);
+    EXPECT_NE(text.find("\n[thermal]\nreference = 31.4\nrange = 24.75 45.5\n"
+                        "c1 = 0.004903325 -0.0012 0.00882\nc2 = 0 0 2.5e-05\n"),
+              std::string::npos)
+        << text;
+    auto parsed = parseCalibration(text);
+    ASSERT_TRUE(parsed) << parsed.error().message;
+    EXPECT_TRUE(sameRecord(*parsed, record));
+
+    // Refused: a section missing a key, a range that does not increase,
+    // coefficients no MPU6050 has, an unknown key.
+    const std::string head = text.substr(0, text.find("[thermal]"));
+    for (const auto& [section, why] : std::vector<std::pair<std::string, std::string>>{
+             {"[thermal]\nreference = 30\nrange = 20 40\nc1 = 0 0 0\n", "c2 is missing"},
+             {"[thermal]\nreference = 30\nrange = 40 20\nc1 = 0 0 0\nc2 = 0 0 0\n",
+              "range increasing"},
+             {"[thermal]\nreference = 30\nrange = 20\nc1 = 0 0 0\nc2 = 0 0 0\n",
+              "expected 2 numbers"},
+             {"[thermal]\nreference = 30\nrange = 20 40\nc1 = 0.5 0 0\nc2 = 0 0 0\n",
+              "ten times the datasheet"},
+             {"[thermal]\nreference = 30\nrange = 20 40\nc1 = 0 0 0\nc2 = 0 0 0\nc3 = 1 1 1\n",
+              "unknown key 'c3'"},
+         }) {
+        auto bad = parseCalibration(head + section);
+        ASSERT_FALSE(bad) << section;
+        EXPECT_NE(bad.error().message.find(why), std::string::npos) << bad.error().message;
+    }
+}
+
 TEST(CalibrationStore, HandWrittenFileWithCommentsAndBlanksIsAccepted) {
     const char* text = "; written by hand\n"
                        "[calibration]\n"

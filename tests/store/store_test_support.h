@@ -27,12 +27,21 @@ inline CalibrationRecord sampleRecord(double tweak = 0) {
     return r;
 }
 
+inline bool sameThermal(const std::optional<ThermalDrift>& a,
+                        const std::optional<ThermalDrift>& b) {
+    if (!a || !b)
+        return !a && !b;
+    return a->referenceC == b->referenceC && a->minC == b->minC && a->maxC == b->maxC &&
+           a->coefficients == b->coefficients && a->degree == b->degree;
+}
+
 inline bool sameRecord(const CalibrationRecord& a, const CalibrationRecord& b) {
     // Bitwise: exact round trip is the contract, not "close enough".
     return a.model.S == b.model.S && a.model.O == b.model.O && a.scale == b.scale &&
            a.gravity == b.gravity && a.device == b.device && a.method == b.method &&
            a.createdAtUs == b.createdAtUs && a.id == b.id && a.metrics == b.metrics &&
-           a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets;
+           a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets &&
+           sameThermal(a.thermal, b.thermal);
 }
 
 // A fresh directory under $TMPDIR, removed with the object.
