@@ -209,10 +209,12 @@ TEST(Protocol, TemperatureOnlyForClientsThatAsk) {
     EXPECT_EQ(f32(binaryRaw, 56), 31.41592f);
 
     const auto hello = nlohmann::json::parse(
-        helloJson({"mpu6050", 50, false, "", "streaming", true}, {.temp = true}));
+        helloJson({.device = "mpu6050", .rateHz = 50, .state = "streaming", .temperature = true},
+                  {.temp = true}));
     EXPECT_EQ(hello["temperature"], true);
     EXPECT_EQ(hello["temp"], true);
-    const auto device = nlohmann::json::parse(deviceJson({"mpu6050", 50, false, "", "", true}));
+    const auto device =
+        nlohmann::json::parse(deviceJson({.device = "mpu6050", .rateHz = 50, .temperature = true}));
     EXPECT_EQ(device["temperature"], true);
 }
 
