@@ -9,8 +9,8 @@
 
   Errors are io.accelcal.Calibrator1.Error.{Busy, NotAuthorized, InvalidArgs,
   NoDevice, InvalidState, Rejected, StoreFailed}, each with a message that
-  says what went wrong.  Reading is open to everyone; Start, Save and Reset
-  change the calibration and need uid 0 or polkit action
+  says what went wrong.  Reading is open to everyone; Start, Save, Reset and
+  Restore change the calibration and need uid 0 or polkit action
   io.accelcal.calibrate.
 -->
 <node name="/io/accelcal/Calibrator1">
@@ -73,7 +73,7 @@
       <arg name="uncorrected" type="(ddd)" direction="out"/>
       <arg name="timestamp_ns" type="t" direction="out"/>
     </method>
-    <!-- Back to uncalibrated (identity); removes the stored calibration. Authorized. -->
+    <!-- Back to uncalibrated (identity); removes the stored calibration, which stays in the history. Authorized; Busy while another caller's session runs. -->
     <method name="Reset"/>
     <!-- Drift exceeded DriftBound in 3 or more orientations: once per calibration. -->
     <signal name="RecalibrationAdvised">
@@ -90,6 +90,15 @@
       <arg name="max_c" type="d" direction="in"/>
       <arg name="c1" type="ad" direction="in"/>
       <arg name="c2" type="ad" direction="in"/>
+    </method>
+    <!-- The history, newest first: per entry id s, created t (µs), device s, method s, scale d, gravity d, matrix ad, offset ad, metrics a{sd}, current b; and one sentence per history file skipped (unreadable, not a regular file, too large, not a calibration). -->
+    <method name="ListHistory">
+      <arg name="entries" type="aa{sv}" direction="out"/>
+      <arg name="skipped" type="as" direction="out"/>
+    </method>
+    <!-- Make the history's entry ID (or a unique prefix of at least 4 characters) the calibration in use, as Save does. Authorized like Save; Busy while another caller's session runs. -->
+    <method name="Restore">
+      <arg name="id" type="s" direction="in"/>
     </method>
   </interface>
 

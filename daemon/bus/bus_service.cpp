@@ -64,7 +64,7 @@ Result<std::unique_ptr<BusService>> BusService::create(sd_event* event, const st
 
     service->authorizer_ = std::make_unique<PolkitAuthorizer>(b, api::kPolkitActionCalibrate);
     Result<std::unique_ptr<SensorObject>> sensor =
-        SensorObject::create(b, controller, *service->authorizer_);
+        SensorObject::create(b, controller, session, *service->authorizer_);
     if (!sensor)
         return std::unexpected(sensor.error());
     service->sensor_ = std::move(*sensor);

@@ -12,6 +12,7 @@
 #include "fit/thermal.h"
 #include "sensor/reading.h"
 #include "session/calibration_committer.h"
+#include "store/calibration_history.h"
 
 namespace accel {
 
@@ -79,7 +80,8 @@ public:
 
     // (commitCalibration(), from CalibrationCommitter, stores a new one.)
 
-    // Back to the identity (uncalibrated): the stored file is removed.
+    // Back to the identity (uncalibrated): the stored file is removed, the
+    // calibration it held stays in the history.
     virtual void resetCalibration(Completion done) = 0;
 
     /*
@@ -89,6 +91,12 @@ public:
      * (-EINVAL) when the store refuses it.
      */
     virtual void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) = 0;
+
+    // The history (newest first) and the files in it that were skipped.
+    virtual HistoryListing calibrationHistory() const = 0;
+    // Makes the history's entry `id` (or unique prefix) the calibration in
+    // use, as a Save would; InvalidArgs when there is no such entry.
+    virtual void restoreCalibration(const std::string& id, Completion done) = 0;
 };
 
 } // namespace accel

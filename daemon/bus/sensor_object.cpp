@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "bus/sensor_object.h"
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cmath>
@@ -11,6 +12,7 @@
 #include "api.h"
 #include "base/log.h"
 #include "bus/bus_error.h"
+#include "bus/bus_message.h"
 #include "bus/emit.h"
 
 namespace accel {
@@ -52,6 +54,12 @@ const sd_bus_vtable SensorObject::kVtable[] = {
     SD_BUS_METHOD_WITH_ARGS("Reset", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
                             (&methodTrampoline<SensorObject, &SensorObject::reset>),
                             SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_METHOD_WITH_ARGS(
+        "ListHistory", SD_BUS_NO_ARGS, SD_BUS_RESULT("aa{sv}", entries, "as", skipped),
+        (&methodTrampoline<SensorObject, &SensorObject::listHistory>), SD_BUS_VTABLE_UNPRIVILEGED),
+    SD_BUS_METHOD_WITH_ARGS("Restore", SD_BUS_ARGS("s", id), SD_BUS_NO_RESULT,
+                            (&methodTrampoline<SensorObject, &SensorObject::restore>),
+                            SD_BUS_VTABLE_UNPRIVILEGED),
     SD_BUS_SIGNAL_WITH_ARGS("RecalibrationAdvised", SD_BUS_ARGS("s", reason), 0),
     SD_BUS_METHOD_WITH_ARGS(
         "SetThermalDrift",
@@ -64,13 +72,15 @@ const sd_bus_vtable SensorObject::kVtable[] = {
 #undef ACCEL_SENSOR_PROPERTY
 
 SensorObject::SensorObject(sd_bus* bus, CalibratorController& controller,
-                           PolkitAuthorizer& authorizer)
-    : bus_(bus), controller_(controller), authorizer_(authorizer) {
+                           const CalibrationSession& session, PolkitAuthorizer& authorizer)
+    : bus_(bus), controller_(controller), session_(session), authorizer_(authorizer) {
 }
 
-Result<std::unique_ptr<SensorObject>>
-SensorObject::create(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer) {
-    std::unique_ptr<SensorObject> object(new SensorObject(bus, controller, authorizer));
+Result<std::unique_ptr<SensorObject>> SensorObject::create(sd_bus* bus,
+                                                           CalibratorController& controller,
+                                                           const CalibrationSession& session,
+                                                           PolkitAuthorizer& authorizer) {
+    std::unique_ptr<SensorObject> object(new SensorObject(bus, controller, session, authorizer));
     sd_bus_slot* slot = nullptr;
     int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kSensorInterface, kVtable,
                                      object.get());
@@ -304,18 +314,128 @@ int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
     });
 }
 
+namespace {
+
+std::string senderName(sd_bus_message* call) {
+    const char* sender = sd_bus_message_get_sender(call);
+    return sender ? sender : "";
+}
+
+// One entry of ListHistory: the record's fields and metrics, and whether it
+// is the calibration in use (docs/dbus-api.md).
+int appendHistoryEntry(sd_bus_message* m, const CalibrationRecord& record, bool current) {
+    std::array<double, 9> matrix{};
+    std::array<double, 3> offset{};
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j)
+            matrix[size_t(i * 3 + j)] = record.model.S(i, j);
+        offset[size_t(i)] = record.model.O(i);
+    }
+    int r = 0;
+    if ((r = sd_bus_message_open_container(m, 'a', "{sv}")) < 0 ||
+        (r = appendDictString(m, "id", record.id)) < 0 ||
+        (r = sd_bus_message_append(m, "{sv}", "created", "t",
+                                   uint64_t(std::max<int64_t>(record.createdAtUs, 0)))) < 0 ||
+        (r = appendDictString(m, "device", record.device)) < 0 ||
+        (r = appendDictString(m, "method", record.method)) < 0 ||
+        (r = appendDictDouble(m, "scale", record.scale)) < 0 ||
+        (r = appendDictDouble(m, "gravity", record.gravity)) < 0 ||
+        (r = appendDictDoubles(m, "matrix", matrix)) < 0 ||
+        (r = appendDictDoubles(m, "offset", offset)) < 0 ||
+        (r = appendDictBool(m, "current", current)) < 0)
+        return r;
+    if ((r = sd_bus_message_open_container(m, 'e', "sv")) < 0 ||
+        (r = sd_bus_message_append(m, "s", "metrics")) < 0 ||
+        (r = sd_bus_message_open_container(m, 'v', "a{sd}")) < 0 ||
+        (r = sd_bus_message_open_container(m, 'a', "{sd}")) < 0)
+        return r;
+    for (const auto& [name, value] : record.metrics)
+        if ((r = sd_bus_message_append(m, "{sd}", name.c_str(), value)) < 0)
+            return r;
+    if ((r = sd_bus_message_close_container(m)) < 0 ||
+        (r = sd_bus_message_close_container(m)) < 0 || (r = sd_bus_message_close_container(m)) < 0)
+        return r;
+    return sd_bus_message_close_container(m);
+}
+
+// The reply to a change that completes off the loop (Reset, Restore).
+void replyChanged(sd_bus_message* call, Result<void> done) {
+    if (!done) {
+        sd_bus_error e = SD_BUS_ERROR_NULL;
+        // A missing history entry is the caller's mistake, not the store's.
+        if (done.error().kind == ErrorKind::Failed)
+            setBusError(&e, api::kErrorStoreFailed, done.error().message);
+        else
+            setBusError(&e, done.error());
+        sd_bus_reply_method_error(call, &e);
+        sd_bus_error_free(&e);
+        return;
+    }
+    sd_bus_reply_method_return(call, "");
+}
+
+} // namespace
+
 int SensorObject::reset(sd_bus_message* call, sd_bus_error* error) {
-    return authorizer_.authorize(call, error, [this](sd_bus_message* m, sd_bus_error*) {
+    // Refused before polkit is asked, and again once it answered: the
+    // session may have started meanwhile.
+    const std::string caller = senderName(call);
+    if (Result<void> allowed = session_.checkCalibrationChange(caller, "reset"); !allowed)
+        return setBusError(error, allowed.error());
+    return authorizer_.authorize(call, error, [this, caller](sd_bus_message* m, sd_bus_error* e) {
+        if (Result<void> allowed = session_.checkCalibrationChange(caller, "reset"); !allowed)
+            return setBusError(e, allowed.error());
         // The reply follows the store's removal, which runs off the loop.
-        controller_.resetCalibration([held = holdMessage(m)](Result<void> done) {
-            if (!done)
-                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
-                                           done.error().message.c_str());
-            else
-                sd_bus_reply_method_return(held.get(), "");
-        });
+        controller_.resetCalibration(
+            [held = holdMessage(m)](Result<void> done) { replyChanged(held.get(), done); });
         return 1;
     });
+}
+
+int SensorObject::restore(sd_bus_message* call, sd_bus_error* error) {
+    const char* id = nullptr;
+    int r = sd_bus_message_read(call, "s", &id);
+    if (r < 0)
+        return r;
+    std::string wanted = id ? id : "";
+    if (wanted.empty() || wanted.size() > 256)
+        return setBusError(error, ErrorKind::InvalidArgs,
+                           "Failed to restore: give the id of a calibration in the history");
+    const std::string caller = senderName(call);
+    if (Result<void> allowed = session_.checkCalibrationChange(caller, "restore"); !allowed)
+        return setBusError(error, allowed.error());
+    return authorizer_.authorize(
+        call, error, [this, caller, wanted](sd_bus_message* m, sd_bus_error* e) {
+            if (Result<void> allowed = session_.checkCalibrationChange(caller, "restore"); !allowed)
+                return setBusError(e, allowed.error());
+            controller_.restoreCalibration(wanted, [held = holdMessage(m)](Result<void> done) {
+                replyChanged(held.get(), done);
+            });
+            return 1;
+        });
+}
+
+int SensorObject::listHistory(sd_bus_message* call, sd_bus_error*) {
+    const HistoryListing listing = controller_.calibrationHistory();
+    sd_bus_message* raw = nullptr;
+    int r = sd_bus_message_new_method_return(call, &raw);
+    SdBusMessagePtr reply(raw);
+    if (r < 0)
+        return r;
+    if ((r = sd_bus_message_open_container(raw, 'a', "a{sv}")) < 0)
+        return r;
+    for (const HistoryEntry& entry : listing.entries)
+        if ((r = appendHistoryEntry(raw, entry.record, entry.record.id == calibration_.id)) < 0)
+            return r;
+    if ((r = sd_bus_message_close_container(raw)) < 0 ||
+        (r = sd_bus_message_open_container(raw, 'a', "s")) < 0)
+        return r;
+    for (const std::string& problem : listing.problems)
+        if ((r = sd_bus_message_append(raw, "s", problem.c_str())) < 0)
+            return r;
+    if ((r = sd_bus_message_close_container(raw)) < 0)
+        return r;
+    return sd_bus_send(nullptr, raw, nullptr);
 }
 
 } // namespace accel

@@ -11,6 +11,7 @@
 #include "base/sd_ptr.h"
 #include "bus/calibrator_controller.h"
 #include "bus/polkit.h"
+#include "session/calibration_session.h"
 
 namespace accel {
 
@@ -18,12 +19,17 @@ namespace accel {
  * io.accelcal.Calibrator1.Sensor: the device, the calibration in effect and
  * the newest reading.  Properties mirror what the daemon pushes with
  * setStatus()/setCalibration(); changes are announced with
- * PropertiesChanged.  Reset() is authorized like every calibration change.
+ * PropertiesChanged.  Reset() and Restore() are authorized like every
+ * calibration change, and refused (Busy) while another caller's session
+ * runs; ListHistory() is open to everyone, like the properties.
  */
 class SensorObject {
 public:
-    static Result<std::unique_ptr<SensorObject>>
-    create(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer);
+    // `session`: Reset and Restore are refused while someone else's runs.
+    static Result<std::unique_ptr<SensorObject>> create(sd_bus* bus,
+                                                        CalibratorController& controller,
+                                                        const CalibrationSession& session,
+                                                        PolkitAuthorizer& authorizer);
     ~SensorObject() = default;
     SensorObject(const SensorObject&) = delete;
     SensorObject& operator=(const SensorObject&) = delete;
@@ -51,7 +57,8 @@ public:
     const DriftStatus& drift() const { return drift_; }
 
 private:
-    SensorObject(sd_bus* bus, CalibratorController& controller, PolkitAuthorizer& authorizer);
+    SensorObject(sd_bus* bus, CalibratorController& controller, const CalibrationSession& session,
+                 PolkitAuthorizer& authorizer);
 
     static const sd_bus_vtable kVtable[];
     static int getProperty(sd_bus* bus, const char* path, const char* interface,
@@ -62,9 +69,12 @@ private:
     int getReading(sd_bus_message* call, sd_bus_error* error);
     int reset(sd_bus_message* call, sd_bus_error* error);
     int setThermalDrift(sd_bus_message* call, sd_bus_error* error);
+    int listHistory(sd_bus_message* call, sd_bus_error* error);
+    int restore(sd_bus_message* call, sd_bus_error* error);
 
     sd_bus* bus_;
     CalibratorController& controller_;
+    const CalibrationSession& session_;
     PolkitAuthorizer& authorizer_;
     SdBusSlotPtr slot_;
     SensorStatus status_;

@@ -114,6 +114,40 @@ Result<void> CalibrationState::removeStore(const std::string& path) {
     return {};
 }
 
+Result<void> CalibrationState::replaceStore(const std::string& path, unsigned historyLimit,
+                                            const std::optional<CalibrationRecord>& previous,
+                                            const CalibrationRecord& next) {
+    const std::string directory = directoryOf(path);
+    if (previous && previous->id != next.id) {
+        if (Result<void> kept = addToHistory(directory, *previous, historyLimit, previous->id);
+            !kept)
+            return fail(kept.error(), fmt::format("Failed to save the calibration (calibration "
+                                                  "{} in use could not be kept)",
+                                                  previous->id));
+    }
+    if (Result<void> written = writeStore(path, next); !written)
+        return written;
+    if (Result<void> kept = addToHistory(directory, next, historyLimit, next.id); !kept)
+        log::warning("{}; it is kept once it is replaced", kept.error().message);
+    return {};
+}
+
+Result<void>
+CalibrationState::removeStoreKeeping(const std::string& path, unsigned historyLimit,
+                                     const std::optional<CalibrationRecord>& previous) {
+    if (previous) {
+        if (Result<void> kept = addToHistory(directoryOf(path), *previous, historyLimit, ""); !kept)
+            return fail(kept.error(), fmt::format("Failed to reset the calibration ({} could "
+                                                  "not be kept for a restore)",
+                                                  previous->id));
+    }
+    return removeStore(path);
+}
+
+std::string CalibrationState::historyDirectory() const {
+    return directoryOf(path_);
+}
+
 void CalibrationState::adopt(const CalibrationRecord& record) {
     stored_ = record;
     loadError_.clear();

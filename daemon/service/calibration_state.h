@@ -50,13 +50,28 @@ public:
     Result<void> check(const CalibrationRecord& record) const;
     static Result<void> writeStore(const std::string& path, const CalibrationRecord& record);
     static Result<void> removeStore(const std::string& path);
+    /*
+     * The same with the history (store/calibration_history.h) beside the
+     * store: `previous`, the calibration being replaced or removed, is kept
+     * in it first, or nothing changes; `next` joins it after its write (a
+     * failure there is only logged: `next` is stored, and is kept once it
+     * is replaced).
+     */
+    static Result<void> replaceStore(const std::string& path, unsigned historyLimit,
+                                     const std::optional<CalibrationRecord>& previous,
+                                     const CalibrationRecord& next);
+    static Result<void> removeStoreKeeping(const std::string& path, unsigned historyLimit,
+                                           const std::optional<CalibrationRecord>& previous);
+    // Where the history is: the store's directory.
+    std::string historyDirectory() const;
     void adopt(const CalibrationRecord& record);
     void adoptIdentity();
 
     // The model applied to every sample (identity when none applies); with
     // hardware offsets, O is what remains with the registers as they are.
     const CalibrationModel& model() const { return model_; }
-    // The store as read (valid in itself), whether or not it applies.
+    // The store as read (valid in itself), whether or not it applies: what a
+    // Reset or a new Save keeps in the history.
     const std::optional<CalibrationRecord>& stored() const { return stored_; }
     const std::optional<CalibrationRecord>& active() const { return active_; }
     const std::string& error() const { return error_; }

@@ -444,20 +444,41 @@ void Daemon::commitCalibration(const CalibrationRecord& fitted, Completion done)
     // The store first, the registers after: a failed write leaves both as
     // they were, and until the registers are written the new record is
     // applied with the O that is right for what they hold.
-    const CalibrationRecord record = placeOffset(fitted);
+    storeAndApply(placeOffset(fitted), "stored", std::move(done));
+}
+
+void Daemon::restoreCalibration(const std::string& id, Completion done) {
+    Result<CalibrationRecord> record = findHistory(calibrationHistory(), id);
+    if (!record)
+        return done(std::unexpected(record.error()));
+    // As it was stored: its O already fits the registers it records.
+    if (Result<void> valid = calibration_.check(*record); !valid)
+        return done(std::unexpected(valid.error()));
+    storeAndApply(*record, "restored from the history", std::move(done));
+}
+
+HistoryListing Daemon::calibrationHistory() const {
+    HistoryListing listing = listHistory(calibration_.historyDirectory());
+    for (const std::string& problem : listing.problems)
+        log::warning("Skipping a history entry: {}", problem);
+    return listing;
+}
+
+void Daemon::storeAndApply(const CalibrationRecord& record, std::string how, Completion done) {
     Result<void> started = writer_.run(
-        [path = calibration_.path(), record] { return CalibrationState::writeStore(path, record); },
-        [this, record, done = std::move(done)](Result<void> written) {
+        [path = calibration_.path(), limit = config_.historyLimit, previous = calibration_.stored(),
+         record] { return CalibrationState::replaceStore(path, limit, previous, record); },
+        [this, record, how = std::move(how), done = std::move(done)](Result<void> written) {
             if (written) {
                 calibration_.adopt(record);
                 // A structured event, like timedated's: found with
                 // journalctl MESSAGE_ID=<kCalibrationCommittedId>.
-                sd_journal_send("MESSAGE=Calibration %s stored in %s and applied",
-                                record.id.c_str(), calibration_.path().c_str(), "MESSAGE_ID=%s",
+                sd_journal_send("MESSAGE=Calibration %s %s in %s and applied", record.id.c_str(),
+                                how.c_str(), calibration_.path().c_str(), "MESSAGE_ID=%s",
                                 kCalibrationCommittedId, "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s",
                                 record.id.c_str(), "ACCELCAL_METHOD=%s", record.method.c_str(),
                                 nullptr);
-                log::notice("Calibration {} stored in {} and applied", record.id,
+                log::notice("Calibration {} {} in {} and applied", record.id, how,
                             calibration_.path());
                 if (source_->streaming() && registers_ && wantedRegisters() != registers_)
                     source_->restart(config_.rateHz);
@@ -493,11 +514,15 @@ void Daemon::resetCalibration(Completion done) {
                     formatOffsetRegisters(*factory_));
     }
     Result<void> started = writer_.run(
-        [path = calibration_.path()] { return CalibrationState::removeStore(path); },
+        [path = calibration_.path(), limit = config_.historyLimit,
+         previous = calibration_.stored()] {
+            return CalibrationState::removeStoreKeeping(path, limit, previous);
+        },
         [this, done = std::move(done)](Result<void> removed) {
             if (removed) {
                 calibration_.adoptIdentity();
-                log::notice("Calibration reset to identity; {} removed", calibration_.path());
+                log::notice("Calibration reset to identity; {} removed (kept in the history)",
+                            calibration_.path());
                 publishCalibration();
                 notifyStatus();
             } else {
@@ -708,6 +733,7 @@ void Daemon::reload() {
     config_.latencyMs = next.latencyMs;
     stream_->setDefaultLatency(config_.latencyMs);
     config_.idleTimeoutUs = next.idleTimeoutUs;
+    config_.historyLimit = next.historyLimit;
     session_->setDefaults(SessionDefaults{config_.gravity});
     config_.hardwareOffsets = next.hardwareOffsets;
     calibration_.load();

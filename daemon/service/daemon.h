@@ -50,6 +50,8 @@ public:
     void commitCalibration(const CalibrationRecord& fitted, Completion done) override;
     void resetCalibration(Completion done) override;
     void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) override;
+    HistoryListing calibrationHistory() const override;
+    void restoreCalibration(const std::string& id, Completion done) override;
 
 private:
     Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config, SourceOpener openSource);
@@ -84,6 +86,9 @@ private:
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
                         void* userdata) noexcept;
 
+    // Writes `record` as the store (the one in use kept in the history),
+    // then applies it; `how` says in the log where it came from.
+    void storeAndApply(const CalibrationRecord& record, std::string how, Completion done);
     double localGravity() const;
     void publishCalibration();
     void publishSensorStatus();

@@ -37,6 +37,7 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"hardware-offsets", "Save writes the offset to the chip's registers (true/false)"},
     {"latency", "ms a socket client's readings may wait, unless it asks for less"},
     {"idle-timeout", "seconds unused before the sensor is turned off (0: never)"},
+    {"history", "calibrations kept for calib-wizard restore, 1 to 100"},
 };
 
 } // namespace

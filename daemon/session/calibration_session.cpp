@@ -95,6 +95,19 @@ Result<void> CalibrationSession::start(const std::string& caller, const StartReq
     return {};
 }
 
+Result<void> CalibrationSession::checkCalibrationChange(const std::string& caller,
+                                                        std::string_view what) const {
+    if (saving_)
+        return fail(ErrorKind::Busy,
+                    fmt::format("Failed to {}: the calibration asked for by {} is being saved",
+                                what, saving_->caller));
+    if (!owner_.empty() && owner_ != caller)
+        return fail(
+            ErrorKind::Busy,
+            fmt::format("Failed to {}: a calibration is in progress, owned by {}", what, owner_));
+    return {};
+}
+
 Result<void> CalibrationSession::checkOwner(const std::string& caller) const {
     if (owner_.empty())
         return fail(ErrorKind::InvalidState, "No calibration is in progress: call Start first");

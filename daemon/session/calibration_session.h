@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "base/result.h"
 #include "capture/pose_design.h"
@@ -73,6 +74,11 @@ public:
     Result<void> checkStart(const std::string& caller) const;
     // Starts afresh (the owner restarting begins again whatever the state).
     Result<void> start(const std::string& caller, const StartRequest& request);
+
+    // Busy while someone else's session runs or a save is written: `caller`
+    // may not change the calibration under it (Reset, Restore); `what`
+    // names the change in the message ("reset").
+    Result<void> checkCalibrationChange(const std::string& caller, std::string_view what) const;
 
     // InvalidState without a session, Busy when it is someone else's.
     Result<void> checkOwner(const std::string& caller) const;

@@ -12,6 +12,7 @@
 #include "base/log.h"
 #include "base/number_format.h"
 #include "fit/gravity.h"
+#include "store/calibration_history.h"
 #include "store/file_io.h"
 #include "store/ini_document.h"
 
@@ -19,14 +20,14 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 19> kNames = {
+constexpr std::array<std::string_view, 20> kNames = {
     "uri",           "device",           "rate",
     "socket",        "calibration",      "bus",
     "log-level",     "gravity",          "latitude",
     "altitude",      "max-clients",      "apply-mount-matrix",
     "queue-limit",   "stall-timeout",    "drift-bound",
     "refine-offset", "hardware-offsets", "latency",
-    "idle-timeout",
+    "idle-timeout",  "history",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -190,6 +191,12 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.idleTimeoutUs = uint64_t(std::llround(*v * 1e6));
+    } else if (key == "history") {
+        auto v = integer(key, value, 1, kMaxHistoryLimit,
+                         fmt::format("a number of calibrations in [1, {}]", kMaxHistoryLimit));
+        if (!v)
+            return std::unexpected(v.error());
+        config.historyLimit = unsigned(*v);
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

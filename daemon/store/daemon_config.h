@@ -49,6 +49,7 @@ struct DaemonConfig {
     // With no readings client, no calibration and no GetReading for this
     // long, the sensor is turned off (Sensor.State "idle"); 0: never.
     uint64_t idleTimeoutUs = 30'000'000;
+    unsigned historyLimit = 10; // history: calibrations kept for Restore
 };
 
 // The one section of accelcald.conf.

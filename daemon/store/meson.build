@@ -6,6 +6,7 @@
 inih_c_dep = dependency('inih', version: '>= 55')
 
 store_sources = files(
+    'calibration_history.cpp',
     'calibration_store.cpp',
     'hardware_offsets.cpp',
     'daemon_config.cpp',

@@ -43,3 +43,7 @@ test('bus-idle', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_idle.py')],
     env: bus_test_env, depends: accelcald,
     suite: 'integration', timeout: 300, is_parallel: false)
+test('bus-history', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_history.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 300, is_parallel: false)

@@ -215,6 +215,7 @@ def test_the_owner_leaving_cancels_the_session(daemon, bus):
     (WIZARD, "Save", "", ()),
     (SENSOR, "Reset", "", ()),
     (SENSOR, "SetThermalDrift", "dddadad", (25.0, 20.0, 40.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])),
+    (SENSOR, "Restore", "s", ("0123456789abcdef",)),
 ])
 def test_an_unprivileged_caller_cannot_change_the_calibration(bus, daemon, client, interface,
                                                               method, signature, args):
@@ -229,6 +230,8 @@ def test_an_unprivileged_caller_can_read(bus, daemon):
     name, message = call_as_nobody(bus.address, SENSOR, "GetReading")
     assert name == "", message
     name, message = call_as_nobody(bus.address, WIZARD, "DescribePose", "u", 1)
+    assert name == "", message
+    name, message = call_as_nobody(bus.address, SENSOR, "ListHistory")
     assert name == "", message
 
 

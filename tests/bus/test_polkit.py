@@ -88,10 +88,18 @@ def test_polkit_allows_reset_to_whom_its_rules_allow(client, polkit_bus):
     assert client.sensor_property("Calibrated") is False
 
 
+def test_polkit_allows_restore_to_whom_its_rules_allow(client, polkit_bus):
+    # Past polkit, the daemon looks the id up: an unknown one is the answer.
+    _, restore = call_as(NOBODY, polkit_bus.address, [[SENSOR, "Restore", "s", ["f" * 32]]])
+    assert restore.get("error") == ERROR + "InvalidArgs", restore
+    assert "No calibration" in restore["message"]
+
+
 def test_polkit_refuses_others(client, polkit_bus, daemon):
-    steps = [[WIZARD, "Start", "a{sv}", [{}]], [SENSOR, "Reset", "", []], [WIZARD, "Save", "", []]]
-    _, start, reset, save = call_as(DAEMON_UID, polkit_bus.address, steps)
-    for result in (start, reset, save):
+    steps = [[WIZARD, "Start", "a{sv}", [{}]], [SENSOR, "Reset", "", []], [WIZARD, "Save", "", []],
+             [SENSOR, "Restore", "s", ["f" * 32]]]
+    _, start, reset, save, restore = call_as(DAEMON_UID, polkit_bus.address, steps)
+    for result in (start, reset, save, restore):
         assert result.get("error") == ERROR + "NotAuthorized", result
         # auth_admin_keep without an agent: polkit wants a password.
         assert "authentication required" in result["message"] or "denied" in result["message"]

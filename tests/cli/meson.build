@@ -54,3 +54,7 @@ test('cli-interactive', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
     timeout: 600, is_parallel: false)
+test('cli-history', emulated_mpu6050,
+    args: ['--'] + cli_pytest + [files('test_cli_history.py')],
+    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+    timeout: 600, is_parallel: false)

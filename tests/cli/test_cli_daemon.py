@@ -351,7 +351,7 @@ def test_run_no_discards_without_asking(setup):
 
 def test_reset_returns_to_raw_readings(setup):
     bus, *_ = setup
-    result = wizard(bus, "reset")
+    result = wizard(bus, "reset", "--yes")
     assert result.returncode == 0, result.stderr
     assert json.loads(wizard(bus, "show", "--json").stdout)["calibrated"] is False
     hello = json.loads(wizard(bus, "watch", "--count", "1", "--json").stdout.splitlines()[0])
@@ -414,7 +414,7 @@ def test_no_device_is_exit_5_with_what_to_do(setup):
 def test_changing_the_calibration_needs_authorization(setup):
     bus, *_ = setup
     # Not root, and no polkit on this bus to allow it.
-    result = wizard(bus, "reset", user=65534)
+    result = wizard(bus, "reset", "--yes", user=65534)
     assert result.returncode == 4, result.stdout + result.stderr
     assert "not authorized" in result.stderr
     assert "io.accelcal.calibrate" in result.stderr

@@ -15,7 +15,8 @@ WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
 ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
 COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
 MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
-COMMANDS = ["run", "status", "show", "reset", "watch", "fit", "check", "export"]
+COMMANDS = ["run", "status", "show", "reset", "history", "restore", "watch", "fit", "check",
+            "export"]
 
 
 def options(*command):
@@ -58,6 +59,8 @@ def test_completion_offers_commands_and_their_options():
     assert {"-y", "-n", "--yes", "--no"} <= complete("calib-wizard run -")
     assert {"-H", "-M", "--json"} <= complete("calib-wizard -")
     assert complete("calib-wizard status --json=s") == {"--json=short"}
+    assert complete("calib-wizard reset -") == {"--yes", "-y", "--help"}
+    assert complete("calib-wizard h") == {"history"}
 
 
 def test_completion_and_man_page_cover_the_global_options():

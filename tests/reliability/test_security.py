@@ -113,6 +113,7 @@ def test_nobody_can_read_properties_and_readings(system):
     (WIZARD, "Start", "a{sv}", [{}]),
     (WIZARD, "Save", "", []),
     (SENSOR, "Reset", "", []),
+    (SENSOR, "Restore", "s", ["0123456789abcdef"]),
 ])
 def test_nobody_cannot_start_save_or_reset(system, interface, method, signature, args):
     bus, daemon = system

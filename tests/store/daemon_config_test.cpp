@@ -20,6 +20,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_EQ(config->bus, "system");
     EXPECT_EQ(config->logLevel, "info");
     EXPECT_EQ(config->maxClients, 64u);
+    EXPECT_EQ(config->historyLimit, 10u);
     EXPECT_FALSE(config->gravity.given());
     EXPECT_FALSE(config->applyMountMatrix);
     EXPECT_FALSE(config->hardwareOffsets) << "opt-in: every reader of the device sees it";
@@ -50,7 +51,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "refine-offset = on\n"
                        "hardware-offsets = on\n"
                        "latency = 2\n"
-                       "idle-timeout = 0.5\n";
+                       "idle-timeout = 0.5\n"
+                       "history = 25\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -74,6 +76,7 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(DaemonConfig{}.latencyMs, 40);
     EXPECT_EQ(config->idleTimeoutUs, 500'000u);
     EXPECT_EQ(DaemonConfig{}.idleTimeoutUs, 30'000'000u);
+    EXPECT_EQ(config->historyLimit, 25u);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -164,6 +167,8 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\nlatency = 0\n", "latency: '0' is not a latency in ms in (0, 1000]"},
         {"[accelcald]\nlatency = 1001\n", "latency: '1001' is not"},
         {"[accelcald]\nidle-timeout = -1\n", "idle-timeout: '-1' is not a time in seconds"},
+        {"[accelcald]\nhistory = 0\n", "history: '0' is not a number of calibrations in [1, 100]"},
+        {"[accelcald]\nhistory = 101\n", "history: '101' is not"},
         {"[accelcald]\nfrobnicate = 1\n", "test.conf: line 2: unknown setting 'frobnicate'"},
         {"[daemon]\nrate = 5\n", "test.conf: line 2: unknown section [daemon] (only [accelcald])"},
         {"rate = 5\n", "test.conf: line 1: 'rate' outside the [accelcald] section"},

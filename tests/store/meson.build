@@ -29,3 +29,8 @@ test('store-hardware-offsets',
     executable('hardware_offsets_test', 'hardware_offsets_test.cpp',
         dependencies: [store_dep, gtest_dep]),
     suite: 'unit', env: store_test_env)
+
+test('store-history',
+    executable('calibration_history_test', 'calibration_history_test.cpp',
+        dependencies: [store_dep, gtest_dep]),
+    suite: 'unit', env: store_test_env)

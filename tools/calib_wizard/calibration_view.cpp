@@ -8,6 +8,8 @@
 #include <Eigen/LU>
 #include <fmt/format.h>
 
+#include "output.h"
+
 namespace accel::cli {
 
 std::vector<std::string> formatModel(const CalibrationModel& model) {
@@ -86,6 +88,58 @@ CalibrationChange compareModels(const CalibrationModel& before, const Calibratio
         max = std::max(max, d);
     }
     return {std::sqrt(sum / kDirections), max};
+}
+
+nlohmann::json calibrationToJson(const CalibrationSummary& c) {
+    nlohmann::json out{{"calibrated", c.calibrated},
+                       {"id", c.id},
+                       {"device", c.device},
+                       {"calibrated_at", formatIsoTimestampUs(c.createdAtUs)},
+                       {"calibrated_at_us", c.createdAtUs},
+                       {"g", c.gravity},
+                       {"scale", c.scale}};
+    if (!c.method.empty())
+        out["method"] = c.method;
+    if (c.model) {
+        nlohmann::json m = modelToJson(*c.model);
+        out["S"] = m["S"];
+        out["O"] = m["O"];
+    }
+    if (!c.metrics.empty())
+        out["metrics"] = c.metrics;
+    if (!c.error.empty())
+        out["error"] = c.error;
+    return out;
+}
+
+CalibrationSummary calibrationFromSensor(const nlohmann::json& s) {
+    CalibrationSummary c;
+    c.calibrated = field<bool>(s, "Calibrated", false);
+    c.id = field<std::string>(s, "CalibrationId", "");
+    c.device = field<std::string>(s, "Device", "");
+    c.createdAtUs = field<uint64_t>(s, "CalibratedAt", 0);
+    c.scale = field<double>(s, "Scale", 0);
+    c.gravity = field<double>(s, "Gravity", 0);
+    c.model = modelFromArrays(jsonNumbers(s, "Matrix"), jsonNumbers(s, "Offset"));
+    c.error = field<std::string>(s, "CalibrationError", "");
+    return c;
+}
+
+CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& e) {
+    CalibrationSummary c;
+    c.calibrated = true;
+    c.id = field<std::string>(e, "id", "");
+    c.device = field<std::string>(e, "device", "");
+    c.method = field<std::string>(e, "method", "");
+    c.createdAtUs = field<uint64_t>(e, "created", 0);
+    c.scale = field<double>(e, "scale", 0);
+    c.gravity = field<double>(e, "gravity", 0);
+    c.model = modelFromArrays(jsonNumbers(e, "matrix"), jsonNumbers(e, "offset"));
+    if (auto it = e.find("metrics"); it != e.end() && it->is_object())
+        for (const auto& [name, value] : it->items())
+            if (value.is_number())
+                c.metrics[name] = value;
+    return c;
 }
 
 std::vector<double> jsonNumbers(const nlohmann::json& object, const char* key) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +12,30 @@
 #include "fit/model.h"
 
 namespace accel::cli {
+
+/*
+ * A calibration as every --json output of calib-wizard shows it (status,
+ * show, history; docs/json.md): one writer, snake_case keys.  Filled from
+ * the Sensor interface's properties or from a ListHistory entry.
+ */
+struct CalibrationSummary {
+    bool calibrated = false;
+    std::string id;
+    std::string device;
+    std::string method;       // empty when the source does not say
+    uint64_t createdAtUs = 0; // 0: never
+    double scale = 0;         // m/s^2 per count
+    double gravity = 0;       // m/s^2
+    std::optional<CalibrationModel> model;
+    nlohmann::json metrics = nlohmann::json::object();
+    std::string error; // why a stored calibration is not applied
+};
+
+// {"calibrated", "id", "device", "calibrated_at", "calibrated_at_us", "g",
+//  "scale", "S", "O", ["method"], ["metrics"], ["error"]}
+nlohmann::json calibrationToJson(const CalibrationSummary& calibration);
+CalibrationSummary calibrationFromSensor(const nlohmann::json& sensorProperties);
+CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& entry);
 
 // "S = [ ... ]" rows and the offset, in fixed columns.
 std::vector<std::string> formatModel(const CalibrationModel& model);

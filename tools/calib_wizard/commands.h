@@ -12,6 +12,8 @@ Outcome<void> runCommand(const Options& options);
 Outcome<void> statusCommand(const Options& options);
 Outcome<void> showCommand(const Options& options);
 Outcome<void> resetCommand(const Options& options);
+Outcome<void> historyCommand(const Options& options);
+Outcome<void> restoreCommand(const Options& options);
 Outcome<void> watchCommand(const Options& options);
 Outcome<void> fitCommand(const Options& options);
 Outcome<void> exportCommand(const Options& options);

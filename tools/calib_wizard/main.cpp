@@ -35,6 +35,12 @@ int main(int argc, char** argv) {
         case Command::Reset:
             outcome = resetCommand(*options);
             break;
+        case Command::History:
+            outcome = historyCommand(*options);
+            break;
+        case Command::Restore:
+            outcome = restoreCommand(*options);
+            break;
         case Command::Watch:
             outcome = watchCommand(*options);
             break;

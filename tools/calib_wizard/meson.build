@@ -6,7 +6,7 @@ cli_sources = files(
     'cmd_check.cpp',
     'cmd_export.cpp',
     'cmd_fit.cpp',
-    'cmd_reset.cpp',
+    'cmd_history.cpp',
     'cmd_show.cpp',
     'cmd_status.cpp',
     'cmd_watch.cpp',

@@ -150,7 +150,20 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     auto* show = app.add_subcommand("show", "Show the calibration in use");
     addJson(show, options.jsonFormat, "Print JSON");
 
-    auto* reset = app.add_subcommand("reset", "Forget the calibration (readings become raw)");
+    auto* reset = app.add_subcommand(
+        "reset", "Stop using the calibration (readings become raw); it stays in the history");
+    reset->add_flag("--yes,-y", options.yes, "Do not ask for confirmation");
+
+    auto* history = app.add_subcommand(
+        "history", "List the calibrations accelcald keeps (newest first), to restore one");
+    addJson(history, options.jsonFormat, "Print JSON");
+
+    auto* restore =
+        app.add_subcommand("restore", "Make a calibration from the history the one in use");
+    restore
+        ->add_option("ID", options.restoreId,
+                     "Its id, or the start of it (4 characters or more), as history shows")
+        ->required();
 
     auto* watch = app.add_subcommand("watch", "Stream corrected readings from the daemon");
     watch->add_option("--count,-n", options.watch.count, "Stop after N readings (0: never)")
@@ -237,6 +250,10 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         options.command = Command::Show;
     else if (reset->parsed())
         options.command = Command::Reset;
+    else if (history->parsed())
+        options.command = Command::History;
+    else if (restore->parsed())
+        options.command = Command::Restore;
     else if (watch->parsed())
         options.command = Command::Watch;
     else if (fit->parsed())

@@ -10,7 +10,7 @@
 
 namespace accel::cli {
 
-enum class Command { Run, Status, Show, Reset, Watch, Fit, Export, Check };
+enum class Command { Run, Status, Show, Reset, History, Restore, Watch, Fit, Export, Check };
 
 // Where local gravity comes from: --g, or --latitude [--altitude].
 using GravityOptions = GravitySetting;
@@ -65,6 +65,8 @@ struct Options {
     FitFileOptions fit;
     CheckFileOptions check;
     std::string exportPath;
+    std::string restoreId; // restore ID
+    bool yes = false;      // reset --yes: no question
 };
 
 /*

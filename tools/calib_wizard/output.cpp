@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <ctime>
 
+#include <fmt/format.h>
+
 #include "base/text_escape.h"
 
 namespace accel::cli {
@@ -53,6 +55,21 @@ std::string formatTimestampUs(uint64_t microseconds) {
     char text[64];
     std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S UTC", &utc);
     return text;
+}
+
+} // namespace accel::cli
+
+namespace accel::cli {
+
+std::string formatIsoTimestampUs(uint64_t microseconds) {
+    if (microseconds == 0)
+        return "";
+    std::time_t seconds = static_cast<std::time_t>(microseconds / 1000000);
+    struct tm utc {};
+    gmtime_r(&seconds, &utc);
+    char text[64];
+    std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%S", &utc);
+    return fmt::format("{}.{:06}Z", text, microseconds % 1000000);
 }
 
 } // namespace accel::cli

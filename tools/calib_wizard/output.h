@@ -35,5 +35,7 @@ void setJsonShort(bool enabled);
 
 // "2026-12-12 10:15:00 UTC" from microseconds since the epoch ("never" for 0).
 std::string formatTimestampUs(uint64_t microseconds);
+// ISO 8601 for scripts, "2026-12-12T10:15:00.123456Z" ("" for 0).
+std::string formatIsoTimestampUs(uint64_t microseconds);
 
 } // namespace accel::cli

@@ -84,6 +84,16 @@ Outcome<nlohmann::json> readVariant(sd_bus_message* m) {
             value.push_back(s);
         if (r >= 0)
             r = sd_bus_message_exit_container(m);
+    } else if (signature == "a{sd}") {
+        // Named figures (a history entry's metrics).
+        value = nlohmann::json::object();
+        r = sd_bus_message_enter_container(m, 'a', "{sd}");
+        const char* key = nullptr;
+        double number = 0;
+        while (r >= 0 && (r = sd_bus_message_read(m, "{sd}", &key, &number)) > 0)
+            value[key ? key : ""] = number;
+        if (r >= 0)
+            r = sd_bus_message_exit_container(m);
     } else {
         // Unknown types are skipped, not fatal: a newer daemon may add keys.
         r = sd_bus_message_skip(m, signature.c_str());
