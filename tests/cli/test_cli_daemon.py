@@ -54,11 +54,11 @@ def test_status_describes_the_sensor_and_the_idle_wizard(setup):
     result = wizard(bus, "status", "--json")
     assert result.returncode == 0, result.stderr
     status = json.loads(result.stdout)
-    assert status["sensor"]["State"] == "streaming"
-    assert status["sensor"]["Device"] == "mpu6050"
-    assert status["sensor"]["Scale"] == pytest.approx(truth["scale"])
-    assert status["sensor"]["ReadingsSocket"] == daemon.socket_path
-    assert status["wizard"]["State"] == "idle"
+    assert status["sensor"]["state"] == "streaming"
+    assert status["sensor"]["device"] == "mpu6050"
+    assert status["sensor"]["scale"] == pytest.approx(truth["scale"])
+    assert status["sensor"]["readings_socket"] == daemon.socket_path
+    assert status["wizard"]["state"] == "idle"
     human = wizard(bus, "status")
     assert human.returncode == 0
     assert "mpu6050" in human.stdout and "streaming" in human.stdout
@@ -68,7 +68,7 @@ def test_status_describes_the_sensor_and_the_idle_wizard(setup):
     assert bare.returncode == 0 and bare.stdout == human.stdout
     short = wizard(bus, "--json=short")
     assert short.returncode == 0 and short.stdout.count("\n") == 1
-    assert json.loads(short.stdout)["wizard"]["State"] == "idle"
+    assert json.loads(short.stdout)["wizard"]["state"] == "idle"
     unknown = wizard(bus, "dance")
     assert unknown.returncode == 2
     assert unknown.stderr == "calib-wizard: unknown command 'dance'; see calib-wizard --help\n"
@@ -128,6 +128,61 @@ def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
     refit = json.loads(offline.stdout)
     for i in range(3):
         assert refit["O"][i] == pytest.approx(report["O"][i], abs=1e-6)
+
+
+SNAKE_CASE = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def check_snake_case(value, path="$"):
+    """Every key of a JSON document is snake_case; S and O are the model's names."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            assert key in ("S", "O") or SNAKE_CASE.match(key), "%s.%s" % (path, key)
+            check_snake_case(item, path + "." + key)
+    elif isinstance(value, list):
+        for i, item in enumerate(value):
+            check_snake_case(item, "%s[%d]" % (path, i))
+
+
+def check_calibration_layout(c):
+    assert len(c["S"]) == 3 and all(len(row) == 3 for row in c["S"]), c["S"]
+    assert all(isinstance(v, float) for row in c["S"] for v in row)
+    assert len(c["O"]) == 3 and all(isinstance(v, float) for v in c["O"])
+    assert 9.7 < c["g"] < 9.9 and c["scale"] > 0
+
+
+def test_one_json_schema_for_status_show_fit_and_check(setup):
+    """Issue 14: status, show, fit and check --json speak one schema:
+    snake_case keys and the calibration as S (3 rows), O, g and scale."""
+    bus, daemon, truth, directory = setup
+    capture = os.path.join(directory, "capture.json")
+    status = json.loads(wizard(bus, "status", "--json").stdout)
+    show = json.loads(wizard(bus, "show", "--json").stdout)
+    offline = subprocess.run([harness.WIZARD, "fit", capture, "--json"], capture_output=True,
+                             text=True, timeout=60)
+    fit = json.loads(offline.stdout)
+    checked = wizard(bus, "check", capture, "--json")
+    check = json.loads(checked.stdout)
+    for document in (status, show, fit, check):
+        check_snake_case(document)
+    for calibration in (status["calibration"], show, fit, check["calibration"]):
+        check_calibration_layout(calibration)
+    # status shows exactly what show shows; check names what it scored.
+    assert status["calibration"] == show
+    assert check["calibration"]["S"] == show["S"] and check["calibration"]["O"] == show["O"]
+    assert check["calibration"]["source"] == "the calibration in use (accelcald)"
+    assert sum(fit["S"], []) == pytest.approx(sum(show["S"], []), abs=1e-6)
+    assert show["calibrated"] is True and len(show["id"]) == 32
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{6}Z", show["calibrated_at"])
+    assert show["calibrated_at_us"] > 0
+    assert set(status) == {"sensor", "calibration", "wizard"}
+    assert status["sensor"] == {"device": "mpu6050", "uri": status["sensor"]["uri"],
+                                "state": "streaming",
+                                "sample_rate_hz": status["sensor"]["sample_rate_hz"],
+                                "scale": pytest.approx(truth["scale"]),
+                                "readings_socket": daemon.socket_path}
+    assert status["wizard"] == {"state": "idle", "pose": 0, "pose_count": 0, "progress": 0.0,
+                                "owner": None, "last_error": ""}
 
 
 def test_watch_streams_corrected_readings(setup):
@@ -206,7 +261,7 @@ def test_twelve_poses_estimate_accuracy_and_a_discarded_result_changes_nothing(s
     assert "Save this calibration?" in result.stdout
     assert "Discarded: the calibration in use is unchanged." in result.stdout
     assert json.loads(wizard(bus, "show", "--json").stdout) == before
-    assert json.loads(wizard(bus, "status", "--json").stdout)["wizard"]["State"] == "idle"
+    assert json.loads(wizard(bus, "status", "--json").stdout)["wizard"]["state"] == "idle"
 
 
 def test_run_json_to_a_file_is_only_json_and_the_question_goes_to_stderr(setup):
@@ -366,12 +421,12 @@ def test_a_second_run_while_one_is_in_progress_is_busy(setup):
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                         ["wizard"]["State"] == "waiting", 30, "the first run to start")
+                         ["wizard"]["state"] == "waiting", 30, "the first run to start")
         second = wizard(bus, "run", "--yes", timeout=60)
         assert second.returncode == 6
         assert "another calibration is in progress" in second.stderr
         status = json.loads(wizard(bus, "status", "--json").stdout)
-        assert status["wizard"]["Owner"]
+        assert status["wizard"]["owner"]["bus_name"].startswith(":")
         # A person and a process, from the bus's credentials, not ":1.16".
         human = wizard(bus, "status").stdout
         assert re.search(r"owned by root \(uid 0\), calib-wizard\[%d\]" % first.pid, human), human
@@ -381,7 +436,7 @@ def test_a_second_run_while_one_is_in_progress_is_busy(setup):
     assert first.returncode == 7, err
     assert "cancelled" in err
     harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                     ["wizard"]["State"] == "idle", 30, "the wizard to be idle")
+                     ["wizard"]["state"] == "idle", 30, "the wizard to be idle")
     harness.emuctl("orient", 1, 1, 1)
 
 
@@ -398,7 +453,7 @@ def test_no_device_is_exit_5_with_what_to_do(setup):
     harness.emuctl("unplug")
     try:
         harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                         ["sensor"]["State"] != "streaming", 30, "the daemon to see the unplug")
+                         ["sensor"]["state"] != "streaming", 30, "the daemon to see the unplug")
         status = wizard(bus, "status")
         assert status.returncode == 5
         assert "inv_mpu6050" in status.stderr
@@ -408,7 +463,7 @@ def test_no_device_is_exit_5_with_what_to_do(setup):
     finally:
         harness.emuctl("plug")
     harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                     ["sensor"]["State"] == "streaming", 60, "the device to come back")
+                     ["sensor"]["state"] == "streaming", 60, "the device to come back")
 
 
 def test_changing_the_calibration_needs_authorization(setup):

@@ -152,7 +152,7 @@ def test_reset_and_restore_are_refused_while_someone_else_runs_the_wizard(setup)
                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                         ["wizard"]["State"] == "waiting", 30, "the run to start")
+                         ["wizard"]["state"] == "waiting", 30, "the run to start")
         for args in (["reset", "--yes"], ["restore", before]):
             refused = wizard(bus, *args)
             assert refused.returncode == 6, refused.stderr

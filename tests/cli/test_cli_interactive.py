@@ -188,7 +188,7 @@ def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
     finally:
         pane.close()
     status = json.loads(wizard(bus, "status", "--json").stdout)
-    assert status["wizard"]["State"] == "idle"
+    assert status["wizard"]["state"] == "idle"
     after = json.loads(wizard(bus, "show", "--json").stdout)
     assert after == before
 

@@ -90,21 +90,23 @@ CalibrationChange compareModels(const CalibrationModel& before, const Calibratio
     return {std::sqrt(sum / kDirections), max};
 }
 
+nlohmann::json calibrationFields(const CalibrationModel& model, double gravity, double scale) {
+    nlohmann::json out = modelToJson(model);
+    out["g"] = gravity;
+    out["scale"] = scale;
+    return out;
+}
+
 nlohmann::json calibrationToJson(const CalibrationSummary& c) {
-    nlohmann::json out{{"calibrated", c.calibrated},
-                       {"id", c.id},
-                       {"device", c.device},
-                       {"calibrated_at", formatIsoTimestampUs(c.createdAtUs)},
-                       {"calibrated_at_us", c.createdAtUs},
-                       {"g", c.gravity},
-                       {"scale", c.scale}};
+    nlohmann::json out = c.model ? calibrationFields(*c.model, c.gravity, c.scale)
+                                 : nlohmann::json{{"g", c.gravity}, {"scale", c.scale}};
+    out["calibrated"] = c.calibrated;
+    out["id"] = c.id;
+    out["device"] = c.device;
+    out["calibrated_at"] = formatIsoTimestampUs(c.createdAtUs);
+    out["calibrated_at_us"] = c.createdAtUs;
     if (!c.method.empty())
         out["method"] = c.method;
-    if (c.model) {
-        nlohmann::json m = modelToJson(*c.model);
-        out["S"] = m["S"];
-        out["O"] = m["O"];
-    }
     if (!c.metrics.empty())
         out["metrics"] = c.metrics;
     if (!c.error.empty())

@@ -31,8 +31,14 @@ struct CalibrationSummary {
     std::string error; // why a stored calibration is not applied
 };
 
-// {"calibrated", "id", "device", "calibrated_at", "calibrated_at_us", "g",
-//  "scale", "S", "O", ["method"], ["metrics"], ["error"]}
+// The numbers of a calibration as every --json output writes them (fit's
+// report, check's "calibration" too): "S" (3 rows of 3), "O" (3, m/s^2),
+// "g" (m/s^2) and "scale" (m/s^2 per count).
+nlohmann::json calibrationFields(const CalibrationModel& model, double gravity, double scale);
+
+// calibrationFields() and {"calibrated", "id", "device", "calibrated_at"
+// (ISO 8601 UTC), "calibrated_at_us", ["method"], ["metrics"], ["error"]};
+// S and O only when there is a model.
 nlohmann::json calibrationToJson(const CalibrationSummary& calibration);
 CalibrationSummary calibrationFromSensor(const nlohmann::json& sensorProperties);
 CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& entry);

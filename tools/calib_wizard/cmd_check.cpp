@@ -292,8 +292,11 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
                                 {"error_mg", mg(s.error)},
                                 {"samples", s.samples}});
     const bool passed = !scored.empty() && (!maxMg || mg(summary.worst) <= *maxMg);
+    nlohmann::json checked =
+        calibrationFields(calibration.model, calibration.gravity, calibration.scale);
+    checked["source"] = calibration.source;
     nlohmann::json out{{"status", passed ? "ok" : "failed"},
-                       {"source", calibration.source},
+                       {"calibration", std::move(checked)},
                        {"g", calibration.gravity},
                        {"orientations", std::move(orientations)},
                        {"count", scored.size()},

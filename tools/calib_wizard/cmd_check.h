@@ -40,7 +40,8 @@ std::string formatOrientation(const ScoredOrientation& scored);
 std::vector<std::string> formatSummary(const std::vector<ScoredOrientation>& scored,
                                        std::optional<double> maxMg);
 
-// {"status", "source", "g", "orientations": [...], "rms_mg", "worst_mg", "max_mg", "passed"}
+// {"status", "calibration": {S, O, g, scale, source}, "g", "orientations": [...],
+//  "rms_mg", "worst_mg", "max_mg", "passed"}
 nlohmann::json checkToJson(const CheckCalibration& calibration,
                            const std::vector<ScoredOrientation>& scored,
                            std::optional<double> maxMg);

@@ -9,35 +9,20 @@
 
 namespace accel::cli {
 
-namespace {} // namespace
-
 Outcome<void> showCommand(const Options& options) {
     auto properties = readProperties(options.bus, {api::kSensorInterface});
     if (!properties)
         return std::unexpected(properties.error());
     const nlohmann::json& s = (*properties)[api::kSensorInterface];
 
-    bool calibrated = field<bool>(s, "Calibrated", false);
-    auto model = modelFromArrays(jsonNumbers(s, "Matrix"), jsonNumbers(s, "Offset"));
-    uint64_t at = field<uint64_t>(s, "CalibratedAt", 0);
+    const CalibrationSummary calibration = calibrationFromSensor(s);
     if (options.json) {
-        nlohmann::json out{{"calibrated", calibrated},
-                           {"device", field<std::string>(s, "Device", "")},
-                           {"scale", field<double>(s, "Scale", 0)},
-                           {"g", field<double>(s, "Gravity", 0)},
-                           {"calibrated_at_us", at},
-                           {"calibrated_at", formatTimestampUs(at)},
-                           {"id", field<std::string>(s, "CalibrationId", "")}};
-        if (model) {
-            nlohmann::json m = modelToJson(*model);
-            out["S"] = m["S"];
-            out["O"] = m["O"];
-        }
-        if (std::string error = field<std::string>(s, "CalibrationError", ""); !error.empty())
-            out["error"] = error;
-        printJson(out);
+        printJson(calibrationToJson(calibration));
         return {};
     }
+    const bool calibrated = calibration.calibrated;
+    const auto& model = calibration.model;
+    const uint64_t at = calibration.createdAtUs;
 
     std::vector<std::string> lines;
     if (!calibrated) {

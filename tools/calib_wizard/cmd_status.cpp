@@ -5,6 +5,7 @@
 
 #include "api.h"
 #include "bus_client.h"
+#include "calibration_view.h"
 #include "commands.h"
 #include "output.h"
 
@@ -75,6 +76,28 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
     return lines;
 }
 
+// The one schema (docs/json.md): snake_case, the calibration as show has it.
+nlohmann::json statusToJson(const nlohmann::json& s, const nlohmann::json& w,
+                            const std::string& owner, const std::string& ownerText) {
+    nlohmann::json sensor{{"device", field<std::string>(s, "Device", "")},
+                          {"uri", field<std::string>(s, "Uri", "")},
+                          {"state", field<std::string>(s, "State", "unknown")},
+                          {"sample_rate_hz", field<double>(s, "SampleRate", 0)},
+                          {"scale", field<double>(s, "Scale", 0)},
+                          {"readings_socket", field<std::string>(s, "ReadingsSocket", "")}};
+    nlohmann::json wizard{{"state", field<std::string>(w, "State", "unknown")},
+                          {"pose", field<uint32_t>(w, "Pose", 0)},
+                          {"pose_count", field<uint32_t>(w, "PoseCount", 0)},
+                          {"progress", field<double>(w, "Progress", 0)},
+                          {"owner", nullptr},
+                          {"last_error", field<std::string>(w, "LastError", "")}};
+    if (!owner.empty())
+        wizard["owner"] = {{"bus_name", owner}, {"description", ownerText}};
+    return {{"sensor", sensor},
+            {"calibration", calibrationToJson(calibrationFromSensor(s))},
+            {"wizard", wizard}};
+}
+
 } // namespace
 
 Outcome<void> statusCommand(const Options& options) {
@@ -90,11 +113,12 @@ Outcome<void> statusCommand(const Options& options) {
     const nlohmann::json& s = *sensor;
     const nlohmann::json& w = *wizard;
     std::string state = field<std::string>(s, "State", "unknown");
+    const std::string owner = field<std::string>(w, "Owner", "");
+    const std::string ownerText = (*bus)->describePeer(owner);
     if (options.json)
-        printJson({{"sensor", s}, {"wizard", w}});
+        printJson(statusToJson(s, w, owner, ownerText));
     else
-        printLines(
-            describe(options, s, w, (*bus)->describePeer(field<std::string>(w, "Owner", ""))));
+        printLines(describe(options, s, w, ownerText));
     if (state == "no-device")
         return failure(ExitCode::NoDevice,
                        "accelcald has no MPU6050. Check the wiring and that the inv_mpu6050 "

@@ -51,8 +51,8 @@ CLI::Validator above(double low, const std::string& unit) {
 }
 
 // --json, --json=pretty, --json=short (as systemd's tools).
-void addJson(CLI::App* app, std::string& format, const std::string& what) {
-    app->add_flag("--json{pretty}", format, what + " (--json=short: one line)")
+CLI::Option* addJson(CLI::App* app, std::string& format, const std::string& what) {
+    return app->add_flag("--json{pretty}", format, what + " (--json=short: one line)")
         ->check(CLI::IsMember({"pretty", "short"}));
 }
 
