@@ -279,7 +279,11 @@ def test_kill_9_during_save_never_leaves_a_torn_file(bus, emu, truth, daemon, de
                  if n != os.path.basename(daemon.calibration)]
     # A restarted daemon loads it as valid.
     restart_calibrated(daemon, bus.address)
-    assert not [n for n in leftovers if not n.startswith(".")], leftovers
+    # The history (issue 14) is written the same way: each entry whole.
+    history = [n for n in leftovers if n.startswith("history.") and n.endswith(".conf")]
+    for name in history:
+        read_store(os.path.join(os.path.dirname(daemon.calibration), name))
+    assert not [n for n in leftovers if not n.startswith(".") and n not in history], leftovers
 
 
 def loop_mount(image, target):
