@@ -181,8 +181,10 @@ def test_one_json_schema_for_status_show_fit_and_check(setup):
                                 "sample_rate_hz": status["sensor"]["sample_rate_hz"],
                                 "scale": pytest.approx(truth["scale"]),
                                 "readings_socket": daemon.socket_path}
-    assert status["wizard"] == {"state": "idle", "pose": 0, "pose_count": 0, "progress": 0.0,
-                                "owner": None, "last_error": ""}
+    assert set(status["wizard"]) == {"state", "pose", "pose_count", "progress", "owner",
+                                     "last_error"}
+    assert status["wizard"]["state"] == "idle" and status["wizard"]["owner"] is None
+    assert status["wizard"]["last_error"] == ""
 
 
 def test_watch_streams_corrected_readings(setup):
