@@ -2,6 +2,7 @@
 # simulated captures, and the whole program against accelcald on the emulated
 # MPU6050 over a private bus (the interactive run in a real terminal, tmux).
 cli_unit_tests = executable('cli-unit-tests',
+    'calibration_export_test.cpp',
     'gravity_choice_test.cpp',
     'options_test.cpp',
     'pose_drawing_test.cpp',

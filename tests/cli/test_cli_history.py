@@ -192,3 +192,65 @@ def test_hostile_history_files_are_skipped_and_said(setup):
     finally:
         os.unlink(fifo)
         os.unlink(link)
+
+
+def test_show_format_writes_the_calibration_in_use_for_other_tools(setup):
+    """Issue 14: ardupilot, px4 and imu_tk parameters of the calibration in
+    use, each with its caveat; json is show --json."""
+    bus, *_ = setup
+    shown = json.loads(wizard(bus, "show", "--json").stdout)
+    assert shown["calibrated"] is True
+    S, O = shown["S"], shown["O"]
+
+    ardupilot = wizard(bus, "show", "--format", "ardupilot")
+    assert ardupilot.returncode == 0, ardupilot.stderr
+    values = dict(line.split() for line in ardupilot.stdout.splitlines()
+                  if line and not line.startswith("#"))
+    assert sorted(values) == ["INS_ACCOFFS_X", "INS_ACCOFFS_Y", "INS_ACCOFFS_Z",
+                              "INS_ACCSCAL_X", "INS_ACCSCAL_Y", "INS_ACCSCAL_Z"]
+    for i, axis in enumerate("XYZ"):
+        assert float(values["INS_ACCOFFS_" + axis]) == pytest.approx(O[i], rel=1e-8)
+        assert float(values["INS_ACCSCAL_" + axis]) == pytest.approx(S[i][i], rel=1e-8)
+    assert "# accelcal calibration %s of mpu6050" % shown["id"] in ardupilot.stdout
+    assert re.search(r"# Caveat: ArduPilot scales each axis on its own \(diagonal scale only\): "
+                     r"S's cross-axis terms are dropped, which moves readings by up to "
+                     r"\d+\.\d\d mg", ardupilot.stdout)
+
+    px4 = wizard(bus, "show", "--format", "px4")
+    assert px4.returncode == 0, px4.stderr
+    rows = [line.split("\t") for line in px4.stdout.splitlines()
+            if line and not line.startswith("#")]
+    params = {name: float(value) for _, _, name, value, kind in rows}
+    assert {kind for *_, kind in rows} == {"9"}
+    for i, axis in enumerate("XYZ"):
+        assert params["CAL_ACC0_%sOFF" % axis] == pytest.approx(O[i], rel=1e-8)
+        assert params["CAL_ACC0_%sSCALE" % axis] == pytest.approx(S[i][i], rel=1e-8)
+    assert "CAL_ACC0_ID" in px4.stdout and "diagonal scale only" in px4.stdout
+
+    imu_tk = wizard(bus, "show", "--format", "imu_tk")
+    assert imu_tk.returncode == 0, imu_tk.stderr
+    numbers = [float(v) for v in imu_tk.stdout.split()]
+    assert len(numbers) == 21
+    T = [numbers[0:3], numbers[3:6], numbers[6:9]]
+    K = [numbers[9], numbers[13], numbers[17]]
+    for i in range(3):
+        for j in range(3):
+            assert T[i][j] * K[j] == pytest.approx(S[i][j], rel=1e-7, abs=1e-12)
+        assert numbers[18 + i] == pytest.approx(O[i], rel=1e-8)
+    assert "calib-wizard: caveat: imu_tk: the misalignment is imu_tk's general form" in \
+        imu_tk.stderr
+    assert "feed imu_tk readings in m/s^2, not raw counts" in imu_tk.stderr
+
+    assert json.loads(wizard(bus, "show", "--format", "json").stdout) == shown
+    both = wizard(bus, "show", "--json", "--format", "px4")
+    assert both.returncode == 2
+    wrong = wizard(bus, "show", "--format", "mavlink")
+    assert wrong.returncode == 2 and "mavlink" in wrong.stderr
+
+    wizard(bus, "reset", "--yes")
+    try:
+        nothing = wizard(bus, "show", "--format", "px4")
+        assert nothing.returncode == 1
+        assert "No calibration in use: nothing to export." in nothing.stderr
+    finally:
+        assert wizard(bus, "restore", shown["id"]).returncode == 0

@@ -61,6 +61,7 @@ def test_completion_offers_commands_and_their_options():
     assert complete("calib-wizard status --json=s") == {"--json=short"}
     assert complete("calib-wizard reset -") == {"--yes", "-y", "--help"}
     assert complete("calib-wizard h") == {"history"}
+    assert complete("calib-wizard show --format ") == {"ardupilot", "px4", "imu_tk", "json"}
 
 
 def test_completion_and_man_page_cover_the_global_options():

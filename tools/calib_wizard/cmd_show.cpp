@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "api.h"
 #include "bus_client.h"
+#include "calibration_export.h"
 #include "calibration_view.h"
 #include "commands.h"
 #include "output.h"
@@ -16,8 +19,21 @@ Outcome<void> showCommand(const Options& options) {
     const nlohmann::json& s = (*properties)[api::kSensorInterface];
 
     const CalibrationSummary calibration = calibrationFromSensor(s);
-    if (options.json) {
+    const std::optional<ExportFormat> format = parseExportFormat(options.showFormat);
+    if (options.json || format == ExportFormat::Json) {
         printJson(calibrationToJson(calibration));
+        return {};
+    }
+    if (format) {
+        if (!calibration.calibrated || !calibration.model)
+            return failure(ExitCode::Failed,
+                           "No calibration in use: nothing to export. Run 'calib-wizard run', or "
+                           "'calib-wizard restore ID' for one from the history.");
+        const ExportedCalibration exported = exportCalibration(*format, calibration);
+        printText(exported.text);
+        if (!exported.caveatsInText)
+            for (const std::string& caveat : exported.caveats)
+                std::fprintf(stderr, "calib-wizard: caveat: %s.\n", escapeControl(caveat).c_str());
         return {};
     }
     const bool calibrated = calibration.calibrated;

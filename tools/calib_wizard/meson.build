@@ -2,6 +2,7 @@
 # tests in tests/cli/ link the same parsing and rendering code.
 cli_sources = files(
     'bus_client.cpp',
+    'calibration_export.cpp',
     'calibration_view.cpp',
     'cmd_check.cpp',
     'cmd_export.cpp',

@@ -148,7 +148,13 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     addJson(status, options.jsonFormat, "Print JSON");
 
     auto* show = app.add_subcommand("show", "Show the calibration in use");
-    addJson(show, options.jsonFormat, "Print JSON");
+    auto* showJson = addJson(show, options.jsonFormat, "Print JSON");
+    show->add_option("--format", options.showFormat,
+                     "Write it as that tool's parameters: ardupilot (INS_ACC*), px4 (CAL_ACC0_*), "
+                     "imu_tk (misalignment, scale, bias) or json; caveats where the tool's model "
+                     "is smaller")
+        ->check(CLI::IsMember({"json", "ardupilot", "px4", "imu_tk"}))
+        ->excludes(showJson);
 
     auto* reset = app.add_subcommand(
         "reset", "Stop using the calibration (readings become raw); it stays in the history");

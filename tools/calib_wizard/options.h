@@ -65,8 +65,9 @@ struct Options {
     FitFileOptions fit;
     CheckFileOptions check;
     std::string exportPath;
-    std::string restoreId; // restore ID
-    bool yes = false;      // reset --yes: no question
+    std::string restoreId;  // restore ID
+    std::string showFormat; // show --format: json, ardupilot, px4, imu_tk; empty: for people
+    bool yes = false;       // reset --yes: no question
 };
 
 /*

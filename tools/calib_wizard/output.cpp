@@ -26,6 +26,11 @@ void printLine(const std::string& untrusted) {
     writeLine(escapeControl(untrusted));
 }
 
+void printText(const std::string& text) {
+    std::fwrite(text.data(), 1, text.size(), stdout);
+    std::fflush(stdout);
+}
+
 void printLines(const std::vector<std::string>& lines) {
     for (const std::string& line : lines)
         printLine(line);

@@ -28,6 +28,9 @@ T field(const nlohmann::json& object, const char* key, T fallback) {
 
 void printLines(const std::vector<std::string>& lines);
 void printLine(const std::string& line);
+// Text of our own making, as it is (tabs and all): whatever in it came from
+// outside was escaped where it was put in.
+void printText(const std::string& text);
 // One JSON document on stdout, newline-terminated: pretty-printed, or on
 // one line after setJsonShort(true) (--json=short).
 void printJson(const nlohmann::json& value);

@@ -1,0 +1,162 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include <map>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "calibration_export.h"
+
+namespace accel::cli {
+namespace {
+
+// A known calibration with cross-axis terms, so that what a per-axis tool
+// loses is not nothing.
+CalibrationSummary known() {
+    CalibrationSummary c;
+    c.calibrated = true;
+    c.id = "0123456789abcdef0123456789abcdef";
+    c.device = "mpu6050";
+    c.method = "gauss-newton/9";
+    c.createdAtUs = 1797071821123456;
+    c.scale = 0.000598;
+    c.gravity = 9.80665;
+    CalibrationModel m;
+    m.S << 1.01, 0.002, -0.001, 0.002, 0.99, 0.003, -0.001, 0.003, 1.005;
+    m.O << 0.05, -0.12, 0.31;
+    c.model = m;
+    return c;
+}
+
+std::map<std::string, double> parameters(const std::string& text, bool px4) {
+    std::map<std::string, double> out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#')
+            continue;
+        std::istringstream words(line);
+        std::string name;
+        double value = 0;
+        if (px4) {
+            int vehicle = 0, component = 0, type = 0;
+            words >> vehicle >> component >> name >> value >> type;
+            EXPECT_EQ(vehicle, 1);
+            EXPECT_EQ(component, 1);
+            EXPECT_EQ(type, 9) << line;
+        } else {
+            words >> name >> value;
+        }
+        EXPECT_TRUE(words) << line;
+        out[name] = value;
+    }
+    return out;
+}
+
+TEST(CalibrationExport, TextFromTheDaemonCannotBreakACommentLine) {
+    CalibrationSummary c = known();
+    c.device = "mpu6050\nINS_ACCOFFS_X 99";
+    const ExportedCalibration out = exportCalibration(ExportFormat::ArduPilot, c);
+    EXPECT_EQ(out.text.find("\nINS_ACCOFFS_X 99"), std::string::npos) << out.text;
+    EXPECT_EQ(parameters(out.text, false).at("INS_ACCOFFS_X"), 0.05);
+}
+
+TEST(CalibrationExport, FormatsByName) {
+    EXPECT_EQ(parseExportFormat("ardupilot"), ExportFormat::ArduPilot);
+    EXPECT_EQ(parseExportFormat("px4"), ExportFormat::Px4);
+    EXPECT_EQ(parseExportFormat("imu_tk"), ExportFormat::ImuTk);
+    EXPECT_EQ(parseExportFormat("json"), ExportFormat::Json);
+    EXPECT_FALSE(parseExportFormat("mavlink"));
+}
+
+TEST(CalibrationExport, ArduPilotIsTheOffsetAndTheDiagonalWithItsCaveat) {
+    const ExportedCalibration out = exportCalibration(ExportFormat::ArduPilot, known());
+    const auto p = parameters(out.text, false);
+    ASSERT_EQ(p.size(), 6u) << out.text;
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_X"), 0.05);
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_Y"), -0.12);
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_Z"), 0.31);
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_X"), 1.01);
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_Y"), 0.99);
+    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_Z"), 1.005);
+    EXPECT_TRUE(out.caveatsInText);
+    EXPECT_NE(out.text.find("# accelcal calibration 0123456789abcdef0123456789abcdef of mpu6050"),
+              std::string::npos);
+    EXPECT_NE(out.text.find("ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis"),
+              std::string::npos);
+    EXPECT_NE(out.text.find("# Caveat: ArduPilot scales each axis on its own (diagonal scale "
+                            "only): S's cross-axis terms are dropped, which moves readings by up "
+                            "to "),
+              std::string::npos)
+        << out.text;
+    EXPECT_NE(out.text.find("INS_ACC2OFFS_*"), std::string::npos);
+}
+
+TEST(CalibrationExport, TheDroppedCrossAxisTermsAreMeasuredNotGuessed) {
+    // Cross-axis terms of 0.001-0.003 move readings by the largest singular
+    // value of that part of S, about 0.0042 g: 4.1 mg at worst.
+    const ExportedCalibration out = exportCalibration(ExportFormat::Px4, known());
+    const std::string& caveat = out.caveats.at(0);
+    const auto at = caveat.find("up to ");
+    ASSERT_NE(at, std::string::npos);
+    const double worst = std::stod(caveat.substr(at + 6));
+    EXPECT_GT(worst, 3.5) << caveat;
+    EXPECT_LT(worst, 5.0) << caveat;
+    // Without them nothing is lost.
+    CalibrationSummary diagonal = known();
+    diagonal.model->S = Mat3(diagonal.model->S.diagonal().asDiagonal());
+    EXPECT_NE(exportCalibration(ExportFormat::Px4, diagonal)
+                  .caveats.at(0)
+                  .find("up to 0.00 mg (rms 0.00 mg)"),
+              std::string::npos);
+}
+
+TEST(CalibrationExport, Px4IsAQGroundControlParameterFile) {
+    const ExportedCalibration out = exportCalibration(ExportFormat::Px4, known());
+    const auto p = parameters(out.text, true);
+    ASSERT_EQ(p.size(), 6u) << out.text;
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_XOFF"), 0.05);
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_YOFF"), -0.12);
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_ZOFF"), 0.31);
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_XSCALE"), 1.01);
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_YSCALE"), 0.99);
+    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_ZSCALE"), 1.005);
+    EXPECT_NE(out.text.find("# Vehicle-Id Component-Id Name Value Type\n"), std::string::npos);
+    EXPECT_NE(out.text.find("# Caveat: PX4 applies CAL_ACC0_* only to the sensor whose device id "
+                            "is CAL_ACC0_ID"),
+              std::string::npos);
+    EXPECT_NE(out.text.find("diagonal scale only"), std::string::npos);
+}
+
+TEST(CalibrationExport, ImuTkReadsBackAsTKEqualToSAndTheBias) {
+    const CalibrationSummary c = known();
+    const ExportedCalibration out = exportCalibration(ExportFormat::ImuTk, c);
+    // As imu_tk's CalibratedTriad::load() reads it: 21 numbers, nothing else.
+    std::istringstream in(out.text);
+    Mat3 T, K;
+    Vec3 B;
+    for (int i = 0; i < 9; ++i)
+        in >> T(i / 3, i % 3);
+    for (int i = 0; i < 9; ++i)
+        in >> K(i / 3, i % 3);
+    for (int i = 0; i < 3; ++i)
+        in >> B(i);
+    ASSERT_TRUE(in);
+    std::string extra;
+    EXPECT_FALSE(in >> extra) << "more than 21 numbers: " << extra;
+    EXPECT_TRUE(((T * K) - c.model->S).cwiseAbs().maxCoeff() < 1e-9) << T * K;
+    EXPECT_TRUE((B - c.model->O).cwiseAbs().maxCoeff() < 1e-12);
+    for (int i = 0; i < 3; ++i)
+        EXPECT_EQ(T(i, i), 1.0);
+    EXPECT_EQ(K(0, 1), 0.0);
+    // The layout imu_tk's save() writes: rows, a blank line between blocks.
+    EXPECT_EQ(out.text.substr(0, out.text.find('\n')), "1 0.00202020202 -0.000995024876")
+        << out.text;
+    EXPECT_FALSE(out.caveatsInText);
+    ASSERT_EQ(out.caveats.size(), 2u);
+    EXPECT_NE(out.caveats[1].find("feed imu_tk readings in m/s^2, not raw counts"),
+              std::string::npos);
+}
+
+} // namespace
+} // namespace accel::cli
