@@ -13,7 +13,7 @@ namespace {
 constexpr const char* kAxes[] = {"X", "Y", "Z"};
 
 // Enough digits that the tool's float reads back what the fit said.
-std::string number(double value) {
+std::string parameterValue(double value) {
     return fmt::format("{:.9g}", value);
 }
 
@@ -65,9 +65,9 @@ ExportedCalibration ardupilot(const CalibrationSummary& c) {
                            origin(c));
     appendComments(out.text, out.caveats);
     for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("INS_ACCOFFS_{} {}\n", kAxes[i], number(c.model->O[i]));
+        out.text += fmt::format("INS_ACCOFFS_{} {}\n", kAxes[i], parameterValue(c.model->O[i]));
     for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("INS_ACCSCAL_{} {}\n", kAxes[i], number(c.model->S(i, i)));
+        out.text += fmt::format("INS_ACCSCAL_{} {}\n", kAxes[i], parameterValue(c.model->S(i, i)));
     return out;
 }
 
@@ -87,10 +87,11 @@ ExportedCalibration px4(const CalibrationSummary& c) {
     out.text += "#\n# Vehicle-Id Component-Id Name Value Type\n";
     // Type 9: MAV_PARAM_TYPE_REAL32.
     for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("1\t1\tCAL_ACC0_{}OFF\t{}\t9\n", kAxes[i], number(c.model->O[i]));
-    for (int i = 0; i < 3; ++i)
         out.text +=
-            fmt::format("1\t1\tCAL_ACC0_{}SCALE\t{}\t9\n", kAxes[i], number(c.model->S(i, i)));
+            fmt::format("1\t1\tCAL_ACC0_{}OFF\t{}\t9\n", kAxes[i], parameterValue(c.model->O[i]));
+    for (int i = 0; i < 3; ++i)
+        out.text += fmt::format("1\t1\tCAL_ACC0_{}SCALE\t{}\t9\n", kAxes[i],
+                                parameterValue(c.model->S(i, i)));
     return out;
 }
 
@@ -102,11 +103,12 @@ ExportedCalibration imuTk(const CalibrationSummary& c) {
         "imu_tk: the misalignment is imu_tk's general form (six terms, unit diagonal), T = S "
         "K^-1 with K = diag(S), so that T K = S exactly; imu_tk's own accelerometer fit "
         "estimates three of them",
-        "imu_tk: the bias is accelcal's O in m/s^2 of V = counts x scale (" + number(c.scale) +
+        "imu_tk: the bias is accelcal's O in m/s^2 of V = counts x scale (" +
+            parameterValue(c.scale) +
             " m/s^2 per count): feed imu_tk readings in m/s^2, not raw counts"};
     const Mat3& S = c.model->S;
     auto row = [](double a, double b, double d) {
-        return fmt::format("{} {} {}\n", number(a), number(b), number(d));
+        return fmt::format("{} {} {}\n", parameterValue(a), parameterValue(b), parameterValue(d));
     };
     for (int i = 0; i < 3; ++i)
         out.text += row(i == 0 ? 1.0 : S(i, 0) / S(0, 0), i == 1 ? 1.0 : S(i, 1) / S(1, 1),
@@ -116,7 +118,7 @@ ExportedCalibration imuTk(const CalibrationSummary& c) {
         out.text += row(i == 0 ? S(0, 0) : 0.0, i == 1 ? S(1, 1) : 0.0, i == 2 ? S(2, 2) : 0.0);
     out.text += '\n';
     for (int i = 0; i < 3; ++i)
-        out.text += number(c.model->O[i]) + "\n";
+        out.text += parameterValue(c.model->O[i]) + "\n";
     out.text += '\n';
     return out;
 }
