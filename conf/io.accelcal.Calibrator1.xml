@@ -114,7 +114,7 @@
     <property name="Progress" type="d" access="read"/>
     <!-- Unique bus name of the session's owner ("" when idle). -->
     <property name="Owner" type="s" access="read"/>
-    <!-- Why the last pose was rejected or the fit failed ("" when none). -->
+    <!-- Why the last pose was rejected or the fit failed ("" when none); kept after the session ends, cleared when the next one starts. -->
     <property name="LastError" type="s" access="read"/>
     <!-- Options: poses u (9, 12, 18), seconds d, g d or latitude d + altitude d, auto b, order s ("guided" or "any"). Authorized. -->
     <method name="Start">

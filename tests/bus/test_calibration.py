@@ -172,6 +172,26 @@ def test_a_moving_wrong_or_repeated_pose_is_rejected_with_its_reason(client, emu
     assert ok is False and message
 
 
+def test_the_last_error_lasts_until_the_next_session_starts(client, emu, truth):
+    """Issue 14: a rejection's reason stays in LastError after the session
+    is cancelled (status says how the last session ended), and is gone the
+    moment the next session starts, before anything else happens."""
+    client.start(poses=dbus.UInt32(9), seconds=dbus.Double(1.0),
+                 g=dbus.Double(truth["gravity"]), auto=dbus.Boolean(False))
+    third = [float(v) for v in client.wizard.DescribePose(dbus.UInt32(3))[2]]
+    outcome, (pose, reason) = capture(client, emu, 1, direction=third)
+    assert outcome == "rejected" and reason
+    client.wizard.Cancel()
+    assert client.wizard_property("State") == "idle"
+    assert client.wizard_property("LastError") == reason
+    changes = len(client.changes)
+    client.start(auto=dbus.Boolean(False))
+    assert client.wizard_property("LastError") == ""
+    wait_until(lambda: any(c.get("LastError") == "" for _, c in client.changes[changes:]),
+               "PropertiesChanged(LastError)")
+    client.wizard.Cancel()
+
+
 def test_save_to_a_read_only_store_keeps_the_old_calibration(client, emu, truth, daemon):
     ensure_saved(client, emu, truth, daemon)
     with open(daemon.calibration) as f:

@@ -7,6 +7,7 @@ cli_unit_tests = executable('cli-unit-tests',
     'options_test.cpp',
     'pose_drawing_test.cpp',
     'run_screen_test.cpp',
+    'status_test.cpp',
     'summary_test.cpp',
     dependencies: [cli_dep, gtest_dep])
 test('cli-unit', cli_unit_tests, suite: 'unit')

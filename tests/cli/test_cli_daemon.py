@@ -175,7 +175,10 @@ def test_one_json_schema_for_status_show_fit_and_check(setup):
     assert show["calibrated"] is True and len(show["id"]) == 32
     assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{6}Z", show["calibrated_at"])
     assert show["calibrated_at_us"] > 0
-    assert set(status) == {"sensor", "calibration", "wizard"}
+    assert set(status) == {"sensor", "calibration", "drift", "wizard"}
+    assert set(status["drift"]) == {"rms_mg", "still_periods", "orientations", "since",
+                                    "since_us", "bound_mg", "advice"}
+    assert status["drift"]["bound_mg"] == pytest.approx(1.0)
     assert status["sensor"] == {"device": "mpu6050", "uri": status["sensor"]["uri"],
                                 "state": "streaming",
                                 "sample_rate_hz": status["sensor"]["sample_rate_hz"],

@@ -8,6 +8,7 @@
 #include "calibration_view.h"
 #include "commands.h"
 #include "output.h"
+#include "status_view.h"
 
 namespace accel::cli {
 
@@ -64,17 +65,12 @@ std::vector<std::string> describe(const Options& options, const nlohmann::json& 
         describeDrift(s, lines);
     lines.push_back("  Readings:    " + field<std::string>(s, "ReadingsSocket", "?"));
 
-    std::string wizardState = field<std::string>(w, "State", "unknown");
-    if (wizardState == "idle")
-        lines.push_back("  Wizard:      idle");
-    else
-        lines.push_back(fmt::format("  Wizard:      {}, pose {} of {}, owned by {}", wizardState,
-                                    field<uint32_t>(w, "Pose", 0),
-                                    field<uint32_t>(w, "PoseCount", 0), owner));
-    if (std::string error = field<std::string>(w, "LastError", ""); !error.empty())
-        lines.push_back("               last error: " + error);
+    for (std::string& line : describeWizard(w, owner))
+        lines.push_back(std::move(line));
     return lines;
 }
+
+} // namespace
 
 // The one schema (docs/json.md): snake_case, the calibration as show has it.
 nlohmann::json statusToJson(const nlohmann::json& s, const nlohmann::json& w,
@@ -93,12 +89,38 @@ nlohmann::json statusToJson(const nlohmann::json& s, const nlohmann::json& w,
                           {"last_error", field<std::string>(w, "LastError", "")}};
     if (!owner.empty())
         wizard["owner"] = {{"bus_name", owner}, {"description", ownerText}};
+    // The drift watch (Sensor.Drift...): null until the board has rested.
+    const double rms = field<double>(s, "Drift", std::nan(""));
+    const uint64_t since = field<uint64_t>(s, "DriftSince", 0);
+    nlohmann::json drift{{"rms_mg", std::isfinite(rms) ? nlohmann::json(rms) : nullptr},
+                         {"still_periods", field<uint32_t>(s, "DriftStillPeriods", 0)},
+                         {"orientations", field<uint32_t>(s, "DriftOrientations", 0)},
+                         {"since", formatIsoTimestampUs(since)},
+                         {"since_us", since},
+                         {"bound_mg", field<double>(s, "DriftBound", 0)},
+                         {"advice", field<std::string>(s, "DriftAdvice", "")}};
     return {{"sensor", sensor},
             {"calibration", calibrationToJson(calibrationFromSensor(s))},
+            {"drift", drift},
             {"wizard", wizard}};
 }
 
-} // namespace
+std::vector<std::string> describeWizard(const nlohmann::json& w, const std::string& owner) {
+    const std::string state = field<std::string>(w, "State", "unknown");
+    const std::string error = field<std::string>(w, "LastError", "");
+    // LastError outlives its session until the next one starts: once the
+    // wizard is idle it is said as the past session's, never as a problem
+    // of now.
+    if (state == "idle")
+        return {error.empty() ? "  Wizard:      idle"
+                              : "  Wizard:      idle; the last session ended after: " + error};
+    std::vector<std::string> lines{fmt::format("  Wizard:      {}, pose {} of {}, owned by {}",
+                                               state, field<uint32_t>(w, "Pose", 0),
+                                               field<uint32_t>(w, "PoseCount", 0), owner)};
+    if (!error.empty())
+        lines.push_back("               last error: " + error);
+    return lines;
+}
 
 Outcome<void> statusCommand(const Options& options) {
     auto bus = BusClient::connect(options.bus);
