@@ -91,7 +91,7 @@
       <arg name="c1" type="ad" direction="in"/>
       <arg name="c2" type="ad" direction="in"/>
     </method>
-    <!-- The history, newest first: per entry id s, created t (µs), device s, method s, scale d, gravity d, matrix ad, offset ad, metrics a{sd}, current b; and one sentence per history file skipped (unreadable, not a regular file, too large, not a calibration). -->
+    <!-- The history, newest first: per entry id s, created t (µs), device s, method s, scale d, gravity d, matrix ad, offset ad, metrics a{sd}, current b, and temperature d (°C, the die during the poses) when known; and one sentence per history file skipped (unreadable, not a regular file, too large, not a calibration). -->
     <method name="ListHistory">
       <arg name="entries" type="aa{sv}" direction="out"/>
       <arg name="skipped" type="as" direction="out"/>

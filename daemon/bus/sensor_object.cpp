@@ -344,6 +344,8 @@ int appendHistoryEntry(sd_bus_message* m, const CalibrationRecord& record, bool 
         (r = appendDictDoubles(m, "offset", offset)) < 0 ||
         (r = appendDictBool(m, "current", current)) < 0)
         return r;
+    if (record.temperatureC && (r = appendDictDouble(m, "temperature", *record.temperatureC)) < 0)
+        return r;
     if ((r = sd_bus_message_open_container(m, 'e', "sv")) < 0 ||
         (r = sd_bus_message_append(m, "s", "metrics")) < 0 ||
         (r = sd_bus_message_open_container(m, 'v', "a{sd}")) < 0 ||

@@ -66,6 +66,8 @@ def test_the_last_saves_are_kept_newest_first_with_their_metrics(client, daemon,
     assert newest["created"] == client.sensor_property("CalibratedAt")
     assert newest["method"] == "gauss-newton/9" and newest["device"] == "mpu6050"
     assert newest["metrics"]["residual_rms"] > 0
+    # The emulated die has a temperature channel: the record carries it.
+    assert 0 < newest["temperature"] < 85
     assert sorted(os.listdir(store_dir(daemon))) == sorted(
         ["calibration.conf"] + ["history.%s.conf" % i for i in saved[1:]])
 

@@ -110,6 +110,7 @@ def test_reset_then_restore_across_a_daemon_restart(setup):
     assert [(e["id"], e["current"]) for e in entries] == [(second, True), (first, False)]
     assert entries[0]["metrics"]["residual_rms"] > 0
     assert entries[0]["method"] == "gauss-newton/9"
+    assert 0 < entries[0]["temperature_c"] < 85
     assert len(entries[0]["S"]) == 3 and len(entries[0]["O"]) == 3
 
     status, screen = in_terminal(bus, "reset", answer="y")

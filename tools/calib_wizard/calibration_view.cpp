@@ -109,6 +109,8 @@ nlohmann::json calibrationToJson(const CalibrationSummary& c) {
         out["method"] = c.method;
     if (!c.metrics.empty())
         out["metrics"] = c.metrics;
+    if (c.temperatureC)
+        out["temperature_c"] = *c.temperatureC;
     if (!c.error.empty())
         out["error"] = c.error;
     return out;
@@ -137,6 +139,8 @@ CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& e) {
     c.scale = field<double>(e, "scale", 0);
     c.gravity = field<double>(e, "gravity", 0);
     c.model = modelFromArrays(jsonNumbers(e, "matrix"), jsonNumbers(e, "offset"));
+    if (auto it = e.find("temperature"); it != e.end() && it->is_number())
+        c.temperatureC = it->get<double>();
     if (auto it = e.find("metrics"); it != e.end() && it->is_object())
         for (const auto& [name, value] : it->items())
             if (value.is_number())

@@ -28,7 +28,8 @@ struct CalibrationSummary {
     double gravity = 0;       // m/s^2
     std::optional<CalibrationModel> model;
     nlohmann::json metrics = nlohmann::json::object();
-    std::string error; // why a stored calibration is not applied
+    std::string error;                  // why a stored calibration is not applied
+    std::optional<double> temperatureC; // the die's during the poses, when known
 };
 
 // The numbers of a calibration as every --json output writes them (fit's
