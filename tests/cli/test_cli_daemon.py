@@ -382,7 +382,7 @@ def test_the_g_and_where_it_comes_from_is_said_before_the_first_pose(setup):
                      r"\(WGS-84 normal gravity\)\.\n", text), text
     with harness.daemon_without_gravity(daemon):
         status = json.loads(wizard(bus, "status", "--json").stdout)
-        assert status["wizard"]["State"] == "idle"
+        assert status["wizard"]["state"] == "idle"
         standard = ("Gravity: 9.80665 m/s^2, the standard value: none is set with --g, "
                     "--latitude or in accelcald.conf, and {}. Local g differs from it by up to "
                     "0.3 % (about 3 mg), which this calibration will carry; give --latitude or "

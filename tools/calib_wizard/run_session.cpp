@@ -477,8 +477,13 @@ Outcome<void> RunSession::run() {
                            "unchanged.");
         }
         if (Clock::now() >= nextRefresh) {
-            if (auto refreshed = refresh(); !refreshed)
+            if (auto refreshed = refresh(); !refreshed) {
+                // Ctrl-C interrupts a bus call in progress (EINTR): that is
+                // the cancel the top of the loop handles, not a failure.
+                if (interrupted())
+                    continue;
                 return refreshed;
+            }
             nextRefresh = Clock::now() + kRefreshInterval;
             if (snapshot_.state == "review") {
                 auto extended = offerMorePoses();
