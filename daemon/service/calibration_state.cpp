@@ -121,9 +121,10 @@ Result<void> CalibrationState::replaceStore(const std::string& path, unsigned hi
     if (previous && previous->id != next.id) {
         if (Result<void> kept = addToHistory(directory, *previous, historyLimit, previous->id);
             !kept)
-            return fail(kept.error(), fmt::format("Failed to save the calibration (calibration "
-                                                  "{} in use could not be kept)",
-                                                  previous->id));
+            return fail(kept.error(),
+                        fmt::format("Failed to save the calibration to {} (the calibration in "
+                                    "use, {}, could not be kept for a restore)",
+                                    path, previous->id));
     }
     if (Result<void> written = writeStore(path, next); !written)
         return written;

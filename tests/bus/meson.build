@@ -18,15 +18,15 @@ bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovi
 test('bus-dbus-api', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('bus-polkit', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_polkit.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 120, is_parallel: false)
+    suite: 'integration', timeout: 120)
 test('bus-calibration', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_calibration.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 600, is_parallel: false)
+    priority: 40, suite: 'integration', timeout: 600)
 # The drift watch: calibrated through the wizard, an offset jump scripted on
 # the emulator, RecalibrationAdvised and calib-wizard status.
 bus_drift_env = bus_test_env
@@ -34,16 +34,16 @@ bus_drift_env.set('CALIB_WIZARD', calib_wizard.full_path())
 test('bus-drift', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_drift.py')],
     env: bus_drift_env, depends: [accelcald, calib_wizard],
-    suite: 'integration', timeout: 300, is_parallel: false)
+    priority: 20, suite: 'integration', timeout: 300)
 test('bus-hardware-offsets', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_hardware_offsets.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('bus-idle', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_idle.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('bus-history', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_history.py')],
     env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)

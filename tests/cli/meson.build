@@ -46,17 +46,17 @@ test('cli-completion-man', python3,
 cli_env.set('ACCELCALD', accelcald.full_path())
 test('cli-daemon', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600, is_parallel: false)
+    env: cli_env, depends: [calib_wizard, accelcald], priority: 40, suite: 'integration',
+    timeout: 600)
 test('cli-check-live', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_check_live.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600, is_parallel: false)
+    timeout: 600)
 test('cli-interactive', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600, is_parallel: false)
+    env: cli_env, depends: [calib_wizard, accelcald], priority: 30, suite: 'integration',
+    timeout: 600)
 test('cli-history', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_history.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600, is_parallel: false)
+    timeout: 600)

@@ -31,7 +31,7 @@ client_env = {
 }
 test('client-examples', python3,
     args: ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_examples.py')],
-    suite: 'integration', timeout: 300, is_parallel: false,
+    suite: 'integration', timeout: 300,
     workdir: meson.current_source_dir(),
     depends: [stream_harness, client_examples],
     env: client_env)
@@ -43,6 +43,5 @@ if is_variable('accelcald') and is_variable('emulated_mpu6050')
                '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_daemon.py')],
         env: client_env + {'ACCELCALD': accelcald.full_path()},
         workdir: meson.current_source_dir(),
-        depends: [accelcald, client_probe], suite: 'integration', timeout: 300,
-        is_parallel: false)
+        depends: [accelcald, client_probe], suite: 'integration', timeout: 300)
 endif

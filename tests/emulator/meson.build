@@ -9,7 +9,7 @@ emu_pytest = [python3.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider
 
 test('emulator-libiio', emulated_mpu6050,
     args: ['--'] + emu_pytest + [files('test_emulator.py')],
-    env: emulator_env, suite: 'integration', timeout: 120, is_parallel: false)
+    env: emulator_env, suite: 'integration', timeout: 120)
 test('emulator-no-buffer', emulated_mpu6050,
     args: ['--no-buffer', '--'] + emu_pytest + [files('test_no_buffer.py')],
     env: emulator_env, suite: 'integration', timeout: 60)

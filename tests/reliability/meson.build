@@ -26,23 +26,23 @@ rel_env = environment({
 test('reliability-crash-save', emulated_mpu6050,
     args: ['--'] + rel_pytest + [files('test_crash_save.py')],
     env: rel_env, depends: [accelcald, store_check],
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('reliability-faults', emulated_mpu6050,
     args: ['--'] + rel_pytest + [files('test_faults.py')],
     env: rel_env, depends: [accelcald, store_check],
-    suite: 'integration', timeout: 600, is_parallel: false)
+    priority: 50, suite: 'integration', timeout: 600)
 # Issue 15: a FIFO, link, directory or huge file in place of the store or
 # config; the split of the sensor's rights between accelcald and the
 # readers' group accelcal.
 test('reliability-files', emulated_mpu6050,
     args: ['--'] + rel_pytest + [files('test_files.py')],
     env: rel_env, depends: [accelcald],
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('reliability-privileges', emulated_mpu6050,
     args: ['--'] + rel_pytest + [files('test_privileges.py')],
     env: rel_env, depends: [accelcald, store_check],
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)
 test('reliability-security', emulated_mpu6050,
     args: ['--'] + rel_pytest + [files('test_security.py')],
     env: rel_env, depends: [accelcald],
-    suite: 'integration', timeout: 300, is_parallel: false)
+    suite: 'integration', timeout: 300)

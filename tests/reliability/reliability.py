@@ -2,13 +2,16 @@
 """Helpers of the reliability tests.  The private bus, accelcald and the
 D-Bus client come from the bus tests (tests/bus/accelcal_bus.py), imported,
 not copied; what is here is only what those lack: the daemon's own store
-validator as a command, fast calibration sessions to Save, and the resource
-figures of a process."""
+validator as a command, fast calibration sessions to Save, the resource
+figures of a process, and the project's users in a private user database."""
 
+import contextlib
 import json
 import os
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.environ.get("ACCELCAL_BUS_TESTS_DIR",
@@ -23,6 +26,36 @@ from accelcal_bus import (ERROR, PATIENCE, Accelcald, Client, EmuClient,  # noqa
 # refill of rate/25 samples plus the emulator's watermark) must not reach a
 # capture: at 200 Hz that is well under this.
 SETTLE = 0.15
+
+SYSUSERS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "conf",
+                        "sysusers.conf")
+
+
+@contextlib.contextmanager
+def private_user_database():
+    """The users and groups of conf/sysusers.conf added to a private copy of
+    the user database, bound over /etc/passwd and /etc/group in this (the
+    emulator's private) mount namespace: the host's, which the packaging
+    suite installs into at the same time, is never touched."""
+    root = tempfile.mkdtemp(prefix="accelcal-users.")
+    os.makedirs(os.path.join(root, "etc"))
+    for name in ("passwd", "group", "shadow", "gshadow"):
+        if os.path.exists("/etc/" + name):
+            shutil.copy("/etc/" + name, os.path.join(root, "etc", name))
+    mounted = []
+    try:
+        out = subprocess.run(["systemd-sysusers", "--root=" + root, SYSUSERS],
+                             capture_output=True, text=True, timeout=PATIENCE)
+        assert out.returncode == 0, "systemd-sysusers: " + out.stdout + out.stderr
+        for name in ("passwd", "group"):
+            subprocess.run(["mount", "--bind", os.path.join(root, "etc", name), "/etc/" + name],
+                           check=True)
+            mounted.append("/etc/" + name)
+        yield
+    finally:
+        for path in mounted:
+            subprocess.run(["umount", path])
+        shutil.rmtree(root, ignore_errors=True)
 
 
 def store_check(path, scale=None):

@@ -41,7 +41,7 @@ import tempfile
 
 import pytest
 
-from reliability import PATIENCE, calibrate, store_check, wait_until
+from reliability import PATIENCE, calibrate, private_user_database, store_check, wait_until
 
 from accelcal_bus import Client, EmuClient, PrivateBus, Readings, accelcald_path  # noqa: E402
 from sd_notify import NotifySocket  # noqa: E402
@@ -49,7 +49,6 @@ from sd_notify import NotifySocket  # noqa: E402
 SOURCE = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 RULE = os.path.join(SOURCE, "conf", "60-accelcal.rules")
 HELPER = os.path.join(SOURCE, "conf", "accelcal-iio-permissions")
-SYSUSERS = os.path.join(SOURCE, "conf", "sysusers.conf")
 DEVICE = "/sys/bus/iio/devices/iio:device0"
 NODE = "/dev/iio:device0"
 NOBODY = 65534
@@ -90,27 +89,11 @@ def rule_actions():
 
 @pytest.fixture(scope="module")
 def accounts():
-    """The users of conf/sysusers.conf in a private copy of the user
-    database, bound over /etc/passwd and /etc/group in this (the emulator's
-    private) mount namespace."""
-    root = tempfile.mkdtemp(prefix="accelcal-users.")
-    os.makedirs(os.path.join(root, "etc"))
-    for name in ("passwd", "group", "shadow", "gshadow"):
-        if os.path.exists("/etc/" + name):
-            shutil.copy("/etc/" + name, os.path.join(root, "etc", name))
-    run(["systemd-sysusers", "--root=" + root, SYSUSERS])
-    mounted = []
-    try:
-        for name in ("passwd", "group"):
-            run(["mount", "--bind", os.path.join(root, "etc", name), "/etc/" + name])
-            mounted.append("/etc/" + name)
+    """The users of conf/sysusers.conf, in this namespace only."""
+    with private_user_database():
         daemon = pwd.getpwnam("accelcald")
         yield {"uid": daemon.pw_uid, "gid": daemon.pw_gid,
                "readers": grp.getgrnam("accelcal").gr_gid}
-    finally:
-        for path in mounted:
-            subprocess.run(["umount", path])
-        shutil.rmtree(root, ignore_errors=True)
 
 
 @pytest.fixture(scope="module")

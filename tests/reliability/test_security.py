@@ -18,7 +18,8 @@ import tempfile
 
 import pytest
 
-from reliability import ERROR, PATIENCE, Accelcald, Client, process_figures, sanitized
+from reliability import (ERROR, PATIENCE, Accelcald, Client, private_user_database,
+                         process_figures, sanitized)
 from accelcal_bus import BUS_NAME, NOBODY, SENSOR, WIZARD, call_as  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -54,18 +55,10 @@ class SystemLikeBus:
 
 @pytest.fixture(scope="module")
 def group():
-    """The group the readings socket belongs to: the system's, or one made
-    for the test and removed after it."""
-    try:
+    """The group the readings socket belongs to, as the package makes it
+    (conf/sysusers.conf), in this namespace only."""
+    with private_user_database():
         yield grp.getgrnam(GROUP).gr_gid
-        return
-    except KeyError:
-        pass
-    subprocess.run(["groupadd", "--system", GROUP], check=True)
-    try:
-        yield grp.getgrnam(GROUP).gr_gid
-    finally:
-        subprocess.run(["groupdel", GROUP], check=True)
 
 
 @pytest.fixture(scope="module")

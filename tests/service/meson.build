@@ -5,7 +5,7 @@ service_test = executable('service-daemon-test', 'daemon_test.cpp', 'scripted_so
     include_directories: include_directories('../stream'),
     link_with: stream_test_util,
     dependencies: [service_dep, gtest_dep, json_dep])
-test('service-daemon', service_test, suite: 'integration', timeout: 60, is_parallel: false,
+test('service-daemon', service_test, suite: 'integration', timeout: 60,
     env: {'ACCELCAL_TEST_BUS_CONF': meson.project_source_root() / 'tests/bus/test-bus.conf'})
 
 test('service-library-stderr',

@@ -20,7 +20,7 @@ stream_harness = executable('stream-harness', 'stream_harness.cpp',
 
 test('stream-socket', python3,
     args: ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_socket.py')],
-    suite: 'integration', timeout: 300, is_parallel: false,
+    suite: 'integration', timeout: 300,
     workdir: meson.current_source_dir(),
     depends: [stream_harness],
     env: {
@@ -50,7 +50,7 @@ test('stream-daemon', emulated_mpu6050,
     args: ['--rate', '1000', '--', find_program('/usr/bin/python3', 'python3').full_path(),
            '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
     env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
-    depends: accelcald, suite: 'integration', timeout: 300, is_parallel: false)
+    depends: accelcald, suite: 'integration', timeout: 300)
 foreach b : [['1000', '64', ''], ['1000', '0', ''], ['50', '1', ''],
              ['1000', '1', 'calibrated']]
     benchmark('stream-accelcald-@0@hz-@1@-clients@2@'.format(b[0], b[1],
