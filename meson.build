@@ -56,6 +56,7 @@ conf = configuration_data()
 conf.set_quoted('ACCELCAL_VERSION', meson.project_version())
 conf.set_quoted('ACCELCAL_SYSCONFDIR', get_option('prefix') / get_option('sysconfdir'))
 conf.set_quoted('ACCELCAL_RUNSTATEDIR', '/run')
+conf.set_quoted('ACCELCAL_LOCALSTATEDIR', get_option('prefix') / get_option('localstatedir'))
 configure_file(output: 'accelcal-config.h', configuration: conf)
 config_inc = include_directories('.')
 

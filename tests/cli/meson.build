@@ -11,6 +11,9 @@ cli_unit_tests = executable('cli-unit-tests',
     'summary_test.cpp',
     dependencies: [cli_dep, gtest_dep])
 test('cli-unit', cli_unit_tests, suite: 'unit')
+cli_thermal_unit_tests = executable('cli-thermal-unit-tests', 'thermal_test.cpp',
+    dependencies: [cli_dep, gtest_dep])
+test('cli-thermal-unit', cli_thermal_unit_tests, suite: 'unit')
 
 cli_env = environment({
     'PYTHONDONTWRITEBYTECODE': '1',
@@ -60,3 +63,11 @@ test('cli-history', emulated_mpu6050,
     args: ['--'] + cli_pytest + [files('test_cli_history.py')],
     env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
     timeout: 600)
+# A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
+# emulator's zero-g drift set, its sensitivity drift off (thermal compensation
+# models the offset only).
+test('cli-thermal', emulated_mpu6050,
+    args: ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0', '--'] + cli_pytest +
+        ['-s', files('test_cli_thermal.py')],
+    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
+    timeout: 300)

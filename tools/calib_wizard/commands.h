@@ -18,6 +18,7 @@ Outcome<void> watchCommand(const Options& options);
 Outcome<void> fitCommand(const Options& options);
 Outcome<void> exportCommand(const Options& options);
 Outcome<void> checkCommand(const Options& options);
+Outcome<void> thermalCommand(const Options& options);
 
 class BusClient;
 // Creates `path` (a new file) and has the daemon write the session's capture into it.

@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
         case Command::Export:
             outcome = exportCommand(*options);
             break;
+        case Command::Thermal:
+            outcome = thermalCommand(*options);
+            break;
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "calib-wizard: internal error: %s\n", e.what());

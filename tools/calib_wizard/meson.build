@@ -10,6 +10,7 @@ cli_sources = files(
     'cmd_history.cpp',
     'cmd_show.cpp',
     'cmd_status.cpp',
+    'cmd_thermal.cpp',
     'cmd_watch.cpp',
     'options.cpp',
     'output.cpp',
@@ -22,6 +23,9 @@ cli_sources = files(
     'run_session.cpp',
     'summary.cpp',
     'terminal.cpp',
+    'thermal_averager.cpp',
+    'thermal_recording.cpp',
+    'thermal_report.cpp',
     'vardict.cpp',
 )
 

@@ -11,6 +11,7 @@
 #include "bus_client.h"
 #include "exit_code.h"
 #include "fit/gravity.h"
+#include "thermal_recording.h"
 
 namespace accel::cli {
 
@@ -224,6 +225,36 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         ->add_option("PATH", options.exportPath, "The file to create for the capture (a new file)")
         ->required();
 
+    auto* thermal = app.add_subcommand(
+        "thermal", "Fit the offset's drift with temperature while the board rests and warms or "
+                   "cools, and store it with the calibration");
+    thermal->add_option("--recording", options.thermal.recording,
+                        "The recording's file (default " + std::string(kDefaultThermalRecording) +
+                            ")");
+    thermal
+        ->add_option("--min-span", options.thermal.minSpanC,
+                     "degC of warming or cooling to record before the fit, 2 to 80")
+        ->check(between(2.0, 80.0, "degC"))
+        ->capture_default_str();
+    thermal
+        ->add_option("--interval", options.thermal.intervalS,
+                     "Seconds of still readings per recorded mean, 1 to 600")
+        ->check(between(1.0, 600.0, "s"))
+        ->capture_default_str();
+    auto* resume = thermal->add_flag("--resume", options.thermal.resume,
+                                     "Continue the recording in the file (after a stop or a "
+                                     "reboot)");
+    thermal
+        ->add_flag("--finish", options.thermal.finish,
+                   "Record nothing: fit the recording as it is and apply the result")
+        ->excludes(resume);
+    thermal->add_flag("--dry-run", options.thermal.dryRun,
+                      "Fit and report, but do not store the result");
+    thermal->add_option("--socket", options.thermal.socketPath,
+                        "Readings socket (default: the daemon's ReadingsSocket)");
+    addJson(thermal, options.jsonFormat,
+            "Print the result as JSON on stdout; progress goes to stderr");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -268,6 +299,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         options.command = Command::Check;
     else if (exportCommand->parsed())
         options.command = Command::Export;
+    else if (thermal->parsed())
+        options.command = Command::Thermal;
     return options;
 }
 

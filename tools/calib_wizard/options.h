@@ -10,7 +10,19 @@
 
 namespace accel::cli {
 
-enum class Command { Run, Status, Show, Reset, History, Restore, Watch, Fit, Export, Check };
+enum class Command {
+    Run,
+    Status,
+    Show,
+    Reset,
+    History,
+    Restore,
+    Watch,
+    Fit,
+    Export,
+    Check,
+    Thermal
+};
 
 // Where local gravity comes from: --g, or --latitude [--altitude].
 using GravityOptions = GravitySetting;
@@ -55,6 +67,17 @@ struct CheckFileOptions {
     std::optional<std::string> socketPath;
 };
 
+// thermal: the offset's drift with temperature, recorded at rest.
+struct ThermalOptions {
+    std::optional<std::string> recording; // unset: kDefaultThermalRecording
+    double minSpanC = 10;                 // degC of warming or cooling wanted
+    double intervalS = 10;                // seconds of still readings per recorded mean
+    bool resume = false;                  // continue the recording there
+    bool finish = false;                  // fit the recording as it is, record nothing
+    bool dryRun = false;                  // fit and report, apply nothing
+    std::optional<std::string> socketPath;
+};
+
 struct Options {
     std::string bus = "system";
     Command command = Command::Status;
@@ -64,6 +87,7 @@ struct Options {
     WatchOptions watch;
     FitFileOptions fit;
     CheckFileOptions check;
+    ThermalOptions thermal;
     std::string exportPath;
     std::string restoreId;  // restore ID
     std::string showFormat; // show --format: json, ardupilot, px4, imu_tk; empty: for people

@@ -1,0 +1,167 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// calib-wizard thermal's pure parts: the recording's format, the interval
+// means of still readings and the progress line.
+#include <cmath>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "fit/gravity.h"
+#include "thermal_averager.h"
+#include "thermal_recording.h"
+#include "thermal_report.h"
+
+namespace accel::cli {
+namespace {
+
+ThermalRecordingHeader header() {
+    return {"mpu6050", 0.000598, 10, 1765533600000000};
+}
+
+std::string recording(size_t intervals) {
+    std::string text = formatHeaderLine(header());
+    for (size_t i = 0; i < intervals; ++i)
+        text += formatIntervalLine(
+            {1765533600000000 + i * 10000000, 25.0 + 0.1 * double(i), Vec3(0.1, -0.05, 9.81), 500});
+    return text;
+}
+
+TEST(ThermalRecording, RoundTripsItsLines) {
+    const auto data = parseThermalRecording(recording(3), "r");
+    ASSERT_TRUE(data) << data.error().message;
+    EXPECT_EQ(data->header.device, "mpu6050");
+    EXPECT_DOUBLE_EQ(data->header.scale, 0.000598);
+    ASSERT_EQ(data->intervals.size(), 3u);
+    EXPECT_NEAR(data->intervals[2].temperatureC, 25.2, 1e-9);
+    EXPECT_NEAR(data->intervals[1].v[2], 9.81, 1e-9);
+    EXPECT_EQ(data->intervals[0].count, 500u);
+    EXPECT_NEAR(data->spanC(), 0.2, 1e-9);
+    EXPECT_FALSE(data->partialLineDropped);
+    EXPECT_EQ(data->completeBytes, recording(3).size());
+}
+
+TEST(ThermalRecording, DropsAPartialLastLineAndSaysSo) {
+    const std::string whole = recording(3);
+    const std::string cut = whole.substr(0, whole.size() - 7);
+    const auto data = parseThermalRecording(cut, "r");
+    ASSERT_TRUE(data);
+    EXPECT_TRUE(data->partialLineDropped);
+    EXPECT_EQ(data->intervals.size(), 2u);
+    EXPECT_EQ(cut.substr(0, data->completeBytes), recording(2));
+}
+
+TEST(ThermalRecording, RefusesWhatIsNotARecordingNamingTheLine) {
+    auto message = [](const std::string& text) {
+        const auto data = parseThermalRecording(text, "r");
+        EXPECT_FALSE(data);
+        EXPECT_EQ(data ? ExitCode::Ok : data.error().code, ExitCode::BadInput);
+        return data ? std::string() : data.error().message;
+    };
+    EXPECT_EQ(message(""), "r: empty: not a thermal recording");
+    EXPECT_EQ(message("{\"format\":\"acc"), "r: cut short in its first line: not a thermal "
+                                            "recording");
+    EXPECT_NE(message("{\"format\":\"accelcal-capture/1\"}\n").find("line 1: not a thermal"),
+              std::string::npos);
+    const std::string head = formatHeaderLine(header());
+    EXPECT_NE(message(head + "nonsense\n").find("line 2: not a JSON object"), std::string::npos);
+    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":900,"v":[0,0,9.8],"n":5})"
+                             "\n")
+                  .find("line 2: \"temp_c\""),
+              std::string::npos);
+    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0,1e300],"n":5})"
+                             "\n")
+                  .find("\"v\" is not a reading"),
+              std::string::npos);
+    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0],"n":5})"
+                             "\n")
+                  .find("\"v\" is not three numbers"),
+              std::string::npos);
+    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"n":0})"
+                             "\n")
+                  .find("\"n\""),
+              std::string::npos);
+    EXPECT_NE(message(head + std::string(kMaxRecordingLine + 1, ' ') + "\n").find("longer than"),
+              std::string::npos);
+    // Control characters from the file never reach the terminal.
+    EXPECT_EQ(message("\x1b[2J\n").find('\x1b'), std::string::npos);
+}
+
+// Readings at 100 Hz with MPU6050-like noise, the board at rest.
+struct Board {
+    std::mt19937 rng{7};
+    std::normal_distribution<double> noise{0, 0.02};
+    int64_t t = 0;
+    Vec3 at(const Vec3& mean) {
+        t += 10'000'000;
+        return mean + Vec3(noise(rng), noise(rng), noise(rng));
+    }
+};
+
+TEST(ThermalAverager, AveragesStillReadingsPerInterval) {
+    ThermalAverager averager(2.0);
+    Board board;
+    std::vector<ThermalInterval> intervals;
+    for (int i = 0; i < 1000; ++i) {
+        const Vec3 v = board.at(Vec3(0, 0, kStandardGravity));
+        if (averager.add(board.t, v, 30 + i * 0.001) == ThermalAverager::Event::Interval)
+            intervals.push_back(averager.interval());
+    }
+    ASSERT_GE(intervals.size(), 3u);
+    for (const ThermalInterval& i : intervals) {
+        EXPECT_NEAR(i.v[2], kStandardGravity, 0.01);
+        EXPECT_GE(i.count, 200u);
+        EXPECT_GT(i.temperatureC, 30);
+    }
+    EXPECT_EQ(averager.discarded(), 0u);
+}
+
+TEST(ThermalAverager, MotionDiscardsTheIntervalInProgress) {
+    ThermalAverager averager(2.0);
+    Board board;
+    std::vector<ThermalInterval> intervals;
+    int motions = 0;
+    for (int i = 0; i < 1200; ++i) {
+        Vec3 v = board.at(Vec3(0, 0, kStandardGravity));
+        if (i >= 300 && i < 400) // a second of shaking, 1 m/s^2
+            v += Vec3(std::sin(i * 0.7), std::cos(i * 0.9), 0);
+        const auto event = averager.add(board.t, v, 30);
+        motions += event == ThermalAverager::Event::Motion;
+        if (event == ThermalAverager::Event::Interval) {
+            intervals.push_back(averager.interval());
+            EXPECT_NEAR(averager.interval().v.norm(), kStandardGravity, 0.01);
+        }
+    }
+    EXPECT_EQ(motions, 1); // said once per episode
+    EXPECT_EQ(averager.discarded(), 1u);
+    EXPECT_GE(intervals.size(), 4u);
+}
+
+TEST(ThermalProgress, EstimatesTheTimeLeftFromTheRate) {
+    ThermalProgress p;
+    p.wantedC = 10;
+    p.lowC = 25;
+    p.highC = p.temperatureC = 31;
+    p.intervals = 40;
+    EXPECT_FALSE(thermalSecondsLeft(p));
+    EXPECT_NE(formatThermalProgress(p).find("rate: measuring"), std::string::npos);
+    p.ratePerMinute = 0.5;
+    ASSERT_TRUE(thermalSecondsLeft(p));
+    EXPECT_NEAR(*thermalSecondsLeft(p), 8 * 60, 1e-6); // 4 degC at 0.5 degC/min
+    EXPECT_EQ(formatThermalProgress(p), "31.00 degC, span 6.00 of 10 degC "
+                                        "[############--------]  60%, +0.50 degC/min, about 8 "
+                                        "min left; 40 intervals");
+    // Cooling from the top: the span grows downwards from highC.
+    p.lowC = 28;
+    p.highC = 35;
+    p.ratePerMinute = -1.0;
+    EXPECT_NEAR(*thermalSecondsLeft(p), 6 * 60, 1e-6);
+    p.ratePerMinute = 0.001;
+    EXPECT_FALSE(thermalSecondsLeft(p));
+    EXPECT_NE(formatThermalProgress(p).find("steady"), std::string::npos);
+    p.lowC = 20;
+    EXPECT_EQ(*thermalSecondsLeft(p), 0.0);
+}
+
+} // namespace
+} // namespace accel::cli
