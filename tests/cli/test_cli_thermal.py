@@ -119,8 +119,14 @@ def test_thermal_records_resumes_fits_and_corrects(setup):
     lines = open(recording + ".applied", encoding="utf-8").read().splitlines()
     assert lines[:len(kept)] == kept and report["intervals"] == len(lines) - 1
     axes = report["drift"]["axes"]
-    for axis, want in zip(axes, DRIFT_MG):
-        assert axis["c1_mg_per_c"] == pytest.approx(want, abs=0.1), axes
+    # The drift the fit found (linear or, where the held-out error chose it,
+    # quadratic) against the emulator's, across the recording: within 0.5 mg.
+    drift = report["drift"]
+    top = drift["max_c"] - drift["reference_c"]
+    for dt in (0.5 * top, top):
+        for axis, want in zip(axes, DRIFT_MG):
+            got = axis["c1_mg_per_c"] * dt + axis["c2_mg_per_c2"] * dt * dt
+            assert got == pytest.approx(want * dt, abs=0.5), (dt, axes)
     # What it removes on the bins each fold did not fit: the uncompensated
     # RMS is the drift's spread over the span (9 mg end to end on z), what
     # is left is noise.
