@@ -125,6 +125,7 @@ struct message {
     bool calibrated;
     bool raw;
     bool temp;
+    bool temperature;
     double rate_hz;
     double decimation;
     double latency_ms;
@@ -157,6 +158,7 @@ enum {
     HAVE_DECIMATION = 1u << 22,
     HAVE_LATENCY = 1u << 23,
     HAVE_COUNT = 1u << 24,
+    HAVE_TEMPERATURE = 1u << 25,
 };
 
 /* ---- JSON: a bounded reader of one flat object -------------------------- */
@@ -516,6 +518,7 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         {"calibrated", HAVE_CALIBRATED, &m->calibrated},
         {"raw", HAVE_RAW, &m->raw},
         {"temp", HAVE_TEMP, &m->temp},
+        {"temperature", HAVE_TEMPERATURE, &m->temperature},
     };
     for (size_t i = 0; i < sizeof(bools) / sizeof(bools[0]); ++i) {
         if (strcmp(key, bools[i].key) == 0) {
@@ -868,6 +871,8 @@ static void apply_device(accelcal_client* client, const struct message* m) {
         copy_text(client->info.state, sizeof(client->info.state), m->state);
     if ((m->have & HAVE_RATE) && m->rate_hz >= 0 && isfinite(m->rate_hz))
         client->info.rate_hz = m->rate_hz;
+    if (m->have & HAVE_TEMPERATURE)
+        client->info.has_temperature = m->temperature;
 }
 
 static void apply_calibration(accelcal_client* client, const struct message* m) {
@@ -893,6 +898,8 @@ static void on_hello(accelcal_client* client, const struct message* m) {
               (m->have & HAVE_CLOCK) ? m->clock : "");
     if (!(m->have & HAVE_STATE))
         client->info.state[0] = '\0';
+    /* A daemon before protocol minor 2 does not say: no channel known. */
+    client->info.has_temperature = 0;
     apply_device(client, m);
     apply_calibration(client, m);
     client->info.latency_ms = -1;

@@ -90,6 +90,12 @@ struct accelcal_info {
     uint64_t connections;     /* HELLOs seen: 1 on the first connection, +1 per reconnection */
     uint64_t dropped;         /* readings dropped for this client, all connections together */
     uint64_t protocol_errors; /* lines or records from the daemon that were refused */
+    /* The device has a die temperature channel (HELLO and DEVICE
+     * "temperature"): accelcal_client_set_temperature() then gives temp_c.
+     * 0 where the daemon does not say (before protocol minor 2).  Last, so
+     * that a caller built against an older header (a smaller `size`) gets
+     * what it knows. */
+    int has_temperature;
 };
 
 /*

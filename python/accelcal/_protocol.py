@@ -72,7 +72,12 @@ class Info:
     format: str = "json"
     raw: bool = False
     decimation: int = 1
+    #: temp_c granted (watch "temp")
     temperature: bool = False
+    #: the device has a die temperature channel (HELLO/DEVICE "temperature"):
+    #: Client(temperature=True) then gets temp_c; False where the daemon
+    #: does not say (before protocol minor 2)
+    has_temperature: bool = False
     #: latency granted, ms; None if the daemon did not say
     latency_ms: Optional[int] = None
     connections: int = 0
@@ -260,6 +265,7 @@ class Decoder:
             info.state = ""
             info.latency_ms = None
             info.temperature = False
+            info.has_temperature = False
             info.decimation = 1
             self._device(message)
             self._calibration(message)
@@ -318,6 +324,8 @@ class Decoder:
         if rate is not None and rate >= 0:
             self.info.rate_hz = rate
             self.info.client_rate_hz = rate / max(self.info.decimation, 1)
+        if isinstance(m.get("temperature"), bool):
+            self.info.has_temperature = m["temperature"]
 
     def _calibration(self, m: Dict[str, Any]) -> None:
         if isinstance(m.get("calibrated"), bool):

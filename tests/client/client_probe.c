@@ -3,7 +3,7 @@
  * libaccelcal from a process, for the tests against accelcald:
  *   client-probe COUNT [rate=HZ] [raw] [binary] [temp] [latency=MS]
  *   (prints a line "latency N" last: info.latency_ms)
- * prints "hello PROTO MINOR CLOCK DEVICE CALIBRATED" once connected, then per
+ * prints "hello PROTO MINOR CLOCK DEVICE CALIBRATED HAS_TEMPERATURE" once connected, then per
  * reading "SEQ T_NS X Y Z RAW_X RAW_Y RAW_Z FLAGS DROPPED CONNECTIONS", and
  * exits 0 after COUNT readings (2 on a library error, with its text).
  * The address comes from $ACCELCAL_SOCKET.
@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
     }
     struct accelcal_info info;
     accelcal_client_get_info(client, &info, sizeof(info));
-    printf("hello %d %d %s %s %d\n", info.proto, info.proto_minor, info.clock, info.device,
-           info.calibrated);
+    printf("hello %d %d %s %s %d %d\n", info.proto, info.proto_minor, info.clock, info.device,
+           info.calibrated, info.has_temperature);
     fflush(stdout);
     struct accelcal_reading reading;
     while (count > 0 && (r = accelcal_client_read(client, &reading, 30000)) == 1) {

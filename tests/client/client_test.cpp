@@ -6,6 +6,7 @@
 #include <atomic>
 #include <clocale>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -117,6 +118,26 @@ void waitConnected(Fixture& f, const Client& client) {
     }));
 }
 
+// HELLO's "temperature": the device has a die temperature channel, whether
+// or not this client asked for temp_c.
+TEST(Client, HelloSaysWhetherTheDeviceHasATemperature) {
+    Fixture f;
+    f.server->setInfo({"mpu6050", 1000, true, "cal-1", "streaming", 40, true});
+    Client client = newClient(f.path);
+    waitConnected(f, client);
+    const accelcal_info info = infoOf(client);
+    EXPECT_EQ(info.has_temperature, 1);
+    EXPECT_EQ(info.temperature, 0); // not asked for
+    // A caller built against the header before it: its smaller struct is
+    // filled as far as it goes, and nothing beyond.
+    struct accelcal_info older[2];
+    std::memset(older, 0x5a, sizeof(older));
+    const size_t size = offsetof(accelcal_info, has_temperature);
+    ASSERT_EQ(accelcal_client_get_info(client.get(), older, size), 0);
+    EXPECT_EQ(older[0].connections, 1u);
+    EXPECT_EQ(reinterpret_cast<const unsigned char*>(older)[size], 0x5a);
+}
+
 TEST(Client, HelloFieldsAndEveryReadingInOrder) {
     Fixture f;
     Client client = newClient(f.path);
@@ -136,6 +157,7 @@ TEST(Client, HelloFieldsAndEveryReadingInOrder) {
     EXPECT_EQ(info.format, ACCELCAL_FORMAT_JSON);
     EXPECT_EQ(info.latency_ms, 40); // the server's default, granted to a client that asks none
     EXPECT_EQ(info.connections, 1u);
+    EXPECT_EQ(info.has_temperature, 0); // this server's device has no channel
 
     Publisher publisher(f.loop.get(), *f.server, 300);
     const auto got = f.readSome(client, 300, &publisher);
@@ -522,7 +544,8 @@ TEST(ClientAgainstAHostilePeer, SkipsWhatItDoesNotKnowAndBoundsWhatItHolds) {
     script += R"({"class":"X","a":)" + std::string(100, '[') + std::string(100, ']') + "}\n";
     script += R"({"class":"NEWCLASS","x":1})"
               "\n";
-    script += R"({"class":"DEVICE","device":"mpu\u001b[31m\u0007","state":"no-device"})"
+    script += R"({"class":"DEVICE","device":"mpu\u001b[31m\u0007","state":"no-device",)"
+              R"("temperature":true})"
               "\n";
     script += R"({"class":"DROPPED","count":5})"
               "\n";
@@ -544,6 +567,7 @@ TEST(ClientAgainstAHostilePeer, SkipsWhatItDoesNotKnowAndBoundsWhatItHolds) {
     EXPECT_EQ(info.proto_minor, 7);
     EXPECT_STREQ(info.device, "mpu?[31m?"); // no escape sequence reaches a terminal
     EXPECT_STREQ(info.state, "no-device");
+    EXPECT_EQ(info.has_temperature, 1);  // DEVICE says it; HELLO (kHello) did not
     EXPECT_EQ(info.protocol_errors, 4u); // the long line, not JSON, the wrong type, too deep
     accelcal_reading r;
     EXPECT_EQ(accelcal_client_read(client.get(), &r, 5000), -ECONNRESET);

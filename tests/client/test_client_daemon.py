@@ -52,7 +52,8 @@ def check_probe_rows(rows, count, step=1, raw=False):
 
 def test_c_library_hello_and_readings(daemon):
     hello, rows = probe(daemon.path, count=100)
-    assert hello == ["hello", "1", "2", "realtime", "mpu6050", "0"]
+    # The emulated MPU6050 has its die temperature channel (HELLO "temperature").
+    assert hello == ["hello", "1", "2", "realtime", "mpu6050", "0", "1"]
     check_probe_rows(rows, 100)
     assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
     # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
@@ -80,6 +81,7 @@ def test_python_module_against_the_daemon(daemon):
         assert client.info.device == "mpu6050" and client.info.rate_hz == 200
         assert client.info.clock == "realtime" and client.info.proto_minor == 2
         assert client.info.decimation == 2
+        assert client.info.has_temperature is True and client.info.temperature is False
         assert client.info.latency_ms == 40  # the daemon's default
     assert all(b.seq - a.seq == 2 for a, b in zip(readings, readings[1:]))
     # Less than a sample period is granted as one period (5 ms at 200 Hz).
