@@ -47,3 +47,8 @@ test('bus-history', emulated_mpu6050,
     args: ['--'] + bus_pytest + [files('test_history.py')],
     env: bus_test_env, depends: accelcald,
     suite: 'integration', timeout: 300)
+# refine-offset's new calibrations are history entries, never an overwrite.
+test('bus-refinement-history', emulated_mpu6050,
+    args: ['--'] + bus_pytest + [files('test_refinement_history.py')],
+    env: bus_test_env, depends: accelcald,
+    suite: 'integration', timeout: 300)
