@@ -15,6 +15,12 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 build=${ACCELCAL_BUILD_DIR:-build}
 jobs=${ACCELCAL_JOBS:-$(nproc)}
+# Integration tests spend most of their time waiting on the emulated sensor's
+# clock (cli-interactive: 10 s of CPU in 147 s), and each has its own mount
+# namespace, bus, store and socket: four side by side keep two cores busy
+# without starving the sensor's timing.
+test_processes=${ACCELCAL_TEST_PROCESSES:-4}
+export ACCELCAL_TEST_PROCESSES=$test_processes
 
 die() { echo "quickstart: $*" >&2; exit 1; }
 
@@ -122,8 +128,8 @@ join() {  # join NAME: waits for a background step and records it
 }
 
 # --- the test run ---------------------------------------------------------------
-# Most integration tests wait on the emulated sensor's clock, and each runs
-# alone in its meson invocation (is_parallel: false).  So the run is laid out
+# Most integration tests wait on the emulated sensor's clock, so they run
+# four at a time, longest first (their `priority:`), and the run is laid out
 # in lanes: the native suites in the foreground, while the system suites
 # (the .deb build, the kernel rig) and the next builds use the idle CPU at a
 # lower priority; then the sanitized suites in the foreground while the cross
@@ -132,7 +138,7 @@ join() {  # join NAME: waits for a background step and records it
 # by one step only.
 native_tests() {
     meson test -C "$build" --no-rebuild --suite unit --suite integration --suite real-data \
-        --print-errorlogs --num-processes "$jobs" --logbase native
+        --print-errorlogs --num-processes "$test_processes" --logbase native
 }
 
 system_tests() {

@@ -25,9 +25,13 @@ if [ ! -f "$dir/build.ninja" ]; then
     # unity=on: each library compiles as a few translation units, so its
     # headers are parsed once (the native build stays per-file, so that a
     # file that does not include what it uses is still caught).
+    # -O1, as the sanitizers' own documentation advises: at -O0 Eigen's
+    # expression templates are not inlined and the property tests take 6 to 10
+    # times longer (wizard-no-stall 211 s against 32 s), while -O1 keeps the
+    # stack traces readable and finds the same faults.
     # The kernel rig boots QEMU and gains nothing from a sanitized host.
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
-        -Db_sanitize=address,undefined -Db_lundef=false -Dbuildtype=debug \
+        -Db_sanitize=address,undefined -Db_lundef=false -Ddebug=true -Doptimization=1 \
         -Dkernel-rig=disabled -Dunity=on >/dev/null
 fi
 if [ $do_build = 1 ]; then
@@ -49,7 +53,7 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan
 
 rc=0
 meson test -C "$dir" --suite unit --suite integration --print-errorlogs --no-rebuild \
-    --num-processes "${ACCELCAL_JOBS:-$(nproc)}" --logbase sanitize \
+    --num-processes "${ACCELCAL_TEST_PROCESSES:-4}" --logbase sanitize \
     -t "${ACCELCAL_TIMEOUT_MULTIPLIER:-3}" "$@" || rc=$?
 
 found=0
