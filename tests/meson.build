@@ -9,7 +9,5 @@ pytest = [python3, '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
 
 subdir('support')
 foreach area : ['fit', 'capture', 'wizard', 'session', 'store', 'sensor', 'drift', 'emulator', 'stream', 'client', 'service', 'bus', 'cli', 'packaging', 'kernel', 'fuzz', 'reliability']
-    if import('fs').exists(area / 'meson.build')
-        subdir(area)
-    endif
+    subdir(area)
 endforeach

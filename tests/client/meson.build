@@ -37,11 +37,9 @@ test('client-examples', python3,
     env: client_env)
 
 # Against accelcald on the emulated MPU6050, restarts and TCP included.
-if is_variable('accelcald') and is_variable('emulated_mpu6050')
-    test('client-daemon', emulated_mpu6050,
-        args: ['--rate', '200', '--', find_program('/usr/bin/python3', 'python3').full_path(),
-               '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_daemon.py')],
-        env: client_env + {'ACCELCALD': accelcald.full_path()},
-        workdir: meson.current_source_dir(),
-        depends: [accelcald, client_probe], suite: 'integration', timeout: 300)
-endif
+test('client-daemon', emulated_mpu6050,
+    args: ['--rate', '200', '--', find_program('/usr/bin/python3', 'python3').full_path(),
+           '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_daemon.py')],
+    env: client_env + {'ACCELCALD': accelcald.full_path()},
+    workdir: meson.current_source_dir(),
+    depends: [accelcald, client_probe], suite: 'integration', timeout: 300)
