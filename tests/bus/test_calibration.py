@@ -426,8 +426,9 @@ def corrected_error_mg(readings, g, direction):
 def test_thermal_drift_is_stored_and_corrects_a_warm_board(emu, truth, daemon):
     """A board 15 degC above its calibration drifts by up to 13.5 mg
     (0.5, -0.5, 0.9 mg/degC); with the drift stored through SetThermalDrift
-    (the O(T) calib-wizard thermal fits) the corrected readings are back
-    within 1 mg of g.  Empty coefficients remove it again."""
+    (the O(T) calib-wizard thermal fits) the corrected readings are back to
+    the calibration's own accuracy at its temperature, within 0.5 mg at each
+    orientation.  Empty coefficients remove it again."""
     # Its own connection: the daemon restarts in the middle, with a new
     # unique name.
     client = Client(daemon.bus.address)
@@ -440,9 +441,15 @@ def test_thermal_drift_is_stored_and_corrects_a_warm_board(emu, truth, daemon):
     directions = ([0, 0, 1], [1, 0, 0], [0, -0.7071, 0.7071])
     emu.temperature("drift", *drift_mg)
     emu.temperature("sensitivity", 0)
-    emu.temperature("set", calibrated_at + 15)
     readings = Readings(daemon.socket)
     try:
+        # The calibration's own error at these orientations (a 1 s per pose
+        # session: a few tenths of a mg), what compensation restores.
+        baseline = []
+        for direction in directions:
+            hold(emu, direction)
+            baseline.append(corrected_error_mg(readings, g, direction))
+        emu.temperature("set", calibrated_at + 15)
         wait_until(lambda: client.sensor_property("Temperature") > calibrated_at + 14.9,
                    "the die at +15 degC")
         uncompensated = []
@@ -461,7 +468,8 @@ def test_thermal_drift_is_stored_and_corrects_a_warm_board(emu, truth, daemon):
         for direction in directions:
             hold(emu, direction)
             compensated.append(corrected_error_mg(readings, g, direction))
-        assert max(compensated) < 1.0, (uncompensated, compensated)
+        assert all(c < b + 0.5 for b, c in zip(baseline, compensated)), \
+            (baseline, uncompensated, compensated)
 
         # Kept across a restart (the store's [thermal] section)...
         readings.close()
@@ -470,7 +478,7 @@ def test_thermal_drift_is_stored_and_corrects_a_warm_board(emu, truth, daemon):
         client = Client(daemon.bus.address)
         readings = Readings(daemon.socket)
         hold(emu, directions[0])
-        assert corrected_error_mg(readings, g, directions[0]) < 1.0
+        assert corrected_error_mg(readings, g, directions[0]) < baseline[0] + 0.5, baseline
         # ... and removed by empty coefficients.
         client.sensor.SetThermalDrift(dbus.Double(0), dbus.Double(0), dbus.Double(0),
                                       dbus.Array([], signature="d"), dbus.Array([], signature="d"))

@@ -294,6 +294,13 @@ Outcome<void> RunSession::refresh() {
     } else {
         snapshot_.reading.reset();
     }
+    // The signals that arrived during those calls (sd-bus queues them while
+    // it waits for a reply).  The daemon sends PoseCaptured before the state
+    // it leads to, so dispatching them now keeps the captured count and the
+    // message in step with the State just read: without it a loaded machine
+    // showed "8 of 9 poses captured" beside "All poses captured".
+    if (auto processed = bus_.process(); !processed)
+        return processed;
     snapshot_.anyOrder = options_.run.anyOrder;
     if (options_.run.anyOrder)
         if (auto listed = listPosesToDo(); !listed)
