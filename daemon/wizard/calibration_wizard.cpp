@@ -390,13 +390,13 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
         if (!match)
             return options_.anyOrder
                        ? fmt::format("the board is in none of the design's poses; still to do: {}",
-                                     posesToDo())
+                                     posesLeft())
                        : std::string("the board is in none of the design's poses; see the pose "
                                      "instructions");
         target = static_cast<unsigned>(*match + 1);
         if (options_.anyOrder && captured_[*match])
             return fmt::format("this is pose {} ({}) again, already captured; still to do: {}",
-                               target, design_[*match].label, posesToDo());
+                               target, design_[*match].label, posesLeft());
     } else if (!poseMatchAngle(design_[target - 1], meanCounts, kPoseToleranceDeg)) {
         const PoseSpec& asked = design_[target - 1];
         if (match && captured_[*match])
@@ -483,7 +483,7 @@ unsigned CalibrationWizard::nextUncaptured(unsigned after) const {
     return 0;
 }
 
-std::string CalibrationWizard::posesToDo() const {
+std::string CalibrationWizard::posesLeft() const {
     std::string list;
     for (size_t i = 0; i < captured_.size(); ++i)
         if (!captured_[i])

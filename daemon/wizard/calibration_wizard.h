@@ -174,7 +174,7 @@ private:
                                                  std::span<const Sample> samples) const;
     unsigned nextUncaptured(unsigned after) const;
     // "2 (-Z up), 5 (+Y up)": the poses still to do, for messages.
-    std::string posesToDo() const;
+    std::string posesLeft() const;
     std::optional<double> resolvedGravity() const;
     int64_t sampleTime(int64_t timestampNs);
 

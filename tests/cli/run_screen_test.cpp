@@ -77,11 +77,11 @@ TEST(RunScreen, HintRespectsTheTolerance) {
 
 // Any order: the poses still to do are listed, on the screen (wrapped to
 // the width, the title first) and once per change in plain output.
-TEST(RunScreen, AnyOrderListsThePosesStillToDo) {
+TEST(RunScreen, AnyOrderListsThePosesNotYetCaptured) {
     RunSnapshot s = waitingFor(3);
     s.anyOrder = true;
-    s.toDo = {"2 -Z up", "3 +X up", "9 +Z+X tilt"};
-    EXPECT_EQ(renderToDoLine(s), "Any order: still to do: 2 -Z up, 3 +X up, 9 +Z+X tilt");
+    s.posesLeft = {"2 -Z up", "3 +X up", "9 +Z+X tilt"};
+    EXPECT_EQ(renderPosesLeftLine(s), "Any order: still to do: 2 -Z up, 3 +X up, 9 +Z+X tilt");
     std::vector<std::string> lines = renderScreen(s, TerminalSize{60, 20});
     ASSERT_LE(lines.size(), 19u);
     EXPECT_EQ(lines[0].rfind("calib-wizard  --", 0), 0u);
@@ -97,12 +97,12 @@ TEST(RunScreen, AnyOrderListsThePosesStillToDo) {
     std::string first = joinedLines(plain.update(s, now));
     EXPECT_NE(first.find("Any order: still to do: 2 -Z up"), std::string::npos) << first;
     EXPECT_EQ(joinedLines(plain.update(s, now)).find("Any order"), std::string::npos);
-    s.toDo = {"2 -Z up"};
+    s.posesLeft = {"2 -Z up"};
     EXPECT_NE(joinedLines(plain.update(s, now)).find("Any order: still to do: 2 -Z up\n"),
               std::string::npos);
     // Guided: no list.
     s.anyOrder = false;
-    EXPECT_EQ(renderToDoLine(s), "");
+    EXPECT_EQ(renderPosesLeftLine(s), "");
     EXPECT_EQ(joinedLines(renderScreen(s)).find("Any order"), std::string::npos);
 }
 

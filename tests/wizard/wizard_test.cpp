@@ -163,7 +163,7 @@ TEST_F(WizardTest, DetectedPosesInAnyOrder) {
 
 // Any order (PX4's "any of the orientations shown"): auto capture takes
 // whichever pose still to do the board rests in; Pose is the next to do.
-TEST_F(WizardTest, AnyOrderCapturesWhicheverPoseStillToDoTheBoardRestsIn) {
+TEST_F(WizardTest, AnyOrderCapturesWhicheverPoseNotYetCapturedTheBoardRestsIn) {
     WizardOptions o = options(true);
     o.anyOrder = true;
     ASSERT_TRUE(wizard_.start(o));

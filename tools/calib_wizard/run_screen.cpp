@@ -36,12 +36,12 @@ std::string stateLine(const RunSnapshot& s) {
 
 } // namespace
 
-std::string renderToDoLine(const RunSnapshot& s) {
-    if (!s.anyOrder || s.toDo.empty())
+std::string renderPosesLeftLine(const RunSnapshot& s) {
+    if (!s.anyOrder || s.posesLeft.empty())
         return "";
     std::string line = "Any order: still to do: ";
-    for (size_t i = 0; i < s.toDo.size(); ++i)
-        line += (i ? ", " : "") + s.toDo[i];
+    for (size_t i = 0; i < s.posesLeft.size(); ++i)
+        line += (i ? ", " : "") + s.posesLeft[i];
     return line;
 }
 
@@ -137,8 +137,8 @@ std::vector<std::string> renderScreen(const RunSnapshot& s, TerminalSize size, b
     // screen clears what was said before it).
     if (!s.gravity.empty() && s.captured == 0)
         parts.top.push_back(s.gravity);
-    if (std::string toDo = renderToDoLine(s); !toDo.empty())
-        parts.top.push_back(toDo);
+    if (std::string posesLeft = renderPosesLeftLine(s); !posesLeft.empty())
+        parts.top.push_back(posesLeft);
     if (s.poseInfo && s.pose > 0) {
         std::vector<std::string> header = renderPoseHeader(s.pose, s.poseCount, *s.poseInfo);
         std::vector<std::string> drawing = drawPose(s.poseInfo->direction.normalized());
@@ -204,10 +204,10 @@ std::vector<std::string> PlainLog::update(const RunSnapshot& s,
             lines.push_back(s.message);
         shownMessage_ = s.message;
     }
-    if (std::string toDo = renderToDoLine(s); toDo != shownToDo_) {
-        if (!toDo.empty())
-            lines.push_back(toDo);
-        shownToDo_ = toDo;
+    if (std::string posesLeft = renderPosesLeftLine(s); posesLeft != shownPosesLeft_) {
+        if (!posesLeft.empty())
+            lines.push_back(posesLeft);
+        shownPosesLeft_ = posesLeft;
     }
     // The warm-up: said when it starts and when it ends, not per refresh.
     if (s.warming != shownWarming_) {

@@ -36,12 +36,12 @@ struct RunSnapshot {
     bool warming = false;                  // |rate| above 0.5 degC/min
     bool keys = false;                     // whether key presses are read (a terminal, no --yes)
     bool anyOrder = false;
-    std::string gravity;           // "Gravity: ... from --g.", shown until the first capture
-    std::vector<std::string> toDo; // any order: the poses still to do, "2 -Z up"
+    std::string gravity;                // "Gravity: ... from --g.", shown until the first capture
+    std::vector<std::string> posesLeft; // any order: the poses still to do, "2 -Z up"
 };
 
 // "Any order: still to do: 2 -Z up, 5 +Y up"; empty unless in any order.
-std::string renderToDoLine(const RunSnapshot& snapshot);
+std::string renderPosesLeftLine(const RunSnapshot& snapshot);
 
 // The heading of a pose: number, label, target direction, instruction and
 // drawing.  "Target: ... (x, y, z)" is also what scripts follow.
@@ -88,7 +88,7 @@ private:
     unsigned shownPose_ = 0;
     std::string shownState_;
     std::string shownMessage_;
-    std::string shownToDo_;
+    std::string shownPosesLeft_;
     bool shownWarming_ = false;
     int shownQuarter_ = -1;
     double shownTilt_ = -1;

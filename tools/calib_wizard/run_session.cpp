@@ -303,13 +303,13 @@ Outcome<void> RunSession::refresh() {
         return processed;
     snapshot_.anyOrder = options_.run.anyOrder;
     if (options_.run.anyOrder)
-        if (auto listed = listPosesToDo(); !listed)
+        if (auto listed = listPosesLeft(); !listed)
             return listed;
     return {};
 }
 
-Outcome<void> RunSession::listPosesToDo() {
-    snapshot_.toDo.clear();
+Outcome<void> RunSession::listPosesLeft() {
+    snapshot_.posesLeft.clear();
     std::optional<unsigned> nearest;
     double nearestDeg = 0;
     for (unsigned n = 1; n <= snapshot_.poseCount; ++n) {
@@ -318,7 +318,7 @@ Outcome<void> RunSession::listPosesToDo() {
         auto info = describePose(n);
         if (!info)
             return std::unexpected(info.error());
-        snapshot_.toDo.push_back(fmt::format("{} {}", n, info->label));
+        snapshot_.posesLeft.push_back(fmt::format("{} {}", n, info->label));
         if (snapshot_.reading) {
             const double deg = tiltErrorDegrees(info->direction, *snapshot_.reading);
             if (!nearest || deg < nearestDeg) {

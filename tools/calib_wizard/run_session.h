@@ -38,7 +38,7 @@ private:
     Outcome<void> refresh();
     Outcome<void> handleKey(char key, bool& quit);
     Outcome<PoseInfo> describePose(unsigned pose);
-    Outcome<void> listPosesToDo();
+    Outcome<void> listPosesLeft();
     // Says the g the run uses and where it comes from; asks when none is set.
     void chooseGravity();
     // After nine poses: three more for an accuracy estimate?  True when added.
