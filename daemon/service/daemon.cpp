@@ -112,7 +112,7 @@ Result<void> Daemon::setUp() {
         event_, [this, sourceConfig] { return openSource(sourceConfig); }, config_.rateHz,
         SourceRunner::Callbacks{
             [this](const SourceInfo& info) { onOpened(info); },
-            [this](const std::string& reason) { onLost(reason); },
+            [this](const std::string& reason, bool unexpected) { onLost(reason, unexpected); },
             [this](std::span<const Sample> samples) { onSamples(samples); },
             [this](const Error& error) { onOpenFailed(error); },
             [this](const SourceInfo& info) { onChanged(info); },
@@ -377,7 +377,7 @@ void Daemon::onOpenFailed(const Error& error) {
     notifyStatus();
 }
 
-void Daemon::onLost(const std::string& reason) {
+void Daemon::onLost(const std::string& reason, bool unexpected) {
     state_ = "no-device";
     latest_.reset();
     // A rest in progress ends with the stream (the board may move unseen).
@@ -385,7 +385,11 @@ void Daemon::onLost(const std::string& reason) {
         publishDrift();
     answerReadings();
     bus_->sensor().setTemperature(std::numeric_limits<double>::quiet_NaN());
-    log::warning("No device: {}", reason);
+    // A planned reopen (a new rate, a reload) is no fault worth a warning.
+    if (unexpected)
+        log::warning("No device: {}", reason);
+    else
+        log::info("Sensor closed: {}", reason);
     publishSensorStatus();
     notifyStatus();
 }

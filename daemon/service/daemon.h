@@ -67,7 +67,7 @@ private:
     // to the factory values otherwise.
     CalibrationRecord placeOffset(const CalibrationRecord& fitted) const;
     void onOpened(const SourceInfo& info);
-    void onLost(const std::string& reason);
+    void onLost(const std::string& reason, bool unexpected);
     void onOpenFailed(const Error& error);
     void onChanged(const SourceInfo& info);
     void onSamples(std::span<const Sample> samples);

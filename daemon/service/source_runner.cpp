@@ -54,7 +54,7 @@ void SourceRunner::suspend() {
 void SourceRunner::restart(double rateHz) {
     rateHz_ = rateHz;
     if (source_)
-        close("restarting", false);
+        close("reopening it with new settings", false);
     retry_.reset();
     retryUs_ = kMinRetryUs;
     tryOpen();
@@ -196,7 +196,7 @@ void SourceRunner::close(const std::string& reason, bool retry) {
     if (retry)
         log::warning("Sensor lost: {}", reason);
     if (callbacks_.lost)
-        callbacks_.lost(reason);
+        callbacks_.lost(reason, retry);
     if (retry)
         scheduleRetry();
 }

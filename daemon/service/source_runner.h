@@ -27,7 +27,9 @@ public:
     using Opener = std::function<Result<std::unique_ptr<SampleSource>>()>;
     struct Callbacks {
         std::function<void(const SourceInfo&)> opened;
-        std::function<void(const std::string& reason)> lost;
+        // The source closed: `unexpected` when the device went away or
+        // failed (a retry follows), not when restart() closed it on purpose.
+        std::function<void(const std::string& reason, bool unexpected)> lost;
         std::function<void(std::span<const Sample>)> samples;
         // Opening failed (and a retry is scheduled).
         std::function<void(const Error& error)> openFailed;
