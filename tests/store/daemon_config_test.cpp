@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <cerrno>
 #include <fstream>
-#include <regex>
 #include <string>
+#include <string_view>
 
 #include <gtest/gtest.h>
 
@@ -106,6 +106,17 @@ TEST(DaemonConfig, EveryNameIsASetting) {
     EXPECT_EQ(unknown.error().message, "unknown setting 'colour'");
 }
 
+// "#key = value" lines of conf/accelcald.conf are settings, "# text" lines
+// prose.
+bool isCommentedSetting(std::string_view line) {
+    if (line.size() < 2 || line[0] != '#')
+        return false;
+    size_t end = 1;
+    while (end < line.size() && ((line[end] >= 'a' && line[end] <= 'z') || line[end] == '-'))
+        ++end;
+    return end > 1 && line.substr(end, 2) == " =";
+}
+
 TEST(DaemonConfig, ShippedDefaultFileParses) {
     // conf/accelcald.conf lists every setting commented out: it must read
     // as the defaults, and uncommenting every line must still parse.
@@ -122,8 +133,7 @@ TEST(DaemonConfig, ShippedDefaultFileParses) {
         size_t end = text.find('\n', pos);
         std::string line = text.substr(pos, end - pos);
         pos = end == std::string::npos ? text.size() : end + 1;
-        // "#key = value" lines are settings; "# text" lines are prose.
-        if (std::regex_match(line, std::regex("#[a-z-]+ =.*"))) {
+        if (isCommentedSetting(line)) {
             line.erase(0, 1);
             ++settings;
         }
