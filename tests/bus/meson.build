@@ -15,40 +15,27 @@ bus_test_env = environment({
 # whatever other python3 comes first on PATH.
 bus_python = find_program('/usr/bin/python3', 'python3')
 bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
-test('bus-dbus-api', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_dbus_api.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300)
-test('bus-polkit', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_polkit.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 120)
-test('bus-calibration', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_calibration.py')],
-    env: bus_test_env, depends: accelcald,
-    priority: 40, suite: 'integration', timeout: 600)
-# The drift watch: calibrated through the wizard, an offset jump scripted on
-# the emulator, RecalibrationAdvised and calib-wizard status.
+# The drift watch (bus-drift) also runs calib-wizard status.
 bus_drift_env = bus_test_env
 bus_drift_env.set('CALIB_WIZARD', calib_wizard.full_path())
-test('bus-drift', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_drift.py')],
-    env: bus_drift_env, depends: [accelcald, calib_wizard],
-    priority: 20, suite: 'integration', timeout: 300)
-test('bus-hardware-offsets', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_hardware_offsets.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300)
-test('bus-idle', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_idle.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300)
-test('bus-history', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_history.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300)
-# refine-offset's new calibrations are history entries, never an overwrite.
-test('bus-refinement-history', emulated_mpu6050,
-    args: ['--'] + bus_pytest + [files('test_refinement_history.py')],
-    env: bus_test_env, depends: accelcald,
-    suite: 'integration', timeout: 300)
+# Each: [name, script, timeout, priority (0 is meson's default)].
+foreach t : [
+    ['bus-dbus-api', 'test_dbus_api.py', 300, 0],
+    ['bus-polkit', 'test_polkit.py', 120, 0],
+    ['bus-calibration', 'test_calibration.py', 600, 40],
+    # The drift watch: calibrated through the wizard, an offset jump scripted
+    # on the emulator, RecalibrationAdvised and calib-wizard status.
+    ['bus-drift', 'test_drift.py', 300, 20],
+    ['bus-hardware-offsets', 'test_hardware_offsets.py', 300, 0],
+    ['bus-idle', 'test_idle.py', 300, 0],
+    ['bus-history', 'test_history.py', 300, 0],
+    # refine-offset's new calibrations are history entries, never an overwrite.
+    ['bus-refinement-history', 'test_refinement_history.py', 300, 0],
+]
+    drift = t[0] == 'bus-drift'
+    test(t[0], emulated_mpu6050,
+        args: ['--'] + bus_pytest + [files(t[1])],
+        env: drift ? bus_drift_env : bus_test_env,
+        depends: drift ? [accelcald, calib_wizard] : accelcald,
+        priority: t[3], suite: 'integration', timeout: t[2])
+endforeach

@@ -26,48 +26,39 @@ endif
 # test() takes no program objects in args: the interpreter as a path.
 cli_pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
 cli_pytest = [python3.full_path()] + cli_pytest_args
-test('cli-fit-offline', python3,
-    args: cli_pytest_args + [files('test_fit_offline.py')],
-    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
-
 # Public recordings (../shared/data/real): their own suite, like capture-real-data.
 cli_real_env = cli_env
 cli_real_env.set('ACCELCAL_REAL_DATA', real_data_dir)
-test('cli-real-data', python3,
-    args: cli_pytest_args + ['-s', files('test_real_data_cli.py')],
-    env: cli_real_env, depends: calib_wizard, suite: 'real-data', timeout: 300)
-
-test('cli-check-offline', python3,
-    args: cli_pytest_args + [files('test_check_offline.py')],
-    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 120)
-
-test('cli-completion-man', python3,
-    args: cli_pytest_args + [files('test_completion.py')],
-    env: cli_env, depends: calib_wizard, suite: 'unit', timeout: 60)
+# Without the daemon. Each: [name, script, suite, timeout, pytest's options].
+foreach t : [
+    ['cli-fit-offline', 'test_fit_offline.py', 'unit', 120, []],
+    ['cli-real-data', 'test_real_data_cli.py', 'real-data', 300, ['-s']],
+    ['cli-check-offline', 'test_check_offline.py', 'unit', 120, []],
+    ['cli-completion-man', 'test_completion.py', 'unit', 60, []],
+]
+    test(t[0], python3,
+        args: cli_pytest_args + t[4] + [files(t[1])],
+        env: t[2] == 'real-data' ? cli_real_env : cli_env, depends: calib_wizard,
+        suite: t[2], timeout: t[3])
+endforeach
 
 # With the daemon: only once accelcald links (it needs the libiio source).
 cli_env.set('ACCELCALD', accelcald.full_path())
-test('cli-daemon', emulated_mpu6050,
-    args: ['--'] + cli_pytest + [files('test_cli_daemon.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], priority: 40, suite: 'integration',
-    timeout: 600)
-test('cli-check-live', emulated_mpu6050,
-    args: ['--'] + cli_pytest + [files('test_check_live.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600)
-test('cli-interactive', emulated_mpu6050,
-    args: ['--'] + cli_pytest + [files('test_cli_interactive.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], priority: 30, suite: 'integration',
-    timeout: 600)
-test('cli-history', emulated_mpu6050,
-    args: ['--'] + cli_pytest + [files('test_cli_history.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 600)
-# A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
-# emulator's zero-g drift set, its sensitivity drift off (thermal compensation
-# models the offset only).
-test('cli-thermal', emulated_mpu6050,
-    args: ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0', '--'] + cli_pytest +
-        ['-s', files('test_cli_thermal.py')],
-    env: cli_env, depends: [calib_wizard, accelcald], suite: 'integration',
-    timeout: 300)
+# Each: [name, script, timeout, priority (0 is meson's default), the emulator's
+# options, pytest's options].
+foreach t : [
+    ['cli-daemon', 'test_cli_daemon.py', 600, 40, [], []],
+    ['cli-check-live', 'test_check_live.py', 600, 0, [], []],
+    ['cli-interactive', 'test_cli_interactive.py', 600, 30, [], []],
+    ['cli-history', 'test_cli_history.py', 600, 0, [], []],
+    # A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
+    # emulator's zero-g drift set, its sensitivity drift off (thermal
+    # compensation models the offset only).
+    ['cli-thermal', 'test_cli_thermal.py', 300, 0,
+        ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0'], ['-s']],
+]
+    test(t[0], emulated_mpu6050,
+        args: t[4] + ['--'] + cli_pytest + t[5] + [files(t[1])],
+        env: cli_env, depends: [calib_wizard, accelcald], priority: t[3],
+        suite: 'integration', timeout: t[2])
+endforeach

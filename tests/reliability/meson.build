@@ -21,28 +21,22 @@ rel_env = environment({
     'ACCELCAL_BUS_TESTS_DIR': meson.project_source_root() / 'tests' / 'bus',
     'ACCELCAL_DBUS_POLICY': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.conf',
 })
-# The CI run: a few dozen kills (RELIABILITY_CRASH_ITERATIONS overrides;
-# scripts/crash-save-run.sh does the recorded >= 1000).
-test('reliability-crash-save', emulated_mpu6050,
-    args: ['--'] + rel_pytest + [files('test_crash_save.py')],
-    env: rel_env, depends: [accelcald, store_check],
-    suite: 'integration', timeout: 300)
-test('reliability-faults', emulated_mpu6050,
-    args: ['--'] + rel_pytest + [files('test_faults.py')],
-    env: rel_env, depends: [accelcald, store_check],
-    priority: 50, suite: 'integration', timeout: 600)
-# Issue 15: a FIFO, link, directory or huge file in place of the store or
-# config; the split of the sensor's rights between accelcald and the
-# readers' group accelcal.
-test('reliability-files', emulated_mpu6050,
-    args: ['--'] + rel_pytest + [files('test_files.py')],
-    env: rel_env, depends: [accelcald],
-    suite: 'integration', timeout: 300)
-test('reliability-privileges', emulated_mpu6050,
-    args: ['--'] + rel_pytest + [files('test_privileges.py')],
-    env: rel_env, depends: [accelcald, store_check],
-    suite: 'integration', timeout: 300)
-test('reliability-security', emulated_mpu6050,
-    args: ['--'] + rel_pytest + [files('test_security.py')],
-    env: rel_env, depends: [accelcald],
-    suite: 'integration', timeout: 300)
+# Each: [name, script, timeout, priority (0 is meson's default), whether it
+# judges the store with store-check].
+foreach t : [
+    # The CI run: a few dozen kills (RELIABILITY_CRASH_ITERATIONS overrides;
+    # scripts/crash-save-run.sh does the recorded >= 1000).
+    ['reliability-crash-save', 'test_crash_save.py', 300, 0, true],
+    ['reliability-faults', 'test_faults.py', 600, 50, true],
+    # Issue 15: a FIFO, link, directory or huge file in place of the store or
+    # config; the split of the sensor's rights between accelcald and the
+    # readers' group accelcal.
+    ['reliability-files', 'test_files.py', 300, 0, false],
+    ['reliability-privileges', 'test_privileges.py', 300, 0, true],
+    ['reliability-security', 'test_security.py', 300, 0, false],
+]
+    test(t[0], emulated_mpu6050,
+        args: ['--'] + rel_pytest + [files(t[1])],
+        env: rel_env, depends: t[4] ? [accelcald, store_check] : [accelcald],
+        priority: t[3], suite: 'integration', timeout: t[2])
+endforeach

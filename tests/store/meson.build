@@ -1,36 +1,25 @@
 # Calibration store and daemon configuration (daemon/store/).
 store_test_env = ['LC_ALL=C.UTF-8']
 
-test('store-calibration',
-    executable('calibration_store_test', 'calibration_store_test.cpp',
-        dependencies: [store_dep, gtest_dep]),
-    suite: 'unit', env: store_test_env)
-
-test('store-daemon-config',
-    executable('daemon_config_test', 'daemon_config_test.cpp',
-        dependencies: [store_dep, gtest_dep],
-        cpp_args: ['-DACCELCAL_SOURCE_ROOT="@0@"'.format(meson.project_source_root())]),
-    suite: 'unit', env: store_test_env)
-
-# Save on a read-only and on a full store directory: real tmpfs mounts in a
-# private mount namespace (a user namespace too when not root).
+# store-faults saves on a read-only and on a full store directory: real tmpfs
+# mounts in a private mount namespace (a user namespace too when not root), so
+# it has its own main.
 gtest_nomain_dep = dependency('gtest', main: false)
-test('store-faults',
-    executable('store_faults_test', 'store_faults_test.cpp', 'mount_namespace.cpp',
-        dependencies: [store_dep, gtest_nomain_dep]),
-    suite: 'unit', env: store_test_env)
-
-test('store-crash-consistency',
-    executable('crash_consistency_test', 'crash_consistency_test.cpp',
-        dependencies: [store_dep, gtest_dep]),
-    suite: 'unit', env: store_test_env, timeout: 120)
-
-test('store-hardware-offsets',
-    executable('hardware_offsets_test', 'hardware_offsets_test.cpp',
-        dependencies: [store_dep, gtest_dep]),
-    suite: 'unit', env: store_test_env)
-
-test('store-history',
-    executable('calibration_history_test', 'calibration_history_test.cpp',
-        dependencies: [store_dep, gtest_dep]),
-    suite: 'unit', env: store_test_env)
+# Each: [test name, executable (its source is the name + .cpp), timeout (30 is
+# meson's default)].
+foreach t : [
+    ['store-calibration', 'calibration_store_test', 30],
+    ['store-daemon-config', 'daemon_config_test', 30],
+    ['store-faults', 'store_faults_test', 30],
+    ['store-crash-consistency', 'crash_consistency_test', 120],
+    ['store-hardware-offsets', 'hardware_offsets_test', 30],
+    ['store-history', 'calibration_history_test', 30],
+]
+    faults = t[0] == 'store-faults'
+    test(t[0],
+        executable(t[1], t[1] + '.cpp', faults ? ['mount_namespace.cpp'] : [],
+            dependencies: [store_dep, faults ? gtest_nomain_dep : gtest_dep],
+            cpp_args: t[0] != 'store-daemon-config' ? [] :
+                ['-DACCELCAL_SOURCE_ROOT="@0@"'.format(meson.project_source_root())]),
+        suite: 'unit', env: store_test_env, timeout: t[2])
+endforeach
