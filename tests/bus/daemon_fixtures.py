@@ -1,7 +1,9 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 """pytest fixtures for the tests that drive one accelcald per module on a
 private bus (tests/bus, tests/reliability).  A test module imports the ones
-it uses; a module may define its own `workdir` to put the daemon elsewhere."""
+it uses; a module may define its own `workdir` to put the daemon elsewhere,
+or its own `daemon` (with other options) over `running_daemon`."""
+import contextlib
 import os
 import tempfile
 
@@ -25,13 +27,21 @@ def bus(workdir):
         yield b
 
 
-@pytest.fixture(scope="module")
-def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"))
+@contextlib.contextmanager
+def running_daemon(bus, workdir, **options):
+    """accelcald (Accelcald's `options`) in workdir/daemon until the block
+    ends; then the end of its log is printed, for a failure's log."""
+    d = Accelcald(bus, os.path.join(workdir, "daemon"), **options)
     os.makedirs(d.directory, exist_ok=True)
     with d:
         yield d
-    print(d.log_text()[-20000:])  # the end of the story, for a failure's log
+    print(d.log_text()[-20000:])  # the end of the story
+
+
+@pytest.fixture(scope="module")
+def daemon(bus, workdir):
+    with running_daemon(bus, workdir) as d:
+        yield d
 
 
 @pytest.fixture

@@ -16,7 +16,8 @@ import time
 
 import pytest
 
-from accelcal_bus import SENSOR, Accelcald, Readings, hold, read_store, run_poses, wait_until
+from accelcal_bus import SENSOR, Readings, hold, read_store, run_poses, wait_until
+from daemon_fixtures import running_daemon
 
 BOUND_MG = 1.5
 # 5 mg along (1, 1, 1): each face below reads about 2.9 mg more than g.
@@ -27,11 +28,8 @@ REST = 3.5  # s: a rest counts from 2 s of stillness
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"), extra=["--drift-bound", str(BOUND_MG)])
-    os.makedirs(d.directory, exist_ok=True)
-    with d:
+    with running_daemon(bus, workdir, extra=["--drift-bound", str(BOUND_MG)]) as d:
         yield d
-    print(d.log_text()[-20000:])
 
 
 @pytest.fixture

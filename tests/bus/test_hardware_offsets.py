@@ -12,7 +12,8 @@ import socket
 
 import pytest
 
-from accelcal_bus import Accelcald, Client, read_store, wait_until
+from accelcal_bus import Client, read_store, wait_until
+from daemon_fixtures import running_daemon
 from test_calibration import TOLERANCE, held_out_directions, hold, run_poses
 
 DEV = "/sys/bus/iio/devices/iio:device0"
@@ -21,12 +22,8 @@ FACTORY = [-2915, 1601, 1234]  # the emulator's trim (mpu6050_tree.ACCEL_FACTORY
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"),
-                  config_text="[accelcald]\nhardware-offsets = true\n")
-    os.makedirs(d.directory, exist_ok=True)
-    with d:
+    with running_daemon(bus, workdir, config_text="[accelcald]\nhardware-offsets = true\n") as d:
         yield d
-    print(d.log_text()[-20000:])
 
 
 def calibbias():

@@ -11,7 +11,8 @@ import stat
 import dbus
 import pytest
 
-from accelcal_bus import ERROR, Accelcald, Client, EmuClient, python, wait_until
+from accelcal_bus import ERROR, Client, EmuClient, python, wait_until
+from daemon_fixtures import running_daemon
 from test_calibration import run_poses
 
 HISTORY = 2  # --history: small, so that three saves show the oldest go
@@ -19,11 +20,8 @@ HISTORY = 2  # --history: small, so that three saves show the oldest go
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"), extra=["--history", str(HISTORY)])
-    os.makedirs(d.directory, exist_ok=True)
-    with d:
+    with running_daemon(bus, workdir, extra=["--history", str(HISTORY)]) as d:
         yield d
-    print(d.log_text()[-20000:])
 
 
 @pytest.fixture(scope="module")

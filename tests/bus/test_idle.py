@@ -9,7 +9,8 @@ import time
 
 import pytest
 
-from accelcal_bus import Accelcald, Client, EmuClient, PrivateBus, Readings, wait_until
+from accelcal_bus import Client, EmuClient, PrivateBus, Readings, wait_until
+from daemon_fixtures import running_daemon
 
 IDLE_S = 1
 
@@ -18,15 +19,11 @@ IDLE_S = 1
 def setup(tmp_path_factory):
     directory = str(tmp_path_factory.mktemp("idle"))
     os.chmod(directory, 0o755)
-    with PrivateBus(directory) as bus:
-        daemon = Accelcald(bus, os.path.join(directory, "daemon"),
-                           extra=["--idle-timeout", str(IDLE_S)])
-        os.makedirs(daemon.directory, exist_ok=True)
-        with daemon:
-            client = Client(bus.address)
-            yield daemon, client
-            client.close()
-        print(daemon.log_text()[-20000:])
+    with PrivateBus(directory) as bus, \
+            running_daemon(bus, directory, extra=["--idle-timeout", str(IDLE_S)]) as daemon:
+        client = Client(bus.address)
+        yield daemon, client
+        client.close()
 
 
 def status_of(pid):

@@ -10,7 +10,8 @@ import time
 
 import pytest
 
-from accelcal_bus import Accelcald, hold, read_store, run_poses, wait_until
+from accelcal_bus import hold, read_store, run_poses, wait_until
+from daemon_fixtures import running_daemon
 
 # 4, -3, 3 mg: what the rests must find and refine away.
 JUMP = [4e-3 * 9.80665, -3e-3 * 9.80665, 3e-3 * 9.80665]
@@ -20,12 +21,8 @@ REST = 3.5  # s: a rest counts from 2 s of stillness
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    d = Accelcald(bus, os.path.join(workdir, "daemon"),
-                  config_text="[accelcald]\nrefine-offset = true\n")
-    os.makedirs(d.directory, exist_ok=True)
-    with d:
+    with running_daemon(bus, workdir, config_text="[accelcald]\nrefine-offset = true\n") as d:
         yield d
-    print(d.log_text()[-20000:])
 
 
 def history(client):
