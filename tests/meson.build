@@ -5,7 +5,14 @@
 gtest_dep = dependency('gtest', main: true)
 gmock_dep = dependency('gmock')
 benchmark_dep = dependency('benchmark', required: false)
-pytest = [python3, '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+# pytest as the Python tests run it: test() takes no program objects in
+# args, so the interpreter is spelled as a path; no cache and no bytecode
+# beside the sources.
+pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+pytest_env = {'PYTHONDONTWRITEBYTECODE': '1'}
+# Debian's interpreter, for the tests that need python3-dbus and python3-gi
+# (installed for it), whatever other python3 comes first on PATH.
+system_pytest = [find_program('/usr/bin/python3', 'python3').full_path()] + pytest_args
 
 subdir('support')
 foreach area : ['fit', 'capture', 'wizard', 'session', 'store', 'sensor', 'drift', 'emulator', 'stream', 'client', 'service', 'bus', 'cli', 'packaging', 'kernel', 'fuzz', 'reliability']

@@ -5,16 +5,11 @@ bus_unit_tests = executable('bus-unit-tests', 'start_options_test.cpp',
     dependencies: [bus_dep, gtest_dep])
 test('bus-start-options', bus_unit_tests, suite: 'unit')
 
-bus_test_env = environment({
-    'PYTHONDONTWRITEBYTECODE': '1',
+bus_test_env = environment(pytest_env + {
     'ACCELCALD': accelcald.full_path(),
     'ACCELCAL_INTROSPECTION_XML': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.xml',
     'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
 })
-# Debian's interpreter: python3-dbus and python3-gi are installed for it,
-# whatever other python3 comes first on PATH.
-bus_python = find_program('/usr/bin/python3', 'python3')
-bus_pytest = [bus_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
 # The drift watch (bus-drift) also runs calib-wizard status.
 bus_drift_env = bus_test_env
 bus_drift_env.set('CALIB_WIZARD', calib_wizard.full_path())
@@ -34,7 +29,7 @@ foreach t : [
 ]
     drift = t[0] == 'bus-drift'
     test(t[0], emulated_mpu6050,
-        args: ['--'] + bus_pytest + [files(t[1])],
+        args: ['--'] + system_pytest + [files(t[1])],
         env: drift ? bus_drift_env : bus_test_env,
         depends: drift ? [accelcald, calib_wizard] : accelcald,
         priority: t[3], suite: 'integration', timeout: t[2])

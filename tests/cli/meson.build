@@ -15,17 +15,12 @@ cli_thermal_unit_tests = executable('cli-thermal-unit-tests', 'thermal_test.cpp'
     dependencies: [cli_dep, gtest_dep])
 test('cli-thermal-unit', cli_thermal_unit_tests, suite: 'unit')
 
-cli_env = environment({
-    'PYTHONDONTWRITEBYTECODE': '1',
-    'CALIB_WIZARD': calib_wizard.full_path(),
-})
+cli_env = environment(pytest_env + {'CALIB_WIZARD': calib_wizard.full_path()})
 if meson.is_cross_build()
     # python3 is native, so meson does not set MESON_EXE_WRAPPER for these.
     cli_env.set('MESON_EXE_WRAPPER', meson.get_external_property('exe_wrapper_command', ''))
 endif
-# test() takes no program objects in args: the interpreter as a path.
-cli_pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
-cli_pytest = [python3.full_path()] + cli_pytest_args
+cli_pytest = [python3.full_path()] + pytest_args
 # Public recordings (../shared/data/real): their own suite, like capture-real-data.
 cli_real_env = cli_env
 cli_real_env.set('ACCELCAL_REAL_DATA', real_data_dir)
@@ -37,7 +32,7 @@ foreach t : [
     ['cli-completion-man', 'test_completion.py', 'unit', 60, []],
 ]
     test(t[0], python3,
-        args: cli_pytest_args + t[4] + [files(t[1])],
+        args: pytest_args + t[4] + [files(t[1])],
         env: t[2] == 'real-data' ? cli_real_env : cli_env, depends: calib_wizard,
         suite: t[2], timeout: t[3])
 endforeach

@@ -20,8 +20,7 @@ client_probe = executable('client-probe', 'client_probe.c',
     dependencies: libaccelcal_dep,
     override_options: ['c_std=c11'])
 
-client_env = {
-    'PYTHONDONTWRITEBYTECODE': '1',
+client_env = pytest_env + {
     'PYTHONPATH': python_module_dir,
     'STREAM_HARNESS': stream_harness.full_path(),
     'ACCEL_CLIENT_C': client_examples[0].full_path(),
@@ -30,7 +29,7 @@ client_env = {
     'ACCELCAL_SOURCE_ROOT': meson.project_source_root(),
 }
 test('client-examples', python3,
-    args: ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_examples.py')],
+    args: pytest_args + [files('test_client_examples.py')],
     suite: 'integration', timeout: 300,
     workdir: meson.current_source_dir(),
     depends: [stream_harness, client_examples],
@@ -38,8 +37,7 @@ test('client-examples', python3,
 
 # Against accelcald on the emulated MPU6050, restarts and TCP included.
 test('client-daemon', emulated_mpu6050,
-    args: ['--rate', '200', '--', find_program('/usr/bin/python3', 'python3').full_path(),
-           '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_client_daemon.py')],
+    args: ['--rate', '200', '--'] + system_pytest + [files('test_client_daemon.py')],
     env: client_env + {'ACCELCALD': accelcald.full_path()},
     workdir: meson.current_source_dir(),
     depends: [accelcald, client_probe], suite: 'integration', timeout: 300)

@@ -3,9 +3,8 @@
 # wrapper exits 77 only where a mount namespace cannot be made.
 emulated_mpu6050 = find_program('emulated-mpu6050')
 emuctl = find_program('emuctl')
-emulator_env = environment({'PYTHONDONTWRITEBYTECODE': '1'})
-# test() args take no program objects: spell the interpreter as a path.
-emu_pytest = [python3.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
+emulator_env = environment(pytest_env)
+emu_pytest = [python3.full_path()] + pytest_args
 
 test('emulator-libiio', emulated_mpu6050,
     args: ['--'] + emu_pytest + [files('test_emulator.py')],

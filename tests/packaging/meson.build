@@ -7,7 +7,7 @@ packaging_env = [
     'PYTHONPATH=' + meson.current_source_dir(),
 ]
 
-packaging_pytest = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider', '-rs']
+packaging_pytest = pytest_args + ['-rs']
 
 test('packaging-conf', python3,
     args: packaging_pytest + [files('test_conf.py')],

@@ -11,10 +11,7 @@
 store_check = executable('store-check', 'store_check.cpp',
     dependencies: [store_dep, json_dep])
 
-rel_python = find_program('/usr/bin/python3', 'python3')
-rel_pytest = [rel_python.full_path(), '-m', 'pytest', '-q', '-p', 'no:cacheprovider']
-rel_env = environment({
-    'PYTHONDONTWRITEBYTECODE': '1',
+rel_env = environment(pytest_env + {
     'ACCELCALD': accelcald.full_path(),
     'ACCELCAL_STORE_CHECK': store_check.full_path(),
     'ACCELCAL_EMULATOR_DIR': meson.project_source_root() / 'tests' / 'emulator',
@@ -36,7 +33,7 @@ foreach t : [
     ['reliability-security', 'test_security.py', 300, 0, false],
 ]
     test(t[0], emulated_mpu6050,
-        args: ['--'] + rel_pytest + [files(t[1])],
+        args: ['--'] + system_pytest + [files(t[1])],
         env: rel_env, depends: t[4] ? [accelcald, store_check] : [accelcald],
         priority: t[3], suite: 'integration', timeout: t[2])
 endforeach
