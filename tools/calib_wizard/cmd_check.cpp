@@ -185,19 +185,12 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
     std::optional<uint64_t> scoredRun;
     std::vector<ScoredOrientation> scored;
     while (options.check.count == 0 || scored.size() < options.check.count) {
-        if (interrupted())
+        auto read = client->readMessage();
+        if (!read)
+            return std::unexpected(read.error());
+        if (!*read)
             break;
-        auto line = client->readLine();
-        if (!line) {
-            if (interrupted())
-                break;
-            return std::unexpected(line.error());
-        }
-        if (!*line)
-            return failure(ExitCode::Unreachable, "accelcald closed the readings socket");
-        const auto message = nlohmann::json::parse(**line, nullptr, false);
-        if (!message.is_object())
-            continue;
+        const nlohmann::json& message = (*read)->json;
         const std::string kind = field<std::string>(message, "class", "");
         if (kind == "HELLO" && !field<bool>(message, "calibrated", false))
             return failure(ExitCode::Failed, "accelcald is not calibrated: its readings are raw");

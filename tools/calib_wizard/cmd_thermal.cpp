@@ -208,20 +208,12 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                              kMaxRecordingIntervals));
             break;
         }
-        if (interrupted())
+        auto read = client->readMessage(keptNote(path_));
+        if (!read)
+            return std::unexpected(read.error());
+        if (!*read)
             break;
-        auto line = client->readLine();
-        if (!line) {
-            if (interrupted())
-                break;
-            return std::unexpected(line.error());
-        }
-        if (!*line)
-            return failure(ExitCode::Unreachable,
-                           "accelcald closed the readings socket; " + keptNote(path_));
-        const auto message = nlohmann::json::parse(**line, nullptr, false);
-        if (!message.is_object())
-            continue;
+        const nlohmann::json& message = (*read)->json;
         const std::string kind = field<std::string>(message, "class", "");
         if (kind == "HELLO" || kind == "DEVICE") {
             hello = true;

@@ -70,19 +70,16 @@ Outcome<void> watchCommand(const Options& options) {
     // Running mean and spread of |a|: calibrated, it is local g at rest.
     double sum = 0, sumSquares = 0;
     while (options.watch.count == 0 || shown < options.watch.count) {
-        if (interrupted())
+        auto read = client->readMessage();
+        if (!read)
+            return std::unexpected(read.error());
+        if (!*read)
             return {};
-        auto line = client->readLine();
-        if (!line)
-            return interrupted() ? Outcome<void>() : std::unexpected(line.error());
-        if (!*line)
-            return failure(ExitCode::Unreachable, "accelcald closed the readings socket");
-        nlohmann::json message = nlohmann::json::parse(**line, nullptr, false);
-        if (message.is_discarded() || !message.is_object())
-            continue; // not ours to judge; the daemon's protocol tests do
+        const std::string& line = (*read)->line;
+        const nlohmann::json& message = (*read)->json;
         std::string kind = field<std::string>(message, "class", "");
         if (options.json) {
-            printLine(**line);
+            printLine(line);
             if (kind == "ACCEL")
                 shown++;
             continue;
@@ -105,9 +102,9 @@ Outcome<void> watchCommand(const Options& options) {
             printLine(fmt::format("# {} readings dropped: this terminal is too slow",
                                   field<uint64_t>(message, "count", 0)));
         } else if (kind == "CALIBRATION") {
-            printLine("# calibration changed: " + **line);
+            printLine("# calibration changed: " + line);
         } else if (kind == "ERROR") {
-            printLine("# error from accelcald: " + field<std::string>(message, "message", **line));
+            printLine("# error from accelcald: " + field<std::string>(message, "message", line));
         }
     }
     if (!options.json && shown > 1) {

@@ -9,6 +9,8 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "terminal.h"
+
 namespace accel::cli {
 
 Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path) {
@@ -82,6 +84,26 @@ Outcome<std::optional<std::string>> ReadingsClient::readLine() {
         if (n == 0)
             return std::optional<std::string>();
         buffer_.append(chunk, static_cast<size_t>(n));
+    }
+}
+
+Outcome<std::optional<ReadingsMessage>> ReadingsClient::readMessage(const std::string& closedNote) {
+    for (;;) {
+        if (interrupted())
+            return std::nullopt;
+        auto line = readLine();
+        if (!line) {
+            if (interrupted())
+                return std::nullopt;
+            return std::unexpected(line.error());
+        }
+        if (!*line)
+            return failure(ExitCode::Unreachable,
+                           "accelcald closed the readings socket" +
+                               (closedNote.empty() ? std::string() : "; " + closedNote));
+        nlohmann::json json = nlohmann::json::parse(**line, nullptr, false);
+        if (json.is_object())
+            return ReadingsMessage{std::move(**line), std::move(json)};
     }
 }
 

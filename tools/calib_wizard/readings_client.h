@@ -10,6 +10,12 @@
 
 namespace accel::cli {
 
+// One line of the socket that is a JSON object.
+struct ReadingsMessage {
+    std::string line; // as it came, without its newline
+    nlohmann::json json;
+};
+
 /*
  * A client of accelcald's readings socket (docs/socket-protocol.md):
  * newline-delimited JSON, a HELLO line first, then ACCEL lines.
@@ -26,6 +32,12 @@ public:
 
     // The next line (without its newline), blocking; nullopt at end of stream.
     Outcome<std::optional<std::string>> readLine();
+
+    // The next line that is a JSON object (others are skipped: the daemon's
+    // protocol tests judge them), blocking, for a loop that Ctrl-C ends:
+    // nullopt once interrupted, before or during the read.  The end of the
+    // stream is an error, with `closedNote` after what it says.
+    Outcome<std::optional<ReadingsMessage>> readMessage(const std::string& closedNote = "");
 
 private:
     explicit ReadingsClient(int fd) : fd_(fd) {}
