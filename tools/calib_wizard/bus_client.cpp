@@ -333,19 +333,27 @@ short BusClient::events() const {
     return events < 0 ? POLLIN : static_cast<short>(events);
 }
 
-Outcome<nlohmann::json> readProperties(const std::string& bus,
-                                       std::initializer_list<const char*> interfaces) {
+Outcome<ConnectedProperties> connectAndRead(const std::string& bus,
+                                            std::initializer_list<const char*> interfaces) {
     auto client = BusClient::connect(bus);
     if (!client)
         return std::unexpected(client.error());
-    nlohmann::json all = nlohmann::json::object();
+    ConnectedProperties connected{std::move(*client), nlohmann::json::object()};
     for (const char* interface : interfaces) {
-        auto properties = (*client)->allProperties(interface);
+        auto properties = connected.client->allProperties(interface);
         if (!properties)
             return std::unexpected(properties.error());
-        all[interface] = std::move(*properties);
+        connected.properties[interface] = std::move(*properties);
     }
-    return all;
+    return connected;
+}
+
+Outcome<nlohmann::json> readProperties(const std::string& bus,
+                                       std::initializer_list<const char*> interfaces) {
+    auto connected = connectAndRead(bus, interfaces);
+    if (!connected)
+        return std::unexpected(connected.error());
+    return std::move(connected->properties);
 }
 
 } // namespace accel::cli

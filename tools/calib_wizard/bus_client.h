@@ -93,6 +93,14 @@ private:
 // The exit code for a D-Bus error name: the one table (bus_client.cpp).
 ExitCode exitCodeForBusError(std::string_view name);
 
+// A connection, and every property of some interfaces read over it.
+struct ConnectedProperties {
+    std::unique_ptr<BusClient> client;
+    nlohmann::json properties; // keyed by interface
+};
+Outcome<ConnectedProperties> connectAndRead(const std::string& bus,
+                                            std::initializer_list<const char*> interfaces);
+
 // Connects and reads every property of these interfaces, keyed by interface.
 Outcome<nlohmann::json> readProperties(const std::string& bus,
                                        std::initializer_list<const char*> interfaces);

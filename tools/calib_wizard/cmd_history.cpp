@@ -131,13 +131,11 @@ Outcome<void> restoreCommand(const Options& options) {
 }
 
 Outcome<void> resetCommand(const Options& options) {
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto sensor = (*bus)->allProperties(api::kSensorInterface);
-    if (!sensor)
-        return std::unexpected(sensor.error());
-    const CalibrationSummary c = calibrationFromSensor(*sensor);
+    auto connected = connectAndRead(options.bus, {api::kSensorInterface});
+    if (!connected)
+        return std::unexpected(connected.error());
+    const CalibrationSummary c =
+        calibrationFromSensor(connected->properties.at(api::kSensorInterface));
     // Only a calibration in use is worth a question: without one, Reset
     // only removes a store accelcald ignores (it says why in status).
     if (c.calibrated) {
@@ -149,7 +147,7 @@ Outcome<void> resetCommand(const Options& options) {
                       options.yes ? std::optional<bool>(true) : std::nullopt))
             return failure(ExitCode::Cancelled, "Nothing reset.");
     }
-    auto reply = (*bus)->call(api::kSensorInterface, "Reset");
+    auto reply = connected->client->call(api::kSensorInterface, "Reset");
     if (!reply)
         return std::unexpected(reply.error());
     if (c.calibrated)

@@ -123,20 +123,14 @@ std::vector<std::string> describeWizard(const nlohmann::json& w, const std::stri
 }
 
 Outcome<void> statusCommand(const Options& options) {
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto sensor = (*bus)->allProperties(api::kSensorInterface);
-    if (!sensor)
-        return std::unexpected(sensor.error());
-    auto wizard = (*bus)->allProperties(api::kWizardInterface);
-    if (!wizard)
-        return std::unexpected(wizard.error());
-    const nlohmann::json& s = *sensor;
-    const nlohmann::json& w = *wizard;
+    auto connected = connectAndRead(options.bus, {api::kSensorInterface, api::kWizardInterface});
+    if (!connected)
+        return std::unexpected(connected.error());
+    const nlohmann::json& s = connected->properties.at(api::kSensorInterface);
+    const nlohmann::json& w = connected->properties.at(api::kWizardInterface);
     std::string state = field<std::string>(s, "State", "unknown");
     const std::string owner = field<std::string>(w, "Owner", "");
-    const std::string ownerText = (*bus)->describePeer(owner);
+    const std::string ownerText = connected->client->describePeer(owner);
     if (options.json)
         printJson(statusToJson(s, w, owner, ownerText));
     else
