@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <array>
 #include <map>
 #include <sstream>
 #include <string>
@@ -53,6 +54,24 @@ std::map<std::string, double> parameters(const std::string& text, bool px4) {
     return out;
 }
 
+// The six parameters of a per-axis tool are exactly known()'s offset and
+// the diagonal of its S: `names` are the x, y, z offsets', then the scales'.
+void expectOffsetAndDiagonal(const ExportedCalibration& out, ExportFormat format,
+                             const std::array<const char*, 6>& names) {
+    constexpr double kExpected[] = {0.05, -0.12, 0.31, 1.01, 0.99, 1.005};
+    const auto p = parameters(out.text, format == ExportFormat::Px4);
+    ASSERT_EQ(p.size(), 6u) << out.text;
+    for (size_t i = 0; i < names.size(); ++i)
+        EXPECT_DOUBLE_EQ(p.at(names[i]), kExpected[i]) << names[i];
+}
+
+// known() exported for a per-axis tool, its parameters checked as above.
+ExportedCalibration perAxisExport(ExportFormat format, const std::array<const char*, 6>& names) {
+    ExportedCalibration out = exportCalibration(format, known());
+    expectOffsetAndDiagonal(out, format, names);
+    return out;
+}
+
 TEST(CalibrationExport, TextFromTheDaemonCannotBreakACommentLine) {
     CalibrationSummary c = known();
     c.device = "mpu6050\nINS_ACCOFFS_X 99";
@@ -70,15 +89,9 @@ TEST(CalibrationExport, FormatsByName) {
 }
 
 TEST(CalibrationExport, ArduPilotIsTheOffsetAndTheDiagonalWithItsCaveat) {
-    const ExportedCalibration out = exportCalibration(ExportFormat::ArduPilot, known());
-    const auto p = parameters(out.text, false);
-    ASSERT_EQ(p.size(), 6u) << out.text;
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_X"), 0.05);
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_Y"), -0.12);
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCOFFS_Z"), 0.31);
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_X"), 1.01);
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_Y"), 0.99);
-    EXPECT_DOUBLE_EQ(p.at("INS_ACCSCAL_Z"), 1.005);
+    const ExportedCalibration out =
+        perAxisExport(ExportFormat::ArduPilot, {"INS_ACCOFFS_X", "INS_ACCOFFS_Y", "INS_ACCOFFS_Z",
+                                                "INS_ACCSCAL_X", "INS_ACCSCAL_Y", "INS_ACCSCAL_Z"});
     EXPECT_TRUE(out.caveatsInText);
     EXPECT_NE(out.text.find("# accelcal calibration 0123456789abcdef0123456789abcdef of mpu6050"),
               std::string::npos);
@@ -112,15 +125,9 @@ TEST(CalibrationExport, TheDroppedCrossAxisTermsAreMeasuredNotGuessed) {
 }
 
 TEST(CalibrationExport, Px4IsAQGroundControlParameterFile) {
-    const ExportedCalibration out = exportCalibration(ExportFormat::Px4, known());
-    const auto p = parameters(out.text, true);
-    ASSERT_EQ(p.size(), 6u) << out.text;
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_XOFF"), 0.05);
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_YOFF"), -0.12);
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_ZOFF"), 0.31);
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_XSCALE"), 1.01);
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_YSCALE"), 0.99);
-    EXPECT_DOUBLE_EQ(p.at("CAL_ACC0_ZSCALE"), 1.005);
+    const ExportedCalibration out =
+        perAxisExport(ExportFormat::Px4, {"CAL_ACC0_XOFF", "CAL_ACC0_YOFF", "CAL_ACC0_ZOFF",
+                                          "CAL_ACC0_XSCALE", "CAL_ACC0_YSCALE", "CAL_ACC0_ZSCALE"});
     EXPECT_NE(out.text.find("# Vehicle-Id Component-Id Name Value Type\n"), std::string::npos);
     EXPECT_NE(out.text.find("# Caveat: PX4 applies CAL_ACC0_* only to the sensor whose device id "
                             "is CAL_ACC0_ID"),

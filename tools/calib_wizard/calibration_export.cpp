@@ -51,48 +51,60 @@ void appendComments(std::string& out, const std::vector<std::string>& caveats) {
         out += "# Caveat: " + caveat + ".\n";
 }
 
-ExportedCalibration ardupilot(const CalibrationSummary& c) {
+// ArduPilot's and PX4's parameter files: `header`, the caveats as comments,
+// `heading`, then a line a parameter, `line(offset, axis, value)`: the
+// offsets, then S's diagonal, x, y, z.  Both tools correct per axis, and so
+// drop S's cross-axis terms.
+template <typename Line>
+ExportedCalibration perAxisParameters(const CalibrationSummary& c, const char* tool,
+                                      std::string otherSensors, std::string header,
+                                      std::string_view heading, Line line) {
     ExportedCalibration out;
     out.caveatsInText = true;
-    out.caveats = {diagonalCaveat(c, "ArduPilot"), axesCaveat("ArduPilot"),
-                   "for the second or third IMU the names are INS_ACC2OFFS_* / INS_ACC2SCAL_* "
-                   "and INS_ACC3OFFS_* / INS_ACC3SCAL_*"};
-    out.text = fmt::format("# {}, for ArduPilot (load with MAVProxy 'param load' or Mission "
-                           "Planner).\n"
-                           "# ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis: "
-                           "INS_ACCOFFS is accelcal's O\n"
-                           "# (m/s^2, subtracted: the same sign), INS_ACCSCAL is S's diagonal.\n",
-                           origin(c));
+    out.caveats = {diagonalCaveat(c, tool), axesCaveat(tool), std::move(otherSensors)};
+    out.text = std::move(header);
     appendComments(out.text, out.caveats);
+    out.text += heading;
     for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("INS_ACCOFFS_{} {}\n", kAxes[i], parameterValue(c.model->O[i]));
+        out.text += line(true, kAxes[i], parameterValue(c.model->O[i]));
     for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("INS_ACCSCAL_{} {}\n", kAxes[i], parameterValue(c.model->S(i, i)));
+        out.text += line(false, kAxes[i], parameterValue(c.model->S(i, i)));
     return out;
 }
 
+ExportedCalibration ardupilot(const CalibrationSummary& c) {
+    return perAxisParameters(
+        c, "ArduPilot",
+        "for the second or third IMU the names are INS_ACC2OFFS_* / INS_ACC2SCAL_* "
+        "and INS_ACC3OFFS_* / INS_ACC3SCAL_*",
+        fmt::format("# {}, for ArduPilot (load with MAVProxy 'param load' or Mission "
+                    "Planner).\n"
+                    "# ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis: "
+                    "INS_ACCOFFS is accelcal's O\n"
+                    "# (m/s^2, subtracted: the same sign), INS_ACCSCAL is S's diagonal.\n",
+                    origin(c)),
+        "", [](bool offset, const char* axis, const std::string& value) {
+            return fmt::format("INS_ACC{}_{} {}\n", offset ? "OFFS" : "SCAL", axis, value);
+        });
+}
+
 ExportedCalibration px4(const CalibrationSummary& c) {
-    ExportedCalibration out;
-    out.caveatsInText = true;
-    out.caveats = {diagonalCaveat(c, "PX4"), axesCaveat("PX4"),
-                   "PX4 applies CAL_ACC0_* only to the sensor whose device id is CAL_ACC0_ID: set "
-                   "that on the vehicle (it is not known here); CAL_ACC1_* for a second one"};
-    out.text = fmt::format("# {}, for PX4 (QGroundControl: Parameters > Tools > Load from "
-                           "file).\n"
-                           "# PX4 corrects a = R diag(CAL_ACC0_xSCALE) (v - CAL_ACC0_xOFF): "
-                           "xOFF is accelcal's O (m/s^2,\n"
-                           "# subtracted: the same sign), xSCALE is S's diagonal.\n",
-                           origin(c));
-    appendComments(out.text, out.caveats);
-    out.text += "#\n# Vehicle-Id Component-Id Name Value Type\n";
-    // Type 9: MAV_PARAM_TYPE_REAL32.
-    for (int i = 0; i < 3; ++i)
-        out.text +=
-            fmt::format("1\t1\tCAL_ACC0_{}OFF\t{}\t9\n", kAxes[i], parameterValue(c.model->O[i]));
-    for (int i = 0; i < 3; ++i)
-        out.text += fmt::format("1\t1\tCAL_ACC0_{}SCALE\t{}\t9\n", kAxes[i],
-                                parameterValue(c.model->S(i, i)));
-    return out;
+    return perAxisParameters(
+        c, "PX4",
+        "PX4 applies CAL_ACC0_* only to the sensor whose device id is CAL_ACC0_ID: set "
+        "that on the vehicle (it is not known here); CAL_ACC1_* for a second one",
+        fmt::format("# {}, for PX4 (QGroundControl: Parameters > Tools > Load from "
+                    "file).\n"
+                    "# PX4 corrects a = R diag(CAL_ACC0_xSCALE) (v - CAL_ACC0_xOFF): "
+                    "xOFF is accelcal's O (m/s^2,\n"
+                    "# subtracted: the same sign), xSCALE is S's diagonal.\n",
+                    origin(c)),
+        "#\n# Vehicle-Id Component-Id Name Value Type\n",
+        // Type 9: MAV_PARAM_TYPE_REAL32.
+        [](bool offset, const char* axis, const std::string& value) {
+            return fmt::format("1\t1\tCAL_ACC0_{}{}\t{}\t9\n", axis, offset ? "OFF" : "SCALE",
+                               value);
+        });
 }
 
 ExportedCalibration imuTk(const CalibrationSummary& c) {
