@@ -116,29 +116,46 @@ nlohmann::json calibrationToJson(const CalibrationSummary& c) {
     return out;
 }
 
-CalibrationSummary calibrationFromSensor(const nlohmann::json& s) {
+namespace {
+
+// Where the Sensor's properties and a ListHistory entry keep what both say
+// of a calibration: the same record under the bus's names or the entry's.
+struct CalibrationRecordKeys {
+    const char* id;
+    const char* device;
+    const char* createdAtUs;
+    const char* scale;
+    const char* gravity;
+    const char* matrix;
+    const char* offset;
+};
+
+CalibrationSummary calibrationRecord(const nlohmann::json& j, const CalibrationRecordKeys& k) {
     CalibrationSummary c;
+    c.id = field<std::string>(j, k.id, "");
+    c.device = field<std::string>(j, k.device, "");
+    c.createdAtUs = field<uint64_t>(j, k.createdAtUs, 0);
+    c.scale = field<double>(j, k.scale, 0);
+    c.gravity = field<double>(j, k.gravity, 0);
+    c.model = modelFromArrays(jsonNumbers(j, k.matrix), jsonNumbers(j, k.offset));
+    return c;
+}
+
+} // namespace
+
+CalibrationSummary calibrationFromSensor(const nlohmann::json& s) {
+    CalibrationSummary c = calibrationRecord(
+        s, {"CalibrationId", "Device", "CalibratedAt", "Scale", "Gravity", "Matrix", "Offset"});
     c.calibrated = field<bool>(s, "Calibrated", false);
-    c.id = field<std::string>(s, "CalibrationId", "");
-    c.device = field<std::string>(s, "Device", "");
-    c.createdAtUs = field<uint64_t>(s, "CalibratedAt", 0);
-    c.scale = field<double>(s, "Scale", 0);
-    c.gravity = field<double>(s, "Gravity", 0);
-    c.model = modelFromArrays(jsonNumbers(s, "Matrix"), jsonNumbers(s, "Offset"));
     c.error = field<std::string>(s, "CalibrationError", "");
     return c;
 }
 
 CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& e) {
-    CalibrationSummary c;
+    CalibrationSummary c =
+        calibrationRecord(e, {"id", "device", "created", "scale", "gravity", "matrix", "offset"});
     c.calibrated = true;
-    c.id = field<std::string>(e, "id", "");
-    c.device = field<std::string>(e, "device", "");
     c.method = field<std::string>(e, "method", "");
-    c.createdAtUs = field<uint64_t>(e, "created", 0);
-    c.scale = field<double>(e, "scale", 0);
-    c.gravity = field<double>(e, "gravity", 0);
-    c.model = modelFromArrays(jsonNumbers(e, "matrix"), jsonNumbers(e, "offset"));
     if (auto it = e.find("temperature"); it != e.end() && it->is_number())
         c.temperatureC = it->get<double>();
     if (auto it = e.find("metrics"); it != e.end() && it->is_object())
