@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include <fmt/chrono.h>
 #include <fmt/format.h>
 
 #include "base/text_escape.h"
@@ -51,30 +52,30 @@ void printJson(const nlohmann::json& value) {
     writeLine(value.dump(jsonShort ? -1 : 2, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
+namespace {
+
+// The UTC calendar time of a time in microseconds since the epoch (its
+// whole seconds).
+std::tm utcTime(uint64_t microseconds) {
+    const std::time_t seconds = static_cast<std::time_t>(microseconds / 1000000);
+    std::tm utc{};
+    gmtime_r(&seconds, &utc);
+    return utc;
+}
+
+} // namespace
+
 std::string formatTimestampUs(uint64_t microseconds) {
     if (microseconds == 0)
         return "never";
-    std::time_t seconds = static_cast<std::time_t>(microseconds / 1000000);
-    struct tm utc {};
-    gmtime_r(&seconds, &utc);
-    char text[64];
-    std::strftime(text, sizeof(text), "%Y-%m-%d %H:%M:%S UTC", &utc);
-    return text;
+    return fmt::format("{:%Y-%m-%d %H:%M:%S} UTC", utcTime(microseconds));
 }
-
-} // namespace accel::cli
-
-namespace accel::cli {
 
 std::string formatIsoTimestampUs(uint64_t microseconds) {
     if (microseconds == 0)
         return "";
-    std::time_t seconds = static_cast<std::time_t>(microseconds / 1000000);
-    struct tm utc {};
-    gmtime_r(&seconds, &utc);
-    char text[64];
-    std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%S", &utc);
-    return fmt::format("{}.{:06}Z", text, microseconds % 1000000);
+    return fmt::format("{:%Y-%m-%dT%H:%M:%S}.{:06}Z", utcTime(microseconds),
+                       microseconds % 1000000);
 }
 
 } // namespace accel::cli

@@ -34,6 +34,17 @@ size_t poseCount(const nlohmann::json& report) {
     return it != report.end() && it->is_array() ? it->size() : 0;
 }
 
+// A line a rejected pose of a report or failure: prefix, its number, its
+// label and why.
+void appendRejections(std::vector<std::string>& lines, const nlohmann::json& from,
+                      const char* prefix) {
+    if (auto it = from.find("rejections"); it != from.end() && it->is_array())
+        for (const auto& r : *it)
+            lines.push_back(fmt::format("{} {} ({}): {}", prefix, r.value("pose", 0),
+                                        r.value("label", std::string()),
+                                        r.value("reason", std::string())));
+}
+
 } // namespace
 
 std::vector<std::string> formatReport(const nlohmann::json& report,
@@ -127,22 +138,14 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
         for (const auto& warning : *it)
             if (warning.is_string())
                 lines.push_back("  Warning: " + warning.get<std::string>());
-    if (auto it = report.find("rejections"); it != report.end() && it->is_array())
-        for (const auto& r : *it)
-            lines.push_back(fmt::format("  Dropped pose {} ({}): {}", r.value("pose", 0),
-                                        r.value("label", std::string()),
-                                        r.value("reason", std::string())));
+    appendRejections(lines, report, "  Dropped pose");
     return lines;
 }
 
 std::vector<std::string> formatRejection(const nlohmann::json& failure) {
     std::vector<std::string> lines;
     lines.push_back("Calibration rejected: " + failure.value("reason", std::string("unknown")));
-    if (auto it = failure.find("rejections"); it != failure.end() && it->is_array())
-        for (const auto& r : *it)
-            lines.push_back(fmt::format("  pose {} ({}): {}", r.value("pose", 0),
-                                        r.value("label", std::string()),
-                                        r.value("reason", std::string())));
+    appendRejections(lines, failure, "  pose");
     return lines;
 }
 
