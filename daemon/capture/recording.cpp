@@ -2,6 +2,7 @@
 #include "capture/recording.h"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <optional>
@@ -100,6 +101,25 @@ void dropRow(Recording& recording, std::string why) {
         recording.firstDropped = std::move(why);
 }
 
+// The fields at `indices` of line `number` as numbers; nullopt, the row
+// dropped and the first field that is not one named, otherwise.
+template <size_t N>
+std::optional<std::array<double, N>> rowNumbers(Recording& recording, size_t number,
+                                                const std::vector<std::string_view>& fields,
+                                                const std::array<int, N>& indices) {
+    std::array<double, N> values{};
+    for (size_t i = 0; i < N; ++i) {
+        const auto value = parseDouble(fields[indices[i]]);
+        if (!value) {
+            dropRow(recording, fmt::format("line {}: field {} (\"{}\") is not a number", number,
+                                           indices[i] + 1, fields[indices[i]]));
+            return std::nullopt;
+        }
+        values[i] = *value;
+    }
+    return values;
+}
+
 struct Columns {
     int x = -1, y = -1, z = -1, t = -1;
     size_t count = 0;
@@ -164,20 +184,9 @@ Result<Recording> parseCsv(std::string_view text) {
                                            columns->count, fields.size()));
             continue;
         }
-        std::array<double, 3> sample{};
-        const int axes[3] = {columns->x, columns->y, columns->z};
-        bool ok = true;
-        for (int a = 0; a < 3 && ok; ++a) {
-            const auto value = parseDouble(fields[axes[a]]);
-            if (!value) {
-                dropRow(recording, fmt::format("line {}: field {} (\"{}\") is not a number", number,
-                                               axes[a] + 1, fields[axes[a]]));
-                ok = false;
-                break;
-            }
-            sample[a] = *value;
-        }
-        if (!ok)
+        const auto sample =
+            rowNumbers(recording, number, fields, std::array{columns->x, columns->y, columns->z});
+        if (!sample)
             continue;
         if (columns->t >= 0) {
             const auto t = parseDouble(fields[columns->t]);
@@ -188,7 +197,7 @@ Result<Recording> parseCsv(std::string_view text) {
             }
             recording.timesS.push_back(*t);
         }
-        recording.counts.push_back(sample);
+        recording.counts.push_back(*sample);
     }
 
     if (recording.counts.empty())
@@ -215,22 +224,11 @@ Result<Recording> parseWhitespace(std::string_view text) {
                                            number, fields.size()));
             continue;
         }
-        double values[4];
-        bool ok = true;
-        for (int i = 0; i < 4 && ok; ++i) {
-            const auto value = parseDouble(fields[i]);
-            if (!value) {
-                dropRow(recording, fmt::format("line {}: field {} (\"{}\") is not a number", number,
-                                               i + 1, fields[i]));
-                ok = false;
-                break;
-            }
-            values[i] = *value;
-        }
-        if (!ok)
+        const auto values = rowNumbers(recording, number, fields, std::array{0, 1, 2, 3});
+        if (!values)
             continue;
-        recording.timesS.push_back(values[0]);
-        recording.counts.push_back({values[1], values[2], values[3]});
+        recording.timesS.push_back((*values)[0]);
+        recording.counts.push_back({(*values)[1], (*values)[2], (*values)[3]});
     }
     if (recording.counts.empty())
         return recording; // parseRecording() says why
