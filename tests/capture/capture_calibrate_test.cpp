@@ -221,13 +221,19 @@ TEST(Unit, CalibrateRejectsADesignThatDoesNotSpan) {
     EXPECT_NE(report.error().reason.find("x-y plane"), std::string::npos) << report.error().reason;
 }
 
+// Nine poses of one simulated sensor, calibrated with a scale `factor` times
+// the true one.
+auto calibrateWithScaleOff(double factor) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 18});
+    Capture capture = test::simulatedCapture(sensor, 9, 2.0);
+    capture.scale *= factor;
+    return calibrate(capture, CalibrateOptions{});
+}
+
 TEST(Unit, CalibrateRejectsAnImplausibleSensor) {
     // A scale 15 % off: |V| is near enough g to fit, but S is outside any
     // MPU6050's tolerance.
-    SimulatedMpu6050 sensor(SensorOptions{.seed = 18});
-    Capture capture = test::simulatedCapture(sensor, 9, 2.0);
-    capture.scale *= 1.15;
-    const auto report = calibrate(capture, CalibrateOptions{});
+    const auto report = calibrateWithScaleOff(1.15);
     ASSERT_FALSE(report);
     EXPECT_NE(report.error().reason.find("implausible"), std::string::npos)
         << report.error().reason;
@@ -236,10 +242,7 @@ TEST(Unit, CalibrateRejectsAnImplausibleSensor) {
 // Issue 13: a wrong unit gave one line per pose and never said why.
 TEST(Unit, AWrongScaleGivesOneReasonNamingTheOption) {
     // The +-4 g value at +-2 g: every reading is twice g.
-    SimulatedMpu6050 sensor(SensorOptions{.seed = 18});
-    Capture capture = test::simulatedCapture(sensor, 9, 2.0);
-    capture.scale *= 2;
-    const auto report = calibrate(capture, CalibrateOptions{});
+    const auto report = calibrateWithScaleOff(2);
     ASSERT_FALSE(report);
     EXPECT_TRUE(report.error().rejections.empty());
     EXPECT_NE(report.error().reason.find("not gravity"), std::string::npos)
@@ -311,23 +314,30 @@ TEST(Unit, AStatedUnitThatIsWrongNamesTheRightOne) {
         << report.error().reason;
 }
 
+// Two seconds of each of `poses`, in order, on the simulated sensor: a
+// capture at 50 Hz with the nominal +-2 g scale.
+Capture captureOfPoses(SimulatedMpu6050& sensor, const std::vector<PoseSpec>& poses) {
+    Capture capture;
+    capture.scale = kMpu6050Scale2g;
+    capture.rateHz = 50;
+    for (const PoseSpec& pose : poses)
+        capture.poses.push_back(test::rawPose(pose.label, sensor.pose(pose.direction, 2.0)));
+    return capture;
+}
+
 // Issue 13: a 30-pose capture (faces repeated 3-4 times, 12 tilts) was
 // thrown away as "10 of 30 poses rejected ... repeats pose 1".
 TEST(Unit, ThirtyPoseCaptureWithRepeatsIsFitted) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 24});
     const auto design = poseDesign(18);
-    Capture capture;
-    capture.scale = kMpu6050Scale2g;
-    capture.rateHz = 50;
-    capture.gravity = sensor.options().gravity;
     // Six faces four times (the last two three times), then the 12 edges.
+    std::vector<PoseSpec> poses;
     for (int round = 0; round < 4; ++round)
         for (int face = 0; face < (round < 3 ? 6 : 0); ++face)
-            capture.poses.push_back(
-                test::rawPose(design[face].label, sensor.pose(design[face].direction, 2.0)));
-    for (size_t edge = 6; edge < 18; ++edge)
-        capture.poses.push_back(
-            test::rawPose(design[edge].label, sensor.pose(design[edge].direction, 2.0)));
+            poses.push_back(design[face]);
+    poses.insert(poses.end(), design.begin() + 6, design.end());
+    Capture capture = captureOfPoses(sensor, poses);
+    capture.gravity = sensor.options().gravity;
     ASSERT_EQ(capture.poses.size(), 30u);
     const auto report = calibrate(capture, CalibrateOptions{});
     ASSERT_TRUE(report) << failureToJson(report.error()).dump();
@@ -346,16 +356,10 @@ TEST(Unit, ThirtyPoseCaptureWithRepeatsIsFitted) {
 // apart was refused as a "duplicate".
 TEST(Unit, TwelvePosesWithTwoCloseOnesAreAccepted) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 25});
-    const auto design = poseDesign(12);
-    Capture capture;
-    capture.scale = kMpu6050Scale2g;
-    capture.rateHz = 50;
-    for (size_t i = 0; i < 12; ++i) {
-        Vec3 direction = design[i].direction;
-        if (i == 11) // the last tilt turned to 6.5 degrees from the first
-            direction = Eigen::AngleAxisd(6.5 * M_PI / 180, Vec3::UnitZ()) * design[6].direction;
-        capture.poses.push_back(test::rawPose(design[i].label, sensor.pose(direction, 2.0)));
-    }
+    auto design = poseDesign(12);
+    // The last tilt turned to 6.5 degrees from the first.
+    design[11].direction = Eigen::AngleAxisd(6.5 * M_PI / 180, Vec3::UnitZ()) * design[6].direction;
+    const Capture capture = captureOfPoses(sensor, design);
     const auto report = calibrate(capture, CalibrateOptions{});
     ASSERT_TRUE(report) << failureToJson(report.error()).dump();
     EXPECT_EQ(report->poses.size(), 12u);

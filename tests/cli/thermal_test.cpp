@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -63,26 +64,18 @@ TEST(ThermalRecording, RefusesWhatIsNotARecordingNamingTheLine) {
                                             "recording");
     EXPECT_NE(message("{\"format\":\"accelcal-capture/1\"}\n").find("line 1: not a thermal"),
               std::string::npos);
+    // A header, then a bad second line: what the message says of it.
     const std::string head = formatHeaderLine(header());
-    EXPECT_NE(message(head + "nonsense\n").find("line 2: not a JSON object"), std::string::npos);
-    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":900,"v":[0,0,9.8],"n":5})"
-                             "\n")
-                  .find("line 2: \"temp_c\""),
-              std::string::npos);
-    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0,1e300],"n":5})"
-                             "\n")
-                  .find("\"v\" is not a reading"),
-              std::string::npos);
-    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0],"n":5})"
-                             "\n")
-                  .find("\"v\" is not three numbers"),
-              std::string::npos);
-    EXPECT_NE(message(head + R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"n":0})"
-                             "\n")
-                  .find("\"n\""),
-              std::string::npos);
-    EXPECT_NE(message(head + std::string(kMaxRecordingLine + 1, ' ') + "\n").find("longer than"),
-              std::string::npos);
+    const std::pair<std::string, const char*> badLines[] = {
+        {"nonsense", "line 2: not a JSON object"},
+        {R"({"t_us":1,"temp_c":900,"v":[0,0,9.8],"n":5})", "line 2: \"temp_c\""},
+        {R"({"t_us":1,"temp_c":25,"v":[0,0,1e300],"n":5})", "\"v\" is not a reading"},
+        {R"({"t_us":1,"temp_c":25,"v":[0,0],"n":5})", "\"v\" is not three numbers"},
+        {R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"n":0})", "\"n\""},
+        {std::string(kMaxRecordingLine + 1, ' '), "longer than"},
+    };
+    for (const auto& [line, says] : badLines)
+        EXPECT_NE(message(head + line + "\n").find(says), std::string::npos) << says;
     // Control characters from the file never reach the terminal.
     EXPECT_EQ(message("\x1b[2J\n").find('\x1b'), std::string::npos);
 }

@@ -98,15 +98,16 @@ TEST(Fit, SimulatedSensorNonlinearityBendsTheResponseByHalfAPercentOfFullScale) 
     EXPECT_NEAR(std::abs(bend), 0.005 * fullScale, 0.005 * fullScale * 0.07);
 }
 
+// The mean reading of a new pose, the board flat (+Z up), in m/s^2.
+Vec3 flatReading(SimulatedMpu6050& sensor) {
+    return meanReading(sensor.pose(Vec3::UnitZ(), 0.2), sensor.options().scale);
+}
+
 TEST(Fit, SimulatedSensorPlacesPosesOneDegreeOffWhenAsked) {
-    SensorOptions options;
-    options.seed = 4;
-    options.placementErrorDeg = 1;
-    options.noiseDensityUg = 0;
-    SimulatedMpu6050 sensor(options);
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 4, .noiseDensityUg = 0, .placementErrorDeg = 1});
     const CalibrationModel truth = sensor.truth();
-    const Vec3 placed = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
-    const Vec3 intended = sensor.expectedReading(Vec3::UnitZ() * options.gravity);
+    const Vec3 placed = flatReading(sensor);
+    const Vec3 intended = sensor.expectedReading(Vec3::UnitZ() * sensor.options().gravity);
     // truth.correct() returns R f for one fixed rotation R, so the angle
     // between the corrected readings is the angle between the true forces.
     const double cosine =
@@ -116,13 +117,9 @@ TEST(Fit, SimulatedSensorPlacesPosesOneDegreeOffWhenAsked) {
 }
 
 TEST(Fit, SimulatedSensorJumpsItsOffsetBetweenPoses) {
-    SensorOptions options;
-    options.seed = 8;
-    options.noiseDensityUg = 0;
-    options.offsetJumpMg = 1;
-    SimulatedMpu6050 sensor(options);
-    const Vec3 first = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
-    const Vec3 second = meanReading(sensor.pose(Vec3::UnitZ(), 0.2), options.scale);
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 8, .noiseDensityUg = 0, .offsetJumpMg = 1});
+    const Vec3 first = flatReading(sensor);
+    const Vec3 second = flatReading(sensor);
     const double jumpMg = (first - second).norm() / kMg;
     EXPECT_GT(jumpMg, 0.1);
     EXPECT_LT(jumpMg, 2.2); // two jumps of 1 mg, plus quantisation

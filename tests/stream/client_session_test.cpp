@@ -34,6 +34,15 @@ std::vector<nlohmann::json> drain(ClientSession& session) {
     return out;
 }
 
+// What the session is sent as the stream's info goes through `infos`, one
+// change after another.
+std::vector<nlohmann::json> announced(ClientSession& session,
+                                      const std::vector<StreamInfo>& infos) {
+    for (size_t i = 1; i < infos.size(); ++i)
+        session.infoChanged(infos[i - 1], infos[i]);
+    return drain(session);
+}
+
 void offer(ClientSession& session, const std::vector<Reading>& batch) {
     EncodedBatch encoded;
     encoded.reset(batch);
@@ -170,11 +179,9 @@ TEST(ClientSession, AnnouncesCalibrationAndRateChanges) {
     drain(session);
     StreamInfo recalibrated = kInfo;
     recalibrated.calibrationId = "cal-2";
-    session.infoChanged(kInfo, recalibrated);
     StreamInfo slower = recalibrated;
     slower.rateHz = 200;
-    session.infoChanged(recalibrated, slower);
-    const auto lines = drain(session);
+    const auto lines = announced(session, {kInfo, recalibrated, slower});
     ASSERT_EQ(lines.size(), 2u);
     EXPECT_EQ(lines[0]["class"], "CALIBRATION");
     EXPECT_EQ(lines[0]["calibration_id"], "cal-2");
@@ -190,9 +197,7 @@ TEST(ClientSession, AnnouncesTheSensorGoingAwayAndComingBack) {
     EXPECT_EQ(drain(session)[0]["state"], "streaming");
     StreamInfo gone = streaming;
     gone.state = "no-device";
-    session.infoChanged(streaming, gone);
-    session.infoChanged(gone, streaming);
-    const auto lines = drain(session);
+    const auto lines = announced(session, {streaming, gone, streaming});
     ASSERT_EQ(lines.size(), 2u);
     EXPECT_EQ(lines[0]["class"], "DEVICE");
     EXPECT_EQ(lines[0]["state"], "no-device");
