@@ -40,21 +40,11 @@ Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path) {
     return ReadingsClient(fd);
 }
 
-ReadingsClient::ReadingsClient(ReadingsClient&& other) noexcept
-    : fd_(other.fd_), buffer_(std::move(other.buffer_)) {
-    other.fd_ = -1;
-}
-
-ReadingsClient::~ReadingsClient() {
-    if (fd_ >= 0)
-        ::close(fd_);
-}
-
 Outcome<void> ReadingsClient::send(const nlohmann::json& command) {
     std::string line = command.dump() + "\n";
     size_t done = 0;
     while (done < line.size()) {
-        ssize_t n = ::send(fd_, line.data() + done, line.size() - done, MSG_NOSIGNAL);
+        ssize_t n = ::send(fd_.get(), line.data() + done, line.size() - done, MSG_NOSIGNAL);
         if (n < 0 && errno == EINTR)
             continue;
         if (n < 0)
@@ -75,7 +65,7 @@ Outcome<std::optional<std::string>> ReadingsClient::readLine() {
             return line;
         }
         char chunk[4096];
-        ssize_t n = ::read(fd_, chunk, sizeof(chunk));
+        ssize_t n = ::read(fd_.get(), chunk, sizeof(chunk));
         if (n < 0 && errno == EINTR)
             return failure(ExitCode::Cancelled, "Interrupted");
         if (n < 0)

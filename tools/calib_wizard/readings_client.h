@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base/unique_fd.h"
 #include "exit_code.h"
 
 namespace accel::cli {
@@ -23,9 +24,8 @@ struct ReadingsMessage {
 class ReadingsClient {
 public:
     static Outcome<ReadingsClient> connect(const std::string& path);
-    ReadingsClient(ReadingsClient&& other) noexcept;
+    ReadingsClient(ReadingsClient&& other) noexcept = default;
     ReadingsClient& operator=(ReadingsClient&&) = delete;
-    ~ReadingsClient();
 
     // Sends one command line, e.g. {"cmd": "watch", "rate_hz": 10}.
     Outcome<void> send(const nlohmann::json& command);
@@ -41,7 +41,7 @@ public:
 
 private:
     explicit ReadingsClient(int fd) : fd_(fd) {}
-    int fd_ = -1;
+    UniqueFd fd_;
     std::string buffer_;
 };
 

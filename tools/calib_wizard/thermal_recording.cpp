@@ -328,16 +328,6 @@ Outcome<ThermalRecordingWriter> ThermalRecordingWriter::resume(const std::string
     return writer;
 }
 
-ThermalRecordingWriter::ThermalRecordingWriter(ThermalRecordingWriter&& other) noexcept
-    : fd_(other.fd_), path_(std::move(other.path_)) {
-    other.fd_ = -1;
-}
-
-ThermalRecordingWriter::~ThermalRecordingWriter() {
-    if (fd_ >= 0)
-        ::close(fd_);
-}
-
 Outcome<void> ThermalRecordingWriter::append(const ThermalInterval& interval) {
     return writeLine(formatIntervalLine(interval));
 }
@@ -345,7 +335,7 @@ Outcome<void> ThermalRecordingWriter::append(const ThermalInterval& interval) {
 Outcome<void> ThermalRecordingWriter::writeLine(const std::string& line) {
     size_t done = 0;
     while (done < line.size()) {
-        const ssize_t n = ::write(fd_, line.data() + done, line.size() - done);
+        const ssize_t n = ::write(fd_.get(), line.data() + done, line.size() - done);
         if (n < 0 && errno == EINTR)
             continue;
         if (n < 0)
@@ -355,7 +345,7 @@ Outcome<void> ThermalRecordingWriter::writeLine(const std::string& line) {
     }
     // On disk before the next interval: a power cut loses at most the one
     // being recorded.
-    while (::fdatasync(fd_) < 0) {
+    while (::fdatasync(fd_.get()) < 0) {
         if (errno != EINTR)
             return failure(ExitCode::Failed,
                            fmt::format("Failed to sync {}: {}", path_, errorText(errno)));

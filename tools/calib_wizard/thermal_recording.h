@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelcal-config.h"
+#include "base/unique_fd.h"
 #include "exit_code.h"
 #include "fit/model.h"
 
@@ -97,9 +98,8 @@ public:
     // off before the first append.
     static Outcome<ThermalRecordingWriter> resume(const std::string& path,
                                                   ThermalRecordingData& data);
-    ThermalRecordingWriter(ThermalRecordingWriter&& other) noexcept;
+    ThermalRecordingWriter(ThermalRecordingWriter&& other) noexcept = default;
     ThermalRecordingWriter& operator=(ThermalRecordingWriter&&) = delete;
-    ~ThermalRecordingWriter();
 
     // One line, written whole and on disk before it returns.
     Outcome<void> append(const ThermalInterval& interval);
@@ -108,7 +108,7 @@ private:
     ThermalRecordingWriter(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
     Outcome<void> writeLine(const std::string& line);
 
-    int fd_ = -1;
+    UniqueFd fd_;
     std::string path_;
 };
 
