@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "capture/calibrate.h"
@@ -19,6 +21,12 @@ RawPose stillPose(SimulatedMpu6050& sensor, const Vec3& direction, double second
 
 std::expected<ScreenedPose, PoseRejection> screen(const RawPose& pose) {
     return screenPose(pose, 4, kScale, 50, ScreeningOptions{});
+}
+
+// Why the screening refused a pose: a failure, and "", when it took it.
+std::string refusal(const std::expected<ScreenedPose, PoseRejection>& screened) {
+    EXPECT_FALSE(screened) << "the pose was accepted";
+    return screened ? std::string() : screened.error().reason;
 }
 
 TEST(Unit, ScreeningDropsAndCountsInvalidSamples) {
@@ -60,10 +68,8 @@ TEST(Unit, ScreeningRejectsSaturation) {
     // Over full scale: the axis sits at the rail, dipping below it now and then.
     for (size_t i = 0; i < pose.counts.size(); ++i)
         pose.counts[i][2] = i % 5 ? 32767 : 32766;
-    const auto screened = screen(pose);
-    ASSERT_FALSE(screened);
-    EXPECT_NE(screened.error().reason.find("axis z is saturated"), std::string::npos)
-        << screened.error().reason;
+    const std::string why = refusal(screen(pose));
+    EXPECT_NE(why.find("axis z is saturated"), std::string::npos) << why;
 }
 
 TEST(Unit, ScreeningRejectsAStuckAxis) {
@@ -71,20 +77,16 @@ TEST(Unit, ScreeningRejectsAStuckAxis) {
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     for (auto& c : pose.counts)
         c[0] = 117;
-    const auto screened = screen(pose);
-    ASSERT_FALSE(screened);
-    EXPECT_NE(screened.error().reason.find("axis x is stuck at 117"), std::string::npos)
-        << screened.error().reason;
+    const std::string why = refusal(screen(pose));
+    EXPECT_NE(why.find("axis x is stuck at 117"), std::string::npos) << why;
 }
 
 TEST(Unit, ScreeningRejectsMotion) {
     SimulatedMpu6050 sensor(SensorOptions{});
     auto samples = sensor.pose(Vec3(0, 0, 1), 3);
     test::addSettling(samples, 600, 9);
-    const auto screened = screen(test::rawPose("p", samples));
-    ASSERT_FALSE(screened);
-    EXPECT_NE(screened.error().reason.find("never still"), std::string::npos)
-        << screened.error().reason;
+    const std::string why = refusal(screen(test::rawPose("p", samples)));
+    EXPECT_NE(why.find("never still"), std::string::npos) << why;
 }
 
 // Issue 13: a repeated orientation is a measurement, kept and grouped.
@@ -111,13 +113,10 @@ TEST(Unit, TooFewSamplesSaysSoWithoutClaimingInvalidOnes) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     pose.counts.resize(2);
-    const auto screened = screenPose(pose, 1, kScale, 50, ScreeningOptions{});
-    ASSERT_FALSE(screened);
-    EXPECT_NE(screened.error().reason.find("only 2 valid samples: a pose needs at least 20"),
-              std::string::npos)
-        << screened.error().reason;
-    EXPECT_EQ(screened.error().reason.find("of 2"), std::string::npos) << screened.error().reason;
-    EXPECT_EQ(screened.error().reason.find(" 0 "), std::string::npos) << screened.error().reason;
+    const std::string why = refusal(screenPose(pose, 1, kScale, 50, ScreeningOptions{}));
+    EXPECT_NE(why.find("only 2 valid samples: a pose needs at least 20"), std::string::npos) << why;
+    EXPECT_EQ(why.find("of 2"), std::string::npos) << why;
+    EXPECT_EQ(why.find(" 0 "), std::string::npos) << why;
 }
 
 TEST(Unit, DroppedSamplesAreCountedByKind) {
@@ -127,12 +126,11 @@ TEST(Unit, DroppedSamplesAreCountedByKind) {
     pose.counts[0][1] = std::nan("");
     pose.counts[1][2] = 40000;
     pose.malformed = 12;
-    const auto screened = screenPose(pose, 1, kScale, 50, ScreeningOptions{});
-    ASSERT_FALSE(screened);
-    EXPECT_NE(screened.error().reason.find("only 8 of 22 samples are valid (1 not numbers, 1 not "
-                                           "integers within int16, 12 malformed rows"),
+    const std::string why = refusal(screenPose(pose, 1, kScale, 50, ScreeningOptions{}));
+    EXPECT_NE(why.find("only 8 of 22 samples are valid (1 not numbers, 1 not "
+                       "integers within int16, 12 malformed rows"),
               std::string::npos)
-        << screened.error().reason;
+        << why;
 }
 
 std::vector<Vec3> faces() {

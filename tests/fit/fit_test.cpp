@@ -134,6 +134,16 @@ TEST(Fit, EllipsoidStartFallsBackWhenPointsAreCoplanar) {
     EXPECT_FALSE(fit::ellipsoidStart(u));
 }
 
+// refine() from a hard start (up to 100 iterations), how it got there
+// printed as the figures of `what`.
+fit::RefineResult refineWithFigures(const std::vector<Vec3>& u, const CalibrationModel& start,
+                                    const char* what) {
+    const fit::RefineResult refined = fit::refine(u, start, {100, 1.6e-6});
+    std::printf("[ figures  ] %s: %d iterations, %d shortened, %d damped steps\n", what,
+                refined.iterations, refined.shortenedSteps, refined.dampedSteps);
+    return refined;
+}
+
 TEST(Fit, LineSearchBringsAFarStartHome) {
     // Far from the solution the Gauss-Newton model overshoots; the line
     // search must shorten those steps and still reach the minimum.
@@ -142,9 +152,7 @@ TEST(Fit, LineSearchBringsAFarStartHome) {
     CalibrationModel far;
     far.S = 0.3 * Mat3::Identity(); // 70 % scale error
     far.O = Vec3(0.6, -0.5, 0.4);   // offsets of half a g
-    const fit::RefineResult refined = fit::refine(u, far, {100, 1.6e-6});
-    std::printf("[ figures  ] far start: %d iterations, %d shortened, %d damped steps\n",
-                refined.iterations, refined.shortenedSteps, refined.dampedSteps);
+    const fit::RefineResult refined = refineWithFigures(u, far, "far start");
     ASSERT_TRUE(refined.converged);
     EXPECT_GT(refined.shortenedSteps, 0);
     EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);
@@ -166,9 +174,7 @@ TEST(Fit, DampingTakesOverWhenTheLineSearchFails) {
         0.279, 0.477, -0.170,       //
         0.061, -0.170, 0.477;
     start.O = Vec3(0.654, -0.499, 0.624);
-    const fit::RefineResult refined = fit::refine(u, start, {100, 1.6e-6});
-    std::printf("[ figures  ] hard start: %d iterations, %d shortened, %d damped steps\n",
-                refined.iterations, refined.shortenedSteps, refined.dampedSteps);
+    const fit::RefineResult refined = refineWithFigures(u, start, "hard start");
     ASSERT_TRUE(refined.converged);
     EXPECT_GT(refined.dampedSteps, 0);
     EXPECT_LT((refined.model.S.cwiseAbs() - truth.S.cwiseAbs()).cwiseAbs().maxCoeff(), 1e-9);

@@ -45,6 +45,20 @@ std::string expectOldFile(const std::string& path) {
     return {};
 }
 
+// "" when a save into a broken store (`where`) failed with `code` (its name
+// `codeName`) and a message that says `says`; else what is wrong.
+std::string refusedSave(const Result<void>& saved, const char* where, int code,
+                        const char* codeName, const char* says) {
+    if (saved)
+        return fmt::format("save on {} succeeded", where);
+    if (saved.error().code != code)
+        return fmt::format("code {} instead of {}: {}", saved.error().code, codeName,
+                           saved.error().message);
+    if (saved.error().message.find(says) == std::string::npos)
+        return "unclear message: " + saved.error().message;
+    return "";
+}
+
 void runOrSkip(const std::function<std::string()>& check) {
     test::ChildResult result = test::runInMountNamespace(check);
     if (!result.started) {
@@ -72,13 +86,11 @@ TEST(StoreFaults, ReadOnlyDirectoryKeepsOldCalibration) {
             return "the read-only tmpfs is writable; the test proves nothing";
         }
         auto saved = saveCalibration(path, sampleRecord(0.001));
-        if (saved)
-            return "save on a read-only directory succeeded";
-        if (saved.error().code != -EROFS)
-            return fmt::format("code {} instead of -EROFS: {}", saved.error().code,
-                               saved.error().message);
-        if (saved.error().message.find("Read-only file system") == std::string::npos ||
-            saved.error().message.find(dir.path()) == std::string::npos)
+        if (auto e = refusedSave(saved, "a read-only directory", -EROFS, "-EROFS",
+                                 "Read-only file system");
+            !e.empty())
+            return e;
+        if (saved.error().message.find(dir.path()) == std::string::npos)
             return "unclear message: " + saved.error().message;
         return expectOldFile(path);
     });
@@ -111,14 +123,10 @@ TEST(StoreFaults, FullDiskKeepsOldCalibration) {
             return fmt::format("filling the tmpfs stopped with {} after {} bytes",
                                std::strerror(fillError), total);
 
-        auto saved = saveCalibration(path, sampleRecord(0.001));
-        if (saved)
-            return "save on a full disk succeeded";
-        if (saved.error().code != -ENOSPC)
-            return fmt::format("code {} instead of -ENOSPC: {}", saved.error().code,
-                               saved.error().message);
-        if (saved.error().message.find("No space left on device") == std::string::npos)
-            return "unclear message: " + saved.error().message;
+        if (auto e = refusedSave(saveCalibration(path, sampleRecord(0.001)), "a full disk", -ENOSPC,
+                                 "-ENOSPC", "No space left on device");
+            !e.empty())
+            return e;
         if (auto e = expectOldFile(path); !e.empty())
             return e;
         // No half-written temporary left behind to fill the disk further.
