@@ -13,6 +13,7 @@ import shutil
 import signal
 import socket
 import subprocess
+import sys
 import tempfile
 import time
 
@@ -22,6 +23,7 @@ HERE = os.path.dirname(os.path.realpath(__file__))
 EMUCTL = os.path.join(HERE, "..", "emulator", "emuctl")
 
 BUS_CONFIG = os.path.join(HERE, "private-bus.conf")
+PLAYER = os.path.join(HERE, "play_person.py")
 
 
 def wait_for(predicate, timeout, what):
@@ -134,6 +136,42 @@ def wizard(bus, *args, timeout=300, user=None, **kwargs):
     if user:
         cmd = ["setpriv", "--reuid", str(user), "--regid", str(user), "--clear-groups"] + cmd
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, **kwargs)
+
+
+def play(bus, *args, fidget=0, answer=None, stdout=None):
+    """calib-wizard run ARGS while play_person.py turns the board into each
+    pose asked for (moving it during pose `fidget`'s first capture)."""
+    cmd = [sys.executable, PLAYER, "--fidget", str(fidget)] + \
+        (["--stdout", stdout] if stdout else []) + ["--", WIZARD, "--bus", bus.address, "run",
+                                                     *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=400, input=answer)
+
+
+def calibrate(bus, truth, *args, daemon=None):
+    """A whole calibration through the wizard (run --yes ARGS, one second a
+    pose, the emulator's g); asserts it succeeded and returns the run."""
+    result = play(bus, "--yes", *args, "--seconds", "1", "--g", repr(truth["gravity"]))
+    assert result.returncode == 0, \
+        result.stdout + result.stderr + (daemon.read_log() if daemon else "")
+    return result
+
+
+@contextlib.contextmanager
+def waiting_run(bus):
+    """`calib-wizard run --yes` with the board in no pose of the design: a
+    session that waits for a person who never comes.  Yields the process
+    once the wizard waits; on leaving, Ctrl-C ends it, and its (stdout,
+    stderr) are its `output`."""
+    emuctl("orient", 1, 1, 1)
+    run = subprocess.Popen([WIZARD, "--bus", bus.address, "run", "--yes"],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
+                 ["wizard"]["state"] == "waiting", 30, "the run to start")
+        yield run
+    finally:
+        run.send_signal(signal.SIGINT)
+        run.output = run.communicate(timeout=30)
 
 
 def ensure_ptys():

@@ -22,16 +22,11 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import harness  # noqa: E402
 from person import Person, normalise  # noqa: E402
 
-PLAYER = os.path.join(harness.HERE, "play_person.py")
-
 
 @pytest.fixture(scope="module")
 def calibrated():
     with harness.daemon_on_private_bus() as (bus, daemon, truth, _):
-        run = subprocess.run([sys.executable, PLAYER, "--", harness.WIZARD, "--bus", bus.address,
-                              "run", "--yes", "--seconds", "1", "--g", repr(truth["gravity"])],
-                             capture_output=True, text=True, timeout=400)
-        assert run.returncode == 0, run.stdout + run.stderr + daemon.read_log()
+        harness.calibrate(bus, truth, daemon=daemon)
         yield bus, daemon, truth
 
 

@@ -25,20 +25,7 @@ import harness  # noqa: E402
 from harness import wizard  # noqa: E402
 from person import Person  # noqa: E402
 
-PLAYER = os.path.join(harness.HERE, "play_person.py")
-
-
-@pytest.fixture(scope="module")
-def setup():
-    with harness.daemon_on_private_bus() as setup:
-        yield setup
-
-
-def play(bus, *args, fidget=0, answer=None, stdout=None):
-    cmd = [sys.executable, PLAYER, "--fidget", str(fidget)] + \
-        (["--stdout", stdout] if stdout else []) + ["--", harness.WIZARD, "--bus", bus.address,
-                                                     "run", *args]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=400, input=answer)
+from harness import play  # noqa: E402
 
 
 def check_close_to_truth(report, truth):
@@ -420,13 +407,7 @@ def test_reset_returns_to_raw_readings(setup):
 
 def test_a_second_run_while_one_is_in_progress_is_busy(setup):
     bus, *_ = setup
-    # The first run waits for a person who never comes.
-    harness.emuctl("orient", 1, 1, 1)
-    first = subprocess.Popen([harness.WIZARD, "--bus", bus.address, "run", "--yes"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                         ["wizard"]["state"] == "waiting", 30, "the first run to start")
+    with harness.waiting_run(bus) as first:
         second = wizard(bus, "run", "--yes", timeout=60)
         assert second.returncode == 6
         assert "another calibration is in progress" in second.stderr
@@ -435,9 +416,7 @@ def test_a_second_run_while_one_is_in_progress_is_busy(setup):
         # A person and a process, from the bus's credentials, not ":1.16".
         human = wizard(bus, "status").stdout
         assert re.search(r"owned by root \(uid 0\), calib-wizard\[%d\]" % first.pid, human), human
-    finally:
-        first.send_signal(signal.SIGINT)
-        out, err = first.communicate(timeout=30)
+    _, err = first.output
     assert first.returncode == 7, err
     assert "cancelled" in err
     harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)

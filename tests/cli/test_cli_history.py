@@ -8,8 +8,6 @@ import os
 import pty
 import re
 import select
-import signal
-import subprocess
 import sys
 import time
 
@@ -21,21 +19,9 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import harness  # noqa: E402
 from harness import wizard  # noqa: E402
 
-PLAYER = os.path.join(harness.HERE, "play_person.py")
-
-
-@pytest.fixture(scope="module")
-def setup():
-    with harness.daemon_on_private_bus() as setup:
-        yield setup
-
 
 def calibrate(bus, truth):
-    result = subprocess.run([sys.executable, PLAYER, "--", harness.WIZARD, "--bus", bus.address,
-                             "run", "--yes", "--json", "--seconds", "1", "--g",
-                             repr(truth["gravity"])],
-                            capture_output=True, text=True, timeout=400)
-    assert result.returncode == 0, result.stdout + result.stderr
+    result = harness.calibrate(bus, truth, "--json")
     return json.loads(result.stdout[result.stdout.index("\n{") + 1:])["calibration_id"]
 
 
@@ -148,20 +134,12 @@ def test_reset_then_restore_across_a_daemon_restart(setup):
 def test_reset_and_restore_are_refused_while_someone_else_runs_the_wizard(setup):
     bus, *_ = setup
     before = json.loads(wizard(bus, "show", "--json").stdout)["id"]
-    harness.emuctl("orient", 1, 1, 1)
-    run = subprocess.Popen([harness.WIZARD, "--bus", bus.address, "run", "--yes"],
-                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        harness.wait_for(lambda: json.loads(wizard(bus, "status", "--json").stdout)
-                         ["wizard"]["state"] == "waiting", 30, "the run to start")
+    with harness.waiting_run(bus):
         for args in (["reset", "--yes"], ["restore", before]):
             refused = wizard(bus, *args)
             assert refused.returncode == 6, refused.stderr
             assert "another calibration is in progress" in refused.stderr
             assert "a calibration is in progress, owned by" in refused.stderr
-    finally:
-        run.send_signal(signal.SIGINT)
-        run.communicate(timeout=30)
     assert json.loads(wizard(bus, "show", "--json").stdout)["id"] == before
 
 

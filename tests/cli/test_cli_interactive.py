@@ -11,7 +11,6 @@ import math
 import os
 import re
 import shlex
-import shutil
 import subprocess
 import sys
 import time
@@ -67,23 +66,33 @@ class Pane:
         m = re.search(r"EXIT=(\d+)", self.screen(True))
         return int(m.group(1)) if m else None
 
+    def wait_for_exit(self):
+        """calib-wizard's exit status, once it ended."""
+        self.wait_for(lambda t: "EXIT=" in t, "the end of the run")
+        return self.exit_code()
+
+    def quit(self):
+        """q, then calib-wizard's exit status once it ended."""
+        self.keys("q")
+        return self.wait_for_exit()
+
     def close(self):
         subprocess.run(self.server + ["kill-server"], capture_output=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 @pytest.fixture(scope="module")
 def setup():
     harness.ensure_ptys()
-    directory = harness.tempdir()
-    bus = harness.PrivateBus(directory)
-    truth = harness.truth()
-    daemon = harness.Daemon(directory, bus, truth["gravity"])
-    # In no pose of the design: nothing is captured before the person acts.
-    harness.emuctl("orient", 1, 1, 1)
-    yield bus, daemon, truth
-    daemon.stop()
-    bus.stop()
-    shutil.rmtree(directory, ignore_errors=True)
+    # The board at (1, 1, 1), in no pose of the design: nothing is captured
+    # before the person acts.
+    with harness.daemon_on_private_bus() as (bus, daemon, truth, _):
+        yield bus, daemon, truth
 
 
 def run_command(bus, truth, *extra, seconds=2):
@@ -95,12 +104,11 @@ def run_command(bus, truth, *extra, seconds=2):
 def test_a_person_calibrates_by_following_the_screen(setup):
     bus, daemon, truth = setup
     person = Person(seed=11)
-    pane = Pane(run_command(bus, truth), "run")
     wrong_pose = 3
     seen = {"drawing": False, "hold still": False, "tilt": False}
     reason = None
     declined = False
-    try:
+    with Pane(run_command(bus, truth), "run") as pane:
         current = None
         while pane.exit_code() is None:
             text = pane.screen()
@@ -146,11 +154,8 @@ def test_a_person_calibrates_by_following_the_screen(setup):
         assert "Six-position method" in full
         assert "Against" in full and "readings change by" in full
         pane.keys("y")
-        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-        assert pane.exit_code() == 0, pane.screen(True) + daemon.read_log()
+        assert pane.wait_for_exit() == 0, pane.screen(True) + daemon.read_log()
         assert "Saved" in pane.screen(True)
-    finally:
-        pane.close()
 
     assert reason and len(reason) > 5, reason
     assert declined
@@ -169,8 +174,7 @@ def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
     bus, daemon, truth = setup
     before = json.loads(wizard(bus, "show", "--json").stdout)
     person = Person(seed=12)
-    pane = Pane(run_command(bus, truth), "quit")
-    try:
+    with Pane(run_command(bus, truth), "quit") as pane:
         text = pane.wait_for(lambda t: parse_request(t), "the first pose")
         _, _, label, direction = parse_request(text)
         person.hold(direction, label)
@@ -181,12 +185,8 @@ def test_r_starts_over_and_q_quits_leaving_the_calibration(setup):
         text = pane.wait_for(lambda t: "Starting over" in t and "0 of 9 poses captured" in t,
                              "the restart")
         assert parse_request(text)[0] == 1
-        pane.keys("q")
-        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-        assert pane.exit_code() == 7
+        assert pane.quit() == 7
         assert "calibration in use is" in pane.screen(True)
-    finally:
-        pane.close()
     status = json.loads(wizard(bus, "status", "--json").stdout)
     assert status["wizard"]["state"] == "idle"
     after = json.loads(wizard(bus, "show", "--json").stdout)
@@ -207,8 +207,7 @@ def follow_poses(pane, person, poses, check):
         pane.keys("n")
     else:
         pane.keys("q")
-    pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-    assert pane.exit_code() == 7, pane.screen(True)
+    assert pane.wait_for_exit() == 7, pane.screen(True)
 
 
 def capture_poses(pane, person, poses, check, done):
@@ -240,7 +239,6 @@ def test_every_pose_fits_the_terminal_and_redraws_in_place(setup, width, height)
     bus, daemon, truth = setup
     person = Person(seed=20 + width)
     harness.emuctl("orient", 1, 1, 1)
-    pane = Pane(run_command(bus, truth), "fit%d" % width, width, height)
 
     def check(text, pose):
         lines = text.splitlines()
@@ -251,13 +249,11 @@ def test_every_pose_fits_the_terminal_and_redraws_in_place(setup, width, height)
         assert any(line.startswith("Pose %d of 9: " % pose) for line in lines), text
         assert "q = quit" in text, text
 
-    try:
+    with Pane(run_command(bus, truth), "fit%d" % width, width, height) as pane:
         follow_poses(pane, person, 9, check)
         # Redrawn in place: the screen's title was never pushed into the scrollback.
         history = pane.screen(history=True)
         assert history.count("calib-wizard  --") == 1, history
-    finally:
-        pane.close()
 
 
 def test_a_dumb_terminal_gets_plain_wrapped_lines_and_no_escapes(setup, tmp_path):
@@ -265,7 +261,6 @@ def test_a_dumb_terminal_gets_plain_wrapped_lines_and_no_escapes(setup, tmp_path
     person = Person(seed=30)
     harness.emuctl("orient", 1, 1, 1)
     raw = str(tmp_path / "raw")
-    pane = Pane(run_command(bus, truth), "dumb", 60, 20, term="dumb", raw=raw)
 
     def check(text, pose):
         for line in text.splitlines():
@@ -273,10 +268,8 @@ def test_a_dumb_terminal_gets_plain_wrapped_lines_and_no_escapes(setup, tmp_path
         # The title is on the screen, not scrolled away by the drawing.
         assert "Pose %d of 9" % pose in text, text
 
-    try:
+    with Pane(run_command(bus, truth), "dumb", 60, 20, term="dumb", raw=raw) as pane:
         follow_poses(pane, person, 3, check)
-    finally:
-        pane.close()
     output = open(raw, "rb").read()
     assert b"Pose 3 of 9" in output
     assert b"\x1b" not in output, output[:400]
@@ -290,13 +283,9 @@ def test_colour_on_a_colour_terminal_and_never_with_no_color(setup, tmp_path):
         command = run_command(bus, truth)
         if no_color:
             command = "NO_COLOR=1 " + command
-        pane = Pane(command, "colour%s" % no_color, 80, 24, raw=raw)
-        try:
+        with Pane(command, "colour%s" % no_color, 80, 24, raw=raw) as pane:
             pane.wait_for(lambda t: parse_request(t), "the first pose")
-            pane.keys("q")
-            pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-        finally:
-            pane.close()
+            pane.quit()
         output = open(raw, "rb").read()
         assert b"\x1b[H" in output  # a terminal that can: the screen is redrawn
         assert (b"\x1b[1mPose 1 of 9" in output) == coloured, output[:400]
@@ -314,8 +303,7 @@ def test_a_board_moved_during_the_capture_is_captured_once_it_rests(setup):
     hint never asks for a correction inside the tolerance."""
     bus, daemon, truth = setup
     harness.emuctl("orient", 1, 1, 1)
-    pane = Pane(run_command(bus, truth, seconds=4), "stall", 80, 24)
-    try:
+    with Pane(run_command(bus, truth, seconds=4), "stall", 80, 24) as pane:
         text = pane.wait_for(lambda t: parse_request(t), "the first pose")
         pose, _, _, direction = parse_request(text)
         assert pose == 1 and direction == (0.0, 0.0, 1.0), text
@@ -335,17 +323,13 @@ def test_a_board_moved_during_the_capture_is_captured_once_it_rests(setup):
         took = time.monotonic() - rejected
         print("[stall] captured %.1f s after the move (capture time 4 s)" % took)
         assert took < 4 + 3, took
-        pane.keys("q")
-        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-    finally:
-        pane.close()
+        pane.quit()
 
 
 def test_the_hint_respects_the_tolerance(setup):
     bus, daemon, truth = setup
     harness.emuctl("orient", 1, 1, 1)
-    pane = Pane(run_command(bus, truth), "hint", 80, 24)
-    try:
+    with Pane(run_command(bus, truth), "hint", 80, 24) as pane:
         pane.wait_for(lambda t: parse_request(t), "the first pose")
         # Far off: a direction to move; inside the tolerance: nothing to correct.
         harness.emuctl("orient", math.sin(math.radians(40)), 0, math.cos(math.radians(40)))
@@ -353,10 +337,7 @@ def test_the_hint_respects_the_tolerance(setup):
         text = pane.wait_for(lambda t: live_line(t) and 34 < live_line(t)[0] < 50,
                              "a 40 degree tilt")
         assert live_line(text)[1].startswith("raise the "), text
-        pane.keys("q")
-        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-    finally:
-        pane.close()
+        pane.quit()
 
 
 def test_with_no_g_anywhere_a_person_is_asked_once_before_the_first_pose(setup):
@@ -365,8 +346,7 @@ def test_with_no_g_anywhere_a_person_is_asked_once_before_the_first_pose(setup):
     command = " ".join(shlex.quote(a) for a in [harness.WIZARD, "--bus", bus.address, "run",
                                                  "--seconds", "2"])
     with harness.daemon_without_gravity(daemon):
-        pane = Pane(command, "gravity", 80, 24)
-        try:
+        with Pane(command, "gravity", 80, 24) as pane:
             pane.wait_for(lambda t: "Local gravity is not set" in t, "the gravity question")
             assert "Pose 1 of 9" not in pane.screen(True)  # asked before the first pose
             pane.keys("abc", "Enter")
@@ -380,19 +360,14 @@ def test_with_no_g_anywhere_a_person_is_asked_once_before_the_first_pose(setup):
             pane.keys("r")  # starting over does not ask again
             pane.wait_for(lambda t: "Starting over" in t, "the restart")
             assert "Local gravity is not set" not in pane.screen(True)
-            pane.keys("q")
-            pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-            assert pane.exit_code() == 7
-        finally:
-            pane.close()
+            assert pane.quit() == 7
 
 
 def test_after_nine_poses_three_more_give_an_honest_accuracy_estimate(setup):
     bus, daemon, truth = setup
     harness.emuctl("orient", 1, 1, 1)
     person = Person(seed=31)
-    pane = Pane(run_command(bus, truth, seconds=1), "twelve", 80, 24)
-    try:
+    with Pane(run_command(bus, truth, seconds=1), "twelve", 80, 24) as pane:
         done = []
         capture_poses(pane, person, 9, lambda text, pose: None, done)
         text = pane.wait_for(lambda t: "capture three more" in t, "the offer of three more",
@@ -412,7 +387,4 @@ def test_after_nine_poses_three_more_give_an_honest_accuracy_estimate(setup):
         assert "expected at orientations it never saw" in summary
         assert "not estimated" not in summary
         pane.keys("n")
-        pane.wait_for(lambda t: "EXIT=" in t, "the end of the run")
-        assert pane.exit_code() == 7
-    finally:
-        pane.close()
+        assert pane.wait_for_exit() == 7

@@ -29,7 +29,6 @@ sys.path.insert(0, os.path.dirname(os.path.realpath(__file__)))
 import harness  # noqa: E402
 from harness import wizard  # noqa: E402
 
-PLAYER = os.path.join(harness.HERE, "play_person.py")
 DRIFT_MG = (0.5, 0.5, 0.9)  # what meson.build gives the emulator
 
 
@@ -37,10 +36,7 @@ DRIFT_MG = (0.5, 0.5, 0.9)  # what meson.build gives the emulator
 def setup():
     with harness.daemon_on_private_bus() as (bus, daemon, truth, directory):
         harness.emuctl("temperature", "set", 25)
-        run = subprocess.run([sys.executable, PLAYER, "--", harness.WIZARD, "--bus", bus.address,
-                              "run", "--yes", "--seconds", "1", "--g", repr(truth["gravity"])],
-                             capture_output=True, text=True, timeout=400)
-        assert run.returncode == 0, run.stdout + run.stderr + daemon.read_log()
+        harness.calibrate(bus, truth, daemon=daemon)
         yield bus, daemon, truth, directory
 
 
