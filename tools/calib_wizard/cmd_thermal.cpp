@@ -201,6 +201,7 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                      path_, options_.thermal.minSpanC));
 
     ThermalAverager averager(options_.thermal.intervalS);
+    const std::string closedNote = keptNote(path_); // should the socket close
     bool hello = false;
     while (data_.spanC() < options_.thermal.minSpanC) {
         if (data_.intervals.size() >= kMaxRecordingIntervals) {
@@ -208,7 +209,7 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                              kMaxRecordingIntervals));
             break;
         }
-        auto read = client->readMessage(keptNote(path_));
+        auto read = client->readMessage(closedNote);
         if (!read)
             return std::unexpected(read.error());
         if (!*read)
