@@ -62,6 +62,10 @@ def main():
     parser.add_argument("seconds", type=float)
     parser.add_argument("--idle-seconds", type=float, default=30)
     parser.add_argument("--cases", default="abcde")
+    parser.add_argument("--no-idle", action="store_true", help="leave out the idle daemon")
+    parser.add_argument("--no-reader", action="store_true", help="leave out iio_readdev")
+    parser.add_argument("--bench-args", default="",
+                        help="more stream-bench options for every case (e.g. --temp)")
     args = parser.parse_args()
     rate = args.rate
     results = []
@@ -106,78 +110,80 @@ def main():
                 print(f"== {rate:g} Hz {name}", flush=True)
                 # 2.5 s apart: the refill the previous case left has grown back.
                 time.sleep(2.5)
-                status |= bench(*connect, "--warmup", "2", *extra)
+                status |= bench(*connect, "--warmup", "2", *extra, *args.bench_args.split())
 
             with EmuClient() as emu:
-                print(f"== {rate:g} Hz idle (idle-timeout {IDLE_TIMEOUT_S} s, "
-                      f"WATCHDOG_USEC={WATCHDOG_USEC})", flush=True)
-                deadline = time.monotonic() + 30
-                while emu.status()["buffer_enabled"]:
-                    if time.monotonic() > deadline:
-                        print("accelcald did not go idle")
-                        return 1
-                    time.sleep(0.1)
-                time.sleep(0.5)
-                pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
-                s0, c0 = switches(daemon.pid), cpu_ns(daemon.pid)
-                time.sleep(args.idle_seconds)
-                s1, c1 = switches(daemon.pid), cpu_ns(daemon.pid)
-                pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1") - pings
-                line = (f"idle {args.idle_seconds:g} s: {s1 - s0} wake-ups "
-                        f"({(s1 - s0) / args.idle_seconds:.3f}/s), of which {pings} WATCHDOG=1 "
-                        f"pings; CPU {(c1 - c0) / 1e3:.0f} us")
-                print(line, flush=True)
-                results.append(line)
-
-                # Connect to the idle daemon: time to the first reading.
-                started = time.monotonic()
-                sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-                sock.settimeout(10)
-                sock.connect(path)
-                stream = sock.makefile("rb")
-                first = None
-                while first is None:
-                    message = json.loads(stream.readline())
-                    if message["class"] == "ACCEL":
-                        first = message
-                waited = time.monotonic() - started
-                sock.close()
-                line = (f"wake-up: first reading {waited * 1e3:.0f} ms after connecting to the "
-                        f"idle daemon (its sample {(time.time_ns() - first['t_ns']) / 1e6:.0f} ms "
-                        "old when read)")
-                print(line, flush=True)
-                results.append(line)
-
-                # The bare reader, while accelcald idles again (the buffer is free).
-                deadline = time.monotonic() + 30
-                while emu.status()["buffer_enabled"]:
-                    if time.monotonic() > deadline:
-                        return 1
-                    time.sleep(0.1)
-                # iio_readdev writes with stdio: into a pipe, 4 KiB at a time
-                # (its CPU as a user runs it, but the latency of stdio's
-                # buffer); with stdbuf -o0 every sample's channels are
-                # written at once (its latency, at a write per channel).
-                runs = [("default", n40, []) for n40 in [max(1, round(rate * 40 / 1000))]]
-                runs += [("2 ms", samples_per_refill(rate, 2), [])]
-                runs += [(label + ", stdbuf -o0", n, ["stdbuf", "-o0"]) for label, n, _ in runs]
-                for label, n, wrapper in runs:
-                    print(f"== {rate:g} Hz {' '.join(wrapper)} iio_readdev -b {n} "
-                          f"({label} refill of accelcald)", flush=True)
-                    reader = subprocess.Popen(
-                        wrapper + ["iio_readdev", "-u", "local:", "-b", str(n), "mpu6050",
-                                   "accel_x", "accel_y", "accel_z", "timestamp"],
-                        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-                    out = subprocess.run(
-                        [args.bench, "--records", "16:8", "--pid", str(reader.pid), "--seconds",
-                         str(args.seconds), "--warmup", "2"], stdin=reader.stdout,
-                        capture_output=True, text=True)
-                    reader.terminate()
-                    reader.wait(timeout=10)
-                    line = out.stdout.strip() or out.stderr.strip()
+                if not args.no_idle:
+                    print(f"== {rate:g} Hz idle (idle-timeout {IDLE_TIMEOUT_S} s, "
+                          f"WATCHDOG_USEC={WATCHDOG_USEC})", flush=True)
+                    deadline = time.monotonic() + 30
+                    while emu.status()["buffer_enabled"]:
+                        if time.monotonic() > deadline:
+                            print("accelcald did not go idle")
+                            return 1
+                        time.sleep(0.1)
+                    time.sleep(0.5)
+                    pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
+                    s0, c0 = switches(daemon.pid), cpu_ns(daemon.pid)
+                    time.sleep(args.idle_seconds)
+                    s1, c1 = switches(daemon.pid), cpu_ns(daemon.pid)
+                    pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1") - pings
+                    line = (f"idle {args.idle_seconds:g} s: {s1 - s0} wake-ups "
+                            f"({(s1 - s0) / args.idle_seconds:.3f}/s), of which {pings} WATCHDOG=1 "
+                            f"pings; CPU {(c1 - c0) / 1e3:.0f} us")
                     print(line, flush=True)
                     results.append(line)
-                    status |= out.returncode
+
+                    # Connect to the idle daemon: time to the first reading.
+                    started = time.monotonic()
+                    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                    sock.settimeout(10)
+                    sock.connect(path)
+                    stream = sock.makefile("rb")
+                    first = None
+                    while first is None:
+                        message = json.loads(stream.readline())
+                        if message["class"] == "ACCEL":
+                            first = message
+                    waited = time.monotonic() - started
+                    sock.close()
+                    line = (f"wake-up: first reading {waited * 1e3:.0f} ms after connecting to the "
+                            f"idle daemon (its sample {(time.time_ns() - first['t_ns']) / 1e6:.0f} ms "
+                            "old when read)")
+                    print(line, flush=True)
+                    results.append(line)
+
+                if not args.no_reader:
+                    # The bare reader, while accelcald idles again (the buffer is free).
+                    deadline = time.monotonic() + 30
+                    while emu.status()["buffer_enabled"]:
+                        if time.monotonic() > deadline:
+                            return 1
+                        time.sleep(0.1)
+                    # iio_readdev writes with stdio: into a pipe, 4 KiB at a time
+                    # (its CPU as a user runs it, but the latency of stdio's
+                    # buffer); with stdbuf -o0 every sample's channels are
+                    # written at once (its latency, at a write per channel).
+                    runs = [("default", n40, []) for n40 in [max(1, round(rate * 40 / 1000))]]
+                    runs += [("2 ms", samples_per_refill(rate, 2), [])]
+                    runs += [(label + ", stdbuf -o0", n, ["stdbuf", "-o0"]) for label, n, _ in runs]
+                    for label, n, wrapper in runs:
+                        print(f"== {rate:g} Hz {' '.join(wrapper)} iio_readdev -b {n} "
+                              f"({label} refill of accelcald)", flush=True)
+                        reader = subprocess.Popen(
+                            wrapper + ["iio_readdev", "-u", "local:", "-b", str(n), "mpu6050",
+                                       "accel_x", "accel_y", "accel_z", "timestamp"],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+                        out = subprocess.run(
+                            [args.bench, "--records", "16:8", "--pid", str(reader.pid), "--seconds",
+                             str(args.seconds), "--warmup", "2"], stdin=reader.stdout,
+                            capture_output=True, text=True)
+                        reader.terminate()
+                        reader.wait(timeout=10)
+                        line = out.stdout.strip() or out.stderr.strip()
+                        print(line, flush=True)
+                        results.append(line)
+                        status |= out.returncode
         finally:
             daemon.terminate()
             daemon.wait(timeout=20)

@@ -30,7 +30,7 @@ test('stream-socket', python3,
 
 # `meson test --benchmark --suite stream` (figures in docs/benchmarks.md).
 stream_bench = executable('stream-bench', 'stream_bench.cpp',
-    dependencies: [cli11_dep, fmt_dep])
+    dependencies: [cli11_dep, fmt_dep, dependency('threads')])
 # accelcald publishes once per libiio refill of rate/25 samples (40 at 1 kHz,
 # 2 at 50 Hz); batch 1 is the worst case of one publish() per sample.
 foreach b : [['1khz-64-clients-batch40', ['--rate', '1000', '--clients', '64', '--batch', '40']],

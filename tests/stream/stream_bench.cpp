@@ -17,9 +17,15 @@
  *
  * With --connect, t_ns is the sample's time on the driver's clock
  * (CLOCK_REALTIME, HELLO's "clock"), so latency is end to end: from the
- * sample to the moment the client holds its line.  --fast N makes the first
+ * sample to the moment the client holds its line.  --fast N makes the last
  * N clients ask for --fast-latency ms ({"cmd":"watch","latency_ms":MS}); their
- * latency is reported apart from the others'.  --records SIZE:OFFSET reads
+ * latency is reported apart from the others'.  They connect after the
+ * others (the server must serve them first whatever the order it accepted
+ * them in) and are read by a thread of their own, as a control loop would
+ * be its own process: the default clients' batches, parsed here, do not
+ * stand between them and their readings.  --temp makes every client watch
+ * with "temp":true.  The server's wake-ups per second are its voluntary
+ * and involuntary context switches, all threads.  --records SIZE:OFFSET reads
  * raw IIO scan records of SIZE bytes from stdin (iio_readdev's output), the
  * little-endian s64 timestamp at OFFSET, and reports the same figures for
  * the reader --pid (a bare libiio reader), per sample.
@@ -32,6 +38,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -67,6 +74,27 @@ uint64_t cpuNs(pid_t pid) {
     uint64_t onCpu = 0;
     file >> onCpu;
     return onCpu;
+}
+
+// Context switches of every thread of PID: how often it woke up (or was
+// preempted), whatever woke it.
+uint64_t contextSwitches(pid_t pid) {
+    uint64_t total = 0;
+    std::error_code error;
+    for (const auto& task :
+         std::filesystem::directory_iterator(fmt::format("/proc/{}/task", pid), error)) {
+        std::ifstream status(task.path() / "status");
+        std::string word;
+        while (status >> word) {
+            if (word == "voluntary_ctxt_switches:" || word == "nonvoluntary_ctxt_switches:") {
+                uint64_t n = 0;
+                status >> n;
+                total += n;
+            }
+            status.ignore(4096, '\n');
+        }
+    }
+    return total;
 }
 
 size_t statusKiB(pid_t pid, const std::string& key) {
@@ -200,12 +228,13 @@ int readRecords(const std::string& layout, pid_t reader, double seconds, double 
     const int64_t begin = monotonicNs();
     const int64_t measureFrom = begin + int64_t(warmup * 1e9);
     const int64_t end = measureFrom + int64_t(seconds * 1e9);
-    uint64_t cpuStart = 0, samples = 0;
+    uint64_t cpuStart = 0, switchesStart = 0, samples = 0;
     bool measuring = false;
     for (int64_t now = begin; now < end; now = monotonicNs()) {
         if (!measuring && now >= measureFrom) {
             measuring = true;
             cpuStart = cpuNs(reader);
+            switchesStart = contextSwitches(reader);
             samples = 0;
         }
         const ssize_t got = read(STDIN_FILENO, chunk.data(), chunk.size());
@@ -225,12 +254,15 @@ int readRecords(const std::string& layout, pid_t reader, double seconds, double 
         pending.erase(0, at);
     }
     const uint64_t cpu = cpuNs(reader) - cpuStart;
+    const uint64_t switches = contextSwitches(reader) - switchesStart;
     std::sort(latencies.begin(), latencies.end());
-    fmt::print("reader (pid {}), {} s: CPU {:.3f} % of one core, {:.0f} ns per sample, {} samples, "
+    fmt::print("reader (pid {}), {} s: CPU {:.3f} % of one core, {:.0f} ns per sample, {:.1f} "
+               "wake-ups/s, {} samples, "
                "latency (sample to reader) p50 {:.0f} us p99 {:.0f} us max {:.0f} us\n",
                reader, seconds, double(cpu) / (seconds * 1e9) * 100,
-               samples ? double(cpu) / double(samples) : 0.0, samples, percentileUs(latencies, 0.5),
-               percentileUs(latencies, 0.99), percentileUs(latencies, 1.0));
+               samples ? double(cpu) / double(samples) : 0.0, double(switches) / seconds, samples,
+               percentileUs(latencies, 0.5), percentileUs(latencies, 0.99),
+               percentileUs(latencies, 1.0));
     return samples > 0 ? 0 : 1;
 }
 
@@ -261,6 +293,8 @@ int main(int argc, char** argv) {
     double fastLatencyMs = 2;
     app.add_option("--fast", fastCount, "with --connect: clients that ask for --fast-latency");
     app.add_option("--fast-latency", fastLatencyMs, "ms");
+    bool temp = false;
+    app.add_flag("--temp", temp, "every client watches with \"temp\":true");
     std::string records;
     app.add_option("--records", records,
                    "SIZE:OFFSET: read IIO scan records from stdin, timestamp at OFFSET")
@@ -268,6 +302,7 @@ int main(int argc, char** argv) {
     CLI11_PARSE(app, argc, argv);
 
     signal(SIGPIPE, SIG_IGN);
+    fastCount = std::min(fastCount, clientCount);
     if (realtime) {
         // The harness inherits the policy through posix_spawn.
         const sched_param param{.sched_priority = 10};
@@ -297,11 +332,13 @@ int main(int argc, char** argv) {
         return 1;
     }
 
+    // Fast clients in an epoll set and a thread of their own (see above).
     const int epoll = epoll_create1(EPOLL_CLOEXEC);
+    const int fastEpoll = epoll_create1(EPOLL_CLOEXEC);
     std::vector<Client> clients(clientCount);
     for (size_t i = 0; i < clients.size(); ++i) {
         Client& client = clients[i];
-        client.fast = i < fastCount;
+        client.fast = i + fastCount >= clients.size();
         client.fd = socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
         sockaddr_un address{};
         address.sun_family = AF_UNIX;
@@ -311,13 +348,16 @@ int main(int argc, char** argv) {
             return 1;
         }
         epoll_event event{EPOLLIN, {.ptr = &client}};
-        epoll_ctl(epoll, EPOLL_CTL_ADD, client.fd, &event);
-        if (client.fast) {
-            const std::string watch =
-                fmt::format("{{\"cmd\":\"watch\",\"latency_ms\":{}}}\n", fastLatencyMs);
-            if (send(client.fd, watch.data(), watch.size(), MSG_NOSIGNAL) != ssize_t(watch.size()))
-                return 1;
-        }
+        epoll_ctl(client.fast ? fastEpoll : epoll, EPOLL_CTL_ADD, client.fd, &event);
+        std::string watch;
+        if (client.fast)
+            watch = fmt::format("{{\"cmd\":\"watch\",\"latency_ms\":{}{}}}\n", fastLatencyMs,
+                                temp ? ",\"temp\":true" : "");
+        else if (temp)
+            watch = "{\"cmd\":\"watch\",\"temp\":true}\n";
+        if (!watch.empty() &&
+            send(client.fd, watch.data(), watch.size(), MSG_NOSIGNAL) != ssize_t(watch.size()))
+            return 1;
     }
     if (!external)
         harness.command("start");
@@ -325,39 +365,53 @@ int main(int argc, char** argv) {
     std::vector<int64_t> latencies, fastLatencies;
     latencies.reserve(size_t(rate * seconds * clientCount) + 1024);
     fastLatencies.reserve(size_t(rate * seconds * fastCount) + 1024);
-    // accelcald's t_ns is the sample's time on CLOCK_REALTIME, the harness's
-    // the publish() time on CLOCK_MONOTONIC.
+    // accelcald's t_ns is the sample's time on the driver's clock
+    // (CLOCK_REALTIME), the harness's the publish() time on CLOCK_MONOTONIC.
     const clockid_t clock = external ? CLOCK_REALTIME : CLOCK_MONOTONIC;
     const int64_t begin = monotonicNs();
     const int64_t measureFrom = begin + int64_t(warmup * 1e9);
     const int64_t end = measureFrom + int64_t(seconds * 1e9);
-    uint64_t cpuStart = 0;
-    size_t rssStart = 0;
-    bool measuring = false;
-    std::vector<char> chunk(1 << 16);
-    std::vector<epoll_event> events(clientCount);
-    for (int64_t now = begin; now < end; now = monotonicNs()) {
-        if (!measuring && now >= measureFrom) {
-            measuring = true;
-            cpuStart = cpuNs(harness.pid);
-            rssStart = statusKiB(harness.pid, "VmRSS:");
-        }
-        const int n = epoll_wait(epoll, events.data(), int(events.size()), 100);
-        for (int i = 0; i < n; ++i) {
-            auto& client = *static_cast<Client*>(events[i].data.ptr);
-            const ssize_t got = recv(client.fd, chunk.data(), chunk.size(), 0);
-            // Taken per client, after its recv(): the moment it holds the data.
-            const int64_t receivedAt = clockNs(clock);
-            if (got <= 0) {
-                client.broken = true;
-                epoll_ctl(epoll, EPOLL_CTL_DEL, client.fd, nullptr);
-                continue;
+    auto serve = [&](int set, size_t count, std::vector<int64_t>& into,
+                     const std::function<void()>& onMeasure) {
+        std::vector<char> chunk(1 << 16);
+        std::vector<epoll_event> events(std::max<size_t>(1, count));
+        bool measuring = false;
+        for (int64_t now = monotonicNs(); now < end; now = monotonicNs()) {
+            if (!measuring && now >= measureFrom) {
+                measuring = true;
+                if (onMeasure)
+                    onMeasure();
             }
-            client.buffer.append(chunk.data(), size_t(got));
-            consume(client, receivedAt, measuring, client.fast ? fastLatencies : latencies);
+            const int n = epoll_wait(set, events.data(), int(events.size()), 100);
+            for (int i = 0; i < n; ++i) {
+                auto& client = *static_cast<Client*>(events[i].data.ptr);
+                const ssize_t got = recv(client.fd, chunk.data(), chunk.size(), 0);
+                // Taken per client, after its recv(): the moment it holds the data.
+                const int64_t receivedAt = clockNs(clock);
+                if (got <= 0) {
+                    client.broken = true;
+                    epoll_ctl(set, EPOLL_CTL_DEL, client.fd, nullptr);
+                    continue;
+                }
+                client.buffer.append(chunk.data(), size_t(got));
+                consume(client, receivedAt, measuring, into);
+            }
         }
-    }
+    };
+    std::thread fastThread;
+    if (fastCount > 0)
+        fastThread = std::thread([&] { serve(fastEpoll, fastCount, fastLatencies, {}); });
+    uint64_t cpuStart = 0, switchesStart = 0;
+    size_t rssStart = 0;
+    serve(epoll, clientCount - fastCount, latencies, [&] {
+        cpuStart = cpuNs(harness.pid);
+        switchesStart = contextSwitches(harness.pid);
+        rssStart = statusKiB(harness.pid, "VmRSS:");
+    });
+    if (fastThread.joinable())
+        fastThread.join();
     const uint64_t cpuEnd = cpuNs(harness.pid);
+    const uint64_t switchesEnd = contextSwitches(harness.pid);
     const size_t rss = statusKiB(harness.pid, "VmRSS:");
     const size_t hwm = statusKiB(harness.pid, "VmHWM:");
     // Anonymous memory is the process's own; file pages are shared libraries.
@@ -385,18 +439,20 @@ int main(int argc, char** argv) {
         latency +=
             fmt::format(" ({} default clients), {} clients at {} ms (granted {}): p50 {:.0f} "
                         "us p99 {:.0f} us max {:.0f} us",
-                        clientCount - fastCount, fastCount, fastLatencyMs, clients[0].granted,
+                        clientCount - fastCount, fastCount, fastLatencyMs, clients.back().granted,
                         percentileUs(fastLatencies, 0.5), percentileUs(fastLatencies, 0.99),
                         percentileUs(fastLatencies, 1.0));
     fmt::print(
-        "{}: {} clients, {} s: server CPU {:.2f} % of one core ({:.0f} ns per sample), RSS {} KiB "
+        "{}: {} clients, {} s: server CPU {:.2f} % of one core ({:.0f} ns per sample), {:.1f} "
+        "wake-ups/s, RSS {} KiB "
         "(anon {}, start {}, peak {}), {}, {} readings received, {}/{} clients lossless and in "
         "order\n",
         external ? fmt::format("{} (pid {})", path, serverPid)
                  : fmt::format("harness at {} Hz in batches of {}{}", rate, batch,
                                realtime ? ", SCHED_FIFO" : ""),
-        clientCount, seconds, cpuPercent, double(cpuEnd - cpuStart) / (rate * seconds), rss, anon,
-        rssStart, hwm, latency, received, lossless, clientCount);
+        clientCount, seconds, cpuPercent, double(cpuEnd - cpuStart) / (rate * seconds),
+        double(switchesEnd - switchesStart) / seconds, rss, anon, rssStart, hwm, latency, received,
+        lossless, clientCount);
     std::filesystem::remove_all(dir);
     return lossless == clientCount ? 0 : 1;
 }
