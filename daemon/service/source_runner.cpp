@@ -139,6 +139,11 @@ void SourceRunner::tryOpen() {
         return fail(Error{r, std::string("Failed to watch the sensor: ") + strerror(-r)});
     }
     io_.reset(io);
+    // A refill goes before the clients' and the bus's events that are
+    // pending in the same loop iteration (sd-event dispatches one source
+    // per iteration, by priority): it is what a low-latency client waits
+    // for.
+    sd_event_source_set_priority(io, SD_EVENT_PRIORITY_IMPORTANT);
     source_ = std::move(source);
     failures_ = 0;
     retryUs_ = kMinRetryUs;

@@ -96,6 +96,7 @@ private:
     void cutOff(StreamClient& client, const char* reason);
     void reap();
     void checkDemand();
+    void sortServeOrder();
     uint64_t now() const;
 
     sd_event* event_;
@@ -110,6 +111,12 @@ private:
     bool listenPaused_ = false;
     StreamInfo info_;
     std::vector<std::unique_ptr<StreamClient>> clients_;
+    // clients_ in the order publish() serves them: the shortest latency
+    // first (accept order among equals), so that a control loop's send()
+    // does not wait behind 63 batching clients' queues.  Rebuilt when a
+    // client comes, goes or changes its watch.
+    std::vector<StreamClient*> serveOrder_;
+    bool serveOrderDirty_ = true;
     stream::EncodedBatch batch_;
     StreamStats stats_;
     uint64_t nextClientId_ = 1;
@@ -270,6 +277,7 @@ void StreamServer::Private::acceptClients() {
         refusedInARow_ = 0;
         StreamClient& ref = *client;
         clients_.push_back(std::move(client));
+        serveOrderDirty_ = true;
         armSweep();
         flush(ref); // HELLO
         if (ref.closeReason)
@@ -333,6 +341,7 @@ void StreamServer::Private::readInput(StreamClient& client) {
         const ssize_t n = recv(client.fd.get(), readBuffer_.data(), readBuffer_.size(), 0);
         if (n > 0) {
             demandDirty_ = true; // a watch command may change the latency
+            serveOrderDirty_ = true;
             client.session.receive(std::string_view(readBuffer_.data(), size_t(n)), info_);
             if (client.session.overflowed()) {
                 cutOff(client, "its replies overflowed (it does not read)");
@@ -450,8 +459,10 @@ void StreamServer::Private::reap() {
             log::notice("Disconnected readings client {}: {}", client.id, client.closeReason);
         client.source.reset();
     }
-    if (dead != clients_.end())
+    if (dead != clients_.end()) {
         demandDirty_ = true;
+        serveOrderDirty_ = true;
+    }
     clients_.erase(dead, clients_.end());
     checkDemand();
 }
@@ -487,6 +498,7 @@ void StreamServer::Private::checkDemand() {
 void StreamServer::Private::setInfo(const StreamInfo& info) {
     const StreamInfo before = std::exchange(info_, info);
     demandDirty_ = true;
+    serveOrderDirty_ = true; // a rate change changes every grant
     for (auto& client : clients_) {
         client->session.infoChanged(before, info_);
         flush(*client);
@@ -499,7 +511,9 @@ void StreamServer::Private::publish(std::span<const Reading> readings) {
         return;
     stats_.published += readings.size();
     batch_.reset(readings);
-    for (auto& client : clients_) {
+    if (serveOrderDirty_)
+        sortServeOrder();
+    for (StreamClient* client : serveOrder_) {
         if (client->closeReason)
             continue;
         const uint64_t droppedBefore = client->session.droppedTotal();
@@ -525,6 +539,18 @@ void StreamServer::Private::publish(std::span<const Reading> readings) {
     armHoldTimer();
     // The fan-out is over: a demand change may now reconfigure the sensor.
     reap();
+}
+
+void StreamServer::Private::sortServeOrder() {
+    serveOrder_.clear();
+    for (const auto& client : clients_)
+        serveOrder_.push_back(client.get());
+    // 0 (no batching: one refill each) is the most urgent.
+    std::stable_sort(serveOrder_.begin(), serveOrder_.end(),
+                     [](const StreamClient* a, const StreamClient* b) {
+                         return a->session.latencySamples() < b->session.latencySamples();
+                     });
+    serveOrderDirty_ = false;
 }
 
 void StreamServer::Private::armHoldTimer() {
