@@ -75,3 +75,15 @@ test('kernel-udev', run_rig,
     depends: rig_depends + [accelcald],
     suite: 'kernel',
     timeout: 240)
+
+# The wake-up path through the real driver (issue 17): accelcald at 1 kHz,
+# one 2 ms client and one default client, figures as measured under TCG
+# (docs/benchmarks.md, "latency"):
+# `meson test -C build --benchmark kernel-latency --verbose`.
+benchmark('kernel-latency', run_rig,
+    args: ['--work', rig_work, '--name', 'latency', '--timeout', '220', '--',
+           'python3', meson.current_source_dir() / 'guest' / 'bench_latency_rig.py', '20'],
+    env: daemon_vars + {'ACCELCAL_STREAM_BENCH': stream_bench.full_path()},
+    depends: rig_depends + [accelcald, stream_bench],
+    suite: 'kernel',
+    timeout: 240)
