@@ -33,6 +33,7 @@ from session_bus import start_session_bus  # noqa: E402
 
 WATCHDOG_USEC = 20_000_000  # accelcald.service: WatchdogSec=20s
 IDLE_TIMEOUT_S = 2
+DEVICE = "/sys/bus/iio/devices/iio:device0"
 
 
 def switches(pid):
@@ -50,6 +51,142 @@ def cpu_ns(pid):
         return int(f.read().split()[0])
 
 
+TRACING = "/sys/kernel/tracing"
+TRACE_EVENTS = ("syscalls/sys_enter_write", "syscalls/sys_enter_read", "syscalls/sys_exit_read",
+                "syscalls/sys_enter_sendto", "syscalls/sys_enter_recvfrom",
+                "syscalls/sys_exit_recvfrom", "sched/sched_wakeup", "sched/sched_switch")
+TRACE_LINE = re.compile(r"^\s*.+?-(\d+)\s+\[\d+\]\s+\S+\s+([\d.]+): (\w+)(.*)$")
+
+
+def tracefs(name, value):
+    with open(os.path.join(TRACING, name), "w") as f:
+        f.write(value)
+
+
+def trace_stages(bench_pid, daemon_pid, seconds):
+    """Where the 2 ms client's latency goes: tracefs events of the simulator
+    (our parent, the kernel's stand-in), accelcald and the fast client's
+    thread, one refill followed from the simulator's write() into the device
+    FIFO to accelcald's read() of it, its send() to the client and the
+    client's recv()."""
+    if not os.path.isdir(os.path.join(TRACING, "events")):
+        subprocess.run(["mount", "-t", "tracefs", "nodev", TRACING], check=False)
+    time.sleep(2 + 2)  # the warm-up, and into the measured window
+    tasks = sorted(int(t) for t in os.listdir(f"/proc/{bench_pid}/task"))
+    fast_tid = tasks[-1]  # the fast clients' thread, started after the main one
+    emulator = os.getppid()
+    tracefs("tracing_on", "0")
+    tracefs("trace", "")
+    tracefs("trace_clock", "mono")
+    tracefs("buffer_size_kb", "32768")
+    for event in TRACE_EVENTS:
+        tracefs(f"events/{event}/enable", "1")
+    tracefs("tracing_on", "1")
+    time.sleep(seconds)
+    tracefs("tracing_on", "0")
+    with open(os.path.join(TRACING, "trace")) as f:
+        text = f.read()
+    for event in TRACE_EVENTS:
+        tracefs(f"events/{event}/enable", "0")
+    tracefs("trace", "")
+    tracefs("buffer_size_kb", "1408")
+    return analyse_trace(text, emulator, daemon_pid, fast_tid)
+
+
+def analyse_trace(text, emulator, daemon, fast):
+    events = []
+    for line in text.splitlines():
+        m = TRACE_LINE.match(line)
+        if m:
+            events.append((float(m.group(2)), int(m.group(1)), m.group(3), m.group(4)))
+
+    def fd_of(rest):
+        m = re.match(r"\(fd: (\w+),", rest)
+        return int(m.group(1), 16) if m and m.group(1).startswith("0x") else int(m.group(1)) if m else None
+
+    def busiest(pid, name):
+        counts = {}
+        for _, p, n, rest in events:
+            if p == pid and n == name and fd_of(rest) is not None:
+                counts[fd_of(rest)] = counts.get(fd_of(rest), 0) + 1
+        return max(counts, key=counts.get) if counts else None
+
+    # The FIFO's fd in the simulator, the device's in accelcald, the fast
+    # client's socket on both sides: each the busiest of its kind.
+    emu_fd, dev_fd = busiest(emulator, "sys_write"), busiest(daemon, "sys_read")
+    send_fd, recv_fd = busiest(daemon, "sys_sendto"), busiest(fast, "sys_recvfrom")
+    writes, reads, sends, recvs = [], [], [], []
+    waits = {emulator: [], daemon: [], fast: []}
+    woken = {}
+    open_read = open_recv = False
+    for t, pid, name, rest in events:
+        if name == "sched_wakeup":
+            woken_pid = int(re.search(r"pid=(\d+)", rest).group(1))
+            if woken_pid in waits:
+                woken[woken_pid] = t
+        elif name == "sched_switch":
+            next_pid = int(re.search(r"next_pid=(\d+)", rest).group(1))
+            if next_pid in woken:
+                waits[next_pid].append(t - woken.pop(next_pid))
+        elif pid == emulator and name == "sys_write" and fd_of(rest) == emu_fd:
+            writes.append(t)
+        elif pid == daemon and name == "sys_read":
+            if rest.startswith("("):
+                open_read = fd_of(rest) == dev_fd
+            else:
+                if open_read and not rest.strip().startswith("-> 0xfff"):
+                    reads.append(t)
+                open_read = False
+        elif pid == daemon and name == "sys_sendto" and fd_of(rest) == send_fd:
+            sends.append(t)
+        elif pid == fast and name == "sys_recvfrom":
+            if rest.startswith("("):
+                open_recv = fd_of(rest) == recv_fd
+            else:
+                if open_recv and not rest.strip().startswith("-> 0xfff"):
+                    recvs.append(t)
+                open_recv = False
+
+    def percentiles(values):
+        values = sorted(values)
+        if not values:
+            return "none"
+        at = lambda p: values[int(p * (len(values) - 1))] * 1e6
+        return f"p50 {at(0.5):.0f} us p90 {at(0.9):.0f} us p99 {at(0.99):.0f} us max {at(1):.0f} us"
+
+    stages = {"simulator write -> accelcald read": [], "accelcald read -> send": [],
+              "send -> client recv": []}
+    i = j = k = 0
+    for w in writes:
+        while i < len(reads) and reads[i] < w:
+            i += 1
+        while j < len(sends) and i < len(reads) and sends[j] < reads[i]:
+            j += 1
+        while k < len(recvs) and j < len(sends) and recvs[k] < sends[j]:
+            k += 1
+        if k >= len(recvs):
+            break
+        stages["simulator write -> accelcald read"].append(reads[i] - w)
+        stages["accelcald read -> send"].append(sends[j] - reads[i])
+        stages["send -> client recv"].append(recvs[k] - sends[j])
+    # The simulator writes a group when its last sample is due: its
+    # lateness against that grid (the lowest percentile's phase).
+    period = sorted(b - a for a, b in zip(writes, writes[1:]))[len(writes) // 2] if len(writes) > 2 else 0
+    lines = [f"trace ({len(writes)} refills): the simulator's FIFO fd {emu_fd}, accelcald's device "
+             f"fd {dev_fd} and send fd {send_fd}, the client's fd {recv_fd} (thread {fast})"]
+    if period > 0:
+        phases = sorted(w % period for w in writes)
+        base = phases[len(phases) // 100]
+        late = [((w - base) % period) for w in writes]
+        late = [x if x < 0.9 * period else 0 for x in late]
+        lines.append(f"  simulator late against its {period * 1e3:.1f} ms grid: {percentiles(late)}")
+    for name, values in stages.items():
+        lines.append(f"  {name}: {percentiles(values)}")
+    for pid, label in ((emulator, "simulator"), (daemon, "accelcald"), (fast, "client thread")):
+        lines.append(f"  {label} woken to running: {percentiles(waits[pid])}")
+    return lines
+
+
 def samples_per_refill(rate, ms):
     return max(1, int(ms * rate / 1000 + 1e-9))
 
@@ -64,19 +201,48 @@ def main():
     parser.add_argument("--cases", default="abcde")
     parser.add_argument("--no-idle", action="store_true", help="leave out the idle daemon")
     parser.add_argument("--no-reader", action="store_true", help="leave out iio_readdev")
+    parser.add_argument("--no-temp-scan", action="store_true",
+                        help="the device puts no temperature in the buffer (accel only)")
+    parser.add_argument("--reader", choices=["all", "unbuffered"], default="all",
+                        help="iio_readdev through stdio as well as with stdbuf -o0, or only the latter")
+    parser.add_argument("--trace", default="", metavar="CASES",
+                        help="trace these cases (tracefs: system calls and scheduler events) and "
+                             "say where the 2 ms client's latency goes, stage by stage")
+    parser.add_argument("--trace-seconds", type=float, default=4)
     parser.add_argument("--bench-args", default="",
                         help="more stream-bench options for every case (e.g. --temp)")
     args = parser.parse_args()
     rate = args.rate
     results = []
 
-    def bench(*extra):
-        out = subprocess.run([args.bench, "--rate", str(rate), "--seconds", str(args.seconds),
-                              *extra], capture_output=True, text=True)
-        line = out.stdout.strip() or out.stderr.strip()
+    def bench(*extra, trace=False):
+        proc = subprocess.Popen([args.bench, "--rate", str(rate), "--seconds", str(args.seconds),
+                                 *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True)
+        stages = None
+        if trace:
+            stages = trace_stages(proc.pid, daemon.pid, args.trace_seconds)
+        stdout, stderr = proc.communicate()
+        if stages:
+            for stage in stages:
+                print(stage, flush=True)
+                results.append(stage)
+        line = stdout.strip() or stderr.strip()
         print(line, flush=True)
         results.append(line)
-        return out.returncode
+        return proc.returncode
+
+    if args.no_temp_scan:
+        # As a driver without the temperature scan element: libiio then
+        # sees in_temp as a plain attribute channel, and accelcald streams
+        # accel + timestamp only.
+        for sub in ("scan_elements", "buffer0"):
+            for suffix in ("en", "index", "type"):
+                try:
+                    os.unlink(os.path.join(DEVICE, sub, f"in_temp_{suffix}"))
+                except FileNotFoundError:
+                    pass
+    temp_scan = os.path.exists(os.path.join(DEVICE, "scan_elements", "in_temp_en"))
 
     status = 0
     with tempfile.TemporaryDirectory(prefix="accelcal-latency.") as tmp:
@@ -98,6 +264,14 @@ def main():
                     return 1
                 time.sleep(0.05)
             connect = ["--connect", path, "--pid", str(daemon.pid)]
+            with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+                sock.settimeout(10)
+                sock.connect(path)
+                hello = json.loads(sock.makefile("rb").readline())
+            line = (f"scan: accel{' + temp' if temp_scan else ''} + timestamp; HELLO says "
+                    f"temperature {str(hello.get('temperature')).lower()}")
+            print(line, flush=True)
+            results.append(line)
             cases = {
                 "a": ("(a) 64 clients, default latency", ["--clients", "64"]),
                 "b": ("(b) one 2 ms client among 64", ["--clients", "64", "--fast", "1"]),
@@ -110,7 +284,8 @@ def main():
                 print(f"== {rate:g} Hz {name}", flush=True)
                 # 2.5 s apart: the refill the previous case left has grown back.
                 time.sleep(2.5)
-                status |= bench(*connect, "--warmup", "2", *extra, *args.bench_args.split())
+                status |= bench(*connect, "--warmup", "2", *extra, *args.bench_args.split(),
+                                trace=key in args.trace)
 
             with EmuClient() as emu:
                 if not args.no_idle:
@@ -167,12 +342,17 @@ def main():
                     runs = [("default", n40, []) for n40 in [max(1, round(rate * 40 / 1000))]]
                     runs += [("2 ms", samples_per_refill(rate, 2), [])]
                     runs += [(label + ", stdbuf -o0", n, ["stdbuf", "-o0"]) for label, n, _ in runs]
+                    if args.reader == "unbuffered":
+                        runs = [r for r in runs if r[2]]
+                    # The channels accelcald reads (16-byte records either
+                    # way: the timestamp is aligned to 8).
+                    channels = ["accel_x", "accel_y", "accel_z"] + (["temp"] if temp_scan else [])
                     for label, n, wrapper in runs:
                         print(f"== {rate:g} Hz {' '.join(wrapper)} iio_readdev -b {n} "
                               f"({label} refill of accelcald)", flush=True)
                         reader = subprocess.Popen(
                             wrapper + ["iio_readdev", "-u", "local:", "-b", str(n), "mpu6050",
-                                       "accel_x", "accel_y", "accel_z", "timestamp"],
+                                       *channels, "timestamp"],
                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
                         out = subprocess.run(
                             [args.bench, "--records", "16:8", "--pid", str(reader.pid), "--seconds",
