@@ -12,7 +12,13 @@ iio_readdev, on the same channels with the buffer sizes accelcald uses by
 default and for 2 ms, while accelcald idles.
 
     emulated-mpu6050 --rate R -- python3 bench_latency.py ACCELCALD STREAM_BENCH R SECONDS
-        [--idle-seconds 30] [--cases abcde]
+        [--idle-seconds 30] [--cases abcde] [--no-idle] [--no-reader]
+        [--reader all|unbuffered] [--no-temp-scan] [--bench-args=--temp]
+        [--watchdog-usec USEC] [--trace CASES [--trace-seconds 4]]
+
+--no-temp-scan: a device without the temperature scan element (accel only);
+--bench-args=--temp: every client watches with "temp":true; --trace: where
+the 2 ms client's latency goes, from tracefs (see trace_stages()).
 """
 import argparse
 import json
@@ -63,9 +69,9 @@ def tracefs(name, value):
         f.write(value)
 
 
-def trace_stages(bench_pid, daemon_pid, seconds):
+def trace_stages(bench_pid, daemon_pid, seconds, period):
     """Where the 2 ms client's latency goes: tracefs events of the simulator
-    (our parent, the kernel's stand-in), accelcald and the fast client's
+    (the kernel's stand-in), accelcald and the fast client's
     thread, one refill followed from the simulator's write() into the device
     FIFO to accelcald's read() of it, its send() to the client and the
     client's recv()."""
@@ -74,7 +80,11 @@ def trace_stages(bench_pid, daemon_pid, seconds):
     time.sleep(2 + 2)  # the warm-up, and into the measured window
     tasks = sorted(int(t) for t in os.listdir(f"/proc/{bench_pid}/task"))
     fast_tid = tasks[-1]  # the fast clients' thread, started after the main one
-    emulator = os.getppid()
+    # emulated-mpu6050 forks the simulator, then runs us: our sibling.
+    parent = os.getppid()
+    with open(f"/proc/{parent}/task/{parent}/children") as f:
+        siblings = [int(p) for p in f.read().split() if int(p) != os.getpid()]
+    emulator = siblings[0] if siblings else parent
     tracefs("tracing_on", "0")
     tracefs("trace", "")
     tracefs("trace_clock", "mono")
@@ -90,10 +100,10 @@ def trace_stages(bench_pid, daemon_pid, seconds):
         tracefs(f"events/{event}/enable", "0")
     tracefs("trace", "")
     tracefs("buffer_size_kb", "1408")
-    return analyse_trace(text, emulator, daemon_pid, fast_tid)
+    return analyse_trace(text, emulator, daemon_pid, fast_tid, period)
 
 
-def analyse_trace(text, emulator, daemon, fast):
+def analyse_trace(text, emulator, daemon, fast, period):
     events = []
     for line in text.splitlines():
         m = TRACE_LINE.match(line)
@@ -169,12 +179,12 @@ def analyse_trace(text, emulator, daemon, fast):
         stages["simulator write -> accelcald read"].append(reads[i] - w)
         stages["accelcald read -> send"].append(sends[j] - reads[i])
         stages["send -> client recv"].append(recvs[k] - sends[j])
-    # The simulator writes a group when its last sample is due: its
-    # lateness against that grid (the lowest percentile's phase).
-    period = sorted(b - a for a, b in zip(writes, writes[1:]))[len(writes) // 2] if len(writes) > 2 else 0
+    # The simulator writes a group when its last sample is due, on a grid
+    # of exactly one refill's period: its lateness against that grid (the
+    # lowest percentile's phase).
     lines = [f"trace ({len(writes)} refills): the simulator's FIFO fd {emu_fd}, accelcald's device "
              f"fd {dev_fd} and send fd {send_fd}, the client's fd {recv_fd} (thread {fast})"]
-    if period > 0:
+    if period > 0 and writes:
         phases = sorted(w % period for w in writes)
         base = phases[len(phases) // 100]
         late = [((w - base) % period) for w in writes]
@@ -201,6 +211,8 @@ def main():
     parser.add_argument("--cases", default="abcde")
     parser.add_argument("--no-idle", action="store_true", help="leave out the idle daemon")
     parser.add_argument("--no-reader", action="store_true", help="leave out iio_readdev")
+    parser.add_argument("--watchdog-usec", type=int, default=WATCHDOG_USEC,
+                        help="WATCHDOG_USEC for accelcald (0: no watchdog, as WatchdogSec=0)")
     parser.add_argument("--no-temp-scan", action="store_true",
                         help="the device puts no temperature in the buffer (accel only)")
     parser.add_argument("--reader", choices=["all", "unbuffered"], default="all",
@@ -221,7 +233,9 @@ def main():
                                 text=True)
         stages = None
         if trace:
-            stages = trace_stages(proc.pid, daemon.pid, args.trace_seconds)
+            refill_ms = 2 if "--fast" in extra else 40
+            stages = trace_stages(proc.pid, daemon.pid, args.trace_seconds,
+                                  samples_per_refill(rate, refill_ms) / rate)
         stdout, stderr = proc.communicate()
         if stages:
             for stage in stages:
@@ -251,8 +265,11 @@ def main():
         config = os.path.join(tmp, "accelcald.conf")
         open(config, "w").close()
         notify = NotifySocket(tmp)
-        env = dict(os.environ, NOTIFY_SOCKET=notify.path, WATCHDOG_USEC=str(WATCHDOG_USEC))
+        env = dict(os.environ, NOTIFY_SOCKET=notify.path)
         env.pop("WATCHDOG_PID", None)
+        env.pop("WATCHDOG_USEC", None)
+        if args.watchdog_usec > 0:
+            env["WATCHDOG_USEC"] = str(args.watchdog_usec)
         daemon = subprocess.Popen(
             [args.accelcald, "--config", config, "--bus", address, "--socket", path,
              "--rate", str(rate), "--log-level", "warning", "--idle-timeout", str(IDLE_TIMEOUT_S),
@@ -290,7 +307,7 @@ def main():
             with EmuClient() as emu:
                 if not args.no_idle:
                     print(f"== {rate:g} Hz idle (idle-timeout {IDLE_TIMEOUT_S} s, "
-                          f"WATCHDOG_USEC={WATCHDOG_USEC})", flush=True)
+                          f"WATCHDOG_USEC={args.watchdog_usec})", flush=True)
                     deadline = time.monotonic() + 30
                     while emu.status()["buffer_enabled"]:
                         if time.monotonic() > deadline:
