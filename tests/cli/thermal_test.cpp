@@ -23,8 +23,8 @@ ThermalRecordingHeader header() {
 std::string recording(size_t intervals) {
     std::string text = formatHeaderLine(header());
     for (size_t i = 0; i < intervals; ++i)
-        text += formatIntervalLine(
-            {1765533600000000 + i * 10000000, 25.0 + 0.1 * double(i), Vec3(0.1, -0.05, 9.81), 500});
+        text += formatIntervalLine({uint64_t{1765533600000000} + uint64_t{i} * 10000000,
+                                    25.0 + 0.1 * double(i), Vec3(0.1, -0.05, 9.81), 500});
     return text;
 }
 
