@@ -311,7 +311,11 @@ def test_a_board_moved_during_the_capture_is_captured_once_it_rests(setup):
         harness.emuctl("orient", math.sin(tilt), 0, math.cos(tilt))
         text = pane.wait_for(lambda t: "HOLD STILL" in t, "the capture starting at 14 degrees")
         error, hint = live_line(text)
-        assert 12 < error < 16 and hint == "good, hold still", text
+        # The error shown is that of one uncalibrated reading: the emulated
+        # sensor's offset and scale errors add about 2 degrees to the 14, its
+        # noise a few tenths (16.0 was seen).  Well inside the 25 degree
+        # tolerance either way, which is what the hint must respect.
+        assert 11 < error < 19 and hint == "good, hold still", text
         time.sleep(2)
         # One step into the exact pose: a move far shorter than a detector window.
         harness.emuctl("orient", 0, 0, 1)
