@@ -14,6 +14,7 @@
 
 #include "base/log.h"
 #include "sensor/iio_text.h"
+#include "sensor/scan_element.h"
 
 namespace accel {
 
@@ -24,37 +25,30 @@ namespace {
 
 constexpr int64_t kWatchdogIntervalNs = 500'000'000;
 
-// Checks that a scan element decodes into what the code stores.
-Result<void> checkFormat(const iio_channel* chn, const char* name, unsigned maxBits) {
+// A scan element's encoding, if it decodes into what the code stores (a
+// signed integer of at most `maxBits`, one per record); its offset is set
+// once the buffer exists.
+Result<ScanElement> scanElementOf(const iio_channel* chn, const char* name, unsigned maxBits) {
     const iio_data_format* f = iio_channel_get_data_format(chn);
-    bool storageOk = f->length == 16 || f->length == 32 || f->length == 64;
-    if (!storageOk || f->bits > maxBits || f->bits == 0 || !f->is_signed || f->repeat > 1)
+    std::optional<ScanElement> e;
+    if (f->bits <= maxBits && f->is_signed && f->repeat <= 1)
+        e = ScanElement::fromFormat(f->length, f->bits, f->shift, f->is_be, f->is_signed);
+    if (!e)
         return fail(-ENOTSUP, fmt::format("Unsupported scan format for {}: {}e:{}{}/{}>>{}", name,
                                           f->is_be ? 'b' : 'l', f->is_signed ? 's' : 'u', f->bits,
                                           f->length, f->shift));
-    return {};
+    return *e;
 }
 
-// One element of a scan record, converted by libiio to a host integer.
-int64_t convertElement(const iio_channel* chn, const void* src) {
-    const iio_data_format* f = iio_channel_get_data_format(chn);
-    switch (f->length) {
-    case 16: {
-        int16_t v;
-        iio_channel_convert(chn, &v, src);
-        return v;
-    }
-    case 32: {
-        int32_t v;
-        iio_channel_convert(chn, &v, src);
-        return v;
-    }
-    default: {
-        int64_t v;
-        iio_channel_convert(chn, &v, src);
-        return v;
-    }
-    }
+// The element of `chn` in the records of `buffer`: its encoding and where it
+// sits (libiio's own layout, never a hard-coded one).
+Result<ScanElement> placeScanElement(iio_buffer* buffer, const iio_channel* chn, const char* name,
+                                     unsigned maxBits) {
+    Result<ScanElement> e = scanElementOf(chn, name, maxBits);
+    if (e)
+        e->setOffset(static_cast<const uint8_t*>(iio_buffer_first(buffer, chn)) -
+                     static_cast<const uint8_t*>(iio_buffer_start(buffer)));
+    return e;
 }
 
 int16_t toCount(int64_t v) {
@@ -132,11 +126,11 @@ Result<void> IioBufferedSource::watch(int fd) {
 Result<void> IioBufferedSource::selectTrigger() {
     SourceInfo& info = device_->info();
     for (size_t i = 0; i < IioDevice::kAxes.size(); ++i)
-        if (Result<void> r = checkFormat(device_->axis(i), IioDevice::kAxes[i], 16); !r)
-            return r;
+        if (Result<ScanElement> r = scanElementOf(device_->axis(i), IioDevice::kAxes[i], 16); !r)
+            return std::unexpected(r.error());
     if (iio_channel* ts = device_->timestamp())
-        if (Result<void> r = checkFormat(ts, "timestamp", 64); !r)
-            return r;
+        if (Result<ScanElement> r = scanElementOf(ts, "timestamp", 64); !r)
+            return std::unexpected(r.error());
 
     // The driver's trigger is its default; set it only if someone changed it.
     const iio_device* dev = device_->device();
@@ -170,7 +164,7 @@ Result<void> IioBufferedSource::createBuffer() {
     tempInBuffer_ = false;
     if (iio_channel* temp = device_->temperature(); temp && iio_channel_is_scan_element(temp)) {
         // Optional: a format we cannot store leaves the samples without it.
-        if (Result<void> r = checkFormat(temp, "temp", 16); r) {
+        if (Result<ScanElement> r = scanElementOf(temp, "temp", 16); r) {
             iio_channel_enable(temp);
             tempInBuffer_ = true;
         } else {
@@ -195,6 +189,8 @@ Result<void> IioBufferedSource::createBuffer() {
         int err = errno ? errno : EIO;
         return std::unexpected(failure(-err, "create the capture buffer"));
     }
+    if (Result<void> r = placeElements(); !r)
+        return r;
 
     pollFd_ = iio_buffer_get_poll_fd(buffer_.get());
     if (pollFd_ >= 0 && iio_buffer_set_blocking_mode(buffer_.get(), false) == 0) {
@@ -225,6 +221,32 @@ Result<void> IioBufferedSource::createBuffer() {
         return std::unexpected(w.error());
     watchdog_ = std::move(*w);
     return watch(watchdog_.get());
+}
+
+Result<void> IioBufferedSource::placeElements() {
+    iio_buffer* buffer = buffer_.get();
+    std::array<std::optional<ScanElement>, 3> axes;
+    for (size_t i = 0; i < axes.size(); ++i) {
+        Result<ScanElement> e = placeScanElement(buffer, device_->axis(i), IioDevice::kAxes[i], 16);
+        if (!e)
+            return std::unexpected(e.error());
+        axes[i] = *e;
+    }
+    RecordLayout layout{{*axes[0], *axes[1], *axes[2]}, std::nullopt, std::nullopt};
+    if (iio_channel* ts = device_->timestamp()) {
+        Result<ScanElement> e = placeScanElement(buffer, ts, "timestamp", 64);
+        if (!e)
+            return std::unexpected(e.error());
+        layout.timestamp = *e;
+    }
+    if (tempInBuffer_) {
+        Result<ScanElement> e = placeScanElement(buffer, device_->temperature(), "temp", 16);
+        if (!e)
+            return std::unexpected(e.error());
+        layout.temperature = *e;
+    }
+    layout_ = layout;
+    return {};
 }
 
 Result<void> IioBufferedSource::setRefillLatency(int64_t latencyNs) {
@@ -266,6 +288,7 @@ Result<void> IioBufferedSource::setRefillLatency(int64_t latencyNs) {
 
 void IioBufferedSource::stop() {
     buffer_.reset();
+    layout_.reset();
     epoll_.reset();
     refillTimer_.reset();
     watchdog_.reset();
@@ -293,31 +316,20 @@ Result<void> IioBufferedSource::refill() {
     if (r < 0)
         return std::unexpected(failure(int(r), "read samples"));
 
-    // Walk the records with libiio's own layout (first/step/end), each
-    // element where the scan elements put it.
-    iio_channel* timestamp = device_->timestamp();
     auto* end = static_cast<const uint8_t*>(iio_buffer_end(buffer));
-    ptrdiff_t step = iio_buffer_step(buffer);
-    auto* record = static_cast<const uint8_t*>(iio_buffer_start(buffer));
-    std::array<ptrdiff_t, 3> offset;
-    for (size_t i = 0; i < offset.size(); ++i)
-        offset[i] =
-            static_cast<const uint8_t*>(iio_buffer_first(buffer, device_->axis(i))) - record;
-    ptrdiff_t tsOffset =
-        timestamp ? static_cast<const uint8_t*>(iio_buffer_first(buffer, timestamp)) - record : 0;
-    iio_channel* temp = tempInBuffer_ ? device_->temperature() : nullptr;
-    ptrdiff_t tempOffset =
-        temp ? static_cast<const uint8_t*>(iio_buffer_first(buffer, temp)) - record : 0;
-    for (; step > 0 && record + step <= end; record += step) {
+    const ptrdiff_t step = iio_buffer_step(buffer);
+    const RecordLayout& layout = *layout_;
+    for (auto* record = static_cast<const uint8_t*>(iio_buffer_start(buffer));
+         step > 0 && record + step <= end; record += step) {
         Sample s;
-        for (size_t i = 0; i < offset.size(); ++i)
-            s.counts[i] = toCount(convertElement(device_->axis(i), record + offset[i]));
-        s.timestampNs = timestamp ? convertElement(timestamp, record + tsOffset) : 0;
-        if (temp)
-            s.temperatureC = device_->temperatureC(convertElement(temp, record + tempOffset));
+        for (size_t i = 0; i < layout.axes.size(); ++i)
+            s.counts[i] = toCount(layout.axes[i].decode(record));
+        s.timestampNs = layout.timestamp ? layout.timestamp->decode(record) : 0;
+        if (layout.temperature)
+            s.temperatureC = device_->temperatureC(layout.temperature->decode(record));
         pending_.push_back(s);
     }
-    if (!timestamp) {
+    if (!layout.timestamp) {
         // No timestamp channel: the records are one period apart and the
         // last one is about now.
         int64_t now = nowNs(CLOCK_REALTIME);

@@ -1,14 +1,17 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "base/unique_fd.h"
 #include "sensor/iio_device.h"
+#include "sensor/scan_element.h"
 
 struct iio_buffer;
 
@@ -20,7 +23,7 @@ namespace accel {
  * is a scan element: accel + temp is one of the driver's scan masks, and its
  * two bytes fill the padding before the timestamp, so it costs no wake-up
  * and no record size) + timestamp, decoded with the scan elements' formats
- * (iio_channel_convert), never a hard-coded layout.
+ * (scan_element.h), never a hard-coded layout.
  *
  * fd() is an epoll descriptor gathering everything that can make read()
  * useful: the buffer's poll fd (or, on the network backend, which has none,
@@ -70,6 +73,7 @@ private:
 
     Result<void> selectTrigger();
     Result<void> createBuffer();
+    Result<void> placeElements();
     size_t refillSamples() const;
     Result<void> watch(int fd);
     Result<void> refill();
@@ -79,6 +83,13 @@ private:
 
     // Destroying the buffer disables the kernel's: before the device goes.
     std::unique_ptr<iio_buffer, BufferDeleter> buffer_;
+    // Where each element sits in the buffer's records: fixed while it exists.
+    struct RecordLayout {
+        std::array<ScanElement, 3> axes;
+        std::optional<ScanElement> timestamp;
+        std::optional<ScanElement> temperature;
+    };
+    std::optional<RecordLayout> layout_;
     int pollFd_ = -1;             // the buffer's, owned by libiio
     bool timerPaced_ = false;     // no poll fd (network backend): refill on a timer
     bool tempInBuffer_ = false;   // the temp scan element is enabled

@@ -14,6 +14,7 @@ sensor_sources = files(
     'iio_polled_source.cpp',
     'iio_text.cpp',
     'inv_mpu6050_family.cpp',
+    'scan_element.cpp',
     'timestamp_tracker.cpp',
 )
 

@@ -1,7 +1,7 @@
 # Unit tests of the pure sensor code, and integration tests of the libiio
 # source against the emulated MPU6050 (real libiio 0.24, run inside
 # tests/emulator/emulated-mpu6050; root needed, as on CI).
-foreach t : ['iio_text', 'timestamp_tracker', 'inv_mpu6050_family']
+foreach t : ['iio_text', 'timestamp_tracker', 'inv_mpu6050_family', 'scan_element']
     test('sensor-' + t.replace('_', '-'),
         executable(t + '_test', t + '_test.cpp', dependencies: [sensor_dep, gtest_dep]),
         suite: 'unit')
