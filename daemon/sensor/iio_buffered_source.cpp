@@ -23,7 +23,10 @@ using iio::nowNs;
 
 namespace {
 
-constexpr int64_t kWatchdogIntervalNs = 500'000'000;
+// Half the shortest silence that counts as a lost device: a silence is
+// noticed 2 to 3 s after the last sample, at one wake-up a second while the
+// data flows (each tick is a wake-up the clients did not ask for).
+constexpr int64_t kWatchdogIntervalNs = IioBufferedSource::kMinSilenceNs / 2;
 
 // A scan element's encoding, if it decodes into what the code stores (a
 // signed integer of at most `maxBits`, one per record); its offset is set

@@ -416,7 +416,6 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     for (const Sample& sample : samples)
         readings_.push_back(current.apply(sample, ++seq_));
     latest_ = samples.back();
-    stream_->publish(readings_);
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     watchDrift(readings_);
@@ -424,6 +423,10 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     // The device is up once its data flows, not merely once it opened.
     if (!ready_)
         notifyStatus();
+    // The clients last: a send() wakes a client, which often runs at once on
+    // this CPU, and what is left of the refill would then run after it,
+    // with its caches gone.  The work above is a few microseconds.
+    stream_->publish(readings_);
 }
 
 void Daemon::onDemand() {

@@ -6,12 +6,12 @@
 #include <bit>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
 #include "accelcal-config.h"
-#include "base/number_format.h"
 
 namespace accel::stream {
 
@@ -35,67 +35,91 @@ Json nullable(const std::string& text) {
     return text.empty() ? Json(nullptr) : Json(text);
 }
 
-// The die temperature to 1e-3 degC (the register's step is 1/340 degC);
-// null where the device has none.
-void appendTemperature(std::string& out, double celsius) {
-    if (!std::isfinite(celsius)) {
-        out += "null";
-        return;
+/*
+ * One ACCEL line, built in a fixed array and appended to the batch at once.
+ * Appending each field to the std::string (a capacity check, often a
+ * strlen, and a call each) was a fifth of the encoding's instructions; here
+ * a field is a copy into the array.  kCapacity holds the longest line
+ * there is (checked below), so no field is ever cut.
+ */
+class AccelLine {
+public:
+    // The longest ACCEL line: every field (raw, counts, temp_c) at its
+    // longest text: 20 digits for seq and t_ns, 24 characters for the
+    // shortest text of any double ("-2.2250738585072014e-308"), 6 for a count.
+    static constexpr size_t kLongest = std::string_view(R"({"class":"ACCEL","seq":)").size() + 20 +
+                                       std::string_view(R"(,"t_ns":)").size() + 20 +
+                                       3 * (std::string_view(R"(,"x":)").size() + 24) +
+                                       3 * (std::string_view(R"(,"raw_x":)").size() + 24) +
+                                       std::string_view(R"(,"counts":[)").size() + 3 * 6 + 2 + 1 +
+                                       std::string_view(R"(,"temp_c":)").size() + 24 + 2;
+
+    void put(std::string_view text) {
+        std::memcpy(end_, text.data(), text.size());
+        end_ += text.size();
     }
-    const double rounded = std::round(celsius * kTemperatureJsonScale) / kTemperatureJsonScale;
-    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
-}
+    void put(char c) { *end_++ = c; }
 
-void appendInteger(std::string& out, long long value) {
-    char buffer[24];
-    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    out.append(buffer, ec == std::errc() ? end : buffer);
-}
+    template <typename Integer>
+    void putInteger(Integer value) {
+        end_ = std::to_chars(end_, limit(), value).ptr; // 20 digits always fit
+    }
 
-void appendUnsigned(std::string& out, unsigned long long value) {
-    char buffer[24];
-    const auto [end, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
-    out.append(buffer, ec == std::errc() ? end : buffer);
-}
+    // Shortest round-trip text; "-0" written as "0".  Non-finite values
+    // cannot come from a sensor, and JSON cannot spell them: null.
+    void putDouble(double value) {
+        if (!std::isfinite(value))
+            return put("null");
+        end_ = std::to_chars(end_, limit(), value == 0 ? 0.0 : value).ptr;
+    }
 
-void appendRounded(std::string& out, double value) {
     // Rounded to 1e-6 m/s^2 so that the text is short ("9.80665"): an
     // integer divided by an exact power of ten is the double nearest that
     // decimal, and its shortest round-trip text is the decimal itself.
-    // Non-finite values cannot come from a sensor, and JSON cannot spell them.
-    if (!std::isfinite(value)) {
-        out += "null";
-        return;
-    }
-    const double micro = std::round(value * kJsonScale);
-    // The common case by hand: std::to_chars' shortest form was nearly half
-    // of the daemon's instructions per sample (docs/benchmarks.md,
-    // "wake-up").  From 0.001 to 10000 in magnitude the shortest text of
-    // micro / 1e6 is its plain decimal (a decimal of at most 15 digits is
-    // the double nearest it, and no shorter text names that double;
-    // scientific notation is never shorter there), which integer digits
-    // spell exactly.  Outside, and for zero, to_chars decides.
-    const double magnitude = std::fabs(micro);
-    if (magnitude >= 1e3 && magnitude < 1e10) {
+    void putRounded(double value) {
+        if (!std::isfinite(value))
+            return put("null");
+        const double micro = std::round(value * kJsonScale);
+        // The common case by hand: std::to_chars' shortest form was nearly
+        // half of the daemon's instructions per sample (docs/benchmarks.md,
+        // "wake-up").  From 0.001 to 10000 in magnitude the shortest text
+        // of micro / 1e6 is its plain decimal (a decimal of at most 15
+        // digits is the double nearest it, and no shorter text names that
+        // double; scientific notation is never shorter there), which
+        // integer digits spell exactly.  Outside, and for zero, to_chars
+        // decides.
+        const double magnitude = std::fabs(micro);
+        if (magnitude < 1e3 || magnitude >= 1e10)
+            return putDouble(micro / kJsonScale);
         auto units = static_cast<uint64_t>(magnitude);
         if (micro < 0)
-            out += '-';
-        appendUnsigned(out, units / 1'000'000);
-        unsigned fraction = unsigned(units % 1'000'000);
-        if (fraction != 0) {
+            put('-');
+        putInteger(units / 1'000'000);
+        if (unsigned fraction = unsigned(units % 1'000'000); fraction != 0) {
             char digits[7] = {'.'};
             int length = 7;
             for (int i = 6; i >= 1; --i, fraction /= 10)
                 digits[i] = char('0' + fraction % 10);
             while (digits[length - 1] == '0')
                 --length;
-            out.append(digits, size_t(length));
+            put(std::string_view(digits, size_t(length)));
         }
-        return;
     }
-    const double rounded = micro / kJsonScale;
-    appendDouble(out, rounded == 0 ? 0.0 : rounded); // no "-0"
-}
+
+    // The die temperature to 1e-3 degC (the register's step is 1/340
+    // degC); null where the device has none.
+    void putTemperature(double celsius) {
+        putDouble(std::round(celsius * kTemperatureJsonScale) / kTemperatureJsonScale);
+    }
+
+    std::string_view text() const { return {buffer_.data(), size_t(end_ - buffer_.data())}; }
+
+private:
+    char* limit() { return buffer_.data() + buffer_.size(); }
+
+    std::array<char, kLongest> buffer_;
+    char* end_ = buffer_.data();
+};
 
 // Little-endian on every host, whatever its byte order.
 template <typename T>
@@ -194,31 +218,33 @@ void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool te
                                                                   R"(,"z":)"};
     static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
                                                                     R"(,"raw_z":)"};
-    out += R"({"class":"ACCEL","seq":)";
-    appendUnsigned(out, reading.seq);
-    out += R"(,"t_ns":)";
-    appendInteger(out, reading.timestampNs);
+    AccelLine line;
+    line.put(R"({"class":"ACCEL","seq":)");
+    line.putInteger(reading.seq);
+    line.put(R"(,"t_ns":)");
+    line.putInteger(reading.timestampNs);
     for (size_t axis = 0; axis < 3; ++axis) {
-        out += corrected[axis];
-        appendRounded(out, reading.corrected[axis]);
+        line.put(corrected[axis]);
+        line.putRounded(reading.corrected[axis]);
     }
     if (raw) {
         for (size_t axis = 0; axis < 3; ++axis) {
-            out += uncorrected[axis];
-            appendRounded(out, reading.raw[axis]);
+            line.put(uncorrected[axis]);
+            line.putRounded(reading.raw[axis]);
         }
         for (size_t axis = 0; axis < 3; ++axis) {
-            out += axis == 0 ? R"(,"counts":[)" : ",";
-            appendInteger(out, reading.counts[axis]);
+            line.put(axis == 0 ? R"(,"counts":[)" : ",");
+            line.putInteger(reading.counts[axis]);
         }
-        out += ']';
+        line.put(']');
     }
     if (temp) {
         // null where the device has no temperature (NaN).
-        out += R"(,"temp_c":)";
-        appendTemperature(out, reading.temperatureC);
+        line.put(R"(,"temp_c":)");
+        line.putTemperature(reading.temperatureC);
     }
-    out += "}\n";
+    line.put("}\n");
+    out += line.text();
 }
 
 void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp) {

@@ -197,6 +197,30 @@ def analyse_trace(text, emulator, daemon, fast, period):
     return lines
 
 
+def ns_per_sample(line):
+    match = re.search(r"\((\d+) ns per sample\)", line) or re.search(r", (\d+) ns per sample", line)
+    return int(match.group(1)) if match else None
+
+
+def ratio_lines(per_sample, rate):
+    """accelcald's CPU per sample over the bare reader's with its buffer
+    size, round by round (each pair measured minutes apart at most), and
+    the median of the rounds' ratios."""
+    lines = []
+    for key, ms, label in (("d", 40, "default refill"), ("e", 2, "2 ms refill")):
+        n = samples_per_refill(rate, ms) if ms == 2 else max(1, round(rate * 40 / 1000))
+        ours, bare = per_sample.get(key, []), per_sample.get(f"reader {n}", [])
+        ratios = sorted(a / b for a, b in zip(ours, bare) if a and b)
+        if not ratios:
+            continue
+        median = ratios[len(ratios) // 2] if len(ratios) % 2 else \
+            (ratios[len(ratios) // 2 - 1] + ratios[len(ratios) // 2]) / 2
+        lines.append(f"ratio {label} ({key}) / iio_readdev -b {n}: "
+                     f"{', '.join(f'{r:.2f}' for r in ratios)}; median {median:.2f} over "
+                     f"{len(ratios)} rounds (accelcald {sorted(ours)} ns, reader {sorted(bare)} ns)")
+    return lines
+
+
 def samples_per_refill(rate, ms):
     return max(1, int(ms * rate / 1000 + 1e-9))
 
@@ -221,6 +245,9 @@ def main():
                         help="trace these cases (tracefs: system calls and scheduler events) and "
                              "say where the 2 ms client's latency goes, stage by stage")
     parser.add_argument("--trace-seconds", type=float, default=4)
+    parser.add_argument("--rounds", type=int, default=1,
+                        help="repeat the cases and the readers, interleaved, and report the "
+                             "median ratio of accelcald's CPU per sample to the reader's")
     parser.add_argument("--bench-args", default="",
                         help="more stream-bench options for every case (e.g. --temp)")
     args = parser.parse_args()
@@ -244,7 +271,7 @@ def main():
         line = stdout.strip() or stderr.strip()
         print(line, flush=True)
         results.append(line)
-        return proc.returncode
+        return proc.returncode, line
 
     if args.no_temp_scan:
         # As a driver without the temperature scan element: libiio then
@@ -259,6 +286,7 @@ def main():
     temp_scan = os.path.exists(os.path.join(DEVICE, "scan_elements", "in_temp_en"))
 
     status = 0
+    per_sample = {}  # CPU ns per sample, each round: cases by key, "reader N" by -b N
     with tempfile.TemporaryDirectory(prefix="accelcal-latency.") as tmp:
         bus, address = start_session_bus(tmp)
         path = os.path.join(tmp, "readings.sock")
@@ -296,97 +324,106 @@ def main():
                 "d": ("(d) one client, default latency", ["--clients", "1"]),
                 "e": ("(e) one client at 2 ms", ["--clients", "1", "--fast", "1"]),
             }
-            for key in args.cases:
-                name, extra = cases[key]
-                print(f"== {rate:g} Hz {name}", flush=True)
-                # 2.5 s apart: the refill the previous case left has grown back.
-                time.sleep(2.5)
-                status |= bench(*connect, "--warmup", "2", *extra, *args.bench_args.split(),
-                                trace=key in args.trace)
+            for round_ in range(args.rounds):
+                if args.rounds > 1:
+                    print(f"== round {round_ + 1} of {args.rounds}", flush=True)
+                for key in args.cases:
+                    name, extra = cases[key]
+                    print(f"== {rate:g} Hz {name}", flush=True)
+                    # 2.5 s apart: the refill the previous case left has grown back.
+                    time.sleep(2.5)
+                    code, line = bench(*connect, "--warmup", "2", *extra,
+                                       *args.bench_args.split(), trace=key in args.trace)
+                    status |= code
+                    per_sample.setdefault(key, []).append(ns_per_sample(line))
 
-            with EmuClient() as emu:
-                if not args.no_idle:
-                    print(f"== {rate:g} Hz idle (idle-timeout {IDLE_TIMEOUT_S} s, "
-                          f"WATCHDOG_USEC={args.watchdog_usec})", flush=True)
-                    deadline = time.monotonic() + 30
-                    while emu.status()["buffer_enabled"]:
-                        if time.monotonic() > deadline:
-                            print("accelcald did not go idle")
-                            return 1
-                        time.sleep(0.1)
-                    time.sleep(0.5)
-                    pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
-                    s0, c0 = switches(daemon.pid), cpu_ns(daemon.pid)
-                    time.sleep(args.idle_seconds)
-                    s1, c1 = switches(daemon.pid), cpu_ns(daemon.pid)
-                    pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1") - pings
-                    line = (f"idle {args.idle_seconds:g} s: {s1 - s0} wake-ups "
-                            f"({(s1 - s0) / args.idle_seconds:.3f}/s), of which {pings} WATCHDOG=1 "
-                            f"pings; CPU {(c1 - c0) / 1e3:.0f} us")
-                    print(line, flush=True)
-                    results.append(line)
-
-                    # Connect to the idle daemon: time to the first reading.
-                    started = time.monotonic()
-                    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-                    sock.settimeout(10)
-                    sock.connect(path)
-                    stream = sock.makefile("rb")
-                    first = None
-                    while first is None:
-                        message = json.loads(stream.readline())
-                        if message["class"] == "ACCEL":
-                            first = message
-                    waited = time.monotonic() - started
-                    sock.close()
-                    line = (f"wake-up: first reading {waited * 1e3:.0f} ms after connecting to the "
-                            f"idle daemon (its sample {(time.time_ns() - first['t_ns']) / 1e6:.0f} ms "
-                            "old when read)")
-                    print(line, flush=True)
-                    results.append(line)
-
-                if not args.no_reader:
-                    # The bare reader, while accelcald idles again (the buffer is free).
-                    deadline = time.monotonic() + 30
-                    while emu.status()["buffer_enabled"]:
-                        if time.monotonic() > deadline:
-                            return 1
-                        time.sleep(0.1)
-                    # iio_readdev writes with stdio: into a pipe, 4 KiB at a time
-                    # (its CPU as a user runs it, but the latency of stdio's
-                    # buffer); with stdbuf -o0 every sample's channels are
-                    # written at once (its latency, at a write per channel).
-                    runs = [("default", n40, []) for n40 in [max(1, round(rate * 40 / 1000))]]
-                    runs += [("2 ms", samples_per_refill(rate, 2), [])]
-                    runs += [(label + ", stdbuf -o0", n, ["stdbuf", "-o0"]) for label, n, _ in runs]
-                    if args.reader == "unbuffered":
-                        runs = [r for r in runs if r[2]]
-                    # The channels accelcald reads (16-byte records either
-                    # way: the timestamp is aligned to 8).
-                    channels = ["accel_x", "accel_y", "accel_z"] + (["temp"] if temp_scan else [])
-                    for label, n, wrapper in runs:
-                        print(f"== {rate:g} Hz {' '.join(wrapper)} iio_readdev -b {n} "
-                              f"({label} refill of accelcald)", flush=True)
-                        reader = subprocess.Popen(
-                            wrapper + ["iio_readdev", "-u", "local:", "-b", str(n), "mpu6050",
-                                       *channels, "timestamp"],
-                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
-                        out = subprocess.run(
-                            [args.bench, "--records", "16:8", "--pid", str(reader.pid), "--seconds",
-                             str(args.seconds), "--warmup", "2"], stdin=reader.stdout,
-                            capture_output=True, text=True)
-                        reader.terminate()
-                        reader.wait(timeout=10)
-                        line = out.stdout.strip() or out.stderr.strip()
+                with EmuClient() as emu:
+                    if not args.no_idle and round_ == 0:
+                        print(f"== {rate:g} Hz idle (idle-timeout {IDLE_TIMEOUT_S} s, "
+                              f"WATCHDOG_USEC={args.watchdog_usec})", flush=True)
+                        deadline = time.monotonic() + 30
+                        while emu.status()["buffer_enabled"]:
+                            if time.monotonic() > deadline:
+                                print("accelcald did not go idle")
+                                return 1
+                            time.sleep(0.1)
+                        time.sleep(0.5)
+                        pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1")
+                        s0, c0 = switches(daemon.pid), cpu_ns(daemon.pid)
+                        time.sleep(args.idle_seconds)
+                        s1, c1 = switches(daemon.pid), cpu_ns(daemon.pid)
+                        pings = sum(1 for m in notify.poll() if m.get("WATCHDOG") == "1") - pings
+                        line = (f"idle {args.idle_seconds:g} s: {s1 - s0} wake-ups "
+                                f"({(s1 - s0) / args.idle_seconds:.3f}/s), of which {pings} WATCHDOG=1 "
+                                f"pings; CPU {(c1 - c0) / 1e3:.0f} us")
                         print(line, flush=True)
                         results.append(line)
-                        status |= out.returncode
+
+                        # Connect to the idle daemon: time to the first reading.
+                        started = time.monotonic()
+                        sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+                        sock.settimeout(10)
+                        sock.connect(path)
+                        stream = sock.makefile("rb")
+                        first = None
+                        while first is None:
+                            message = json.loads(stream.readline())
+                            if message["class"] == "ACCEL":
+                                first = message
+                        waited = time.monotonic() - started
+                        sock.close()
+                        line = (f"wake-up: first reading {waited * 1e3:.0f} ms after connecting to the "
+                                f"idle daemon (its sample {(time.time_ns() - first['t_ns']) / 1e6:.0f} ms "
+                                "old when read)")
+                        print(line, flush=True)
+                        results.append(line)
+
+                    if not args.no_reader:
+                        # The bare reader, while accelcald idles again (the buffer is free).
+                        deadline = time.monotonic() + 30
+                        while emu.status()["buffer_enabled"]:
+                            if time.monotonic() > deadline:
+                                return 1
+                            time.sleep(0.1)
+                        # iio_readdev writes with stdio: into a pipe, 4 KiB at a time
+                        # (its CPU as a user runs it, but the latency of stdio's
+                        # buffer); with stdbuf -o0 every sample's channels are
+                        # written at once (its latency, at a write per channel).
+                        runs = [("default", n40, []) for n40 in [max(1, round(rate * 40 / 1000))]]
+                        runs += [("2 ms", samples_per_refill(rate, 2), [])]
+                        runs += [(label + ", stdbuf -o0", n, ["stdbuf", "-o0"]) for label, n, _ in runs]
+                        if args.reader == "unbuffered":
+                            runs = [r for r in runs if r[2]]
+                        # The channels accelcald reads (16-byte records either
+                        # way: the timestamp is aligned to 8).
+                        channels = ["accel_x", "accel_y", "accel_z"] + (["temp"] if temp_scan else [])
+                        for label, n, wrapper in runs:
+                            print(f"== {rate:g} Hz {' '.join(wrapper)} iio_readdev -b {n} "
+                                  f"({label} refill of accelcald)", flush=True)
+                            reader = subprocess.Popen(
+                                wrapper + ["iio_readdev", "-u", "local:", "-b", str(n), "mpu6050",
+                                           *channels, "timestamp"],
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+                            out = subprocess.run(
+                                [args.bench, "--records", "16:8", "--pid", str(reader.pid), "--seconds",
+                                 str(args.seconds), "--warmup", "2"], stdin=reader.stdout,
+                                capture_output=True, text=True)
+                            reader.terminate()
+                            reader.wait(timeout=10)
+                            line = out.stdout.strip() or out.stderr.strip()
+                            print(line, flush=True)
+                            results.append(line)
+                            status |= out.returncode
+                            if wrapper:
+                                per_sample.setdefault(f"reader {n}", []).append(ns_per_sample(line))
         finally:
             daemon.terminate()
             daemon.wait(timeout=20)
             notify.close()
             bus.terminate()
             bus.wait(timeout=10)
+    for line in ratio_lines(per_sample, rate):
+        print(line, flush=True)
     return status
 
 
