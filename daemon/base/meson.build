@@ -1,4 +1,5 @@
 base_sources = files(
+    'file_read.cpp',
     'log.cpp',
     'number_format.cpp',
     'text_escape.cpp',

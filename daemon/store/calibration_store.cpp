@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <fmt/core.h>
 
+#include "base/file_read.h"
 #include "base/number_format.h"
 #include "fit/gravity.h"
 #include "fit/plausibility.h"

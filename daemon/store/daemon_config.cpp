@@ -9,11 +9,11 @@
 #include <fmt/core.h>
 #include <sys/un.h>
 
+#include "base/file_read.h"
 #include "base/log.h"
 #include "base/number_format.h"
 #include "fit/gravity.h"
 #include "store/calibration_history.h"
-#include "store/file_io.h"
 #include "store/ini_document.h"
 
 namespace accel {

@@ -1,9 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "store/file_io.h"
 
-#include <array>
 #include <cerrno>
-#include <cstdint>
 #include <cstring>
 #include <random>
 
@@ -115,65 +113,7 @@ void removeStaleTemporaries(int dirFd, std::string_view base) {
     ::closedir(dir);
 }
 
-const char* fileTypeName(mode_t mode) {
-    switch (mode & S_IFMT) {
-    case S_IFDIR:
-        return "a directory";
-    case S_IFIFO:
-        return "a FIFO";
-    case S_IFSOCK:
-        return "a socket";
-    case S_IFCHR:
-        return "a character device";
-    case S_IFBLK:
-        return "a block device";
-    default:
-        return "an unknown file type";
-    }
-}
-
 } // namespace
-
-Result<std::string> readFileLimited(const std::string& path, size_t maxSize) {
-    /*
-     * Whoever can put a file in place of the store or the config must not be
-     * able to stop the daemon: a FIFO opened without O_NONBLOCK waits for a
-     * writer (at start, no READY=1; on SIGHUP, the event loop and with it the
-     * watchdog stop), and a read from a device never ends.  So the open
-     * itself never blocks, a symbolic link is not followed, and only a
-     * regular file of bounded size is read.
-     */
-    UniqueFd fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOFOLLOW | O_CLOEXEC | O_NOCTTY));
-    if (!fd && errno == ELOOP)
-        return fail(-ELOOP, fmt::format("Failed to open {}: a symbolic link (not followed)", path));
-    if (!fd)
-        return failErrno(errno, "open", path);
-    struct stat st {};
-    if (::fstat(fd.get(), &st) < 0)
-        return failErrno(errno, "stat", path);
-    if (!S_ISREG(st.st_mode))
-        return fail(-EINVAL, fmt::format("Failed to read {}: {}, not a regular file", path,
-                                         fileTypeName(st.st_mode)));
-    if (st.st_size < 0 || uint64_t(st.st_size) > maxSize)
-        return fail(-EFBIG, fmt::format("Failed to read {}: {} bytes, larger than {}", path,
-                                        st.st_size, maxSize));
-    std::string text;
-    std::array<char, 4096> buffer;
-    while (true) {
-        ssize_t n = ::read(fd.get(), buffer.data(), buffer.size());
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n < 0)
-            return failErrno(errno, "read", path);
-        if (n == 0)
-            return text;
-        text.append(buffer.data(), size_t(n));
-        // The file may grow while it is read.
-        if (text.size() > maxSize)
-            return fail(-EFBIG,
-                        fmt::format("Failed to read {}: larger than {} bytes", path, maxSize));
-    }
-}
 
 Result<void> writeFileAtomic(const std::string& path, std::string_view contents, mode_t mode) {
     auto [dir, base] = splitPath(path);

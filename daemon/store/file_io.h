@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
-#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -10,12 +9,6 @@
 #include "base/result.h"
 
 namespace accel {
-
-// The whole of a regular file of at most `maxSize` bytes (config files, the
-// calibration store: a larger one is refused, not read half).  The open
-// never blocks and never follows a symbolic link: a FIFO, a device, a socket
-// or a link in place of the file is refused with a message naming what it is.
-Result<std::string> readFileLimited(const std::string& path, size_t maxSize);
 
 /*
  * Replaces `path` with `contents` so that, whatever happens (a crash, power

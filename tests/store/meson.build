@@ -14,6 +14,7 @@ foreach t : [
     ['store-crash-consistency', 'crash_consistency_test', 120],
     ['store-hardware-offsets', 'hardware_offsets_test', 30],
     ['store-history', 'calibration_history_test', 30],
+    ['store-file-read', 'file_read_test', 30], # base/file_read.h
 ]
     faults = t[0] == 'store-faults'
     test(t[0],

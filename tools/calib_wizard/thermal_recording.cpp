@@ -11,9 +11,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <sys/file.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/file_read.h"
 #include "fit/gravity.h"
 
 namespace accel::cli {
@@ -101,56 +101,18 @@ std::string errorText(int error) {
     return std::strerror(error);
 }
 
-// Opens `path` for reading as a regular file only: no symbolic link is
-// followed and no FIFO or device blocks or feeds us forever.
-Outcome<int> openRegular(const std::string& path, int flags) {
-    const int fd = ::open(path.c_str(), flags | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
-    if (fd < 0) {
-        const int e = errno;
-        if (e == ELOOP)
-            return failure(ExitCode::BadInput,
-                           fmt::format("Failed to open {}: a symbolic link (not followed)", path));
-        return failure(e == ENOENT ? ExitCode::Failed : ExitCode::BadInput,
-                       fmt::format("Failed to open {}: {}", path, errorText(e)));
-    }
-    struct stat st {};
-    if (::fstat(fd, &st) < 0 || !S_ISREG(st.st_mode)) {
-        ::close(fd);
-        return failure(ExitCode::BadInput,
-                       fmt::format("Failed to open {}: not a regular file", path));
-    }
-    if (static_cast<uint64_t>(st.st_size) > kMaxRecordingBytes) {
-        ::close(fd);
+// A recording that cannot be read, as the command's failure: none there is
+// a plain failure (nothing to resume or finish); anything else in its place
+// (a link, a FIFO, a huge file) is bad input.
+std::unexpected<Failure> unreadable(const Error& error, const std::string& path) {
+    if (error.code == -ENOENT)
+        return failure(ExitCode::Failed, error.message);
+    if (error.code == -EFBIG)
         return failure(ExitCode::BadInput,
                        fmt::format("{} is larger than {} MiB: not a thermal recording (they "
                                    "stop at {} intervals)",
                                    path, kMaxRecordingBytes >> 20, kMaxRecordingIntervals));
-    }
-    // Back to blocking I/O for a regular file (O_NONBLOCK only kept open()
-    // from waiting on a FIFO).
-    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-    return fd;
-}
-
-Outcome<std::string> readAll(int fd, const std::string& path) {
-    std::string text;
-    char buffer[65536];
-    for (;;) {
-        const ssize_t n = ::read(fd, buffer, sizeof(buffer));
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n < 0)
-            return failure(ExitCode::BadInput,
-                           fmt::format("Failed to read {}: {}", path, errorText(errno)));
-        if (n == 0)
-            return text;
-        text.append(buffer, static_cast<size_t>(n));
-        // The size was checked, but a file may grow while it is read.
-        if (text.size() > kMaxRecordingBytes)
-            return failure(ExitCode::BadInput,
-                           fmt::format("{} is larger than {} MiB: not a thermal recording", path,
-                                       kMaxRecordingBytes >> 20));
-    }
+    return failure(ExitCode::BadInput, error.message);
 }
 
 Outcome<void> syncDirectoryOf(const std::string& path) {
@@ -249,13 +211,9 @@ Outcome<ThermalRecordingData> parseThermalRecording(std::string_view text,
 }
 
 Outcome<ThermalRecordingData> loadThermalRecording(const std::string& path) {
-    auto fd = openRegular(path, O_RDONLY);
-    if (!fd)
-        return std::unexpected(fd.error());
-    auto text = readAll(*fd, path);
-    ::close(*fd);
+    auto text = readFileLimited(path, kMaxRecordingBytes);
     if (!text)
-        return std::unexpected(text.error());
+        return unreadable(text.error(), path);
     return parseThermalRecording(*text, path);
 }
 
@@ -278,9 +236,9 @@ std::string formatIntervalLine(const ThermalInterval& interval) {
 
 Outcome<ThermalRecordingWriter>
 ThermalRecordingWriter::create(const std::string& path, const ThermalRecordingHeader& header) {
-    const int fd =
-        ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW | O_APPEND, 0644);
-    if (fd < 0) {
+    UniqueFd fd(::open(path.c_str(),
+                       O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW | O_APPEND, 0644));
+    if (!fd) {
         const int e = errno;
         return failure(e == EACCES || e == EPERM ? ExitCode::NotAuthorized : ExitCode::Failed,
                        fmt::format("Failed to create {}: {}{}", path, errorText(e),
@@ -290,8 +248,8 @@ ThermalRecordingWriter::create(const std::string& path, const ThermalRecordingHe
                                        ? "; give --recording PATH where you may write"
                                        : ""));
     }
-    ThermalRecordingWriter writer(fd, path);
-    if (auto locked = lockRecording(fd, path); !locked)
+    ThermalRecordingWriter writer(std::move(fd), path);
+    if (auto locked = lockRecording(writer.fd_.get(), path); !locked)
         return std::unexpected(locked.error());
     if (auto written = writer.writeLine(formatHeaderLine(header)); !written)
         return std::unexpected(written.error());
@@ -302,27 +260,28 @@ ThermalRecordingWriter::create(const std::string& path, const ThermalRecordingHe
 
 Outcome<ThermalRecordingWriter> ThermalRecordingWriter::resume(const std::string& path,
                                                                ThermalRecordingData& data) {
-    auto fd = openRegular(path, O_RDWR);
-    if (!fd)
-        return std::unexpected(fd.error());
-    ThermalRecordingWriter writer(*fd, path);
+    auto opened = openRegularFile(path, O_RDWR);
+    if (!opened)
+        return unreadable(opened.error(), path);
+    ThermalRecordingWriter writer(std::move(*opened), path);
+    const int fd = writer.fd_.get();
     // Locked before it is read: what is read is what is appended to.
-    if (auto locked = lockRecording(*fd, path); !locked)
+    if (auto locked = lockRecording(fd, path); !locked)
         return std::unexpected(locked.error());
-    auto text = readAll(*fd, path);
+    auto text = readLimited(fd, path, kMaxRecordingBytes);
     if (!text)
-        return std::unexpected(text.error());
+        return unreadable(text.error(), path);
     auto parsed = parseThermalRecording(*text, path);
     if (!parsed)
         return std::unexpected(parsed.error());
     data = std::move(*parsed);
     if (data.partialLineDropped) {
-        if (::ftruncate(*fd, static_cast<off_t>(data.completeBytes)) < 0 || ::fdatasync(*fd) < 0)
+        if (::ftruncate(fd, static_cast<off_t>(data.completeBytes)) < 0 || ::fdatasync(fd) < 0)
             return failure(ExitCode::Failed,
                            fmt::format("Failed to cut the incomplete last line of {}: {}", path,
                                        errorText(errno)));
     }
-    if (::lseek(*fd, 0, SEEK_END) < 0)
+    if (::lseek(fd, 0, SEEK_END) < 0)
         return failure(ExitCode::Failed,
                        fmt::format("Failed to seek in {}: {}", path, errorText(errno)));
     return writer;

@@ -105,7 +105,8 @@ public:
     Outcome<void> append(const ThermalInterval& interval);
 
 private:
-    ThermalRecordingWriter(int fd, std::string path) : fd_(fd), path_(std::move(path)) {}
+    ThermalRecordingWriter(UniqueFd fd, std::string path)
+        : fd_(std::move(fd)), path_(std::move(path)) {}
     Outcome<void> writeLine(const std::string& line);
 
     UniqueFd fd_;
