@@ -190,17 +190,17 @@ Outcome<void> checkLive(const Options& options, const CheckCalibration& calibrat
             return std::unexpected(read.error());
         if (!*read)
             break;
-        const nlohmann::json& message = (*read)->json;
-        const std::string kind = field<std::string>(message, "class", "");
-        if (kind == "HELLO" && !field<bool>(message, "calibrated", false))
+        const ReadingsMessage& message = **read;
+        if (message.kind == "HELLO" && !field<bool>(message.json, "calibrated", false))
             return failure(ExitCode::Failed, "accelcald is not calibrated: its readings are raw");
-        if (kind != "ACCEL")
+        if (message.kind != "ACCEL")
             continue;
-        const Vec3 a(field<double>(message, "x", NAN), field<double>(message, "y", NAN),
-                     field<double>(message, "z", NAN));
+        const Vec3 a(field<double>(message.json, "x", NAN), field<double>(message.json, "y", NAN),
+                     field<double>(message.json, "z", NAN));
         if (!a.allFinite())
             continue;
-        const auto verdict = detector.add(field<int64_t>(message, "t_ns", 0), {a[0], a[1], a[2]});
+        const auto verdict =
+            detector.add(field<int64_t>(message.json, "t_ns", 0), {a[0], a[1], a[2]});
         readings.push_back(a);
         if (verdict == StillDetector::Verdict::Pending)
             continue;

@@ -214,24 +214,24 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
             return std::unexpected(read.error());
         if (!*read)
             break;
-        const nlohmann::json& message = (*read)->json;
-        const std::string kind = field<std::string>(message, "class", "");
-        if (kind == "HELLO" || kind == "DEVICE") {
+        const ReadingsMessage& message = **read;
+        if (message.kind == "HELLO" || message.kind == "DEVICE") {
             hello = true;
-            if (!field<bool>(message, "temperature", false))
+            if (!field<bool>(message.json, "temperature", false))
                 return failure(ExitCode::NoDevice,
                                "The sensor has no temperature channel (readings socket: "
                                "\"temperature\": false): thermal compensation needs one");
             continue;
         }
-        if (kind != "ACCEL" || !hello)
+        if (message.kind != "ACCEL" || !hello)
             continue;
-        const Vec3 v(field<double>(message, "raw_x", NAN), field<double>(message, "raw_y", NAN),
-                     field<double>(message, "raw_z", NAN));
-        const double celsius = field<double>(message, "temp_c", NAN);
+        const Vec3 v(field<double>(message.json, "raw_x", NAN),
+                     field<double>(message.json, "raw_y", NAN),
+                     field<double>(message.json, "raw_z", NAN));
+        const double celsius = field<double>(message.json, "temp_c", NAN);
         if (!v.allFinite() || !std::isfinite(celsius))
             continue;
-        const auto event = averager.add(field<int64_t>(message, "t_ns", 0), v, celsius);
+        const auto event = averager.add(field<int64_t>(message.json, "t_ns", 0), v, celsius);
         if (event == ThermalAverager::Event::Motion) {
             motionDiscarded_ = averager.discarded();
             note("Motion: the interval in progress is discarded; leave the board resting.");

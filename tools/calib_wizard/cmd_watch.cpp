@@ -77,7 +77,7 @@ Outcome<void> watchCommand(const Options& options) {
             return {};
         const std::string& line = (*read)->line;
         const nlohmann::json& message = (*read)->json;
-        std::string kind = field<std::string>(message, "class", "");
+        const std::string& kind = (*read)->kind;
         if (options.json) {
             printLine(line);
             if (kind == "ACCEL")

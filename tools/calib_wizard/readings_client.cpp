@@ -9,6 +9,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include "output.h"
 #include "terminal.h"
 
 namespace accel::cli {
@@ -92,8 +93,10 @@ Outcome<std::optional<ReadingsMessage>> ReadingsClient::readMessage(const std::s
                            "accelcald closed the readings socket" +
                                (closedNote.empty() ? std::string() : "; " + closedNote));
         nlohmann::json json = nlohmann::json::parse(**line, nullptr, false);
-        if (json.is_object())
-            return ReadingsMessage{std::move(**line), std::move(json)};
+        if (json.is_object()) {
+            std::string kind = field<std::string>(json, "class", "");
+            return ReadingsMessage{std::move(**line), std::move(json), std::move(kind)};
+        }
     }
 }
 

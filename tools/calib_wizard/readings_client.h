@@ -15,6 +15,7 @@ namespace accel::cli {
 struct ReadingsMessage {
     std::string line; // as it came, without its newline
     nlohmann::json json;
+    std::string kind; // its "class" (HELLO, ACCEL, ...); empty if it has none
 };
 
 /*
@@ -34,9 +35,9 @@ public:
     Outcome<std::optional<std::string>> readLine();
 
     // The next line that is a JSON object (others are skipped: the daemon's
-    // protocol tests judge them), blocking, for a loop that Ctrl-C ends:
-    // nullopt once interrupted, before or during the read.  The end of the
-    // stream is an error, with `closedNote` after what it says.
+    // protocol tests judge them), with its class, blocking, for a loop that
+    // Ctrl-C ends: nullopt once interrupted, before or during the read.  The
+    // end of the stream is an error, with `closedNote` after what it says.
     Outcome<std::optional<ReadingsMessage>> readMessage(const std::string& closedNote = "");
 
 private:
