@@ -135,6 +135,52 @@ TEST(CalibrationExport, Px4IsAQGroundControlParameterFile) {
     EXPECT_NE(out.text.find("diagonal scale only"), std::string::npos);
 }
 
+// The whole of both files, byte for byte: they are read by other programs
+// (and compared by people), so a change of their text is a change of this.
+TEST(CalibrationExport, PerAxisFilesAreExactlyTheseBytes) {
+    EXPECT_EQ(exportCalibration(ExportFormat::ArduPilot, known()).text,
+              "# accelcal calibration 0123456789abcdef0123456789abcdef of mpu6050, made 2026-12-12 "
+              "10:37:01 UTC, for ArduPilot (load with MAVProxy 'param load' or Mission Planner).\n"
+              "# ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis: INS_ACCOFFS is "
+              "accelcal's O\n"
+              "# (m/s^2, subtracted: the same sign), INS_ACCSCAL is S's diagonal.\n"
+              "# Caveat: ArduPilot scales each axis on its own (diagonal scale only): S's "
+              "cross-axis terms are dropped, which moves readings by up to 4.13 mg (rms 3.06 mg) "
+              "at |a| = g.\n"
+              "# Caveat: the axes are the sensor's own (IIO x, y, z) and the offsets are in m/s^2 "
+              "of V = counts x scale; ArduPilot applies these in the frame its driver reports, "
+              "before the board rotation: map the axes if that frame is not the sensor's.\n"
+              "# Caveat: for the second or third IMU the names are INS_ACC2OFFS_* / INS_ACC2SCAL_* "
+              "and INS_ACC3OFFS_* / INS_ACC3SCAL_*.\n"
+              "INS_ACCOFFS_X 0.05\n"
+              "INS_ACCOFFS_Y -0.12\n"
+              "INS_ACCOFFS_Z 0.31\n"
+              "INS_ACCSCAL_X 1.01\n"
+              "INS_ACCSCAL_Y 0.99\n"
+              "INS_ACCSCAL_Z 1.005\n");
+    EXPECT_EQ(exportCalibration(ExportFormat::Px4, known()).text,
+              "# accelcal calibration 0123456789abcdef0123456789abcdef of mpu6050, made 2026-12-12 "
+              "10:37:01 UTC, for PX4 (QGroundControl: Parameters > Tools > Load from file).\n"
+              "# PX4 corrects a = R diag(CAL_ACC0_xSCALE) (v - CAL_ACC0_xOFF): xOFF is accelcal's "
+              "O (m/s^2,\n"
+              "# subtracted: the same sign), xSCALE is S's diagonal.\n"
+              "# Caveat: PX4 scales each axis on its own (diagonal scale only): S's cross-axis "
+              "terms are dropped, which moves readings by up to 4.13 mg (rms 3.06 mg) at |a| = g.\n"
+              "# Caveat: the axes are the sensor's own (IIO x, y, z) and the offsets are in m/s^2 "
+              "of V = counts x scale; PX4 applies these in the frame its driver reports, before "
+              "the board rotation: map the axes if that frame is not the sensor's.\n"
+              "# Caveat: PX4 applies CAL_ACC0_* only to the sensor whose device id is CAL_ACC0_ID: "
+              "set that on the vehicle (it is not known here); CAL_ACC1_* for a second one.\n"
+              "#\n"
+              "# Vehicle-Id Component-Id Name Value Type\n"
+              "1\t1\tCAL_ACC0_XOFF\t0.05\t9\n"
+              "1\t1\tCAL_ACC0_YOFF\t-0.12\t9\n"
+              "1\t1\tCAL_ACC0_ZOFF\t0.31\t9\n"
+              "1\t1\tCAL_ACC0_XSCALE\t1.01\t9\n"
+              "1\t1\tCAL_ACC0_YSCALE\t0.99\t9\n"
+              "1\t1\tCAL_ACC0_ZSCALE\t1.005\t9\n");
+}
+
 TEST(CalibrationExport, ImuTkReadsBackAsTKEqualToSAndTheBias) {
     const CalibrationSummary c = known();
     const ExportedCalibration out = exportCalibration(ExportFormat::ImuTk, c);

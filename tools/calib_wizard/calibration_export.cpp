@@ -51,60 +51,71 @@ void appendComments(std::string& out, const std::vector<std::string>& caveats) {
         out += "# Caveat: " + caveat + ".\n";
 }
 
-// ArduPilot's and PX4's parameter files: `header`, the caveats as comments,
-// `heading`, then a line a parameter, `line(offset, axis, value)`: the
-// offsets, then S's diagonal, x, y, z.  Both tools correct per axis, and so
-// drop S's cross-axis terms.
-template <typename Line>
-ExportedCalibration perAxisParameters(const CalibrationSummary& c, const char* tool,
-                                      std::string otherSensors, std::string header,
-                                      std::string_view heading, Line line) {
+/*
+ * The tools that correct per axis, and so drop S's cross-axis terms: their
+ * parameter files differ only in their text.  A file is a comment line that
+ * says where it comes from and how to load it, `model`, the caveats as
+ * comments, `heading`, then one `line` a parameter: the offsets, then S's
+ * diagonal, x, y, z.
+ */
+struct PerAxisTool {
+    const char* name;         // as the comments and caveats call it
+    const char* loadWith;     // how the file is loaded
+    const char* model;        // comment lines: how the tool corrects, in its names
+    const char* otherSensors; // a caveat: the names for another IMU
+    const char* heading;      // between the comments and the parameters
+    const char* offsetKind;   // {kind} of an offset's line
+    const char* scaleKind;    // {kind} of a scale's line
+    const char* line;         // a parameter: {axis} X, Y or Z, {kind}, {value}
+};
+
+constexpr PerAxisTool kArduPilot{
+    "ArduPilot",
+    "load with MAVProxy 'param load' or Mission Planner",
+    "# ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis: INS_ACCOFFS is "
+    "accelcal's O\n"
+    "# (m/s^2, subtracted: the same sign), INS_ACCSCAL is S's diagonal.\n",
+    "for the second or third IMU the names are INS_ACC2OFFS_* / INS_ACC2SCAL_* and "
+    "INS_ACC3OFFS_* / INS_ACC3SCAL_*",
+    "",
+    "OFFS",
+    "SCAL",
+    "INS_ACC{kind}_{axis} {value}\n",
+};
+
+constexpr PerAxisTool kPx4{
+    "PX4",
+    "QGroundControl: Parameters > Tools > Load from file",
+    "# PX4 corrects a = R diag(CAL_ACC0_xSCALE) (v - CAL_ACC0_xOFF): xOFF is accelcal's O "
+    "(m/s^2,\n"
+    "# subtracted: the same sign), xSCALE is S's diagonal.\n",
+    "PX4 applies CAL_ACC0_* only to the sensor whose device id is CAL_ACC0_ID: set that on the "
+    "vehicle (it is not known here); CAL_ACC1_* for a second one",
+    "#\n# Vehicle-Id Component-Id Name Value Type\n",
+    "OFF",
+    "SCALE",
+    // QGroundControl's layout; type 9 is MAV_PARAM_TYPE_REAL32.
+    "1\t1\tCAL_ACC0_{axis}{kind}\t{value}\t9\n",
+};
+
+ExportedCalibration perAxisParameters(const CalibrationSummary& c, const PerAxisTool& tool) {
     ExportedCalibration out;
     out.caveatsInText = true;
-    out.caveats = {diagonalCaveat(c, tool), axesCaveat(tool), std::move(otherSensors)};
-    out.text = std::move(header);
+    out.caveats = {diagonalCaveat(c, tool.name), axesCaveat(tool.name), tool.otherSensors};
+    out.text =
+        fmt::format("# {}, for {} ({}).\n{}", origin(c), tool.name, tool.loadWith, tool.model);
     appendComments(out.text, out.caveats);
-    out.text += heading;
+    out.text += tool.heading;
+    auto line = [&](const char* kind, int axis, double value) {
+        // The format is the table's; what goes into it is only arguments.
+        return fmt::format(fmt::runtime(tool.line), fmt::arg("kind", kind),
+                           fmt::arg("axis", kAxes[axis]), fmt::arg("value", parameterValue(value)));
+    };
     for (int i = 0; i < 3; ++i)
-        out.text += line(true, kAxes[i], parameterValue(c.model->O[i]));
+        out.text += line(tool.offsetKind, i, c.model->O[i]);
     for (int i = 0; i < 3; ++i)
-        out.text += line(false, kAxes[i], parameterValue(c.model->S(i, i)));
+        out.text += line(tool.scaleKind, i, c.model->S(i, i));
     return out;
-}
-
-ExportedCalibration ardupilot(const CalibrationSummary& c) {
-    return perAxisParameters(
-        c, "ArduPilot",
-        "for the second or third IMU the names are INS_ACC2OFFS_* / INS_ACC2SCAL_* "
-        "and INS_ACC3OFFS_* / INS_ACC3SCAL_*",
-        fmt::format("# {}, for ArduPilot (load with MAVProxy 'param load' or Mission "
-                    "Planner).\n"
-                    "# ArduPilot corrects a = INS_ACCSCAL * (v - INS_ACCOFFS) per axis: "
-                    "INS_ACCOFFS is accelcal's O\n"
-                    "# (m/s^2, subtracted: the same sign), INS_ACCSCAL is S's diagonal.\n",
-                    origin(c)),
-        "", [](bool offset, const char* axis, const std::string& value) {
-            return fmt::format("INS_ACC{}_{} {}\n", offset ? "OFFS" : "SCAL", axis, value);
-        });
-}
-
-ExportedCalibration px4(const CalibrationSummary& c) {
-    return perAxisParameters(
-        c, "PX4",
-        "PX4 applies CAL_ACC0_* only to the sensor whose device id is CAL_ACC0_ID: set "
-        "that on the vehicle (it is not known here); CAL_ACC1_* for a second one",
-        fmt::format("# {}, for PX4 (QGroundControl: Parameters > Tools > Load from "
-                    "file).\n"
-                    "# PX4 corrects a = R diag(CAL_ACC0_xSCALE) (v - CAL_ACC0_xOFF): "
-                    "xOFF is accelcal's O (m/s^2,\n"
-                    "# subtracted: the same sign), xSCALE is S's diagonal.\n",
-                    origin(c)),
-        "#\n# Vehicle-Id Component-Id Name Value Type\n",
-        // Type 9: MAV_PARAM_TYPE_REAL32.
-        [](bool offset, const char* axis, const std::string& value) {
-            return fmt::format("1\t1\tCAL_ACC0_{}{}\t{}\t9\n", axis, offset ? "OFF" : "SCALE",
-                               value);
-        });
 }
 
 ExportedCalibration imuTk(const CalibrationSummary& c) {
@@ -152,9 +163,9 @@ std::optional<ExportFormat> parseExportFormat(std::string_view name) {
 ExportedCalibration exportCalibration(ExportFormat format, const CalibrationSummary& c) {
     switch (format) {
     case ExportFormat::ArduPilot:
-        return ardupilot(c);
+        return perAxisParameters(c, kArduPilot);
     case ExportFormat::Px4:
-        return px4(c);
+        return perAxisParameters(c, kPx4);
     case ExportFormat::ImuTk:
         return imuTk(c);
     case ExportFormat::Json:
