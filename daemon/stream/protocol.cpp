@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -60,9 +61,18 @@ public:
     }
     void put(char c) { *end_++ = c; }
 
+    // Decimal digits two at a time from a table: std::to_chars was an
+    // eighth of the encoding (seq, t_ns and the values' integer parts).
     template <typename Integer>
     void putInteger(Integer value) {
-        end_ = std::to_chars(end_, limit(), value).ptr; // 20 digits always fit
+        auto magnitude = static_cast<uint64_t>(value);
+        if constexpr (std::is_signed_v<Integer>) {
+            if (value < 0) {
+                put('-');
+                magnitude = 0 - magnitude; // also right for the most negative value
+            }
+        }
+        putDigits(magnitude);
     }
 
     // Shortest round-trip text; "-0" written as "0".  Non-finite values
@@ -79,30 +89,39 @@ public:
     void putRounded(double value) {
         if (!std::isfinite(value))
             return put("null");
-        const double micro = std::round(value * kJsonScale);
+        const double scaled = value * kJsonScale;
+        if (!(std::fabs(scaled) < 1e10))
+            return putDouble(std::round(scaled) / kJsonScale);
+        // std::round (half away from zero) without its libm call: below
+        // 1e10 the fraction scaled - trunc(scaled) is exact in a double.
+        auto micro = static_cast<int64_t>(scaled);
+        if (const double fraction = scaled - double(micro); fraction >= 0.5)
+            ++micro;
+        else if (fraction <= -0.5)
+            --micro;
         // The common case by hand: std::to_chars' shortest form was nearly
         // half of the daemon's instructions per sample (docs/benchmarks.md,
         // "wake-up").  From 0.001 to 10000 in magnitude the shortest text
         // of micro / 1e6 is its plain decimal (a decimal of at most 15
         // digits is the double nearest it, and no shorter text names that
         // double; scientific notation is never shorter there), which
-        // integer digits spell exactly.  Outside, and for zero, to_chars
+        // integer digits spell exactly.  Below, and for zero, to_chars
         // decides.
-        const double magnitude = std::fabs(micro);
-        if (magnitude < 1e3 || magnitude >= 1e10)
-            return putDouble(micro / kJsonScale);
-        auto units = static_cast<uint64_t>(magnitude);
+        const uint64_t units = micro < 0 ? uint64_t(-micro) : uint64_t(micro);
+        if (units < 1000)
+            return putDouble(double(micro) / kJsonScale);
         if (micro < 0)
             put('-');
-        putInteger(units / 1'000'000);
+        putDigits(units / 1'000'000);
         if (unsigned fraction = unsigned(units % 1'000'000); fraction != 0) {
             char digits[7] = {'.'};
-            int length = 7;
-            for (int i = 6; i >= 1; --i, fraction /= 10)
-                digits[i] = char('0' + fraction % 10);
+            std::memcpy(digits + 5, pair(fraction % 100), 2);
+            std::memcpy(digits + 3, pair(fraction / 100 % 100), 2);
+            std::memcpy(digits + 1, pair(fraction / 10000), 2);
+            size_t length = 7;
             while (digits[length - 1] == '0')
                 --length;
-            put(std::string_view(digits, size_t(length)));
+            put(std::string_view(digits, length));
         }
     }
 
@@ -116,6 +135,34 @@ public:
 
 private:
     char* limit() { return buffer_.data() + buffer_.size(); }
+
+    static const char* pair(unsigned twoDigits) { return &kDigitPairs[2 * twoDigits]; }
+
+    void putDigits(uint64_t value) {
+        char digits[20]; // 18446744073709551615
+        char* first = digits + sizeof(digits);
+        while (value >= 100) {
+            first -= 2;
+            std::memcpy(first, pair(unsigned(value % 100)), 2);
+            value /= 100;
+        }
+        if (value >= 10) {
+            first -= 2;
+            std::memcpy(first, pair(unsigned(value)), 2);
+        } else {
+            *--first = char('0' + value);
+        }
+        put(std::string_view(first, size_t(digits + sizeof(digits) - first)));
+    }
+
+    static constexpr std::array<char, 200> kDigitPairs = [] {
+        std::array<char, 200> pairs{};
+        for (unsigned i = 0; i < 100; ++i) {
+            pairs[2 * i] = char('0' + i / 10);
+            pairs[2 * i + 1] = char('0' + i % 10);
+        }
+        return pairs;
+    }();
 
     std::array<char, kLongest> buffer_;
     char* end_ = buffer_.data();

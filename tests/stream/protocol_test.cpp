@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <climits>
 #include <clocale>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <iomanip>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -55,6 +58,51 @@ TEST(Protocol, AccelJsonValuesAreTheShortestTextOfTheRoundedValue) {
         }
         want += "}\n";
         ASSERT_EQ(out, want) << v;
+    }
+}
+
+TEST(Protocol, AccelJsonRoundsHalfWayValuesAsStdRound) {
+    // The encoder rounds without std::round: the halves and their
+    // neighbours, where a rounding by hand goes wrong if anywhere.
+    std::mt19937_64 rng(5);
+    std::uniform_int_distribution<int64_t> micro(-9'999'999'999, 9'999'999'999);
+    for (int i = 0; i < 100000; ++i) {
+        const double half = (double(micro(rng)) + 0.5) / 1e6;
+        for (double v : {half, std::nextafter(half, 0.0), std::nextafter(half, 1e300)}) {
+            Reading r;
+            r.corrected = {v, -v, 0};
+            std::string out;
+            appendAccelJson(out, r, false);
+            std::string want = R"({"class":"ACCEL","seq":0,"t_ns":0)";
+            for (double x : {v, -v}) {
+                const double rounded = std::round(x * 1e6) / 1e6;
+                want += x == v ? R"(,"x":)" : R"(,"y":)";
+                want += formatDouble(rounded == 0 ? 0.0 : rounded);
+            }
+            want += R"(,"z":0})"
+                    "\n";
+            ASSERT_EQ(out, want) << std::setprecision(17) << v;
+        }
+    }
+}
+
+TEST(Protocol, AccelJsonIntegersAtEveryLength) {
+    std::vector<int64_t> times{0, 1, -1, 9, 10, 99, 100, INT64_MAX, INT64_MIN};
+    for (int64_t p = 10; p > 0 && p < INT64_MAX / 10; p *= 10)
+        for (int64_t t : {p - 1, p, p + 1, -p})
+            times.push_back(t);
+    for (int64_t t : times) {
+        Reading r;
+        r.seq = uint64_t(t);
+        r.timestampNs = t;
+        r.counts = {INT16_MIN, int16_t(t % 1000), INT16_MAX};
+        std::string out;
+        appendAccelJson(out, r, true);
+        const auto json = nlohmann::json::parse(out);
+        EXPECT_EQ(json["seq"].get<uint64_t>(), uint64_t(t)) << out;
+        EXPECT_EQ(json["t_ns"].get<int64_t>(), t) << out;
+        EXPECT_EQ(json["counts"], nlohmann::json::array({INT16_MIN, int16_t(t % 1000), INT16_MAX}));
+        EXPECT_NE(out.find(R"("t_ns":)" + std::to_string(t) + ","), std::string::npos) << out;
     }
 }
 

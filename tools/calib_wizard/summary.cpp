@@ -25,7 +25,7 @@ bool has(const nlohmann::json& object, const char* key) {
     return it != object.end() && it->is_number();
 }
 
-std::string mg(double metresPerSecond2) {
+std::string mgText(double metresPerSecond2) {
     return fmt::format("{:.2f} mg", metresPerSecond2 / kMilliG);
 }
 
@@ -69,7 +69,7 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
     lines.push_back(fmt::format("  Fit: {} after {} iteration{}; residual at the calibration "
                                 "poses {} RMS{}",
                                 converged ? "converged" : "NOT converged", iterations,
-                                iterations == 1 ? "" : "s", mg(number(report, "residual_rms")),
+                                iterations == 1 ? "" : "s", mgText(number(report, "residual_rms")),
                                 poses <= 9 ? " (zero by construction with nine poses)" : ""));
 
     double conditioning = number(report, "conditioning");
@@ -83,11 +83,11 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
     if (has(report, "loo_rms")) {
         lines.push_back(
             fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max", poses,
-                        mg(number(report, "loo_rms")),
-                        has(report, "loo_max") ? mg(number(report, "loo_max")) : std::string("?")));
+                        mgText(number(report, "loo_rms")),
+                        has(report, "loo_max") ? mgText(number(report, "loo_max")) : std::string("?")));
         if (has(report, "loo_expected_rms"))
             lines.push_back(fmt::format("    expected at orientations it never saw: {} RMS",
-                                        mg(number(report, "loo_expected_rms"))));
+                                        mgText(number(report, "loo_expected_rms"))));
     } else if (repeats == 0) {
         lines.push_back("  Accuracy: not estimated. Nine poses cannot estimate their own "
                         "accuracy: the");
@@ -108,7 +108,7 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
         if (has(report, "repeat_spread"))
             lines.push_back(fmt::format("    spread between repeats: {} RMS (how well the sensor "
                                         "repeats its offset)",
-                                        mg(number(report, "repeat_spread"))));
+                                        mgText(number(report, "repeat_spread"))));
     }
 
     if (has(report, "temperature_c") && has(report, "temperature_spread_c"))
@@ -116,19 +116,19 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
             "  Temperature: {:.1f} degC, spread {:.2f} degC across the "
             "poses (up to {} of warm-up drift)",
             number(report, "temperature_c"), number(report, "temperature_spread_c"),
-            has(report, "thermal_bias") ? mg(number(report, "thermal_bias")) : std::string("?")));
+            has(report, "thermal_bias") ? mgText(number(report, "thermal_bias")) : std::string("?")));
 
     if (has(report, "six_position_rms"))
         lines.push_back(fmt::format("  Six-position method (per-axis bias and scale): {} RMS at "
                                     "the poses it did not use",
-                                    mg(number(report, "six_position_rms"))));
+                                    mgText(number(report, "six_position_rms"))));
 
     if (inUse && model) {
         CalibrationChange change = compareModels(inUse->model, *model, gravity);
         lines.push_back(fmt::format("  Against {}: readings change by {} RMS, {} max",
                                     inUse->calibrated ? "the calibration in use"
                                                       : "raw readings (no calibration in use)",
-                                    mg(change.rms), mg(change.max)));
+                                    mgText(change.rms), mgText(change.max)));
     }
     lines.push_back("  Axes are the sensor's own, up to a small rotation: a static calibration "
                     "cannot");
