@@ -37,11 +37,13 @@ Json nullable(const std::string& text) {
 }
 
 /*
- * One ACCEL line, built in a fixed array and appended to the batch at once.
- * Appending each field to the std::string (a capacity check, often a
- * strlen, and a call each) was a fifth of the encoding's instructions; here
- * a field is a copy into the array.  kCapacity holds the longest line
- * there is (checked below), so no field is ever cut.
+ * One ACCEL line, written straight into the batch's string
+ * (resize_and_overwrite: no zero fill, no second copy).  Appending each
+ * field to the std::string (a capacity check, often a strlen, and a call
+ * each) was a fifth of the encoding's instructions; here a field is a copy
+ * of a fixed size.  kCapacity holds the longest line there is plus the
+ * slack those fixed-size copies may write past the text, so no field is
+ * ever cut and nothing is written outside the string.
  */
 class AccelLine {
 public:
@@ -54,6 +56,12 @@ public:
                                        3 * (std::string_view(R"(,"raw_x":)").size() + 24) +
                                        std::string_view(R"(,"counts":[)").size() + 3 * 6 + 2 + 1 +
                                        std::string_view(R"(,"temp_c":)").size() + 24 + 2;
+    // A number's digits are copied 20 bytes at a time, whatever its length.
+    static constexpr size_t kSlack = 20;
+    static constexpr size_t kCapacity = kLongest + kSlack;
+
+    // Writes at `at`, which has room for kCapacity bytes.
+    explicit AccelLine(char* at) : begin_(at), end_(at) {}
 
     void put(std::string_view text) {
         std::memcpy(end_, text.data(), text.size());
@@ -131,16 +139,19 @@ public:
         putDouble(std::round(celsius * kTemperatureJsonScale) / kTemperatureJsonScale);
     }
 
-    std::string_view text() const { return {buffer_.data(), size_t(end_ - buffer_.data())}; }
+    size_t size() const { return size_t(end_ - begin_); }
 
 private:
-    char* limit() { return buffer_.data() + buffer_.size(); }
+    char* limit() { return begin_ + kLongest; }
 
     static const char* pair(unsigned twoDigits) { return &kDigitPairs[2 * twoDigits]; }
 
     void putDigits(uint64_t value) {
-        char digits[20]; // 18446744073709551615
-        char* first = digits + sizeof(digits);
+        // Right-aligned at 20 (18446744073709551615 is the longest), then
+        // 20 bytes from the first digit: a fixed-size copy, no call.  What
+        // follows the digits lands in the slack and is written over.
+        char digits[40] = {};
+        char* first = digits + 20;
         while (value >= 100) {
             first -= 2;
             std::memcpy(first, pair(unsigned(value % 100)), 2);
@@ -152,7 +163,8 @@ private:
         } else {
             *--first = char('0' + value);
         }
-        put(std::string_view(first, size_t(digits + sizeof(digits) - first)));
+        std::memcpy(end_, first, 20);
+        end_ += digits + 20 - first;
     }
 
     static constexpr std::array<char, 200> kDigitPairs = [] {
@@ -164,9 +176,41 @@ private:
         return pairs;
     }();
 
-    std::array<char, kLongest> buffer_;
-    char* end_ = buffer_.data();
+    char* begin_;
+    char* end_;
 };
+
+void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool temp) {
+    static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
+                                                                  R"(,"z":)"};
+    static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
+                                                                    R"(,"raw_z":)"};
+    line.put(R"({"class":"ACCEL","seq":)");
+    line.putInteger(reading.seq);
+    line.put(R"(,"t_ns":)");
+    line.putInteger(reading.timestampNs);
+    for (size_t axis = 0; axis < 3; ++axis) {
+        line.put(corrected[axis]);
+        line.putRounded(reading.corrected[axis]);
+    }
+    if (raw) {
+        for (size_t axis = 0; axis < 3; ++axis) {
+            line.put(uncorrected[axis]);
+            line.putRounded(reading.raw[axis]);
+        }
+        for (size_t axis = 0; axis < 3; ++axis) {
+            line.put(axis == 0 ? R"(,"counts":[)" : ",");
+            line.putInteger(reading.counts[axis]);
+        }
+        line.put(']');
+    }
+    if (temp) {
+        // null where the device has no temperature (NaN).
+        line.put(R"(,"temp_c":)");
+        line.putTemperature(reading.temperatureC);
+    }
+    line.put("}\n");
+}
 
 // Little-endian on every host, whatever its byte order.
 template <typename T>
@@ -261,37 +305,12 @@ std::string_view formatName(WireFormat format) {
 }
 
 void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp) {
-    static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
-                                                                  R"(,"z":)"};
-    static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
-                                                                    R"(,"raw_z":)"};
-    AccelLine line;
-    line.put(R"({"class":"ACCEL","seq":)");
-    line.putInteger(reading.seq);
-    line.put(R"(,"t_ns":)");
-    line.putInteger(reading.timestampNs);
-    for (size_t axis = 0; axis < 3; ++axis) {
-        line.put(corrected[axis]);
-        line.putRounded(reading.corrected[axis]);
-    }
-    if (raw) {
-        for (size_t axis = 0; axis < 3; ++axis) {
-            line.put(uncorrected[axis]);
-            line.putRounded(reading.raw[axis]);
-        }
-        for (size_t axis = 0; axis < 3; ++axis) {
-            line.put(axis == 0 ? R"(,"counts":[)" : ",");
-            line.putInteger(reading.counts[axis]);
-        }
-        line.put(']');
-    }
-    if (temp) {
-        // null where the device has no temperature (NaN).
-        line.put(R"(,"temp_c":)");
-        line.putTemperature(reading.temperatureC);
-    }
-    line.put("}\n");
-    out += line.text();
+    const size_t before = out.size();
+    out.resize_and_overwrite(before + AccelLine::kCapacity, [&](char* data, size_t) {
+        AccelLine line(data + before);
+        encodeAccelJson(line, reading, raw, temp);
+        return before + line.size();
+    });
 }
 
 void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp) {

@@ -106,6 +106,30 @@ TEST(Protocol, AccelJsonIntegersAtEveryLength) {
     }
 }
 
+TEST(Protocol, AccelJsonTheLongestLineIsWholeAndAppended) {
+    // Every field at its longest text, appended after what the batch holds
+    // (the line is written in place: ASan checks that nothing lands outside).
+    Reading r;
+    r.seq = UINT64_MAX;
+    r.timestampNs = INT64_MIN;
+    r.corrected = {-1.2345678901234567e300, -2.2250738585072014e300, -1.7976931348623157e300};
+    r.raw = r.corrected;
+    r.counts = {INT16_MIN, INT16_MIN, INT16_MIN};
+    r.temperatureC = -1.2345678901234567e300;
+    std::string out = "before\n";
+    appendAccelJson(out, r, true, true);
+    appendAccelJson(out, r, true, true);
+    ASSERT_EQ(out.substr(0, 7), "before\n");
+    const std::string line = out.substr(7, (out.size() - 7) / 2);
+    EXPECT_EQ(out.substr(7 + line.size()), line);
+    const auto json = nlohmann::json::parse(line);
+    EXPECT_EQ(json["seq"].get<uint64_t>(), UINT64_MAX);
+    EXPECT_EQ(json["t_ns"].get<int64_t>(), INT64_MIN);
+    EXPECT_EQ(json["x"].get<double>(), std::round(r.corrected[0] * 1e6) / 1e6);
+    EXPECT_EQ(json["temp_c"].get<double>(), std::round(r.temperatureC * 1e3) / 1e3);
+    EXPECT_EQ(line.back(), '\n');
+}
+
 TEST(Protocol, AccelJsonRawAddsUncorrectedValuesAndCounts) {
     std::string out;
     appendAccelJson(out, sampleReading(), true);
