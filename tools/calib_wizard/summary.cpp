@@ -81,10 +81,10 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
                                 conditioning, verdict));
 
     if (has(report, "loo_rms")) {
-        lines.push_back(
-            fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max", poses,
-                        mgText(number(report, "loo_rms")),
-                        has(report, "loo_max") ? mgText(number(report, "loo_max")) : std::string("?")));
+        lines.push_back(fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max",
+                                    poses, mgText(number(report, "loo_rms")),
+                                    has(report, "loo_max") ? mgText(number(report, "loo_max"))
+                                                           : std::string("?")));
         if (has(report, "loo_expected_rms"))
             lines.push_back(fmt::format("    expected at orientations it never saw: {} RMS",
                                         mgText(number(report, "loo_expected_rms"))));
@@ -112,11 +112,12 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
     }
 
     if (has(report, "temperature_c") && has(report, "temperature_spread_c"))
-        lines.push_back(fmt::format(
-            "  Temperature: {:.1f} degC, spread {:.2f} degC across the "
-            "poses (up to {} of warm-up drift)",
-            number(report, "temperature_c"), number(report, "temperature_spread_c"),
-            has(report, "thermal_bias") ? mgText(number(report, "thermal_bias")) : std::string("?")));
+        lines.push_back(
+            fmt::format("  Temperature: {:.1f} degC, spread {:.2f} degC across the "
+                        "poses (up to {} of warm-up drift)",
+                        number(report, "temperature_c"), number(report, "temperature_spread_c"),
+                        has(report, "thermal_bias") ? mgText(number(report, "thermal_bias"))
+                                                    : std::string("?")));
 
     if (has(report, "six_position_rms"))
         lines.push_back(fmt::format("  Six-position method (per-axis bias and scale): {} RMS at "
