@@ -33,13 +33,13 @@ int64_t referenceDecode(const uint8_t* p, unsigned storage, unsigned bits, unsig
         unsigned byte = be ? bytes - 1 - b / 8 : b / 8;
         bit[b] = (p[byte] >> (b % 8)) & 1;
     }
-    int64_t value = 0;
+    uint64_t value = 0;
     for (unsigned b = 0; b < bits; ++b)
         if (bit[shift + b])
-            value |= int64_t(1) << b;
+            value |= uint64_t(1) << b;
     if (isSigned && bits < 64 && bit[shift + bits - 1])
-        value -= int64_t(1) << bits; // two's complement of `bits` bits
-    return value;
+        value |= ~uint64_t(0) << bits; // the sign bit repeated above the used bits
+    return static_cast<int64_t>(value);
 }
 
 TEST(ScanElement, Mpu6050AccelIsBigEndianSigned16) {
