@@ -62,6 +62,12 @@ config_inc = include_directories('.')
 
 python3 = find_program('python3')
 
+# The public C headers (include/accelcal/): the readings socket's wire format
+# (wire.h), which the daemon's encoder and the client library share, and the
+# client library's API (client.h).
+accelcal_inc = include_directories('include')
+wire_dep = declare_dependency(include_directories: accelcal_inc)
+
 subdir('daemon')
 # The client library of the readings socket (C, for applications).
 subdir('lib')

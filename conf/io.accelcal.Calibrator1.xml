@@ -20,7 +20,9 @@
     <property name="Device" type="s" access="read"/>
     <!-- libiio context URI, e.g. "local:". -->
     <property name="Uri" type="s" access="read"/>
-    <!-- "streaming", "idle" (nobody reads it: the sensor is off, see
+    <!-- "streaming" (samples flow), "waiting-for-samples" (the device
+         opened, e.g. after a replug or a wake-up, and its first samples have
+         not arrived yet), "idle" (nobody reads it: the sensor is off, see
          idle-timeout; the next client or GetReading starts it), "no-device"
          or "error". -->
     <property name="State" type="s" access="read"/>

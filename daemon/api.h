@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <accelcal/wire.h>
+
 /*
  * The names that accelcald, calib-wizard, packaging and other applications
  * share.  Part of the daemon's public surface (daemon/public/, README
  * "Layout"): tools/ may include it, and base/, fit/ and capture/, and nothing
  * else of daemon/.  The D-Bus interface itself is specified by
  * conf/io.accelcal.Calibrator1.xml and the socket protocol (whose version
- * the HELLO line carries, stream/protocol.h) by docs/socket-protocol.md.
+ * the HELLO line carries) by docs/socket-protocol.md, its wire format by
+ * include/accelcal/wire.h.
  */
 namespace accel::api {
 
@@ -26,7 +29,7 @@ inline constexpr const char* kErrorStoreFailed = "io.accelcal.Calibrator1.Error.
 
 inline constexpr const char* kPolkitActionCalibrate = "io.accelcal.calibrate";
 
-inline constexpr const char* kDefaultSocketPath = "/run/accelcal/readings.sock";
+inline constexpr const char* kDefaultSocketPath = ACCELCAL_WIRE_DEFAULT_SOCKET;
 inline constexpr const char* kDefaultCalibrationPath = "/etc/accelcal/calibration/calibration.conf";
 inline constexpr const char* kDefaultConfigPath = "/etc/accelcal/accelcald.conf";
 

@@ -24,9 +24,9 @@ export ACCELCAL_TEST_PROCESSES=$test_processes
 
 die() { echo "quickstart: $*" >&2; exit 1; }
 
-# What the demo needs: the compilers and libraries of the build (its unit
-# test programs too, which meson builds by default), the emulated sensor and
-# a private D-Bus.  Not the kernel rig, the cross toolchains, clang or the
+# What the demo needs: the compilers and libraries of the build (GoogleTest
+# too: meson looks for the tests' dependencies when it configures), the
+# emulated sensor and a private D-Bus.  Not the kernel rig, the cross toolchains, clang or the
 # packaging tools: those are for `test` only.
 demo_lists=(base fit capture sensor stream bus cli)
 
@@ -58,14 +58,32 @@ all_lists() {
     for f in scripts/deps/*.txt; do basename "$f" .txt; done
 }
 
-setup_native() {
-    [ -f "$build/build.ninja" ] ||
-        meson setup "$build" --prefix=/usr --sysconfdir=/etc --localstatedir=/var
+# meson decides at configure time what there is to build (the kernel rig's
+# chip module needs the kernel headers, which only `test` installs), so the
+# build remembers which dependency lists it was configured with, and a build
+# configured with fewer (`demo` first, then `test`) is configured again.
+setup_native() {  # setup_native LIST...
+    local stamp=$build/quickstart-deps.txt lists="$*"
+    if [ ! -f "$build/build.ninja" ]; then
+        # -g1: line tables and function names only, enough for a backtrace
+        # of a failing test; full debug information (meson's default -g) is
+        # a third of the compile time of the Eigen-heavy files here, and
+        # neither the demo nor CI runs a debugger.
+        meson setup "$build" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
+            -Dc_args=-g1 -Dcpp_args=-g1
+    elif [ "$(cat "$stamp" 2>/dev/null)" != "$lists" ]; then
+        echo "quickstart: $build was configured with other packages installed: configuring again"
+        meson setup --reconfigure "$build" >/dev/null
+    fi
+    echo "$lists" >"$stamp"
 }
 
-build() {
-    setup_native
-    meson compile -C "$build" -j "$jobs"
+build() {  # build LIST... [-- TARGET...]: every target by default
+    local lists=()
+    while [ $# -gt 0 ] && [ "$1" != -- ]; do lists+=("$1"); shift; done
+    [ $# -gt 0 ] && shift
+    setup_native "${lists[@]}"
+    meson compile -C "$build" -j "$jobs" "$@"
 }
 
 check_format() {
@@ -142,7 +160,11 @@ native_tests() {
 }
 
 system_tests() {
-    meson test -C "$build" --no-rebuild --suite packaging --suite kernel \
+    # The system suite installs the .debs that packaging-deb leaves in
+    # $build/debs, and runs after it (tests/system/meson.build): never
+    # those of an earlier run.
+    rm -rf "$build/debs"
+    meson test -C "$build" --no-rebuild --suite packaging --suite kernel --suite system \
         --print-errorlogs --num-processes "$jobs" --logbase system
 }
 
@@ -163,10 +185,13 @@ cross_build() {
     ninja -C "$dir" -j "$jobs" $targets
 }
 
+# qemu-user runs a program several times slower than the host, and slower
+# still while other lanes load the machine: the timeouts, set for the host,
+# are stretched (a timeout is a hang detector, never a verdict on speed).
 cross_tests() {
     local arch=$1 dir=build-$1
     meson test -C "$dir" --suite unit --no-rebuild --print-errorlogs \
-        --num-processes "$jobs" --logbase "cross-$arch"
+        --num-processes "$jobs" --logbase "cross-$arch" --timeout-multiplier 4
 }
 
 later_builds() {
@@ -181,7 +206,8 @@ run_test() {
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
-    step "build (native)" build
+    # shellcheck disable=SC2046
+    step "build (native)" build $(all_lists)
     background "packaging + kernel suites" system_tests
     background "build (ASan/UBSan)" scripts/sanitize.sh --build-only
     step "native unit, integration, real-data suites" native_tests
@@ -216,7 +242,9 @@ run_test() {
 case "${1:-}" in
 demo)
     install_deps "${demo_lists[@]}"
-    build
+    # Only what the demo runs: the daemon and the CLI (the emulated sensor is
+    # a script), not the test programs.
+    build "${demo_lists[@]}" -- accelcald calib-wizard
     exec scripts/demo.sh "$build"
     ;;
 test)

@@ -29,10 +29,12 @@ if [ ! -f "$dir/build.ninja" ]; then
     # expression templates are not inlined and the property tests take 6 to 10
     # times longer (wizard-no-stall 211 s against 32 s), while -O1 keeps the
     # stack traces readable and finds the same faults.
+    # -g1: the line tables the sanitizers' stack traces need, without the
+    # full debug information that costs a third of the compile time.
     # The kernel rig boots QEMU and gains nothing from a sanitized host.
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
         -Db_sanitize=address,undefined -Db_lundef=false -Ddebug=true -Doptimization=1 \
-        -Dkernel-rig=disabled -Dunity=on >/dev/null
+        -Dc_args=-g1 -Dcpp_args=-g1 -Dkernel-rig=disabled -Dunity=on >/dev/null
 fi
 if [ $do_build = 1 ]; then
     # What the two suites run, not the benchmarks.

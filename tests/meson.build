@@ -15,6 +15,9 @@ pytest_env = {'PYTHONDONTWRITEBYTECODE': '1'}
 system_pytest = [find_program('/usr/bin/python3', 'python3').full_path()] + pytest_args
 
 subdir('support')
-foreach area : ['fit', 'capture', 'wizard', 'session', 'store', 'sensor', 'drift', 'emulator', 'stream', 'client', 'service', 'bus', 'cli', 'packaging', 'kernel', 'fuzz', 'reliability']
+foreach area : ['fit', 'capture', 'wizard', 'session', 'store', 'sensor', 'drift', 'emulator', 'stream', 'client', 'service', 'bus', 'cli', 'metrics', 'packaging', 'kernel', 'fuzz', 'reliability']
     subdir(area)
 endforeach
+# The booted system (docs/system-rig.md): after kernel, whose module it
+# boots with, and after packaging, whose .debs it installs.
+subdir('system')

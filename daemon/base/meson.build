@@ -5,7 +5,7 @@ base_sources = files(
     'text_escape.cpp',
 )
 
-base_deps = [fmt_dep]
+base_deps = [fmt_dep, wire_dep]
 
 # The event-loop helpers (guard_callback.h, sd_ptr.h) are headers for every
 # folder that runs on sd-event or sd-bus: stream/, bus/, service/, tools/.
@@ -13,3 +13,8 @@ base_deps = [fmt_dep]
 event_loop_dep = declare_dependency(
     include_directories: [daemon_inc, config_inc],
     dependencies: [systemd_dep])
+
+base_lib = static_library('accel_base', base_sources,
+    include_directories: daemon_incs, dependencies: base_deps)
+base_dep = declare_dependency(link_with: base_lib,
+    include_directories: daemon_incs, dependencies: base_deps)

@@ -12,8 +12,8 @@ namespace accel {
  * What kind of failure an Error is, in the domain's words.  This is the one
  * vocabulary the daemon speaks: daemon/bus/bus_error.cpp maps it onto the
  * D-Bus error names of api.h (one table), and calib-wizard maps those names
- * onto its exit codes (one table, tools/calib_wizard/exit_code.cpp).  An
- * errno is not a kind: it stays in Error::code where an OS call failed.
+ * onto its exit codes (one table: exitCodeForBusError(), bus_client.cpp).
+ * An errno is not a kind: it stays in Error::code where an OS call failed.
  */
 enum class ErrorKind {
     Failed,        // anything else; `code` says which OS call failed, if one did

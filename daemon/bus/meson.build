@@ -8,6 +8,7 @@ bus_sources = files(
     'polkit.cpp',
     'sender.cpp',
     'sensor_object.cpp',
+    'sensor_properties.cpp',
     'start_options.cpp',
     'wizard_object.cpp',
 )
@@ -15,3 +16,7 @@ bus_sources = files(
 # The session layer below it; reading_dep for Reading (GetReading).
 bus_deps = [base_dep, systemd_dep, fmt_dep, session_dep, reading_dep]
 
+bus_lib = static_library('accel_bus', bus_sources,
+    include_directories: daemon_incs, dependencies: bus_deps)
+bus_dep = declare_dependency(link_with: bus_lib,
+    include_directories: daemon_incs, dependencies: bus_deps)

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <string_view>
@@ -17,59 +16,44 @@
 
 namespace accel {
 
-#define ACCEL_SENSOR_PROPERTY(name, signature)                                                     \
-    SD_BUS_PROPERTY(name, signature, &SensorObject::getProperty, 0,                                \
-                    SD_BUS_VTABLE_PROPERTY_EMITS_CHANGE)
-
-// Every method is UNPRIVILEGED for sd-bus: we decide (uid 0 or polkit).
-const sd_bus_vtable SensorObject::kVtable[] = {
-    SD_BUS_VTABLE_START(0),
-    ACCEL_SENSOR_PROPERTY("Device", "s"),
-    ACCEL_SENSOR_PROPERTY("Uri", "s"),
-    ACCEL_SENSOR_PROPERTY("State", "s"),
-    ACCEL_SENSOR_PROPERTY("SampleRate", "d"),
-    ACCEL_SENSOR_PROPERTY("Scale", "d"),
-    ACCEL_SENSOR_PROPERTY("Calibrated", "b"),
-    ACCEL_SENSOR_PROPERTY("Matrix", "ad"),
-    ACCEL_SENSOR_PROPERTY("Offset", "ad"),
-    ACCEL_SENSOR_PROPERTY("CalibratedAt", "t"),
-    ACCEL_SENSOR_PROPERTY("Gravity", "d"),
-    ACCEL_SENSOR_PROPERTY("ConfiguredGravity", "d"),
-    ACCEL_SENSOR_PROPERTY("GravitySource", "s"),
-    ACCEL_SENSOR_PROPERTY("CalibrationId", "s"),
-    ACCEL_SENSOR_PROPERTY("CalibrationError", "s"),
-    ACCEL_SENSOR_PROPERTY("ReadingsSocket", "s"),
-    ACCEL_SENSOR_PROPERTY("Drift", "d"),
-    ACCEL_SENSOR_PROPERTY("DriftStillPeriods", "u"),
-    ACCEL_SENSOR_PROPERTY("DriftOrientations", "u"),
-    ACCEL_SENSOR_PROPERTY("DriftSince", "t"),
-    ACCEL_SENSOR_PROPERTY("DriftBound", "d"),
-    ACCEL_SENSOR_PROPERTY("DriftAdvice", "s"),
-    ACCEL_SENSOR_PROPERTY("Temperature", "d"),
-    ACCEL_SENSOR_PROPERTY("CalibrationTemperature", "d"),
-    SD_BUS_METHOD_WITH_ARGS(
-        "GetReading", SD_BUS_NO_ARGS,
-        SD_BUS_RESULT("(ddd)", corrected, "(ddd)", uncorrected, "t", timestamp_ns),
-        (&methodTrampoline<SensorObject, &SensorObject::getReading>), SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Reset", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
-                            (&methodTrampoline<SensorObject, &SensorObject::reset>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS(
-        "ListHistory", SD_BUS_NO_ARGS, SD_BUS_RESULT("aa{sv}", entries, "as", skipped),
-        (&methodTrampoline<SensorObject, &SensorObject::listHistory>), SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Restore", SD_BUS_ARGS("s", id), SD_BUS_NO_RESULT,
-                            (&methodTrampoline<SensorObject, &SensorObject::restore>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_SIGNAL_WITH_ARGS("RecalibrationAdvised", SD_BUS_ARGS("s", reason), 0),
-    SD_BUS_METHOD_WITH_ARGS(
-        "SetThermalDrift",
-        SD_BUS_ARGS("d", reference_c, "d", min_c, "d", max_c, "ad", c1, "ad", c2), SD_BUS_NO_RESULT,
-        (&methodTrampoline<SensorObject, &SensorObject::setThermalDrift>),
-        SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_VTABLE_END,
-};
-
-#undef ACCEL_SENSOR_PROPERTY
+const sd_bus_vtable* SensorObject::vtable() {
+    // Every method is UNPRIVILEGED for sd-bus: we decide (uid 0 or polkit).
+    static const sd_bus_vtable kMethods[] = {
+        SD_BUS_METHOD_WITH_ARGS(
+            "GetReading", SD_BUS_NO_ARGS,
+            SD_BUS_RESULT("(ddd)", corrected, "(ddd)", uncorrected, "t", timestamp_ns),
+            (&methodTrampoline<SensorObject, &SensorObject::getReading>),
+            SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Reset", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
+                                (&methodTrampoline<SensorObject, &SensorObject::reset>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("ListHistory", SD_BUS_NO_ARGS,
+                                SD_BUS_RESULT("aa{sv}", entries, "as", skipped),
+                                (&methodTrampoline<SensorObject, &SensorObject::listHistory>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Restore", SD_BUS_ARGS("s", id), SD_BUS_NO_RESULT,
+                                (&methodTrampoline<SensorObject, &SensorObject::restore>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_SIGNAL_WITH_ARGS("RecalibrationAdvised", SD_BUS_ARGS("s", reason), 0),
+        SD_BUS_METHOD_WITH_ARGS(
+            "SetThermalDrift",
+            SD_BUS_ARGS("d", reference_c, "d", min_c, "d", max_c, "ad", c1, "ad", c2),
+            SD_BUS_NO_RESULT, (&methodTrampoline<SensorObject, &SensorObject::setThermalDrift>),
+            SD_BUS_VTABLE_UNPRIVILEGED),
+    };
+    // The properties from their table, then the methods and the signal.
+    static const std::vector<sd_bus_vtable> table = [] {
+        std::vector<sd_bus_vtable> v;
+        v.push_back(SD_BUS_VTABLE_START(0));
+        for (const SensorProperty& p : sensorProperties())
+            v.push_back(SD_BUS_PROPERTY(p.name, p.signature, &SensorObject::getProperty, 0,
+                                        SD_BUS_VTABLE_PROPERTY_EMITS_CHANGE));
+        v.insert(v.end(), std::begin(kMethods), std::end(kMethods));
+        v.push_back(SD_BUS_VTABLE_END);
+        return v;
+    }();
+    return table.data();
+}
 
 SensorObject::SensorObject(sd_bus* bus, CalibratorController& controller,
                            const CalibrationSession& session, PolkitAuthorizer& authorizer)
@@ -82,7 +66,7 @@ Result<std::unique_ptr<SensorObject>> SensorObject::create(sd_bus* bus,
                                                            PolkitAuthorizer& authorizer) {
     std::unique_ptr<SensorObject> object(new SensorObject(bus, controller, session, authorizer));
     sd_bus_slot* slot = nullptr;
-    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kSensorInterface, kVtable,
+    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kSensorInterface, vtable(),
                                      object.get());
     if (r < 0)
         return fail(r, std::string("Failed to register the Sensor interface: ") + strerror(-r));
@@ -90,22 +74,16 @@ Result<std::unique_ptr<SensorObject>> SensorObject::create(sd_bus* bus,
     return object;
 }
 
-void SensorObject::setStatus(const SensorStatus& status) {
-    std::vector<const char*> changed;
-    if (status.device != status_.device)
-        changed.push_back("Device");
-    if (status.uri != status_.uri)
-        changed.push_back("Uri");
-    if (status.state != status_.state)
-        changed.push_back("State");
-    if (status.sampleRate != status_.sampleRate)
-        changed.push_back("SampleRate");
-    if (status.scale != status_.scale)
-        changed.push_back("Scale");
-    if (status.readingsSocket != status_.readingsSocket)
-        changed.push_back("ReadingsSocket");
-    status_ = status;
+void SensorObject::publish(const SensorState& next) {
+    const std::vector<const char*> changed = changedSensorProperties(state_, next);
+    state_ = next;
     emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+}
+
+void SensorObject::setStatus(const SensorStatus& status) {
+    SensorState next = state_;
+    next.status = status;
+    publish(next);
 }
 
 namespace {
@@ -118,63 +96,29 @@ bool sameTemperature(double a, double b) {
 } // namespace
 
 void SensorObject::setTemperature(double celsius) {
-    if (sameTemperature(celsius, temperatureC_))
+    if (sameTemperature(celsius, state_.temperatureC))
         return;
     const auto now = std::chrono::steady_clock::now();
     const bool known = !std::isnan(celsius);
-    if (known == !std::isnan(temperatureC_) &&
-        (std::fabs(celsius - temperatureC_) < kTemperatureStepC ||
+    if (known == !std::isnan(state_.temperatureC) &&
+        (std::fabs(celsius - state_.temperatureC) < kTemperatureStepC ||
          now - temperatureAnnounced_ < kTemperatureInterval))
         return;
-    temperatureC_ = celsius;
+    state_.temperatureC = celsius;
     temperatureAnnounced_ = now;
     emitPropertiesChanged(bus_, api::kSensorInterface, {"Temperature"});
 }
 
 void SensorObject::setCalibration(const CalibrationStatus& calibration) {
-    std::vector<const char*> changed;
-    if (calibration.calibrated != calibration_.calibrated)
-        changed.push_back("Calibrated");
-    if (calibration.matrix != calibration_.matrix)
-        changed.push_back("Matrix");
-    if (calibration.offset != calibration_.offset)
-        changed.push_back("Offset");
-    if (calibration.calibratedAtUs != calibration_.calibratedAtUs)
-        changed.push_back("CalibratedAt");
-    if (calibration.gravity != calibration_.gravity)
-        changed.push_back("Gravity");
-    if (calibration.configuredGravity != calibration_.configuredGravity)
-        changed.push_back("ConfiguredGravity");
-    if (calibration.gravitySource != calibration_.gravitySource)
-        changed.push_back("GravitySource");
-    if (calibration.id != calibration_.id)
-        changed.push_back("CalibrationId");
-    if (calibration.error != calibration_.error)
-        changed.push_back("CalibrationError");
-    if (!sameTemperature(calibration.temperatureC, calibration_.temperatureC))
-        changed.push_back("CalibrationTemperature");
-    calibration_ = calibration;
-    emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+    SensorState next = state_;
+    next.calibration = calibration;
+    publish(next);
 }
 
 void SensorObject::setDrift(const DriftStatus& drift) {
-    std::vector<const char*> changed;
-    // NaN (not known yet) equals NaN here: no change to announce.
-    const bool bothUnknown = std::isnan(drift.driftMg) && std::isnan(drift_.driftMg);
-    if (!bothUnknown && drift.driftMg != drift_.driftMg)
-        changed.push_back("Drift");
-    if (drift.stillPeriods != drift_.stillPeriods)
-        changed.push_back("DriftStillPeriods");
-    if (drift.orientations != drift_.orientations)
-        changed.push_back("DriftOrientations");
-    if (drift.sinceUs != drift_.sinceUs)
-        changed.push_back("DriftSince");
-    if (drift.boundMg != drift_.boundMg)
-        changed.push_back("DriftBound");
-    if (drift.advice != drift_.advice)
-        changed.push_back("DriftAdvice");
-    drift_ = drift;
-    emitPropertiesChanged(bus_, api::kSensorInterface, changed);
+    SensorState next = state_;
+    next.drift = drift;
+    publish(next);
 }
 
 void SensorObject::adviseRecalibration(const std::string& reason) {
@@ -187,63 +131,13 @@ void SensorObject::adviseRecalibration(const std::string& reason) {
 int SensorObject::getProperty(sd_bus*, const char*, const char*, const char* property,
                               sd_bus_message* reply, void* userdata, sd_bus_error* error) noexcept {
     auto* self = static_cast<SensorObject*>(userdata);
-    return guardCallback("Sensor property",
-                         [&] { return self->appendProperty(property, reply, error); });
-}
-
-int SensorObject::appendProperty(const char* property, sd_bus_message* reply,
-                                 sd_bus_error* error) const {
-    const std::string_view name(property);
-    const SensorStatus& s = status_;
-    const CalibrationStatus& c = calibration_;
-    if (name == "Device")
-        return sd_bus_message_append(reply, "s", s.device.c_str());
-    if (name == "Uri")
-        return sd_bus_message_append(reply, "s", s.uri.c_str());
-    if (name == "State")
-        return sd_bus_message_append(reply, "s", s.state.c_str());
-    if (name == "SampleRate")
-        return sd_bus_message_append(reply, "d", s.sampleRate);
-    if (name == "Scale")
-        return sd_bus_message_append(reply, "d", s.scale);
-    if (name == "ReadingsSocket")
-        return sd_bus_message_append(reply, "s", s.readingsSocket.c_str());
-    if (name == "Calibrated")
-        return sd_bus_message_append(reply, "b", int(c.calibrated));
-    if (name == "Matrix")
-        return sd_bus_message_append_array(reply, 'd', c.matrix.data(), sizeof(c.matrix));
-    if (name == "Offset")
-        return sd_bus_message_append_array(reply, 'd', c.offset.data(), sizeof(c.offset));
-    if (name == "CalibratedAt")
-        return sd_bus_message_append(reply, "t", c.calibratedAtUs);
-    if (name == "Gravity")
-        return sd_bus_message_append(reply, "d", c.gravity);
-    if (name == "ConfiguredGravity")
-        return sd_bus_message_append(reply, "d", c.configuredGravity);
-    if (name == "GravitySource")
-        return sd_bus_message_append(reply, "s", c.gravitySource.c_str());
-    if (name == "CalibrationId")
-        return sd_bus_message_append(reply, "s", c.id.c_str());
-    if (name == "CalibrationError")
-        return sd_bus_message_append(reply, "s", c.error.c_str());
-    const DriftStatus& d = drift_;
-    if (name == "Drift")
-        return sd_bus_message_append(reply, "d", d.driftMg);
-    if (name == "DriftStillPeriods")
-        return sd_bus_message_append(reply, "u", d.stillPeriods);
-    if (name == "DriftOrientations")
-        return sd_bus_message_append(reply, "u", d.orientations);
-    if (name == "DriftSince")
-        return sd_bus_message_append(reply, "t", d.sinceUs);
-    if (name == "DriftBound")
-        return sd_bus_message_append(reply, "d", d.boundMg);
-    if (name == "DriftAdvice")
-        return sd_bus_message_append(reply, "s", d.advice.c_str());
-    if (name == "Temperature")
-        return sd_bus_message_append(reply, "d", temperatureC_);
-    if (name == "CalibrationTemperature")
-        return sd_bus_message_append(reply, "d", c.temperatureC);
-    return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
+    return guardCallback("Sensor property", [&] {
+        const SensorProperty* p = findSensorProperty(property);
+        if (!p)
+            return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s",
+                                     property);
+        return appendPropertyValue(reply, p->read(self->state_));
+    });
 }
 
 int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
@@ -251,9 +145,9 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
     controller_.requestReading([this, held = holdMessage(call)](std::optional<Reading> reading) {
         if (!reading) {
             const std::string message =
-                status_.state == "streaming"
+                state_.status.state == "streaming"
                     ? std::string("No reading yet: the sensor has just started")
-                    : "No reading: the sensor is " + status_.state;
+                    : "No reading: the sensor is " + state_.status.state;
             sd_bus_error e = SD_BUS_ERROR_NULL;
             setBusError(&e, api::kErrorNoDevice, message);
             sd_bus_reply_method_error(held.get(), &e);
@@ -267,6 +161,10 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
     });
     return 1;
 }
+
+namespace {
+void replyChanged(sd_bus_message* call, Result<void> done);
+} // namespace
 
 int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
     // Read before authorizing: a malformed call is refused without a
@@ -298,17 +196,7 @@ int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
         wanted = drift;
     return authorizer_.authorize(call, error, [this, wanted](sd_bus_message* m, sd_bus_error*) {
         controller_.setThermalDrift(wanted, [held = holdMessage(m)](Result<void> done) {
-            if (done)
-                sd_bus_reply_method_return(held.get(), "");
-            else if (done.error().code == -ENOENT)
-                sd_bus_reply_method_errorf(held.get(), api::kErrorInvalidState, "%s",
-                                           done.error().message.c_str());
-            else if (done.error().code == -EINVAL)
-                sd_bus_reply_method_errorf(held.get(), api::kErrorInvalidArgs, "%s",
-                                           done.error().message.c_str());
-            else
-                sd_bus_reply_method_errorf(held.get(), api::kErrorStoreFailed, "%s",
-                                           done.error().message.c_str());
+            replyChanged(held.get(), std::move(done));
         });
         return 1;
     });
@@ -360,7 +248,8 @@ int appendHistoryEntry(sd_bus_message* m, const CalibrationRecord& record, bool 
     return sd_bus_message_close_container(m);
 }
 
-// The reply to a change that completes off the loop (Reset, Restore).
+// The reply to a change that completes off the loop (Reset, Restore,
+// SetThermalDrift): its error's kind names the D-Bus error.
 void replyChanged(sd_bus_message* call, Result<void> done) {
     if (!done) {
         sd_bus_error e = SD_BUS_ERROR_NULL;
@@ -427,7 +316,8 @@ int SensorObject::listHistory(sd_bus_message* call, sd_bus_error*) {
     if ((r = sd_bus_message_open_container(raw, 'a', "a{sv}")) < 0)
         return r;
     for (const HistoryEntry& entry : listing.entries)
-        if ((r = appendHistoryEntry(raw, entry.record, entry.record.id == calibration_.id)) < 0)
+        if ((r = appendHistoryEntry(raw, entry.record, entry.record.id == state_.calibration.id)) <
+            0)
             return r;
     if ((r = sd_bus_message_close_container(raw)) < 0 ||
         (r = sd_bus_message_open_container(raw, 'a', "s")) < 0)

@@ -11,6 +11,7 @@
 #include "base/sd_ptr.h"
 #include "bus/calibrator_controller.h"
 #include "bus/polkit.h"
+#include "bus/sensor_properties.h"
 #include "session/calibration_session.h"
 
 namespace accel {
@@ -47,25 +48,28 @@ public:
      * at 1 kHz so costs a comparison per batch, not a signal per sample.
      */
     void setTemperature(double celsius);
-    double temperature() const { return temperatureC_; }
+    double temperature() const { return state_.temperatureC; }
 
     static constexpr double kTemperatureStepC = 0.1;
     static constexpr std::chrono::milliseconds kTemperatureInterval{1000};
 
-    const SensorStatus& status() const { return status_; }
-    const CalibrationStatus& calibration() const { return calibration_; }
-    const DriftStatus& drift() const { return drift_; }
+    const SensorStatus& status() const { return state_.status; }
+    const CalibrationStatus& calibration() const { return state_.calibration; }
+    const DriftStatus& drift() const { return state_.drift; }
 
 private:
     SensorObject(sd_bus* bus, CalibratorController& controller, const CalibrationSession& session,
                  PolkitAuthorizer& authorizer);
 
-    static const sd_bus_vtable kVtable[];
+    // Made once from the property table (bus/sensor_properties.h) and the
+    // methods.
+    static const sd_bus_vtable* vtable();
     static int getProperty(sd_bus* bus, const char* path, const char* interface,
                            const char* property, sd_bus_message* reply, void* userdata,
                            sd_bus_error* error) noexcept;
 
-    int appendProperty(const char* property, sd_bus_message* reply, sd_bus_error* error) const;
+    // Moves to `next` and announces what changed.
+    void publish(const SensorState& next);
     int getReading(sd_bus_message* call, sd_bus_error* error);
     int reset(sd_bus_message* call, sd_bus_error* error);
     int setThermalDrift(sd_bus_message* call, sd_bus_error* error);
@@ -77,10 +81,7 @@ private:
     const CalibrationSession& session_;
     PolkitAuthorizer& authorizer_;
     SdBusSlotPtr slot_;
-    SensorStatus status_;
-    CalibrationStatus calibration_;
-    DriftStatus drift_;
-    double temperatureC_ = std::numeric_limits<double>::quiet_NaN(); // as announced
+    SensorState state_;
     std::chrono::steady_clock::time_point temperatureAnnounced_{};
 };
 

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "capture/pose_design.h"
+#include "capture/pose_samples.h"
 #include "fit/design.h"
 #include "fit/gravity.h"
 #include "fit/plausibility.h"
@@ -83,22 +84,14 @@ double median(std::vector<double> values) {
     return values[values.size() / 2];
 }
 
-// Means of the finite rows of each pose, in the file's own numbers.
+// Means of each pose in the file's own numbers, with non-numbers and gross
+// outliers left out (pose_samples.h): a few corrupted lines must not decide
+// the unit or the scale.
 std::vector<Vec3> rawPoseMeans(const Capture& capture) {
     std::vector<Vec3> means;
-    for (const RawPose& pose : capture.poses) {
-        Vec3 sum = Vec3::Zero();
-        size_t n = 0;
-        for (const auto& c : pose.counts) {
-            const Vec3 v(c[0], c[1], c[2]);
-            if (v.allFinite()) {
-                sum += v;
-                ++n;
-            }
-        }
-        if (n > 0)
-            means.push_back(sum / static_cast<double>(n));
-    }
+    for (const RawPose& pose : capture.poses)
+        if (const auto mean = robustPoseMean(pose.counts))
+            means.push_back(*mean);
     return means;
 }
 
@@ -406,6 +399,7 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
         summary.stdCounts = pose.stdCounts;
         summary.count = pose.count;
         summary.dropped = pose.dropped;
+        summary.droppedWhy = pose.droppedWhy;
         summary.total = pose.total;
         summary.residual = i < report.fit.residuals.size() ? report.fit.residuals[i] : 0.0;
         summary.repeatOf = pose.repeatOf;

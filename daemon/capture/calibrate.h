@@ -45,8 +45,9 @@ struct PoseSummary {
     std::string label;
     Vec3 meanCounts = Vec3::Zero();
     Vec3 stdCounts = Vec3::Zero();
-    size_t count = 0;   // samples averaged
-    size_t dropped = 0; // invalid samples removed
+    size_t count = 0;       // samples averaged
+    size_t dropped = 0;     // invalid samples removed
+    std::string droppedWhy; // how many of each kind (pose_samples.h)
     size_t total = 0;
     double residual = 0; // |A| - g at this pose after the fit, m/s^2 (zero-ish by construction)
     size_t repeatOf = 0; // 1-based pose whose orientation this one repeats; 0: none
@@ -119,8 +120,8 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& ca
  *  "g_source", "residual_rms", "iterations", "converged", "conditioning"
  *  (design), "fit_conditioning", "loo_rms"/"loo_max" (poses > 9),
  *  "six_position": {"bias", "scale", "rms"}, "six_position_rms",
- *  "poses": [{"pose", "label", "mean", "std", "count", "dropped", "total",
- *  "residual"}], "warnings": [..], "rejections": [..]}
+ *  "poses": [{"pose", "label", "mean", "std", "count", "dropped",
+ *  "dropped_why" (when dropped > 0), "total", "residual"}], "warnings": [..], "rejections": [..]}
  * All accelerations in m/s^2.
  */
 nlohmann::json reportToJson(const CalibrationReport& report);

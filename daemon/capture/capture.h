@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "base/result.h"
+#include "fit/gravity.h"
 
 namespace accel {
 
@@ -116,6 +117,6 @@ Result<Capture> loadMeansFile(const std::string& path);
 Result<std::string> readCaptureFile(const std::string& path);
 
 // in_accel_scale of the MPU6050 at +-2 g, as the datasheet gives it (16384 LSB/g).
-inline constexpr double kMpu6050Scale2g = 9.80665 / 16384.0;
+inline constexpr double kMpu6050Scale2g = kStandardGravity / 16384.0;
 
 } // namespace accel

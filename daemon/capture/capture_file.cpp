@@ -9,6 +9,7 @@
 #include "base/number_format.h"
 #include "capture/capture.h"
 #include "capture/recording.h"
+#include "capture/text_rows.h"
 
 namespace accel {
 
@@ -18,30 +19,6 @@ namespace {
 bool looksLikeJson(const std::string& text) {
     const size_t first = text.find_first_not_of(" \t\r\n");
     return first != std::string::npos && text[first] == '{';
-}
-
-std::string_view trim(std::string_view text) {
-    const size_t begin = text.find_first_not_of(" \t\r");
-    if (begin == std::string_view::npos)
-        return {};
-    const size_t end = text.find_last_not_of(" \t\r");
-    return text.substr(begin, end - begin + 1);
-}
-
-std::vector<std::string_view> splitRow(std::string_view line) {
-    std::vector<std::string_view> fields;
-    const bool comma = line.find(',') != std::string_view::npos;
-    size_t pos = 0;
-    while (pos <= line.size()) {
-        size_t next = comma ? line.find(',', pos) : line.find_first_of(" \t", pos);
-        if (next == std::string_view::npos)
-            next = line.size();
-        const std::string_view field = trim(line.substr(pos, next - pos));
-        if (comma || !field.empty())
-            fields.push_back(field);
-        pos = next + 1;
-    }
-    return fields;
 }
 
 } // namespace
@@ -98,18 +75,11 @@ Result<Capture> parseMeans(std::string_view text) {
     int columns[3] = {0, 1, 2};
     size_t dropped = 0;
     std::string firstDropped;
-    size_t number = 0;
     bool first = true;
-    size_t pos = 0;
-    while (pos < text.size()) {
-        size_t end = text.find('\n', pos);
-        if (end == std::string_view::npos)
-            end = text.size();
-        const std::string_view line = trim(text.substr(pos, end - pos));
-        pos = end + 1;
-        ++number;
-        if (line.empty() || line.front() == '#')
-            continue;
+    TableRows rows(text);
+    std::string_view line;
+    while (rows.next(line)) {
+        const size_t number = rows.number();
         const auto fields = splitRow(line);
         if (first) {
             first = false;

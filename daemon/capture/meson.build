@@ -5,11 +5,18 @@ capture_sources = files(
     'capture_file.cpp',
     'capture_json.cpp',
     'pose_design.cpp',
+    'pose_samples.cpp',
     'recording.cpp',
     'report_json.cpp',
     'screening.cpp',
     'still_detector.cpp',
     'temperature_trend.cpp',
+    'text_rows.cpp',
 )
 
 capture_deps = [base_dep, fit_dep, json_dep, fmt_dep]
+
+capture_lib = static_library('accel_capture', capture_sources,
+    include_directories: daemon_incs, dependencies: capture_deps)
+capture_dep = declare_dependency(link_with: capture_lib,
+    include_directories: daemon_incs, dependencies: capture_deps)

@@ -2,6 +2,7 @@
 #include "capture/pose_design.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -17,10 +18,8 @@ struct Axis {
     int sign;
 };
 
-constexpr const char* kAxisNames[] = {"X", "Y", "Z"};
-
 std::string axisName(Axis axis) {
-    return std::string(axis.sign > 0 ? "+" : "-") + kAxisNames[axis.index];
+    return accel::axisName(axis.index, axis.sign);
 }
 
 Axis opposite(Axis axis) {
@@ -69,6 +68,11 @@ double radToDeg(double rad) {
 }
 
 } // namespace
+
+std::string axisName(int index, double sign) {
+    static constexpr std::array<const char*, 3> kAxisNames{"X", "Y", "Z"};
+    return std::string(sign < 0 ? "-" : "+") + kAxisNames.at(static_cast<size_t>(index));
+}
 
 bool isSupportedPoseCount(unsigned count) {
     return count == 9 || count == 12 || count == 18;

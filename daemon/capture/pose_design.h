@@ -11,6 +11,10 @@
 
 namespace accel {
 
+// The name of a signed sensor axis, as poses and drawings say it:
+// axisName(0, +1) = "+X", axisName(2, -1) = "-Z".
+std::string axisName(int index, double sign);
+
 /*
  * One pose of a calibration design.  `direction` is the unit specific-force
  * direction in the sensor frame, i.e. the sensor axis that points up: the

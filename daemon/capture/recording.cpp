@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "base/number_format.h"
+#include "capture/text_rows.h"
 
 namespace accel {
 
@@ -23,21 +24,13 @@ std::string lower(std::string_view text) {
     return out;
 }
 
-std::string_view trim(std::string_view text) {
-    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
-        text.remove_prefix(1);
-    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back())))
-        text.remove_suffix(1);
-    return text;
-}
-
 std::vector<std::string_view> splitFields(std::string_view line, bool comma) {
     std::vector<std::string_view> fields;
     if (comma) {
         size_t pos = 0;
         while (true) {
             const size_t next = line.find(',', pos);
-            fields.push_back(trim(line.substr(pos, next - pos)));
+            fields.push_back(trimBlanks(line.substr(pos, next - pos)));
             if (next == std::string_view::npos)
                 break;
             pos = next + 1;
@@ -66,7 +59,7 @@ public:
     bool next(std::string_view& line, size_t& number) {
         while (pos_ < text_.size()) {
             const size_t end = std::min(text_.find('\n', pos_), text_.size());
-            line = trim(text_.substr(pos_, end - pos_));
+            line = trimBlanks(text_.substr(pos_, end - pos_));
             pos_ = end + 1;
             number = ++line_;
             if (!line.empty())

@@ -72,16 +72,20 @@ json reportToJson(const CalibrationReport& report) {
         out["six_position"] = std::move(six);
     }
     json poses = json::array();
-    for (const PoseSummary& p : report.poses)
-        poses.push_back({{"pose", p.pose},
-                         {"label", p.label},
-                         {"mean", vector(p.meanCounts)},
-                         {"std", vector(p.stdCounts)},
-                         {"count", p.count},
-                         {"dropped", p.dropped},
-                         {"total", p.total},
-                         {"residual", p.residual},
-                         {"repeat_of", p.repeatOf}});
+    for (const PoseSummary& p : report.poses) {
+        json pose = {{"pose", p.pose},
+                     {"label", p.label},
+                     {"mean", vector(p.meanCounts)},
+                     {"std", vector(p.stdCounts)},
+                     {"count", p.count},
+                     {"dropped", p.dropped},
+                     {"total", p.total},
+                     {"residual", p.residual},
+                     {"repeat_of", p.repeatOf}};
+        if (p.dropped > 0)
+            pose["dropped_why"] = p.droppedWhy;
+        poses.push_back(std::move(pose));
+    }
     out["poses"] = std::move(poses);
     out["warnings"] = report.warnings;
     out["rejections"] = rejectionsJson(report.rejections);

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "capture/pose_design.h"
+#include "capture/pose_samples.h"
 #include "fit/design.h"
 
 namespace accel {
@@ -14,43 +15,6 @@ namespace accel {
 namespace {
 
 constexpr const char* kAxisNames[] = {"x", "y", "z"};
-
-// Beyond any MPU6050 full-scale range (+-16 g): not a reading.
-constexpr double kMaxAcceleration = 16 * 9.80665;
-
-enum class Validity { Valid, NonNumeric, OutOfRange };
-
-Validity validity(double value, const ScreeningOptions& options, double scale) {
-    if (!std::isfinite(value))
-        return Validity::NonNumeric;
-    if (options.units == CaptureUnits::Counts) {
-        // A mean of counts is a fraction; a sample is an integer.
-        const double count = value - options.countOffset;
-        return (options.meansOnly || value == std::trunc(value)) && count >= kCountMin &&
-                       count <= kCountMax
-                   ? Validity::Valid
-                   : Validity::OutOfRange;
-    }
-    return std::abs(value * scale) <= kMaxAcceleration ? Validity::Valid : Validity::OutOfRange;
-}
-
-// "3 not numbers, 1 outside int16, 2 malformed rows": only what happened.
-std::string droppedBreakdown(size_t nonNumeric, size_t outOfRange, size_t malformed,
-                             CaptureUnits units) {
-    std::vector<std::string> parts;
-    if (nonNumeric > 0)
-        parts.push_back(fmt::format("{} not numbers", nonNumeric));
-    if (outOfRange > 0)
-        parts.push_back(fmt::format("{} {}", outOfRange,
-                                    units == CaptureUnits::Counts ? "not integers within int16"
-                                                                  : "beyond 16 g"));
-    if (malformed > 0)
-        parts.push_back(fmt::format("{} malformed rows (not [x, y, z])", malformed));
-    std::string out;
-    for (size_t i = 0; i < parts.size(); ++i)
-        out += (i ? ", " : "") + parts[i];
-    return out;
-}
 
 PoseRejection reject(size_t index, const RawPose& pose, std::string reason) {
     return PoseRejection{index, pose.label, std::move(reason)};
@@ -84,44 +48,24 @@ bool isTilt(const Vec3& mean) {
 std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_t index,
                                                       double scale, double rateHz,
                                                       const ScreeningOptions& options) {
-    std::vector<std::array<double, 3>> valid;
-    valid.reserve(pose.counts.size());
-    size_t nonNumeric = 0, outOfRange = 0;
-    for (const auto& c : pose.counts) {
-        // A row with any non-number counts as non-numeric, else as out of range.
-        Validity worst = Validity::Valid;
-        for (int a = 0; a < 3; ++a) {
-            const Validity v = validity(c[a], options, scale);
-            if (v == Validity::NonNumeric ||
-                (v == Validity::OutOfRange && worst == Validity::Valid))
-                worst = v;
-        }
-        if (worst == Validity::Valid)
-            valid.push_back({c[0] - options.countOffset, c[1] - options.countOffset,
-                             c[2] - options.countOffset});
-        else
-            ++(worst == Validity::NonNumeric ? nonNumeric : outOfRange);
-    }
+    const SampleUnits units{options.units, options.countOffset, scale, options.meansOnly};
+    KeptSamples kept = keepSensorSamples(pose.counts, units, pose.malformed);
+    const std::vector<std::array<double, 3>>& valid = kept.samples;
+    const std::string why = kept.dropped.describe(options.units);
     const size_t total = pose.counts.size() + pose.malformed;
     const size_t dropped = total - valid.size();
     const size_t needed = options.meansOnly ? 1 : options.minSamples;
     if (total == 0)
         return std::unexpected(reject(index, pose, "no samples"));
     if (valid.empty() || (dropped > 0 && dropped * 2 > total))
-        return std::unexpected(reject(
-            index, pose,
-            fmt::format("only {} of {} samples are valid ({})", valid.size(), total,
-                        droppedBreakdown(nonNumeric, outOfRange, pose.malformed, options.units))));
+        return std::unexpected(
+            reject(index, pose,
+                   fmt::format("only {} of {} samples are valid ({})", valid.size(), total, why)));
     if (valid.size() < needed)
         return std::unexpected(reject(
             index, pose,
             fmt::format("only {} valid samples{}: a pose needs at least {} ({:.1f} s at 50 Hz)",
-                        valid.size(),
-                        dropped > 0 ? " (" +
-                                          droppedBreakdown(nonNumeric, outOfRange, pose.malformed,
-                                                           options.units) +
-                                          " dropped)"
-                                    : std::string(),
+                        valid.size(), dropped > 0 ? " (" + why + " dropped)" : std::string(),
                         needed, static_cast<double>(needed) / 50.0)));
 
     if (options.meansOnly) {
@@ -150,6 +94,7 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
     out.label = pose.label;
     out.total = total;
     out.dropped = dropped;
+    out.droppedWhy = why;
     out.count = window->size();
     out.window = *window;
     for (int a = 0; a < 3; ++a) {
@@ -213,8 +158,9 @@ ScreeningResult screenCapture(const Capture& capture, const ScreeningOptions& op
             continue;
         }
         if (pose->dropped > 0)
-            result.warnings.push_back(fmt::format("pose {} ({}): dropped {} invalid samples", i + 1,
-                                                  raw.label, pose->dropped));
+            result.warnings.push_back(fmt::format("pose {} ({}): dropped {} invalid samples ({})",
+                                                  i + 1, raw.label, pose->dropped,
+                                                  pose->droppedWhy));
         pose->group = firsts.size();
         for (size_t g = 0; g < firsts.size(); ++g) {
             if (angleBetweenDeg(firsts[g], pose->mean) < kRepeatAngleDeg) {

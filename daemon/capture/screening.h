@@ -51,7 +51,8 @@ struct ScreenedPose {
     Vec3 stdCounts = Vec3::Zero();
     Vec3 mean = Vec3::Zero(); // m/s^2 (meanCounts x scale)
     size_t total = 0;         // samples in the pose
-    size_t dropped = 0;       // invalid samples removed (non-numeric, out of int16)
+    size_t dropped = 0;       // invalid samples removed (pose_samples.h: the rule)
+    std::string droppedWhy;   // DroppedSamples::describe(): how many of each kind
     size_t count = 0;         // samples averaged (the still window)
     SampleRange window;       // still window, indices into the valid samples
     // Orientation group (0-based, in order of first appearance): poses
@@ -61,9 +62,9 @@ struct ScreenedPose {
 };
 
 /*
- * Checks one pose: drops and counts invalid samples (malformed rows, not a
- * number, out of range: for counts not an integer or outside int16, for
- * g and m/s^2 beyond 16 g), then rejects it for samples at the int16 rails
+ * Checks one pose: drops and counts the samples that cannot be the sensor's
+ * (keepSensorSamples(), pose_samples.h: malformed rows, not a number, out of
+ * range, gross outliers), then rejects it for samples at the int16 rails
  * (saturation), a stuck axis (no change at all), or no still window
  * (motion).  On success returns the statistics of the still window.
  * `scale` converts the values (less countOffset) to m/s^2.

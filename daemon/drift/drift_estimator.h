@@ -9,6 +9,7 @@
 #include <string>
 
 #include "capture/still_detector.h"
+#include "fit/gravity.h"
 #include "sensor/reading.h"
 
 namespace accel {
@@ -26,7 +27,7 @@ namespace accel {
 struct DriftOptions {
     // The screening's and the wizard's still detector, with their settings.
     StillOptions still;
-    double gravity = 9.80665; // m/s^2: the calibration's local g
+    double gravity = kStandardGravity; // m/s^2: the calibration's local g
     // A rest shorter than this is not used (the hand may not have let go).
     double minPeriodSeconds = 2.0;
     // A long rest is cut into periods of this length, so that a board that

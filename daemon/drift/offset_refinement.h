@@ -7,6 +7,7 @@
 #include <string>
 
 #include "drift/drift_estimator.h"
+#include "fit/gravity.h"
 #include "fit/model.h"
 
 namespace accel {
@@ -26,7 +27,7 @@ namespace accel {
  * as a new calibration through the normal save path.
  */
 struct RefinementOptions {
-    double gravity = 9.80665; // m/s^2: the calibration's g
+    double gravity = kStandardGravity; // m/s^2: the calibration's g
     // Enough orientations that every fit without one of them still sees
     // three dimensions; 6 is the faces of a cube.
     unsigned minOrientations = 6;

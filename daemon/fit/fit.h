@@ -8,6 +8,7 @@
 
 #include "base/result.h"
 #include "fit/design.h"
+#include "fit/gravity.h"
 #include "fit/model.h"
 
 namespace accel {
@@ -16,7 +17,7 @@ namespace accel {
 inline constexpr size_t kMaxLeaveOneOutPoses = 1000;
 
 struct FitOptions {
-    double gravity = 9.80665; // local g, m/s^2; callers should pass the local value
+    double gravity = kStandardGravity; // local g, m/s^2; callers should pass the local value
     int maxIterations = 50;
     // Stop rule (paper Eq. 9, made safe near zero): stop when every parameter
     // step |dx_l| < tolerance * (|x_l| + 1), x in the normalised units.

@@ -11,6 +11,12 @@ fit_sources = files(
     'residual.cpp',
     'six_position.cpp',
     'thermal.cpp',
+    'thermal_envelope.cpp',
 )
 
 fit_deps = [base_dep, eigen_dep, fmt_dep]
+
+fit_lib = static_library('accel_fit', fit_sources,
+    include_directories: daemon_incs, dependencies: fit_deps)
+fit_dep = declare_dependency(link_with: fit_lib,
+    include_directories: daemon_incs, dependencies: fit_deps)

@@ -5,6 +5,8 @@
 
 #include <fmt/format.h>
 
+#include "fit/gravity.h"
+
 namespace accel {
 
 namespace {
@@ -63,8 +65,7 @@ Plausibility checkPlausible(const CalibrationModel& model, const PlausibilityLim
     for (int i = 0; i < 3; ++i) {
         grade(result, model.O[i], limits.offsetWarn, limits.offsetReject,
               fmt::format("Offset O{} = {:.4f} m/s^2 ({:+.0f} mg) exceeds +-{:.0f} mg", kAxes[i],
-                          model.O[i], 1000 * model.O[i] / 9.80665,
-                          1000 * limits.offsetWarn / 9.80665));
+                          model.O[i], model.O[i] / kMilliG, limits.offsetWarn / kMilliG));
     }
     return result;
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "fit/gravity.h"
 #include "fit/model.h"
 
 namespace accel {
@@ -28,8 +29,8 @@ struct PlausibilityLimits {
     double scaleReject = 0.10;
     double crossAxisWarn = 0.02;
     double crossAxisReject = 0.10;
-    double offsetWarn = 0.050 * 9.80665;
-    double offsetReject = 0.250 * 9.80665;
+    double offsetWarn = 0.050 * kStandardGravity;
+    double offsetReject = 0.250 * kStandardGravity;
 };
 
 Plausibility checkPlausible(const CalibrationModel& model);

@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "fit/gravity.h"
+#include "fit/thermal_envelope.h"
 
 namespace accel {
 
@@ -90,6 +91,52 @@ Vec3 ThermalDrift::offsetAt(double temperatureC) const {
     return d;
 }
 
+Vec3 ThermalDrift::largestCorrectionAtC() const {
+    const Vec3 zero = offsetAt(referenceC);
+    Vec3 where;
+    for (int a = 0; a < 3; ++a) {
+        // A quadratic on [minC, maxC] is largest at an end or at its vertex.
+        std::vector<double> candidates{minC, maxC};
+        const double c1 = coefficients[a][0], c2 = coefficients[a][1];
+        if (c2 != 0)
+            candidates.push_back(std::clamp(referenceC - c1 / (2 * c2), minC, maxC));
+        double best = -1;
+        for (double t : candidates) {
+            const double v = std::abs(offsetAt(t)[a] - zero[a]);
+            if (v > best) {
+                best = v;
+                where[a] = t;
+            }
+        }
+    }
+    return where;
+}
+
+Vec3 ThermalDrift::largestCorrection() const {
+    const Vec3 where = largestCorrectionAtC();
+    const Vec3 zero = offsetAt(referenceC);
+    Vec3 out;
+    for (int a = 0; a < 3; ++a)
+        out[a] = std::abs(offsetAt(where[a])[a] - zero[a]);
+    return out;
+}
+
+std::optional<std::string> checkThermalEnvelope(const ThermalDrift& drift,
+                                                const ThermalEnvelope& envelope) {
+    const Vec3 largest = drift.largestCorrection();
+    const Vec3 where = drift.largestCorrectionAtC();
+    for (int a = 0; a < 3; ++a) {
+        if (!(largest[a] <= envelope.maxOffsetChange[a]))
+            return fmt::format("it would correct the {} offset by {:.1f} mg at {:.1f} degC "
+                               "(against {:.1f} degC), beyond the {}'s datasheet envelope of "
+                               "+-{:.0f} mg over {:.0f}..{:.0f} degC ({})",
+                               "xyz"[a], largest[a] / kMg, where[a], drift.referenceC,
+                               envelope.chip, envelope.maxOffsetChange[a] / kMg, envelope.fromC,
+                               envelope.toC, envelope.source);
+    }
+    return std::nullopt;
+}
+
 Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, double referenceC,
                                    const ThermalFitOptions& options) {
     ThermalFit result;
@@ -136,6 +183,11 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
 
     ThermalDrift& drift = result.drift;
     drift.referenceC = referenceC;
+    result.recordedLowC = lowC;
+    result.recordedHighC = highC;
+    // The offset at T0 is measured only when the recording reaches it; else
+    // curvature fitted over the recording would be extrapolated to T0.
+    result.tied = lowC - referenceC <= kThermalTieC && referenceC - highC <= kThermalTieC;
     // Between T0 and the recording, d is interpolated towards zero at T0.
     drift.minC = std::min(lowC, referenceC);
     drift.maxC = std::max(highC, referenceC);
@@ -143,7 +195,7 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
         const double constant = heldOutRms(bins, referenceC, a, 0, folds);
         const double linear = heldOutRms(bins, referenceC, a, 1, folds);
         const double quadratic = heldOutRms(bins, referenceC, a, 2, folds);
-        const bool curved = quadratic < (1.0 - options.quadraticGain) * linear;
+        const bool curved = result.tied && quadratic < (1.0 - options.quadraticGain) * linear;
         drift.degree[a] = curved ? 2 : 1;
         result.heldOutUncompensated[a] = constant;
         result.heldOutCompensated[a] = curved ? quadratic : linear;
@@ -171,11 +223,30 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
             }
         }
     }
-    if (lowC - referenceC > 2 || referenceC - highC > 2)
+    const double nearC = referenceC < lowC ? lowC : highC;
+    const ThermalEnvelope& envelope = thermalEnvelopeFor(options.device);
+    if (const auto beyond = checkThermalEnvelope(drift, envelope))
+        return fail(
+            ErrorKind::InvalidArgs,
+            fmt::format("the thermal model is refused: {}. {}", *beyond,
+                        result.tied
+                            ? "The recording does not show a drift this part can have: record "
+                              "again with the board resting undisturbed in one orientation"
+                            : fmt::format("The recording ({:.1f}-{:.1f} degC) does not reach the "
+                                          "calibration's {:.1f} degC, so the slope of {:.1f} "
+                                          "degC was extended over {:.1f} degC: record while the "
+                                          "board warms or cools through {:.1f} degC (start at "
+                                          "the calibration's temperature), or calibrate at the "
+                                          "recording's temperature",
+                                          lowC, highC, referenceC, result.spanC,
+                                          std::abs(nearC - referenceC), referenceC)));
+    if (!result.tied)
         result.warnings.push_back(fmt::format(
-            "the recording ({:.1f}-{:.1f} degC) does not reach the calibration's {:.1f} degC: "
-            "the drift in between is extrapolated",
-            lowC, highC, referenceC));
+            "the recording ({:.1f}-{:.1f} degC) does not reach the calibration's {:.1f} degC: the "
+            "offset there cannot be tied by measurement, so the model is a straight line through "
+            "{:.1f} degC with the recorded slope (no curvature), extended over {:.1f} degC; "
+            "record through {:.1f} degC to measure it",
+            lowC, highC, referenceC, referenceC, std::abs(nearC - referenceC), referenceC));
     return result;
 }
 

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -22,9 +23,17 @@ namespace accel {
  *
  *     O(T) = O + d(T),   d(T) = c1 (T - T0) + c2 (T - T0)^2   per axis.
  *
- * Outside the range it was fitted over, d is held at its value at the edge:
- * a quadratic extrapolated by 20 degC is a guess, a held value an honest
- * bound.
+ * Outside [minC, maxC] d is held at its value at the edge: a quadratic
+ * extrapolated by 20 degC is a guess, a held value an honest bound.
+ *
+ * Bounded by the evidence (issue 26): the fit keeps curvature only when the
+ * recording reaches T0 (within kThermalTieC), so that d(T0) = 0 is tied by
+ * a measurement at T0.  A recording that does not reach T0 gets a straight
+ * line through T0 with the recorded slope: between T0 and the recording the
+ * correction grows linearly, never by an extrapolated curvature.  Whatever
+ * the fit, a model whose correction anywhere in [minC, maxC] exceeds the
+ * chip's datasheet envelope (fit/thermal_envelope.h) is refused, by the fit
+ * and by the daemon when it loads a stored one.
  */
 struct ThermalDrift {
     double referenceC = 0; // T0, where d is zero: the calibration's temperature
@@ -35,7 +44,26 @@ struct ThermalDrift {
     double maxC = 0;
 
     Vec3 offsetAt(double temperatureC) const;
+    // Per axis, the largest |offsetAt(T) - offsetAt(referenceC)| over every
+    // T (the held edges included): the most the model ever corrects.
+    Vec3 largestCorrection() const;
+    // Where that largest correction is reached, per axis.
+    Vec3 largestCorrectionAtC() const;
 };
+
+// A recording within this of T0 measures the offset there (a still period
+// at the calibration's temperature): the model is tied to it.
+inline constexpr double kThermalTieC = 1.0;
+
+struct ThermalEnvelope;
+
+/*
+ * Nullopt when the drift stays within the envelope everywhere it is applied;
+ * otherwise a sentence naming the axis, the correction, where, and the
+ * datasheet's limit with its source.
+ */
+std::optional<std::string> checkThermalEnvelope(const ThermalDrift& drift,
+                                                const ThermalEnvelope& envelope);
 
 struct ThermalSample {
     double temperatureC = 0;
@@ -53,6 +81,8 @@ struct ThermalFitOptions {
     // Held-out residual (m/s^2) beyond which the board cannot have been
     // still: 10 mg, a hundred times the noise of a bin.
     double maxResidual = 0.098;
+    // The chip whose datasheet envelope bounds the model (thermal_envelope.h).
+    std::string device = "mpu6050";
 };
 
 struct ThermalFit {
@@ -65,6 +95,10 @@ struct ThermalFit {
     // the offset constant (what no compensation leaves), and with d(T).
     Vec3 heldOutUncompensated = Vec3::Zero();
     Vec3 heldOutCompensated = Vec3::Zero();
+    // The recording reached the calibration's temperature (kThermalTieC):
+    // the offset at T0 is measured, not extrapolated.
+    bool tied = false;
+    double recordedLowC = 0, recordedHighC = 0;
     std::vector<std::string> warnings;
 };
 
@@ -77,7 +111,8 @@ struct ThermalFit {
  * orientation and off by at most that much in the others.
  *
  * Fails (InvalidArgs) when the span is too small, too few bins are filled,
- * or the residual shows the board moved.
+ * the residual shows the board moved, or the model exceeds the chip's
+ * datasheet envelope (the message says why and what recording would do).
  */
 Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, double referenceC,
                                    const ThermalFitOptions& options = {});

@@ -23,6 +23,13 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
         a = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mountMatrix->data()) * a;
     reading.raw = {v.x(), v.y(), v.z()};
     reading.corrected = {a.x(), a.y(), a.z()};
+    if (sample.gyroCounts && gyroScale > 0) {
+        const std::array<int16_t, 3>& g = *sample.gyroCounts;
+        Vec3 w = Vec3(g[0], g[1], g[2]) * gyroScale;
+        if (gyroBias)
+            w -= *gyroBias;
+        reading.gyro = std::array<double, 3>{w.x(), w.y(), w.z()};
+    }
     return reading;
 }
 

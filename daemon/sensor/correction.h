@@ -17,6 +17,8 @@ namespace accel {
  * V = counts x in_accel_scale, A = S (V - O), and, when asked for, the
  * driver's in_accel_mount_matrix applied on top (it rotates the sensor's
  * frame into the board's; the calibration itself is in the sensor's frame).
+ * The gyro's counts become rad/s less the calibrated bias, in the sensor's
+ * frame (the mount matrix is the accelerometer's).
  */
 struct Correction {
     double scale = 0; // in_accel_scale, m/s^2 per count
@@ -31,6 +33,10 @@ struct Correction {
      */
     const ThermalDrift* thermal = nullptr;
     double calibrationTemperatureC = std::numeric_limits<double>::quiet_NaN();
+    // The gyro: W = counts x in_anglvel_scale - bias (rad/s); 0: no gyro,
+    // null bias: none calibrated (the readings are then the chip's own).
+    double gyroScale = 0;
+    const Vec3* gyroBias = nullptr;
 
     Reading apply(const Sample& sample, uint64_t seq) const;
 };

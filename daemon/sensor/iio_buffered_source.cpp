@@ -176,6 +176,7 @@ Result<void> IioBufferedSource::createBuffer() {
         }
     }
     info.temperature = tempInBuffer_;
+    enableGyro();
 
     info.bufferSamples = refillSamples();
     // The same time's worth of kernel buffer whatever the refill size: a
@@ -226,6 +227,30 @@ Result<void> IioBufferedSource::createBuffer() {
     return watch(watchdog_.get());
 }
 
+void IioBufferedSource::enableGyro() {
+    SourceInfo& info = device_->info();
+    gyroInBuffer_ = false;
+    if (!device_->hasGyro() || !iio_channel_is_scan_element(device_->gyroAxis(0))) {
+        info.gyro = false;
+        return;
+    }
+    for (size_t i = 0; i < IioDevice::kGyroAxes.size(); ++i) {
+        // Optional: a format we cannot store leaves the samples without it.
+        if (Result<ScanElement> r =
+                scanElementOf(device_->gyroAxis(i), IioDevice::kGyroAxes[i], 16);
+            !r) {
+            log::warning("Device {}: {}; streaming without the gyro", info.device,
+                         r.error().message);
+            info.gyro = false;
+            return;
+        }
+    }
+    for (size_t i = 0; i < IioDevice::kGyroAxes.size(); ++i)
+        iio_channel_enable(device_->gyroAxis(i));
+    gyroInBuffer_ = true;
+    info.gyro = true;
+}
+
 Result<void> IioBufferedSource::placeElements() {
     iio_buffer* buffer = buffer_.get();
     std::array<std::optional<ScanElement>, 3> axes;
@@ -235,7 +260,7 @@ Result<void> IioBufferedSource::placeElements() {
             return std::unexpected(e.error());
         axes[i] = *e;
     }
-    RecordLayout layout{{*axes[0], *axes[1], *axes[2]}, std::nullopt, std::nullopt};
+    RecordLayout layout{{*axes[0], *axes[1], *axes[2]}, std::nullopt, std::nullopt, std::nullopt};
     if (iio_channel* ts = device_->timestamp()) {
         Result<ScanElement> e = placeScanElement(buffer, ts, "timestamp", 64);
         if (!e)
@@ -247,6 +272,17 @@ Result<void> IioBufferedSource::placeElements() {
         if (!e)
             return std::unexpected(e.error());
         layout.temperature = *e;
+    }
+    if (gyroInBuffer_) {
+        std::array<std::optional<ScanElement>, 3> gyro;
+        for (size_t i = 0; i < gyro.size(); ++i) {
+            Result<ScanElement> e =
+                placeScanElement(buffer, device_->gyroAxis(i), IioDevice::kGyroAxes[i], 16);
+            if (!e)
+                return std::unexpected(e.error());
+            gyro[i] = *e;
+        }
+        layout.gyro = std::array<ScanElement, 3>{*gyro[0], *gyro[1], *gyro[2]};
     }
     layout_ = layout;
     return {};
@@ -330,6 +366,12 @@ Result<void> IioBufferedSource::refill() {
         s.timestampNs = layout.timestamp ? layout.timestamp->decode(record) : 0;
         if (layout.temperature)
             s.temperatureC = device_->temperatureC(layout.temperature->decode(record));
+        if (layout.gyro) {
+            const std::array<ScanElement, 3>& g = *layout.gyro;
+            s.gyroCounts =
+                std::array<int16_t, 3>{toCount(g[0].decode(record)), toCount(g[1].decode(record)),
+                                       toCount(g[2].decode(record))};
+        }
         pending_.push_back(s);
     }
     if (!layout.timestamp) {

@@ -22,7 +22,9 @@ namespace accel {
  * non-blocking libiio buffer of accel x/y/z (+ the die temperature where it
  * is a scan element: accel + temp is one of the driver's scan masks, and its
  * two bytes fill the padding before the timestamp, so it costs no wake-up
- * and no record size) + timestamp, decoded with the scan elements' formats
+ * and no record size) (+ the gyro's anglvel x/y/z where the device has them:
+ * accel + gyro + temp is the driver's full scan mask, 24 bytes a record, so
+ * no demux) + timestamp, decoded with the scan elements' formats
  * (scan_element.h), never a hard-coded layout.
  *
  * fd() is an epoll descriptor gathering everything that can make read()
@@ -74,6 +76,7 @@ private:
     Result<void> selectTrigger();
     Result<void> createBuffer();
     Result<void> placeElements();
+    void enableGyro();
     size_t refillSamples() const;
     Result<void> watch(int fd);
     Result<void> refill();
@@ -88,11 +91,13 @@ private:
         std::array<ScanElement, 3> axes;
         std::optional<ScanElement> timestamp;
         std::optional<ScanElement> temperature;
+        std::optional<std::array<ScanElement, 3>> gyro;
     };
     std::optional<RecordLayout> layout_;
     int pollFd_ = -1;             // the buffer's, owned by libiio
     bool timerPaced_ = false;     // no poll fd (network backend): refill on a timer
     bool tempInBuffer_ = false;   // the temp scan element is enabled
+    bool gyroInBuffer_ = false;   // the anglvel scan elements are enabled
     int64_t refillLatencyNs_ = 0; // setRefillLatency(); 0: samplesPerRefill()
 
     UniqueFd epoll_;

@@ -116,6 +116,7 @@ Result<std::unique_ptr<IioDevice>> IioDevice::open(const SourceConfig& config) {
 
     if (Result<void> r = self->readDeviceInfo(); !r)
         return std::unexpected(r.error());
+    self->findGyro(config.gyroscope);
     return self;
 }
 
@@ -304,6 +305,7 @@ SourceStats IioSource::stats() const {
 Result<void> IioSource::prepare(double rateHz) {
     if (Result<void> r = device_->readScale(); !r)
         return r;
+    device_->readGyroScale(); // writable too; an unusable one turns the gyro off
     if (Result<void> r = device_->setRate(rateHz); !r)
         return r;
     periodNs_ = std::llround(1e9 / device_->info().rateHz);

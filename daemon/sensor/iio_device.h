@@ -29,6 +29,7 @@ namespace accel {
 class IioDevice {
 public:
     static constexpr std::array<const char*, 3> kAxes = {"accel_x", "accel_y", "accel_z"};
+    static constexpr std::array<const char*, 3> kGyroAxes = {"anglvel_x", "anglvel_y", "anglvel_z"};
 
     // Fails with -ENODEV when no matching device exists.
     static Result<std::unique_ptr<IioDevice>> open(const SourceConfig& config);
@@ -47,6 +48,14 @@ public:
     // its in_temp_offset/scale are unusable.  It is optional: a device
     // without it streams, with NaN temperatures.
     iio_channel* temperature() const { return temp_; }
+    // The gyro's channels, or null: the device has none, the config turned
+    // it off, or its in_anglvel_scale is unusable.  Optional as the
+    // temperature is: the accelerometer streams without it.
+    iio_channel* gyroAxis(size_t i) const { return gyro_[0] ? gyro_[i] : nullptr; }
+    bool hasGyro() const { return gyro_[0] != nullptr; }
+    // Reads in_anglvel_scale again into info().gyroScale; a scale that is
+    // unusable turns the gyro off (with a warning), never the device.
+    void readGyroScale();
     double temperatureC(int64_t raw) const { return tempConversion_.celsius(double(raw)); }
     // in_temp_raw read now, in degC; NaN when it cannot be read.
     double readTemperatureC() const;
@@ -77,12 +86,14 @@ private:
     IioDevice() = default;
     Result<void> readDeviceInfo();
     void findTemperature();
+    void findGyro(bool wanted);
 
     std::unique_ptr<iio_context, ContextDeleter> ctx_;
     const iio_device* dev_ = nullptr;
     std::array<iio_channel*, 3> accel_{};
     iio_channel* timestamp_ = nullptr;
     iio_channel* temp_ = nullptr;
+    std::array<iio_channel*, 3> gyro_{};
     TemperatureConversion tempConversion_;
     SourceInfo info_;
 };

@@ -32,6 +32,22 @@ Result<void> IioPolledSource::start(double rateHz) {
     return {};
 }
 
+std::optional<std::array<int16_t, 3>> IioPolledSource::readGyro() {
+    // A gyro value that cannot be read leaves this sample without the gyro
+    // (counted), never the accelerometer without its sample.
+    std::array<int16_t, 3> counts{};
+    for (size_t i = 0; i < IioDevice::kGyroAxes.size(); ++i) {
+        Result<std::string> text = device_->readAttr(device_->gyroAxis(i), "raw");
+        std::optional<long long> v = text ? parseInteger(*text) : std::nullopt;
+        if (!v || *v < INT16_MIN || *v > INT16_MAX) {
+            ++stats_.readErrors;
+            return std::nullopt;
+        }
+        counts[i] = int16_t(*v);
+    }
+    return counts;
+}
+
 void IioPolledSource::stop() {
     timer_.reset();
     temperatureReadNs_ = 0;
@@ -70,6 +86,8 @@ Result<size_t> IioPolledSource::read(std::span<Sample> out) {
         }
         s.temperatureC = temperatureC_;
     }
+    if (device_->hasGyro())
+        s.gyroCounts = readGyro();
     size_t count = 0;
     deliver(s, out, count);
     return count;

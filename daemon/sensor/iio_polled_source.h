@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 
 #include "base/unique_fd.h"
@@ -19,6 +21,7 @@ namespace accel {
  * as they are read.  in_temp_raw is read in the same tick, at most once per
  * kTemperatureIntervalNs (a die warms over minutes; every read of a chip
  * attribute costs an i2c transfer), and the samples in between carry it.
+ * With a gyro, in_anglvel_{x,y,z}_raw are read in every tick as the accel.
  */
 class IioPolledSource final : public IioSource {
 public:
@@ -33,6 +36,8 @@ public:
     static constexpr int64_t kTemperatureIntervalNs = 1'000'000'000;
 
 private:
+    std::optional<std::array<int16_t, 3>> readGyro();
+
     UniqueFd timer_;
     int64_t temperatureReadNs_ = 0; // CLOCK_MONOTONIC of the last in_temp_raw read
     double temperatureC_ = std::numeric_limits<double>::quiet_NaN();

@@ -11,6 +11,7 @@ reading_deps = [base_dep, fit_dep]
 sensor_sources = files(
     'iio_buffered_source.cpp',
     'iio_device.cpp',
+    'iio_gyro.cpp',
     'iio_polled_source.cpp',
     'iio_text.cpp',
     'inv_mpu6050_family.cpp',
@@ -19,3 +20,13 @@ sensor_sources = files(
 )
 
 sensor_deps = [base_dep, iio_dep, fmt_dep]
+
+reading_lib = static_library('accel_reading', reading_sources,
+    include_directories: daemon_incs, dependencies: reading_deps)
+reading_dep = declare_dependency(link_with: reading_lib,
+    include_directories: daemon_incs, dependencies: reading_deps)
+
+sensor_lib = static_library('accel_sensor', sensor_sources,
+    include_directories: daemon_incs, dependencies: sensor_deps)
+sensor_dep = declare_dependency(link_with: sensor_lib,
+    include_directories: daemon_incs, dependencies: sensor_deps)

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 namespace accel {
 
@@ -20,6 +21,8 @@ struct Reading {
     std::array<int16_t, 3> counts{};
     // The sample's die temperature, degrees C; NaN when the device gives none.
     double temperatureC = std::numeric_limits<double>::quiet_NaN();
+    // The gyro, rad/s, its calibrated bias removed; nullopt without a gyro.
+    std::optional<std::array<double, 3>> gyro;
 };
 
 } // namespace accel

@@ -25,6 +25,8 @@ struct SourceInfo {
     size_t bufferSamples = 0; // samples per libiio refill (buffered)
     bool temperature = false; // the device has a usable die temperature channel
     size_t kernelSamples = 0; // the kernel buffer's length, samples (buffered)
+    bool gyro = false;        // samples carry the gyro (anglvel x, y, z)
+    double gyroScale = 0;     // in_anglvel_scale, rad/s per count (when gyro)
     std::array<double, 9> mountMatrix{1, 0, 0, 0, 1, 0, 0, 0, 1}; // in_accel_mount_matrix
 };
 
@@ -94,6 +96,7 @@ public:
 struct SourceConfig {
     std::string uri = "local:"; // "local:" or "ip:HOST"
     std::string device;         // IIO device name or id; empty = first inv_mpu6050-family device
+    bool gyroscope = true;      // read the anglvel channels where the device has them
 };
 
 // The libiio implementation (sensor/iio_device.cpp): a buffered source where

@@ -35,6 +35,9 @@ void CalibrationState::load() {
         stored_ = std::move(*record);
         log::info("Loaded calibration {} from {} (made {})", stored_->id, path_,
                   formatTimestampUs(stored_->createdAtUs));
+        if (!stored_->thermalRefused.empty())
+            log::warning("Not applying the thermal model stored with calibration {}: {}",
+                         stored_->id, stored_->thermalRefused);
     } else if (record.error().code == -ENOENT) {
         log::notice("No calibration in {}: readings are uncalibrated (identity)", path_);
     } else {

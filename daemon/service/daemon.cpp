@@ -29,6 +29,10 @@ constexpr uint64_t kWakeReadingTimeoutUs = 3'000'000;
 // GetReadings waiting for a waking sensor at once; more are answered NoDevice.
 constexpr size_t kMaxReadingWaiters = 256;
 
+// Sensor.State between the device opening and its first samples (issue 26):
+// opened is not streaming (docs/dbus-api.md).
+constexpr const char* kWaitingForSamples = "waiting-for-samples";
+
 } // namespace
 
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
@@ -107,7 +111,7 @@ Result<void> Daemon::setUp() {
         return fail(r, fmt::format("Failed to watch SIGHUP: {}", strerror(-r)));
     sighup_.reset(hup);
 
-    SourceConfig sourceConfig{config_.uri, config_.device};
+    SourceConfig sourceConfig{config_.uri, config_.device, config_.gyroscope};
     source_ = std::make_unique<SourceRunner>(
         event_, [this, sourceConfig] { return openSource(sourceConfig); }, config_.rateHz,
         SourceRunner::Callbacks{
@@ -136,6 +140,13 @@ Result<void> Daemon::setUp() {
     lastUseUs_ = nowUs(); // streams for idle-timeout after start, READY=1 with samples
     source_->start();
     notifyStatus();
+    if (!config_.metricsDirectory.empty()) {
+        auto metrics = MetricsExporter::create(event_, config_.metricsDirectory,
+                                               [this] { return metricsSnapshot(); });
+        if (!metrics)
+            return std::unexpected(metrics.error());
+        metrics_ = std::move(*metrics);
+    }
     return {};
 }
 
@@ -350,7 +361,9 @@ double Daemon::localGravity() const {
 
 void Daemon::onOpened(const SourceInfo& info) {
     device_ = info;
-    state_ = "streaming";
+    // Opened is not streaming: a replugged device may open and then deliver
+    // nothing.  The first samples make it "streaming" (onSamples).
+    state_ = kWaitingForSamples;
     calibration_.setDeviceScale(info.scale);
     publishCalibration();
     publishSensorStatus();
@@ -400,6 +413,9 @@ Correction Daemon::correction() const {
     correction.model = calibration_.model();
     if (config_.applyMountMatrix && device_)
         correction.mountMatrix = &device_->mountMatrix;
+    correction.gyroScale = device_ && device_->gyro ? device_->gyroScale : 0;
+    if (const auto& active = calibration_.active(); active && active->gyro)
+        correction.gyroBias = &active->gyro->bias;
     if (const auto& active = calibration_.active(); active && active->thermal) {
         correction.thermal = &*active->thermal;
         correction.calibrationTemperatureC =
@@ -416,12 +432,18 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     for (const Sample& sample : samples)
         readings_.push_back(current.apply(sample, ++seq_));
     latest_ = samples.back();
+    // The device is up once its data flows, not merely once it opened: first,
+    // so that what follows (GetReadings that woke it) sees it streaming.
+    const bool started = state_ == kWaitingForSamples;
+    if (started) {
+        state_ = "streaming";
+        publishSensorStatus();
+    }
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     watchDrift(readings_);
     answerReadings(); // GetReadings that woke the sensor
-    // The device is up once its data flows, not merely once it opened.
-    if (!ready_)
+    if (started || !ready_)
         notifyStatus();
     // The clients last: a send() wakes a client, which often runs at once on
     // this CPU, and what is left of the refill would then run after it,
@@ -544,12 +566,17 @@ void Daemon::resetCalibration(Completion done) {
 void Daemon::setThermalDrift(std::optional<ThermalDrift> drift, Completion done) {
     const std::optional<CalibrationRecord>& active = calibration_.active();
     if (!active)
-        return done(fail(-ENOENT, "No calibration in effect to attach a thermal drift to: "
-                                  "calibrate first (calib-wizard run)"));
+        return done(fail(ErrorKind::InvalidState,
+                         "No calibration in effect to attach a thermal drift to: "
+                         "calibrate first (calib-wizard run)"));
     // The same record with O(T) added (or removed): a new store write,
     // atomic as every other, the previous file kept on failure.
     CalibrationRecord record = *active;
     record.thermal = std::move(drift);
+    // A drift the store would refuse is the caller's mistake (InvalidArgs);
+    // a write that fails after this is the store's.
+    if (Result<void> valid = calibration_.check(record); !valid)
+        return done(fail(ErrorKind::InvalidArgs, valid.error().message));
     commitCalibration(record, std::move(done));
 }
 
@@ -594,13 +621,16 @@ void Daemon::publishSensorStatus() {
         bus_->sensor().setStatus(status);
     // A new scale abandons a running session (the session decides).
     if (session_)
-        session_->setDevice((state_ == "streaming" || state_ == "idle") && device_
-                                ? std::optional<SessionDevice>(SessionDevice{
-                                      device_->device, device_->scale, device_->rateHz})
-                                : std::nullopt);
+        session_->setDevice(
+            (state_ == "streaming" || state_ == "idle" || state_ == kWaitingForSamples) && device_
+                ? std::optional<SessionDevice>(
+                      SessionDevice{device_->device, device_->scale, device_->rateHz,
+                                    device_->gyro ? device_->gyroScale : 0})
+                : std::nullopt);
     if (stream_) {
         if (device_)
-            stream_->setDevice(device_->device, device_->rateHz, device_->temperature);
+            stream_->setDevice(device_->device, device_->rateHz, device_->temperature,
+                               device_->gyro);
         // Clients get a DEVICE line saying "no-device" rather than silence.
         stream_->setState(state_);
     }
@@ -685,6 +715,8 @@ void Daemon::notifyStatus() {
                              calibration_.active() ? "calibrated" : "uncalibrated");
     else if (state_ == "idle")
         status = "Idle: nobody reads the sensor, it is off";
+    else if (state_ == kWaitingForSamples)
+        status = fmt::format("Waiting for the first samples from {}", device_->device);
     else
         status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
     // READY=1 once the bus name and the socket are up and the sensor's state
@@ -693,7 +725,9 @@ void Daemon::notifyStatus() {
     // is a state the daemon serves (Sensor.State, the socket's DEVICE line),
     // not a start that never finishes: waiting for the device would make
     // D-Bus and socket activation time out and Restart= loop.
-    const bool sensorKnown = state_ == "streaming" ? bool(latest_) : source_ != nullptr || idle_;
+    const bool sensorKnown = state_ == "streaming"          ? bool(latest_)
+                             : state_ == kWaitingForSamples ? false
+                                                            : source_ != nullptr || idle_;
     if (!ready_ && sensorKnown && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
@@ -725,9 +759,9 @@ void Daemon::reload() {
     // next start; the rest now.
     if (next.uri != config_.uri || next.device != config_.device || next.bus != config_.bus ||
         next.socketPath != config_.socketPath || next.calibrationPath != config_.calibrationPath ||
-        next.maxClients != config_.maxClients)
-        log::notice("Changes to uri, device, bus, socket, calibration or max-clients take "
-                    "effect at the next start");
+        next.maxClients != config_.maxClients || next.gyroscope != config_.gyroscope)
+        log::notice("Changes to uri, device, bus, socket, calibration, max-clients or gyroscope "
+                    "take effect at the next start");
     if (std::optional<log::Level> level = log::parseLevel(next.logLevel))
         log::setMaxLevel(*level);
     const bool rateChanged = next.rateHz != config_.rateHz;

@@ -15,6 +15,7 @@
 #include "bus/bus_service.h"
 #include "bus/calibrator_controller.h"
 #include "drift/drift_estimator.h"
+#include "metrics/metrics_exporter.h"
 #include "sensor/correction.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
@@ -132,6 +133,10 @@ private:
     std::optional<OffsetRegisters> registers_;
     std::optional<OffsetRegisters> factory_;
     bool restoringFactory_ = false; // Reset: factory values whatever the store says
+
+    // metrics-dir: the state for a dashboard (daemon_metrics.cpp), last so first gone.
+    MetricsSnapshot metricsSnapshot() const;
+    std::unique_ptr<MetricsExporter> metrics_;
 };
 
 } // namespace accel

@@ -4,6 +4,7 @@ service_sources = files(
     'background_task.cpp',
     'calibration_state.cpp',
     'daemon.cpp',
+    'daemon_metrics.cpp',
     'library_stderr.cpp',
     'service_options.cpp',
     'source_runner.cpp',
@@ -12,7 +13,7 @@ service_sources = files(
 # The library needs only the sample-source seam (sensor/sample_source.h): the
 # source is injected into Daemon::create, so tests/service/ drives it with a
 # scripted one.  The libiio implementation is linked into accelcald alone.
-service_deps = [bus_dep, session_dep, store_dep, stream_dep, drift_dep, fit_dep, systemd_dep, cli11_dep,
+service_deps = [bus_dep, metrics_dep, session_dep, store_dep, stream_dep, drift_dep, fit_dep, systemd_dep, cli11_dep,
                 fmt_dep, threads_dep]
 
 service_lib = static_library('accel_service', service_sources,

@@ -38,6 +38,9 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"latency", "ms a socket client's readings may wait, unless it asks for less"},
     {"idle-timeout", "seconds unused before the sensor is turned off (0: never)"},
     {"history", "calibrations kept for calib-wizard restore, 1 to 100"},
+    {"metrics-dir",
+     "directory for accelcal.prom (node exporter's textfile collector); off if unset"},
+    {"gyroscope", "read the gyro in the same buffer where the device has one (true/false)"},
 };
 
 } // namespace

@@ -7,6 +7,7 @@
 #include "capture/calibrate.h"
 #include "capture/capture.h"
 #include "session/calibration_record.h"
+#include "session/gyro_bias.h"
 
 namespace accel {
 
@@ -150,7 +151,10 @@ Result<std::string> CalibrationSession::fit(const std::string& caller) {
     changed();
     if (!outcome)
         return fail(ErrorKind::Rejected, "Calibration rejected: " + rejectionText(outcome.error()));
-    return reportToJson(*outcome).dump();
+    nlohmann::json report = reportToJson(*outcome);
+    if (std::optional<GyroCalibration> gyro = gyroBiasOf(wizard_, device_))
+        report["gyro"] = gyroBiasToJson(*gyro);
+    return report.dump();
 }
 
 Result<void> CalibrationSession::save(const std::string& caller, SaveDone done) {
@@ -165,6 +169,7 @@ Result<void> CalibrationSession::save(const std::string& caller, SaveDone done) 
 
     CalibrationRecord record = makeCalibrationRecord(*report, wizard_.options().device,
                                                      currentTimeUs(), newCalibrationId());
+    record.gyro = gyroBiasOf(wizard_, device_);
     saving_ = Saving{generation_, caller, record.id};
     committer_.commitCalibration(record, [this, done = std::move(done)](Result<void> committed) {
         const Saving finished = *saving_;

@@ -5,7 +5,13 @@
 session_sources = files(
     'calibration_record.cpp',
     'calibration_session.cpp',
+    'gyro_bias.cpp',
     'start_request.cpp',
 )
 
 session_deps = [base_dep, fmt_dep, json_dep, wizard_dep, store_dep]
+
+session_lib = static_library('accel_session', session_sources,
+    include_directories: daemon_incs, dependencies: session_deps)
+session_dep = declare_dependency(link_with: session_lib,
+    include_directories: daemon_incs, dependencies: session_deps)

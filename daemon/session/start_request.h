@@ -32,8 +32,9 @@ struct SessionDefaults {
 // The device a session calibrates, as the sensor runs it now.
 struct SessionDevice {
     std::string name;
-    double scale = 0;  // m/s^2 per count
-    double rateHz = 0; // as the driver runs
+    double scale = 0;     // m/s^2 per count
+    double rateHz = 0;    // as the driver runs
+    double gyroScale = 0; // in_anglvel_scale, rad/s per count; 0: no gyro
 };
 
 /*

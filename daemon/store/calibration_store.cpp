@@ -17,6 +17,7 @@
 #include "base/number_format.h"
 #include "fit/gravity.h"
 #include "fit/plausibility.h"
+#include "fit/thermal_envelope.h"
 #include "store/file_io.h"
 #include "store/ini_document.h"
 
@@ -87,14 +88,37 @@ Result<double> parseFinite(std::string_view text) {
     return *value;
 }
 
-Result<void> checkFormat(std::string_view value) {
+// The format's version (1 or 2), or why it is not one this code reads.
+Result<int> checkFormat(std::string_view value) {
     if (value == kCalibrationFormat)
-        return {};
+        return 1;
+    if (value == kCalibrationFormatV2)
+        return 2;
     if (value.starts_with(kFormatPrefix))
         return fail(-EPROTONOSUPPORT,
-                    fmt::format("format '{}' is not supported (this accelcal reads '{}')", value,
-                                kCalibrationFormat));
+                    fmt::format("format '{}' is not supported (this accelcal reads '{}' and '{}')",
+                                value, kCalibrationFormat, kCalibrationFormatV2));
     return fail(-EBADMSG, fmt::format("'{}' is not an accelcal calibration format", value));
+}
+
+// Assigns one [gyro] key of the file to `gyro`.
+Result<void> assignGyroField(GyroCalibration& gyro, const IniEntry& entry) {
+    if (entry.key == "bias" || entry.key == "bias_stderr") {
+        auto v = parseTriple(entry.value);
+        if (!v)
+            return fail(v.error().code, fmt::format("{}: {}", entry.key, v.error().message));
+        (entry.key == "bias" ? gyro.bias : gyro.biasStderr) = *v;
+        return {};
+    }
+    if (entry.key == "poses") {
+        std::optional<long long> n = parseInteger(entry.value);
+        if (!n || *n < (long long)kMinGyroPoses || *n > (long long)kMaxGyroPoses)
+            return fail(-EBADMSG, fmt::format("poses: '{}' is not a pose count in {}..{}",
+                                              entry.value, kMinGyroPoses, kMaxGyroPoses));
+        gyro.poses = unsigned(*n);
+        return {};
+    }
+    return fail(-EBADMSG, fmt::format("unknown key '{}' in [gyro]", entry.key));
 }
 
 // Assigns one [calibration] key of the file to `record`.
@@ -269,8 +293,15 @@ Result<void> validateCalibration(const CalibrationRecord& record,
     if (record.hardwareOffsets)
         if (auto ok = validateHardwareOffsets(*record.hardwareOffsets); !ok)
             return ok;
-    if (record.thermal)
-        return checkThermal(*record.thermal);
+    if (record.gyro)
+        if (auto ok = validateGyroCalibration(*record.gyro); !ok)
+            return ok;
+    if (record.thermal) {
+        if (auto ok = checkThermal(*record.thermal); !ok)
+            return ok;
+        if (auto beyond = checkThermalEnvelope(*record.thermal, thermalEnvelopeFor(record.device)))
+            return fail(-EINVAL, "[thermal] the model is refused: " + *beyond);
+    }
     return {};
 }
 
@@ -280,7 +311,7 @@ std::string formatCalibration(const CalibrationRecord& record) {
            "# A = S (V - O): V = raw counts x scale (m/s^2), O in m/s^2, S dimensionless.\n"
            "# The corrected frame is the sensor's own, up to a small rotation.\n"
            "[calibration]\n";
-    out += fmt::format("format = {}\n", kCalibrationFormat);
+    out += fmt::format("format = {}\n", record.gyro ? kCalibrationFormatV2 : kCalibrationFormat);
     out += fmt::format("id = {}\n", record.id);
     out += fmt::format("device = {}\n", record.device);
     out += fmt::format("created = {}\n", formatTimestampUs(record.createdAtUs));
@@ -330,6 +361,13 @@ std::string formatCalibration(const CalibrationRecord& record) {
         }
         out += '\n';
     }
+    if (record.gyro) {
+        out += "\n[gyro]\nbias = ";
+        appendVector(out, record.gyro->bias);
+        out += "\nbias_stderr = ";
+        appendVector(out, record.gyro->biasStderr);
+        out += fmt::format("\nposes = {}\n", record.gyro->poses);
+    }
     return out;
 }
 
@@ -341,6 +379,7 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
     CalibrationRecord record;
     std::set<std::pair<std::string, std::string>> seen;
     bool haveFormat = false;
+    int version = 0;
     for (const IniEntry& entry : *entries) {
         auto where = fmt::format("line {}", entry.line);
         if (!seen.emplace(entry.section, entry.key).second)
@@ -348,8 +387,10 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
                         fmt::format("{}: [{}] {} given twice", where, entry.section, entry.key));
         if (entry.section == "calibration") {
             if (entry.key == "format") {
-                if (auto ok = checkFormat(entry.value); !ok)
+                auto ok = checkFormat(entry.value);
+                if (!ok)
                     return fail(ok.error(), where);
+                version = *ok;
                 haveFormat = true;
                 continue;
             }
@@ -378,6 +419,11 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
                 record.thermal.emplace();
             if (auto ok = assignThermal(*record.thermal, entry); !ok)
                 return fail(ok.error(), where);
+        } else if (entry.section == kGyroSection && version >= 2) {
+            if (!record.gyro)
+                record.gyro.emplace();
+            if (auto ok = assignGyroField(*record.gyro, entry); !ok)
+                return fail(ok.error(), where);
         } else if (entry.section.empty()) {
             return fail(-EBADMSG, fmt::format("{}: '{}' outside a section", where, entry.key));
         } else {
@@ -396,12 +442,24 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
             if (!seen.contains({kHardwareOffsetsSection, required}))
                 return fail(-EBADMSG,
                             fmt::format("[{}] {} is missing", kHardwareOffsetsSection, required));
+    if (record.gyro)
+        for (const char* required : {"bias", "bias_stderr", "poses"})
+            if (!seen.contains({kGyroSection, required}))
+                return fail(-EBADMSG, fmt::format("[gyro] {} is missing", required));
     if (record.thermal) {
         for (const char* required : {"reference", "range", "c1", "c2"})
             if (!seen.contains({"thermal", required}))
                 return fail(-EBADMSG, fmt::format("[thermal] {} is missing", required));
         for (size_t a = 0; a < 3; ++a)
             record.thermal->degree[a] = record.thermal->coefficients[a][1] != 0 ? 2 : 1;
+        // The fit's bound, applied to what is loaded (issue 26): a model
+        // beyond the datasheet is not applied; the calibration stands.
+        if (checkThermal(*record.thermal))
+            if (auto beyond =
+                    checkThermalEnvelope(*record.thermal, thermalEnvelopeFor(record.device))) {
+                record.thermalRefused = *beyond;
+                record.thermal.reset();
+            }
     }
 
     if (auto ok = validateCalibration(record, std::nullopt); !ok)

@@ -9,15 +9,17 @@
 
 #include "base/result.h"
 #include "capture/capture.h"
+#include "fit/gravity.h"
 #include "fit/model.h"
 #include "fit/thermal.h"
+#include "store/gyro_calibration.h"
 #include "store/hardware_offsets.h"
 
 /*
  * The calibration store: one small text file (by default
- * /etc/accelcal/calibration.conf) that holds the fitted S and O together with
- * everything needed to judge whether it still applies (the full-scale setting
- * it was made at, the gravity used, the device) and where it came from.
+ * /etc/accelcal/calibration/calibration.conf) that holds the fitted S and O
+ * with everything needed to judge whether it still applies (the full-scale
+ * setting it was made at, the gravity used, the device) and its origin.
  *
  * The format is INI-like, versioned and meant to be read by people:
  *
@@ -48,6 +50,11 @@
  *   c2 = 0 0 0.00002           m/s^2 per degC^2 (0: linear on that axis)
  *
  * Older files have no [thermal] and stay valid.
+ *   [gyro]                     (optional: the gyro's bias, store/gyro_calibration.h)
+ *
+ * A file with [gyro] is format accelcal-calibration/2 (an accelcald that
+ * reads /1 only refuses it rather than serving an uncorrected gyro); one
+ * without it is written as /1, byte for byte as before, and both load.
  *
  * Numbers are written by base/number_format.h: locale-independent and
  * bit-exact on the way back.
@@ -55,6 +62,7 @@
 namespace accel {
 
 inline constexpr std::string_view kCalibrationFormat = "accelcal-calibration/1";
+inline constexpr std::string_view kCalibrationFormatV2 = "accelcal-calibration/2";
 
 struct CalibrationRecord {
     CalibrationModel model;
@@ -73,15 +81,24 @@ struct CalibrationRecord {
     std::optional<HardwareOffsets> hardwareOffsets;
     // The offset's drift with temperature (fit/thermal.h), when recorded.
     std::optional<ThermalDrift> thermal;
+    // Set by parseCalibration() only, never stored: why the file's [thermal]
+    // model was not taken (its correction exceeds the chip's datasheet
+    // envelope, fit/thermal_envelope.h).  The static calibration stands.
+    std::string thermalRefused;
+    // The gyro's bias from the still poses (format /2), when the device has one.
+    std::optional<GyroCalibration> gyro;
 };
 
 // The largest drift coefficients a stored O(T) may have: ten times the
 // datasheet's worst (0.9 mg/degC); more is a broken recording, not a sensor.
-inline constexpr double kMaxThermalDriftPerC = 9.0 * 9.80665e-3;  // m/s^2 per degC
-inline constexpr double kMaxThermalDriftPerC2 = 0.9 * 9.80665e-3; // m/s^2 per degC^2
+inline constexpr double kMaxThermalDriftPerC = 9.0 * kMilliG;  // m/s^2 per degC
+inline constexpr double kMaxThermalDriftPerC2 = 0.9 * kMilliG; // m/s^2 per degC^2
 
 // Parses the text of a calibration file and validates it (without a device
-// scale).  Errors name the line: "line 7: S.row1: expected 3 numbers".
+// scale).  Errors name the line: "line 7: S.row1: expected 3 numbers".  A
+// [thermal] model beyond the chip's datasheet envelope (written before the
+// fit was bounded, or by hand) is dropped, not applied, and thermalRefused
+// says why: the calibration itself is kept.
 Result<CalibrationRecord> parseCalibration(std::string_view text);
 
 // The file's text; parseCalibration(formatCalibration(r)) gives r back exactly.
@@ -100,7 +117,9 @@ Result<CalibrationRecord> loadCalibration(const std::string& path);
 Result<void> saveCalibration(const std::string& path, const CalibrationRecord& record);
 
 // Numbers finite, S symmetric positive-definite, scale and gravity positive,
-// a temperature (if any) within kDieTemperatureMinC..MaxC, and, when
+// a temperature (if any) within kDieTemperatureMinC..MaxC, a thermal model
+// (if any) within the chip's datasheet envelope everywhere it is applied
+// (checkThermalEnvelope(), the fit's own bound), and, when
 // `deviceScale` is given, the scale equal to it (relative 1e-6).
 Result<void> validateCalibration(const CalibrationRecord& record,
                                  std::optional<double> deviceScale = std::nullopt);

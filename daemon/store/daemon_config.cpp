@@ -20,14 +20,15 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 20> kNames = {
+constexpr std::array<std::string_view, 22> kNames = {
     "uri",           "device",           "rate",
     "socket",        "calibration",      "bus",
     "log-level",     "gravity",          "latitude",
     "altitude",      "max-clients",      "apply-mount-matrix",
     "queue-limit",   "stall-timeout",    "drift-bound",
     "refine-offset", "hardware-offsets", "latency",
-    "idle-timeout",  "history",
+    "idle-timeout",  "history",          "metrics-dir",
+    "gyroscope",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -153,6 +154,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.maxClients = unsigned(*v);
+    } else if (key == "gyroscope") {
+        auto v = parseBool(value);
+        if (!v)
+            return bad(key, value, "true or false");
+        config.gyroscope = *v;
     } else if (key == "apply-mount-matrix" || key == "hardware-offsets") {
         auto v = parseBool(value);
         if (!v)
@@ -197,6 +203,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return std::unexpected(v.error());
         config.historyLimit = unsigned(*v);
+    } else if (key == "metrics-dir") {
+        auto v = absolutePath(key, value, 4095);
+        if (!v)
+            return std::unexpected(v.error());
+        config.metricsDirectory = *v;
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

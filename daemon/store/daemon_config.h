@@ -35,6 +35,9 @@ struct DaemonConfig {
     // Save moves the offset into the chip's registers (in_accel_*_calibbias),
     // for every reader of the device; store/hardware_offsets.h.
     bool hardwareOffsets = false;
+    // Read the gyro (anglvel x, y, z) in the same buffer where the device
+    // has one; false: the accelerometer alone, as on a part without it.
+    bool gyroscope = true;
     // Readings-socket tuning; unset = the stream server's defaults.
     std::optional<size_t> queueLimitBytes;  // queue-limit: bytes per client before drops
     std::optional<uint64_t> stallTimeoutUs; // stall-timeout (seconds in the file)
@@ -50,6 +53,9 @@ struct DaemonConfig {
     // long, the sensor is turned off (Sensor.State "idle"); 0: never.
     uint64_t idleTimeoutUs = 30'000'000;
     unsigned historyLimit = 10; // history: calibrations kept for Restore
+    // metrics-dir: where accelcal.prom is written for node exporter's
+    // textfile collector (daemon/metrics); empty: no metrics.
+    std::string metricsDirectory;
 };
 
 // The one section of accelcald.conf.

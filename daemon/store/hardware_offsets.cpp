@@ -10,6 +10,7 @@
 
 #include "base/number_format.h"
 #include "base/text_escape.h"
+#include "fit/gravity.h"
 #include "store/ini_document.h"
 
 namespace accel {
@@ -19,7 +20,7 @@ namespace {
 // One register unit is 1/2048 g (the +-16 g format) and the driver's
 // in_accel_scale is 9.80665 / (16384 >> fs) m/s^2 per count, printed with six
 // decimals: the ratio is 8 >> fs to within 0.1 %.
-constexpr double kRegisterUnit = 9.80665 / 2048; // m/s^2
+constexpr double kRegisterUnit = kStandardGravity / 2048; // m/s^2
 constexpr int32_t kRegisterMin = std::numeric_limits<int16_t>::min();
 constexpr int32_t kRegisterMax = std::numeric_limits<int16_t>::max();
 

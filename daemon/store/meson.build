@@ -8,6 +8,7 @@ inih_c_dep = dependency('inih', version: '>= 55')
 store_sources = files(
     'calibration_history.cpp',
     'calibration_store.cpp',
+    'gyro_calibration.cpp',
     'hardware_offsets.cpp',
     'daemon_config.cpp',
     'file_io.cpp',
@@ -15,3 +16,8 @@ store_sources = files(
 )
 
 store_deps = [base_dep, fit_dep, inih_c_dep, eigen_dep]
+
+store_lib = static_library('accel_store', store_sources,
+    include_directories: daemon_incs, dependencies: store_deps)
+store_dep = declare_dependency(link_with: store_lib,
+    include_directories: daemon_incs, dependencies: store_deps)

@@ -54,6 +54,8 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
             view_.raw = *watch->raw;
         if (watch->temp)
             view_.temp = *watch->temp;
+        if (watch->gyro)
+            view_.gyro = *watch->gyro;
         if (watch->rateHz)
             requestedHz_ = *watch->rateHz;
         if (watch->latencyMs)
@@ -81,7 +83,7 @@ void ClientSession::infoChanged(const StreamInfo& before, const StreamInfo& now)
     // command states it again).
     grantLatency(now);
     if (before.device != now.device || before.rateHz != now.rateHz || before.state != now.state ||
-        before.temperature != now.temperature) {
+        before.temperature != now.temperature || before.gyro != now.gyro) {
         view_.decimation = decimationFor(now.rateHz, requestedHz_);
         skip_ = 0;
         queueControl(deviceJson(now));
@@ -116,7 +118,7 @@ void ClientSession::queueDropped() {
 void ClientSession::offer(EncodedBatch& batch) {
     if (!view_.enabled || overflowed_ || batch.size() == 0)
         return;
-    const Encoding encoding = encodingFor(view_.format, view_.raw, view_.temp);
+    const Encoding encoding = encodingFor(view_.format, view_.raw, view_.temp, view_.gyro);
 
     // The common case, every reading and room for all: one copy.
     if (view_.decimation == 1 && pendingDrops_ == 0) {

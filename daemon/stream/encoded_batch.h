@@ -13,7 +13,8 @@
 
 namespace accel::stream {
 
-// The ways a reading goes on the wire: bit 0 raw, bit 1 binary, bit 2 temp.
+// The ways a reading goes on the wire: bit 0 raw, bit 1 binary, bit 2 temp,
+// bit 3 gyro.
 enum class Encoding : unsigned {
     Json,
     JsonRaw,
@@ -23,10 +24,18 @@ enum class Encoding : unsigned {
     JsonRawTemp,
     BinaryTemp,
     BinaryRawTemp,
+    JsonGyro,
+    JsonRawGyro,
+    BinaryGyro,
+    BinaryRawGyro,
+    JsonTempGyro,
+    JsonRawTempGyro,
+    BinaryTempGyro,
+    BinaryRawTempGyro,
 };
-inline constexpr size_t kEncodingCount = 8;
+inline constexpr size_t kEncodingCount = 16;
 
-Encoding encodingFor(WireFormat format, bool raw, bool temp = false);
+Encoding encodingFor(WireFormat format, bool raw, bool temp = false, bool gyro = false);
 
 /*
  * The readings of one publish() call, encoded lazily: the first client that

@@ -10,3 +10,8 @@ stream_sources = files(
 )
 
 stream_deps = [event_loop_dep, reading_dep, json_dep, fmt_dep]
+
+stream_lib = static_library('accel_stream', stream_sources,
+    include_directories: daemon_incs, dependencies: stream_deps)
+stream_dep = declare_dependency(link_with: stream_lib,
+    include_directories: daemon_incs, dependencies: stream_deps)

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <type_traits>
 
 #include <fmt/core.h>
@@ -55,7 +56,8 @@ public:
                                        3 * (std::string_view(R"(,"x":)").size() + 24) +
                                        3 * (std::string_view(R"(,"raw_x":)").size() + 24) +
                                        std::string_view(R"(,"counts":[)").size() + 3 * 6 + 2 + 1 +
-                                       std::string_view(R"(,"temp_c":)").size() + 24 + 2;
+                                       std::string_view(R"(,"temp_c":)").size() + 24 +
+                                       3 * (std::string_view(R"(,"gx":)").size() + 24) + 2;
     // A number's digits are copied 20 bytes at a time, whatever its length.
     static constexpr size_t kSlack = 20;
     static constexpr size_t kCapacity = kLongest + kSlack;
@@ -180,7 +182,7 @@ private:
     char* end_;
 };
 
-void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool temp) {
+void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool temp, bool gyro) {
     static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
                                                                   R"(,"z":)"};
     static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
@@ -208,6 +210,18 @@ void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool tem
         // null where the device has no temperature (NaN).
         line.put(R"(,"temp_c":)");
         line.putTemperature(reading.temperatureC);
+    }
+    if (gyro) {
+        // rad/s to 1e-6 (a count is 1.3e-4 at +-250 deg/s); null without a gyro.
+        static constexpr std::array<std::string_view, 3> rates = {R"(,"gx":)", R"(,"gy":)",
+                                                                  R"(,"gz":)"};
+        for (size_t axis = 0; axis < 3; ++axis) {
+            line.put(rates[axis]);
+            if (reading.gyro)
+                line.putRounded((*reading.gyro)[axis]);
+            else
+                line.put("null");
+        }
     }
     line.put("}\n");
 }
@@ -248,6 +262,7 @@ Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["temp"] = view.temp;
+    json["gyro"] = view.gyro;
     json["decimation"] = view.decimation;
     json["rate_hz"] = number(info.rateHz / view.decimation);
     json["latency_ms"] = latencyNumber(view.latencyMs);
@@ -274,6 +289,11 @@ std::expected<Command, CommandError> parseWatch(const Json& json) {
         if (!it->is_boolean())
             return std::unexpected(badArgument("temp", "true or false"));
         watch.temp = it->get<bool>();
+    }
+    if (auto it = json.find("gyro"); it != json.end()) {
+        if (!it->is_boolean())
+            return std::unexpected(badArgument("gyro", "true or false"));
+        watch.gyro = it->get<bool>();
     }
     if (auto it = json.find("rate_hz"); it != json.end()) {
         const double rate = it->is_number() ? it->get<double>() : -1;
@@ -304,23 +324,26 @@ std::string_view formatName(WireFormat format) {
     return format == WireFormat::Binary ? "binary" : "json";
 }
 
-void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp) {
+void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro) {
     const size_t before = out.size();
     out.resize_and_overwrite(before + AccelLine::kCapacity, [&](char* data, size_t) {
         AccelLine line(data + before);
-        encodeAccelJson(line, reading, raw, temp);
+        encodeAccelJson(line, reading, raw, temp, gyro);
         return before + line.size();
     });
 }
 
-void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp) {
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro) {
     using binary::RecordType;
-    if (temp)
-        putHeader(out, raw ? RecordType::AccelRawTemp : RecordType::AccelTemp,
-                  raw ? binary::kAccelRawTempSize : binary::kAccelTempSize);
-    else
-        putHeader(out, raw ? RecordType::AccelRaw : RecordType::Accel,
-                  raw ? binary::kAccelRawSize : binary::kAccelSize);
+    static constexpr RecordType kTypes[2][2][2] = {
+        {{RecordType::Accel, RecordType::AccelGyro},
+         {RecordType::AccelTemp, RecordType::AccelTempGyro}},
+        {{RecordType::AccelRaw, RecordType::AccelRawGyro},
+         {RecordType::AccelRawTemp, RecordType::AccelRawTempGyro}},
+    };
+    const size_t plain = temp ? (raw ? binary::kAccelRawTempSize : binary::kAccelTempSize)
+                              : (raw ? binary::kAccelRawSize : binary::kAccelSize);
+    putHeader(out, kTypes[raw][temp][gyro], plain + (gyro ? binary::kGyroSize : 0));
     putLe(out, reading.seq);
     putLe(out, reading.timestampNs);
     for (double value : reading.corrected)
@@ -335,6 +358,11 @@ void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool 
     // The new field goes last: a temp record is its plain one plus 4 bytes.
     if (temp)
         putFloat(out, reading.temperatureC);
+    // The gyro after everything: a gyro record is its plain one plus 12 bytes.
+    if (gyro)
+        for (size_t axis = 0; axis < 3; ++axis)
+            putFloat(out, reading.gyro ? (*reading.gyro)[axis]
+                                       : std::numeric_limits<double>::quiet_NaN());
 }
 
 std::string helloJson(const StreamInfo& info, const ClientView& view) {
@@ -352,9 +380,11 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     if (!info.state.empty())
         json["state"] = info.state;
     json["temperature"] = info.temperature;
+    json["gyroscope"] = info.gyro;
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["temp"] = view.temp;
+    json["gyro"] = view.gyro;
     json["decimation"] = view.decimation;
     json["latency_ms"] = latencyNumber(view.latencyMs);
     return dump(json);
@@ -380,6 +410,7 @@ std::string deviceJson(const StreamInfo& info) {
     if (!info.state.empty())
         json["state"] = info.state;
     json["temperature"] = info.temperature;
+    json["gyroscope"] = info.gyro;
     return dump(json);
 }
 

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <variant>
 
+#include <accelcal/wire.h>
+
 #include "sensor/reading.h"
 
 namespace accel {
@@ -19,9 +21,9 @@ struct StreamInfo {
     double rateHz = 0;
     bool calibrated = false;
     std::string calibrationId; // empty when not calibrated
-    // The sensor's state as on D-Bus ("streaming", "no-device", "error"), so
-    // that a client can tell an unplugged sensor from a stalled stream;
-    // empty: not announced.
+    // The sensor's state as on D-Bus (Sensor.State: "streaming", "idle",
+    // "waiting-for-samples", "no-device", "error"), so that a client can tell
+    // an unplugged sensor from a stalled stream; empty: not announced.
     std::string state;
     // What a client that asks for no latency gets (accelcald.conf `latency`),
     // and the most any client is granted: the daemon batches that much
@@ -30,6 +32,9 @@ struct StreamInfo {
     // The device has a die temperature channel: ACCEL records of clients
     // that asked for it carry a number, not null.
     bool temperature = false;
+    // The device has a gyro that accelcald reads: ACCEL records of clients
+    // that asked for it carry numbers, not null.
+    bool gyro = false;
 };
 
 } // namespace accel
@@ -42,12 +47,10 @@ struct StreamInfo {
  */
 namespace accel::stream {
 
-inline constexpr int kProtocolVersion = 1;
-// Compatible additions within version 1 (docs/socket-protocol.md,
-// "Versioning"): 1 = HELLO names the clock of t_ns and carries this number;
-// 2 = the die temperature ("temp" in watch, "temp_c" in ACCEL, HELLO and
-// DEVICE "temperature", binary ACCEL_TEMP and ACCEL_RAW_TEMP).
-inline constexpr int kProtocolMinor = 2;
+// The versions HELLO carries (include/accelcal/wire.h says what each minor
+// version added).
+inline constexpr int kProtocolVersion = ACCELCAL_WIRE_PROTOCOL;
+inline constexpr int kProtocolMinor = ACCELCAL_WIRE_PROTOCOL_MINOR;
 // The clock of t_ns: the IIO timestamp channel's, which the driver takes from
 // the device's current_timestamp_clock (CLOCK_REALTIME unless someone changed
 // it; accelcald never does), or CLOCK_REALTIME read by accelcald where the
@@ -64,44 +67,39 @@ enum class WireFormat { Json, Binary };
 
 std::string_view formatName(WireFormat format);
 
-/*
- * Binary records, all little-endian, each starting with the same 8-byte
- * header so that a reader can always find the next one and skip types it
- * does not know:
- *   0  u8[2] magic 'A' 'C'      4  u16 length of the whole record, bytes
- *   2  u8    version (1)        6  u16 reserved, 0
- *   3  u8    type
- */
+// Binary records: their layout is include/accelcal/wire.h's, named here for
+// the encoder.
 namespace binary {
-inline constexpr uint8_t kMagic0 = 'A';
-inline constexpr uint8_t kMagic1 = 'C';
-inline constexpr uint8_t kVersion = 1;
-inline constexpr size_t kHeaderSize = 8;
+inline constexpr uint8_t kMagic0 = ACCELCAL_WIRE_MAGIC0;
+inline constexpr uint8_t kMagic1 = ACCELCAL_WIRE_MAGIC1;
+inline constexpr uint8_t kVersion = ACCELCAL_WIRE_BINARY_VERSION;
+inline constexpr size_t kHeaderSize = ACCELCAL_WIRE_HEADER_SIZE;
 
 enum class RecordType : uint8_t {
-    // + u64 seq, i64 t_ns, f32 x, y, z (corrected)                   = 36 bytes
-    Accel = 1,
-    // Accel + f32 raw_x, raw_y, raw_z, i16 counts x, y, z, u16 pad 0   = 56 bytes
-    AccelRaw = 2,
-    // + the UTF-8 text of one JSON object of the JSON protocol (DROPPED,
-    // CALIBRATION, ERROR, ...), no newline.
-    Text = 3,
-    // Accel + f32 temp_c (NaN: the device has none)                  = 40 bytes
-    AccelTemp = 4,
-    // AccelRaw + f32 temp_c                                           = 60 bytes
-    AccelRawTemp = 5,
+    Accel = ACCELCAL_WIRE_ACCEL,
+    AccelRaw = ACCELCAL_WIRE_ACCEL_RAW,
+    Text = ACCELCAL_WIRE_TEXT,
+    AccelTemp = ACCELCAL_WIRE_ACCEL_TEMP,
+    AccelRawTemp = ACCELCAL_WIRE_ACCEL_RAW_TEMP,
+    AccelGyro = ACCELCAL_WIRE_ACCEL_GYRO,
+    AccelRawGyro = ACCELCAL_WIRE_ACCEL_RAW_GYRO,
+    AccelTempGyro = ACCELCAL_WIRE_ACCEL_TEMP_GYRO,
+    AccelRawTempGyro = ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO,
 };
 
-inline constexpr size_t kAccelSize = 36;
-inline constexpr size_t kAccelRawSize = 56;
-inline constexpr size_t kAccelTempSize = 40;
-inline constexpr size_t kAccelRawTempSize = 60;
+inline constexpr size_t kAccelSize = ACCELCAL_WIRE_ACCEL_SIZE;
+inline constexpr size_t kAccelRawSize = ACCELCAL_WIRE_ACCEL_RAW_SIZE;
+inline constexpr size_t kAccelTempSize = ACCELCAL_WIRE_ACCEL_TEMP_SIZE;
+inline constexpr size_t kAccelRawTempSize = ACCELCAL_WIRE_ACCEL_RAW_TEMP_SIZE;
+inline constexpr size_t kGyroSize = ACCELCAL_WIRE_GYRO_SIZE;
 } // namespace binary
 
 // Appends the record of `reading` in the given format (a JSON line ends in
-// '\n'); `temp` adds the die temperature.
-void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp = false);
-void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp = false);
+// '\n'); `temp` adds the die temperature, `gyro` the gyroscope (rad/s).
+void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp = false,
+                     bool gyro = false);
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp = false,
+                       bool gyro = false);
 
 // Control messages, built as JSON text without the trailing newline.
 struct ClientView {
@@ -109,6 +107,7 @@ struct ClientView {
     bool enabled = true;
     bool raw = false;
     bool temp = false;
+    bool gyro = false;
     unsigned decimation = 1;
     double latencyMs = 0; // granted (latencyFor()); 0: the device rate is unknown yet
 };
@@ -150,6 +149,7 @@ struct WatchCommand {
     std::optional<double> rateHz; // 0: the device rate
     std::optional<bool> raw;
     std::optional<bool> temp;
+    std::optional<bool> gyro;
     std::optional<WireFormat> format;
     std::optional<double> latencyMs; // 0: the default
 };

@@ -611,11 +611,13 @@ void StreamServer::setCalibration(bool calibrated, const std::string& calibratio
     d_->setInfo(info);
 }
 
-void StreamServer::setDevice(const std::string& device, double rateHz, bool temperature) {
+void StreamServer::setDevice(const std::string& device, double rateHz, bool temperature,
+                             bool gyro) {
     StreamInfo info = d_->info();
     info.device = device;
     info.rateHz = rateHz;
     info.temperature = temperature;
+    info.gyro = gyro;
     d_->setInfo(info);
 }
 

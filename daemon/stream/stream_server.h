@@ -78,7 +78,8 @@ public:
     // calibration and the device state in different places cannot make each
     // other's part flap.
     void setCalibration(bool calibrated, const std::string& calibrationId);
-    void setDevice(const std::string& device, double rateHz, bool temperature = false);
+    void setDevice(const std::string& device, double rateHz, bool temperature = false,
+                   bool gyro = false);
     void setState(const std::string& state);
     void setDefaultLatency(double ms);
     const StreamInfo& info() const;

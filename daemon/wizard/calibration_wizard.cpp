@@ -6,9 +6,11 @@
 
 #include <fmt/format.h>
 
+#include "capture/pose_samples.h"
 #include "capture/screening.h"
 #include "capture/still_detector.h"
 #include "fit/gravity.h"
+#include "wizard/gyro_pose.h"
 
 namespace accel {
 
@@ -66,9 +68,10 @@ std::optional<double> meanTemperature(std::span<const Sample> samples) {
     return mean;
 }
 
+// The mean without the samples no still board reads (pose_samples.h: the
+// rule screening applies to the same pose when it is fitted).
 Vec3 averageCounts(const std::vector<std::array<double, 3>>& counts) {
-    const WindowStats stats = windowStats(counts, 1.0);
-    return Vec3(stats.mean[0], stats.mean[1], stats.mean[2]);
+    return robustPoseMean(counts).value_or(Vec3::Zero());
 }
 
 } // namespace
@@ -441,6 +444,7 @@ void CalibrationWizard::completeCapture() {
     pose.lastNs = samples.back().timestampNs;
     pose.counts = std::move(counts);
     pose.temperatureC = meanTemperature(samples);
+    pose.gyroMean = meanGyroCounts(samples);
     captured_[target - 1] = std::move(pose);
     // The board still lies there: this rest is done with, the next pose
     // needs a new one.

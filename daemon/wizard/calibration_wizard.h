@@ -139,6 +139,8 @@ public:
     const WizardOptions& options() const { return options_; }
     // Why the last rejection or failure happened (empty when none).
     const std::string& lastError() const { return lastError_; }
+    // The gyro's mean counts of each captured pose that has one (gyro_pose.h).
+    std::vector<Vec3> gyroPoseMeans() const;
 
 private:
     struct CapturedPose {
@@ -146,6 +148,7 @@ private:
         Vec3 mean = Vec3::Zero(); // counts
         int64_t firstNs = 0, lastNs = 0;
         std::optional<double> temperatureC; // mean die temperature, when known
+        std::optional<Vec3> gyroMean;       // gyro counts at rest, when the device has one
     };
 
     // The one still detector (capture/still_detector.h) over the live

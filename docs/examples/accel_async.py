@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
-"""asyncio: raw and corrected readings, binary records, for 5 s or COUNT readings."""
+"""asyncio: raw and corrected readings, binary records, for 10 s or COUNT readings."""
 import asyncio, sys, accelcal
 
 
@@ -12,4 +12,9 @@ async def main(count):
             if count == 0:
                 break
 
-asyncio.run(asyncio.wait_for(main(int(sys.argv[1]) if len(sys.argv) > 1 else 10), 5))
+try:
+    asyncio.run(asyncio.wait_for(main(int(sys.argv[1]) if len(sys.argv) > 1 else 10), 10))
+except accelcal.ProtocolError as e:  # not accelcald, or a daemon too new
+    sys.exit(f"accel_async.py: {e}")
+except TimeoutError:
+    sys.exit("accel_async.py: no readings within 10 s")

@@ -13,8 +13,14 @@ int main(int argc, char** argv) {
     if (!client || (argc > 2 && accelcal_client_set_rate(client, atof(argv[2])) < 0))
         return 1;
     struct accelcal_reading r;
-    while (count-- > 0 && accelcal_client_read(client, &r, -1) > 0)
+    int result = 0;
+    while (count > 0 && (result = accelcal_client_read(client, &r, -1)) > 0) {
         printf("%" PRIu64 " %" PRId64 " %.6f %.6f %.6f\n", r.seq, r.t_ns, r.x, r.y, r.z);
+        count--;
+    }
+    if (result < 0)
+        fprintf(stderr, "accel_client: %s: %s\n", accelcal_client_get_address(client),
+                accelcal_strerror(result));
     accelcal_client_free(client);
-    return count < 0 ? 0 : 1;
+    return count == 0 ? 0 : 1;
 }

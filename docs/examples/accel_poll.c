@@ -17,8 +17,9 @@ int main(int argc, char** argv) {
     struct pollfd fds[1] = {{.fd = accelcal_client_get_fd(client), .events = POLLIN}};
     while (count > 0 && poll(fds, 1, -1) > 0) {
         struct accelcal_reading r;
+        int result = 0;
         /* Readable: read without waiting until nothing is left. */
-        while (count > 0 && accelcal_client_read(client, &r, 0) > 0) {
+        while (count > 0 && (result = accelcal_client_read(client, &r, 0)) > 0) {
             if (r.flags & (ACCELCAL_READING_CONNECTED | ACCELCAL_READING_INFO_CHANGED)) {
                 struct accelcal_info info;
                 accelcal_client_get_info(client, &info, sizeof(info));
@@ -29,6 +30,11 @@ int main(int argc, char** argv) {
                 printf("# %" PRIu64 " dropped\n", r.dropped);
             printf("%" PRIu64 " %" PRId64 " %.6f %.6f %.6f\n", r.seq, r.t_ns, r.x, r.y, r.z);
             count--;
+        }
+        if (count > 0 && result < 0) {
+            fprintf(stderr, "accel_poll: %s: %s\n", accelcal_client_get_address(client),
+                    accelcal_strerror(result));
+            break;
         }
     }
     accelcal_client_free(client);

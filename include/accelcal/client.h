@@ -18,6 +18,7 @@
  * libaccelcal(3).
  */
 
+#include <accelcal/wire.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -32,9 +33,9 @@ extern "C" {
 #endif
 
 /* The protocol version this library speaks (HELLO "proto"). */
-#define ACCELCAL_PROTOCOL 1
+#define ACCELCAL_PROTOCOL ACCELCAL_WIRE_PROTOCOL
 /* The default socket; $ACCELCAL_SOCKET overrides it. */
-#define ACCELCAL_DEFAULT_SOCKET "/run/accelcal/readings.sock"
+#define ACCELCAL_DEFAULT_SOCKET ACCELCAL_WIRE_DEFAULT_SOCKET
 
 typedef struct accelcal_client accelcal_client;
 
@@ -127,17 +128,30 @@ ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigne
 ACCELCAL_EXPORT int accelcal_client_set_reconnect(accelcal_client* client, int enable);
 
 /*
+ * Calls `fn` with the text of every JSON message the daemon sends (a line,
+ * without its newline, or a binary Text record), as it came, once the
+ * library has taken it in: for a program that logs or relays the stream
+ * verbatim.  Binary ACCEL records are not text and do not come here.  `fn`
+ * runs inside accelcal_client_read() and accelcal_client_connect(), and
+ * must not call the client.  NULL removes it.  Since 0.1.2.
+ */
+typedef void (*accelcal_message_fn)(const char* json, size_t length, void* userdata);
+ACCELCAL_EXPORT int accelcal_client_set_message_callback(accelcal_client* client,
+                                                         accelcal_message_fn fn, void* userdata);
+
+/*
  * Waits up to `timeout_ms` (-1: for ever) until connected and HELLO is in.
  * 0, or -ETIMEDOUT, or the connection's error (-ENOENT, -ECONNREFUSED,
- * -EACCES, -EPROTONOSUPPORT for a protocol version this library does not know).
+ * -EACCES, -EPROTONOSUPPORT for a protocol version this library does not know,
+ * -EPROTO for a peer that is not accelcald; accelcal_strerror() says each).
  */
 ACCELCAL_EXPORT int accelcal_client_connect(accelcal_client* client, int timeout_ms);
 
 /*
  * The next reading, waiting up to `timeout_ms` (0: do not wait, -1: for
  * ever).  1: `reading` is filled in; 0: none within the timeout; negative
- * errno on an error that reconnecting does not cure (-EPROTONOSUPPORT, and
- * with reconnection off, -ECONNRESET once the connection is gone).
+ * errno on an error that reconnecting does not cure (-EPROTONOSUPPORT, -EPROTO,
+ * and with reconnection off, -ECONNRESET once the connection is gone).
  */
 ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelcal_reading* reading,
                                          int timeout_ms);
@@ -157,6 +171,15 @@ ACCELCAL_EXPORT int accelcal_client_get_info(const accelcal_client* client,
 ACCELCAL_EXPORT int accelcal_client_is_connected(const accelcal_client* client);
 /* The address in use (path or tcp:HOST:PORT). */
 ACCELCAL_EXPORT const char* accelcal_client_get_address(const accelcal_client* client);
+
+/*
+ * One line for a person about an error these functions returned (a negative
+ * errno value): what it means for a client of accelcald and what to do.
+ * -EPROTO means the peer is not accelcald: it sent something else than HELLO
+ * first, or nothing within ACCELCAL_WIRE_HELLO_TIMEOUT_MS.  The string is
+ * static; never NULL.  Since 0.2.
+ */
+ACCELCAL_EXPORT const char* accelcal_strerror(int error);
 
 #ifdef __cplusplus
 }

@@ -15,7 +15,9 @@ asyncio:
 The address is a socket path or tcp:HOST:PORT; by default $ACCELCAL_SOCKET,
 else /run/accelcal/readings.sock.  A client reconnects when the daemon
 restarts (reconnect=False turns that off) and ignores members and messages
-it does not know, as the protocol's compatibility rule asks.
+it does not know, as the protocol's compatibility rule asks.  A peer that
+does not greet with HELLO within 5 s, or greets with something else, is not
+accelcald: NotAccelcaldError (a ProtocolError) says so in one line.
 """
 from __future__ import annotations
 
@@ -25,16 +27,28 @@ import socket
 import time
 from typing import AsyncIterator, Iterator, Optional
 
-from ._protocol import (DEFAULT_SOCKET, PROTOCOL, Decoder, Info, ProtocolError, Reading,
-                        default_address, parse_address, watch_command)
+from ._protocol import (DEFAULT_SOCKET, HELLO_TIMEOUT_MS, PROTOCOL, Decoder, Info,
+                        NotAccelcaldError, ProtocolError, Reading, default_address,
+                        parse_address, watch_command)
 
-__all__ = ["AsyncClient", "Client", "DEFAULT_SOCKET", "Info", "PROTOCOL", "ProtocolError",
-           "Reading"]
+__all__ = ["AsyncClient", "Client", "DEFAULT_SOCKET", "Info", "NotAccelcaldError", "PROTOCOL",
+           "ProtocolError", "Reading"]
 __version__ = "0.1.0"
 
 _BACKOFF_FIRST = 0.1
 _BACKOFF_MAX = 2.0
 _CHUNK = 65536
+
+
+def _explained(error: OSError, target) -> OSError:
+    """The connection error to raise: a refused permission says which
+    socket and what grants it (the bare errno names neither)."""
+    if isinstance(error, PermissionError):
+        return PermissionError(error.errno,
+                               f"Permission denied on {target}: reading accelcald's socket needs "
+                               "membership of group accelcal (ask an administrator to add you, "
+                               "then log in again)")
+    return error
 
 
 class _Settings:
@@ -69,6 +83,8 @@ class _Base:
         self._pending: collections.deque[Reading] = collections.deque()
         self._backoff = _BACKOFF_FIRST
         self._closed = False
+        #: when the open connection's HELLO is overdue (monotonic seconds)
+        self._hello_deadline: Optional[float] = None
 
     @property
     def address(self) -> str:
@@ -83,6 +99,25 @@ class _Base:
         self._backoff = min(self._backoff * 2, _BACKOFF_MAX)
         return delay
 
+    def _connected(self) -> None:
+        """A connection is open: its HELLO is due within the timeout."""
+        self._decoder.reset()
+        self._hello_deadline = time.monotonic() + HELLO_TIMEOUT_MS / 1000
+
+    def _hello_left(self) -> Optional[float]:
+        """Seconds left for the open connection's HELLO; None once it is in."""
+        if self._decoder.hello or self._hello_deadline is None:
+            return None
+        return max(0.0, self._hello_deadline - time.monotonic())
+
+    def _not_accelcald(self, why: str) -> NotAccelcaldError:
+        """Closes the client: the peer will not turn into accelcald."""
+        self._closed = True
+        return NotAccelcaldError(f"{self.address} is not accelcald's readings socket: {why}")
+
+    def _no_hello(self) -> NotAccelcaldError:
+        return self._not_accelcald(f"no HELLO within {HELLO_TIMEOUT_MS / 1000:g} s")
+
     def _received(self, data: bytes) -> Optional[bytes]:
         """Decodes `data` (empty: the daemon closed the connection); returns
         the watch command to send when it brought this connection's HELLO.
@@ -93,6 +128,8 @@ class _Base:
         had_hello = self._decoder.hello
         try:
             self._pending.extend(self._decoder.feed(data))
+        except NotAccelcaldError as e:
+            raise self._not_accelcald(str(e)) from None
         except ProtocolError:
             self._closed = True
             raise
@@ -190,25 +227,32 @@ class Client(_Base):
             else:
                 sock = socket.create_connection(s.target, timeout=self._left(deadline))
                 sock.setsockopt(socket.SOL_SOCKET, socket.SO_KEEPALIVE, 1)
-        except OSError:
+        except OSError as e:
             if not s.reconnect:
-                raise
+                raise _explained(e, s.target) from None
             left = self._left(deadline)
             delay = self._next_backoff()
             time.sleep(delay if left is None else min(delay, left))
             return
         self._sock = sock
-        self._decoder.reset()
+        self._connected()
 
     def _step(self, deadline: Optional[float]) -> None:
         self._check_open()
         if self._sock is None:
             self._open(deadline)
             return
-        self._sock.settimeout(self._left(deadline))
+        timeout = self._left(deadline)
+        hello_left = self._hello_left()
+        if hello_left is not None and (timeout is None or hello_left < timeout):
+            timeout = hello_left
+        self._sock.settimeout(timeout)
         try:
             data = self._sock.recv(_CHUNK)
         except socket.timeout:
+            if self._hello_left() == 0:
+                self._drop()
+                raise self._no_hello() from None
             raise TimeoutError("no reading in time") from None
         except OSError:
             data = b""
@@ -285,20 +329,27 @@ class AsyncClient(_Base):
                 host, port = s.target
                 self._reader, self._writer = await asyncio.open_connection(host, port,
                                                                            limit=_CHUNK)
-        except OSError:
+        except OSError as e:
             if not s.reconnect:
-                raise
+                raise _explained(e, s.target) from None
             await asyncio.sleep(self._next_backoff())
             return
-        self._decoder.reset()
+        self._connected()
 
     async def _step(self) -> None:
         self._check_open()
         if self._reader is None:
             await self._open()
             return
+        hello_left = self._hello_left()
         try:
-            data = await self._reader.read(_CHUNK)
+            if hello_left is None:
+                data = await self._reader.read(_CHUNK)
+            else:
+                data = await asyncio.wait_for(self._reader.read(_CHUNK), hello_left)
+        except asyncio.TimeoutError:
+            await self._drop()
+            raise self._no_hello() from None
         except OSError:
             data = b""
         try:

@@ -12,12 +12,23 @@ import struct
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterator, Optional, Tuple
 
+# The wire format of include/accelcal/wire.h (the one definition, which the
+# daemon and libaccelcal compile), spelled for Python: each name below is the
+# header's ACCELCAL_WIRE_<NAME>, and tests/client/test_wire_header.py holds
+# every number here to it.
 PROTOCOL = 1
+PROTOCOL_MINOR = 3
 DEFAULT_SOCKET = "/run/accelcal/readings.sock"
-# The server's lines are "a few hundred bytes; none exceeds 8 KiB": more than
-# twice that is not ours to hold, whoever sent it.
+SOCKET_ENV = "ACCELCAL_SOCKET"
+# The longest line held: the daemon's are a few hundred bytes, none over 8 KiB.
 MAX_LINE = 16384
+# A peer that greets with anything but HELLO, or not within this time, is not
+# accelcald.
+HELLO_TIMEOUT_MS = 5000
+MAGIC = b"AC"
+BINARY_VERSION = 1
 
+# Binary records: the header, then each type's fields (offsets in wire.h).
 _HEADER = struct.Struct("<2sBBHH")
 _ACCEL = struct.Struct("<Qq3f")
 _ACCEL_RAW = struct.Struct("<Qq3f3f3hH")
@@ -26,10 +37,19 @@ _ACCEL_RAW_TEMP = struct.Struct("<Qq3f3f3hHf")
 _TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_TEXT = 1, 2, 3
 _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP = 4, 5
 _ACCEL_TYPES = (_TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP)
+# Each reading record's fields after the header, by type.
+RECORDS = {_TYPE_ACCEL: _ACCEL, _TYPE_ACCEL_RAW: _ACCEL_RAW, _TYPE_ACCEL_TEMP: _ACCEL_TEMP,
+           _TYPE_ACCEL_RAW_TEMP: _ACCEL_RAW_TEMP}
 
 
 class ProtocolError(Exception):
-    """The daemon speaks a protocol version this module does not know."""
+    """The peer does not speak this module's protocol: a daemon of another
+    major version, or something that is not accelcald (NotAccelcaldError)."""
+
+
+class NotAccelcaldError(ProtocolError):
+    """The peer did not greet with HELLO: a wrong socket path, or another
+    service listening on it."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,7 +108,7 @@ class Info:
 
 
 def default_address() -> str:
-    return os.environ.get("ACCELCAL_SOCKET") or DEFAULT_SOCKET
+    return os.environ.get(SOCKET_ENV) or DEFAULT_SOCKET
 
 
 def parse_address(address: str) -> Tuple[str, Any]:
@@ -179,6 +199,8 @@ class Decoder:
             nl = buf.find(b"\n")
             if nl < 0:
                 if len(buf) > MAX_LINE:
+                    if not self.hello:
+                        raise NotAccelcaldError("its first line is longer than any greeting")
                     if not self._discarding:
                         self.info.protocol_errors += 1
                     self._discarding = True
@@ -195,11 +217,8 @@ class Decoder:
         if len(buf) < _HEADER.size:
             return None
         magic, version, kind, length, _ = _HEADER.unpack_from(buf)
-        if (magic != b"AC" or version != 1 or length < _HEADER.size
-                or (kind == _TYPE_ACCEL and length < _ACCEL.size + 8)
-                or (kind == _TYPE_ACCEL_RAW and length < _ACCEL_RAW.size + 8)
-                or (kind == _TYPE_ACCEL_TEMP and length < _ACCEL_TEMP.size + 8)
-                or (kind == _TYPE_ACCEL_RAW_TEMP and length < _ACCEL_RAW_TEMP.size + 8)):
+        if (magic != MAGIC or version != BINARY_VERSION or length < _HEADER.size
+                or (kind in RECORDS and length < _HEADER.size + RECORDS[kind].size)):
             self.info.protocol_errors += 1
             buf.clear()
             raise ConnectionResetError("binary framing lost")
@@ -246,8 +265,12 @@ class Decoder:
             message = None
         if not isinstance(message, dict) or not isinstance(message.get("class"), str):
             self.info.protocol_errors += 1
+            if not self.hello:
+                raise NotAccelcaldError("its first line is not a JSON message")
             return _CONTROL
         kind = message["class"]
+        if not self.hello and kind != "HELLO":
+            raise NotAccelcaldError(f"it sent {_text(kind, 16)!r} before HELLO")
         if kind == "ACCEL":
             return _CONTROL if self.awaiting_watch else self._accel(message)
         info = self.info

@@ -14,7 +14,6 @@ hanging it; nothing asserts on how long anything took.
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -28,6 +27,8 @@ sys.path.insert(0, os.environ.get("ACCELCAL_EMULATOR_DIR",
 from emu_client import EmuClient  # noqa: E402,F401
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
+from reachable import reachable  # noqa: E402
+from readings_socket import Readings  # noqa: E402,F401
 from sd_notify import NotifySocket  # noqa: E402,F401
 
 dbus.mainloop.glib.DBusGMainLoop(set_as_default=True)
@@ -230,7 +231,8 @@ def call_as(uid, address, steps):
     uid and gid `uid`; returns [{"name": unique name}, result per step]."""
     out = subprocess.run(
         ["setpriv", "--reuid=%d" % uid, "--regid=%d" % uid, "--clear-groups",
-         sys.executable, os.path.join(HERE, "call_as.py"), address, json.dumps(steps)],
+         sys.executable, reachable(os.path.join(HERE, "call_as.py")), address,
+         json.dumps(steps)],
         capture_output=True, text=True, timeout=PATIENCE)
     assert out.returncode == 0, out.stderr
     return json.loads(out.stdout)
@@ -240,33 +242,6 @@ def call_as_nobody(address, interface, method, signature="", *args):
     """One call as uid 65534; returns (D-Bus error name or "", message)."""
     result = call_as(NOBODY, address, [[interface, method, signature, list(args)]])[1]
     return result.get("error", ""), result.get("message", "")
-
-
-class Readings:
-    """A client of the readings socket."""
-
-    def __init__(self, path):
-        self.sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.sock.settimeout(PATIENCE)
-        self.sock.connect(path)
-        self.file = self.sock.makefile("rb")
-        self.hello = json.loads(self.file.readline())
-
-    def accel(self, count):
-        out = []
-        while len(out) < count:
-            line = json.loads(self.file.readline())
-            if line.get("class") == "ACCEL":
-                out.append(line)
-        return out
-
-    def mean(self, count):
-        samples = self.accel(count)
-        return [sum(s[k] for s in samples) / len(samples) for k in ("x", "y", "z")]
-
-    def close(self):
-        self.file.close()
-        self.sock.close()
 
 
 def read_store(path):

@@ -1,9 +1,11 @@
-# The D-Bus face.  'unit': Start's option validation.  'integration': the
+# The D-Bus face.  'unit': Start's option validation, the Sensor property
+# table.  'integration': the
 # real accelcald on a private dbus-daemon against the emulated MPU6050,
 # driven over D-Bus by pytest (python3-dbus) while the test moves the board.
 bus_unit_tests = executable('bus-unit-tests', 'start_options_test.cpp',
+    'sensor_properties_test.cpp',
     dependencies: [bus_dep, gtest_dep])
-test('bus-start-options', bus_unit_tests, suite: 'unit')
+test('bus-unit', bus_unit_tests, suite: 'unit')
 
 bus_test_env = environment(pytest_env + {
     'ACCELCALD': accelcald.full_path(),
@@ -18,6 +20,8 @@ foreach t : [
     ['bus-dbus-api', 'test_dbus_api.py', 300, 0],
     ['bus-polkit', 'test_polkit.py', 120, 0],
     ['bus-calibration', 'test_calibration.py', 600, 40],
+    # The gyro's bias from the still poses (issue 24).
+    ['bus-gyro-bias', 'test_gyro_bias.py', 300, 0],
     # The drift watch: calibrated through the wizard, an offset jump scripted
     # on the emulator, RecalibrationAdvised and calib-wizard status.
     ['bus-drift', 'test_drift.py', 300, 20],

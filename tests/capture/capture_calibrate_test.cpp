@@ -18,7 +18,7 @@ using test::kMg;
 using test::SensorOptions;
 using test::SimulatedMpu6050;
 
-TEST(Unit, CalibrateRecoversTheSimulatedSensorFromNinePoses) {
+TEST(Calibrate, CalibrateRecoversTheSimulatedSensorFromNinePoses) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 11});
     const Capture capture = test::simulatedCapture(sensor, 9, 3.0, true);
     const auto report = calibrate(capture, CalibrateOptions{});
@@ -46,7 +46,7 @@ TEST(Unit, CalibrateRecoversTheSimulatedSensorFromNinePoses) {
     EXPECT_GT(*report->sixPositionRms, report->fit.residualRms);
 }
 
-TEST(Unit, CalibrateReportsThePosesTemperature) {
+TEST(Calibrate, CalibrateReportsThePosesTemperature) {
     SensorOptions options{.seed = 12};
     options.thermal = test::ThermalOptions::warmup(1, 60);
     SimulatedMpu6050 sensor(options);
@@ -73,7 +73,7 @@ TEST(Unit, CalibrateReportsThePosesTemperature) {
     EXPECT_FALSE(older->temperatureSpreadC);
 }
 
-TEST(Unit, CalibrateRefusesPosesTheWarmUpBiasedBeyondTheStatedAccuracy) {
+TEST(Calibrate, CalibrateRefusesPosesTheWarmUpBiasedBeyondTheStatedAccuracy) {
     // 15 degC of warm-up, tau 60 s: the poses spread by 4.8 degC, up to
     // 4.3 mg of drift against the 1 mg a nine-pose fit is held to.
     SensorOptions options{.seed = 12};
@@ -97,7 +97,7 @@ TEST(Unit, CalibrateRefusesPosesTheWarmUpBiasedBeyondTheStatedAccuracy) {
     EXPECT_LT(*report->thermalBias, *report->fit.leaveOneOutRms);
 }
 
-TEST(Unit, CalibrateWithEighteenPosesEstimatesItsOwnError) {
+TEST(Calibrate, CalibrateWithEighteenPosesEstimatesItsOwnError) {
     SimulatedMpu6050 sensor(SensorOptions::realistic(12));
     const Capture capture = test::simulatedCapture(sensor, 18, 3.0);
     const auto report = calibrate(capture, CalibrateOptions{});
@@ -117,7 +117,66 @@ TEST(Unit, CalibrateWithEighteenPosesEstimatesItsOwnError) {
     EXPECT_GT(expected, 0.5);
 }
 
-TEST(Unit, CalibrateNeverTrustsPoseLabels) {
+// The fit of `clean`, whatever was added to its poses and dropped again.
+void expectTheCleanFit(const CalibrationReport& report, const Capture& clean) {
+    const auto reference = calibrate(clean, CalibrateOptions{});
+    ASSERT_TRUE(reference);
+    EXPECT_LT((report.fit.model.O - reference->fit.model.O).cwiseAbs().maxCoeff(), 0.2 * kMg);
+}
+
+// Issue 26: a handful of samples no sensor can give (a corrupted line, a
+// value 10^4 times the others) are evidence of a broken line, not of the
+// sensor: dropped and counted, and the capture fits.
+TEST(Calibrate, AFewAbsurdSamplesAreDroppedCountedAndTheCaptureFits) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 26});
+    const Capture clean = test::simulatedCapture(sensor, 12, 3.0);
+    Capture capture = clean;
+    for (RawPose& pose : capture.poses)
+        for (size_t i : {10u, 50u, 90u})
+            for (double& v : pose.counts[i])
+                v *= 1e4;
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    expectTheCleanFit(*report, clean);
+    for (const PoseSummary& pose : report->poses) {
+        EXPECT_EQ(pose.dropped, 3u) << pose.label;
+        EXPECT_EQ(pose.droppedWhy, "3 not integers within int16") << pose.label;
+    }
+    const auto json = reportToJson(*report);
+    EXPECT_EQ(json["poses"][0]["dropped"], 3);
+    EXPECT_EQ(json["poses"][0]["dropped_why"], "3 not integers within int16");
+    EXPECT_TRUE(
+        std::any_of(report->warnings.begin(), report->warnings.end(), [](const std::string& w) {
+            return w.find("dropped 3 invalid samples (3 not integers") != std::string::npos;
+        }));
+}
+
+TEST(Calibrate, GrossOutliersWithinInt16AreDroppedByMedianAndMad) {
+    SimulatedMpu6050 sensor(SensorOptions{.seed = 27});
+    const Capture clean = test::simulatedCapture(sensor, 12, 3.0);
+    Capture capture = clean;
+    // Within int16 but two g from where the board rests: no still board reads it.
+    for (RawPose& pose : capture.poses)
+        for (size_t i : {20u, 80u}) {
+            const double x = pose.counts[i][0];
+            pose.counts[i][0] = x > 0 ? x - 32000 : x + 32000;
+        }
+    const auto report = calibrate(capture, CalibrateOptions{});
+    ASSERT_TRUE(report) << failureToJson(report.error()).dump();
+    expectTheCleanFit(*report, clean);
+    for (const PoseSummary& pose : report->poses) {
+        EXPECT_EQ(pose.dropped, 2u) << pose.label;
+        EXPECT_NE(pose.droppedWhy.find("2 gross outliers"), std::string::npos) << pose.droppedWhy;
+    }
+    // The settling of a hand letting go is motion, not outliers: nothing dropped.
+    const Capture settling = test::simulatedCapture(sensor, 12, 3.0, true);
+    const auto settled = calibrate(settling, CalibrateOptions{});
+    ASSERT_TRUE(settled) << failureToJson(settled.error()).dump();
+    for (const PoseSummary& pose : settled->poses)
+        EXPECT_EQ(pose.dropped, 0u) << pose.label;
+}
+
+TEST(Calibrate, CalibrateNeverTrustsPoseLabels) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 13});
     Capture capture = test::simulatedCapture(sensor, 9, 3.0);
     const auto straight = calibrate(capture, CalibrateOptions{});
@@ -131,7 +190,7 @@ TEST(Unit, CalibrateNeverTrustsPoseLabels) {
     EXPECT_LT((straight->fit.model.O - shuffled->fit.model.O).cwiseAbs().maxCoeff(), 1e-9);
 }
 
-TEST(Unit, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
+TEST(Calibrate, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 14, .gravity = 9.7925});
     Capture capture = test::simulatedCapture(sensor, 9, 2.0);
     CalibrateOptions options;
@@ -167,7 +226,7 @@ TEST(Unit, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefault) {
     EXPECT_NE(refused.error().reason.find("not a local gravity"), std::string::npos);
 }
 
-TEST(Unit, CalibrateFailsNamingEveryRejectedPose) {
+TEST(Calibrate, CalibrateFailsNamingEveryRejectedPose) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 15});
     Capture capture = test::simulatedCapture(sensor, 9, 3.0);
     for (auto& c : capture.poses[2].counts)
@@ -191,7 +250,7 @@ TEST(Unit, CalibrateFailsNamingEveryRejectedPose) {
     EXPECT_EQ(json["rejections"][0]["label"], "+X up");
 }
 
-TEST(Unit, CalibrateDropsRejectedPosesWhenAskedAndEnoughRemain) {
+TEST(Calibrate, CalibrateDropsRejectedPosesWhenAskedAndEnoughRemain) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 16});
     Capture capture = test::simulatedCapture(sensor, 12, 2.0);
     for (auto& c : capture.poses[0].counts)
@@ -206,7 +265,7 @@ TEST(Unit, CalibrateDropsRejectedPosesWhenAskedAndEnoughRemain) {
     EXPECT_EQ(reportToJson(*report)["rejections"][0]["pose"], 1);
 }
 
-TEST(Unit, CalibrateRejectsADesignThatDoesNotSpan) {
+TEST(Calibrate, CalibrateRejectsADesignThatDoesNotSpan) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 17});
     Capture capture = test::simulatedCapture(sensor, 9, 2.0);
     // Replace the three tilts with tilts in the x-y plane only.
@@ -230,7 +289,7 @@ auto calibrateWithScaleOff(double factor) {
     return calibrate(capture, CalibrateOptions{});
 }
 
-TEST(Unit, CalibrateRejectsAnImplausibleSensor) {
+TEST(Calibrate, CalibrateRejectsAnImplausibleSensor) {
     // A scale 15 % off: |V| is near enough g to fit, but S is outside any
     // MPU6050's tolerance.
     const auto report = calibrateWithScaleOff(1.15);
@@ -240,7 +299,7 @@ TEST(Unit, CalibrateRejectsAnImplausibleSensor) {
 }
 
 // Issue 13: a wrong unit gave one line per pose and never said why.
-TEST(Unit, AWrongScaleGivesOneReasonNamingTheOption) {
+TEST(Calibrate, AWrongScaleGivesOneReasonNamingTheOption) {
     // The +-4 g value at +-2 g: every reading is twice g.
     const auto report = calibrateWithScaleOff(2);
     ASSERT_FALSE(report);
@@ -265,7 +324,7 @@ Capture inUnits(const Capture& counts, CaptureUnits units, double offset = 0) {
     return out;
 }
 
-TEST(Unit, UnitsAreDetectedAndSaid) {
+TEST(Calibrate, UnitsAreDetectedAndSaid) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 21});
     const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
     const auto reference = calibrate(counts, CalibrateOptions{});
@@ -285,7 +344,7 @@ TEST(Unit, UnitsAreDetectedAndSaid) {
     }
 }
 
-TEST(Unit, OffsetBinaryCountsNeedTheOffsetAndSaySo) {
+TEST(Calibrate, OffsetBinaryCountsNeedTheOffsetAndSaySo) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 22});
     const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
     Capture shifted = inUnits(counts, CaptureUnits::Counts, 32768);
@@ -302,7 +361,7 @@ TEST(Unit, OffsetBinaryCountsNeedTheOffsetAndSaySo) {
     EXPECT_EQ(report->countOffset, 32768);
 }
 
-TEST(Unit, AStatedUnitThatIsWrongNamesTheRightOne) {
+TEST(Calibrate, AStatedUnitThatIsWrongNamesTheRightOne) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 23});
     const Capture inG = inUnits(test::simulatedCapture(sensor, 9, 2.0), CaptureUnits::G);
     CalibrateOptions options;
@@ -327,7 +386,7 @@ Capture captureOfPoses(SimulatedMpu6050& sensor, const std::vector<PoseSpec>& po
 
 // Issue 13: a 30-pose capture (faces repeated 3-4 times, 12 tilts) was
 // thrown away as "10 of 30 poses rejected ... repeats pose 1".
-TEST(Unit, ThirtyPoseCaptureWithRepeatsIsFitted) {
+TEST(Calibrate, ThirtyPoseCaptureWithRepeatsIsFitted) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 24});
     const auto design = poseDesign(18);
     // Six faces four times (the last two three times), then the 12 edges.
@@ -354,7 +413,7 @@ TEST(Unit, ThirtyPoseCaptureWithRepeatsIsFitted) {
 
 // Issue 13: an over-determined 12-pose capture with two poses 6.5 degrees
 // apart was refused as a "duplicate".
-TEST(Unit, TwelvePosesWithTwoCloseOnesAreAccepted) {
+TEST(Calibrate, TwelvePosesWithTwoCloseOnesAreAccepted) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 25});
     auto design = poseDesign(12);
     // The last tilt turned to 6.5 degrees from the first.
@@ -367,7 +426,7 @@ TEST(Unit, TwelvePosesWithTwoCloseOnesAreAccepted) {
     EXPECT_EQ(report->poses[11].repeatOf, 7u);
 }
 
-TEST(Unit, MeansAreFittedWithAWarning) {
+TEST(Calibrate, MeansAreFittedWithAWarning) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 26});
     const Capture counts = test::simulatedCapture(sensor, 12, 2.0);
     std::string text = "ax,ay,az\n";
@@ -390,7 +449,7 @@ TEST(Unit, MeansAreFittedWithAWarning) {
     EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * 9.80665e-3);
 }
 
-TEST(Unit, ReportJsonCarriesTheContractKeys) {
+TEST(Calibrate, ReportJsonCarriesTheContractKeys) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 19});
     const Capture capture = test::simulatedCapture(sensor, 12, 2.0);
     const auto report = calibrate(capture, CalibrateOptions{});
@@ -413,7 +472,7 @@ TEST(Unit, ReportJsonCarriesTheContractKeys) {
     EXPECT_EQ(json["poses"][11]["label"], poseDesign(12)[11].label);
 }
 
-TEST(Unit, CalibrateRefusesACaptureWithoutScaleOrPoses) {
+TEST(Calibrate, CalibrateRefusesACaptureWithoutScaleOrPoses) {
     Capture capture;
     EXPECT_NE(calibrate(capture, {}).error().reason.find("scale"), std::string::npos);
     capture.scale = 0.000598;

@@ -24,7 +24,7 @@ Capture sampleCapture() {
     return capture;
 }
 
-TEST(Unit, CaptureJsonRoundTripsExactly) {
+TEST(CaptureFormat, CaptureJsonRoundTripsExactly) {
     const Capture capture = sampleCapture();
     const std::string text = formatCaptureJson(capture);
     const auto back = parseCaptureJson(text);
@@ -43,7 +43,7 @@ TEST(Unit, CaptureJsonRoundTripsExactly) {
 
 // Issue 16: the pose's mean die temperature, optional; files without it
 // (all of them before) read as before.
-TEST(Unit, CaptureJsonCarriesTheOptionalPoseTemperature) {
+TEST(CaptureFormat, CaptureJsonCarriesTheOptionalPoseTemperature) {
     Capture capture = sampleCapture();
     EXPECT_EQ(formatCaptureJson(capture).find("temperature_c"), std::string::npos);
     capture.poses[0].temperatureC = 31.412345678901232;
@@ -57,7 +57,7 @@ TEST(Unit, CaptureJsonCarriesTheOptionalPoseTemperature) {
     EXPECT_EQ(formatCaptureJson(*back), text);
 }
 
-TEST(Unit, CaptureJsonHasTheDesignedShape) {
+TEST(CaptureFormat, CaptureJsonHasTheDesignedShape) {
     const std::string text = formatCaptureJson(sampleCapture());
     EXPECT_NE(text.find("\"format\":\"accelcal-capture/1\""), std::string::npos);
     EXPECT_NE(text.find("\"samples\":[[-12,-812,15032]"), std::string::npos);
@@ -65,7 +65,7 @@ TEST(Unit, CaptureJsonHasTheDesignedShape) {
     EXPECT_NE(text.find("\"rate_hz\":50"), std::string::npos);
 }
 
-TEST(Unit, CaptureJsonOptionalFieldsMayBeAbsent) {
+TEST(CaptureFormat, CaptureJsonOptionalFieldsMayBeAbsent) {
     const auto capture = parseCaptureJson(
         R"({"format":"accelcal-capture/1","scale":0.000598,"poses":[{"samples":[[1,2,3]]}]})");
     ASSERT_TRUE(capture) << capture.error().message;
@@ -74,7 +74,7 @@ TEST(Unit, CaptureJsonOptionalFieldsMayBeAbsent) {
     EXPECT_EQ(capture->poses[0].label, "");
 }
 
-TEST(Unit, CaptureJsonKeepsGarbageSamplesForScreening) {
+TEST(CaptureFormat, CaptureJsonKeepsGarbageSamplesForScreening) {
     // Strings, null and out-of-int16 values are kept (as NaN or as they are)
     // so that the screening counts and drops them, naming the pose.
     const auto capture = parseCaptureJson(
@@ -95,7 +95,7 @@ TEST(Unit, CaptureJsonKeepsGarbageSamplesForScreening) {
 // A pose with an empty "samples" array, or with only malformed rows, is
 // kept for screening to reject, and what the reader accepts is written back
 // in a form it accepts again (the fuzzer found the pair disagreeing).
-TEST(Unit, CaptureJsonKeepsAnEmptyPoseAndWritesItBack) {
+TEST(CaptureFormat, CaptureJsonKeepsAnEmptyPoseAndWritesItBack) {
     const auto capture = parseCaptureJson(
         R"({"format":"accelcal-capture/1","scale":1,
             "poses":[{"label":"a","samples":[[1,2,3]]},{"label":"b","samples":[]},
@@ -157,7 +157,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "samples":[[1,2,3]]}]})",
                   "pose 1: \"temperature_c\""}));
 
-TEST(Unit, RecordingCsvWithRateHeader) {
+TEST(CaptureFormat, RecordingCsvWithRateHeader) {
     const auto recording = parseRecording("Fs,100\nLogging Type,0\nInitialization time,36.5\n"
                                           "Waiting time,3\nax,ay,az,gx,gy,gz\n"
                                           "-12,-812,15032,-447,156,-86\r\n"
@@ -169,13 +169,13 @@ TEST(Unit, RecordingCsvWithRateHeader) {
     EXPECT_EQ(recording->counts[1], (std::array<double, 3>{-208, -828, 14796}));
 }
 
-TEST(Unit, RecordingCsvRateFromTimeColumn) {
+TEST(CaptureFormat, RecordingCsvRateFromTimeColumn) {
     const auto recording = parseRecording("t,ax,ay,az\n0,1,2,3\n0.02,1,2,3\n0.04,1,2,3\n");
     ASSERT_TRUE(recording) << recording.error().message;
     EXPECT_NEAR(recording->rateHz, 50, 1e-9);
 }
 
-TEST(Unit, RecordingImuTkWhitespaceText) {
+TEST(CaptureFormat, RecordingImuTkWhitespaceText) {
     const auto recording = parseRecording("   2.9840000e-02   3.3108000e+04   3.3329000e+04   "
                                           "3.6429000e+04\n 3.9840000e-02 33096 33336 36437\n");
     ASSERT_TRUE(recording) << recording.error().message;
@@ -183,7 +183,7 @@ TEST(Unit, RecordingImuTkWhitespaceText) {
     EXPECT_EQ(recording->counts[0][0], 33108);
 }
 
-TEST(Unit, RecordingErrorsNameTheLine) {
+TEST(CaptureFormat, RecordingErrorsNameTheLine) {
     struct Case {
         const char* text;
         const char* message;
@@ -222,7 +222,7 @@ private:
     std::string path_;
 };
 
-TEST(Unit, LoadCaptureFileReadsJsonAndRecordings) {
+TEST(CaptureFormat, LoadCaptureFileReadsJsonAndRecordings) {
     TempFile json(formatCaptureJson(sampleCapture()));
     const auto fromJson = loadCaptureFile(json.path());
     ASSERT_TRUE(fromJson) << fromJson.error().message;
@@ -249,14 +249,14 @@ TEST(Unit, LoadCaptureFileReadsJsonAndRecordings) {
     EXPECT_EQ(fromCsv->poses[1].counts.back()[0], 16384);
 }
 
-TEST(Unit, LoadCaptureFileReportsMissingFiles) {
+TEST(CaptureFormat, LoadCaptureFileReportsMissingFiles) {
     const auto capture = loadCaptureFile("/nonexistent/capture.json");
     ASSERT_FALSE(capture);
     EXPECT_EQ(capture.error().code, -ENOENT);
     EXPECT_NE(capture.error().message.find("/nonexistent/capture.json"), std::string::npos);
 }
 
-TEST(Unit, LoadCaptureFileNamesTheFileOnParseErrors) {
+TEST(CaptureFormat, LoadCaptureFileNamesTheFileOnParseErrors) {
     TempFile bad("Fs,50\nax,ay,az\n1,2\n4,5\n");
     const auto capture = loadCaptureFile(bad.path());
     ASSERT_FALSE(capture);
@@ -265,7 +265,7 @@ TEST(Unit, LoadCaptureFileNamesTheFileOnParseErrors) {
 }
 
 // Issue 13: one short row made the whole file fail to parse.
-TEST(Unit, CaptureJsonDropsAndCountsShortLongAndNonArrayRows) {
+TEST(CaptureFormat, CaptureJsonDropsAndCountsShortLongAndNonArrayRows) {
     const auto capture = parseCaptureJson(
         R"({"format":"accelcal-capture/1","scale":0.000598,
             "poses":[{"label":"a","samples":[[1,2,3],[1,2],[1,2,3,4],"row",{"x":1},[[1],2,3],
@@ -277,7 +277,7 @@ TEST(Unit, CaptureJsonDropsAndCountsShortLongAndNonArrayRows) {
     EXPECT_EQ(capture->poses[0].counts[1], (std::array<double, 3>{4, 5, 6}));
 }
 
-TEST(Unit, CaptureJsonIgnoresUnknownKeysAtAnyDepth) {
+TEST(CaptureFormat, CaptureJsonIgnoresUnknownKeysAtAnyDepth) {
     const auto capture = parseCaptureJson(
         R"({"format":"accelcal-capture/1","extra":{"poses":7,"label":[1]},"scale":0.000598,
             "poses":[{"label":"a","temperature_c":25.5,"meta":{"samples":1},
@@ -289,7 +289,7 @@ TEST(Unit, CaptureJsonIgnoresUnknownKeysAtAnyDepth) {
 }
 
 // Issue 13: bad JSON printed nlohmann's own text ("syntax error while parsing ...").
-TEST(Unit, BadJsonGivesOurMessageNotTheLibrarys) {
+TEST(CaptureFormat, BadJsonGivesOurMessageNotTheLibrarys) {
     const auto capture = parseCaptureJson("{\"format\": \"accelcal-capture/1\", \"scale\": tru}");
     ASSERT_FALSE(capture);
     EXPECT_NE(capture.error().message.find("not valid JSON at line 1"), std::string::npos)
@@ -299,7 +299,7 @@ TEST(Unit, BadJsonGivesOurMessageNotTheLibrarys) {
             << capture.error().message;
 }
 
-TEST(Unit, APoseOverTheSampleCapIsRefusedSayingSo) {
+TEST(CaptureFormat, APoseOverTheSampleCapIsRefusedSayingSo) {
     std::string text = R"({"format":"accelcal-capture/1","scale":0.000598,"poses":[{"samples":[)";
     for (size_t i = 0; i <= kMaxPoseSamples; ++i)
         text += i ? ",[1,2,3]" : "[1,2,3]";
@@ -310,7 +310,7 @@ TEST(Unit, APoseOverTheSampleCapIsRefusedSayingSo) {
         << capture.error().message;
 }
 
-TEST(Unit, AFileOverTheSizeCapIsRefusedSayingSo) {
+TEST(CaptureFormat, AFileOverTheSizeCapIsRefusedSayingSo) {
     TempFile big(std::string(kMaxCaptureFileBytes + 1, ' '));
     const auto capture = loadCaptureFile(big.path());
     ASSERT_FALSE(capture);
@@ -319,7 +319,7 @@ TEST(Unit, AFileOverTheSizeCapIsRefusedSayingSo) {
         << capture.error().message;
 }
 
-TEST(Unit, RecordingDropsAndCountsBadRows) {
+TEST(CaptureFormat, RecordingDropsAndCountsBadRows) {
     const auto recording =
         parseRecording("Fs,100\nax,ay,az\n1,2,3\n1,2\n1,2,3,4\n1,two,3\n4,5,6\n");
     ASSERT_TRUE(recording) << recording.error().message;
@@ -333,7 +333,7 @@ TEST(Unit, RecordingDropsAndCountsBadRows) {
     EXPECT_EQ(blanks->droppedRows, 2u);
 }
 
-TEST(Unit, MeansFileReadsOneRowAPoseAndCountsBadRows) {
+TEST(CaptureFormat, MeansFileReadsOneRowAPoseAndCountsBadRows) {
     const auto means = parseMeans("ax,ay,az\n0.01,0.02,1.0\n-0.99,0,0.01\n0.5,x,1\n0,1\n");
     ASSERT_TRUE(means) << means.error().message;
     EXPECT_TRUE(means->meansOnly);
@@ -349,7 +349,7 @@ TEST(Unit, MeansFileReadsOneRowAPoseAndCountsBadRows) {
 }
 
 // Issue 13: untrusted text is never printed raw.
-TEST(Unit, ControlCharactersAreEscapedForPrinting) {
+TEST(CaptureFormat, ControlCharactersAreEscapedForPrinting) {
     EXPECT_EQ(escapeControl("+Z up"), "+Z up");
     EXPECT_EQ(escapeControl("caf\u00e9 \u00b0"), "caf\u00e9 \u00b0"); // UTF-8 stays
     EXPECT_EQ(escapeControl("a\x1b]0;owned\x07"

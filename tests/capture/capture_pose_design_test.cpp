@@ -14,7 +14,7 @@ Vec3 rotatedToward(const Vec3& from, const Vec3& to, double degrees) {
     return from.normalized() * std::cos(a) + to.normalized() * std::sin(a);
 }
 
-TEST(Unit, PoseDesignsHaveTheFacesAndTiltsAsked) {
+TEST(PoseDesign, PoseDesignsHaveTheFacesAndTiltsAsked) {
     for (unsigned count : {9u, 12u, 18u}) {
         const auto design = poseDesign(count);
         ASSERT_EQ(design.size(), count);
@@ -36,7 +36,7 @@ TEST(Unit, PoseDesignsHaveTheFacesAndTiltsAsked) {
     EXPECT_FALSE(isSupportedPoseCount(6));
 }
 
-TEST(Unit, NinePoseDesignTiltsInThreePlanes) {
+TEST(PoseDesign, NinePoseDesignTiltsInThreePlanes) {
     const auto design = poseDesign(9);
     std::set<int> normals;
     for (const PoseSpec& pose : design) {
@@ -54,7 +54,7 @@ TEST(Unit, NinePoseDesignTiltsInThreePlanes) {
     EXPECT_NE(design[6].instruction.find("45"), std::string::npos);
 }
 
-TEST(Unit, MatchPoseFindsFacesWithinTolerance) {
+TEST(PoseDesign, MatchPoseFindsFacesWithinTolerance) {
     const auto design = poseDesign(9);
     EXPECT_EQ(matchPose(design, Vec3(0, 0, 9.8), 25), 0u);
     EXPECT_EQ(matchPose(design, Vec3(0, 0, -16384), 25), 1u); // any units
@@ -62,7 +62,7 @@ TEST(Unit, MatchPoseFindsFacesWithinTolerance) {
     EXPECT_FALSE(matchPose(design, Vec3::Zero(), 25));
 }
 
-TEST(Unit, MatchPoseAcceptsHandHeldTiltsAnywhereInTheirPlane) {
+TEST(PoseDesign, MatchPoseAcceptsHandHeldTiltsAnywhereInTheirPlane) {
     const auto design = poseDesign(9);
     const size_t xy = 6;
     for (double tilt : {25.0, 40.0, 45.0, 60.0, 65.0})
@@ -78,14 +78,14 @@ TEST(Unit, MatchPoseAcceptsHandHeldTiltsAnywhereInTheirPlane) {
     EXPECT_NEAR(*poseMatchAngle(design[xy], Vec3(1, 1, 0), 25), 0, 1e-9);
 }
 
-TEST(Unit, EighteenPoseDesignMatchesEveryEdge) {
+TEST(PoseDesign, EighteenPoseDesignMatchesEveryEdge) {
     const auto design = poseDesign(18);
     for (size_t i = 0; i < design.size(); ++i)
         EXPECT_EQ(matchPose(design, design[i].direction * 9.8, kPoseToleranceDeg), i)
             << design[i].label;
 }
 
-TEST(Unit, AngleBetweenIsAccurateAtSmallAngles) {
+TEST(PoseDesign, AngleBetweenIsAccurateAtSmallAngles) {
     EXPECT_NEAR(angleBetweenDeg(Vec3(1, 0, 0), Vec3(1, 1e-6, 0)), 1e-6 * 180 / M_PI, 1e-15);
     EXPECT_NEAR(angleBetweenDeg(Vec3(1, 0, 0), Vec3(-1, 0, 0)), 180, 1e-12);
 }

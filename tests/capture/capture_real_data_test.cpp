@@ -71,7 +71,7 @@ CalibrationReport calibrateTenPoses() {
     return *report;
 }
 
-TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
+TEST(RealRecordings, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
     const auto capture =
         loadCaptureFile(dataPath("mpu6050_tomisuarez2/example_data_calibration.csv"));
     ASSERT_TRUE(capture) << capture.error().message;
@@ -96,7 +96,7 @@ TEST(Unit, RealMpu6050TenPosesFitWithSmallLeaveOneOutError) {
     RecordProperty("conditioning", std::to_string(report.designConditioning));
 }
 
-TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
+TEST(RealRecordings, RealMpu6050CalibrationHoldsOnLaterCaptures) {
     const CalibrationReport report = calibrateTenPoses();
     double worst = 0;
     double squares = 0;
@@ -143,7 +143,7 @@ TEST(Unit, RealMpu6050CalibrationHoldsOnLaterCaptures) {
  * The static capture rests where the rotated one starts: two orientations,
  * one short of the evidence an advice needs, so none is given.
  */
-TEST(Unit, RealMpu6050LaterCapturesScoredByTheDriftWatch) {
+TEST(RealRecordings, RealMpu6050LaterCapturesScoredByTheDriftWatch) {
     const CalibrationReport report = calibrateTenPoses();
     DriftOptions options;
     options.gravity = report.gravity;
@@ -205,7 +205,7 @@ TEST(Unit, RealMpu6050LaterCapturesScoredByTheDriftWatch) {
  * (half the sum of squares) 0.120131.  A symmetric S is the same family:
  * |T K v| = |S v| when S^T S = (T K)^T (T K).
  */
-TEST(Unit, RealXsensReproducesImuTkCost) {
+TEST(RealRecordings, RealXsensReproducesImuTkCost) {
     const auto recording = parseRecording(readAll(dataPath("imu_tk_xsens/xsens_acc.mat")));
     ASSERT_TRUE(recording) << recording.error().message;
     EXPECT_NEAR(recording->rateHz, 100, 0.5);
@@ -281,7 +281,7 @@ Capture ckExplorerCapture() {
     return capture;
 }
 
-TEST(Unit, RealCkExplorerWithRepeatsIsFitted) {
+TEST(RealRecordings, RealCkExplorerWithRepeatsIsFitted) {
     const Capture capture = ckExplorerCapture();
     ASSERT_EQ(capture.poses.size(), 160u);
     CalibrateOptions options;
@@ -311,7 +311,7 @@ TEST(Unit, RealCkExplorerWithRepeatsIsFitted) {
 
 // The distinct poses alone predict the repeats they never saw, and their
 // leave-one-out figure says so beforehand.
-TEST(Unit, RealCkExplorerDistinctPosesPredictTheRepeats) {
+TEST(RealRecordings, RealCkExplorerDistinctPosesPredictTheRepeats) {
     const Capture all = ckExplorerCapture();
     CalibrateOptions options;
     options.gravity.value = kStandardGravity;

@@ -29,7 +29,7 @@ std::string refusal(const std::expected<ScreenedPose, PoseRejection>& screened) 
     return screened ? std::string() : screened.error().reason;
 }
 
-TEST(Unit, ScreeningDropsAndCountsInvalidSamples) {
+TEST(Screening, ScreeningDropsAndCountsInvalidSamples) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     pose.counts[3][0] = std::nan("");
@@ -44,7 +44,7 @@ TEST(Unit, ScreeningDropsAndCountsInvalidSamples) {
     EXPECT_NEAR(screened->mean.norm(), 9.80665, 0.6);
 }
 
-TEST(Unit, ScreeningRejectsAPoseOfMostlyGarbage) {
+TEST(Screening, ScreeningRejectsAPoseOfMostlyGarbage) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     for (size_t i = 0; i < 100; ++i)
@@ -56,13 +56,13 @@ TEST(Unit, ScreeningRejectsAPoseOfMostlyGarbage) {
         << screened.error().reason;
 }
 
-TEST(Unit, ScreeningRejectsAPoseWithoutSamples) {
+TEST(Screening, ScreeningRejectsAPoseWithoutSamples) {
     const auto screened = screen(test::rawPose("empty", {}));
     ASSERT_FALSE(screened);
     EXPECT_EQ(screened.error().reason, "no samples");
 }
 
-TEST(Unit, ScreeningRejectsSaturation) {
+TEST(Screening, ScreeningRejectsSaturation) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     // Over full scale: the axis sits at the rail, dipping below it now and then.
@@ -72,7 +72,7 @@ TEST(Unit, ScreeningRejectsSaturation) {
     EXPECT_NE(why.find("axis z is saturated"), std::string::npos) << why;
 }
 
-TEST(Unit, ScreeningRejectsAStuckAxis) {
+TEST(Screening, ScreeningRejectsAStuckAxis) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     for (auto& c : pose.counts)
@@ -81,7 +81,7 @@ TEST(Unit, ScreeningRejectsAStuckAxis) {
     EXPECT_NE(why.find("axis x is stuck at 117"), std::string::npos) << why;
 }
 
-TEST(Unit, ScreeningRejectsMotion) {
+TEST(Screening, ScreeningRejectsMotion) {
     SimulatedMpu6050 sensor(SensorOptions{});
     auto samples = sensor.pose(Vec3(0, 0, 1), 3);
     test::addSettling(samples, 600, 9);
@@ -90,7 +90,7 @@ TEST(Unit, ScreeningRejectsMotion) {
 }
 
 // Issue 13: a repeated orientation is a measurement, kept and grouped.
-TEST(Unit, ScreeningKeepsRepeatedPosesAndGroupsThem) {
+TEST(Screening, ScreeningKeepsRepeatedPosesAndGroupsThem) {
     SimulatedMpu6050 sensor(SensorOptions{});
     Capture capture;
     capture.scale = kScale;
@@ -109,7 +109,7 @@ TEST(Unit, ScreeningKeepsRepeatedPosesAndGroupsThem) {
 }
 
 // Issue 13: "only 2 of 2 samples are valid (0 non-numeric ...)" contradicted itself.
-TEST(Unit, TooFewSamplesSaysSoWithoutClaimingInvalidOnes) {
+TEST(Screening, TooFewSamplesSaysSoWithoutClaimingInvalidOnes) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     pose.counts.resize(2);
@@ -119,7 +119,7 @@ TEST(Unit, TooFewSamplesSaysSoWithoutClaimingInvalidOnes) {
     EXPECT_EQ(why.find(" 0 "), std::string::npos) << why;
 }
 
-TEST(Unit, DroppedSamplesAreCountedByKind) {
+TEST(Screening, DroppedSamplesAreCountedByKind) {
     SimulatedMpu6050 sensor(SensorOptions{});
     RawPose pose = stillPose(sensor, Vec3(0, 0, 1));
     pose.counts.resize(10);
@@ -138,7 +138,7 @@ std::vector<Vec3> faces() {
             Vec3(-1, 0, 0), Vec3(0, 1, 0),  Vec3(0, -1, 0)};
 }
 
-TEST(Unit, DesignWithoutTiltDoesNotSpan) {
+TEST(Screening, DesignWithoutTiltDoesNotSpan) {
     // Three more orientations, 9 degrees off a face: distinct, but no tilt.
     // A perfect sensor would determine the cross terms from them
     // (conditioning 10), so the geometry alone does not reject it...
@@ -158,7 +158,7 @@ TEST(Unit, DesignWithoutTiltDoesNotSpan) {
     EXPECT_NE(reason->find("no tilted pose"), std::string::npos) << *reason;
 }
 
-TEST(Unit, DesignWithTiltsInOnePlaneDoesNotSpan) {
+TEST(Screening, DesignWithTiltsInOnePlaneDoesNotSpan) {
     auto design = faces();
     for (double deg : {30.0, 45.0, 60.0})
         design.push_back(Vec3(std::cos(deg * M_PI / 180), std::sin(deg * M_PI / 180), 0));
@@ -167,7 +167,7 @@ TEST(Unit, DesignWithTiltsInOnePlaneDoesNotSpan) {
     EXPECT_NE(reason->find("x-y plane"), std::string::npos) << *reason;
 }
 
-TEST(Unit, RepeatsDoNotCountAsDistinctOrientations) {
+TEST(Screening, RepeatsDoNotCountAsDistinctOrientations) {
     auto design = faces();
     for (const Vec3& repeat : {Vec3(0, 0, 1.001), Vec3(0.999, 0, 0), Vec3(0, -1.002, 0)})
         design.push_back(repeat);
@@ -177,13 +177,13 @@ TEST(Unit, RepeatsDoNotCountAsDistinctOrientations) {
         << *reason;
 }
 
-TEST(Unit, DesignWithTooFewPosesDoesNotSpan) {
+TEST(Screening, DesignWithTooFewPosesDoesNotSpan) {
     const auto reason = checkDesignSpans(faces());
     ASSERT_TRUE(reason);
     EXPECT_NE(reason->find("only 6 usable poses"), std::string::npos) << *reason;
 }
 
-TEST(Unit, PaperDesignSpans) {
+TEST(Screening, PaperDesignSpans) {
     std::vector<Vec3> design;
     for (const PoseSpec& pose : poseDesign(9))
         design.push_back(pose.direction);

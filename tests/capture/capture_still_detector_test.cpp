@@ -12,7 +12,7 @@ using test::SimulatedMpu6050;
 
 constexpr double kScale = 0.000598;
 
-TEST(Unit, StillWindowDropsTheSettlingPart) {
+TEST(StillDetector, StillWindowDropsTheSettlingPart) {
     SimulatedMpu6050 sensor(SensorOptions{});
     auto samples = sensor.pose(Vec3(0, 0, 1), 4.0); // 200 samples at 50 Hz
     test::addSettling(samples, 50, 1);              // the first second moves
@@ -24,7 +24,7 @@ TEST(Unit, StillWindowDropsTheSettlingPart) {
     EXPECT_EQ(window->end, 200u);
 }
 
-TEST(Unit, StillWindowOfAStillPoseIsAllOfIt) {
+TEST(StillDetector, StillWindowOfAStillPoseIsAllOfIt) {
     SimulatedMpu6050 sensor(SensorOptions{});
     const auto pose = test::rawPose("a", sensor.pose(Vec3(1, 1, 0), 3.0));
     const auto window = findStillWindow(pose.counts, 50, kScale, StillOptions{});
@@ -33,7 +33,7 @@ TEST(Unit, StillWindowOfAStillPoseIsAllOfIt) {
     EXPECT_EQ(window->end, 150u);
 }
 
-TEST(Unit, StillWindowRefusesAPoseThatIsNeverStill) {
+TEST(StillDetector, StillWindowRefusesAPoseThatIsNeverStill) {
     SimulatedMpu6050 sensor(SensorOptions{});
     auto samples = sensor.pose(Vec3(0, 0, 1), 3.0);
     test::addSettling(samples, samples.size() * 2, 2); // wobbles throughout
@@ -41,7 +41,7 @@ TEST(Unit, StillWindowRefusesAPoseThatIsNeverStill) {
     EXPECT_FALSE(findStillWindow(pose.counts, 50, kScale, StillOptions{}));
 }
 
-TEST(Unit, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
+TEST(StillDetector, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
     SimulatedMpu6050 sensor(SensorOptions{});
     // 1.5 s at rest, a slow slide over 1 s (no wobble, just a moving mean),
     // then 2.5 s at rest 10 degrees further on.
@@ -61,7 +61,7 @@ TEST(Unit, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
     EXPECT_EQ(window->end, samples.size() - samples.size() % 25);
 }
 
-TEST(Unit, StillIntervalsOfARecording) {
+TEST(StillDetector, StillIntervalsOfARecording) {
     SimulatedMpu6050 sensor(SensorOptions{});
     std::vector<Sample> all;
     uint64_t seed = 3;
@@ -85,7 +85,7 @@ TEST(Unit, StillIntervalsOfARecording) {
 }
 
 // The one detector (issue 19): fed reading by reading, by timestamp.
-TEST(Unit, StillDetectorFollowsRunsAndMotion) {
+TEST(StillDetector, StillDetectorFollowsRunsAndMotion) {
     StillDetector detector;
     using Verdict = StillDetector::Verdict;
     int64_t t = 0;
@@ -124,7 +124,7 @@ TEST(Unit, StillDetectorFollowsRunsAndMotion) {
     EXPECT_EQ(detector.runBegin(), 125u);
 }
 
-TEST(Unit, StillDetectorNeedsThreeReadingsAWindow) {
+TEST(StillDetector, StillDetectorNeedsThreeReadingsAWindow) {
     // calib-wizard polls about 7 readings a second: 3-4 a window are enough,
     // 2 are not.
     StillDetector detector;
@@ -137,7 +137,7 @@ TEST(Unit, StillDetectorNeedsThreeReadingsAWindow) {
     EXPECT_TRUE(detector.still());
 }
 
-TEST(Unit, StillDetectorFinishJudgesAWholeLastWindowOnly) {
+TEST(StillDetector, StillDetectorFinishJudgesAWholeLastWindowOnly) {
     StillDetector detector;
     for (int i = 0; i < 25; ++i)
         EXPECT_EQ(detector.add(i * 20'000'000LL, {0, 0, 9.8}), StillDetector::Verdict::Pending);

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <algorithm>
 #include <array>
 #include <map>
 #include <sstream>
@@ -133,6 +134,53 @@ TEST(CalibrationExport, Px4IsAQGroundControlParameterFile) {
                             "is CAL_ACC0_ID"),
               std::string::npos);
     EXPECT_NE(out.text.find("diagonal scale only"), std::string::npos);
+}
+
+// Issue 26: the thermal model as PX4's TC_A* parameters.  PX4 subtracts
+// X0 + X1 dT + X2 dT^2 + X3 dT^3 at dT = clamp(T, TMIN, TMAX) - TREF: the same
+// correction as accelcal's d(T), checked at temperatures in and beyond range.
+TEST(CalibrationExport, Px4ThermalCompensationIsTheSameCorrection) {
+    ThermalDrift d;
+    d.referenceC = 25;
+    d.minC = 20;
+    d.maxC = 40;
+    d.coefficients = {{{0.0049, 0}, {-0.0029, 0}, {0.0088, 2.5e-5}}};
+    d.degree = {1, 1, 2};
+    const ExportedCalibration out = exportPx4Thermal(d);
+    std::map<std::string, std::pair<double, int>> params;
+    std::istringstream in(out.text);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#')
+            continue;
+        std::istringstream words(line);
+        int vehicle = 0, component = 0, type = 0;
+        std::string name;
+        double value = 0;
+        words >> vehicle >> component >> name >> value >> type;
+        ASSERT_TRUE(words) << line;
+        params[name] = {value, type};
+    }
+    EXPECT_EQ(params.size(), 19u);
+    EXPECT_EQ(params["TC_A_ENABLE"], std::make_pair(1.0, 6));
+    EXPECT_EQ(params["TC_A0_TREF"], std::make_pair(25.0, 9));
+    EXPECT_EQ(params["TC_A0_TMIN"].first, 20);
+    EXPECT_EQ(params["TC_A0_TMAX"].first, 40);
+    for (double t : {10.0, 20.0, 25.0, 31.5, 40.0, 70.0}) {
+        const double dt = std::clamp(t, 20.0, 40.0) - 25;
+        for (int axis = 0; axis < 3; ++axis) {
+            auto p = [&](int power) {
+                return params["TC_A0_X" + std::to_string(power) + "_" + std::to_string(axis)].first;
+            };
+            const double px4 = p(0) + p(1) * dt + p(2) * dt * dt + p(3) * dt * dt * dt;
+            EXPECT_NEAR(px4, d.offsetAt(t)[axis] - d.offsetAt(25)[axis], 1e-9) << t << axis;
+        }
+    }
+    EXPECT_EQ(params["TC_A0_SCL_1"].first, 1);
+    EXPECT_NE(out.text.find("TC_A0_ID"), std::string::npos);
+    const auto json = px4ThermalParameters(d);
+    EXPECT_EQ(json["TC_A0_X2_2"], 2.5e-5);
+    EXPECT_EQ(json.size(), 19u);
 }
 
 // The whole of both files, byte for byte: they are read by other programs

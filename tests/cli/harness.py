@@ -66,6 +66,7 @@ class Daemon:
         self.bus = bus
         self.gravity = gravity
         self.process = None
+        self.extra_args = []  # more of accelcald's flags, for tests that need them
         self.start()
 
     def start(self):
@@ -80,7 +81,7 @@ class Daemon:
         self.process = subprocess.Popen(
             [ACCELCALD, "--config", self.config, "--bus", self.bus.address, "--socket",
              self.socket_path, "--calibration", self.calibration, "--rate", "50",
-             "--idle-timeout", "0"] +
+             "--idle-timeout", "0"] + self.extra_args +
             # gravity None: none configured (the standard value, and run asks).
             ([] if self.gravity is None else ["--gravity", repr(self.gravity)]),
             env=env, stderr=self.log)

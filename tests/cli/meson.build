@@ -3,9 +3,11 @@
 # MPU6050 over a private bus (the interactive run in a real terminal, tmux).
 cli_unit_tests = executable('cli-unit-tests',
     'calibration_export_test.cpp',
+    'error_chart_test.cpp',
     'gravity_choice_test.cpp',
     'options_test.cpp',
     'pose_drawing_test.cpp',
+    'report_test.cpp',
     'run_screen_test.cpp',
     'status_test.cpp',
     'summary_test.cpp',
@@ -29,7 +31,9 @@ foreach t : [
     ['cli-fit-offline', 'test_fit_offline.py', 'unit', 120, []],
     ['cli-real-data', 'test_real_data_cli.py', 'real-data', 300, ['-s']],
     ['cli-check-offline', 'test_check_offline.py', 'unit', 120, []],
+    ['cli-thermal-offline', 'test_thermal_offline.py', 'unit', 120, []],
     ['cli-completion-man', 'test_completion.py', 'unit', 60, []],
+    ['cli-error-chart', 'test_error_chart.py', 'unit', 60, []],
 ]
     test(t[0], python3,
         args: pytest_args + t[4] + [files(t[1])],
@@ -46,6 +50,8 @@ foreach t : [
     ['cli-check-live', 'test_check_live.py', 600, 0, [], []],
     ['cli-interactive', 'test_cli_interactive.py', 600, 30, [], []],
     ['cli-history', 'test_cli_history.py', 600, 0, [], []],
+    # calib-wizard report rendered by headless Chromium (issue 27).
+    ['cli-report-browser', 'test_report_browser.py', 600, 0, [], []],
     # A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
     # emulator's zero-g drift set, its sensitivity drift off (thermal
     # compensation models the offset only).

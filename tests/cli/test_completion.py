@@ -16,7 +16,7 @@ ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
 COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
 MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
 COMMANDS = ["run", "status", "show", "reset", "history", "restore", "watch", "fit", "check",
-            "export", "thermal"]
+            "export", "thermal", "report"]
 
 
 def options(*command):
@@ -61,7 +61,8 @@ def test_completion_offers_commands_and_their_options():
     assert complete("calib-wizard status --json=s") == {"--json=short"}
     assert complete("calib-wizard reset -") == {"--yes", "-y", "--help"}
     assert complete("calib-wizard h") == {"history"}
-    assert complete("calib-wizard thermal --re") == {"--recording", "--resume"}
+    assert complete("calib-wizard thermal --re") == {"--recording", "--resume",
+                                                   "--reference-temperature"}
     assert complete("calib-wizard show --format ") == {"ardupilot", "px4", "imu_tk", "json"}
 
 

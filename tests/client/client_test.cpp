@@ -3,6 +3,7 @@
 // libaccelcal against the real stream server in this process (real sockets,
 // the daemon's own protocol code), and against a hostile peer that writes
 // whatever bytes a test wants.
+#include <algorithm>
 #include <atomic>
 #include <clocale>
 #include <cmath>
@@ -145,7 +146,7 @@ TEST(Client, HelloFieldsAndEveryReadingInOrder) {
 
     const accelcal_info info = infoOf(client);
     EXPECT_EQ(info.proto, 1);
-    EXPECT_EQ(info.proto_minor, 2);
+    EXPECT_EQ(info.proto_minor, ACCELCAL_WIRE_PROTOCOL_MINOR);
     EXPECT_STREQ(info.clock, "realtime");
     EXPECT_STREQ(info.device, "mpu6050");
     EXPECT_STREQ(info.state, "streaming");
@@ -174,6 +175,40 @@ TEST(Client, HelloFieldsAndEveryReadingInOrder) {
         EXPECT_EQ(got[i].dropped, 0u);
         EXPECT_EQ(got[i].flags, i == 0 ? uint32_t(ACCELCAL_READING_CONNECTED) : 0u);
     }
+}
+
+// The message callback sees the daemon's lines as they came: HELLO first,
+// then one ACCEL line per reading the application reads.
+TEST(Client, TheMessageCallbackSeesEveryLineAsItCame) {
+    Fixture f;
+    Client client = newClient(f.path);
+    std::vector<std::string> lines;
+    ASSERT_EQ(accelcal_client_set_message_callback(
+                  client.get(),
+                  [](const char* json, size_t length, void* userdata) {
+                      static_cast<std::vector<std::string>*>(userdata)->emplace_back(json, length);
+                  },
+                  &lines),
+              0);
+    waitConnected(f, client);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_EQ(lines[0].rfind(R"({"class":"HELLO","proto":1,)", 0), 0u) << lines[0];
+    Publisher publisher(f.loop.get(), *f.server, 20);
+    const auto got = f.readSome(client, 20, &publisher);
+    ASSERT_EQ(got.size(), 20u);
+    std::vector<std::string> accel;
+    for (const std::string& line : lines)
+        if (line.rfind(R"({"class":"ACCEL",)", 0) == 0)
+            accel.push_back(line);
+    ASSERT_GE(accel.size(), 20u);
+    EXPECT_EQ(accel[0].find('\n'), std::string::npos);
+    // The lines queued before the first reading are read out with it: the
+    // 20th reading's line is among the last ones seen.
+    const std::string seq = "\"seq\":" + std::to_string(got[19].seq) + ",";
+    EXPECT_NE(std::find_if(accel.begin(), accel.end(),
+                           [&](const std::string& l) { return l.find(seq) != std::string::npos; }),
+              accel.end());
+    EXPECT_EQ(accelcal_client_set_message_callback(nullptr, nullptr, nullptr), -EINVAL);
 }
 
 TEST(Client, RateRawAndBinaryAreNegotiated) {

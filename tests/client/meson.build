@@ -35,9 +35,35 @@ test('client-examples', python3,
     depends: [stream_harness, client_examples],
     env: client_env)
 
+# The Python module's wire format against include/accelcal/wire.h.
+test('client-wire-header', python3,
+    args: pytest_args + [files('test_wire_header.py')],
+    suite: 'unit', timeout: 60,
+    workdir: meson.current_source_dir(),
+    env: client_env)
+
+# Peers that are not accelcald (silent, another protocol, readings without
+# HELLO): the examples and the module refuse them in one line.
+test('client-not-accelcald', python3,
+    args: pytest_args + [files('test_not_accelcald.py')],
+    suite: 'integration', timeout: 300,
+    workdir: meson.current_source_dir(),
+    depends: client_examples,
+    env: client_env)
+
 # Against accelcald on the emulated MPU6050, restarts and TCP included.
 test('client-daemon', emulated_mpu6050,
     args: ['--rate', '200', '--'] + system_pytest + [files('test_client_daemon.py')],
     env: client_env + {'ACCELCALD': accelcald.full_path()},
     workdir: meson.current_source_dir(),
     depends: [accelcald, client_probe], suite: 'integration', timeout: 300)
+
+# The build tree's accelcal-uninstalled.pc: a client compiled through it
+# with the build machine's cc and run, so not in the unit suite that the
+# cross builds run under qemu-user.
+test('client-uninstalled-pc', python3,
+    args: pytest_args + [files('test_uninstalled_pc.py')],
+    suite: 'integration', timeout: 120,
+    workdir: meson.current_source_dir(),
+    depends: [libaccelcal],
+    env: pytest_env + {'ACCELCAL_BUILD_ROOT': meson.project_build_root()})

@@ -53,7 +53,7 @@ def check_probe_rows(rows, count, step=1, raw=False):
 def test_c_library_hello_and_readings(daemon):
     hello, rows = probe(daemon.path, count=100)
     # The emulated MPU6050 has its die temperature channel (HELLO "temperature").
-    assert hello == ["hello", "1", "2", "realtime", "mpu6050", "0", "1"]
+    assert hello == ["hello", "1", "3", "realtime", "mpu6050", "0", "1"]
     check_probe_rows(rows, 100)
     assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
     # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
@@ -79,7 +79,7 @@ def test_python_module_against_the_daemon(daemon):
     with accelcal.Client(daemon.path, rate_hz=100, raw=True, timeout=30) as client:
         readings = [client.read() for _ in range(20)]
         assert client.info.device == "mpu6050" and client.info.rate_hz == 200
-        assert client.info.clock == "realtime" and client.info.proto_minor == 2
+        assert client.info.clock == "realtime" and client.info.proto_minor == 3
         assert client.info.decimation == 2
         assert client.info.has_temperature is True and client.info.temperature is False
         assert client.info.latency_ms == 40  # the daemon's default
@@ -165,7 +165,7 @@ def test_tcp_through_the_socket_proxy(daemon):
     try:
         address = f"tcp:127.0.0.1:{port}"
         hello, rows = probe(address, "binary", count=50)
-        assert hello[:5] == ["hello", "1", "2", "realtime", "mpu6050"]
+        assert hello[:5] == ["hello", "1", "3", "realtime", "mpu6050"]
         check_probe_rows(rows, 50)
         with accelcal.Client(address, rate_hz=20, timeout=30) as client:
             readings = [client.read() for _ in range(5)]

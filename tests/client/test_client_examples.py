@@ -68,7 +68,7 @@ def test_python_examples(harness):
 def test_module_hello_and_negotiation(harness):
     with accelcal.Client(harness.path, rate_hz=100, raw=True, binary=True, timeout=20) as client:
         info = client.info
-        assert (info.proto, info.proto_minor, info.clock) == (1, 2, "realtime")
+        assert (info.proto, info.proto_minor, info.clock) == (1, 3, "realtime")
         assert info.device == "mpu6050" and info.rate_hz == 500 and not info.calibrated
         readings = [client.read() for _ in range(10)]
         assert info.format == "binary" and info.decimation == 5 and info.client_rate_hz == 100

@@ -7,7 +7,8 @@
     emu.status()["written"]
     emu.temperature("warmup", 15, 60)  # the die warms by 15 degC, tau 60 s
     emu.temperature()["die_c"]
-    EmuClient.truth()              # $ACCELCAL_EMU_TRUTH: S_true, O_true, scale, gravity, rate, thermal
+    emu.turn(1, 0, 0, 2.0)         # a rotation to a new pose over 2 s: the gyro sees its rate
+    EmuClient.truth()              # $ACCELCAL_EMU_TRUTH: S_true, O_true, scale, gravity, rate, thermal, gyro
 
 Each command is one line; each reply one line, "ok ..." or "error ...".
 """
@@ -55,6 +56,16 @@ class EmuClient:
 
     def orient(self, x, y, z):
         return self._mark(self.command("orient %r %r %r" % (float(x), float(y), float(z))))
+
+    def turn(self, x, y, z, seconds):
+        """The board turns to direction (x, y, z) over seconds; the gyro sees it."""
+        return self._mark(self.command("turn %r %r %r %r" % (float(x), float(y), float(z),
+                                                             float(seconds))))
+
+    def rotate(self, wx, wy, wz, seconds):
+        """The board spins at (wx, wy, wz) rad/s, sensor frame, for seconds."""
+        return self._mark(self.command("rotate %r %r %r %r" % (float(wx), float(wy), float(wz),
+                                                               float(seconds))))
 
     def shake(self, amplitude):
         return self._mark(self.command("shake %r" % float(amplitude)))

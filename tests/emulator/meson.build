@@ -12,3 +12,9 @@ test('emulator-libiio', emulated_mpu6050,
 test('emulator-no-buffer', emulated_mpu6050,
     args: ['--no-buffer', '--'] + emu_pytest + [files('test_no_buffer.py')],
     env: emulator_env, suite: 'integration', timeout: 60)
+test('emulator-gyro', emulated_mpu6050,
+    args: ['--'] + emu_pytest + [files('test_gyro.py')],
+    env: emulator_env, suite: 'integration', timeout: 120)
+test('emulator-no-gyro', emulated_mpu6050,
+    args: ['--no-gyro', '--'] + emu_pytest + [files('test_no_gyro.py')],
+    env: emulator_env, suite: 'integration', timeout: 60)

@@ -30,6 +30,7 @@ import struct
 import time
 from decimal import Decimal, InvalidOperation
 
+import mpu6050_gyro as gyro
 import mpu6050_thermal as thermal
 import mpu6050_tree as tree
 
@@ -122,11 +123,13 @@ class Simulator:
         self.s_inv = mat_inverse(self.s_true)
         self.gravity = gravity
         self.thermal = thermal.ThermalModel(truth.get("thermal", {}), time.monotonic())
-        self.direction = [0.0, 0.0, 1.0]
+        self.gyro = gyro.Gyro(truth.get("gyro") or gyro.default_truth(seed), seed)
+        self.motion = gyro.Motion([0.0, 0.0, 1.0])
         self.shake = 0.0
         self.shake_phase = [self.rng.uniform(0, 2 * math.pi) for _ in range(9)]
         self.mode = "normal"
         self.frozen = None
+        self.frozen_gyro = None
         self.present = True
         self.written = 0
         self.dropped = 0
@@ -234,12 +237,19 @@ class Simulator:
     def scale(self):
         return self.accel_scale * 1e-6
 
-    def _sigma_counts(self):
+    @property
+    def anglvel_scale_rad(self):
+        return self.anglvel_scale * 1e-9
+
+    def _bandwidth(self):
         bandwidth = DLPF_BANDWIDTHS[0]
         for bw in DLPF_BANDWIDTHS:
             if bw <= self.rate_hz / 2:
                 bandwidth = bw
-        return NOISE_DENSITY_G * G0 * math.sqrt(bandwidth) / self.scale
+        return bandwidth
+
+    def _sigma_counts(self):
+        return NOISE_DENSITY_G * G0 * math.sqrt(self._bandwidth()) / self.scale
 
     def _write(self, rel, text):
         tree.write_attr(self.dev.path(rel), text)
@@ -354,7 +364,7 @@ class Simulator:
 
     def _start_buffer(self):
         self.scan_enabled = set()
-        for name, _i, _s, _t in tree.SCAN_CHANNELS:
+        for name, _i, _s, _t in self.dev.channels:
             try:
                 if tree.read_attr(self.dev.path("scan_elements/%s_en" % name)) == "1":
                     self.scan_enabled.add(name)
@@ -383,8 +393,15 @@ class Simulator:
 
     # ----- the sensor model ---------------------------------------------
 
-    def specific_force(self, t):
-        a = [self.gravity * c for c in self.direction]
+    def _next_sample_mono(self):
+        """When the next sample is taken (the monotonic clock, s): where a
+        change of motion starts, so that the mark's sample is its first."""
+        if self.enabled:
+            return (self.mono0 + (self.k + 1) * self.period_ns) * 1e-9
+        return time.monotonic()
+
+    def specific_force(self, t, direction):
+        a = [self.gravity * c for c in direction]
         if self.shake > 0:
             for axis in range(3):
                 p = self.shake_phase[axis * 3: axis * 3 + 3]
@@ -413,7 +430,7 @@ class Simulator:
         on the monotonic clock, for the temperature."""
         if self.mode == "freeze" and self.frozen is not None:
             return self.frozen
-        a = self.specific_force(t)
+        a = self.specific_force(t, self.motion.at(mono_s)[0])
         v = self.reading(a, self.thermal.die_c(mono_s))
         if self.mode == "saturate":
             return [32767 if x >= 0 else -32768 for x in v]
@@ -426,21 +443,40 @@ class Simulator:
             self.frozen = out
         return out
 
+    def gyro_counts(self, mono_s):
+        """The gyro's counts for the sample taken at mono_s (monotonic, s)."""
+        if self.mode == "freeze" and self.frozen_gyro is not None:
+            return self.frozen_gyro
+        out = self.gyro.counts(self.motion.at(mono_s)[1], self.thermal.die_c(mono_s),
+                               self.anglvel_scale_rad, self._bandwidth(),
+                               rails=self.mode == "saturate")
+        if self.mode == "freeze":
+            self.frozen_gyro = out
+        return out
+
     def true_counts(self):
         """The noise-free reading for the current pose and temperature (for
         status), with what the offset registers add."""
-        v = self.reading(self.specific_force(0), self.thermal.die_c(time.monotonic()))
+        now = time.monotonic()
+        a = self.specific_force(0, self.motion.at(now)[0])
+        v = self.reading(a, self.thermal.die_c(now))
         return [x / self.scale + added for x, added in zip(v, self.offset_register_counts())]
+
+    def true_gyro_counts(self):
+        """The gyro's noise-free counts now (for status)."""
+        now = time.monotonic()
+        w = self.gyro.reading(self.motion.at(now)[1], self.thermal.die_c(now))
+        return [x / self.anglvel_scale_rad for x in w]
 
     def record(self, k):
         t_ns = self.real0 + (k + 1) * self.period_ns
         mono_s = (self.mono0 + (k + 1) * self.period_ns) * 1e-9
         c = self.counts(t_ns * 1e-9, mono_s)
+        w = self.gyro_counts(mono_s)
         values = {
             "in_accel_x": c[0], "in_accel_y": c[1], "in_accel_z": c[2],
             "in_temp": self.thermal.raw(mono_s, self.rng),
-            "in_anglvel_x": self.rng.randint(-4, 4), "in_anglvel_y": self.rng.randint(-4, 4),
-            "in_anglvel_z": self.rng.randint(-4, 4),
+            "in_anglvel_x": w[0], "in_anglvel_y": w[1], "in_anglvel_z": w[2],
         }
         buf = bytearray(self.record_bytes)
         for name, offset, size in self.fields:
@@ -484,6 +520,9 @@ class Simulator:
         now = time.monotonic()
         c = self.counts(now, now)
         values = [("in_accel_%s_raw" % axis, value) for axis, value in zip("xyz", c)]
+        if self.dev.gyro:
+            values += [("in_anglvel_%s_raw" % axis, value)
+                       for axis, value in zip("xyz", self.gyro_counts(now))]
         values.append(("in_temp_raw", self.thermal.raw(now, self.rng)))
         for rel, value in values:
             if rel not in self.pinned and os.path.exists(self.dev.path(rel)):
@@ -496,12 +535,15 @@ class Simulator:
             "present": self.present, "name": self.dev.name, "buffered": self.dev.buffered,
             "buffer_enabled": self.enabled, "rate_hz": self.rate_hz,
             "sampling_frequency": 1000 // (self.divider + 1), "scale": self.scale,
-            "gravity": self.gravity, "direction": self.direction, "shake": self.shake,
+            "gravity": self.gravity, "direction": self.motion.at(time.monotonic())[0],
+            "angular_rate": self.motion.at(time.monotonic())[1], "shake": self.shake,
             "mode": self.mode, "written": self.written, "dropped": self.dropped,
             "sessions": self.sessions, "synchronous_writes": self.fanotify >= 0, "record_bytes": self.record_bytes, "watermark": self.watermark,
             "scan": [f[0] for f in self.fields], "next_seq": self.k,
             "next_t_ns": self.real0 + (self.k + 1) * self.period_ns if self.enabled else None,
             "true_counts": self.true_counts(), "offset_drift": self.o_drift,
+            "gyro": self.dev.gyro, "anglvel_scale": self.anglvel_scale_rad,
+            "true_gyro_counts": self.true_gyro_counts(),
             "temperature": self.thermal.status(time.monotonic()),
             "accel_offset": self.accel_offset,
             "offset_counts": self.offset_register_counts(),
@@ -527,8 +569,18 @@ class Simulator:
                 n = math.sqrt(sum(x * x for x in v))
                 if not n > 0 or not math.isfinite(n):
                     return "error orient needs a non-zero finite vector"
-                self.direction = [x / n for x in v]
+                self.motion.set(v)
                 self.frozen = None
+                self.frozen_gyro = None
+                return "ok " + self._mark()
+            if cmd == "turn" and len(args) == 4:
+                # The board turns from where it is to direction X Y Z over
+                # SECONDS, from the next sample on; the gyro sees the rate.
+                self.motion.turn(self._next_sample_mono(), args[:3], args[3])
+                return "ok " + self._mark()
+            if cmd == "rotate" and len(args) == 4:
+                # The board spins at WX WY WZ rad/s (sensor frame) for SECONDS.
+                self.motion.rotate(self._next_sample_mono(), args[:3], args[3])
                 return "ok " + self._mark()
             if cmd == "shake" and len(args) == 1:
                 amp = float(args[0])
@@ -537,11 +589,14 @@ class Simulator:
                 self.shake = amp
                 return "ok " + self._mark()
             if cmd == "still" and not args:
+                # No shake, and no rotation: the board rests where it is now.
                 self.shake = 0.0
+                self.motion.set(self.motion.at(self._next_sample_mono())[0])
                 return "ok " + self._mark()
             if cmd in ("saturate", "freeze", "normal") and not args:
                 self.mode = cmd
                 self.frozen = None
+                self.frozen_gyro = None
                 return "ok " + self._mark()
             if cmd == "offset" and len(args) == 3:
                 # The offset moves by D (m/s^2) from O_true, from the next

@@ -95,12 +95,17 @@ def layout(enabled):
 class DeviceTree:
     """Builds (and rebuilds, on 'plug') the device and trigger directories."""
 
-    def __init__(self, root, name="mpu6050", buffered=True, device_id=0, io_root=None):
+    def __init__(self, root, name="mpu6050", buffered=True, device_id=0, io_root=None,
+                 gyro=True):
         """root: where readers find the tree (the /sys/bus symlinks point
         there); io_root: another mount of the same files for our own I/O,
         so that it stays outside the open-permission watch (see
-        Simulator._sync_open)."""
+        Simulator._sync_open); gyro False: a part without the anglvel
+        channels (an accelerometer alone)."""
         self.root = root
+        self.gyro = gyro
+        self.channels = tuple(c for c in SCAN_CHANNELS
+                              if gyro or not c[0].startswith("in_anglvel"))
         self.io_root = io_root or root
         self.name = name
         self.buffered = buffered
@@ -134,16 +139,18 @@ class DeviceTree:
         for axis, value, trim in zip("xyz", raw, ACCEL_FACTORY_OFFSETS):
             w("in_accel_%s_raw" % axis, str(value))
             w("in_accel_%s_calibbias" % axis, str(trim))
-            w("in_anglvel_%s_raw" % axis, "0")
-            w("in_anglvel_%s_calibbias" % axis, "0")
+            if self.gyro:
+                w("in_anglvel_%s_raw" % axis, "0")
+                w("in_anglvel_%s_calibbias" % axis, "0")
         w("in_accel_scale", format_micro(ACCEL_SCALES[0]))
         w("in_accel_scale_available", " ".join(format_micro(s) for s in ACCEL_SCALES))
         w("in_accel_mount_matrix", IDENTITY_MATRIX)
         w("in_accel_matrix", DEPRECATED_MATRIX)
-        w("in_anglvel_scale", format_micro(ANGLVEL_SCALES[3], 9))
-        w("in_anglvel_scale_available", " ".join(format_micro(s, 9) for s in ANGLVEL_SCALES))
-        w("in_anglvel_mount_matrix", IDENTITY_MATRIX)
-        w("in_gyro_matrix", DEPRECATED_MATRIX)
+        if self.gyro:
+            w("in_anglvel_scale", format_micro(ANGLVEL_SCALES[3], 9))
+            w("in_anglvel_scale_available", " ".join(format_micro(s, 9) for s in ANGLVEL_SCALES))
+            w("in_anglvel_mount_matrix", IDENTITY_MATRIX)
+            w("in_gyro_matrix", DEPRECATED_MATRIX)
         w("in_temp_raw", str(temp_raw))  # -3920: 25 degC
         w("in_temp_offset", str(TEMP_OFFSET))
         w("in_temp_scale", TEMP_SCALE)
@@ -155,7 +162,7 @@ class DeviceTree:
                 w(buf + "/watermark", "1")
                 w(buf + "/data_available", "0")
                 w(buf + "/direction", "in")
-            for cname, index, _size, ctype in SCAN_CHANNELS:
+            for cname, index, _size, ctype in self.channels:
                 for sub in ("scan_elements", "buffer0"):
                     w("%s/%s_en" % (sub, cname), "0")
                     w("%s/%s_index" % (sub, cname), str(index))

@@ -32,16 +32,6 @@ def records(data):
             for i in range(0, len(data), 16)]
 
 
-@pytest.fixture
-def emu():
-    with EmuClient() as client:
-        client.command("orient 0 0 1")
-        client.command("still")
-        client.command("normal")
-        yield client
-        client.command("restore")
-
-
 def test_iio_info_lists_the_device(emu):
     info = iio("iio_info", "-u", "local:").stdout
     assert "iio:device0: mpu6050 (buffer capable)" in info
@@ -130,7 +120,9 @@ def calibbias():
 def test_offset_registers_start_at_the_factory_trim_and_shift_the_output(emu):
     assert calibbias() == [-2915, 1601, 1234]
     before = emu.status()["true_counts"]
-    z0 = sum(r[2] for r in records(read_dev(50, 2))) / 50
+    # Means of 200 samples: ~30 counts of noise each makes the difference of
+    # two means ~3 counts (1 sigma), well inside the 15 allowed.
+    z0 = sum(r[2] for r in records(read_dev(200, 8))) / 200
     # -12 and +4 units of 1/2048 g: -96 and +32 counts at +-2 g; on z, bit 0
     # alone (the chip's temperature-compensation flag) changes nothing.
     for axis, value in zip("xyz", (-2927, 1605, 1235)):
@@ -139,9 +131,9 @@ def test_offset_registers_start_at_the_factory_trim_and_shift_the_output(emu):
     status = emu.status()
     assert status["offset_counts"] == [-96, 32, 0]
     assert [a - b for a, b in zip(status["true_counts"], before)] == pytest.approx([-96, 32, 0])
-    recs = records(read_dev(50, 2))
-    assert abs(sum(r[2] for r in recs) / 50 - z0) < 15  # noise ~30 counts/sample
-    assert abs(sum(r[0] for r in recs) / 50 - (before[0] - 96)) < 15
+    recs = records(read_dev(200, 8))
+    assert abs(sum(r[2] for r in recs) / 200 - z0) < 15  # noise ~30 counts/sample
+    assert abs(sum(r[0] for r in recs) / 200 - (before[0] - 96)) < 15
     # At +-16 g one unit is one count.
     iio("iio_attr", "-u", "local:", "-c", "mpu6050", "accel_x", "scale", "0.004785")
     assert emu.status()["offset_counts"] == [-12, 4, 0]

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "fit/thermal.h"
+#include "fit/thermal_envelope.h"
 
 namespace accel {
 namespace {
@@ -175,7 +176,98 @@ TEST(Thermal, WarnsWhenTheRecordingDoesNotReachTheCalibrationTemperature) {
     const auto fit = fitThermalDrift(warmUp(Drifting{}, kResting, 15), kAmbientC - 5);
     ASSERT_TRUE(fit) << fit.error().message;
     ASSERT_EQ(fit->warnings.size(), 1u);
-    EXPECT_NE(fit->warnings[0].find("extrapolated"), std::string::npos);
+    EXPECT_NE(fit->warnings[0].find("cannot be tied by measurement"), std::string::npos)
+        << fit->warnings[0];
+    EXPECT_FALSE(fit->tied);
+}
+
+// Issue 26: about 200 s of a board resting in the cold, -18.2 to -13.5 degC,
+// calibrated at 25 degC.  The curvature fitted over 4.7 degC, extrapolated
+// by 39 degC, once corrected 140 mg at the calibration's temperature.
+std::vector<ThermalSample> coldRecording(const Drifting& sensor) {
+    std::mt19937 rng(26);
+    std::vector<ThermalSample> samples;
+    for (int i = 0; i < 200 * 50; ++i) {
+        const double c = -18.2 + 4.7 * i / (200.0 * 50 - 1);
+        samples.push_back({c, sensor.read(kResting.normalized() * kG, c, rng)});
+    }
+    return samples;
+}
+
+void expectWithinTheEnvelope(const ThermalDrift& drift) {
+    const Vec3 largest = drift.largestCorrection() / kMg;
+    EXPECT_LE(largest[0], 35.0);
+    EXPECT_LE(largest[1], 35.0);
+    EXPECT_LE(largest[2], 60.0);
+    for (double c = -40; c <= 125; c += 0.5) {
+        const Vec3 correction = (drift.offsetAt(c) - drift.offsetAt(drift.referenceC)) / kMg;
+        EXPECT_LE(std::abs(correction[0]), 35.0) << c;
+        EXPECT_LE(std::abs(correction[1]), 35.0) << c;
+        EXPECT_LE(std::abs(correction[2]), 60.0) << c;
+    }
+}
+
+TEST(Thermal, AShortColdRecordingIsRefusedBeyondTheDatasheetEnvelope) {
+    Drifting sensor;
+    sensor.quadraticMgPerC2 = {0.01, 0.1, 0.02};
+    ThermalFitOptions options;
+    options.minSpanC = 4;
+    const auto fit = fitThermalDrift(coldRecording(sensor), kAmbientC, options);
+    ASSERT_FALSE(fit) << "corrects " << (fit->drift.largestCorrection() / kMg).transpose() << " mg";
+    const std::string& why = fit.error().message;
+    EXPECT_NE(why.find("refused"), std::string::npos) << why;
+    EXPECT_NE(why.find("35 mg"), std::string::npos) << why;
+    EXPECT_NE(why.find("PS-MPU-6000A"), std::string::npos) << why;
+    EXPECT_NE(why.find("record while the board warms or cools through 25.0 degC"),
+              std::string::npos)
+        << why;
+}
+
+TEST(Thermal, AShortColdRecordingWithinTheEnvelopeIsAStraightLineAndSaysSo) {
+    Drifting sensor;
+    sensor.linearMgPerC = {0.3, -0.2, 0.5};
+    sensor.quadraticMgPerC2 = {0, 0, 0.002};
+    ThermalFitOptions options;
+    options.minSpanC = 4;
+    const auto fit = fitThermalDrift(coldRecording(sensor), kAmbientC, options);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_FALSE(fit->tied);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(fit->drift.degree[a], 1u) << a;
+        EXPECT_EQ(fit->drift.coefficients[a][1], 0.0) << a;
+    }
+    expectWithinTheEnvelope(fit->drift);
+    ASSERT_FALSE(fit->warnings.empty());
+    EXPECT_NE(fit->warnings.back().find("cannot be tied by measurement"), std::string::npos);
+}
+
+// A recording that reaches T0 is tied there and keeps its curvature.
+TEST(Thermal, ARecordingThroughTheCalibrationTemperatureIsTied) {
+    Drifting sensor;
+    sensor.quadraticMgPerC2 = {0, 0, 0.06};
+    const auto fit = fitThermalDrift(warmUp(sensor, kResting, 15, 2), kAmbientC + 0.5);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_TRUE(fit->tied);
+    EXPECT_EQ(fit->drift.degree[2], 2u);
+}
+
+TEST(Thermal, TheEnvelopeTableNamesItsSource) {
+    const ThermalEnvelope& mpu = thermalEnvelopeFor("mpu6050");
+    EXPECT_EQ(mpu.chip, "mpu6050");
+    EXPECT_NEAR(mpu.maxOffsetChange[0] / kMg, 35, 1e-9);
+    EXPECT_NEAR(mpu.maxOffsetChange[2] / kMg, 60, 1e-9);
+    EXPECT_NE(mpu.source.find("PS-MPU-6000A"), std::string_view::npos);
+    EXPECT_EQ(&thermalEnvelopeFor("unknown-part"), &mpu);
+    ThermalDrift drift;
+    drift.referenceC = 25;
+    drift.minC = -18;
+    drift.maxC = 25;
+    drift.coefficients[1] = {1.0 * kMg, 0};
+    const auto beyond = checkThermalEnvelope(drift, mpu);
+    ASSERT_TRUE(beyond);
+    EXPECT_NE(beyond->find("y offset by 43.0 mg at -18.0 degC"), std::string::npos) << *beyond;
+    drift.coefficients[1] = {0.5 * kMg, 0};
+    EXPECT_FALSE(checkThermalEnvelope(drift, mpu));
 }
 
 } // namespace

@@ -6,14 +6,20 @@
 # Everything else (the driver, our chip, the programs under test) comes from
 # the host's / over 9p.
 #
-# usage: make-initramfs.sh KERNEL_VERSION OUTPUT
+# usage: make-initramfs.sh KERNEL_VERSION OUTPUT [INIT [MODULE...]]
+#
+# INIT (default guest-init.sh) becomes /init; it loads the 9p modules and
+# MODULE... in the order written to /lib/modules/load-order.  The system rig
+# (tests/system) gives its own /init and adds virtio-blk, ext4 and overlay.
 set -euo pipefail
 
 version=$1
 output=$2
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+init=${3:-$here/guest-init.sh}
+shift $(($# < 3 ? $# : 3))
 busybox=/bin/busybox
-modules=(virtio_pci 9pnet_virtio 9p)
+modules=(virtio_pci 9pnet_virtio 9p "$@")
 
 die() { echo "make-initramfs: $*" >&2; exit 1; }
 [ -x "$busybox" ] || die "no $busybox: install busybox-static"
@@ -26,7 +32,7 @@ root=$(mktemp -d)
 trap 'rm -rf "$root"' EXIT
 mkdir -p "$root"/{bin,sbin,dev,proc,sys,lib/modules}
 cp "$busybox" "$root/bin/busybox"
-install -m 0755 "$here/guest-init.sh" "$root/init"
+install -m 0755 "$init" "$root/init"
 
 # insmod lines, deduplicated in first-seen order.
 for module in "${modules[@]}"; do

@@ -44,6 +44,16 @@ test('kernel-driver', run_rig,
     suite: 'kernel',
     timeout: 240)
 
+# The gyroscope through the driver (issue 24): anglvel channels, scales,
+# buffered records against the chip's true rate, gain, bias, noise and drift.
+test('kernel-gyro', run_rig,
+    args: ['--work', rig_work, '--name', 'gyro', '--timeout', '220', '--',
+           guest_tests + ['test_gyro']],
+    env: rig_vars,
+    depends: rig_depends,
+    suite: 'kernel',
+    timeout: 240)
+
 # Figures for docs/benchmarks.md: `meson test -C build --benchmark kernel-rig`.
 benchmark('kernel-rig', run_rig,
     args: ['--work', rig_work, '--name', 'bench', '--timeout', '220', '--',

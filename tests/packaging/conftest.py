@@ -3,6 +3,7 @@
 session: test_package.py and test_client_package.py run together (the
 packaging-deb test), and the build takes minutes on two cores."""
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -19,4 +20,19 @@ def package_dir(tmp_path_factory):
     from test_package import build_package
     work = tmp_path_factory.mktemp("deb")
     build_package(work)
+    keep_debs(work)
     return work
+
+
+def keep_debs(work):
+    """Leaves this run's .debs in the build tree's debs/ (or
+    ACCELCAL_DEB_DIR), where the system suite installs them
+    (tests/system/meson.build)."""
+    out = os.environ.get("ACCELCAL_DEB_DIR") or os.environ.get("ACCELCAL_BUILD_ROOT")
+    if not out:
+        return
+    out = Path(out) if "ACCELCAL_DEB_DIR" in os.environ else Path(out) / "debs"
+    shutil.rmtree(out, ignore_errors=True)
+    out.mkdir(parents=True)
+    for deb in work.glob("*.deb"):
+        shutil.copy2(deb, out)

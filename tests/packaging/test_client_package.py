@@ -21,8 +21,9 @@ MULTIARCH = run(["dpkg-architecture", "-qDEB_HOST_MULTIARCH"]).stdout.strip()
 LIBDIR = f"usr/lib/{MULTIARCH}"
 CLIENT_PACKAGES = ["libaccelcal0", "libaccelcal-dev", "python3-accelcal"]
 CONTENTS = {
-    "libaccelcal0": [f"{LIBDIR}/libaccelcal.so.0", f"{LIBDIR}/libaccelcal.so.0.1.0"],
-    "libaccelcal-dev": ["usr/include/accelcal/client.h", f"{LIBDIR}/libaccelcal.so",
+    "libaccelcal0": [f"{LIBDIR}/libaccelcal.so.0", f"{LIBDIR}/libaccelcal.so.0.2.0"],
+    "libaccelcal-dev": ["usr/include/accelcal/client.h", "usr/include/accelcal/wire.h",
+                        f"{LIBDIR}/libaccelcal.so",
                         f"{LIBDIR}/pkgconfig/accelcal.pc", "usr/share/man/man3/libaccelcal.3.gz",
                         "usr/share/doc/libaccelcal-dev/examples/accel_client.c"],
     "python3-accelcal": ["usr/lib/python3/dist-packages/accelcal/__init__.py",
@@ -65,7 +66,7 @@ def test_each_package_has_its_files_and_only_its_own(debs):
 
 def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):
     run(["dpkg-deb", "-x", str(debs["libaccelcal0"]), str(tmp_path)])
-    library = tmp_path / LIBDIR / "libaccelcal.so.0.1.0"
+    library = tmp_path / LIBDIR / "libaccelcal.so.0.2.0"
     dynamic = run(["readelf", "-d", "-W", str(library)]).stdout
     assert "Library soname: [libaccelcal.so.0]" in dynamic
     exported = set()
@@ -75,9 +76,12 @@ def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):
             exported.add(f"{fields[-1]}@{fields[-2]}")
     listed = {line.split()[0] for line in
               (SOURCE_ROOT / "debian/libaccelcal0.symbols").read_text().splitlines()
-              if line.startswith(" ") and "accelcal_client_" in line}
+              if line.startswith(" ") and "accelcal_" in line}
     assert exported == listed
-    assert all(re.fullmatch(r"accelcal_client_\w+@LIBACCELCAL_0", s) for s in exported)
+    # The API of 0.1.0, then what later versions added, each in its node.
+    assert all(re.fullmatch(r"accelcal_\w+@LIBACCELCAL_0(\.[0-9]+)?", s) for s in exported)
+    assert {s for s in exported if s.endswith("@LIBACCELCAL_0.2")} == {
+        "accelcal_strerror@LIBACCELCAL_0.2", "accelcal_client_set_message_callback@LIBACCELCAL_0.2"}
     # The symbols file is what dpkg-gensymbols saw: no "new symbols" noted.
     control = tmp_path / "control"
     run(["dpkg-deb", "-e", str(debs["libaccelcal0"]), str(control)])
@@ -134,7 +138,7 @@ def test_an_application_builds_against_the_installed_package(installed, server, 
     rows(run([str(program), "10"], env=env, timeout=60).stdout, 10)
     linked = re.search(r"libaccelcal\.so\.0 => (\S+)", run(["ldd", str(program)]).stdout)
     assert linked and os.path.realpath(linked.group(1)) == \
-        os.path.realpath(f"/{LIBDIR}/libaccelcal.so.0.1.0")
+        os.path.realpath(f"/{LIBDIR}/libaccelcal.so.0.2.0")
 
 
 def test_the_python_example_runs_on_the_installed_module(installed, server):

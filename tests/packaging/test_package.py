@@ -146,7 +146,10 @@ def test_the_daemon_and_the_cli_are_split(built):
     ours, theirs = control_fields(built["control"]), control_fields(built["wizard_control"])
     assert "calib-wizard" in ours["Recommends"].replace(",", " ").split(), ours
     assert "accelcal" in theirs["Recommends"].replace(",", " ").split(), theirs
-    assert "accelcal" not in theirs["Depends"], theirs
+    # The daemon is recommended, not needed; the client library's code is
+    # linked in (lib/meson.build), so the package needs neither.
+    depends = {d.strip().split()[0] for d in theirs["Depends"].split(",") if d.strip()}
+    assert not depends & {"accelcal", "libaccelcal0"}, theirs
     version = ours["Version"]
     # The files moved out of accelcal: Breaks + Replaces on the versions
     # that held them, not on this one.

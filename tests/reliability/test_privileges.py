@@ -44,6 +44,7 @@ import pytest
 from reliability import PATIENCE, calibrate, private_user_database, store_check, wait_until
 
 from accelcal_bus import Client, EmuClient, PrivateBus, Readings, accelcald_path  # noqa: E402
+from reachable import reachable  # noqa: E402
 from sd_notify import NotifySocket  # noqa: E402
 
 SOURCE = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -120,7 +121,7 @@ def applied(accounts):
 
 
 def probe(uid, gid, groups):
-    out = run(as_user(uid, gid, groups) + [sys.executable, PROBE, DEVICE, NODE])
+    out = run(as_user(uid, gid, groups) + [sys.executable, reachable(PROBE), DEVICE, NODE])
     return json.loads(out.stdout)
 
 
@@ -179,7 +180,7 @@ def daemon_as_its_user(applied):
         with open(log_path, "wb") as log:
             process = subprocess.Popen(
                 as_user(applied["uid"], applied["gid"], [applied["readers"]]) +
-                [accelcald_path(), "--config", config, "--bus", bus.address, "--socket",
+                [reachable(accelcald_path()), "--config", config, "--bus", bus.address, "--socket",
                  socket_path, "--calibration", os.path.join(store, "calibration.conf"),
                  "--log-level", "debug"],
                 env=env, stdout=log, stderr=log)

@@ -30,6 +30,27 @@ TEST(Correction, IdentityGivesCountsTimesScale) {
     EXPECT_EQ(r.corrected, r.raw);
 }
 
+TEST(Correction, GyroIsCountsTimesItsScaleLessTheBias) {
+    Correction c{0.000598, {}, nullptr};
+    Sample s = sampleOf(0, 0, 16384);
+    EXPECT_FALSE(c.apply(s, 1).gyro); // no gyro in the sample
+    s.gyroCounts = std::array<int16_t, 3>{25, -38, 1000};
+    EXPECT_FALSE(c.apply(s, 1).gyro); // no gyro scale: the device has none
+    c.gyroScale = 0.001064724;
+    Reading r = c.apply(s, 1);
+    ASSERT_TRUE(r.gyro);
+    EXPECT_DOUBLE_EQ((*r.gyro)[2], 1000 * 0.001064724); // uncalibrated: the chip's own
+    const Vec3 bias(0.0266, -0.0405, 0.001);
+    c.gyroBias = &bias;
+    r = c.apply(s, 1);
+    ASSERT_TRUE(r.gyro);
+    EXPECT_DOUBLE_EQ((*r.gyro)[0], 25 * 0.001064724 - 0.0266);
+    EXPECT_DOUBLE_EQ((*r.gyro)[1], -38 * 0.001064724 + 0.0405);
+    EXPECT_DOUBLE_EQ((*r.gyro)[2], 1000 * 0.001064724 - 0.001);
+    // The accelerometer is untouched by it.
+    EXPECT_DOUBLE_EQ(r.corrected[2], 16384 * 0.000598);
+}
+
 TEST(Correction, AppliesTheModel) {
     CalibrationModel model;
     model.S << 1.02, 0.01, 0, 0.01, 0.98, 0, 0, 0, 1.0;

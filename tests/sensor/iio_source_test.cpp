@@ -14,61 +14,23 @@
 #include <time.h>
 
 #include "emu_control.h"
+#include "emulator_test.h"
 #include "sensor/iio_buffered_source.h"
 #include "sensor/sample_source.h"
+#include "source_capture.h"
 
 namespace accel {
 namespace {
 
+using test::Capture;
 using test::EmuControl;
+using test::meanCounts;
+using test::monoNs;
+using test::readSamples;
 
 constexpr const char* kDevDir = "/sys/bus/iio/devices/iio:device0";
-
-int64_t monoNs() {
-    timespec ts{};
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return int64_t(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-// Reads until `count` samples arrived, the deadline passed, or read() failed.
-struct Capture {
-    std::vector<Sample> samples;
-    std::optional<Error> error;
-    size_t wakeups = 0; // times fd() was readable
-};
-
-Capture readSamples(SampleSource& source, size_t count, double timeoutS) {
-    Capture c;
-    std::vector<Sample> chunk(64);
-    int64_t deadline = monoNs() + int64_t(timeoutS * 1e9);
-    while (c.samples.size() < count) {
-        int64_t left = (deadline - monoNs()) / 1'000'000;
-        if (left <= 0)
-            break;
-        pollfd p{source.fd(), POLLIN, 0};
-        if (poll(&p, 1, int(left)) <= 0)
-            continue;
-        ++c.wakeups;
-        Result<size_t> n = source.read(
-            std::span<Sample>(chunk).first(std::min(chunk.size(), count - c.samples.size())));
-        if (!n) {
-            c.error = n.error();
-            break;
-        }
-        c.samples.insert(c.samples.end(), chunk.begin(), chunk.begin() + long(*n));
-    }
-    return c;
-}
-
-std::array<double, 3> meanCounts(std::span<const Sample> s) {
-    std::array<double, 3> m{};
-    for (const Sample& x : s)
-        for (size_t i = 0; i < 3; ++i)
-            m[i] += x.counts[i];
-    for (double& v : m)
-        v /= double(s.size());
-    return m;
-}
+// The accelerometer alone (accelcald.conf gyroscope = false).
+const SourceConfig kAccelOnly{"local:", "", false};
 
 void writeFile(const std::string& path, const std::string& text) {
     std::ofstream(path) << text;
@@ -81,35 +43,8 @@ std::string readFile(const std::string& path) {
     return s;
 }
 
-class EmulatedDevice : public ::testing::Test {
+class EmulatedDevice : public test::EmulatorTest {
 protected:
-    void SetUp() override {
-        Result<EmuControl> c = EmuControl::connect();
-        ASSERT_TRUE(c) << c.error().message;
-        emu_.emplace(std::move(*c));
-        Result<nlohmann::json> t = EmuControl::truth();
-        ASSERT_TRUE(t) << t.error().message;
-        truth_ = *t;
-        ASSERT_TRUE(emu_->command("orient 0 0 1"));
-        ASSERT_TRUE(emu_->command("still"));
-        ASSERT_TRUE(emu_->command("normal"));
-    }
-    void TearDown() override {
-        if (emu_) {
-            EXPECT_TRUE(emu_->command("restore")); // a fresh tree for the next test
-        }
-    }
-
-    std::unique_ptr<SampleSource> openStarted(double rateHz, SourceConfig config = {}) {
-        Result<std::unique_ptr<SampleSource>> s = openIioSource(config);
-        EXPECT_TRUE(s) << s.error().message;
-        if (!s)
-            return nullptr;
-        Result<void> started = (*s)->start(rateHz);
-        EXPECT_TRUE(started) << started.error().message;
-        return started ? std::move(*s) : nullptr;
-    }
-
     // Streams for `seconds` and checks that the emulator's records arrived
     // one by one: each timestamp exactly one period after the previous.
     void streamWithoutLoss(double rateHz, double seconds) {
@@ -139,9 +74,6 @@ protected:
         EXPECT_GE((*status)["next_seq"].get<size_t>(), wanted);
         source->stop();
     }
-
-    std::optional<EmuControl> emu_;
-    nlohmann::json truth_;
 };
 
 // ---- buffered capture ------------------------------------------------------
@@ -354,7 +286,8 @@ TEST_F(EmulatedDevice, BufferedLayoutComesFromTheScanElements) {
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_en"));
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_index"));
     ASSERT_TRUE(emu_->command("remove scan_elements/in_timestamp_type"));
-    auto source = openStarted(50);
+    // The accelerometer's layout; the gyro's has tests of its own (iio_gyro_test.cpp).
+    auto source = openStarted(50, kAccelOnly);
     ASSERT_TRUE(source);
     Capture c = readSamples(*source, 20, 5);
     ASSERT_FALSE(c.error) << c.error->message;
@@ -492,7 +425,7 @@ TEST_F(EmulatedDevice, DeviceSelection) {
 
 TEST_F(EmulatedDevice, BufferedCarriesTheDieTemperatureInTheSameRecords) {
     ASSERT_TRUE(emu_->command("temperature set 40"));
-    auto source = openStarted(50);
+    auto source = openStarted(50, kAccelOnly);
     ASSERT_TRUE(source);
     EXPECT_TRUE(source->info().temperature);
     Capture c = readSamples(*source, 50, 5);
@@ -535,7 +468,7 @@ TEST_F(EmulatedDevice, BufferedWithoutTemperatureChannelStreamsWithNaN) {
 
 TEST_F(EmulatedDevice, MalformedTemperatureScaleLeavesTheAccelerometerStreaming) {
     ASSERT_TRUE(emu_->command("attr in_temp_scale 1e308"));
-    auto source = openStarted(50);
+    auto source = openStarted(50, kAccelOnly);
     ASSERT_TRUE(source);
     EXPECT_FALSE(source->info().temperature);
     Capture c = readSamples(*source, 10, 5);

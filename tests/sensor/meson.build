@@ -24,6 +24,18 @@ foreach group : [
         args: group[1] + ['--', iio_source_test, '--gtest_filter=' + group[2]],
         suite: 'integration', timeout: 180, is_parallel: group[0] != 'buffered')
 endforeach
+# The gyroscope (issue 24), one emulated device per group.
+iio_gyro_test = executable('iio_gyro_test', 'iio_gyro_test.cpp', 'emu_control.cpp',
+    dependencies: [sensor_dep, gtest_dep, json_dep, eigen_dep, fmt_dep])
+foreach group : [
+        ['buffered', [], 'GyroDevice.Buffered*:GyroDevice.Config*:GyroDevice.Malformed*'],
+        ['polled', ['--no-buffer'], 'GyroDevice.Polled*'],
+        ['absent', ['--no-gyro'], 'GyroDevice.Absent*'],
+    ]
+    test('sensor-gyro-' + group[0], emulator_prog,
+        args: group[1] + ['--', iio_gyro_test, '--gtest_filter=' + group[2]],
+        suite: 'integration', timeout: 120)
+endforeach
 # ip: — iiod serves the emulated device in a private network namespace.
 test('sensor-iio-network', emulator_prog,
     args: ['--', find_program('unshare').full_path(), '-n', files('with-iiod.sh'), iio_source_test,

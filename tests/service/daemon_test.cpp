@@ -319,6 +319,8 @@ TEST_F(DaemonTest, ReadyOnceTheFirstSamplesArrive) {
     start();
     ASSERT_NE(script_.current, nullptr);
     EXPECT_FALSE(notify_->has("READY=1")) << "ready before the device delivered anything";
+    // Opened, nothing delivered yet: not "streaming" (issue 26).
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "waiting-for-samples");
     script_.current->push(samples({{0, 0, 16384}}));
     EXPECT_TRUE(loop_.runUntil([&] { return notify_->has("READY=1"); }, 5s));
     EXPECT_EQ(sensorProperty<std::string>("State", "s"), "streaming");
@@ -377,11 +379,24 @@ TEST_F(DaemonTest, LostDeviceIsAStateAndTheSourceIsReopened) {
 
     script_.present = true;
     ASSERT_TRUE(loop_.runUntil([&] { return script_.current != nullptr; }, 10s));
+    // Back, but nothing flows yet: the state says what the daemon waits for,
+    // on D-Bus, to a connected client and to one that connects now.
     std::optional<nlohmann::json> back = waitFor(client, "DEVICE");
     ASSERT_TRUE(back);
-    EXPECT_EQ((*back)["state"], "streaming");
+    EXPECT_EQ((*back)["state"], "waiting-for-samples");
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "waiting-for-samples");
+    TestClient between(config_.socketPath);
+    ASSERT_TRUE(between.connected());
+    std::optional<nlohmann::json> hello = waitFor(between, "HELLO");
+    ASSERT_TRUE(hello);
+    EXPECT_EQ((*hello)["state"], "waiting-for-samples");
+
     script_.current->push(samples({{1, 2, 3}}));
+    std::optional<nlohmann::json> flowing = waitFor(client, "DEVICE");
+    ASSERT_TRUE(flowing);
+    EXPECT_EQ((*flowing)["state"], "streaming");
     EXPECT_TRUE(waitFor(client, "ACCEL"));
+    EXPECT_EQ(sensorProperty<std::string>("State", "s"), "streaming");
 }
 
 // A fitted record: S = I, O = 100.4, -37 and 3 counts at +-2 g.

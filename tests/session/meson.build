@@ -4,3 +4,8 @@
 session_test = executable('session-test', 'session_test.cpp',
     dependencies: [session_dep, test_support_dep, gtest_dep])
 test('session', session_test, suite: 'unit')
+# The gyro's bias from the still poses (issue 24).
+test('session-gyro-bias',
+    executable('session-gyro-bias-test', 'gyro_bias_test.cpp',
+        dependencies: [session_dep, gtest_dep]),
+    suite: 'unit')

@@ -164,8 +164,8 @@ std::vector<Malformed> malformedFiles() {
         {"only a comment", "# nothing\n", "not an accelcal calibration file"},
         {"not ini", "hello world\n", "line 1: expected 'key = value'"},
         {"broken section", "[calibration\nformat = accelcal-calibration/1\n", "line 1: expected"},
-        {"newer version", edited("format", "format = accelcal-calibration/2"),
-         line("format") + ": format 'accelcal-calibration/2' is not supported"},
+        {"newer version", edited("format", "format = accelcal-calibration/3"),
+         line("format") + ": format 'accelcal-calibration/3' is not supported"},
         {"other format", edited("format", "format = something-else/1"),
          line("format") + ": 'something-else/1' is not an accelcal calibration format"},
         {"no format", edited("format", ""), "'format = accelcal-calibration/1' must come first"},
@@ -295,6 +295,44 @@ TEST(CalibrationStore, ThermalDriftHasItsOwnSectionAndRoundTripsExactly) {
         ASSERT_FALSE(bad) << section;
         EXPECT_NE(bad.error().message.find(why), std::string::npos) << bad.error().message;
     }
+}
+
+// Issue 26: the fit's datasheet bound holds for what the daemon loads.  A
+// stored model that corrects 90 mg at the calibration's temperature (as the
+// unbounded fit of a short cold recording did) is not applied; the static
+// calibration stands.  Storing one is refused.
+TEST(CalibrationStore, AThermalModelBeyondTheDatasheetEnvelopeIsNotApplied) {
+    CalibrationRecord record = sampleRecord();
+    record.temperatureC = 25;
+    const std::string head = formatCalibration(record);
+    // 2.29 mg/degC on x from -18.2 to 25 degC: 99.1 mg at -18.2 degC.
+    const std::string section =
+        "\n[thermal]\nreference = 25\nrange = -18.2 25\nc1 = 0.0225 0 0\nc2 = 0 0 0\n";
+    auto loaded = parseCalibration(head + section);
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_FALSE(loaded->thermal);
+    EXPECT_NE(loaded->thermalRefused.find("x offset by 99.1 mg at -18.2 degC"), std::string::npos)
+        << loaded->thermalRefused;
+    EXPECT_NE(loaded->thermalRefused.find("+-35 mg"), std::string::npos);
+    EXPECT_TRUE(loaded->model.S.isApprox(record.model.S));
+
+    ThermalDrift drift;
+    drift.referenceC = 25;
+    drift.minC = -18.2;
+    drift.maxC = 25;
+    drift.coefficients[0] = {0.0225, 0};
+    record.thermal = drift;
+    const auto refused = validateCalibration(record);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().message.find("[thermal] the model is refused"), std::string::npos)
+        << refused.error().message;
+    // Within it (0.5 mg/degC, 21.6 mg at the far end): kept.
+    record.thermal->coefficients[0] = {0.5 * 9.80665e-3, 0};
+    EXPECT_TRUE(validateCalibration(record));
+    auto kept = parseCalibration(formatCalibration(record));
+    ASSERT_TRUE(kept) << kept.error().message;
+    EXPECT_TRUE(kept->thermal);
+    EXPECT_TRUE(kept->thermalRefused.empty());
 }
 
 TEST(CalibrationStore, HandWrittenFileWithCommentsAndBlanksIsAccepted) {

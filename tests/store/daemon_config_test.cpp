@@ -28,6 +28,7 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
     EXPECT_TRUE(config->calibrationPath.empty());
     EXPECT_EQ(config->driftBoundMg, 1.0);
     EXPECT_FALSE(config->refineOffset);
+    EXPECT_TRUE(config->metricsDirectory.empty()) << "metrics are opt-in";
 }
 
 TEST(DaemonConfig, EverySettingIsRead) {
@@ -52,7 +53,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "hardware-offsets = on\n"
                        "latency = 2\n"
                        "idle-timeout = 0.5\n"
-                       "history = 25\n";
+                       "history = 25\n"
+                       "gyroscope = false\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -77,6 +79,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->idleTimeoutUs, 500'000u);
     EXPECT_EQ(DaemonConfig{}.idleTimeoutUs, 30'000'000u);
     EXPECT_EQ(config->historyLimit, 25u);
+    EXPECT_FALSE(config->gyroscope);
+    EXPECT_TRUE(DaemonConfig{}.gyroscope);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -152,6 +156,8 @@ struct BadConfig {
 TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
     const BadConfig cases[] = {
         {"[accelcald]\nrate = fast\n", "test.conf: line 2: rate: 'fast' is not a sampling rate"},
+        {"[accelcald]\nmetrics-dir = var/lib/x\n", "metrics-dir: 'var/lib/x' is not an absolute"},
+        {"[accelcald]\nmetrics-dir = /var/lib/x/\n", "metrics-dir: '/var/lib/x/' is not"},
         {"[accelcald]\nrate = 0\n", "rate: '0' is not a sampling rate in Hz in (0, 1000]"},
         {"[accelcald]\nrate = 50,0\n", "rate: '50,0' is not"},
         {"[accelcald]\nrate = nan\n", "rate: 'nan' is not"},
@@ -170,6 +176,7 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\napply-mount-matrix = maybe\n", "apply-mount-matrix: 'maybe' is not true"},
         {"[accelcald]\nstall-timeout = -1\n", "stall-timeout: '-1' is not"},
         {"[accelcald]\nhardware-offsets = 2\n", "hardware-offsets: '2' is not true or false"},
+        {"[accelcald]\ngyroscope = maybe\n", "gyroscope: 'maybe' is not true or false"},
         {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
         {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
         {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},

@@ -13,6 +13,7 @@ foreach t : [
     ['store-faults', 'store_faults_test', 30],
     ['store-crash-consistency', 'crash_consistency_test', 120],
     ['store-hardware-offsets', 'hardware_offsets_test', 30],
+    ['store-gyro', 'gyro_calibration_test', 30],
     ['store-history', 'calibration_history_test', 30],
     ['store-file-read', 'file_read_test', 30], # base/file_read.h
 ]

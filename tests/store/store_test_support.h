@@ -41,7 +41,7 @@ inline bool sameRecord(const CalibrationRecord& a, const CalibrationRecord& b) {
            a.gravity == b.gravity && a.device == b.device && a.method == b.method &&
            a.createdAtUs == b.createdAtUs && a.id == b.id && a.metrics == b.metrics &&
            a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets &&
-           sameThermal(a.thermal, b.thermal);
+           sameThermal(a.thermal, b.thermal) && a.gyro == b.gyro;
 }
 
 // A fresh directory under $TMPDIR, removed with the object.

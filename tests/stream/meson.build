@@ -51,6 +51,12 @@ test('stream-daemon', emulated_mpu6050,
            '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_daemon.py')],
     env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
     depends: accelcald, suite: 'integration', timeout: 300)
+# The gyro on the socket (issue 24): a stored bias, JSON and binary records.
+test('stream-gyro', emulated_mpu6050,
+    args: ['--', find_program('/usr/bin/python3', 'python3').full_path(),
+           '-m', 'pytest', '-q', '-p', 'no:cacheprovider', files('test_stream_gyro.py')],
+    env: {'PYTHONDONTWRITEBYTECODE': '1', 'ACCELCALD': accelcald.full_path()},
+    depends: accelcald, suite: 'integration', timeout: 120)
 foreach b : [['1000', '64', ''], ['1000', '0', ''], ['50', '1', ''],
              ['1000', '1', 'calibrated']]
     benchmark('stream-accelcald-@0@hz-@1@-clients@2@'.format(b[0], b[1],

@@ -210,6 +210,44 @@ TEST(Protocol, BinaryAccelRawRecordLayout) {
     EXPECT_EQ(u16(out, 54), 0);
 }
 
+// The encoder writes every field where include/accelcal/wire.h, which the
+// client library decodes by, says it is.
+TEST(Protocol, BinaryRecordsMatchTheWireHeader) {
+    Reading reading = sampleReading();
+    reading.temperatureC = 31.25;
+    struct Case {
+        bool raw, temp;
+        unsigned type;
+        size_t size;
+    };
+    for (const Case& c :
+         {Case{false, false, ACCELCAL_WIRE_ACCEL, ACCELCAL_WIRE_ACCEL_SIZE},
+          Case{true, false, ACCELCAL_WIRE_ACCEL_RAW, ACCELCAL_WIRE_ACCEL_RAW_SIZE},
+          Case{false, true, ACCELCAL_WIRE_ACCEL_TEMP, ACCELCAL_WIRE_ACCEL_TEMP_SIZE},
+          Case{true, true, ACCELCAL_WIRE_ACCEL_RAW_TEMP, ACCELCAL_WIRE_ACCEL_RAW_TEMP_SIZE}}) {
+        SCOPED_TRACE(c.type);
+        std::string out;
+        appendAccelBinary(out, reading, c.raw, c.temp);
+        ASSERT_EQ(out.size(), c.size);
+        EXPECT_EQ(out[ACCELCAL_WIRE_OFFSET_MAGIC], ACCELCAL_WIRE_MAGIC0);
+        EXPECT_EQ(out[ACCELCAL_WIRE_OFFSET_MAGIC + 1], ACCELCAL_WIRE_MAGIC1);
+        EXPECT_EQ(out[ACCELCAL_WIRE_OFFSET_VERSION], ACCELCAL_WIRE_BINARY_VERSION);
+        EXPECT_EQ(uint8_t(out[ACCELCAL_WIRE_OFFSET_TYPE]), c.type);
+        EXPECT_EQ(u16(out, ACCELCAL_WIRE_OFFSET_LENGTH), c.size);
+        EXPECT_EQ(u64(out, ACCELCAL_WIRE_OFFSET_SEQ), 42u);
+        EXPECT_EQ(int64_t(u64(out, ACCELCAL_WIRE_OFFSET_T_NS)), 1700000000123456789);
+        EXPECT_EQ(f32(out, ACCELCAL_WIRE_OFFSET_XYZ + 8), 0.5f);
+        if (c.raw) {
+            EXPECT_EQ(f32(out, ACCELCAL_WIRE_OFFSET_RAW_XYZ + 4), -9.81032f);
+            EXPECT_EQ(int16_t(u16(out, ACCELCAL_WIRE_OFFSET_COUNTS + 2)), -16405);
+        }
+        if (c.temp) {
+            EXPECT_EQ(f32(out, c.raw ? ACCELCAL_WIRE_OFFSET_RAW_TEMP : ACCELCAL_WIRE_OFFSET_TEMP),
+                      31.25f);
+        }
+    }
+}
+
 TEST(Protocol, ControlMessagesAreFramedPerFormat) {
     std::string line, record;
     appendControl(line, WireFormat::Json, droppedJson(7));
@@ -224,7 +262,9 @@ TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
     const auto hello = nlohmann::json::parse(helloJson({"mpu6050", 50, true, "2026-01-01"}, {}));
     EXPECT_EQ(hello["class"], "HELLO");
     EXPECT_EQ(hello["proto"], 1);
-    EXPECT_EQ(hello["proto_minor"], 2);
+    EXPECT_EQ(hello["proto_minor"], 3);
+    EXPECT_EQ(hello["gyroscope"], false);
+    EXPECT_EQ(hello["gyro"], false);
     EXPECT_EQ(hello["temperature"], false);
     EXPECT_EQ(hello["temp"], false);
     // t_ns is the IIO timestamp, CLOCK_REALTIME as the driver's default names it.
@@ -288,6 +328,87 @@ TEST(Protocol, TemperatureOnlyForClientsThatAsk) {
     const auto device =
         nlohmann::json::parse(deviceJson({.device = "mpu6050", .rateHz = 50, .temperature = true}));
     EXPECT_EQ(device["temperature"], true);
+}
+
+TEST(Protocol, GyroOnlyForClientsThatAsk) {
+    Reading r = sampleReading();
+    r.temperatureC = 31.25;
+    std::string plain, raw, before, beforeRaw;
+    appendAccelJson(plain, r, false, true);
+    appendAccelJson(raw, r, true, false);
+    const Reading noGyro = r;
+    r.gyro = std::array<double, 3>{0.0123456789, -1.5, 0};
+    // A client that does not ask gets exactly the bytes it got before.
+    appendAccelJson(before, r, false, true);
+    appendAccelJson(beforeRaw, r, true, false);
+    EXPECT_EQ(before, plain);
+    EXPECT_EQ(beforeRaw, raw);
+    for (bool rawFlag : {false, true})
+        for (bool temp : {false, true}) {
+            std::string a, b;
+            appendAccelBinary(a, noGyro, rawFlag, temp);
+            appendAccelBinary(b, r, rawFlag, temp);
+            EXPECT_EQ(a, b);
+        }
+
+    std::string json;
+    appendAccelJson(json, r, false, false, true);
+    EXPECT_EQ(json, R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
+                    R"("x":0.012346,"y":-9.80665,"z":0.5,"gx":0.012346,"gy":-1.5,"gz":0})"
+                    "\n");
+    std::string all;
+    appendAccelJson(all, r, true, true, true);
+    EXPECT_NE(all.find(R"(,"temp_c":31.25,"gx":0.012346,"gy":-1.5,"gz":0})"), std::string::npos)
+        << all;
+    // A device without a gyro: null, as the temperature.
+    std::string none;
+    appendAccelJson(none, noGyro, false, false, true);
+    EXPECT_NE(none.find(R"(,"gx":null,"gy":null,"gz":null})"), std::string::npos) << none;
+
+    struct Case {
+        bool raw, temp;
+        unsigned type;
+        size_t size, offset;
+    };
+    for (const Case& c :
+         {Case{false, false, ACCELCAL_WIRE_ACCEL_GYRO, ACCELCAL_WIRE_ACCEL_GYRO_SIZE,
+               ACCELCAL_WIRE_OFFSET_GYRO},
+          Case{true, false, ACCELCAL_WIRE_ACCEL_RAW_GYRO, ACCELCAL_WIRE_ACCEL_RAW_GYRO_SIZE,
+               ACCELCAL_WIRE_OFFSET_RAW_GYRO},
+          Case{false, true, ACCELCAL_WIRE_ACCEL_TEMP_GYRO, ACCELCAL_WIRE_ACCEL_TEMP_GYRO_SIZE,
+               ACCELCAL_WIRE_OFFSET_TEMP_GYRO},
+          Case{true, true, ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO,
+               ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_SIZE, ACCELCAL_WIRE_OFFSET_RAW_TEMP_GYRO}}) {
+        SCOPED_TRACE(c.type);
+        std::string out, without;
+        appendAccelBinary(out, r, c.raw, c.temp, true);
+        appendAccelBinary(without, r, c.raw, c.temp, false);
+        ASSERT_EQ(out.size(), c.size);
+        EXPECT_EQ(c.offset, without.size()); // the record without it, then the gyro
+        EXPECT_EQ(out.substr(8, without.size() - 8), without.substr(8));
+        EXPECT_EQ(uint8_t(out[ACCELCAL_WIRE_OFFSET_TYPE]), c.type);
+        EXPECT_EQ(u16(out, ACCELCAL_WIRE_OFFSET_LENGTH), c.size);
+        EXPECT_EQ(f32(out, c.offset), 0.0123456789f);
+        EXPECT_EQ(f32(out, c.offset + 4), -1.5f);
+        EXPECT_EQ(f32(out, c.offset + 8), 0.0f);
+        std::string nan;
+        appendAccelBinary(nan, noGyro, c.raw, c.temp, true);
+        EXPECT_TRUE(std::isnan(f32(nan, c.offset + 4)));
+    }
+
+    const auto hello = nlohmann::json::parse(helloJson(
+        {.device = "mpu6050", .rateHz = 50, .state = "streaming", .gyro = true}, {.gyro = true}));
+    EXPECT_EQ(hello["gyroscope"], true);
+    EXPECT_EQ(hello["gyro"], true);
+    EXPECT_EQ(nlohmann::json::parse(deviceJson({.device = "mpu6050", .gyro = true}))["gyroscope"],
+              true);
+    EXPECT_EQ(nlohmann::json::parse(watchJson({}, {.gyro = true}))["gyro"], true);
+    auto command = parseCommand(R"({"cmd":"watch","gyro":true})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(std::get<WatchCommand>(*command).gyro, true);
+    auto bad = parseCommand(R"({"cmd":"watch","gyro":"yes"})");
+    ASSERT_FALSE(bad);
+    EXPECT_EQ(bad.error().code, "bad-argument");
 }
 
 TEST(Protocol, ParsesWatchTemp) {

@@ -7,7 +7,6 @@ import math
 import os
 import socket
 import struct
-import subprocess
 import tempfile
 import time
 
@@ -15,13 +14,12 @@ import sys
 
 import pytest
 
+from daemon_process import running_accelcald
 from stream_clients import connect_many, read_in_order
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "support"))
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "emulator"))
 from emu_client import EmuClient  # noqa: E402
-from sd_notify import NotifySocket  # noqa: E402
-from session_bus import start_session_bus  # noqa: E402
 
 # Bounds waits so that a broken daemon fails rather than hangs.
 PATIENCE = 60
@@ -30,29 +28,11 @@ PATIENCE = 60
 @pytest.fixture(scope="module")
 def daemon():
     with tempfile.TemporaryDirectory(prefix="accelcal-stream-e2e.") as tmp:
-        bus, address = start_session_bus(tmp)
         path = os.path.join(tmp, "run", "readings.sock")
-        config = os.path.join(tmp, "accelcald.conf")
-        open(config, "w").close()
-        log = open(os.path.join(tmp, "accelcald.log"), "wb")
-        # READY=1 comes once the socket listens and the sensor streams: the
-        # socket file alone exists from bind(), before listen().
-        notify = NotifySocket(tmp)
-        proc = subprocess.Popen([os.environ["ACCELCALD"], "--config", config, "--bus", address,
-                                 "--socket", path, "--rate", "1000", "--calibration",
-                                 os.path.join(tmp, "calibration.conf"), "--log-level", "debug"],
-                                stdout=log, stderr=log, env=dict(os.environ, NOTIFY_SOCKET=notify.path))
-        deadline = time.monotonic() + PATIENCE
-        while not notify.has("READY", "1"):
-            assert proc.poll() is None, open(log.name).read()
-            assert time.monotonic() < deadline, "no READY=1:\n" + open(log.name).read()
-            time.sleep(0.05)
-        yield path
-        proc.terminate()
-        assert proc.wait(timeout=20) == 0, open(log.name).read()
-        notify.close()
-        bus.terminate()
-        bus.wait(timeout=10)
+        with running_accelcald(tmp, ["--socket", path, "--rate", "1000", "--calibration",
+                                     os.path.join(tmp, "calibration.conf"),
+                                     "--log-level", "debug"]):
+            yield path
 
 
 def hello_of(path):

@@ -10,3 +10,11 @@ test_support_dep = declare_dependency(
     link_with: test_support_lib,
     include_directories: include_directories('..'),
     dependencies: [fit_dep])
+
+# reachable.py: what a test runs as another user, from any clone (a clone
+# under /root is out of other users' reach).  Root: it runs as 'nobody'.
+test('support-reachable', find_program('/usr/bin/python3', 'python3'),
+    args: pytest_args + [files('test_reachable.py')],
+    env: pytest_env,
+    workdir: meson.current_source_dir(),
+    suite: 'integration', timeout: 60)

@@ -160,6 +160,47 @@ std::optional<ExportFormat> parseExportFormat(std::string_view name) {
     return std::nullopt;
 }
 
+nlohmann::json px4ThermalParameters(const ThermalDrift& d) {
+    nlohmann::json out = nlohmann::json::object();
+    out["TC_A_ENABLE"] = 1;
+    for (int power = 0; power < 4; ++power)
+        for (int axis = 0; axis < 3; ++axis)
+            out[fmt::format("TC_A0_X{}_{}", power, axis)] =
+                power == 1 || power == 2 ? d.coefficients[size_t(axis)][size_t(power - 1)] : 0.0;
+    for (int axis = 0; axis < 3; ++axis)
+        out[fmt::format("TC_A0_SCL_{}", axis)] = 1.0;
+    out["TC_A0_TREF"] = d.referenceC;
+    out["TC_A0_TMIN"] = d.minC;
+    out["TC_A0_TMAX"] = d.maxC;
+    return out;
+}
+
+ExportedCalibration exportPx4Thermal(const ThermalDrift& d) {
+    ExportedCalibration out;
+    out.caveatsInText = true;
+    out.caveats = {
+        "PX4 applies TC_A0_* only to the accelerometer whose device id is TC_A0_ID: set that on "
+        "the vehicle (it is not known here)",
+        "the offsets are m/s^2 of the sensor's own axes (IIO x, y, z), as accelcal's O: map the "
+        "axes first where PX4 uses another frame",
+        "PX4 subtracts the offset before CAL_ACC0_*: its calibration must have been made at "
+        "TC_A0_TREF, the temperature of accelcal's"};
+    out.text = "# accelcal thermal drift O(T), for PX4's temperature compensation "
+               "(QGroundControl: Parameters > Tools > Load from file).\n"
+               "# PX4 subtracts X0 + X1 dT + X2 dT^2 + X3 dT^3, dT = clamp(T, TMIN, TMAX) - "
+               "TREF, per axis (_0 x, _1 y, _2 z).\n";
+    appendComments(out.text, out.caveats);
+    out.text += "#\n# Vehicle-Id Component-Id Name Value Type\n";
+    const nlohmann::json parameters = px4ThermalParameters(d);
+    for (const auto& [name, value] : parameters.items())
+        // Type 6 is MAV_PARAM_TYPE_INT32, 9 MAV_PARAM_TYPE_REAL32.
+        out.text +=
+            value.is_number_integer()
+                ? fmt::format("1\t1\t{}\t{}\t6\n", name, value.get<int>())
+                : fmt::format("1\t1\t{}\t{}\t9\n", name, parameterValue(value.get<double>()));
+    return out;
+}
+
 ExportedCalibration exportCalibration(ExportFormat format, const CalibrationSummary& c) {
     switch (format) {
     case ExportFormat::ArduPilot:

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "calibration_view.h"
+#include "fit/thermal.h"
 
 /*
  * show --format: the calibration in use as the parameters of the tools people
@@ -42,5 +43,19 @@ struct ExportedCalibration {
 
 // InvalidArgs-like failures are the caller's: `calibration` must hold a model.
 ExportedCalibration exportCalibration(ExportFormat format, const CalibrationSummary& calibration);
+
+/*
+ * The thermal model O(T) as PX4's accelerometer temperature compensation
+ * (docs/exports.md): PX4 subtracts offset = X0 + X1 dT + X2 dT^2 + X3 dT^3,
+ * dT = clamp(T, TMIN, TMAX) - TREF, per axis (TC_A0_Xk_i, i = 0, 1, 2 for
+ * x, y, z), as accelcal subtracts d(T) held outside [minC, maxC]:
+ * TC_A0_X1_i = c1, TC_A0_X2_i = c2, X0 = X3 = 0, TC_A0_TREF = T0, TMIN and
+ * TMAX the range, TC_A0_SCL_i = 1 (sensitivity is not modelled), in
+ * QGroundControl's parameter file layout.
+ */
+ExportedCalibration exportPx4Thermal(const ThermalDrift& drift);
+
+// The same parameters by name, for --json: {"TC_A_ENABLE": 1, "TC_A0_TREF": .., ...}.
+nlohmann::json px4ThermalParameters(const ThermalDrift& drift);
 
 } // namespace accel::cli

@@ -15,6 +15,7 @@
 #include "capture/screening.h"
 #include "capture/still_detector.h"
 #include "commands.h"
+#include "error_chart.h"
 #include "fit/gravity.h"
 #include "output.h"
 #include "readings_client.h"
@@ -91,6 +92,7 @@ Outcome<void> finish(const Options& options, const CheckCalibration& calibration
         printJson(checkToJson(calibration, scored, options.check.maxMg));
     else
         printLines(formatSummary(scored, options.check.maxMg));
+    printErrorChart(options, "|a| - g per orientation", chartBars(scored));
     if (scored.empty())
         return failure(ExitCode::Failed, "no orientation could be scored");
     if (!passed)
@@ -132,6 +134,8 @@ Outcome<void> checkFile(const Options& options, const CheckCalibration& calibrat
         s.reading = calibration.model.correct(pose.mean);
         s.error = s.reading.norm() - calibration.gravity;
         s.samples = pose.count;
+        s.dropped = pose.dropped;
+        s.droppedWhy = pose.droppedWhy;
         scored.push_back(std::move(s));
     }
     if (!options.json) {
@@ -143,6 +147,8 @@ Outcome<void> checkFile(const Options& options, const CheckCalibration& calibrat
             printLine(fmt::format("  pose {} ({}) not scored: {}", r.pose, r.label, r.reason));
         for (const std::string& note : notes)
             printLine("  Note: " + note);
+        for (const std::string& warning : screening.warnings)
+            printLine("  Note: " + warning);
         if (capture->meansOnly)
             printLine("  Note: pose means only: stillness could not be screened");
     }
@@ -278,12 +284,18 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
                            std::optional<double> maxMg) {
     const CheckSummary summary = summarise(scored);
     nlohmann::json orientations = nlohmann::json::array();
-    for (const ScoredOrientation& s : scored)
-        orientations.push_back({{"index", s.index},
-                                {"label", s.label},
-                                {"a", {s.reading[0], s.reading[1], s.reading[2]}},
-                                {"error_mg", mg(s.error)},
-                                {"samples", s.samples}});
+    for (const ScoredOrientation& s : scored) {
+        nlohmann::json orientation{{"index", s.index},
+                                   {"label", s.label},
+                                   {"a", {s.reading[0], s.reading[1], s.reading[2]}},
+                                   {"error_mg", mg(s.error)},
+                                   {"samples", s.samples}};
+        if (s.dropped > 0) {
+            orientation["dropped"] = s.dropped;
+            orientation["dropped_why"] = s.droppedWhy;
+        }
+        orientations.push_back(std::move(orientation));
+    }
     const bool passed = !scored.empty() && (!maxMg || mg(summary.worst) <= *maxMg);
     nlohmann::json checked =
         calibrationFields(calibration.model, calibration.gravity, calibration.scale);

@@ -26,6 +26,8 @@ struct ScoredOrientation {
     Vec3 reading = Vec3::Zero(); // corrected mean, m/s^2
     double error = 0;
     size_t samples = 0;
+    size_t dropped = 0;     // samples that cannot be the sensor's (pose_samples.h)
+    std::string droppedWhy; // how many of each kind
 };
 
 struct CheckSummary {

@@ -4,6 +4,7 @@
 #include "capture/calibrate.h"
 #include "capture/capture.h"
 #include "commands.h"
+#include "error_chart.h"
 #include "output.h"
 #include "summary.h"
 
@@ -44,6 +45,7 @@ Outcome<void> fitCommand(const Options& options) {
         printJson(report);
     else
         printLines(formatReport(report, InUse{}));
+    printErrorChart(options, "|a| - g per pose after the fit", chartBars(report));
     return {};
 }
 

@@ -32,10 +32,7 @@ std::string milliG(const nlohmann::json& metrics, const char* key) {
     return fmt::format("{:.2f} mg", it->get<double>() / kMilliG);
 }
 
-struct History {
-    std::vector<nlohmann::json> entries; // ListHistory's, as JSON
-    std::vector<std::string> skipped;
-};
+} // namespace
 
 Outcome<History> readHistory(BusClient& bus) {
     auto reply = bus.call(api::kSensorInterface, "ListHistory");
@@ -61,8 +58,6 @@ Outcome<History> readHistory(BusClient& bus) {
         return failure(ExitCode::Failed, "Failed to parse the history's skipped files");
     return history;
 }
-
-} // namespace
 
 Outcome<void> historyCommand(const Options& options) {
     auto bus = BusClient::connect(options.bus);

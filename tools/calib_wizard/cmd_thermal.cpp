@@ -25,6 +25,7 @@
 #include "bus_client.h"
 #include "capture/temperature_trend.h"
 #include "commands.h"
+#include "error_chart.h"
 #include "fit/gravity.h"
 #include "fit/thermal.h"
 #include "output.h"
@@ -33,6 +34,7 @@
 #include "thermal_averager.h"
 #include "thermal_recording.h"
 #include "thermal_report.h"
+#include "thermal_table.h"
 
 namespace accel::cli {
 
@@ -122,7 +124,8 @@ private:
     TemperatureTrend trend_;
     uint64_t orientationRejected_ = 0;
     uint64_t motionDiscarded_ = 0;
-    bool lineOpen_ = false; // an updating progress line is on the terminal
+    uint64_t droppedReadings_ = 0; // not numbers, beyond 16 g (pose_samples.h)
+    bool lineOpen_ = false;        // an updating progress line is on the terminal
     bool misplaced_ = false;
 };
 
@@ -188,12 +191,10 @@ Outcome<void> ThermalSession::addInterval(ThermalRecordingWriter& writer,
 Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
     const std::string socket =
         options_.thermal.socketPath ? *options_.thermal.socketPath : target_.socketPath;
-    auto client = ReadingsClient::connect(socket);
+    // Uncorrected V: the drift is the sensor's, whatever calibration is in use.
+    auto client = ReadingsClient::connect(socket, {.raw = true, .temperature = true});
     if (!client)
         return std::unexpected(client.error());
-    // Uncorrected V: the drift is the sensor's, whatever calibration is in use.
-    if (auto sent = client->send({{"cmd", "watch"}, {"raw", true}, {"temp", true}}); !sent)
-        return sent;
     installInterruptHandler();
     note(fmt::format("Recording into {}: leave the board resting in one orientation while it "
                      "warms up or cools down by {:g} degC (power it on cold, or move it "
@@ -229,8 +230,6 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                      field<double>(message.json, "raw_y", NAN),
                      field<double>(message.json, "raw_z", NAN));
         const double celsius = field<double>(message.json, "temp_c", NAN);
-        if (!v.allFinite() || !std::isfinite(celsius))
-            continue;
         const auto event = averager.add(field<int64_t>(message.json, "t_ns", 0), v, celsius);
         if (event == ThermalAverager::Event::Motion) {
             motionDiscarded_ = averager.discarded();
@@ -240,6 +239,10 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                 return added;
         }
     }
+    droppedReadings_ = averager.droppedReadings();
+    if (droppedReadings_ > 0)
+        note(fmt::format("Dropped {} readings no sensor gives (not numbers, or beyond 16 g).",
+                         droppedReadings_));
     if (lineOpen_)
         progress(formatThermalProgress(snapshot()), true);
     if (data_.spanC() < options_.thermal.minSpanC &&
@@ -271,6 +274,7 @@ Outcome<void> ThermalSession::fitAndApply() {
                                                      fit.error().message, keptNote(path_)));
     if (!options_.json)
         printLines(formatThermalFit(*fit, data_.intervals.size()));
+    printErrorChart(options_, "Held-out error per axis", chartBars(*fit));
 
     bool applied = false;
     if (!options_.thermal.dryRun) {
@@ -299,6 +303,7 @@ Outcome<void> ThermalSession::fitAndApply() {
         out["recording"] = path_;
         out["calibration_id"] = target_.calibrationId;
         out["discarded"] = motionDiscarded_ + orientationRejected_;
+        out["dropped_readings"] = droppedReadings_;
         printJson(out);
     } else if (applied) {
         printLine(fmt::format("Stored with calibration {}: readings are corrected for the "
@@ -379,6 +384,8 @@ Outcome<void> ThermalSession::run() {
 } // namespace
 
 Outcome<void> thermalCommand(const Options& options) {
+    if (options.thermal.fitFile)
+        return thermalFitOffline(options);
     ThermalSession session(options, options.thermal.recording ? *options.thermal.recording
                                                               : kDefaultThermalRecording);
     return session.run();

@@ -51,18 +51,10 @@ Outcome<void> watchCommand(const Options& options) {
     auto path = socketPath(options);
     if (!path)
         return std::unexpected(path.error());
-    auto client = ReadingsClient::connect(*path);
+    auto client =
+        ReadingsClient::connect(*path, {.rateHz = options.watch.rateHz, .raw = options.watch.raw});
     if (!client)
         return std::unexpected(client.error());
-    if (options.watch.rateHz || options.watch.raw) {
-        nlohmann::json command{{"cmd", "watch"}};
-        if (options.watch.rateHz)
-            command["rate_hz"] = *options.watch.rateHz;
-        if (options.watch.raw)
-            command["raw"] = true;
-        if (auto sent = client->send(command); !sent)
-            return sent;
-    }
     installInterruptHandler();
 
     unsigned shown = 0;

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
 #include "exit_code.h"
 #include "options.h"
 
@@ -19,8 +24,15 @@ Outcome<void> fitCommand(const Options& options);
 Outcome<void> exportCommand(const Options& options);
 Outcome<void> checkCommand(const Options& options);
 Outcome<void> thermalCommand(const Options& options);
+Outcome<void> reportCommand(const Options& options);
 
 class BusClient;
+// Sensor.ListHistory: the entries as JSON vardicts, and the files skipped.
+struct History {
+    std::vector<nlohmann::json> entries;
+    std::vector<std::string> skipped;
+};
+Outcome<History> readHistory(BusClient& bus);
 // Creates `path` (a new file) and has the daemon write the session's capture into it.
 Outcome<void> exportCaptureTo(BusClient& bus, const std::string& path);
 

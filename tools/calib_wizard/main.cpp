@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
         case Command::Thermal:
             outcome = thermalCommand(*options);
             break;
+        case Command::Report:
+            outcome = reportCommand(*options);
+            break;
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "calib-wizard: internal error: %s\n", e.what());

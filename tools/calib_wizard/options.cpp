@@ -9,6 +9,7 @@
 
 #include "accelcal-config.h"
 #include "bus_client.h"
+#include "capture/capture.h"
 #include "exit_code.h"
 #include "fit/gravity.h"
 #include "thermal_recording.h"
@@ -218,6 +219,15 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
                       "Live: readings socket (default: the daemon's ReadingsSocket)");
     addJson(check, options.jsonFormat, "Print JSON");
 
+    auto* report = app.add_subcommand(
+        "report", "Draw the calibration (poses, orientations, thermal model, drift) as SVG/HTML");
+    report->add_option("--output,-o", options.report.output, "FILE.svg, or FILE.html")->required();
+    report->add_option("--calibration", options.report.calibration,
+                       "fit, check or show --json output, offline (default: accelcald's)");
+    report->add_option("--capture", options.report.capture, "The capture its poses came from");
+    report->add_option("--check", options.report.check, "check --json output: its orientations");
+    report->add_option("--thermal", options.report.thermal, "thermal --json output");
+
     auto* exportCommand = app.add_subcommand(
         "export", "Write the capture of the session in progress to a file (its owner only; "
                   "run --export keeps a run's capture)");
@@ -252,6 +262,38 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
                       "Fit and report, but do not store the result");
     thermal->add_option("--socket", options.thermal.socketPath,
                         "Readings socket (default: the daemon's ReadingsSocket)");
+    // Offline (issue 26): a recording or a table, no daemon.
+    auto* thermalFit =
+        thermal->add_option("--fit", options.thermal.fitFile,
+                            "Fit FILE offline, no daemon: an accelcal-thermal/1 recording or a "
+                            "CSV/whitespace table with ax, ay, az and temp_c columns");
+    for (CLI::Option* online : {resume, thermal->get_option("--finish")})
+        thermalFit->excludes(online);
+    thermal
+        ->add_option("--reference-temperature", options.thermal.referenceC,
+                     "--fit: the calibration's temperature, degC (default: --calibration's)")
+        ->check(between(kDieTemperatureMinC, kDieTemperatureMaxC, "degC"))
+        ->needs(thermalFit);
+    thermal
+        ->add_option("--calibration", options.thermal.calibration,
+                     "--fit: fit --json or show --json output: its temperature_c and scale")
+        ->needs(thermalFit);
+    thermal->add_option("--units", options.thermal.units, "--fit: counts, g or m/s2")
+        ->check(CLI::IsMember({"counts", "g", "m/s2"}))
+        ->needs(thermalFit);
+    thermal->add_option("--scale", options.thermal.scale, "--fit: m/s^2 per count")
+        ->check(CLI::PositiveNumber)
+        ->needs(thermalFit);
+    thermal
+        ->add_option("--count-offset", options.thermal.countOffset,
+                     "--fit: subtract this from every count")
+        ->check(CLI::Range(-65536.0, 65536.0))
+        ->needs(thermalFit);
+    thermal
+        ->add_option("--format", options.thermal.exportFormat,
+                     "--fit: px4 prints PX4's temperature-compensation parameters (TC_A*)")
+        ->check(CLI::IsMember({"px4"}))
+        ->needs(thermalFit);
     addJson(thermal, options.jsonFormat,
             "Print the result as JSON on stdout; progress goes to stderr");
 
@@ -301,6 +343,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         options.command = Command::Export;
     else if (thermal->parsed())
         options.command = Command::Thermal;
+    else if (report->parsed())
+        options.command = Command::Report;
     return options;
 }
 

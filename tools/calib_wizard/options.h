@@ -21,7 +21,8 @@ enum class Command {
     Fit,
     Export,
     Check,
-    Thermal
+    Thermal,
+    Report
 };
 
 // Where local gravity comes from: --g, or --latitude [--altitude].
@@ -53,6 +54,15 @@ struct FitFileOptions {
     bool means = false; // FILE holds one mean per pose
 };
 
+// report --output FILE: the picture of a calibration (cmd_report.cpp).
+struct ReportOptions {
+    std::string output;                     // .svg, or .html/.htm for the SVG inline
+    std::optional<std::string> calibration; // fit/check/show --json; unset: accelcald's
+    std::optional<std::string> capture;     // its poses
+    std::optional<std::string> check;       // check --json: the orientations checked
+    std::optional<std::string> thermal;     // thermal --json
+};
+
 // check [FILE]: a calibration scored on data it was not fitted on.
 struct CheckFileOptions {
     std::optional<std::string> file; // unset: live, from the readings socket
@@ -76,6 +86,14 @@ struct ThermalOptions {
     bool finish = false;                  // fit the recording as it is, record nothing
     bool dryRun = false;                  // fit and report, apply nothing
     std::optional<std::string> socketPath;
+    // --fit FILE: offline, no daemon (thermal_table.h), like `fit`.
+    std::optional<std::string> fitFile;
+    std::optional<double> referenceC;       // the calibration's temperature
+    std::optional<std::string> calibration; // fit --json / show --json: temperature_c, scale
+    std::optional<std::string> units;       // counts, g, m/s2
+    std::optional<double> scale;            // m/s^2 per count
+    std::optional<double> countOffset;
+    std::optional<std::string> exportFormat; // px4: PX4's TC_A* parameter file
 };
 
 struct Options {
@@ -88,6 +106,7 @@ struct Options {
     FitFileOptions fit;
     CheckFileOptions check;
     ThermalOptions thermal;
+    ReportOptions report;
     std::string exportPath;
     std::string restoreId;  // restore ID
     std::string showFormat; // show --format: json, ardupilot, px4, imu_tk; empty: for people

@@ -9,6 +9,8 @@
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
+#include "capture/pose_design.h"
+
 namespace accel::cli {
 
 namespace {
@@ -120,11 +122,6 @@ View chooseView(const Vector3d& direction) {
 }
 
 } // namespace
-
-std::string axisName(int axis, double sign) {
-    static constexpr std::array<char, 3> names{'X', 'Y', 'Z'};
-    return fmt::format("{}{}", sign < 0 ? '-' : '+', names.at(static_cast<size_t>(axis)));
-}
 
 std::vector<std::string> drawPose(const Vector3d& direction) {
     View view = chooseView(direction);

@@ -28,7 +28,4 @@ double tiltErrorDegrees(const Eigen::Vector3d& target, const Eigen::Vector3d& me
 // Which way to move: "raise the +X side" (empty once within a degree).
 std::string tiltHint(const Eigen::Vector3d& target, const Eigen::Vector3d& measured);
 
-// Name of a signed sensor axis: axisName(0, +1) = "+X".
-std::string axisName(int axis, double sign);
-
 } // namespace accel::cli

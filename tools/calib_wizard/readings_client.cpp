@@ -5,98 +5,100 @@
 #include <cstring>
 
 #include <fmt/format.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
 
 #include "output.h"
 #include "terminal.h"
 
 namespace accel::cli {
 
-Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path) {
-    struct sockaddr_un address {};
-    if (path.empty() || path.size() >= sizeof(address.sun_path))
-        return failure(ExitCode::Usage, fmt::format("Invalid socket path '{}'", path));
-    int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd < 0)
-        return failure(ExitCode::Failed,
-                       fmt::format("Failed to create a socket: {}", std::strerror(errno)));
-    address.sun_family = AF_UNIX;
-    std::memcpy(address.sun_path, path.data(), path.size());
-    if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) < 0) {
-        int e = errno;
-        ::close(fd);
-        if (e == EACCES || e == EPERM)
-            return failure(ExitCode::NotAuthorized,
-                           fmt::format("Failed to connect to {}: {}. Readings are for the "
-                                       "'accelcal' group: add yourself with 'sudo adduser $USER "
-                                       "accelcal' and log in again.",
-                                       path, std::strerror(e)));
+namespace {
+
+// How long a read waits before looking at Ctrl-C again.
+constexpr int kInterruptCheckMs = 200;
+
+void keepLine(const char* json, size_t length, void* lines) {
+    static_cast<std::deque<std::string>*>(lines)->emplace_back(json, length);
+}
+
+// failure() escapes what the path may carry.
+std::unexpected<Failure> connectFailure(const std::string& where, int error) {
+    switch (error) {
+    case -EACCES:
+    case -EPERM:
+        return failure(
+            ExitCode::NotAuthorized,
+            fmt::format("Failed to connect to {}: Permission denied. Readings are for the "
+                        "'accelcal' group: add yourself with 'sudo adduser $USER accelcal' "
+                        "and log in again.",
+                        where));
+    case -EPROTO:
+    case -EPROTONOSUPPORT:
         return failure(ExitCode::Unreachable,
-                       fmt::format("Failed to connect to {}: {}. Is accelcald running "
-                                   "('systemctl status accelcald')?",
-                                   path, std::strerror(e)));
+                       fmt::format("{}: {}", where, accelcal_strerror(error)));
+    default:
+        return failure(ExitCode::Unreachable,
+                       fmt::format("Failed to connect to {}: {}. Is accelcald running ('systemctl "
+                                   "status accelcald')?",
+                                   where, std::strerror(-error)));
     }
-    return ReadingsClient(fd);
 }
 
-Outcome<void> ReadingsClient::send(const nlohmann::json& command) {
-    std::string line = command.dump() + "\n";
-    size_t done = 0;
-    while (done < line.size()) {
-        ssize_t n = ::send(fd_.get(), line.data() + done, line.size() - done, MSG_NOSIGNAL);
-        if (n < 0 && errno == EINTR)
-            continue;
-        if (n < 0)
-            return failure(
-                ExitCode::Failed,
-                fmt::format("Failed to send to the readings socket: {}", std::strerror(errno)));
-        done += static_cast<size_t>(n);
-    }
-    return {};
+} // namespace
+
+ReadingsClient::ReadingsClient(accelcal_client* client, std::string path)
+    : client_(client), path_(std::move(path)), lines_(std::make_unique<std::deque<std::string>>()) {
 }
 
-Outcome<std::optional<std::string>> ReadingsClient::readLine() {
-    for (;;) {
-        size_t newline = buffer_.find('\n');
-        if (newline != std::string::npos) {
-            std::string line = buffer_.substr(0, newline);
-            buffer_.erase(0, newline + 1);
-            return line;
-        }
-        char chunk[4096];
-        ssize_t n = ::read(fd_.get(), chunk, sizeof(chunk));
-        if (n < 0 && errno == EINTR)
-            return failure(ExitCode::Cancelled, "Interrupted");
-        if (n < 0)
-            return failure(ExitCode::Failed, fmt::format("Failed to read the readings socket: {}",
-                                                         std::strerror(errno)));
-        if (n == 0)
-            return std::optional<std::string>();
-        buffer_.append(chunk, static_cast<size_t>(n));
-    }
+Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path,
+                                                const ReadingsSettings& settings) {
+    if (path.empty())
+        return failure(ExitCode::Usage, "Invalid socket path ''");
+    accelcal_client* raw = accelcal_client_new(path.c_str());
+    if (!raw)
+        return failure(ExitCode::Usage,
+                       fmt::format("Invalid socket path '{}': {}", path, std::strerror(errno)));
+    ReadingsClient client(raw, path);
+    accelcal_client* c = client.client_.get();
+    accelcal_client_set_reconnect(c, 0);
+    accelcal_client_set_message_callback(c, keepLine, client.lines_.get());
+    if (settings.rateHz)
+        accelcal_client_set_rate(c, *settings.rateHz);
+    accelcal_client_set_raw(c, settings.raw);
+    accelcal_client_set_temperature(c, settings.temperature);
+    // The library's own bound on HELLO decides; this one only stops a wait
+    // that nothing else would.
+    const int r = accelcal_client_connect(c, 2 * ACCELCAL_WIRE_HELLO_TIMEOUT_MS);
+    if (r < 0)
+        return connectFailure(path, r);
+    return client;
 }
 
 Outcome<std::optional<ReadingsMessage>> ReadingsClient::readMessage(const std::string& closedNote) {
     for (;;) {
         if (interrupted())
             return std::nullopt;
-        auto line = readLine();
-        if (!line) {
-            if (interrupted())
-                return std::nullopt;
-            return std::unexpected(line.error());
+        while (!lines_->empty()) {
+            std::string line = std::move(lines_->front());
+            lines_->pop_front();
+            nlohmann::json json = nlohmann::json::parse(line, nullptr, false);
+            if (json.is_object()) {
+                std::string kind = field<std::string>(json, "class", "");
+                return ReadingsMessage{std::move(line), std::move(json), std::move(kind)};
+            }
         }
-        if (!*line)
+        // The readings themselves came to keepLine() as lines.
+        struct accelcal_reading reading;
+        const int r = accelcal_client_read(client_.get(), &reading, kInterruptCheckMs);
+        if (r >= 0 || !lines_->empty())
+            continue;
+        if (interrupted())
+            return std::nullopt;
+        if (r == -ECONNRESET)
             return failure(ExitCode::Unreachable,
                            "accelcald closed the readings socket" +
                                (closedNote.empty() ? std::string() : "; " + closedNote));
-        nlohmann::json json = nlohmann::json::parse(**line, nullptr, false);
-        if (json.is_object()) {
-            std::string kind = field<std::string>(json, "class", "");
-            return ReadingsMessage{std::move(**line), std::move(json), std::move(kind)};
-        }
+        return failure(ExitCode::Failed, fmt::format("Failed to read the readings socket {}: {}",
+                                                     path_, accelcal_strerror(r)));
     }
 }
 

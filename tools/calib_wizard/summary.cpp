@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "calibration_view.h"
+#include "fit/gravity.h"
 
 namespace accel::cli {
 
@@ -51,7 +52,7 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
                                       const std::optional<InUse>& inUse) {
     std::vector<std::string> lines;
     size_t poses = poseCount(report);
-    double gravity = number(report, "g", 9.80665);
+    double gravity = number(report, "g", kStandardGravity);
     std::string source = report.value("g_source", std::string());
     const size_t repeats = static_cast<size_t>(number(report, "repeats"));
     lines.push_back(fmt::format(
@@ -154,7 +155,8 @@ std::optional<nlohmann::json> changeToJson(const nlohmann::json& report, const I
     auto model = modelFromJson(report);
     if (!model)
         return std::nullopt;
-    CalibrationChange change = compareModels(inUse.model, *model, number(report, "g", 9.80665));
+    CalibrationChange change =
+        compareModels(inUse.model, *model, number(report, "g", kStandardGravity));
     return nlohmann::json{{"against", inUse.calibrated ? "calibration" : "raw"},
                           {"rms_mg", change.rms / kMilliG},
                           {"max_mg", change.max / kMilliG}};

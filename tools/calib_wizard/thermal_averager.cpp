@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "capture/pose_samples.h"
+
 namespace accel::cli {
 
 ThermalAverager::ThermalAverager(double intervalSeconds, const StillOptions& still)
@@ -11,6 +13,13 @@ ThermalAverager::ThermalAverager(double intervalSeconds, const StillOptions& sti
 
 ThermalAverager::Event ThermalAverager::add(int64_t timestampNs, const Vec3& v,
                                             double temperatureC) {
+    // The rule of every pose (pose_samples.h): a corrupted reading is not
+    // motion, and must not end the interval in progress.
+    if (!sampleInRange({v[0], v[1], v[2]}, SampleUnits{CaptureUnits::MetresPerSecond2, 0, 1.0}) ||
+        !std::isfinite(temperatureC)) {
+        ++droppedReadings_;
+        return Event::None;
+    }
     window_.push_back({timestampNs, v, temperatureC});
     const auto verdict = detector_.add(timestampNs, {v[0], v[1], v[2]});
     if (verdict == StillDetector::Verdict::Pending)

@@ -37,6 +37,9 @@ public:
     const ThermalInterval& interval() const { return interval_; }
     // Intervals in progress thrown away because of motion.
     uint64_t discarded() const { return discarded_; }
+    // Readings no sensor gives (pose_samples.h: not numbers, beyond 16 g),
+    // dropped before the still detector sees them.
+    uint64_t droppedReadings() const { return droppedReadings_; }
 
 private:
     struct Pending {
@@ -55,6 +58,7 @@ private:
     int64_t firstNs_ = 0, lastNs_ = 0;
     bool moving_ = false;
     uint64_t discarded_ = 0;
+    uint64_t droppedReadings_ = 0;
     ThermalInterval interval_;
 };
 

@@ -84,6 +84,13 @@ std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t interval
                                 "without compensation.",
                                 worstHeldOutMg(fit.heldOutCompensated),
                                 worstHeldOutMg(fit.heldOutUncompensated)));
+    const Vec3 largest = d.largestCorrection();
+    lines.push_back(fmt::format("Largest correction applied: {:.2f}, {:.2f}, {:.2f} mg (x, y, z), "
+                                "held beyond {:.1f} to {:.1f} degC; {}.",
+                                thermalMg(largest[0]), thermalMg(largest[1]), thermalMg(largest[2]),
+                                d.minC, d.maxC,
+                                fit.tied ? "tied by the recording at the calibration's temperature"
+                                         : "not tied at the calibration's temperature"));
     for (const std::string& warning : fit.warnings)
         lines.push_back("  Warning: " + warning);
     return lines;
@@ -91,6 +98,7 @@ std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t interval
 
 nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
     const ThermalDrift& d = fit.drift;
+    const Vec3 largest = d.largestCorrection();
     nlohmann::json axes = nlohmann::json::array();
     const char* const names[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a)
@@ -112,6 +120,11 @@ nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
             {"bins", fit.bins},
             {"held_out_before_mg", worstHeldOutMg(fit.heldOutUncompensated)},
             {"held_out_after_mg", worstHeldOutMg(fit.heldOutCompensated)},
+            {"tied", fit.tied},
+            {"recorded_min_c", fit.recordedLowC},
+            {"recorded_max_c", fit.recordedHighC},
+            {"largest_correction_mg",
+             {thermalMg(largest[0]), thermalMg(largest[1]), thermalMg(largest[2])}},
             {"warnings", fit.warnings}};
 }
 

@@ -38,8 +38,10 @@ def run(*cmd: str, check: bool = True) -> subprocess.CompletedProcess:
     return proc
 
 
-def wait_for(predicate, what: str, deadline_s: float = 10.0):
-    """Poll until predicate() is truthy: the guest is slow and its speed varies."""
+def wait_for(predicate, what: str, deadline_s: float = 10.0, period_s: float = 0.02):
+    """Poll until predicate() is truthy: the guest is slow and its speed varies.
+    A predicate that starts a program (systemctl, busctl) wants a longer
+    period, or the polling itself starves what it waits for."""
     end = time.monotonic() + deadline_s
     while True:
         value = predicate()
@@ -47,7 +49,7 @@ def wait_for(predicate, what: str, deadline_s: float = 10.0):
             return value
         if time.monotonic() > end:
             raise TimeoutError(f"gave up waiting for {what}")
-        time.sleep(0.02)
+        time.sleep(period_s)
 
 
 def find_device(name: str = "mpu6050"):

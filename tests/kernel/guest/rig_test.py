@@ -17,8 +17,11 @@ _chip = None
 
 
 def in_guest() -> bool:
-    # Refuse to load modules into a host's kernel by mistake.
-    return "accelcal.job=" in Path("/proc/cmdline").read_text()
+    # Refuse to load modules into a host's kernel by mistake.  An
+    # autopkgtest testbed that may be broken (isolation-machine,
+    # debian/tests/system) says so.
+    return ("accelcal.job=" in Path("/proc/cmdline").read_text()
+            or os.environ.get("ACCELCAL_TESTBED") == "isolation-machine")
 
 
 def chip() -> Chip:

@@ -33,8 +33,13 @@ CONF = SOURCE_DIR / "conf"
 USERS = Path("/tmp/accelcal-users")
 UDEV = Path("/usr/lib/udev")
 NOBODY = 65534
-# Run as another user: what it may open of the device (tests/support).
-PROBE = SOURCE_DIR / "tests" / "support" / "open_probe.py"
+# Run as another user: what it may open of the device (tests/support), from
+# where that user can reach it (the clone may sit in a folder only root
+# enters: /root is 0700).
+sys.path.insert(0, str(SOURCE_DIR / "tests" / "support"))
+from reachable import reachable  # noqa: E402
+
+PROBE = reachable(SOURCE_DIR / "tests" / "support" / "open_probe.py")
 WRITTEN = ["buffer/enable", "buffer/length", "buffer/watermark", "sampling_frequency",
            "trigger/current_trigger",
            # hardware offsets: the accelerometer's offset registers only

@@ -19,12 +19,27 @@
  *   noise   white noise added to each axis, micro-g RMS
  *   temp    die temperature, milli-degrees C (TEMP_OUT, and the drift below)
  *   temp_drift  zero-g drift, micro-g per degree C from 25 degrees, "x,y,z"
- *   gyro_counter  gyro x carries the sample number instead of 0: a test
- *           enabling that channel sees every lost sample
+ *   gyro    true angular velocity in the sensor frame, milli-degrees per
+ *           second, "x,y,z"
+ *   gyro_gain  the gyro's sensitivity matrix, parts per million, row-major
+ *           (scale errors on the diagonal, misalignment off it)
+ *   gyro_bias  its zero-rate output at 25 degrees C, milli-degrees/s, "x,y,z"
+ *   gyro_noise  white noise added to each gyro axis, milli-degrees/s RMS
+ *   gyro_temp_drift  zero-rate drift, milli-degrees/s per degree C, "x,y,z"
+ *   gyro_counter  gyro x carries the sample number instead of its rate: a
+ *           test enabling that channel sees every lost sample
  *   trim    the factory trim of the offset registers XA_OFFS ... ZA_OFFS
  *           (0x06-0x0b), loaded at power-up and at every device reset as
  *           the chip loads it from OTP: register values "x,y,z" (load time)
- * and the chip outputs, per axis i at full scale fs (16384 >> fs LSB/g),
+ * and the gyro outputs, per axis i at GYRO_CONFIG's full scale fs (131 / 2^fs
+ * LSB per degree/s: +-250, 500, 1000, 2000 degrees/s),
+ *   gyro_i = round(131 * (sum_j gyro_gain_ij * 1e-6 * gyro_j + gyro_bias_i
+ *                         + gyro_temp_drift_i * (temp - 25000) / 1000 + n_i)
+ *                  / (1000 * 2^fs))
+ * clamped to 16 bits, into GYRO_XOUT_H ... GYRO_ZOUT_L (0x43-0x48) and, per
+ * FIFO_EN's XG/YG/ZG bits, the FIFO; an axis in standby (PWR_MGMT_2
+ * STBY_XG/YG/ZG) keeps its last value.
+ * The accelerometer outputs, per axis i at full scale fs (16384 >> fs LSB/g),
  *   raw_i = round((16384 >> fs) * (sum_j gain_ij * 1e-6 * accel_j
  *                                  + offset_i + drift_i + n_i) * 1e-6)
  *           + (XA_OFFS_i - trim_i) * (8 >> fs)
@@ -63,6 +78,7 @@
 #define REG_XA_OFFS_H 0x06
 #define REG_SMPLRT_DIV 0x19
 #define REG_CONFIG 0x1a
+#define REG_GYRO_CONFIG 0x1b
 #define REG_ACCEL_CONFIG 0x1c
 #define REG_FIFO_EN 0x23
 #define REG_INT_ENABLE 0x38
@@ -91,6 +107,7 @@
 #define PWR1_DEVICE_RESET BIT(7)
 #define PWR1_SLEEP BIT(6)
 #define PWR2_STBY_XA BIT(5)
+#define PWR2_STBY_XG BIT(2)
 
 #define FIFO_SIZE 1024
 /* Bound the work done in one (hard interrupt) timer tick after a stall. */
@@ -100,6 +117,7 @@
 #define TEMP_OFFSET_MILLI_LSB 12420200LL
 #define TEMP_REFERENCE_MC 25000
 #define TEMP_LIMIT_MC 150000 /* well beyond the part's -40..85 degC */
+#define GYRO_LSB_PER_DPS 131 /* at +-250 degrees/s; halved per FS_SEL step */
 #define MICRO 1000000LL
 /* Keeps the fixed-point arithmetic below inside 64 bits. */
 #define PARAM_LIMIT 134000000
@@ -131,6 +149,12 @@ static unsigned int noise = 1000;
 static int temp = TEMP_REFERENCE_MC;
 static int temp_drift[3];
 static unsigned int seed = 1;
+static int gyro[3];
+static int gyro_gain[9] = { 1015000, 4000, -3000, -2000,  990000,
+			    5000,    3000, -4000, 1008000 };
+static int gyro_bias[3] = { 1500, -2300, 800 };
+static unsigned int gyro_noise = 20;
+static int gyro_temp_drift[3] = { 20, -15, 10 };
 static bool gyro_counter;
 static int trim[3] = { -2915, 1601, 1234 };
 static unsigned long samples;
@@ -208,6 +232,14 @@ static struct vector_param offset_param = { offset, ARRAY_SIZE(offset) };
 static struct vector_param temp_drift_param = { temp_drift,
 						ARRAY_SIZE(temp_drift) };
 static struct vector_param trim_param = { trim, ARRAY_SIZE(trim) };
+static struct vector_param gyro_param = { gyro, ARRAY_SIZE(gyro) };
+static struct vector_param gyro_gain_param = { gyro_gain,
+					       ARRAY_SIZE(gyro_gain) };
+static struct vector_param gyro_bias_param = { gyro_bias,
+					       ARRAY_SIZE(gyro_bias) };
+static struct vector_param gyro_temp_drift_param = {
+	gyro_temp_drift, ARRAY_SIZE(gyro_temp_drift)
+};
 
 module_param_cb(accel, &vector_ops, &accel_param, 0644);
 MODULE_PARM_DESC(accel, "True specific force, micro-g, x,y,z");
@@ -246,6 +278,17 @@ module_param_cb(temp, &temp_ops, &temp, 0644);
 MODULE_PARM_DESC(temp, "Die temperature, milli-degrees C");
 module_param_cb(temp_drift, &vector_ops, &temp_drift_param, 0644);
 MODULE_PARM_DESC(temp_drift, "Zero-g drift, micro-g per degree C, x,y,z");
+module_param_cb(gyro, &vector_ops, &gyro_param, 0644);
+MODULE_PARM_DESC(gyro, "True angular velocity, milli-degrees/s, x,y,z");
+module_param_cb(gyro_gain, &vector_ops, &gyro_gain_param, 0644);
+MODULE_PARM_DESC(gyro_gain, "Gyro sensitivity matrix, ppm, row-major 3x3");
+module_param_cb(gyro_bias, &vector_ops, &gyro_bias_param, 0644);
+MODULE_PARM_DESC(gyro_bias, "Gyro zero-rate output, milli-degrees/s, x,y,z");
+module_param(gyro_noise, uint, 0644);
+MODULE_PARM_DESC(gyro_noise, "Gyro white noise per axis, milli-degrees/s RMS");
+module_param_cb(gyro_temp_drift, &vector_ops, &gyro_temp_drift_param, 0644);
+MODULE_PARM_DESC(gyro_temp_drift,
+		 "Gyro zero-rate drift, milli-degrees/s per degree C, x,y,z");
 module_param(gyro_counter, bool, 0644);
 MODULE_PARM_DESC(gyro_counter,
 		 "Gyro x reads the sample number (loss detector)");
@@ -258,8 +301,8 @@ MODULE_PARM_DESC(interrupts, "Data-ready interrupts raised");
 module_param(overflows, ulong, 0444);
 MODULE_PARM_DESC(overflows, "Samples lost to a full FIFO");
 
-/* Roughly Gaussian noise: the sum of four uniforms, scaled to unit RMS. */
-static s64 noise_sample(void)
+/* Roughly Gaussian noise: the sum of four uniforms, scaled to rms. */
+static s64 noise_sample(unsigned int rms)
 {
 	s64 sum = 0;
 	int k;
@@ -267,7 +310,7 @@ static s64 noise_sample(void)
 	for (k = 0; k < 4; k++)
 		sum += (s64)(prandom_u32_state(&chip.rnd) >> 16) - 32768;
 	/* Each term has RMS 65536 / sqrt(12); four of them 65536 / sqrt(3). */
-	return div_s64(sum * noise * 1732, 65536 * 1000);
+	return div_s64(sum * rms * 1732, 65536 * 1000);
 }
 
 static void put_be16(unsigned int reg, s16 value)
@@ -300,11 +343,33 @@ static s16 accel_counts(int axis)
 		sum += (s64)gain[axis * 3 + j] * accel[j];
 	ug = div_s64(sum, MICRO) + offset[axis] +
 	     div_s64((s64)temp_drift[axis] * (temp - TEMP_REFERENCE_MC), 1000) +
-	     (noise ? noise_sample() : 0);
+	     (noise ? noise_sample(noise) : 0);
 	counts = div_s64(ug * lsb_per_g + (ug < 0 ? -MICRO / 2 : MICRO / 2),
 			 MICRO);
 	counts += (s64)offset_register_units(axis) * (8 >> fs);
 	return clamp_t(s64, counts, S16_MIN, S16_MAX);
+}
+
+static s16 gyro_counts(int axis)
+{
+	unsigned int fs = (chip.regs[REG_GYRO_CONFIG] >> 3) & 3;
+	s64 sum = 0; /* 1e-6 milli-degrees/s */
+	s64 mdps, milli_counts;
+	int j;
+
+	for (j = 0; j < 3; j++)
+		sum += (s64)gyro_gain[axis * 3 + j] * gyro[j];
+	mdps = div_s64(sum, MICRO) + gyro_bias[axis] +
+	       div_s64((s64)gyro_temp_drift[axis] * (temp - TEMP_REFERENCE_MC),
+		       1000) +
+	       (gyro_noise ? noise_sample(gyro_noise) : 0);
+	/* counts = mdps * 131 / (1000 << fs), rounded half away from zero. */
+	milli_counts = mdps * GYRO_LSB_PER_DPS;
+	return clamp_t(s64,
+		       div_s64(milli_counts + (milli_counts < 0 ? -500 : 500) *
+						      (1 << fs),
+			       1000 << fs),
+		       S16_MIN, S16_MAX);
 }
 
 static s16 temp_counts(void)
@@ -332,8 +397,11 @@ static void update_data_registers(void)
 			put_be16(REG_ACCEL_XOUT_H + 2 * axis,
 				 accel_counts(axis));
 	put_be16(REG_TEMP_OUT_H, temp_counts());
-	/* The gyro sees no rotation. */
-	put_be16(REG_GYRO_XOUT_H, gyro_counter ? (s16)samples : 0);
+	for (axis = 0; axis < 3; axis++)
+		if (!(chip.regs[REG_PWR_MGMT_2] & (PWR2_STBY_XG >> axis)))
+			put_be16(REG_GYRO_XOUT_H + 2 * axis,
+				 axis == 0 && gyro_counter ? (s16)samples :
+							     gyro_counts(axis));
 }
 
 static void fifo_push_range(unsigned int first, unsigned int len)

@@ -1,0 +1,1 @@
+../../base/file_read.h

@@ -1,0 +1,1 @@
+../../base/number_format.h

@@ -1,0 +1,1 @@
+../../base/sd_ptr.h

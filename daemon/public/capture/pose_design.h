@@ -1,0 +1,1 @@
+../../capture/pose_design.h

@@ -1,0 +1,1 @@
+../../capture/pose_samples.h

@@ -1,0 +1,1 @@
+../../capture/still_detector.h

@@ -1,0 +1,1 @@
+../../capture/temperature_trend.h

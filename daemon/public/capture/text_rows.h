@@ -1,0 +1,1 @@
+../../capture/text_rows.h

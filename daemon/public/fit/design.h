@@ -1,0 +1,1 @@
+../../fit/design.h

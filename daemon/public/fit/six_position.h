@@ -1,0 +1,1 @@
+../../fit/six_position.h

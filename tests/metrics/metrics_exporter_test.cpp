@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+// The exporter on a real sd-event loop: it writes at once and again at each
+// tick, survives a directory that fails, and removes its file when it goes.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "metrics/metrics_exporter.h"
+
+namespace accel {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read(const fs::path& path) {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
+    char pattern[] = "/tmp/accelcal-exporter-XXXXXX";
+    ASSERT_NE(mkdtemp(pattern), nullptr);
+    const fs::path root = pattern, dir = root / "metrics";
+    sd_event* raw = nullptr;
+    ASSERT_GE(sd_event_new(&raw), 0);
+    SdEventPtr event(raw);
+
+    int collected = 0;
+    auto exporter = MetricsExporter::create(
+        event.get(), dir,
+        [&] {
+            MetricsSnapshot s;
+            s.state = "streaming";
+            s.clients = uint64_t(++collected);
+            return s;
+        },
+        1000);
+    ASSERT_TRUE(exporter) << exporter.error().message;
+    // The directory is missing: ticks fail, the loop goes on.
+    while (collected < 3)
+        ASSERT_GE(sd_event_run(event.get(), UINT64_MAX), 0);
+    EXPECT_FALSE(fs::exists(dir / "accelcal.prom"));
+
+    fs::create_directory(dir);
+    while (!fs::exists(dir / "accelcal.prom"))
+        ASSERT_GE(sd_event_run(event.get(), UINT64_MAX), 0);
+    const int before = collected;
+    while (collected < before + 2)
+        ASSERT_GE(sd_event_run(event.get(), UINT64_MAX), 0);
+    const std::string text = read(dir / "accelcal.prom");
+    EXPECT_NE(text.find("accelcal_clients "), std::string::npos);
+    EXPECT_NE(text.find("accelcal_start_time_seconds 1"), std::string::npos) << text;
+
+    exporter->reset();
+    EXPECT_FALSE(fs::exists(dir / "accelcal.prom")) << "a stopped daemon leaves no stale state";
+    fs::remove_all(root);
+}
+
+} // namespace
+} // namespace accel
