@@ -16,10 +16,11 @@ cd "$here"
 build=${ACCELCAL_BUILD_DIR:-build}
 jobs=${ACCELCAL_JOBS:-$(nproc)}
 # Integration tests spend most of their time waiting on the emulated sensor's
-# clock (cli-interactive: 10 s of CPU in 147 s), and each has its own mount
-# namespace, bus, store and socket: four side by side keep two cores busy
-# without starving the sensor's timing.
-test_processes=${ACCELCAL_TEST_PROCESSES:-4}
+# clock (the native unit, integration and real-data suites: 1:40 of CPU in
+# 9:47 run four at a time), and each has its own mount namespace, bus, store
+# and socket: eight side by side still leave the two cores half idle, and the
+# longest modules run as shards (tests/support/pytest_shard.py).
+test_processes=${ACCELCAL_TEST_PROCESSES:-8}
 export ACCELCAL_TEST_PROCESSES=$test_processes
 
 die() { echo "quickstart: $*" >&2; exit 1; }
@@ -69,8 +70,14 @@ setup_native() {  # setup_native LIST...
         # of a failing test; full debug information (meson's default -g) is
         # a third of the compile time of the Eigen-heavy files here, and
         # neither the demo nor CI runs a debugger.
+        # A unity build (eight sources to a translation unit): Eigen, fmt,
+        # nlohmann/json and GoogleTest are parsed once per eight files, not
+        # per file, which halves the build (7:25 to 4:05 on two idle cores,
+        # docs/benchmarks.md "## ci").  What it cannot see, a source that
+        # does not include what it uses, the package build still sees: it
+        # compiles the daemon, the CLI and the library file by file.
         meson setup "$build" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
-            -Dc_args=-g1 -Dcpp_args=-g1
+            -Dc_args=-g1 -Dcpp_args=-g1 -Dunity=on -Dunity_size=8
     elif [ "$(cat "$stamp" 2>/dev/null)" != "$lists" ]; then
         echo "quickstart: $build was configured with other packages installed: configuring again"
         meson setup --reconfigure "$build" >/dev/null
@@ -136,6 +143,23 @@ background() {  # background NAME COMMAND...
     bg_pid[$name]=$!
 }
 
+# The steps inside a background lane, timed like the others: each adds its
+# line to a file that the summary prints under the lane.  A failed step
+# fails its lane, and the lane goes on with the next.
+lane_steps=
+lane_step() {  # lane_step NAME COMMAND...
+    local name=$1 start=$SECONDS rc=0 result=ok took
+    shift
+    echo "quickstart: --- $name"
+    "$@" || rc=$?
+    took=$((SECONDS - start))
+    [ $rc = 0 ] || result="FAILED (exit $rc)"
+    printf '    %-50s %4d:%02d  %s, ended at %d:%02d\n' "$name" $((took / 60)) $((took % 60)) \
+        "$result" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) >>"$lane_steps"
+    echo "quickstart: --- $name: $result after $took s"
+    return $rc
+}
+
 join() {  # join NAME: waits for a background step and records it
     local name=$1 rc=0
     wait "${bg_pid[$name]}" || rc=$?
@@ -147,11 +171,14 @@ join() {  # join NAME: waits for a background step and records it
 
 # --- the test run ---------------------------------------------------------------
 # Most integration tests wait on the emulated sensor's clock, so they run
-# four at a time, longest first (their `priority:`), and the run is laid out
-# in lanes: the native suites in the foreground, while the system suites
-# (the .deb build, the kernel rig) and the next builds use the idle CPU at a
-# lower priority; then the sanitized suites in the foreground while the cross
-# and fuzzing builds run beside them.  Every lane writes its own meson log
+# eight at a time, longest first (their `priority:`), and the run is laid out
+# in lanes.  The foreground: the native suites, then the sanitized ones.  In
+# the background, at a lower priority, using the CPU the waiting tests leave:
+# the package build and the suites that boot QEMU (kernel rig, system rig);
+# and the sanitized build, then as soon as it is done the board builds and
+# their unit suites, and the fuzzers.  The machine has two cores and five
+# builds, so the builds set the length of the run: every build is a unity
+# build with line tables only.  Every lane writes its own meson log
 # (--logbase), and no lane rebuilds (--no-rebuild): each build dir is built
 # by one step only.
 native_tests() {
@@ -160,12 +187,22 @@ native_tests() {
 }
 
 system_tests() {
+    local rc=0
     # The system suite installs the .debs that packaging-deb leaves in
     # $build/debs, and runs after it (tests/system/meson.build): never
-    # those of an earlier run.
+    # those of an earlier run.  The package is built with line tables only
+    # (-g1, as every other build here) instead of dpkg's full -g: the tests
+    # check its contents, scripts and behaviour, not its debug symbols, and
+    # full debug information is a third of the compile.
     rm -rf "$build/debs"
-    meson test -C "$build" --no-rebuild --suite packaging --suite kernel --suite system \
-        --print-errorlogs --num-processes "$jobs" --logbase system
+    DEB_CFLAGS_APPEND=-g1 DEB_CXXFLAGS_APPEND=-g1 \
+        lane_step "packaging suite (dpkg-buildpackage, lintian)" \
+        meson test -C "$build" --no-rebuild --suite packaging \
+        --print-errorlogs --num-processes "$jobs" --logbase packaging || rc=1
+    lane_step "kernel and system suites (QEMU)" \
+        meson test -C "$build" --no-rebuild --suite kernel --suite system \
+        --print-errorlogs --num-processes "$jobs" --logbase system || rc=1
+    return $rc
 }
 
 # The unit tests again, cross-built for a board (arm64, armhf) and run under
@@ -173,12 +210,14 @@ system_tests() {
 # (armhf: 32-bit long and pointers, and the 64-bit time_t that meson.build
 # asks for).  Only the unit suite's programs are built (the daemon is
 # checked natively and by the package builds), as one unity build without
-# debug information: qemu-user runs them, nobody debugs them there.
+# debug information and at -O1: qemu-user runs them, nobody debugs them
+# there, and -O2's extra passes cost a fifth of the compile for programs that
+# run for seconds (the unit logic at -O2 is the native build's).
 cross_build() {
     local arch=$1 dir=build-$1 targets
     if [ ! -f "$dir/build.ninja" ]; then
         meson setup "$dir" --cross-file "cross/$arch.ini" -Dkernel-rig=disabled \
-            -Dunity=on -Ddebug=false >/dev/null || return 1
+            -Dunity=on -Dunity_size=8 -Ddebug=false -Doptimization=1 >/dev/null || return 1
     fi
     targets=$(scripts/suite-targets.py "$dir" unit) || return 1
     # shellcheck disable=SC2086
@@ -194,47 +233,56 @@ cross_tests() {
         --num-processes "$jobs" --logbase "cross-$arch" --timeout-multiplier 4
 }
 
-later_builds() {
-    local rc=0
-    cross_build arm64 || rc=1
-    cross_build armhf || rc=1
-    scripts/fuzz.sh --build-only || rc=1
+# The cross lanes and the fuzzers, after the sanitized build (whose suites
+# the foreground waits for): each architecture's unit suite runs as soon as
+# it is built, and the fuzzers last, two at a time, each for a bounded time
+# (docs/reliability.md has the long runs).
+boards_and_fuzzers() {  # boards_and_fuzzers PID-TO-WAIT-FOR
+    local rc=0 arch
+    while kill -0 "$1" 2>/dev/null; do sleep 5; done
+    for arch in arm64 armhf; do
+        lane_step "build ($arch, unit programs)" cross_build $arch &&
+            lane_step "$arch unit suite (qemu-user)" cross_tests $arch || rc=1
+    done
+    lane_step "build (fuzzers, clang)" scripts/fuzz.sh --build-only &&
+        lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds" || rc=1
     return $rc
 }
+fuzz_seconds=30
 
 run_test() {
+    lane_steps=$(mktemp /tmp/accelcal-lane-steps.XXXXXX)
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
     # shellcheck disable=SC2046
     step "build (native)" build $(all_lists)
-    background "packaging + kernel suites" system_tests
+    background "packaging, kernel and system suites" system_tests
     background "build (ASan/UBSan)" scripts/sanitize.sh --build-only
+    background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "${bg_pid[build (ASan/UBSan)]}"
     step "native unit, integration, real-data suites" native_tests
     join "build (ASan/UBSan)"
-    background "builds: arm64, armhf (unit programs), fuzzers" later_builds
     # The unit and integration suites again under g++'s ASan, UBSan and
     # LSan: the daemon, the CLI and the stream harness the integration tests
     # start are the sanitized builds (the kernel rig boots its own guest and
     # stays native).
     step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
-    join "packaging + kernel suites"
-    join "builds: arm64, armhf (unit programs), fuzzers"
-    step "arm64 unit suite (qemu-user)" cross_tests arm64
-    step "armhf unit suite (qemu-user)" cross_tests armhf
-    # Every parser fuzzed for a bounded time (docs/reliability.md has the
-    # long runs), two at a time.
-    step "fuzzers, 30 s each" scripts/fuzz.sh 30
+    join "packaging, kernel and system suites"
+    join "boards (arm64, armhf) and fuzzers"
     # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure, and so does a lane whose log is missing.
     step "summary of every test log" python3 scripts/test-summary.py \
-        "$build/meson-logs/native.json" "$build/meson-logs/system.json" \
+        "$build/meson-logs/native.json" "$build/meson-logs/packaging.json" \
+        "$build/meson-logs/system.json" \
         build-arm64/meson-logs/cross-arm64.json build-armhf/meson-logs/cross-armhf.json \
         build-asan/meson-logs/sanitize.json
     echo
     echo "quickstart: step times (min:s; background steps overlap the others)"
     printf '  %s\n' "${steps[@]}"
+    echo "  inside the background lanes:"
+    cat "$lane_steps"
+    rm -f "$lane_steps"
     printf '  %-52s %4d:%02d\n' "total" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60))
     return $failed
 }

@@ -22,9 +22,8 @@ esac
 dir=${ACCELCAL_ASAN_BUILD_DIR:-build-asan}
 if [ ! -f "$dir/build.ninja" ]; then
     # b_lundef=false: the sanitizer runtimes resolve symbols at load time.
-    # unity=on: each library compiles as a few translation units, so its
-    # headers are parsed once (the native build stays per-file, so that a
-    # file that does not include what it uses is still caught).
+    # unity=on: each library compiles as a few translation units (eight
+    # sources each), so its headers are parsed once, as in the native build.
     # -O1, as the sanitizers' own documentation advises: at -O0 Eigen's
     # expression templates are not inlined and the property tests take 6 to 10
     # times longer (wizard-no-stall 211 s against 32 s), while -O1 keeps the
@@ -34,7 +33,7 @@ if [ ! -f "$dir/build.ninja" ]; then
     # The kernel rig boots QEMU and gains nothing from a sanitized host.
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
         -Db_sanitize=address,undefined -Db_lundef=false -Ddebug=true -Doptimization=1 \
-        -Dc_args=-g1 -Dcpp_args=-g1 -Dkernel-rig=disabled -Dunity=on >/dev/null
+        -Dc_args=-g1 -Dcpp_args=-g1 -Dkernel-rig=disabled -Dunity=on -Dunity_size=8 >/dev/null
 fi
 if [ $do_build = 1 ]; then
     # What the two suites run, not the benchmarks.

@@ -10,6 +10,11 @@ benchmark_dep = dependency('benchmark', required: false)
 # beside the sources.
 pytest_args = ['-m', 'pytest', '-q', '-p', 'no:cacheprovider']
 pytest_env = {'PYTHONDONTWRITEBYTECODE': '1'}
+# A long integration module runs as several meson tests, each a share of its
+# tests (`-p pytest_shard --shard K/N`, tests/support/pytest_shard.py), so
+# that one module does not set the length of its suite.  The tests of such a
+# module need tests/support on PYTHONPATH.
+pytest_shard_dir = meson.current_source_dir() / 'support'
 # Debian's interpreter, for the tests that need python3-dbus and python3-gi
 # (installed for it), whatever other python3 comes first on PATH.
 system_pytest = [find_program('/usr/bin/python3', 'python3').full_path()] + pytest_args

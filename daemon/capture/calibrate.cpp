@@ -79,11 +79,6 @@ double sixPositionHeldOutRms(const SixPositionResult& six, std::span<const Vec3>
     return std::sqrt(sum / static_cast<double>(n));
 }
 
-double median(std::vector<double> values) {
-    std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-    return values[values.size() / 2];
-}
-
 // Means of each pose in the file's own numbers, with non-numbers and gross
 // outliers left out (pose_samples.h): a few corrupted lines must not decide
 // the unit or the scale.
@@ -180,7 +175,7 @@ std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
     std::vector<double> magnitudes;
     for (const Vec3& m : means)
         magnitudes.push_back(m.norm());
-    const double raw = median(magnitudes);
+    const double raw = medianInPlace(magnitudes);
     const bool offsetBinary = looksOffsetBinary(means);
     const CaptureUnits detected = unitsFromMagnitude(raw);
 
@@ -206,7 +201,7 @@ std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
     magnitudes.clear();
     for (const Vec3& m : means)
         magnitudes.push_back(((m - Vec3::Constant(values.countOffset)) * values.scale).norm());
-    const double magnitude = median(magnitudes);
+    const double magnitude = medianInPlace(magnitudes);
     if (std::abs(magnitude / gravity - 1) <= 0.25)
         return values;
 

@@ -18,12 +18,6 @@ constexpr double kMaxAcceleration = 16 * kStandardGravity;
 // MAD to the standard deviation of normal noise.
 constexpr double kMadToSigma = 1.4826;
 
-double median(std::vector<double>& values) {
-    const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-    std::nth_element(values.begin(), middle, values.end());
-    return *middle;
-}
-
 bool valueInRange(double value, const SampleUnits& range) {
     if (range.units == CaptureUnits::Counts) {
         const double count = value - range.countOffset;
@@ -45,10 +39,10 @@ outlierLimits(std::span<const std::array<double, 3>> samples) {
     for (int a = 0; a < 3; ++a) {
         for (size_t i = 0; i < samples.size(); ++i)
             values[i] = samples[i][a];
-        centre[a] = median(values);
+        centre[a] = medianInPlace(values);
         for (size_t i = 0; i < samples.size(); ++i)
             values[i] = std::abs(samples[i][a] - centre[a]);
-        mads[a] = median(values);
+        mads[a] = medianInPlace(values);
     }
     const double floor = kOutlierFloor * centre.norm();
     for (int a = 0; a < 3; ++a)
@@ -140,6 +134,12 @@ std::optional<Vec3> robustPoseMean(std::span<const std::array<double, 3>> sample
     if (n == 0)
         return std::nullopt;
     return sum / static_cast<double>(n);
+}
+
+double medianInPlace(std::span<double> values) {
+    const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), middle, values.end());
+    return *middle;
 }
 
 } // namespace accel

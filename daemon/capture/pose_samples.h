@@ -55,6 +55,10 @@ struct DroppedSamples {
     std::string describe(CaptureUnits units) const;
 };
 
+// The middle value (the upper one of an even count), found by reordering
+// `values`; they must not be empty.
+double medianInPlace(std::span<double> values);
+
 // Whether one sample is a number within the sensor's range (no outlier test:
 // that needs the pose).
 bool sampleInRange(const std::array<double, 3>& sample, const SampleUnits& range);

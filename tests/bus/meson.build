@@ -15,26 +15,34 @@ bus_test_env = environment(pytest_env + {
 # The drift watch (bus-drift) also runs calib-wizard status.
 bus_drift_env = bus_test_env
 bus_drift_env.set('CALIB_WIZARD', calib_wizard.full_path())
-# Each: [name, script, timeout, priority (0 is meson's default)].
+bus_test_env.prepend('PYTHONPATH', pytest_shard_dir)
+bus_drift_env.prepend('PYTHONPATH', pytest_shard_dir)
+# Each: [name, script, timeout, priority (0 is meson's default), shards
+# (tests/meson.build)].
 foreach t : [
-    ['bus-dbus-api', 'test_dbus_api.py', 300, 0],
-    ['bus-polkit', 'test_polkit.py', 120, 0],
-    ['bus-calibration', 'test_calibration.py', 600, 40],
+    ['bus-dbus-api', 'test_dbus_api.py', 300, 0, 1],
+    ['bus-polkit', 'test_polkit.py', 120, 0, 1],
+    ['bus-calibration', 'test_calibration.py', 600, 40, 2],
     # The gyro's bias from the still poses (issue 24).
-    ['bus-gyro-bias', 'test_gyro_bias.py', 300, 0],
+    ['bus-gyro-bias', 'test_gyro_bias.py', 300, 0, 1],
     # The drift watch: calibrated through the wizard, an offset jump scripted
     # on the emulator, RecalibrationAdvised and calib-wizard status.
-    ['bus-drift', 'test_drift.py', 300, 20],
-    ['bus-hardware-offsets', 'test_hardware_offsets.py', 300, 0],
-    ['bus-idle', 'test_idle.py', 300, 0],
-    ['bus-history', 'test_history.py', 300, 0],
+    ['bus-drift', 'test_drift.py', 300, 20, 1],
+    ['bus-hardware-offsets', 'test_hardware_offsets.py', 300, 0, 1],
+    ['bus-idle', 'test_idle.py', 300, 0, 1],
+    ['bus-history', 'test_history.py', 300, 0, 1],
     # refine-offset's new calibrations are history entries, never an overwrite.
-    ['bus-refinement-history', 'test_refinement_history.py', 300, 0],
+    ['bus-refinement-history', 'test_refinement_history.py', 300, 0, 1],
 ]
     drift = t[0] == 'bus-drift'
-    test(t[0], emulated_mpu6050,
-        args: ['--'] + system_pytest + [files(t[1])],
-        env: drift ? bus_drift_env : bus_test_env,
-        depends: drift ? [accelcald, calib_wizard] : accelcald,
-        priority: t[3], suite: 'integration', timeout: t[2])
+    foreach k : range(1, t[4] + 1)
+        sharded = t[4] > 1
+        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[4]) : t[0], emulated_mpu6050,
+            args: ['--'] + system_pytest
+                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[4])] : [])
+                + [files(t[1])],
+            env: drift ? bus_drift_env : bus_test_env,
+            depends: drift ? [accelcald, calib_wizard] : accelcald,
+            priority: t[3], suite: 'integration', timeout: t[2])
+    endforeach
 endforeach

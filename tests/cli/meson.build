@@ -43,23 +43,31 @@ endforeach
 
 # With the daemon: only once accelcald links (it needs the libiio source).
 cli_env.set('ACCELCALD', accelcald.full_path())
+cli_env.prepend('PYTHONPATH', pytest_shard_dir)
 # Each: [name, script, timeout, priority (0 is meson's default), the emulator's
-# options, pytest's options].
+# options, pytest's options, shards (tests/meson.build)].
 foreach t : [
-    ['cli-daemon', 'test_cli_daemon.py', 600, 40, [], []],
-    ['cli-check-live', 'test_check_live.py', 600, 0, [], []],
-    ['cli-interactive', 'test_cli_interactive.py', 600, 30, [], []],
-    ['cli-history', 'test_cli_history.py', 600, 0, [], []],
+    # Not sharded: its tests build on each other (one calibrates, the next
+    # fits what it exported).
+    ['cli-daemon', 'test_cli_daemon.py', 600, 40, [], [], 1],
+    ['cli-check-live', 'test_check_live.py', 600, 0, [], [], 1],
+    ['cli-interactive', 'test_cli_interactive.py', 600, 30, [], [], 2],
+    ['cli-history', 'test_cli_history.py', 600, 0, [], [], 1],
     # calib-wizard report rendered by headless Chromium (issue 27).
-    ['cli-report-browser', 'test_report_browser.py', 600, 0, [], []],
+    ['cli-report-browser', 'test_report_browser.py', 600, 0, [], [], 1],
     # A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
     # emulator's zero-g drift set, its sensitivity drift off (thermal
     # compensation models the offset only).
     ['cli-thermal', 'test_cli_thermal.py', 300, 0,
-        ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0'], ['-s']],
+        ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0'], ['-s'], 1],
 ]
-    test(t[0], emulated_mpu6050,
-        args: t[4] + ['--'] + cli_pytest + t[5] + [files(t[1])],
-        env: cli_env, depends: [calib_wizard, accelcald], priority: t[3],
-        suite: 'integration', timeout: t[2])
+    foreach k : range(1, t[6] + 1)
+        sharded = t[6] > 1
+        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[6]) : t[0], emulated_mpu6050,
+            args: t[4] + ['--'] + cli_pytest + t[5]
+                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[6])] : [])
+                + [files(t[1])],
+            env: cli_env, depends: [calib_wizard, accelcald], priority: t[3],
+            suite: 'integration', timeout: t[2])
+    endforeach
 endforeach

@@ -18,22 +18,30 @@ rel_env = environment(pytest_env + {
     'ACCELCAL_BUS_TESTS_DIR': meson.project_source_root() / 'tests' / 'bus',
     'ACCELCAL_DBUS_POLICY': meson.project_source_root() / 'conf' / 'io.accelcal.Calibrator1.conf',
 })
+rel_env.prepend('PYTHONPATH', pytest_shard_dir)
 # Each: [name, script, timeout, priority (0 is meson's default), whether it
-# judges the store with store-check].
+# judges the store with store-check, shards (tests/meson.build)].
 foreach t : [
     # The CI run: a few dozen kills (RELIABILITY_CRASH_ITERATIONS overrides;
     # scripts/crash-save-run.sh does the recorded >= 1000).
-    ['reliability-crash-save', 'test_crash_save.py', 300, 0, true],
-    ['reliability-faults', 'test_faults.py', 600, 50, true],
+    ['reliability-crash-save', 'test_crash_save.py', 300, 0, true, 1],
+    # Not sharded: its 100 unplug/plug cycles are one test of five minutes,
+    # and it starts first (priority) so that the rest of the suite runs beside it.
+    ['reliability-faults', 'test_faults.py', 600, 50, true, 1],
     # Issue 15: a FIFO, link, directory or huge file in place of the store or
     # config; the split of the sensor's rights between accelcald and the
     # readers' group accelcal.
-    ['reliability-files', 'test_files.py', 300, 0, false],
-    ['reliability-privileges', 'test_privileges.py', 300, 0, true],
-    ['reliability-security', 'test_security.py', 300, 0, false],
+    ['reliability-files', 'test_files.py', 300, 0, false, 1],
+    ['reliability-privileges', 'test_privileges.py', 300, 0, true, 1],
+    ['reliability-security', 'test_security.py', 300, 0, false, 1],
 ]
-    test(t[0], emulated_mpu6050,
-        args: ['--'] + system_pytest + [files(t[1])],
-        env: rel_env, depends: t[4] ? [accelcald, store_check] : [accelcald],
-        priority: t[3], suite: 'integration', timeout: t[2])
+    foreach k : range(1, t[5] + 1)
+        sharded = t[5] > 1
+        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[5]) : t[0], emulated_mpu6050,
+            args: ['--'] + system_pytest
+                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[5])] : [])
+                + [files(t[1])],
+            env: rel_env, depends: t[4] ? [accelcald, store_check] : [accelcald],
+            priority: t[3], suite: 'integration', timeout: t[2])
+    endforeach
 endforeach

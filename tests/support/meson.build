@@ -18,3 +18,9 @@ test('support-reachable', find_program('/usr/bin/python3', 'python3'),
     env: pytest_env,
     workdir: meson.current_source_dir(),
     suite: 'integration', timeout: 60)
+
+# The plugin that splits long integration modules into shards (tests/meson.build).
+test('support-pytest-shard', find_program('/usr/bin/python3', 'python3'),
+    args: pytest_args + [files('test_pytest_shard.py')],
+    env: pytest_env,
+    suite: 'unit', timeout: 60)

@@ -5,8 +5,9 @@
 # Suite 'system'.  It needs the kernel rig's module (tests/kernel).
 run_system = find_program('run-system.sh')
 system_work = meson.current_build_dir() / 'rig'
-# Where tests/packaging/conftest.py leaves the .debs it built (packaging-deb
-# runs alone, before this test: is_parallel false, and defined earlier).
+# Where tests/packaging/conftest.py leaves the .debs it built: packaging-deb
+# runs before this test, in the same `meson test` (is_parallel false, and
+# defined earlier) or in an earlier one (CI's lane: scripts/quickstart.sh).
 deb_dir = meson.project_build_root() / 'debs'
 
 system_vars = {

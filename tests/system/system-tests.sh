@@ -18,7 +18,7 @@ fail() { echo "system rig: FAILED, $*" >&2; exit 1; }
 [ -n "${ACCELCAL_CHIP_MODULE:-}" ] ||
     fail "no Debian kernel with headers to build the chip module (install scripts/deps/kernel.txt)."
 ls "${ACCELCAL_DEB_DIR:?}"/accelcal_*.deb >/dev/null 2>&1 ||
-    fail "no .debs in $ACCELCAL_DEB_DIR: run the packaging suite in the same meson test run (it leaves them there)."
+    fail "no .debs in $ACCELCAL_DEB_DIR: run the packaging suite first (packaging-deb leaves them there)."
 for tool in qemu-system-x86_64 mkfs.ext4 nsenter; do
     command -v "$tool" >/dev/null || fail "$tool is not installed (scripts/deps/system.txt)."
 done

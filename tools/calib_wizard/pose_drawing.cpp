@@ -18,8 +18,8 @@ namespace {
 using Eigen::Vector3d;
 
 constexpr double kPi = std::numbers::pi;
-constexpr int kWidth = 48;
-constexpr int kHeight = 17;
+constexpr int kCanvasWidth = 48;
+constexpr int kCanvasHeight = 17;
 constexpr double kScale = 1.5; // rows per board unit; columns are twice as dense
 
 // The board as drawn: a 6 x 4 plate in the sensor's x-y plane, a chip on its
@@ -31,17 +31,17 @@ constexpr double kChipHeight = 0.5;
 
 class Canvas {
 public:
-    Canvas() : rows_(kHeight, std::string(kWidth, ' ')) {}
+    Canvas() : rows_(kCanvasHeight, std::string(kCanvasWidth, ' ')) {}
 
     void put(int col, int row, char c) {
-        if (row >= 0 && row < kHeight && col >= 0 && col < kWidth)
+        if (row >= 0 && row < kCanvasHeight && col >= 0 && col < kCanvasWidth)
             rows_[row][col] = c;
     }
 
     // Writes text centred on a cell, kept inside the canvas.
     void label(int col, int row, const std::string& text) {
         int start = std::clamp(col - static_cast<int>(text.size()) / 2, 0,
-                               kWidth - static_cast<int>(text.size()));
+                               kCanvasWidth - static_cast<int>(text.size()));
         for (size_t i = 0; i < text.size(); i++)
             put(start + static_cast<int>(i), row, text[i]);
     }
@@ -70,7 +70,7 @@ public:
     // the table it rests on; what would be under the table is not drawn.  A
     // margin on the left says which way is up.
     std::vector<std::string> finish(int lowestRow) {
-        int bottom = std::clamp(lowestRow, 0, kHeight - 1);
+        int bottom = std::clamp(lowestRow, 0, kCanvasHeight - 1);
         int top = bottom;
         for (int r = bottom; r >= 0; r--)
             if (rows_[r].find_first_not_of(' ') != std::string::npos)
@@ -83,8 +83,8 @@ public:
             size_t i = static_cast<size_t>(r - top);
             out.push_back((i < margin.size() ? margin[i] : "      ") + row);
         }
-        out.push_back("      " + std::string(kWidth, '='));
-        out.push_back("      " + std::string(kWidth / 2 - 3, ' ') + "table");
+        out.push_back("      " + std::string(kCanvasWidth, '='));
+        out.push_back("      " + std::string(kCanvasWidth / 2 - 3, ' ') + "table");
         return out;
     }
 
@@ -127,7 +127,7 @@ std::vector<std::string> drawPose(const Vector3d& direction) {
     View view = chooseView(direction);
     Canvas canvas;
     // Whole cells, so that the board and the chip do not round onto one row.
-    const double centreCol = kWidth / 2, centreRow = kHeight / 2;
+    const double centreCol = kCanvasWidth / 2, centreRow = kCanvasHeight / 2;
     auto col = [&](const Vector3d& p) { return centreCol + 2 * kScale * p.dot(view.right); };
     auto row = [&](const Vector3d& p) { return centreRow - kScale * p.dot(view.up); };
     auto segment = [&](const Vector3d& a, const Vector3d& b, char fill = 0) {

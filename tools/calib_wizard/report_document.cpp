@@ -11,7 +11,7 @@ namespace accel::cli {
 
 namespace {
 
-constexpr double kWidth = 1000, kHeight = 1010;
+constexpr double kPageWidth = 1000, kPageHeight = 1010;
 
 // Print-friendly: black text, thin grey grid, one font family.
 constexpr const char* kStyle = R"(
@@ -37,7 +37,7 @@ std::string body(const ReportData& d) {
            "patternTransform=\"rotate(45)\"><rect width=\"6\" height=\"6\" fill=\"#F7D9C4\"/>"
            "<line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#D55E00\" stroke-width=\"3\"/>"
            "</pattern></defs>\n";
-    out += svg::rect(0, 0, kWidth, kHeight, "fill=\"#ffffff\"");
+    out += svg::rect(0, 0, kPageWidth, kPageHeight, "fill=\"#ffffff\"");
     out += svg::text(30, 34, "accelcal calibration report", "class=\"title\"");
     std::string subtitle = "calibration";
     if (!d.id.empty())
@@ -63,8 +63,8 @@ std::string svgElement(const ReportData& d, bool standalone) {
     return fmt::format("<svg style=\"display:block\" {}width=\"{}\" height=\"{}\" viewBox=\"0 0 {} "
                        "{}\" role=\"img\">\n"
                        "<title>accelcal calibration report</title>\n<style>{}</style>\n{}</svg>\n",
-                       standalone ? "xmlns=\"http://www.w3.org/2000/svg\" " : "", kWidth, kHeight,
-                       kWidth, kHeight, kStyle, body(d));
+                       standalone ? "xmlns=\"http://www.w3.org/2000/svg\" " : "", kPageWidth,
+                       kPageHeight, kPageWidth, kPageHeight, kStyle, body(d));
 }
 
 } // namespace
