@@ -38,8 +38,10 @@ const char* fileTypeName(mode_t mode) {
 
 } // namespace
 
-Result<UniqueFd> openRegularFile(const std::string& path, int flags) {
-    UniqueFd fd(::open(path.c_str(), flags | O_NONBLOCK | O_NOFOLLOW | O_CLOEXEC | O_NOCTTY));
+Result<UniqueFd> openRegularFile(const std::string& path, int flags, Links links) {
+    if (links == Links::Refuse)
+        flags |= O_NOFOLLOW;
+    UniqueFd fd(::open(path.c_str(), flags | O_NONBLOCK | O_CLOEXEC | O_NOCTTY));
     if (!fd && errno == ELOOP)
         return fail(-ELOOP, fmt::format("Failed to open {}: a symbolic link (not followed)", path));
     if (!fd)
@@ -84,8 +86,8 @@ Result<std::string> readLimited(int fd, const std::string& path, size_t maxSize)
     }
 }
 
-Result<std::string> readFileLimited(const std::string& path, size_t maxSize) {
-    auto fd = openRegularFile(path, O_RDONLY);
+Result<std::string> readFileLimited(const std::string& path, size_t maxSize, Links links) {
+    auto fd = openRegularFile(path, O_RDONLY, links);
     if (!fd)
         return std::unexpected(fd.error());
     return readLimited(fd->get(), path, maxSize);

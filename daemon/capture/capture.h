@@ -45,10 +45,23 @@ enum class CaptureUnits { Counts, G, MetresPerSecond2 };
 const char* captureUnitsName(CaptureUnits units);
 std::optional<CaptureUnits> parseCaptureUnits(std::string_view name);
 
-// Caps that keep memory bounded whatever a file holds.
+/*
+ * Caps that keep memory bounded whatever a file holds (issue 26).  Readers
+ * take their input as a stream and keep only the samples (24 bytes each),
+ * so what `fit` and `check` hold depends on these, never on the file's
+ * size: at most kMaxCaptureSamples samples, 24 MB, and kMaxCapturePoses
+ * poses.  A file beyond one is refused with a sentence saying so, as soon as
+ * the reader gets there.
+ */
 inline constexpr size_t kMaxCaptureFileBytes = 64u << 20;
 // 20 minutes at 50 Hz: a pose needs seconds.
 inline constexpr size_t kMaxPoseSamples = 60000;
+// A calibration has 6 to a few hundred poses; a recording's still intervals
+// are tens.
+inline constexpr size_t kMaxCapturePoses = 10000;
+// Samples (or rows of a recording) in one file: a minute per pose for 30
+// poses at 500 Hz, or a recording of almost three hours at 100 Hz.
+inline constexpr size_t kMaxCaptureSamples = 1000000;
 
 /*
  * A calibration capture: the input of an offline fit and what the wizard
@@ -93,6 +106,9 @@ inline constexpr std::string_view kCaptureFormat = "accelcal-capture/1";
  * kept, and a pose over kMaxPoseSamples fails with a message saying so.
  */
 Result<Capture> parseCaptureJson(std::string_view text);
+// The same document read from `fd` (a regular file, from its start) as it
+// is parsed, without holding its text.  `path` names it in messages.
+Result<Capture> readCaptureJson(int fd, const std::string& path);
 std::string formatCaptureJson(const Capture& capture);
 
 /*
@@ -113,7 +129,9 @@ Result<Capture> loadCaptureFile(const std::string& path, double scale = 0);
 Result<Capture> parseMeans(std::string_view text);
 Result<Capture> loadMeansFile(const std::string& path);
 
-// The whole file, refused above kMaxCaptureFileBytes.
+// The whole file, refused above kMaxCaptureFileBytes: a regular file only
+// (base/file_read.h; a link the person named is followed), opened without
+// ever blocking.
 Result<std::string> readCaptureFile(const std::string& path);
 
 // in_accel_scale of the MPU6050 at +-2 g, as the datasheet gives it (16384 LSB/g).

@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
+#include "base/file_read.h"
 #include "base/number_format.h"
 #include "capture/capture.h"
 #include "capture/recording.h"
@@ -15,49 +18,66 @@ namespace accel {
 
 namespace {
 
+std::unexpected<Error> tooLarge(const std::string& path) {
+    return fail(-EFBIG, fmt::format("{} is larger than {} MiB: a calibration capture is a few "
+                                    "megabytes; split the file or cut the recording to the poses",
+                                    path, kMaxCaptureFileBytes >> 20));
+}
+
+// The file a person named: a regular file (a link they made is theirs to
+// follow), opened without blocking, refused before reading when it is over
+// the cap.
+Result<UniqueFd> openCaptureFile(const std::string& path) {
+    auto fd = openRegularFile(path, O_RDONLY, Links::Follow);
+    if (!fd)
+        return std::unexpected(fd.error());
+    struct stat st {};
+    if (::fstat(fd->get(), &st) < 0)
+        return fail(-errno, fmt::format("Failed to read {}: {}", path, std::strerror(errno)));
+    if (static_cast<uint64_t>(st.st_size) > kMaxCaptureFileBytes)
+        return tooLarge(path);
+    return fd;
+}
+
+Result<std::string> readOpened(int fd, const std::string& path) {
+    auto text = readLimited(fd, path, kMaxCaptureFileBytes);
+    if (!text && text.error().code == -EFBIG)
+        return tooLarge(path); // it grew while it was read
+    return text;
+}
+
 // A JSON document starts with '{' (after blanks); a recording never does.
-bool looksLikeJson(const std::string& text) {
-    const size_t first = text.find_first_not_of(" \t\r\n");
-    return first != std::string::npos && text[first] == '{';
+// Decided from the file's first bytes.
+bool looksLikeJson(int fd) {
+    char buffer[4096];
+    const ssize_t n = ::pread(fd, buffer, sizeof(buffer), 0);
+    const std::string_view start(buffer, n > 0 ? static_cast<size_t>(n) : 0);
+    const size_t first = start.find_first_not_of(" \t\r\n");
+    return first != std::string_view::npos && start[first] == '{';
 }
 
 } // namespace
 
 Result<std::string> readCaptureFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        const int err = errno ? errno : EIO;
-        return fail(-err, "Failed to open " + path + ": " + std::strerror(err));
-    }
-    // Read at most one byte past the cap: a FIFO or /dev/zero has no size
-    // to ask for beforehand.
-    std::string text;
-    char buffer[65536];
-    while (in) {
-        in.read(buffer, sizeof(buffer));
-        text.append(buffer, static_cast<size_t>(in.gcount()));
-        if (text.size() > kMaxCaptureFileBytes)
-            return fail(-EFBIG, fmt::format("{} is larger than {} MiB: a calibration capture is "
-                                            "a few megabytes; split the file or cut the "
-                                            "recording to the poses",
-                                            path, kMaxCaptureFileBytes >> 20));
-    }
-    if (in.bad())
-        return fail(-EIO, "Failed to read " + path);
-    return text;
+    auto fd = openCaptureFile(path);
+    if (!fd)
+        return std::unexpected(fd.error());
+    return readOpened(fd->get(), path);
 }
 
 Result<Capture> loadCaptureFile(const std::string& path, double scale) {
-    const auto text = readCaptureFile(path);
-    if (!text)
-        return std::unexpected(text.error());
-    if (looksLikeJson(*text)) {
-        auto capture = parseCaptureJson(*text);
+    auto fd = openCaptureFile(path);
+    if (!fd)
+        return std::unexpected(fd.error());
+    if (looksLikeJson(fd->get())) {
+        // Parsed as it is read: only the samples are held.
+        auto capture = readCaptureJson(fd->get(), path);
         if (!capture)
             return fail(capture.error(), path);
         return capture;
     }
-    const auto recording = parseRecording(*text);
+    // Read as it is parsed: only the samples are held.
+    const auto recording = readRecording(fd->get());
     if (!recording)
         return fail(recording.error(), path);
     auto capture = captureFromRecording(*recording, scale > 0 ? scale : kMpu6050Scale2g,
@@ -67,7 +87,9 @@ Result<Capture> loadCaptureFile(const std::string& path, double scale) {
     return capture;
 }
 
-Result<Capture> parseMeans(std::string_view text) {
+namespace {
+
+Result<Capture> parseMeansRows(TableRows& rows) {
     Capture capture;
     capture.meansOnly = true;
     capture.unitsStated = false;
@@ -76,7 +98,6 @@ Result<Capture> parseMeans(std::string_view text) {
     size_t dropped = 0;
     std::string firstDropped;
     bool first = true;
-    TableRows rows(text);
     std::string_view line;
     while (rows.next(line)) {
         const size_t number = rows.number();
@@ -121,9 +142,9 @@ Result<Capture> parseMeans(std::string_view text) {
                 firstDropped = fmt::format("line {}", number);
             continue;
         }
-        if (capture.poses.size() >= kMaxPoseSamples)
+        if (capture.poses.size() >= kMaxCapturePoses)
             return fail(-EFBIG,
-                        fmt::format("Failed to parse means: more than {} poses", kMaxPoseSamples));
+                        fmt::format("Failed to parse means: more than {} poses", kMaxCapturePoses));
         RawPose pose;
         pose.label = fmt::format("row {}", number);
         pose.counts.push_back(mean);
@@ -133,16 +154,26 @@ Result<Capture> parseMeans(std::string_view text) {
         capture.warnings.push_back(
             fmt::format("dropped {} rows that were short or not numbers (the first: {})", dropped,
                         firstDropped));
+    if (!rows.error().empty())
+        return fail(-EIO, "Failed to read means: " + rows.error());
     if (capture.poses.empty())
         return fail(-EINVAL, "Failed to parse means: no rows of ax, ay, az");
     return capture;
 }
 
+} // namespace
+
+Result<Capture> parseMeans(std::string_view text) {
+    TableRows rows(text);
+    return parseMeansRows(rows);
+}
+
 Result<Capture> loadMeansFile(const std::string& path) {
-    const auto text = readCaptureFile(path);
-    if (!text)
-        return std::unexpected(text.error());
-    auto capture = parseMeans(*text);
+    auto fd = openCaptureFile(path);
+    if (!fd)
+        return std::unexpected(fd.error());
+    TableRows rows(fd->get()); // read as it is parsed
+    auto capture = parseMeansRows(rows);
     if (!capture)
         return fail(capture.error(), path);
     return capture;

@@ -1,10 +1,18 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <memory>
 #include <vector>
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "capture/capture.h"
 
@@ -15,6 +23,10 @@ namespace {
 using nlohmann::json;
 
 // Line and column (1-based) of a byte offset, for messages people can act on.
+std::string lineAndColumn(size_t line, size_t column) {
+    return fmt::format("line {}, column {}", line, column);
+}
+
 std::string whereIs(std::string_view text, size_t offset) {
     offset = std::min(offset, text.size());
     size_t line = 1;
@@ -27,7 +39,31 @@ std::string whereIs(std::string_view text, size_t offset) {
             ++column;
         }
     }
-    return fmt::format("line {}, column {}", line, column);
+    return lineAndColumn(line, column);
+}
+
+// The same in a file, read again up to `offset` (only when there is an
+// error to place).
+std::string whereIsInFile(int fd, size_t offset) {
+    size_t line = 1;
+    size_t column = 1;
+    char buffer[65536];
+    for (size_t at = 0; at < offset;) {
+        const ssize_t n =
+            ::pread(fd, buffer, std::min(sizeof(buffer), offset - at), static_cast<off_t>(at));
+        if (n <= 0)
+            break;
+        for (ssize_t i = 0; i < n; ++i) {
+            if (buffer[i] == '\n') {
+                ++line;
+                column = 1;
+            } else {
+                ++column;
+            }
+        }
+        at += static_cast<size_t>(n);
+    }
+    return lineAndColumn(line, column);
 }
 
 /*
@@ -39,7 +75,10 @@ std::string whereIs(std::string_view text, size_t offset) {
  */
 class CaptureReader {
 public:
-    explicit CaptureReader(std::string_view text) : text_(text) {}
+    // `size`: the document's length; `where`: the line and column of an
+    // offset into it.
+    CaptureReader(size_t size, std::function<std::string(size_t)> where)
+        : size_(size), where_(std::move(where)) {}
 
     bool null() { return scalar(Scalar::Other, 0, nullptr); }
     bool boolean(bool /*value*/) { return scalar(Scalar::Other, 0, nullptr); }
@@ -67,11 +106,11 @@ public:
                      const nlohmann::detail::exception& /*ex*/) {
         // nlohmann's own text names its internals ("syntax error while
         // parsing value - invalid literal; last read: ..."); say it plainly.
-        if (position > text_.size())
-            error_ = fmt::format("the file is not valid JSON: it ends early (at {})",
-                                 whereIs(text_, text_.size()));
+        if (position > size_)
+            error_ =
+                fmt::format("the file is not valid JSON: it ends early (at {})", where_(size_));
         else
-            error_ = fmt::format("the file is not valid JSON at {}", whereIs(text_, position - 1));
+            error_ = fmt::format("the file is not valid JSON at {}", where_(position - 1));
         return false;
     }
 
@@ -191,6 +230,10 @@ private:
         case Frame::Poses:
             if (array)
                 return failWith(fmt::format("pose {} is not an object", poses.size() + 1));
+            if (poses.size() >= kMaxCapturePoses)
+                return failWith(fmt::format("more than {} poses: a calibration capture has "
+                                            "tens; split the file",
+                                            kMaxCapturePoses));
             poses.emplace_back();
             samplesSeen_ = false;
             key_.clear();
@@ -243,6 +286,11 @@ private:
                 return failWith(fmt::format("pose {} has more than {} samples: a pose needs "
                                             "seconds of data, not minutes; split the capture",
                                             poseNumber(), kMaxPoseSamples));
+            if (samples_ >= kMaxCaptureSamples)
+                return failWith(fmt::format("more than {} samples: a calibration capture needs "
+                                            "seconds of data per pose; split the file",
+                                            kMaxCaptureSamples));
+            ++samples_;
             pose.counts.push_back(row_);
         } else if (frame == Frame::Pose) {
             // An empty "samples" array is a pose like one whose rows were all
@@ -256,7 +304,9 @@ private:
         return true;
     }
 
-    std::string_view text_;
+    size_t size_;
+    std::function<std::string(size_t)> where_;
+    size_t samples_ = 0;
     std::string error_;
     std::vector<Frame> frames_;
     std::string key_;
@@ -301,10 +351,10 @@ std::optional<CaptureUnits> parseCaptureUnits(std::string_view name) {
     return std::nullopt;
 }
 
-Result<Capture> parseCaptureJson(std::string_view text) {
-    CaptureReader reader(text);
-    if (!json::sax_parse(text.begin(), text.end(), &reader))
-        return fail(-EINVAL, "Failed to parse capture: " + reader.error());
+namespace {
+
+// What the reader gathered, checked and made a capture.
+Result<Capture> captureFrom(CaptureReader& reader) {
     if (!reader.sawRoot())
         return fail(-EINVAL, "Failed to parse capture: not a JSON object");
 
@@ -333,6 +383,45 @@ Result<Capture> parseCaptureJson(std::string_view text) {
     capture.device = reader.device.value_or(std::string());
     capture.poses = std::move(reader.poses);
     return capture;
+}
+
+struct FileCloser {
+    void operator()(std::FILE* file) const { std::fclose(file); }
+};
+
+} // namespace
+
+Result<Capture> parseCaptureJson(std::string_view text) {
+    CaptureReader reader(text.size(), [text](size_t offset) { return whereIs(text, offset); });
+    if (!json::sax_parse(text.begin(), text.end(), &reader))
+        return fail(-EINVAL, "Failed to parse capture: " + reader.error());
+    return captureFrom(reader);
+}
+
+Result<Capture> readCaptureJson(int fd, const std::string& path) {
+    struct stat st {};
+    if (::fstat(fd, &st) < 0)
+        return fail(-errno, fmt::format("Failed to read {}: {}", path, std::strerror(errno)));
+    // A stdio stream of its own (fclose closes the duplicate, not `fd`),
+    // buffered: nlohmann reads it a character at a time.
+    const int copy = ::fcntl(fd, F_DUPFD_CLOEXEC, 0);
+    std::unique_ptr<std::FILE, FileCloser> file(copy >= 0 ? ::fdopen(copy, "r") : nullptr);
+    if (!file) {
+        const int error = errno;
+        if (copy >= 0)
+            ::close(copy);
+        return fail(-error, fmt::format("Failed to read {}: {}", path, std::strerror(error)));
+    }
+    if (::lseek(copy, 0, SEEK_SET) < 0)
+        return fail(-errno, fmt::format("Failed to read {}: {}", path, std::strerror(errno)));
+    CaptureReader reader(static_cast<size_t>(st.st_size),
+                         [fd](size_t offset) { return whereIsInFile(fd, offset); });
+    if (!json::sax_parse(file.get(), &reader)) {
+        if (std::ferror(file.get()))
+            return fail(-EIO, "Failed to read " + path);
+        return fail(-EINVAL, "Failed to parse capture: " + reader.error());
+    }
+    return captureFrom(reader);
 }
 
 std::string formatCaptureJson(const Capture& capture) {

@@ -51,28 +51,12 @@ std::vector<std::string_view> splitFields(std::string_view line, bool comma) {
     return fields;
 }
 
-// Lines of the text with their 1-based numbers, blank lines skipped.
-class LineReader {
-public:
-    explicit LineReader(std::string_view text) : text_(text) {}
-
-    bool next(std::string_view& line, size_t& number) {
-        while (pos_ < text_.size()) {
-            const size_t end = std::min(text_.find('\n', pos_), text_.size());
-            line = trimBlanks(text_.substr(pos_, end - pos_));
-            pos_ = end + 1;
-            number = ++line_;
-            if (!line.empty())
-                return true;
-        }
+bool nextLine(TextLines& reader, std::string_view& line, size_t& number) {
+    if (!reader.next(line))
         return false;
-    }
-
-private:
-    std::string_view text_;
-    size_t pos_ = 0;
-    size_t line_ = 0;
-};
+    number = reader.number();
+    return true;
+}
 
 // The rate from the time column: the median step, robust to a dropped sample.
 std::optional<double> rateFromTimes(std::vector<double> times) {
@@ -138,16 +122,21 @@ std::optional<Columns> headerColumns(const std::vector<std::string_view>& fields
     return columns;
 }
 
-Result<Recording> parseCsv(std::string_view text) {
+std::unexpected<Error> tooManySamples() {
+    return fail(-EFBIG, fmt::format("more than {} samples: cut the recording to the "
+                                    "calibration's poses",
+                                    kMaxCaptureSamples));
+}
+
+Result<Recording> parseCsv(TextLines& reader) {
     Recording recording;
-    LineReader reader(text);
     std::string_view line;
     size_t number = 0;
     std::optional<Columns> columns;
     std::optional<double> declaredRate;
 
     // "key,value" lines, until the column header.
-    while (!columns && reader.next(line, number)) {
+    while (!columns && nextLine(reader, line, number)) {
         const auto fields = splitFields(line, true);
         columns = headerColumns(fields);
         if (columns)
@@ -170,7 +159,7 @@ Result<Recording> parseCsv(std::string_view text) {
     if (!columns)
         return fail(-EINVAL, "no column header naming ax, ay, az");
 
-    while (reader.next(line, number)) {
+    while (nextLine(reader, line, number)) {
         const auto fields = splitFields(line, true);
         if (fields.size() != columns->count) {
             dropRow(recording, fmt::format("line {}: expected {} fields, found {}", number,
@@ -181,6 +170,8 @@ Result<Recording> parseCsv(std::string_view text) {
             rowNumbers(recording, number, fields, std::array{columns->x, columns->y, columns->z});
         if (!sample)
             continue;
+        if (recording.counts.size() >= kMaxCaptureSamples)
+            return tooManySamples();
         if (columns->t >= 0) {
             const auto t = parseDouble(fields[columns->t]);
             if (!t) {
@@ -205,12 +196,11 @@ Result<Recording> parseCsv(std::string_view text) {
 }
 
 // imu_tk's text matrices: "t ax ay az" per line, separated by blanks.
-Result<Recording> parseWhitespace(std::string_view text) {
+Result<Recording> parseWhitespace(TextLines& reader) {
     Recording recording;
-    LineReader reader(text);
     std::string_view line;
     size_t number = 0;
-    while (reader.next(line, number)) {
+    while (nextLine(reader, line, number)) {
         const auto fields = splitFields(line, false);
         if (fields.size() != 4) {
             dropRow(recording, fmt::format("line {}: expected 4 fields (t ax ay az), found {}",
@@ -220,6 +210,8 @@ Result<Recording> parseWhitespace(std::string_view text) {
         const auto values = rowNumbers(recording, number, fields, std::array{0, 1, 2, 3});
         if (!values)
             continue;
+        if (recording.counts.size() >= kMaxCaptureSamples)
+            return tooManySamples();
         recording.timesS.push_back((*values)[0]);
         recording.counts.push_back({(*values)[1], (*values)[2], (*values)[3]});
     }
@@ -234,14 +226,18 @@ Result<Recording> parseWhitespace(std::string_view text) {
 
 } // namespace
 
-Result<Recording> parseRecording(std::string_view text) {
-    LineReader reader(text);
+namespace {
+
+Result<Recording> parseLines(TextLines& lines) {
     std::string_view first;
-    size_t number = 0;
-    if (!reader.next(first, number))
-        return fail(-EINVAL, "Failed to parse recording: empty");
-    auto recording =
-        first.find(',') != std::string_view::npos ? parseCsv(text) : parseWhitespace(text);
+    if (!lines.next(first))
+        return fail(-EINVAL, lines.error().empty() ? "Failed to parse recording: empty"
+                                                   : "Failed to read recording: " + lines.error());
+    const bool csv = first.find(',') != std::string_view::npos;
+    lines.unread();
+    auto recording = csv ? parseCsv(lines) : parseWhitespace(lines);
+    if (recording && !lines.error().empty())
+        return fail(-EIO, "Failed to read recording: " + lines.error());
     if (!recording)
         return fail(recording.error(), "Failed to parse recording");
     if (recording->counts.empty()) {
@@ -252,6 +248,18 @@ Result<Recording> parseRecording(std::string_view text) {
         return fail(-EINVAL, "Failed to parse recording: no samples");
     }
     return recording;
+}
+
+} // namespace
+
+Result<Recording> parseRecording(std::string_view text) {
+    TextLines lines(text);
+    return parseLines(lines);
+}
+
+Result<Recording> readRecording(int fd) {
+    TextLines lines(fd);
+    return parseLines(lines);
 }
 
 IntervalOptions intervalOptionsFor(const Recording& recording) {

@@ -37,6 +37,9 @@ struct Recording {
 };
 
 Result<Recording> parseRecording(std::string_view text);
+// The same from `fd` (a regular file, from its offset), read as it is parsed:
+// only the samples are held (at most kMaxCaptureSamples).
+Result<Recording> readRecording(int fd);
 
 /*
  * Interval detection settings for a recording: the defaults, with the

@@ -2,6 +2,11 @@
 #include "capture/text_rows.h"
 
 #include <cctype>
+#include <cerrno>
+#include <cstring>
+
+#include <fmt/format.h>
+#include <unistd.h>
 
 namespace accel {
 
@@ -29,18 +34,74 @@ std::vector<std::string_view> splitRow(std::string_view line) {
     return fields;
 }
 
-bool TableRows::next(std::string_view& line) {
-    while (pos_ < text_.size()) {
-        size_t end = text_.find('\n', pos_);
-        if (end == std::string_view::npos)
-            end = text_.size();
-        line = trimBlanks(text_.substr(pos_, end - pos_));
-        pos_ = end + 1;
+bool TextLines::next(std::string_view& line) {
+    if (again_) {
+        again_ = false;
+        line = last_;
+        return true;
+    }
+    while (nextRaw(line)) {
         ++number_;
-        if (!line.empty() && line.front() != '#')
+        line = trimBlanks(line);
+        if (!line.empty() && !(comments_ && line.front() == '#')) {
+            last_ = line;
             return true;
+        }
     }
     return false;
+}
+
+// The next line, untrimmed and without its '\n'.
+bool TextLines::nextRaw(std::string_view& line) {
+    if (fd_ < 0) {
+        if (pos_ >= text_.size())
+            return false;
+        const size_t end = std::min(text_.find('\n', pos_), text_.size());
+        line = text_.substr(pos_, end - pos_);
+        pos_ = end + 1;
+        return true;
+    }
+    while (true) {
+        const size_t end = buffer_.find('\n', pos_);
+        if (end != std::string::npos) {
+            line = std::string_view(buffer_).substr(pos_, end - pos_);
+            pos_ = end + 1;
+            return true;
+        }
+        if (eof_) {
+            if (pos_ >= buffer_.size())
+                return false;
+            line = std::string_view(buffer_).substr(pos_); // the last line, unterminated
+            pos_ = buffer_.size();
+            return true;
+        }
+        if (buffer_.size() - pos_ > kMaxTextLine) {
+            error_ = fmt::format("line {} is longer than {} KiB", number_ + 1, kMaxTextLine >> 10);
+            return false;
+        }
+        if (!fill())
+            return false;
+    }
+}
+
+// Drops what was taken and appends the next block of the file.
+bool TextLines::fill() {
+    buffer_.erase(0, pos_);
+    pos_ = 0;
+    char block[65536];
+    while (true) {
+        const ssize_t n = ::read(fd_, block, sizeof(block));
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0) {
+            error_ = fmt::format("read failed: {}", std::strerror(errno));
+            return false;
+        }
+        if (n == 0)
+            eof_ = true;
+        buffer_.append(block, static_cast<size_t>(n));
+        return true;
+    }
 }
 
 } // namespace accel

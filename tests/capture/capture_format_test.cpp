@@ -3,12 +3,16 @@
 #include <cstdio>
 #include <fstream>
 
+#include <fcntl.h>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "base/text_escape.h"
 #include "capture/capture.h"
 #include "capture/recording.h"
+#include "capture/text_rows.h"
 
 namespace accel {
 namespace {
@@ -308,6 +312,126 @@ TEST(CaptureFormat, APoseOverTheSampleCapIsRefusedSayingSo) {
     ASSERT_FALSE(capture);
     EXPECT_NE(capture.error().message.find("more than 60000 samples"), std::string::npos)
         << capture.error().message;
+}
+
+// Issue 26: fit and check hold what the caps allow, never what the file holds.
+std::string posesJson(size_t poses, size_t samplesPerPose) {
+    std::string text = R"({"format":"accelcal-capture/1","scale":0.000598,"poses":[)";
+    for (size_t p = 0; p < poses; ++p) {
+        text += p ? ",{\"samples\":[" : "{\"samples\":[";
+        for (size_t i = 0; i < samplesPerPose; ++i)
+            text += i ? ",[1,2,3]" : "[1,2,3]";
+        text += "]}";
+    }
+    return text + "]}";
+}
+
+TEST(CaptureFormat, MorePosesThanTheCapAreRefusedSayingSo) {
+    TempFile many(posesJson(kMaxCapturePoses + 1, 1));
+    const auto capture = loadCaptureFile(many.path());
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("more than 10000 poses"), std::string::npos)
+        << capture.error().message;
+    EXPECT_NE(capture.error().message.find(many.path()), std::string::npos);
+    EXPECT_TRUE(loadCaptureFile(TempFile(posesJson(kMaxCapturePoses, 1)).path()));
+}
+
+TEST(CaptureFormat, MoreSamplesThanTheCapAreRefusedSayingSo) {
+    const size_t perPose = kMaxPoseSamples;
+    const size_t poses = kMaxCaptureSamples / perPose + 1;
+    const auto capture = parseCaptureJson(posesJson(poses, perPose));
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("more than 1000000 samples"), std::string::npos)
+        << capture.error().message;
+}
+
+TEST(CaptureFormat, ARecordingOverTheSampleCapIsRefusedSayingSo) {
+    std::string csv = "Fs,100\nax,ay,az\n";
+    csv.reserve(csv.size() + (kMaxCaptureSamples + 1) * 8);
+    for (size_t i = 0; i <= kMaxCaptureSamples; ++i)
+        csv += "1,2,3\n";
+    const auto recording = parseRecording(csv);
+    ASSERT_FALSE(recording);
+    EXPECT_EQ(recording.error().code, -EFBIG);
+    EXPECT_NE(recording.error().message.find("more than 1000000 samples"), std::string::npos)
+        << recording.error().message;
+}
+
+// Read from the file as it is parsed, a capture is what the text parser
+// makes of the same bytes, errors placed at the same line and column.
+TEST(CaptureFormat, AJsonFileIsParsedAsItIsReadLikeItsText) {
+    const std::string text = formatCaptureJson(sampleCapture());
+    const auto fromFile = loadCaptureFile(TempFile(text).path());
+    ASSERT_TRUE(fromFile) << fromFile.error().message;
+    EXPECT_EQ(formatCaptureJson(*fromFile), text);
+    for (const std::string bad : {"{\"format\":\n \"accelcal-capture/1\", \"scale\": tru}",
+                                  "{\"format\": \"accelcal-capture/1\",\n\n \"poses\": [",
+                                  "{\"format\": \"other/1\", \"scale\": 1, \"poses\": []}"}) {
+        TempFile file(bad);
+        const auto loaded = loadCaptureFile(file.path());
+        const auto parsed = parseCaptureJson(bad);
+        ASSERT_FALSE(loaded);
+        ASSERT_FALSE(parsed);
+        EXPECT_EQ(loaded.error().message, file.path() + ": " + parsed.error().message);
+    }
+}
+
+// A recording read from its file a block at a time is the recording its
+// whole text gives, across every block boundary.
+TEST(CaptureFormat, ARecordingFileIsParsedAsItIsReadLikeItsText) {
+    std::string text;
+    for (int i = 0; i < 20000; ++i) // about 600 KiB: several blocks
+        text += fmt::format("{:.4f}   {}  {}\t{} \n{}", i * 0.01, 32768 + i % 13, 32768 - i % 7,
+                            49152 + i % 5, i % 997 == 0 ? "\n  \n" : "");
+    const auto fromText = parseRecording(text);
+    ASSERT_TRUE(fromText) << fromText.error().message;
+    TempFile file(text);
+    const int fd = open(file.path().c_str(), O_RDONLY | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    const auto fromFile = readRecording(fd);
+    close(fd);
+    ASSERT_TRUE(fromFile) << fromFile.error().message;
+    EXPECT_EQ(fromFile->counts, fromText->counts);
+    EXPECT_EQ(fromFile->timesS, fromText->timesS);
+    EXPECT_EQ(fromFile->rateHz, fromText->rateHz);
+    EXPECT_EQ(fromFile->counts.size(), 20000u);
+}
+
+TEST(CaptureFormat, AnEndlessLineInARecordingFileIsRefused) {
+    TempFile file("Fs,100\nax,ay,az\n1,2,3\n" + std::string(TextLines::kMaxTextLine + 2, '7'));
+    const auto capture = loadCaptureFile(file.path());
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("line 4 is longer than 1024 KiB"), std::string::npos)
+        << capture.error().message;
+}
+
+// Whatever stands in place of the file, the reader never waits on it.
+TEST(CaptureFormat, AFifoOrADirectoryIsRefusedWithoutWaiting) {
+    char fifo[] = "/tmp/accelcal-capture-fifo.XXXXXX";
+    ASSERT_NE(mkdtemp(fifo), nullptr);
+    const std::string path = std::string(fifo) + "/capture.json";
+    ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+    const auto capture = loadCaptureFile(path); // with no writer: a plain open would block
+    ASSERT_FALSE(capture);
+    EXPECT_NE(capture.error().message.find("a FIFO, not a regular file"), std::string::npos)
+        << capture.error().message;
+    EXPECT_FALSE(readCaptureFile(path));
+    const auto directory = loadCaptureFile(fifo);
+    ASSERT_FALSE(directory);
+    EXPECT_NE(directory.error().message.find("a directory"), std::string::npos);
+    unlink(path.c_str());
+    rmdir(fifo);
+}
+
+// A capture file is the person's: a link they made to it is followed.
+TEST(CaptureFormat, ALinkToACaptureIsFollowed) {
+    TempFile json(formatCaptureJson(sampleCapture()));
+    const std::string link = json.path() + ".link";
+    ASSERT_EQ(symlink(json.path().c_str(), link.c_str()), 0);
+    const auto capture = loadCaptureFile(link);
+    unlink(link.c_str());
+    ASSERT_TRUE(capture) << capture.error().message;
+    EXPECT_EQ(capture->poses.size(), 2u);
 }
 
 TEST(CaptureFormat, AFileOverTheSizeCapIsRefusedSayingSo) {
