@@ -135,6 +135,13 @@ ACCELCAL_EXPORT int accelcal_client_set_temperature(accelcal_client* client, int
     return settings_changed(client);
 }
 
+ACCELCAL_EXPORT int accelcal_client_set_gyro(accelcal_client* client, int enable) {
+    if (!client)
+        return -EINVAL;
+    client->gyro = enable != 0;
+    return settings_changed(client);
+}
+
 ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms) {
     if (!client || ms > 60000)
         return -EINVAL;

@@ -54,6 +54,8 @@ struct accelcal_client {
     enum accelcal_format format;
     bool temperature;
     bool temperature_sent;
+    bool gyro;
+    bool gyro_sent;
     unsigned latency_ms;
     bool latency_sent;
     bool watch_pending; /* a watch command is to be sent once the output is free */
@@ -90,6 +92,7 @@ struct message {
     int64_t t_ns;
     double xyz[3];
     double raw_xyz[3];
+    double gyro_xyz[3];
     int16_t counts[3];
     double temp_c;
     int proto;
@@ -104,6 +107,8 @@ struct message {
     bool raw;
     bool temp;
     bool temperature;
+    bool gyro;      /* HELLO/WATCH "gyro": this client's setting */
+    bool gyroscope; /* HELLO/DEVICE "gyroscope": the device has one */
     double rate_hz;
     double decimation;
     double latency_ms;
@@ -137,6 +142,11 @@ enum {
     HAVE_LATENCY = 1u << 23,
     HAVE_COUNT = 1u << 24,
     HAVE_TEMPERATURE = 1u << 25,
+    HAVE_GX = 1u << 26,
+    HAVE_GY = 1u << 27,
+    HAVE_GZ = 1u << 28,
+    HAVE_GYRO = 1u << 29,
+    HAVE_GYROSCOPE = 1u << 30,
 };
 
 /* ---- json_scan.c ---------------------------------------------------------- */

@@ -115,7 +115,7 @@ static void flush_output(accelcal_client* client) {
 }
 
 /* The watch command for the settings in force.  Members that an older daemon
- * does not know ("temp", "latency_ms") go out only once asked for, and it
+ * does not know ("temp", "gyro", "latency_ms") go out only once asked for, and it
  * ignores them (docs/socket-protocol.md, "Client commands"). */
 void send_watch(accelcal_client* client) {
     if (client->sock < 0 || !client->hello)
@@ -136,6 +136,11 @@ void send_watch(accelcal_client* client) {
                       client->temperature ? "true" : "false");
         client->temperature_sent = true;
     }
+    if (client->gyro || client->gyro_sent) {
+        n += snprintf(client->out + n, sizeof(client->out) - (size_t)n, ",\"gyro\":%s",
+                      client->gyro ? "true" : "false");
+        client->gyro_sent = true;
+    }
     if (client->latency_ms || client->latency_sent) {
         n += snprintf(client->out + n, sizeof(client->out) - (size_t)n, ",\"latency_ms\":%u",
                       client->latency_ms);
@@ -150,7 +155,7 @@ void send_watch(accelcal_client* client) {
 
 bool settings_are_default(const accelcal_client* client) {
     return client->rate_hz == 0 && !client->raw && client->format == ACCELCAL_FORMAT_JSON &&
-           !client->temperature && client->latency_ms == 0;
+           !client->temperature && !client->gyro && client->latency_ms == 0;
 }
 
 /* A new connection starts in JSON with nothing of the old one. */
@@ -159,7 +164,7 @@ void reset_input(accelcal_client* client) {
     client->in_len = 0;
     client->skip = 0;
     client->discarding_line = false;
-    client->temperature_sent = client->latency_sent = false;
+    client->temperature_sent = client->latency_sent = client->gyro_sent = false;
     client->awaiting_watch = false;
 }
 

@@ -281,6 +281,7 @@ static bool read_integer(struct cursor* c, int64_t* integer) {
 static bool read_member(struct cursor* c, const char* key, struct message* m) {
     static const char* const xyz[3] = {"x", "y", "z"};
     static const char* const raw_xyz[3] = {"raw_x", "raw_y", "raw_z"};
+    static const char* const gyro_xyz[3] = {"gx", "gy", "gz"};
     int64_t integer;
     for (int axis = 0; axis < 3; ++axis) {
         if (strcmp(key, xyz[axis]) == 0) {
@@ -290,6 +291,10 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         if (strcmp(key, raw_xyz[axis]) == 0) {
             m->have |= HAVE_RAW_X << axis;
             return read_double(c, &m->raw_xyz[axis]);
+        }
+        if (strcmp(key, gyro_xyz[axis]) == 0) { /* null: the device has no gyro */
+            m->have |= HAVE_GX << axis;
+            return read_double(c, &m->gyro_xyz[axis]);
         }
     }
     if (strcmp(key, "class") == 0)
@@ -366,6 +371,8 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         {"raw", HAVE_RAW, &m->raw},
         {"temp", HAVE_TEMP, &m->temp},
         {"temperature", HAVE_TEMPERATURE, &m->temperature},
+        {"gyro", HAVE_GYRO, &m->gyro},
+        {"gyroscope", HAVE_GYROSCOPE, &m->gyroscope},
     };
     for (size_t i = 0; i < sizeof(bools) / sizeof(bools[0]); ++i) {
         if (strcmp(key, bools[i].key) == 0) {

@@ -21,6 +21,8 @@ static void apply_view(accelcal_client* client, const struct message* m) {
         client->info.decimation = (unsigned)m->decimation;
     if (m->have & HAVE_TEMP)
         client->info.temperature = m->temp;
+    if (m->have & HAVE_GYRO)
+        client->info.gyro = m->gyro;
     if ((m->have & HAVE_LATENCY) && m->latency_ms >= 0 && m->latency_ms <= 1e9)
         client->info.latency_ms = (int)m->latency_ms;
     if (client->info.decimation)
@@ -36,6 +38,8 @@ static void apply_device(accelcal_client* client, const struct message* m) {
         client->info.rate_hz = m->rate_hz;
     if (m->have & HAVE_TEMPERATURE)
         client->info.has_temperature = m->temperature;
+    if (m->have & HAVE_GYROSCOPE)
+        client->info.has_gyro = m->gyroscope;
 }
 
 static void apply_calibration(accelcal_client* client, const struct message* m) {
@@ -63,10 +67,12 @@ static void on_hello(accelcal_client* client, const struct message* m) {
         client->info.state[0] = '\0';
     /* A daemon before protocol minor 2 does not say: no channel known. */
     client->info.has_temperature = 0;
+    client->info.has_gyro = 0; /* likewise before protocol minor 3 */
     apply_device(client, m);
     apply_calibration(client, m);
     client->info.latency_ms = -1;
     client->info.temperature = 0;
+    client->info.gyro = 0;
     client->info.decimation = 1;
     apply_view(client, m);
     if (!first)
@@ -85,6 +91,18 @@ static void on_hello(accelcal_client* client, const struct message* m) {
 
 static void protocol_error(accelcal_client* client) {
     client->info.protocol_errors++;
+}
+
+/* gx, gy, gz, when the message has all three and they are numbers (NaN:
+ * the device has no gyro). */
+static void set_gyro(struct accelcal_reading* reading, bool have, const double gyro[3]) {
+    reading->gx = reading->gy = reading->gz = NAN;
+    if (!have || !isfinite(gyro[0]) || !isfinite(gyro[1]) || !isfinite(gyro[2]))
+        return;
+    reading->gx = gyro[0];
+    reading->gy = gyro[1];
+    reading->gz = gyro[2];
+    reading->flags |= ACCELCAL_READING_GYRO;
 }
 
 /* Fills `reading` for an ACCEL message; false if it is not one. */
@@ -127,6 +145,8 @@ static bool on_message(accelcal_client* client, const struct message* m,
             reading->temp_c = m->temp_c;
             reading->flags |= ACCELCAL_READING_TEMPERATURE;
         }
+        const unsigned gyro = HAVE_GX | HAVE_GY | HAVE_GZ;
+        set_gyro(reading, (m->have & gyro) == gyro, m->gyro_xyz);
         return true;
     }
     if (strcmp(m->cls, "HELLO") == 0) {
@@ -184,8 +204,48 @@ static float lef32(const unsigned char* p) {
     return f;
 }
 
-static bool on_binary_accel(const unsigned char* rec, unsigned type,
+/* Types 6-9 are types 1, 2, 4 and 5 with f32 gx, gy, gz appended. */
+static unsigned without_gyro(unsigned type) {
+    switch (type) {
+    case ACCELCAL_WIRE_ACCEL_GYRO:
+        return ACCELCAL_WIRE_ACCEL;
+    case ACCELCAL_WIRE_ACCEL_RAW_GYRO:
+        return ACCELCAL_WIRE_ACCEL_RAW;
+    case ACCELCAL_WIRE_ACCEL_TEMP_GYRO:
+        return ACCELCAL_WIRE_ACCEL_TEMP;
+    case ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO:
+        return ACCELCAL_WIRE_ACCEL_RAW_TEMP;
+    default:
+        return type;
+    }
+}
+
+/* The size of an ACCEL record of `type` (types 1-9); 0 for other types. */
+static size_t accel_size(unsigned type) {
+    const bool gyro = without_gyro(type) != type;
+    size_t size = 0;
+    switch (without_gyro(type)) {
+    case ACCELCAL_WIRE_ACCEL:
+        size = ACCELCAL_WIRE_ACCEL_SIZE;
+        break;
+    case ACCELCAL_WIRE_ACCEL_RAW:
+        size = ACCELCAL_WIRE_ACCEL_RAW_SIZE;
+        break;
+    case ACCELCAL_WIRE_ACCEL_TEMP:
+        size = ACCELCAL_WIRE_ACCEL_TEMP_SIZE;
+        break;
+    case ACCELCAL_WIRE_ACCEL_RAW_TEMP:
+        size = ACCELCAL_WIRE_ACCEL_RAW_TEMP_SIZE;
+        break;
+    default:
+        return 0;
+    }
+    return gyro ? size + ACCELCAL_WIRE_GYRO_SIZE : size;
+}
+
+static bool on_binary_accel(const unsigned char* rec, unsigned record_type,
                             struct accelcal_reading* reading) {
+    const unsigned type = without_gyro(record_type);
     memset(reading, 0, sizeof(*reading));
     reading->seq = le64(rec + ACCELCAL_WIRE_OFFSET_SEQ);
     reading->t_ns = (int64_t)le64(rec + ACCELCAL_WIRE_OFFSET_T_NS);
@@ -213,6 +273,13 @@ static bool on_binary_accel(const unsigned char* rec, unsigned type,
                 (int16_t)(uint16_t)(rec[ACCELCAL_WIRE_OFFSET_COUNTS + 2 * axis] |
                                     rec[ACCELCAL_WIRE_OFFSET_COUNTS + 1 + 2 * axis] << 8);
         reading->flags |= ACCELCAL_READING_RAW;
+    }
+    reading->gx = reading->gy = reading->gz = NAN;
+    if (type != record_type) {
+        /* At the size of the record without it (wire.h, OFFSET_*GYRO). */
+        const unsigned char* at = rec + accel_size(type);
+        const double gyro[3] = {lef32(at), lef32(at + 4), lef32(at + 8)};
+        set_gyro(reading, true, gyro);
     }
     return true;
 }
@@ -264,11 +331,7 @@ int next_message(accelcal_client* client, struct accelcal_reading* reading) {
                         (size_t)in[ACCELCAL_WIRE_OFFSET_LENGTH + 1] << 8;
         if (in[0] != ACCELCAL_WIRE_MAGIC0 || in[1] != ACCELCAL_WIRE_MAGIC1 ||
             in[ACCELCAL_WIRE_OFFSET_VERSION] != ACCELCAL_WIRE_BINARY_VERSION ||
-            length < ACCELCAL_WIRE_HEADER_SIZE ||
-            (type == ACCELCAL_WIRE_ACCEL && length < ACCELCAL_WIRE_ACCEL_SIZE) ||
-            (type == ACCELCAL_WIRE_ACCEL_RAW && length < ACCELCAL_WIRE_ACCEL_RAW_SIZE) ||
-            (type == ACCELCAL_WIRE_ACCEL_TEMP && length < ACCELCAL_WIRE_ACCEL_TEMP_SIZE) ||
-            (type == ACCELCAL_WIRE_ACCEL_RAW_TEMP && length < ACCELCAL_WIRE_ACCEL_RAW_TEMP_SIZE)) {
+            length < ACCELCAL_WIRE_HEADER_SIZE || length < accel_size(type)) {
             /* Lost framing: nothing after this can be trusted. */
             protocol_error(client);
             client->in_len = 0;
@@ -285,9 +348,7 @@ int next_message(accelcal_client* client, struct accelcal_reading* reading) {
             return 0;
         used = length;
         result = 2;
-        if ((type == ACCELCAL_WIRE_ACCEL || type == ACCELCAL_WIRE_ACCEL_RAW ||
-             type == ACCELCAL_WIRE_ACCEL_TEMP || type == ACCELCAL_WIRE_ACCEL_RAW_TEMP) &&
-            !client->awaiting_watch) {
+        if (accel_size(type) && !client->awaiting_watch) {
             on_binary_accel(in, type, reading);
             result = 1;
         } else if (type == ACCELCAL_WIRE_TEXT) {

@@ -56,6 +56,8 @@ enum {
     /* The calibration, the device or its state changed since the previous
      * reading (CALIBRATION or DEVICE message); see accelcal_client_get_info(). */
     ACCELCAL_READING_INFO_CHANGED = 1u << 3,
+    /* gx/gy/gz are set (accelcal_client_set_gyro(), a device with a gyro). */
+    ACCELCAL_READING_GYRO = 1u << 4,
 };
 
 struct accelcal_reading {
@@ -68,7 +70,11 @@ struct accelcal_reading {
     uint16_t reserved0;
     uint32_t flags;   /* ACCELCAL_READING_* */
     uint64_t dropped; /* readings the daemon dropped for this client just before this one */
-    uint64_t reserved[4];
+    /* Angular rate about x, y, z, rad/s, the calibrated bias removed; NaN
+     * unless ACCELCAL_READING_GYRO.  Same sample (seq, t_ns) as x/y/z.
+     * Since 0.2, in what was reserved: the struct's size is unchanged. */
+    double gx, gy, gz;
+    uint64_t reserved[1];
 };
 
 /* What the daemon announced (HELLO, then CALIBRATION, DEVICE and WATCH). */
@@ -97,6 +103,11 @@ struct accelcal_info {
      * that a caller built against an older header (a smaller `size`) gets
      * what it knows. */
     int has_temperature;
+    /* The device has a gyro that accelcald reads (HELLO and DEVICE
+     * "gyroscope", protocol minor 3; 0 before), and whether this client gets
+     * it (HELLO and WATCH "gyro").  Since 0.2. */
+    int has_gyro;
+    int gyro;
 };
 
 /*
@@ -121,6 +132,9 @@ ACCELCAL_EXPORT int accelcal_client_set_format(accelcal_client* client,
                                                enum accelcal_format format);
 /* Asks for temp_c in readings; daemons that do not offer it ignore the request. */
 ACCELCAL_EXPORT int accelcal_client_set_temperature(accelcal_client* client, int enable);
+/* Asks for gx/gy/gz in readings (protocol minor 3); daemons that do not
+ * offer it ignore the request.  Since 0.2. */
+ACCELCAL_EXPORT int accelcal_client_set_gyro(accelcal_client* client, int enable);
 /* Asks for at most `ms` of latency (batching); 0 withdraws the request.
  * Daemons that do not offer it ignore it. */
 ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms);

@@ -12,6 +12,9 @@ asyncio:
         async for r in client:
             ...
 
+gyro=True adds the gyroscope's angular rate (Reading.gyro, rad/s) on a
+device that has one (Info.has_gyro).
+
 The address is a socket path or tcp:HOST:PORT; by default $ACCELCAL_SOCKET,
 else /run/accelcal/readings.sock.  A client reconnects when the daemon
 restarts (reconnect=False turns that off) and ignores members and messages
@@ -54,18 +57,20 @@ def _explained(error: OSError, target) -> OSError:
 class _Settings:
     def __init__(self, address: Optional[str], rate_hz: Optional[float], raw: bool,
                  binary: bool, temperature: bool, latency_ms: Optional[int],
-                 reconnect: bool) -> None:
+                 reconnect: bool, gyro: bool) -> None:
         self.address = address or default_address()
         self.family, self.target = parse_address(self.address)
         self.rate_hz, self.raw, self.binary = rate_hz, raw, binary
         self.temperature, self.latency_ms, self.reconnect = temperature, latency_ms, reconnect
+        self.gyro = gyro
 
     def watch(self) -> Optional[bytes]:
         """The watch command to send after HELLO; None for the defaults."""
-        if not (self.rate_hz or self.raw or self.binary or self.temperature or self.latency_ms):
+        if not (self.rate_hz or self.raw or self.binary or self.temperature or self.latency_ms
+                or self.gyro):
             return None
         return watch_command(self.rate_hz, self.raw, self.binary, self.temperature,
-                             self.latency_ms)
+                             self.latency_ms, self.gyro)
 
 
 class _Base:
@@ -74,9 +79,9 @@ class _Base:
 
     def __init__(self, address: Optional[str], rate_hz: Optional[float], raw: bool,
                  binary: bool, temperature: bool, latency_ms: Optional[int],
-                 reconnect: bool) -> None:
+                 reconnect: bool, gyro: bool) -> None:
         self._settings = _Settings(address, rate_hz, raw, binary, temperature, latency_ms,
-                                   reconnect)
+                                   reconnect, gyro)
         #: what the daemon announced (HELLO, CALIBRATION, DEVICE, WATCH)
         self.info = Info()
         self._decoder = Decoder(self.info, self._settings.watch() is not None)
@@ -152,8 +157,9 @@ class Client(_Base):
     def __init__(self, address: Optional[str] = None, *, rate_hz: Optional[float] = None,
                  raw: bool = False, binary: bool = False, temperature: bool = False,
                  latency_ms: Optional[int] = None, reconnect: bool = True,
-                 timeout: Optional[float] = None) -> None:
-        super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect)
+                 timeout: Optional[float] = None, gyro: bool = False) -> None:
+        super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect,
+                         gyro)
         #: seconds a read may wait (None: for ever)
         self.timeout = timeout
         self._sock: Optional[socket.socket] = None
@@ -276,8 +282,10 @@ class AsyncClient(_Base):
 
     def __init__(self, address: Optional[str] = None, *, rate_hz: Optional[float] = None,
                  raw: bool = False, binary: bool = False, temperature: bool = False,
-                 latency_ms: Optional[int] = None, reconnect: bool = True) -> None:
-        super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect)
+                 latency_ms: Optional[int] = None, reconnect: bool = True,
+                 gyro: bool = False) -> None:
+        super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect,
+                         gyro)
         self._reader: Optional[asyncio.StreamReader] = None
         self._writer: Optional[asyncio.StreamWriter] = None
 

@@ -36,10 +36,15 @@ _ACCEL_TEMP = struct.Struct("<Qq3ff")
 _ACCEL_RAW_TEMP = struct.Struct("<Qq3f3f3hHf")
 _TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_TEXT = 1, 2, 3
 _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP = 4, 5
-_ACCEL_TYPES = (_TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP)
+# Types 6-9: types 1, 2, 4 and 5 with f32 gx, gy, gz appended (minor 3).
+_GYRO_TYPES = {6: _TYPE_ACCEL, 7: _TYPE_ACCEL_RAW, 8: _TYPE_ACCEL_TEMP, 9: _TYPE_ACCEL_RAW_TEMP}
+_ACCEL_TYPES = (_TYPE_ACCEL, _TYPE_ACCEL_RAW, _TYPE_ACCEL_TEMP, _TYPE_ACCEL_RAW_TEMP,
+                *_GYRO_TYPES)
 # Each reading record's fields after the header, by type.
 RECORDS = {_TYPE_ACCEL: _ACCEL, _TYPE_ACCEL_RAW: _ACCEL_RAW, _TYPE_ACCEL_TEMP: _ACCEL_TEMP,
            _TYPE_ACCEL_RAW_TEMP: _ACCEL_RAW_TEMP}
+RECORDS.update({kind: struct.Struct(RECORDS[base].format + "3f")
+                for kind, base in _GYRO_TYPES.items()})
 
 
 class ProtocolError(Exception):
@@ -72,6 +77,9 @@ class Reading:
     connected: bool = False
     #: the calibration or the device changed since the previous reading
     info_changed: bool = False
+    #: angular rate about x, y, z, rad/s, its calibrated bias removed, with
+    #: gyro=True on a device with a gyro (the same sample as x, y, z)
+    gyro: Optional[Tuple[float, float, float]] = None
 
 
 @dataclass(slots=True)
@@ -103,6 +111,11 @@ class Info:
     connections: int = 0
     dropped: int = 0
     protocol_errors: int = 0
+    #: gx, gy, gz granted (watch "gyro")
+    gyro: bool = False
+    #: the device has a gyro that accelcald reads (HELLO/DEVICE "gyroscope"):
+    #: Client(gyro=True) then gets Reading.gyro; False before protocol minor 3
+    has_gyro: bool = False
     #: the last HELLO as sent, members this module does not know included
     hello: Dict[str, Any] = field(default_factory=dict)
 
@@ -144,13 +157,16 @@ def _text(value: Any, limit: int = 128) -> str:
 
 
 def watch_command(rate_hz: Optional[float], raw: bool, binary: bool,
-                  temperature: bool, latency_ms: Optional[int]) -> bytes:
-    """The watch command for these settings.  "temp" and "latency_ms" go out
-    only when asked for: daemons that do not offer them ignore them."""
+                  temperature: bool, latency_ms: Optional[int], gyro: bool = False) -> bytes:
+    """The watch command for these settings.  "temp", "gyro" and
+    "latency_ms" go out only when asked for: daemons that do not offer them
+    ignore them."""
     command: Dict[str, Any] = {"cmd": "watch", "enable": True, "rate_hz": rate_hz or 0, "raw": raw,
                      "format": "binary" if binary else "json"}
     if temperature:
         command["temp"] = True
+    if gyro:
+        command["gyro"] = True
     if latency_ms:
         command["latency_ms"] = int(latency_ms)
     return json.dumps(command, separators=(",", ":")).encode() + b"\n"
@@ -233,6 +249,18 @@ class Decoder:
         del buf[:length]
         if kind in _ACCEL_TYPES and self.awaiting_watch:
             return _CONTROL
+        if kind in _GYRO_TYPES:
+            base = _GYRO_TYPES[kind]
+            reading = self._binary_accel(base, record[:_HEADER.size + RECORDS[base].size])
+            gyro = struct.unpack_from("<3f", record, _HEADER.size + RECORDS[base].size)
+            return dataclasses.replace(reading, gyro=_finite_vector(gyro))
+        if kind in _ACCEL_TYPES:
+            return self._binary_accel(kind, record)
+        if kind == _TYPE_TEXT:
+            return self._message(record[8:])
+        return _CONTROL  # a newer daemon's record type: skipped by its length
+
+    def _binary_accel(self, kind: int, record: bytes) -> Reading:
         if kind == _TYPE_ACCEL:
             seq, t_ns, x, y, z = _ACCEL.unpack_from(record, 8)
             return self._reading(Reading(seq, t_ns, x, y, z))
@@ -247,9 +275,7 @@ class Decoder:
              temp) = _ACCEL_RAW_TEMP.unpack_from(record, 8)
             return self._reading(Reading(seq, t_ns, x, y, z, (rx, ry, rz), (cx, cy, cz),
                                          _finite(temp)))
-        if kind == _TYPE_TEXT:
-            return self._message(record[8:])
-        return _CONTROL  # a newer daemon's record type: skipped by its length
+        raise AssertionError(kind)
 
     def _reading(self, reading: Reading) -> Reading:
         if self._dropped or self._connected or self._changed:
@@ -289,6 +315,8 @@ class Decoder:
             info.latency_ms = None
             info.temperature = False
             info.has_temperature = False
+            info.gyro = False
+            info.has_gyro = False
             info.decimation = 1
             self._device(message)
             self._calibration(message)
@@ -334,9 +362,11 @@ class Decoder:
                 and all(isinstance(c, int) and not isinstance(c, bool) for c in counts)):
             counts = None
         temp = _number(m.get("temp_c"))
+        gyro = [_number(m.get(k)) for k in ("gx", "gy", "gz")]
         return self._reading(Reading(seq, t_ns, xyz[0], xyz[1], xyz[2], raw,  # type: ignore[arg-type]
                                      tuple(counts) if counts else None,  # type: ignore[arg-type]
-                                     temp if temp is not None and math.isfinite(temp) else None))
+                                     temp if temp is not None and math.isfinite(temp) else None,
+                                     gyro=_finite_vector(gyro)))
 
     def _device(self, m: Dict[str, Any]) -> None:
         if "device" in m:
@@ -349,6 +379,8 @@ class Decoder:
             self.info.client_rate_hz = rate / max(self.info.decimation, 1)
         if isinstance(m.get("temperature"), bool):
             self.info.has_temperature = m["temperature"]
+        if isinstance(m.get("gyroscope"), bool):
+            self.info.has_gyro = m["gyroscope"]
 
     def _calibration(self, m: Dict[str, Any]) -> None:
         if isinstance(m.get("calibrated"), bool):
@@ -365,6 +397,8 @@ class Decoder:
             info.raw = m["raw"]
         if isinstance(m.get("temp"), bool):
             info.temperature = m["temp"]
+        if isinstance(m.get("gyro"), bool):
+            info.gyro = m["gyro"]
         decimation = m.get("decimation")
         if isinstance(decimation, int) and not isinstance(decimation, bool) and decimation >= 1:
             info.decimation = decimation
@@ -372,6 +406,14 @@ class Decoder:
         if isinstance(latency, (int, float)) and not isinstance(latency, bool) and latency >= 0:
             info.latency_ms = int(latency)
         info.client_rate_hz = info.rate_hz / info.decimation
+
+
+def _finite_vector(values: Any) -> Optional[Tuple[float, float, float]]:
+    """Three finite numbers as a tuple; None otherwise (null or NaN: the
+    device has no gyro)."""
+    if all(v is not None and math.isfinite(v) for v in values):
+        return (values[0], values[1], values[2])
+    return None
 
 
 def _axis(value: Any) -> Optional[float]:

@@ -256,6 +256,66 @@ TEST(Client, RateRawAndBinaryAreNegotiated) {
     }
 }
 
+// Issue 24: the gyro, asked for, arrives with the acceleration in JSON and in
+// binary (types 6-9), and a client that does not ask sees no gyro.
+TEST(Client, GyroIsNegotiatedAndDecodedInBothFormats) {
+    for (auto format : {ACCELCAL_FORMAT_JSON, ACCELCAL_FORMAT_BINARY}) {
+        for (const bool raw : {false, true}) {
+            Fixture f;
+            StreamInfo withGyro{"mpu6050", 1000, true, "cal-1", "streaming", 40, true};
+            withGyro.gyro = true;
+            f.server->setInfo(withGyro);
+            Client client = newClient(f.path);
+            ASSERT_EQ(accelcal_client_set_format(client.get(), format), 0);
+            ASSERT_EQ(accelcal_client_set_raw(client.get(), raw), 0);
+            ASSERT_EQ(accelcal_client_set_temperature(client.get(), 1), 0);
+            ASSERT_EQ(accelcal_client_set_gyro(client.get(), 1), 0);
+            waitConnected(f, client);
+            ASSERT_TRUE(f.loop.runUntil([&] {
+                accelcal_reading r;
+                accelcal_client_read(client.get(), &r, 0);
+                return infoOf(client).gyro == 1;
+            }));
+            EXPECT_EQ(infoOf(client).has_gyro, 1);
+
+            Publisher publisher(f.loop.get(), *f.server, 20);
+            const auto got = f.readSome(client, 20, &publisher);
+            ASSERT_EQ(got.size(), 20u);
+            for (const accelcal_reading& r : got) {
+                const Reading want = reading(r.seq);
+                ASSERT_TRUE(want.gyro);
+                EXPECT_TRUE(r.flags & ACCELCAL_READING_GYRO);
+                EXPECT_EQ(bool(r.flags & ACCELCAL_READING_RAW), raw);
+                EXPECT_TRUE(r.flags & ACCELCAL_READING_TEMPERATURE);
+                // JSON to 1e-6 rad/s, binary as float32.
+                EXPECT_NEAR(r.gx, (*want.gyro)[0], 1e-6);
+                EXPECT_NEAR(r.gy, (*want.gyro)[1], 1e-6);
+                EXPECT_NEAR(r.gz, (*want.gyro)[2], 1e-6);
+                EXPECT_NEAR(r.x, want.corrected[0], 1e-6);
+                EXPECT_NEAR(r.temp_c, want.temperatureC, 6e-4);
+            }
+        }
+    }
+}
+
+TEST(Client, WithoutAskingThereIsNoGyro) {
+    Fixture f;
+    StreamInfo withGyro{"mpu6050", 1000, true, "cal-1", "streaming", 40, true};
+    withGyro.gyro = true;
+    f.server->setInfo(withGyro);
+    Client client = newClient(f.path);
+    waitConnected(f, client);
+    EXPECT_EQ(infoOf(client).has_gyro, 1);
+    EXPECT_EQ(infoOf(client).gyro, 0);
+    Publisher publisher(f.loop.get(), *f.server, 5);
+    const auto got = f.readSome(client, 5, &publisher);
+    ASSERT_EQ(got.size(), 5u);
+    for (const accelcal_reading& r : got) {
+        EXPECT_FALSE(r.flags & ACCELCAL_READING_GYRO);
+        EXPECT_TRUE(std::isnan(r.gx) && std::isnan(r.gy) && std::isnan(r.gz));
+    }
+}
+
 TEST(Client, DroppedReadingsAreReportedWithTheGapTheyLeft) {
     TempDir dir;
     EventLoop loop;
@@ -615,8 +675,8 @@ TEST(ClientAgainstAHostilePeer, BinaryRecordsOfUnknownTypesAreSkippedAndBadFrami
     first += R"({"class":"WATCH","format":"binary","raw":false,"decimation":1,"rate_hz":50})"
              "\n";
     first += binaryAccel(1);
-    first += binaryRecord(9, std::string(40, '\x7f')); // a newer record type
-    first += binaryRecord(3, std::string(65527, ' ')); // a text record larger than the buffer
+    first += binaryRecord(42, std::string(40, '\x7f')); // a newer record type
+    first += binaryRecord(3, std::string(65527, ' '));  // a text record larger than the buffer
     first += binaryRecord(3, R"({"class":"DROPPED","count":2})");
     first += binaryAccel(4);
     first += binaryRecord(1, std::string(28, '\0'), 'X'); // framing lost

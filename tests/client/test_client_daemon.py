@@ -53,7 +53,8 @@ def check_probe_rows(rows, count, step=1, raw=False):
 def test_c_library_hello_and_readings(daemon):
     hello, rows = probe(daemon.path, count=100)
     # The emulated MPU6050 has its die temperature channel (HELLO "temperature").
-    assert hello == ["hello", "1", "3", "realtime", "mpu6050", "0", "1"]
+    # And its gyro (HELLO "gyroscope").
+    assert hello == ["hello", "1", "3", "realtime", "mpu6050", "0", "1", "1"]
     check_probe_rows(rows, 100)
     assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
     # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
@@ -73,6 +74,34 @@ def test_c_library_rate_raw_and_binary(daemon):
     _, rows = probe(daemon.path, "latency=10", count=20)
     check_probe_rows(rows, 20)
     assert probe.latency_ms == 10
+
+
+def test_c_library_gyro_in_json_and_binary(daemon):
+    """Issue 24: the gyro asked for comes with every reading, in rad/s, the
+    emulated board at rest (its true rate 0): what the chip reads is its
+    bias, well inside the MPU6050's +-20 deg/s zero-rate output."""
+    for args in ((), ("binary", "raw", "temp")):
+        _, rows = probe(daemon.path, "gyro", *args, count=20)
+        check_probe_rows(rows, 20, raw="raw" in args)
+        for row in rows:
+            assert int(row[8]) & 16, row  # ACCELCAL_READING_GYRO
+            gyro = [float(v) for v in row[12:15]]
+            assert all(abs(g) < math.radians(20) for g in gyro), row
+    _, rows = probe(daemon.path, count=5)
+    assert all(not int(row[8]) & 16 and all(math.isnan(float(v)) for v in row[12:15])
+               for row in rows)
+
+
+def test_python_module_gyro(daemon):
+    for binary in (False, True):
+        with accelcal.Client(daemon.path, gyro=True, binary=binary, timeout=30) as client:
+            readings = [client.read() for _ in range(20)]
+            assert client.info.has_gyro is True and client.info.gyro is True
+        for r in readings:
+            assert r.gyro is not None and all(abs(g) < math.radians(20) for g in r.gyro), r
+    with accelcal.Client(daemon.path, timeout=30) as client:
+        assert client.read().gyro is None
+        assert client.info.has_gyro is True and client.info.gyro is False
 
 
 def test_python_module_against_the_daemon(daemon):
@@ -112,7 +141,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
     try:
         assert proc.stdout.readline().startswith("hello ")
         for _ in range(20):
-            assert len(proc.stdout.readline().split()) == 12
+            assert len(proc.stdout.readline().split()) == 15
         assert client.read() is not None
         daemon.stop()
         daemon.start()
@@ -121,7 +150,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
         while True:
             assert time.monotonic() < deadline
             row = proc.stdout.readline().split()
-            assert len(row) == 12, row
+            assert len(row) == 15, row
             if int(row[8]) & 4:
                 break
         assert row[10] == "2"

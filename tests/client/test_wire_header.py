@@ -62,7 +62,8 @@ def test_magic_and_header():
     assert struct.unpack_from("<H", header, WIRE["OFFSET_LENGTH"])[0] == 0x1234
 
 
-RECORD_NAMES = ["ACCEL", "ACCEL_RAW", "ACCEL_TEMP", "ACCEL_RAW_TEMP"]
+RECORD_NAMES = ["ACCEL", "ACCEL_RAW", "ACCEL_TEMP", "ACCEL_RAW_TEMP",
+                "ACCEL_GYRO", "ACCEL_RAW_GYRO", "ACCEL_TEMP_GYRO", "ACCEL_RAW_TEMP_GYRO"]
 
 
 def test_record_types():
@@ -85,8 +86,11 @@ def test_field_offsets(name):
     values = [0x0102030405060708, -1234567890123, 1.5, -2.25, 9.75]
     if raw:
         values += [0.5, -0.75, 10.25, 1201, -1302, 16003, 0]
+    gyro = "GYRO" in name
     if temp:
         values += [36.5]
+    if gyro:
+        values += [0.125, -0.5, 2.75]
     record = b"\0" * WIRE["HEADER_SIZE"] + layout.pack(*values)
     assert len(record) == WIRE[name + "_SIZE"]
     assert struct.unpack_from("<Q", record, WIRE["OFFSET_SEQ"])[0] == values[0]
@@ -98,4 +102,8 @@ def test_field_offsets(name):
     if temp:
         offset = WIRE["OFFSET_RAW_TEMP"] if raw else WIRE["OFFSET_TEMP"]
         assert math.isclose(struct.unpack_from("<f", record, offset)[0], 36.5)
-        assert offset + 4 == len(record)  # the temperature is last
+        assert offset + 4 == len(record) - (12 if gyro else 0)  # last but the gyro
+    if gyro:
+        offset = WIRE["OFFSET_" + name.replace("ACCEL", "").strip("_")]
+        assert struct.unpack_from("<3f", record, offset) == (0.125, -0.5, 2.75)
+        assert offset + 12 == len(record)  # the gyro is last

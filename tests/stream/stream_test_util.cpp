@@ -130,6 +130,7 @@ Reading testReading(uint64_t seq) {
     r.raw = {0.5, -0.5, 9.8};
     r.counts = {int16_t(seq % 1000), -836, 16400};
     r.temperatureC = 30 + 0.001 * double(seq % 1000);
+    r.gyro = std::array<double, 3>{0.01 + 1e-5 * double(seq % 1000), -0.25, 1.5};
     return r;
 }
 
