@@ -20,7 +20,7 @@ jobs=${ACCELCAL_JOBS:-$(nproc)}
 # 9:47 run four at a time), and each has its own mount namespace, bus, store
 # and socket: eight side by side still leave the two cores half idle, and the
 # longest modules run as shards (tests/support/pytest_shard.py).
-test_processes=${ACCELCAL_TEST_PROCESSES:-8}
+test_processes=${ACCELCAL_TEST_PROCESSES:-6}
 export ACCELCAL_TEST_PROCESSES=$test_processes
 
 die() { echo "quickstart: $*" >&2; exit 1; }
@@ -130,14 +130,19 @@ step() {  # step NAME COMMAND...: runs in the foreground
 # emulated sensor's clock) without taking CPU from them when they need it.
 # Its output goes to a log, printed when it is joined.
 declare -A bg_pid=() bg_start=() bg_log=()
-background() {  # background NAME COMMAND...
+background() {  # background [--nice N] NAME COMMAND...
+    local niceness=19
+    if [ "$1" = --nice ]; then
+        niceness=$2
+        shift 2
+    fi
     local name=$1
     shift
     bg_log[$name]=$(mktemp /tmp/accelcal-step.XXXXXX)
     bg_start[$name]=$SECONDS
-    echo "quickstart: === $name (in the background, nice 19)"
+    echo "quickstart: === $name (in the background, nice $niceness)"
     (
-        renice -n 19 -p "$BASHPID" >/dev/null
+        renice -n "$niceness" -p "$BASHPID" >/dev/null
         "$@"
     ) >"${bg_log[$name]}" 2>&1 &
     bg_pid[$name]=$!
@@ -233,13 +238,27 @@ cross_tests() {
         --num-processes "$jobs" --logbase "cross-$arch" --timeout-multiplier 4
 }
 
-# The cross lanes and the fuzzers, after the sanitized build (whose suites
-# the foreground waits for): each architecture's unit suite runs as soon as
+# The sanitized lane: the build, then at once the unit and integration
+# suites under g++'s ASan, UBSan and LSan (the daemon, the CLI and the stream
+# harness the integration tests start are the sanitized builds; the kernel
+# rig boots its own guest and stays native).  It is the longest chain of the
+# run, so it starts first and runs beside the native build and suites.  The
+# marker file tells the board lane that the build is done.
+sanitized_lane() {  # sanitized_lane MARKER
+    local rc=0
+    lane_step "build (ASan/UBSan)" scripts/sanitize.sh --build-only || rc=1
+    : >"$1"
+    [ $rc = 0 ] || return 1
+    lane_step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
+}
+
+# The cross lanes and the fuzzers, after the sanitized build (two builds at
+# once would only slow both): each architecture's unit suite runs as soon as
 # it is built, and the fuzzers last, two at a time, each for a bounded time
 # (docs/reliability.md has the long runs).
-boards_and_fuzzers() {  # boards_and_fuzzers PID-TO-WAIT-FOR
+boards_and_fuzzers() {  # boards_and_fuzzers MARKER LANE-PID
     local rc=0 arch
-    while kill -0 "$1" 2>/dev/null; do sleep 5; done
+    while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
     for arch in arm64 armhf; do
         lane_step "build ($arch, unit programs)" cross_build $arch &&
             lane_step "$arch unit suite (qemu-user)" cross_tests $arch || rc=1
@@ -255,20 +274,21 @@ run_test() {
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
+    local asan_built
+    asan_built=$(mktemp -u /tmp/accelcal-asan-built.XXXXXX)
+    # At nice 5: ahead of the lanes that can wait, just behind the native
+    # build and suites in the foreground.
+    background --nice 5 "sanitized build and suites" sanitized_lane "$asan_built"
+    background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "$asan_built" \
+        "${bg_pid[sanitized build and suites]}"
     # shellcheck disable=SC2046
     step "build (native)" build $(all_lists)
     background "packaging, kernel and system suites" system_tests
-    background "build (ASan/UBSan)" scripts/sanitize.sh --build-only
-    background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "${bg_pid[build (ASan/UBSan)]}"
     step "native unit, integration, real-data suites" native_tests
-    join "build (ASan/UBSan)"
-    # The unit and integration suites again under g++'s ASan, UBSan and
-    # LSan: the daemon, the CLI and the stream harness the integration tests
-    # start are the sanitized builds (the kernel rig boots its own guest and
-    # stays native).
-    step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
+    join "sanitized build and suites"
     join "packaging, kernel and system suites"
     join "boards (arm64, armhf) and fuzzers"
+    rm -f "$asan_built"
     # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure, and so does a lane whose log is missing.
