@@ -15,6 +15,17 @@ pytest_env = {'PYTHONDONTWRITEBYTECODE': '1'}
 # that one module does not set the length of its suite.  The tests of such a
 # module need tests/support on PYTHONPATH.
 pytest_shard_dir = meson.current_source_dir() / 'support'
+# The shards of a module split in N: [suffix of the test's name, pytest's
+# options] each; one shard, the module whole, for N = 1.
+pytest_shards = {}
+foreach n : [1, 2, 3]
+    shards = []
+    foreach k : range(1, n + 1)
+        shards += [n == 1 ? ['', []] : ['-@0@of@1@'.format(k, n),
+            ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, n)]]]
+    endforeach
+    pytest_shards += {n.to_string(): shards}
+endforeach
 # Debian's interpreter, for the tests that need python3-dbus and python3-gi
 # (installed for it), whatever other python3 comes first on PATH.
 system_pytest = [find_program('/usr/bin/python3', 'python3').full_path()] + pytest_args

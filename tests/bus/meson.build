@@ -35,12 +35,9 @@ foreach t : [
     ['bus-refinement-history', 'test_refinement_history.py', 300, 0, 1],
 ]
     drift = t[0] == 'bus-drift'
-    foreach k : range(1, t[4] + 1)
-        sharded = t[4] > 1
-        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[4]) : t[0], emulated_mpu6050,
-            args: ['--'] + system_pytest
-                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[4])] : [])
-                + [files(t[1])],
+    foreach shard : pytest_shards[t[4].to_string()]
+        test(t[0] + shard[0], emulated_mpu6050,
+            args: ['--'] + system_pytest + shard[1] + [files(t[1])],
             env: drift ? bus_drift_env : bus_test_env,
             depends: drift ? [accelcald, calib_wizard] : accelcald,
             priority: t[3], suite: 'integration', timeout: t[2])

@@ -61,12 +61,9 @@ foreach t : [
     ['cli-thermal', 'test_cli_thermal.py', 300, 0,
         ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0'], ['-s'], 1],
 ]
-    foreach k : range(1, t[6] + 1)
-        sharded = t[6] > 1
-        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[6]) : t[0], emulated_mpu6050,
-            args: t[4] + ['--'] + cli_pytest + t[5]
-                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[6])] : [])
-                + [files(t[1])],
+    foreach shard : pytest_shards[t[6].to_string()]
+        test(t[0] + shard[0], emulated_mpu6050,
+            args: t[4] + ['--'] + cli_pytest + t[5] + shard[1] + [files(t[1])],
             env: cli_env, depends: [calib_wizard, accelcald], priority: t[3],
             suite: 'integration', timeout: t[2])
     endforeach

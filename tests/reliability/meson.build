@@ -35,12 +35,9 @@ foreach t : [
     ['reliability-privileges', 'test_privileges.py', 300, 0, true, 1],
     ['reliability-security', 'test_security.py', 300, 0, false, 1],
 ]
-    foreach k : range(1, t[5] + 1)
-        sharded = t[5] > 1
-        test(sharded ? '@0@-@1@of@2@'.format(t[0], k, t[5]) : t[0], emulated_mpu6050,
-            args: ['--'] + system_pytest
-                + (sharded ? ['-p', 'pytest_shard', '--shard', '@0@/@1@'.format(k, t[5])] : [])
-                + [files(t[1])],
+    foreach shard : pytest_shards[t[5].to_string()]
+        test(t[0] + shard[0], emulated_mpu6050,
+            args: ['--'] + system_pytest + shard[1] + [files(t[1])],
             env: rel_env, depends: t[4] ? [accelcald, store_check] : [accelcald],
             priority: t[3], suite: 'integration', timeout: t[2])
     endforeach
