@@ -81,7 +81,8 @@ def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):
     # The API of 0.1.0, then what later versions added, each in its node.
     assert all(re.fullmatch(r"accelcal_\w+@LIBACCELCAL_0(\.[0-9]+)?", s) for s in exported)
     assert {s for s in exported if s.endswith("@LIBACCELCAL_0.2")} == {
-        "accelcal_strerror@LIBACCELCAL_0.2", "accelcal_client_set_message_callback@LIBACCELCAL_0.2"}
+        "accelcal_strerror@LIBACCELCAL_0.2", "accelcal_client_set_message_callback@LIBACCELCAL_0.2",
+        "accelcal_client_set_gyro@LIBACCELCAL_0.2"}
     # The symbols file is what dpkg-gensymbols saw: no "new symbols" noted.
     control = tmp_path / "control"
     run(["dpkg-deb", "-e", str(debs["libaccelcal0"]), str(control)])

@@ -187,10 +187,19 @@ def test_maintainer_scripts_set_the_system_up_the_debian_way(built):
     starts = [l for l in postinst.splitlines() if "deb-systemd-invoke" in l and "start" in l]
     assert all("accelcald.service" not in l or "try-restart" in l for l in starts), starts
     assert any("accelcald.socket" in l for l in starts), starts
+    # The socket is never restarted on its own by an upgrade: systemd refuses
+    # to start it again while the service runs (tests/system, test_upgrade);
+    # only together with the service, in one transaction.
+    assert not any("accelcald.socket" in l and "restart" in l and "accelcald.service" not in l
+                   for l in postinst.splitlines()), postinst
+    preinst = built["control"] / "preinst"
+    assert not preinst.exists() or "accelcald.socket" not in preinst.read_text()
     prerm = (built["control"] / "prerm").read_text()
     assert "stop accelcald.service" in prerm
     purge = postrm[postrm.index('"$1" = "purge"'):]
-    assert "/etc/accelcal/calibration/calibration.conf" in purge, "calibration not removed on purge"
+    assert "store=/etc/accelcal/calibration" in purge, purge
+    for name in ('"$store"/calibration.conf', '"$store"/history.*.conf'):
+        assert name in purge, f"{name} not removed on purge"
     # The store's move from /etc/accelcal/calibration.conf comes before
     # #DEBHELPER#'s restart of the service on the new path.
     assert postinst.index("migrate_store\n") < postinst.index("deb-systemd-invoke"), postinst

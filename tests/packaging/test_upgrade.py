@@ -97,9 +97,18 @@ def test_upgrade_moves_the_calibration_into_the_store_directory():
         assert again.returncode == 0 and "moved" not in again.stdout, again
         assert store.read_text() == CALIBRATION
 
-        # Purge removes the store, its directory and /etc/accelcal's leftovers
-        # (the conffile is dpkg's to remove).
-        (conf / "calibration" / ".calibration.conf.0123456789abcdef").write_text("torn")
+        # Purge removes the store, its history, their torn temporaries, the
+        # directory and /etc/accelcal's leftovers (the conffile is dpkg's to
+        # remove); a file of the administrator's keeps its directory.
+        history = "history.5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c7.conf"
+        for name in (".calibration.conf.0123456789abcdef", history,
+                     f".{history}.0123456789abcdef"):
+            (conf / "calibration" / name).write_text("torn")
+        (conf / "calibration" / "notes.txt").write_text("the administrator's\n")
+        purged = maintainer_script(etc, "postrm", "purge")
+        assert purged.returncode == 0, purged.stderr
+        assert sorted(p.name for p in (conf / "calibration").iterdir()) == ["notes.txt"]
+        (conf / "calibration" / "notes.txt").unlink()
         purged = maintainer_script(etc, "postrm", "purge")
         assert purged.returncode == 0, purged.stderr
         assert not (conf / "calibration").exists()

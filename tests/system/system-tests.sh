@@ -34,10 +34,11 @@ boot() {  # boot NAME [--new-disk] -- TEST-MODULE...
 }
 rc=0
 boot first --new-disk --timeout 840 -- env PYTHONPATH="$here/guest" \
-    python3 "$guest_runner" test_install test_hotplug test_sandbox test_socket test_calibrate || rc=1
+    python3 "$guest_runner" test_install test_hotplug test_sandbox test_socket test_calibrate \
+    test_watchdog test_upgrade || rc=1
 # A reboot of the same system: a second boot on the first one's disk.
 if [ "$rc" = 0 ]; then
-    boot second --timeout 420 -- env PYTHONPATH="$here/guest" \
-        python3 "$guest_runner" test_persist || rc=1
+    boot second --timeout 600 -- env PYTHONPATH="$here/guest" \
+        python3 "$guest_runner" test_persist test_purge || rc=1
 fi
 exit $rc

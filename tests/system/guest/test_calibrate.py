@@ -7,7 +7,6 @@ hardware-offsets on the chip's offset registers hold the offset.  A user
 the rule does not allow gets NotAuthorized and what to do.  The save is in
 the journal with its MESSAGE_ID."""
 import json
-import subprocess
 import time
 import unittest
 from pathlib import Path
@@ -17,7 +16,6 @@ import system as s
 from chip import calibbias, norm
 
 G = 9.80665
-WIZARD = "io.accelcal.Calibrator1.Wizard"
 OPERATOR = "technician"  # in group accelcal, which the polkit rule allows
 STRANGER = "stranger"
 # The rule of docs/configuration.md, "Changing the calibration".
@@ -61,23 +59,8 @@ class Calibrate(unittest.TestCase):
         before = magnitude(20)
         self.assertGreater(abs(before - G), 0.05, "uncalibrated readings are visibly off")
         trim = self.chip.trim()
-        wizard = subprocess.Popen(["runuser", "-u", OPERATOR, "--", "calib-wizard", *WIZARD_ARGS],
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        asked, deadline = 0, time.monotonic() + 400
-        while wizard.poll() is None and time.monotonic() < deadline:
-            # Turn the board as the wizard asks.
-            proc = s.busctl("get-property", s.BUS_NAME, s.OBJECT_PATH, WIZARD, "Pose", check=False)
-            pose = json.loads(proc.stdout)["data"] if proc.returncode == 0 else 0
-            if pose and pose != asked:
-                out = s.busctl("call", s.BUS_NAME, s.OBJECT_PATH, WIZARD, "DescribePose", "u",
-                               str(pose)).stdout
-                self.chip.set_accel(json.loads(out)["data"][2])
-                asked = pose
-            time.sleep(0.3)
-        if wizard.poll() is None:
-            wizard.kill()
-        out, err = wizard.communicate()
-        self.assertEqual(wizard.returncode, 0, f"calib-wizard failed:\n{out}\n{err}")
+        code, out, err = s.run_wizard_turning_the_board(self.chip, OPERATOR, WIZARD_ARGS)
+        self.assertEqual(code, 0, f"calib-wizard failed:\n{out}\n{err}")
         result = json.loads(out[out.index("{"):])
         self.assertEqual((result["status"], result["saved"]), ("ok", True))
 

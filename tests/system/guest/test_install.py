@@ -1,40 +1,27 @@
 # SPDX-License-Identifier: LGPL-2.1-or-later
 """apt install of the packages on the booted system: the users and groups,
-the directories with their documented owners and modes, the units enabled,
-and a reinstall and dpkg-reconfigure that change nothing."""
-import os
+the directories with their documented owners and modes, the units enabled.
+
+What the rig installs first is this run's packages under a lower version
+(system.OLDER): test_upgrade later upgrades to this run's own, which is the
+reinstall that must change nothing, and test_purge compares the file list
+after a purge with the one recorded here before the install."""
+import json
 import unittest
 from pathlib import Path
 
 import system as s
 
-# What a reinstall must leave alone, besides the packages' own files.
-WATCHED = [s.CONF_DIR, Path("/etc/systemd/system"), Path("/run/accelcal")]
-
-
-def accounts() -> list:
-    lines = []
-    for database in ("/etc/passwd", "/etc/group"):
-        lines += [line for line in Path(database).read_text().splitlines()
-                  if line.split(":")[0] in ("accelcald", "accelcal")]
-    return lines
-
-
-def unit_states() -> dict:
-    return {unit: (s.systemctl("is-enabled", unit), s.is_active(unit))
-            for unit in (s.SERVICE, s.SOCKET_UNIT)}
-
-
-def package_files() -> list:
-    listed = s.run("dpkg", "-L", *s.PACKAGES).stdout.split()
-    return [Path(p) for p in listed if os.path.lexists(p) and not Path(p).is_dir()]
-
-
 class Install(unittest.TestCase):
     def test_1_apt_installs_the_packages_built_in_this_run(self):
         if not s.testbed():  # there autopkgtest installed them
             self.assertFalse(s.installed(), "accelcal is installed before the test installs it")
-            s.apt_install(*s.debs())
+            older = s.older_debs()
+            directories = s.package_directories(older)
+            s.FILE_LIST_BEFORE.write_text(json.dumps(
+                {"directories": directories, "files": s.file_list(directories)}))
+            s.apt_install(*older)
+            self.assertEqual(s.installed_version(), s.version_of(s.deb_files()[0]) + s.OLDER)
         for name in s.PACKAGES:
             status = s.run("dpkg-query", "-W", "-f=${Status}", name).stdout
             self.assertEqual(status, "install ok installed", name)
@@ -67,20 +54,3 @@ class Install(unittest.TestCase):
         # Enabled through its socket (Also=); started by udev, not by apt.
         self.assertIn(s.systemctl("is-enabled", s.SERVICE), ("enabled", "indirect"))
         self.assertEqual(s.is_active(s.SERVICE), "inactive")
-
-    def test_5_reinstall_and_reconfigure_change_nothing(self):
-        before = (accounts(), unit_states(), s.tree_state(*WATCHED),
-                  {str(p): p.read_bytes() for p in package_files()})
-        if s.testbed():
-            s.apt_install("--reinstall", *s.debs())
-        else:  # apt's own run is test_1's; dpkg alone is quicker under emulation
-            s.run("dpkg", "-i", *map(str, s.debs()))
-        s.run("dpkg-reconfigure", "-fnoninteractive", "accelcal",
-              env=dict(os.environ, DEBIAN_FRONTEND="noninteractive"))
-        after = (accounts(), unit_states(), s.tree_state(*WATCHED),
-                 {str(p): p.read_bytes() for p in package_files()})
-        for what, b, a in zip(("accounts", "units", "/etc and /run", "package files"), before, after):
-            if isinstance(b, dict):
-                changed = sorted(k for k in b.keys() | a.keys() if b.get(k) != a.get(k))
-                self.assertEqual(changed, [], f"a reinstall changed the {what}")
-            self.assertEqual(b, a, f"a reinstall changed the {what}")
