@@ -34,8 +34,11 @@ std::string milliG(const nlohmann::json& metrics, const char* key) {
 
 } // namespace
 
-Outcome<History> readHistory(BusClient& bus) {
-    auto reply = bus.call(api::kSensorInterface, "ListHistory");
+Outcome<History> readHistory(const std::string& busAddress) {
+    auto bus = BusClient::connect(busAddress);
+    if (!bus)
+        return std::unexpected(bus.error());
+    auto reply = (*bus)->call(api::kSensorInterface, "ListHistory");
     if (!reply)
         return std::unexpected(reply.error());
     sd_bus_message* m = reply->get();
@@ -59,11 +62,18 @@ Outcome<History> readHistory(BusClient& bus) {
     return history;
 }
 
+nlohmann::json historyEntriesJson(const History& history) {
+    nlohmann::json entries = nlohmann::json::array();
+    for (const nlohmann::json& entry : history.entries) {
+        nlohmann::json out = calibrationToJson(calibrationFromHistoryEntry(entry));
+        out["current"] = field<bool>(entry, "current", false);
+        entries.push_back(std::move(out));
+    }
+    return entries;
+}
+
 Outcome<void> historyCommand(const Options& options) {
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto history = readHistory(**bus);
+    auto history = readHistory(options.bus);
     if (!history)
         return std::unexpected(history.error());
 
@@ -73,13 +83,7 @@ Outcome<void> historyCommand(const Options& options) {
                      escapeControl(skipped).c_str());
 
     if (options.json) {
-        nlohmann::json entries = nlohmann::json::array();
-        for (const nlohmann::json& entry : history->entries) {
-            nlohmann::json out = calibrationToJson(calibrationFromHistoryEntry(entry));
-            out["current"] = field<bool>(entry, "current", false);
-            entries.push_back(std::move(out));
-        }
-        printJson({{"history", entries}, {"skipped", history->skipped}});
+        printJson({{"history", historyEntriesJson(*history)}, {"skipped", history->skipped}});
         return {};
     }
 

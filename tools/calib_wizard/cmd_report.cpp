@@ -63,21 +63,15 @@ Outcome<void> fromDaemon(const Options& options, ReportData& data) {
     addDrift(data, {{"rms_mg", std::isfinite(rms) ? nlohmann::json(rms) : nullptr},
                     {"bound_mg", field<double>(s, "DriftBound", 0)},
                     {"orientations", field<uint32_t>(s, "DriftOrientations", 0)}});
-    auto bus = BusClient::connect(options.bus);
-    if (!bus)
-        return std::unexpected(bus.error());
-    auto history = readHistory(**bus);
+    auto history = readHistory(options.bus);
     if (!history)
         return std::unexpected(history.error());
-    nlohmann::json entries = nlohmann::json::array();
-    for (const nlohmann::json& entry : history->entries)
-        entries.push_back(calibrationToJson(calibrationFromHistoryEntry(entry)));
-    for (size_t i = 0; i < entries.size() && i < history->entries.size(); ++i) {
-        entries[i]["current"] = field<bool>(history->entries[i], "current", false);
+    const nlohmann::json entries = historyEntriesJson(*history);
+    for (const nlohmann::json& entry : entries) {
         // The properties have no fit figures; the history's entry of the
         // calibration in use has them (leave-one-out).
-        if (entries[i]["current"] == true)
-            (void)addCalibrationDocument(data, entries[i]);
+        if (entry["current"] == true)
+            (void)addCalibrationDocument(data, entry);
     }
     addHistory(data, entries);
     data.source = "accelcald (the calibration in use)";

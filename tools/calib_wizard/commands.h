@@ -32,7 +32,11 @@ struct History {
     std::vector<nlohmann::json> entries;
     std::vector<std::string> skipped;
 };
-Outcome<History> readHistory(BusClient& bus);
+// Connects to accelcald on `busAddress` and reads its history.
+Outcome<History> readHistory(const std::string& busAddress);
+// The entries as calibration documents (calibrationToJson()), each with
+// "current": what `history --json` prints and the report draws.
+nlohmann::json historyEntriesJson(const History& history);
 // Creates `path` (a new file) and has the daemon write the session's capture into it.
 Outcome<void> exportCaptureTo(BusClient& bus, const std::string& path);
 
