@@ -292,7 +292,9 @@ run_test() {
     # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure, and so does a lane whose log is missing.
-    step "summary of every test log" python3 scripts/test-summary.py \
+    local failures
+    failures=$(mktemp)
+    step "summary of every test log" python3 scripts/test-summary.py --failures "$failures" \
         "$build/meson-logs/native.json" "$build/meson-logs/packaging.json" \
         "$build/meson-logs/system.json" \
         build-arm64/meson-logs/cross-arm64.json build-armhf/meson-logs/cross-armhf.json \
@@ -304,6 +306,13 @@ run_test() {
     cat "$lane_steps"
     rm -f "$lane_steps"
     printf '  %-52s %4d:%02d\n' "total" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60))
+    # Last, so that a log cut to its tail still says why.
+    if [ -s "$failures" ]; then
+        echo
+        echo "quickstart: what the failed tests printed last:"
+        cat "$failures"
+    fi
+    rm -f "$failures"
     return $failed
 }
 

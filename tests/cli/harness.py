@@ -42,10 +42,16 @@ class PrivateBus:
         self.path = os.path.join(directory, "bus")
         self.address = "unix:path=" + self.path
         self.log = open(os.path.join(directory, "dbus.log"), "w", encoding="utf-8")
+        # Up once it prints its address, which it does after listen(): the
+        # socket file appears at bind(), and a daemon connecting in between
+        # is refused.
         self.process = subprocess.Popen(["dbus-daemon", "--config-file=" + BUS_CONFIG,
-                                         "--address=" + self.address, "--nofork", "--nopidfile"],
-                                        stderr=self.log)
-        wait_for(lambda: os.path.exists(self.path), 10, "dbus-daemon")
+                                         "--address=" + self.address, "--nofork", "--nopidfile",
+                                         "--print-address=1"],
+                                        stdout=subprocess.PIPE, stderr=self.log)
+        if not self.process.stdout.readline().strip():
+            raise RuntimeError("dbus-daemon did not start: see " + self.log.name)
+        self.process.stdout.close()
 
     def stop(self):
         self.process.terminate()

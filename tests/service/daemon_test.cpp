@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/socket.h>
@@ -39,23 +41,46 @@ using testing::Script;
 using testing::TestClient;
 using namespace std::chrono_literals;
 
-// A private message bus (tests/bus/test-bus.conf) at `dir`/bus.
+// A private message bus (tests/bus/test-bus.conf) at `dir`/bus.  Up once
+// dbus-daemon prints its address: it does so after listen(), whereas the
+// socket file appears at bind(), and a client connecting in between is
+// refused (seen under load in CI).
 class PrivateBus {
 public:
     explicit PrivateBus(const std::string& dir) : path_(dir + "/bus") {
         const char* conf = std::getenv("ACCELCAL_TEST_BUS_CONF");
         std::string config = std::string("--config-file=") + (conf ? conf : "test-bus.conf");
         std::string address = "--address=unix:path=" + path_;
+        std::string printAddress = "--print-address=" + std::to_string(kAddressFd);
         std::vector<char*> argv{const_cast<char*>("dbus-daemon"),
                                 config.data(),
                                 address.data(),
+                                printAddress.data(),
                                 const_cast<char*>("--nofork"),
                                 const_cast<char*>("--nopidfile"),
                                 nullptr};
-        if (posix_spawnp(&pid_, "dbus-daemon", nullptr, nullptr, argv.data(), environ) != 0)
+        int pipeFds[2];
+        if (pipe2(pipeFds, O_CLOEXEC) != 0)
+            return;
+        UniqueFd readEnd(pipeFds[0]), writeEnd(pipeFds[1]);
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_adddup2(&actions, writeEnd.get(), kAddressFd);
+        if (posix_spawnp(&pid_, "dbus-daemon", &actions, nullptr, argv.data(), environ) != 0)
             pid_ = -1;
-        for (int i = 0; i < 500 && pid_ > 0 && !std::filesystem::exists(path_); ++i)
-            usleep(10'000);
+        posix_spawn_file_actions_destroy(&actions);
+        writeEnd.reset();
+        std::string printed;
+        pollfd readable{readEnd.get(), POLLIN, 0};
+        while (pid_ > 0 && printed.find('\n') == std::string::npos &&
+               poll(&readable, 1, 5000) == 1) {
+            char buf[256];
+            ssize_t n = read(readEnd.get(), buf, sizeof(buf));
+            if (n <= 0)
+                break;
+            printed.append(buf, size_t(n));
+        }
+        listening_ = printed.find('\n') != std::string::npos;
     }
     ~PrivateBus() {
         if (pid_ > 0) {
@@ -63,12 +88,14 @@ public:
             waitpid(pid_, nullptr, 0);
         }
     }
-    bool up() const { return pid_ > 0 && std::filesystem::exists(path_); }
+    bool up() const { return pid_ > 0 && listening_; }
     std::string address() const { return "unix:path=" + path_; }
 
 private:
+    static constexpr int kAddressFd = 3;
     std::string path_;
     pid_t pid_ = -1;
+    bool listening_ = false;
 };
 
 // What systemd would receive on NOTIFY_SOCKET.
