@@ -31,9 +31,18 @@ if [ ! -f "$dir/build.ninja" ]; then
     # -g1: the line tables the sanitizers' stack traces need, without the
     # full debug information that costs a third of the compile time.
     # The kernel rig boots QEMU and gains nothing from a sanitized host.
+    # -fno-sanitize=alignment,null: UBSan's checks of every pointer's
+    # alignment and non-nullness at each access are half the compile time of
+    # the Eigen-heavy units (the fit's first unit: 68 s, 32 s without them,
+    # docs/benchmarks.md "## ci").  A null dereference still fails a test
+    # here (ASan reports the SEGV), the fuzzers keep both checks (clang's
+    # full UBSan, scripts/fuzz.sh), and the rest of UBSan (overflow, shifts,
+    # bounds, enum and bool values, vptr, float casts...) stays.
+    local_ubsan="-fno-sanitize=alignment,null"
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
         -Db_sanitize=address,undefined -Db_lundef=false -Ddebug=true -Doptimization=1 \
-        -Dc_args=-g1 -Dcpp_args=-g1 -Dkernel-rig=disabled -Dunity=on -Dunity_size=8 >/dev/null
+        -Dc_args="-g1 $local_ubsan" -Dcpp_args="-g1 $local_ubsan" -Dc_link_args="$local_ubsan" \
+        -Dcpp_link_args="$local_ubsan" -Dkernel-rig=disabled -Dunity=on -Dunity_size=8 >/dev/null
 fi
 if [ $do_build = 1 ]; then
     # What the two suites run, not the benchmarks.
