@@ -87,6 +87,27 @@ Result<Capture> loadCaptureFile(const std::string& path, double scale) {
     return capture;
 }
 
+Result<Recording> loadRecordingFile(const std::string& path, const std::string& gyroPath) {
+    auto fd = openCaptureFile(path);
+    if (!fd)
+        return std::unexpected(fd.error());
+    if (looksLikeJson(fd->get()))
+        return fail(-EINVAL, fmt::format("{}: a capture file, not a recording: the gyroscope is "
+                                         "fitted from a continuous recording",
+                                         path));
+    auto recording = readRecording(fd->get());
+    if (!recording)
+        return fail(recording.error(), path);
+    if (!gyroPath.empty()) {
+        auto gyroFd = openCaptureFile(gyroPath);
+        if (!gyroFd)
+            return std::unexpected(gyroFd.error());
+        if (auto read = readGyroRecording(gyroFd->get(), *recording); !read)
+            return fail(read.error(), gyroPath);
+    }
+    return recording;
+}
+
 namespace {
 
 Result<Capture> parseMeansRows(TableRows& rows) {

@@ -4,6 +4,7 @@ capture_sources = files(
     'calibrate.cpp',
     'capture_file.cpp',
     'capture_json.cpp',
+    'gyro_recording.cpp',
     'pose_design.cpp',
     'pose_samples.cpp',
     'recording.cpp',

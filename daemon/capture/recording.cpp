@@ -58,17 +58,18 @@ bool nextLine(TextLines& reader, std::string_view& line, size_t& number) {
     return true;
 }
 
-// The rate from the time column: the median step, robust to a dropped sample.
-std::optional<double> rateFromTimes(std::vector<double> times) {
+// The rate from the time column: the mean step over the whole recording.
+// Not the median step: imu_tk's t265 file prints its 200 Hz times to 0.01 s,
+// so its steps are 0 and 0.01 and their median says 100 Hz.  A dropped
+// sample moves the mean by a part in the recording's length.
+std::optional<double> rateFromTimes(const std::vector<double>& times) {
     if (times.size() < 2)
         return std::nullopt;
-    std::vector<double> steps;
-    steps.reserve(times.size() - 1);
     for (size_t i = 1; i < times.size(); ++i)
-        steps.push_back(times[i] - times[i - 1]);
-    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-    const double step = steps[steps.size() / 2];
-    if (!(step > 0))
+        if (times[i] < times[i - 1])
+            return std::nullopt;
+    const double step = (times.back() - times.front()) / double(times.size() - 1);
+    if (!(step > 0) || !std::isfinite(step))
         return std::nullopt;
     return 1.0 / step;
 }
@@ -99,7 +100,10 @@ std::optional<std::array<double, N>> rowNumbers(Recording& recording, size_t num
 
 struct Columns {
     int x = -1, y = -1, z = -1, t = -1;
+    std::array<int, 3> gyro{-1, -1, -1};
     size_t count = 0;
+
+    bool hasGyro() const { return gyro[0] >= 0 && gyro[1] >= 0 && gyro[2] >= 0; }
 };
 
 std::optional<Columns> headerColumns(const std::vector<std::string_view>& fields) {
@@ -116,6 +120,10 @@ std::optional<Columns> headerColumns(const std::vector<std::string_view>& fields
             columns.z = index;
         else if (name == "t" || name == "time" || name == "timestamp")
             columns.t = index;
+        else if (name.size() == 2 && name[0] == 'g' && name[1] >= 'x' && name[1] <= 'z')
+            columns.gyro[size_t(name[1] - 'x')] = index; // gx, gy, gz
+        else if (name.size() == 6 && name.starts_with("gyro_") && name[5] >= 'x' && name[5] <= 'z')
+            columns.gyro[size_t(name[5] - 'x')] = index; // gyro_x, ...
     }
     if (columns.x < 0 || columns.y < 0 || columns.z < 0)
         return std::nullopt;
@@ -172,6 +180,12 @@ Result<Recording> parseCsv(TextLines& reader) {
             continue;
         if (recording.counts.size() >= kMaxCaptureSamples)
             return tooManySamples();
+        std::optional<std::array<double, 3>> rate;
+        if (columns->hasGyro()) {
+            rate = rowNumbers(recording, number, fields, columns->gyro);
+            if (!rate)
+                continue;
+        }
         if (columns->t >= 0) {
             const auto t = parseDouble(fields[columns->t]);
             if (!t) {
@@ -182,6 +196,8 @@ Result<Recording> parseCsv(TextLines& reader) {
             recording.timesS.push_back(*t);
         }
         recording.counts.push_back(*sample);
+        if (rate)
+            recording.gyro.push_back(*rate);
     }
 
     if (recording.counts.empty())
@@ -260,6 +276,23 @@ Result<Recording> parseRecording(std::string_view text) {
 Result<Recording> readRecording(int fd) {
     TextLines lines(fd);
     return parseLines(lines);
+}
+
+Result<void> readGyroRecording(int fd, Recording& recording) {
+    TextLines lines(fd);
+    auto gyro = parseLines(lines);
+    if (!gyro)
+        return fail(gyro.error(), "the gyroscope's file");
+    if (gyro->droppedRows > 0 || recording.droppedRows > 0 ||
+        gyro->counts.size() != recording.counts.size())
+        return fail(-EINVAL,
+                    fmt::format("the gyroscope's file has {} rows ({} dropped) and the "
+                                "accelerometer's {} ({} dropped): they must be recorded together, "
+                                "row for row",
+                                gyro->counts.size(), gyro->droppedRows, recording.counts.size(),
+                                recording.droppedRows));
+    recording.gyro = std::move(gyro->counts);
+    return {};
 }
 
 IntervalOptions intervalOptionsFor(const Recording& recording) {

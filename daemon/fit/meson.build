@@ -4,6 +4,7 @@ fit_sources = files(
     'ellipsoid_start.cpp',
     'fit.cpp',
     'gravity.cpp',
+    'gyro_fit.cpp',
     'leave_one_out.cpp',
     'levenberg_marquardt.cpp',
     'model.cpp',

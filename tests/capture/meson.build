@@ -26,3 +26,10 @@ if benchmark_dep.found()
         dependencies: [capture_dep, test_support_dep, benchmark_dep])
     benchmark('capture-calibrate', capture_benchmark, timeout: 300)
 endif
+
+# The gyroscope's calibration on the recordings with gyro columns.
+test('capture-gyro-real-data',
+    executable('capture-gyro-real-data-test', 'gyro_real_data_test.cpp',
+        cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],
+        dependencies: [capture_dep, gtest_dep]),
+    suite: 'real-data', timeout: 120)

@@ -100,3 +100,53 @@ def test_check_scores_the_later_mpu6050_captures(tmp_path):
     strict = wizard("check", data("mpu6050_tomisuarez2/imu_90_x_rot.csv"), "--calibration",
                     str(calibration), "--max-mg", "1.5")
     assert strict.returncode == 1 and "FAIL" in strict.stdout
+
+
+def test_t265_gyro_from_its_own_file():
+    # imu_tk keeps the gyro in a file of its own, row for row with the accelerometer's.
+    result = wizard("fit", data("imu_tk_t265/t265_acc.mat"),
+                    "--gyro-file", data("imu_tk_t265/t265_gyr.mat"), "--gyro-units", "rad/s",
+                    "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    gyro = json.loads(result.stdout)["gyro"]
+    assert gyro["units"] == "rad/s" and gyro["rests"] > 30
+    # imu_tk's bias over the first 50 s: (0.00335, -0.00136, -0.00354) rad/s.
+    for ours, theirs in zip(gyro["bias"], (0.00335198, -0.00136361, -0.00353717)):
+        assert ours == pytest.approx(theirs, abs=7e-4)
+    held_out = gyro["held_out"]
+    # Applied only when it beats the uncorrected gyro on moves it did not use.
+    assert gyro["scale_applies"] == (gyro["determined"] and held_out["rms_error_deg"] <
+                                     held_out["rms_error_uncorrected_deg"])
+    assert gyro["verdict"].startswith("applies" if gyro["scale_applies"] else "not applied")
+    text = wizard("fit", data("imu_tk_t265/t265_acc.mat"),
+                  "--gyro-file", data("imu_tk_t265/t265_gyr.mat"), "--gyro-units", "rad/s")
+    assert text.returncode == 0, text.stderr
+    assert "Gyroscope (" in text.stdout and "scale and misalignment: " in text.stdout
+    print("t265 gyro: " + gyro["verdict"])
+
+
+def test_mpu6050_gyro_columns_guessed_and_said():
+    result = wizard("fit", data("mpu6050_tomisuarez2/example_data_calibration.csv"), "--gyro",
+                    "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    gyro = json.loads(result.stdout)["gyro"]
+    assert gyro["units"] == "counts"
+    assert any("--gyro-units" in w for w in gyro["warnings"])
+    assert not gyro["determined"] and not gyro["scale_applies"]
+    assert any(u.startswith("the scale of z") for u in gyro["undetermined"])
+
+
+def test_gyro_asked_of_a_recording_without_one():
+    result = wizard("fit", data("imu_tk_xsens/xsens_acc.mat"), "--units", "counts",
+                    "--count-offset", "32768", "--scale", "0.00242", "--gyro")
+    assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
+    assert "no gyroscope columns" in result.stderr
+
+
+def test_gyro_file_that_does_not_pair_is_refused(tmp_path):
+    short = tmp_path / "short_gyro.mat"
+    with open(data("imu_tk_t265/t265_gyr.mat"), encoding="utf-8") as full:
+        short.write_text("".join(line for _, line in zip(range(1000), full)))
+    result = wizard("fit", data("imu_tk_t265/t265_acc.mat"), "--gyro-file", str(short))
+    assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
+    assert "row for row" in result.stderr

@@ -4,6 +4,7 @@ fit_tests = [
     'design',
     'fit',
     'gravity',
+    'gyro',
     'model',
     'plausibility',
     'simulated_mpu6050',

@@ -3,12 +3,42 @@
 
 #include "capture/calibrate.h"
 #include "capture/capture.h"
+#include "capture/gyro_recording.h"
+#include "capture/recording.h"
 #include "commands.h"
 #include "error_chart.h"
+#include "gyro_summary.h"
 #include "output.h"
 #include "summary.h"
 
 namespace accel::cli {
+
+namespace {
+
+/*
+ * The gyroscope from the same recording, the accelerometer just fitted as
+ * its reference: the rests are found as the accelerometer's poses were.
+ */
+Result<GyroRecordingResult> fitGyroscope(const Options& options, const CalibrationReport& accel) {
+    auto recording = loadRecordingFile(options.fit.file, options.fit.gyroFile);
+    if (!recording)
+        return std::unexpected(recording.error());
+    GyroRecordingOptions gyroOptions;
+    if (options.fit.gyroUnits)
+        gyroOptions.units = parseGyroUnits(*options.fit.gyroUnits);
+    gyroOptions.scale = options.fit.gyroScale;
+    const auto rests =
+        findStillIntervals(recording->counts, recording->rateHz, intervalOptionsFor(*recording));
+    return calibrateGyroFromRecording(
+        *recording, rests,
+        [&](const Vec3& raw) {
+            return Vec3(
+                accel.fit.model.correct((raw - Vec3::Constant(accel.countOffset)) * accel.scale));
+        },
+        gyroOptions);
+}
+
+} // namespace
 
 /*
  * The offline fit: the same pipeline the daemon runs (screening, design
@@ -41,10 +71,22 @@ Outcome<void> fitCommand(const Options& options) {
     }
 
     nlohmann::json report = reportToJson(*outcome);
-    if (options.json)
+    if (options.fit.gyro || !options.fit.gyroFile.empty()) {
+        auto gyro = fitGyroscope(options, *outcome);
+        if (!gyro) {
+            if (options.json)
+                printJson({{"status", "error"}, {"reason", gyro.error().message}});
+            return failure(ExitCode::BadInput, gyro.error().message);
+        }
+        report["gyro"] = gyroResultToJson(*gyro);
+    }
+    if (options.json) {
         printJson(report);
-    else
+    } else {
         printLines(formatReport(report, InUse{}));
+        if (report.contains("gyro"))
+            printLines(formatGyroReport(report["gyro"]));
+    }
     printErrorChart(options, "|a| - g per pose after the fit", chartBars(report));
     return {};
 }

@@ -17,6 +17,7 @@ cli_sources = files(
     'options.cpp',
     'output.cpp',
     'gravity_choice.cpp',
+    'gyro_summary.cpp',
     'pose_drawing.cpp',
     'progress_bar.cpp',
     'prompt.cpp',

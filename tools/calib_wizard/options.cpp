@@ -190,6 +190,19 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         ->required();
     addGravityOptions(fit, options.fit.gravity);
     addUnitOptions(fit, options.fit);
+    fit->add_flag("--gyro", options.fit.gyro,
+                  "Also fit the gyroscope (bias, scale, misalignment) from the recording's "
+                  "gx, gy, gz columns and the moves between its rests");
+    fit->add_option("--gyro-file", options.fit.gyroFile,
+                    "The gyroscope's readings in a file of their own (imu_tk's \"t gx gy gz\"), "
+                    "row for row with FILE; implies --gyro");
+    fit->add_option("--gyro-units", options.fit.gyroUnits,
+                    "What the gyroscope's values are: rad/s, deg/s or counts (default: "
+                    "detected and said)")
+        ->check(CLI::IsMember({"rad/s", "deg/s", "counts"}));
+    fit->add_option("--gyro-scale", options.fit.gyroScale,
+                    "rad/s per gyroscope count (default: the MPU6050's at +-250 deg/s)")
+        ->check(CLI::PositiveNumber);
     addJson(fit, options.jsonFormat, "Print JSON");
 
     auto* check = app.add_subcommand(

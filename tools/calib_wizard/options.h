@@ -52,6 +52,12 @@ struct FitFileOptions {
     std::optional<double> scale;      // m/s^2 per count
     std::optional<double> countOffset;
     bool means = false; // FILE holds one mean per pose
+    // The gyroscope's bias, scale and misalignment from the recording's
+    // gx, gy, gz columns, or from imu_tk's separate gyro file.
+    bool gyro = false;
+    std::string gyroFile;
+    std::optional<std::string> gyroUnits; // rad/s, deg/s, counts; unset: detected and said
+    std::optional<double> gyroScale;      // rad/s per count
 };
 
 // report --output FILE: the picture of a calibration (cmd_report.cpp).

@@ -1,0 +1,232 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "capture/gyro_recording.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include <fmt/format.h>
+
+namespace accel {
+namespace {
+
+constexpr double kRadiansPerDegree = std::numbers::pi / 180;
+
+Vec3 toVec3(const std::array<double, 3>& v) {
+    return Vec3(v[0], v[1], v[2]);
+}
+
+Vec3 meanOf(const std::vector<std::array<double, 3>>& rows, const SampleRange& range) {
+    Vec3 sum = Vec3::Zero();
+    for (size_t i = range.begin; i < range.end; ++i)
+        sum += toVec3(rows[i]);
+    return sum / double(range.size());
+}
+
+/*
+ * What the file's gyro values are, when it does not say: by the fastest
+ * rate of the moves.  A hand turns a board at 1-5 rad/s, 50-300 deg/s, and
+ * an MPU6050 at +-250 deg/s reads that as 6 000-32 767 counts; values that
+ * rest near 32 768 are offset-binary counts (imu_tk's xsens file), whose
+ * scale only the user knows.
+ */
+Result<GyroRecordingResult> unitsOf(const Recording& recording,
+                                    const std::vector<SampleRange>& intervals,
+                                    const GyroRecordingOptions& options) {
+    GyroRecordingResult out;
+    double restLevel = 0;
+    for (const SampleRange& rest : intervals)
+        restLevel = std::max(restLevel, meanOf(recording.gyro, rest).cwiseAbs().maxCoeff());
+    double fastest = 0;
+    for (const auto& row : recording.gyro)
+        fastest = std::max(fastest, toVec3(row).cwiseAbs().maxCoeff());
+
+    const bool offsetBinary = restLevel > 16384;
+    if (options.units) {
+        out.units = *options.units;
+    } else {
+        out.units = offsetBinary || fastest > 2000 ? GyroUnits::Counts
+                    : fastest > 20                 ? GyroUnits::DegreesPerSecond
+                                                   : GyroUnits::RadiansPerSecond;
+        out.warnings.push_back(fmt::format(
+            "the gyroscope's values (fastest {:.4g}) were taken as {}; pass --gyro-units to say",
+            fastest, gyroUnitsName(out.units)));
+    }
+    switch (out.units) {
+    case GyroUnits::RadiansPerSecond:
+        out.scale = 1;
+        break;
+    case GyroUnits::DegreesPerSecond:
+        out.scale = kRadiansPerDegree;
+        break;
+    case GyroUnits::Counts:
+        out.countOffset = options.countOffset.value_or(offsetBinary ? 32768 : 0);
+        if (options.scale) {
+            out.scale = *options.scale;
+        } else if (offsetBinary) {
+            return fail(ErrorKind::InvalidArgs,
+                        "the gyroscope's values rest near 32768 (offset-binary counts of an "
+                        "unknown range): pass --gyro-scale (rad/s per count)");
+        } else {
+            out.scale = kMpu6050GyroScale250;
+            out.warnings.push_back(
+                "the gyroscope's counts were taken at the MPU6050's +-250 deg/s range "
+                "(131 counts per deg/s); pass --gyro-scale to say");
+        }
+        break;
+    }
+    if (!(out.scale > 0) || !std::isfinite(out.scale))
+        return fail(ErrorKind::InvalidArgs, "the gyroscope's scale must be a positive number");
+    return out;
+}
+
+} // namespace
+
+const char* gyroUnitsName(GyroUnits units) {
+    switch (units) {
+    case GyroUnits::RadiansPerSecond:
+        return "rad/s";
+    case GyroUnits::DegreesPerSecond:
+        return "deg/s";
+    case GyroUnits::Counts:
+        return "counts";
+    }
+    return "rad/s";
+}
+
+std::optional<GyroUnits> parseGyroUnits(std::string_view name) {
+    for (GyroUnits units :
+         {GyroUnits::RadiansPerSecond, GyroUnits::DegreesPerSecond, GyroUnits::Counts})
+        if (name == gyroUnitsName(units))
+            return units;
+    return std::nullopt;
+}
+
+Result<GyroRecordingResult>
+calibrateGyroFromRecording(const Recording& recording, const std::vector<SampleRange>& intervals,
+                           const std::function<Vec3(const Vec3&)>& accel,
+                           const GyroRecordingOptions& options) {
+    if (recording.gyro.empty())
+        return fail(ErrorKind::InvalidArgs,
+                    "the recording has no gyroscope columns (gx, gy, gz, or a gyro file)");
+    if (recording.gyro.size() != recording.counts.size())
+        return fail(ErrorKind::InvalidArgs, "the gyroscope's rows do not pair with the "
+                                            "accelerometer's");
+    if (intervals.size() < 2)
+        return fail(ErrorKind::Rejected, "fewer than two rests: nothing to measure the "
+                                         "gyroscope between");
+    for (const SampleRange& rest : intervals)
+        if (rest.size() == 0 || rest.end > recording.gyro.size())
+            return fail(ErrorKind::InvalidArgs, "a rest outside the recording");
+
+    auto result = unitsOf(recording, intervals, options);
+    if (!result)
+        return result;
+    GyroRecordingResult& out = *result;
+    const auto rate = [&](size_t i) -> Vec3 { // a Vec3, not an expression of a temporary
+        return (toVec3(recording.gyro[i]) - Vec3::Constant(out.countOffset)) * out.scale;
+    };
+
+    // The bias: each rest's mean, averaged; its error from their spread (a
+    // warming chip's bias moves between rests more than noise explains).
+    std::vector<Vec3> restBias;
+    for (const SampleRange& rest : intervals)
+        restBias.push_back((meanOf(recording.gyro, rest) - Vec3::Constant(out.countOffset)) *
+                           out.scale);
+    Vec3 sum = Vec3::Zero();
+    for (const Vec3& b : restBias)
+        sum += b;
+    out.bias = sum / double(restBias.size());
+    Vec3 spread = Vec3::Zero();
+    for (const Vec3& b : restBias)
+        spread += (b - out.bias).cwiseAbs2();
+    out.biasStderr =
+        (spread / double(restBias.size() - 1)).cwiseSqrt() / std::sqrt(double(restBias.size()));
+    out.rests = intervals.size();
+
+    // The moves: from the last reading of one rest to the first of the
+    // next, at the recording's nominal rate.  Time columns are not used for
+    // the steps: imu_tk's t265 file prints 200 Hz times to 0.01 s.
+    std::vector<fit::GyroMove> moves;
+    const double dt = 1 / recording.rateHz;
+    for (size_t k = 0; k + 1 < intervals.size(); ++k) {
+        fit::GyroMove move;
+        for (size_t i = intervals[k].end - 1; i <= intervals[k + 1].begin; ++i) {
+            move.rates.push_back(rate(i));
+            move.dt.push_back(dt);
+        }
+        move.gravityBefore = accel(meanOf(recording.counts, intervals[k]));
+        move.gravityAfter = accel(meanOf(recording.counts, intervals[k + 1]));
+        moves.push_back(std::move(move));
+    }
+
+    auto fitted = fit::fitGyro(moves, out.bias, options.fit);
+    if (!fitted)
+        return fail(fitted.error(), "the gyroscope");
+    out.fit = std::move(*fitted);
+    if (moves.size() >= 2 * options.fit.minMoves) {
+        auto heldOut = fit::gyroHeldOut(moves, out.bias, options.fit);
+        if (heldOut)
+            out.heldOut = *heldOut;
+    }
+    if (!out.fit.converged)
+        out.verdict = fmt::format("not applied: the fit did not converge in {} iterations",
+                                  out.fit.iterations);
+    else if (!out.fit.determined)
+        out.verdict = "not applied: the moves do not determine " + out.fit.undetermined.front();
+    else if (!out.heldOut)
+        out.verdict = fmt::format("not applied: {} moves are too few to test the fit on moves it "
+                                  "did not use (at least {})",
+                                  moves.size(), 2 * options.fit.minMoves);
+    else if (out.heldOut->rmsErrorDegrees >= out.heldOut->rmsErrorUncorrectedDegrees)
+        out.verdict =
+            fmt::format("not applied: on moves it did not use it turns gravity {:.2f} "
+                        "degrees wrong (RMS), the gyro uncorrected {:.2f}",
+                        out.heldOut->rmsErrorDegrees, out.heldOut->rmsErrorUncorrectedDegrees);
+    else {
+        out.scaleApplies = true;
+        out.verdict =
+            fmt::format("applies: on moves it did not use it turns gravity {:.2f} "
+                        "degrees wrong (RMS), the gyro uncorrected {:.2f}",
+                        out.heldOut->rmsErrorDegrees, out.heldOut->rmsErrorUncorrectedDegrees);
+    }
+    return result;
+}
+
+nlohmann::json gyroResultToJson(const GyroRecordingResult& r) {
+    const auto vec = [](const Vec3& v) { return nlohmann::json::array({v(0), v(1), v(2)}); };
+    nlohmann::json misalignment = nlohmann::json::array();
+    for (int row = 0; row < 3; ++row)
+        misalignment.push_back(nlohmann::json::array({r.fit.model.misalignment(row, 0),
+                                                      r.fit.model.misalignment(row, 1),
+                                                      r.fit.model.misalignment(row, 2)}));
+    nlohmann::json out{
+        {"units", gyroUnitsName(r.units)},
+        {"scale_rad_s_per_unit", r.scale},
+        {"count_offset", r.countOffset},
+        {"bias", vec(r.bias)},
+        {"bias_stderr", vec(r.biasStderr)},
+        {"rests", r.rests},
+        {"moves", r.fit.moves},
+        {"rotation_deg", vec(r.fit.rotationDegrees)},
+        {"scale", vec(r.fit.model.scale)},
+        {"scale_stderr", vec(r.fit.scaleStderr)},
+        {"misalignment", misalignment},
+        {"misalignment_stderr", r.fit.misalignmentStderr},
+        {"determined", r.fit.determined},
+        {"undetermined", r.fit.undetermined},
+        {"converged", r.fit.converged},
+        {"rms_error_deg", r.fit.rmsErrorDegrees},
+        {"rms_error_uncorrected_deg", r.fit.rmsErrorUncorrectedDegrees},
+        {"scale_applies", r.scaleApplies},
+        {"verdict", r.verdict},
+        {"warnings", r.warnings},
+    };
+    if (r.heldOut)
+        out["held_out"] = {{"moves", r.heldOut->moves},
+                           {"rms_error_deg", r.heldOut->rmsErrorDegrees},
+                           {"rms_error_uncorrected_deg", r.heldOut->rmsErrorUncorrectedDegrees}};
+    return out;
+}
+
+} // namespace accel

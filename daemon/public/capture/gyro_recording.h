@@ -1,0 +1,1 @@
+../../capture/gyro_recording.h

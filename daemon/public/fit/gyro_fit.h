@@ -1,0 +1,1 @@
+../../fit/gyro_fit.h
