@@ -23,34 +23,44 @@ Vec3 meanOf(const std::vector<std::array<double, 3>>& rows, const SampleRange& r
     return sum / double(range.size());
 }
 
-/*
- * What the file's gyro values are, when it does not say: by the fastest
- * rate of the moves.  A hand turns a board at 1-5 rad/s, 50-300 deg/s, and
- * an MPU6050 at +-250 deg/s reads that as 6 000-32 767 counts; values that
- * rest near 32 768 are offset-binary counts (imu_tk's xsens file), whose
- * scale only the user knows.
- */
-Result<GyroRecordingResult> unitsOf(const Recording& recording,
-                                    const std::vector<SampleRange>& intervals,
-                                    const GyroRecordingOptions& options) {
-    GyroRecordingResult out;
+std::array<double, 3> meanArray(const std::vector<std::array<double, 3>>& rows,
+                                const SampleRange& range) {
+    const Vec3 mean = meanOf(rows, range);
+    return {mean(0), mean(1), mean(2)};
+}
+
+} // namespace
+
+Result<GyroScaling> gyroScalingOf(const Recording& recording, std::span<const SampleRange> rests,
+                                  const GyroRecordingOptions& options) {
+    if (recording.gyro.empty())
+        return fail(ErrorKind::InvalidArgs,
+                    "the recording has no gyroscope columns (gx, gy, gz, or a gyro file)");
+    GyroScaling out;
     double restLevel = 0;
-    for (const SampleRange& rest : intervals)
+    for (const SampleRange& rest : rests)
         restLevel = std::max(restLevel, meanOf(recording.gyro, rest).cwiseAbs().maxCoeff());
     double fastest = 0;
-    for (const auto& row : recording.gyro)
+    // A chip's raw counts are whole numbers; rates in deg/s or rad/s are
+    // not, even at rest, where the fastest rate says nothing.
+    bool whole = true;
+    for (const auto& row : recording.gyro) {
         fastest = std::max(fastest, toVec3(row).cwiseAbs().maxCoeff());
+        for (double v : row)
+            whole = whole && v == std::nearbyint(v);
+    }
 
     const bool offsetBinary = restLevel > 16384;
     if (options.units) {
         out.units = *options.units;
     } else {
-        out.units = offsetBinary || fastest > 2000 ? GyroUnits::Counts
-                    : fastest > 20                 ? GyroUnits::DegreesPerSecond
-                                                   : GyroUnits::RadiansPerSecond;
+        out.units = offsetBinary || (whole && fastest > 0) || fastest > 2000 ? GyroUnits::Counts
+                    : fastest > 20 ? GyroUnits::DegreesPerSecond
+                                   : GyroUnits::RadiansPerSecond;
         out.warnings.push_back(fmt::format(
-            "the gyroscope's values (fastest {:.4g}) were taken as {}; pass --gyro-units to say",
-            fastest, gyroUnitsName(out.units)));
+            "the gyroscope's values ({}fastest {:.4g}) were taken as {}; pass --gyro-units to "
+            "say",
+            whole ? "whole numbers, " : "", fastest, gyroUnitsName(out.units)));
     }
     switch (out.units) {
     case GyroUnits::RadiansPerSecond:
@@ -79,8 +89,6 @@ Result<GyroRecordingResult> unitsOf(const Recording& recording,
         return fail(ErrorKind::InvalidArgs, "the gyroscope's scale must be a positive number");
     return out;
 }
-
-} // namespace
 
 const char* gyroUnitsName(GyroUnits units) {
     switch (units) {
@@ -119,20 +127,19 @@ calibrateGyroFromRecording(const Recording& recording, const std::vector<SampleR
         if (rest.size() == 0 || rest.end > recording.gyro.size())
             return fail(ErrorKind::InvalidArgs, "a rest outside the recording");
 
-    auto result = unitsOf(recording, intervals, options);
-    if (!result)
-        return result;
+    auto scaling = gyroScalingOf(recording, intervals, options);
+    if (!scaling)
+        return std::unexpected(scaling.error());
+    Result<GyroRecordingResult> result = GyroRecordingResult{};
     GyroRecordingResult& out = *result;
-    const auto rate = [&](size_t i) -> Vec3 { // a Vec3, not an expression of a temporary
-        return (toVec3(recording.gyro[i]) - Vec3::Constant(out.countOffset)) * out.scale;
-    };
+    out.scaling = std::move(*scaling);
+    const auto rate = [&](size_t i) { return out.scaling.toRadians(recording.gyro[i]); };
 
     // The bias: each rest's mean, averaged; its error from their spread (a
     // warming chip's bias moves between rests more than noise explains).
     std::vector<Vec3> restBias;
     for (const SampleRange& rest : intervals)
-        restBias.push_back((meanOf(recording.gyro, rest) - Vec3::Constant(out.countOffset)) *
-                           out.scale);
+        restBias.push_back(out.scaling.toRadians(meanArray(recording.gyro, rest)));
     Vec3 sum = Vec3::Zero();
     for (const Vec3& b : restBias)
         sum += b;
@@ -201,9 +208,10 @@ nlohmann::json gyroResultToJson(const GyroRecordingResult& r) {
                                                       r.fit.model.misalignment(row, 1),
                                                       r.fit.model.misalignment(row, 2)}));
     nlohmann::json out{
-        {"units", gyroUnitsName(r.units)},
-        {"scale_rad_s_per_unit", r.scale},
-        {"count_offset", r.countOffset},
+        {"units", "rad/s"}, // of the bias, as the wizard's gyro report
+        {"file_units", gyroUnitsName(r.scaling.units)},
+        {"scale_rad_s_per_unit", r.scaling.scale},
+        {"count_offset", r.scaling.countOffset},
         {"bias", vec(r.bias)},
         {"bias_stderr", vec(r.biasStderr)},
         {"rests", r.rests},
@@ -220,7 +228,7 @@ nlohmann::json gyroResultToJson(const GyroRecordingResult& r) {
         {"rms_error_uncorrected_deg", r.fit.rmsErrorUncorrectedDegrees},
         {"scale_applies", r.scaleApplies},
         {"verdict", r.verdict},
-        {"warnings", r.warnings},
+        {"warnings", r.scaling.warnings},
     };
     if (r.heldOut)
         out["held_out"] = {{"moves", r.heldOut->moves},

@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,10 +40,30 @@ struct GyroRecordingOptions {
     fit::GyroFitOptions fit;
 };
 
-struct GyroRecordingResult {
+// What a file's gyro values are, and how they become rad/s.
+struct GyroScaling {
     GyroUnits units = GyroUnits::RadiansPerSecond;
-    double scale = 1;               // rad/s per unit of the file
-    double countOffset = 0;         // subtracted before the scale
+    double scale = 1;                  // rad/s per unit of the file
+    double countOffset = 0;            // subtracted before the scale
+    std::vector<std::string> warnings; // what was guessed, said
+
+    Vec3 toRadians(const std::array<double, 3>& v) const {
+        return (Vec3(v[0], v[1], v[2]) - Vec3::Constant(countOffset)) * scale;
+    }
+};
+
+/*
+ * The units as options state them, else guessed (and said in a warning):
+ * whole numbers are a chip's counts; otherwise by the fastest rate, since a
+ * hand turns a board at 1-5 rad/s, 50-300 deg/s, and an MPU6050 at
+ * +-250 deg/s reads that as 6 000-32 767 counts.  Values that rest near
+ * 32 768 are offset-binary counts, whose scale only the user knows.
+ */
+Result<GyroScaling> gyroScalingOf(const Recording& recording, std::span<const SampleRange> rests,
+                                  const GyroRecordingOptions& options);
+
+struct GyroRecordingResult {
+    GyroScaling scaling;
     Vec3 bias = Vec3::Zero();       // rad/s, the mean over the rests
     Vec3 biasStderr = Vec3::Zero(); // rad/s, from the spread between rests
     size_t rests = 0;
@@ -56,7 +77,6 @@ struct GyroRecordingResult {
      */
     bool scaleApplies = false;
     std::string verdict;
-    std::vector<std::string> warnings;
 };
 
 // The result as calib-wizard fit --json prints it ("gyro": {...}).

@@ -5,6 +5,7 @@ capture_sources = files(
     'capture_file.cpp',
     'capture_json.cpp',
     'gyro_recording.cpp',
+    'noise_recording.cpp',
     'pose_design.cpp',
     'pose_samples.cpp',
     'recording.cpp',

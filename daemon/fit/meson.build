@@ -1,5 +1,6 @@
 # The calibration model and its fit: pure maths on Eigen, no I/O.
 fit_sources = files(
+    'allan.cpp',
     'design.cpp',
     'ellipsoid_start.cpp',
     'fit.cpp',

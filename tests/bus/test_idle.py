@@ -56,6 +56,10 @@ def test_idle_after_the_idle_time_with_the_buffer_off_and_no_wake_up(setup):
     with EmuClient() as emu:
         wait_idle(client, emu)
         assert "Idle" in daemon.log_text()
+        # The reply to our State query reaches us before the daemon has gone
+        # back to epoll_wait, and going to sleep is a context switch: let it
+        # (seen under ASan in CI: 253 - 252) before counting.
+        time.sleep(0.5)
         before = wakeups(daemon.process.pid)
         time.sleep(3)
         # No timer, no sensor, nothing: not one wake-up (no WATCHDOG_USEC here).

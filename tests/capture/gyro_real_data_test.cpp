@@ -17,6 +17,7 @@
 #include "base/unique_fd.h"
 #include "capture/calibrate.h"
 #include "capture/gyro_recording.h"
+#include "capture/noise_recording.h"
 #include "capture/recording.h"
 
 namespace accel {
@@ -146,8 +147,8 @@ TEST(RealGyro, Mpu6050TiltsInTwoPlanesAreSaidToBeUndetermined) {
     ASSERT_EQ(recording.gyro.size(), recording.counts.size());
     const Calibrated c = calibrateBoth(recording, intervalOptionsFor(recording), {});
     const GyroRecordingResult& g = c.gyro;
-    EXPECT_EQ(g.units, GyroUnits::Counts);
-    ASSERT_FALSE(g.warnings.empty()); // the units and the range were guessed, and said
+    EXPECT_EQ(g.scaling.units, GyroUnits::Counts);
+    ASSERT_FALSE(g.scaling.warnings.empty()); // the units and the range were guessed, and said
     // The bias at rest: a few deg/s, as MPU6050s have out of the box.
     EXPECT_LT(g.bias.norm(), 10 * std::numbers::pi / 180);
     EXPECT_GT(g.bias.norm(), 0.1 * std::numbers::pi / 180);
@@ -156,6 +157,61 @@ TEST(RealGyro, Mpu6050TiltsInTwoPlanesAreSaidToBeUndetermined) {
     for (const std::string& what : g.fit.undetermined)
         namesZ |= what.starts_with("the scale of z");
     EXPECT_TRUE(namesZ);
+}
+
+/*
+ * tomisuarez2's 100 s still capture of the same MPU6050: its noise beside
+ * PS-MPU-6000A's figures.  The datasheet gives 400 ug/sqrt(Hz) and
+ * 0.005 deg/s/sqrt(Hz) (0.3 deg/sqrt(h)) as typical; this board measures
+ * 340-505 ug/sqrt(Hz) and 0.45-0.66 deg/sqrt(h), with bias instability of
+ * 7-17 deg/h, what MPU6050 users report.
+ */
+TEST(RealGyro, Mpu6050StillCaptureNoiseIsNearTheDatasheet) {
+    const Recording recording = readRecordingAt("mpu6050_tomisuarez2/imu_static_test.csv");
+    ASSERT_EQ(recording.gyro.size(), recording.counts.size());
+    auto report = noiseFromRecording(recording, {});
+    ASSERT_TRUE(report) << report.error().message;
+    EXPECT_GT(double(report->still.size()) / recording.rateHz, 90.0);
+    ASSERT_TRUE(report->gyro);
+    EXPECT_EQ(report->gyroScaling->units, GyroUnits::Counts); // whole numbers
+    const nlohmann::json json = noiseReportToJson(*report);
+    for (size_t a = 0; a < 3; ++a) {
+        const auto& accel = json["accel"]["axes"][a];
+        const auto& gyro = json["gyro"]["axes"][a];
+        RecordProperty(fmt::format("accel_{}_ug_per_sqrt_hz", "xyz"[a]),
+                       std::to_string(accel["white_noise_ug_per_sqrt_hz"].get<double>()));
+        RecordProperty(fmt::format("gyro_{}_deg_per_sqrt_h", "xyz"[a]),
+                       std::to_string(gyro["white_noise"].get<double>()));
+        EXPECT_GT(accel["white_noise_ug_per_sqrt_hz"].get<double>(), 200);
+        EXPECT_LT(accel["white_noise_ug_per_sqrt_hz"].get<double>(), 800);
+        EXPECT_GT(gyro["white_noise"].get<double>(), 0.15);
+        EXPECT_LT(gyro["white_noise"].get<double>(), 1.5);
+        EXPECT_GT(gyro["bias_instability"].get<double>(), 1);
+        EXPECT_LT(gyro["bias_instability"].get<double>(), 100);
+    }
+}
+
+/*
+ * The T265's first 50 s are still (imu_tk's convention): the recording
+ * moves after, so the longest rest is measured, and said.
+ */
+TEST(RealGyro, T265NoiseFromItsInitialRest) {
+    Recording recording = readRecordingAt("imu_tk_t265/t265_acc.mat");
+    ASSERT_FALSE(recording.counts.empty());
+    readGyroAt("imu_tk_t265/t265_gyr.mat", recording);
+    NoiseOptions options;
+    options.gyro.units = GyroUnits::RadiansPerSecond;
+    auto report = noiseFromRecording(recording, options);
+    ASSERT_TRUE(report) << report.error().message;
+    EXPECT_GT(double(report->still.size()) / recording.rateHz, 40.0);
+    EXPECT_LT(double(report->still.end) / recording.rateHz, 70.0);
+    ASSERT_FALSE(report->warnings.empty());
+    EXPECT_TRUE(report->warnings.front().starts_with("measured the longest rest"));
+    ASSERT_TRUE(report->gyro);
+    for (const fit::NoiseFigures& f : *report->gyro) {
+        EXPECT_GT(f.whiteNoise, 0);
+        EXPECT_GT(f.biasInstability, 0);
+    }
 }
 
 } // namespace

@@ -15,8 +15,8 @@ WIZARD = [*shlex.split(os.environ.get("MESON_EXE_WRAPPER", "")),
 ROOT = os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..")
 COMPLETION = os.path.join(ROOT, "tools", "completion", "calib-wizard")
 MAN = os.path.join(ROOT, "docs", "man", "calib-wizard.1")
-COMMANDS = ["run", "status", "show", "reset", "history", "restore", "watch", "fit", "check",
-            "export", "thermal", "report"]
+COMMANDS = ["run", "status", "show", "reset", "history", "restore", "watch", "fit", "noise",
+            "check", "export", "thermal", "report"]
 
 
 def options(*command):

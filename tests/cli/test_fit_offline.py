@@ -227,3 +227,50 @@ def test_control_characters_in_a_file_are_not_printed_raw(tmp_path):
     result = fit(str(bad))
     assert result.returncode == 8
     assert "\x1b" not in result.stderr and "\\x1b[2J" in result.stderr, repr(result.stderr)
+
+
+def test_noise_of_a_recording_that_never_rests_long_enough(tmp_path):
+    moving = tmp_path / "moving.csv"
+    rows = ["Fs,100", "ax,ay,az,gx,gy,gz"]
+    # Turning the whole time: every 2 s a new orientation, never 10 s still.
+    for i in range(3000):
+        face = (i // 200) % 3
+        a = [0, 0, 0]
+        a[face] = 16384
+        rows.append("%d,%d,%d,%d,%d,%d" % (a[0] + i % 7, a[1] + i % 5, a[2] + i % 3, 3, -2, 1))
+    moving.write_text("\n".join(rows) + "\n")
+    result = subprocess.run([*WIZARD, "noise", str(moving)], capture_output=True, text=True,
+                            timeout=60)
+    assert result.returncode == 1, result.stdout + result.stderr
+    assert "no rest of 10 s or more" in result.stderr
+
+
+def test_noise_of_white_noise_is_its_density(tmp_path):
+    """A still board with white noise of known density: the figures are it."""
+    import random
+    rng = random.Random(952)
+    rate, seconds = 100, 120
+    accel_counts, gyro_counts = 6.0, 3.0  # per-sample sigma, counts
+    rows = ["Fs,%d" % rate, "ax,ay,az,gx,gy,gz"]
+    for _ in range(rate * seconds):
+        rows.append("%d,%d,%d,%d,%d,%d" % (
+            round(rng.gauss(0, accel_counts)), round(rng.gauss(0, accel_counts)),
+            16384 + round(rng.gauss(0, accel_counts)),
+            -400 + round(rng.gauss(0, gyro_counts)), 150 + round(rng.gauss(0, gyro_counts)),
+            round(rng.gauss(-80, gyro_counts))))
+    still = tmp_path / "still.csv"
+    still.write_text("\n".join(rows) + "\n")
+    result = subprocess.run([*WIZARD, "noise", str(still), "--json"], capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["gyro"]["file_units"] == "counts"  # whole numbers, said
+    assert any("--gyro-units" in w for w in report["gyro"]["warnings"])
+    # Density = sigma / sqrt(rate); counts are 1/16384 g and 1/131 deg/s.
+    accel_ug = accel_counts / 16384 / math.sqrt(rate) * 1e6
+    gyro_deg = gyro_counts / 131 / math.sqrt(rate)
+    for axis in report["accel"]["axes"]:
+        assert axis["white_noise_ug_per_sqrt_hz"] == pytest.approx(accel_ug, rel=0.1)
+    for axis in report["gyro"]["axes"]:
+        assert axis["white_noise_deg_s_per_sqrt_hz"] == pytest.approx(gyro_deg, rel=0.1)
+        assert axis["white_noise"] == pytest.approx(gyro_deg * 60, rel=0.1)

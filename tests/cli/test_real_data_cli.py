@@ -109,7 +109,7 @@ def test_t265_gyro_from_its_own_file():
                     "--json")
     assert result.returncode == 0, result.stdout + result.stderr
     gyro = json.loads(result.stdout)["gyro"]
-    assert gyro["units"] == "rad/s" and gyro["rests"] > 30
+    assert gyro["units"] == "rad/s" and gyro["file_units"] == "rad/s" and gyro["rests"] > 30
     # imu_tk's bias over the first 50 s: (0.00335, -0.00136, -0.00354) rad/s.
     for ours, theirs in zip(gyro["bias"], (0.00335198, -0.00136361, -0.00353717)):
         assert ours == pytest.approx(theirs, abs=7e-4)
@@ -130,7 +130,7 @@ def test_mpu6050_gyro_columns_guessed_and_said():
                     "--json")
     assert result.returncode == 0, result.stdout + result.stderr
     gyro = json.loads(result.stdout)["gyro"]
-    assert gyro["units"] == "counts"
+    assert gyro["units"] == "rad/s" and gyro["file_units"] == "counts"
     assert any("--gyro-units" in w for w in gyro["warnings"])
     assert not gyro["determined"] and not gyro["scale_applies"]
     assert any(u.startswith("the scale of z") for u in gyro["undetermined"])
@@ -150,3 +150,17 @@ def test_gyro_file_that_does_not_pair_is_refused(tmp_path):
     result = wizard("fit", data("imu_tk_t265/t265_acc.mat"), "--gyro-file", str(short))
     assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
     assert "row for row" in result.stderr
+
+
+def test_noise_of_a_still_mpu6050():
+    result = wizard("noise", data("mpu6050_tomisuarez2/imu_static_test.csv"), "--json")
+    assert result.returncode == 0, result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["rate_hz"] == 100
+    assert len(report["gyro"]["axes"]) == 3 and report["gyro"]["file_units"] == "counts"
+    for axis in report["accel"]["axes"]:
+        assert 200 < axis["white_noise_ug_per_sqrt_hz"] < 800
+    text = wizard("noise", data("mpu6050_tomisuarez2/imu_static_test.csv"))
+    assert text.returncode == 0, text.stderr
+    assert "angle random walk" in text.stdout and "datasheet" in text.stdout
+

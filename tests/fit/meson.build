@@ -1,6 +1,7 @@
 # Unit tests of daemon/fit and of the shared test support (tests/support).
 fit_tests = [
     'accuracy',
+    'allan',
     'design',
     'fit',
     'gravity',

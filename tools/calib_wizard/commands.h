@@ -25,6 +25,7 @@ Outcome<void> exportCommand(const Options& options);
 Outcome<void> checkCommand(const Options& options);
 Outcome<void> thermalCommand(const Options& options);
 Outcome<void> reportCommand(const Options& options);
+Outcome<void> noiseCommand(const Options& options);
 
 class BusClient;
 // Sensor.ListHistory: the entries as JSON vardicts, and the files skipped.

@@ -24,7 +24,7 @@ std::vector<std::string> formatGyroReport(const nlohmann::json& gyro) {
     lines.push_back(fmt::format("Gyroscope ({} rests, {} moves between them; the file's values "
                                 "taken as {}):",
                                 gyro.at("rests").get<size_t>(), gyro.at("moves").get<size_t>(),
-                                gyro.at("units").get<std::string>()));
+                                gyro.at("file_units").get<std::string>()));
     const auto& bias = gyro.at("bias");
     const auto& biasStderr = gyro.at("bias_stderr");
     lines.push_back(fmt::format("  bias         {:+.4f} {:+.4f} {:+.4f} deg/s (+-{:.4f} {:.4f} "

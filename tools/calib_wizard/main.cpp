@@ -59,6 +59,9 @@ int main(int argc, char** argv) {
         case Command::Report:
             outcome = reportCommand(*options);
             break;
+        case Command::Noise:
+            outcome = noiseCommand(*options);
+            break;
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "calib-wizard: internal error: %s\n", e.what());

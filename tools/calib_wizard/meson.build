@@ -8,6 +8,7 @@ cli_sources = files(
     'cmd_export.cpp',
     'cmd_fit.cpp',
     'cmd_history.cpp',
+    'cmd_noise.cpp',
     'cmd_report.cpp',
     'cmd_show.cpp',
     'cmd_status.cpp',

@@ -205,6 +205,31 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         ->check(CLI::PositiveNumber);
     addJson(fit, options.jsonFormat, "Print JSON");
 
+    // noise reads a file as fit does, with the same options (options.fit).
+    auto* noise = app.add_subcommand(
+        "noise", "The noise of a board at rest, from a still recording: Allan deviation figures");
+    noise
+        ->add_option("FILE", options.fit.file,
+                     "A still recording (CSV with a rate, or imu_tk's \"t ax ay az\")")
+        ->required();
+    noise->add_option("--gyro-file", options.fit.gyroFile,
+                      "The gyroscope's readings in a file of their own, row for row with FILE");
+    noise
+        ->add_option("--gyro-units", options.fit.gyroUnits,
+                     "What the gyroscope's values are: rad/s, deg/s or counts")
+        ->check(CLI::IsMember({"rad/s", "deg/s", "counts"}));
+    noise->add_option("--gyro-scale", options.fit.gyroScale, "rad/s per gyroscope count")
+        ->check(CLI::PositiveNumber);
+    noise
+        ->add_option("--scale", options.fit.scale,
+                     "m/s^2 per accelerometer unit (default: what makes the rest read g)")
+        ->check(CLI::PositiveNumber);
+    noise
+        ->add_option("--count-offset", options.fit.countOffset,
+                     "Subtract this from every accelerometer count (offset-binary data: 32768)")
+        ->check(CLI::Range(-65536.0, 65536.0));
+    addJson(noise, options.jsonFormat, "Print JSON");
+
     auto* check = app.add_subcommand(
         "check", "Score a calibration on data it was not fitted on: FILE, or live poses");
     check->add_option("FILE", options.check.file,
@@ -358,6 +383,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         options.command = Command::Thermal;
     else if (report->parsed())
         options.command = Command::Report;
+    else if (noise->parsed())
+        options.command = Command::Noise;
     return options;
 }
 

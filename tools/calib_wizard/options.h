@@ -22,7 +22,8 @@ enum class Command {
     Export,
     Check,
     Thermal,
-    Report
+    Report,
+    Noise
 };
 
 // Where local gravity comes from: --g, or --latitude [--altitude].

@@ -1,0 +1,1 @@
+../../capture/noise_recording.h
