@@ -274,3 +274,15 @@ def test_noise_of_white_noise_is_its_density(tmp_path):
     for axis in report["gyro"]["axes"]:
         assert axis["white_noise_deg_s_per_sqrt_hz"] == pytest.approx(gyro_deg, rel=0.1)
         assert axis["white_noise"] == pytest.approx(gyro_deg * 60, rel=0.1)
+
+
+def test_noise_gyro_file_that_is_a_fifo_is_refused_at_once(tmp_path):
+    """A FIFO in place of the gyro file: refused, never waited on."""
+    still = tmp_path / "still.csv"
+    still.write_text("Fs,100\nax,ay,az\n" + "1,2,16384\n" * 2000)
+    fifo = tmp_path / "gyro.mat"
+    os.mkfifo(fifo)
+    result = subprocess.run([*WIZARD, "noise", str(still), "--gyro-file", str(fifo)],
+                            capture_output=True, text=True, timeout=10)
+    assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
+    assert "regular file" in result.stderr, result.stderr
