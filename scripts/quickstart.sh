@@ -274,8 +274,11 @@ run_test() {
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
-    local asan_built
-    asan_built=$(mktemp -u /tmp/accelcal-asan-built.XXXXXX)
+    # The sanitized lane says it has built by creating this file, in a
+    # directory of our own: a name in /tmp itself could be made by anyone.
+    local markers asan_built
+    markers=$(mktemp -d /tmp/accelcal-lanes.XXXXXX)
+    asan_built=$markers/asan-built
     # At nice 5: ahead of the lanes that can wait, just behind the native
     # build and suites in the foreground.
     background --nice 5 "sanitized build and suites" sanitized_lane "$asan_built"
@@ -288,7 +291,7 @@ run_test() {
     join "sanitized build and suites"
     join "packaging, kernel and system suites"
     join "boards (arm64, armhf) and fuzzers"
-    rm -f "$asan_built"
+    rm -rf "$markers"
     # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
     # counts as a failure, and so does a lane whose log is missing.

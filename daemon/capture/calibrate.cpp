@@ -90,15 +90,6 @@ std::vector<Vec3> rawPoseMeans(const Capture& capture) {
     return means;
 }
 
-// Unsigned 16-bit counts centred on 32768 (imu_tk's Xsens data): every axis
-// of every pose reads within 20480 of the middle (a 16-bit part at +-2 g
-// reads 32768 +- 16384 plus its offset).
-bool looksOffsetBinary(std::span<const Vec3> means) {
-    return std::all_of(means.begin(), means.end(), [](const Vec3& m) {
-        return (m.array() > 32768 - 20480).all() && (m.array() < 32768 + 20480).all();
-    });
-}
-
 CaptureUnits unitsFromMagnitude(double magnitude) {
     if (magnitude >= 0.5 && magnitude <= 2.0)
         return CaptureUnits::G;
@@ -151,6 +142,12 @@ void setPoseTemperatures(CalibrationReport& report, const Capture& capture) {
 }
 
 } // namespace
+
+bool looksOffsetBinary(std::span<const Vec3> means) {
+    return std::all_of(means.begin(), means.end(), [](const Vec3& m) {
+        return (m.array() > 32768 - 20480).all() && (m.array() < 32768 + 20480).all();
+    });
+}
 
 std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
                                                        const CalibrateOptions& options,

@@ -3,6 +3,7 @@
 
 #include <expected>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -125,6 +126,11 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& ca
  * All accelerations in m/s^2.
  */
 nlohmann::json reportToJson(const CalibrationReport& report);
+
+// Unsigned 16-bit counts centred on 32768 (imu_tk's Xsens data): every axis
+// of every mean reads within 20480 of the middle (a 16-bit part at +-2 g
+// reads 32768 +- 16384 plus its offset).
+bool looksOffsetBinary(std::span<const Vec3> means);
 
 /*
  * The unit and scale of a capture as calibrate() takes them: the stated

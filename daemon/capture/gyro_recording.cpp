@@ -23,12 +23,6 @@ Vec3 meanOf(const std::vector<std::array<double, 3>>& rows, const SampleRange& r
     return sum / double(range.size());
 }
 
-std::array<double, 3> meanArray(const std::vector<std::array<double, 3>>& rows,
-                                const SampleRange& range) {
-    const Vec3 mean = meanOf(rows, range);
-    return {mean(0), mean(1), mean(2)};
-}
-
 } // namespace
 
 Result<GyroScaling> gyroScalingOf(const Recording& recording, std::span<const SampleRange> rests,
@@ -139,7 +133,7 @@ calibrateGyroFromRecording(const Recording& recording, const std::vector<SampleR
     // warming chip's bias moves between rests more than noise explains).
     std::vector<Vec3> restBias;
     for (const SampleRange& rest : intervals)
-        restBias.push_back(out.scaling.toRadians(meanArray(recording.gyro, rest)));
+        restBias.push_back(out.scaling.toRadians(meanOf(recording.gyro, rest)));
     Vec3 sum = Vec3::Zero();
     for (const Vec3& b : restBias)
         sum += b;

@@ -47,8 +47,9 @@ struct GyroScaling {
     double countOffset = 0;            // subtracted before the scale
     std::vector<std::string> warnings; // what was guessed, said
 
+    Vec3 toRadians(const Vec3& v) const { return (v - Vec3::Constant(countOffset)) * scale; }
     Vec3 toRadians(const std::array<double, 3>& v) const {
-        return (Vec3(v[0], v[1], v[2]) - Vec3::Constant(countOffset)) * scale;
+        return toRadians(Vec3(v[0], v[1], v[2]));
     }
 };
 

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "capture/calibrate.h"
+
 namespace accel {
 namespace {
 
@@ -74,9 +76,8 @@ Result<NoiseReport> noiseFromRecording(const Recording& recording, const NoiseOp
     for (size_t i = report.still.begin; i < report.still.end; ++i)
         mean += Vec3(recording.counts[i][0], recording.counts[i][1], recording.counts[i][2]);
     mean /= double(report.still.size());
-    const bool offsetBinary =
-        (mean.array() > 32768 - 20480).all() && (mean.array() < 32768 + 20480).all();
-    report.accelCountOffset = options.accelCountOffset.value_or(offsetBinary ? 32768 : 0);
+    report.accelCountOffset =
+        options.accelCountOffset.value_or(looksOffsetBinary(std::span(&mean, 1)) ? 32768 : 0);
     const double level = (mean - Vec3::Constant(report.accelCountOffset)).norm();
     if (options.accelScale) {
         report.accelScale = *options.accelScale;

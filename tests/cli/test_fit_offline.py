@@ -286,3 +286,11 @@ def test_noise_gyro_file_that_is_a_fifo_is_refused_at_once(tmp_path):
                             capture_output=True, text=True, timeout=10)
     assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
     assert "regular file" in result.stderr, result.stderr
+
+
+def test_gyro_asked_of_a_means_file_is_refused(tmp_path):
+    means = tmp_path / "means.csv"
+    means.write_text("ax,ay,az\n0,0,1\n0,1,0\n1,0,0\n")
+    result = fit(str(means), "--means", "--gyro")
+    assert result.returncode == 8, result.stdout + result.stderr  # ExitCode::BadInput
+    assert "not from a file of pose means" in result.stderr

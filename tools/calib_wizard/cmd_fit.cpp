@@ -1,4 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <optional>
+
 #include <fmt/format.h>
 
 #include "capture/calibrate.h"
@@ -19,23 +21,41 @@ namespace {
  * The gyroscope from the same recording, the accelerometer just fitted as
  * its reference: the rests are found as the accelerometer's poses were.
  */
-Result<GyroRecordingResult> fitGyroscope(const Options& options, const CalibrationReport& accel) {
-    auto recording = loadRecordingFile(options.fit.file, options.fit.gyroFile);
-    if (!recording)
-        return std::unexpected(recording.error());
+Result<GyroRecordingResult> fitGyroscope(const Options& options, const Recording& recording,
+                                         const CalibrationReport& accel) {
     GyroRecordingOptions gyroOptions;
     if (options.fit.gyroUnits)
         gyroOptions.units = parseGyroUnits(*options.fit.gyroUnits);
     gyroOptions.scale = options.fit.gyroScale;
     const auto rests =
-        findStillIntervals(recording->counts, recording->rateHz, intervalOptionsFor(*recording));
+        findStillIntervals(recording.counts, recording.rateHz, intervalOptionsFor(recording));
     return calibrateGyroFromRecording(
-        *recording, rests,
+        recording, rests,
         [&](const Vec3& raw) {
             return Vec3(
                 accel.fit.model.correct((raw - Vec3::Constant(accel.countOffset)) * accel.scale));
         },
         gyroOptions);
+}
+
+// The capture to fit; with the gyroscope asked for, from a recording read
+// once (with its gyro file), which `recording` then holds.
+Result<Capture> loadFitInput(const Options& options, bool gyro,
+                             std::optional<Recording>& recording) {
+    if (!gyro)
+        return options.fit.means ? loadMeansFile(options.fit.file)
+                                 : loadCaptureFile(options.fit.file);
+    if (options.fit.means)
+        return fail(ErrorKind::InvalidArgs,
+                    "the gyroscope is fitted from a recording, not from a file of pose means");
+    auto read = loadRecordingFile(options.fit.file, options.fit.gyroFile);
+    if (!read)
+        return std::unexpected(read.error());
+    auto capture = captureFromRecording(*read, kMpu6050Scale2g, intervalOptionsFor(*read));
+    if (!capture)
+        return fail(capture.error(), options.fit.file);
+    recording = std::move(*read);
+    return capture;
 }
 
 } // namespace
@@ -45,8 +65,9 @@ Result<GyroRecordingResult> fitGyroscope(const Options& options, const Calibrati
  * check, fit, plausibility), on a file, with no daemon.
  */
 Outcome<void> fitCommand(const Options& options) {
-    Result<Capture> capture =
-        options.fit.means ? loadMeansFile(options.fit.file) : loadCaptureFile(options.fit.file);
+    const bool gyro = options.fit.gyro || !options.fit.gyroFile.empty();
+    std::optional<Recording> recording;
+    Result<Capture> capture = loadFitInput(options, gyro, recording);
     if (!capture) {
         if (options.json)
             printJson({{"status", "error"}, {"reason", capture.error().message}});
@@ -71,14 +92,14 @@ Outcome<void> fitCommand(const Options& options) {
     }
 
     nlohmann::json report = reportToJson(*outcome);
-    if (options.fit.gyro || !options.fit.gyroFile.empty()) {
-        auto gyro = fitGyroscope(options, *outcome);
-        if (!gyro) {
+    if (recording) {
+        auto fitted = fitGyroscope(options, *recording, *outcome);
+        if (!fitted) {
             if (options.json)
-                printJson({{"status", "error"}, {"reason", gyro.error().message}});
-            return failure(ExitCode::BadInput, gyro.error().message);
+                printJson({{"status", "error"}, {"reason", fitted.error().message}});
+            return failure(ExitCode::BadInput, fitted.error().message);
         }
-        report["gyro"] = gyroResultToJson(*gyro);
+        report["gyro"] = gyroResultToJson(*fitted);
     }
     if (options.json) {
         printJson(report);
