@@ -9,6 +9,7 @@
 #include <string>
 
 #include "base/result.h"
+#include "bus/device_state.h"
 #include "fit/thermal.h"
 #include "sensor/reading.h"
 #include "session/calibration_committer.h"
@@ -20,9 +21,9 @@ namespace accel {
 struct SensorStatus {
     std::string device;
     std::string uri;
-    std::string state = "no-device"; // streaming, idle, no-device, error
-    double sampleRate = 0;           // Hz, as the driver runs
-    double scale = 0;                // m/s^2 per count
+    DeviceState state = DeviceState::NoDevice;
+    double sampleRate = 0; // Hz, as the driver runs
+    double scale = 0;      // m/s^2 per count
     std::string readingsSocket;
 };
 

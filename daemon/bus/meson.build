@@ -4,6 +4,7 @@ bus_sources = files(
     'bus_error.cpp',
     'bus_message.cpp',
     'bus_service.cpp',
+    'device_state.cpp',
     'emit.cpp',
     'polkit.cpp',
     'sender.cpp',

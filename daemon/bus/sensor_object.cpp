@@ -145,9 +145,10 @@ int SensorObject::getReading(sd_bus_message* call, sd_bus_error*) {
     controller_.requestReading([this, held = holdMessage(call)](std::optional<Reading> reading) {
         if (!reading) {
             const std::string message =
-                state_.status.state == "streaming"
+                state_.status.state == DeviceState::Streaming
                     ? std::string("No reading yet: the sensor has just started")
-                    : "No reading: the sensor is " + state_.status.state;
+                    : fmt::format("No reading: the sensor is {}",
+                                  deviceStateName(state_.status.state));
             sd_bus_error e = SD_BUS_ERROR_NULL;
             setBusError(&e, api::kErrorNoDevice, message);
             sd_bus_reply_method_error(held.get(), &e);

@@ -20,7 +20,8 @@ PropertyValue text(const std::string& s) {
 const SensorProperty kSensorProperties[] = {
     {"Device", "s", [](const SensorState& s) { return text(s.status.device); }},
     {"Uri", "s", [](const SensorState& s) { return text(s.status.uri); }},
-    {"State", "s", [](const SensorState& s) { return text(s.status.state); }},
+    {"State", "s",
+     [](const SensorState& s) { return text(std::string(deviceStateName(s.status.state))); }},
     {"SampleRate", "d", [](const SensorState& s) { return PropertyValue(s.status.sampleRate); }},
     {"Scale", "d", [](const SensorState& s) { return PropertyValue(s.status.scale); }},
     {"Calibrated", "b",

@@ -29,10 +29,6 @@ constexpr uint64_t kWakeReadingTimeoutUs = 3'000'000;
 // GetReadings waiting for a waking sensor at once; more are answered NoDevice.
 constexpr size_t kMaxReadingWaiters = 256;
 
-// Sensor.State between the device opening and its first samples (issue 26):
-// opened is not streaming (docs/dbus-api.md).
-constexpr const char* kWaitingForSamples = "waiting-for-samples";
-
 } // namespace
 
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
@@ -296,7 +292,7 @@ void Daemon::goIdle() {
     // progress ends here, as when the device is lost.
     if (drift_.flush() != DriftEstimator::Event::None)
         publishDrift();
-    state_ = "idle";
+    state_ = DeviceState::Idle;
     log::info("Idle: no readings client, calibration or GetReading for {} s; the sensor is off",
               double(config_.idleTimeoutUs) / 1e6);
     publishSensorStatus();
@@ -363,7 +359,7 @@ void Daemon::onOpened(const SourceInfo& info) {
     device_ = info;
     // Opened is not streaming: a replugged device may open and then deliver
     // nothing.  The first samples make it "streaming" (onSamples).
-    state_ = kWaitingForSamples;
+    state_ = DeviceState::WaitingForSamples;
     calibration_.setDeviceScale(info.scale);
     publishCalibration();
     publishSensorStatus();
@@ -381,7 +377,8 @@ void Daemon::onChanged(const SourceInfo& info) {
 void Daemon::onOpenFailed(const Error& error) {
     // Absent is the normal case of a board without the sensor (yet); a
     // device that is there but cannot be used is an error worth showing.
-    const char* state = error.code == -ENODEV || error.code == -ENOENT ? "no-device" : "error";
+    const DeviceState state =
+        error.code == -ENODEV || error.code == -ENOENT ? DeviceState::NoDevice : DeviceState::Error;
     answerReadings(); // GetReadings that woke it get NoDevice
     if (state_ == state)
         return;
@@ -391,7 +388,7 @@ void Daemon::onOpenFailed(const Error& error) {
 }
 
 void Daemon::onLost(const std::string& reason, bool unexpected) {
-    state_ = "no-device";
+    state_ = DeviceState::NoDevice;
     latest_.reset();
     // A rest in progress ends with the stream (the board may move unseen).
     if (drift_.flush() != DriftEstimator::Event::None)
@@ -434,9 +431,9 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     latest_ = samples.back();
     // The device is up once its data flows, not merely once it opened: first,
     // so that what follows (GetReadings that woke it) sees it streaming.
-    const bool started = state_ == kWaitingForSamples;
+    const bool started = state_ == DeviceState::WaitingForSamples;
     if (started) {
-        state_ = "streaming";
+        state_ = DeviceState::Streaming;
         publishSensorStatus();
     }
     bus_->sensor().setTemperature(latest_->temperatureC);
@@ -462,7 +459,7 @@ void Daemon::onDemand() {
 std::optional<Reading> Daemon::latestReading() const {
     // Corrected now, with the calibration in effect now: a Save or Reset
     // shows in the very next GetReading.
-    if (!latest_ || state_ != "streaming")
+    if (!latest_ || state_ != DeviceState::Streaming)
         return std::nullopt;
     return correction().apply(*latest_, seq_);
 }
@@ -621,18 +618,17 @@ void Daemon::publishSensorStatus() {
         bus_->sensor().setStatus(status);
     // A new scale abandons a running session (the session decides).
     if (session_)
-        session_->setDevice(
-            (state_ == "streaming" || state_ == "idle" || state_ == kWaitingForSamples) && device_
-                ? std::optional<SessionDevice>(
-                      SessionDevice{device_->device, device_->scale, device_->rateHz,
-                                    device_->gyro ? device_->gyroScale : 0})
-                : std::nullopt);
+        session_->setDevice(deviceOpen(state_) && device_
+                                ? std::optional<SessionDevice>(SessionDevice{
+                                      device_->device, device_->scale, device_->rateHz,
+                                      device_->gyro ? device_->gyroScale : 0})
+                                : std::nullopt);
     if (stream_) {
         if (device_)
             stream_->setDevice(device_->device, device_->rateHz, device_->temperature,
                                device_->gyro);
         // Clients get a DEVICE line saying "no-device" rather than silence.
-        stream_->setState(state_);
+        stream_->setState(std::string(deviceStateName(state_)));
     }
 }
 
@@ -710,12 +706,12 @@ void Daemon::publishDrift() {
 
 void Daemon::notifyStatus() {
     std::string status;
-    if (state_ == "streaming")
+    if (state_ == DeviceState::Streaming)
         status = fmt::format("Streaming {} at {} Hz, {}", device_->device, device_->rateHz,
                              calibration_.active() ? "calibrated" : "uncalibrated");
-    else if (state_ == "idle")
+    else if (state_ == DeviceState::Idle)
         status = "Idle: nobody reads the sensor, it is off";
-    else if (state_ == kWaitingForSamples)
+    else if (state_ == DeviceState::WaitingForSamples)
         status = fmt::format("Waiting for the first samples from {}", device_->device);
     else
         status = fmt::format("Waiting for the sensor: {}", source_ ? source_->lastError() : "");
@@ -725,9 +721,10 @@ void Daemon::notifyStatus() {
     // is a state the daemon serves (Sensor.State, the socket's DEVICE line),
     // not a start that never finishes: waiting for the device would make
     // D-Bus and socket activation time out and Restart= loop.
-    const bool sensorKnown = state_ == "streaming"          ? bool(latest_)
-                             : state_ == kWaitingForSamples ? false
-                                                            : source_ != nullptr || idle_;
+    const bool sensorKnown = state_ == DeviceState::Streaming ? bool(latest_)
+                             : state_ == DeviceState::WaitingForSamples
+                                 ? false
+                                 : source_ != nullptr || idle_;
     if (!ready_ && sensorKnown && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());

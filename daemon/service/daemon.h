@@ -117,7 +117,7 @@ private:
     uint64_t lastUseUs_ = 0; // CLOCK_MONOTONIC
     std::vector<ReadingDone> readingWaiters_;
 
-    std::string state_ = "no-device";
+    DeviceState state_ = DeviceState::NoDevice;
     std::optional<SourceInfo> device_;
     std::optional<Sample> latest_; // newest sample, corrected on demand
     uint64_t seq_ = 0;

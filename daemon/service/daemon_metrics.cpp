@@ -8,7 +8,7 @@ namespace accel {
 
 MetricsSnapshot Daemon::metricsSnapshot() const {
     MetricsSnapshot s;
-    s.state = state_;
+    s.state = deviceStateName(state_);
     if (const std::optional<CalibrationRecord>& active = calibration_.active()) {
         s.calibrated = true;
         s.calibrationId = active->id;
@@ -16,7 +16,7 @@ MetricsSnapshot Daemon::metricsSnapshot() const {
         if (active->createdAtUs > 0)
             s.calibratedAtSec = double(active->createdAtUs) / 1e6;
     }
-    if (latest_ && state_ == "streaming")
+    if (latest_ && state_ == DeviceState::Streaming)
         s.temperatureC = latest_->temperatureC; // NaN (left out) without a temperature channel
     // The drift watch works in mg of standard gravity (fit/gravity.h).
     const DriftEstimate& drift = drift_.estimate();

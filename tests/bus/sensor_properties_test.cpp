@@ -46,7 +46,7 @@ TEST(SensorProperties, ChangesAreThoseThatDiffer) {
     SensorState before;
     SensorState after = before;
     EXPECT_TRUE(changedSensorProperties(before, after).empty());
-    after.status.state = "streaming";
+    after.status.state = DeviceState::Streaming;
     after.calibration.matrix[4] = 1.01;
     after.drift.stillPeriods = 3;
     const auto changed = changedSensorProperties(before, after);
