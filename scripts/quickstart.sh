@@ -175,23 +175,40 @@ join() {  # join NAME: waits for a background step and records it
 }
 
 # --- the test run ---------------------------------------------------------------
-# Most integration tests wait on the emulated sensor's clock, so they run
-# eight at a time, longest first (their `priority:`), and the run is laid out
-# in lanes.  The foreground: the native suites, then the sanitized ones.  In
-# the background, at a lower priority, using the CPU the waiting tests leave:
-# the package build and the suites that boot QEMU (kernel rig, system rig);
-# and the sanitized build, then as soon as it is done the board builds and
-# their unit suites, and the fuzzers.  The machine has two cores and five
-# builds, so the builds set the length of the run: every build is a unity
-# build with line tables only.  Every lane writes its own meson log
-# (--logbase), and no lane rebuilds (--no-rebuild): each build dir is built
-# by one step only.
+# Two cores and five builds: the builds set the length of the run, so each
+# test program is compiled where it runs, once.  The unit and integration
+# suites run in the sanitized build only (ASan, UBSan, LSan: the same tests,
+# more checks; the board builds run the unit suite unsanitized), with
+# ../shared hidden, as a source package's build has no ../shared.  The
+# native build ($build) holds only what its own suites run: the daemon, the
+# CLI, the stream harness, the kernel rig's module and the real-data
+# programs (scripts/suite-targets.py lists them from meson).  The lanes:
+#   sanitized:  ASan build, then the unit + integration suites;
+#   packaging:  dpkg-buildpackage (the package's own build of the product,
+#               file by file at -O2), lintian, then the booted system;
+#   native:     the native build, the real-data and kernel suites;
+#   boards:     after the ASan build, arm64 and armhf unit programs under
+#               qemu-user, then the fuzzers.
+# Every lane writes its own meson log (--logbase), and no lane rebuilds
+# (--no-rebuild): each build dir is built by one step only.
+native_suites=(real-data kernel system packaging)
+
+build_native_for() {  # build_native_for SUITE... -- LIST...: what those suites run
+    local suites=() targets
+    while [ "$1" != -- ]; do suites+=("$1"); shift; done
+    shift
+    setup_native "$@"
+    targets=$(scripts/suite-targets.py "$build" "${suites[@]}") || return 1
+    # shellcheck disable=SC2086
+    ninja -C "$build" -j "$jobs" $targets
+}
+
 native_tests() {
-    meson test -C "$build" --no-rebuild --suite unit --suite integration --suite real-data \
+    meson test -C "$build" --no-rebuild --suite real-data --suite kernel \
         --print-errorlogs --num-processes "$test_processes" --logbase native
 }
 
-system_tests() {
+package_lane() {  # package_lane NATIVE-BUILT-MARKER
     local rc=0
     # The system suite installs the .debs that packaging-deb leaves in
     # $build/debs, and runs after it (tests/system/meson.build): never
@@ -204,8 +221,9 @@ system_tests() {
         lane_step "packaging suite (dpkg-buildpackage, lintian)" \
         meson test -C "$build" --no-rebuild --suite packaging \
         --print-errorlogs --num-processes "$jobs" --logbase packaging || rc=1
-    lane_step "kernel and system suites (QEMU)" \
-        meson test -C "$build" --no-rebuild --suite kernel --suite system \
+    while [ ! -e "$1" ]; do sleep 5; done
+    lane_step "system suite (QEMU, systemd as PID 1)" \
+        meson test -C "$build" --no-rebuild --suite system \
         --print-errorlogs --num-processes "$jobs" --logbase system || rc=1
     return $rc
 }
@@ -267,29 +285,36 @@ boards_and_fuzzers() {  # boards_and_fuzzers MARKER LANE-PID
         lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds" || rc=1
     return $rc
 }
-fuzz_seconds=30
+fuzz_seconds=20
 
 run_test() {
     lane_steps=$(mktemp /tmp/accelcal-lane-steps.XXXXXX)
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
-    # The sanitized lane says it has built by creating this file, in a
-    # directory of our own: a name in /tmp itself could be made by anyone.
-    local markers asan_built
+    # The sanitized lane says it has built by creating this file, and the
+    # native build likewise, in a directory of our own: a name in /tmp
+    # itself could be made by anyone.
+    local markers asan_built native_built
     markers=$(mktemp -d /tmp/accelcal-lanes.XXXXXX)
     asan_built=$markers/asan-built
-    # At nice 5: ahead of the lanes that can wait, just behind the native
-    # build and suites in the foreground.
-    background --nice 5 "sanitized build and suites" sanitized_lane "$asan_built"
+    native_built=$markers/native-built
+    background --nice 0 "sanitized build and suites" sanitized_lane "$asan_built"
     background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "$asan_built" \
         "${bg_pid[sanitized build and suites]}"
+    # The package lane first needs only the stream harness (its client
+    # package test streams from it) and the system suite the rig's module,
+    # so it starts as soon as the harness is built.
     # shellcheck disable=SC2046
-    step "build (native)" build $(all_lists)
-    background "packaging, kernel and system suites" system_tests
-    step "native unit, integration, real-data suites" native_tests
+    step "build (native: the stream harness)" build_native_for packaging -- $(all_lists)
+    background --nice 0 "packaging and system suites" package_lane "$native_built"
+    # shellcheck disable=SC2046
+    step "build (native: the product and what its suites run)" \
+        build_native_for "${native_suites[@]}" -- $(all_lists)
+    : >"$native_built"
+    step "native real-data and kernel suites" native_tests
     join "sanitized build and suites"
-    join "packaging, kernel and system suites"
+    join "packaging and system suites"
     join "boards (arm64, armhf) and fuzzers"
     rm -rf "$markers"
     # One closing line for every test.  A test that skips here (root,

@@ -61,9 +61,20 @@ chmod 1777 "$reports"   # tests run children as 'nobody' too
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:log_path=$reports/asan"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
 
+# The unit and integration suites never read the recordings in ../shared
+# (suite real-data does, and a source package has no ../shared): as root,
+# they run with an empty directory over it, so a test that reaches for it
+# fails here (tests/packaging/test_self_contained.py checks the same of the
+# package build's selection, statically).
+hide_shared=()
+shared=$(cd .. && pwd)/shared
+if [ "$(id -u)" = 0 ] && [ -d "$shared" ]; then
+    hide_shared=(unshare --mount --propagation private -- sh -c \
+        'mount -t tmpfs -o ro,mode=0755 accelcal-no-shared "$0" && exec "$@"' "$shared")
+fi
 rc=0
-meson test -C "$dir" --suite unit --suite integration --print-errorlogs --no-rebuild \
-    --num-processes "${ACCELCAL_TEST_PROCESSES:-4}" --logbase sanitize \
+"${hide_shared[@]}" meson test -C "$dir" --suite unit --suite integration --print-errorlogs \
+    --no-rebuild --num-processes "${ACCELCAL_TEST_PROCESSES:-4}" --logbase sanitize \
     -t "${ACCELCAL_TIMEOUT_MULTIPLIER:-3}" "$@" || rc=$?
 
 found=0

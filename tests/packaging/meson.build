@@ -23,14 +23,14 @@ test('packaging-upgrade', python3,
     suite: 'packaging',
     timeout: 120)
 
-# The package build's test selection (debian/rules) passes without
-# ../shared, and leaves out exactly the real-data suite.
+# The package build's test selection (debian/rules) leaves out exactly the
+# real-data suite, and names nothing outside the source tree (the sanitized
+# lane runs the unit and integration suites with ../shared hidden).
 test('packaging-self-contained', python3,
     args: packaging_pytest + [files('test_self_contained.py')],
     env: packaging_env,
     suite: 'packaging',
-    is_parallel: false,
-    timeout: 1200)
+    timeout: 120)
 
 # debian/control's Build-Depends resolve for dpkg-buildpackage -a arm64/armhf.
 test('packaging-cross-deps', python3,

@@ -7,15 +7,14 @@ package has nothing outside its tree, so no test in that selection may read
 CI runs by that name; debian/rules also leaves it out explicitly, so that a
 test put in both suites cannot slip into the package build.
 
-Checked on this build tree: the selection is taken from debian/rules itself
-and run with ../shared hidden, as in a source package's build."""
+Checked on this build tree: the selection is taken from debian/rules itself,
+and none of its tests names ../shared.  The sanitized lane runs the unit and
+integration suites with ../shared hidden (scripts/sanitize.sh)."""
 
-import os
+import json
 import re
 import shlex
-import subprocess
 
-import pytest
 
 from packaging_support import BUILD_ROOT, SOURCE_ROOT, run
 
@@ -40,25 +39,53 @@ def listed(*selection):
     return {line.strip() for line in out.stdout.splitlines() if line.strip()}
 
 
+def names(tests):
+    return {t.split(" / ", 1)[-1] for t in tests}
+
+
 def test_the_package_build_leaves_out_the_real_data_suite():
     selection = rules_selection()
     assert selection[:2] == ["--suite", "unit"], selection
     assert ["--no-suite", "real-data"] == selection[2:4], selection
     real = listed("--suite", "real-data")
     assert any("capture-real-data" in name for name in real), real
-    names = lambda tests: {t.split(" / ", 1)[-1] for t in tests}  # noqa: E731
     assert not (names(listed(*selection)) & names(real))
 
 
-@pytest.mark.skipif(os.geteuid() != 0, reason="needs root for a mount namespace")
-def test_the_package_build_tests_pass_without_shared():
-    """What a source package's build runs, passing with ../shared absent (an
-    empty directory over it when this tree has one)."""
-    hide = f'mount -t tmpfs tmpfs "{SHARED}"; ' if SHARED.is_dir() else ""
-    command = ("meson test -C {} --no-rebuild --print-errorlogs --num-processes 2 {}".format(
-        shlex.quote(str(BUILD_ROOT)), " ".join(map(shlex.quote, rules_selection()))))
-    result = subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c",
-                             hide + "exec " + command],
-                            capture_output=True, text=True, timeout=1200)
-    assert result.returncode == 0, result.stdout[-8000:] + result.stderr[-2000:]
-    assert re.search(r"^Ok:\s+[1-9]", result.stdout, re.M), result.stdout[-2000:]
+def introspect(what):
+    return json.loads(run(["meson", "introspect", str(BUILD_ROOT), what]).stdout)
+
+
+def outside_the_tree(tests):
+    """The tests among these that name ../shared: in their command,
+    arguments, environment or working directory, or their program in its
+    compile flags (the real-data programs get the recordings' path as
+    -DACCELCAL_REAL_DATA).  The spellings: meson's (source/../shared) and the
+    resolved path."""
+    spellings = (str(SOURCE_ROOT / ".." / "shared"), str(SHARED))
+    flags = {}
+    for target in introspect("--targets"):
+        parameters = [p for source in target["target_sources"] for p in source.get("parameters", [])]
+        for filename in target["filename"]:
+            flags[filename] = parameters
+    found = set()
+    for test in tests:
+        words = list(test["cmd"]) + list((test.get("env") or {}).values())
+        words += [test.get("workdir") or ""] + flags.get(test["cmd"][0], [])
+        if any(spelling in word for word in words for spelling in spellings):
+            found.add(test["name"])
+    return found
+
+
+def test_the_package_build_selection_names_nothing_outside_the_tree():
+    """What a source package's build runs reaches nothing outside its tree.
+    That the unit and integration suites also pass with ../shared hidden is
+    run by the sanitized lane (scripts/sanitize.sh mounts an empty directory
+    over it), where those suites are built."""
+    selected = names(listed(*rules_selection()))
+    tests = [t for t in introspect("--tests") if t["name"] in selected]
+    assert tests, "the selection is empty"
+    assert not outside_the_tree(tests)
+    # The check sees what it is for: every real-data test names ../shared.
+    real = [t for t in introspect("--tests") if "accelcal:real-data" in t["suite"]]
+    assert {t["name"] for t in real} == outside_the_tree(real)

@@ -1,14 +1,18 @@
 # Unit tests of the pure sensor code, and integration tests of the libiio
 # source against the emulated MPU6050 (real libiio 0.24, run inside
 # tests/emulator/emulated-mpu6050; root needed, as on CI).
-foreach t : ['iio_text', 'timestamp_tracker', 'inv_mpu6050_family', 'scan_element']
-    test('sensor-' + t.replace('_', '-'),
-        executable(t + '_test', t + '_test.cpp', dependencies: [sensor_dep, gtest_dep]),
-        suite: 'unit')
-endforeach
-test('sensor-correction',
-    executable('correction_test', 'correction_test.cpp', dependencies: [reading_dep, gtest_dep]),
-    suite: 'unit')
+
+# One program for the folder's unit tests: GoogleTest and the sensor code are
+# compiled once per eight files (a unity build) instead of once per file.
+test('sensor-unit',
+    executable('sensor-unit-tests',
+        'correction_test.cpp',
+        'iio_text_test.cpp',
+        'inv_mpu6050_family_test.cpp',
+        'scan_element_test.cpp',
+        'timestamp_tracker_test.cpp',
+        dependencies: [sensor_dep, reading_dep, gtest_dep]),
+    suite: 'unit', protocol: 'gtest')
 
 iio_source_test = executable('iio_source_test', 'iio_source_test.cpp', 'emu_control.cpp',
     dependencies: [sensor_dep, gtest_dep, json_dep, eigen_dep, fmt_dep])

@@ -1,19 +1,23 @@
 # Readings socket: pure protocol/session tests, in-process server tests with
 # real sockets, process-level tests (pytest) against stream-harness, and
 # the benchmark (the example clients are tests/client's).
-foreach name : ['protocol', 'line_reader', 'output_queue', 'client_session']
-    exe = executable('stream-' + name.replace('_', '-') + '-test', name + '_test.cpp',
-        dependencies: [stream_dep, gtest_dep])
-    test('stream-' + name.replace('_', '-'), exe, suite: 'unit')
-endforeach
 
+# One program for the folder's unit tests: GoogleTest and the stream code are
+# compiled once per eight files (a unity build) instead of once per file.
+# The server's tests use real sockets in one process: still 'unit' (fast, no
+# emulator, no other process).
 stream_test_util = static_library('stream-test-util', 'stream_test_util.cpp',
     dependencies: [stream_dep, systemd_dep, json_dep])
-stream_server_test = executable('stream-server-test', 'stream_server_test.cpp',
-    link_with: stream_test_util,
-    dependencies: [stream_dep, gtest_dep])
-# Real sockets in one process: 'unit' (fast, no emulator, no other process).
-test('stream-server', stream_server_test, suite: 'unit', timeout: 120)
+test('stream-unit',
+    executable('stream-unit-tests',
+        'client_session_test.cpp',
+        'line_reader_test.cpp',
+        'output_queue_test.cpp',
+        'protocol_test.cpp',
+        'stream_server_test.cpp',
+        link_with: stream_test_util,
+        dependencies: [stream_dep, gtest_dep]),
+    suite: 'unit', protocol: 'gtest', timeout: 120)
 
 stream_harness = executable('stream-harness', 'stream_harness.cpp',
     dependencies: [stream_dep, cli11_dep])
