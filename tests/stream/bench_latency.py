@@ -17,7 +17,7 @@ default and for 2 ms, while accelcald idles.
         [--watchdog-usec USEC] [--trace CASES [--trace-seconds 4]]
 
 --no-temp-scan: a device without the temperature scan element (accel only);
---bench-args=--temp: every client watches with "temp":true; --trace: where
+--bench-args=--temp (--gyro): every client watches with "temp":true ("gyro":true); --trace: where
 the 2 ms client's latency goes, from tracefs (see trace_stages()).
 """
 import argparse

@@ -23,12 +23,11 @@
  * others (the server must serve them first whatever the order it accepted
  * them in) and are read by a thread of their own, as a control loop would
  * be its own process: the default clients' batches, parsed here, do not
- * stand between them and their readings.  --temp makes every client watch
- * with "temp":true.  The server's wake-ups per second are its voluntary
- * and involuntary context switches, all threads.  --records SIZE:OFFSET reads
- * raw IIO scan records of SIZE bytes from stdin (iio_readdev's output), the
- * little-endian s64 timestamp at OFFSET, and reports the same figures for
- * the reader --pid (a bare libiio reader), per sample.
+ * stand between them and their readings.  --temp and --gyro make every
+ * client watch with "temp":true and "gyro":true.  The server's wake-ups per second are its
+ * voluntary and involuntary context switches, all threads.  --records SIZE:OFFSET reads raw IIO
+ * scan records of SIZE bytes from stdin (iio_readdev's output), the little-endian s64 timestamp at
+ * OFFSET, and reports the same figures for the reader --pid (a bare libiio reader), per sample.
  */
 #include <algorithm>
 #include <cerrno>
@@ -295,6 +294,8 @@ int main(int argc, char** argv) {
     app.add_option("--fast-latency", fastLatencyMs, "ms");
     bool temp = false;
     app.add_flag("--temp", temp, "every client watches with \"temp\":true");
+    bool gyro = false;
+    app.add_flag("--gyro", gyro, "every client watches with \"gyro\":true");
     std::string records;
     app.add_option("--records", records,
                    "SIZE:OFFSET: read IIO scan records from stdin, timestamp at OFFSET")
@@ -349,12 +350,14 @@ int main(int argc, char** argv) {
         }
         epoll_event event{EPOLLIN, {.ptr = &client}};
         epoll_ctl(client.fast ? fastEpoll : epoll, EPOLL_CTL_ADD, client.fd, &event);
+        const std::string members =
+            fmt::format("{}{}", temp ? ",\"temp\":true" : "", gyro ? ",\"gyro\":true" : "");
         std::string watch;
         if (client.fast)
-            watch = fmt::format("{{\"cmd\":\"watch\",\"latency_ms\":{}{}}}\n", fastLatencyMs,
-                                temp ? ",\"temp\":true" : "");
-        else if (temp)
-            watch = "{\"cmd\":\"watch\",\"temp\":true}\n";
+            watch =
+                fmt::format("{{\"cmd\":\"watch\",\"latency_ms\":{}{}}}\n", fastLatencyMs, members);
+        else if (!members.empty())
+            watch = fmt::format("{{\"cmd\":\"watch\"{}}}\n", members);
         if (!watch.empty() &&
             send(client.fd, watch.data(), watch.size(), MSG_NOSIGNAL) != ssize_t(watch.size()))
             return 1;
