@@ -3,6 +3,7 @@ base_sources = files(
     'log.cpp',
     'number_format.cpp',
     'text_escape.cpp',
+    'units.cpp',
 )
 
 base_deps = [fmt_dep, wire_dep]

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "base/number_format.h"
 #include "capture/pose_design.h"
 #include "capture/pose_samples.h"
 #include "fit/design.h"
@@ -276,8 +277,9 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& in
     report.gravitySource = g.source;
     if (g.source == GravitySource::Default)
         report.warnings.push_back(
-            "no local g given: used 9.80665 m/s^2 (standard gravity); local g differs by up to "
-            "0.3 %, which scales every reading; pass g or latitude and altitude");
+            fmt::format("no local g given: used {} m/s^2 (standard gravity); local g differs by "
+                        "up to 0.3 %, which scales every reading; pass g or latitude and altitude",
+                        formatDouble(kStandardGravity)));
 
     setPoseTemperatures(report, capture);
 

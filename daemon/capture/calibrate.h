@@ -19,7 +19,7 @@ namespace accel {
 
 struct CalibrateOptions {
     // Local g.  A value overrides capture.gravity; when neither is given,
-    // the location (WGS-84 normal gravity) is used; failing that, 9.80665 as
+    // the location (WGS-84 normal gravity) is used; failing that, kStandardGravity as
     // an explicit, warned default.
     GravitySetting gravity;
     // Overrides capture.scale (m/s^2 per count) when set.
@@ -108,7 +108,7 @@ struct CalibrationFailure {
 /*
  * Screening, design check, fit, plausibility: the whole offline pipeline.
  * The calibration (S, O) is in the capture's units: V = (value - offset) x
- * scale, scale 9.80665 for values in g and 1 for m/s^2.  Before anything
+ * scale, scale kStandardGravity for values in g and 1 for m/s^2.  Before anything
  * else the magnitude of the readings is checked against g: a wrong unit or
  * scale fails with one reason naming the cause and the option that fixes
  * it, instead of a rejection per pose.
@@ -117,7 +117,14 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& ca
                                                                const CalibrateOptions& options);
 
 /*
- * {"status": "ok", "S": [[..],[..],[..]], "O": [..], "scale", "g",
+ * The calibration's JSON shape, its one writer: {"S": [[..],[..],[..]] (3
+ * rows of 3), "O": [..] (m/s^2)}.  Fit reports, Show, status and export all
+ * write a model through it.
+ */
+nlohmann::json modelToJson(const CalibrationModel& model);
+
+/*
+ * modelToJson()'s members and {"status": "ok", "scale", "g",
  *  "g_source", "residual_rms", "iterations", "converged", "conditioning"
  *  (design), "fit_conditioning", "loo_rms"/"loo_max" (poses > 9),
  *  "six_position": {"bias", "scale", "rms"}, "six_position_rms",

@@ -36,7 +36,7 @@ struct RawPose {
 /*
  * What the numbers of a capture are.  Counts: raw ADC counts, V = (count -
  * countOffset) x scale (offset-binary data such as imu_tk's have an offset
- * of 32768).  G: multiples of standard gravity, V = value x 9.80665.
+ * of 32768).  G: multiples of standard gravity, V = value x kStandardGravity.
  * MetresPerSecond2: V = value.  Only counts are screened as int16.
  */
 enum class CaptureUnits { Counts, G, MetresPerSecond2 };
@@ -116,7 +116,7 @@ std::string formatCaptureJson(const Capture& capture);
  * recording (see recording.h: CSV of raw counts with a rate, or imu_tk's
  * whitespace-separated "t ax ay az" text) whose still intervals become the
  * poses.  `scale` is used for recordings, which do not carry one (0: the
- * MPU6050's +-2 g value, 9.80665 / 16384).
+ * MPU6050's +-2 g value, kStandardGravity / 16384).
  */
 Result<Capture> loadCaptureFile(const std::string& path, double scale = 0);
 

@@ -14,7 +14,6 @@ namespace {
 
 constexpr double kMinStillSeconds = 10;
 constexpr double kDegrees = 180 / std::numbers::pi;
-constexpr double kStandardG = 9.80665;
 
 // One axis of rows[still], converted by `convert`.
 template <typename Convert>
@@ -119,8 +118,8 @@ nlohmann::json noiseReportToJson(const NoiseReport& r) {
     // Accelerometer: N in m/s/sqrt(s) is m/s/sqrt(h) / 60; ug/sqrt(Hz) = N / g 1e6.
     nlohmann::json accel = nlohmann::json::array();
     for (const fit::NoiseFigures& f : r.accel) {
-        nlohmann::json axis = axisJson(f, 60, 1e6 / kStandardG);
-        axis["white_noise_ug_per_sqrt_hz"] = f.whiteNoise / kStandardG * 1e6;
+        nlohmann::json axis = axisJson(f, 60, 1e6 / kStandardGravity);
+        axis["white_noise_ug_per_sqrt_hz"] = f.whiteNoise / kStandardGravity * 1e6;
         accel.push_back(axis);
     }
     nlohmann::json out{
@@ -133,7 +132,7 @@ nlohmann::json noiseReportToJson(const NoiseReport& r) {
          {{"units", {{"white_noise", "m/s/sqrt(h)"}, {"bias_instability", "ug"}}},
           {"axes", accel},
           {"datasheet_ug_per_sqrt_hz", kMpu6050AccelNoiseDensity * 1e6},
-          {"datasheet_white_noise", kMpu6050AccelNoiseDensity * kStandardG * 60}}},
+          {"datasheet_white_noise", kMpu6050AccelNoiseDensity * kStandardGravity * 60}}},
         {"warnings", r.warnings},
     };
     if (r.gyro) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/result.h"
+#include "base/units.h"
 #include "capture/gyro_recording.h"
 #include "capture/recording.h"
 #include "fit/allan.h"
@@ -33,7 +34,7 @@ struct NoiseOptions {
     // sensor's own scale error (+-3 %) in the figures; said in a warning.
     std::optional<double> accelScale;
     std::optional<double> accelCountOffset;
-    double gravity = 9.80665;
+    double gravity = kStandardGravity;
     GyroRecordingOptions gyro; // only the units, scale and offset are used
 };
 

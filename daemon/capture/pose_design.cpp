@@ -18,14 +18,6 @@ struct Axis {
     int sign;
 };
 
-std::string axisName(Axis axis) {
-    return accel::axisName(axis.index, axis.sign);
-}
-
-Axis opposite(Axis axis) {
-    return {axis.index, -axis.sign};
-}
-
 Vec3 axisVector(Axis axis) {
     Vec3 v = Vec3::Zero();
     v[axis.index] = axis.sign;
@@ -34,15 +26,15 @@ Vec3 axisVector(Axis axis) {
 
 PoseSpec face(Axis up) {
     PoseSpec pose;
-    pose.label = axisName(up) + " up";
+    pose.label = axisName(up.index, up.sign) + " up";
     pose.direction = axisVector(up);
     if (up.index == 2) {
         pose.instruction = up.sign > 0
                                ? "Lay the board flat, component side up (+Z pointing up)."
                                : "Lay the board flat, upside down (component side down, -Z up).";
     } else {
-        pose.instruction = "Stand the board on its " + axisName(opposite(up)) + " edge so that " +
-                           axisName(up) + " points straight up.";
+        pose.instruction = "Stand the board on its " + axisName(up.index, -up.sign) +
+                           " edge so that " + axisName(up.index, up.sign) + " points straight up.";
     }
     return pose;
 }
@@ -51,11 +43,12 @@ PoseSpec face(Axis up) {
 // half up.  The person rests the board on the edge between -a and -b.
 PoseSpec tilt(Axis a, Axis b) {
     PoseSpec pose;
-    pose.label = axisName(a) + axisName(b) + " tilt";
+    pose.label = axisName(a.index, a.sign) + axisName(b.index, b.sign) + " tilt";
     pose.direction = (axisVector(a) + axisVector(b)).normalized();
-    pose.instruction = "Rest the board on the edge between its " + axisName(opposite(a)) + " and " +
-                       axisName(opposite(b)) + " sides, tilted about 45 degrees, so " + "that " +
-                       axisName(a) + " and " + axisName(b) +
+    pose.instruction = "Rest the board on the edge between its " + axisName(a.index, -a.sign) +
+                       " and " + axisName(b.index, -b.sign) +
+                       " sides, tilted about 45 degrees, so " + "that " +
+                       axisName(a.index, a.sign) + " and " + axisName(b.index, b.sign) +
                        " both point half up (anywhere from 20 to 60 degrees is fine).";
     pose.tilt = true;
     return pose;
@@ -68,11 +61,6 @@ double radToDeg(double rad) {
 }
 
 } // namespace
-
-std::string axisName(int index, double sign) {
-    static constexpr std::array<const char*, 3> kAxisNames{"X", "Y", "Z"};
-    return std::string(sign < 0 ? "-" : "+") + kAxisNames.at(static_cast<size_t>(index));
-}
 
 bool isSupportedPoseCount(unsigned count) {
     return count == 9 || count == 12 || count == 18;

@@ -7,13 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "base/units.h" // axisName(), the signed axis poses are named by
 #include "fit/model.h"
 
 namespace accel {
-
-// The name of a signed sensor axis, as poses and drawings say it:
-// axisName(0, +1) = "+X", axisName(2, -1) = "-Z".
-std::string axisName(int index, double sign);
 
 /*
  * One pose of a calibration design.  `direction` is the unit specific-force

@@ -27,11 +27,13 @@ json rejectionsJson(const std::vector<PoseRejection>& rejections) {
 
 } // namespace
 
+json modelToJson(const CalibrationModel& model) {
+    return {{"S", matrix(model.S)}, {"O", vector(model.O)}};
+}
+
 json reportToJson(const CalibrationReport& report) {
-    json out = json::object();
+    json out = modelToJson(report.fit.model);
     out["status"] = "ok";
-    out["S"] = matrix(report.fit.model.S);
-    out["O"] = vector(report.fit.model.O);
     out["scale"] = report.scale;
     out["g"] = report.gravity;
     out["g_source"] = gravitySourceName(report.gravitySource);

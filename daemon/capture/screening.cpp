@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "base/units.h"
 #include "capture/pose_design.h"
 #include "capture/pose_samples.h"
 #include "fit/design.h"
@@ -13,8 +14,6 @@
 namespace accel {
 
 namespace {
-
-constexpr const char* kAxisNames[] = {"x", "y", "z"};
 
 PoseRejection reject(size_t index, const RawPose& pose, std::string reason) {
     return PoseRejection{index, pose.label, std::move(reason)};
@@ -115,12 +114,12 @@ std::expected<ScreenedPose, PoseRejection> screenPose(const RawPose& pose, size_
                 index, pose,
                 fmt::format("axis {} is saturated ({} samples at the int16 rail): the sensor is "
                             "over its full-scale range",
-                            kAxisNames[a], rails)));
+                            kAxisName[a], rails)));
         if (var == 0)
             return std::unexpected(
                 reject(index, pose,
                        fmt::format("axis {} is stuck at {} (no change over {} samples)",
-                                   kAxisNames[a], mean, window->size())));
+                                   kAxisName[a], mean, window->size())));
         out.meanCounts[a] = mean;
         out.stdCounts[a] =
             std::sqrt(var / static_cast<double>(std::max<size_t>(1, window->size() - 1)));
@@ -222,7 +221,7 @@ std::optional<std::string> designGeometry(std::span<const Vec3> means) {
         if (allInPlane)
             return fmt::format("all tilted poses lie in the {}-{} plane: the design does not "
                                "determine the nine parameters; tilt in three planes",
-                               kAxisNames[(normal + 1) % 3], kAxisNames[(normal + 2) % 3]);
+                               kAxisName[(normal + 1) % 3], kAxisName[(normal + 2) % 3]);
     }
     return std::nullopt;
 }

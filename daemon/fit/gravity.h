@@ -4,13 +4,9 @@
 #include <optional>
 
 #include "base/result.h"
+#include "base/units.h" // kStandardGravity, kMilliG
 
 namespace accel {
-
-// Standard gravity: only an explicit, warned default; local g differs by up to 0.3 %.
-inline constexpr double kStandardGravity = 9.80665;
-// One mg in m/s^2: accuracy figures are said in mg of standard gravity.
-inline constexpr double kMilliG = kStandardGravity / 1000;
 
 /*
  * Local normal gravity (m/s^2) at a geodetic latitude (degrees) and height

@@ -2,12 +2,14 @@
 #include "fit/gyro_fit.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <fmt/format.h>
-#include <unsupported/Eigen/NonLinearOptimization>
-#include <unsupported/Eigen/NumericalDiff>
+
+#include "fit/levenberg_marquardt.h"
 
 namespace accel::fit {
 namespace {
@@ -18,9 +20,20 @@ constexpr int kParameters = 9;
 constexpr std::array<std::array<int, 2>, 6> kOffDiagonal{
     {{0, 1}, {0, 2}, {1, 0}, {1, 2}, {2, 0}, {2, 1}}};
 constexpr std::array<char, 3> kAxisNames{'x', 'y', 'z'};
+// The stop rule of minimise(): no parameter moves by more than this (its
+// size + 1) in an undamped step.  Far below any standard error (1e-4 at
+// best), and above the rounding of the central differences (~1e-11).
+constexpr double kGyroTolerance = 1e-9;
+// Or no step lowers the cost by more than this fraction (the ftol that
+// Eigen's MINPACK port had here): where the moves leave a direction
+// undetermined the cost is flat along it and the steps only wander.
+constexpr double kGyroCostTolerance = 1e-12;
 
 // x = [T01 T02 T10 T12 T20 T21 kx ky kz]
-GyroModel modelFrom(const Eigen::VectorXd& x, const Vec3& bias) {
+using GyroParameters = ModelParameters; // nine doubles, as the accelerometer's
+using MoveJacobian = Eigen::Matrix<double, 3, kParameters>;
+
+GyroModel modelFrom(const GyroParameters& x, const Vec3& bias) {
     GyroModel model;
     for (size_t i = 0; i < kOffDiagonal.size(); ++i)
         model.misalignment(kOffDiagonal[i][0], kOffDiagonal[i][1]) = x(Eigen::Index(i));
@@ -29,8 +42,8 @@ GyroModel modelFrom(const Eigen::VectorXd& x, const Vec3& bias) {
     return model;
 }
 
-Eigen::VectorXd identityParameters() {
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(kParameters);
+GyroParameters identityParameters() {
+    GyroParameters x = GyroParameters::Zero();
     x.tail<3>().setOnes();
     return x;
 }
@@ -41,24 +54,56 @@ Vec3 moveResidual(const GyroModel& model, const GyroMove& move) {
     return rotation.transpose() * move.gravityBefore.normalized() - move.gravityAfter.normalized();
 }
 
-struct MovesFunctor {
-    using Scalar = double;
-    enum { InputsAtCompileTime = Eigen::Dynamic, ValuesAtCompileTime = Eigen::Dynamic };
-    using InputType = Eigen::VectorXd;
-    using ValueType = Eigen::VectorXd;
-    using JacobianType = Eigen::MatrixXd;
+/*
+ * sum over the moves of |R^T g0 - g1|^2, and its normal equations from a
+ * central-difference Jacobian, accumulated move by move (3 x 9 blocks): no
+ * 3N x 9 matrix.  The step of parameter l is cbrt(eps) (|x_l| + 1), where
+ * truncation (h^2) and rounding (eps / h) errors balance, ~1e-10 relative.
+ */
+class MovesProblem final : public NineParameterProblem {
+public:
+    MovesProblem(std::span<const GyroMove> moves, const Vec3& bias) : moves_(moves), bias_(bias) {}
 
-    std::span<const GyroMove> moves;
-    Vec3 bias;
-
-    int inputs() const { return kParameters; }
-    int values() const { return int(3 * moves.size()); }
-    int operator()(const Eigen::VectorXd& x, Eigen::VectorXd& residuals) const {
-        const GyroModel model = modelFrom(x, bias);
-        for (size_t k = 0; k < moves.size(); ++k)
-            residuals.segment<3>(Eigen::Index(3 * k)) = moveResidual(model, moves[k]);
-        return 0;
+    double cost(const GyroParameters& x) const override {
+        const GyroModel model = modelFrom(x, bias_);
+        double sum = 0;
+        for (const GyroMove& move : moves_)
+            sum += moveResidual(model, move).squaredNorm();
+        return sum;
     }
+
+    NormalEquations normalEquations(const GyroParameters& x) const override {
+        const double relativeStep = std::cbrt(std::numeric_limits<double>::epsilon());
+        std::array<GyroModel, kParameters> plus, minus;
+        std::array<double, kParameters> width{};
+        for (int l = 0; l < kParameters; ++l) {
+            GyroParameters up = x, down = x;
+            const double h = relativeStep * (std::abs(x(l)) + 1);
+            up(l) += h;
+            down(l) -= h;
+            plus[size_t(l)] = modelFrom(up, bias_);
+            minus[size_t(l)] = modelFrom(down, bias_);
+            width[size_t(l)] = up(l) - down(l); // what the rounded steps span
+        }
+        const GyroModel model = modelFrom(x, bias_);
+        NormalEquations equations;
+        MoveJacobian jacobian;
+        for (const GyroMove& move : moves_) {
+            const Vec3 r = moveResidual(model, move);
+            for (int l = 0; l < kParameters; ++l)
+                jacobian.col(l) =
+                    (moveResidual(plus[size_t(l)], move) - moveResidual(minus[size_t(l)], move)) /
+                    width[size_t(l)];
+            equations.jtj.noalias() += jacobian.transpose() * jacobian;
+            equations.jtr.noalias() += jacobian.transpose() * r;
+            equations.cost += r.squaredNorm();
+        }
+        return equations;
+    }
+
+private:
+    std::span<const GyroMove> moves_;
+    Vec3 bias_;
 };
 
 double rmsErrorDegrees(const GyroModel& model, std::span<const GyroMove> moves) {
@@ -130,23 +175,17 @@ Result<GyroFit> fitGyro(std::span<const GyroMove> moves, const Vec3& bias,
     if (!bias.allFinite())
         return fail(ErrorKind::InvalidArgs, "the gyroscope's bias is not finite");
 
-    MovesFunctor functor{moves, bias};
-    Eigen::NumericalDiff<MovesFunctor, Eigen::Central> numeric(functor);
-    Eigen::LevenbergMarquardt<Eigen::NumericalDiff<MovesFunctor, Eigen::Central>> solver(numeric);
-    solver.parameters.maxfev = options.maxIterations * (2 * kParameters + 1);
-    solver.parameters.xtol = 1e-10;
-    solver.parameters.ftol = 1e-12;
-    Eigen::VectorXd x = identityParameters();
-    const Eigen::LevenbergMarquardtSpace::Status status = solver.minimize(x);
+    const MovesProblem problem(moves, bias);
+    const MinimiseResult solved =
+        minimise(problem, identityParameters(),
+                 RefineOptions{options.maxIterations, kGyroTolerance, kGyroCostTolerance});
+    const GyroParameters& x = solved.x;
 
     GyroFit fit;
     fit.model = modelFrom(x, bias);
     fit.moves = moves.size();
-    fit.iterations = int(solver.iter);
-    fit.converged = status == Eigen::LevenbergMarquardtSpace::RelativeReductionTooSmall ||
-                    status == Eigen::LevenbergMarquardtSpace::RelativeErrorTooSmall ||
-                    status == Eigen::LevenbergMarquardtSpace::RelativeErrorAndReductionTooSmall ||
-                    status == Eigen::LevenbergMarquardtSpace::CosinusTooSmall;
+    fit.iterations = solved.iterations;
+    fit.converged = solved.converged;
     fit.rotationDegrees = rotationPerAxisDegrees(moves);
     fit.rmsErrorDegrees = rmsErrorDegrees(fit.model, moves);
     fit.rmsErrorUncorrectedDegrees = rmsErrorDegrees(modelFrom(identityParameters(), bias), moves);
@@ -156,20 +195,17 @@ Result<GyroFit> fitGyro(std::span<const GyroMove> moves, const Vec3& bias,
     // Standard errors from the Jacobian at the solution: s^2 (J^T J)^-1,
     // s^2 the residual variance (each move gives two independent equations:
     // its residual is nearly perpendicular to g1).
-    Eigen::VectorXd residuals(functor.values());
-    functor(x, residuals);
-    Eigen::MatrixXd jacobian(functor.values(), kParameters);
-    numeric.df(x, jacobian);
+    const NormalEquations atSolution = problem.normalEquations(x);
     const double dof = std::max(1.0, 2.0 * double(moves.size()) - kParameters);
-    const double variance = residuals.squaredNorm() / dof;
-    const Eigen::MatrixXd information = jacobian.transpose() * jacobian;
-    Eigen::VectorXd stderrs(kParameters);
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(information, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const Eigen::VectorXd singular = svd.singularValues();
+    const double variance = atSolution.cost / dof;
+    const Eigen::JacobiSVD<Hessian> svd(atSolution.jtj, Eigen::ComputeFullV);
+    const GyroParameters singular = svd.singularValues();
     const double floor = singular(0) * 1e-12;
-    Eigen::VectorXd inverse = singular.unaryExpr([&](double s) { return s > floor ? 1 / s : 0.0; });
-    const Eigen::MatrixXd covariance =
+    const GyroParameters inverse =
+        singular.unaryExpr([&](double s) { return s > floor ? 1 / s : 0.0; });
+    const Hessian covariance =
         variance * svd.matrixV() * inverse.asDiagonal() * svd.matrixV().transpose();
+    GyroParameters stderrs;
     for (int l = 0; l < kParameters; ++l)
         // A direction the moves do not see at all has no finite error.
         stderrs(l) = std::sqrt(std::max(0.0, covariance(l, l)));

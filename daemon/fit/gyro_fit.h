@@ -106,9 +106,10 @@ struct GyroFit {
 };
 
 /*
- * Fits T and K with `bias` held, by Levenberg-Marquardt (Eigen's MINPACK
- * port) from T = I, K = 1.  Fails on fewer than options.minMoves moves or
- * a non-finite reading; an undetermined fit is a result, not an error.
+ * Fits T and K with `bias` held, by the accelerometer's Gauss-Newton with
+ * Levenberg-Marquardt damping (minimise() in levenberg_marquardt.h, its stop
+ * rule at 1e-9) from T = I, K = 1, the Jacobian by central differences.  Fails on fewer than
+ * options.minMoves moves or a non-finite reading; an undetermined fit is a result, not an error.
  */
 Result<GyroFit> fitGyro(std::span<const GyroMove> moves, const Vec3& bias,
                         const GyroFitOptions& options = {});

@@ -21,16 +21,31 @@ bool isSmall(const ModelParameters& step, const ModelParameters& x, double toler
     return (step.array().abs() < tolerance * (x.array().abs() + 1.0)).all();
 }
 
+// The readings' problem of refine(), in the parameters of toParameters().
+class PoseReadingsProblem final : public NineParameterProblem {
+public:
+    explicit PoseReadingsProblem(std::span<const Vec3> u) : u_(u) {}
+    NormalEquations normalEquations(const ModelParameters& x) const override {
+        return fit::normalEquations(fromParameters(x), u_);
+    }
+    double cost(const ModelParameters& x) const override {
+        return fit::cost(fromParameters(x), u_);
+    }
+
+private:
+    std::span<const Vec3> u_;
+};
+
 } // namespace
 
-RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
-                    const RefineOptions& options) {
-    RefineResult result;
-    ModelParameters x = toParameters(start);
+MinimiseResult minimise(const NineParameterProblem& problem, const ModelParameters& start,
+                        const RefineOptions& options) {
+    MinimiseResult result;
+    ModelParameters x = start;
     double damping = 0;
 
     while (result.iterations < options.maxIterations) {
-        const NormalEquations equations = normalEquations(fromParameters(x), u);
+        const NormalEquations equations = problem.normalEquations(x);
         ++result.iterations;
 
         bool stepped = false;
@@ -48,9 +63,9 @@ RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
                     // At the minimum to the requested precision.  Keep the
                     // last, tiny step unless rounding makes it an increase.
                     const ModelParameters next = x + step;
-                    if (cost(fromParameters(next), u) <= equations.cost)
+                    if (problem.cost(next) <= equations.cost)
                         x = next;
-                    result.model = fromParameters(x);
+                    result.x = x;
                     result.converged = true;
                     return result;
                 }
@@ -59,13 +74,23 @@ RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
                 const double slope = 2 * equations.jtr.dot(step);
                 for (double alpha = 1; alpha >= kMinAlpha && slope < 0; alpha /= 2) {
                     const ModelParameters next = x + alpha * step;
-                    const double nextCost = cost(fromParameters(next), u);
+                    const double nextCost = problem.cost(next);
                     if (std::isfinite(nextCost) &&
                         nextCost <= equations.cost + kArmijo * alpha * slope) {
                         x = next;
                         stepped = true;
                         result.shortenedSteps += alpha < 1;
                         result.dampedSteps += damping > 0;
+                        // The model's decrease: -(2 alpha J^T r.dx + alpha^2 |J dx|^2).
+                        const double predicted =
+                            -alpha * (slope + alpha * step.dot(equations.jtj * step));
+                        const double limit = options.costTolerance * equations.cost;
+                        if (options.costTolerance > 0 && equations.cost - nextCost <= limit &&
+                            predicted <= limit) {
+                            result.x = x;
+                            result.converged = true;
+                            return result;
+                        }
                         break;
                     }
                 }
@@ -84,7 +109,19 @@ RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
             break; // no direction decreases the cost: stuck, not converged
     }
 
-    result.model = fromParameters(x);
+    result.x = x;
+    return result;
+}
+
+RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
+                    const RefineOptions& options) {
+    const MinimiseResult solved = minimise(PoseReadingsProblem(u), toParameters(start), options);
+    RefineResult result;
+    result.model = fromParameters(solved.x);
+    result.iterations = solved.iterations;
+    result.converged = solved.converged;
+    result.shortenedSteps = solved.shortenedSteps;
+    result.dampedSteps = solved.dampedSteps;
     return result;
 }
 

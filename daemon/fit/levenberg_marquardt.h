@@ -4,12 +4,18 @@
 #include <span>
 
 #include "fit/model.h"
+#include "fit/residual.h"
 
 namespace accel::fit {
 
 struct RefineOptions {
     int maxIterations = 50;
     double tolerance = 1.6e-6;
+    // Also converged when an accepted step lowers the cost r^T r by no more
+    // than this fraction of it, and the linear model predicted no more
+    // either: MINPACK's ftol, for a cost flat along a direction the data do
+    // not determine (the gyroscope's).  0, the accelerometer's: off.
+    double costTolerance = 0;
 };
 
 struct RefineResult {
@@ -43,5 +49,30 @@ struct RefineResult {
  */
 RefineResult refine(std::span<const Vec3> u, const CalibrationModel& start,
                     const RefineOptions& options);
+
+/*
+ * The iteration above on any least-squares problem in nine parameters: the
+ * accelerometer's (refine()) and the gyroscope's (gyro_fit.cpp) share it,
+ * its damping and its stop rule.  A problem gives its normal equations
+ * (J^T J, J^T r, r^T r) and its cost r^T r at a point; a virtual call per
+ * evaluation keeps the solver compiled once, in levenberg_marquardt.cpp.
+ */
+class NineParameterProblem {
+public:
+    virtual ~NineParameterProblem() = default;
+    virtual NormalEquations normalEquations(const ModelParameters& x) const = 0;
+    virtual double cost(const ModelParameters& x) const = 0;
+};
+
+struct MinimiseResult {
+    ModelParameters x = ModelParameters::Zero(); // the last iterate
+    int iterations = 0;
+    bool converged = false;
+    int shortenedSteps = 0;
+    int dampedSteps = 0;
+};
+
+MinimiseResult minimise(const NineParameterProblem& problem, const ModelParameters& start,
+                        const RefineOptions& options);
 
 } // namespace accel::fit

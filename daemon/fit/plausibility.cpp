@@ -5,13 +5,12 @@
 
 #include <fmt/format.h>
 
+#include "base/units.h"
 #include "fit/gravity.h"
 
 namespace accel {
 
 namespace {
-
-constexpr char kAxes[] = "xyz";
 
 /*
  * Adds one finding: a rejection past the hard limit, a warning past the
@@ -52,20 +51,21 @@ Plausibility checkPlausible(const CalibrationModel& model, const PlausibilityLim
         grade(result, scaleError, limits.scaleWarn, limits.scaleReject,
               fmt::format("Scale factor S{0}{0} = {1:.4f} is {2:+.1f} % from nominal "
                           "(datasheet +-{3:.0f} %)",
-                          kAxes[i], model.S(i, i), 100 * scaleError, 100 * limits.scaleWarn));
+                          kAxisName[i], model.S(i, i), 100 * scaleError, 100 * limits.scaleWarn));
     }
     for (int i = 0; i < 3; ++i) {
         for (int j = i + 1; j < 3; ++j) {
             const double cross = model.S(i, j) / std::sqrt(model.S(i, i) * model.S(j, j));
             grade(result, cross, limits.crossAxisWarn, limits.crossAxisReject,
-                  fmt::format("Cross-axis term S{}{} is {:+.1f} % (datasheet +-{:.0f} %)", kAxes[i],
-                              kAxes[j], 100 * cross, 100 * limits.crossAxisWarn));
+                  fmt::format("Cross-axis term S{}{} is {:+.1f} % (datasheet +-{:.0f} %)",
+                              kAxisName[i], kAxisName[j], 100 * cross, 100 * limits.crossAxisWarn));
         }
     }
     for (int i = 0; i < 3; ++i) {
         grade(result, model.O[i], limits.offsetWarn, limits.offsetReject,
-              fmt::format("Offset O{} = {:.4f} m/s^2 ({:+.0f} mg) exceeds +-{:.0f} mg", kAxes[i],
-                          model.O[i], model.O[i] / kMilliG, limits.offsetWarn / kMilliG));
+              fmt::format("Offset O{} = {:.4f} m/s^2 ({:+.0f} mg) exceeds +-{:.0f} mg",
+                          kAxisName[i], model.O[i], model.O[i] / kMilliG,
+                          limits.offsetWarn / kMilliG));
     }
     return result;
 }

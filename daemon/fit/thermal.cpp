@@ -7,6 +7,7 @@
 #include <Eigen/QR>
 #include <fmt/core.h>
 
+#include "base/units.h"
 #include "fit/gravity.h"
 #include "fit/thermal_envelope.h"
 
@@ -130,7 +131,7 @@ std::optional<std::string> checkThermalEnvelope(const ThermalDrift& drift,
             return fmt::format("it would correct the {} offset by {:.1f} mg at {:.1f} degC "
                                "(against {:.1f} degC), beyond the {}'s datasheet envelope of "
                                "+-{:.0f} mg over {:.0f}..{:.0f} degC ({})",
-                               "xyz"[a], largest[a] / kMg, where[a], drift.referenceC,
+                               kAxisName[a], largest[a] / kMg, where[a], drift.referenceC,
                                envelope.chip, envelope.maxOffsetChange[a] / kMg, envelope.fromC,
                                envelope.toC, envelope.source);
     }
@@ -204,7 +205,6 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
         drift.coefficients[a] = {c[1], c[2]};
     }
 
-    const char* const axes = "xyz";
     if (result.heldOutCompensated.maxCoeff() > options.maxResidual)
         return fail(ErrorKind::InvalidArgs,
                     fmt::format("the readings scatter by {:.1f} mg around the drift: the board "
@@ -218,7 +218,7 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
                 result.warnings.push_back(
                     fmt::format("the {} offset drifts by {:.2f} mg/degC at {:.1f} degC, more than "
                                 "an MPU6050's zero-g drift: check that nothing else changed",
-                                axes[a], slope / kMg, t));
+                                kAxisName[a], slope / kMg, t));
                 break;
             }
         }

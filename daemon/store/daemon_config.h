@@ -48,7 +48,7 @@ struct DaemonConfig {
     bool refineOffset = false;
     // Readings-socket latency of a client that asks for none, and the most
     // granted: ms, the sensor is read in refills of about this much data.
-    double latencyMs = 40;
+    double latencyMs = kDefaultLatencyMs;
     // With no readings client, no calibration and no GetReading for this
     // long, the sensor is turned off (Sensor.State "idle"); 0: never.
     uint64_t idleTimeoutUs = 30'000'000;

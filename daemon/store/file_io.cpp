@@ -39,7 +39,7 @@ std::string temporaryName(std::string_view base) {
     return fmt::format(".{}.{:08x}{:08x}", base, random(), random());
 }
 
-// Splits "/etc/accelcal/calibration.conf" into its directory and name.
+// Splits "/etc/accelcal/calibration/calibration.conf" into its directory and name.
 std::pair<std::string, std::string> splitPath(const std::string& path) {
     auto slash = path.rfind('/');
     if (slash == std::string::npos)

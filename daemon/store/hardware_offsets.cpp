@@ -18,7 +18,7 @@ namespace accel {
 namespace {
 
 // One register unit is 1/2048 g (the +-16 g format) and the driver's
-// in_accel_scale is 9.80665 / (16384 >> fs) m/s^2 per count, printed with six
+// in_accel_scale is kStandardGravity / (16384 >> fs) m/s^2 per count, printed with six
 // decimals: the ratio is 8 >> fs to within 0.1 %.
 constexpr double kRegisterUnit = kStandardGravity / 2048; // m/s^2
 constexpr int32_t kRegisterMin = std::numeric_limits<int16_t>::min();

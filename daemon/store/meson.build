@@ -1,4 +1,4 @@
-# store_dep: the calibration store (/etc/accelcal/calibration.conf) and the
+# store_dep: the calibration store (/etc/accelcal/calibration/calibration.conf) and the
 # daemon configuration (/etc/accelcal/accelcald.conf).
 
 # ini_document.cpp uses inih's C parser directly (INIReader's map loses the

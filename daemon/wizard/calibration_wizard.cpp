@@ -17,7 +17,6 @@ namespace accel {
 namespace {
 
 constexpr double kNsPerSecond = 1e9;
-constexpr const char* kAxisNames[] = {"x", "y", "z"};
 
 // Seconds of stillness after which motion is a moved pose, not the hand
 // letting go.
@@ -375,11 +374,11 @@ CalibrationWizard::checkCapturedPose(unsigned& target, const Vec3& meanCounts,
             }
         }
         if (rails > 0)
-            return fmt::format("axis {} is saturated ({} samples at the int16 rail)", kAxisNames[a],
+            return fmt::format("axis {} is saturated ({} samples at the int16 rail)", kAxisName[a],
                                rails);
         if (longest >= stuckRun)
             return fmt::format("axis {} is stuck at {} counts ({} of {} samples in a row)",
-                               kAxisNames[a], longestValue, longest, samples.size());
+                               kAxisName[a], longestValue, longest, samples.size());
     }
 
     const double gravity = resolvedGravity().value_or(kStandardGravity);

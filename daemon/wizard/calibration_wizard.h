@@ -27,7 +27,7 @@ const char* wizardStateName(WizardState state);
 struct WizardOptions {
     unsigned poses = 9;          // 9, 12 or 18 (poseDesign())
     double secondsPerPose = 3.0; // still data kept per pose
-    // Local g; else 9.80665 with a warning in the report.
+    // Local g; else kStandardGravity with a warning in the report.
     GravitySetting gravity;
     bool autoCapture = true; // capture as soon as the board rests in the pose asked for
     // Auto capture takes whichever pose still to do the board rests in

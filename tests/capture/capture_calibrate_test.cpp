@@ -214,7 +214,7 @@ TEST(Calibrate, CalibrateGravityComesFromTheOptionThenTheCaptureThenWarnedDefaul
 
     report = calibrate(capture, CalibrateOptions{});
     ASSERT_TRUE(report);
-    EXPECT_EQ(report->gravity, 9.80665);
+    EXPECT_EQ(report->gravity, kStandardGravity);
     EXPECT_EQ(report->gravitySource, GravitySource::Default);
     EXPECT_NE(report->warnings[0].find("9.80665"), std::string::npos);
     EXPECT_EQ(reportToJson(*report)["g_source"], "default");
@@ -405,9 +405,9 @@ TEST(Calibrate, ThirtyPoseCaptureWithRepeatsIsFitted) {
     EXPECT_EQ(report->repeats, 12u);
     EXPECT_TRUE(report->rejections.empty());
     ASSERT_TRUE(report->repeatSpread);
-    EXPECT_LT(*report->repeatSpread, 1.0 * 9.80665e-3);
+    EXPECT_LT(*report->repeatSpread, 1.0 * kMilliG);
     ASSERT_TRUE(report->fit.leaveOneOutRms);
-    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * 9.80665e-3);
+    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * kMilliG);
     EXPECT_EQ(report->poses[6].repeatOf, 1u);
 }
 
@@ -446,7 +446,7 @@ TEST(Calibrate, MeansAreFittedWithAWarning) {
         std::any_of(report->warnings.begin(), report->warnings.end(),
                     [](const std::string& w) { return w.find("stillness") != std::string::npos; }));
     ASSERT_TRUE(report->fit.leaveOneOutRms);
-    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * 9.80665e-3);
+    EXPECT_LT(*report->fit.leaveOneOutRms, 2.0 * kMilliG);
 }
 
 TEST(Calibrate, ReportJsonCarriesTheContractKeys) {

@@ -21,7 +21,7 @@
 namespace accel {
 namespace {
 
-constexpr double kMg = 9.80665e-3;
+constexpr double kMg = kMilliG;
 
 std::string dataPath(const std::string& name) {
     return std::string(ACCELCAL_REAL_DATA) + "/" + name;

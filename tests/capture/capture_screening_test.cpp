@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "capture/calibrate.h"
 #include "capture/screening.h"
 #include "test_poses.h"
@@ -41,7 +42,7 @@ TEST(Screening, ScreeningDropsAndCountsInvalidSamples) {
     EXPECT_EQ(screened->dropped, 4u);
     EXPECT_EQ(screened->total, 150u);
     EXPECT_EQ(screened->pose, 4u);
-    EXPECT_NEAR(screened->mean.norm(), 9.80665, 0.6);
+    EXPECT_NEAR(screened->mean.norm(), kStandardGravity, 0.6);
 }
 
 TEST(Screening, ScreeningRejectsAPoseOfMostlyGarbage) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "capture/still_detector.h"
 #include "test_poses.h"
 
@@ -48,11 +49,11 @@ TEST(StillDetector, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
     auto samples = sensor.pose(Vec3(0, 0, 1), 1.5);
     for (int i = 0; i < 50; ++i) {
         const double angle = 10.0 * M_PI / 180 * i / 50;
-        auto step = sensor.samples(Vec3(std::sin(angle), 0, std::cos(angle)) * 9.80665, 1);
+        auto step = sensor.samples(Vec3(std::sin(angle), 0, std::cos(angle)) * kStandardGravity, 1);
         samples.push_back(step[0]);
     }
     const auto rest = sensor.samples(
-        Vec3(std::sin(10.0 * M_PI / 180), 0, std::cos(10.0 * M_PI / 180)) * 9.80665, 125);
+        Vec3(std::sin(10.0 * M_PI / 180), 0, std::cos(10.0 * M_PI / 180)) * kStandardGravity, 125);
     samples.insert(samples.end(), rest.begin(), rest.end());
     const auto pose = test::rawPose("a", samples);
     const auto window = findStillWindow(pose.counts, 50, kScale, StillOptions{});

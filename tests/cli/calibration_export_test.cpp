@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "calibration_export.h"
 
 namespace accel::cli {
@@ -22,7 +23,7 @@ CalibrationSummary known() {
     c.method = "gauss-newton/9";
     c.createdAtUs = 1797071821123456;
     c.scale = 0.000598;
-    c.gravity = 9.80665;
+    c.gravity = kStandardGravity;
     CalibrationModel m;
     m.S << 1.01, 0.002, -0.001, 0.002, 0.99, 0.003, -0.001, 0.003, 1.005;
     m.O << 0.05, -0.12, 0.31;

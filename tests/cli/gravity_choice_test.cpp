@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "gravity_choice.h"
 
 namespace accel::cli {
@@ -29,7 +30,7 @@ TEST(GravityChoice, SaysWhereTheGComesFrom) {
               "Gravity: 9.79000 m/s^2, from accelcald's configuration (gravity).");
     EXPECT_EQ(describeGravity(*gravityFromConfig(9.80589, "location")),
               "Gravity: 9.80589 m/s^2, from accelcald's configuration (latitude/altitude).");
-    EXPECT_FALSE(gravityFromConfig(9.80665, "standard"));
+    EXPECT_FALSE(gravityFromConfig(kStandardGravity, "standard"));
     EXPECT_FALSE(gravityFromConfig(42, "value")); // a daemon's nonsense is not shown as g
 
     GravityChoice standard = gravityFromOptions({});

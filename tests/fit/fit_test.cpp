@@ -9,6 +9,7 @@
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "fit/ellipsoid_start.h"
 #include "fit/fit.h"
 #include "fit/levenberg_marquardt.h"
@@ -336,7 +337,7 @@ TEST(Fit, LeaveOneOutFindsTheOnePoseThatDisagrees) {
     // Twelve exact poses but one is 5 mg off: the fit's own residual hides
     // part of it; predicting that pose from the other eleven shows all of it.
     auto readings = exactReadings(edgeOfDatasheet(), nominalDesign(12), kLocalG);
-    const double error = 5 * 9.80665e-3;
+    const double error = 5 * kMilliG;
     readings[7] += readings[7].normalized() * error;
     const auto result = fitCalibration(readings, localOptions());
     ASSERT_TRUE(result) << result.error().message;

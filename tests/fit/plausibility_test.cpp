@@ -3,12 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "fit/plausibility.h"
 
 namespace accel {
 namespace {
 
-constexpr double kMg = 9.80665e-3;
+constexpr double kMg = kMilliG;
 
 TEST(Fit, PlausibleWithoutFindingsWhenWithinTheDatasheet) {
     CalibrationModel model;
@@ -40,9 +41,9 @@ TEST(Fit, PlausibilityWarnsSlightlyOutsideAndRejectsFarOutside) {
     EXPECT_EQ(warned.warnings.size(), 2u);
 
     CalibrationModel far;
-    far.S(2, 2) = 1.15;              // 15 % scale: wrong full-scale setting or units
-    far.S(0, 2) = far.S(2, 0) = 0.2; // 20 % cross-axis
-    far.O.x() = 0.4 * 9.80665;       // 0.4 g offset
+    far.S(2, 2) = 1.15;                 // 15 % scale: wrong full-scale setting or units
+    far.S(0, 2) = far.S(2, 0) = 0.2;    // 20 % cross-axis
+    far.O.x() = 0.4 * kStandardGravity; // 0.4 g offset
     const Plausibility rejected = checkPlausible(far);
     EXPECT_FALSE(rejected.ok());
     EXPECT_EQ(rejected.rejections.size(), 3u);

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "support/held_out.h"
 #include "support/pose_designs.h"
 #include "support/simulated_mpu6050.h"
@@ -18,8 +19,8 @@ TEST(Fit, SimulatedSensorTruthMapsReadingsBackToGravity) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 7});
     const CalibrationModel truth = sensor.truth();
     for (const Vec3& d : randomOrientations(20, 3)) {
-        const Vec3 reading = sensor.expectedReading(d * 9.80665);
-        EXPECT_NEAR(truth.correct(reading).norm(), 9.80665, 1e-12);
+        const Vec3 reading = sensor.expectedReading(d * kStandardGravity);
+        EXPECT_NEAR(truth.correct(reading).norm(), kStandardGravity, 1e-12);
     }
     EXPECT_NEAR(heldOutError(truth, sensor, randomOrientations(50, 4)).maxMg, 0, 1e-9);
 }
@@ -30,7 +31,7 @@ TEST(Fit, SimulatedSensorStaysWithinTheDatasheet) {
         const Mat3& k = sensor.sensitivity();
         for (int i = 0; i < 3; ++i) {
             EXPECT_LE(std::abs(k(i, i) - 1), 0.03);
-            EXPECT_LE(std::abs(sensor.offset()[i]), 0.050 * 9.80665);
+            EXPECT_LE(std::abs(sensor.offset()[i]), 0.050 * kStandardGravity);
             for (int j = 0; j < 3; ++j) {
                 if (i != j) {
                     EXPECT_LE(std::abs(k(i, j)), 0.02);
@@ -56,10 +57,10 @@ TEST(Fit, SimulatedSensorQuantisesAtTheDriverScaleWithTheDatasheetNoise) {
     SensorOptions options;
     options.seed = 11;
     SimulatedMpu6050 sensor(options);
-    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 20000);
+    const auto samples = sensor.samples(Vec3(0, 0, kStandardGravity), 20000);
     // 1 g reads 9.80665 / 0.000598 = 16399 counts (not 16384) times the sensitivity.
     const Vec3 mean = meanReading(samples, options.scale);
-    const Vec3 expected = sensor.expectedReading(Vec3(0, 0, 9.80665));
+    const Vec3 expected = sensor.expectedReading(Vec3(0, 0, kStandardGravity));
     EXPECT_LT((mean - expected).cwiseAbs().maxCoeff(), 5 * options.scale);
 
     // Per-sample noise: 400 ug/sqrt(Hz) x sqrt(21 Hz) = 1.83 mg = 3.0 counts.
@@ -69,7 +70,7 @@ TEST(Fit, SimulatedSensorQuantisesAtTheDriverScaleWithTheDatasheetNoise) {
         sum += d * d;
     }
     const double rmsCounts = std::sqrt(sum / static_cast<double>(samples.size()));
-    EXPECT_NEAR(rmsCounts, 400e-6 * 9.80665 * std::sqrt(21.0) / options.scale, 0.15);
+    EXPECT_NEAR(rmsCounts, 400e-6 * kStandardGravity * std::sqrt(21.0) / options.scale, 0.15);
 
     // 50 Hz timestamps.
     EXPECT_EQ(samples[1].timestampNs - samples[0].timestampNs, 20'000'000);
@@ -91,7 +92,7 @@ TEST(Fit, SimulatedSensorNonlinearityBendsTheResponseByHalfAPercentOfFullScale) 
     SimulatedMpu6050 nonlinear(options);
     options.nonlinearityFs = 0;
     SimulatedMpu6050 linear(options);
-    const double fullScale = 2 * 9.80665;
+    const double fullScale = 2 * kStandardGravity;
     const Vec3 f(fullScale, 0, 0);
     const double bend = nonlinear.expectedReading(f).x() - linear.expectedReading(f).x();
     // Quadratic term on the sensed value (K f)_x, within the sensitivity spread.
@@ -139,7 +140,7 @@ TEST(Fit, SimulatedSensorMovesBetweenPosesAndComesToRest) {
     EXPECT_GT(reading(moving.back()).x(), 9.0);
     double spread = 0;
     for (const Sample& s : moving)
-        spread = std::max(spread, std::abs(reading(s).norm() - 9.80665));
+        spread = std::max(spread, std::abs(reading(s).norm() - kStandardGravity));
     EXPECT_GT(spread, 1.0);
     // Timestamps continue with the next pose.
     const auto still = sensor.pose(Vec3::UnitX(), 0.1);
@@ -158,7 +159,7 @@ TEST(Fit, NominalDesignsHaveTheAgreedSizesAndUnitDirections) {
 
 TEST(Fit, SimulatedSensorStaysAtTheReferenceTemperatureByDefault) {
     SimulatedMpu6050 sensor(SensorOptions{.seed = 9});
-    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 100);
+    const auto samples = sensor.samples(Vec3(0, 0, kStandardGravity), 100);
     for (const Sample& s : samples)
         EXPECT_NEAR(s.temperatureC, 25.0, 0.0015); // TEMP_OUT's resolution: 1/340 degC
     EXPECT_EQ(sensor.offsetAt(sensor.temperature()), sensor.offset());
@@ -175,7 +176,7 @@ TEST(Fit, SimulatedSensorWarmsUpExponentiallyAndItsOffsetFollows) {
     EXPECT_NEAR(sensor.temperatureAt(1e5), 40, 1e-9);
 
     // The register's temperature in each sample, on the sample clock.
-    const auto samples = sensor.samples(Vec3(0, 0, 9.80665), 50 * 600); // ten minutes
+    const auto samples = sensor.samples(Vec3(0, 0, kStandardGravity), 50 * 600); // ten minutes
     EXPECT_NEAR(samples.front().temperatureC, 25, 0.0015);
     EXPECT_NEAR(samples[50 * 60].temperatureC, sensor.temperatureAt(60), 0.0015);
     EXPECT_NEAR(samples.back().temperatureC, 40, 0.01);
@@ -189,14 +190,14 @@ TEST(Fit, SimulatedSensorWarmsUpExponentiallyAndItsOffsetFollows) {
     // to the half count of quantisation (1/680 degC of register rounding is
     // 0.6 ug at 0.9 mg/degC).
     for (size_t k : {size_t(0), size_t(50 * 60), samples.size() - 1}) {
-        const Vec3 want =
-            sensor.expectedReading(Vec3(0, 0, 9.80665), Vec3::Zero(), samples[k].temperatureC);
+        const Vec3 want = sensor.expectedReading(Vec3(0, 0, kStandardGravity), Vec3::Zero(),
+                                                 samples[k].temperatureC);
         for (int i = 0; i < 3; ++i)
             EXPECT_NEAR(samples[k].counts[i] * options.scale, want[i], 0.51 * options.scale) << k;
     }
     // And the warm part reads 7.5, 7.5, 13.5 mg higher, plus 0.3 % of z's 1 g.
-    const Vec3 shift = sensor.expectedReading(Vec3(0, 0, 9.80665), Vec3::Zero(), 40) -
-                       sensor.expectedReading(Vec3(0, 0, 9.80665));
+    const Vec3 shift = sensor.expectedReading(Vec3(0, 0, kStandardGravity), Vec3::Zero(), 40) -
+                       sensor.expectedReading(Vec3(0, 0, kStandardGravity));
     EXPECT_NEAR(shift.z() / kMg, 13.5 + 15 * 2e-4 * sensor.sensitivity()(2, 2) * 1000, 0.01);
 }
 

@@ -8,13 +8,14 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "fit/thermal.h"
 #include "fit/thermal_envelope.h"
 
 namespace accel {
 namespace {
 
-constexpr double kG = 9.80665;
+constexpr double kG = kStandardGravity;
 constexpr double kMg = kG / 1000;
 constexpr double kAmbientC = 25;
 

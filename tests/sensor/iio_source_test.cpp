@@ -105,7 +105,7 @@ TEST_F(EmulatedDevice, BufferedRefillFollowsTheLatencyAndKeepsStreaming) {
     Result<std::unique_ptr<SampleSource>> opened = openIioSource({});
     ASSERT_TRUE(opened) << opened.error().message;
     SampleSource& source = **opened;
-    ASSERT_TRUE(source.setRefillLatency(2'000'000));
+    ASSERT_TRUE(source.setRefillLatency(std::chrono::milliseconds(2)));
     ASSERT_TRUE(source.start(1000));
     EXPECT_EQ(source.info().bufferSamples, 2u);
     EXPECT_GE(source.info().kernelSamples, 2000u);
@@ -117,7 +117,7 @@ TEST_F(EmulatedDevice, BufferedRefillFollowsTheLatencyAndKeepsStreaming) {
 
     // While streaming: the buffer is re-created, what waited is kept, and
     // samples go on in order.
-    ASSERT_TRUE(source.setRefillLatency(40'000'000));
+    ASSERT_TRUE(source.setRefillLatency(std::chrono::milliseconds(40)));
     EXPECT_EQ(source.info().bufferSamples, 40u);
     Capture after = readSamples(source, 200, 10);
     ASSERT_FALSE(after.error) << after.error->message;
@@ -130,10 +130,10 @@ TEST_F(EmulatedDevice, BufferedRefillFollowsTheLatencyAndKeepsStreaming) {
     EXPECT_EQ((*status)["watermark"], 40);
     // The same size again is no re-creation (the emulator counts sessions).
     const auto sessions = (*status)["sessions"].get<int>();
-    ASSERT_TRUE(source.setRefillLatency(40'000'000));
+    ASSERT_TRUE(source.setRefillLatency(std::chrono::milliseconds(40)));
     EXPECT_EQ((*emu_->status())["sessions"].get<int>(), sessions);
     // 0: the source's default, rate/25.
-    ASSERT_TRUE(source.setRefillLatency(0));
+    ASSERT_TRUE(source.setRefillLatency(std::chrono::nanoseconds{0}));
     EXPECT_EQ(source.info().bufferSamples, 40u);
 }
 

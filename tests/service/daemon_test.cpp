@@ -537,8 +537,8 @@ TEST_F(DaemonTest, TheRefillFollowsTheMostDemandingClientWithHysteresis) {
     ASSERT_NO_FATAL_FAILURE(startStreaming());
     // Before the first buffer: the default, 40 ms.
     ASSERT_FALSE(script_.refillLatencies.empty());
-    EXPECT_EQ(script_.refillLatencies.front(), 40'000'000);
-    EXPECT_EQ(script_.refillLatencies.back(), 40'000'000);
+    EXPECT_EQ(script_.refillLatencies.front(), 40ms);
+    EXPECT_EQ(script_.refillLatencies.back(), 40ms);
 
     std::optional<TestClient> fast(std::in_place, config_.socketPath);
     ASSERT_TRUE(waitFor(*fast, "HELLO"));
@@ -546,14 +546,14 @@ TEST_F(DaemonTest, TheRefillFollowsTheMostDemandingClientWithHysteresis) {
     std::optional<nlohmann::json> watch = waitFor(*fast, "WATCH");
     ASSERT_TRUE(watch);
     EXPECT_EQ((*watch)["latency_ms"], 2);
-    EXPECT_EQ(script_.refillLatencies.back(), 2'000'000); // at once
+    EXPECT_EQ(script_.refillLatencies.back(), 2ms); // at once
 
     // It leaves: the default again only after the hysteresis.
     const size_t calls = script_.refillLatencies.size();
     fast.reset();
     loop_.runUntil([] { return false; }, 500ms);
     EXPECT_EQ(script_.refillLatencies.size(), calls);
-    EXPECT_TRUE(loop_.runUntil([&] { return script_.refillLatencies.back() == 40'000'000; }, 5s));
+    EXPECT_TRUE(loop_.runUntil([&] { return script_.refillLatencies.back() == 40ms; }, 5s));
 }
 
 } // namespace

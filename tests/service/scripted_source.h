@@ -32,7 +32,7 @@ struct Script {
     std::array<int32_t, 3> factory{};
     unsigned registerWrites = 0;
     void powerCycle() { registers = factory; }
-    std::vector<int64_t> refillLatencies; // every setRefillLatency(), in order
+    std::vector<std::chrono::nanoseconds> refillLatencies; // every setRefillLatency(), in order
 
     Script();
     Result<std::unique_ptr<SampleSource>> open(const SourceConfig& config);
@@ -47,8 +47,8 @@ public:
     void stop() override;
     int fd() const override { return ready_.get(); }
     Result<size_t> read(std::span<Sample> out) override;
-    Result<void> setRefillLatency(int64_t latencyNs) override {
-        script_.refillLatencies.push_back(latencyNs);
+    Result<void> setRefillLatency(std::chrono::nanoseconds latency) override {
+        script_.refillLatencies.push_back(latency);
         return {};
     }
     const SourceInfo& info() const override { return info_; }

@@ -14,6 +14,7 @@
 #include <locale.h>
 #include <sys/stat.h>
 
+#include "base/units.h"
 #include "store/calibration_store.h"
 #include "store_test_support.h"
 
@@ -327,7 +328,7 @@ TEST(CalibrationStore, AThermalModelBeyondTheDatasheetEnvelopeIsNotApplied) {
     EXPECT_NE(refused.error().message.find("[thermal] the model is refused"), std::string::npos)
         << refused.error().message;
     // Within it (0.5 mg/degC, 21.6 mg at the far end): kept.
-    record.thermal->coefficients[0] = {0.5 * 9.80665e-3, 0};
+    record.thermal->coefficients[0] = {0.5 * kMilliG, 0};
     EXPECT_TRUE(validateCalibration(record));
     auto kept = parseCalibration(formatCalibration(record));
     ASSERT_TRUE(kept) << kept.error().message;

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "base/units.h"
 #include "store/calibration_store.h"
 #include "store/hardware_offsets.h"
 #include "store_test_support.h"
@@ -55,7 +56,7 @@ TEST(HardwareOffsets, SplitMovesTheOffsetInStepsOfTwoUnitsKeepingBit0) {
 TEST(HardwareOffsets, SplitStaysWithinTheRegister) {
     // An offset beyond what int16 holds: the register is clamped, with bit 0
     // kept, and the rest stays in the residual.
-    const Vec3 O(-2 * 9.80665, 2 * 9.80665, 0);
+    const Vec3 O(-2 * kStandardGravity, 2 * kStandardGravity, 0);
     const OffsetRegisters factory{32000, -32001, 0};
     Result<OffsetSplit> split = splitOffset(O, k16g, factory);
     ASSERT_TRUE(split);

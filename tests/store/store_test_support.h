@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <string>
 
+#include "base/units.h"
 #include "store/calibration_store.h"
 
 namespace accel::test {
@@ -18,7 +19,7 @@ inline CalibrationRecord sampleRecord(double tweak = 0) {
         0.00012345678901234, 1.0023456789012345;
     r.model.O << 0.051234567890123, -0.12345678901234567, 0.3141592653589793 - tweak;
     r.scale = 0.000598;
-    r.gravity = 9.80665;
+    r.gravity = kStandardGravity;
     r.device = "mpu6050";
     r.method = "gauss-newton/9";
     r.createdAtUs = 1797071821123456;

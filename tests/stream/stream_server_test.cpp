@@ -114,14 +114,14 @@ TEST(StreamServer, ALowLatencyClientGetsEveryBatchAndTheOthersTheirs) {
     auto fast = f.connect();
     auto slow = f.connect();
     f.waitForClients(2);
-    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 40);
+    EXPECT_EQ(f.server->refillLatency(), std::chrono::milliseconds(40));
     fast->send("{\"cmd\":\"watch\",\"latency_ms\":2}\n");
     ASSERT_TRUE(f.loop.runUntil([&] {
         fast->poll();
         return fast->buffer().find("WATCH") != std::string::npos;
     }));
     EXPECT_NE(fast->buffer().find("\"latency_ms\":2"), std::string::npos) << fast->buffer();
-    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 2);
+    EXPECT_EQ(f.server->refillLatency(), std::chrono::milliseconds(2));
     EXPECT_GE(demands, 2u); // the clients came, then one asked for 2 ms
     slow->poll();
     slow->buffer().clear();
@@ -145,7 +145,7 @@ TEST(StreamServer, ALowLatencyClientGetsEveryBatchAndTheOthersTheirs) {
     // The low-latency client leaves: the default is the demand again.
     fast.reset();
     ASSERT_TRUE(f.loop.runUntil([&] { return f.server->clientCount() == 1; }));
-    EXPECT_DOUBLE_EQ(f.server->refillLatencyMs(), 40);
+    EXPECT_EQ(f.server->refillLatency(), std::chrono::milliseconds(40));
 }
 
 TEST(StreamServer, HeldReadingsGoOutWhenTheSensorStops) {

@@ -5,12 +5,13 @@
 #include <span>
 #include <vector>
 
+#include "base/units.h"
 #include "fit/model.h"
 #include "support/simulated_mpu6050.h"
 
 namespace accel::test {
 
-constexpr double kMg = 9.80665e-3; // m/s^2 per mg
+constexpr double kMg = kMilliG; // m/s^2 per mg
 
 // count unit vectors uniformly distributed on the sphere, from the seed.
 std::vector<Vec3> randomOrientations(size_t count, uint64_t seed);

@@ -10,12 +10,13 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include "base/units.h"
+
 namespace accel::test {
 
 namespace {
 
 constexpr double kMgPerG = 1000.0;
-constexpr double kStandardG = 9.80665; // datasheet mg and ug are of standard gravity
 
 double uniform(std::mt19937_64& rng, double halfWidth) {
     return std::uniform_real_distribution<double>(-halfWidth, halfWidth)(rng);
@@ -61,7 +62,8 @@ SensorOptions SensorOptions::realistic(uint64_t seed) {
  */
 SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
     : options_(options), rng_(options.seed),
-      noise_(0.0, options.noiseDensityUg * 1e-6 * kStandardG * std::sqrt(options.bandwidthHz)) {
+      noise_(0.0,
+             options.noiseDensityUg * 1e-6 * kStandardGravity * std::sqrt(options.bandwidthHz)) {
     // Datasheet: sensitivity tolerance +-3 %, cross-axis +-2 %, board-level offset +-50 mg.
     sensitivity_ = Mat3::Identity();
     for (int i = 0; i < 3; ++i) {
@@ -69,7 +71,7 @@ SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
             sensitivity_(i, j) += uniform(rng_, i == j ? 0.03 : 0.02);
     }
     for (int i = 0; i < 3; ++i)
-        offset_[i] = uniform(rng_, 50.0 / kMgPerG * kStandardG);
+        offset_[i] = uniform(rng_, 50.0 / kMgPerG * kStandardGravity);
 
     /*
      * The quadratic term k x^2 reaches nonlinearityFs of full scale at full
@@ -77,7 +79,7 @@ SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
      * the best straight line over +-F that is half the figure, so 0.005 is a
      * part in the middle of the datasheet's +-0.5 % band.
      */
-    const double fullScale = options_.fullScaleG * kStandardG;
+    const double fullScale = options_.fullScaleG * kStandardGravity;
     for (int i = 0; i < 3; ++i) {
         const double sign = uniform(rng_, 1.0) < 0 ? -1.0 : 1.0;
         quadratic_[i] = sign * options_.nonlinearityFs / fullScale;
@@ -87,7 +89,7 @@ SimulatedMpu6050::SimulatedMpu6050(const SensorOptions& options)
 Vec3 SimulatedMpu6050::drawOffsetJump() {
     if (options_.offsetJumpMg == 0)
         return Vec3::Zero();
-    return randomUnit(rng_) * options_.offsetJumpMg / kMgPerG * kStandardG;
+    return randomUnit(rng_) * options_.offsetJumpMg / kMgPerG * kStandardGravity;
 }
 
 Vec3 SimulatedMpu6050::placed(const Vec3& direction) {
@@ -140,7 +142,7 @@ Vec3 SimulatedMpu6050::offsetAt(double temperatureC) const {
     const ThermalOptions& thermal = options_.thermal;
     const double d = temperatureC - ThermalOptions::kReferenceC;
     const Vec3 driftMg = thermal.offsetDriftMgPerC * d + thermal.offsetDriftMgPerC2 * (d * d);
-    return offset_ + offsetDrift_ + driftMg / kMgPerG * kStandardG;
+    return offset_ + offsetDrift_ + driftMg / kMgPerG * kStandardGravity;
 }
 
 double SimulatedMpu6050::registerTemperature(double temperatureC) {

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "base/units.h"
 #include "fit/model.h"
 #include "sensor/sample.h"
 
@@ -46,9 +47,9 @@ struct ThermalOptions {
  */
 struct SensorOptions {
     uint64_t seed = 1;
-    double gravity = 9.80665; // magnitude of the specific force at rest, m/s^2
-    double scale = 0.000598;  // in_accel_scale at +-2 g, m/s^2 per count
-    double fullScaleG = 2;    // rails at int16 limits; nonlinearity relative to this
+    double gravity = kStandardGravity; // magnitude of the specific force at rest, m/s^2
+    double scale = 0.000598;           // in_accel_scale at +-2 g, m/s^2 per count
+    double fullScaleG = 2;             // rails at int16 limits; nonlinearity relative to this
     double rateHz = 50;
     double noiseDensityUg = 400; // ug / sqrt(Hz), datasheet
     double bandwidthHz = 21;     // DLPF setting: noise RMS = density * sqrt(bandwidth)

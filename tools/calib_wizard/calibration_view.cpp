@@ -48,13 +48,6 @@ std::optional<CalibrationModel> modelFromJson(const nlohmann::json& object) {
     return modelFromArrays(flat, offset);
 }
 
-nlohmann::json modelToJson(const CalibrationModel& model) {
-    nlohmann::json s = nlohmann::json::array();
-    for (int i = 0; i < 3; i++)
-        s.push_back({model.S(i, 0), model.S(i, 1), model.S(i, 2)});
-    return {{"S", s}, {"O", {model.O.x(), model.O.y(), model.O.z()}}};
-}
-
 std::optional<CalibrationModel> modelFromArrays(const std::vector<double>& matrix,
                                                 const std::vector<double>& offset) {
     if (matrix.size() != 9 || offset.size() != 3)

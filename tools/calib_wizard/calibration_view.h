@@ -8,7 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "fit/gravity.h" // kMilliG
+#include "base/units.h"        // kMilliG
+#include "capture/calibrate.h" // modelToJson()
 #include "fit/model.h"
 
 namespace accel::cli {
@@ -48,8 +49,8 @@ CalibrationSummary calibrationFromHistoryEntry(const nlohmann::json& entry);
 std::vector<std::string> formatModel(const CalibrationModel& model);
 
 // S (3x3 nested or 9 row-major) and O (3) from a report or a bus reply.
+// Its writer is capture's modelToJson() (capture/calibrate.h).
 std::optional<CalibrationModel> modelFromJson(const nlohmann::json& object);
-nlohmann::json modelToJson(const CalibrationModel& model);
 
 // The numbers of the array `key` of a JSON object (a status or show
 // document); anything else in it is skipped.

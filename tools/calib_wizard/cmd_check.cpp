@@ -25,10 +25,6 @@ namespace accel::cli {
 
 namespace {
 
-double mg(double metresPerSecond2) {
-    return metresPerSecond2 / kMilliG;
-}
-
 /*
  * --calibration F: the JSON of `fit --json` or `show --json` (S, O, g,
  * scale), so that a factory line can check the fit it just made.  The store
@@ -87,7 +83,7 @@ Outcome<CheckCalibration> calibrationInUse(const Options& options) {
 Outcome<void> finish(const Options& options, const CheckCalibration& calibration,
                      const std::vector<ScoredOrientation>& scored) {
     const CheckSummary summary = summarise(scored);
-    const bool passed = !options.check.maxMg || mg(summary.worst) <= *options.check.maxMg;
+    const bool passed = !options.check.maxMg || toMilliG(summary.worst) <= *options.check.maxMg;
     if (options.json)
         printJson(checkToJson(calibration, scored, options.check.maxMg));
     else
@@ -257,7 +253,7 @@ CheckSummary summarise(const std::vector<ScoredOrientation>& scored) {
 
 std::string formatOrientation(const ScoredOrientation& s) {
     return fmt::format("  {:>3} {:<28} |a| - g = {:+8.3f} mg  ({} samples)", s.index, s.label,
-                       mg(s.error), s.samples);
+                       toMilliG(s.error), s.samples);
 }
 
 std::vector<std::string> formatSummary(const std::vector<ScoredOrientation>& scored,
@@ -269,13 +265,13 @@ std::vector<std::string> formatSummary(const std::vector<ScoredOrientation>& sco
     }
     const CheckSummary summary = summarise(scored);
     lines.push_back(fmt::format("{} orientation{}: {:.3f} mg RMS, worst {:.3f} mg (#{})",
-                                scored.size(), scored.size() == 1 ? "" : "s", mg(summary.rms),
-                                mg(summary.worst), summary.worstIndex));
+                                scored.size(), scored.size() == 1 ? "" : "s", toMilliG(summary.rms),
+                                toMilliG(summary.worst), summary.worstIndex));
     if (maxMg)
-        lines.push_back(
-            mg(summary.worst) <= *maxMg
-                ? fmt::format("PASS: every orientation within {:g} mg", *maxMg)
-                : fmt::format("FAIL: worst {:.3f} mg is above {:g} mg", mg(summary.worst), *maxMg));
+        lines.push_back(toMilliG(summary.worst) <= *maxMg
+                            ? fmt::format("PASS: every orientation within {:g} mg", *maxMg)
+                            : fmt::format("FAIL: worst {:.3f} mg is above {:g} mg",
+                                          toMilliG(summary.worst), *maxMg));
     return lines;
 }
 
@@ -288,7 +284,7 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
         nlohmann::json orientation{{"index", s.index},
                                    {"label", s.label},
                                    {"a", {s.reading[0], s.reading[1], s.reading[2]}},
-                                   {"error_mg", mg(s.error)},
+                                   {"error_mg", toMilliG(s.error)},
                                    {"samples", s.samples}};
         if (s.dropped > 0) {
             orientation["dropped"] = s.dropped;
@@ -296,7 +292,7 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
         }
         orientations.push_back(std::move(orientation));
     }
-    const bool passed = !scored.empty() && (!maxMg || mg(summary.worst) <= *maxMg);
+    const bool passed = !scored.empty() && (!maxMg || toMilliG(summary.worst) <= *maxMg);
     nlohmann::json checked =
         calibrationFields(calibration.model, calibration.gravity, calibration.scale);
     checked["source"] = calibration.source;
@@ -305,8 +301,8 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
                        {"g", calibration.gravity},
                        {"orientations", std::move(orientations)},
                        {"count", scored.size()},
-                       {"rms_mg", mg(summary.rms)},
-                       {"worst_mg", mg(summary.worst)},
+                       {"rms_mg", toMilliG(summary.rms)},
+                       {"worst_mg", toMilliG(summary.worst)},
                        {"passed", passed}};
     if (maxMg)
         out["max_mg"] = *maxMg;

@@ -29,7 +29,7 @@ std::string milliG(const nlohmann::json& metrics, const char* key) {
     auto it = metrics.find(key);
     if (it == metrics.end() || !it->is_number())
         return "-";
-    return fmt::format("{:.2f} mg", it->get<double>() / kMilliG);
+    return formatMilliG(it->get<double>());
 }
 
 } // namespace

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "base/text_escape.h"
+#include "base/units.h"
 #include "capture/noise_recording.h"
 #include "capture/recording.h"
 #include "commands.h"
@@ -22,7 +23,6 @@ std::vector<std::string> formatNoise(const nlohmann::json& r) {
                                 "(Allan deviation, IEEE Std 952):",
                                 still.at(0).get<double>(), still.at(1).get<double>(),
                                 r.at("recording_s").get<double>(), r.at("rate_hz").get<double>()));
-    const char* axes = "xyz";
     if (r.contains("gyro")) {
         const auto& gyro = r["gyro"];
         lines.push_back("  gyroscope      angle random walk               bias instability");
@@ -31,7 +31,7 @@ std::vector<std::string> formatNoise(const nlohmann::json& r) {
             lines.push_back(fmt::format(
                 "    {}            {:7.3f} deg/sqrt(h) ({:.4f} deg/s/sqrt(Hz))  {:7.2f} deg/h at "
                 "{:.3g} s{}",
-                axes[a], axis.at("white_noise").get<double>(),
+                kAxisName[a], axis.at("white_noise").get<double>(),
                 axis.at("white_noise_deg_s_per_sqrt_hz").get<double>(),
                 axis.at("bias_instability").get<double>(),
                 axis.at("bias_instability_tau_s").get<double>(), boundMark(axis)));
@@ -48,7 +48,7 @@ std::vector<std::string> formatNoise(const nlohmann::json& r) {
         lines.push_back(fmt::format(
             "    {}            {:7.4f} m/s/sqrt(h) ({:.0f} ug/sqrt(Hz))      {:7.1f} ug at {:.3g} "
             "s{}",
-            axes[a], axis.at("white_noise").get<double>(),
+            kAxisName[a], axis.at("white_noise").get<double>(),
             axis.at("white_noise_ug_per_sqrt_hz").get<double>(),
             axis.at("bias_instability").get<double>(),
             axis.at("bias_instability_tau_s").get<double>(), boundMark(axis)));

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "base/text_escape.h"
+#include "base/units.h"
 #include "fit/gravity.h"
 #include "output.h"
 #include "terminal.h"
@@ -112,12 +113,11 @@ std::vector<ChartBar> chartBars(const nlohmann::json& fitReport) {
 
 std::vector<ChartBar> chartBars(const ThermalFit& fit) {
     std::vector<ChartBar> bars;
-    const char* names[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a) {
         bars.push_back(
-            {fmt::format("{} uncompensated", names[a]), fit.heldOutUncompensated[a] / kMilliG});
+            {fmt::format("{} uncompensated", kAxisName[a]), fit.heldOutUncompensated[a] / kMilliG});
         bars.push_back(
-            {fmt::format("{} compensated", names[a]), fit.heldOutCompensated[a] / kMilliG});
+            {fmt::format("{} compensated", kAxisName[a]), fit.heldOutCompensated[a] / kMilliG});
     }
     return bars;
 }

@@ -180,7 +180,6 @@ std::string thermalPlot(const ReportData& data, const Box& b) {
     out += text(f.sx(lo) + 4, b.y + 14, "held (not measured)", "class=\"note\"");
     const std::string_view colours[] = {kBlue, kVermillion, kGreen};
     const std::string_view dashes[] = {"none", "9 4", "6 2 1 2"};
-    const char* names[] = {"x", "y", "z"};
     for (size_t a = 0; a < 3; ++a) {
         auto path = [&](double t0, double t1, std::string_view cls, std::string_view dash) {
             std::string points;
@@ -196,7 +195,7 @@ std::string thermalPlot(const ReportData& data, const Box& b) {
         out += path(lo, d.minC, "thermal-extrapolated", "1 5");
         out += path(d.maxC, hi, "thermal-extrapolated", "1 5");
         out += text(f.sx(d.maxC) + 4, f.sy(change(a, d.maxC)) - 4,
-                    fmt::format("{} ({})", names[a], d.degree[a] == 2 ? "quadratic" : "linear"),
+                    fmt::format("{} ({})", kAxisName[a], d.degree[a] == 2 ? "quadratic" : "linear"),
                     fmt::format("class=\"series-label\" fill=\"{}\"", colours[a]));
     }
     for (const auto& [t, v] : data.thermalPoints)

@@ -26,10 +26,6 @@ bool has(const nlohmann::json& object, const char* key) {
     return it != object.end() && it->is_number();
 }
 
-std::string mgText(double metresPerSecond2) {
-    return fmt::format("{:.2f} mg", metresPerSecond2 / kMilliG);
-}
-
 size_t poseCount(const nlohmann::json& report) {
     auto it = report.find("poses");
     return it != report.end() && it->is_array() ? it->size() : 0;
@@ -70,7 +66,8 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
     lines.push_back(fmt::format("  Fit: {} after {} iteration{}; residual at the calibration "
                                 "poses {} RMS{}",
                                 converged ? "converged" : "NOT converged", iterations,
-                                iterations == 1 ? "" : "s", mgText(number(report, "residual_rms")),
+                                iterations == 1 ? "" : "s",
+                                formatMilliG(number(report, "residual_rms")),
                                 poses <= 9 ? " (zero by construction with nine poses)" : ""));
 
     double conditioning = number(report, "conditioning");
@@ -83,12 +80,12 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
 
     if (has(report, "loo_rms")) {
         lines.push_back(fmt::format("  Accuracy (leave-one-out over {} poses): {} RMS, {} max",
-                                    poses, mgText(number(report, "loo_rms")),
-                                    has(report, "loo_max") ? mgText(number(report, "loo_max"))
+                                    poses, formatMilliG(number(report, "loo_rms")),
+                                    has(report, "loo_max") ? formatMilliG(number(report, "loo_max"))
                                                            : std::string("?")));
         if (has(report, "loo_expected_rms"))
             lines.push_back(fmt::format("    expected at orientations it never saw: {} RMS",
-                                        mgText(number(report, "loo_expected_rms"))));
+                                        formatMilliG(number(report, "loo_expected_rms"))));
     } else if (repeats == 0) {
         lines.push_back("  Accuracy: not estimated. Nine poses cannot estimate their own "
                         "accuracy: the");
@@ -109,7 +106,7 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
         if (has(report, "repeat_spread"))
             lines.push_back(fmt::format("    spread between repeats: {} RMS (how well the sensor "
                                         "repeats its offset)",
-                                        mgText(number(report, "repeat_spread"))));
+                                        formatMilliG(number(report, "repeat_spread"))));
     }
 
     if (has(report, "temperature_c") && has(report, "temperature_spread_c"))
@@ -117,20 +114,20 @@ std::vector<std::string> formatReport(const nlohmann::json& report,
             fmt::format("  Temperature: {:.1f} degC, spread {:.2f} degC across the "
                         "poses (up to {} of warm-up drift)",
                         number(report, "temperature_c"), number(report, "temperature_spread_c"),
-                        has(report, "thermal_bias") ? mgText(number(report, "thermal_bias"))
+                        has(report, "thermal_bias") ? formatMilliG(number(report, "thermal_bias"))
                                                     : std::string("?")));
 
     if (has(report, "six_position_rms"))
         lines.push_back(fmt::format("  Six-position method (per-axis bias and scale): {} RMS at "
                                     "the poses it did not use",
-                                    mgText(number(report, "six_position_rms"))));
+                                    formatMilliG(number(report, "six_position_rms"))));
 
     if (inUse && model) {
         CalibrationChange change = compareModels(inUse->model, *model, gravity);
         lines.push_back(fmt::format("  Against {}: readings change by {} RMS, {} max",
                                     inUse->calibrated ? "the calibration in use"
                                                       : "raw readings (no calibration in use)",
-                                    mgText(change.rms), mgText(change.max)));
+                                    formatMilliG(change.rms), formatMilliG(change.max)));
     }
     lines.push_back("  Axes are the sensor's own, up to a small rotation: a static calibration "
                     "cannot");

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "base/units.h"
 #include "fit/gravity.h"
 #include "progress_bar.h"
 
@@ -22,10 +23,6 @@ std::string formatDuration(double seconds) {
     if (seconds < 90 * 60)
         return fmt::format("{:.0f} min", seconds / 60);
     return fmt::format("{:.1f} h", seconds / 3600);
-}
-
-double thermalMg(double metresPerSecond2) {
-    return metresPerSecond2 / kMilliG;
 }
 
 } // namespace
@@ -60,7 +57,7 @@ std::string formatThermalProgress(const ThermalProgress& p) {
 }
 
 double worstHeldOutMg(const Vec3& perAxis) {
-    return thermalMg(perAxis.maxCoeff());
+    return toMilliG(perAxis.maxCoeff());
 }
 
 std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t intervals) {
@@ -69,15 +66,14 @@ std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t interval
     lines.push_back(fmt::format("Thermal drift fitted from {} intervals over {:.1f} degC "
                                 "({:.1f} to {:.1f} degC), calibration at {:.1f} degC:",
                                 intervals, fit.spanC, d.minC, d.maxC, d.referenceC));
-    const char* const axes = "xyz";
     for (int a = 0; a < 3; ++a) {
-        std::string model = fmt::format("{:+.3f} mg/degC", thermalMg(d.coefficients[a][0]));
+        std::string model = fmt::format("{:+.3f} mg/degC", toMilliG(d.coefficients[a][0]));
         if (d.degree[a] == 2)
-            model += fmt::format(" {:+.4f} mg/degC^2", thermalMg(d.coefficients[a][1]));
+            model += fmt::format(" {:+.4f} mg/degC^2", toMilliG(d.coefficients[a][1]));
         lines.push_back(fmt::format("  {}: {:<9} {:<34} held out {:6.3f} -> {:6.3f} mg RMS",
-                                    axes[a], d.degree[a] == 2 ? "quadratic" : "linear", model,
-                                    thermalMg(fit.heldOutUncompensated[a]),
-                                    thermalMg(fit.heldOutCompensated[a])));
+                                    kAxisName[a], d.degree[a] == 2 ? "quadratic" : "linear", model,
+                                    toMilliG(fit.heldOutUncompensated[a]),
+                                    toMilliG(fit.heldOutCompensated[a])));
     }
     lines.push_back(fmt::format("On the parts of the recording each fit did not see, the "
                                 "offset drift leaves {:.3f} mg (worst axis) of the {:.3f} mg "
@@ -87,7 +83,7 @@ std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t interval
     const Vec3 largest = d.largestCorrection();
     lines.push_back(fmt::format("Largest correction applied: {:.2f}, {:.2f}, {:.2f} mg (x, y, z), "
                                 "held beyond {:.1f} to {:.1f} degC; {}.",
-                                thermalMg(largest[0]), thermalMg(largest[1]), thermalMg(largest[2]),
+                                toMilliG(largest[0]), toMilliG(largest[1]), toMilliG(largest[2]),
                                 d.minC, d.maxC,
                                 fit.tied ? "tied by the recording at the calibration's temperature"
                                          : "not tied at the calibration's temperature"));
@@ -100,16 +96,15 @@ nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
     const ThermalDrift& d = fit.drift;
     const Vec3 largest = d.largestCorrection();
     nlohmann::json axes = nlohmann::json::array();
-    const char* const names[] = {"x", "y", "z"};
     for (int a = 0; a < 3; ++a)
-        axes.push_back({{"axis", names[a]},
+        axes.push_back({{"axis", kAxisName[a]},
                         {"degree", d.degree[a]},
                         {"c1", d.coefficients[a][0]},
                         {"c2", d.coefficients[a][1]},
-                        {"c1_mg_per_c", thermalMg(d.coefficients[a][0])},
-                        {"c2_mg_per_c2", thermalMg(d.coefficients[a][1])},
-                        {"held_out_before_mg", thermalMg(fit.heldOutUncompensated[a])},
-                        {"held_out_after_mg", thermalMg(fit.heldOutCompensated[a])}});
+                        {"c1_mg_per_c", toMilliG(d.coefficients[a][0])},
+                        {"c2_mg_per_c2", toMilliG(d.coefficients[a][1])},
+                        {"held_out_before_mg", toMilliG(fit.heldOutUncompensated[a])},
+                        {"held_out_after_mg", toMilliG(fit.heldOutCompensated[a])}});
     return {{"drift",
              {{"reference_c", d.referenceC},
               {"min_c", d.minC},
@@ -124,7 +119,7 @@ nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
             {"recorded_min_c", fit.recordedLowC},
             {"recorded_max_c", fit.recordedHighC},
             {"largest_correction_mg",
-             {thermalMg(largest[0]), thermalMg(largest[1]), thermalMg(largest[2])}},
+             {toMilliG(largest[0]), toMilliG(largest[1]), toMilliG(largest[2])}},
             {"warnings", fit.warnings}};
 }
 
