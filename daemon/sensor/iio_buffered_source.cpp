@@ -77,17 +77,21 @@ size_t IioBufferedSource::samplesPerRefill(double rateHz) {
     return std::max<size_t>(1, size_t(std::lround(rateHz / 25)));
 }
 
-size_t IioBufferedSource::samplesForLatency(int64_t latencyNs, int64_t periodNs) {
-    if (latencyNs <= 0 || periodNs <= 0)
+size_t IioBufferedSource::samplesForLatency(std::chrono::nanoseconds latency, int64_t periodNs) {
+    if (latency.count() <= 0 || periodNs <= 0)
         return 1;
-    // A latency that is a whole number of periods, give or take rounding to
-    // the nanosecond, is that many (2 ms at 1 kHz: 2, not 1).
-    return size_t(std::clamp<int64_t>((latencyNs + periodNs / 1000) / periodNs, 1, 1'000'000));
+    // The socket grants whole periods at the rate it knows; here the period
+    // is rounded to the nanosecond (1e9 / 333 Hz), so a grant of n periods
+    // may come out a few ns short of n of ours: a thousandth of a period of
+    // slack keeps it n (2 ms at 1 kHz: 2, not 1) and a latency between two
+    // whole numbers still rounds down, as setRefillLatency promises.
+    return size_t(
+        std::clamp<int64_t>((latency.count() + periodNs / 1000) / periodNs, 1, 1'000'000));
 }
 
 size_t IioBufferedSource::refillSamples() const {
-    return refillLatencyNs_ > 0 ? samplesForLatency(refillLatencyNs_, periodNs_)
-                                : samplesPerRefill(info().rateHz);
+    return refillLatency_.count() > 0 ? samplesForLatency(refillLatency_, periodNs_)
+                                      : samplesPerRefill(info().rateHz);
 }
 
 Result<void> IioBufferedSource::start(double rateHz) {
@@ -288,8 +292,8 @@ Result<void> IioBufferedSource::placeElements() {
     return {};
 }
 
-Result<void> IioBufferedSource::setRefillLatency(int64_t latencyNs) {
-    refillLatencyNs_ = std::max<int64_t>(0, latencyNs);
+Result<void> IioBufferedSource::setRefillLatency(std::chrono::nanoseconds latency) {
+    refillLatency_ = std::max(std::chrono::nanoseconds{0}, latency);
     const size_t before = info().bufferSamples;
     if (!buffer_ || refillSamples() == before)
         return {};

@@ -47,14 +47,14 @@ public:
     // and the local backend's kernel watermark, at creation): what the
     // kernel holds is read first, so only the samples of the re-creation
     // itself (a few sysfs writes) are missed.
-    Result<void> setRefillLatency(int64_t latencyNs) override;
+    Result<void> setRefillLatency(std::chrono::nanoseconds latency) override;
 
     // Samples per refill at a rate without a latency set: about 40 ms of
     // data, at least one, so that even a blocking refill finishes well
     // within libiio's 1 s timeout.
     static size_t samplesPerRefill(double rateHz);
     // Samples per refill for a latency at a sample period.
-    static size_t samplesForLatency(int64_t latencyNs, int64_t periodNs);
+    static size_t samplesForLatency(std::chrono::nanoseconds latency, int64_t periodNs);
     // The kernel buffer holds about this much data whatever the refill
     // size (libiio's "blocks" of one refill each): slack for a loaded event
     // loop before samples are lost.
@@ -94,11 +94,11 @@ private:
         std::optional<std::array<ScanElement, 3>> gyro;
     };
     std::optional<RecordLayout> layout_;
-    int pollFd_ = -1;             // the buffer's, owned by libiio
-    bool timerPaced_ = false;     // no poll fd (network backend): refill on a timer
-    bool tempInBuffer_ = false;   // the temp scan element is enabled
-    bool gyroInBuffer_ = false;   // the anglvel scan elements are enabled
-    int64_t refillLatencyNs_ = 0; // setRefillLatency(); 0: samplesPerRefill()
+    int pollFd_ = -1;                           // the buffer's, owned by libiio
+    bool timerPaced_ = false;                   // no poll fd (network backend): refill on a timer
+    bool tempInBuffer_ = false;                 // the temp scan element is enabled
+    bool gyroInBuffer_ = false;                 // the anglvel scan elements are enabled
+    std::chrono::nanoseconds refillLatency_{0}; // setRefillLatency(); 0: samplesPerRefill()
 
     UniqueFd epoll_;
     UniqueFd refillTimer_; // timer-paced only

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cerrno>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -65,9 +66,11 @@ public:
     // (a refill's worth of sample periods, rounded down, at least one);
     // 0: the source's own default.  May be called before start() or while
     // streaming; a source that cannot change it ignores it.  An error means
-    // the source stopped (as from read()).
-    virtual Result<void> setRefillLatency(int64_t latencyNs) {
-        (void)latencyNs;
+    // the source stopped (as from read()).  A duration, as the readings
+    // socket grants it (StreamServer::refillLatency()): no layer between
+    // them picks a unit of its own.
+    virtual Result<void> setRefillLatency(std::chrono::nanoseconds latency) {
+        (void)latency;
         return {};
     }
 

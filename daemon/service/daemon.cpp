@@ -452,7 +452,7 @@ void Daemon::onDemand() {
     if (!source_ || !stream_)
         return;
     // The sensor's refill follows the most demanding client's latency.
-    source_->setRefillLatency(std::llround(stream_->refillLatencyMs() * 1e6));
+    source_->setRefillLatency(stream_->refillLatency());
     updateIdle(); // a first client wakes the sensor, the last one leaving starts the idle time
 }
 

@@ -42,7 +42,7 @@ void SourceRunner::suspend() {
     io_.reset();
     retry_.reset();
     grow_.reset();
-    appliedLatencyNs_ = wantedLatencyNs_;
+    appliedLatency_ = wantedLatency_;
     if (source_) {
         source_->stop(); // disables the kernel buffer: the driver may suspend the chip
         source_.reset();
@@ -60,22 +60,24 @@ void SourceRunner::restart(double rateHz) {
     tryOpen();
 }
 
-void SourceRunner::setRefillLatency(int64_t latencyNs) {
-    wantedLatencyNs_ = latencyNs;
+void SourceRunner::setRefillLatency(std::chrono::nanoseconds latency) {
+    wantedLatency_ = latency;
     // 0 (the source's default) is the longest.
-    const auto longer = [](int64_t a, int64_t b) { return b != 0 && (a == 0 || a > b); };
-    if (latencyNs == appliedLatencyNs_) {
+    const auto longer = [](std::chrono::nanoseconds a, std::chrono::nanoseconds b) {
+        return b.count() != 0 && (a.count() == 0 || a > b);
+    };
+    if (latency == appliedLatency_) {
         grow_.reset();
         return;
     }
-    if (!longer(latencyNs, appliedLatencyNs_)) {
+    if (!longer(latency, appliedLatency_)) {
         grow_.reset();
-        applyLatency(latencyNs);
+        applyLatency(latency);
         return;
     }
     if (grow_ || !source_) {
         if (!source_)
-            appliedLatencyNs_ = latencyNs; // applied at the next open
+            appliedLatency_ = latency; // applied at the next open
         return;
     }
     sd_event_source* timer = nullptr;
@@ -83,17 +85,17 @@ void SourceRunner::setRefillLatency(int64_t latencyNs) {
                                        &SourceRunner::onGrow, this);
     if (r < 0) {
         log::warning("Failed to schedule the sensor's refill change: {}", strerror(-r));
-        applyLatency(latencyNs);
+        applyLatency(latency);
         return;
     }
     grow_.reset(timer);
 }
 
-void SourceRunner::applyLatency(int64_t latencyNs) {
-    appliedLatencyNs_ = latencyNs;
+void SourceRunner::applyLatency(std::chrono::nanoseconds latency) {
+    appliedLatency_ = latency;
     if (!source_)
         return;
-    if (Result<void> r = source_->setRefillLatency(latencyNs); !r)
+    if (Result<void> r = source_->setRefillLatency(latency); !r)
         close(r.error().message, true);
 }
 
@@ -101,7 +103,7 @@ int SourceRunner::onGrow(sd_event_source*, uint64_t, void* userdata) noexcept {
     auto* self = static_cast<SourceRunner*>(userdata);
     return guardCallback("sensor refill change", [&] {
         self->grow_.reset();
-        self->applyLatency(self->wantedLatencyNs_);
+        self->applyLatency(self->wantedLatency_);
         return 0;
     });
 }
@@ -126,8 +128,8 @@ void SourceRunner::tryOpen() {
     std::unique_ptr<SampleSource> source = std::move(*opened);
     // The latency wanted now, with no delay: nothing streams yet.
     grow_.reset();
-    appliedLatencyNs_ = wantedLatencyNs_;
-    if (Result<void> set = source->setRefillLatency(appliedLatencyNs_); !set)
+    appliedLatency_ = wantedLatency_;
+    if (Result<void> set = source->setRefillLatency(appliedLatency_); !set)
         return fail(set.error());
     if (Result<void> started = source->start(rateHz_); !started)
         return fail(started.error());

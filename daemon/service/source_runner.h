@@ -61,8 +61,8 @@ public:
     // client asked for it); a longer one only once it has been wanted for
     // kGrowDelayUs, so that clients coming and going do not make the
     // buffer be re-created at every connection.
-    void setRefillLatency(int64_t latencyNs);
-    int64_t refillLatency() const { return appliedLatencyNs_; }
+    void setRefillLatency(std::chrono::nanoseconds latency);
+    std::chrono::nanoseconds refillLatency() const { return appliedLatency_; }
     static constexpr uint64_t kGrowDelayUs = 2'000'000;
 
     bool streaming() const { return source_ != nullptr; }
@@ -73,7 +73,7 @@ private:
     static int onReadable(sd_event_source* s, int fd, uint32_t revents, void* userdata) noexcept;
     static int onRetry(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
     static int onGrow(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
-    void applyLatency(int64_t latencyNs);
+    void applyLatency(std::chrono::nanoseconds latency);
 
     void tryOpen();
     void readAvailable(uint32_t revents);
@@ -88,8 +88,8 @@ private:
     SdEventSourcePtr io_;
     SdEventSourcePtr retry_;
     SdEventSourcePtr grow_;
-    int64_t wantedLatencyNs_ = 0;
-    int64_t appliedLatencyNs_ = 0;
+    std::chrono::nanoseconds wantedLatency_{0};
+    std::chrono::nanoseconds appliedLatency_{0};
     uint64_t retryUs_ = kMinRetryUs;
     unsigned failures_ = 0;
     double rateSeen_ = 0; // the source's info().rateHz last passed on

@@ -641,8 +641,9 @@ void StreamServer::publish(std::span<const Reading> readings) {
     d_->publish(readings);
 }
 
-double StreamServer::refillLatencyMs() const {
-    return d_->refillLatencyMs();
+std::chrono::nanoseconds StreamServer::refillLatency() const {
+    return std::chrono::round<std::chrono::nanoseconds>(
+        std::chrono::duration<double, std::milli>(d_->refillLatencyMs()));
 }
 
 void StreamServer::setDemandListener(std::function<void()> listener) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -92,10 +93,11 @@ public:
     void publish(std::span<const Reading> readings);
 
     // What the clients need of the sensor: the shortest latency a watching
-    // client was granted, ms (the default's when none watches), which the
-    // sensor's refill must not exceed.
-    double refillLatencyMs() const;
-    // Called when clientCount() or refillLatencyMs() changed, from the
+    // client was granted (the default's when none watches), which the
+    // sensor's refill must not exceed.  A duration, handed as it is to
+    // SampleSource::setRefillLatency: the ms of the wire stay in here.
+    std::chrono::nanoseconds refillLatency() const;
+    // Called when clientCount() or refillLatency() changed, from the
     // loop, never from inside publish()'s fan-out.
     void setDemandListener(std::function<void()> listener);
 
