@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "base/units.h"
-#include "calibration_export.h"
+#include "commands/calibration_export.h"
 
 namespace accel::cli {
 namespace {

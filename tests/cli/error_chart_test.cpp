@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "error_chart.h"
+#include "views/error_chart.h"
 
 namespace accel::cli {
 namespace {

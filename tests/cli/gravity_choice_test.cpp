@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "base/units.h"
-#include "gravity_choice.h"
+#include "commands/gravity_choice.h"
 
 namespace accel::cli {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "options.h"
+#include "commands/options.h"
 
 namespace accel::cli {
 namespace {

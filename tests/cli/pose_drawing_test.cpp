@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "pose_drawing.h"
-#include "progress_bar.h"
+#include "views/pose_drawing.h"
+#include "views/progress_bar.h"
 
 namespace accel::cli {
 namespace {

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "fit/gravity.h"
-#include "report_document.h"
-#include "report_model.h"
-#include "report_svg.h"
+#include "views/report_document.h"
+#include "views/report_model.h"
+#include "views/report_svg.h"
 
 namespace accel::cli {
 namespace {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "run_screen.h"
 #include "screen_text.h"
-#include "terminal.h"
+#include "views/run_screen.h"
+#include "views/terminal.h"
 
 namespace accel::cli {
 namespace {

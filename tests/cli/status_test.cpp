@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include <gtest/gtest.h>
 
-#include "status_view.h"
+#include "views/status_view.h"
 
 namespace accel::cli {
 namespace {

@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "calibration_view.h"
 #include "screen_text.h"
-#include "summary.h"
+#include "views/calibration_view.h"
+#include "views/summary.h"
 
 namespace accel::cli {
 namespace {

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include "commands/thermal_averager.h"
+#include "commands/thermal_recording.h"
 #include "fit/gravity.h"
-#include "thermal_averager.h"
-#include "thermal_recording.h"
-#include "thermal_report.h"
+#include "views/thermal_report.h"
 
 namespace accel::cli {
 namespace {

@@ -1,46 +1,16 @@
 # calib-wizard: everything but main() is a static library, so that the unit
 # tests in tests/cli/ link the same parsing and rendering code.
-cli_sources = files(
-    'bus_client.cpp',
-    'calibration_export.cpp',
-    'calibration_view.cpp',
-    'cmd_check.cpp',
-    'cmd_export.cpp',
-    'cmd_fit.cpp',
-    'cmd_history.cpp',
-    'cmd_noise.cpp',
-    'cmd_report.cpp',
-    'cmd_show.cpp',
-    'cmd_status.cpp',
-    'cmd_thermal.cpp',
-    'cmd_watch.cpp',
-    'error_chart.cpp',
-    'options.cpp',
-    'output.cpp',
-    'gravity_choice.cpp',
-    'gyro_summary.cpp',
-    'pose_drawing.cpp',
-    'progress_bar.cpp',
-    'prompt.cpp',
-    'readings_client.cpp',
-    'report_document.cpp',
-    'report_model.cpp',
-    'report_plots.cpp',
-    'report_svg.cpp',
-    'run_screen.cpp',
-    'run_session.cpp',
-    'summary.cpp',
-    'terminal.cpp',
-    'thermal_averager.cpp',
-    'thermal_offline.cpp',
-    'thermal_recording.cpp',
-    'thermal_report.cpp',
-    'thermal_table.cpp',
-    'vardict.cpp',
-)
+# One folder per role (HACKING.md, "The map"), each naming its sources in its
+# own meson.build; headers are included by folder ("views/summary.h").  The
+# commands use the views and clients; views take the commands' Options and
+# check results, and readings_client prints through views/output.h.
+cli_sources = []
+subdir('clients')   # D-Bus, the readings socket (libaccelcal), exit codes
+subdir('views')     # terminal rendering, summaries, charts, the HTML report
+subdir('commands')  # main(), options, one cmd_*.cpp per subcommand
 
 # Only the daemon's public surface (daemon/meson.build, README "Layout"):
-# api.h for names, capture/ and fit/ for the offline `fit`.
+# api.h for names, base/, capture/ and fit/ for the offline `fit`.
 cli_deps = [public_dep, libaccelcal_static_dep, fmt_dep, json_dep, cli11_dep, systemd_dep, eigen_dep]
 
 cli_lib = static_library('calib_wizard', cli_sources,
@@ -52,6 +22,6 @@ cli_dep = declare_dependency(
     include_directories: [include_directories('.'), config_inc],
     dependencies: cli_deps)
 
-calib_wizard = executable('calib-wizard', 'main.cpp',
+calib_wizard = executable('calib-wizard', cli_main,
     dependencies: [cli_dep],
     install: true)

@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+/*
+ * report --output FILE: the calibration as a picture (report_*.cpp draw it).
+ * From accelcald (the calibration in use, its drift watch and history) or,
+ * with --calibration, offline from calib-wizard's own --json documents; a
+ * capture adds the poses, a thermal --json the thermal model.
+ */
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include "api.h"
+#include "base/file_read.h"
+#include "capture/capture.h"
+#include "clients/bus_client.h"
+#include "commands/commands.h"
+#include "views/calibration_view.h"
+#include "views/output.h"
+#include "views/report_document.h"
+#include "views/report_model.h"
+
+namespace accel::cli {
+
+namespace {
+
+// Regular files only, opened without blocking (a FIFO would hang the
+// command), at most the size of the largest capture.
+Outcome<std::string> readInput(const std::string& path) {
+    auto text = readFileLimited(path, kMaxCaptureFileBytes);
+    if (!text)
+        return failure(ExitCode::BadInput, fmt::format("{}: {}", path, text.error().message));
+    return *text;
+}
+
+Outcome<nlohmann::json> readJsonFile(const std::string& path) {
+    auto text = readInput(path);
+    if (!text)
+        return std::unexpected(text.error());
+    auto json = nlohmann::json::parse(*text, nullptr, false);
+    if (json.is_discarded())
+        return failure(ExitCode::BadInput, path + ": not JSON");
+    return json;
+}
+
+Outcome<void> fromDaemon(const Options& options, ReportData& data) {
+    auto properties = readProperties(options.bus, {api::kSensorInterface});
+    if (!properties)
+        return std::unexpected(properties.error());
+    const nlohmann::json& s = (*properties)[api::kSensorInterface];
+    const CalibrationSummary calibration = calibrationFromSensor(s);
+    if (!calibration.calibrated || !calibration.model)
+        return failure(ExitCode::Failed, "No calibration in use: nothing to draw. Run "
+                                         "'calib-wizard run', or give --calibration FILE.");
+    if (auto why = addCalibrationDocument(data, calibrationToJson(calibration)))
+        return failure(ExitCode::Failed, "accelcald's calibration: " + *why);
+    const double rms = field<double>(s, "Drift", std::nan(""));
+    addDrift(data, {{"rms_mg", std::isfinite(rms) ? nlohmann::json(rms) : nullptr},
+                    {"bound_mg", field<double>(s, "DriftBound", 0)},
+                    {"orientations", field<uint32_t>(s, "DriftOrientations", 0)}});
+    auto history = readHistory(options.bus);
+    if (!history)
+        return std::unexpected(history.error());
+    const nlohmann::json entries = historyEntriesJson(*history);
+    for (const nlohmann::json& entry : entries) {
+        // The properties have no fit figures; the history's entry of the
+        // calibration in use has them (leave-one-out).
+        if (entry["current"] == true)
+            (void)addCalibrationDocument(data, entry);
+    }
+    addHistory(data, entries);
+    data.source = "accelcald (the calibration in use)";
+    return {};
+}
+
+// Replaces `path` (not through a symbolic link) with `text`.
+Outcome<void> writeOutput(const std::string& path, const std::string& text) {
+    const std::string temporary = path + ".tmp";
+    int fd = open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0)
+        return failure(ExitCode::Failed,
+                       fmt::format("Failed to create {}: {}", temporary, strerror(errno)));
+    size_t done = 0;
+    while (done < text.size()) {
+        ssize_t n = write(fd, text.data() + done, text.size() - done);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0)
+            break;
+        done += size_t(n);
+    }
+    const int error = errno;
+    close(fd);
+    if (done != text.size() || rename(temporary.c_str(), path.c_str()) < 0) {
+        const int why = done != text.size() ? error : errno;
+        unlink(temporary.c_str());
+        return failure(ExitCode::Failed,
+                       fmt::format("Failed to write {}: {}", path, strerror(why)));
+    }
+    return {};
+}
+
+} // namespace
+
+Outcome<void> reportCommand(const Options& options) {
+    const ReportOptions& o = options.report;
+    const bool html = o.output.ends_with(".html") || o.output.ends_with(".htm");
+    if (!html && !o.output.ends_with(".svg"))
+        return failure(ExitCode::Usage, "--output: name a .svg or an .html file");
+
+    ReportData data;
+    if (o.calibration) {
+        auto doc = readJsonFile(*o.calibration);
+        if (!doc)
+            return std::unexpected(doc.error());
+        if (auto why = addCalibrationDocument(data, *doc))
+            return failure(ExitCode::BadInput, *o.calibration + ": " + *why);
+        data.source = std::filesystem::path(*o.calibration).filename().string();
+    } else if (auto daemon = fromDaemon(options, data); !daemon) {
+        return daemon;
+    }
+    if (o.capture) {
+        auto text = readInput(*o.capture);
+        if (!text)
+            return std::unexpected(text.error());
+        auto capture = parseCaptureJson(*text);
+        if (!capture)
+            return failure(ExitCode::BadInput,
+                           fmt::format("{}: {}", *o.capture, capture.error().message));
+        data.poses.clear(); // the capture's, rather than a fit report's own
+        addCapture(data, *capture);
+    }
+    if (o.check) {
+        auto doc = readJsonFile(*o.check);
+        if (!doc)
+            return std::unexpected(doc.error());
+        data.checked.clear();
+        addCheckDocument(data, *doc);
+    }
+    if (o.thermal) {
+        auto doc = readJsonFile(*o.thermal);
+        if (!doc)
+            return std::unexpected(doc.error());
+        if (auto why = addThermalDocument(data, *doc))
+            return failure(ExitCode::BadInput, *o.thermal + ": " + *why);
+    }
+    if (auto written = writeOutput(o.output, html ? reportHtml(data) : reportSvg(data)); !written)
+        return written;
+    printLine(fmt::format("Report written to {}: {} poses, {} orientations checked{}",
+                          escapeControl(o.output), data.poses.size(), data.checked.size(),
+                          data.thermal ? ", thermal model" : ""));
+    return {};
+}
+
+} // namespace accel::cli
