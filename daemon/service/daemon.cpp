@@ -7,6 +7,7 @@
 #include <limits>
 
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 #include <systemd/sd-daemon.h>
 #include <systemd/sd-journal.h>
 
@@ -15,6 +16,7 @@
 #include "base/log.h"
 #include "drift/offset_refinement.h"
 #include "fit/gravity.h"
+#include "service/config_reload.h"
 
 namespace accel {
 
@@ -751,29 +753,17 @@ void Daemon::reload() {
         sd_notify(0, "READY=1");
         return;
     }
-    DaemonConfig next = std::move(*loaded);
     // What needs a new socket, bus or device connection is applied at the
     // next start; the rest now.
-    if (next.uri != config_.uri || next.device != config_.device || next.bus != config_.bus ||
-        next.socketPath != config_.socketPath || next.calibrationPath != config_.calibrationPath ||
-        next.maxClients != config_.maxClients || next.gyroscope != config_.gyroscope)
-        log::notice("Changes to uri, device, bus, socket, calibration, max-clients or gyroscope "
-                    "take effect at the next start");
-    if (std::optional<log::Level> level = log::parseLevel(next.logLevel))
+    ConfigReload next = reloadConfig(config_, std::move(*loaded));
+    if (!next.deferred.empty())
+        log::notice("Changes to {} take effect at the next start", fmt::join(next.deferred, ", "));
+    if (std::optional<log::Level> level = log::parseLevel(next.config.logLevel))
         log::setMaxLevel(*level);
-    const bool rateChanged = next.rateHz != config_.rateHz;
-    config_.logLevel = next.logLevel;
-    config_.rateHz = next.rateHz;
-    config_.gravity = next.gravity;
-    config_.applyMountMatrix = next.applyMountMatrix;
-    config_.driftBoundMg = next.driftBoundMg;
-    config_.refineOffset = next.refineOffset;
-    config_.latencyMs = next.latencyMs;
+    const bool rateChanged = next.config.rateHz != config_.rateHz;
+    config_ = std::move(next.config);
     stream_->setDefaultLatency(config_.latencyMs);
-    config_.idleTimeoutUs = next.idleTimeoutUs;
-    config_.historyLimit = next.historyLimit;
     session_->setDefaults(SessionDefaults{config_.gravity});
-    config_.hardwareOffsets = next.hardwareOffsets;
     calibration_.load();
     publishCalibration();
     // A new rate, or registers that should hold something else now (the

@@ -3,6 +3,7 @@
 service_sources = files(
     'background_task.cpp',
     'calibration_state.cpp',
+    'config_reload.cpp',
     'daemon.cpp',
     'daemon_metrics.cpp',
     'library_stderr.cpp',

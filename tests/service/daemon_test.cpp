@@ -28,6 +28,7 @@
 #include "api.h"
 #include "base/sd_ptr.h"
 #include "scripted_source.h"
+#include "service/config_reload.h"
 #include "service/daemon.h"
 #include "stream_test_util.h"
 
@@ -304,6 +305,21 @@ protected:
     std::unique_ptr<Daemon> daemon_;
     std::optional<TestClient> client_;
 };
+
+TEST(ConfigReload, KeepsTheStartOnlySettingsAndTakesTheRest) {
+    DaemonConfig running;
+    DaemonConfig file;
+    file.uri = "ip:elsewhere";
+    file.metricsDirectory = "/run/metrics";
+    file.rateHz = 200;
+    file.refineOffset = true;
+    const ConfigReload reload = reloadConfig(running, file);
+    EXPECT_EQ(reload.config.uri, running.uri);
+    EXPECT_EQ(reload.config.metricsDirectory, running.metricsDirectory);
+    EXPECT_EQ(reload.config.rateHz, 200);
+    EXPECT_TRUE(reload.config.refineOffset);
+    EXPECT_EQ(reload.deferred, (std::vector<std::string_view>{"uri", "metrics-dir"}));
+}
 
 TEST_F(DaemonTest, SamplesReachTheSocketAsCountsTimesScale) {
     start();
