@@ -11,14 +11,14 @@ namespace {
 using test::SensorOptions;
 using test::SimulatedMpu6050;
 
-constexpr double kScale = 0.000598;
+constexpr double kCountScale = 0.000598;
 
 TEST(StillDetector, StillWindowDropsTheSettlingPart) {
     SimulatedMpu6050 sensor(SensorOptions{});
     auto samples = sensor.pose(Vec3(0, 0, 1), 4.0); // 200 samples at 50 Hz
     test::addSettling(samples, 50, 1);              // the first second moves
     const auto pose = test::rawPose("a", samples);
-    const auto window = findStillWindow(pose.counts, 50, kScale, StillOptions{});
+    const auto window = findStillWindow(pose.counts, 50, kCountScale, StillOptions{});
     ASSERT_TRUE(window);
     EXPECT_GE(window->begin, 50u);
     EXPECT_LE(window->begin, 75u);
@@ -28,7 +28,7 @@ TEST(StillDetector, StillWindowDropsTheSettlingPart) {
 TEST(StillDetector, StillWindowOfAStillPoseIsAllOfIt) {
     SimulatedMpu6050 sensor(SensorOptions{});
     const auto pose = test::rawPose("a", sensor.pose(Vec3(1, 1, 0), 3.0));
-    const auto window = findStillWindow(pose.counts, 50, kScale, StillOptions{});
+    const auto window = findStillWindow(pose.counts, 50, kCountScale, StillOptions{});
     ASSERT_TRUE(window);
     EXPECT_EQ(window->begin, 0u);
     EXPECT_EQ(window->end, 150u);
@@ -39,7 +39,7 @@ TEST(StillDetector, StillWindowRefusesAPoseThatIsNeverStill) {
     auto samples = sensor.pose(Vec3(0, 0, 1), 3.0);
     test::addSettling(samples, samples.size() * 2, 2); // wobbles throughout
     const auto pose = test::rawPose("a", samples);
-    EXPECT_FALSE(findStillWindow(pose.counts, 50, kScale, StillOptions{}));
+    EXPECT_FALSE(findStillWindow(pose.counts, 50, kCountScale, StillOptions{}));
 }
 
 TEST(StillDetector, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
@@ -56,7 +56,7 @@ TEST(StillDetector, StillWindowPicksWhereTheBoardCameToRestAfterSliding) {
         Vec3(std::sin(10.0 * M_PI / 180), 0, std::cos(10.0 * M_PI / 180)) * kStandardGravity, 125);
     samples.insert(samples.end(), rest.begin(), rest.end());
     const auto pose = test::rawPose("a", samples);
-    const auto window = findStillWindow(pose.counts, 50, kScale, StillOptions{});
+    const auto window = findStillWindow(pose.counts, 50, kCountScale, StillOptions{});
     ASSERT_TRUE(window);
     EXPECT_GE(window->begin, 100u);
     EXPECT_EQ(window->end, samples.size() - samples.size() % 25);

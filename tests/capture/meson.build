@@ -8,12 +8,19 @@ if real_data_dir == ''
     real_data_dir = meson.project_source_root() / '..' / 'shared' / 'data' / 'real'
 endif
 
-foreach name : ['capture_format', 'capture_still_detector', 'capture_pose_design',
-        'capture_screening', 'capture_calibrate', 'capture_temperature_trend']
-    exe = executable(name.replace('_', '-') + '-test', name + '_test.cpp',
-        dependencies: [capture_dep, test_support_dep, gtest_dep])
-    test(name.replace('_', '-'), exe, suite: 'unit')
-endforeach
+# One program for the folder's unit tests: GoogleTest, Eigen and the capture
+# code are compiled once per eight files (a unity build) instead of once per
+# file.
+test('capture-unit',
+    executable('capture-unit-tests',
+        'capture_calibrate_test.cpp',
+        'capture_format_test.cpp',
+        'capture_pose_design_test.cpp',
+        'capture_screening_test.cpp',
+        'capture_still_detector_test.cpp',
+        'capture_temperature_trend_test.cpp',
+        dependencies: [capture_dep, test_support_dep, gtest_dep]),
+    suite: 'unit', protocol: 'gtest', timeout: 120)
 
 real_data_test = executable('capture-real-data-test', 'capture_real_data_test.cpp',
     cpp_args: ['-DACCELCAL_REAL_DATA="' + real_data_dir + '"'],

@@ -16,7 +16,7 @@
 namespace accel::fit {
 namespace {
 
-constexpr double kRateHz = 200;
+constexpr double kGyroRateHz = 200;
 constexpr double kRadians = std::numbers::pi / 180;
 
 // A gyro as a datasheet allows: +-3 % scale, +-2 % cross-axis.
@@ -41,17 +41,17 @@ struct SimulatedGyro {
 GyroMove turn(Mat3& orientation, const Vec3& axis, double angleDegrees, const SimulatedGyro& gyro,
               std::mt19937& rng) {
     const double duration = 1.5;
-    const size_t n = size_t(duration * kRateHz);
+    const size_t n = size_t(duration * kGyroRateHz);
     const double angle = angleDegrees * kRadians;
     std::normal_distribution<double> noise(0, gyro.accelNoise);
     GyroMove move;
     move.gravityBefore =
         orientation.transpose() * Vec3::UnitZ() + Vec3(noise(rng), noise(rng), noise(rng));
     for (size_t j = 0; j <= n; ++j) {
-        const double t = double(j) / kRateHz;
+        const double t = double(j) / kGyroRateHz;
         const double rate = angle / duration * (1 - std::cos(2 * std::numbers::pi * t / duration));
         move.rates.push_back(gyro.read(axis.normalized() * rate, rng));
-        move.dt.push_back(1 / kRateHz);
+        move.dt.push_back(1 / kGyroRateHz);
     }
     orientation = orientation * Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix();
     move.gravityAfter =

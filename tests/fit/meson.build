@@ -1,23 +1,21 @@
 # Unit tests of daemon/fit and of the shared test support (tests/support).
-fit_tests = [
-    'accuracy',
-    'allan',
-    'design',
-    'fit',
-    'gravity',
-    'gyro',
-    'model',
-    'plausibility',
-    'simulated_mpu6050',
-    'six_position',
-    'thermal',
-]
-
-foreach name : fit_tests
-    exe = executable('fit_' + name + '_test', name + '_test.cpp',
-        dependencies: [fit_dep, test_support_dep, gtest_dep])
-    test('fit_' + name, exe, suite: 'unit', protocol: 'gtest')
-endforeach
+# One program for the folder: GoogleTest, Eigen and the fit are compiled once
+# per eight files (a unity build) instead of once per file.
+test('fit-unit',
+    executable('fit-unit-tests',
+        'accuracy_test.cpp',
+        'allan_test.cpp',
+        'design_test.cpp',
+        'fit_test.cpp',
+        'gravity_test.cpp',
+        'gyro_test.cpp',
+        'model_test.cpp',
+        'plausibility_test.cpp',
+        'simulated_mpu6050_test.cpp',
+        'six_position_test.cpp',
+        'thermal_test.cpp',
+        dependencies: [fit_dep, test_support_dep, gtest_dep]),
+    suite: 'unit', protocol: 'gtest', timeout: 120)
 
 # Benchmarks need Google Benchmark; without it nothing is built.
 if benchmark_dep.found()

@@ -9,14 +9,12 @@
 namespace accel {
 namespace {
 
-constexpr double kMg = kMilliG;
-
 TEST(Fit, PlausibleWithoutFindingsWhenWithinTheDatasheet) {
     CalibrationModel model;
     model.S << 1.02, 0.01, -0.015, //
         0.01, 0.98, 0.005,         //
         -0.015, 0.005, 1.025;
-    model.O = Vec3(40, -30, 20) * kMg;
+    model.O = Vec3(40, -30, 20) * kMilliG;
     const Plausibility result = checkPlausible(model);
     EXPECT_TRUE(result.ok());
     EXPECT_TRUE(result.warnings.empty());
@@ -34,8 +32,8 @@ TEST(Fit, PlausibilityWarnsWhenACrossTermIsWeaklyObserved) {
 
 TEST(Fit, PlausibilityWarnsSlightlyOutsideAndRejectsFarOutside) {
     CalibrationModel slightly;
-    slightly.S(1, 1) = 1.05;   // 5 % scale
-    slightly.O.z() = 80 * kMg; // 80 mg offset
+    slightly.S(1, 1) = 1.05;       // 5 % scale
+    slightly.O.z() = 80 * kMilliG; // 80 mg offset
     const Plausibility warned = checkPlausible(slightly);
     EXPECT_TRUE(warned.ok());
     EXPECT_EQ(warned.warnings.size(), 2u);

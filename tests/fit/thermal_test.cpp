@@ -15,8 +15,6 @@
 namespace accel {
 namespace {
 
-constexpr double kG = kStandardGravity;
-constexpr double kMg = kG / 1000;
 constexpr double kAmbientC = 25;
 
 struct Drifting {
@@ -27,10 +25,10 @@ struct Drifting {
 
     Vec3 offset(double c) const {
         const double x = c - kAmbientC;
-        return (linearMgPerC * x + quadraticMgPerC2 * x * x) * kMg;
+        return (linearMgPerC * x + quadraticMgPerC2 * x * x) * kMilliG;
     }
     Vec3 read(const Vec3& truth, double c, std::mt19937& rng) const {
-        std::normal_distribution<double> noise(0, noiseMg * kMg);
+        std::normal_distribution<double> noise(0, noiseMg * kMilliG);
         const Vec3 scaled =
             truth.cwiseProduct(Vec3::Ones() + sensitivityPerC * (c - kAmbientC)) + offset(c);
         return scaled + Vec3(noise(rng), noise(rng), noise(rng));
@@ -46,7 +44,7 @@ std::vector<ThermalSample> warmUp(const Drifting& sensor, const Vec3& orientatio
     for (int i = 0; i < 30 * 60 * 50; ++i) {
         const double t = i / 50.0;
         const double c = kAmbientC + riseC * (1 - std::exp(-t / 300.0));
-        samples.push_back({c, sensor.read(orientation.normalized() * kG, c, rng)});
+        samples.push_back({c, sensor.read(orientation.normalized() * kStandardGravity, c, rng)});
     }
     return samples;
 }
@@ -68,12 +66,13 @@ HeldOut heldOutError(const Drifting& sensor, const ThermalDrift& drift, double c
                 Drifting quiet = sensor;
                 quiet.noiseMg = 0;
                 std::mt19937 rng(0);
-                const Vec3 reading = quiet.read(Vec3(x, y, z).normalized() * kG, c, rng);
-                before += std::pow(reading.norm() - kG, 2);
-                after += std::pow((reading - drift.offsetAt(c)).norm() - kG, 2);
+                const Vec3 reading =
+                    quiet.read(Vec3(x, y, z).normalized() * kStandardGravity, c, rng);
+                before += std::pow(reading.norm() - kStandardGravity, 2);
+                after += std::pow((reading - drift.offsetAt(c)).norm() - kStandardGravity, 2);
                 ++n;
             }
-    return {std::sqrt(before / n) / kMg, std::sqrt(after / n) / kMg};
+    return {std::sqrt(before / n) / kMilliG, std::sqrt(after / n) / kMilliG};
 }
 
 const Vec3 kResting{0.05, -0.03, 1.0}; // flat on a bench, a little off level
@@ -87,13 +86,13 @@ TEST(Thermal, RecoversALinearDriftAndRemovesItAtOtherOrientations) {
     EXPECT_EQ(fit->samples, samples.size());
     for (int a = 0; a < 3; ++a) {
         EXPECT_EQ(fit->drift.degree[a], 1u) << a;
-        EXPECT_NEAR(fit->drift.coefficients[a][0] / kMg, sensor.linearMgPerC[a], 0.05) << a;
+        EXPECT_NEAR(fit->drift.coefficients[a][0] / kMilliG, sensor.linearMgPerC[a], 0.05) << a;
     }
     EXPECT_TRUE(fit->warnings.empty());
     // The held-out folds of the recording itself: the drift is what
     // compensation removes.
-    EXPECT_GT(fit->heldOutUncompensated.maxCoeff() / kMg, 3);
-    EXPECT_LT(fit->heldOutCompensated.maxCoeff() / kMg, 0.5);
+    EXPECT_GT(fit->heldOutUncompensated.maxCoeff() / kMilliG, 3);
+    EXPECT_LT(fit->heldOutCompensated.maxCoeff() / kMilliG, 0.5);
 
     const HeldOut warm = heldOutError(sensor, fit->drift, 40);
     std::printf("15 degC warm-up, 0.5/0.5/0.9 mg/degC: |a|-g at 26 held-out orientations "
@@ -113,7 +112,7 @@ TEST(Thermal, KeepsACurvatureOnlyWhereTheDataShowsIt) {
     EXPECT_EQ(fit->drift.degree[0], 1u);
     EXPECT_EQ(fit->drift.degree[1], 1u);
     EXPECT_EQ(fit->drift.degree[2], 2u);
-    EXPECT_NEAR(fit->drift.coefficients[2][1] / kMg, 0.06, 0.01);
+    EXPECT_NEAR(fit->drift.coefficients[2][1] / kMilliG, 0.06, 0.01);
     EXPECT_LE(heldOutError(sensor, fit->drift, 40).compensatedMg, 1.0);
 }
 
@@ -190,18 +189,18 @@ std::vector<ThermalSample> coldRecording(const Drifting& sensor) {
     std::vector<ThermalSample> samples;
     for (int i = 0; i < 200 * 50; ++i) {
         const double c = -18.2 + 4.7 * i / (200.0 * 50 - 1);
-        samples.push_back({c, sensor.read(kResting.normalized() * kG, c, rng)});
+        samples.push_back({c, sensor.read(kResting.normalized() * kStandardGravity, c, rng)});
     }
     return samples;
 }
 
 void expectWithinTheEnvelope(const ThermalDrift& drift) {
-    const Vec3 largest = drift.largestCorrection() / kMg;
+    const Vec3 largest = drift.largestCorrection() / kMilliG;
     EXPECT_LE(largest[0], 35.0);
     EXPECT_LE(largest[1], 35.0);
     EXPECT_LE(largest[2], 60.0);
     for (double c = -40; c <= 125; c += 0.5) {
-        const Vec3 correction = (drift.offsetAt(c) - drift.offsetAt(drift.referenceC)) / kMg;
+        const Vec3 correction = (drift.offsetAt(c) - drift.offsetAt(drift.referenceC)) / kMilliG;
         EXPECT_LE(std::abs(correction[0]), 35.0) << c;
         EXPECT_LE(std::abs(correction[1]), 35.0) << c;
         EXPECT_LE(std::abs(correction[2]), 60.0) << c;
@@ -214,7 +213,8 @@ TEST(Thermal, AShortColdRecordingIsRefusedBeyondTheDatasheetEnvelope) {
     ThermalFitOptions options;
     options.minSpanC = 4;
     const auto fit = fitThermalDrift(coldRecording(sensor), kAmbientC, options);
-    ASSERT_FALSE(fit) << "corrects " << (fit->drift.largestCorrection() / kMg).transpose() << " mg";
+    ASSERT_FALSE(fit) << "corrects " << (fit->drift.largestCorrection() / kMilliG).transpose()
+                      << " mg";
     const std::string& why = fit.error().message;
     EXPECT_NE(why.find("refused"), std::string::npos) << why;
     EXPECT_NE(why.find("35 mg"), std::string::npos) << why;
@@ -255,19 +255,19 @@ TEST(Thermal, ARecordingThroughTheCalibrationTemperatureIsTied) {
 TEST(Thermal, TheEnvelopeTableNamesItsSource) {
     const ThermalEnvelope& mpu = thermalEnvelopeFor("mpu6050");
     EXPECT_EQ(mpu.chip, "mpu6050");
-    EXPECT_NEAR(mpu.maxOffsetChange[0] / kMg, 35, 1e-9);
-    EXPECT_NEAR(mpu.maxOffsetChange[2] / kMg, 60, 1e-9);
+    EXPECT_NEAR(mpu.maxOffsetChange[0] / kMilliG, 35, 1e-9);
+    EXPECT_NEAR(mpu.maxOffsetChange[2] / kMilliG, 60, 1e-9);
     EXPECT_NE(mpu.source.find("PS-MPU-6000A"), std::string_view::npos);
     EXPECT_EQ(&thermalEnvelopeFor("unknown-part"), &mpu);
     ThermalDrift drift;
     drift.referenceC = 25;
     drift.minC = -18;
     drift.maxC = 25;
-    drift.coefficients[1] = {1.0 * kMg, 0};
+    drift.coefficients[1] = {1.0 * kMilliG, 0};
     const auto beyond = checkThermalEnvelope(drift, mpu);
     ASSERT_TRUE(beyond);
     EXPECT_NE(beyond->find("y offset by 43.0 mg at -18.0 degC"), std::string::npos) << *beyond;
-    drift.coefficients[1] = {0.5 * kMg, 0};
+    drift.coefficients[1] = {0.5 * kMilliG, 0};
     EXPECT_FALSE(checkThermalEnvelope(drift, mpu));
 }
 
