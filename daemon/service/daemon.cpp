@@ -153,83 +153,8 @@ Result<std::unique_ptr<SampleSource>> Daemon::openSource(const SourceConfig& con
     // Before the source starts: the driver refuses calibbias writes while
     // its buffer runs.
     if (source)
-        applyOffsetRegisters(**source);
+        offsets_.apply(**source);
     return source;
-}
-
-std::optional<OffsetRegisters> Daemon::wantedRegisters() const {
-    const std::optional<CalibrationRecord>& active = calibration_.active();
-    if (active && active->hardwareOffsets && config_.hardwareOffsets && !restoringFactory_)
-        return active->hardwareOffsets->written;
-    // The factory values otherwise (turned off, Reset, a record made
-    // without): nothing to change while they are not known.
-    return factory_;
-}
-
-void Daemon::applyOffsetRegisters(SampleSource& source) {
-    const std::optional<CalibrationRecord>& stored = calibration_.stored();
-    const bool needed = config_.hardwareOffsets || (stored && stored->hardwareOffsets);
-    auto unknown = [&](const Error& error) {
-        if (needed || error.code != -ENOTSUP)
-            log::warning("Failed to read the offset registers: {}", error.message);
-        registers_.reset();
-        calibration_.setDeviceRegisters(std::nullopt, factory_);
-    };
-    Result<OffsetRegisters> found = source.readOffsetRegisters();
-    if (!found)
-        return unknown(found.error());
-    // The factory values: as the store recorded them before its write, or,
-    // before any store did, as the chip holds them when this process first
-    // sees it (nothing has written them: the registers hold what the chip
-    // loaded at power-up, and accelcald puts them back before it forgets
-    // a record that changed them).
-    if (stored && stored->hardwareOffsets)
-        factory_ = stored->hardwareOffsets->factory;
-    else if (!factory_)
-        factory_ = *found;
-    calibration_.setDeviceRegisters(*found, factory_);
-    calibration_.setDeviceScale(source.info().scale);
-
-    const std::optional<OffsetRegisters> wanted = wantedRegisters();
-    if (wanted && *wanted != *found) {
-        if (Result<void> written = source.writeOffsetRegisters(*wanted); !written)
-            log::warning("Failed to set the offset registers to {}: {}; accelcald corrects for "
-                         "what they hold",
-                         formatOffsetRegisters(*wanted), written.error().message);
-        else
-            log::info("Offset registers (in_accel_{{x,y,z}}_calibbias) set to {} (factory {})",
-                      formatOffsetRegisters(*wanted), formatOffsetRegisters(*factory_));
-        found = source.readOffsetRegisters();
-        if (!found)
-            return unknown(found.error());
-    }
-    registers_ = *found;
-    calibration_.setDeviceRegisters(registers_, factory_);
-}
-
-CalibrationRecord Daemon::placeOffset(const CalibrationRecord& fitted) const {
-    CalibrationRecord record = fitted;
-    record.hardwareOffsets.reset();
-    if (!registers_ || !factory_) {
-        if (config_.hardwareOffsets)
-            log::warning("hardware-offsets is on but the device's offset registers are unknown: "
-                         "the whole offset stays with accelcald");
-        return record;
-    }
-    // The poses were captured with the registers as they are now; the
-    // store keeps O as it is at the factory values or at what it writes.
-    record.model.O = offsetAtRegisters(fitted.model.O, fitted.scale, *registers_, *factory_);
-    if (!config_.hardwareOffsets)
-        return record;
-    Result<OffsetSplit> split = splitOffset(record.model.O, record.scale, *factory_);
-    if (!split) {
-        log::warning("Hardware offsets: {}; the whole offset stays with accelcald",
-                     split.error().message);
-        return record;
-    }
-    record.model.O = split->residual;
-    record.hardwareOffsets = HardwareOffsets{*factory_, split->written};
-    return record;
 }
 
 uint64_t Daemon::nowUs() const {
@@ -472,7 +397,7 @@ void Daemon::commitCalibration(const CalibrationRecord& fitted, Completion done)
     // The store first, the registers after: a failed write leaves both as
     // they were, and until the registers are written the new record is
     // applied with the O that is right for what they hold.
-    storeAndApply(placeOffset(fitted), "stored", std::move(done));
+    storeAndApply(offsets_.place(fitted), "stored", std::move(done));
 }
 
 void Daemon::restoreCalibration(const std::string& id, Completion done) {
@@ -508,7 +433,7 @@ void Daemon::storeAndApply(const CalibrationRecord& record, std::string how, Com
                                 nullptr);
                 log::notice("Calibration {} {} in {} and applied", record.id, how,
                             calibration_.path());
-                if (source_->streaming() && registers_ && wantedRegisters() != registers_)
+                if (source_->streaming() && offsets_.stale())
                     source_->restart(config_.rateHz);
                 publishCalibration();
                 notifyStatus();
@@ -525,21 +450,19 @@ void Daemon::resetCalibration(Completion done) {
     // The factory values back first, while the store still says what the
     // registers were set to: if this or the removal fails, readings stay
     // right.  A device that is not streaming gets them when it is back
-    // (wantedRegisters() without a record).
-    if (source_->streaming() && registers_ && factory_ && *registers_ != *factory_) {
+    // (OffsetRegisterPolicy::wanted() without a record).
+    if (source_->streaming() && offsets_.offFactory()) {
         // Poses captured so far were in other counts.
         if (!session_->saving())
             session_->abandon("the chip's offset registers go back to their factory values");
-        restoringFactory_ = true;
-        source_->restart(config_.rateHz);
-        restoringFactory_ = false;
-        if (registers_ != factory_)
+        offsets_.restoreFactory([this] { source_->restart(config_.rateHz); });
+        if (!offsets_.atFactory()) // unknown counts as not: the reopen may have failed
             return done(fail(ErrorKind::Failed,
                              "Failed to reset: the chip's offset registers could not be put back "
                              "to their factory values (see the log); the calibration stays in "
                              "effect"));
         log::notice("Offset registers back to their factory values {}",
-                    formatOffsetRegisters(*factory_));
+                    formatOffsetRegisters(*offsets_.factory()));
     }
     Result<void> started = writer_.run(
         [path = calibration_.path(), limit = config_.historyLimit,
@@ -771,7 +694,7 @@ void Daemon::reload() {
     // it wakes.
     if (rateChanged && idle_)
         source_->setRate(config_.rateHz);
-    else if (rateChanged || (source_->streaming() && registers_ && wantedRegisters() != registers_))
+    else if (rateChanged || (source_->streaming() && offsets_.stale()))
         source_->restart(config_.rateHz);
     updateIdle(); // a new idle-timeout
     log::info("Configuration reloaded");

@@ -19,6 +19,7 @@
 #include "sensor/correction.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
+#include "service/offset_register_policy.h"
 #include "service/service_options.h"
 #include "service/source_runner.h"
 #include "session/calibration_session.h"
@@ -59,14 +60,6 @@ private:
 
     Result<void> setUp();
     Result<std::unique_ptr<SampleSource>> openSource(const SourceConfig& config);
-    // Hardware offsets (store/hardware_offsets.h): what the registers should
-    // hold, and putting it there on a source that is open but not started.
-    std::optional<OffsetRegisters> wantedRegisters() const;
-    void applyOffsetRegisters(SampleSource& source);
-    // `fitted`'s O, made with the registers as they are now, for the store:
-    // moved into the registers with hardware-offsets on, or made relative
-    // to the factory values otherwise.
-    CalibrationRecord placeOffset(const CalibrationRecord& fitted) const;
     void onOpened(const SourceInfo& info);
     void onLost(const std::string& reason, bool unexpected);
     void onOpenFailed(const Error& error);
@@ -103,7 +96,8 @@ private:
     DaemonConfig config_;
     SourceOpener openSource_;
     CalibrationState calibration_;
-    BackgroundTask writer_; // store writes, off the loop
+    OffsetRegisterPolicy offsets_{calibration_, config_}; // the chip's calibbias registers
+    BackgroundTask writer_;                               // store writes, off the loop
     std::unique_ptr<StreamServer> stream_;
     std::unique_ptr<CalibrationSession> session_; // outlives bus_, its D-Bus face
     std::unique_ptr<BusService> bus_;
@@ -128,11 +122,6 @@ private:
     std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
     bool refining_ = false;                       // a refined offset is being saved
     bool ready_ = false;
-    // The chip's offset registers as last read (nullopt: unknown), and their
-    // factory values once known (from the store, or as first found).
-    std::optional<OffsetRegisters> registers_;
-    std::optional<OffsetRegisters> factory_;
-    bool restoringFactory_ = false; // Reset: factory values whatever the store says
 
     // metrics-dir: the state for a dashboard (daemon_metrics.cpp), last so first gone.
     MetricsSnapshot metricsSnapshot() const;

@@ -7,6 +7,7 @@ service_sources = files(
     'daemon.cpp',
     'daemon_metrics.cpp',
     'library_stderr.cpp',
+    'offset_register_policy.cpp',
     'service_options.cpp',
     'source_runner.cpp',
 )
