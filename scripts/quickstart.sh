@@ -302,11 +302,14 @@ run_test() {
     background --nice 0 "sanitized build and suites" sanitized_lane "$asan_built"
     background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "$asan_built" \
         "${bg_pid[sanitized build and suites]}"
-    # The package lane first needs only the stream harness (its client
-    # package test streams from it) and the system suite the rig's module,
-    # so it starts as soon as the harness is built.
+    # The package lane first needs only what the packaging suite runs from
+    # the build (the daemon, whose limits it checks against the unit, and
+    # the stream harness, which its client package test streams from), and
+    # the system suite the rig's module later, so it starts as soon as those
+    # two are built.
     # shellcheck disable=SC2046
-    step "build (native: the stream harness)" build_native_for packaging -- $(all_lists)
+    step "build (native: what the packaging suite runs)" \
+        build_native_for packaging -- $(all_lists)
     background --nice 0 "packaging and system suites" package_lane "$native_built"
     # shellcheck disable=SC2046
     step "build (native: the product and what its suites run)" \

@@ -12,6 +12,7 @@ packaging_pytest = pytest_args + ['-rs']
 test('packaging-conf', python3,
     args: packaging_pytest + [files('test_conf.py')],
     env: packaging_env,
+    depends: accelcald, # the unit's LimitNOFILE= against its --max-clients
     suite: 'packaging',
     timeout: 120)
 
