@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "bus/bus_message.h"
 
-#include <cerrno>
 #include <cstring>
 
 #include <fmt/core.h>

@@ -88,8 +88,8 @@ public:
     /*
      * Stores `drift` (calib-wizard thermal's O(T)) with the calibration in
      * effect and applies it; nullopt removes it.  Fails InvalidState
-     * (-ENOENT) when there is no calibration to attach it to, InvalidArgs
-     * (-EINVAL) when the store refuses it.
+     * when there is no calibration to attach it to, InvalidArgs when the
+     * store refuses it.
      */
     virtual void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) = 0;
 

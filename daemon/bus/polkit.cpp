@@ -22,6 +22,14 @@ constexpr uint32_t kAllowUserInteraction = 1;
 // An interactive authentication waits for a person; give them time.
 constexpr uint64_t kInteractiveTimeoutUs = 5 * 60 * 1'000'000ULL;
 
+// sd-bus could not build or send the question (r: its negative errno, for
+// the message only): the caller gets Failed, a kind like every other error
+// of this interface, not a name sd_bus_error_set_errno would derive from r.
+int askFailed(sd_bus_error* error, int r) {
+    return setBusError(error, ErrorKind::Failed,
+                       fmt::format("Failed to ask polkit: {}", strerror(-r)));
+}
+
 } // namespace
 
 PolkitAuthorizer::PolkitAuthorizer(sd_bus* bus, std::string action)
@@ -67,7 +75,7 @@ int PolkitAuthorizer::authorize(sd_bus_message* call, sd_bus_error* error, Conti
                                            kPolkitInterface, "CheckAuthorization");
     SdBusMessagePtr query(raw);
     if (r < 0)
-        return sd_bus_error_set_errnof(error, r, "Failed to ask polkit: %s", strerror(-r));
+        return askFailed(error, r);
 
     const bool interactive = sd_bus_message_get_allow_interactive_authorization(call) > 0;
     // CheckAuthorization(in (sa{sv}) subject, in s action_id, in a{ss} details,
@@ -76,7 +84,7 @@ int PolkitAuthorizer::authorize(sd_bus_message* call, sd_bus_error* error, Conti
                               sender, action_.c_str(), 0, interactive ? kAllowUserInteraction : 0u,
                               "");
     if (r < 0)
-        return sd_bus_error_set_errnof(error, r, "Failed to ask polkit: %s", strerror(-r));
+        return askFailed(error, r);
 
     pending_.emplace_back();
     Pending& pending = pending_.back();
@@ -91,7 +99,7 @@ int PolkitAuthorizer::authorize(sd_bus_message* call, sd_bus_error* error, Conti
                           interactive ? kInteractiveTimeoutUs : 0);
     if (r < 0) {
         pending_.erase(pending.self);
-        return sd_bus_error_set_errnof(error, r, "Failed to ask polkit: %s", strerror(-r));
+        return askFailed(error, r);
     }
     pending.slot.reset(slot);
     log::debug("Asked polkit whether {} may {}", sender, action_);
@@ -142,8 +150,11 @@ int PolkitAuthorizer::finish(Pending& pending, sd_bus_message* reply) {
     sd_bus_error error = SD_BUS_ERROR_NULL;
     int r = done.next(call, &error);
     if (r < 0) {
+        // A handler names its error (setBusError); one that returned a bare
+        // errno still answers with a kind, never a name derived from errno.
         if (!sd_bus_error_is_set(&error))
-            sd_bus_error_set_errno(&error, r);
+            setBusError(&error, ErrorKind::Failed,
+                        fmt::format("Failed to {}: {}", action_, strerror(-r)));
         r = sd_bus_reply_method_error(call, &error);
     }
     sd_bus_error_free(&error);

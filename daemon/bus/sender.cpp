@@ -19,7 +19,11 @@ Result<uid_t> senderUid(sd_bus_message* message) {
         return fail(r, std::string("Failed to query the caller's credentials: ") + strerror(-r));
     uid_t uid = 0;
     r = sd_bus_creds_get_euid(creds.get(), &uid);
-    if (r == -ENODATA) // dbus-daemon's UnixUserID is SO_PEERCRED's, i.e. effective
+    // sd-bus plumbing, not an error's name: -ENODATA says the effective uid
+    // was not sent, and dbus-daemon's UnixUserID is SO_PEERCRED's, i.e. the
+    // effective one.  A failure here reaches the bus as NotAuthorized
+    // (PolkitAuthorizer::authorize), whatever r was.
+    if (r == -ENODATA)
         r = sd_bus_creds_get_uid(creds.get(), &uid);
     if (r < 0)
         return fail(r, std::string("Failed to read the caller's uid: ") + strerror(-r));

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "bus/start_options.h"
 
-#include <cerrno>
 #include <cmath>
 #include <functional>
 

@@ -30,7 +30,8 @@ constexpr double kProgressStep = 0.02;
  * daemon never opens a path a caller names, and the file lands where the
  * caller sees it, not in the service's private /tmp.  Only a regular file
  * opened for writing is taken: a pipe or socket nobody reads would stall
- * the loop.
+ * the loop.  The OS's failures are ErrorKind::Failed (what fail(code)
+ * gives): errno is only their message, never what names the bus error.
  */
 Result<void> writeToCallerFile(int fd, std::string_view contents) {
     struct stat st {};
