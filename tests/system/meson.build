@@ -27,4 +27,6 @@ test('system', files('system-tests.sh'),
     env: system_vars,
     depends: rig_depends,
     suite: 'system',
-    timeout: 1500)
+    # A hang detector, not a speed limit: the two boots' own timeouts
+    # (system-tests.sh, 1800 + 900 s) and the KVM probe, with room to spare.
+    timeout: 3000)

@@ -39,8 +39,11 @@ if [ "$new_disk" = 1 ]; then
     mkfs.ext4 -q -F -E lazy_itable_init=1,lazy_journal_init=1 "$disk"
 fi
 
+# mitigations=off: the guest is a scratch VM running only the tests, and the
+# kernel's side-channel defences are not what is tested (under TCG's AMD
+# qemu64 CPU few are on: the gain was within the noise, docs/system-rig.md).
 exec "$here/../kernel/run-rig.sh" --work "$work" --name "$name" --timeout "$timeout" \
     --accel auto --memory 1024 --init "$here/system-init.sh" \
     --module virtio_blk --module crc32c_generic --module ext4 --module overlay --disk "$disk" \
-    --append "systemd.unit=accelcal-rig.target systemd.show_status=0 ${ACCELCAL_SYSTEM_DEBUG:+loglevel=6 systemd.log_target=kmsg} accelcal.units=$here/units" \
+    --append "mitigations=off systemd.unit=accelcal-rig.target systemd.show_status=0 ${ACCELCAL_SYSTEM_DEBUG:+loglevel=6 systemd.log_target=kmsg} accelcal.units=$here/units" \
     -- "$@"

@@ -64,6 +64,11 @@ mount -t tmpfs tmpfs /root/var/lib/apt/lists && mkdir /root/var/lib/apt/lists/pa
 # man-db's dpkg trigger rebuilds the whole manual index on every install:
 # minutes under emulation, and not what is tested.
 rm -f /root/var/lib/man-db/auto-update
+# The host's PackageKit (a desktop's package GUI, not a board's): its apt
+# hook calls it over D-Bus after every dpkg run, which D-Bus-activates
+# packagekitd under emulation and waits up to 4 s for it (an install, an
+# upgrade and a purge here).  The hook goes and the service is masked below.
+rm -f /root/etc/apt/apt.conf.d/20packagekit
 # The host's /tmp is not the guest's (systemd-tmpfiles would clean it
 # through the overlay).
 mount -t tmpfs -o mode=1777 tmpfs /root/tmp
@@ -76,7 +81,7 @@ for unit in systemd-timesyncd.service systemd-binfmt.service proc-sys-fs-binfmt_
     sys-fs-fuse-connections.mount sys-kernel-config.mount modprobe@.service \
     kmod-static-nodes.service systemd-modules-load.service systemd-random-seed.service \
     systemd-update-utmp.service systemd-pstore.service systemd-sysctl.service \
-    systemd-remount-fs.service; do
+    systemd-remount-fs.service packagekit.service packagekit-offline-update.service; do
     ln -sf /dev/null "/root/etc/systemd/system/$unit"
 done
 cp "/lower$units"/*.service "/lower$units"/*.target /root/etc/systemd/system/ ||

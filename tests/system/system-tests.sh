@@ -33,12 +33,15 @@ boot() {  # boot NAME [--new-disk] -- TEST-MODULE...
     return "$rc"
 }
 rc=0
-boot first --new-disk --timeout 840 -- env PYTHONPATH="$here/guest" \
+# The timeouts only catch a hung guest: about four times the slowest boot
+# seen under a loaded host (docs/system-rig.md, "Time"), never a verdict on
+# its speed.
+boot first --new-disk --timeout 1800 -- env PYTHONPATH="$here/guest" \
     python3 "$guest_runner" test_install test_hotplug test_sandbox test_socket test_calibrate \
     test_watchdog test_upgrade || rc=1
 # A reboot of the same system: a second boot on the first one's disk.
 if [ "$rc" = 0 ]; then
-    boot second --timeout 600 -- env PYTHONPATH="$here/guest" \
+    boot second --timeout 900 -- env PYTHONPATH="$here/guest" \
         python3 "$guest_runner" test_persist test_purge || rc=1
 fi
 exit $rc

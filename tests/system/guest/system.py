@@ -29,13 +29,20 @@ SOCKET = Path("/run/accelcal/readings.sock")
 CONF_DIR = Path("/etc/accelcal")
 STORE_DIR = CONF_DIR / "calibration"
 PACKAGES = ["accelcal", "calib-wizard", "libaccelcal0", "python3-accelcal"]
+# A command that takes this long under emulation is named in the log, with
+# its time.
+SLOW_S = 3.0
 
 
 def run(*cmd, check=True, user=None, env=None, timeout=300) -> subprocess.CompletedProcess:
     """Runs cmd (as `user` through runuser when given), capturing text."""
     if user is not None:
         cmd = ("runuser", "-u", user, "--", *cmd)
+    started = time.monotonic()
     proc = subprocess.run(cmd, text=True, capture_output=True, env=env, timeout=timeout)
+    took = time.monotonic() - started
+    if took >= SLOW_S:  # where the rig's time goes (docs/system-rig.md, "Time")
+        print(f"    [{took:.1f} s] {' '.join(map(str, cmd))[:100]}", flush=True)
     if check and proc.returncode:
         raise AssertionError(f"{' '.join(map(str, cmd))} exited {proc.returncode}\n"
                              f"stdout:\n{proc.stdout}\nstderr:\n{proc.stderr}")
