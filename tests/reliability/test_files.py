@@ -261,10 +261,18 @@ def test_the_unit_s_descriptor_limit_holds_the_largest_max_clients(bus, workdir)
                 client.close()
             print("descriptors: %d idle, %d with %d clients, limit %d" %
                   (idle_fds, busy_fds, MAX_CLIENTS, limit))
-            assert busy_fds - idle_fds >= MAX_CLIENTS
+            # One descriptor a client: closing them all gives back at least
+            # MAX_CLIENTS.  Counted against the count with them gone, not
+            # the one taken just after READY=1, which can still hold a file
+            # the start-up is reading (seen under ASan: 4109 - 14 = 4095).
             for c in clients:
                 c.close()
             clients = []
+            deadline = time.monotonic() + BOUND
+            while process_figures(pid)[0] > busy_fds - MAX_CLIENTS and \
+                    time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert busy_fds - process_figures(pid)[0] >= MAX_CLIENTS
             assert_serving(daemon, bus)
             stop_cleanly(daemon)
     finally:
