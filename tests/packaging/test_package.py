@@ -187,10 +187,11 @@ def test_maintainer_scripts_set_the_system_up_the_debian_way(built):
     starts = [l for l in postinst.splitlines() if "deb-systemd-invoke" in l and "start" in l]
     assert all("accelcald.service" not in l or "try-restart" in l for l in starts), starts
     assert any("accelcald.socket" in l for l in starts), starts
-    # The socket is never restarted on its own by an upgrade: systemd refuses
-    # to start it again while the service runs (tests/system, test_upgrade);
-    # only together with the service, in one transaction.
-    assert not any("accelcald.socket" in l and "restart" in l and "accelcald.service" not in l
+    # The socket is never restarted by an upgrade, alone or beside the
+    # service: systemd may refuse to start it again while the service runs,
+    # and left it inactive in the system rig (test_upgrade), depending on
+    # timing (debian/rules: --no-also).
+    assert not any("accelcald.socket" in l and "restart" in l
                    for l in postinst.splitlines()), postinst
     preinst = built["control"] / "preinst"
     assert not preinst.exists() or "accelcald.socket" not in preinst.read_text()
