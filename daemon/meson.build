@@ -4,6 +4,9 @@
 daemon_inc = include_directories('.')
 # What every library of daemon/ compiles with and passes on.
 daemon_incs = [daemon_inc, config_inc]
+# Each folder's static_library() and declare_dependency() take it as
+# `kwargs: daemon_lib`, so that it is said once.
+daemon_lib = {'include_directories': daemon_incs}
 
 # One folder, one static library: each folder's meson.build names its
 # sources and their dependencies and declares <library>_lib and
@@ -26,8 +29,8 @@ subdir('metrics')   # metrics_dep: the state as Prometheus text for node exporte
 # lib/, is plain C and shares only include/accelcal/wire.h with the
 # daemon).  daemon/public/ holds one link per public header, the listed set
 # that calib-wizard uses and what those include: api.h (the names on the
-# bus and the socket), six headers of base/ (Result, Error, escaping,
-# numbers, file reads, fds), and the offline calibration pipeline's headers
+# bus and the socket), eight headers of base/ (Result, Error, enum names,
+# units, escaping, numbers, file reads, fds), and the offline calibration pipeline's headers
 # of fit/ and capture/ (pure).  Everything else is the daemon's own; a tool
 # that includes it does not compile, because daemon/ itself is not on its
 # include path.  A new public header is a new link there, on purpose.

@@ -15,7 +15,5 @@ event_loop_dep = declare_dependency(
     include_directories: [daemon_inc, config_inc],
     dependencies: [systemd_dep])
 
-base_lib = static_library('accel_base', base_sources,
-    include_directories: daemon_incs, dependencies: base_deps)
-base_dep = declare_dependency(link_with: base_lib,
-    include_directories: daemon_incs, dependencies: base_deps)
+base_lib = static_library('accel_base', base_sources, dependencies: base_deps, kwargs: daemon_lib)
+base_dep = declare_dependency(link_with: base_lib, dependencies: base_deps, kwargs: daemon_lib)

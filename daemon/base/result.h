@@ -6,6 +6,8 @@
 #include <string_view>
 #include <utility>
 
+#include "base/enum_names.h"
+
 namespace accel {
 
 /*
@@ -26,27 +28,20 @@ enum class ErrorKind {
     StoreFailed,   // the calibration store could not be written
 };
 
+inline constexpr EnumName<ErrorKind> kErrorKindNames[] = {
+    {ErrorKind::Failed, "failed"},
+    {ErrorKind::InvalidArgs, "invalid-args"},
+    {ErrorKind::InvalidState, "invalid-state"},
+    {ErrorKind::Busy, "busy"},
+    {ErrorKind::Rejected, "rejected"},
+    {ErrorKind::NoDevice, "no-device"},
+    {ErrorKind::NotAuthorized, "not-authorized"},
+    {ErrorKind::StoreFailed, "store-failed"},
+};
+
 // "failed", "invalid-args", ... (for logs and tests).
 constexpr std::string_view errorKindName(ErrorKind kind) {
-    switch (kind) {
-    case ErrorKind::Failed:
-        return "failed";
-    case ErrorKind::InvalidArgs:
-        return "invalid-args";
-    case ErrorKind::InvalidState:
-        return "invalid-state";
-    case ErrorKind::Busy:
-        return "busy";
-    case ErrorKind::Rejected:
-        return "rejected";
-    case ErrorKind::NoDevice:
-        return "no-device";
-    case ErrorKind::NotAuthorized:
-        return "not-authorized";
-    case ErrorKind::StoreFailed:
-        return "store-failed";
-    }
-    return "failed";
+    return enumName(kErrorKindNames, kind);
 }
 
 /*

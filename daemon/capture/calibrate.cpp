@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "base/enum_names.h"
 #include "base/number_format.h"
 #include "capture/pose_design.h"
 #include "capture/pose_samples.h"
@@ -236,17 +237,12 @@ std::expected<CaptureValues, std::string> resolveUnits(const Capture& capture,
 }
 
 const char* gravitySourceName(GravitySource source) {
-    switch (source) {
-    case GravitySource::Option:
-        return "option";
-    case GravitySource::Capture:
-        return "capture";
-    case GravitySource::Location:
-        return "location";
-    case GravitySource::Default:
-        break;
-    }
-    return "default";
+    static constexpr EnumName<GravitySource> kGravitySourceNames[] = {
+        {GravitySource::Default, "default"},
+        {GravitySource::Option, "option"},
+        {GravitySource::Capture, "capture"},
+        {GravitySource::Location, "location"}};
+    return enumName(kGravitySourceNames, source);
 }
 
 std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& input,

@@ -123,6 +123,14 @@ std::expected<CalibrationReport, CalibrationFailure> calibrate(const Capture& ca
  */
 nlohmann::json modelToJson(const CalibrationModel& model);
 
+// out[key] = *value, when there is one: the optional members of a report or
+// a request.
+template <typename T>
+void setIfPresent(nlohmann::json& out, const char* key, const std::optional<T>& value) {
+    if (value)
+        out[key] = *value;
+}
+
 /*
  * modelToJson()'s members and {"status": "ok", "scale", "g",
  *  "g_source", "residual_rms", "iterations", "converged", "conditioning"

@@ -14,6 +14,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/enum_names.h"
+#include "capture/calibrate.h" // setIfPresent()
 #include "capture/capture.h"
 
 namespace accel {
@@ -27,18 +29,22 @@ std::string lineAndColumn(size_t line, size_t column) {
     return fmt::format("line {}, column {}", line, column);
 }
 
-std::string whereIs(std::string_view text, size_t offset) {
-    offset = std::min(offset, text.size());
-    size_t line = 1;
-    size_t column = 1;
-    for (size_t i = 0; i < offset; ++i) {
-        if (text[i] == '\n') {
+// Moves `line` and `column` (1-based) past `chunk`.
+void advanceLineColumn(std::string_view chunk, size_t& line, size_t& column) {
+    for (const char c : chunk) {
+        if (c == '\n') {
             ++line;
             column = 1;
         } else {
             ++column;
         }
     }
+}
+
+std::string whereIs(std::string_view text, size_t offset) {
+    size_t line = 1;
+    size_t column = 1;
+    advanceLineColumn(text.substr(0, std::min(offset, text.size())), line, column);
     return lineAndColumn(line, column);
 }
 
@@ -53,14 +59,7 @@ std::string whereIsInFile(int fd, size_t offset) {
             ::pread(fd, buffer, std::min(sizeof(buffer), offset - at), static_cast<off_t>(at));
         if (n <= 0)
             break;
-        for (ssize_t i = 0; i < n; ++i) {
-            if (buffer[i] == '\n') {
-                ++line;
-                column = 1;
-            } else {
-                ++column;
-            }
-        }
+        advanceLineColumn(std::string_view(buffer, static_cast<size_t>(n)), line, column);
         at += static_cast<size_t>(n);
     }
     return lineAndColumn(line, column);
@@ -329,26 +328,18 @@ json countValue(double value) {
 
 } // namespace
 
+constexpr EnumName<CaptureUnits> kCaptureUnitsNames[] = {{CaptureUnits::Counts, "counts"},
+                                                         {CaptureUnits::G, "g"},
+                                                         {CaptureUnits::MetresPerSecond2, "m/s2"}};
+
 const char* captureUnitsName(CaptureUnits units) {
-    switch (units) {
-    case CaptureUnits::Counts:
-        return "counts";
-    case CaptureUnits::G:
-        return "g";
-    case CaptureUnits::MetresPerSecond2:
-        return "m/s2";
-    }
-    return "counts";
+    return enumName(kCaptureUnitsNames, units);
 }
 
 std::optional<CaptureUnits> parseCaptureUnits(std::string_view name) {
-    if (name == "counts")
-        return CaptureUnits::Counts;
-    if (name == "g")
-        return CaptureUnits::G;
-    if (name == "m/s2" || name == "m/s^2")
+    if (name == "m/s^2")
         return CaptureUnits::MetresPerSecond2;
-    return std::nullopt;
+    return enumFromName(kCaptureUnitsNames, name);
 }
 
 namespace {
@@ -428,8 +419,7 @@ std::string formatCaptureJson(const Capture& capture) {
     json doc = json::object();
     doc["format"] = kCaptureFormat;
     doc["scale"] = capture.scale;
-    if (capture.gravity)
-        doc["g"] = *capture.gravity;
+    setIfPresent(doc, "g", capture.gravity);
     if (capture.rateHz > 0)
         doc["rate_hz"] = capture.rateHz;
     if (!capture.device.empty())
@@ -440,8 +430,7 @@ std::string formatCaptureJson(const Capture& capture) {
         for (const auto& c : pose.counts)
             samples.push_back(json::array({countValue(c[0]), countValue(c[1]), countValue(c[2])}));
         json entry{{"label", pose.label}};
-        if (pose.temperatureC)
-            entry["temperature_c"] = *pose.temperatureC;
+        setIfPresent(entry, "temperature_c", pose.temperatureC);
         entry["samples"] = std::move(samples);
         poses.push_back(std::move(entry));
     }

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "base/enum_names.h"
+
 namespace accel {
 namespace {
 
@@ -84,24 +86,16 @@ Result<GyroScaling> gyroScalingOf(const Recording& recording, std::span<const Sa
     return out;
 }
 
+constexpr EnumName<GyroUnits> kGyroUnitsNames[] = {{GyroUnits::RadiansPerSecond, "rad/s"},
+                                                   {GyroUnits::DegreesPerSecond, "deg/s"},
+                                                   {GyroUnits::Counts, "counts"}};
+
 const char* gyroUnitsName(GyroUnits units) {
-    switch (units) {
-    case GyroUnits::RadiansPerSecond:
-        return "rad/s";
-    case GyroUnits::DegreesPerSecond:
-        return "deg/s";
-    case GyroUnits::Counts:
-        return "counts";
-    }
-    return "rad/s";
+    return enumName(kGyroUnitsNames, units);
 }
 
 std::optional<GyroUnits> parseGyroUnits(std::string_view name) {
-    for (GyroUnits units :
-         {GyroUnits::RadiansPerSecond, GyroUnits::DegreesPerSecond, GyroUnits::Counts})
-        if (name == gyroUnitsName(units))
-            return units;
-    return std::nullopt;
+    return enumFromName(kGyroUnitsNames, name);
 }
 
 Result<GyroRecordingResult>

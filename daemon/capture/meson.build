@@ -18,7 +18,5 @@ capture_sources = files(
 
 capture_deps = [base_dep, fit_dep, json_dep, fmt_dep]
 
-capture_lib = static_library('accel_capture', capture_sources,
-    include_directories: daemon_incs, dependencies: capture_deps)
-capture_dep = declare_dependency(link_with: capture_lib,
-    include_directories: daemon_incs, dependencies: capture_deps)
+capture_lib = static_library('accel_capture', capture_sources, dependencies: capture_deps, kwargs: daemon_lib)
+capture_dep = declare_dependency(link_with: capture_lib, dependencies: capture_deps, kwargs: daemon_lib)

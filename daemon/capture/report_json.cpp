@@ -50,20 +50,13 @@ json reportToJson(const CalibrationReport& report) {
         out["count_offset"] = report.countOffset;
     out["distinct"] = report.distinct;
     out["repeats"] = report.repeats;
-    if (report.repeatSpread)
-        out["repeat_spread"] = *report.repeatSpread;
-    if (report.fit.leaveOneOutRms)
-        out["loo_rms"] = *report.fit.leaveOneOutRms;
-    if (report.temperatureC)
-        out["temperature_c"] = *report.temperatureC;
-    if (report.temperatureSpreadC)
-        out["temperature_spread_c"] = *report.temperatureSpreadC;
-    if (report.thermalBias)
-        out["thermal_bias"] = *report.thermalBias;
-    if (report.fit.leaveOneOutMax)
-        out["loo_max"] = *report.fit.leaveOneOutMax;
-    if (report.fit.leaveOneOutExpectedRms)
-        out["loo_expected_rms"] = *report.fit.leaveOneOutExpectedRms;
+    setIfPresent(out, "repeat_spread", report.repeatSpread);
+    setIfPresent(out, "loo_rms", report.fit.leaveOneOutRms);
+    setIfPresent(out, "temperature_c", report.temperatureC);
+    setIfPresent(out, "temperature_spread_c", report.temperatureSpreadC);
+    setIfPresent(out, "thermal_bias", report.thermalBias);
+    setIfPresent(out, "loo_max", report.fit.leaveOneOutMax);
+    setIfPresent(out, "loo_expected_rms", report.fit.leaveOneOutExpectedRms);
     if (report.sixPosition) {
         json six = {{"bias", vector(report.sixPosition->bias)},
                     {"scale", vector(report.sixPosition->scale)}};

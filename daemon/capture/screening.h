@@ -116,10 +116,9 @@ std::vector<size_t> orientationGroups(std::span<const Vec3> means);
  * whether the data determine the model: a capture that breaks one of them
  * yet measures a design conditioning of at most kDegenerateDesignLimit is
  * accepted, and `warning` (when given) receives the sentence.  Real hand
- * placement does that: imu_tk's T265 recording holds the six faces only,
- * each several times a few degrees apart, and measures 129; its fit matches
- * imu_tk's own to 0.1 % in scale.  Simulated degenerate designs (tilts in one
- * plane, no tilt) measure 220-340.
+ * placement does that (six faces only, each several times a few degrees
+ * apart); simulated degenerate designs measure well above the limit (the
+ * figures: docs/calibration.md, "The limits, measured").
  */
 std::optional<std::string> checkDesignSpans(std::span<const Vec3> means,
                                             std::string* warning = nullptr);

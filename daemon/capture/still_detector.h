@@ -123,8 +123,8 @@ std::optional<SampleRange> findStillWindow(RawSamples counts, double rateHz, dou
 struct IntervalOptions {
     std::optional<double> initStaticSeconds;
     // Half a second: short enough that the hand's slow settling at either
-    // end of a pose is cut off (on the real MPU6050 recording a 1 s window
-    // keeps enough of it to triple the leave-one-out error).
+    // end of a pose is cut off (a longer window keeps enough of it to spoil
+    // the leave-one-out error: docs/calibration.md, "The limits, measured").
     double windowSeconds = 0.5;
     // imu_tk tries 2-10 and keeps the cheapest fit; 6 finds every pose of
     // both real recordings in data/real without splitting any.

@@ -9,7 +9,5 @@ drift_sources = files(
 
 drift_deps = [base_dep, fit_dep, capture_dep, reading_dep, eigen_dep, fmt_dep]
 
-drift_lib = static_library('accel_drift', drift_sources,
-    include_directories: daemon_incs, dependencies: drift_deps)
-drift_dep = declare_dependency(link_with: drift_lib,
-    include_directories: daemon_incs, dependencies: drift_deps)
+drift_lib = static_library('accel_drift', drift_sources, dependencies: drift_deps, kwargs: daemon_lib)
+drift_dep = declare_dependency(link_with: drift_lib, dependencies: drift_deps, kwargs: daemon_lib)

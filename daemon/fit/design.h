@@ -29,12 +29,10 @@ double designConditioning(std::span<const Vec3> directions);
  * precision, and the fit refuses.  It is a safety net for degenerate data,
  * not the pose-design check: nominally singular designs measure finite on a
  * real or realistic sensor, because hand placement and the sensor's own
- * cross-axis terms add a little of the missing geometry.  Measured on the
- * realistic simulated sensor: tilts in one plane 220, no tilt 340, 1 degree
- * tilts 250, tilts in two planes only 40 to 1e5 depending on the sensor.  The
- * real MPU6050 recording (data/real/mpu6050_tomisuarez2, tilts in the y-z and
- * x-z planes only) measures about 330 and still fits to 0.3-0.6 mg
- * leave-one-out, so the limit sits above it.  Screening the design by its
+ * cross-axis terms add a little of the missing geometry.  The limit sits
+ * above what a real recording with tilts in two planes only measures and
+ * still fits well (the figures: docs/calibration.md, "The limits,
+ * measured").  Screening the design by its
  * geometry (daemon/capture) rejects one-plane and missing tilts before this.
  */
 inline constexpr double kMaxDesignConditioning = 1000;

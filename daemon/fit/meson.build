@@ -18,7 +18,5 @@ fit_sources = files(
 
 fit_deps = [base_dep, eigen_dep, fmt_dep]
 
-fit_lib = static_library('accel_fit', fit_sources,
-    include_directories: daemon_incs, dependencies: fit_deps)
-fit_dep = declare_dependency(link_with: fit_lib,
-    include_directories: daemon_incs, dependencies: fit_deps)
+fit_lib = static_library('accel_fit', fit_sources, dependencies: fit_deps, kwargs: daemon_lib)
+fit_dep = declare_dependency(link_with: fit_lib, dependencies: fit_deps, kwargs: daemon_lib)

@@ -11,7 +11,5 @@ metrics_sources = files(
 
 metrics_deps = [base_dep, event_loop_dep, fmt_dep]
 
-metrics_lib = static_library('accel_metrics', metrics_sources,
-    include_directories: daemon_incs, dependencies: metrics_deps)
-metrics_dep = declare_dependency(link_with: metrics_lib,
-    include_directories: daemon_incs, dependencies: metrics_deps)
+metrics_lib = static_library('accel_metrics', metrics_sources, dependencies: metrics_deps, kwargs: daemon_lib)
+metrics_dep = declare_dependency(link_with: metrics_lib, dependencies: metrics_deps, kwargs: daemon_lib)

@@ -11,7 +11,5 @@ session_sources = files(
 
 session_deps = [base_dep, fmt_dep, json_dep, wizard_dep, store_dep]
 
-session_lib = static_library('accel_session', session_sources,
-    include_directories: daemon_incs, dependencies: session_deps)
-session_dep = declare_dependency(link_with: session_lib,
-    include_directories: daemon_incs, dependencies: session_deps)
+session_lib = static_library('accel_session', session_sources, dependencies: session_deps, kwargs: daemon_lib)
+session_dep = declare_dependency(link_with: session_lib, dependencies: session_deps, kwargs: daemon_lib)

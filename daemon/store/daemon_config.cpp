@@ -4,6 +4,7 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include <fmt/core.h>
@@ -80,6 +81,19 @@ Result<std::string> absolutePath(std::string_view key, std::string_view value, s
     return std::string(value);
 }
 
+// `field` = the parsed value (through `convert`), or the parse's error.
+template <typename Field, typename Parsed, typename Convert = std::identity>
+Result<void> storeSetting(Field& field, const Result<Parsed>& parsed, Convert convert = {}) {
+    if (!parsed)
+        return std::unexpected(parsed.error());
+    field = static_cast<Field>(convert(*parsed));
+    return {};
+}
+
+uint64_t secondsToUs(double seconds) {
+    return uint64_t(std::llround(seconds * 1e6));
+}
+
 } // namespace
 
 std::span<const std::string_view> daemonSettingNames() {
@@ -102,20 +116,13 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
     } else if (key == "rate") {
         // The inv_mpu6050 driver accepts 4-1000 Hz; slower rates are for
         // emulated devices and the daemon decimates per client anyway.
-        auto v = number(key, value, 0, 1000, true, "a sampling rate in Hz in (0, 1000]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.rateHz = *v;
+        return storeSetting(
+            config.rateHz, number(key, value, 0, 1000, true, "a sampling rate in Hz in (0, 1000]"));
     } else if (key == "socket") {
-        auto v = absolutePath(key, value, sizeof(sockaddr_un::sun_path) - 1);
-        if (!v)
-            return std::unexpected(v.error());
-        config.socketPath = *v;
+        return storeSetting(config.socketPath,
+                            absolutePath(key, value, sizeof(sockaddr_un::sun_path) - 1));
     } else if (key == "calibration") {
-        auto v = absolutePath(key, value, 4095);
-        if (!v)
-            return std::unexpected(v.error());
-        config.calibrationPath = *v;
+        return storeSetting(config.calibrationPath, absolutePath(key, value, 4095));
     } else if (key == "bus") {
         // A D-Bus address always has "transport:key=value".
         if (value != "system" && value != "session" &&
@@ -131,29 +138,22 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         config.logLevel = value;
     } else if (key == "gravity") {
         // The one rule for g (fit/gravity.h): what loads here, Start accepts.
-        auto v = number(key, value, kMinLocalGravity, kMaxLocalGravity, false,
-                        fmt::format("a local gravity in m/s^2 in [{}, {}] (Earth's surface)",
-                                    kMinLocalGravity, kMaxLocalGravity));
-        if (!v)
-            return std::unexpected(v.error());
-        config.gravity.value = *v;
+        return storeSetting(
+            config.gravity.value,
+            number(key, value, kMinLocalGravity, kMaxLocalGravity, false,
+                   fmt::format("a local gravity in m/s^2 in [{}, {}] (Earth's surface)",
+                               kMinLocalGravity, kMaxLocalGravity)));
     } else if (key == "latitude") {
-        auto v = number(key, value, kMinLatitudeDeg, kMaxLatitudeDeg, false,
-                        "a latitude in degrees in [-90, 90]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.gravity.latitudeDeg = *v;
+        return storeSetting(config.gravity.latitudeDeg,
+                            number(key, value, kMinLatitudeDeg, kMaxLatitudeDeg, false,
+                                   "a latitude in degrees in [-90, 90]"));
     } else if (key == "altitude") {
-        auto v = number(key, value, kMinAltitudeM, kMaxAltitudeM, false,
-                        "an altitude in metres in [-500, 10000]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.gravity.altitudeM = *v;
+        return storeSetting(config.gravity.altitudeM,
+                            number(key, value, kMinAltitudeM, kMaxAltitudeM, false,
+                                   "an altitude in metres in [-500, 10000]"));
     } else if (key == "max-clients") {
-        auto v = integer(key, value, 1, 4096, "a client count in [1, 4096]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.maxClients = unsigned(*v);
+        return storeSetting(config.maxClients,
+                            integer(key, value, 1, 4096, "a client count in [1, 4096]"));
     } else if (key == "gyroscope") {
         auto v = parseBool(value);
         if (!v)
@@ -165,22 +165,17 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
             return bad(key, value, "true or false");
         (key == "hardware-offsets" ? config.hardwareOffsets : config.applyMountMatrix) = *v;
     } else if (key == "queue-limit") {
-        auto v = integer(key, value, 4096, 64 << 20, "a byte count in [4096, 67108864]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.queueLimitBytes = size_t(*v);
+        return storeSetting(config.queueLimitBytes, integer(key, value, 4096, 64 << 20,
+                                                            "a byte count in [4096, 67108864]"));
     } else if (key == "stall-timeout") {
-        auto v = number(key, value, 0, 3600, true, "a time in seconds in (0, 3600]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.stallTimeoutUs = uint64_t(std::llround(*v * 1e6));
+        return storeSetting(config.stallTimeoutUs,
+                            number(key, value, 0, 3600, true, "a time in seconds in (0, 3600]"),
+                            secondsToUs);
     } else if (key == "drift-bound") {
         // Below 0.1 mg the noise of a rest would advise; a rest beyond 30 mg
         // is dropped as no rest on the ground (drift/drift_estimator.h).
-        auto v = number(key, value, 0.1, 30, false, "an RMS of |a| - g in mg in [0.1, 30]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.driftBoundMg = *v;
+        return storeSetting(config.driftBoundMg, number(key, value, 0.1, 30, false,
+                                                        "an RMS of |a| - g in mg in [0.1, 30]"));
     } else if (key == "refine-offset") {
         auto v = parseBool(value);
         if (!v)
@@ -188,26 +183,20 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         config.refineOffset = *v;
     } else if (key == "latency") {
         // At most a second: a refill must finish within libiio's timeout.
-        auto v = number(key, value, 0, 1000, true, "a latency in ms in (0, 1000]");
-        if (!v)
-            return std::unexpected(v.error());
-        config.latencyMs = *v;
+        return storeSetting(config.latencyMs,
+                            number(key, value, 0, 1000, true, "a latency in ms in (0, 1000]"));
     } else if (key == "idle-timeout") {
-        auto v = number(key, value, 0, 86400, false, "a time in seconds in [0, 86400] (0: never)");
-        if (!v)
-            return std::unexpected(v.error());
-        config.idleTimeoutUs = uint64_t(std::llround(*v * 1e6));
+        return storeSetting(
+            config.idleTimeoutUs,
+            number(key, value, 0, 86400, false, "a time in seconds in [0, 86400] (0: never)"),
+            secondsToUs);
     } else if (key == "history") {
-        auto v = integer(key, value, 1, kMaxHistoryLimit,
-                         fmt::format("a number of calibrations in [1, {}]", kMaxHistoryLimit));
-        if (!v)
-            return std::unexpected(v.error());
-        config.historyLimit = unsigned(*v);
+        return storeSetting(
+            config.historyLimit,
+            integer(key, value, 1, kMaxHistoryLimit,
+                    fmt::format("a number of calibrations in [1, {}]", kMaxHistoryLimit)));
     } else if (key == "metrics-dir") {
-        auto v = absolutePath(key, value, 4095);
-        if (!v)
-            return std::unexpected(v.error());
-        config.metricsDirectory = *v;
+        return storeSetting(config.metricsDirectory, absolutePath(key, value, 4095));
     } else {
         return fail(-EINVAL, fmt::format("unknown setting '{}'", key));
     }

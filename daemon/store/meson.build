@@ -17,7 +17,5 @@ store_sources = files(
 
 store_deps = [base_dep, fit_dep, inih_c_dep, eigen_dep]
 
-store_lib = static_library('accel_store', store_sources,
-    include_directories: daemon_incs, dependencies: store_deps)
-store_dep = declare_dependency(link_with: store_lib,
-    include_directories: daemon_incs, dependencies: store_deps)
+store_lib = static_library('accel_store', store_sources, dependencies: store_deps, kwargs: daemon_lib)
+store_dep = declare_dependency(link_with: store_lib, dependencies: store_deps, kwargs: daemon_lib)

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "base/enum_names.h"
 #include "capture/pose_samples.h"
 #include "capture/screening.h"
 #include "capture/still_detector.h"
@@ -73,22 +74,23 @@ Vec3 averageCounts(const std::vector<std::array<double, 3>>& counts) {
     return robustPoseMean(counts).value_or(Vec3::Zero());
 }
 
+// "Failed to capture: the wizard is review, not waiting".
+std::unexpected<Error> wrongWizardState(std::string_view action, WizardState state,
+                                        std::string_view wanted) {
+    return fail(ErrorKind::InvalidState, fmt::format("Failed to {}: the wizard is {}, not {}",
+                                                     action, wizardStateName(state), wanted));
+}
+
 } // namespace
 
 const char* wizardStateName(WizardState state) {
-    switch (state) {
-    case WizardState::Idle:
-        return "idle";
-    case WizardState::Waiting:
-        return "waiting";
-    case WizardState::Capturing:
-        return "capturing";
-    case WizardState::Review:
-        return "review";
-    case WizardState::Failed:
-        return "failed";
-    }
-    return "idle";
+    static constexpr EnumName<WizardState> kWizardStateNames[] = {
+        {WizardState::Idle, "idle"},
+        {WizardState::Waiting, "waiting"},
+        {WizardState::Capturing, "capturing"},
+        {WizardState::Review, "review"},
+        {WizardState::Failed, "failed"}};
+    return enumName(kWizardStateNames, state);
 }
 
 CalibrationWizard::CalibrationWizard(Listener* listener) : listener_(listener) {
@@ -134,9 +136,7 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
 
 Result<void> CalibrationWizard::capture(unsigned pose) {
     if (state_ != WizardState::Waiting)
-        return fail(ErrorKind::InvalidState,
-                    fmt::format("Failed to capture: the wizard is {}, not waiting",
-                                wizardStateName(state_)));
+        return wrongWizardState("capture", state_, "waiting");
     if (pose > design_.size())
         return fail(ErrorKind::InvalidArgs,
                     fmt::format("Failed to capture: pose {} is not in the {}-pose design", pose,
@@ -158,9 +158,7 @@ Result<void> CalibrationWizard::capture(unsigned pose) {
 
 Result<void> CalibrationWizard::extend(unsigned poses) {
     if (state_ != WizardState::Review)
-        return fail(ErrorKind::InvalidState,
-                    fmt::format("Failed to extend: the wizard is {}, not in review",
-                                wizardStateName(state_)));
+        return wrongWizardState("extend", state_, "in review");
     if (!isSupportedPoseCount(poses) || poses <= design_.size())
         return fail(ErrorKind::InvalidArgs,
                     fmt::format("Failed to extend: {} poses is not a larger design than the "

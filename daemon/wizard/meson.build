@@ -3,7 +3,5 @@
 wizard_sources = files('calibration_wizard.cpp', 'gyro_pose.cpp')
 wizard_deps = [capture_dep]
 
-wizard_lib = static_library('accel_wizard', wizard_sources,
-    include_directories: daemon_incs, dependencies: wizard_deps)
-wizard_dep = declare_dependency(link_with: wizard_lib,
-    include_directories: daemon_incs, dependencies: wizard_deps)
+wizard_lib = static_library('accel_wizard', wizard_sources, dependencies: wizard_deps, kwargs: daemon_lib)
+wizard_dep = declare_dependency(link_with: wizard_lib, dependencies: wizard_deps, kwargs: daemon_lib)

@@ -304,8 +304,7 @@ nlohmann::json checkToJson(const CheckCalibration& calibration,
                        {"rms_mg", toMilliG(summary.rms)},
                        {"worst_mg", toMilliG(summary.worst)},
                        {"passed", passed}};
-    if (maxMg)
-        out["max_mg"] = *maxMg;
+    setIfPresent(out, "max_mg", maxMg);
     return out;
 }
 

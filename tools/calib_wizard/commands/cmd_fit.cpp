@@ -60,6 +60,13 @@ Result<Capture> loadFitInput(const Options& options, bool gyro,
 
 } // namespace
 
+std::unexpected<Failure> offlineFailure(const Options& options, ExitCode code,
+                                        const std::string& reason) {
+    if (options.json)
+        printJson({{"status", "error"}, {"reason", reason}});
+    return failure(code, reason);
+}
+
 /*
  * The offline fit: the same pipeline the daemon runs (screening, design
  * check, fit, plausibility), on a file, with no daemon.
@@ -68,11 +75,8 @@ Outcome<void> fitCommand(const Options& options) {
     const bool gyro = options.fit.gyro || !options.fit.gyroFile.empty();
     std::optional<Recording> recording;
     Result<Capture> capture = loadFitInput(options, gyro, recording);
-    if (!capture) {
-        if (options.json)
-            printJson({{"status", "error"}, {"reason", capture.error().message}});
-        return failure(ExitCode::BadInput, capture.error().message);
-    }
+    if (!capture)
+        return offlineFailure(options, ExitCode::BadInput, capture.error().message);
 
     CalibrateOptions calibrateOptions;
     calibrateOptions.gravity = options.fit.gravity;
@@ -94,11 +98,8 @@ Outcome<void> fitCommand(const Options& options) {
     nlohmann::json report = reportToJson(*outcome);
     if (recording) {
         auto fitted = fitGyroscope(options, *recording, *outcome);
-        if (!fitted) {
-            if (options.json)
-                printJson({{"status", "error"}, {"reason", fitted.error().message}});
-            return failure(ExitCode::BadInput, fitted.error().message);
-        }
+        if (!fitted)
+            return offlineFailure(options, ExitCode::BadInput, fitted.error().message);
         report["gyro"] = gyroResultToJson(*fitted);
     }
     if (options.json) {

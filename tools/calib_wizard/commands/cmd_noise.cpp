@@ -1,4 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
+#include <string>
+#include <string_view>
+
 #include <fmt/format.h>
 
 #include "base/text_escape.h"
@@ -16,6 +19,44 @@ std::string boundMark(const nlohmann::json& axis) {
                                                          : "";
 }
 
+// One sensor's block of the noise table: the heading, a row per axis (its
+// white noise in the table's unit and as a density, the bias instability
+// and where it lies) and the datasheet's white noise.  The densities are
+// the members white_noise_<unit> (per axis) and datasheet_<unit>.
+struct NoiseRows {
+    const char* heading;
+    const char* axisRow;
+    const char* datasheetRow;
+    std::string_view densityUnit;
+};
+
+constexpr NoiseRows kGyroNoiseRows{
+    "  gyroscope      angle random walk               bias instability",
+    "    {}            {:7.3f} deg/sqrt(h) ({:.4f} deg/s/sqrt(Hz))  {:7.2f} deg/h at {:.3g} s{}",
+    "    datasheet    {:7.3f} deg/sqrt(h) ({:.4f} deg/s/sqrt(Hz))  not specified",
+    "deg_s_per_sqrt_hz"};
+constexpr NoiseRows kAccelNoiseRows{
+    "  accelerometer  velocity random walk            bias instability",
+    "    {}            {:7.4f} m/s/sqrt(h) ({:.0f} ug/sqrt(Hz))      {:7.1f} ug at {:.3g} s{}",
+    "    datasheet    {:7.4f} m/s/sqrt(h) ({:.0f} ug/sqrt(Hz))      not specified",
+    "ug_per_sqrt_hz"};
+
+void appendNoiseRows(std::vector<std::string>& lines, const nlohmann::json& sensor,
+                     const NoiseRows& rows) {
+    const std::string densityKey = "white_noise_" + std::string(rows.densityUnit);
+    lines.push_back(rows.heading);
+    for (size_t a = 0; a < 3; ++a) {
+        const auto& axis = sensor.at("axes").at(a);
+        lines.push_back(fmt::format(
+            fmt::runtime(rows.axisRow), kAxisName[a], axis.at("white_noise").get<double>(),
+            axis.at(densityKey).get<double>(), axis.at("bias_instability").get<double>(),
+            axis.at("bias_instability_tau_s").get<double>(), boundMark(axis)));
+    }
+    lines.push_back(fmt::format(
+        fmt::runtime(rows.datasheetRow), sensor.at("datasheet_white_noise").get<double>(),
+        sensor.at("datasheet_" + std::string(rows.densityUnit)).get<double>()));
+}
+
 std::vector<std::string> formatNoise(const nlohmann::json& r) {
     std::vector<std::string> lines;
     const auto& still = r.at("still_s");
@@ -23,40 +64,9 @@ std::vector<std::string> formatNoise(const nlohmann::json& r) {
                                 "(Allan deviation, IEEE Std 952):",
                                 still.at(0).get<double>(), still.at(1).get<double>(),
                                 r.at("recording_s").get<double>(), r.at("rate_hz").get<double>()));
-    if (r.contains("gyro")) {
-        const auto& gyro = r["gyro"];
-        lines.push_back("  gyroscope      angle random walk               bias instability");
-        for (size_t a = 0; a < 3; ++a) {
-            const auto& axis = gyro.at("axes").at(a);
-            lines.push_back(fmt::format(
-                "    {}            {:7.3f} deg/sqrt(h) ({:.4f} deg/s/sqrt(Hz))  {:7.2f} deg/h at "
-                "{:.3g} s{}",
-                kAxisName[a], axis.at("white_noise").get<double>(),
-                axis.at("white_noise_deg_s_per_sqrt_hz").get<double>(),
-                axis.at("bias_instability").get<double>(),
-                axis.at("bias_instability_tau_s").get<double>(), boundMark(axis)));
-        }
-        lines.push_back(fmt::format("    datasheet    {:7.3f} deg/sqrt(h) ({:.4f} deg/s/sqrt(Hz))  "
-                                    "not specified",
-                                    gyro.at("datasheet_white_noise").get<double>(),
-                                    gyro.at("datasheet_deg_s_per_sqrt_hz").get<double>()));
-    }
-    const auto& accel = r.at("accel");
-    lines.push_back("  accelerometer  velocity random walk            bias instability");
-    for (size_t a = 0; a < 3; ++a) {
-        const auto& axis = accel.at("axes").at(a);
-        lines.push_back(fmt::format(
-            "    {}            {:7.4f} m/s/sqrt(h) ({:.0f} ug/sqrt(Hz))      {:7.1f} ug at {:.3g} "
-            "s{}",
-            kAxisName[a], axis.at("white_noise").get<double>(),
-            axis.at("white_noise_ug_per_sqrt_hz").get<double>(),
-            axis.at("bias_instability").get<double>(),
-            axis.at("bias_instability_tau_s").get<double>(), boundMark(axis)));
-    }
-    lines.push_back(fmt::format("    datasheet    {:7.4f} m/s/sqrt(h) ({:.0f} ug/sqrt(Hz))      "
-                                "not specified",
-                                accel.at("datasheet_white_noise").get<double>(),
-                                accel.at("datasheet_ug_per_sqrt_hz").get<double>()));
+    if (r.contains("gyro"))
+        appendNoiseRows(lines, r["gyro"], kGyroNoiseRows);
+    appendNoiseRows(lines, r.at("accel"), kAccelNoiseRows);
     for (const auto& w : r.at("warnings"))
         lines.push_back("  warning: " + escapeControl(w.get<std::string>()));
     if (r.contains("gyro"))
@@ -72,11 +82,8 @@ std::vector<std::string> formatNoise(const nlohmann::json& r) {
  */
 Outcome<void> noiseCommand(const Options& options) {
     auto recording = loadRecordingFile(options.fit.file, options.fit.gyroFile);
-    if (!recording) {
-        if (options.json)
-            printJson({{"status", "error"}, {"reason", recording.error().message}});
-        return failure(ExitCode::BadInput, recording.error().message);
-    }
+    if (!recording)
+        return offlineFailure(options, ExitCode::BadInput, recording.error().message);
     NoiseOptions noiseOptions;
     noiseOptions.accelScale = options.fit.scale;
     noiseOptions.accelCountOffset = options.fit.countOffset;
@@ -84,11 +91,8 @@ Outcome<void> noiseCommand(const Options& options) {
         noiseOptions.gyro.units = parseGyroUnits(*options.fit.gyroUnits);
     noiseOptions.gyro.scale = options.fit.gyroScale;
     auto report = noiseFromRecording(*recording, noiseOptions);
-    if (!report) {
-        if (options.json)
-            printJson({{"status", "error"}, {"reason", report.error().message}});
-        return failure(ExitCode::Failed, report.error().message);
-    }
+    if (!report)
+        return offlineFailure(options, ExitCode::Failed, report.error().message);
     const nlohmann::json json = noiseReportToJson(*report);
     if (options.json)
         printJson(json);

@@ -48,6 +48,25 @@ Outcome<nlohmann::json> readJsonFile(const std::string& path) {
     return json;
 }
 
+// The JSON document at `path` added to `data` by `add`; the reason `add`
+// gives for refusing it is the input's fault.
+Outcome<void> addJsonFile(ReportData& data, const std::string& path,
+                          std::optional<std::string> (*add)(ReportData&, const nlohmann::json&)) {
+    auto doc = readJsonFile(path);
+    if (!doc)
+        return std::unexpected(doc.error());
+    if (auto why = add(data, *doc))
+        return failure(ExitCode::BadInput, path + ": " + *why);
+    return {};
+}
+
+// A check's orientations replace those of a fit report.
+std::optional<std::string> replaceCheckDocument(ReportData& data, const nlohmann::json& doc) {
+    data.checked.clear();
+    addCheckDocument(data, doc);
+    return std::nullopt;
+}
+
 Outcome<void> fromDaemon(const Options& options, ReportData& data) {
     auto properties = readProperties(options.bus, {api::kSensorInterface});
     if (!properties)
@@ -115,11 +134,8 @@ Outcome<void> reportCommand(const Options& options) {
 
     ReportData data;
     if (o.calibration) {
-        auto doc = readJsonFile(*o.calibration);
-        if (!doc)
-            return std::unexpected(doc.error());
-        if (auto why = addCalibrationDocument(data, *doc))
-            return failure(ExitCode::BadInput, *o.calibration + ": " + *why);
+        if (auto added = addJsonFile(data, *o.calibration, addCalibrationDocument); !added)
+            return added;
         data.source = std::filesystem::path(*o.calibration).filename().string();
     } else if (auto daemon = fromDaemon(options, data); !daemon) {
         return daemon;
@@ -135,20 +151,12 @@ Outcome<void> reportCommand(const Options& options) {
         data.poses.clear(); // the capture's, rather than a fit report's own
         addCapture(data, *capture);
     }
-    if (o.check) {
-        auto doc = readJsonFile(*o.check);
-        if (!doc)
-            return std::unexpected(doc.error());
-        data.checked.clear();
-        addCheckDocument(data, *doc);
-    }
-    if (o.thermal) {
-        auto doc = readJsonFile(*o.thermal);
-        if (!doc)
-            return std::unexpected(doc.error());
-        if (auto why = addThermalDocument(data, *doc))
-            return failure(ExitCode::BadInput, *o.thermal + ": " + *why);
-    }
+    if (o.check)
+        if (auto added = addJsonFile(data, *o.check, replaceCheckDocument); !added)
+            return added;
+    if (o.thermal)
+        if (auto added = addJsonFile(data, *o.thermal, addThermalDocument); !added)
+            return added;
     if (auto written = writeOutput(o.output, html ? reportHtml(data) : reportSvg(data)); !written)
         return written;
     printLine(fmt::format("Report written to {}: {} poses, {} orientations checked{}",

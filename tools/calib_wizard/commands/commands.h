@@ -27,6 +27,11 @@ Outcome<void> thermalCommand(const Options& options);
 Outcome<void> reportCommand(const Options& options);
 Outcome<void> noiseCommand(const Options& options);
 
+// An offline command's failure (fit, noise, thermal --fit): with --json
+// also {"status": "error", "reason"} on stdout.
+std::unexpected<Failure> offlineFailure(const Options& options, ExitCode code,
+                                        const std::string& reason);
+
 class BusClient;
 // Sensor.ListHistory: the entries as JSON vardicts, and the files skipped.
 struct History {

@@ -125,15 +125,11 @@ Outcome<void> RunSession::start() {
     nlohmann::json request{{"poses", options_.run.poses},
                            {"auto", true},
                            {"order", options_.run.anyOrder ? "any" : "guided"}};
-    if (options_.run.seconds)
-        request["seconds"] = *options_.run.seconds;
+    setIfPresent(request, "seconds", options_.run.seconds);
     const GravitySetting& gravity = gravity_;
-    if (gravity.value)
-        request["g"] = *gravity.value;
-    if (gravity.latitudeDeg)
-        request["latitude"] = *gravity.latitudeDeg;
-    if (gravity.altitudeM)
-        request["altitude"] = *gravity.altitudeM;
+    setIfPresent(request, "g", gravity.value);
+    setIfPresent(request, "latitude", gravity.latitudeDeg);
+    setIfPresent(request, "altitude", gravity.altitudeM);
     auto reply = bus_.call(api::kWizardInterface, "Start",
                            [&](sd_bus_message* m) { return appendVardict(m, request); });
     if (!reply)

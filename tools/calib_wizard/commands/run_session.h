@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "capture/calibrate.h"
 #include "capture/still_detector.h"
 #include "capture/temperature_trend.h"
 #include "clients/bus_client.h"

@@ -102,8 +102,7 @@ nlohmann::json calibrationToJson(const CalibrationSummary& c) {
         out["method"] = c.method;
     if (!c.metrics.empty())
         out["metrics"] = c.metrics;
-    if (c.temperatureC)
-        out["temperature_c"] = *c.temperatureC;
+    setIfPresent(out, "temperature_c", c.temperatureC);
     if (!c.error.empty())
         out["error"] = c.error;
     return out;

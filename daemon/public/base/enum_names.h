@@ -1,0 +1,1 @@
+../../base/enum_names.h
