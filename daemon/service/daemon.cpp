@@ -418,27 +418,36 @@ HistoryListing Daemon::calibrationHistory() const {
 }
 
 void Daemon::storeAndApply(const CalibrationRecord& record, std::string how, Completion done) {
-    Result<void> started = writer_.run(
+    writeStore(
         [path = calibration_.path(), limit = config_.historyLimit, previous = calibration_.stored(),
          record] { return CalibrationState::replaceStore(path, limit, previous, record); },
-        [this, record, how = std::move(how), done = std::move(done)](Result<void> written) {
+        [this, record, how = std::move(how)] {
+            calibration_.adopt(record);
+            // A structured event, like timedated's: found with
+            // journalctl MESSAGE_ID=<kCalibrationCommittedId>.
+            sd_journal_send("MESSAGE=Calibration %s %s in %s and applied", record.id.c_str(),
+                            how.c_str(), calibration_.path().c_str(), "MESSAGE_ID=%s",
+                            kCalibrationCommittedId, "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s",
+                            record.id.c_str(), "ACCELCAL_METHOD=%s", record.method.c_str(),
+                            nullptr);
+            log::notice("Calibration {} {} in {} and applied", record.id, how, calibration_.path());
+            if (source_->streaming() && offsets_.stale())
+                source_->restart(config_.rateHz);
+        },
+        "the previous calibration stays in effect", std::move(done));
+}
+
+void Daemon::writeStore(BackgroundTask::Work write, std::function<void()> adopt,
+                        const char* keptOnFailure, Completion done) {
+    Result<void> started =
+        writer_.run(std::move(write), [this, adopt = std::move(adopt), keptOnFailure,
+                                       done = std::move(done)](Result<void> written) {
             if (written) {
-                calibration_.adopt(record);
-                // A structured event, like timedated's: found with
-                // journalctl MESSAGE_ID=<kCalibrationCommittedId>.
-                sd_journal_send("MESSAGE=Calibration %s %s in %s and applied", record.id.c_str(),
-                                how.c_str(), calibration_.path().c_str(), "MESSAGE_ID=%s",
-                                kCalibrationCommittedId, "PRIORITY=5", "ACCELCAL_CALIBRATION_ID=%s",
-                                record.id.c_str(), "ACCELCAL_METHOD=%s", record.method.c_str(),
-                                nullptr);
-                log::notice("Calibration {} {} in {} and applied", record.id, how,
-                            calibration_.path());
-                if (source_->streaming() && offsets_.stale())
-                    source_->restart(config_.rateHz);
+                adopt();
                 publishCalibration();
                 notifyStatus();
             } else {
-                log::error("{}; the previous calibration stays in effect", written.error().message);
+                log::error("{}; {}", written.error().message, keptOnFailure);
             }
             done(std::move(written));
         });
@@ -464,25 +473,17 @@ void Daemon::resetCalibration(Completion done) {
         log::notice("Offset registers back to their factory values {}",
                     formatOffsetRegisters(*offsets_.factory()));
     }
-    Result<void> started = writer_.run(
+    writeStore(
         [path = calibration_.path(), limit = config_.historyLimit,
          previous = calibration_.stored()] {
             return CalibrationState::removeStoreKeeping(path, limit, previous);
         },
-        [this, done = std::move(done)](Result<void> removed) {
-            if (removed) {
-                calibration_.adoptIdentity();
-                log::notice("Calibration reset to identity; {} removed (kept in the history)",
-                            calibration_.path());
-                publishCalibration();
-                notifyStatus();
-            } else {
-                log::error("{}; the calibration stays in effect", removed.error().message);
-            }
-            done(std::move(removed));
-        });
-    if (!started)
-        done(std::unexpected(started.error()));
+        [this] {
+            calibration_.adoptIdentity();
+            log::notice("Calibration reset to identity; {} removed (kept in the history)",
+                        calibration_.path());
+        },
+        "the calibration stays in effect", std::move(done));
 }
 
 void Daemon::setThermalDrift(std::optional<ThermalDrift> drift, Completion done) {

@@ -83,6 +83,11 @@ private:
     // Writes `record` as the store (the one in use kept in the history),
     // then applies it; `how` says in the log where it came from.
     void storeAndApply(const CalibrationRecord& record, std::string how, Completion done);
+    // One store write off the loop (`write`), then, on the loop: `adopt` and
+    // the new calibration published if it succeeded, the log saying what
+    // stays in effect (`keptOnFailure`) if not; `done` gets its result.
+    void writeStore(BackgroundTask::Work write, std::function<void()> adopt,
+                    const char* keptOnFailure, Completion done);
     double localGravity() const;
     void publishCalibration();
     void publishSensorStatus();
