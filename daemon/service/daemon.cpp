@@ -14,7 +14,6 @@
 #include "api.h"
 #include "base/guard_callback.h"
 #include "base/log.h"
-#include "drift/offset_refinement.h"
 #include "fit/gravity.h"
 #include "service/config_reload.h"
 
@@ -39,7 +38,20 @@ Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
       openSource_(std::move(openSource)),
       calibration_(config_.calibrationPath.empty() ? api::kDefaultCalibrationPath
                                                    : config_.calibrationPath),
-      writer_(event) {
+      writer_(event), drift_(calibration_, config_,
+                             DriftWatch::Hooks{
+                                 [this](const DriftStatus& status) {
+                                     if (bus_)
+                                         bus_->sensor().setDrift(status);
+                                 },
+                                 [this](const std::string& advice) {
+                                     if (bus_)
+                                         bus_->sensor().adviseRecalibration(advice);
+                                 },
+                                 [this](const CalibrationRecord& record, Completion done) {
+                                     commitCalibration(record, std::move(done));
+                                 },
+                             }) {
 }
 
 Daemon::~Daemon() {
@@ -217,8 +229,7 @@ void Daemon::goIdle() {
     latest_.reset();
     // The drift watch sees the board only while it streams: a rest in
     // progress ends here, as when the device is lost.
-    if (drift_.flush() != DriftEstimator::Event::None)
-        publishDrift();
+    drift_.endRest();
     state_ = DeviceState::Idle;
     log::info("Idle: no readings client, calibration or GetReading for {} s; the sensor is off",
               double(config_.idleTimeoutUs) / 1e6);
@@ -318,8 +329,7 @@ void Daemon::onLost(const std::string& reason, bool unexpected) {
     state_ = DeviceState::NoDevice;
     latest_.reset();
     // A rest in progress ends with the stream (the board may move unseen).
-    if (drift_.flush() != DriftEstimator::Event::None)
-        publishDrift();
+    drift_.endRest();
     answerReadings();
     bus_->sensor().setTemperature(std::numeric_limits<double>::quiet_NaN());
     // A planned reopen (a new rate, a reload) is no fault worth a warning.
@@ -365,7 +375,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     }
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
-    watchDrift(readings_);
+    drift_.watch(readings_);
     answerReadings(); // GetReadings that woke the sensor
     if (started || !ready_)
         notifyStatus();
@@ -513,19 +523,7 @@ void Daemon::publishCalibration() {
                                                          : "standard";
     if (bus_)
         bus_->sensor().setCalibration(status);
-    // Every rest so far was judged against the calibration that was: a new
-    // one (or none) starts the watch afresh.  A reload may change the bound.
-    std::optional<std::string> judged;
-    if (status.calibrated)
-        judged = status.id;
-    if (judged != driftCalibration_ || status.gravity != drift_.options().gravity) {
-        DriftOptions options;
-        options.gravity = status.gravity;
-        drift_ = DriftEstimator(options);
-        driftCalibration_ = std::move(judged);
-    }
-    drift_.setBoundMg(config_.driftBoundMg);
-    publishDrift();
+    drift_.follow(status);
     // Only the calibration part: the device part comes from
     // publishSensorStatus(), so clients never see the two disagree.
     if (stream_)
@@ -556,78 +554,6 @@ void Daemon::publishSensorStatus() {
         // Clients get a DEVICE line saying "no-device" rather than silence.
         stream_->setState(std::string(deviceStateName(state_)));
     }
-}
-
-void Daemon::watchDrift(std::span<const Reading> readings) {
-    // Uncalibrated readings are off by tens of mg by design: nothing to watch.
-    if (!driftCalibration_)
-        return;
-    DriftEstimator::Event event = DriftEstimator::Event::None;
-    for (const Reading& reading : readings)
-        event = std::max(event, drift_.add(reading));
-    if (event == DriftEstimator::Event::None)
-        return;
-    publishDrift();
-    if (config_.refineOffset)
-        refineOffset();
-    if (event == DriftEstimator::Event::Advised) {
-        // Once per calibration (the watch says it once): one journal line.
-        log::warning("Recalibration advised for calibration {}: {}", *driftCalibration_,
-                     drift_.reason());
-        if (bus_)
-            bus_->sensor().adviseRecalibration(drift_.reason());
-    }
-}
-
-void Daemon::refineOffset() {
-    const std::optional<CalibrationRecord>& active = calibration_.active();
-    if (refining_ || !active)
-        return;
-    RefinementOptions options;
-    options.gravity = drift_.options().gravity;
-    const auto refined = accel::refineOffset(calibration_.model(), drift_.clusters(), options);
-    if (!refined) {
-        log::debug("Offset not refined: {}", refined.error());
-        return;
-    }
-    // A new calibration through the normal save path, never an edit of the
-    // stored one: S, scale and g stay, O and the record's identity change.
-    CalibrationRecord record = *active;
-    record.model.O = refined->offset;
-    record.method = "offset-refinement";
-    record.createdAtUs = currentTimeUs();
-    record.id = newCalibrationId();
-    record.metrics["refined_before_mg"] = refined->beforeMg;
-    record.metrics["refined_held_out_mg"] = refined->heldOutMg;
-    record.metrics["refined_orientations"] = refined->orientations;
-    record.metrics["refined_still_periods"] = static_cast<double>(refined->stillPeriods);
-    const Vec3 from = active->model.O, to = refined->offset;
-    log::notice("Offset refined from calibration {}: O ({:.6f}, {:.6f}, {:.6f}) -> ({:.6f}, "
-                "{:.6f}, {:.6f}) m/s^2; |a| - g over {} orientations {:.2f} -> {:.2f} mg RMS "
-                "(each from a refit without it); saving it as calibration {}",
-                active->id, from.x(), from.y(), from.z(), to.x(), to.y(), to.z(),
-                refined->orientations, refined->beforeMg, refined->heldOutMg, record.id);
-    refining_ = true;
-    commitCalibration(record, [this](Result<void> saved) {
-        refining_ = false;
-        if (!saved)
-            log::warning("The refined offset was not saved: {}", saved.error().message);
-    });
-}
-
-void Daemon::publishDrift() {
-    if (!bus_)
-        return;
-    const DriftEstimate& estimate = drift_.estimate();
-    DriftStatus status;
-    status.driftMg = estimate.rmsMg;
-    status.stillPeriods = static_cast<uint32_t>(estimate.stillPeriods);
-    status.orientations = estimate.orientations;
-    // The readings' clock is CLOCK_REALTIME (stream/protocol.h).
-    status.sinceUs = estimate.sinceNs > 0 ? static_cast<uint64_t>(estimate.sinceNs / 1000) : 0;
-    status.boundMg = drift_.options().boundMg;
-    status.advice = drift_.reason();
-    bus_->sensor().setDrift(status);
 }
 
 void Daemon::notifyStatus() {

@@ -19,6 +19,7 @@
 #include "sensor/correction.h"
 #include "service/background_task.h"
 #include "service/calibration_state.h"
+#include "service/drift_watch.h"
 #include "service/offset_register_policy.h"
 #include "service/service_options.h"
 #include "service/source_runner.h"
@@ -92,9 +93,6 @@ private:
     void publishCalibration();
     void publishSensorStatus();
     void notifyStatus();
-    void watchDrift(std::span<const Reading> readings);
-    void publishDrift();
-    void refineOffset();
 
     sd_event* event_;
     CommandLine commandLine_;
@@ -121,11 +119,9 @@ private:
     std::optional<Sample> latest_; // newest sample, corrected on demand
     uint64_t seq_ = 0;
     std::vector<Reading> readings_; // reused per batch
-    // The drift watch, always on while a calibration applies: it takes the
-    // samples that flow and never asks for any (it keeps no buffer awake).
-    DriftEstimator drift_;
-    std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
-    bool refining_ = false;                       // a refined offset is being saved
+    // Always on while a calibration applies: it takes the samples that flow
+    // and never asks for any (it keeps no buffer awake).
+    DriftWatch drift_;
     bool ready_ = false;
 
     // metrics-dir: the state for a dashboard (daemon_metrics.cpp), last so first gone.

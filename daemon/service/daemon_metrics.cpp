@@ -19,13 +19,14 @@ MetricsSnapshot Daemon::metricsSnapshot() const {
     if (latest_ && state_ == DeviceState::Streaming)
         s.temperatureC = latest_->temperatureC; // NaN (left out) without a temperature channel
     // The drift watch works in mg of standard gravity (fit/gravity.h).
-    const DriftEstimate& drift = drift_.estimate();
+    const DriftEstimator& watch = drift_.estimator();
+    const DriftEstimate& drift = watch.estimate();
     if (drift.known())
         s.driftRmsMps2 = drift.rmsMg * kMilliG;
-    s.driftBoundMps2 = drift_.options().boundMg * kMilliG;
+    s.driftBoundMps2 = watch.options().boundMg * kMilliG;
     s.driftOrientations = drift.orientations;
-    s.recalibrationAdvised = drift_.advised();
-    for (const DriftCluster& cluster : drift_.clusters())
+    s.recalibrationAdvised = watch.advised();
+    for (const DriftCluster& cluster : watch.clusters())
         if (cluster.used && cluster.kept > 0)
             s.rests.push_back({cluster.direction, cluster.typical().errorMg * kMilliG});
     if (stream_) {

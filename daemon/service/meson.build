@@ -6,6 +6,7 @@ service_sources = files(
     'config_reload.cpp',
     'daemon.cpp',
     'daemon_metrics.cpp',
+    'drift_watch.cpp',
     'library_stderr.cpp',
     'offset_register_policy.cpp',
     'service_options.cpp',
