@@ -6,15 +6,14 @@ emuctl = find_program('emuctl')
 emulator_env = environment(pytest_env)
 emu_pytest = [python3.full_path()] + pytest_args
 
-test('emulator-libiio', emulated_mpu6050,
-    args: ['--'] + emu_pytest + [files('test_emulator.py')],
-    env: emulator_env, suite: 'integration', timeout: 120)
-test('emulator-no-buffer', emulated_mpu6050,
-    args: ['--no-buffer', '--'] + emu_pytest + [files('test_no_buffer.py')],
-    env: emulator_env, suite: 'integration', timeout: 60)
-test('emulator-gyro', emulated_mpu6050,
-    args: ['--'] + emu_pytest + [files('test_gyro.py')],
-    env: emulator_env, suite: 'integration', timeout: 120)
-test('emulator-no-gyro', emulated_mpu6050,
-    args: ['--no-gyro', '--'] + emu_pytest + [files('test_no_gyro.py')],
-    env: emulator_env, suite: 'integration', timeout: 60)
+# Each: [name, the emulator's options, the module, timeout].
+foreach t : [
+    ['emulator-libiio', [], 'test_emulator.py', 120],
+    ['emulator-no-buffer', ['--no-buffer'], 'test_no_buffer.py', 60],
+    ['emulator-gyro', [], 'test_gyro.py', 120],
+    ['emulator-no-gyro', ['--no-gyro'], 'test_no_gyro.py', 60],
+]
+    test(t[0], emulated_mpu6050,
+        args: t[1] + ['--'] + emu_pytest + [files(t[2])],
+        env: emulator_env, suite: 'integration', timeout: t[3])
+endforeach
