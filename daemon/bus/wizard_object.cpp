@@ -16,6 +16,7 @@
 #include "bus/bus_error.h"
 #include "bus/bus_message.h"
 #include "bus/emit.h"
+#include "bus/sensor_properties.h"
 #include "bus/start_options.h"
 
 namespace accel {
@@ -156,7 +157,9 @@ int WizardObject::appendProperty(const char* property, sd_bus_message* reply,
     if (name == "Owner")
         return sd_bus_message_append(reply, "s", session_.owner().c_str());
     if (name == "LastError")
-        return sd_bus_message_append(reply, "s", wizard.lastError().c_str());
+        // Text from outside (a capture, the store's errors): escaped like
+        // every string of the Sensor interface.
+        return sd_bus_message_append(reply, "s", busSafeText(wizard.lastError()).c_str());
     return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
 }
 
@@ -365,7 +368,7 @@ void WizardObject::poseCaptured(unsigned pose) {
 
 void WizardObject::poseRejected(unsigned pose, const std::string& reason) {
     sd_bus_emit_signal(bus_, api::kObjectPath, api::kWizardInterface, "PoseRejected", "us", pose,
-                       reason.c_str());
+                       busSafeText(reason).c_str());
 }
 
 void WizardObject::progress(double fraction) {
@@ -379,7 +382,7 @@ void WizardObject::progress(double fraction) {
 
 void WizardObject::finished(bool ok, const std::string& message) {
     sd_bus_emit_signal(bus_, api::kObjectPath, api::kWizardInterface, "Finished", "bs", int(ok),
-                       message.c_str());
+                       busSafeText(message).c_str());
 }
 
 } // namespace accel
