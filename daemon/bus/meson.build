@@ -7,11 +7,13 @@ bus_sources = files(
     'device_state.cpp',
     'emit.cpp',
     'polkit.cpp',
+    'property_table.cpp',
     'sender.cpp',
     'sensor_object.cpp',
     'sensor_properties.cpp',
     'start_options.cpp',
     'wizard_object.cpp',
+    'wizard_properties.cpp',
 )
 
 # The session layer below it; reading_dep for Reading (GetReading).

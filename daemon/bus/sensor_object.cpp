@@ -42,16 +42,8 @@ const sd_bus_vtable* SensorObject::vtable() {
             SD_BUS_VTABLE_UNPRIVILEGED),
     };
     // The properties from their table, then the methods and the signal.
-    static const std::vector<sd_bus_vtable> table = [] {
-        std::vector<sd_bus_vtable> v;
-        v.push_back(SD_BUS_VTABLE_START(0));
-        for (const SensorProperty& p : sensorProperties())
-            v.push_back(SD_BUS_PROPERTY(p.name, p.signature, &SensorObject::getProperty, 0,
-                                        SD_BUS_VTABLE_PROPERTY_EMITS_CHANGE));
-        v.insert(v.end(), std::begin(kMethods), std::end(kMethods));
-        v.push_back(SD_BUS_VTABLE_END);
-        return v;
-    }();
+    static const std::vector<sd_bus_vtable> table =
+        propertyVtable(sensorProperties(), &SensorObject::getProperty, kMethods);
     return table.data();
 }
 
@@ -132,11 +124,7 @@ int SensorObject::getProperty(sd_bus*, const char*, const char*, const char* pro
                               sd_bus_message* reply, void* userdata, sd_bus_error* error) noexcept {
     auto* self = static_cast<SensorObject*>(userdata);
     return guardCallback("Sensor property", [&] {
-        const SensorProperty* p = findSensorProperty(property);
-        if (!p)
-            return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s",
-                                     property);
-        return appendPropertyValue(reply, p->read(self->state_));
+        return appendTableProperty(sensorProperties(), self->state_, property, reply, error);
     });
 }
 

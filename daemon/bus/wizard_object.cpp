@@ -16,7 +16,6 @@
 #include "bus/bus_error.h"
 #include "bus/bus_message.h"
 #include "bus/emit.h"
-#include "bus/sensor_properties.h"
 #include "bus/start_options.h"
 
 namespace accel {
@@ -66,51 +65,45 @@ std::string senderOf(sd_bus_message* call) {
 
 } // namespace
 
-#define ACCEL_WIZARD_PROPERTY(name, signature)                                                     \
-    SD_BUS_PROPERTY(name, signature, &WizardObject::getProperty, 0,                                \
-                    SD_BUS_VTABLE_PROPERTY_EMITS_CHANGE)
-
-const sd_bus_vtable WizardObject::kVtable[] = {
-    SD_BUS_VTABLE_START(0),
-    ACCEL_WIZARD_PROPERTY("State", "s"),
-    ACCEL_WIZARD_PROPERTY("Pose", "u"),
-    ACCEL_WIZARD_PROPERTY("PoseCount", "u"),
-    ACCEL_WIZARD_PROPERTY("Progress", "d"),
-    ACCEL_WIZARD_PROPERTY("Owner", "s"),
-    ACCEL_WIZARD_PROPERTY("LastError", "s"),
-    SD_BUS_METHOD_WITH_ARGS("Start", SD_BUS_ARGS("a{sv}", options), SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::start>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Capture", SD_BUS_ARGS("u", pose), SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::capture>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Extend", SD_BUS_ARGS("u", poses), SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::extend>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Fit", SD_BUS_NO_ARGS, SD_BUS_RESULT("a{sv}", result),
-                            (&methodTrampoline<WizardObject, &WizardObject::fit>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Save", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::save>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("Cancel", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::cancel>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("ExportCapture", SD_BUS_ARGS("h", file), SD_BUS_NO_RESULT,
-                            (&methodTrampoline<WizardObject, &WizardObject::exportCapture>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_METHOD_WITH_ARGS("DescribePose", SD_BUS_ARGS("u", pose),
-                            SD_BUS_RESULT("s", label, "s", instruction, "ad", direction),
-                            (&methodTrampoline<WizardObject, &WizardObject::describePose>),
-                            SD_BUS_VTABLE_UNPRIVILEGED),
-    SD_BUS_SIGNAL_WITH_ARGS("PoseCaptured", SD_BUS_ARGS("u", pose), 0),
-    SD_BUS_SIGNAL_WITH_ARGS("PoseRejected", SD_BUS_ARGS("u", pose, "s", reason), 0),
-    SD_BUS_SIGNAL_WITH_ARGS("Progress", SD_BUS_ARGS("d", fraction), 0),
-    SD_BUS_SIGNAL_WITH_ARGS("Finished", SD_BUS_ARGS("b", ok, "s", message), 0),
-    SD_BUS_VTABLE_END,
-};
-
-#undef ACCEL_WIZARD_PROPERTY
+const sd_bus_vtable* WizardObject::vtable() {
+    // Every method is UNPRIVILEGED for sd-bus: we decide (the session's
+    // owner, uid 0 or polkit).
+    static const sd_bus_vtable kMembers[] = {
+        SD_BUS_METHOD_WITH_ARGS("Start", SD_BUS_ARGS("a{sv}", options), SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::start>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Capture", SD_BUS_ARGS("u", pose), SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::capture>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Extend", SD_BUS_ARGS("u", poses), SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::extend>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Fit", SD_BUS_NO_ARGS, SD_BUS_RESULT("a{sv}", result),
+                                (&methodTrampoline<WizardObject, &WizardObject::fit>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Save", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::save>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("Cancel", SD_BUS_NO_ARGS, SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::cancel>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("ExportCapture", SD_BUS_ARGS("h", file), SD_BUS_NO_RESULT,
+                                (&methodTrampoline<WizardObject, &WizardObject::exportCapture>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("DescribePose", SD_BUS_ARGS("u", pose),
+                                SD_BUS_RESULT("s", label, "s", instruction, "ad", direction),
+                                (&methodTrampoline<WizardObject, &WizardObject::describePose>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_SIGNAL_WITH_ARGS("PoseCaptured", SD_BUS_ARGS("u", pose), 0),
+        SD_BUS_SIGNAL_WITH_ARGS("PoseRejected", SD_BUS_ARGS("u", pose, "s", reason), 0),
+        SD_BUS_SIGNAL_WITH_ARGS("Progress", SD_BUS_ARGS("d", fraction), 0),
+        SD_BUS_SIGNAL_WITH_ARGS("Finished", SD_BUS_ARGS("b", ok, "s", message), 0),
+    };
+    // The properties from their table, then the methods and the signals.
+    static const std::vector<sd_bus_vtable> table =
+        propertyVtable(wizardProperties(), &WizardObject::getProperty, kMembers);
+    return table.data();
+}
 
 WizardObject::WizardObject(sd_bus* bus, CalibrationSession& session, PolkitAuthorizer& authorizer)
     : bus_(bus), session_(session), authorizer_(authorizer) {
@@ -125,7 +118,7 @@ Result<std::unique_ptr<WizardObject>> WizardObject::create(sd_bus* bus, Calibrat
                                                            PolkitAuthorizer& authorizer) {
     std::unique_ptr<WizardObject> object(new WizardObject(bus, session, authorizer));
     sd_bus_slot* slot = nullptr;
-    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kWizardInterface, kVtable,
+    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kWizardInterface, vtable(),
                                      object.get());
     if (r < 0)
         return fail(r, std::string("Failed to register the Wizard interface: ") + strerror(-r));
@@ -138,29 +131,15 @@ Result<std::unique_ptr<WizardObject>> WizardObject::create(sd_bus* bus, Calibrat
 int WizardObject::getProperty(sd_bus*, const char*, const char*, const char* property,
                               sd_bus_message* reply, void* userdata, sd_bus_error* error) noexcept {
     auto* self = static_cast<WizardObject*>(userdata);
-    return guardCallback("Wizard property",
-                         [&] { return self->appendProperty(property, reply, error); });
+    return guardCallback("Wizard property", [&] {
+        return appendTableProperty(wizardProperties(), self->current(), property, reply, error);
+    });
 }
 
-int WizardObject::appendProperty(const char* property, sd_bus_message* reply,
-                                 sd_bus_error* error) const {
-    const std::string_view name(property);
+WizardView WizardObject::current() const {
     const CalibrationWizard& wizard = session_.wizard();
-    if (name == "State")
-        return sd_bus_message_append(reply, "s", wizardStateName(wizard.state()));
-    if (name == "Pose")
-        return sd_bus_message_append(reply, "u", wizard.pose());
-    if (name == "PoseCount")
-        return sd_bus_message_append(reply, "u", wizard.poseCount());
-    if (name == "Progress")
-        return sd_bus_message_append(reply, "d", wizard.progress());
-    if (name == "Owner")
-        return sd_bus_message_append(reply, "s", session_.owner().c_str());
-    if (name == "LastError")
-        // Text from outside (a capture, the store's errors): escaped like
-        // every string of the Sensor interface.
-        return sd_bus_message_append(reply, "s", busSafeText(wizard.lastError()).c_str());
-    return sd_bus_error_setf(error, SD_BUS_ERROR_UNKNOWN_PROPERTY, "Unknown property %s", property);
+    return {wizard.state(),    wizard.pose(),    wizard.poseCount(),
+            wizard.progress(), session_.owner(), wizard.lastError()};
 }
 
 void WizardObject::sessionChanged() {
@@ -169,26 +148,12 @@ void WizardObject::sessionChanged() {
         track_.reset();
         tracked_.clear();
     }
-    const CalibrationWizard& wizard = session_.wizard();
-    std::vector<const char*> changed;
-    Shown now{wizard.state(),    wizard.pose(),    wizard.poseCount(),
-              wizard.progress(), session_.owner(), wizard.lastError()};
-    if (now.state != shown_.state)
-        changed.push_back("State");
-    if (now.pose != shown_.pose)
-        changed.push_back("Pose");
-    if (now.poseCount != shown_.poseCount)
-        changed.push_back("PoseCount");
+    WizardView now = current();
     // Progress moves with every sample while capturing; announce steps.
-    if (std::abs(now.progress - shown_.progress) >= kProgressStep ||
-        (now.progress != shown_.progress && (now.progress == 0 || now.progress == 1)))
-        changed.push_back("Progress");
-    else
+    if (std::abs(now.progress - shown_.progress) < kProgressStep &&
+        !(now.progress != shown_.progress && (now.progress == 0 || now.progress == 1)))
         now.progress = shown_.progress;
-    if (now.owner != shown_.owner)
-        changed.push_back("Owner");
-    if (now.lastError != shown_.lastError)
-        changed.push_back("LastError");
+    const std::vector<const char*> changed = changedProperties(wizardProperties(), shown_, now);
     shown_ = now;
     emitPropertiesChanged(bus_, api::kWizardInterface, changed);
 }

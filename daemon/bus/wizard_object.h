@@ -11,6 +11,7 @@
 #include "base/result.h"
 #include "base/sd_ptr.h"
 #include "bus/polkit.h"
+#include "bus/wizard_properties.h"
 #include "session/calibration_session.h"
 
 namespace accel {
@@ -34,13 +35,14 @@ public:
 private:
     WizardObject(sd_bus* bus, CalibrationSession& session, PolkitAuthorizer& authorizer);
 
-    static const sd_bus_vtable kVtable[];
+    static const sd_bus_vtable* vtable();
     static int getProperty(sd_bus* bus, const char* path, const char* interface,
                            const char* property, sd_bus_message* reply, void* userdata,
                            sd_bus_error* error) noexcept;
     static int onOwnerGone(sd_bus_track* track, void* userdata) noexcept;
 
-    int appendProperty(const char* property, sd_bus_message* reply, sd_bus_error* error) const;
+    // What the properties show now.
+    WizardView current() const;
     int start(sd_bus_message* call, sd_bus_error* error);
     int startAuthorized(sd_bus_message* call, sd_bus_error* error, const StartRequest& request);
     int capture(sd_bus_message* call, sd_bus_error* error);
@@ -71,12 +73,7 @@ private:
     double signalledProgress_ = 0; // the last Progress signal's fraction
 
     // What the last PropertiesChanged said, to emit only real changes.
-    struct Shown {
-        WizardState state = WizardState::Idle;
-        unsigned pose = 0, poseCount = 0;
-        double progress = 0;
-        std::string owner, lastError;
-    } shown_;
+    WizardView shown_;
 };
 
 } // namespace accel

@@ -1,11 +1,11 @@
-# The D-Bus face.  'unit': Start's option validation, the Sensor property
-# table.  'integration': the
+# The D-Bus face.  'unit': Start's option validation, the Sensor and Wizard
+# property tables.  'integration': the
 # real accelcald on a private dbus-daemon against the emulated MPU6050,
 # driven over D-Bus by pytest (python3-dbus) while the test moves the board.
 bus_unit_tests = executable('bus-unit-tests', 'start_options_test.cpp',
-    'sensor_properties_test.cpp',
+    'sensor_properties_test.cpp', 'wizard_properties_test.cpp',
     dependencies: [bus_dep, gtest_dep])
-test('bus-unit', bus_unit_tests, suite: 'unit')
+test('bus-unit', bus_unit_tests, suite: 'unit', protocol: 'gtest')
 
 bus_test_env = environment(pytest_env + {
     'ACCELCALD': accelcald.full_path(),

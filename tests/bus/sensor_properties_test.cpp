@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "bus/sensor_properties.h"
+#include "property_signatures.h"
 
 namespace accel {
 namespace {
@@ -30,15 +31,7 @@ TEST(SensorProperties, EachNameAndSignatureOnce) {
 TEST(SensorProperties, ValuesHaveTheirSignaturesType) {
     const SensorState state;
     for (const SensorProperty& p : sensorProperties()) {
-        const PropertyValue v = p.read(state);
-        const std::string signature = p.signature;
-        const size_t expected = signature == "s"   ? 0
-                                : signature == "d" ? 1
-                                : signature == "b" ? 2
-                                : signature == "u" ? 3
-                                : signature == "t" ? 4
-                                                   : 5;
-        EXPECT_EQ(v.index(), expected) << p.name;
+        EXPECT_EQ(p.read(state).index(), alternativeOf(p.signature)) << p.name;
     }
 }
 
