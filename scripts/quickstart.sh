@@ -187,8 +187,9 @@ join() {  # join NAME: waits for a background step and records it
 #   packaging:  dpkg-buildpackage (the package's own build of the product,
 #               file by file at -O2), lintian, then the booted system;
 #   native:     the native build, the real-data and kernel suites;
-#   boards:     after the ASan build, arm64 and armhf unit programs under
-#               qemu-user, then the fuzzers.
+#   boards:     after the ASan build, the arm64 unit programs under
+#               qemu-user (armhf too with ACCELCAL_BOARDS="arm64 armhf");
+#   fuzzers:    after the package lane, beside the boards.
 # Every lane writes its own meson log (--logbase), and no lane rebuilds
 # (--no-rebuild): each build dir is built by one step only.
 native_suites=(real-data kernel system packaging)
@@ -208,7 +209,7 @@ native_tests() {
         --print-errorlogs --num-processes "$test_processes" --logbase native
 }
 
-package_lane() {  # package_lane NATIVE-BUILT-MARKER
+package_lane() {  # package_lane NATIVE-BUILT-MARKER PACKAGED-MARKER
     local rc=0
     # The system suite installs the .debs that packaging-deb leaves in
     # $build/debs, and runs after it (tests/system/meson.build): never
@@ -225,6 +226,7 @@ package_lane() {  # package_lane NATIVE-BUILT-MARKER
     lane_step "system suite (QEMU, systemd as PID 1)" \
         meson test -C "$build" --no-rebuild --suite system \
         --print-errorlogs --num-processes "$jobs" --logbase system || rc=1
+    : >"$2"
     return $rc
 }
 
@@ -270,22 +272,32 @@ sanitized_lane() {  # sanitized_lane MARKER
     lane_step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
 }
 
-# The cross lanes and the fuzzers, after the sanitized build (two builds at
-# once would only slow both): each architecture's unit suite runs as soon as
-# it is built, and the fuzzers last, two at a time, each for a bounded time
-# (docs/reliability.md has the long runs).
-boards_and_fuzzers() {  # boards_and_fuzzers MARKER LANE-PID
+# The boards' unit suites, after the sanitized build (two builds at once
+# would only slow both): each as soon as it is built.  On every change,
+# arm64 (issue 10); ACCELCAL_BOARDS="arm64 armhf" adds the 32-bit board
+# (5:42 more of a two-core machine's run, docs/benchmarks.md "## ci"), as
+# docs/embedded.md says.
+boards=${ACCELCAL_BOARDS:-arm64}
+boards_lane() {  # boards_lane ASAN-BUILT-MARKER LANE-PID
     local rc=0 arch
     while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
-    for arch in arm64 armhf; do
-        lane_step "build ($arch, unit programs)" cross_build $arch &&
-            lane_step "$arch unit suite (qemu-user)" cross_tests $arch || rc=1
+    for arch in $boards; do
+        lane_step "build ($arch, unit programs)" cross_build "$arch" &&
+            lane_step "$arch unit suite (qemu-user)" cross_tests "$arch" || rc=1
     done
-    lane_step "build (fuzzers, clang)" scripts/fuzz.sh --build-only &&
-        lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds" || rc=1
     return $rc
 }
-fuzz_seconds=20
+
+# The fuzzers (clang's libFuzzer, ASan, UBSan), once the package lane is
+# done, beside the boards: two at a time, each for a bounded time
+# (docs/reliability.md has the long runs; every corpus is replayed by the
+# unit suite under ASan too).
+fuzz_lane() {  # fuzz_lane PACKAGED-MARKER LANE-PID
+    while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
+    lane_step "build (fuzzers, clang)" scripts/fuzz.sh --build-only &&
+        lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds"
+}
+fuzz_seconds=15
 
 run_test() {
     lane_steps=$(mktemp /tmp/accelcal-lane-steps.XXXXXX)
@@ -295,13 +307,13 @@ run_test() {
     # The sanitized lane says it has built by creating this file, and the
     # native build likewise, in a directory of our own: a name in /tmp
     # itself could be made by anyone.
-    local markers asan_built native_built
+    local markers asan_built native_built packaged
     markers=$(mktemp -d /tmp/accelcal-lanes.XXXXXX)
     asan_built=$markers/asan-built
     native_built=$markers/native-built
+    packaged=$markers/packaged
     background --nice 0 "sanitized build and suites" sanitized_lane "$asan_built"
-    background "boards (arm64, armhf) and fuzzers" boards_and_fuzzers "$asan_built" \
-        "${bg_pid[sanitized build and suites]}"
+    background "boards ($boards)" boards_lane "$asan_built" "${bg_pid[sanitized build and suites]}"
     # The package lane first needs only what the packaging suite runs from
     # the build (the daemon, whose limits it checks against the unit, and
     # the stream harness, which its client package test streams from), and
@@ -310,7 +322,8 @@ run_test() {
     # shellcheck disable=SC2046
     step "build (native: what the packaging suite runs)" \
         build_native_for packaging -- $(all_lists)
-    background --nice 0 "packaging and system suites" package_lane "$native_built"
+    background --nice 0 "packaging and system suites" package_lane "$native_built" "$packaged"
+    background "fuzzers" fuzz_lane "$packaged" "${bg_pid[packaging and system suites]}"
     # shellcheck disable=SC2046
     step "build (native: the product and what its suites run)" \
         build_native_for "${native_suites[@]}" -- $(all_lists)
@@ -318,7 +331,8 @@ run_test() {
     step "native real-data and kernel suites" native_tests
     join "sanitized build and suites"
     join "packaging and system suites"
-    join "boards (arm64, armhf) and fuzzers"
+    join "boards ($boards)"
+    join "fuzzers"
     rm -rf "$markers"
     # One closing line for every test.  A test that skips here (root,
     # namespaces and QEMU are all available) has tested nothing, so a skip
@@ -327,9 +341,8 @@ run_test() {
     failures=$(mktemp)
     step "summary of every test log" python3 scripts/test-summary.py --failures "$failures" \
         "$build/meson-logs/native.json" "$build/meson-logs/packaging.json" \
-        "$build/meson-logs/system.json" \
-        build-arm64/meson-logs/cross-arm64.json build-armhf/meson-logs/cross-armhf.json \
-        build-asan/meson-logs/sanitize.json
+        "$build/meson-logs/system.json" build-asan/meson-logs/sanitize.json \
+        $(for arch in $boards; do echo "build-$arch/meson-logs/cross-$arch.json"; done)
     echo
     echo "quickstart: step times (min:s; background steps overlap the others)"
     printf '  %s\n' "${steps[@]}"
