@@ -11,10 +11,10 @@ cli_unit_tests = executable('cli-unit-tests',
     'run_screen_test.cpp',
     'status_test.cpp',
     'summary_test.cpp',
-    dependencies: [cli_dep, gtest_dep])
+    dependencies: [cli_commands_dep, gtest_dep])
 test('cli-unit', cli_unit_tests, suite: 'unit')
 cli_thermal_unit_tests = executable('cli-thermal-unit-tests', 'thermal_test.cpp',
-    dependencies: [cli_dep, gtest_dep])
+    dependencies: [cli_commands_dep, gtest_dep])
 test('cli-thermal-unit', cli_thermal_unit_tests, suite: 'unit')
 
 cli_env = environment(pytest_env + {'CALIB_WIZARD': calib_wizard.full_path()})
@@ -34,6 +34,8 @@ foreach t : [
     ['cli-thermal-offline', 'test_thermal_offline.py', 'unit', 120, []],
     ['cli-completion-man', 'test_completion.py', 'unit', 60, []],
     ['cli-error-chart', 'test_error_chart.py', 'unit', 60, []],
+    # The folders of tools/calib_wizard/ as layers: no include points upward.
+    ['cli-layering', 'test_layering.py', 'unit', 30, []],
 ]
     test(t[0], python3,
         args: pytest_args + t[4] + [files(t[1])],

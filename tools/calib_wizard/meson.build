@@ -1,27 +1,15 @@
-# calib-wizard: everything but main() is a static library, so that the unit
-# tests in tests/cli/ link the same parsing and rendering code.
-# One folder per role (HACKING.md, "The map"), each naming its sources in its
-# own meson.build; headers are included by folder ("views/summary.h").  The
-# commands use the views and clients; views take the commands' Options and
-# check results, and readings_client prints through views/output.h.
-cli_sources = []
-subdir('clients')   # D-Bus, the readings socket (libaccelcal), exit codes
-subdir('views')     # terminal rendering, summaries, charts, the HTML report
-subdir('commands')  # main(), options, one cmd_*.cpp per subcommand
-
-# Only the daemon's public surface (daemon/meson.build, README "Layout"):
-# api.h for names, base/, capture/ and fit/ for the offline `fit`.
-cli_deps = [public_dep, libaccelcal_static_dep, fmt_dep, json_dep, cli11_dep, systemd_dep, eigen_dep]
-
-cli_lib = static_library('calib_wizard', cli_sources,
-    include_directories: [config_inc],
-    dependencies: cli_deps)
-
-cli_dep = declare_dependency(
-    link_with: cli_lib,
-    include_directories: [include_directories('.'), config_inc],
-    dependencies: cli_deps)
+# calib-wizard: everything but main() is in static libraries, so that the
+# unit tests in tests/cli/ link the same parsing and rendering code.
+# One folder, one static library (HACKING.md, "The map"), lowest first: each
+# folder's meson.build names its sources and declares cli_<folder>_lib and
+# cli_<folder>_dep, which passes its dependencies on.  A folder uses only the
+# folders above it here; headers are included by folder ("views/summary.h"),
+# and tests/cli/test_layering.py fails on an include that points upward.
+cli_inc = [include_directories('.'), config_inc]
+subdir('clients')   # cli_clients_dep: D-Bus, the readings socket (libaccelcal), exit codes
+subdir('views')     # cli_views_dep: terminal rendering, summaries, charts, the HTML report
+subdir('commands')  # cli_commands_dep: options, one cmd_*.cpp per subcommand; main.cpp
 
 calib_wizard = executable('calib-wizard', cli_main,
-    dependencies: [cli_dep],
+    dependencies: [cli_commands_dep],
     install: true)

@@ -6,8 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "views/output.h"
-#include "views/terminal.h"
+#include "clients/json_field.h"
 
 namespace accel::cli {
 
@@ -73,7 +72,8 @@ Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path,
     return client;
 }
 
-Outcome<std::optional<ReadingsMessage>> ReadingsClient::readMessage(const std::string& closedNote) {
+Outcome<std::optional<ReadingsMessage>> ReadingsClient::readMessage(InterruptedCheck interrupted,
+                                                                    const std::string& closedNote) {
     for (;;) {
         if (interrupted())
             return std::nullopt;

@@ -41,10 +41,12 @@ public:
                                            const ReadingsSettings& settings = {});
 
     // The next line that is a JSON object, with its class, blocking, for a
-    // loop that Ctrl-C ends: nullopt once interrupted, before or during the
-    // read.  The end of the stream is an error, with `closedNote` after what
-    // it says.
-    Outcome<std::optional<ReadingsMessage>> readMessage(const std::string& closedNote = "");
+    // loop that Ctrl-C ends: nullopt once `interrupted` says so (the caller's
+    // signal flag, views/terminal.h), before or during the read.  The end of
+    // the stream is an error, with `closedNote` after what it says.
+    using InterruptedCheck = bool (*)();
+    Outcome<std::optional<ReadingsMessage>> readMessage(InterruptedCheck interrupted,
+                                                        const std::string& closedNote = "");
 
 private:
     struct Free {

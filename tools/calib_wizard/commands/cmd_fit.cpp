@@ -109,7 +109,7 @@ Outcome<void> fitCommand(const Options& options) {
         if (report.contains("gyro"))
             printLines(formatGyroReport(report["gyro"]));
     }
-    printErrorChart(options, "|a| - g per pose after the fit", chartBars(report));
+    printErrorChart(options.json, "|a| - g per pose after the fit", chartBars(report));
     return {};
 }
 

@@ -28,13 +28,13 @@
 #include "commands/commands.h"
 #include "commands/thermal_averager.h"
 #include "commands/thermal_recording.h"
+#include "commands/thermal_table.h"
 #include "fit/gravity.h"
 #include "fit/thermal.h"
 #include "views/error_chart.h"
 #include "views/output.h"
 #include "views/terminal.h"
 #include "views/thermal_report.h"
-#include "views/thermal_table.h"
 
 namespace accel::cli {
 
@@ -210,7 +210,7 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
                              kMaxRecordingIntervals));
             break;
         }
-        auto read = client->readMessage(closedNote);
+        auto read = client->readMessage(interrupted, closedNote);
         if (!read)
             return std::unexpected(read.error());
         if (!*read)
@@ -274,7 +274,7 @@ Outcome<void> ThermalSession::fitAndApply() {
                                                      fit.error().message, keptNote(path_)));
     if (!options_.json)
         printLines(formatThermalFit(*fit, data_.intervals.size()));
-    printErrorChart(options_, "Held-out error per axis", chartBars(*fit));
+    printErrorChart(options_.json, "Held-out error per axis", chartBars(*fit));
 
     bool applied = false;
     if (!options_.thermal.dryRun) {

@@ -62,7 +62,7 @@ Outcome<void> watchCommand(const Options& options) {
     // Running mean and spread of |a|: calibrated, it is local g at rest.
     double sum = 0, sumSquares = 0;
     while (options.watch.count == 0 || shown < options.watch.count) {
-        auto read = client->readMessage();
+        auto read = client->readMessage(interrupted);
         if (!read)
             return std::unexpected(read.error());
         if (!*read)

@@ -12,9 +12,9 @@
 #include "capture/capture.h"
 #include "commands/calibration_export.h"
 #include "commands/commands.h"
+#include "commands/thermal_table.h"
 #include "views/output.h"
 #include "views/thermal_report.h"
-#include "views/thermal_table.h"
 
 namespace accel::cli {
 

@@ -84,9 +84,8 @@ bool localeIsUtf8() {
     return false;
 }
 
-void printErrorChart(const Options& options, std::string_view title,
-                     const std::vector<ChartBar>& bars) {
-    if (options.json || !stdoutIsTerminal())
+void printErrorChart(bool json, std::string_view title, const std::vector<ChartBar>& bars) {
+    if (json || !stdoutIsTerminal())
         return;
     printLines(errorChartLines(title, bars, localeIsUtf8()));
 }

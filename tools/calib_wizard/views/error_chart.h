@@ -7,9 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "commands/cmd_check.h"
-#include "commands/options.h"
 #include "fit/thermal.h"
+#include "views/check_view.h"
 
 /*
  * The per-pose error of check, fit and thermal as a compact text chart: one
@@ -31,8 +30,7 @@ std::vector<std::string> errorChartLines(std::string_view title, const std::vect
 // LC_ALL, else LC_CTYPE, else LANG names a UTF-8 codeset.
 bool localeIsUtf8();
 
-void printErrorChart(const Options& options, std::string_view title,
-                     const std::vector<ChartBar>& bars);
+void printErrorChart(bool json, std::string_view title, const std::vector<ChartBar>& bars);
 
 // check's orientations; fit's poses (its report's "residual"); thermal's
 // axes, held out, compensated.

@@ -1,8 +1,11 @@
 # views/: what calib-wizard draws: the terminal (terminal, output, prompt),
-# the run screen and its pose drawings and progress bars, the summaries, the
-# error chart, the thermal table and the HTML report (report_*).
-cli_sources += files(
+# the run screen and its pose drawings and progress bars, the summaries,
+# check's orientations, the error chart, the thermal report and the HTML
+# report (report_*).  Above clients/ (exit codes, JSON members).
+cli_views_deps = [cli_clients_dep, fmt_dep, json_dep, eigen_dep]
+cli_views_lib = static_library('cli_views',
     'calibration_view.cpp',
+    'check_view.cpp',
     'error_chart.cpp',
     'gyro_summary.cpp',
     'output.cpp',
@@ -17,5 +20,9 @@ cli_sources += files(
     'summary.cpp',
     'terminal.cpp',
     'thermal_report.cpp',
-    'thermal_table.cpp',
-)
+    include_directories: cli_inc,
+    dependencies: cli_views_deps)
+cli_views_dep = declare_dependency(
+    link_with: cli_views_lib,
+    include_directories: cli_inc,
+    dependencies: cli_views_deps)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
-#include "views/thermal_table.h"
+#include "commands/thermal_table.h"
 
 #include <algorithm>
 #include <array>

@@ -11,6 +11,11 @@
 
 namespace accel::cli {
 
+/*
+ * check's results as a person and a script read them (cmd_check.cpp scores
+ * them; error_chart.h draws them as bars).
+ */
+
 // The calibration a check scores: S and O, the scale it was made at and its g.
 struct CheckCalibration {
     CalibrationModel model;
