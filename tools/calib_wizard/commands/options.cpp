@@ -2,7 +2,9 @@
 #include "commands/options.h"
 
 #include <cmath>
+#include <optional>
 #include <ostream>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -75,20 +77,42 @@ void addGravityOptions(CLI::App* app, GravityOptions& gravity) {
     altitude->needs(latitude);
 }
 
-// What the numbers of a file are: calibrate() checks them against g.
+// What the numbers of a file are (resolveUnits(): calibrate() checks them
+// against g): --units, and how counts become m/s^2, --scale and
+// --count-offset.  Each subcommand says what they mean for it.
+CLI::Option* addUnitsOption(CLI::App* app, std::optional<std::string>& units,
+                            const std::string& help) {
+    return app->add_option("--units", units, help)->check(CLI::IsMember({"counts", "g", "m/s2"}));
+}
+
+std::vector<CLI::Option*> addCountOptions(CLI::App* app, std::optional<double>& scale,
+                                          std::optional<double>& countOffset,
+                                          const std::string& scaleHelp,
+                                          const std::string& countOffsetHelp) {
+    return {app->add_option("--scale", scale, scaleHelp)->check(CLI::PositiveNumber),
+            app->add_option("--count-offset", countOffset, countOffsetHelp)
+                ->check(CLI::Range(-65536.0, 65536.0))};
+}
+
 void addUnitOptions(CLI::App* app, FitFileOptions& fit) {
-    app->add_option("--units", fit.units,
-                    "What the values are: counts, g or m/s2 (default: "
-                    "the file's own, else detected and said)")
-        ->check(CLI::IsMember({"counts", "g", "m/s2"}));
-    app->add_option("--scale", fit.scale,
+    addUnitsOption(app, fit.units,
+                   "What the values are: counts, g or m/s2 (default: "
+                   "the file's own, else detected and said)");
+    addCountOptions(app, fit.scale, fit.countOffset,
                     "m/s^2 per count (default: the file's, else the "
-                    "MPU6050's at +-2 g)")
-        ->check(CLI::PositiveNumber);
-    app->add_option("--count-offset", fit.countOffset,
-                    "Subtract this from every count (offset-binary data: 32768)")
-        ->check(CLI::Range(-65536.0, 65536.0));
+                    "MPU6050's at +-2 g)",
+                    "Subtract this from every count (offset-binary data: 32768)");
     app->add_flag("--means", fit.means, "FILE holds one mean per pose (CSV ax,ay,az)");
+}
+
+// The gyroscope's readings (fit --gyro, noise): their own file, their unit
+// and scale.
+void addGyroOptions(CLI::App* app, FitFileOptions& fit, const std::string& fileHelp,
+                    const std::string& unitsHelp, const std::string& scaleHelp) {
+    app->add_option("--gyro-file", fit.gyroFile, fileHelp);
+    app->add_option("--gyro-units", fit.gyroUnits, unitsHelp)
+        ->check(CLI::IsMember({"rad/s", "deg/s", "counts"}));
+    app->add_option("--gyro-scale", fit.gyroScale, scaleHelp)->check(CLI::PositiveNumber);
 }
 
 // --bus takes a well-known bus or a D-Bus address ("unix:path=...").
@@ -193,16 +217,12 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     fit->add_flag("--gyro", options.fit.gyro,
                   "Also fit the gyroscope (bias, scale, misalignment) from the recording's "
                   "gx, gy, gz columns and the moves between its rests");
-    fit->add_option("--gyro-file", options.fit.gyroFile,
-                    "The gyroscope's readings in a file of their own (imu_tk's \"t gx gy gz\"), "
-                    "row for row with FILE; implies --gyro");
-    fit->add_option("--gyro-units", options.fit.gyroUnits,
-                    "What the gyroscope's values are: rad/s, deg/s or counts (default: "
-                    "detected and said)")
-        ->check(CLI::IsMember({"rad/s", "deg/s", "counts"}));
-    fit->add_option("--gyro-scale", options.fit.gyroScale,
-                    "rad/s per gyroscope count (default: the MPU6050's at +-250 deg/s)")
-        ->check(CLI::PositiveNumber);
+    addGyroOptions(fit, options.fit,
+                   "The gyroscope's readings in a file of their own (imu_tk's \"t gx gy gz\"), "
+                   "row for row with FILE; implies --gyro",
+                   "What the gyroscope's values are: rad/s, deg/s or counts (default: "
+                   "detected and said)",
+                   "rad/s per gyroscope count (default: the MPU6050's at +-250 deg/s)");
     addJson(fit, options.jsonFormat, "Print JSON");
 
     // noise reads a file as fit does, with the same options (options.fit).
@@ -212,22 +232,13 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         ->add_option("FILE", options.fit.file,
                      "A still recording (CSV with a rate, or imu_tk's \"t ax ay az\")")
         ->required();
-    noise->add_option("--gyro-file", options.fit.gyroFile,
-                      "The gyroscope's readings in a file of their own, row for row with FILE");
-    noise
-        ->add_option("--gyro-units", options.fit.gyroUnits,
-                     "What the gyroscope's values are: rad/s, deg/s or counts")
-        ->check(CLI::IsMember({"rad/s", "deg/s", "counts"}));
-    noise->add_option("--gyro-scale", options.fit.gyroScale, "rad/s per gyroscope count")
-        ->check(CLI::PositiveNumber);
-    noise
-        ->add_option("--scale", options.fit.scale,
-                     "m/s^2 per accelerometer unit (default: what makes the rest read g)")
-        ->check(CLI::PositiveNumber);
-    noise
-        ->add_option("--count-offset", options.fit.countOffset,
-                     "Subtract this from every accelerometer count (offset-binary data: 32768)")
-        ->check(CLI::Range(-65536.0, 65536.0));
+    addGyroOptions(noise, options.fit,
+                   "The gyroscope's readings in a file of their own, row for row with FILE",
+                   "What the gyroscope's values are: rad/s, deg/s or counts",
+                   "rad/s per gyroscope count");
+    addCountOptions(noise, options.fit.scale, options.fit.countOffset,
+                    "m/s^2 per accelerometer unit (default: what makes the rest read g)",
+                    "Subtract this from every accelerometer count (offset-binary data: 32768)");
     addJson(noise, options.jsonFormat, "Print JSON");
 
     auto* check = app.add_subcommand(
@@ -239,14 +250,9 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
                       "one in use)");
     check->add_option("--max-mg", options.check.maxMg, "Exit 1 when an orientation is off by more")
         ->check(CLI::PositiveNumber);
-    check->add_option("--units", options.check.units, "What FILE's values are: counts, g or m/s2")
-        ->check(CLI::IsMember({"counts", "g", "m/s2"}));
-    check->add_option("--scale", options.check.scale, "m/s^2 per count of FILE")
-        ->check(CLI::PositiveNumber);
-    check
-        ->add_option("--count-offset", options.check.countOffset,
-                     "Subtract this from every count of FILE")
-        ->check(CLI::Range(-65536.0, 65536.0));
+    addUnitsOption(check, options.check.units, "What FILE's values are: counts, g or m/s2");
+    addCountOptions(check, options.check.scale, options.check.countOffset,
+                    "m/s^2 per count of FILE", "Subtract this from every count of FILE");
     check->add_flag("--means", options.check.means, "FILE holds one mean per pose");
     check
         ->add_option("--seconds", options.check.seconds,
@@ -316,17 +322,11 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
         ->add_option("--calibration", options.thermal.calibration,
                      "--fit: fit --json or show --json output: its temperature_c and scale")
         ->needs(thermalFit);
-    thermal->add_option("--units", options.thermal.units, "--fit: counts, g or m/s2")
-        ->check(CLI::IsMember({"counts", "g", "m/s2"}))
-        ->needs(thermalFit);
-    thermal->add_option("--scale", options.thermal.scale, "--fit: m/s^2 per count")
-        ->check(CLI::PositiveNumber)
-        ->needs(thermalFit);
-    thermal
-        ->add_option("--count-offset", options.thermal.countOffset,
-                     "--fit: subtract this from every count")
-        ->check(CLI::Range(-65536.0, 65536.0))
-        ->needs(thermalFit);
+    addUnitsOption(thermal, options.thermal.units, "--fit: counts, g or m/s2")->needs(thermalFit);
+    for (CLI::Option* counts :
+         addCountOptions(thermal, options.thermal.scale, options.thermal.countOffset,
+                         "--fit: m/s^2 per count", "--fit: subtract this from every count"))
+        counts->needs(thermalFit);
     thermal
         ->add_option("--format", options.thermal.exportFormat,
                      "--fit: px4 prints PX4's temperature-compensation parameters (TC_A*)")
