@@ -156,21 +156,23 @@ void IioDevice::findTemperature() {
     // present but malformed means a broken driver: no temperature at all
     // rather than a wrong one.
     TemperatureConversion conversion;
-    if (Result<std::string> text = readAttr(chn, "offset"); text) {
-        Result<double> v = parseIioTemperatureOffset(*text);
+    struct Attribute {
+        const char* name;
+        Result<double> (*parse)(std::string_view);
+        double* value;
+    };
+    for (const Attribute& a :
+         {Attribute{"offset", parseIioTemperatureOffset, &conversion.offset},
+          Attribute{"scale", parseIioTemperatureScale, &conversion.scaleMilli}}) {
+        Result<std::string> text = readAttr(chn, a.name);
+        if (!text)
+            continue;
+        Result<double> v = a.parse(*text);
         if (!v) {
             log::warning("Device {}: {}; no temperature", info_.device, v.error().message);
             return;
         }
-        conversion.offset = *v;
-    }
-    if (Result<std::string> text = readAttr(chn, "scale"); text) {
-        Result<double> v = parseIioTemperatureScale(*text);
-        if (!v) {
-            log::warning("Device {}: {}; no temperature", info_.device, v.error().message);
-            return;
-        }
-        conversion.scaleMilli = *v;
+        *a.value = *v;
     }
     temp_ = chn;
     tempConversion_ = conversion;

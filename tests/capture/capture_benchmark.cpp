@@ -13,29 +13,26 @@
 namespace accel {
 namespace {
 
-void BM_CalibrateNinePoses9000Samples(benchmark::State& state) {
-    test::SimulatedMpu6050 sensor(test::SensorOptions::realistic(3));
-    const Capture capture = test::simulatedCapture(sensor, 9, 180.0, true);
+// A simulated capture of `poses` poses, 9000 samples each (180 s at 50 Hz).
+void calibratePoses(benchmark::State& state, uint64_t seed, unsigned poses) {
+    test::SimulatedMpu6050 sensor(test::SensorOptions::realistic(seed));
+    const Capture capture = test::simulatedCapture(sensor, poses, 180.0, true);
     for (auto _ : state) {
         auto report = calibrate(capture, CalibrateOptions{});
         if (!report)
             state.SkipWithError(report.error().reason.c_str());
         benchmark::DoNotOptimize(report);
     }
-    state.SetItemsProcessed(state.iterations() * 9 * 9000);
+    state.SetItemsProcessed(state.iterations() * int64_t(poses) * 9000);
+}
+
+void BM_CalibrateNinePoses9000Samples(benchmark::State& state) {
+    calibratePoses(state, 3, 9);
 }
 BENCHMARK(BM_CalibrateNinePoses9000Samples)->Unit(benchmark::kMillisecond);
 
 void BM_CalibrateEighteenPoses9000Samples(benchmark::State& state) {
-    test::SimulatedMpu6050 sensor(test::SensorOptions::realistic(4));
-    const Capture capture = test::simulatedCapture(sensor, 18, 180.0, true);
-    for (auto _ : state) {
-        auto report = calibrate(capture, CalibrateOptions{});
-        if (!report)
-            state.SkipWithError(report.error().reason.c_str());
-        benchmark::DoNotOptimize(report);
-    }
-    state.SetItemsProcessed(state.iterations() * 18 * 9000);
+    calibratePoses(state, 4, 18);
 }
 BENCHMARK(BM_CalibrateEighteenPoses9000Samples)->Unit(benchmark::kMillisecond);
 

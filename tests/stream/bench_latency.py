@@ -125,10 +125,26 @@ def analyse_trace(text, emulator, daemon, fast, period):
     # client's socket on both sides: each the busiest of its kind.
     emu_fd, dev_fd = busiest(emulator, "sys_write"), busiest(daemon, "sys_read")
     send_fd, recv_fd = busiest(daemon, "sys_sendto"), busiest(fast, "sys_recvfrom")
-    writes, reads, sends, recvs = [], [], [], []
+    def completions(pid, name, fd):
+        """When `pid`'s calls `name` on `fd` returned without an error: the
+        entry ("(fd: N, ...") says which fd, the return that follows counts."""
+        times, on_fd = [], False
+        for t, p, n, rest in events:
+            if p != pid or n != name:
+                continue
+            if rest.startswith("("):
+                on_fd = fd_of(rest) == fd
+            else:
+                if on_fd and not rest.strip().startswith("-> 0xfff"):
+                    times.append(t)
+                on_fd = False
+        return times
+
+    reads = completions(daemon, "sys_read", dev_fd)
+    recvs = completions(fast, "sys_recvfrom", recv_fd)
+    writes, sends = [], []
     waits = {emulator: [], daemon: [], fast: []}
     woken = {}
-    open_read = open_recv = False
     for t, pid, name, rest in events:
         if name == "sched_wakeup":
             woken_pid = int(re.search(r"pid=(\d+)", rest).group(1))
@@ -140,22 +156,8 @@ def analyse_trace(text, emulator, daemon, fast, period):
                 waits[next_pid].append(t - woken.pop(next_pid))
         elif pid == emulator and name == "sys_write" and fd_of(rest) == emu_fd:
             writes.append(t)
-        elif pid == daemon and name == "sys_read":
-            if rest.startswith("("):
-                open_read = fd_of(rest) == dev_fd
-            else:
-                if open_read and not rest.strip().startswith("-> 0xfff"):
-                    reads.append(t)
-                open_read = False
         elif pid == daemon and name == "sys_sendto" and fd_of(rest) == send_fd:
             sends.append(t)
-        elif pid == fast and name == "sys_recvfrom":
-            if rest.startswith("("):
-                open_recv = fd_of(rest) == recv_fd
-            else:
-                if open_recv and not rest.strip().startswith("-> 0xfff"):
-                    recvs.append(t)
-                open_recv = False
 
     def percentiles(values):
         values = sorted(values)
