@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <type_traits>
+#include <utility>
 
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
@@ -275,25 +276,17 @@ CommandError badArgument(std::string_view key, std::string_view expected) {
 
 std::expected<Command, CommandError> parseWatch(const Json& json) {
     WatchCommand watch;
-    if (auto it = json.find("enable"); it != json.end()) {
-        if (!it->is_boolean())
-            return std::unexpected(badArgument("enable", "true or false"));
-        watch.enable = it->get<bool>();
-    }
-    if (auto it = json.find("raw"); it != json.end()) {
-        if (!it->is_boolean())
-            return std::unexpected(badArgument("raw", "true or false"));
-        watch.raw = it->get<bool>();
-    }
-    if (auto it = json.find("temp"); it != json.end()) {
-        if (!it->is_boolean())
-            return std::unexpected(badArgument("temp", "true or false"));
-        watch.temp = it->get<bool>();
-    }
-    if (auto it = json.find("gyro"); it != json.end()) {
-        if (!it->is_boolean())
-            return std::unexpected(badArgument("gyro", "true or false"));
-        watch.gyro = it->get<bool>();
+    // The switches, in the order their errors are reported.
+    const std::pair<const char*, std::optional<bool>*> switches[] = {{"enable", &watch.enable},
+                                                                     {"raw", &watch.raw},
+                                                                     {"temp", &watch.temp},
+                                                                     {"gyro", &watch.gyro}};
+    for (const auto& [key, value] : switches) {
+        if (auto it = json.find(key); it != json.end()) {
+            if (!it->is_boolean())
+                return std::unexpected(badArgument(key, "true or false"));
+            *value = it->get<bool>();
+        }
     }
     if (auto it = json.find("rate_hz"); it != json.end()) {
         const double rate = it->is_number() ? it->get<double>() : -1;
