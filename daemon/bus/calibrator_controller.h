@@ -36,7 +36,7 @@ struct CalibrationStatus {
     double gravity = 0; // m/s^2: the calibration's, else the configured local g
     // The g a new session uses when Start gives none, and where it comes
     // from: "value" (gravity =), "location" (latitude/altitude) or
-    // "standard" (nothing configured: 9.80665).
+    // "standard" (nothing configured: kStandardGravity, base/units.h).
     double configuredGravity = 0;
     std::string gravitySource = "standard";
     std::string id;    // empty when not calibrated

@@ -24,12 +24,6 @@ namespace {
 // MESSAGE_ID of "calibration committed" journal entries (a fixed random id).
 constexpr const char* kCalibrationCommittedId = "5f0e3b1c8a9d4e27b6c1d2a3f4e5b6c7";
 
-// A GetReading that wakes the sensor waits at most this long for its first
-// sample (the chip's start-up is tens of ms, a refill at most a second).
-constexpr uint64_t kWakeReadingTimeoutUs = 3'000'000;
-// GetReadings waiting for a waking sensor at once; more are answered NoDevice.
-constexpr size_t kMaxReadingWaiters = 256;
-
 } // namespace
 
 Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
@@ -38,20 +32,28 @@ Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
       openSource_(std::move(openSource)),
       calibration_(config_.calibrationPath.empty() ? api::kDefaultCalibrationPath
                                                    : config_.calibrationPath),
-      writer_(event), drift_(calibration_, config_,
-                             DriftWatch::Hooks{
-                                 [this](const DriftStatus& status) {
-                                     if (bus_)
-                                         bus_->sensor().setDrift(status);
-                                 },
-                                 [this](const std::string& advice) {
-                                     if (bus_)
-                                         bus_->sensor().adviseRecalibration(advice);
-                                 },
-                                 [this](const CalibrationRecord& record, Completion done) {
-                                     commitCalibration(record, std::move(done));
-                                 },
-                             }) {
+      writer_(event), idle_(event, config_,
+                            IdlePolicy::Hooks{
+                                [this] { return inUse(); },
+                                [this] { return latestReading(); },
+                                [this] { onIdle(); },
+                                [this] { onWake(); },
+                            },
+                            IdlePolicy::Limits{}),
+      drift_(calibration_, config_,
+             DriftWatch::Hooks{
+                 [this](const DriftStatus& status) {
+                     if (bus_)
+                         bus_->sensor().setDrift(status);
+                 },
+                 [this](const std::string& advice) {
+                     if (bus_)
+                         bus_->sensor().adviseRecalibration(advice);
+                 },
+                 [this](const CalibrationRecord& record, Completion done) {
+                     commitCalibration(record, std::move(done));
+                 },
+             }) {
 }
 
 Daemon::~Daemon() {
@@ -61,9 +63,7 @@ Daemon::~Daemon() {
     writer_.abandon();
     // The source first: no sample may reach a half-destroyed daemon.
     source_.reset();
-    readingWaiters_.clear(); // unanswered: the bus goes with the daemon
-    idleTimer_.reset();
-    readingTimeout_.reset();
+    idle_.stop(); // GetReadings waiting stay unanswered: the bus goes with the daemon
     bus_.reset();
     session_.reset();
     stream_.reset();
@@ -106,7 +106,7 @@ Result<void> Daemon::setUp() {
     stream_->setDemandListener([this] { onDemand(); });
 
     session_ = std::make_unique<CalibrationSession>(*this, SessionDefaults{config_.gravity});
-    session_->setActivityListener([this] { updateIdle(); });
+    session_->setActivityListener([this] { idle_.update(); });
     Result<std::unique_ptr<BusService>> bus =
         BusService::create(event_, config_.bus, *this, *session_);
     if (!bus)
@@ -131,23 +131,10 @@ Result<void> Daemon::setUp() {
             [this](const Error& error) { onOpenFailed(error); },
             [this](const SourceInfo& info) { onChanged(info); },
         });
-    // Off until nobody used the sensor for idle-timeout.
-    sd_event_source* idle = nullptr;
-    r = sd_event_add_time(event_, &idle, CLOCK_MONOTONIC, 0, 100'000, &Daemon::onIdleTimer, this);
-    if (r < 0)
-        return fail(r, fmt::format("Failed to add the idle timer: {}", strerror(-r)));
-    idleTimer_.reset(idle);
-    sd_event_source_set_enabled(idle, SD_EVENT_OFF);
-    sd_event_source* wait = nullptr;
-    r = sd_event_add_time(event_, &wait, CLOCK_MONOTONIC, 0, 10'000, &Daemon::onReadingTimeout,
-                          this);
-    if (r < 0)
-        return fail(r, fmt::format("Failed to add the reading timer: {}", strerror(-r)));
-    readingTimeout_.reset(wait);
-    sd_event_source_set_enabled(wait, SD_EVENT_OFF);
-
-    onDemand();           // the first buffer already has the refill the clients need
-    lastUseUs_ = nowUs(); // streams for idle-timeout after start, READY=1 with samples
+    onDemand(); // the first buffer already has the refill the clients need
+    // Streams for idle-timeout after start, READY=1 with samples.
+    if (Result<void> idle = idle_.start(); !idle)
+        return std::unexpected(idle.error());
     source_->start();
     notifyStatus();
     if (!config_.metricsDirectory.empty()) {
@@ -169,59 +156,11 @@ Result<std::unique_ptr<SampleSource>> Daemon::openSource(const SourceConfig& con
     return source;
 }
 
-uint64_t Daemon::nowUs() const {
-    uint64_t now = 0;
-    sd_event_now(event_, CLOCK_MONOTONIC, &now);
-    return now;
-}
-
 bool Daemon::inUse() const {
     return (stream_ && stream_->clientCount() > 0) || (session_ && session_->active());
 }
 
-void Daemon::updateIdle() {
-    if (!source_ || !idleTimer_)
-        return; // still setting up
-    if (inUse()) {
-        wasInUse_ = true;
-        sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_OFF);
-        if (idle_)
-            wake();
-        return;
-    }
-    if (wasInUse_) {
-        // The last client or calibration just went: the idle time starts.
-        wasInUse_ = false;
-        lastUseUs_ = nowUs();
-    }
-    if (config_.idleTimeoutUs == 0) {
-        sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_OFF);
-        if (idle_)
-            wake(); // idling was switched off by a reload
-        return;
-    }
-    if (idle_)
-        return;
-    // Nobody now: idle once nobody came for idle-timeout since the last use.
-    sd_event_source_set_time(idleTimer_.get(), lastUseUs_ + config_.idleTimeoutUs);
-    sd_event_source_set_enabled(idleTimer_.get(), SD_EVENT_ONESHOT);
-}
-
-int Daemon::onIdleTimer(sd_event_source*, uint64_t, void* userdata) noexcept {
-    auto* self = static_cast<Daemon*>(userdata);
-    return guardCallback("idle timer", [&] {
-        if (self->inUse() || self->idle_ || self->config_.idleTimeoutUs == 0)
-            return 0;
-        if (self->nowUs() < self->lastUseUs_ + self->config_.idleTimeoutUs)
-            self->updateIdle(); // a GetReading came meanwhile: later
-        else
-            self->goIdle();
-        return 0;
-    });
-}
-
-void Daemon::goIdle() {
-    idle_ = true;
+void Daemon::onIdle() {
     // Closing the buffer disables it: no wake-up from the sensor, and the
     // driver's runtime power management may suspend the chip.  Retries of
     // an absent device stop too.
@@ -237,54 +176,14 @@ void Daemon::goIdle() {
     notifyStatus();
 }
 
-void Daemon::wake() {
-    idle_ = false;
-    waking_ = true;
-    lastUseUs_ = nowUs();
+void Daemon::onWake() {
     log::info("Waking up: the sensor is needed again");
     // State stays "idle" until the source opened (streaming) or failed.
     source_->start();
 }
 
 void Daemon::requestReading(ReadingDone done) {
-    lastUseUs_ = nowUs();
-    if (std::optional<Reading> reading = latestReading())
-        return done(std::move(reading));
-    // Idle, or woken and not streaming yet: the first sample answers.
-    if (!(idle_ || waking_) || readingWaiters_.size() >= kMaxReadingWaiters)
-        return done(std::nullopt);
-    readingWaiters_.push_back(std::move(done));
-    if (readingWaiters_.size() == 1) {
-        sd_event_source_set_time(readingTimeout_.get(), nowUs() + kWakeReadingTimeoutUs);
-        sd_event_source_set_enabled(readingTimeout_.get(), SD_EVENT_ONESHOT);
-    }
-    if (idle_)
-        wake();
-    updateIdle();
-}
-
-void Daemon::answerReadings() {
-    waking_ = false;
-    if (readingWaiters_.empty())
-        return;
-    sd_event_source_set_enabled(readingTimeout_.get(), SD_EVENT_OFF);
-    const std::optional<Reading> reading = latestReading();
-    // Moved out first: an answer may come back here (it cannot today, but
-    // a callback must never see the list it is in being changed).
-    std::vector<ReadingDone> waiters = std::move(readingWaiters_);
-    readingWaiters_.clear();
-    for (ReadingDone& done : waiters)
-        done(reading);
-    // The GetReadings were a use: idle again after idle-timeout.
-    updateIdle();
-}
-
-int Daemon::onReadingTimeout(sd_event_source*, uint64_t, void* userdata) noexcept {
-    auto* self = static_cast<Daemon*>(userdata);
-    return guardCallback("reading timeout", [&] {
-        self->answerReadings();
-        return 0;
-    });
+    idle_.requestReading(std::move(done));
 }
 
 double Daemon::localGravity() const {
@@ -317,7 +216,7 @@ void Daemon::onOpenFailed(const Error& error) {
     // device that is there but cannot be used is an error worth showing.
     const DeviceState state =
         error.code == -ENODEV || error.code == -ENOENT ? DeviceState::NoDevice : DeviceState::Error;
-    answerReadings(); // GetReadings that woke it get NoDevice
+    idle_.answerReadings(); // GetReadings that woke it get NoDevice
     if (state_ == state)
         return;
     state_ = state;
@@ -330,7 +229,7 @@ void Daemon::onLost(const std::string& reason, bool unexpected) {
     latest_.reset();
     // A rest in progress ends with the stream (the board may move unseen).
     drift_.endRest();
-    answerReadings();
+    idle_.answerReadings();
     bus_->sensor().setTemperature(std::numeric_limits<double>::quiet_NaN());
     // A planned reopen (a new rate, a reload) is no fault worth a warning.
     if (unexpected)
@@ -376,7 +275,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     drift_.watch(readings_);
-    answerReadings(); // GetReadings that woke the sensor
+    idle_.answerReadings(); // GetReadings that woke the sensor
     if (started || !ready_)
         notifyStatus();
     // The clients last: a send() wakes a client, which often runs at once on
@@ -390,7 +289,7 @@ void Daemon::onDemand() {
         return;
     // The sensor's refill follows the most demanding client's latency.
     source_->setRefillLatency(stream_->refillLatency());
-    updateIdle(); // a first client wakes the sensor, the last one leaving starts the idle time
+    idle_.update(); // a first client wakes the sensor, the last one leaving starts the idle time
 }
 
 std::optional<Reading> Daemon::latestReading() const {
@@ -576,7 +475,7 @@ void Daemon::notifyStatus() {
     const bool sensorKnown = state_ == DeviceState::Streaming ? bool(latest_)
                              : state_ == DeviceState::WaitingForSamples
                                  ? false
-                                 : source_ != nullptr || idle_;
+                                 : source_ != nullptr || idle_.idle();
     if (!ready_ && sensorKnown && bus_ && stream_) {
         ready_ = true;
         sd_notifyf(0, "READY=1\nSTATUS=%s", status.c_str());
@@ -619,11 +518,11 @@ void Daemon::reload() {
     // A new rate, or registers that should hold something else now (the
     // setting turned on or off, the store edited); while idle, applied when
     // it wakes.
-    if (rateChanged && idle_)
+    if (rateChanged && idle_.idle())
         source_->setRate(config_.rateHz);
     else if (rateChanged || (source_->streaming() && offsets_.stale()))
         source_->restart(config_.rateHz);
-    updateIdle(); // a new idle-timeout
+    idle_.update(); // a new idle-timeout
     log::info("Configuration reloaded");
     sd_notify(0, "READY=1");
     notifyStatus();

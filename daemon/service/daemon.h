@@ -20,6 +20,7 @@
 #include "service/background_task.h"
 #include "service/calibration_state.h"
 #include "service/drift_watch.h"
+#include "service/idle_policy.h"
 #include "service/offset_register_policy.h"
 #include "service/service_options.h"
 #include "service/source_runner.h"
@@ -67,15 +68,11 @@ private:
     void onChanged(const SourceInfo& info);
     void onSamples(std::span<const Sample> samples);
     void onDemand();
-    // Idle (Sensor.State "idle"): nobody uses the sensor, it is off.
+    // A readings client or a calibration: the sensor must stay on.
     bool inUse() const;
-    void updateIdle();
-    void goIdle();
-    void wake();
-    void answerReadings();
-    static int onIdleTimer(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
-    static int onReadingTimeout(sd_event_source* s, uint64_t usec, void* userdata) noexcept;
-    uint64_t nowUs() const;
+    // The idle policy turns the sensor off (Sensor.State "idle") and on.
+    void onIdle();
+    void onWake();
     Correction correction() const;
     void reload();
     static int onSighup(sd_event_source* s, const struct signalfd_siginfo* si,
@@ -106,13 +103,8 @@ private:
     std::unique_ptr<BusService> bus_;
     std::unique_ptr<SourceRunner> source_;
     SdEventSourcePtr sighup_;
-    SdEventSourcePtr idleTimer_;      // fires idle-timeout after the last use
-    SdEventSourcePtr readingTimeout_; // bounds GetReading's wait for a waking sensor
-    bool idle_ = false;
-    bool waking_ = false; // woken, the first sample not in yet
-    bool wasInUse_ = false;
-    uint64_t lastUseUs_ = 0; // CLOCK_MONOTONIC
-    std::vector<ReadingDone> readingWaiters_;
+    // When the sensor goes off and on again, and GetReading's wait for it.
+    IdlePolicy idle_;
 
     DeviceState state_ = DeviceState::NoDevice;
     std::optional<SourceInfo> device_;

@@ -94,7 +94,8 @@ public:
         end_ = std::to_chars(end_, limit(), value == 0 ? 0.0 : value).ptr;
     }
 
-    // Rounded to 1e-6 m/s^2 so that the text is short ("9.80665"): an
+    // Rounded to 1e-6 m/s^2 so that the text is short (kStandardGravity
+    // prints as its six decimals, not seventeen digits): an
     // integer divided by an exact power of ten is the double nearest that
     // decimal, and its shortest round-trip text is the decimal itself.
     void putRounded(double value) {

@@ -11,6 +11,7 @@
 
 #include <accelcal/wire.h>
 
+#include "base/units.h"
 #include "sensor/reading.h"
 
 namespace accel {
@@ -28,7 +29,7 @@ struct StreamInfo {
     // What a client that asks for no latency gets (accelcald.conf `latency`),
     // and the most any client is granted: the daemon batches that much
     // anyway (docs/socket-protocol.md, "Latency").
-    double defaultLatencyMs = 40;
+    double defaultLatencyMs = kDefaultLatencyMs;
     // The device has a die temperature channel: ACCEL records of clients
     // that asked for it carry a number, not null.
     bool temperature = false;

@@ -13,6 +13,7 @@
 
 #include "api.h"
 #include "base/result.h"
+#include "base/units.h"
 #include "sensor/reading.h"
 #include "stream/fd_budget.h"
 #include "stream/protocol.h"
@@ -52,7 +53,7 @@ struct StreamOptions {
     size_t maxLineBytes = 4096;
     // The latency of a client that asks for none, and the most granted
     // (StreamInfo::defaultLatencyMs).
-    double defaultLatencyMs = 40;
+    double defaultLatencyMs = kDefaultLatencyMs;
 };
 
 struct StreamStats {

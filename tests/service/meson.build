@@ -8,7 +8,11 @@ service_test = executable('service-daemon-test', 'daemon_test.cpp', 'scripted_so
 test('service-daemon', service_test, suite: 'integration', timeout: 60,
     env: {'ACCELCAL_TEST_BUS_CONF': meson.project_source_root() / 'tests/bus/test-bus.conf'})
 
-test('service-library-stderr',
-    executable('service-library-stderr-test', 'library_stderr_test.cpp',
+# One program for the folder's unit tests (the idle policy on a real sd-event
+# loop, the stderr stream libiio prints through).
+test('service-unit',
+    executable('service-unit-tests',
+        'idle_policy_test.cpp',
+        'library_stderr_test.cpp',
         dependencies: [service_dep, gtest_dep]),
-    suite: 'unit')
+    suite: 'unit', protocol: 'gtest', timeout: 60)
