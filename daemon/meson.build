@@ -30,14 +30,16 @@ subdir('metrics')   # metrics_dep: the state as Prometheus text for node exporte
 # daemon).  daemon/public/ holds one link per public header, the listed set
 # that calib-wizard uses and what those include: api.h (the names on the
 # bus and the socket), eight headers of base/ (Result, Error, enum names,
-# units, escaping, numbers, file reads, fds), and the offline calibration pipeline's headers
-# of fit/ and capture/ (pure).  Everything else is the daemon's own; a tool
+# units, escaping, numbers, file reads, fds), the offline calibration pipeline's headers
+# of fit/ and capture/ (pure), and store/'s calibration file and its history
+# (one parser of the store's format, which calib-wizard report reads
+# offline).  Everything else is the daemon's own; a tool
 # that includes it does not compile, because daemon/ itself is not on its
 # include path.  A new public header is a new link there, on purpose.
 public_inc = include_directories('public')
 public_dep = declare_dependency(
-    link_with: [capture_lib, fit_lib, base_lib],
+    link_with: [store_lib, capture_lib, fit_lib, base_lib],
     include_directories: [public_inc],
-    dependencies: [eigen_dep, json_dep, fmt_dep, wire_dep])
+    dependencies: [eigen_dep, json_dep, fmt_dep, wire_dep, inih_c_dep])
 
 subdir('service')   # accelcald: the event loop that ties it together

@@ -7,6 +7,7 @@ metrics_sources = files(
     'metrics_exporter.cpp',
     'metrics_file.cpp',
     'metrics_text.cpp',
+    'start_count.cpp',
 )
 
 metrics_deps = [base_dep, event_loop_dep, fmt_dep]

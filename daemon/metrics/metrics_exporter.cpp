@@ -11,6 +11,7 @@
 #include "base/log.h"
 #include "metrics/metrics_file.h"
 #include "metrics/metrics_text.h"
+#include "metrics/start_count.h"
 
 namespace accel {
 
@@ -29,12 +30,25 @@ MetricsExporter::MetricsExporter(std::string directory, Collect collect, uint64_
       startTimeSec_(realtimeSec()) {
 }
 
-Result<std::unique_ptr<MetricsExporter>> MetricsExporter::create(sd_event* event,
-                                                                 std::string directory,
-                                                                 Collect collect,
-                                                                 uint64_t intervalUs) {
+Result<std::unique_ptr<MetricsExporter>>
+MetricsExporter::create(sd_event* event, std::string directory, Collect collect,
+                        uint64_t intervalUs, std::optional<std::string> startCountDirectory) {
     std::unique_ptr<MetricsExporter> exporter(
         new MetricsExporter(std::move(directory), std::move(collect), intervalUs));
+    const std::string countIn =
+        startCountDirectory ? *std::move(startCountDirectory) : runtimeDirectory();
+    if (!countIn.empty()) {
+        Result<StartCount> count = countStart(countIn);
+        if (!count) {
+            log::warning("Restarts not counted: {}", count.error().message);
+        } else {
+            if (!count->problem.empty())
+                log::warning("{}", count->problem);
+            exporter->restarts_ = count->starts - 1;
+            log::info("Start {} since boot (counted in {}/{})", count->starts, countIn,
+                      kStartCountFileName);
+        }
+    }
     sd_event_source* timer = nullptr;
     // The first write at once; a second's slack lets the loop batch wake-ups.
     int r = sd_event_add_time_relative(event, &timer, CLOCK_MONOTONIC, 0, 1'000'000,
@@ -59,6 +73,7 @@ Result<void> MetricsExporter::writeNow() {
     MetricsSnapshot snapshot = collect_();
     snapshot.nowSec = realtimeSec();
     snapshot.startTimeSec = startTimeSec_;
+    snapshot.restarts = restarts_;
     Result<void> written = writeMetricsFile(directory_, formatMetrics(snapshot));
     if (!written) {
         if (written.error().message != lastError_)

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <systemd/sd-event.h>
@@ -30,13 +31,18 @@ public:
     using Collect = std::function<MetricsSnapshot()>;
     static constexpr uint64_t kDefaultIntervalUs = 5'000'000;
 
+    // `startCountDirectory` is where this start is counted (start_count.h),
+    // for accelcal_restarts_total: by default the runtime directory systemd
+    // gives the service ($RUNTIME_DIRECTORY, /run/accelcal), "" for none.  A
+    // directory that cannot be used is logged and the metric left out.
     static Result<std::unique_ptr<MetricsExporter>>
     create(sd_event* event, std::string directory, Collect collect,
-           uint64_t intervalUs = kDefaultIntervalUs);
+           uint64_t intervalUs = kDefaultIntervalUs,
+           std::optional<std::string> startCountDirectory = std::nullopt);
     ~MetricsExporter();
 
     // Collects and writes now (also what the timer does); the snapshot's
-    // nowSec and startTimeSec (this exporter's creation) are set here.
+    // nowSec, startTimeSec (this exporter's creation) and restarts are set here.
     Result<void> writeNow();
 
 private:
@@ -46,7 +52,8 @@ private:
     std::string directory_;
     Collect collect_;
     uint64_t intervalUs_;
-    double startTimeSec_; // accelcald starts its exporter as it starts
+    double startTimeSec_;              // accelcald starts its exporter as it starts
+    std::optional<uint64_t> restarts_; // since boot, when counted
     SdEventSourcePtr timer_;
     std::string lastError_; // logged already; empty: the last write worked
     bool written_ = false;  // a file of ours is there to remove

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/file_read.h"
 #include "base/unique_fd.h"
 
 namespace accel {
@@ -76,11 +77,16 @@ Result<UniqueFd> openCheckedDirectory(const std::string& directory) {
 } // namespace
 
 Result<void> writeMetricsFile(const std::string& directory, std::string_view text) {
+    return replaceFileIn(directory, kMetricsFileName, text);
+}
+
+Result<void> replaceFileIn(const std::string& directory, std::string_view name,
+                           std::string_view text) {
     Result<UniqueFd> dir = openCheckedDirectory(directory);
     if (!dir)
         return std::unexpected(dir.error());
-    const std::string temporary = fmt::format(".{}.{}.tmp", kMetricsFileName, getpid());
-    const std::string target(kMetricsFileName);
+    const std::string temporary = fmt::format(".{}.{}.tmp", name, getpid());
+    const std::string target(name);
     unlinkat(dir->get(), temporary.c_str(), 0); // a crashed write of this pid's; absent is fine
     UniqueFd file(openat(dir->get(), temporary.c_str(),
                          O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644));
@@ -97,6 +103,13 @@ Result<void> writeMetricsFile(const std::string& directory, std::string_view tex
         return fail(written.error(), fmt::format("Failed to write {}/{}", directory, target));
     }
     return {};
+}
+
+Result<std::string> readFileIn(const std::string& directory, std::string_view name,
+                               size_t maxSize) {
+    if (Result<UniqueFd> dir = openCheckedDirectory(directory); !dir)
+        return std::unexpected(dir.error());
+    return readFileLimited(directory + '/' + std::string(name), maxSize, Links::Refuse);
 }
 
 Result<void> removeMetricsFile(const std::string& directory) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <string_view>
 
@@ -25,6 +26,16 @@ inline constexpr std::string_view kMetricsFileName = "accelcal.prom";
  * or not writable.
  */
 Result<void> writeMetricsFile(const std::string& directory, std::string_view text);
+
+// The same for any file `name` of `directory` (the start count,
+// start_count.h): the same checks, the same atomic replacement, mode 0644.
+Result<void> replaceFileIn(const std::string& directory, std::string_view name,
+                           std::string_view text);
+
+// The text of `directory`/`name`, after the same checks of the directory: a
+// regular file of at most `maxSize` bytes, no link followed (base/file_read.h).
+// A missing file gives code -ENOENT.
+Result<std::string> readFileIn(const std::string& directory, std::string_view name, size_t maxSize);
 
 // Removes `directory`/accelcal.prom (absent is fine), after the same checks.
 Result<void> removeMetricsFile(const std::string& directory);

@@ -22,9 +22,10 @@ struct RestError {
 };
 
 struct MetricsSnapshot {
-    double nowSec = 0;       // Unix time of the snapshot
-    double startTimeSec = 0; // Unix time accelcald started
-    std::string state;       // Sensor.State: streaming, idle, no-device, error, ...
+    double nowSec = 0;                // Unix time of the snapshot
+    double startTimeSec = 0;          // Unix time accelcald started
+    std::optional<uint64_t> restarts; // starts since boot less this one (start_count.h)
+    std::string state;                // Sensor.State: streaming, idle, no-device, error, ...
 
     bool calibrated = false;
     std::string calibrationId, calibrationMethod;

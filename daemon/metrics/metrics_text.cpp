@@ -89,6 +89,11 @@ std::string formatMetrics(const MetricsSnapshot& s) {
     Family(out, "accelcal_start_time_seconds", "gauge",
            "Unix time accelcald started (a change is a restart: changes() or resets() over it)")
         .sample(s.startTimeSec);
+    if (s.restarts)
+        Family(out, "accelcal_restarts_total", "counter",
+               "Times accelcald started again since the system booted (counted in its runtime "
+               "directory, /run/accelcal)")
+            .sample(double(*s.restarts));
 
     Family state(out, "accelcal_sensor_state", "gauge",
                  "The sensor's state (Sensor.State): 1 for the current one, 0 for the others");

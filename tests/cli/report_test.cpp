@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "fit/gravity.h"
+#include "store/calibration_store.h"
 #include "views/report_document.h"
 #include "views/report_model.h"
 #include "views/report_svg.h"
@@ -76,9 +77,108 @@ TEST(ReportSvg, OneElementPerPoseAndOrientationAndTitlesOnEveryPlot) {
     EXPECT_EQ(count(svg, "class=\"bar bar-after\""), 4u);
     EXPECT_EQ(count(svg, "class=\"point-used\""), 4u);
     EXPECT_EQ(count(svg, "class=\"point-checked\""), 1u);
-    EXPECT_EQ(count(svg, "class=\"plot-title\""), 6u);
+    EXPECT_EQ(count(svg, "class=\"plot-title\""), 7u);
     EXPECT_EQ(count(svg, "|a| - g (mg)"), 2u);
     EXPECT_NE(svg.find("leave-one-out RMS"), std::string::npos);
+}
+
+// A store file's text as accelcald writes it (its own formatter), with a
+// thermal model and the gyro's bias: format accelcal-calibration/2.
+std::string storeText() {
+    CalibrationRecord r;
+    r.model.S = Mat3::Identity() * 1.001;
+    r.model.O = Vec3(0.05, -0.1, 0.2);
+    r.scale = 0.000598;
+    r.gravity = 9.80665;
+    r.device = "mpu6050";
+    r.method = "gauss-newton/12";
+    r.createdAtUs = 1797071821123456;
+    r.id = "0123456789abcdef0123456789abcdef";
+    r.metrics = {{"residual_rms", 0.0012}, {"loo_rms", 0.00098}};
+    ThermalDrift t;
+    t.referenceC = 30;
+    t.minC = 25;
+    t.maxC = 40;
+    t.coefficients = {{{0.001, 0}, {-0.0005, 0}, {0.002, 0}}};
+    r.thermal = t;
+    r.gyro = GyroCalibration{Vec3(0.0261, -0.0402, 0.0139), Vec3(4e-5, 3e-5, 5e-5), 9};
+    return formatCalibration(r);
+}
+
+TEST(ReportModel, AStoreFileGivesItsCalibrationThermalModelAndGyroBias) {
+    Result<CalibrationRecord> record = parseCalibration(storeText());
+    ASSERT_TRUE(record) << record.error().message;
+    ReportData data;
+    addStoreRecord(data, *record);
+    ASSERT_TRUE(data.model);
+    EXPECT_EQ(data.model->O, Vec3(0.05, -0.1, 0.2));
+    EXPECT_EQ(data.id, "0123456789abcdef0123456789abcdef");
+    EXPECT_EQ(data.method, "gauss-newton/12");
+    EXPECT_DOUBLE_EQ(data.gravity, 9.80665);
+    ASSERT_TRUE(data.leaveOneOutMg);
+    EXPECT_NEAR(*data.leaveOneOutMg, 0.00098 / kMilliG, 1e-9);
+    ASSERT_TRUE(data.thermal);
+    EXPECT_EQ(data.thermal->maxC, 40);
+    ASSERT_TRUE(data.gyro);
+    EXPECT_EQ(data.gyro->biasRadS, Vec3(0.0261, -0.0402, 0.0139));
+    EXPECT_NE(data.gyro->from.find("9 still poses"), std::string::npos);
+
+    const std::string svg = reportSvg(data);
+    EXPECT_EQ(count(svg, "class=\"bar bar-gyro\""), 3u);
+    EXPECT_EQ(count(svg, "class=\"gyro-whisker\""), 9u) << "+-2 stderr, with caps";
+    EXPECT_NE(svg.find("Gyro bias: zero-rate output per axis"), std::string::npos);
+    EXPECT_NE(svg.find("bias (°/s)"), std::string::npos);
+    EXPECT_NE(svg.find(">+1.50<"), std::string::npos) << "0.0261 rad/s in deg/s";
+    EXPECT_NE(svg.find(">-2.30<"), std::string::npos);
+    EXPECT_NE(svg.find("+0.02610 -0.04020 +0.01390 rad/s"), std::string::npos);
+    EXPECT_EQ(count(svg, "class=\"thermal-measured\""), 3u);
+}
+
+TEST(ReportModel, TheHistoryBesideAStoreMarksTheCalibrationInUse) {
+    Result<CalibrationRecord> record = parseCalibration(storeText());
+    ASSERT_TRUE(record) << record.error().message;
+    ReportData data;
+    addStoreRecord(data, *record);
+    CalibrationRecord older = *record;
+    older.id = "older";
+    older.createdAtUs -= 1'000'000;
+    addStoreHistory(data, {{*record, "history.a.conf"}, {older, "history.b.conf"}});
+    ASSERT_EQ(data.history.size(), 2u);
+    EXPECT_TRUE(data.history[0].current);
+    EXPECT_FALSE(data.history[1].current);
+    EXPECT_EQ(count(reportSvg(data), "class=\"history current\""), 1u);
+}
+
+TEST(ReportModel, TheGyroBiasFromFitGyroAndFromTheDaemon) {
+    nlohmann::json doc = fitDocument();
+    doc["gyro"] = {{"units", "rad/s"},
+                   {"bias", {0.01, 0.02, -0.03}},
+                   {"bias_stderr", {1e-4, 1e-4, 1e-4}},
+                   {"rests", 7}};
+    ReportData fit;
+    ASSERT_FALSE(addCalibrationDocument(fit, doc));
+    ASSERT_TRUE(fit.gyro);
+    EXPECT_EQ(fit.gyro->biasRadS, Vec3(0.01, 0.02, -0.03));
+    EXPECT_TRUE(fit.gyro->stderrRadS);
+    doc["gyro"]["bias"] = {1e3, 0, 0}; // beyond any gyro: not drawn
+    ReportData absurd;
+    ASSERT_FALSE(addCalibrationDocument(absurd, doc));
+    EXPECT_FALSE(absurd.gyro);
+
+    ReportData none;
+    addGyroProperties(none, {{"GyroBias", {0, 0, 0}}, {"GyroBiasSource", "none"}});
+    EXPECT_FALSE(none.gyro) << "no bias subtracted: nothing to draw";
+    addGyroProperties(none, nlohmann::json::object()); // an accelcald without the properties
+    EXPECT_FALSE(none.gyro);
+    EXPECT_NE(reportSvg(none).find("No gyro bias"), std::string::npos);
+    ReportData daemon;
+    addGyroProperties(daemon, {{"GyroBias", {0.001, 0.002, 0.003}},
+                               {"GyroBiasSource", "estimate"},
+                               {"GyroBiasEstimateRests", 4}});
+    ASSERT_TRUE(daemon.gyro);
+    EXPECT_FALSE(daemon.gyro->stderrRadS);
+    EXPECT_EQ(daemon.gyro->from, "accelcald's estimate from 4 rests");
+    EXPECT_EQ(count(reportSvg(daemon), "class=\"gyro-whisker\""), 0u);
 }
 
 TEST(ReportSvg, TextFromFilesIsEscapedAndNothingRunsOrFetches) {

@@ -4,7 +4,9 @@ wizard run against accelcald on the emulated MPU6050, its capture kept),
 checked on the capture, drawn offline and from the daemon, and rendered by
 headless Chromium (Debian's) to PNG.  The picture is not blank, each plot
 has its elements (one bar per pose, one point per orientation used and
-checked) and the palette's colours are on the pixels.  ACCELCAL_REPORT_PNG
+checked, one bar per axis of the gyro's bias) and the palette's colours
+are on the pixels.  The offline report also reads accelcald's own store
+file, with the history beside it and a gyro bias in it.  ACCELCAL_REPORT_PNG
 names a file to keep the offline picture in (docs/report.png is made so)."""
 
 import json
@@ -20,6 +22,9 @@ import pytest
 import harness
 
 BLUE, ORANGE, VERMILLION = (0x00, 0x72, 0xB2), (0xE6, 0x9F, 0x00), (0xD5, 0x5E, 0x00)
+GREEN = (0x00, 0x9E, 0x73)
+WIDTH, HEIGHT = 1000, 1200  # the page (views/report_document.cpp)
+GYRO_PANEL = (80, 1010, 460, 1120)  # x0, y0, x1, y1 of the gyro's bars
 
 
 def chromium_png(page, png):
@@ -28,7 +33,7 @@ def chromium_png(page, png):
             ["/usr/bin/chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
              "--no-first-run", "--disable-background-networking", "--disable-component-update",
              "--disable-sync", "--disable-dev-shm-usage", "--user-data-dir=" + profile,
-             "--window-size=1000,1010", "--screenshot=" + png, "file://" + page],
+             f"--window-size={WIDTH},{HEIGHT}", "--screenshot=" + png, "file://" + page],
             capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and os.path.exists(png), result.stderr
 
@@ -122,7 +127,7 @@ def test_offline_report_renders_with_every_element(calibrated):
     png = os.path.join(directory, "report.png")
     chromium_png(page, png)
     width, height, image = pixels(png)
-    assert (width, height) == (1000, 1010)
+    assert (width, height) == (WIDTH, HEIGHT)
     white = sum(1 for p in image if p == (255, 255, 255))
     assert white < 0.97 * len(image), "the picture is blank"
     # The used orientations' circles, the checked ones' triangles and the
@@ -177,3 +182,146 @@ def test_a_hostile_file_is_refused_or_escaped(calibrated):
         assert blocked.returncode == 8 and "regular file" in blocked.stderr, blocked.stderr
     wrong = harness.wizard(bus, "report", "--calibration", checked, "--output", out + ".png")
     assert wrong.returncode == 2 and ".svg or an .html" in wrong.stderr
+
+
+def region(image, box):
+    x0, y0, x1, y1 = box
+    return [image[y * WIDTH + x] for y in range(y0, y1) for x in range(x0, x1)]
+
+
+def with_gyro(store_text, bias, stderr):
+    """The daemon's store file as format /2 with a [gyro] section
+    (store/gyro_calibration.h), as a calibration with the gyro's bias is."""
+    kept, in_gyro = [], False
+    for line in store_text.splitlines():
+        if line.startswith("["):
+            in_gyro = line.strip() == "[gyro]"
+        if not in_gyro:
+            kept.append(line)
+    text = "\n".join(kept).replace("format = accelcal-calibration/1",
+                                   "format = accelcal-calibration/2")
+    assert "accelcal-calibration/2" in text
+    return text + ("\n[gyro]\nbias = {} {} {}\nbias_stderr = {} {} {}\nposes = 9\n"
+                   .format(*bias, *stderr))
+
+
+def test_the_store_file_with_its_history_and_gyro_bias(calibrated):
+    bus, directory, capture, _, _ = calibrated
+    store = os.path.join(directory, "calibration.conf")  # the daemon's (harness.Daemon)
+    out = os.path.join(directory, "store.svg")
+    result = harness.wizard(bus, "report", "--calibration", store, "--capture", capture,
+                            "--output", out)
+    assert result.returncode == 0, result.stderr
+    with open(out, encoding="utf-8") as f:
+        svg = f.read()
+    with open(capture, encoding="utf-8") as f:
+        poses = len(json.load(f)["poses"])
+    assert svg.count('class="bar bar-after"') == poses
+    history = json.loads(harness.wizard(bus, "history", "--json").stdout)["history"]
+    current = [e for e in history if e.get("current")][0]
+    assert f"calibration {current['id']}" in svg and "from calibration.conf" in svg
+    for entry in history:
+        assert entry["id"] in svg, entry["id"]
+    assert svg.count('class="history current"') == 1
+    assert "leave-one-out RMS" in svg, "the store's own figures (loo_rms)"
+    with open(store, encoding="utf-8") as f:
+        stored = f.read()
+    if "[gyro]" in stored:  # a calibration that measured the gyro's bias keeps it
+        assert svg.count('class="bar bar-gyro"') == 3 and "still poses" in svg
+    else:
+        assert "No gyro bias" in svg and 'class="bar bar-gyro"' not in svg
+
+    # A copy with the gyro's bias (rad/s): three bars, in deg/s, drawn.
+    gyro_dir = os.path.join(directory, "gyro")
+    os.mkdir(gyro_dir)
+    with open(store, encoding="utf-8") as f:
+        text = with_gyro(f.read(), (0.0261, -0.0402, 0.0139), (4e-05, 3e-05, 5e-05))
+    gyro_store = os.path.join(gyro_dir, "calibration.conf")
+    with open(gyro_store, "w", encoding="utf-8") as f:
+        f.write(text)
+    page = os.path.join(gyro_dir, "report.html")
+    result = harness.wizard(bus, "report", "--calibration", gyro_store, "--output", page)
+    assert result.returncode == 0, result.stderr
+    assert "gyro bias" in result.stdout
+    with open(page, encoding="utf-8") as f:
+        html = f.read()
+    assert html.count('class="bar bar-gyro"') == 3
+    assert "bias (\u00b0/s)" in html and "Gyro bias: zero-rate output per axis" in html
+    for value in (">+1.50<", ">-2.30<", ">+0.80<"):  # 0.0261, -0.0402, 0.0139 rad/s
+        assert value in html, value
+    assert "from the calibration, 9 still poses" in html
+    assert "No history" in html, "no history files beside the copy"
+    png = os.path.join(gyro_dir, "report.png")
+    chromium_png(page, png)
+    _, _, image = pixels(png)
+    panel = region(image, GYRO_PANEL)
+    for name, colour in (("blue", BLUE), ("vermillion", VERMILLION), ("green", GREEN)):
+        found = sum(1 for p in panel if near(p, colour))
+        assert found >= 150, f"{found} {name} pixels of the gyro's bars"
+
+
+def test_the_daemons_gyro_bias_is_drawn_as_the_bus_says(calibrated):
+    """From accelcald: its Sensor.GyroBias where it has one (and a source
+    other than none), the panel's note otherwise."""
+    bus, directory, _, _, _ = calibrated
+    out = os.path.join(directory, "daemon-gyro.svg")
+    result = harness.wizard(bus, "report", "--output", out)
+    assert result.returncode == 0, result.stderr
+    with open(out, encoding="utf-8") as f:
+        svg = f.read()
+
+    def sensor(name):
+        proc = subprocess.run(
+            ["busctl", "--address=" + bus.address, "--json=short", "get-property",
+             "io.accelcal.Calibrator1", "/io/accelcal/Calibrator1",
+             "io.accelcal.Calibrator1.Sensor", name],
+            capture_output=True, text=True, timeout=30)
+        return json.loads(proc.stdout)["data"] if proc.returncode == 0 else None
+
+    source = sensor("GyroBiasSource")
+    if source in (None, "none"):
+        assert "No gyro bias" in svg and 'class="bar bar-gyro"' not in svg
+    else:
+        bias = sensor("GyroBias")
+        assert svg.count('class="bar bar-gyro"') == 3, svg
+        for value in bias:
+            assert f"{value:+.5f}" in svg, (value, bias)
+
+
+def test_a_bad_store_file_is_one_clear_line(calibrated):
+    bus, directory, _, _, _ = calibrated
+    out = os.path.join(directory, "bad.svg")
+    store = os.path.join(directory, "calibration.conf")
+    with open(store, encoding="utf-8") as f:
+        good = f.read()
+    cases = {
+        "junk.conf": "\x1b[31mnot a calibration\n",
+        "broken.conf": good.replace("O = ", "O = 1 2 \x1b[2J"),
+        "huge.conf": "[calibration]\n",  # made larger than any input is read (64 MiB)
+    }
+    for name, text in cases.items():
+        path = os.path.join(directory, name)
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+        if name == "huge.conf":
+            os.truncate(path, 64 * 2**20 + 1)
+        result = harness.wizard(bus, "report", "--calibration", path, "--output", out,
+                                timeout=60)
+        assert result.returncode == 8, (name, result.returncode, result.stderr)
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("calib-wizard: " + path), (name, lines)
+        assert "\x1b" not in result.stderr and "Traceback" not in result.stderr
+        os.unlink(path)
+    # A hostile id in a store file (and so in its history) is escaped in the picture.
+    hostile_dir = os.path.join(directory, "hostile-store")
+    os.mkdir(hostile_dir)
+    lines = [("id = <script>alert(1)</script>" if line.startswith("id = ") else line)
+             for line in good.splitlines()]
+    hostile = os.path.join(hostile_dir, "calibration.conf")
+    with open(hostile, "w", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    result = harness.wizard(bus, "report", "--calibration", hostile, "--output", out)
+    assert result.returncode == 0, result.stderr  # an id is opaque text to the store
+    with open(out, encoding="utf-8") as f:
+        picture = f.read()
+    assert "<script" not in picture and "&lt;script&gt;alert(1)&lt;/script&gt;" in picture

@@ -7,6 +7,7 @@ metrics_unit_tests = executable('metrics-unit-tests',
     'metrics_exporter_test.cpp',
     'metrics_file_test.cpp',
     'metrics_text_test.cpp',
+    'start_count_test.cpp',
     dependencies: [metrics_dep, gtest_dep])
 test('metrics-unit', metrics_unit_tests, suite: 'unit')
 

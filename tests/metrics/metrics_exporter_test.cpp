@@ -39,7 +39,7 @@ TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
             s.clients = uint64_t(++collected);
             return s;
         },
-        1000);
+        1000, std::string());
     ASSERT_TRUE(exporter) << exporter.error().message;
     // The directory is missing: ticks fail, the loop goes on.
     while (collected < 3)
@@ -58,6 +58,42 @@ TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
 
     exporter->reset();
     EXPECT_FALSE(fs::exists(dir / "accelcal.prom")) << "a stopped daemon leaves no stale state";
+    fs::remove_all(root);
+}
+
+TEST(MetricsExporter, CountsItsStartsInTheRuntimeDirectory) {
+    char pattern[] = "/tmp/accelcal-exporter-XXXXXX";
+    ASSERT_NE(mkdtemp(pattern), nullptr);
+    const fs::path root = pattern, dir = root / "metrics", run = root / "run";
+    fs::create_directory(dir);
+    fs::create_directory(run);
+    sd_event* raw = nullptr;
+    ASSERT_GE(sd_event_new(&raw), 0);
+    SdEventPtr event(raw);
+    for (int restarts = 0; restarts < 2; ++restarts) {
+        auto exporter = MetricsExporter::create(
+            event.get(), dir, [] { return MetricsSnapshot{}; }, 1000, run);
+        ASSERT_TRUE(exporter) << exporter.error().message;
+        ASSERT_TRUE((*exporter)->writeNow());
+        EXPECT_NE(read(dir / "accelcal.prom")
+                      .find("\naccelcal_restarts_total " + std::to_string(restarts) + "\n"),
+                  std::string::npos)
+            << read(dir / "accelcal.prom");
+    }
+    // Not counted (no runtime directory): left out.
+    auto uncounted = MetricsExporter::create(
+        event.get(), dir, [] { return MetricsSnapshot{}; }, 1000, std::string());
+    ASSERT_TRUE(uncounted && (*uncounted)->writeNow());
+    EXPECT_EQ(read(dir / "accelcal.prom").find("accelcal_restarts_total"), std::string::npos);
+    EXPECT_EQ(read(run / "starts"), "2\n");
+    uncounted->reset();
+    // By default, where systemd says (what accelcald does).
+    ASSERT_EQ(setenv("RUNTIME_DIRECTORY", run.c_str(), 1), 0);
+    auto systemd = MetricsExporter::create(event.get(), dir, [] { return MetricsSnapshot{}; });
+    ASSERT_EQ(unsetenv("RUNTIME_DIRECTORY"), 0);
+    ASSERT_TRUE(systemd && (*systemd)->writeNow());
+    EXPECT_NE(read(dir / "accelcal.prom").find("\naccelcal_restarts_total 2\n"), std::string::npos);
+    systemd->reset();
     fs::remove_all(root);
 }
 

@@ -78,6 +78,40 @@ TEST(MetricsText, StateAndUnitsAreInTheNames) {
     EXPECT_TRUE(has(text, "accelcal_start_time_seconds 1.7e+09"));
 }
 
+TEST(MetricsText, RestartsAreACounterWhenCounted) {
+    MetricsSnapshot s = calibratedSnapshot();
+    EXPECT_EQ(formatMetrics(s).find("accelcal_restarts_total"), std::string::npos)
+        << "not counted: left out, not 0";
+    s.restarts = 3;
+    const std::string text = formatMetrics(s);
+    EXPECT_TRUE(has(text, "# TYPE accelcal_restarts_total counter"));
+    EXPECT_TRUE(has(text, "accelcal_restarts_total 3"));
+}
+
+// The textfile collector reads the Prometheus text format (0.0.4), not
+// OpenMetrics: a counter's TYPE names the sample itself (x_total), which an
+// OpenMetrics file would name x (node exporter 1.5 then serves it untyped,
+// without our HELP), and no OpenMetrics-only line (# EOF, # UNIT) claims
+// the file is what it is not.  docs/metrics.md, "The format".
+TEST(MetricsText, ThePrometheusTextFormatNotOpenMetrics) {
+    MetricsSnapshot s = calibratedSnapshot();
+    s.restarts = 1;
+    const std::string text = formatMetrics(s);
+    size_t counters = 0;
+    for (size_t pos = text.find("# TYPE "); pos != std::string::npos;
+         pos = text.find("# TYPE ", pos + 1)) {
+        const std::string line = text.substr(pos, text.find('\n', pos) - pos);
+        if (line.ends_with(" counter")) {
+            ++counters;
+            EXPECT_TRUE(line.ends_with("_total counter")) << line;
+        }
+    }
+    EXPECT_EQ(counters, 3u);
+    EXPECT_EQ(text.find("# EOF"), std::string::npos);
+    EXPECT_EQ(text.find("# UNIT"), std::string::npos);
+    EXPECT_TRUE(text.ends_with("\n"));
+}
+
 TEST(MetricsText, UnknownValuesAreLeftOutNotWrittenAsNaN) {
     MetricsSnapshot s;
     s.state = "no-device";

@@ -127,6 +127,14 @@ def test_node_exporter_serves_what_accelcald_writes(setup):
         assert first['accelcal_sensor_state{state="no-device"}'] == 0
         assert "accelcal_calibration_age_seconds" not in first
         assert first["accelcal_start_time_seconds"] > 1.7e9
+        # The collector parsed the Prometheus text format as written: the
+        # counters stay counters with our help (an OpenMetrics-style TYPE,
+        # without _total, comes out untyped, "Metric read from ...").
+        served = scrape()
+        for counter in ("accelcal_samples_published_total", "accelcal_samples_dropped_total"):
+            assert f"# TYPE {counter} counter\n" in served, served
+            assert f"# HELP {counter} Readings " in served, served
+        assert "Metric read from" not in served, served
 
         harness.calibrate(bus, truth, daemon=daemon)
         show = json.loads(harness.wizard(bus, "show", "--json").stdout)
@@ -171,6 +179,61 @@ def test_node_exporter_serves_what_accelcald_writes(setup):
         assert after['node_textfile_scrape_error'] == 0
         daemon.extra_args = []
         daemon.start()
+
+
+def prom_samples(metrics):
+    with open(os.path.join(metrics, PROM), encoding="utf-8") as f:
+        return samples(f.read())
+
+
+def test_restarts_are_counted_in_the_runtime_directory(setup):
+    """accelcal_restarts_total: each start with metrics counts itself in
+    $RUNTIME_DIRECTORY/starts (systemd's /run/accelcal, emptied at boot),
+    so a restart moves the counter and the start time; a file that holds
+    no count is counted from again, and said."""
+    _, daemon, _, directory, metrics = setup
+    runtime = os.path.join(directory, "run")
+    os.mkdir(runtime, 0o755)
+    os.environ["RUNTIME_DIRECTORY"] = runtime
+    try:
+        restart(daemon, "--metrics-dir", metrics)
+        first = harness.wait_for(lambda: os.path.exists(os.path.join(metrics, PROM)) and
+                                 prom_samples(metrics), 30, PROM)
+        assert first["accelcal_restarts_total"] == 0, first
+        with open(os.path.join(runtime, "starts"), encoding="utf-8") as f:
+            assert f.read() == "1\n"
+
+        with node_exporter(metrics) as scrape:
+            restart(daemon, "--metrics-dir", metrics)
+            again = samples(until(scrape, lambda s: s.get("accelcal_restarts_total") == 1,
+                                  "the restart counted"))
+            assert again["accelcal_start_time_seconds"] > first["accelcal_start_time_seconds"]
+            assert "# TYPE accelcal_restarts_total counter\n" in scrape()
+
+            with open(os.path.join(runtime, "starts"), "w", encoding="utf-8") as f:
+                f.write("not a number\n")
+            restart(daemon, "--metrics-dir", metrics)
+            until(scrape, lambda s: s.get("accelcal_restarts_total") == 0,
+                  "a count started again")
+            assert f"{runtime}/starts holds no count: counting from this start" in \
+                daemon.read_log()
+
+            # A reboot empties /run: the count starts again from the first start.
+            os.unlink(os.path.join(runtime, "starts"))
+            restart(daemon, "--metrics-dir", metrics)
+            until(scrape, lambda s: s.get("accelcal_restarts_total") == 0 and
+                  s["accelcal_start_time_seconds"] > again["accelcal_start_time_seconds"],
+                  "the count after a reboot")
+
+        # No runtime directory (accelcald run by hand): not counted, left out.
+        del os.environ["RUNTIME_DIRECTORY"]
+        restart(daemon, "--metrics-dir", metrics)
+        plain = harness.wait_for(lambda: os.path.exists(os.path.join(metrics, PROM)) and
+                                 prom_samples(metrics), 30, PROM)
+        assert "accelcal_restarts_total" not in plain, plain
+    finally:
+        os.environ.pop("RUNTIME_DIRECTORY", None)
+        restart(daemon)
 
 
 def unharmed(bus, daemon, message):

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 /*
  * report --output FILE: the calibration as a picture (report_*.cpp draw it).
- * From accelcald (the calibration in use, its drift watch and history) or,
- * with --calibration, offline from calib-wizard's own --json documents; a
+ * From accelcald (the calibration in use, its drift watch, history and gyro
+ * bias) or, with --calibration, offline from calib-wizard's own --json
+ * documents or accelcald's store file (with the history beside it); a
  * capture adds the poses, a thermal --json the thermal model.
  */
 #include <cerrno>
@@ -20,6 +21,7 @@
 #include "capture/capture.h"
 #include "clients/bus_client.h"
 #include "commands/commands.h"
+#include "store/calibration_history.h"
 #include "views/calibration_view.h"
 #include "views/output.h"
 #include "views/report_document.h"
@@ -60,6 +62,39 @@ Outcome<void> addJsonFile(ReportData& data, const std::string& path,
     return {};
 }
 
+// --calibration: a JSON document of calib-wizard's, or accelcald's store file
+// (its own parser, store/calibration_store.h) with the history kept beside
+// it.  What is neither says why in one line.
+Outcome<void> addCalibrationFile(ReportData& data, const std::string& path) {
+    auto text = readInput(path);
+    if (!text)
+        return std::unexpected(text.error());
+    const size_t first = text->find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && (*text)[first] == '{') {
+        auto json = nlohmann::json::parse(*text, nullptr, false);
+        if (json.is_discarded())
+            return failure(ExitCode::BadInput, path + ": not JSON");
+        if (auto why = addCalibrationDocument(data, json))
+            return failure(ExitCode::BadInput, path + ": " + *why);
+        return {};
+    }
+    Result<CalibrationRecord> record = parseCalibration(*text);
+    if (!record)
+        return failure(ExitCode::BadInput,
+                       fmt::format("{}: neither a calibration document (fit, check or show "
+                                   "--json) nor a calibration store file: {}",
+                                   path, record.error().message));
+    addStoreRecord(data, *record);
+    // accelcald keeps its history beside the store (history.<id>.conf).
+    const std::string directory = std::filesystem::path(path).parent_path().string();
+    HistoryListing history = listHistory(directory.empty() ? "." : directory);
+    for (const std::string& problem : history.problems)
+        std::fprintf(stderr, "calib-wizard: history file skipped: %s\n",
+                     escapeControl(problem).c_str());
+    addStoreHistory(data, history.entries);
+    return {};
+}
+
 // A check's orientations replace those of a fit report.
 std::optional<std::string> replaceCheckDocument(ReportData& data, const nlohmann::json& doc) {
     data.checked.clear();
@@ -82,6 +117,7 @@ Outcome<void> fromDaemon(const Options& options, ReportData& data) {
     addDrift(data, {{"rms_mg", std::isfinite(rms) ? nlohmann::json(rms) : nullptr},
                     {"bound_mg", field<double>(s, "DriftBound", 0)},
                     {"orientations", field<uint32_t>(s, "DriftOrientations", 0)}});
+    addGyroProperties(data, s);
     auto history = readHistory(options.bus);
     if (!history)
         return std::unexpected(history.error());
@@ -134,7 +170,7 @@ Outcome<void> reportCommand(const Options& options) {
 
     ReportData data;
     if (o.calibration) {
-        if (auto added = addJsonFile(data, *o.calibration, addCalibrationDocument); !added)
+        if (auto added = addCalibrationFile(data, *o.calibration); !added)
             return added;
         data.source = std::filesystem::path(*o.calibration).filename().string();
     } else if (auto daemon = fromDaemon(options, data); !daemon) {
@@ -159,9 +195,9 @@ Outcome<void> reportCommand(const Options& options) {
             return added;
     if (auto written = writeOutput(o.output, html ? reportHtml(data) : reportSvg(data)); !written)
         return written;
-    printLine(fmt::format("Report written to {}: {} poses, {} orientations checked{}",
+    printLine(fmt::format("Report written to {}: {} poses, {} orientations checked{}{}",
                           escapeControl(o.output), data.poses.size(), data.checked.size(),
-                          data.thermal ? ", thermal model" : ""));
+                          data.thermal ? ", thermal model" : "", data.gyro ? ", gyro bias" : ""));
     return {};
 }
 

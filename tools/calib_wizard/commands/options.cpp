@@ -264,10 +264,12 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     addJson(check, options.jsonFormat, "Print JSON");
 
     auto* report = app.add_subcommand(
-        "report", "Draw the calibration (poses, orientations, thermal model, drift) as SVG/HTML");
+        "report",
+        "Draw the calibration (poses, orientations, thermal model, drift, gyro bias) as SVG/HTML");
     report->add_option("--output,-o", options.report.output, "FILE.svg, or FILE.html")->required();
     report->add_option("--calibration", options.report.calibration,
-                       "fit, check or show --json output, offline (default: accelcald's)");
+                       "fit, check or show --json output, or accelcald's store file, offline "
+                       "(default: accelcald's)");
     report->add_option("--capture", options.report.capture, "The capture its poses came from");
     report->add_option("--check", options.report.check, "check --json output: its orientations");
     report->add_option("--thermal", options.report.thermal, "thermal --json output");

@@ -11,7 +11,7 @@ namespace accel::cli {
 
 namespace {
 
-constexpr double kPageWidth = 1000, kPageHeight = 1010;
+constexpr double kPageWidth = 1000, kPageHeight = 1200;
 
 // Print-friendly: black text, thin grey grid, one font family.
 constexpr const char* kStyle = R"(
@@ -56,6 +56,7 @@ std::string body(const ReportData& d) {
     out += thermalPlot(d, {600, 440, 360, 230});
     out += driftPlot(d, {80, 820, 380, 60});
     out += historyList(d, {580, 820, 400, 160});
+    out += gyroPlot(d, {80, 1010, 380, 110});
     return out;
 }
 

@@ -3,8 +3,11 @@
 
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "capture/screening.h"
 #include "fit/gravity.h"
+#include "store/gyro_calibration.h"
 #include "views/calibration_view.h"
 #include "views/output.h"
 
@@ -84,8 +87,64 @@ std::optional<std::string> addCalibrationDocument(ReportData& data, const nlohma
             if (auto mean =
                     pose.is_object() ? vec3(pose.value("mean", nlohmann::json())) : std::nullopt)
                 addPose(data, field<std::string>(pose, "label", ""), *mean * data.scale);
+    // fit --gyro: the bias from the recording's rests (gyroResultToJson()).
+    if (auto gyro = doc.find("gyro"); gyro != doc.end() && gyro->is_object())
+        if (auto bias = vec3(gyro->value("bias", nlohmann::json()));
+            bias && bias->cwiseAbs().maxCoeff() <= kMaxGyroBias)
+            data.gyro =
+                ReportGyro{*bias, vec3(gyro->value("bias_stderr", nlohmann::json())),
+                           fmt::format("fit --gyro, {} rests", field<unsigned>(*gyro, "rests", 0))};
     addCheckDocument(data, doc);
     return std::nullopt;
+}
+
+void addStoreRecord(ReportData& data, const CalibrationRecord& record) {
+    data.model = record.model;
+    data.gravity = record.gravity;
+    data.scale = record.scale;
+    data.id = record.id;
+    data.method = record.method;
+    data.device = record.device;
+    data.createdAtUs = record.createdAtUs > 0 ? uint64_t(record.createdAtUs) : 0;
+    const auto figure = [&](const char* key) -> std::optional<double> {
+        auto it = record.metrics.find(key);
+        if (it == record.metrics.end() || !std::isfinite(it->second))
+            return std::nullopt;
+        return it->second / kMilliG;
+    };
+    if (auto loo = figure("loo_rms"))
+        data.leaveOneOutMg = loo;
+    if (auto held = figure("held_out_rms"))
+        data.heldOutMg = held;
+    if (record.thermal)
+        data.thermal = record.thermal;
+    if (record.gyro)
+        data.gyro = ReportGyro{record.gyro->bias, record.gyro->biasStderr,
+                               fmt::format("the calibration, {} still poses", record.gyro->poses)};
+}
+
+void addStoreHistory(ReportData& data, const std::vector<HistoryEntry>& entries) {
+    for (const HistoryEntry& entry : entries) {
+        if (data.history.size() >= kMaxPoints)
+            break;
+        const CalibrationRecord& r = entry.record;
+        data.history.push_back({r.id, r.method, r.createdAtUs > 0 ? uint64_t(r.createdAtUs) : 0,
+                                !data.id.empty() && r.id == data.id});
+    }
+}
+
+void addGyroProperties(ReportData& data, const nlohmann::json& sensor) {
+    const std::string source = field<std::string>(sensor, "GyroBiasSource", "none");
+    const auto bias = vec3(sensor.value("GyroBias", nlohmann::json()));
+    if (source == "none" || !bias || bias->cwiseAbs().maxCoeff() > kMaxGyroBias)
+        return;
+    std::string from = "accelcald, the calibration's";
+    if (source == "estimate")
+        from = fmt::format("accelcald's estimate from {} rests",
+                           field<uint32_t>(sensor, "GyroBiasEstimateRests", 0));
+    else if (source != "calibration")
+        from = "accelcald (" + source.substr(0, 40) + ")";
+    data.gyro = ReportGyro{*bias, std::nullopt, std::move(from)};
 }
 
 void addCheckDocument(ReportData& data, const nlohmann::json& doc) {

@@ -10,6 +10,7 @@
 #include "capture/capture.h"
 #include "fit/model.h"
 #include "fit/thermal.h"
+#include "store/calibration_history.h"
 
 /*
  * What `calib-wizard report` draws, gathered from the documents calib-wizard
@@ -38,6 +39,13 @@ struct ReportHistoryEntry {
     bool current = false;
 };
 
+// The gyro's zero-rate bias, rad/s, and where it comes from.
+struct ReportGyro {
+    Vec3 biasRadS = Vec3::Zero();
+    std::optional<Vec3> stderrRadS; // its standard error, when known
+    std::string from;               // "the calibration, 9 still poses", ...
+};
+
 struct ReportData {
     std::string source; // where the calibration came from, for the title
     std::string id, method, device;
@@ -53,12 +61,27 @@ struct ReportData {
     double driftBoundMg = 0;
     unsigned driftOrientations = 0;
     std::vector<ReportHistoryEntry> history;
+    std::optional<ReportGyro> gyro;
 };
 
 // S, O, g, scale and the figures of a fit, check or show --json document
-// (check's calibration is under "calibration"); its poses (fit) and checked
-// orientations (check).  nullopt with a reason when it is none of them.
+// (check's calibration is under "calibration"); its poses (fit), checked
+// orientations (check) and gyro bias (fit --gyro).  nullopt with a reason
+// when it is none of them.
 std::optional<std::string> addCalibrationDocument(ReportData& data, const nlohmann::json& doc);
+
+// accelcald's store file (store/calibration_store.h, parsed and validated
+// by its own parser): S, O, g, scale, the fit's figures, the thermal model
+// and the gyro's bias that it holds.
+void addStoreRecord(ReportData& data, const CalibrationRecord& record);
+
+// The history kept beside a store file (newest first); the entry of the
+// calibration added is the one marked in use.
+void addStoreHistory(ReportData& data, const std::vector<HistoryEntry>& entries);
+
+// The Sensor's GyroBias and GyroBiasSource properties (readProperties()),
+// when accelcald has them and subtracts a bias.
+void addGyroProperties(ReportData& data, const nlohmann::json& sensor);
 
 // The orientations a check --json document scored, and their RMS.
 void addCheckDocument(ReportData& data, const nlohmann::json& doc);

@@ -229,6 +229,52 @@ std::string driftPlot(const ReportData& data, const Box& b) {
     return out;
 }
 
+std::string gyroPlot(const ReportData& data, const Box& b) {
+    const std::string title = "Gyro bias: zero-rate output per axis";
+    if (!data.gyro)
+        return emptyPanel(b, title, "No gyro bias (none in the calibration, or no gyroscope)");
+    const ReportGyro& g = *data.gyro;
+    constexpr double kDegPerRad = 180 / M_PI;
+    double extent = 0.5; // deg/s: a bias of a few tenths still reads
+    for (int a = 0; a < 3; ++a)
+        extent = std::max(extent,
+                          (std::abs(g.biasRadS[a]) + (g.stderrRadS ? 2 * (*g.stderrRadS)[a] : 0)) *
+                              kDegPerRad * 1.6); // room for the value labels
+    Frame f{b.x, b.y, b.w, b.h, {}, {}, title, "axis", "bias (°/s)"};
+    f.sx = Scale{0, 3, b.x, b.x + b.w};
+    f.sy = Scale{-extent, extent, b.y + b.h, b.y};
+    std::string out = axes(f, {}, ticks(-extent, extent, 4));
+    const std::string_view colours[] = {kBlue, kVermillion, kGreen};
+    const double slot = b.w / 3;
+    for (int a = 0; a < 3; ++a) {
+        const double deg = g.biasRadS[a] * kDegPerRad;
+        const double x = f.sx(a) + slot * 0.3, cx = x + slot * 0.2;
+        out += fmt::format("<g id=\"gyro-{}\">\n<title>{}: {:+.3f} °/s ({:+.5f} rad/s)</title>\n",
+                           kAxisName[a], kAxisName[a], deg, g.biasRadS[a]);
+        out += rect(x, f.sy(0), slot * 0.4, f.sy(deg) - f.sy(0),
+                    attrs("bar bar-gyro", colours[a], "stroke=\"#000\""));
+        if (g.stderrRadS) {
+            const double e = 2 * (*g.stderrRadS)[a] * kDegPerRad;
+            const char* whisker = "class=\"gyro-whisker\" stroke=\"#000\" stroke-width=\"1.5\"";
+            out += line(cx, f.sy(deg - e), cx, f.sy(deg + e), whisker);
+            for (double v : {deg - e, deg + e})
+                out += line(cx - 5, f.sy(v), cx + 5, f.sy(v), whisker);
+        }
+        out += "</g>\n";
+        out += text(cx, b.y + b.h + 16, kAxisName[a], "class=\"tick\" text-anchor=\"middle\"");
+        out += text(cx, deg >= 0 ? f.sy(deg) - 6 : f.sy(deg) + 14, fmt::format("{:+.2f}", deg),
+                    fmt::format("class=\"series-label gyro-value\" fill=\"{}\" "
+                                "text-anchor=\"middle\"",
+                                colours[a]));
+    }
+    out +=
+        text(b.x, b.y + b.h + 52,
+             fmt::format("{:+.5f} {:+.5f} {:+.5f} rad/s{}; from {}", g.biasRadS[0], g.biasRadS[1],
+                         g.biasRadS[2], g.stderrRadS ? ", bars +-2 standard errors" : "", g.from),
+             "class=\"note\"");
+    return out;
+}
+
 std::string historyList(const ReportData& data, const Box& b) {
     std::string out =
         text(b.x, b.y - 14, "History: the calibrations kept, newest first", "class=\"plot-title\"");

@@ -29,6 +29,9 @@ std::string orientationPlot(const ReportData& data, const Box& box);
 std::string thermalPlot(const ReportData& data, const Box& box);
 // The drift watch's RMS against its bound.
 std::string driftPlot(const ReportData& data, const Box& box);
+// The gyro's bias per axis in deg/s (rad/s beside it), +-2 standard
+// errors where known.
+std::string gyroPlot(const ReportData& data, const Box& box);
 // The calibrations kept, newest first.
 std::string historyList(const ReportData& data, const Box& box);
 

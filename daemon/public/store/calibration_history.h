@@ -1,0 +1,1 @@
+../../store/calibration_history.h

@@ -1,0 +1,1 @@
+../../store/calibration_store.h

@@ -1,0 +1,1 @@
+../../store/gyro_calibration.h

@@ -1,0 +1,1 @@
+../../store/hardware_offsets.h
