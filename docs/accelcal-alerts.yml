@@ -38,3 +38,15 @@ groups:
         annotations:
           summary: "{{ $labels.instance }}: accelcald's metrics are stale"
           description: accelcal.prom was last written {{ $value | humanizeDuration }} ago.
+      - alert: AccelcalRestarting
+        # Three starts or more within the hour (accelcal_restarts_total
+        # counts them since boot, also those between two scrapes): a crash
+        # or watchdog loop, or a board that keeps rebooting its service.
+        expr: increase(accelcal_restarts_total[1h]) >= 3
+        labels:
+          severity: warning
+        annotations:
+          summary: "{{ $labels.instance }}: accelcald keeps restarting"
+          description: >-
+            accelcald started {{ $value | printf "%.0f" }} times in the last hour:
+            see `journalctl -u accelcald` for why it stops.

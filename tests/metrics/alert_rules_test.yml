@@ -55,3 +55,21 @@ tests:
             exp_annotations:
               summary: "board-1: accelcald's metrics are stale"
               description: "accelcal.prom was last written 11m 0s ago."
+  - interval: 1m
+    input_series:
+      - series: 'accelcal_restarts_total{instance="board-1"}'
+        values: '0 0 1 2 3x60'
+      - series: 'accelcal_restarts_total{instance="board-2"}'
+        values: '0 1 2x60'
+    alert_rule_test:
+      - eval_time: 3m
+        alertname: AccelcalRestarting
+      - eval_time: 5m
+        alertname: AccelcalRestarting
+        exp_alerts:
+          - exp_labels:
+              severity: warning
+              instance: board-1
+            exp_annotations:
+              summary: "board-1: accelcald keeps restarting"
+              description: "accelcald started 3 times in the last hour: see `journalctl -u accelcald` for why it stops."

@@ -20,7 +20,7 @@ def promtool(*args):
 def test_rules_check():
     result = promtool("check", "rules", RULES)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "SUCCESS: 3 rules found" in result.stdout
+    assert "SUCCESS: 4 rules found" in result.stdout
 
 
 def test_rules_fire_as_documented():
