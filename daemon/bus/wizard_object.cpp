@@ -25,6 +25,19 @@ namespace {
 // Progress is emitted in steps of this much, not once per sample.
 constexpr double kProgressStep = 0.02;
 
+// A method of one uint32 and an empty reply (Capture's pose, Extend's
+// number of poses): `act` does it; its failure is the bus error.
+template <typename Act>
+int replyToUint32Call(sd_bus_message* call, sd_bus_error* error, Act act) {
+    uint32_t value = 0;
+    int r = sd_bus_message_read(call, "u", &value);
+    if (r < 0)
+        return r;
+    if (Result<void> done = act(value); !done)
+        return setBusError(error, done.error());
+    return sd_bus_reply_method_return(call, "");
+}
+
 /*
  * ExportCapture writes into a file the caller opened (and so may write): the
  * daemon never opens a path a caller names, and the file lands where the
@@ -222,23 +235,13 @@ int WizardObject::startAuthorized(sd_bus_message* call, sd_bus_error* error,
 }
 
 int WizardObject::capture(sd_bus_message* call, sd_bus_error* error) {
-    uint32_t pose = 0;
-    int r = sd_bus_message_read(call, "u", &pose);
-    if (r < 0)
-        return r;
-    if (Result<void> captured = session_.capture(senderOf(call), pose); !captured)
-        return setBusError(error, captured.error());
-    return sd_bus_reply_method_return(call, "");
+    return replyToUint32Call(call, error,
+                             [&](uint32_t pose) { return session_.capture(senderOf(call), pose); });
 }
 
 int WizardObject::extend(sd_bus_message* call, sd_bus_error* error) {
-    uint32_t poses = 0;
-    int r = sd_bus_message_read(call, "u", &poses);
-    if (r < 0)
-        return r;
-    if (Result<void> extended = session_.extend(senderOf(call), poses); !extended)
-        return setBusError(error, extended.error());
-    return sd_bus_reply_method_return(call, "");
+    return replyToUint32Call(
+        call, error, [&](uint32_t poses) { return session_.extend(senderOf(call), poses); });
 }
 
 int WizardObject::fit(sd_bus_message* call, sd_bus_error* error) {
