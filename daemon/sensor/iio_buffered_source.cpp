@@ -23,9 +23,10 @@ using iio::nowNs;
 
 namespace {
 
-// Half the shortest silence that counts as a lost device: a silence is
-// noticed 2 to 3 s after the last sample, at one wake-up a second while the
-// data flows (each tick is a wake-up the clients did not ask for).
+// Half the shortest silence that counts as a stalled device: one wake-up a
+// second while the data flows (each tick is a wake-up the clients did not
+// ask for).  A device that went away is noticed at the first tick after its
+// last samples (checkSilence), a stalled one 2 to 3 s after them.
 constexpr int64_t kWatchdogIntervalNs = IioBufferedSource::kMinSilenceNs / 2;
 
 // A scan element's encoding, if it decodes into what the code stores (a
@@ -522,12 +523,19 @@ void IioBufferedSource::updatePendingEvent() {
 }
 
 Result<void> IioBufferedSource::checkSilence() {
-    int64_t silence = nowNs(CLOCK_MONOTONIC) - lastSampleMonoNs_;
-    if (silence < std::max(kMinSilenceNs, 20 * periodNs_))
-        return {};
+    const int64_t silence = nowNs(CLOCK_MONOTONIC) - lastSampleMonoNs_;
     const SourceInfo& info = device_->info();
+    // A tick that finds two refills' worth of silence asks whether the
+    // device is still there (one read of its name in sysfs, only while it is
+    // quiet): an unplugged sensor is declared gone within a tick of its last
+    // samples, not after the two seconds a present but silent one gets.
+    const int64_t refillNs = std::max<int64_t>(1, int64_t(info.bufferSamples)) * periodNs_;
+    if (silence < 2 * refillNs)
+        return {};
     if (!device_->present())
         return fail(-ENODEV, fmt::format("Device {} ({}) went away", info.device, info.uri));
+    if (silence < std::max(kMinSilenceNs, 20 * periodNs_))
+        return {};
     return fail(-ETIMEDOUT, fmt::format("Device {} sent no samples for {:.1f} s", info.device,
                                         double(silence) * 1e-9));
 }

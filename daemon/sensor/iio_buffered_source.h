@@ -31,8 +31,9 @@ namespace accel {
  * useful: the buffer's poll fd (or, on the network backend, which has none,
  * a refill clock), decoded samples still waiting, and a watchdog timer.  A
  * device that vanishes leaves its buffer silent (the kernel never wakes
- * poll() after an unbind), so the watchdog probes the device after a
- * silence and read() then fails with -ENODEV.
+ * poll() after an unbind), so a watchdog tick that finds two refills' worth
+ * of silence probes the device, and read() then fails with -ENODEV; a
+ * device still there but silent for kMinSilenceNs fails with -ETIMEDOUT.
  */
 class IioBufferedSource final : public IioSource {
 public:
@@ -60,7 +61,7 @@ public:
     // loop before samples are lost.
     static constexpr int64_t kKernelBufferNs = 2'560'000'000;
     static constexpr unsigned kMinKernelBlocks = 4;
-    // After this much silence the device is probed (and declared gone).
+    // After this much silence a device still present is declared stalled.
     static constexpr int64_t kMinSilenceNs = 2'000'000'000;
     // The delivered rate is measured over windows of at least this long
     // (and 8 steps) of driver timestamps; a rate off sampling_frequency by
