@@ -69,6 +69,14 @@
     <property name="Temperature" type="d" access="read"/>
     <!-- The die temperature the calibration was made at, degC (NaN: unknown). -->
     <property name="CalibrationTemperature" type="d" access="read"/>
+    <!-- The gyro's bias subtracted from every gyro reading now, rad/s (x, y, z). -->
+    <property name="GyroBias" type="ad" access="read"/>
+    <!-- Where GyroBias comes from: "estimate" (the board's natural rests), "calibration" or "none". -->
+    <property name="GyroBiasSource" type="s" access="read"/>
+    <!-- The gyro's bias measured over the board's natural rests, rad/s (NaN: none yet). -->
+    <property name="GyroBiasEstimate" type="ad" access="read"/>
+    <!-- The rests that agree on GyroBiasEstimate (it is subtracted from 3). -->
+    <property name="GyroBiasEstimateRests" type="u" access="read"/>
     <!-- The newest sample: A = S (V - O) and V, m/s^2, and the driver's timestamp. -->
     <method name="GetReading">
       <arg name="corrected" type="(ddd)" direction="out"/>

@@ -63,6 +63,23 @@ struct DriftStatus {
 };
 
 /*
+ * The gyro's bias (issue 24), as the Sensor interface shows it: what is
+ * subtracted from the gyro readings now, where it comes from, and the
+ * estimate from the board's natural rests (drift/gyro_bias_estimator.h).
+ */
+struct GyroBiasStatus {
+    std::array<double, 3> bias{}; // rad/s, subtracted from every gyro reading
+    // "estimate" (the rests'), "calibration" (the store's [gyro]) or "none".
+    std::string source = "none";
+    std::array<double, 3> estimate{std::numeric_limits<double>::quiet_NaN(),
+                                   std::numeric_limits<double>::quiet_NaN(),
+                                   std::numeric_limits<double>::quiet_NaN()}; // rad/s; NaN: none
+    uint32_t estimateRests = 0; // the rests that agree on it
+
+    bool operator==(const GyroBiasStatus&) const = default;
+};
+
+/*
  * What the bus layer asks of the daemon: the seam between the D-Bus face
  * and the sample pipeline, so that the bus objects never touch the device,
  * the store or the socket themselves.

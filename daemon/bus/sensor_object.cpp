@@ -113,6 +113,12 @@ void SensorObject::setDrift(const DriftStatus& drift) {
     publish(next);
 }
 
+void SensorObject::setGyroBias(const GyroBiasStatus& gyroBias) {
+    SensorState next = state_;
+    next.gyroBias = gyroBias;
+    publish(next);
+}
+
 void SensorObject::adviseRecalibration(const std::string& reason) {
     int r = sd_bus_emit_signal(bus_, api::kObjectPath, api::kSensorInterface,
                                "RecalibrationAdvised", "s", reason.c_str());

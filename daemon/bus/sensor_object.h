@@ -38,6 +38,7 @@ public:
     void setStatus(const SensorStatus& status);
     void setCalibration(const CalibrationStatus& calibration);
     void setDrift(const DriftStatus& drift);
+    void setGyroBias(const GyroBiasStatus& gyroBias);
     // The RecalibrationAdvised(s reason) signal.
     void adviseRecalibration(const std::string& reason);
     /*
@@ -56,6 +57,7 @@ public:
     const SensorStatus& status() const { return state_.status; }
     const CalibrationStatus& calibration() const { return state_.calibration; }
     const DriftStatus& drift() const { return state_.drift; }
+    const GyroBiasStatus& gyroBias() const { return state_.gyroBias; }
 
 private:
     SensorObject(sd_bus* bus, CalibratorController& controller, const CalibrationSession& session,

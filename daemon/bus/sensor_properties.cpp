@@ -47,6 +47,15 @@ const SensorProperty kSensorProperties[] = {
     {"Temperature", "d", [](const SensorState& s) { return PropertyValue(s.temperatureC); }},
     {"CalibrationTemperature", "d",
      [](const SensorState& s) { return PropertyValue(s.calibration.temperatureC); }},
+    {"GyroBias", "ad",
+     [](const SensorState& s) { return PropertyValue(std::span<const double>(s.gyroBias.bias)); }},
+    {"GyroBiasSource", "s", [](const SensorState& s) { return text(s.gyroBias.source); }},
+    {"GyroBiasEstimate", "ad",
+     [](const SensorState& s) {
+         return PropertyValue(std::span<const double>(s.gyroBias.estimate));
+     }},
+    {"GyroBiasEstimateRests", "u",
+     [](const SensorState& s) { return PropertyValue(s.gyroBias.estimateRests); }},
 };
 
 } // namespace

@@ -16,6 +16,7 @@ struct SensorState {
     SensorStatus status;
     CalibrationStatus calibration;
     DriftStatus drift;
+    GyroBiasStatus gyroBias;
     double temperatureC = std::numeric_limits<double>::quiet_NaN(); // as announced
 };
 

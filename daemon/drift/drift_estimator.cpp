@@ -11,16 +11,16 @@
 
 namespace accel {
 
-namespace {
-
 double spanSeconds(int64_t firstNs, int64_t lastNs, double count) {
-    // n readings span n sample periods.
     if (count < 2)
         return 0;
     return static_cast<double>(lastNs - firstNs) / 1e9 * count / (count - 1);
 }
 
-} // namespace
+bool isGap(int64_t previousNs, int64_t ns, double maxGapSeconds) {
+    const int64_t step = ns - previousNs;
+    return step <= 0 || static_cast<double>(step) > maxGapSeconds * 1e9;
+}
 
 void DriftCluster::keep(const DriftRest& rest) {
     rests[next] = rest;
@@ -92,11 +92,8 @@ void DriftEstimator::reset() {
 
 DriftEstimator::Event DriftEstimator::add(const Reading& reading) {
     Event event = Event::None;
-    if (lastNs_) {
-        const int64_t step = reading.timestampNs - *lastNs_;
-        if (step <= 0 || static_cast<double>(step) > options_.maxGapSeconds * 1e9)
-            event = flush();
-    }
+    if (lastNs_ && isGap(*lastNs_, reading.timestampNs, options_.maxGapSeconds))
+        event = flush();
     lastNs_ = reading.timestampNs;
 
     const bool wasStill = detector_.still();

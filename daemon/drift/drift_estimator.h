@@ -48,6 +48,12 @@ struct DriftOptions {
     double maxGapSeconds = 1.0;
 };
 
+// The length of a rest of `count` readings: n readings span n sample periods.
+double spanSeconds(int64_t firstNs, int64_t lastNs, double count);
+// A step of more than maxGapSeconds, or one backwards, is a gap in the
+// stream (it stopped, the clock was set): a rest never spans one.
+bool isGap(int64_t previousNs, int64_t ns, double maxGapSeconds);
+
 // What the watch knows now.
 struct DriftEstimate {
     double rmsMg = std::numeric_limits<double>::quiet_NaN(); // NaN until a rest is seen

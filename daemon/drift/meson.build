@@ -1,9 +1,10 @@
 # The drift watch: |a| - g of the board's natural rests, per orientation,
-# against the calibration in use (and, opt-in, a refined offset).  Pure code
-# fed corrected readings: the service wires it beside the stream and the
-# session.
+# against the calibration in use (and, opt-in, a refined offset), and the
+# gyro's bias over the same rests.  Pure code fed corrected readings: the
+# service wires it beside the stream and the session.
 drift_sources = files(
     'drift_estimator.cpp',
+    'gyro_bias_estimator.cpp',
     'offset_refinement.cpp',
 )
 

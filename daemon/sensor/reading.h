@@ -21,7 +21,8 @@ struct Reading {
     std::array<int16_t, 3> counts{};
     // The sample's die temperature, degrees C; NaN when the device gives none.
     double temperatureC = std::numeric_limits<double>::quiet_NaN();
-    // The gyro, rad/s, its calibrated bias removed; nullopt without a gyro.
+    // The gyro, rad/s, its bias removed (the calibration's or the natural
+    // rests' estimate: service/gyro_bias_watch.h); nullopt without a gyro.
     std::optional<std::array<double, 3>> gyro;
 };
 

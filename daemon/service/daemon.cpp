@@ -53,7 +53,11 @@ Daemon::Daemon(sd_event* event, CommandLine commandLine, DaemonConfig config,
                  [this](const CalibrationRecord& record, Completion done) {
                      commitCalibration(record, std::move(done));
                  },
-             }) {
+             }),
+      gyroBias_(calibration_, config_, [this](const GyroBiasStatus& status) {
+          if (bus_)
+              bus_->sensor().setGyroBias(status);
+      }) {
 }
 
 Daemon::~Daemon() {
@@ -169,6 +173,7 @@ void Daemon::onIdle() {
     // The drift watch sees the board only while it streams: a rest in
     // progress ends here, as when the device is lost.
     drift_.endRest();
+    gyroBias_.endRest();
     state_ = DeviceState::Idle;
     log::info("Idle: no readings client, calibration or GetReading for {} s; the sensor is off",
               double(config_.idleTimeoutUs) / 1e6);
@@ -229,6 +234,7 @@ void Daemon::onLost(const std::string& reason, bool unexpected) {
     latest_.reset();
     // A rest in progress ends with the stream (the board may move unseen).
     drift_.endRest();
+    gyroBias_.endRest();
     idle_.answerReadings();
     bus_->sensor().setTemperature(std::numeric_limits<double>::quiet_NaN());
     // A planned reopen (a new rate, a reload) is no fault worth a warning.
@@ -247,8 +253,7 @@ Correction Daemon::correction() const {
     if (config_.applyMountMatrix && device_)
         correction.mountMatrix = &device_->mountMatrix;
     correction.gyroScale = device_ && device_->gyro ? device_->gyroScale : 0;
-    if (const auto& active = calibration_.active(); active && active->gyro)
-        correction.gyroBias = &active->gyro->bias;
+    correction.gyroBias = gyroBias_.bias(); // the rests' estimate, or the calibration's
     if (const auto& active = calibration_.active(); active && active->thermal) {
         correction.thermal = &*active->thermal;
         correction.calibrationTemperatureC =
@@ -275,6 +280,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     drift_.watch(readings_);
+    gyroBias_.watch(readings_, current.gyroBias);
     idle_.answerReadings(); // GetReadings that woke the sensor
     if (started || !ready_)
         notifyStatus();
@@ -423,6 +429,7 @@ void Daemon::publishCalibration() {
     if (bus_)
         bus_->sensor().setCalibration(status);
     drift_.follow(status);
+    gyroBias_.follow(); // the calibration's [gyro], a reloaded refine-gyro-bias
     // Only the calibration part: the device part comes from
     // publishSensorStatus(), so clients never see the two disagree.
     if (stream_)

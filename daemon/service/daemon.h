@@ -20,6 +20,7 @@
 #include "service/background_task.h"
 #include "service/calibration_state.h"
 #include "service/drift_watch.h"
+#include "service/gyro_bias_watch.h"
 #include "service/idle_policy.h"
 #include "service/offset_register_policy.h"
 #include "service/service_options.h"
@@ -114,6 +115,8 @@ private:
     // Always on while a calibration applies: it takes the samples that flow
     // and never asks for any (it keeps no buffer awake).
     DriftWatch drift_;
+    // The gyro's bias from the same rests, and which bias is subtracted.
+    GyroBiasWatch gyroBias_;
     bool ready_ = false;
 
     // metrics-dir: the state for a dashboard (daemon_metrics.cpp), last so first gone.

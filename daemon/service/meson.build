@@ -7,6 +7,7 @@ service_sources = files(
     'daemon.cpp',
     'daemon_metrics.cpp',
     'drift_watch.cpp',
+    'gyro_bias_watch.cpp',
     'idle_policy.cpp',
     'library_stderr.cpp',
     'offset_register_policy.cpp',

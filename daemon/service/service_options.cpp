@@ -41,6 +41,8 @@ const std::map<std::string_view, std::string_view> kHelp = {
     {"metrics-dir",
      "directory for accelcal.prom (node exporter's textfile collector); off if unset"},
     {"gyroscope", "read the gyro in the same buffer where the device has one (true/false)"},
+    {"refine-gyro-bias",
+     "subtract the gyro bias measured over the board's rests, never saved (true/false)"},
 };
 
 } // namespace

@@ -21,7 +21,7 @@ namespace accel {
 
 namespace {
 
-constexpr std::array<std::string_view, 22> kNames = {
+constexpr std::array<std::string_view, 23> kNames = {
     "uri",           "device",           "rate",
     "socket",        "calibration",      "bus",
     "log-level",     "gravity",          "latitude",
@@ -29,7 +29,7 @@ constexpr std::array<std::string_view, 22> kNames = {
     "queue-limit",   "stall-timeout",    "drift-bound",
     "refine-offset", "hardware-offsets", "latency",
     "idle-timeout",  "history",          "metrics-dir",
-    "gyroscope",
+    "gyroscope",     "refine-gyro-bias",
 };
 
 constexpr size_t kMaxConfigSize = 64 * 1024;
@@ -181,6 +181,11 @@ Result<void> applyDaemonSetting(DaemonConfig& config, std::string_view key,
         if (!v)
             return bad(key, value, "true or false");
         config.refineOffset = *v;
+    } else if (key == "refine-gyro-bias") {
+        auto v = parseBool(value);
+        if (!v)
+            return bad(key, value, "true or false");
+        config.refineGyroBias = *v;
     } else if (key == "latency") {
         // At most a second: a refill must finish within libiio's timeout.
         return storeSetting(config.latencyMs,

@@ -46,6 +46,9 @@ struct DaemonConfig {
     // Refit O (S fixed) from the drift watch's rests and save it as a new
     // calibration when that clearly helps (opt-in).
     bool refineOffset = false;
+    // Subtract the gyro bias estimated from the board's natural rests once
+    // enough of them agree (in memory: never written to the store).
+    bool refineGyroBias = true;
     // Readings-socket latency of a client that asks for none, and the most
     // granted: ms, the sensor is read in refills of about this much data.
     double latencyMs = kDefaultLatencyMs;

@@ -24,7 +24,7 @@ TEST(SensorProperties, EachNameAndSignatureOnce) {
             << p.name;
         EXPECT_EQ(findSensorProperty(p.name), &p);
     }
-    EXPECT_EQ(names.size(), 23u);
+    EXPECT_EQ(names.size(), 27u);
     EXPECT_EQ(findSensorProperty("NoSuchProperty"), nullptr);
 }
 
@@ -60,6 +60,30 @@ TEST(SensorProperties, StillUnknownIsNoChange) {
     ASSERT_EQ(changed.size(), 1u);
     EXPECT_STREQ(changed[0], "Drift");
     EXPECT_EQ(changedSensorProperties(after, before).size(), 1u);
+}
+
+// The gyro's bias estimate is NaN NaN NaN until a rest: still unknown is no
+// change, and each of its parts is its own property.
+TEST(SensorProperties, GyroBiasEstimateIsAnnouncedWhenARestEnds) {
+    SensorState before;
+    SensorState after = before;
+    EXPECT_TRUE(changedSensorProperties(before, after).empty());
+    after.gyroBias.estimate = {0.03, -0.05, 0.014};
+    after.gyroBias.estimateRests = 1;
+    auto changed = changedSensorProperties(before, after);
+    ASSERT_EQ(changed.size(), 2u);
+    EXPECT_STREQ(changed[0], "GyroBiasEstimate");
+    EXPECT_STREQ(changed[1], "GyroBiasEstimateRests");
+    before = after;
+    after.gyroBias.bias = after.gyroBias.estimate;
+    after.gyroBias.source = "estimate";
+    changed = changedSensorProperties(before, after);
+    ASSERT_EQ(changed.size(), 2u);
+    EXPECT_STREQ(changed[0], "GyroBias");
+    EXPECT_STREQ(changed[1], "GyroBiasSource");
+    const auto* p = findSensorProperty("GyroBias");
+    ASSERT_NE(p, nullptr);
+    EXPECT_EQ(std::get<std::span<const double>>(p->read(after)).size(), 3u);
 }
 
 // A CalibrationError quotes the file it could not load: whatever a writer

@@ -2,11 +2,13 @@
 /*
  * The drift watch's cost per reading, the daemon's hot path: one minute of
  * a 1 kHz stream (the board resting, then moved between rests) through
- * DriftEstimator::add().  Figures in docs/benchmarks.md.
+ * DriftEstimator::add(), and the same readings with a gyro through
+ * GyroBiasEstimator::add().  Figures in docs/benchmarks.md.
  */
 #include <benchmark/benchmark.h>
 
 #include "drift/drift_estimator.h"
+#include "drift/gyro_bias_estimator.h"
 #include "sensor/correction.h"
 #include "support/simulated_mpu6050.h"
 
@@ -59,6 +61,30 @@ void BM_DriftWatchMoved1kHz(benchmark::State& state) {
     runWatch(state, true);
 }
 BENCHMARK(BM_DriftWatchMoved1kHz)->Unit(benchmark::kMillisecond);
+
+void runGyroBias(benchmark::State& state, bool moving) {
+    std::vector<Reading> readings = minuteAt1kHz(moving);
+    for (Reading& reading : readings)
+        reading.gyro = std::array<double, 3>{0.03, -0.05, 0.014};
+    const std::array<double, 3> applied{};
+    for (auto _ : state) {
+        GyroBiasEstimator estimator;
+        for (const Reading& reading : readings)
+            benchmark::DoNotOptimize(estimator.add(reading, applied));
+        benchmark::DoNotOptimize(estimator.estimate());
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(readings.size()));
+}
+
+void BM_GyroBiasResting1kHz(benchmark::State& state) {
+    runGyroBias(state, false);
+}
+BENCHMARK(BM_GyroBiasResting1kHz)->Unit(benchmark::kMillisecond);
+
+void BM_GyroBiasMoved1kHz(benchmark::State& state) {
+    runGyroBias(state, true);
+}
+BENCHMARK(BM_GyroBiasMoved1kHz)->Unit(benchmark::kMillisecond);
 
 } // namespace
 } // namespace accel

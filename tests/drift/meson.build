@@ -1,6 +1,8 @@
 # The drift watch (daemon/drift), pure: the simulated MPU6050 calibrated by
-# the product's pipeline, then used for simulated hours.
+# the product's pipeline, then used for simulated hours; the gyro's bias from
+# the same rests.
 drift_estimator_test = executable('drift-estimator-test', 'drift_estimator_test.cpp',
+    'gyro_bias_estimator_test.cpp',
     dependencies: [drift_dep, capture_dep, test_support_dep, gtest_dep])
 test('drift-estimator', drift_estimator_test, suite: 'unit', timeout: 120)
 

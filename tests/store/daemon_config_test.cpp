@@ -54,7 +54,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
                        "latency = 2\n"
                        "idle-timeout = 0.5\n"
                        "history = 25\n"
-                       "gyroscope = false\n";
+                       "gyroscope = false\n"
+                       "refine-gyro-bias = off\n";
     auto config = parseDaemonConfig(text, "accelcald.conf");
     ASSERT_TRUE(config) << config.error().message;
     EXPECT_EQ(config->uri, "ip:192.168.1.20");
@@ -81,6 +82,8 @@ TEST(DaemonConfig, EverySettingIsRead) {
     EXPECT_EQ(config->historyLimit, 25u);
     EXPECT_FALSE(config->gyroscope);
     EXPECT_TRUE(DaemonConfig{}.gyroscope);
+    EXPECT_FALSE(config->refineGyroBias);
+    EXPECT_TRUE(DaemonConfig{}.refineGyroBias);
 }
 
 // Issue 13: "gravity = 9.5" loaded, and then every Wizard.Start failed.
@@ -177,6 +180,7 @@ TEST(DaemonConfig, ProblemsAreReportedWithLineAndName) {
         {"[accelcald]\nstall-timeout = -1\n", "stall-timeout: '-1' is not"},
         {"[accelcald]\nhardware-offsets = 2\n", "hardware-offsets: '2' is not true or false"},
         {"[accelcald]\ngyroscope = maybe\n", "gyroscope: 'maybe' is not true or false"},
+        {"[accelcald]\nrefine-gyro-bias = 2\n", "refine-gyro-bias: '2' is not true or false"},
         {"[accelcald]\nqueue-limit = 10\n", "queue-limit: '10' is not"},
         {"[accelcald]\ndrift-bound = 0.05\n", "drift-bound: '0.05' is not an RMS"},
         {"[accelcald]\ndrift-bound = 31\n", "drift-bound: '31' is not"},

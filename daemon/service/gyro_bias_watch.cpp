@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
+#include "service/gyro_bias_watch.h"
+
+#include <numbers>
+
+#include "base/log.h"
+
+namespace accel {
+
+namespace {
+
+constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
+
+} // namespace
+
+GyroBiasWatch::GyroBiasWatch(const CalibrationState& calibration, const DaemonConfig& config,
+                             Publish publish)
+    : calibration_(calibration), config_(config), publish_(std::move(publish)) {
+}
+
+const Vec3* GyroBiasWatch::bias() const {
+    if (config_.refineGyroBias && settled_)
+        return &*settled_;
+    if (const auto& active = calibration_.active(); active && active->gyro)
+        return &active->gyro->bias;
+    return nullptr;
+}
+
+void GyroBiasWatch::follow() {
+    publish();
+}
+
+void GyroBiasWatch::endRest() {
+    if (estimator_.flush())
+        publish();
+}
+
+void GyroBiasWatch::watch(std::span<const Reading> readings, const Vec3* applied) {
+    // A device without a gyro (or with it off): nothing to estimate.
+    if (readings.empty() || !readings.front().gyro)
+        return;
+    // A copy: a rest that settles mid-batch changes what bias() points at.
+    std::array<double, 3> subtracted{};
+    if (applied)
+        subtracted = {applied->x(), applied->y(), applied->z()};
+    bool changed = false;
+    for (const Reading& reading : readings)
+        changed = estimator_.add(reading, subtracted) || changed;
+    if (!changed)
+        return;
+    const GyroBiasEstimate& estimate = estimator_.estimate();
+    const GyroRest& rest = estimator_.last();
+    const Vec3 mean = Vec3(rest.mean[0], rest.mean[1], rest.mean[2]) * kDegreesPerRadian;
+    log::debug("Gyro rest of {:.1f} s: ({:.4f}, {:.4f}, {:.4f}) deg/s; {} of the last {} rests "
+               "agree",
+               static_cast<double>(rest.lastNs - rest.firstNs) / 1e9, mean.x(), mean.y(), mean.z(),
+               estimate.rests, estimate.kept);
+    if (estimate.settled) {
+        const Vec3 next(estimate.bias[0], estimate.bias[1], estimate.bias[2]);
+        const Vec3 d = next * kDegreesPerRadian;
+        if (!settled_)
+            log::info("Gyro bias from {} natural rests: ({:.4f}, {:.4f}, {:.4f}) deg/s{}",
+                      estimate.rests, d.x(), d.y(), d.z(),
+                      config_.refineGyroBias ? "; subtracted from the gyro readings from now on"
+                                             : " (refine-gyro-bias is off: not subtracted)");
+        else
+            log::debug("Gyro bias from {} natural rests: ({:.4f}, {:.4f}, {:.4f}) deg/s",
+                       estimate.rests, d.x(), d.y(), d.z());
+        settled_ = next;
+    }
+    publish();
+}
+
+void GyroBiasWatch::publish() {
+    GyroBiasStatus status;
+    if (const Vec3* b = bias()) {
+        status.bias = {b->x(), b->y(), b->z()};
+        status.source = config_.refineGyroBias && settled_ ? "estimate" : "calibration";
+    }
+    const GyroBiasEstimate& estimate = estimator_.estimate();
+    status.estimate = estimate.bias;
+    status.estimateRests = estimate.rests;
+    publish_(status);
+}
+
+} // namespace accel
