@@ -265,10 +265,6 @@ def test_the_daemons_gyro_bias_is_drawn_as_the_bus_says(calibrated):
     other than none), the panel's note otherwise."""
     bus, directory, _, _, _ = calibrated
     out = os.path.join(directory, "daemon-gyro.svg")
-    result = harness.wizard(bus, "report", "--output", out)
-    assert result.returncode == 0, result.stderr
-    with open(out, encoding="utf-8") as f:
-        svg = f.read()
 
     def sensor(name):
         proc = subprocess.run(
@@ -278,14 +274,24 @@ def test_the_daemons_gyro_bias_is_drawn_as_the_bus_says(calibrated):
             capture_output=True, text=True, timeout=30)
         return json.loads(proc.stdout)["data"] if proc.returncode == 0 else None
 
-    source = sensor("GyroBiasSource")
+    # The estimate may move with a rest that ends meanwhile: the bus read
+    # before and after the report must agree.
+    for _ in range(5):
+        before = (sensor("GyroBiasSource"), sensor("GyroBias"))
+        result = harness.wizard(bus, "report", "--output", out)
+        assert result.returncode == 0, result.stderr
+        if (sensor("GyroBiasSource"), sensor("GyroBias")) == before:
+            break
+    source, bias = before
+    with open(out, encoding="utf-8") as f:
+        svg = f.read()
     if source in (None, "none"):
         assert "No gyro bias" in svg and 'class="bar bar-gyro"' not in svg
     else:
-        bias = sensor("GyroBias")
         assert svg.count('class="bar bar-gyro"') == 3, svg
         for value in bias:
             assert f"{value:+.5f}" in svg, (value, bias)
+        print(f"the daemon's gyro bias, {source}: {bias}")
 
 
 def test_a_bad_store_file_is_one_clear_line(calibrated):
