@@ -20,7 +20,7 @@ from daemon_fixtures import running_daemon
 from emu_client import EmuClient
 
 SCALE = 0.001064724  # in_anglvel_scale, rad/s per count
-REST = 3.0  # s: a rest counts from 2 s
+REST = 3.5  # s: a rest counts from 2 s (as in test_drift.py)
 # The store's bias is off by this (0.57 deg/s) on every axis.
 STALE = 0.01
 
