@@ -94,11 +94,13 @@ bool GyroBiasEstimator::add(const Reading& reading, const std::array<double, 3>&
             if (spanSeconds(rest_.firstNs, rest_.lastNs, rest_.count) >= options_.maxRestSeconds)
                 changed = closeRest() || changed;
         } else {
-            // Motion, a gyro that is not quiet, or the start of a run.
+            // Motion, a gyro that is not quiet or has stepped, or the start
+            // of a run.  A new rest may begin with this window: judged on its
+            // own spread alone (rest_ is empty now).
             if (wasStill || rest_.count > 0)
                 changed = closeRest() || changed;
             rest_ = {};
-            if (detector_.still() && quietGyro) {
+            if (detector_.still() && window_.count >= 3 && quiet(window_)) {
                 rest_ = window_;
                 restFirst_ = window_.mean();
             }
