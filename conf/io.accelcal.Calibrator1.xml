@@ -106,6 +106,10 @@
       <arg name="entries" type="aa{sv}" direction="out"/>
       <arg name="skipped" type="as" direction="out"/>
     </method>
+    <!-- The drift watch's estimate over time, oldest first: when it took each value (t, µs since the epoch) and the value (d, mg RMS of |a| - g, as Drift).  In memory, since the calibration in use was taken; at most 256 points, thinned by half when full. -->
+    <method name="DriftHistory">
+      <arg name="points" type="a(td)" direction="out"/>
+    </method>
     <!-- Make the history's entry ID (or a unique prefix of at least 4 characters) the calibration in use, as Save does. Authorized like Save; Busy while another caller's session runs. -->
     <method name="Restore">
       <arg name="id" type="s" direction="in"/>

@@ -7,6 +7,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "base/result.h"
 #include "bus/device_state.h"
@@ -62,6 +63,14 @@ struct DriftStatus {
     bool operator==(const DriftStatus&) const = default;
 };
 
+// One point of the drift watch's estimate over time (Sensor.DriftHistory):
+// when it took this value (µs since the epoch) and the value, mg.
+struct DriftPoint {
+    uint64_t atUs = 0;
+    double rmsMg = 0;
+    bool operator==(const DriftPoint&) const = default;
+};
+
 /*
  * The gyro's bias (issue 24), as the Sensor interface shows it: what is
  * subtracted from the gyro readings now, where it comes from, and the
@@ -112,6 +121,9 @@ public:
 
     // The history (newest first) and the files in it that were skipped.
     virtual HistoryListing calibrationHistory() const = 0;
+    // The drift watch's estimate over time against the calibration in use,
+    // oldest first (service/drift_trail.h: bounded).
+    virtual std::vector<DriftPoint> driftHistory() const = 0;
     // Makes the history's entry `id` (or unique prefix) the calibration in
     // use, as a Save would; InvalidArgs when there is no such entry.
     virtual void restoreCalibration(const std::string& id, Completion done) = 0;

@@ -31,6 +31,9 @@ const sd_bus_vtable* SensorObject::vtable() {
                                 SD_BUS_RESULT("aa{sv}", entries, "as", skipped),
                                 (&methodTrampoline<SensorObject, &SensorObject::listHistory>),
                                 SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS("DriftHistory", SD_BUS_NO_ARGS, SD_BUS_RESULT("a(td)", points),
+                                (&methodTrampoline<SensorObject, &SensorObject::driftHistory>),
+                                SD_BUS_VTABLE_UNPRIVILEGED),
         SD_BUS_METHOD_WITH_ARGS("Restore", SD_BUS_ARGS("s", id), SD_BUS_NO_RESULT,
                                 (&methodTrampoline<SensorObject, &SensorObject::restore>),
                                 SD_BUS_VTABLE_UNPRIVILEGED),
@@ -319,6 +322,23 @@ int SensorObject::listHistory(sd_bus_message* call, sd_bus_error*) {
         return r;
     for (const std::string& problem : listing.problems)
         if ((r = sd_bus_message_append(raw, "s", problem.c_str())) < 0)
+            return r;
+    if ((r = sd_bus_message_close_container(raw)) < 0)
+        return r;
+    return sd_bus_send(nullptr, raw, nullptr);
+}
+
+int SensorObject::driftHistory(sd_bus_message* call, sd_bus_error*) {
+    const std::vector<DriftPoint> points = controller_.driftHistory();
+    sd_bus_message* raw = nullptr;
+    int r = sd_bus_message_new_method_return(call, &raw);
+    SdBusMessagePtr reply(raw);
+    if (r < 0)
+        return r;
+    if ((r = sd_bus_message_open_container(raw, 'a', "(td)")) < 0)
+        return r;
+    for (const DriftPoint& point : points)
+        if ((r = sd_bus_message_append(raw, "(td)", point.atUs, point.rmsMg)) < 0)
             return r;
     if ((r = sd_bus_message_close_container(raw)) < 0)
         return r;

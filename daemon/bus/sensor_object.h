@@ -76,6 +76,7 @@ private:
     int reset(sd_bus_message* call, sd_bus_error* error);
     int setThermalDrift(sd_bus_message* call, sd_bus_error* error);
     int listHistory(sd_bus_message* call, sd_bus_error* error);
+    int driftHistory(sd_bus_message* call, sd_bus_error* error);
     int restore(sd_bus_message* call, sd_bus_error* error);
 
     sd_bus* bus_;

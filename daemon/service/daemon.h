@@ -56,6 +56,7 @@ public:
     void resetCalibration(Completion done) override;
     void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) override;
     HistoryListing calibrationHistory() const override;
+    std::vector<DriftPoint> driftHistory() const override { return drift_.trail().points(); }
     void restoreCalibration(const std::string& id, Completion done) override;
 
 private:

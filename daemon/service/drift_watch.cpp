@@ -22,6 +22,7 @@ void DriftWatch::follow(const CalibrationStatus& status) {
         DriftOptions options;
         options.gravity = status.gravity;
         drift_ = DriftEstimator(options);
+        trail_.clear();
         driftCalibration_ = std::move(judged);
     }
     drift_.setBoundMg(config_.driftBoundMg);
@@ -99,6 +100,7 @@ void DriftWatch::publish() {
     status.sinceUs = estimate.sinceNs > 0 ? static_cast<uint64_t>(estimate.sinceNs / 1000) : 0;
     status.boundMg = drift_.options().boundMg;
     status.advice = drift_.reason();
+    trail_.record(static_cast<uint64_t>(currentTimeUs()), estimate.rmsMg);
     hooks_.publish(status);
 }
 

@@ -10,6 +10,7 @@
 #include "drift/drift_estimator.h"
 #include "sensor/reading.h"
 #include "service/calibration_state.h"
+#include "service/drift_trail.h"
 #include "store/daemon_config.h"
 
 namespace accel {
@@ -43,6 +44,8 @@ public:
     void publish();
 
     const DriftEstimator& estimator() const { return drift_; }
+    // The estimate over time against the calibration followed.
+    const DriftTrail& trail() const { return trail_; }
 
 private:
     void refineOffset();
@@ -51,6 +54,7 @@ private:
     const DaemonConfig& config_;
     Hooks hooks_;
     DriftEstimator drift_;
+    DriftTrail trail_;
     std::optional<std::string> driftCalibration_; // the id it judges; nullopt: none
     bool refining_ = false;                       // a refined offset is being saved
 };

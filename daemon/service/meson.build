@@ -6,6 +6,7 @@ service_sources = files(
     'config_reload.cpp',
     'daemon.cpp',
     'daemon_metrics.cpp',
+    'drift_trail.cpp',
     'drift_watch.cpp',
     'gyro_bias_watch.cpp',
     'idle_policy.cpp',

@@ -91,6 +91,10 @@ def test_an_offset_jump_after_calibration_is_advised_once(client, emu, truth, da
     assert since_floor - 5 < since < time.time()
     assert advices(client) == []
     assert client.sensor_property("DriftAdvice") == ""
+    # Its estimate over time (DriftHistory): a point per value, oldest first.
+    early = [(int(t), float(v)) for t, v in client.sensor.DriftHistory()]
+    assert early and early[-1][1] == pytest.approx(before), early
+    assert all(since_floor - 5 < t / 1e6 < time.time() for t, _ in early), early
 
     # The offset moves; each orientation shows it from its second rest on.
     emu.offset(JUMP, JUMP, JUMP)
@@ -109,6 +113,12 @@ def test_an_offset_jump_after_calibration_is_advised_once(client, emu, truth, da
     drift = client.sensor_property("Drift")
     assert drift > BOUND_MG, drift
     assert client.sensor_property("DriftAdvice") == reason
+    # The trail went from below the bound to above it, in time order, and
+    # began with the same points.
+    trail = [(int(t), float(v)) for t, v in client.sensor.DriftHistory()]
+    assert trail[:len(early)] == early, (early, trail)
+    assert [t for t, _ in trail] == sorted(t for t, _ in trail)
+    assert trail[0][1] < BOUND_MG < trail[-1][1], trail
     # Once: more rests above the bound say nothing new.
     for face in FACES[:2]:
         rest(emu, face)
@@ -130,6 +140,7 @@ def test_an_offset_jump_after_calibration_is_advised_once(client, emu, truth, da
     client.sensor.Reset()
     wait_until(lambda: math.isnan(client.sensor_property("Drift")), "Drift reset")
     assert client.sensor_property("DriftAdvice") == ""
+    assert list(client.sensor.DriftHistory()) == [], "afresh with the calibration"
 
 
 SIX_FACES = ([0, 0, 1], [0, -1, 0], [1, 0, 0], [0, 0, -1], [0, 1, 0], [-1, 0, 0])

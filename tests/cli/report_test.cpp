@@ -181,6 +181,37 @@ TEST(ReportModel, TheGyroBiasFromFitGyroAndFromTheDaemon) {
     EXPECT_EQ(count(reportSvg(daemon), "class=\"gyro-whisker\""), 0u);
 }
 
+TEST(ReportSvg, TheDriftWatchOverTimeAgainstItsBound) {
+    ReportData data;
+    ASSERT_FALSE(addCalibrationDocument(data, fitDocument()));
+    addDrift(data, {{"rms_mg", 1.4}, {"bound_mg", 1.0}, {"orientations", 3}});
+    const uint64_t t0 = 1797071821000000, minute = 60'000'000;
+    addDriftTrail(data,
+                  {{t0, 0.3},
+                   {t0 + minute, 0.6},
+                   {t0 + 2 * minute, NAN}, // not a value: dropped
+                   {t0 + 30'000'000, 0.9}, // back in time: dropped
+                   {t0 + 3 * minute, 1.4}},
+                  t0 + 10 * minute);
+    ASSERT_EQ(data.driftTrail.size(), 3u);
+    EXPECT_EQ(data.driftNowUs, t0 + 10 * minute);
+    const std::string svg = reportSvg(data);
+    EXPECT_EQ(count(svg, "class=\"drift-point\""), 3u);
+    EXPECT_EQ(count(svg, "class=\"point-over\""), 1u) << "1.4 mg is above the bound";
+    EXPECT_EQ(count(svg, "class=\"point-under\""), 2u);
+    EXPECT_EQ(count(svg, "class=\"drift-trail\""), 1u);
+    EXPECT_NE(svg.find("Drift watch over time"), std::string::npos);
+    EXPECT_NE(svg.find("minutes before the report"), std::string::npos);
+    EXPECT_NE(svg.find("bound 1.00 mg"), std::string::npos);
+    EXPECT_EQ(count(svg, "class=\"plot-title\""), 7u);
+    EXPECT_EQ(count(svg, "bar-drift"), 0u) << "the trail replaces the bar";
+
+    ReportData now; // no trail (an older accelcald): the current value as a bar
+    addDrift(now, {{"rms_mg", 0.5}, {"bound_mg", 1.0}, {"orientations", 2}});
+    addDriftTrail(now, {}, t0);
+    EXPECT_EQ(count(reportSvg(now), "class=\"bar bar-drift\""), 1u);
+}
+
 TEST(ReportSvg, TextFromFilesIsEscapedAndNothingRunsOrFetches) {
     nlohmann::json doc = fitDocument();
     doc["poses"][0]["label"] = "</title><script>alert(1)</script>&\x01";

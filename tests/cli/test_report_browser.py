@@ -15,6 +15,7 @@ import shutil
 import struct
 import subprocess
 import tempfile
+import time
 import zlib
 
 import pytest
@@ -25,6 +26,7 @@ BLUE, ORANGE, VERMILLION = (0x00, 0x72, 0xB2), (0xE6, 0x9F, 0x00), (0xD5, 0x5E, 
 GREEN = (0x00, 0x9E, 0x73)
 WIDTH, HEIGHT = 1000, 1200  # the page (views/report_document.cpp)
 GYRO_PANEL = (80, 1010, 460, 1120)  # x0, y0, x1, y1 of the gyro's bars
+DRIFT_PANEL = (80, 810, 460, 920)  # and of the drift watch's trail
 
 
 def chromium_png(page, png):
@@ -331,3 +333,51 @@ def test_a_bad_store_file_is_one_clear_line(calibrated):
     with open(out, encoding="utf-8") as f:
         picture = f.read()
     assert "<script" not in picture and "&lt;script&gt;alert(1)&lt;/script&gt;" in picture
+
+
+def test_the_drift_watch_over_time_from_the_daemon(calibrated):
+    """Rests in three orientations make the drift watch's trail
+    (Sensor.DriftHistory); the report from accelcald draws one point per
+    point of it, against the bound."""
+    bus, directory, _, _, _ = calibrated
+
+    def trail():
+        proc = subprocess.run(
+            ["busctl", "--address=" + bus.address, "--json=short", "call",
+             "io.accelcal.Calibrator1", "/io/accelcal/Calibrator1",
+             "io.accelcal.Calibrator1.Sensor", "DriftHistory"],
+            capture_output=True, text=True, timeout=30)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads(proc.stdout)["data"][0]
+
+    for face in ((1, 0, 0), (0, 1, 0), (0, 0, 1)):
+        harness.emuctl("orient", *face)
+        time.sleep(3.5)  # a rest counts from 2 s of stillness
+    harness.emuctl("shake", 3.0)  # picked up: the last rest ends
+    time.sleep(1)
+    harness.emuctl("still")
+    harness.emuctl("orient", 1, 1, 1)
+    points = harness.wait_for(lambda: (lambda p: p if len(p) >= 2 else None)(trail()), 30,
+                              "two points of the drift watch's trail")
+    out = os.path.join(directory, "drift.html")
+    for _ in range(5):  # a rest that ends meanwhile adds a point: read it again
+        points = trail()
+        result = harness.wizard(bus, "report", "--output", out)
+        assert result.returncode == 0, result.stderr
+        if trail() == points:
+            break
+    with open(out, encoding="utf-8") as f:
+        svg = f.read()
+    assert "Drift watch over time" in svg and "bound 1.00 mg" in svg, svg
+    assert svg.count('class="drift-point"') == len(points), (points, svg)
+    assert svg.count('class="drift-trail"') == 1
+    for at_us, mg in points:
+        assert f"{mg:.3f} mg</title>" in svg, (mg, points)
+    print(f"the drift watch's trail: {points}")
+    png = os.path.join(directory, "drift.png")
+    chromium_png(out, png)
+    _, _, image = pixels(png)
+    drawn = sum(1 for p in region(image, DRIFT_PANEL) if near(p, BLUE))
+    assert drawn >= 100, f"{drawn} blue pixels of the trail"
+    if os.environ.get("ACCELCAL_REPORT_DRIFT_PNG"):
+        shutil.copy(png, os.environ["ACCELCAL_REPORT_DRIFT_PNG"])

@@ -8,10 +8,11 @@ service_test = executable('service-daemon-test', 'daemon_test.cpp', 'scripted_so
 test('service-daemon', service_test, suite: 'integration', timeout: 60,
     env: {'ACCELCAL_TEST_BUS_CONF': meson.project_source_root() / 'tests/bus/test-bus.conf'})
 
-# One program for the folder's unit tests (the idle policy on a real sd-event
-# loop, the stderr stream libiio prints through).
+# One program for the folder's unit tests (the drift watch's trail, the idle
+# policy on a real sd-event loop, the stderr stream libiio prints through).
 test('service-unit',
     executable('service-unit-tests',
+        'drift_trail_test.cpp',
         'idle_policy_test.cpp',
         'library_stderr_test.cpp',
         dependencies: [service_dep, gtest_dep]),

@@ -7,6 +7,7 @@
  * capture adds the poses, a thermal --json the thermal model.
  */
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -102,6 +103,26 @@ std::optional<std::string> replaceCheckDocument(ReportData& data, const nlohmann
     return std::nullopt;
 }
 
+// Sensor.DriftHistory's points; none from an accelcald without the method
+// (the report then draws the current value alone).
+std::vector<std::pair<uint64_t, double>> readDriftTrail(const std::string& busAddress) {
+    std::vector<std::pair<uint64_t, double>> points;
+    auto bus = BusClient::connect(busAddress);
+    if (!bus)
+        return points;
+    auto reply = (*bus)->call(api::kSensorInterface, "DriftHistory");
+    if (!reply)
+        return points;
+    sd_bus_message* m = reply->get();
+    if (sd_bus_message_enter_container(m, 'a', "(td)") < 0)
+        return points;
+    uint64_t atUs = 0;
+    double mg = 0;
+    while (sd_bus_message_read(m, "(td)", &atUs, &mg) > 0)
+        points.emplace_back(atUs, mg);
+    return points;
+}
+
 Outcome<void> fromDaemon(const Options& options, ReportData& data) {
     auto properties = readProperties(options.bus, {api::kSensorInterface});
     if (!properties)
@@ -118,6 +139,10 @@ Outcome<void> fromDaemon(const Options& options, ReportData& data) {
                     {"bound_mg", field<double>(s, "DriftBound", 0)},
                     {"orientations", field<uint32_t>(s, "DriftOrientations", 0)}});
     addGyroProperties(data, s);
+    addDriftTrail(data, readDriftTrail(options.bus),
+                  uint64_t(std::chrono::duration_cast<std::chrono::microseconds>(
+                               std::chrono::system_clock::now().time_since_epoch())
+                               .count()));
     auto history = readHistory(options.bus);
     if (!history)
         return std::unexpected(history.error());

@@ -54,7 +54,7 @@ std::string body(const ReportData& d) {
     out += poseErrorPlot(d, {580, 110, 380, 230}, true);
     out += orientationPlot(d, {30, 440, 480, 300});
     out += thermalPlot(d, {600, 440, 360, 230});
-    out += driftPlot(d, {80, 820, 380, 60});
+    out += driftPlot(d, {80, 810, 380, 110});
     out += historyList(d, {580, 820, 400, 160});
     out += gyroPlot(d, {80, 1010, 380, 110});
     return out;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "views/report_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -180,6 +181,20 @@ void addDrift(ReportData& data, const nlohmann::json& drift) {
         data.driftMg = rms;
     data.driftBoundMg = field<double>(drift, "bound_mg", 0);
     data.driftOrientations = field<unsigned>(drift, "orientations", 0);
+}
+
+void addDriftTrail(ReportData& data, const std::vector<std::pair<uint64_t, double>>& points,
+                   uint64_t nowUs) {
+    constexpr size_t kMaxTrail = 1000;
+    data.driftTrail.clear();
+    for (const auto& [atUs, mg] : points) {
+        if (data.driftTrail.size() >= kMaxTrail)
+            break;
+        if (std::isfinite(mg) && mg >= 0 && atUs > 0 &&
+            (data.driftTrail.empty() || atUs >= data.driftTrail.back().first))
+            data.driftTrail.emplace_back(atUs, mg);
+    }
+    data.driftNowUs = data.driftTrail.empty() ? 0 : std::max(nowUs, data.driftTrail.back().first);
 }
 
 void addHistory(ReportData& data, const nlohmann::json& history) {

@@ -60,6 +60,10 @@ struct ReportData {
     std::optional<double> driftMg;
     double driftBoundMg = 0;
     unsigned driftOrientations = 0;
+    // The estimate over time (Sensor.DriftHistory): µs since the epoch, mg;
+    // oldest first, drawn up to driftNowUs (when the report was made).
+    std::vector<std::pair<uint64_t, double>> driftTrail;
+    uint64_t driftNowUs = 0;
     std::vector<ReportHistoryEntry> history;
     std::optional<ReportGyro> gyro;
 };
@@ -88,6 +92,11 @@ void addCheckDocument(ReportData& data, const nlohmann::json& doc);
 
 // The poses of a capture, scored with the calibration already added.
 void addCapture(ReportData& data, const Capture& capture);
+
+// Sensor.DriftHistory's points (µs, mg) and the time of the report: kept
+// in time order, finite, at most a thousand.
+void addDriftTrail(ReportData& data, const std::vector<std::pair<uint64_t, double>>& points,
+                   uint64_t nowUs);
 
 // status --json's "drift", history --json's "history".
 void addDrift(ReportData& data, const nlohmann::json& drift);

@@ -203,7 +203,67 @@ std::string thermalPlot(const ReportData& data, const Box& b) {
     return out;
 }
 
+namespace {
+
+// The estimate over time: a step line through its points up to the
+// report's time, the bound across; points above it are triangles.
+std::string driftTrailPlot(const ReportData& data, const Box& b) {
+    const std::string title = "Drift watch over time: RMS of |a| - g against its bound";
+    const auto& trail = data.driftTrail;
+    const double bound = data.driftBoundMg > 0 ? data.driftBoundMg : 1;
+    double top = bound;
+    for (const auto& point : trail)
+        top = std::max(top, point.second);
+    top *= 1.3;
+    // Time before the report: seconds, minutes or hours, by the trail's span.
+    const double spanUs = double(data.driftNowUs - trail.front().first);
+    const char* unit = spanUs > 3 * 3600e6 ? "hours" : spanUs > 180e6 ? "minutes" : "seconds";
+    const double perUnit = spanUs > 3 * 3600e6 ? 3600e6 : spanUs > 180e6 ? 60e6 : 1e6;
+    const double start = -std::max(spanUs / perUnit, 10e6 / perUnit);
+    auto ago = [&](uint64_t atUs) { return -double(data.driftNowUs - atUs) / perUnit; };
+    Frame f{b.x, b.y, b.w, b.h, {}, {}, title, "", "RMS (mg)"};
+    f.xTitle = fmt::format("{} before the report", unit);
+    f.sx = Scale{start * 1.05, 0, b.x, b.x + b.w};
+    f.sy = Scale{0, top, b.y + b.h, b.y};
+    std::string out = axes(f, ticks(start * 1.05, 0, 5), ticks(0, top, 4));
+    std::string steps;
+    for (size_t i = 0; i < trail.size(); ++i) {
+        const double x = f.sx(ago(trail[i].first)), y = f.sy(trail[i].second);
+        const double next = i + 1 < trail.size() ? f.sx(ago(trail[i + 1].first)) : f.sx(0);
+        steps += fmt::format("{},{} {},{} ", num(x), num(y), num(next), num(y));
+    }
+    out += fmt::format("<polyline class=\"drift-trail\" points=\"{}\" fill=\"none\" stroke=\"{}\" "
+                       "stroke-width=\"2\"/>\n",
+                       steps, kBlue);
+    out += line(b.x, f.sy(bound), b.x + b.w, f.sy(bound),
+                fmt::format("class=\"ref-bound\" stroke=\"{}\" stroke-width=\"2\" "
+                            "stroke-dasharray=\"6 3\"",
+                            kBlack));
+    out += text(b.x + 4, f.sy(bound) - 4, fmt::format("bound {:.2f} mg", bound),
+                "class=\"series-label\"");
+    for (const auto& [atUs, mg] : trail) {
+        const double x = f.sx(ago(atUs)), y = f.sy(mg);
+        out += fmt::format("<g class=\"drift-point\"><title>{}: {:.3f} mg</title>\n",
+                           formatTimestampUs(atUs), mg);
+        out += mg > bound ? triangle(x, y, 6, attrs("point-over", kVermillion, "stroke=\"#000\""))
+                          : circle(x, y, 4, attrs("point-under", kBlue, "stroke=\"#000\""));
+        out += "</g>\n";
+    }
+    const double last = trail.back().second;
+    out += text(b.x + 4, b.y + b.h + 52,
+                fmt::format("{} points; now {:.3f} mg over {} orientations: {} (triangles: "
+                            "above)",
+                            trail.size(), last, data.driftOrientations,
+                            last > bound ? "above the bound" : "within the bound"),
+                "class=\"note\"");
+    return out;
+}
+
+} // namespace
+
 std::string driftPlot(const ReportData& data, const Box& b) {
+    if (!data.driftTrail.empty())
+        return driftTrailPlot(data, b);
     const std::string title = "Drift watch: RMS of |a| - g over the board's rests";
     if (!data.driftMg)
         return emptyPanel(b, title, "No estimate yet (the board has not rested), or no daemon");

@@ -27,7 +27,8 @@ std::string orientationPlot(const ReportData& data, const Box& box);
 // O(T) - O(T0) per axis in mg: solid over the measured range, dashed where
 // extrapolated (held at the range's ends by the daemon).
 std::string thermalPlot(const ReportData& data, const Box& box);
-// The drift watch's RMS against its bound.
+// The drift watch's RMS against its bound: over time where accelcald gave
+// its trail (Sensor.DriftHistory), else the current value as a bar.
 std::string driftPlot(const ReportData& data, const Box& box);
 // The gyro's bias per axis in deg/s (rad/s beside it), +-2 standard
 // errors where known.
