@@ -6,6 +6,7 @@ bus_sources = files(
     'bus_service.cpp',
     'device_state.cpp',
     'emit.cpp',
+    'object_registration.cpp',
     'polkit.cpp',
     'property_table.cpp',
     'sender.cpp',

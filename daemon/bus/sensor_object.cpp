@@ -13,6 +13,7 @@
 #include "bus/bus_error.h"
 #include "bus/bus_message.h"
 #include "bus/emit.h"
+#include "bus/object_registration.h"
 
 namespace accel {
 
@@ -60,12 +61,10 @@ Result<std::unique_ptr<SensorObject>> SensorObject::create(sd_bus* bus,
                                                            const CalibrationSession& session,
                                                            PolkitAuthorizer& authorizer) {
     std::unique_ptr<SensorObject> object(new SensorObject(bus, controller, session, authorizer));
-    sd_bus_slot* slot = nullptr;
-    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kSensorInterface, vtable(),
-                                     object.get());
-    if (r < 0)
-        return fail(r, std::string("Failed to register the Sensor interface: ") + strerror(-r));
-    object->slot_.reset(slot);
+    Result<void> added = registerInterface(bus, api::kSensorInterface, "Sensor", vtable(),
+                                           object.get(), object->slot_);
+    if (!added)
+        return std::unexpected(added.error());
     return object;
 }
 

@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <functional>
+#include <optional>
+#include <string_view>
 
 #include <fmt/core.h>
 
@@ -49,6 +51,32 @@ Result<double> numberInRange(const std::string& name, const OptionValue& option,
     return *value;
 }
 
+// The options that are a number in a range: seconds, g, latitude, altitude.
+struct NumberOption {
+    std::string_view name;
+    double min, max;
+    const char* unit;
+    std::optional<double>& (*field)(StartRequest& request);
+};
+
+constexpr NumberOption kNumberOptions[] = {
+    {"seconds", kMinSecondsPerPose, kMaxSecondsPerPose, "seconds",
+     [](StartRequest& r) -> std::optional<double>& { return r.secondsPerPose; }},
+    {"g", kMinLocalGravity, kMaxLocalGravity, "m/s^2",
+     [](StartRequest& r) -> std::optional<double>& { return r.gravity.value; }},
+    {"latitude", kMinLatitudeDeg, kMaxLatitudeDeg, "degrees",
+     [](StartRequest& r) -> std::optional<double>& { return r.gravity.latitudeDeg; }},
+    {"altitude", kMinAltitudeM, kMaxAltitudeM, "metres",
+     [](StartRequest& r) -> std::optional<double>& { return r.gravity.altitudeM; }},
+};
+
+const NumberOption* findNumberOption(std::string_view name) {
+    for (const NumberOption& option : kNumberOptions)
+        if (option.name == name)
+            return &option;
+    return nullptr;
+}
+
 } // namespace
 
 Result<StartRequest> parseStartOptions(const OptionMap& options) {
@@ -62,29 +90,11 @@ Result<StartRequest> parseStartOptions(const OptionMap& options) {
             if (*poses < 0 || *poses > 1000 || !isSupportedPoseCount(unsigned(*poses)))
                 return invalid(fmt::format("Option 'poses' must be 9, 12 or 18, not {}", *poses));
             request.poses = unsigned(*poses);
-        } else if (name == "seconds") {
-            Result<double> v =
-                numberInRange(name, option, kMinSecondsPerPose, kMaxSecondsPerPose, "seconds");
+        } else if (const NumberOption* number = findNumberOption(name)) {
+            Result<double> v = numberInRange(name, option, number->min, number->max, number->unit);
             if (!v)
                 return std::unexpected(v.error());
-            request.secondsPerPose = *v;
-        } else if (name == "g") {
-            Result<double> v =
-                numberInRange(name, option, kMinLocalGravity, kMaxLocalGravity, "m/s^2");
-            if (!v)
-                return std::unexpected(v.error());
-            request.gravity.value = *v;
-        } else if (name == "latitude") {
-            Result<double> v =
-                numberInRange(name, option, kMinLatitudeDeg, kMaxLatitudeDeg, "degrees");
-            if (!v)
-                return std::unexpected(v.error());
-            request.gravity.latitudeDeg = *v;
-        } else if (name == "altitude") {
-            Result<double> v = numberInRange(name, option, kMinAltitudeM, kMaxAltitudeM, "metres");
-            if (!v)
-                return std::unexpected(v.error());
-            request.gravity.altitudeM = *v;
+            number->field(request) = *v;
         } else if (name == "auto") {
             const auto* b = std::get_if<bool>(&option.value);
             if (!b)

@@ -16,6 +16,7 @@
 #include "bus/bus_error.h"
 #include "bus/bus_message.h"
 #include "bus/emit.h"
+#include "bus/object_registration.h"
 #include "bus/start_options.h"
 
 namespace accel {
@@ -130,12 +131,10 @@ WizardObject::~WizardObject() {
 Result<std::unique_ptr<WizardObject>> WizardObject::create(sd_bus* bus, CalibrationSession& session,
                                                            PolkitAuthorizer& authorizer) {
     std::unique_ptr<WizardObject> object(new WizardObject(bus, session, authorizer));
-    sd_bus_slot* slot = nullptr;
-    int r = sd_bus_add_object_vtable(bus, &slot, api::kObjectPath, api::kWizardInterface, vtable(),
-                                     object.get());
-    if (r < 0)
-        return fail(r, std::string("Failed to register the Wizard interface: ") + strerror(-r));
-    object->slot_.reset(slot);
+    Result<void> added = registerInterface(bus, api::kWizardInterface, "Wizard", vtable(),
+                                           object.get(), object->slot_);
+    if (!added)
+        return std::unexpected(added.error());
     return object;
 }
 
