@@ -57,29 +57,20 @@ int64_t DriftCluster::oldestNs() const {
 }
 
 void DriftEstimator::Sums::add(const Reading& reading) {
-    if (count == 0)
-        firstNs = reading.timestampNs;
-    lastNs = reading.timestampNs;
+    note(reading.timestampNs);
     for (int a = 0; a < 3; ++a) {
         corrected[a] += reading.corrected[a];
         raw[a] += reading.raw[a];
     }
-    ++count;
 }
 
 void DriftEstimator::Sums::add(const Sums& other) {
-    if (other.count == 0)
-        return;
-    if (count == 0) {
-        *this = other;
-        return;
-    }
-    for (int a = 0; a < 3; ++a) {
-        corrected[a] += other.corrected[a];
-        raw[a] += other.raw[a];
-    }
-    count += other.count;
-    lastNs = other.lastNs;
+    appendRun(*this, other, [](Sums& run, const Sums& later) {
+        for (int a = 0; a < 3; ++a) {
+            run.corrected[a] += later.corrected[a];
+            run.raw[a] += later.raw[a];
+        }
+    });
 }
 
 DriftEstimator::DriftEstimator(const DriftOptions& options)

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "capture/still_detector.h"
+#include "drift/reading_span.h"
 #include "fit/gravity.h"
 #include "sensor/reading.h"
 
@@ -134,10 +135,8 @@ public:
     const std::array<DriftCluster, kClusters>& clusters() const { return clusters_; }
 
 private:
-    struct Sums {
-        double count = 0;
+    struct Sums : ReadingSpan {
         std::array<double, 3> corrected{}, raw{};
-        int64_t firstNs = 0, lastNs = 0;
 
         void add(const Reading& reading);
         void add(const Sums& other);

@@ -19,11 +19,9 @@ double medianOf(std::array<double, GyroBiasEstimator::kRests> values, size_t n) 
 
 void GyroBiasEstimator::Sums::add(int64_t timestampNs, const std::array<double, 3>& gyro,
                                   double temperatureC) {
-    if (count == 0) {
-        firstNs = timestampNs;
+    if (count == 0)
         origin = gyro;
-    }
-    lastNs = timestampNs;
+    note(timestampNs);
     for (int a = 0; a < 3; ++a) {
         // About the first reading: the spread is tiny next to the mean.
         const double d = gyro[a] - origin[a];
@@ -34,23 +32,17 @@ void GyroBiasEstimator::Sums::add(int64_t timestampNs, const std::array<double, 
         temperatureSum += temperatureC;
         ++temperatures;
     }
-    ++count;
 }
 
 void GyroBiasEstimator::Sums::add(const Sums& other) {
-    if (other.count == 0)
-        return;
-    if (count == 0) {
-        *this = other;
-        return;
-    }
-    // Onto this origin; only the mean of a whole rest is used, not its spread.
-    for (int a = 0; a < 3; ++a)
-        sum[a] += other.sum[a] + other.count * (other.origin[a] - origin[a]);
-    temperatureSum += other.temperatureSum;
-    temperatures += other.temperatures;
-    count += other.count;
-    lastNs = other.lastNs;
+    appendRun(*this, other, [](Sums& run, const Sums& later) {
+        // Onto run's origin; only the mean of a whole rest is used, not its
+        // spread.
+        for (int a = 0; a < 3; ++a)
+            run.sum[a] += later.sum[a] + later.count * (later.origin[a] - run.origin[a]);
+        run.temperatureSum += later.temperatureSum;
+        run.temperatures += later.temperatures;
+    });
 }
 
 std::array<double, 3> GyroBiasEstimator::Sums::mean() const {

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "capture/still_detector.h"
+#include "drift/reading_span.h"
 #include "sensor/reading.h"
 
 namespace accel {
@@ -94,11 +95,9 @@ public:
     const GyroBiasOptions& options() const { return options_; }
 
 private:
-    struct Sums {
-        double count = 0;
+    struct Sums : ReadingSpan {
         std::array<double, 3> origin{}, sum{}, squares{};
         double temperatureSum = 0, temperatures = 0;
-        int64_t firstNs = 0, lastNs = 0;
 
         void add(int64_t timestampNs, const std::array<double, 3>& gyro, double temperatureC);
         void add(const Sums& other);

@@ -5,6 +5,9 @@
  * DriftEstimator::add(), and the same readings with a gyro through
  * GyroBiasEstimator::add().  Figures in docs/benchmarks.md.
  */
+#include <string>
+#include <utility>
+
 #include <benchmark/benchmark.h>
 
 #include "drift/drift_estimator.h"
@@ -40,51 +43,55 @@ std::vector<Reading> minuteAt1kHz(bool moving) {
     return readings;
 }
 
-void runWatch(benchmark::State& state, bool moving) {
-    const std::vector<Reading> readings = minuteAt1kHz(moving);
+// The minute through a fresh estimator each iteration: `make()` makes one,
+// `add(estimator, reading)` feeds it a reading.
+template <typename Make, typename Add>
+void runEstimator(benchmark::State& state, const std::vector<Reading>& readings, Make make,
+                  Add add) {
     for (auto _ : state) {
-        DriftOptions options;
-        DriftEstimator watch(options);
+        auto estimator = make();
         for (const Reading& reading : readings)
-            benchmark::DoNotOptimize(watch.add(reading));
-        benchmark::DoNotOptimize(watch.estimate());
+            benchmark::DoNotOptimize(add(estimator, reading));
+        benchmark::DoNotOptimize(estimator.estimate());
     }
     state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(readings.size()));
 }
 
-void BM_DriftWatchResting1kHz(benchmark::State& state) {
-    runWatch(state, false);
+void runWatch(benchmark::State& state, bool moving) {
+    runEstimator(
+        state, minuteAt1kHz(moving), [] { return DriftEstimator(DriftOptions{}); },
+        [](DriftEstimator& watch, const Reading& reading) { return watch.add(reading); });
 }
-BENCHMARK(BM_DriftWatchResting1kHz)->Unit(benchmark::kMillisecond);
-
-void BM_DriftWatchMoved1kHz(benchmark::State& state) {
-    runWatch(state, true);
-}
-BENCHMARK(BM_DriftWatchMoved1kHz)->Unit(benchmark::kMillisecond);
 
 void runGyroBias(benchmark::State& state, bool moving) {
     std::vector<Reading> readings = minuteAt1kHz(moving);
     for (Reading& reading : readings)
         reading.gyro = std::array<double, 3>{0.03, -0.05, 0.014};
     const std::array<double, 3> applied{};
-    for (auto _ : state) {
-        GyroBiasEstimator estimator;
-        for (const Reading& reading : readings)
-            benchmark::DoNotOptimize(estimator.add(reading, applied));
-        benchmark::DoNotOptimize(estimator.estimate());
-    }
-    state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(readings.size()));
+    runEstimator(
+        state, readings, [] { return GyroBiasEstimator(); },
+        [&](GyroBiasEstimator& estimator, const Reading& reading) {
+            return estimator.add(reading, applied);
+        });
 }
 
-void BM_GyroBiasResting1kHz(benchmark::State& state) {
-    runGyroBias(state, false);
-}
-BENCHMARK(BM_GyroBiasResting1kHz)->Unit(benchmark::kMillisecond);
-
-void BM_GyroBiasMoved1kHz(benchmark::State& state) {
-    runGyroBias(state, true);
-}
-BENCHMARK(BM_GyroBiasMoved1kHz)->Unit(benchmark::kMillisecond);
+// BM_DriftWatchResting1kHz, BM_DriftWatchMoved1kHz, BM_GyroBiasResting1kHz,
+// BM_GyroBiasMoved1kHz: each estimator over the board resting, then moved.
+[[maybe_unused]] const bool kRegistered = [] {
+    using Run = void (*)(benchmark::State&, bool);
+    const std::pair<const char*, Run> estimators[] = {{"BM_DriftWatch", runWatch},
+                                                      {"BM_GyroBias", runGyroBias}};
+    for (const std::pair<const char*, Run>& estimator : estimators)
+        for (const bool moving : {false, true}) {
+            const std::string name =
+                std::string(estimator.first) + (moving ? "Moved1kHz" : "Resting1kHz");
+            const Run run = estimator.second;
+            benchmark::RegisterBenchmark(name.c_str(), [run, moving](benchmark::State& state) {
+                run(state, moving);
+            })->Unit(benchmark::kMillisecond);
+        }
+    return true;
+}();
 
 } // namespace
 } // namespace accel
