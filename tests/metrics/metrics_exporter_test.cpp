@@ -9,18 +9,14 @@
 #include <gtest/gtest.h>
 
 #include "metrics/metrics_exporter.h"
+#include "metrics_test_support.h"
 
 namespace accel {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string read(const fs::path& path) {
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
+using test::readFile;
 
 TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
     char pattern[] = "/tmp/accelcal-exporter-XXXXXX";
@@ -52,7 +48,7 @@ TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
     const int before = collected;
     while (collected < before + 2)
         ASSERT_GE(sd_event_run(event.get(), UINT64_MAX), 0);
-    const std::string text = read(dir / "accelcal.prom");
+    const std::string text = readFile(dir / "accelcal.prom");
     EXPECT_NE(text.find("accelcal_clients "), std::string::npos);
     EXPECT_NE(text.find("accelcal_start_time_seconds 1"), std::string::npos) << text;
 
@@ -75,24 +71,25 @@ TEST(MetricsExporter, CountsItsStartsInTheRuntimeDirectory) {
             event.get(), dir, [] { return MetricsSnapshot{}; }, 1000, run);
         ASSERT_TRUE(exporter) << exporter.error().message;
         ASSERT_TRUE((*exporter)->writeNow());
-        EXPECT_NE(read(dir / "accelcal.prom")
+        EXPECT_NE(readFile(dir / "accelcal.prom")
                       .find("\naccelcal_restarts_total " + std::to_string(restarts) + "\n"),
                   std::string::npos)
-            << read(dir / "accelcal.prom");
+            << readFile(dir / "accelcal.prom");
     }
     // Not counted (no runtime directory): left out.
     auto uncounted = MetricsExporter::create(
         event.get(), dir, [] { return MetricsSnapshot{}; }, 1000, std::string());
     ASSERT_TRUE(uncounted && (*uncounted)->writeNow());
-    EXPECT_EQ(read(dir / "accelcal.prom").find("accelcal_restarts_total"), std::string::npos);
-    EXPECT_EQ(read(run / "starts"), "2\n");
+    EXPECT_EQ(readFile(dir / "accelcal.prom").find("accelcal_restarts_total"), std::string::npos);
+    EXPECT_EQ(readFile(run / "starts"), "2\n");
     uncounted->reset();
     // By default, where systemd says (what accelcald does).
     ASSERT_EQ(setenv("RUNTIME_DIRECTORY", run.c_str(), 1), 0);
     auto systemd = MetricsExporter::create(event.get(), dir, [] { return MetricsSnapshot{}; });
     ASSERT_EQ(unsetenv("RUNTIME_DIRECTORY"), 0);
     ASSERT_TRUE(systemd && (*systemd)->writeNow());
-    EXPECT_NE(read(dir / "accelcal.prom").find("\naccelcal_restarts_total 2\n"), std::string::npos);
+    EXPECT_NE(readFile(dir / "accelcal.prom").find("\naccelcal_restarts_total 2\n"),
+              std::string::npos);
     systemd->reset();
     fs::remove_all(root);
 }

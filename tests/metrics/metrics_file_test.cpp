@@ -12,36 +12,21 @@
 #include <unistd.h>
 
 #include "metrics/metrics_file.h"
+#include "metrics_test_support.h"
 
 namespace accel {
 namespace {
 
 namespace fs = std::filesystem;
 
-class MetricsFile : public ::testing::Test {
-protected:
-    void SetUp() override {
-        char pattern[] = "/tmp/accelcal-metrics-XXXXXX";
-        ASSERT_NE(mkdtemp(pattern), nullptr);
-        root_ = pattern;
-    }
-    void TearDown() override { fs::remove_all(root_); }
-
-    static std::string read(const fs::path& path) {
-        std::ifstream in(path);
-        std::stringstream text;
-        text << in.rdbuf();
-        return text.str();
-    }
-
-    fs::path root_;
-};
+using MetricsFile = test::MetricsDirTest;
+using test::readFile;
 
 TEST_F(MetricsFile, ReplacesTheFileWholeAndLeavesNothingElse) {
     ASSERT_TRUE(writeMetricsFile(root_, "accelcal_calibrated 0\n"));
     auto second = writeMetricsFile(root_, "accelcal_calibrated 1\n");
     ASSERT_TRUE(second) << second.error().message;
-    EXPECT_EQ(read(root_ / "accelcal.prom"), "accelcal_calibrated 1\n");
+    EXPECT_EQ(readFile(root_ / "accelcal.prom"), "accelcal_calibrated 1\n");
     size_t entries = 0;
     for ([[maybe_unused]] const auto& entry : fs::directory_iterator(root_))
         ++entries;
@@ -75,8 +60,8 @@ TEST_F(MetricsFile, APlantedLinkAtTheTemporaryNameIsNotFollowed) {
     fs::create_symlink(victim,
                        root_ / "dir" / (".accelcal.prom." + std::to_string(getpid()) + ".tmp"));
     ASSERT_TRUE(writeMetricsFile(root_ / "dir", "x 1\n"));
-    EXPECT_EQ(read(victim), "keep\n");
-    EXPECT_EQ(read(root_ / "dir" / "accelcal.prom"), "x 1\n");
+    EXPECT_EQ(readFile(victim), "keep\n");
+    EXPECT_EQ(readFile(root_ / "dir" / "accelcal.prom"), "x 1\n");
 }
 
 TEST_F(MetricsFile, NotADirectoryOrMissingSaysSo) {

@@ -10,30 +10,17 @@
 #include <gtest/gtest.h>
 
 #include "metrics/start_count.h"
+#include "metrics_test_support.h"
 
 namespace accel {
 namespace {
 
 namespace fs = std::filesystem;
 
-class StartCountDir : public ::testing::Test {
+class StartCountDir : public test::MetricsDirTest {
 protected:
-    void SetUp() override {
-        char pattern[] = "/tmp/accelcal-starts-XXXXXX";
-        ASSERT_NE(mkdtemp(pattern), nullptr);
-        root_ = pattern;
-    }
-    void TearDown() override { fs::remove_all(root_); }
-
-    std::string countFile() const {
-        std::ifstream in(root_ / "starts");
-        std::stringstream text;
-        text << in.rdbuf();
-        return text.str();
-    }
+    std::string countFile() const { return test::readFile(root_ / "starts"); }
     void plant(const std::string& text) const { std::ofstream(root_ / "starts") << text; }
-
-    fs::path root_;
 };
 
 TEST_F(StartCountDir, CountsEachStartFromTheFirstSinceBoot) {
