@@ -257,15 +257,30 @@ Json latencyNumber(double ms) {
     return number(std::round(ms * 1000) / 1000);
 }
 
-Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
-    Json json;
-    json["class"] = cls;
-    json["enable"] = view.enabled;
+// The device's state, whether it has a thermometer and a gyroscope, as
+// HELLO and DEVICE both say them.
+void putDeviceCondition(Json& json, const StreamInfo& info) {
+    if (!info.state.empty())
+        json["state"] = info.state;
+    json["temperature"] = info.temperature;
+    json["gyroscope"] = info.gyro;
+}
+
+// What a client asked for, as HELLO and the view lines both say it (in this
+// order: the bytes are the protocol's).
+void putViewChoices(Json& json, const ClientView& view) {
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["temp"] = view.temp;
     json["gyro"] = view.gyro;
     json["decimation"] = view.decimation;
+}
+
+Json viewJson(const char* cls, const StreamInfo& info, const ClientView& view) {
+    Json json;
+    json["class"] = cls;
+    json["enable"] = view.enabled;
+    putViewChoices(json, view);
     json["rate_hz"] = number(info.rateHz / view.decimation);
     json["latency_ms"] = latencyNumber(view.latencyMs);
     return json;
@@ -371,15 +386,8 @@ std::string helloJson(const StreamInfo& info, const ClientView& view) {
     json["clock"] = kTimestampClock;
     json["calibrated"] = info.calibrated;
     json["calibration_id"] = nullable(info.calibrationId);
-    if (!info.state.empty())
-        json["state"] = info.state;
-    json["temperature"] = info.temperature;
-    json["gyroscope"] = info.gyro;
-    json["format"] = formatName(view.format);
-    json["raw"] = view.raw;
-    json["temp"] = view.temp;
-    json["gyro"] = view.gyro;
-    json["decimation"] = view.decimation;
+    putDeviceCondition(json, info);
+    putViewChoices(json, view);
     json["latency_ms"] = latencyNumber(view.latencyMs);
     return dump(json);
 }
@@ -401,10 +409,7 @@ std::string deviceJson(const StreamInfo& info) {
     json["class"] = "DEVICE";
     json["device"] = info.device;
     json["rate_hz"] = number(info.rateHz);
-    if (!info.state.empty())
-        json["state"] = info.state;
-    json["temperature"] = info.temperature;
-    json["gyroscope"] = info.gyro;
+    putDeviceCondition(json, info);
     return dump(json);
 }
 
