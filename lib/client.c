@@ -113,11 +113,14 @@ ACCELCAL_EXPORT int accelcal_client_set_rate(accelcal_client* client, double rat
     return settings_changed(client);
 }
 
-ACCELCAL_EXPORT int accelcal_client_set_raw(accelcal_client* client, int enable) {
-    if (!client)
-        return -EINVAL;
-    client->raw = enable != 0;
+/* The switches a client asks for (raw, temperature, gyro): one of `client`'s. */
+static int set_switch(accelcal_client* client, bool* field, int enable) {
+    *field = enable != 0;
     return settings_changed(client);
+}
+
+ACCELCAL_EXPORT int accelcal_client_set_raw(accelcal_client* client, int enable) {
+    return client ? set_switch(client, &client->raw, enable) : -EINVAL;
 }
 
 ACCELCAL_EXPORT int accelcal_client_set_format(accelcal_client* client,
@@ -129,17 +132,11 @@ ACCELCAL_EXPORT int accelcal_client_set_format(accelcal_client* client,
 }
 
 ACCELCAL_EXPORT int accelcal_client_set_temperature(accelcal_client* client, int enable) {
-    if (!client)
-        return -EINVAL;
-    client->temperature = enable != 0;
-    return settings_changed(client);
+    return client ? set_switch(client, &client->temperature, enable) : -EINVAL;
 }
 
 ACCELCAL_EXPORT int accelcal_client_set_gyro(accelcal_client* client, int enable) {
-    if (!client)
-        return -EINVAL;
-    client->gyro = enable != 0;
-    return settings_changed(client);
+    return client ? set_switch(client, &client->gyro, enable) : -EINVAL;
 }
 
 ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms) {

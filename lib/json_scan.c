@@ -362,37 +362,27 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         }
         return read_string(c, m->calibration_id, sizeof(m->calibration_id));
     }
+    /* The members that are a boolean (flag) or a number, and where each goes. */
     struct {
         const char* key;
         unsigned bit;
-        bool* dst;
-    } bools[] = {
-        {"calibrated", HAVE_CALIBRATED, &m->calibrated},
-        {"raw", HAVE_RAW, &m->raw},
-        {"temp", HAVE_TEMP, &m->temp},
-        {"temperature", HAVE_TEMPERATURE, &m->temperature},
-        {"gyro", HAVE_GYRO, &m->gyro},
-        {"gyroscope", HAVE_GYROSCOPE, &m->gyroscope},
+        bool* flag;
+        double* number;
+    } fields[] = {
+        {"calibrated", HAVE_CALIBRATED, &m->calibrated, NULL},
+        {"raw", HAVE_RAW, &m->raw, NULL},
+        {"temp", HAVE_TEMP, &m->temp, NULL},
+        {"temperature", HAVE_TEMPERATURE, &m->temperature, NULL},
+        {"gyro", HAVE_GYRO, &m->gyro, NULL},
+        {"gyroscope", HAVE_GYROSCOPE, &m->gyroscope, NULL},
+        {"rate_hz", HAVE_RATE, NULL, &m->rate_hz},
+        {"decimation", HAVE_DECIMATION, NULL, &m->decimation},
+        {"latency_ms", HAVE_LATENCY, NULL, &m->latency_ms},
     };
-    for (size_t i = 0; i < sizeof(bools) / sizeof(bools[0]); ++i) {
-        if (strcmp(key, bools[i].key) == 0) {
-            m->have |= bools[i].bit;
-            return read_bool(c, bools[i].dst);
-        }
-    }
-    struct {
-        const char* key;
-        unsigned bit;
-        double* dst;
-    } numbers[] = {
-        {"rate_hz", HAVE_RATE, &m->rate_hz},
-        {"decimation", HAVE_DECIMATION, &m->decimation},
-        {"latency_ms", HAVE_LATENCY, &m->latency_ms},
-    };
-    for (size_t i = 0; i < sizeof(numbers) / sizeof(numbers[0]); ++i) {
-        if (strcmp(key, numbers[i].key) == 0) {
-            m->have |= numbers[i].bit;
-            return read_double(c, numbers[i].dst);
+    for (size_t i = 0; i < sizeof(fields) / sizeof(fields[0]); ++i) {
+        if (strcmp(key, fields[i].key) == 0) {
+            m->have |= fields[i].bit;
+            return fields[i].flag ? read_bool(c, fields[i].flag) : read_double(c, fields[i].number);
         }
     }
     if (strcmp(key, "count") == 0) {
