@@ -28,9 +28,14 @@ if [ ! -f "$dir/build.ninja" ]; then
     # clang's warnings differ from g++'s; the g++ build is the one that
     # enforces -Werror, this one looks for crashes.
     # Both compilers: libaccelcal (C) is fuzzed too.
+    # OSS-Fuzz's flags: -O1 and line tables only (-gline-tables-only), what
+    # a crash's stack trace needs; -O2 with full debug information took a
+    # quarter more CPU to build (docs/benchmarks.md "## ci").
+    # A unity build, eight sources a unit, as the other builds.
     CC=${clangxx/clang++/clang} CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
-        -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Dbuildtype=debugoptimized \
-        -Dunity=on >/dev/null
+        -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Doptimization=1 -Ddebug=false \
+        -Dc_args=-gline-tables-only -Dcpp_args=-gline-tables-only \
+        -Dunity=on -Dunity_size=8 >/dev/null
 fi
 
 targets=("$@")

@@ -6,9 +6,11 @@
 #   scripts/quickstart.sh test   install, build, run every test suite
 #
 # It installs only Debian packages (the lists in scripts/deps/: `demo` the
-# ones the demo needs, `test` all of them), builds in ./build, and never
-# touches the host's /etc, /sys or system bus: the demo and the tests run in a
-# private mount namespace with a private dbus-daemon.
+# ones the demo needs, `test` all of them), builds in the clone (`demo` in
+# ./build; `test` in ./build-asan, ./build-arm64 and ./build-fuzz, and the
+# package in a temporary copy), and never touches the host's /etc, /sys or
+# system bus: the demo and the tests run in a private mount namespace with a
+# private dbus-daemon.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -16,8 +18,8 @@ cd "$here"
 build=${ACCELCAL_BUILD_DIR:-build}
 jobs=${ACCELCAL_JOBS:-$(nproc)}
 # Integration tests spend most of their time waiting on the emulated sensor's
-# clock (the native unit, integration and real-data suites: 1:40 of CPU in
-# 9:47 run four at a time), and each has its own mount namespace, bus, store
+# clock (natively, the unit, integration and real-data suites: 1:40 of CPU
+# in 9:47 run four at a time), and each has its own mount namespace, bus, store
 # and socket: eight side by side still leave the two cores half idle, and the
 # longest modules run as shards (tests/support/pytest_shard.py).
 test_processes=${ACCELCAL_TEST_PROCESSES:-6}
@@ -109,19 +111,39 @@ steps=()
 failed=0
 t0=$SECONDS
 
-record() {  # record NAME SECONDS EXIT-STATUS
-    local result=ok
+# The CPU time (user + system, in seconds) of the children of this shell
+# (or lane) that have ended, into $cpu_now: on two cores the run's length
+# is its CPU time, so each step says how much it used beside how long it
+# took.  Read from /proc, not `times`, which would run in a subshell here.
+clk_tck=$(getconf CLK_TCK)
+children_cpu() {
+    local stat fields
+    read -r stat <"/proc/$BASHPID/stat"
+    read -ra fields <<<"${stat##*) }"
+    cpu_now=$(((fields[13] + fields[14]) / clk_tck))
+}
+
+cpu_text() {  # cpu_text SECONDS
+    printf 'CPU %d:%02d' $(($1 / 60)) $(($1 % 60))
+}
+
+record() {  # record NAME SECONDS EXIT-STATUS [CPU-SECONDS]
+    local result=ok cpu=
     [ "$3" = 0 ] || { result="FAILED (exit $3)"; failed=1; }
-    steps+=("$(printf '%-52s %4d:%02d  %s' "$1" $(($2 / 60)) $(($2 % 60)) "$result")")
+    [ -z "${4:-}" ] || cpu=$(cpu_text "$4")
+    steps+=("$(printf '%-52s %4d:%02d  %-9s %s' "$1" $(($2 / 60)) $(($2 % 60)) "$cpu" "$result")")
     echo "quickstart: === $1: $result after $2 s (at $((SECONDS - t0)) s)"
 }
 
 step() {  # step NAME COMMAND...: runs in the foreground
-    local name=$1 start=$SECONDS rc=0
+    local name=$1 start=$SECONDS rc=0 cpu_now cpu_start
     shift
+    children_cpu
+    cpu_start=$cpu_now
     echo "quickstart: === $name"
     "$@" || rc=$?
-    record "$name" $((SECONDS - start)) $rc
+    children_cpu
+    record "$name" $((SECONDS - start)) $rc $((cpu_now - cpu_start))
     return 0
 }
 
@@ -153,14 +175,18 @@ background() {  # background [--nice N] NAME COMMAND...
 # fails its lane, and the lane goes on with the next.
 lane_steps=
 lane_step() {  # lane_step NAME COMMAND...
-    local name=$1 start=$SECONDS rc=0 result=ok took
+    local name=$1 start=$SECONDS rc=0 result=ok took cpu_now cpu_start cpu
     shift
+    children_cpu
+    cpu_start=$cpu_now
     echo "quickstart: --- $name"
     "$@" || rc=$?
     took=$((SECONDS - start))
+    children_cpu
+    cpu=$(cpu_text $((cpu_now - cpu_start)))
     [ $rc = 0 ] || result="FAILED (exit $rc)"
-    printf '    %-50s %4d:%02d  %s, ended at %d:%02d\n' "$name" $((took / 60)) $((took % 60)) \
-        "$result" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) >>"$lane_steps"
+    printf '    %-50s %4d:%02d  %-9s %s, ended at %d:%02d\n' "$name" $((took / 60)) $((took % 60)) \
+        "$cpu" "$result" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) >>"$lane_steps"
     echo "quickstart: --- $name: $result after $took s"
     return $rc
 }
@@ -175,58 +201,58 @@ join() {  # join NAME: waits for a background step and records it
 }
 
 # --- the test run ---------------------------------------------------------------
-# Two cores and five builds: the builds set the length of the run, so each
-# test program is compiled where it runs, once.  The unit and integration
-# suites run in the sanitized build only (ASan, UBSan, LSan: the same tests,
-# more checks; the board builds run the unit suite unsanitized), with
-# ../shared hidden, as a source package's build has no ../shared.  The
-# native build ($build) holds only what its own suites run: the daemon, the
-# CLI, the stream harness, the kernel rig's module and the real-data
-# programs (scripts/suite-targets.py lists them from meson).  The lanes:
-#   sanitized:  ASan build, then the unit + integration suites;
-#   packaging:  dpkg-buildpackage (the package's own build of the product,
-#               file by file at -O2), lintian, then the booted system;
-#   native:     the native build, the real-data and kernel suites;
+# Two cores and four builds: the builds set the length of the run, so each
+# program is compiled once, where it runs.  The host's one build is the
+# sanitized one (ASan, UBSan, LSan; build-asan, scripts/sanitize.sh): every
+# host suite runs its programs, the booted guests' too, and the product's
+# optimized build is the package's own (dpkg-buildpackage, file by file at
+# -O2 with Debian's flags; the packaging suite fails on any compiler warning
+# in it, as -Werror would).  The unit and integration suites run with
+# ../shared hidden, as a source package's build has no ../shared.  The lanes:
+#   sanitized:  the ASan build, first what the packaging and system suites
+#               run (the daemon, the stream harness, the rig's chip module),
+#               then the rest; then the unit + integration suites;
+#   packaging:  once the first part is built: dpkg-buildpackage, lintian,
+#               then the booted system;
+#   rigs:       (the foreground) once the build is done: the real-data and
+#               kernel suites (the real driver under QEMU);
 #   boards:     after the ASan build, the arm64 unit programs under
 #               qemu-user (armhf too with ACCELCAL_BOARDS="arm64 armhf");
-#   fuzzers:    after the package lane, beside the boards.
+#   fuzzers:    once the package is built, beside the system suite.
 # Every lane writes its own meson log (--logbase), and no lane rebuilds
 # (--no-rebuild): each build dir is built by one step only.
-native_suites=(real-data kernel system packaging)
+asan=${ACCELCAL_ASAN_BUILD_DIR:-build-asan}
+export ACCELCAL_ASAN_BUILD_DIR=$asan
 
-build_native_for() {  # build_native_for SUITE... -- LIST...: what those suites run
-    local suites=() targets
-    while [ "$1" != -- ]; do suites+=("$1"); shift; done
-    shift
-    setup_native "$@"
-    targets=$(scripts/suite-targets.py "$build" "${suites[@]}") || return 1
-    # shellcheck disable=SC2086
-    ninja -C "$build" -j "$jobs" $targets
+wait_for() {  # wait_for MARKER LANE-PID: until the file exists or the lane is gone
+    while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
+    [ -e "$1" ]
 }
 
-native_tests() {
-    meson test -C "$build" --no-rebuild --suite real-data --suite kernel \
-        --print-errorlogs --num-processes "$test_processes" --logbase native
+# Beside the sanitized suites' six: two at a time, each guest a core.
+rig_tests() {
+    meson test -C "$asan" --no-rebuild --suite real-data --suite kernel \
+        --print-errorlogs --num-processes "$jobs" --logbase rigs
 }
 
-package_lane() {  # package_lane NATIVE-BUILT-MARKER PACKAGED-MARKER
+package_lane() {  # package_lane PACKAGING-BUILT-MARKER SANITIZED-LANE-PID PACKAGED-MARKER
     local rc=0
+    wait_for "$1" "$2" || { : >"$3"; return 1; }
     # The system suite installs the .debs that packaging-deb leaves in
-    # $build/debs, and runs after it (tests/system/meson.build): never
+    # $asan/debs, and runs after it (tests/system/meson.build): never
     # those of an earlier run.  The package is built with line tables only
     # (-g1, as every other build here) instead of dpkg's full -g: the tests
     # check its contents, scripts and behaviour, not its debug symbols, and
     # full debug information is a third of the compile.
-    rm -rf "$build/debs"
+    rm -rf "$asan/debs"
     DEB_CFLAGS_APPEND=-g1 DEB_CXXFLAGS_APPEND=-g1 \
         lane_step "packaging suite (dpkg-buildpackage, lintian)" \
-        meson test -C "$build" --no-rebuild --suite packaging \
+        meson test -C "$asan" --no-rebuild --suite packaging \
         --print-errorlogs --num-processes "$jobs" --logbase packaging || rc=1
-    while [ ! -e "$1" ]; do sleep 5; done
+    : >"$3"
     lane_step "system suite (QEMU, systemd as PID 1)" \
-        meson test -C "$build" --no-rebuild --suite system \
+        meson test -C "$asan" --no-rebuild --suite system \
         --print-errorlogs --num-processes "$jobs" --logbase system || rc=1
-    : >"$2"
     return $rc
 }
 
@@ -258,16 +284,18 @@ cross_tests() {
         --num-processes "$jobs" --logbase "cross-$arch" --timeout-multiplier 4
 }
 
-# The sanitized lane: the build, then at once the unit and integration
-# suites under g++'s ASan, UBSan and LSan (the daemon, the CLI and the stream
-# harness the integration tests start are the sanitized builds; the kernel
-# rig boots its own guest and stays native).  It is the longest chain of the
-# run, so it starts first and runs beside the native build and suites.  The
-# marker file tells the board lane that the build is done.
-sanitized_lane() {  # sanitized_lane MARKER
+# The sanitized lane: the build, in two parts, then at once the unit and
+# integration suites under g++'s ASan, UBSan and LSan.  It is the longest
+# chain of the run, so it starts first.  The marker files tell the other
+# lanes what is built.
+sanitized_lane() {  # sanitized_lane PACKAGING-BUILT-MARKER ASAN-BUILT-MARKER
     local rc=0
-    lane_step "build (ASan/UBSan)" scripts/sanitize.sh --build-only || rc=1
+    lane_step "build (ASan/UBSan): what the packaging suite runs" \
+        scripts/sanitize.sh --build-only packaging system || rc=1
     : >"$1"
+    lane_step "build (ASan/UBSan): the rest" \
+        scripts/sanitize.sh --build-only unit integration real-data kernel || rc=1
+    : >"$2"
     [ $rc = 0 ] || return 1
     lane_step "unit + integration suites under ASan/UBSan/LSan" scripts/sanitize.sh --no-build
 }
@@ -280,7 +308,7 @@ sanitized_lane() {  # sanitized_lane MARKER
 boards=${ACCELCAL_BOARDS:-arm64}
 boards_lane() {  # boards_lane ASAN-BUILT-MARKER LANE-PID
     local rc=0 arch
-    while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
+    wait_for "$1" "$2" || true
     for arch in $boards; do
         lane_step "build ($arch, unit programs)" cross_build "$arch" &&
             lane_step "$arch unit suite (qemu-user)" cross_tests "$arch" || rc=1
@@ -288,12 +316,12 @@ boards_lane() {  # boards_lane ASAN-BUILT-MARKER LANE-PID
     return $rc
 }
 
-# The fuzzers (clang's libFuzzer, ASan, UBSan), once the package lane is
-# done, beside the boards: two at a time, each for a bounded time
+# The fuzzers (clang's libFuzzer, ASan, UBSan), once the package is built,
+# beside the booted system and the boards: two at a time, each for a bounded time
 # (docs/reliability.md has the long runs; every corpus is replayed by the
 # unit suite under ASan too).
 fuzz_lane() {  # fuzz_lane PACKAGED-MARKER LANE-PID
-    while [ ! -e "$1" ] && kill -0 "$2" 2>/dev/null; do sleep 5; done
+    wait_for "$1" "$2" || true
     lane_step "build (fuzzers, clang)" scripts/fuzz.sh --build-only &&
         lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds"
 }
@@ -304,31 +332,21 @@ run_test() {
     # shellcheck disable=SC2046
     step "install packages (apt-get)" install_deps $(all_lists)
     step "format check (clang-format)" check_format
-    # The sanitized lane says it has built by creating this file, and the
-    # native build likewise, in a directory of our own: a name in /tmp
-    # itself could be made by anyone.
-    local markers asan_built native_built packaged
+    # The sanitized lane says what it has built by creating these files, in
+    # a directory of our own: a name in /tmp itself could be made by anyone.
+    local markers packaging_built asan_built packaged sanitized
     markers=$(mktemp -d /tmp/accelcal-lanes.XXXXXX)
+    packaging_built=$markers/packaging-built
     asan_built=$markers/asan-built
-    native_built=$markers/native-built
     packaged=$markers/packaged
-    background --nice 0 "sanitized build and suites" sanitized_lane "$asan_built"
-    background "boards ($boards)" boards_lane "$asan_built" "${bg_pid[sanitized build and suites]}"
-    # The package lane first needs only what the packaging suite runs from
-    # the build (the daemon, whose limits it checks against the unit, and
-    # the stream harness, which its client package test streams from), and
-    # the system suite the rig's module later, so it starts as soon as those
-    # two are built.
-    # shellcheck disable=SC2046
-    step "build (native: what the packaging suite runs)" \
-        build_native_for packaging -- $(all_lists)
-    background --nice 0 "packaging and system suites" package_lane "$native_built" "$packaged"
+    background --nice 0 "sanitized build and suites" sanitized_lane "$packaging_built" "$asan_built"
+    sanitized=${bg_pid[sanitized build and suites]}
+    background --nice 0 "packaging and system suites" package_lane "$packaging_built" "$sanitized" \
+        "$packaged"
+    background "boards ($boards)" boards_lane "$asan_built" "$sanitized"
     background "fuzzers" fuzz_lane "$packaged" "${bg_pid[packaging and system suites]}"
-    # shellcheck disable=SC2046
-    step "build (native: the product and what its suites run)" \
-        build_native_for "${native_suites[@]}" -- $(all_lists)
-    : >"$native_built"
-    step "native real-data and kernel suites" native_tests
+    wait_for "$asan_built" "$sanitized" || true
+    step "real-data and kernel suites (ASan build)" rig_tests
     join "sanitized build and suites"
     join "packaging and system suites"
     join "boards ($boards)"
@@ -340,8 +358,8 @@ run_test() {
     local failures
     failures=$(mktemp)
     step "summary of every test log" python3 scripts/test-summary.py --failures "$failures" \
-        "$build/meson-logs/native.json" "$build/meson-logs/packaging.json" \
-        "$build/meson-logs/system.json" build-asan/meson-logs/sanitize.json \
+        "$asan/meson-logs/rigs.json" "$asan/meson-logs/packaging.json" \
+        "$asan/meson-logs/system.json" "$asan/meson-logs/sanitize.json" \
         $(for arch in $boards; do echo "build-$arch/meson-logs/cross-$arch.json"; done)
     echo
     echo "quickstart: step times (min:s; background steps overlap the others)"
@@ -349,7 +367,10 @@ run_test() {
     echo "  inside the background lanes:"
     cat "$lane_steps"
     rm -f "$lane_steps"
-    printf '  %-52s %4d:%02d\n' "total" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60))
+    local cpu_now
+    children_cpu
+    printf '  %-52s %4d:%02d  %s\n' "total" $(((SECONDS - t0) / 60)) $(((SECONDS - t0) % 60)) \
+        "$(cpu_text "$cpu_now")"
     # Last, so that a log cut to its tail still says why.
     if [ -s "$failures" ]; then
         echo

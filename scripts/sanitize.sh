@@ -7,15 +7,23 @@
 # at every exit, and the test logs are searched for reports afterwards in
 # case a test swallowed a child's exit status.
 #   scripts/sanitize.sh [MESON-TEST-ARGS...]     e.g. scripts/sanitize.sh bus-dbus-api
-#   scripts/sanitize.sh --build-only             only build (CI builds while other steps run)
+#   scripts/sanitize.sh --build-only [SUITE...]  only build what those suites run
+#                                                (default: unit integration)
 #   scripts/sanitize.sh --no-build [ARGS...]     only test what is built
-# Build dir: build-asan (ACCELCAL_ASAN_BUILD_DIR overrides).
+# Build dir: build-asan (ACCELCAL_ASAN_BUILD_DIR overrides).  CI's only host
+# build: its other suites (packaging, system, kernel, real-data) run the
+# programs of this build too (scripts/quickstart.sh), while the optimized
+# build of the product is the package's own.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-do_build=1 do_test=1
+do_build=1 do_test=1 suites=(unit integration)
 case "${1:-}" in
---build-only) do_test=0; shift ;;
+--build-only)
+    do_test=0
+    shift
+    [ $# = 0 ] || suites=("$@")
+    ;;
 --no-build) do_build=0; shift ;;
 esac
 
@@ -30,7 +38,9 @@ if [ ! -f "$dir/build.ninja" ]; then
     # stack traces readable and finds the same faults.
     # -g1: the line tables the sanitizers' stack traces need, without the
     # full debug information that costs a third of the compile time.
-    # The kernel rig boots QEMU and gains nothing from a sanitized host.
+    # The kernel rig's guests run this build's daemon and CLI (the host's /
+    # over 9p), so the real driver's path is sanitized too; without the
+    # kernel's headers the rig's chip module is not built (kernel-rig=auto).
     # -fno-sanitize=alignment,null: UBSan's checks of every pointer's
     # alignment and non-nullness at each access are half the compile time of
     # the Eigen-heavy units (the fit's first unit: 68 s, 32 s without them,
@@ -42,11 +52,11 @@ if [ ! -f "$dir/build.ninja" ]; then
     meson setup "$dir" --prefix=/usr --sysconfdir=/etc --localstatedir=/var \
         -Db_sanitize=address,undefined -Db_lundef=false -Ddebug=true -Doptimization=1 \
         -Dc_args="-g1 $local_ubsan" -Dcpp_args="-g1 $local_ubsan" -Dc_link_args="$local_ubsan" \
-        -Dcpp_link_args="$local_ubsan" -Dkernel-rig=disabled -Dunity=on -Dunity_size=8 >/dev/null
+        -Dcpp_link_args="$local_ubsan" -Dkernel-rig=auto -Dunity=on -Dunity_size=8 >/dev/null
 fi
 if [ $do_build = 1 ]; then
-    # What the two suites run, not the benchmarks.
-    targets=$(scripts/suite-targets.py "$dir" unit integration)
+    # What the suites run, not the benchmarks.
+    targets=$(scripts/suite-targets.py "$dir" "${suites[@]}")
     # shellcheck disable=SC2086
     ninja -C "$dir" -j"${ACCELCAL_JOBS:-$(nproc)}" $targets
 fi

@@ -71,6 +71,37 @@ def build_package(work):
         pytest.fail(f"dpkg-buildpackage failed ({code}):\n" + log.read_text()[-6000:])
 
 
+# A compiler's or linker's warning in a build log, once colours are gone:
+# "../daemon/x.cpp:12:3: warning: ...", "/usr/bin/ld: warning: ...".
+ANSI_ESCAPE = re.compile(r"\x1b\[[0-9;]*[A-Za-z]")
+BUILD_WARNING = re.compile(r"^(?:\S+:\d+(?::\d+)?|\S*\bld(?:\.\w+)?): warning: .*$", re.M)
+
+
+def build_warnings(log_text):
+    return BUILD_WARNING.findall(ANSI_ESCAPE.sub("", log_text))
+
+
+def test_the_warning_scan_sees_what_gcc_and_ld_print():
+    colored = ("\x1b[01m\x1b[K../daemon/fit/fit.cpp:12:3:\x1b[m\x1b[K \x1b[01;35m\x1b[Kwarning: "
+               "\x1b[m\x1b[Kunused variable 'x' [\x1b[01;35m\x1b[K-Wunused-variable\x1b[m\x1b[K]\n")
+    linker = "/usr/bin/ld: warning: libfoo.so.1, needed by bar, not found\n"
+    meson_note = "../meson.build:20: WARNING: Consider using the built-in option\n"
+    found = build_warnings(colored + linker + meson_note + "[3/142] c++ -Wall -c x.cpp\n")
+    assert found == ["../daemon/fit/fit.cpp:12:3: warning: unused variable 'x' [-Wunused-variable]",
+                     "/usr/bin/ld: warning: libfoo.so.1, needed by bar, not found"]
+
+
+def test_the_package_build_prints_no_compiler_warning(package_dir):
+    """CI's only optimized build of the product is this one (-O2 with
+    Debian's hardening flags, file by file), and debian/rules turns
+    -Werror off for distributions' newer compilers: so here a warning fails,
+    as -Werror does in upstream's other builds."""
+    log = package_dir / "build.log"
+    assert log.is_file(), f"no build log in {package_dir}"
+    warnings = build_warnings(log.read_text(errors="replace"))
+    assert not warnings, "the package build warned:\n" + "\n".join(warnings[:40])
+
+
 @pytest.fixture(scope="module")
 def built(package_dir, tmp_path_factory):
     work = package_dir

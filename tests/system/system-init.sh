@@ -84,6 +84,17 @@ for unit in systemd-timesyncd.service systemd-binfmt.service proc-sys-fs-binfmt_
     systemd-remount-fs.service packagekit.service packagekit-offline-update.service; do
     ln -sf /dev/null "/root/etc/systemd/system/$unit"
 done
+# The host's generators too (every daemon-reload of the maintainer scripts
+# runs them all: sysv turns the host's init scripts into units, fstab,
+# getty, gpt-auto and the rest look for what a guest on an overlay does not
+# have): 40 s of the suite's CPU (docs/system-rig.md "Time").  The rig
+# boots to its own target, so only the debug generator, which reads the
+# kernel's command line, stays.
+mkdir -p /root/etc/systemd/system-generators
+for generator in /root/lib/systemd/system-generators/*; do
+    [ "${generator##*/}" = systemd-debug-generator ] ||
+        ln -sf /dev/null "/root/etc/systemd/system-generators/${generator##*/}"
+done
 cp "/lower$units"/*.service "/lower$units"/*.target /root/etc/systemd/system/ ||
     fail "cannot install the rig's units from $units"
 
