@@ -10,7 +10,7 @@ test('client-library', client_test, suite: 'unit', timeout: 120)
 # The examples of docs/examples, built here against the library in the tree
 # (the packaging suite builds one against the installed package).
 client_examples = []
-foreach example : ['accel_client', 'accel_poll']
+foreach example : ['accel_client', 'accel_poll', 'imu_client']
     client_examples += executable(example.replace('_', '-') + '-example',
         meson.project_source_root() / 'docs/examples' / example + '.c',
         dependencies: libaccelcal_dep,
@@ -25,6 +25,7 @@ client_env = pytest_env + {
     'STREAM_HARNESS': stream_harness.full_path(),
     'ACCEL_CLIENT_C': client_examples[0].full_path(),
     'ACCEL_POLL_C': client_examples[1].full_path(),
+    'IMU_CLIENT_C': client_examples[2].full_path(),
     'CLIENT_PROBE': client_probe.full_path(),
     'ACCELCAL_SOURCE_ROOT': meson.project_source_root(),
 }

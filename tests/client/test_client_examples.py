@@ -65,6 +65,39 @@ def test_python_examples(harness):
     check_rows(lines, 20, raw=True)
 
 
+def expected_gyro(seq):
+    """The stream harness's angular rate of reading `seq` (--gyro)."""
+    return ((seq % 1000) / 1000, -0.25, 0.125)
+
+
+def check_imu_rows(lines, count):
+    rows = [line.split() for line in lines]
+    assert len(rows) == count, lines
+    for row in rows:
+        seq = int(row[0])
+        assert abs(float(row[2]) - expected_x(seq)) < 1e-5 and abs(float(row[4]) - 9.80665) < 1e-5
+        assert all(abs(float(got) - want) < 1e-5
+                   for got, want in zip(row[5:], expected_gyro(seq), strict=True)), row
+
+
+def test_imu_examples_print_the_gyro_of_the_same_sample(harness_factory):
+    harness = harness_factory("--rate", "500", "--device", "mpu6050", "--gyro")
+    assert harness.command("start") == "ok"
+    check_imu_rows(run([os.environ["IMU_CLIENT_C"], "20"], harness.path), 20)
+    check_imu_rows(run([sys.executable, os.path.join(EXAMPLES, "imu_client.py"), "20"],
+                       harness.path), 20)
+
+
+@pytest.mark.parametrize("example", ["c", "python"])
+def test_imu_examples_say_when_the_device_has_no_gyro(harness, example):
+    cmd = ([os.environ["IMU_CLIENT_C"], "5"] if example == "c"
+           else [sys.executable, os.path.join(EXAMPLES, "imu_client.py"), "5"])
+    result = subprocess.run(cmd, capture_output=True, text=True, timeout=60,
+                            env=dict(os.environ, ACCELCAL_SOCKET=harness.path))
+    assert result.returncode == 1 and result.stdout == ""
+    assert result.stderr.strip().endswith("has no gyroscope"), result.stderr
+
+
 def test_module_hello_and_negotiation(harness):
     with accelcal.Client(harness.path, rate_hz=100, raw=True, binary=True, timeout=20) as client:
         info = client.info

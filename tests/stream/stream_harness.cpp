@@ -10,8 +10,10 @@
  *   stats         -> {"clients":..,"published":..,"dropped":..,...}
  * Reading k has seq k, t_ns = CLOCK_MONOTONIC at publish (for latency),
  * x = k % 1000 / 1000, y = -k % 7, z = 9.80665, raw = corrected + 0.5,
- * counts = (k % 32768, -1, 16400).
+ * counts = (k % 32768, -1, 16400); with --gyro, the device has a gyro and
+ * reading k's angular rate is (k % 1000 / 1000, -0.25, 0.125) rad/s.
  */
+#include <array>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -58,6 +60,8 @@ struct Harness {
             r.corrected = {double(k % 1000) / 1000, -double(k % 7), 9.80665};
             r.raw = {r.corrected[0] + 0.5, r.corrected[1] + 0.5, r.corrected[2] + 0.5};
             r.counts = {int16_t(k % 32768), -1, 16400};
+            if (info.gyro)
+                r.gyro = std::array<double, 3>{double(k % 1000) / 1000, -0.25, 0.125};
         }
         server->publish(readings);
     }
@@ -152,6 +156,7 @@ int main(int argc, char** argv) {
     app.add_option("--stall-timeout-ms", stallMs);
     app.add_option("--group", options.group);
     app.add_option("--device", harness.info.device);
+    app.add_flag("--gyro", harness.info.gyro, "the device has a gyro: readings carry one");
     app.add_option("--log-level", level);
     CLI11_PARSE(app, argc, argv);
     options.stallTimeoutUs = uint64_t(stallMs) * 1000;
