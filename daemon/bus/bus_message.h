@@ -36,4 +36,17 @@ int appendDictBool(sd_bus_message* message, const char* key, bool value);
 int appendDictString(sd_bus_message* message, const char* key, const std::string& value);
 int appendDictDoubles(sd_bus_message* message, const char* key, std::span<const double> values);
 
+// Appends an array of `contents` ("s", "(td)"): each of `items` by
+// `append(message, item)`, which returns what sd_bus_message_append would.
+template <typename Items, typename Append>
+int appendArray(sd_bus_message* message, const char* contents, const Items& items, Append append) {
+    int r = sd_bus_message_open_container(message, SD_BUS_TYPE_ARRAY, contents);
+    if (r < 0)
+        return r;
+    for (const auto& item : items)
+        if ((r = append(message, item)) < 0)
+            return r;
+    return sd_bus_message_close_container(message);
+}
+
 } // namespace accel

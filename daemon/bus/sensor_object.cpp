@@ -310,19 +310,14 @@ int SensorObject::listHistory(sd_bus_message* call, sd_bus_error*) {
     SdBusMessagePtr reply(raw);
     if (r < 0)
         return r;
-    if ((r = sd_bus_message_open_container(raw, 'a', "a{sv}")) < 0)
-        return r;
-    for (const HistoryEntry& entry : listing.entries)
-        if ((r = appendHistoryEntry(raw, entry.record, entry.record.id == state_.calibration.id)) <
-            0)
-            return r;
-    if ((r = sd_bus_message_close_container(raw)) < 0 ||
-        (r = sd_bus_message_open_container(raw, 'a', "s")) < 0)
-        return r;
-    for (const std::string& problem : listing.problems)
-        if ((r = sd_bus_message_append(raw, "s", problem.c_str())) < 0)
-            return r;
-    if ((r = sd_bus_message_close_container(raw)) < 0)
+    const auto entry = [this](sd_bus_message* m, const HistoryEntry& e) {
+        return appendHistoryEntry(m, e.record, e.record.id == state_.calibration.id);
+    };
+    const auto problem = [](sd_bus_message* m, const std::string& text) {
+        return sd_bus_message_append(m, "s", text.c_str());
+    };
+    if ((r = appendArray(raw, "a{sv}", listing.entries, entry)) < 0 ||
+        (r = appendArray(raw, "s", listing.problems, problem)) < 0)
         return r;
     return sd_bus_send(nullptr, raw, nullptr);
 }
@@ -334,12 +329,10 @@ int SensorObject::driftHistory(sd_bus_message* call, sd_bus_error*) {
     SdBusMessagePtr reply(raw);
     if (r < 0)
         return r;
-    if ((r = sd_bus_message_open_container(raw, 'a', "(td)")) < 0)
-        return r;
-    for (const DriftPoint& point : points)
-        if ((r = sd_bus_message_append(raw, "(td)", point.atUs, point.rmsMg)) < 0)
-            return r;
-    if ((r = sd_bus_message_close_container(raw)) < 0)
+    const auto point = [](sd_bus_message* m, const DriftPoint& p) {
+        return sd_bus_message_append(m, "(td)", p.atUs, p.rmsMg);
+    };
+    if ((r = appendArray(raw, "(td)", points, point)) < 0)
         return r;
     return sd_bus_send(nullptr, raw, nullptr);
 }
