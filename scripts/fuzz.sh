@@ -31,11 +31,19 @@ if [ ! -f "$dir/build.ninja" ]; then
     # OSS-Fuzz's flags: -O1 and line tables only (-gline-tables-only), what
     # a crash's stack trace needs; -O2 with full debug information took a
     # quarter more CPU to build (docs/benchmarks.md "## ci").
+    # ACCELCAL_FUZZ_OPTIMIZATION=0: CI's seconds of fuzzing are a check of
+    # the harnesses and the clang build more than a search, and -O0 halves
+    # the build (the fit's Eigen code, which the store's and the captures'
+    # parsers link, is most of it); the long runs keep -O1.
     # A unity build, eight sources a unit, as the other builds.
     CC=${clangxx/clang++/clang} CXX=$clangxx meson setup "$dir" -Dfuzzing=true -Db_sanitize=address,undefined \
-        -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled -Doptimization=1 -Ddebug=false \
+        -Db_lundef=false -Dwerror=false -Dkernel-rig=disabled \
+        -Doptimization="${ACCELCAL_FUZZ_OPTIMIZATION:-1}" -Ddebug=false \
         -Dc_args=-gline-tables-only -Dcpp_args=-gline-tables-only \
         -Dunity=on -Dunity_size=8 >/dev/null
+else
+    # A build CI left at -O0 is rebuilt at -O1 for a long run, and back.
+    meson configure "$dir" -Doptimization="${ACCELCAL_FUZZ_OPTIMIZATION:-1}" >/dev/null
 fi
 
 targets=("$@")
