@@ -41,9 +41,9 @@ if [ ! -f "$dir/build.ninja" ]; then
         -Doptimization="${ACCELCAL_FUZZ_OPTIMIZATION:-1}" -Ddebug=false \
         -Dc_args=-gline-tables-only -Dcpp_args=-gline-tables-only \
         -Dunity=on -Dunity_size=8 >/dev/null
-else
-    # A build CI left at -O0 is rebuilt at -O1 for a long run, and back.
-    meson configure "$dir" -Doptimization="${ACCELCAL_FUZZ_OPTIMIZATION:-1}" >/dev/null
+elif [ -n "${ACCELCAL_FUZZ_OPTIMIZATION:-}" ]; then
+    # Asked for another level than the build has (a long run after CI's -O0).
+    meson configure "$dir" -Doptimization="$ACCELCAL_FUZZ_OPTIMIZATION" >/dev/null
 fi
 
 targets=("$@")

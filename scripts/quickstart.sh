@@ -322,7 +322,9 @@ boards_lane() {  # boards_lane ASAN-BUILT-MARKER LANE-PID
 # unit suite under ASan too).
 fuzz_lane() {  # fuzz_lane PACKAGED-MARKER LANE-PID
     wait_for "$1" "$2" || true
-    ACCELCAL_FUZZ_OPTIMIZATION=0 lane_step "build (fuzzers, clang, -O0)" scripts/fuzz.sh --build-only &&
+    # Both steps: scripts/fuzz.sh reconfigures a build to the level asked for.
+    export ACCELCAL_FUZZ_OPTIMIZATION=0
+    lane_step "build (fuzzers, clang, -O0)" scripts/fuzz.sh --build-only &&
         lane_step "fuzzers, $fuzz_seconds s each" scripts/fuzz.sh "$fuzz_seconds"
 }
 fuzz_seconds=15
