@@ -18,10 +18,12 @@ namespace fs = std::filesystem;
 
 using test::readFile;
 
-TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
-    char pattern[] = "/tmp/accelcal-exporter-XXXXXX";
-    ASSERT_NE(mkdtemp(pattern), nullptr);
-    const fs::path root = pattern, dir = root / "metrics";
+// The shared fixture's directory, removed after each test even when an
+// assertion ends it early.
+class MetricsExporterTest : public test::MetricsDirTest {};
+
+TEST_F(MetricsExporterTest, WritesEachTickRecoversAndRemovesItsFile) {
+    const fs::path dir = root_ / "metrics";
     sd_event* raw = nullptr;
     ASSERT_GE(sd_event_new(&raw), 0);
     SdEventPtr event(raw);
@@ -54,13 +56,10 @@ TEST(MetricsExporter, WritesEachTickRecoversAndRemovesItsFile) {
 
     exporter->reset();
     EXPECT_FALSE(fs::exists(dir / "accelcal.prom")) << "a stopped daemon leaves no stale state";
-    fs::remove_all(root);
 }
 
-TEST(MetricsExporter, CountsItsStartsInTheRuntimeDirectory) {
-    char pattern[] = "/tmp/accelcal-exporter-XXXXXX";
-    ASSERT_NE(mkdtemp(pattern), nullptr);
-    const fs::path root = pattern, dir = root / "metrics", run = root / "run";
+TEST_F(MetricsExporterTest, CountsItsStartsInTheRuntimeDirectory) {
+    const fs::path dir = root_ / "metrics", run = root_ / "run";
     fs::create_directory(dir);
     fs::create_directory(run);
     sd_event* raw = nullptr;
@@ -91,7 +90,6 @@ TEST(MetricsExporter, CountsItsStartsInTheRuntimeDirectory) {
     EXPECT_NE(readFile(dir / "accelcal.prom").find("\naccelcal_restarts_total 2\n"),
               std::string::npos);
     systemd->reset();
-    fs::remove_all(root);
 }
 
 } // namespace
