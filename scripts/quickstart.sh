@@ -231,8 +231,10 @@ wait_for() {  # wait_for MARKER LANE-PID: until the file exists or the lane is g
 
 # Beside the sanitized suites' six: two at a time, each guest a core.
 rig_tests() {
-    meson test -C "$asan" --no-rebuild --suite real-data --suite kernel \
-        --print-errorlogs --num-processes "$jobs" --logbase rigs
+    # Through sanitize.sh, for its sanitizer options (UBSan fatal) and its
+    # search of the logs for reports: these suites run build-asan's programs.
+    ACCELCAL_ASAN_BUILD_DIR=$asan ACCELCAL_TEST_PROCESSES=$jobs \
+        scripts/sanitize.sh --no-build --rigs
 }
 
 package_lane() {  # package_lane PACKAGING-BUILT-MARKER SANITIZED-LANE-PID PACKAGED-MARKER

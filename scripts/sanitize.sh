@@ -10,6 +10,11 @@
 #   scripts/sanitize.sh --build-only [SUITE...]  only build what those suites run
 #                                                (default: unit integration)
 #   scripts/sanitize.sh --no-build [ARGS...]     only test what is built
+#   scripts/sanitize.sh --no-build --rigs [ARGS...]
+#                        the real-data and kernel suites instead (the
+#                        recordings in ../shared and the real driver under
+#                        QEMU, whose guests run this build's programs too),
+#                        with the same options and the same search for reports
 # Build dir: build-asan (ACCELCAL_ASAN_BUILD_DIR overrides).  CI's only host
 # build: its other suites (packaging, system, kernel, real-data) run the
 # programs of this build too (scripts/quickstart.sh), while the optimized
@@ -26,6 +31,12 @@ case "${1:-}" in
     ;;
 --no-build) do_build=0; shift ;;
 esac
+logbase=sanitize
+if [ "${1:-}" = --rigs ]; then
+    shift
+    suites=(real-data kernel)
+    logbase=rigs
+fi
 
 dir=${ACCELCAL_ASAN_BUILD_DIR:-build-asan}
 if [ ! -f "$dir/build.ninja" ]; then
@@ -78,13 +89,15 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan
 # package build's selection, statically).
 hide_shared=()
 shared=$(cd .. && pwd)/shared
-if [ "$(id -u)" = 0 ] && [ -d "$shared" ]; then
+if [ $logbase = sanitize ] && [ "$(id -u)" = 0 ] && [ -d "$shared" ]; then
     hide_shared=(unshare --mount --propagation private -- sh -c \
         'mount -t tmpfs -o ro,mode=0755 accelcal-no-shared "$0" && exec "$@"' "$shared")
 fi
+suite_args=()
+for suite in "${suites[@]}"; do suite_args+=(--suite "$suite"); done
 rc=0
-"${hide_shared[@]}" meson test -C "$dir" --suite unit --suite integration --print-errorlogs \
-    --no-rebuild --num-processes "${ACCELCAL_TEST_PROCESSES:-4}" --logbase sanitize \
+"${hide_shared[@]}" meson test -C "$dir" "${suite_args[@]}" --print-errorlogs \
+    --no-rebuild --num-processes "${ACCELCAL_TEST_PROCESSES:-4}" --logbase $logbase \
     -t "${ACCELCAL_TIMEOUT_MULTIPLIER:-3}" "$@" || rc=$?
 
 found=0
@@ -95,8 +108,8 @@ for f in "$reports"/*; do
     cat "$f" >&2
 done
 if grep -lE '^(SUMMARY: (Address|Undefined|Leak)Sanitizer|.*runtime error:)' \
-        "$dir/meson-logs/sanitize.txt" >/dev/null 2>&1; then
-    echo "sanitize: sanitizer output in $dir/meson-logs/sanitize.txt" >&2
+        "$dir/meson-logs/$logbase.txt" >/dev/null 2>&1; then
+    echo "sanitize: sanitizer output in $dir/meson-logs/$logbase.txt" >&2
     found=1
 fi
 rm -rf "$reports"

@@ -122,6 +122,14 @@ log=$work/$name.log
     env | sed -n 's/^\(ACCELCAL_[A-Za-z0-9_]*\)=.*/\1/p' | while read -r var; do
         printf 'export %s=%q\n' "$var" "${!var}"
     done
+    # The sanitizers' options, so that a sanitized daemon in the guest stops
+    # at its first report as it does on the host (scripts/sanitize.sh), less
+    # their log_path: the host's / is read-only there, and the report goes to
+    # the console, which is the test's output.
+    for var in ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS; do
+        [ -n "${!var:-}" ] || continue
+        printf 'export %s=%q\n' "$var" "$(echo "${!var}" | sed 's/\(^\|:\)log_path=[^:]*//; s/^://')"
+    done
     printf 'exec'
     printf ' %q' "$@"
     printf '\n'
