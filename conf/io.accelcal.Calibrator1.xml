@@ -77,6 +77,9 @@
     <property name="GyroBiasEstimate" type="ad" access="read"/>
     <!-- The rests that agree on GyroBiasEstimate (it is subtracted from 3). -->
     <property name="GyroBiasEstimateRests" type="u" access="read"/>
+    <!-- True when the gyro's bias is compensated for temperature: the calibration's
+         [gyro-thermal] b(T) (SetGyroThermalDrift) is applied at each sample's die temperature. -->
+    <property name="GyroThermalCompensation" type="b" access="read"/>
     <!-- The newest sample: A = S (V - O) and V, m/s^2, and the driver's timestamp. -->
     <method name="GetReading">
       <arg name="corrected" type="(ddd)" direction="out"/>
@@ -95,6 +98,18 @@
          effect and applies it at each sample's temperature.  Empty c1 and c2
          remove it.  Authorized like Save. -->
     <method name="SetThermalDrift">
+      <arg name="reference_c" type="d" direction="in"/>
+      <arg name="min_c" type="d" direction="in"/>
+      <arg name="max_c" type="d" direction="in"/>
+      <arg name="c1" type="ad" direction="in"/>
+      <arg name="c2" type="ad" direction="in"/>
+    </method>
+    <!-- Thermal compensation of the gyro (calib-wizard thermal): stores the bias's
+         drift b(T) = b + c1 (T - reference_c) + c2 (T - reference_c)^2 per axis (rad/s,
+         held at min_c..max_c, degC) with the calibration in effect, as SetThermalDrift
+         does for the offset, in the store's [gyro-thermal].  Empty c1 and c2 remove it.
+         Authorized like Save. -->
+    <method name="SetGyroThermalDrift">
       <arg name="reference_c" type="d" direction="in"/>
       <arg name="min_c" type="d" direction="in"/>
       <arg name="max_c" type="d" direction="in"/>

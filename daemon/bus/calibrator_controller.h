@@ -84,6 +84,9 @@ struct GyroBiasStatus {
                                    std::numeric_limits<double>::quiet_NaN(),
                                    std::numeric_limits<double>::quiet_NaN()}; // rad/s; NaN: none
     uint32_t estimateRests = 0; // the rests that agree on it
+    // The calibration's [gyro-thermal] b(T) is applied at each sample's
+    // temperature.
+    bool thermal = false;
 
     bool operator==(const GyroBiasStatus&) const = default;
 };
@@ -112,12 +115,13 @@ public:
     virtual void resetCalibration(Completion done) = 0;
 
     /*
-     * Stores `drift` (calib-wizard thermal's O(T)) with the calibration in
-     * effect and applies it; nullopt removes it.  Fails InvalidState
-     * when there is no calibration to attach it to, InvalidArgs when the
-     * store refuses it.
+     * Stores `drift` (calib-wizard thermal's O(T), or the gyro's b(T) for
+     * `sensor` Gyroscope) with the calibration in effect and applies it;
+     * nullopt removes it.  Fails InvalidState when there is no calibration
+     * to attach it to, InvalidArgs when the store refuses it.
      */
-    virtual void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) = 0;
+    virtual void setThermalDrift(ThermalSensor sensor, std::optional<ThermalDrift> drift,
+                                 Completion done) = 0;
 
     // The history (newest first) and the files in it that were skipped.
     virtual HistoryListing calibrationHistory() const = 0;

@@ -44,6 +44,11 @@ const sd_bus_vtable* SensorObject::vtable() {
             SD_BUS_ARGS("d", reference_c, "d", min_c, "d", max_c, "ad", c1, "ad", c2),
             SD_BUS_NO_RESULT, (&methodTrampoline<SensorObject, &SensorObject::setThermalDrift>),
             SD_BUS_VTABLE_UNPRIVILEGED),
+        SD_BUS_METHOD_WITH_ARGS(
+            "SetGyroThermalDrift",
+            SD_BUS_ARGS("d", reference_c, "d", min_c, "d", max_c, "ad", c1, "ad", c2),
+            SD_BUS_NO_RESULT, (&methodTrampoline<SensorObject, &SensorObject::setGyroThermalDrift>),
+            SD_BUS_VTABLE_UNPRIVILEGED),
     };
     // The properties from their table, then the methods and the signal.
     static const std::vector<sd_bus_vtable> table =
@@ -164,8 +169,17 @@ void replyChanged(sd_bus_message* call, Result<void> done);
 } // namespace
 
 int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
-    // Read before authorizing: a malformed call is refused without a
-    // polkit round trip.
+    return setDriftModel(call, error, ThermalSensor::Accelerometer);
+}
+
+int SensorObject::setGyroThermalDrift(sd_bus_message* call, sd_bus_error* error) {
+    return setDriftModel(call, error, ThermalSensor::Gyroscope);
+}
+
+int SensorObject::setDriftModel(sd_bus_message* call, sd_bus_error* error, ThermalSensor sensor) {
+    // The same arguments and rules for both models: read before
+    // authorizing, so that a malformed call is refused without a polkit
+    // round trip.
     ThermalDrift drift;
     int r = sd_bus_message_read(call, "ddd", &drift.referenceC, &drift.minC, &drift.maxC);
     if (r < 0)
@@ -191,12 +205,13 @@ int SensorObject::setThermalDrift(sd_bus_message* call, sd_bus_error* error) {
     std::optional<ThermalDrift> wanted;
     if (sizes[0] != 0)
         wanted = drift;
-    return authorizer_.authorize(call, error, [this, wanted](sd_bus_message* m, sd_bus_error*) {
-        controller_.setThermalDrift(wanted, [held = holdMessage(m)](Result<void> done) {
-            replyChanged(held.get(), std::move(done));
+    return authorizer_.authorize(
+        call, error, [this, sensor, wanted](sd_bus_message* m, sd_bus_error*) {
+            controller_.setThermalDrift(sensor, wanted, [held = holdMessage(m)](Result<void> done) {
+                replyChanged(held.get(), std::move(done));
+            });
+            return 1;
         });
-        return 1;
-    });
 }
 
 namespace {
@@ -246,7 +261,8 @@ int appendHistoryEntry(sd_bus_message* m, const CalibrationRecord& record, bool 
 }
 
 // The reply to a change that completes off the loop (Reset, Restore,
-// SetThermalDrift): its error's kind names the D-Bus error.
+// SetThermalDrift, SetGyroThermalDrift): its error's kind names the D-Bus
+// error.
 void replyChanged(sd_bus_message* call, Result<void> done) {
     if (!done) {
         sd_bus_error e = SD_BUS_ERROR_NULL;

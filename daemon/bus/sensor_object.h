@@ -75,6 +75,9 @@ private:
     int getReading(sd_bus_message* call, sd_bus_error* error);
     int reset(sd_bus_message* call, sd_bus_error* error);
     int setThermalDrift(sd_bus_message* call, sd_bus_error* error);
+    int setGyroThermalDrift(sd_bus_message* call, sd_bus_error* error);
+    // Both: the arguments read and checked, then authorized and stored.
+    int setDriftModel(sd_bus_message* call, sd_bus_error* error, ThermalSensor sensor);
     int listHistory(sd_bus_message* call, sd_bus_error* error);
     int driftHistory(sd_bus_message* call, sd_bus_error* error);
     int restore(sd_bus_message* call, sd_bus_error* error);

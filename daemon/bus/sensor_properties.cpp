@@ -56,6 +56,8 @@ const SensorProperty kSensorProperties[] = {
      }},
     {"GyroBiasEstimateRests", "u",
      [](const SensorState& s) { return PropertyValue(s.gyroBias.estimateRests); }},
+    {"GyroThermalCompensation", "b",
+     [](const SensorState& s) { return PropertyValue(s.gyroBias.thermal); }},
 };
 
 } // namespace

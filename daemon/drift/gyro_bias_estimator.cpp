@@ -66,7 +66,27 @@ GyroBiasEstimator::GyroBiasEstimator(const GyroBiasOptions& options)
 }
 
 void GyroBiasEstimator::reset() {
-    *this = GyroBiasEstimator(options_);
+    GyroBiasEstimator fresh(options_);
+    fresh.thermal_ = thermal_;
+    fresh.thermalReferenceC_ = thermalReferenceC_;
+    *this = fresh;
+}
+
+bool GyroBiasEstimator::setThermal(const std::optional<ThermalDrift>& drift, double referenceC) {
+    thermal_ = drift;
+    thermalReferenceC_ = referenceC;
+    if (kept_ == 0)
+        return false;
+    const GyroBiasEstimate before = estimate_;
+    updateEstimate();
+    return estimate_.bias != before.bias || estimate_.rests != before.rests;
+}
+
+std::array<double, 3> GyroBiasEstimator::referred(const GyroRest& rest) const {
+    if (!thermal_)
+        return rest.mean;
+    const Vec3 change = thermal_->changeSince(thermalReferenceC_, rest.temperatureC);
+    return {rest.mean[0] - change.x(), rest.mean[1] - change.y(), rest.mean[2] - change.z()};
 }
 
 bool GyroBiasEstimator::add(const Reading& reading, const std::array<double, 3>& applied) {
@@ -162,11 +182,14 @@ bool GyroBiasEstimator::useRest(const Sums& sums) {
 }
 
 void GyroBiasEstimator::updateEstimate() {
+    std::array<std::array<double, 3>, kRests> means{};
+    for (size_t i = 0; i < kept_; ++i)
+        means[i] = referred(rests_[i]);
     std::array<double, 3> median{};
     for (int a = 0; a < 3; ++a) {
         std::array<double, kRests> values{};
         for (size_t i = 0; i < kept_; ++i)
-            values[i] = rests_[i].mean[a];
+            values[i] = means[i][a];
         median[a] = medianOf(values, kept_);
     }
     std::array<double, 3> sum{};
@@ -176,11 +199,11 @@ void GyroBiasEstimator::updateEstimate() {
         const GyroRest& rest = rests_[i];
         bool agrees = true;
         for (int a = 0; a < 3; ++a)
-            agrees = agrees && std::abs(rest.mean[a] - median[a]) <= options_.agreeRadS;
+            agrees = agrees && std::abs(means[i][a] - median[a]) <= options_.agreeRadS;
         if (!agrees)
             continue;
         for (int a = 0; a < 3; ++a)
-            sum[a] += rest.mean[a];
+            sum[a] += means[i][a];
         if (std::isfinite(rest.temperatureC)) {
             temperatureSum += rest.temperatureC;
             ++temperatures;

@@ -9,6 +9,7 @@
 
 #include "capture/still_detector.h"
 #include "drift/reading_span.h"
+#include "fit/thermal.h"
 #include "sensor/reading.h"
 
 namespace accel {
@@ -32,7 +33,12 @@ namespace accel {
  *    agreeRadS of their per-axis median (the inliers), so that a rest taken
  *    during a slow steady spin, which no test of stillness can tell from a
  *    bias, moves nothing as long as the rests that agree outnumber it;
- *  - it is settled (fit to be subtracted) once minRests inliers agree.
+ *  - it is settled (fit to be subtracted) once minRests inliers agree;
+ *  - with the gyro's b(T) (setThermal(), the calibration's [gyro-thermal]),
+ *    each rest's mean is referred to one temperature Tref before they are
+ *    compared and averaged, rest - d(T_rest) + d(Tref): rests of a warming
+ *    die then agree, and the estimate is the bias at Tref.  Without a model
+ *    (or for a rest without a temperature) the rest is taken as it is.
  *
  * Fixed size, no allocation: sums per window, kRests rest means.
  */
@@ -48,7 +54,8 @@ struct GyroBiasOptions {
     unsigned minRests = 3;        // inliers before the estimate is settled
 };
 
-// One rest: the gyro's mean (raw, rad/s, no bias removed) over it.
+// One rest: the gyro's mean (raw, rad/s, no bias removed, not referred to
+// any temperature) over it.
 struct GyroRest {
     std::array<double, 3> mean{};
     double temperatureC = std::numeric_limits<double>::quiet_NaN(); // the die's mean, NaN: none
@@ -57,7 +64,8 @@ struct GyroRest {
 };
 
 struct GyroBiasEstimate {
-    // rad/s: the inliers' mean; NaN until a rest is seen.
+    // rad/s: the inliers' mean (referred to Tref with a model); NaN until a
+    // rest is seen.
     std::array<double, 3> bias{std::numeric_limits<double>::quiet_NaN(),
                                std::numeric_limits<double>::quiet_NaN(),
                                std::numeric_limits<double>::quiet_NaN()};
@@ -88,6 +96,12 @@ public:
     // The stream stopped: a rest in progress ends here (used when long enough).
     bool flush();
     void reset();
+    /*
+     * The gyro's b(T) the rests are referred through, to `referenceC` (NaN:
+     * the model's own reference, where d is zero); nullopt: none.  The rests
+     * kept are referred again at once: true when the estimate changed.
+     */
+    bool setThermal(const std::optional<ThermalDrift>& drift, double referenceC);
 
     const GyroBiasEstimate& estimate() const { return estimate_; }
     // The rest used last (samples 0: none yet).
@@ -110,7 +124,12 @@ private:
     bool useRest(const Sums& rest);
     void updateEstimate();
 
+    // A rest's mean as the estimate uses it: referred to thermalReferenceC_.
+    std::array<double, 3> referred(const GyroRest& rest) const;
+
     GyroBiasOptions options_;
+    std::optional<ThermalDrift> thermal_;
+    double thermalReferenceC_ = std::numeric_limits<double>::quiet_NaN();
     StillDetector detector_;
     std::optional<int64_t> lastNs_;
     Sums window_;                          // the detector's window in progress

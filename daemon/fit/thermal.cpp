@@ -15,13 +15,9 @@ namespace accel {
 
 namespace {
 
-constexpr double kMg = kMilliG;
 // More bins than this are merged into wider ones: the fit is a few
 // unknowns, and a long recording must not cost memory by its length.
 constexpr size_t kMaxBins = 4096;
-// Drift slopes beyond this are not an MPU6050's zero-g drift (0.9 mg/degC
-// at most): something else moved.
-constexpr double kMaxPlausibleSlope = 2.0 * kMg;
 
 struct ThermalBin {
     double sumC = 0;
@@ -92,6 +88,15 @@ Vec3 ThermalDrift::offsetAt(double temperatureC) const {
     return d;
 }
 
+Vec3 ThermalDrift::changeSince(double baseC, double temperatureC) const {
+    if (!std::isfinite(temperatureC))
+        return Vec3::Zero();
+    Vec3 change = offsetAt(temperatureC);
+    if (std::isfinite(baseC))
+        change -= offsetAt(baseC);
+    return change;
+}
+
 Vec3 ThermalDrift::largestCorrectionAtC() const {
     const Vec3 zero = offsetAt(referenceC);
     Vec3 where;
@@ -126,13 +131,15 @@ std::optional<std::string> checkThermalEnvelope(const ThermalDrift& drift,
                                                 const ThermalEnvelope& envelope) {
     const Vec3 largest = drift.largestCorrection();
     const Vec3 where = drift.largestCorrectionAtC();
+    const ThermalQuantity& q = envelope.quantity;
     for (int a = 0; a < 3; ++a) {
         if (!(largest[a] <= envelope.maxOffsetChange[a]))
-            return fmt::format("it would correct the {} offset by {:.1f} mg at {:.1f} degC "
+            return fmt::format("it would correct the {} {} by {:.{}f} {} at {:.1f} degC "
                                "(against {:.1f} degC), beyond the {}'s datasheet envelope of "
-                               "+-{:.0f} mg over {:.0f}..{:.0f} degC ({})",
-                               kAxisName[a], largest[a] / kMg, where[a], drift.referenceC,
-                               envelope.chip, envelope.maxOffsetChange[a] / kMg, envelope.fromC,
+                               "+-{:.0f} {} over {:.0f}..{:.0f} degC ({})",
+                               kAxisName[a], q.what, largest[a] / q.perUnit, q.digits, q.unit,
+                               where[a], drift.referenceC, envelope.chip,
+                               envelope.maxOffsetChange[a] / q.perUnit, q.unit, envelope.fromC,
                                envelope.toC, envelope.source);
     }
     return std::nullopt;
@@ -205,26 +212,29 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
         drift.coefficients[a] = {c[1], c[2]};
     }
 
-    if (result.heldOutCompensated.maxCoeff() > options.maxResidual)
+    const ThermalEnvelope& envelope = thermalEnvelopeFor(options.device, options.sensor);
+    const ThermalQuantity& q = envelope.quantity;
+    const double maxResidual = options.maxResidual > 0 ? options.maxResidual : q.stillResidual;
+    if (result.heldOutCompensated.maxCoeff() > maxResidual)
         return fail(ErrorKind::InvalidArgs,
-                    fmt::format("the readings scatter by {:.1f} mg around the drift: the board "
+                    fmt::format("the readings scatter by {:.{}f} {} around the drift: the board "
                                 "moved or was not still during the recording",
-                                result.heldOutCompensated.maxCoeff() / kMg));
+                                result.heldOutCompensated.maxCoeff() / q.perUnit, q.digits,
+                                q.unit));
     for (int a = 0; a < 3; ++a) {
         for (double t : {lowC, highC}) {
             const double slope =
                 drift.coefficients[a][0] + 2 * drift.coefficients[a][1] * (t - referenceC);
-            if (std::abs(slope) > kMaxPlausibleSlope) {
+            if (std::abs(slope) > q.plausibleSlope) {
                 result.warnings.push_back(
-                    fmt::format("the {} offset drifts by {:.2f} mg/degC at {:.1f} degC, more than "
-                                "an MPU6050's zero-g drift: check that nothing else changed",
-                                kAxisName[a], slope / kMg, t));
+                    fmt::format("the {} {} drifts by {:.{}f} {}/degC at {:.1f} degC, more than an "
+                                "MPU6050's datasheet allows: check that nothing else changed",
+                                kAxisName[a], q.what, slope / q.perUnit, q.digits + 1, q.unit, t));
                 break;
             }
         }
     }
     const double nearC = referenceC < lowC ? lowC : highC;
-    const ThermalEnvelope& envelope = thermalEnvelopeFor(options.device);
     if (const auto beyond = checkThermalEnvelope(drift, envelope))
         return fail(
             ErrorKind::InvalidArgs,
@@ -243,10 +253,10 @@ Result<ThermalFit> fitThermalDrift(std::span<const ThermalSample> samples, doubl
     if (!result.tied)
         result.warnings.push_back(fmt::format(
             "the recording ({:.1f}-{:.1f} degC) does not reach the calibration's {:.1f} degC: the "
-            "offset there cannot be tied by measurement, so the model is a straight line through "
+            "{} there cannot be tied by measurement, so the model is a straight line through "
             "{:.1f} degC with the recorded slope (no curvature), extended over {:.1f} degC; "
             "record through {:.1f} degC to measure it",
-            lowC, highC, referenceC, referenceC, std::abs(nearC - referenceC), referenceC));
+            lowC, highC, referenceC, q.what, referenceC, std::abs(nearC - referenceC), referenceC));
     return result;
 }
 

@@ -10,6 +10,7 @@
 
 #include "base/result.h"
 #include "fit/model.h"
+#include "fit/thermal_envelope.h"
 
 namespace accel {
 
@@ -37,13 +38,21 @@ namespace accel {
  */
 struct ThermalDrift {
     double referenceC = 0; // T0, where d is zero: the calibration's temperature
-    // Per axis {c1, c2}, m/s^2 per degC and per degC^2 (c2 = 0 where linear).
+    // Per axis {c1, c2}, per degC and per degC^2 (c2 = 0 where linear), in
+    // the unit of what it corrects: m/s^2 for the accelerometer's offset,
+    // rad/s for the gyro's bias (ThermalSensor, fit/thermal_envelope.h).
     std::array<std::array<double, 2>, 3> coefficients{};
     std::array<unsigned, 3> degree{1, 1, 1};
     double minC = 0; // the temperatures it was fitted over
     double maxC = 0;
 
     Vec3 offsetAt(double temperatureC) const;
+    /*
+     * What to add at a sample's temperature T to a value measured at
+     * `baseC`: d(T) - d(baseC) (baseC NaN: d(T), the model's own reference);
+     * zero when T is not a number (a sample without a temperature).
+     */
+    Vec3 changeSince(double baseC, double temperatureC) const;
     // Per axis, the largest |offsetAt(T) - offsetAt(referenceC)| over every
     // T (the held edges included): the most the model ever corrects.
     Vec3 largestCorrection() const;
@@ -55,8 +64,6 @@ struct ThermalDrift {
 // at the calibration's temperature): the model is tied to it.
 inline constexpr double kThermalTieC = 1.0;
 
-struct ThermalEnvelope;
-
 /*
  * Nullopt when the drift stays within the envelope everywhere it is applied;
  * otherwise a sentence naming the axis, the correction, where, and the
@@ -67,7 +74,8 @@ std::optional<std::string> checkThermalEnvelope(const ThermalDrift& drift,
 
 struct ThermalSample {
     double temperatureC = 0;
-    Vec3 acceleration = Vec3::Zero(); // m/s^2, the board still in one orientation
+    // m/s^2 (or the gyro's rad/s), the board still in one orientation.
+    Vec3 acceleration = Vec3::Zero();
 };
 
 struct ThermalFitOptions {
@@ -78,11 +86,14 @@ struct ThermalFitOptions {
     // the linear model by more than this fraction: noise always looks a
     // little curved.
     double quadraticGain = 0.1;
-    // Held-out residual (m/s^2) beyond which the board cannot have been
-    // still: 10 mg, a hundred times the noise of a bin.
-    double maxResidual = 0.098;
-    // The chip whose datasheet envelope bounds the model (thermal_envelope.h).
+    // Held-out residual (SI) beyond which the board cannot have been still;
+    // 0: the quantity's (ThermalQuantity::stillResidual, 10 mg or 0.5 deg/s).
+    double maxResidual = 0;
+    // The chip whose datasheet envelope bounds the model (thermal_envelope.h),
+    // and which of its sensors the samples are of: the units of messages and
+    // the envelope follow.
     std::string device = "mpu6050";
+    ThermalSensor sensor = ThermalSensor::Accelerometer;
 };
 
 struct ThermalFit {
@@ -91,7 +102,7 @@ struct ThermalFit {
     size_t samples = 0; // used
     size_t dropped = 0; // not finite
     size_t bins = 0;
-    // RMS error at the bins each fold did not see, m/s^2 per axis: holding
+    // RMS error at the bins each fold did not see, SI per axis: holding
     // the offset constant (what no compensation leaves), and with d(T).
     Vec3 heldOutUncompensated = Vec3::Zero();
     Vec3 heldOutCompensated = Vec3::Zero();
@@ -108,7 +119,9 @@ struct ThermalFit {
  * orientation a constant per axis (gravity's component) is fitted beside
  * d; the axis along gravity also folds its sensitivity drift (up to
  * 0.02 %/degC, 0.2 mg/degC at 1 g) into d, which is right in that
- * orientation and off by at most that much in the others.
+ * orientation and off by at most that much in the others.  The gyro's
+ * samples (options.sensor Gyroscope, rad/s) fit its bias b(T) the same
+ * way: the constant is the bias at T0, d its change.
  *
  * Fails (InvalidArgs) when the span is too small, too few bins are filled,
  * the residual shows the board moved, or the model exceeds the chip's

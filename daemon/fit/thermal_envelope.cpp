@@ -3,11 +3,17 @@
 
 namespace accel {
 
-const ThermalEnvelope& thermalEnvelopeFor(std::string_view device) {
-    for (const ThermalEnvelope& envelope : kThermalEnvelopes)
+const ThermalEnvelope& thermalEnvelopeFor(std::string_view device, ThermalSensor sensor) {
+    const ThermalEnvelope* fallback = nullptr;
+    for (const ThermalEnvelope& envelope : kThermalEnvelopes) {
+        if (envelope.sensor != sensor)
+            continue;
         if (envelope.chip == device)
             return envelope;
-    return kThermalEnvelopes[0];
+        if (!fallback && envelope.chip == "mpu6050")
+            fallback = &envelope;
+    }
+    return *fallback;
 }
 
 } // namespace accel

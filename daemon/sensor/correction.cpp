@@ -28,6 +28,8 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
         Vec3 w = Vec3(g[0], g[1], g[2]) * gyroScale;
         if (gyroBias)
             w -= *gyroBias;
+        if (gyroThermal)
+            w -= gyroThermal->changeSince(gyroBiasTemperatureC, sample.temperatureC);
         reading.gyro = std::array<double, 3>{w.x(), w.y(), w.z()};
     }
     return reading;

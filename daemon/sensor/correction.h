@@ -37,6 +37,15 @@ struct Correction {
     // null bias: none calibrated (the readings are then the chip's own).
     double gyroScale = 0;
     const Vec3* gyroBias = nullptr;
+    /*
+     * The gyro's bias against temperature ([gyro-thermal]), when set: the
+     * bias subtracted becomes b + d(T) - d(Tb) at each sample's die
+     * temperature T, Tb being the temperature the bias in use was measured
+     * at, or referred to (GyroBiasWatch::biasTemperatureC()).  A sample
+     * without a temperature gets b alone.
+     */
+    const ThermalDrift* gyroThermal = nullptr;
+    double gyroBiasTemperatureC = std::numeric_limits<double>::quiet_NaN();
 
     Reading apply(const Sample& sample, uint64_t seq) const;
 };

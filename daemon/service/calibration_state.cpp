@@ -38,6 +38,9 @@ void CalibrationState::load() {
         if (!stored_->thermalRefused.empty())
             log::warning("Not applying the thermal model stored with calibration {}: {}",
                          stored_->id, stored_->thermalRefused);
+        if (!stored_->gyroThermalRefused.empty())
+            log::warning("Not applying the gyro's thermal model stored with calibration {}: {}",
+                         stored_->id, stored_->gyroThermalRefused);
     } else if (record.error().code == -ENOENT) {
         log::notice("No calibration in {}: readings are uncalibrated (identity)", path_);
     } else {

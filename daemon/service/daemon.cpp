@@ -254,6 +254,8 @@ Correction Daemon::correction() const {
         correction.mountMatrix = &device_->mountMatrix;
     correction.gyroScale = device_ && device_->gyro ? device_->gyroScale : 0;
     correction.gyroBias = gyroBias_.bias(); // the rests' estimate, or the calibration's
+    correction.gyroThermal = gyroBias_.thermal();
+    correction.gyroBiasTemperatureC = gyroBias_.biasTemperatureC();
     if (const auto& active = calibration_.active(); active && active->thermal) {
         correction.thermal = &*active->thermal;
         correction.calibrationTemperatureC =
@@ -401,16 +403,17 @@ void Daemon::resetCalibration(Completion done) {
         "the calibration stays in effect", std::move(done));
 }
 
-void Daemon::setThermalDrift(std::optional<ThermalDrift> drift, Completion done) {
+void Daemon::setThermalDrift(ThermalSensor sensor, std::optional<ThermalDrift> drift,
+                             Completion done) {
     const std::optional<CalibrationRecord>& active = calibration_.active();
     if (!active)
         return done(fail(ErrorKind::InvalidState,
                          "No calibration in effect to attach a thermal drift to: "
                          "calibrate first (calib-wizard run)"));
-    // The same record with O(T) added (or removed): a new store write,
-    // atomic as every other, the previous file kept on failure.
+    // The same record with O(T) (or the gyro's b(T)) added or removed: a new
+    // store write, atomic as every other, the previous file kept on failure.
     CalibrationRecord record = *active;
-    record.thermal = std::move(drift);
+    (sensor == ThermalSensor::Gyroscope ? record.gyroThermal : record.thermal) = std::move(drift);
     // A drift the store would refuse is the caller's mistake (InvalidArgs);
     // a write that fails after this is the store's.
     if (Result<void> valid = calibration_.check(record); !valid)

@@ -54,7 +54,8 @@ public:
     void requestReading(ReadingDone done) override;
     void commitCalibration(const CalibrationRecord& fitted, Completion done) override;
     void resetCalibration(Completion done) override;
-    void setThermalDrift(std::optional<ThermalDrift> drift, Completion done) override;
+    void setThermalDrift(ThermalSensor sensor, std::optional<ThermalDrift> drift,
+                         Completion done) override;
     HistoryListing calibrationHistory() const override;
     std::vector<DriftPoint> driftHistory() const override { return drift_.trail().points(); }
     void restoreCalibration(const std::string& id, Completion done) override;

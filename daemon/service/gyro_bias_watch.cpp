@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "service/gyro_bias_watch.h"
 
+#include <limits>
 #include <numbers>
 
 #include "base/log.h"
@@ -26,7 +27,30 @@ const Vec3* GyroBiasWatch::bias() const {
     return nullptr;
 }
 
+const ThermalDrift* GyroBiasWatch::thermal() const {
+    if (const auto& active = calibration_.active(); active && active->gyroThermal)
+        return &*active->gyroThermal;
+    return nullptr;
+}
+
+double GyroBiasWatch::biasTemperatureC() const {
+    if (const auto& active = calibration_.active(); active && active->temperatureC)
+        return *active->temperatureC;
+    return std::numeric_limits<double>::quiet_NaN();
+}
+
+void GyroBiasWatch::followThermal() {
+    const ThermalDrift* model = thermal();
+    estimator_.setThermal(model ? std::optional<ThermalDrift>(*model) : std::nullopt,
+                          biasTemperatureC());
+    // The rests already seen, referred anew: a settled estimate follows.
+    const GyroBiasEstimate& estimate = estimator_.estimate();
+    if (settled_ && estimate.settled)
+        settled_ = Vec3(estimate.bias[0], estimate.bias[1], estimate.bias[2]);
+}
+
 void GyroBiasWatch::follow() {
+    followThermal();
     publish();
 }
 
@@ -44,8 +68,19 @@ void GyroBiasWatch::watch(std::span<const Reading> readings, const Vec3* applied
     if (applied)
         subtracted = {applied->x(), applied->y(), applied->z()};
     bool changed = false;
-    for (const Reading& reading : readings)
-        changed = estimator_.add(reading, subtracted) || changed;
+    const ThermalDrift* model = thermal();
+    const double biasC = biasTemperatureC();
+    for (const Reading& reading : readings) {
+        if (!model) {
+            changed = estimator_.add(reading, subtracted) || changed;
+            continue;
+        }
+        // What Correction subtracted from this reading: b + d(T) - d(Tb).
+        const Vec3 change = model->changeSince(biasC, reading.temperatureC);
+        const std::array<double, 3> atT{subtracted[0] + change.x(), subtracted[1] + change.y(),
+                                        subtracted[2] + change.z()};
+        changed = estimator_.add(reading, atT) || changed;
+    }
     if (!changed)
         return;
     const GyroBiasEstimate& estimate = estimator_.estimate();
@@ -80,6 +115,7 @@ void GyroBiasWatch::publish() {
     const GyroBiasEstimate& estimate = estimator_.estimate();
     status.estimate = estimate.bias;
     status.estimateRests = estimate.rests;
+    status.thermal = thermal() != nullptr;
     publish_(status);
 }
 

@@ -35,6 +35,14 @@ public:
 
     // The bias to subtract from the gyro now (rad/s), or null: none.
     const Vec3* bias() const;
+    /*
+     * The gyro's b(T) in effect (the calibration's [gyro-thermal]), or
+     * null, and the temperature bias() is at, Tb: the calibration's (its
+     * [gyro] bias was measured there, and the rests' estimate is referred
+     * there through the model); NaN: the model's own reference.
+     */
+    const ThermalDrift* thermal() const;
+    double biasTemperatureC() const;
     // The calibration or the configuration changed: what applies may too.
     void follow();
     // The stream stopped (idle, lost): a rest in progress ends here.
@@ -49,6 +57,9 @@ private:
     const CalibrationState& calibration_;
     const DaemonConfig& config_;
     Publish publish_;
+    // Refers the estimator's rests through the model in effect now.
+    void followThermal();
+
     GyroBiasEstimator estimator_;
     std::optional<Vec3> settled_; // the last settled estimate
 };

@@ -168,8 +168,36 @@ Result<void> assignField(CalibrationRecord& record, const IniEntry& entry) {
     return {};
 }
 
-// Assigns one [thermal] key.
-Result<void> assignThermal(ThermalDrift& drift, const IniEntry& entry) {
+/*
+ * The two sections of the same model (fit/thermal.h), O(T) of the
+ * accelerometer and b(T) of the gyro: one parser, one check, one writer,
+ * each with its unit's bounds and datasheet envelope.
+ */
+struct ThermalSectionSpec {
+    const char* name;
+    ThermalSensor sensor;
+    double maxPerC, maxPerC2; // the largest coefficients stored (SI per degC, per degC^2)
+    std::optional<ThermalDrift> CalibrationRecord::*model;
+    std::string CalibrationRecord::*refused;
+};
+
+const std::array<ThermalSectionSpec, 2> kThermalSections{{
+    {"thermal", ThermalSensor::Accelerometer, kMaxThermalDriftPerC, kMaxThermalDriftPerC2,
+     &CalibrationRecord::thermal, &CalibrationRecord::thermalRefused},
+    {kGyroThermalSection, ThermalSensor::Gyroscope, kMaxGyroThermalDriftPerC,
+     kMaxGyroThermalDriftPerC2, &CalibrationRecord::gyroThermal,
+     &CalibrationRecord::gyroThermalRefused},
+}};
+
+const ThermalSectionSpec* findThermalSection(std::string_view name) {
+    for (const ThermalSectionSpec& spec : kThermalSections)
+        if (name == spec.name)
+            return &spec;
+    return nullptr;
+}
+
+// Assigns one key of a thermal section (`section` names it in messages).
+Result<void> assignThermal(ThermalDrift& drift, const IniEntry& entry, std::string_view section) {
     const std::string& key = entry.key;
     if (key == "reference") {
         auto v = parseFinite(entry.value);
@@ -200,25 +228,54 @@ Result<void> assignThermal(ThermalDrift& drift, const IniEntry& entry) {
         for (int a = 0; a < 3; ++a)
             drift.coefficients[size_t(a)][key == "c1" ? 0 : 1] = (*v)[a];
     } else {
-        return fail(-EBADMSG, fmt::format("unknown key '{}' in [thermal]", key));
+        return fail(-EBADMSG, fmt::format("unknown key '{}' in [{}]", key, section));
     }
     return {};
 }
 
-Result<void> checkThermal(const ThermalDrift& d) {
+Result<void> checkThermal(const ThermalDrift& d, const ThermalSectionSpec& spec) {
     auto inRange = [](double c) { return c >= kDieTemperatureMinC && c <= kDieTemperatureMaxC; };
     if (!inRange(d.referenceC) || !inRange(d.minC) || !inRange(d.maxC) || !(d.minC < d.maxC))
-        return fail(-EINVAL, fmt::format("[thermal] reference {} and range {}..{} degC must lie "
-                                         "within {}..{} degC, the range increasing",
-                                         formatDouble(d.referenceC), formatDouble(d.minC),
-                                         formatDouble(d.maxC), formatDouble(kDieTemperatureMinC),
-                                         formatDouble(kDieTemperatureMaxC)));
+        return fail(-EINVAL,
+                    fmt::format("[{}] reference {} and range {}..{} degC must lie "
+                                "within {}..{} degC, the range increasing",
+                                spec.name, formatDouble(d.referenceC), formatDouble(d.minC),
+                                formatDouble(d.maxC), formatDouble(kDieTemperatureMinC),
+                                formatDouble(kDieTemperatureMaxC)));
     for (const auto& axis : d.coefficients)
         if (!std::isfinite(axis[0]) || !std::isfinite(axis[1]) ||
-            std::abs(axis[0]) > kMaxThermalDriftPerC || std::abs(axis[1]) > kMaxThermalDriftPerC2)
-            return fail(-EINVAL, "[thermal] a drift coefficient is not finite or is beyond ten "
-                                 "times the datasheet's worst drift");
+            std::abs(axis[0]) > spec.maxPerC || std::abs(axis[1]) > spec.maxPerC2)
+            return fail(-EINVAL, fmt::format("[{}] a drift coefficient is not finite or is beyond "
+                                             "ten times the datasheet's worst drift",
+                                             spec.name));
     return {};
+}
+
+// The model's bounds and the datasheet envelope, the fit's own (issue 26).
+Result<void> checkThermalSection(const CalibrationRecord& record, const ThermalSectionSpec& spec) {
+    const std::optional<ThermalDrift>& model = record.*spec.model;
+    if (!model)
+        return {};
+    if (auto ok = checkThermal(*model, spec); !ok)
+        return ok;
+    if (auto beyond = checkThermalEnvelope(*model, thermalEnvelopeFor(record.device, spec.sensor)))
+        return fail(-EINVAL, fmt::format("[{}] the model is refused: {}", spec.name, *beyond));
+    return {};
+}
+
+void appendThermalSection(std::string& out, const char* name, const ThermalDrift& d) {
+    out += fmt::format("\n[{}]\nreference = ", name);
+    appendDouble(out, d.referenceC);
+    out += "\nrange = ";
+    appendDouble(out, d.minC);
+    out += ' ';
+    appendDouble(out, d.maxC);
+    for (size_t term = 0; term < 2; ++term) {
+        out += term == 0 ? "\nc1 = " : "\nc2 = ";
+        appendVector(
+            out, Vec3(d.coefficients[0][term], d.coefficients[1][term], d.coefficients[2][term]));
+    }
+    out += '\n';
 }
 
 Result<void> checkFinite(const CalibrationRecord& record) {
@@ -296,12 +353,9 @@ Result<void> validateCalibration(const CalibrationRecord& record,
     if (record.gyro)
         if (auto ok = validateGyroCalibration(*record.gyro); !ok)
             return ok;
-    if (record.thermal) {
-        if (auto ok = checkThermal(*record.thermal); !ok)
+    for (const ThermalSectionSpec& spec : kThermalSections)
+        if (auto ok = checkThermalSection(record, spec); !ok)
             return ok;
-        if (auto beyond = checkThermalEnvelope(*record.thermal, thermalEnvelopeFor(record.device)))
-            return fail(-EINVAL, "[thermal] the model is refused: " + *beyond);
-    }
     return {};
 }
 
@@ -346,21 +400,8 @@ std::string formatCalibration(const CalibrationRecord& record) {
     }
     if (record.hardwareOffsets)
         appendHardwareOffsets(out, *record.hardwareOffsets);
-    if (record.thermal) {
-        const ThermalDrift& d = *record.thermal;
-        out += "\n[thermal]\nreference = ";
-        appendDouble(out, d.referenceC);
-        out += "\nrange = ";
-        appendDouble(out, d.minC);
-        out += ' ';
-        appendDouble(out, d.maxC);
-        for (size_t term = 0; term < 2; ++term) {
-            out += term == 0 ? "\nc1 = " : "\nc2 = ";
-            appendVector(out, Vec3(d.coefficients[0][term], d.coefficients[1][term],
-                                   d.coefficients[2][term]));
-        }
-        out += '\n';
-    }
+    if (record.thermal)
+        appendThermalSection(out, "thermal", *record.thermal);
     if (record.gyro) {
         out += "\n[gyro]\nbias = ";
         appendVector(out, record.gyro->bias);
@@ -368,6 +409,8 @@ std::string formatCalibration(const CalibrationRecord& record) {
         appendVector(out, record.gyro->biasStderr);
         out += fmt::format("\nposes = {}\n", record.gyro->poses);
     }
+    if (record.gyroThermal)
+        appendThermalSection(out, kGyroThermalSection, *record.gyroThermal);
     return out;
 }
 
@@ -414,10 +457,11 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
                     assignHardwareOffsetsField(*record.hardwareOffsets, entry.key, entry.value);
                 !ok)
                 return fail(ok.error(), where);
-        } else if (entry.section == "thermal") {
-            if (!record.thermal)
-                record.thermal.emplace();
-            if (auto ok = assignThermal(*record.thermal, entry); !ok)
+        } else if (const ThermalSectionSpec* spec = findThermalSection(entry.section)) {
+            std::optional<ThermalDrift>& model = record.*spec->model;
+            if (!model)
+                model.emplace();
+            if (auto ok = assignThermal(*model, entry, spec->name); !ok)
                 return fail(ok.error(), where);
         } else if (entry.section == kGyroSection && version >= 2) {
             if (!record.gyro)
@@ -446,19 +490,22 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
         for (const char* required : {"bias", "bias_stderr", "poses"})
             if (!seen.contains({kGyroSection, required}))
                 return fail(-EBADMSG, fmt::format("[gyro] {} is missing", required));
-    if (record.thermal) {
+    for (const ThermalSectionSpec& spec : kThermalSections) {
+        std::optional<ThermalDrift>& model = record.*spec.model;
+        if (!model)
+            continue;
         for (const char* required : {"reference", "range", "c1", "c2"})
-            if (!seen.contains({"thermal", required}))
-                return fail(-EBADMSG, fmt::format("[thermal] {} is missing", required));
+            if (!seen.contains({spec.name, required}))
+                return fail(-EBADMSG, fmt::format("[{}] {} is missing", spec.name, required));
         for (size_t a = 0; a < 3; ++a)
-            record.thermal->degree[a] = record.thermal->coefficients[a][1] != 0 ? 2 : 1;
+            model->degree[a] = model->coefficients[a][1] != 0 ? 2 : 1;
         // The fit's bound, applied to what is loaded (issue 26): a model
         // beyond the datasheet is not applied; the calibration stands.
-        if (checkThermal(*record.thermal))
+        if (checkThermal(*model, spec))
             if (auto beyond =
-                    checkThermalEnvelope(*record.thermal, thermalEnvelopeFor(record.device))) {
-                record.thermalRefused = *beyond;
-                record.thermal.reset();
+                    checkThermalEnvelope(*model, thermalEnvelopeFor(record.device, spec.sensor))) {
+                record.*spec.refused = *beyond;
+                model.reset();
             }
     }
 

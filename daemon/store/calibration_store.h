@@ -12,6 +12,7 @@
 #include "fit/gravity.h"
 #include "fit/model.h"
 #include "fit/thermal.h"
+#include "fit/thermal_envelope.h"
 #include "store/gyro_calibration.h"
 #include "store/hardware_offsets.h"
 
@@ -50,6 +51,11 @@
  *   c2 = 0 0 0.00002           m/s^2 per degC^2 (0: linear on that axis)
  *
  * Older files have no [thermal] and stay valid.
+ *   [gyro-thermal]             (optional: the gyro's bias b(T), the same keys:
+ *                              c1, c2 in rad/s per degC and per degC^2)
+ *
+ * An accelcald from before [gyro-thermal] refuses a file that has it as
+ * it refuses any unknown section (the store is then not applied, and said).
  *   [gyro]                     (optional: the gyro's bias, store/gyro_calibration.h)
  *
  * A file with [gyro] is format accelcal-calibration/2 (an accelcald that
@@ -87,18 +93,30 @@ struct CalibrationRecord {
     std::string thermalRefused;
     // The gyro's bias from the still poses (format /2), when the device has one.
     std::optional<GyroCalibration> gyro;
+    // The gyro's bias against temperature, b(T) in rad/s ([gyro-thermal],
+    // calib-wizard thermal), and, as thermalRefused, why a loaded one was
+    // not taken.
+    std::optional<ThermalDrift> gyroThermal;
+    std::string gyroThermalRefused;
 };
 
 // The largest drift coefficients a stored O(T) may have: ten times the
 // datasheet's worst (0.9 mg/degC); more is a broken recording, not a sensor.
 inline constexpr double kMaxThermalDriftPerC = 9.0 * kMilliG;  // m/s^2 per degC
 inline constexpr double kMaxThermalDriftPerC2 = 0.9 * kMilliG; // m/s^2 per degC^2
+// The same for the gyro's b(T): ten times the datasheet's +-20 deg/s over
+// -40..85 degC (0.16 deg/s per degC), 1.6 deg/s per degC and 0.16 deg/s
+// per degC^2, in rad/s.
+inline constexpr const char* kGyroThermalSection = "gyro-thermal";
+inline constexpr double kMaxGyroThermalDriftPerC = 1.6 * kThermalDegreePerSecond;
+inline constexpr double kMaxGyroThermalDriftPerC2 = 0.16 * kThermalDegreePerSecond;
 
 // Parses the text of a calibration file and validates it (without a device
 // scale).  Errors name the line: "line 7: S.row1: expected 3 numbers".  A
-// [thermal] model beyond the chip's datasheet envelope (written before the
-// fit was bounded, or by hand) is dropped, not applied, and thermalRefused
-// says why: the calibration itself is kept.
+// [thermal] or [gyro-thermal] model beyond the chip's datasheet envelope
+// (written before the fit was bounded, or by hand) is dropped, not applied,
+// and thermalRefused (gyroThermalRefused) says why: the calibration itself
+// is kept.
 Result<CalibrationRecord> parseCalibration(std::string_view text);
 
 // The file's text; parseCalibration(formatCalibration(r)) gives r back exactly.

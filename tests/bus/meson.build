@@ -45,3 +45,11 @@ foreach t : [
             priority: t[3], suite: 'integration', timeout: t[2])
     endforeach
 endforeach
+
+# The gyro's bias against temperature (issue 24, item 3): an emulated gyro
+# whose bias moves by 0.05, -0.04 and 0.08 deg/s per degC, so that 15 degC
+# of warming moves it by 10 to 20 counts.
+test('bus-gyro-thermal', emulated_mpu6050,
+    args: ['--gyro-temp-coef', '0.05,-0.04,0.08', '--'] + system_pytest
+        + [files('test_gyro_thermal.py')],
+    env: bus_test_env, depends: accelcald, suite: 'integration', timeout: 300)

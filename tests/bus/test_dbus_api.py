@@ -215,6 +215,8 @@ def test_the_owner_leaving_cancels_the_session(daemon, bus):
     (WIZARD, "Save", "", ()),
     (SENSOR, "Reset", "", ()),
     (SENSOR, "SetThermalDrift", "dddadad", (25.0, 20.0, 40.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])),
+    (SENSOR, "SetGyroThermalDrift", "dddadad",
+     (25.0, 20.0, 40.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])),
     (SENSOR, "Restore", "s", ("0123456789abcdef",)),
 ])
 def test_an_unprivileged_caller_cannot_change_the_calibration(bus, daemon, client, interface,

@@ -6,12 +6,14 @@
  */
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
 
 #include "drift/gyro_bias_estimator.h"
+#include "fit/thermal.h"
 
 namespace accel {
 namespace {
@@ -68,6 +70,7 @@ public:
 
     void gap(double seconds) { nowNs_ += static_cast<int64_t>(seconds * 1e9); }
     void setBias(Vec bias) { bias_ = bias; }
+    void setTemperature(double celsius) { temperatureC_ = celsius; }
     // What the daemon subtracts before the estimator sees the reading.
     void setApplied(Vec applied) { applied_ = applied; }
     void feedWithoutGyro() {
@@ -87,7 +90,7 @@ private:
         Reading r;
         r.timestampNs = nowNs_;
         nowNs_ += static_cast<int64_t>(1e9 / kRate);
-        r.temperatureC = 30;
+        r.temperatureC = temperatureC_;
         Vec gyro;
         for (int a = 0; a < 3; ++a) {
             r.corrected[a] = kG * direction[a] + accelNoise * noise(rng_);
@@ -102,6 +105,7 @@ private:
     }
 
     Vec bias_, applied_{}, facing_{0, 0, 1};
+    double temperatureC_ = 30;
     GyroBiasEstimator estimator_;
     std::mt19937_64 rng_;
     int64_t nowNs_ = 1'700'000'000'000'000'000;
@@ -258,6 +262,100 @@ TEST(GyroBiasEstimator, TheEvidenceAndTheThresholdsAreSettings) {
     restsInFaces(board, 1, 5.0);
     board.turn({0, 0, 1}, 1.0);
     EXPECT_TRUE(board.estimate().settled);
+}
+
+// The gyro's b(T) (issue 24, item 3): 0.1, -0.06 and 0.15 deg/s per degC
+// about 25 degC, a warm MPU6050's size (the datasheet allows +-20 deg/s over
+// -40..85 degC), fitted over 20..60 degC.
+ThermalDrift gyroModel() {
+    const double degPerS = std::numbers::pi / 180;
+    ThermalDrift drift;
+    drift.referenceC = 25;
+    drift.minC = 20;
+    drift.maxC = 60;
+    drift.coefficients = {{{0.1 * degPerS, 0}, {-0.06 * degPerS, 0}, {0.15 * degPerS, 0}}};
+    return drift;
+}
+
+Vec biasAt(const ThermalDrift& model, double celsius) {
+    const Vec3 d = model.offsetAt(celsius) - model.offsetAt(25);
+    return {kBias[0] + d.x(), kBias[1] + d.y(), kBias[2] + d.z()};
+}
+
+// A die warming between rests: three rests at 30, 35 and 40 degC see biases
+// 0.5 deg/s apart on x, which never agree within 0.2 deg/s as they are.
+void warmingRests(GyroBoard& board, const ThermalDrift& model) {
+    for (int i = 0; i < 3; ++i) {
+        const double celsius = 30 + 5 * i;
+        board.setTemperature(celsius);
+        board.setBias(biasAt(model, celsius));
+        board.turn(kFaces[i], 1.0);
+        board.rest(kFaces[i], 3.0);
+    }
+    board.turn(kFaces[3], 1.0);
+}
+
+TEST(GyroBiasEstimator, WithoutAModelRestsAtDifferentTemperaturesDisagree) {
+    const ThermalDrift model = gyroModel();
+    GyroBoard board(kBias);
+    warmingRests(board, model);
+    EXPECT_EQ(board.estimate().kept, 3u);
+    EXPECT_EQ(board.estimate().rests, 1u); // only the median's own
+    EXPECT_FALSE(board.estimate().settled);
+    // nullopt is no model: exactly as before.
+    GyroBoard same(kBias);
+    same.estimator().setThermal(std::nullopt, 25);
+    warmingRests(same, model);
+    EXPECT_EQ(same.estimate().bias, board.estimate().bias);
+    EXPECT_EQ(same.estimate().rests, board.estimate().rests);
+}
+
+TEST(GyroBiasEstimator, RestsReferredThroughTheModelAgreeOnTheBiasAtTheReference) {
+    const ThermalDrift model = gyroModel();
+    GyroBoard board(kBias);
+    board.estimator().setThermal(model, 25);
+    warmingRests(board, model);
+    EXPECT_EQ(board.estimate().rests, 3u);
+    EXPECT_TRUE(board.estimate().settled);
+    expectBias(board.estimate(), kBias);                  // the bias at 25 degC, not at the rests'
+    EXPECT_NEAR(board.estimate().temperatureC, 35, 1e-9); // where the rests were
+
+    // Referred to another temperature, the estimate is the bias there.
+    EXPECT_TRUE(board.estimator().setThermal(model, 45));
+    expectBias(board.estimate(), biasAt(model, 45));
+    // NaN: the model's own reference, where d is zero (25 degC).
+    board.estimator().setThermal(model, std::numeric_limits<double>::quiet_NaN());
+    expectBias(board.estimate(), kBias);
+}
+
+TEST(GyroBiasEstimator, AModelGivenLaterRefersTheRestsAlreadyKept) {
+    const ThermalDrift model = gyroModel();
+    GyroBoard board(kBias);
+    warmingRests(board, model);
+    ASSERT_FALSE(board.estimate().settled);
+    EXPECT_TRUE(board.estimator().setThermal(model, 25));
+    EXPECT_TRUE(board.estimate().settled);
+    expectBias(board.estimate(), kBias);
+    // Removed again: back to the rests as they were.
+    EXPECT_TRUE(board.estimator().setThermal(std::nullopt, 25));
+    EXPECT_FALSE(board.estimate().settled);
+    // A reset keeps the model (it is the calibration's, not the rests').
+    board.estimator().setThermal(model, 25);
+    board.estimator().reset();
+    warmingRests(board, model);
+    EXPECT_TRUE(board.estimate().settled);
+}
+
+TEST(GyroBiasEstimator, ARestWithoutATemperatureIsTakenAsItIs) {
+    const ThermalDrift model = gyroModel();
+    GyroBoard board(kBias);
+    board.estimator().setThermal(model, 25);
+    board.setTemperature(std::numeric_limits<double>::quiet_NaN());
+    board.setBias(biasAt(model, 40)); // what it reads, warm, at an unknown temperature
+    restsInFaces(board, 3);
+    board.turn(kFaces[3], 1.0);
+    EXPECT_TRUE(board.estimate().settled);
+    expectBias(board.estimate(), biasAt(model, 40));
 }
 
 } // namespace

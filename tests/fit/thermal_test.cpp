@@ -271,5 +271,80 @@ TEST(Thermal, TheEnvelopeTableNamesItsSource) {
     EXPECT_FALSE(checkThermalEnvelope(drift, mpu));
 }
 
+// The gyro's bias b(T) (issue 24, item 3): the same model and fit in
+// rad/s, bounded by its own row of the table.
+TEST(Thermal, TheGyroHasItsOwnEnvelopeRow) {
+    const ThermalEnvelope& gyro = thermalEnvelopeFor("mpu6050", ThermalSensor::Gyroscope);
+    EXPECT_EQ(gyro.sensor, ThermalSensor::Gyroscope);
+    EXPECT_NEAR(gyro.maxOffsetChange[1] / kThermalDegreePerSecond, 20, 1e-9);
+    EXPECT_EQ(gyro.fromC, -40);
+    EXPECT_EQ(gyro.toC, 85);
+    EXPECT_NE(gyro.source.find("PS-MPU-6000A-00 rev 3.4, section 6.1"), std::string_view::npos);
+    EXPECT_EQ(&thermalEnvelopeFor("unknown-part", ThermalSensor::Gyroscope), &gyro);
+    EXPECT_NE(&thermalEnvelopeFor("mpu6050"), &gyro); // the accelerometer's stays its own
+    ThermalDrift drift;
+    drift.referenceC = 25;
+    drift.minC = -15;
+    drift.maxC = 25;
+    drift.coefficients[2] = {0.6 * kThermalDegreePerSecond, 0}; // 24 deg/s at -15 degC
+    const auto beyond = checkThermalEnvelope(drift, gyro);
+    ASSERT_TRUE(beyond);
+    EXPECT_NE(beyond->find("z bias by 24.00 deg/s at -15.0 degC"), std::string::npos) << *beyond;
+    EXPECT_NE(beyond->find("+-20 deg/s over -40..85 degC"), std::string::npos) << *beyond;
+    drift.coefficients[2] = {0.4 * kThermalDegreePerSecond, 0};
+    EXPECT_FALSE(checkThermalEnvelope(drift, gyro));
+}
+
+// A warm-up of 15 degC, the gyro at rest reading its bias plus
+// 0.05/-0.03/0.1 deg/s per degC and the datasheet's noise (0.05 deg/s RMS
+// at 100 Hz, 50 Hz here).
+std::vector<ThermalSample> gyroWarmUp(const Vec3& slopeDegPerSPerC, double noiseDegPerS,
+                                      unsigned seed = 3) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0, noiseDegPerS * kThermalDegreePerSecond);
+    const Vec3 bias = Vec3(1.7, -2.9, 0.8) * kThermalDegreePerSecond;
+    std::vector<ThermalSample> samples;
+    for (int i = 0; i < 30 * 60 * 50; ++i) {
+        const double c = kAmbientC + 15 * (1 - std::exp(-(i / 50.0) / 300.0));
+        const Vec3 w = bias + slopeDegPerSPerC * kThermalDegreePerSecond * (c - kAmbientC);
+        samples.push_back({c, w + Vec3(noise(rng), noise(rng), noise(rng))});
+    }
+    return samples;
+}
+
+TEST(Thermal, FitsTheGyroBiasAgainstTemperature) {
+    const Vec3 slope(0.05, -0.03, 0.1);
+    ThermalFitOptions options;
+    options.sensor = ThermalSensor::Gyroscope;
+    const auto fit = fitThermalDrift(gyroWarmUp(slope, 0.05), kAmbientC, options);
+    ASSERT_TRUE(fit) << fit.error().message;
+    EXPECT_TRUE(fit->tied);
+    for (int a = 0; a < 3; ++a) {
+        // 90 000 samples of 0.05 deg/s over 15 degC: the slope to 1e-4 deg/s
+        // per degC; 2e-3 leaves room for a spurious quadratic term.
+        EXPECT_NEAR(fit->drift.coefficients[a][0] / kThermalDegreePerSecond, slope[a], 2e-3) << a;
+        EXPECT_LT(fit->heldOutCompensated[a], 0.2 * fit->heldOutUncompensated[a]) << a;
+    }
+    EXPECT_TRUE(fit->warnings.empty());
+    // Read as the accelerometer's, the same numbers are held to the zero-g
+    // envelope and said in mg: the sensor is what chooses.
+    EXPECT_NE(thermalEnvelopeFor(options.device, options.sensor).quantity.unit, "mg");
+}
+
+TEST(Thermal, AGyroThatWasNotStillIsRefusedInDegreesPerSecond) {
+    ThermalFitOptions options;
+    options.sensor = ThermalSensor::Gyroscope;
+    // One minute in four the board turned at 5 deg/s: whole bins off by
+    // that much, far beyond 0.5 deg/s held out.
+    auto samples = gyroWarmUp(Vec3(0.05, 0, 0), 0.05);
+    for (size_t i = 0; i < samples.size(); ++i)
+        if ((i / 3000) % 4 == 1)
+            samples[i].acceleration.x() += 5 * kThermalDegreePerSecond;
+    const auto fit = fitThermalDrift(samples, kAmbientC, options);
+    ASSERT_FALSE(fit);
+    EXPECT_NE(fit.error().message.find("deg/s around the drift"), std::string::npos)
+        << fit.error().message;
+}
+
 } // namespace
 } // namespace accel

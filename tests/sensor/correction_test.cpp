@@ -3,6 +3,7 @@
 // A = S (V - O), then the mount matrix when asked for.
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -113,6 +114,48 @@ TEST(Correction, ThermalDriftIsAppliedAtEachSamplesTemperature) {
     c.thermal = nullptr;
     s.temperatureC = 42;
     EXPECT_NEAR(c.apply(s, 4).corrected[0], 0.9, 1e-12);
+}
+
+// The gyro's b(T) (issue 24, item 3): the bias subtracted is b + d(T) - d(Tb)
+// at the sample's temperature, Tb where b was measured.
+TEST(Correction, GyroThermalDriftIsAppliedAtEachSamplesTemperature) {
+    ThermalDrift drift; // rad/s per degC about 25 degC
+    drift.referenceC = 25;
+    drift.minC = 20;
+    drift.maxC = 50;
+    drift.coefficients = {{{0.001, 0}, {-0.002, 0}, {0.0005, 1e-5}}};
+    Correction c{0.001, CalibrationModel{}, nullptr};
+    c.gyroScale = 0.001;
+    const Vec3 bias(0.02, -0.03, 0.01);
+    c.gyroBias = &bias;
+    c.gyroThermal = &drift;
+    c.gyroBiasTemperatureC = 30;
+    Sample s = sampleOf(0, 0, 1000);
+    s.gyroCounts = std::array<int16_t, 3>{100, 200, 300};
+    s.temperatureC = 40;
+    const Reading r = c.apply(s, 1);
+    ASSERT_TRUE(r.gyro);
+    // d(40) - d(30): x 0.001 x 10, y -0.002 x 10, z 0.0005 x 10 + 1e-5 (225 - 25).
+    EXPECT_NEAR((*r.gyro)[0], 0.1 - 0.02 - 0.01, 1e-12);
+    EXPECT_NEAR((*r.gyro)[1], 0.2 + 0.03 + 0.02, 1e-12);
+    EXPECT_NEAR((*r.gyro)[2], 0.3 - 0.01 - 0.005 - 0.002, 1e-12);
+    // The accelerometer is untouched by it.
+    EXPECT_NEAR(r.corrected[2], 1.0, 1e-12);
+    // At Tb itself nothing is added; beyond the range d is held at its edge.
+    s.temperatureC = 30;
+    EXPECT_NEAR((*c.apply(s, 2).gyro)[0], 0.1 - 0.02, 1e-12);
+    s.temperatureC = 70;
+    EXPECT_NEAR((*c.apply(s, 3).gyro)[0], 0.1 - 0.02 - 0.02, 1e-12);
+    // Tb unknown: the model's own reference, where d is zero.
+    c.gyroBiasTemperatureC = std::numeric_limits<double>::quiet_NaN();
+    s.temperatureC = 40;
+    EXPECT_NEAR((*c.apply(s, 4).gyro)[0], 0.1 - 0.02 - 0.015, 1e-12);
+    // No temperature, or no model: b alone.
+    s.temperatureC = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_NEAR((*c.apply(s, 5).gyro)[0], 0.1 - 0.02, 1e-12);
+    c.gyroThermal = nullptr;
+    s.temperatureC = 40;
+    EXPECT_NEAR((*c.apply(s, 6).gyro)[0], 0.1 - 0.02, 1e-12);
 }
 
 } // namespace

@@ -15,6 +15,7 @@ test('store-unit',
         'daemon_config_test.cpp',
         'file_read_test.cpp', # base/file_read.h
         'gyro_calibration_test.cpp',
+        'gyro_thermal_store_test.cpp',
         'hardware_offsets_test.cpp',
         dependencies: [store_dep, gtest_dep],
         cpp_args: ['-DACCELCAL_SOURCE_ROOT="@0@"'.format(meson.project_source_root())]),

@@ -42,7 +42,8 @@ inline bool sameRecord(const CalibrationRecord& a, const CalibrationRecord& b) {
            a.gravity == b.gravity && a.device == b.device && a.method == b.method &&
            a.createdAtUs == b.createdAtUs && a.id == b.id && a.metrics == b.metrics &&
            a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets &&
-           sameThermal(a.thermal, b.thermal) && a.gyro == b.gyro;
+           sameThermal(a.thermal, b.thermal) && a.gyro == b.gyro &&
+           sameThermal(a.gyroThermal, b.gyroThermal);
 }
 
 // A fresh directory under $TMPDIR, removed with the object.

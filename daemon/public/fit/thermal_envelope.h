@@ -1,0 +1,1 @@
+../../fit/thermal_envelope.h
