@@ -139,6 +139,10 @@ ACCELCAL_EXPORT int accelcal_client_set_gyro(accelcal_client* client, int enable
     return client ? set_switch(client, &client->gyro, enable) : -EINVAL;
 }
 
+ACCELCAL_EXPORT int accelcal_client_set_gyro_raw(accelcal_client* client, int enable) {
+    return client ? set_switch(client, &client->gyro_raw, enable) : -EINVAL;
+}
+
 ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms) {
     if (!client || ms > 60000)
         return -EINVAL;
@@ -190,8 +194,7 @@ ACCELCAL_EXPORT int accelcal_client_connect(accelcal_client* client, int timeout
     }
 }
 
-ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelcal_reading* reading,
-                                         int timeout_ms) {
+static int read_reading(accelcal_client* client, struct accelcal_reading* reading, int timeout_ms) {
     if (!client || !reading)
         return -EINVAL;
     int64_t deadline = deadline_of(timeout_ms);
@@ -209,6 +212,44 @@ ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelca
             return drain(client, reading) == 1 ? 1 : 0;
     }
 }
+
+/*
+ * accelcal_client_read() has two versions since 0.3, as glibc versions a
+ * function whose struct grew: struct accelcal_reading gained graw_x ... at
+ * its end, and a program built against 0.1 or 0.2 passes the shorter struct
+ * it knows.  Programs linked from 0.3 on get accelcal_client_read@@
+ * LIBACCELCAL_0.3 (the default: also what a static link of these objects
+ * resolves accelcal_client_read to); those linked before keep calling
+ * accelcal_client_read@LIBACCELCAL_0, which writes nothing past their
+ * struct.  Neither internal name is exported (libaccelcal.sym).
+ */
+ACCELCAL_EXPORT int accelcal_client_read_0_3(accelcal_client* client,
+                                             struct accelcal_reading* reading, int timeout_ms);
+ACCELCAL_EXPORT int accelcal_client_read_0_3(accelcal_client* client,
+                                             struct accelcal_reading* reading, int timeout_ms) {
+    return read_reading(client, reading, timeout_ms);
+}
+__asm__(".symver accelcal_client_read_0_3, accelcal_client_read@@LIBACCELCAL_0.3");
+
+/* The struct of 0.2 ends where graw_x begins; what it has is at the same
+ * offsets in the whole one it is copied from. */
+#define READING_SIZE_BEFORE_0_3 offsetof(struct accelcal_reading, graw_x)
+_Static_assert(offsetof(struct accelcal_reading, gcounts) ==
+                   offsetof(struct accelcal_reading, gz) + sizeof(double),
+               "gcounts is where 0.2 had its reserved[1], graw_x where its struct ended");
+ACCELCAL_EXPORT int accelcal_client_read_before_0_3(accelcal_client* client, void* reading,
+                                                    int timeout_ms);
+ACCELCAL_EXPORT int accelcal_client_read_before_0_3(accelcal_client* client, void* reading,
+                                                    int timeout_ms) {
+    if (!reading)
+        return -EINVAL;
+    struct accelcal_reading whole;
+    const int r = read_reading(client, &whole, timeout_ms);
+    if (r == 1)
+        memcpy(reading, &whole, READING_SIZE_BEFORE_0_3);
+    return r;
+}
+__asm__(".symver accelcal_client_read_before_0_3, accelcal_client_read@LIBACCELCAL_0");
 
 ACCELCAL_EXPORT int accelcal_client_get_fd(const accelcal_client* client) {
     return client ? client->epoll_fd : -EINVAL;

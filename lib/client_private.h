@@ -56,6 +56,8 @@ struct accelcal_client {
     bool temperature_sent;
     bool gyro;
     bool gyro_sent;
+    bool gyro_raw;
+    bool gyro_raw_sent;
     unsigned latency_ms;
     bool latency_sent;
     bool watch_pending; /* a watch command is to be sent once the output is free */
@@ -87,13 +89,15 @@ struct accelcal_client {
  * library knows.  Everything else is skipped (the compatibility rule). */
 struct message {
     char cls[16];
-    unsigned have;
+    uint64_t have; /* HAVE_* */
     uint64_t seq;
     int64_t t_ns;
     double xyz[3];
     double raw_xyz[3];
     double gyro_xyz[3];
+    double graw_xyz[3];
     int16_t counts[3];
+    int16_t gcounts[3];
     double temp_c;
     int proto;
     int proto_minor;
@@ -109,6 +113,7 @@ struct message {
     bool temperature;
     bool gyro;      /* HELLO/WATCH "gyro": this client's setting */
     bool gyroscope; /* HELLO/DEVICE "gyroscope": the device has one */
+    bool gyro_raw;  /* HELLO/WATCH "gyro_raw": this client's setting */
     double rate_hz;
     double decimation;
     double latency_ms;
@@ -148,6 +153,12 @@ enum {
     HAVE_GYRO = 1u << 29,
     HAVE_GYROSCOPE = 1u << 30,
 };
+/* Beyond what an enum constant (an int) holds. */
+#define HAVE_GRAW_X (UINT64_C(1) << 31)
+#define HAVE_GRAW_Y (UINT64_C(1) << 32)
+#define HAVE_GRAW_Z (UINT64_C(1) << 33)
+#define HAVE_GCOUNTS (UINT64_C(1) << 34)
+#define HAVE_GYRO_RAW (UINT64_C(1) << 35)
 
 /* ---- json_scan.c ---------------------------------------------------------- */
 

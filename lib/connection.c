@@ -115,7 +115,7 @@ static void flush_output(accelcal_client* client) {
 }
 
 /* The watch command for the settings in force.  Members that an older daemon
- * does not know ("temp", "gyro", "latency_ms") go out only once asked for, and it
+ * does not know ("temp", "gyro", "gyro_raw", "latency_ms") go out only once asked for, and it
  * ignores them (docs/socket-protocol.md, "Client commands"). */
 void send_watch(accelcal_client* client) {
     if (client->sock < 0 || !client->hello)
@@ -141,6 +141,11 @@ void send_watch(accelcal_client* client) {
                       client->gyro ? "true" : "false");
         client->gyro_sent = true;
     }
+    if (client->gyro_raw || client->gyro_raw_sent) {
+        n += snprintf(client->out + n, sizeof(client->out) - (size_t)n, ",\"gyro_raw\":%s",
+                      client->gyro_raw ? "true" : "false");
+        client->gyro_raw_sent = true;
+    }
     if (client->latency_ms || client->latency_sent) {
         n += snprintf(client->out + n, sizeof(client->out) - (size_t)n, ",\"latency_ms\":%u",
                       client->latency_ms);
@@ -155,7 +160,7 @@ void send_watch(accelcal_client* client) {
 
 bool settings_are_default(const accelcal_client* client) {
     return client->rate_hz == 0 && !client->raw && client->format == ACCELCAL_FORMAT_JSON &&
-           !client->temperature && !client->gyro && client->latency_ms == 0;
+           !client->temperature && !client->gyro && !client->gyro_raw && client->latency_ms == 0;
 }
 
 /* A new connection starts in JSON with nothing of the old one. */
@@ -165,6 +170,7 @@ void reset_input(accelcal_client* client) {
     client->skip = 0;
     client->discarding_line = false;
     client->temperature_sent = client->latency_sent = client->gyro_sent = false;
+    client->gyro_raw_sent = false;
     client->awaiting_watch = false;
 }
 

@@ -276,12 +276,27 @@ static bool read_integer(struct cursor* c, int64_t* integer) {
     return read_number(c, &value, integer, &is_integer) && is_integer;
 }
 
+/* [int16, int16, int16]: the chip's registers (counts, gcounts). */
+static bool read_counts(struct cursor* c, int16_t counts[3]) {
+    int64_t integer;
+    if (!take(c, '['))
+        return false;
+    for (int axis = 0; axis < 3; ++axis) {
+        if ((axis > 0 && !take(c, ',')) || !read_integer(c, &integer) || integer < INT16_MIN ||
+            integer > INT16_MAX)
+            return false;
+        counts[axis] = (int16_t)integer;
+    }
+    return take(c, ']');
+}
+
 /* A member's value: the ones this library knows are kept, with their type
  * checked; a known member of another type refuses the message. */
 static bool read_member(struct cursor* c, const char* key, struct message* m) {
     static const char* const xyz[3] = {"x", "y", "z"};
     static const char* const raw_xyz[3] = {"raw_x", "raw_y", "raw_z"};
     static const char* const gyro_xyz[3] = {"gx", "gy", "gz"};
+    static const char* const graw_xyz[3] = {"graw_x", "graw_y", "graw_z"};
     int64_t integer;
     for (int axis = 0; axis < 3; ++axis) {
         if (strcmp(key, xyz[axis]) == 0) {
@@ -295,6 +310,10 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         if (strcmp(key, gyro_xyz[axis]) == 0) { /* null: the device has no gyro */
             m->have |= HAVE_GX << axis;
             return read_double(c, &m->gyro_xyz[axis]);
+        }
+        if (strcmp(key, graw_xyz[axis]) == 0) { /* null likewise */
+            m->have |= HAVE_GRAW_X << axis;
+            return read_double(c, &m->graw_xyz[axis]);
         }
     }
     if (strcmp(key, "class") == 0)
@@ -312,15 +331,14 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
     }
     if (strcmp(key, "counts") == 0) {
         m->have |= HAVE_COUNTS;
-        if (!take(c, '['))
-            return false;
-        for (int axis = 0; axis < 3; ++axis) {
-            if ((axis > 0 && !take(c, ',')) || !read_integer(c, &integer) || integer < INT16_MIN ||
-                integer > INT16_MAX)
-                return false;
-            m->counts[axis] = (int16_t)integer;
-        }
-        return take(c, ']');
+        return read_counts(c, m->counts);
+    }
+    if (strcmp(key, "gcounts") == 0) {
+        skip_space(c);
+        if (match_word(c, "null"))
+            return true; /* the device has no gyro */
+        m->have |= HAVE_GCOUNTS;
+        return read_counts(c, m->gcounts);
     }
     if (strcmp(key, "temp_c") == 0) {
         m->have |= HAVE_TEMP_C;
@@ -365,7 +383,7 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
     /* The members that are a boolean (flag) or a number, and where each goes. */
     struct {
         const char* key;
-        unsigned bit;
+        uint64_t bit;
         bool* flag;
         double* number;
     } fields[] = {
@@ -375,6 +393,7 @@ static bool read_member(struct cursor* c, const char* key, struct message* m) {
         {"temperature", HAVE_TEMPERATURE, &m->temperature, NULL},
         {"gyro", HAVE_GYRO, &m->gyro, NULL},
         {"gyroscope", HAVE_GYROSCOPE, &m->gyroscope, NULL},
+        {"gyro_raw", HAVE_GYRO_RAW, &m->gyro_raw, NULL},
         {"rate_hz", HAVE_RATE, NULL, &m->rate_hz},
         {"decimation", HAVE_DECIMATION, NULL, &m->decimation},
         {"latency_ms", HAVE_LATENCY, NULL, &m->latency_ms},

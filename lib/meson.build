@@ -4,7 +4,7 @@
 # what the version script lists (hidden by default, ACCELCAL_EXPORT marks
 # the definitions).
 libaccelcal_soversion = '0'
-libaccelcal_version = '0.2.0'
+libaccelcal_version = '0.3.0'
 libaccelcal_map = files('libaccelcal.sym')
 libm = meson.get_compiler('c').find_library('m', required: false)
 

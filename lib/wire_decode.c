@@ -23,6 +23,8 @@ static void apply_view(accelcal_client* client, const struct message* m) {
         client->info.temperature = m->temp;
     if (m->have & HAVE_GYRO)
         client->info.gyro = m->gyro;
+    if (m->have & HAVE_GYRO_RAW)
+        client->info.gyro_raw = m->gyro_raw;
     if ((m->have & HAVE_LATENCY) && m->latency_ms >= 0 && m->latency_ms <= 1e9)
         client->info.latency_ms = (int)m->latency_ms;
     if (client->info.decimation)
@@ -73,6 +75,7 @@ static void on_hello(accelcal_client* client, const struct message* m) {
     client->info.latency_ms = -1;
     client->info.temperature = 0;
     client->info.gyro = 0;
+    client->info.gyro_raw = 0;
     client->info.decimation = 1;
     apply_view(client, m);
     if (!first)
@@ -93,16 +96,30 @@ static void protocol_error(accelcal_client* client) {
     client->info.protocol_errors++;
 }
 
-/* gx, gy, gz, when the message has all three and they are numbers (NaN:
- * the device has no gyro). */
+/* Three rates into x, y, z when the message has all three and they are
+ * numbers (null or NaN: the device has no gyro), else NaN; true when set. */
+static bool set_rates(double* x, double* y, double* z, bool have, const double rates[3]) {
+    *x = *y = *z = NAN;
+    if (!have || !isfinite(rates[0]) || !isfinite(rates[1]) || !isfinite(rates[2]))
+        return false;
+    *x = rates[0];
+    *y = rates[1];
+    *z = rates[2];
+    return true;
+}
+
 static void set_gyro(struct accelcal_reading* reading, bool have, const double gyro[3]) {
-    reading->gx = reading->gy = reading->gz = NAN;
-    if (!have || !isfinite(gyro[0]) || !isfinite(gyro[1]) || !isfinite(gyro[2]))
+    if (set_rates(&reading->gx, &reading->gy, &reading->gz, have, gyro))
+        reading->flags |= ACCELCAL_READING_GYRO;
+}
+
+/* graw_x/y/z and gcounts, the gyro uncorrected. */
+static void set_gyro_raw(struct accelcal_reading* reading, bool have, const double graw[3],
+                         const int16_t gcounts[3]) {
+    if (!set_rates(&reading->graw_x, &reading->graw_y, &reading->graw_z, have, graw))
         return;
-    reading->gx = gyro[0];
-    reading->gy = gyro[1];
-    reading->gz = gyro[2];
-    reading->flags |= ACCELCAL_READING_GYRO;
+    memcpy(reading->gcounts, gcounts, sizeof(reading->gcounts));
+    reading->flags |= ACCELCAL_READING_GYRO_RAW;
 }
 
 /* Fills `reading` for an ACCEL message; false if it is not one. */
@@ -147,6 +164,8 @@ static bool on_message(accelcal_client* client, const struct message* m,
         }
         const unsigned gyro = HAVE_GX | HAVE_GY | HAVE_GZ;
         set_gyro(reading, (m->have & gyro) == gyro, m->gyro_xyz);
+        const uint64_t gyro_raw = HAVE_GRAW_X | HAVE_GRAW_Y | HAVE_GRAW_Z | HAVE_GCOUNTS;
+        set_gyro_raw(reading, (m->have & gyro_raw) == gyro_raw, m->graw_xyz, m->gcounts);
         return true;
     }
     if (strcmp(m->cls, "HELLO") == 0) {
@@ -204,27 +223,45 @@ static float lef32(const unsigned char* p) {
     return f;
 }
 
-/* Types 6-9 are types 1, 2, 4 and 5 with f32 gx, gy, gz appended. */
-static unsigned without_gyro(unsigned type) {
-    switch (type) {
-    case ACCELCAL_WIRE_ACCEL_GYRO:
-        return ACCELCAL_WIRE_ACCEL;
-    case ACCELCAL_WIRE_ACCEL_RAW_GYRO:
-        return ACCELCAL_WIRE_ACCEL_RAW;
-    case ACCELCAL_WIRE_ACCEL_TEMP_GYRO:
-        return ACCELCAL_WIRE_ACCEL_TEMP;
-    case ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO:
-        return ACCELCAL_WIRE_ACCEL_RAW_TEMP;
-    default:
-        return type;
-    }
+static void le16_counts(const unsigned char* p, int16_t counts[3]) {
+    for (int axis = 0; axis < 3; ++axis)
+        counts[axis] = (int16_t)(uint16_t)(p[2 * axis] | p[2 * axis + 1] << 8);
 }
 
-/* The size of an ACCEL record of `type` (types 1-9); 0 for other types. */
+/* What a reading record holds: the type of 1, 2, 4, 5 it extends and what is
+ * appended to that: types 6-9 f32 gx, gy, gz, types 10-13 those and the
+ * gyro uncorrected (wire.h). */
+struct record_parts {
+    unsigned base;
+    bool gyro;
+    bool gyro_raw;
+};
+
+static struct record_parts parts_of(unsigned type) {
+    static const struct {
+        unsigned type;
+        struct record_parts parts;
+    } extended[] = {
+        {ACCELCAL_WIRE_ACCEL_GYRO, {ACCELCAL_WIRE_ACCEL, true, false}},
+        {ACCELCAL_WIRE_ACCEL_RAW_GYRO, {ACCELCAL_WIRE_ACCEL_RAW, true, false}},
+        {ACCELCAL_WIRE_ACCEL_TEMP_GYRO, {ACCELCAL_WIRE_ACCEL_TEMP, true, false}},
+        {ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO, {ACCELCAL_WIRE_ACCEL_RAW_TEMP, true, false}},
+        {ACCELCAL_WIRE_ACCEL_GYRO_RAW, {ACCELCAL_WIRE_ACCEL, true, true}},
+        {ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW, {ACCELCAL_WIRE_ACCEL_RAW, true, true}},
+        {ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW, {ACCELCAL_WIRE_ACCEL_TEMP, true, true}},
+        {ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW, {ACCELCAL_WIRE_ACCEL_RAW_TEMP, true, true}},
+    };
+    for (size_t i = 0; i < sizeof(extended) / sizeof(extended[0]); ++i)
+        if (extended[i].type == type)
+            return extended[i].parts;
+    return (struct record_parts){type, false, false};
+}
+
+/* The size of an ACCEL record of `type` (types 1, 2, 4-13); 0 for other types. */
 static size_t accel_size(unsigned type) {
-    const bool gyro = without_gyro(type) != type;
+    const struct record_parts parts = parts_of(type);
     size_t size = 0;
-    switch (without_gyro(type)) {
+    switch (parts.base) {
     case ACCELCAL_WIRE_ACCEL:
         size = ACCELCAL_WIRE_ACCEL_SIZE;
         break;
@@ -240,12 +277,14 @@ static size_t accel_size(unsigned type) {
     default:
         return 0;
     }
-    return gyro ? size + ACCELCAL_WIRE_GYRO_SIZE : size;
+    return size + (parts.gyro ? ACCELCAL_WIRE_GYRO_SIZE : 0) +
+           (parts.gyro_raw ? ACCELCAL_WIRE_GYRO_RAW_SIZE : 0);
 }
 
 static bool on_binary_accel(const unsigned char* rec, unsigned record_type,
                             struct accelcal_reading* reading) {
-    const unsigned type = without_gyro(record_type);
+    const struct record_parts parts = parts_of(record_type);
+    const unsigned type = parts.base;
     memset(reading, 0, sizeof(*reading));
     reading->seq = le64(rec + ACCELCAL_WIRE_OFFSET_SEQ);
     reading->t_ns = (int64_t)le64(rec + ACCELCAL_WIRE_OFFSET_T_NS);
@@ -268,18 +307,24 @@ static bool on_binary_accel(const unsigned char* rec, unsigned record_type,
         reading->raw_x = lef32(rec + ACCELCAL_WIRE_OFFSET_RAW_XYZ);
         reading->raw_y = lef32(rec + ACCELCAL_WIRE_OFFSET_RAW_XYZ + 4);
         reading->raw_z = lef32(rec + ACCELCAL_WIRE_OFFSET_RAW_XYZ + 8);
-        for (int axis = 0; axis < 3; ++axis)
-            reading->counts[axis] =
-                (int16_t)(uint16_t)(rec[ACCELCAL_WIRE_OFFSET_COUNTS + 2 * axis] |
-                                    rec[ACCELCAL_WIRE_OFFSET_COUNTS + 1 + 2 * axis] << 8);
+        le16_counts(rec + ACCELCAL_WIRE_OFFSET_COUNTS, reading->counts);
         reading->flags |= ACCELCAL_READING_RAW;
     }
     reading->gx = reading->gy = reading->gz = NAN;
-    if (type != record_type) {
+    reading->graw_x = reading->graw_y = reading->graw_z = NAN;
+    if (parts.gyro) {
         /* At the size of the record without it (wire.h, OFFSET_*GYRO). */
         const unsigned char* at = rec + accel_size(type);
         const double gyro[3] = {lef32(at), lef32(at + 4), lef32(at + 8)};
         set_gyro(reading, true, gyro);
+    }
+    if (parts.gyro_raw) {
+        /* At the size of the gyro record (wire.h, OFFSET_*GYRO_RAW). */
+        const unsigned char* at = rec + accel_size(type) + ACCELCAL_WIRE_GYRO_SIZE;
+        const double graw[3] = {lef32(at), lef32(at + 4), lef32(at + 8)};
+        int16_t gcounts[3];
+        le16_counts(at + ACCELCAL_WIRE_GYRO_RAW_OFFSET_COUNTS, gcounts);
+        set_gyro_raw(reading, true, graw, gcounts);
     }
     return true;
 }

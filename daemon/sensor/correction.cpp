@@ -26,6 +26,8 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
     if (sample.gyroCounts && gyroScale > 0) {
         const std::array<int16_t, 3>& g = *sample.gyroCounts;
         Vec3 w = Vec3(g[0], g[1], g[2]) * gyroScale;
+        reading.gyroRaw = {w.x(), w.y(), w.z()};
+        reading.gyroCounts = g;
         if (gyroBias)
             w -= *gyroBias;
         if (gyroThermal)

@@ -24,6 +24,11 @@ struct Reading {
     // The gyro, rad/s, its bias removed (the calibration's or the natural
     // rests' estimate: service/gyro_bias_watch.h); nullopt without a gyro.
     std::optional<std::array<double, 3>> gyro;
+    // The same gyro sample uncorrected, set with `gyro`: counts x
+    // in_anglvel_scale, rad/s, nothing subtracted, and the chip's counts
+    // (the socket's gyro_raw: a bias fit needs what no bias was taken from).
+    std::array<double, 3> gyroRaw{};
+    std::array<int16_t, 3> gyroCounts{};
 };
 
 } // namespace accel

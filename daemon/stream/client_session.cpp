@@ -56,6 +56,8 @@ void ClientSession::handleLine(std::string_view line, const StreamInfo& info) {
             view_.temp = *watch->temp;
         if (watch->gyro)
             view_.gyro = *watch->gyro;
+        if (watch->gyroRaw)
+            view_.gyroRaw = *watch->gyroRaw;
         if (watch->rateHz)
             requestedHz_ = *watch->rateHz;
         if (watch->latencyMs)
@@ -118,7 +120,8 @@ void ClientSession::queueDropped() {
 void ClientSession::offer(EncodedBatch& batch) {
     if (!view_.enabled || overflowed_ || batch.size() == 0)
         return;
-    const Encoding encoding = encodingFor(view_.format, view_.raw, view_.temp, view_.gyro);
+    const Encoding encoding =
+        encodingFor(view_.format, view_.raw, view_.temp, view_.gyro, view_.gyroRaw);
 
     // The common case, every reading and room for all: one copy.
     if (view_.decimation == 1 && pendingDrops_ == 0) {

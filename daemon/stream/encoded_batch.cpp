@@ -4,13 +4,13 @@
 namespace accel::stream {
 
 namespace {
-constexpr unsigned kRawBit = 1, kBinaryBit = 2, kTempBit = 4, kGyroBit = 8;
+constexpr unsigned kRawBit = 1, kBinaryBit = 2, kTempBit = 4, kGyroBit = 8, kGyroRawBit = 16;
 } // namespace
 
-Encoding encodingFor(WireFormat format, bool raw, bool temp, bool gyro) {
-    return static_cast<Encoding>((raw ? kRawBit : 0) |
-                                 (format == WireFormat::Binary ? kBinaryBit : 0) |
-                                 (temp ? kTempBit : 0) | (gyro ? kGyroBit : 0));
+Encoding encodingFor(WireFormat format, bool raw, bool temp, bool gyro, bool gyroRaw) {
+    return static_cast<Encoding>(
+        (raw ? kRawBit : 0) | (format == WireFormat::Binary ? kBinaryBit : 0) |
+        (temp ? kTempBit : 0) | (gyro || gyroRaw ? kGyroBit : 0) | (gyroRaw ? kGyroRawBit : 0));
 }
 
 void EncodedBatch::reset(std::span<const Reading> readings) {
@@ -34,14 +34,15 @@ void EncodedBatch::encode(Encoding encoding, Encoded& encoded) {
     const bool binary = bits & kBinaryBit;
     const bool temp = bits & kTempBit;
     const bool gyro = bits & kGyroBit;
+    const bool gyroRaw = bits & kGyroRawBit;
     encoded.bytes.clear();
     encoded.offsets.clear();
     encoded.offsets.push_back(0);
     for (const Reading& reading : readings_) {
         if (binary)
-            appendAccelBinary(encoded.bytes, reading, raw, temp, gyro);
+            appendAccelBinary(encoded.bytes, reading, raw, temp, gyro, gyroRaw);
         else
-            appendAccelJson(encoded.bytes, reading, raw, temp, gyro);
+            appendAccelJson(encoded.bytes, reading, raw, temp, gyro, gyroRaw);
         encoded.offsets.push_back(encoded.bytes.size());
     }
     encoded.valid = true;

@@ -14,7 +14,7 @@
 namespace accel::stream {
 
 // The ways a reading goes on the wire: bit 0 raw, bit 1 binary, bit 2 temp,
-// bit 3 gyro.
+// bit 3 gyro, bit 4 gyro_raw (always with bit 3: it brings the gyro along).
 enum class Encoding : unsigned {
     Json,
     JsonRaw,
@@ -32,10 +32,20 @@ enum class Encoding : unsigned {
     JsonRawTempGyro,
     BinaryTempGyro,
     BinaryRawTempGyro,
+    // 16 + each of the gyro ones above: the gyro uncorrected as well.
+    JsonGyroRaw = 24,
+    JsonRawGyroRaw,
+    BinaryGyroRaw,
+    BinaryRawGyroRaw,
+    JsonTempGyroRaw,
+    JsonRawTempGyroRaw,
+    BinaryTempGyroRaw,
+    BinaryRawTempGyroRaw,
 };
-inline constexpr size_t kEncodingCount = 16;
+inline constexpr size_t kEncodingCount = 32;
 
-Encoding encodingFor(WireFormat format, bool raw, bool temp = false, bool gyro = false);
+Encoding encodingFor(WireFormat format, bool raw, bool temp = false, bool gyro = false,
+                     bool gyroRaw = false);
 
 /*
  * The readings of one publish() call, encoded lazily: the first client that

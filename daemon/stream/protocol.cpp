@@ -49,7 +49,7 @@ Json nullable(const std::string& text) {
  */
 class AccelLine {
 public:
-    // The longest ACCEL line: every field (raw, counts, temp_c) at its
+    // The longest ACCEL line: every field (raw, counts, temp_c, the gyro's) at its
     // longest text: 20 digits for seq and t_ns, 24 characters for the
     // shortest text of any double ("-2.2250738585072014e-308"), 6 for a count.
     static constexpr size_t kLongest = std::string_view(R"({"class":"ACCEL","seq":)").size() + 20 +
@@ -58,7 +58,10 @@ public:
                                        3 * (std::string_view(R"(,"raw_x":)").size() + 24) +
                                        std::string_view(R"(,"counts":[)").size() + 3 * 6 + 2 + 1 +
                                        std::string_view(R"(,"temp_c":)").size() + 24 +
-                                       3 * (std::string_view(R"(,"gx":)").size() + 24) + 2;
+                                       3 * (std::string_view(R"(,"gx":)").size() + 24) +
+                                       3 * (std::string_view(R"(,"graw_x":)").size() + 24) +
+                                       std::string_view(R"(,"gcounts":[)").size() + 3 * 6 + 2 + 1 +
+                                       2;
     // A number's digits are copied 20 bytes at a time, whatever its length.
     static constexpr size_t kSlack = 20;
     static constexpr size_t kCapacity = kLongest + kSlack;
@@ -184,11 +187,47 @@ private:
     char* end_;
 };
 
-void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool temp, bool gyro) {
+// The members of an uncorrected part: its three values, then its counts
+// ("raw": raw_x ... counts; "gyro_raw": graw_x ... gcounts), and that
+// member null for a sensor the device lacks.
+struct UncorrectedKeys {
+    std::array<std::string_view, 3> values;
+    std::string_view countsOpen;
+    std::string_view countsNull;
+};
+constexpr UncorrectedKeys kAccelRawKeys = {
+    {R"(,"raw_x":)", R"(,"raw_y":)", R"(,"raw_z":)"}, R"(,"counts":[)", R"(,"counts":null)"};
+constexpr UncorrectedKeys kGyroRawKeys = {
+    {R"(,"graw_x":)", R"(,"graw_y":)", R"(,"graw_z":)"}, R"(,"gcounts":[)", R"(,"gcounts":null)"};
+
+// Values rounded as the corrected ones, counts exact; all null where the
+// device has no such sensor (`present` false).
+void putUncorrected(AccelLine& line, const UncorrectedKeys& keys, bool present,
+                    const std::array<double, 3>& values, const std::array<int16_t, 3>& counts) {
+    if (!present) {
+        for (std::string_view key : keys.values) {
+            line.put(key);
+            line.put("null");
+        }
+        return line.put(keys.countsNull);
+    }
+    for (size_t axis = 0; axis < 3; ++axis) {
+        line.put(keys.values[axis]);
+        line.putRounded(values[axis]);
+    }
+    line.put(keys.countsOpen);
+    for (size_t axis = 0; axis < 3; ++axis) {
+        if (axis > 0)
+            line.put(',');
+        line.putInteger(counts[axis]);
+    }
+    line.put(']');
+}
+
+void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool temp, bool gyro,
+                     bool gyroRaw) {
     static constexpr std::array<std::string_view, 3> corrected = {R"(,"x":)", R"(,"y":)",
                                                                   R"(,"z":)"};
-    static constexpr std::array<std::string_view, 3> uncorrected = {R"(,"raw_x":)", R"(,"raw_y":)",
-                                                                    R"(,"raw_z":)"};
     line.put(R"({"class":"ACCEL","seq":)");
     line.putInteger(reading.seq);
     line.put(R"(,"t_ns":)");
@@ -197,23 +236,14 @@ void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool tem
         line.put(corrected[axis]);
         line.putRounded(reading.corrected[axis]);
     }
-    if (raw) {
-        for (size_t axis = 0; axis < 3; ++axis) {
-            line.put(uncorrected[axis]);
-            line.putRounded(reading.raw[axis]);
-        }
-        for (size_t axis = 0; axis < 3; ++axis) {
-            line.put(axis == 0 ? R"(,"counts":[)" : ",");
-            line.putInteger(reading.counts[axis]);
-        }
-        line.put(']');
-    }
+    if (raw)
+        putUncorrected(line, kAccelRawKeys, true, reading.raw, reading.counts);
     if (temp) {
         // null where the device has no temperature (NaN).
         line.put(R"(,"temp_c":)");
         line.putTemperature(reading.temperatureC);
     }
-    if (gyro) {
+    if (gyro || gyroRaw) {
         // rad/s to 1e-6 (a count is 1.3e-4 at +-250 deg/s); null without a gyro.
         static constexpr std::array<std::string_view, 3> rates = {R"(,"gx":)", R"(,"gy":)",
                                                                   R"(,"gz":)"};
@@ -225,6 +255,10 @@ void encodeAccelJson(AccelLine& line, const Reading& reading, bool raw, bool tem
                 line.put("null");
         }
     }
+    // After the gyro's corrected rates, as raw_x ... after x, y, z.
+    if (gyroRaw)
+        putUncorrected(line, kGyroRawKeys, reading.gyro.has_value(), reading.gyroRaw,
+                       reading.gyroCounts);
     line.put("}\n");
 }
 
@@ -241,6 +275,17 @@ void putLe(std::string& out, T value) {
 
 void putFloat(std::string& out, double value) {
     putLe(out, std::bit_cast<uint32_t>(static_cast<float>(value)));
+}
+
+// f32 x 3, i16 counts x 3, u16 pad: ACCEL_RAW's raw part, and the gyro's
+// uncorrected part of types 10-13.
+void putUncorrectedBinary(std::string& out, const std::array<double, 3>& values,
+                          const std::array<int16_t, 3>& counts) {
+    for (double value : values)
+        putFloat(out, value);
+    for (int16_t count : counts)
+        putLe(out, count);
+    putLe(out, static_cast<uint16_t>(0));
 }
 
 void putHeader(std::string& out, binary::RecordType type, size_t length) {
@@ -272,7 +317,8 @@ void putViewChoices(Json& json, const ClientView& view) {
     json["format"] = formatName(view.format);
     json["raw"] = view.raw;
     json["temp"] = view.temp;
-    json["gyro"] = view.gyro;
+    json["gyro"] = view.gyroFields();
+    json["gyro_raw"] = view.gyroRaw;
     json["decimation"] = view.decimation;
 }
 
@@ -296,7 +342,8 @@ std::expected<Command, CommandError> parseWatch(const Json& json) {
     const std::pair<const char*, std::optional<bool>*> switches[] = {{"enable", &watch.enable},
                                                                      {"raw", &watch.raw},
                                                                      {"temp", &watch.temp},
-                                                                     {"gyro", &watch.gyro}};
+                                                                     {"gyro", &watch.gyro},
+                                                                     {"gyro_raw", &watch.gyroRaw}};
     for (const auto& [key, value] : switches) {
         if (auto it = json.find(key); it != json.end()) {
             if (!it->is_boolean())
@@ -333,37 +380,40 @@ std::string_view formatName(WireFormat format) {
     return format == WireFormat::Binary ? "binary" : "json";
 }
 
-void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro) {
+void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro,
+                     bool gyroRaw) {
     const size_t before = out.size();
     out.resize_and_overwrite(before + AccelLine::kCapacity, [&](char* data, size_t) {
         AccelLine line(data + before);
-        encodeAccelJson(line, reading, raw, temp, gyro);
+        encodeAccelJson(line, reading, raw, temp, gyro, gyroRaw);
         return before + line.size();
     });
 }
 
-void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro) {
+void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp, bool gyro,
+                       bool gyroRaw) {
     using binary::RecordType;
-    static constexpr RecordType kTypes[2][2][2] = {
-        {{RecordType::Accel, RecordType::AccelGyro},
-         {RecordType::AccelTemp, RecordType::AccelTempGyro}},
-        {{RecordType::AccelRaw, RecordType::AccelRawGyro},
-         {RecordType::AccelRawTemp, RecordType::AccelRawTempGyro}},
+    // [raw][temp][0: no gyro, 1: the gyro, 2: the gyro and its uncorrected part]
+    static constexpr RecordType kTypes[2][2][3] = {
+        {{RecordType::Accel, RecordType::AccelGyro, RecordType::AccelGyroRaw},
+         {RecordType::AccelTemp, RecordType::AccelTempGyro, RecordType::AccelTempGyroRaw}},
+        {{RecordType::AccelRaw, RecordType::AccelRawGyro, RecordType::AccelRawGyroRaw},
+         {RecordType::AccelRawTemp, RecordType::AccelRawTempGyro, RecordType::AccelRawTempGyroRaw}},
     };
+    gyro = gyro || gyroRaw;
     const size_t plain = temp ? (raw ? binary::kAccelRawTempSize : binary::kAccelTempSize)
                               : (raw ? binary::kAccelRawSize : binary::kAccelSize);
-    putHeader(out, kTypes[raw][temp][gyro], plain + (gyro ? binary::kGyroSize : 0));
+    putHeader(out,
+              kTypes[raw][temp][gyroRaw ? 2
+                                : gyro  ? 1
+                                        : 0],
+              plain + (gyro ? binary::kGyroSize : 0) + (gyroRaw ? binary::kGyroRawSize : 0));
     putLe(out, reading.seq);
     putLe(out, reading.timestampNs);
     for (double value : reading.corrected)
         putFloat(out, value);
-    if (raw) {
-        for (double value : reading.raw)
-            putFloat(out, value);
-        for (int16_t count : reading.counts)
-            putLe(out, count);
-        putLe(out, static_cast<uint16_t>(0));
-    }
+    if (raw)
+        putUncorrectedBinary(out, reading.raw, reading.counts);
     // The new field goes last: a temp record is its plain one plus 4 bytes.
     if (temp)
         putFloat(out, reading.temperatureC);
@@ -372,6 +422,14 @@ void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool 
         for (size_t axis = 0; axis < 3; ++axis)
             putFloat(out, reading.gyro ? (*reading.gyro)[axis]
                                        : std::numeric_limits<double>::quiet_NaN());
+    // And its uncorrected part last: a gyro_raw record is its gyro one plus 20 bytes.
+    if (gyroRaw) {
+        constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+        if (reading.gyro)
+            putUncorrectedBinary(out, reading.gyroRaw, reading.gyroCounts);
+        else
+            putUncorrectedBinary(out, {nan, nan, nan}, {});
+    }
 }
 
 std::string helloJson(const StreamInfo& info, const ClientView& view) {

@@ -86,6 +86,10 @@ enum class RecordType : uint8_t {
     AccelRawGyro = ACCELCAL_WIRE_ACCEL_RAW_GYRO,
     AccelTempGyro = ACCELCAL_WIRE_ACCEL_TEMP_GYRO,
     AccelRawTempGyro = ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO,
+    AccelGyroRaw = ACCELCAL_WIRE_ACCEL_GYRO_RAW,
+    AccelRawGyroRaw = ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW,
+    AccelTempGyroRaw = ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW,
+    AccelRawTempGyroRaw = ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW,
 };
 
 inline constexpr size_t kAccelSize = ACCELCAL_WIRE_ACCEL_SIZE;
@@ -93,14 +97,16 @@ inline constexpr size_t kAccelRawSize = ACCELCAL_WIRE_ACCEL_RAW_SIZE;
 inline constexpr size_t kAccelTempSize = ACCELCAL_WIRE_ACCEL_TEMP_SIZE;
 inline constexpr size_t kAccelRawTempSize = ACCELCAL_WIRE_ACCEL_RAW_TEMP_SIZE;
 inline constexpr size_t kGyroSize = ACCELCAL_WIRE_GYRO_SIZE;
+inline constexpr size_t kGyroRawSize = ACCELCAL_WIRE_GYRO_RAW_SIZE;
 } // namespace binary
 
 // Appends the record of `reading` in the given format (a JSON line ends in
-// '\n'); `temp` adds the die temperature, `gyro` the gyroscope (rad/s).
+// '\n'); `temp` adds the die temperature, `gyro` the gyroscope (rad/s),
+// `gyroRaw` the gyroscope uncorrected after it (only with `gyro`).
 void appendAccelJson(std::string& out, const Reading& reading, bool raw, bool temp = false,
-                     bool gyro = false);
+                     bool gyro = false, bool gyroRaw = false);
 void appendAccelBinary(std::string& out, const Reading& reading, bool raw, bool temp = false,
-                       bool gyro = false);
+                       bool gyro = false, bool gyroRaw = false);
 
 // Control messages, built as JSON text without the trailing newline.
 struct ClientView {
@@ -109,8 +115,14 @@ struct ClientView {
     bool raw = false;
     bool temp = false;
     bool gyro = false;
+    // The gyro uncorrected as well (watch "gyro_raw"); it brings the gyro's
+    // own fields with it, whatever `gyro` says.
+    bool gyroRaw = false;
     unsigned decimation = 1;
     double latencyMs = 0; // granted (latencyFor()); 0: the device rate is unknown yet
+
+    // The records carry gx, gy, gz (HELLO and WATCH "gyro").
+    bool gyroFields() const { return gyro || gyroRaw; }
 };
 std::string helloJson(const StreamInfo& info, const ClientView& view);
 std::string watchJson(const StreamInfo& info, const ClientView& view);
@@ -151,6 +163,7 @@ struct WatchCommand {
     std::optional<bool> raw;
     std::optional<bool> temp;
     std::optional<bool> gyro;
+    std::optional<bool> gyroRaw;
     std::optional<WireFormat> format;
     std::optional<double> latencyMs; // 0: the default
 };

@@ -58,6 +58,9 @@ enum {
     ACCELCAL_READING_INFO_CHANGED = 1u << 3,
     /* gx/gy/gz are set (accelcal_client_set_gyro(), a device with a gyro). */
     ACCELCAL_READING_GYRO = 1u << 4,
+    /* graw_x/graw_y/graw_z and gcounts are set (accelcal_client_set_gyro_raw(),
+     * a device with a gyro).  Since 0.3. */
+    ACCELCAL_READING_GYRO_RAW = 1u << 5,
 };
 
 struct accelcal_reading {
@@ -72,9 +75,18 @@ struct accelcal_reading {
     uint64_t dropped; /* readings the daemon dropped for this client just before this one */
     /* Angular rate about x, y, z, rad/s, the calibrated bias removed; NaN
      * unless ACCELCAL_READING_GYRO.  Same sample (seq, t_ns) as x/y/z.
-     * Since 0.2, in what was reserved: the struct's size is unchanged. */
+     * Since 0.2, in what was reserved. */
     double gx, gy, gz;
-    uint64_t reserved[1];
+    /* The gyro's registers; 0 unless ACCELCAL_READING_GYRO_RAW.  Since 0.3,
+     * in what was reserved. */
+    int16_t gcounts[3];
+    uint16_t reserved1;
+    /* The same angular rate uncorrected: gcounts x in_anglvel_scale, rad/s,
+     * nothing subtracted (what a fit of the gyro's bias needs); NaN unless
+     * ACCELCAL_READING_GYRO_RAW.  Since 0.3, appended: programs built
+     * against 0.2 call the accelcal_client_read() of LIBACCELCAL_0, which
+     * fills their shorter struct only. */
+    double graw_x, graw_y, graw_z;
 };
 
 /* What the daemon announced (HELLO, then CALIBRATION, DEVICE and WATCH). */
@@ -108,6 +120,9 @@ struct accelcal_info {
      * it (HELLO and WATCH "gyro").  Since 0.2. */
     int has_gyro;
     int gyro;
+    /* Whether this client gets the gyro uncorrected (HELLO and WATCH
+     * "gyro_raw", protocol minor 4; 0 before).  Since 0.3. */
+    int gyro_raw;
 };
 
 /*
@@ -135,6 +150,10 @@ ACCELCAL_EXPORT int accelcal_client_set_temperature(accelcal_client* client, int
 /* Asks for gx/gy/gz in readings (protocol minor 3); daemons that do not
  * offer it ignore the request.  Since 0.2. */
 ACCELCAL_EXPORT int accelcal_client_set_gyro(accelcal_client* client, int enable);
+/* Asks for the gyro uncorrected as well, graw_x/graw_y/graw_z and gcounts
+ * (protocol minor 4); it brings gx/gy/gz with it.  Daemons that do not offer
+ * it ignore the request.  Since 0.3. */
+ACCELCAL_EXPORT int accelcal_client_set_gyro_raw(accelcal_client* client, int enable);
 /* Asks for at most `ms` of latency (batching); 0 withdraws the request.
  * Daemons that do not offer it ignore it. */
 ACCELCAL_EXPORT int accelcal_client_set_latency(accelcal_client* client, unsigned ms);
@@ -166,6 +185,8 @@ ACCELCAL_EXPORT int accelcal_client_connect(accelcal_client* client, int timeout
  * ever).  1: `reading` is filled in; 0: none within the timeout; negative
  * errno on an error that reconnecting does not cure (-EPROTONOSUPPORT, -EPROTO,
  * and with reconnection off, -ECONNRESET once the connection is gone).
+ * Versioned: since 0.3 it fills the struct with graw_x ... at its end
+ * (LIBACCELCAL_0.3); programs linked before get the 0.2 struct filled.
  */
 ACCELCAL_EXPORT int accelcal_client_read(accelcal_client* client, struct accelcal_reading* reading,
                                          int timeout_ms);

@@ -23,8 +23,11 @@
  *    DEVICE "temperature", binary ACCEL_TEMP and ACCEL_RAW_TEMP).
  * 3: the gyroscope ("gyro" in watch, "gx", "gy", "gz" in ACCEL, rad/s;
  *    HELLO and DEVICE "gyroscope"; binary ACCEL_GYRO ... ACCEL_RAW_TEMP_GYRO).
+ * 4: the gyro uncorrected ("gyro_raw" in watch, "graw_x", "graw_y",
+ *    "graw_z" and "gcounts" in ACCEL; binary ACCEL_GYRO_RAW ...
+ *    ACCEL_RAW_TEMP_GYRO_RAW).
  */
-#define ACCELCAL_WIRE_PROTOCOL_MINOR 3
+#define ACCELCAL_WIRE_PROTOCOL_MINOR 4
 
 /* ---- where --------------------------------------------------------------- */
 
@@ -86,6 +89,17 @@
 #define ACCELCAL_WIRE_ACCEL_RAW_GYRO 7
 #define ACCELCAL_WIRE_ACCEL_TEMP_GYRO 8
 #define ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO 9
+/*
+ * Each of the four gyro types above + the gyro uncorrected, at the end, laid
+ * out as ACCEL_RAW's part after ACCEL: f32 graw_x, graw_y, graw_z (rad/s,
+ * counts x in_anglvel_scale, nothing subtracted; NaN: the device has no
+ * gyro), i16 gcounts x, y, z (0 without a gyro), u16 pad 0.  The record of
+ * the gyro type, then 20 bytes; gx, gy, gz stay where that type has them.
+ */
+#define ACCELCAL_WIRE_ACCEL_GYRO_RAW 10
+#define ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW 11
+#define ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW 12
+#define ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW 13
 
 /* Sizes of whole records, header included. */
 #define ACCELCAL_WIRE_ACCEL_SIZE 36
@@ -97,6 +111,11 @@
 #define ACCELCAL_WIRE_ACCEL_RAW_GYRO_SIZE 68
 #define ACCELCAL_WIRE_ACCEL_TEMP_GYRO_SIZE 52
 #define ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_SIZE 72
+#define ACCELCAL_WIRE_GYRO_RAW_SIZE 20 /* what the uncorrected gyro adds to a gyro record */
+#define ACCELCAL_WIRE_ACCEL_GYRO_RAW_SIZE 68
+#define ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW_SIZE 88
+#define ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW_SIZE 72
+#define ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW_SIZE 92
 
 /* Field offsets from the start of a record. */
 #define ACCELCAL_WIRE_OFFSET_SEQ 8       /* u64 */
@@ -111,3 +130,10 @@
 #define ACCELCAL_WIRE_OFFSET_RAW_GYRO 56      /* ACCEL_RAW_GYRO */
 #define ACCELCAL_WIRE_OFFSET_TEMP_GYRO 40     /* ACCEL_TEMP_GYRO */
 #define ACCELCAL_WIRE_OFFSET_RAW_TEMP_GYRO 60 /* ACCEL_RAW_TEMP_GYRO */
+/* f32[3] graw_x, graw_y, graw_z: at the size of the gyro record it extends. */
+#define ACCELCAL_WIRE_OFFSET_GYRO_RAW 48          /* ACCEL_GYRO_RAW */
+#define ACCELCAL_WIRE_OFFSET_RAW_GYRO_RAW 68      /* ACCEL_RAW_GYRO_RAW */
+#define ACCELCAL_WIRE_OFFSET_TEMP_GYRO_RAW 52     /* ACCEL_TEMP_GYRO_RAW */
+#define ACCELCAL_WIRE_OFFSET_RAW_TEMP_GYRO_RAW 72 /* ACCEL_RAW_TEMP_GYRO_RAW */
+/* i16[3] gcounts x, y, z: this far after graw_x (as counts after raw_x). */
+#define ACCELCAL_WIRE_GYRO_RAW_OFFSET_COUNTS 12

@@ -13,7 +13,9 @@ asyncio:
             ...
 
 gyro=True adds the gyroscope's angular rate (Reading.gyro, rad/s) on a
-device that has one (Info.has_gyro).
+device that has one (Info.has_gyro); gyro_raw=True adds it uncorrected as
+well, nothing subtracted (Reading.gyro_raw, rad/s, and Reading.gcounts), and
+brings Reading.gyro with it.
 
 The address is a socket path or tcp:HOST:PORT; by default $ACCELCAL_SOCKET,
 else /run/accelcal/readings.sock.  A client reconnects when the daemon
@@ -57,20 +59,20 @@ def _explained(error: OSError, target) -> OSError:
 class _Settings:
     def __init__(self, address: Optional[str], rate_hz: Optional[float], raw: bool,
                  binary: bool, temperature: bool, latency_ms: Optional[int],
-                 reconnect: bool, gyro: bool) -> None:
+                 reconnect: bool, gyro: bool, gyro_raw: bool) -> None:
         self.address = address or default_address()
         self.family, self.target = parse_address(self.address)
         self.rate_hz, self.raw, self.binary = rate_hz, raw, binary
         self.temperature, self.latency_ms, self.reconnect = temperature, latency_ms, reconnect
-        self.gyro = gyro
+        self.gyro, self.gyro_raw = gyro, gyro_raw
 
     def watch(self) -> Optional[bytes]:
         """The watch command to send after HELLO; None for the defaults."""
         if not (self.rate_hz or self.raw or self.binary or self.temperature or self.latency_ms
-                or self.gyro):
+                or self.gyro or self.gyro_raw):
             return None
         return watch_command(self.rate_hz, self.raw, self.binary, self.temperature,
-                             self.latency_ms, self.gyro)
+                             self.latency_ms, self.gyro, self.gyro_raw)
 
 
 class _Base:
@@ -79,9 +81,9 @@ class _Base:
 
     def __init__(self, address: Optional[str], rate_hz: Optional[float], raw: bool,
                  binary: bool, temperature: bool, latency_ms: Optional[int],
-                 reconnect: bool, gyro: bool) -> None:
+                 reconnect: bool, gyro: bool, gyro_raw: bool) -> None:
         self._settings = _Settings(address, rate_hz, raw, binary, temperature, latency_ms,
-                                   reconnect, gyro)
+                                   reconnect, gyro, gyro_raw)
         #: what the daemon announced (HELLO, CALIBRATION, DEVICE, WATCH)
         self.info = Info()
         self._decoder = Decoder(self.info, self._settings.watch() is not None)
@@ -157,9 +159,10 @@ class Client(_Base):
     def __init__(self, address: Optional[str] = None, *, rate_hz: Optional[float] = None,
                  raw: bool = False, binary: bool = False, temperature: bool = False,
                  latency_ms: Optional[int] = None, reconnect: bool = True,
-                 timeout: Optional[float] = None, gyro: bool = False) -> None:
+                 timeout: Optional[float] = None, gyro: bool = False,
+                 gyro_raw: bool = False) -> None:
         super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect,
-                         gyro)
+                         gyro, gyro_raw)
         #: seconds a read may wait (None: for ever)
         self.timeout = timeout
         self._sock: Optional[socket.socket] = None
@@ -283,9 +286,9 @@ class AsyncClient(_Base):
     def __init__(self, address: Optional[str] = None, *, rate_hz: Optional[float] = None,
                  raw: bool = False, binary: bool = False, temperature: bool = False,
                  latency_ms: Optional[int] = None, reconnect: bool = True,
-                 gyro: bool = False) -> None:
+                 gyro: bool = False, gyro_raw: bool = False) -> None:
         super().__init__(address, rate_hz, raw, binary, temperature, latency_ms, reconnect,
-                         gyro)
+                         gyro, gyro_raw)
         self._reader: Optional[asyncio.StreamReader] = None
         self._writer: Optional[asyncio.StreamWriter] = None
 

@@ -17,7 +17,7 @@ from typing import Any, Dict, Iterator, Optional, Tuple
 # header's ACCELCAL_WIRE_<NAME>, and tests/client/test_wire_header.py holds
 # every number here to it.
 PROTOCOL = 1
-PROTOCOL_MINOR = 3
+PROTOCOL_MINOR = 4
 DEFAULT_SOCKET = "/run/accelcal/readings.sock"
 SOCKET_ENV = "ACCELCAL_SOCKET"
 # The longest line held: the daemon's are a few hundred bytes, none over 8 KiB.
@@ -45,6 +45,13 @@ RECORDS = {_TYPE_ACCEL: _ACCEL, _TYPE_ACCEL_RAW: _ACCEL_RAW, _TYPE_ACCEL_TEMP: _
            _TYPE_ACCEL_RAW_TEMP: _ACCEL_RAW_TEMP}
 RECORDS.update({kind: struct.Struct(RECORDS[base].format + "3f")
                 for kind, base in _GYRO_TYPES.items()})
+# Types 10-13: types 6-9 with the gyro uncorrected appended as ACCEL_RAW's
+# raw part is, f32 graw_x, graw_y, graw_z, i16 gcounts x, y, z, u16 pad (minor 4).
+_GYRO_RAW_PART = struct.Struct("<3f3hH")
+_GYRO_RAW_TYPES = {10: 6, 11: 7, 12: 8, 13: 9}
+_ACCEL_TYPES += tuple(_GYRO_RAW_TYPES)
+RECORDS.update({kind: struct.Struct(RECORDS[base].format + _GYRO_RAW_PART.format[1:])
+                for kind, base in _GYRO_RAW_TYPES.items()})
 
 
 class ProtocolError(Exception):
@@ -80,6 +87,11 @@ class Reading:
     #: angular rate about x, y, z, rad/s, its calibrated bias removed, with
     #: gyro=True on a device with a gyro (the same sample as x, y, z)
     gyro: Optional[Tuple[float, float, float]] = None
+    #: the same angular rate uncorrected, gcounts x in_anglvel_scale, rad/s,
+    #: nothing subtracted, with gyro_raw=True on a device with a gyro
+    gyro_raw: Optional[Tuple[float, float, float]] = None
+    #: the gyro's registers, with gyro_raw=True
+    gcounts: Optional[Tuple[int, int, int]] = None
 
 
 @dataclass(slots=True)
@@ -116,6 +128,8 @@ class Info:
     #: the device has a gyro that accelcald reads (HELLO/DEVICE "gyroscope"):
     #: Client(gyro=True) then gets Reading.gyro; False before protocol minor 3
     has_gyro: bool = False
+    #: graw_x ... and gcounts granted (watch "gyro_raw"; protocol minor 4)
+    gyro_raw: bool = False
     #: the last HELLO as sent, members this module does not know included
     hello: Dict[str, Any] = field(default_factory=dict)
 
@@ -157,16 +171,19 @@ def _text(value: Any, limit: int = 128) -> str:
 
 
 def watch_command(rate_hz: Optional[float], raw: bool, binary: bool,
-                  temperature: bool, latency_ms: Optional[int], gyro: bool = False) -> bytes:
-    """The watch command for these settings.  "temp", "gyro" and
-    "latency_ms" go out only when asked for: daemons that do not offer them
-    ignore them."""
+                  temperature: bool, latency_ms: Optional[int], gyro: bool = False,
+                  gyro_raw: bool = False) -> bytes:
+    """The watch command for these settings.  "temp", "gyro", "gyro_raw"
+    and "latency_ms" go out only when asked for: daemons that do not offer
+    them ignore them."""
     command: Dict[str, Any] = {"cmd": "watch", "enable": True, "rate_hz": rate_hz or 0, "raw": raw,
                      "format": "binary" if binary else "json"}
     if temperature:
         command["temp"] = True
     if gyro:
         command["gyro"] = True
+    if gyro_raw:
+        command["gyro_raw"] = True
     if latency_ms:
         command["latency_ms"] = int(latency_ms)
     return json.dumps(command, separators=(",", ":")).encode() + b"\n"
@@ -249,16 +266,26 @@ class Decoder:
         del buf[:length]
         if kind in _ACCEL_TYPES and self.awaiting_watch:
             return _CONTROL
+        if kind in _GYRO_RAW_TYPES:
+            base = _GYRO_RAW_TYPES[kind]
+            reading = self._gyro_record(base, record[:_HEADER.size + RECORDS[base].size])
+            fx, fy, fz, cx, cy, cz, _ = _GYRO_RAW_PART.unpack_from(
+                record, _HEADER.size + RECORDS[base].size)
+            return _with_gyro_raw(reading, (fx, fy, fz), (cx, cy, cz))
         if kind in _GYRO_TYPES:
-            base = _GYRO_TYPES[kind]
-            reading = self._binary_accel(base, record[:_HEADER.size + RECORDS[base].size])
-            gyro = struct.unpack_from("<3f", record, _HEADER.size + RECORDS[base].size)
-            return dataclasses.replace(reading, gyro=_finite_vector(gyro))
+            return self._gyro_record(kind, record)
         if kind in _ACCEL_TYPES:
             return self._binary_accel(kind, record)
         if kind == _TYPE_TEXT:
             return self._message(record[8:])
         return _CONTROL  # a newer daemon's record type: skipped by its length
+
+    def _gyro_record(self, kind: int, record: bytes) -> Reading:
+        """Types 6-9: the record they extend, then gx, gy, gz."""
+        base = _GYRO_TYPES[kind]
+        reading = self._binary_accel(base, record[:_HEADER.size + RECORDS[base].size])
+        gyro = struct.unpack_from("<3f", record, _HEADER.size + RECORDS[base].size)
+        return dataclasses.replace(reading, gyro=_finite_vector(gyro))
 
     def _binary_accel(self, kind: int, record: bytes) -> Reading:
         if kind == _TYPE_ACCEL:
@@ -317,6 +344,7 @@ class Decoder:
             info.has_temperature = False
             info.gyro = False
             info.has_gyro = False
+            info.gyro_raw = False
             info.decimation = 1
             self._device(message)
             self._calibration(message)
@@ -357,16 +385,17 @@ class Decoder:
         raw_xyz = [_axis(m[k]) if k in m else None for k in ("raw_x", "raw_y", "raw_z")]
         if all(v is not None for v in raw_xyz):
             raw = (raw_xyz[0], raw_xyz[1], raw_xyz[2])
-        counts = m.get("counts")
-        if not (isinstance(counts, list) and len(counts) == 3
-                and all(isinstance(c, int) and not isinstance(c, bool) for c in counts)):
-            counts = None
+        counts = _counts(m.get("counts"))
         temp = _number(m.get("temp_c"))
         gyro = [_number(m.get(k)) for k in ("gx", "gy", "gz")]
-        return self._reading(Reading(seq, t_ns, xyz[0], xyz[1], xyz[2], raw,  # type: ignore[arg-type]
-                                     tuple(counts) if counts else None,  # type: ignore[arg-type]
-                                     temp if temp is not None and math.isfinite(temp) else None,
-                                     gyro=_finite_vector(gyro)))
+        temp_c = temp if temp is not None and math.isfinite(temp) else None
+        reading = self._reading(Reading(seq, t_ns, xyz[0], xyz[1], xyz[2],  # type: ignore[arg-type]
+                                        raw, counts, temp_c, gyro=_finite_vector(gyro)))
+        gcounts = _counts(m.get("gcounts"))
+        if gcounts is None:
+            return reading
+        return _with_gyro_raw(reading, [_number(m.get(k)) for k in ("graw_x", "graw_y", "graw_z")],
+                              gcounts)
 
     def _device(self, m: Dict[str, Any]) -> None:
         if "device" in m:
@@ -399,6 +428,8 @@ class Decoder:
             info.temperature = m["temp"]
         if isinstance(m.get("gyro"), bool):
             info.gyro = m["gyro"]
+        if isinstance(m.get("gyro_raw"), bool):
+            info.gyro_raw = m["gyro_raw"]
         decimation = m.get("decimation")
         if isinstance(decimation, int) and not isinstance(decimation, bool) and decimation >= 1:
             info.decimation = decimation
@@ -406,6 +437,23 @@ class Decoder:
         if isinstance(latency, (int, float)) and not isinstance(latency, bool) and latency >= 0:
             info.latency_ms = int(latency)
         info.client_rate_hz = info.rate_hz / info.decimation
+
+
+def _counts(value: Any) -> Optional[Tuple[int, int, int]]:
+    """A chip's three registers (counts, gcounts); None for anything else."""
+    if (isinstance(value, list) and len(value) == 3
+            and all(isinstance(c, int) and not isinstance(c, bool) for c in value)):
+        return (value[0], value[1], value[2])
+    return None
+
+
+def _with_gyro_raw(reading: Reading, graw: Any, gcounts: Tuple[int, int, int]) -> Reading:
+    """`reading` with the gyro uncorrected, when it is there (NaN or null:
+    the device has no gyro)."""
+    rates = _finite_vector(graw)
+    if rates is None:
+        return reading
+    return dataclasses.replace(reading, gyro_raw=rates, gcounts=gcounts)
 
 
 def _finite_vector(values: Any) -> Optional[Tuple[float, float, float]]:

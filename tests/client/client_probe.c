@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: LGPL-2.1-or-later */
 /*
  * libaccelcal from a process, for the tests against accelcald:
- *   client-probe COUNT [rate=HZ] [raw] [binary] [temp] [gyro] [latency=MS]
+ *   client-probe COUNT [rate=HZ] [raw] [binary] [temp] [gyro] [gyro_raw] [latency=MS]
  *   (prints a line "latency N" last: info.latency_ms)
  * prints "hello PROTO MINOR CLOCK DEVICE CALIBRATED HAS_TEMPERATURE HAS_GYRO" once connected,
  * then per reading "SEQ T_NS X Y Z RAW_X RAW_Y RAW_Z FLAGS DROPPED CONNECTIONS TEMP_C GX GY
- * GZ", and
+ * GZ GRAW_X GRAW_Y GRAW_Z GCOUNT_X GCOUNT_Y GCOUNT_Z", and
  * exits 0 after COUNT readings (2 on a library error, with its text).
  * The address comes from $ACCELCAL_SOCKET.
  */
@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
             accelcal_client_set_temperature(client, 1);
         else if (strcmp(argv[i], "gyro") == 0)
             accelcal_client_set_gyro(client, 1);
+        else if (strcmp(argv[i], "gyro_raw") == 0)
+            accelcal_client_set_gyro_raw(client, 1);
         else if (strncmp(argv[i], "latency=", 8) == 0)
             accelcal_client_set_latency(client, (unsigned)atoi(argv[i] + 8));
     }
@@ -53,10 +55,11 @@ int main(int argc, char** argv) {
     while (count > 0 && (r = accelcal_client_read(client, &reading, 30000)) == 1) {
         accelcal_client_get_info(client, &info, sizeof(info));
         printf("%" PRIu64 " %" PRId64 " %.6f %.6f %.6f %.6f %.6f %.6f %" PRIu32 " %" PRIu64
-               " %" PRIu64 " %.3f %.6f %.6f %.6f\n",
+               " %" PRIu64 " %.3f %.6f %.6f %.6f %.9f %.9f %.9f %d %d %d\n",
                reading.seq, reading.t_ns, reading.x, reading.y, reading.z, reading.raw_x,
                reading.raw_y, reading.raw_z, reading.flags, reading.dropped, info.connections,
-               reading.temp_c, reading.gx, reading.gy, reading.gz);
+               reading.temp_c, reading.gx, reading.gy, reading.gz, reading.graw_x, reading.graw_y,
+               reading.graw_z, reading.gcounts[0], reading.gcounts[1], reading.gcounts[2]);
         fflush(stdout);
         count--;
     }

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -256,26 +257,52 @@ TEST(Client, RateRawAndBinaryAreNegotiated) {
     }
 }
 
+// A device with a gyro and a die temperature channel.
+StreamInfo withGyro() {
+    StreamInfo info{"mpu6050", 1000, true, "cal-1", "streaming", 40, true};
+    info.gyro = true;
+    return info;
+}
+
+// A client of `f`'s server set up by `configure`, connected, and `granted`
+// in its info: the server's WATCH reply is in.
+Client grantedClient(Fixture& f, const std::function<void(accelcal_client*)>& configure,
+                     int accelcal_info::*granted) {
+    Client client = newClient(f.path);
+    configure(client.get());
+    waitConnected(f, client);
+    EXPECT_TRUE(f.loop.runUntil([&] {
+        accelcal_reading r;
+        accelcal_client_read(client.get(), &r, 0);
+        return infoOf(client).*granted == 1;
+    }));
+    return client;
+}
+
+// A client of a device with a gyro, in `format`, with raw values and the
+// temperature or not, asking for a gyro switch (`ask`), once `granted`.
+Client gyroClient(Fixture& f, accelcal_format format, bool raw, bool temp,
+                  int (*ask)(accelcal_client*, int), int accelcal_info::*granted) {
+    f.server->setInfo(withGyro());
+    return grantedClient(
+        f,
+        [&](accelcal_client* c) {
+            ASSERT_EQ(accelcal_client_set_format(c, format), 0);
+            ASSERT_EQ(accelcal_client_set_raw(c, raw), 0);
+            ASSERT_EQ(accelcal_client_set_temperature(c, temp), 0);
+            ASSERT_EQ(ask(c, 1), 0);
+        },
+        granted);
+}
+
 // Issue 24: the gyro, asked for, arrives with the acceleration in JSON and in
 // binary (types 6-9), and a client that does not ask sees no gyro.
 TEST(Client, GyroIsNegotiatedAndDecodedInBothFormats) {
     for (auto format : {ACCELCAL_FORMAT_JSON, ACCELCAL_FORMAT_BINARY}) {
         for (const bool raw : {false, true}) {
             Fixture f;
-            StreamInfo withGyro{"mpu6050", 1000, true, "cal-1", "streaming", 40, true};
-            withGyro.gyro = true;
-            f.server->setInfo(withGyro);
-            Client client = newClient(f.path);
-            ASSERT_EQ(accelcal_client_set_format(client.get(), format), 0);
-            ASSERT_EQ(accelcal_client_set_raw(client.get(), raw), 0);
-            ASSERT_EQ(accelcal_client_set_temperature(client.get(), 1), 0);
-            ASSERT_EQ(accelcal_client_set_gyro(client.get(), 1), 0);
-            waitConnected(f, client);
-            ASSERT_TRUE(f.loop.runUntil([&] {
-                accelcal_reading r;
-                accelcal_client_read(client.get(), &r, 0);
-                return infoOf(client).gyro == 1;
-            }));
+            Client client =
+                gyroClient(f, format, raw, true, accelcal_client_set_gyro, &accelcal_info::gyro);
             EXPECT_EQ(infoOf(client).has_gyro, 1);
 
             Publisher publisher(f.loop.get(), *f.server, 20);
@@ -298,11 +325,125 @@ TEST(Client, GyroIsNegotiatedAndDecodedInBothFormats) {
     }
 }
 
+// Protocol minor 4: the gyro uncorrected, asked for, arrives with the gyro
+// (which it brings along) in JSON and in binary (types 10-13).
+TEST(Client, GyroRawIsNegotiatedAndDecodedInBothFormats) {
+    for (auto format : {ACCELCAL_FORMAT_JSON, ACCELCAL_FORMAT_BINARY}) {
+        for (const bool raw : {false, true}) {
+            SCOPED_TRACE(format * 2 + raw);
+            Fixture f;
+            Client client = gyroClient(f, format, raw, raw, accelcal_client_set_gyro_raw,
+                                       &accelcal_info::gyro_raw);
+            EXPECT_EQ(infoOf(client).gyro, 1); // brought along
+
+            Publisher publisher(f.loop.get(), *f.server, 20);
+            const auto got = f.readSome(client, 20, &publisher);
+            ASSERT_EQ(got.size(), 20u);
+            for (const accelcal_reading& r : got) {
+                const Reading want = reading(r.seq);
+                EXPECT_TRUE(r.flags & ACCELCAL_READING_GYRO);
+                EXPECT_TRUE(r.flags & ACCELCAL_READING_GYRO_RAW);
+                EXPECT_EQ(bool(r.flags & ACCELCAL_READING_RAW), raw);
+                EXPECT_NEAR(r.gx, (*want.gyro)[0], 1e-6);
+                EXPECT_NEAR(r.graw_x, want.gyroRaw[0], 1e-6);
+                EXPECT_NEAR(r.graw_y, want.gyroRaw[1], 1e-6);
+                EXPECT_NEAR(r.graw_z, want.gyroRaw[2], 1e-6);
+                EXPECT_EQ(r.gcounts[0], want.gyroCounts[0]);
+                EXPECT_EQ(r.gcounts[1], want.gyroCounts[1]);
+                EXPECT_EQ(r.gcounts[2], want.gyroCounts[2]);
+                if (raw) {
+                    EXPECT_EQ(r.counts[1], want.counts[1]);
+                    EXPECT_NEAR(r.temp_c, want.temperatureC, 6e-4);
+                }
+            }
+        }
+    }
+}
+
+TEST(Client, WithoutAGyroTheRawGyroIsNaN) {
+    for (auto format : {ACCELCAL_FORMAT_JSON, ACCELCAL_FORMAT_BINARY}) {
+        Fixture f; // a device without a gyro: nullopt in every reading
+        Client client = grantedClient(
+            f,
+            [&](accelcal_client* c) {
+                ASSERT_EQ(accelcal_client_set_format(c, format), 0);
+                ASSERT_EQ(accelcal_client_set_gyro_raw(c, 1), 0);
+            },
+            &accelcal_info::gyro_raw);
+        std::vector<Reading> batch;
+        for (uint64_t seq = 1; seq <= 5; ++seq) {
+            batch.push_back(reading(seq));
+            batch.back().gyro.reset();
+        }
+        f.server->publish(batch);
+        const auto got = f.readSome(client, 5);
+        ASSERT_EQ(got.size(), 5u);
+        for (const accelcal_reading& r : got) {
+            EXPECT_FALSE(r.flags & (ACCELCAL_READING_GYRO | ACCELCAL_READING_GYRO_RAW));
+            EXPECT_TRUE(std::isnan(r.graw_x) && std::isnan(r.graw_y) && std::isnan(r.graw_z));
+            EXPECT_TRUE(std::isnan(r.gx));
+            EXPECT_EQ(r.gcounts[0], 0);
+        }
+    }
+}
+
+// The version of accelcal_client_read() that programs linked against 0.1
+// and 0.2 call (LIBACCELCAL_0) fills their struct, 128 bytes, and not one
+// byte more, whatever this client asked for.
+extern "C" int accelcal_client_read_of_0_2(accelcal_client* client, void* reading, int timeout_ms);
+__asm__(".symver accelcal_client_read_of_0_2, accelcal_client_read@LIBACCELCAL_0");
+
+// struct accelcal_reading as libaccelcal 0.2's header declared it.
+struct accelcal_reading_0_2 {
+    uint64_t seq;
+    int64_t t_ns;
+    double x, y, z;
+    double raw_x, raw_y, raw_z;
+    double temp_c;
+    int16_t counts[3];
+    uint16_t reserved0;
+    uint32_t flags;
+    uint64_t dropped;
+    double gx, gy, gz;
+    uint64_t reserved[1];
+};
+
+TEST(Client, ProgramsBuiltAgainst02GetTheirShorterReading) {
+    constexpr size_t kSize02 = sizeof(accelcal_reading_0_2); // 128 on x86-64 and ARM
+    // What it has is where it was; what 0.3 added begins where it ended.
+    ASSERT_EQ(offsetof(accelcal_reading, graw_x), kSize02);
+    ASSERT_EQ(offsetof(accelcal_reading, dropped), offsetof(accelcal_reading_0_2, dropped));
+    ASSERT_EQ(offsetof(accelcal_reading, gz), offsetof(accelcal_reading_0_2, gz));
+    Fixture f;
+    f.server->setInfo(withGyro());
+    Client client = grantedClient(
+        f, [](accelcal_client* c) { ASSERT_EQ(accelcal_client_set_gyro_raw(c, 1), 0); },
+        &accelcal_info::gyro_raw);
+    Publisher publisher(f.loop.get(), *f.server, 3);
+    std::vector<std::array<unsigned char, kSize02 + 64>> got;
+    f.loop.runUntil([&] {
+        std::array<unsigned char, kSize02 + 64> buffer;
+        buffer.fill(0xa5);
+        while (got.size() < 3 && accelcal_client_read_of_0_2(client.get(), buffer.data(), 0) == 1)
+            got.push_back(buffer);
+        return got.size() >= 3 && publisher.done();
+    });
+    ASSERT_EQ(got.size(), 3u);
+    for (const auto& buffer : got) {
+        accelcal_reading r;
+        std::memcpy(&r, buffer.data(), kSize02);
+        const Reading want = reading(r.seq);
+        EXPECT_NEAR(r.x, want.corrected[0], 1e-6);
+        EXPECT_NEAR(r.gz, (*want.gyro)[2], 1e-6);
+        EXPECT_TRUE(r.flags & ACCELCAL_READING_GYRO);
+        for (size_t i = kSize02; i < buffer.size(); ++i)
+            ASSERT_EQ(buffer[i], 0xa5) << "byte " << i << " written past the 0.2 struct";
+    }
+}
+
 TEST(Client, WithoutAskingThereIsNoGyro) {
     Fixture f;
-    StreamInfo withGyro{"mpu6050", 1000, true, "cal-1", "streaming", 40, true};
-    withGyro.gyro = true;
-    f.server->setInfo(withGyro);
+    f.server->setInfo(withGyro());
     Client client = newClient(f.path);
     waitConnected(f, client);
     EXPECT_EQ(infoOf(client).has_gyro, 1);

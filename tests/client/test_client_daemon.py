@@ -17,6 +17,7 @@ import accelcal
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "emulator"))
 from emu_client import EmuClient  # noqa: E402
+from gyro_bias_bus import check_gyro_raw, with_one_bias  # noqa: E402
 
 PROBE = os.environ["CLIENT_PROBE"]
 CONF = os.path.join(os.environ["ACCELCAL_SOURCE_ROOT"], "conf")
@@ -54,7 +55,7 @@ def test_c_library_hello_and_readings(daemon):
     hello, rows = probe(daemon.path, count=100)
     # The emulated MPU6050 has its die temperature channel (HELLO "temperature").
     # And its gyro (HELLO "gyroscope").
-    assert hello == ["hello", "1", "3", "realtime", "mpu6050", "0", "1", "1"]
+    assert hello == ["hello", "1", "4", "realtime", "mpu6050", "0", "1", "1"]
     check_probe_rows(rows, 100)
     assert int(rows[0][8]) & 4  # ACCELCAL_READING_CONNECTED
     # t_ns is on CLOCK_REALTIME, as HELLO says: within a minute of now.
@@ -104,11 +105,42 @@ def test_python_module_gyro(daemon):
         assert client.info.has_gyro is True and client.info.gyro is False
 
 
+def test_c_library_gyro_raw_in_json_and_binary(daemon):
+    """Protocol minor 4: accelcal_client_set_gyro_raw() gives graw_x/y/z and
+    gcounts with ACCELCAL_READING_GYRO_RAW, and the gyro with them."""
+    for args in ((), ("binary", "raw", "temp")):
+        (_, rows), bias = with_one_bias(
+            daemon.address, lambda: probe(daemon.path, "gyro_raw", *args, count=20))
+        check_probe_rows(rows, 20, raw="raw" in args)
+        for row in rows:
+            assert int(row[8]) & 48 == 48, row  # ACCELCAL_READING_GYRO | _GYRO_RAW
+            # gx printed to 1e-6, both rounded to 1e-6 on the wire (or float32).
+            check_gyro_raw([float(v) for v in row[12:15]], [float(v) for v in row[15:18]],
+                           [int(v) for v in row[18:21]], bias, 2.1e-6)
+    _, rows = probe(daemon.path, "gyro", count=5)
+    assert all(not int(row[8]) & 32 and all(math.isnan(float(v)) for v in row[15:18])
+               and row[18:21] == ["0", "0", "0"] for row in rows)
+
+
+def test_python_module_gyro_raw(daemon):
+    for binary in (False, True):
+        def take():
+            with accelcal.Client(daemon.path, gyro_raw=True, binary=binary,
+                                 timeout=30) as client:
+                readings = [client.read() for _ in range(20)]
+                assert client.info.gyro_raw is True and client.info.gyro is True
+                return readings
+        readings, bias = with_one_bias(daemon.address, take)
+        for r in readings:
+            assert r.gyro is not None and r.gyro_raw is not None, r
+            check_gyro_raw(r.gyro, r.gyro_raw, r.gcounts, bias, 1.01e-6)
+
+
 def test_python_module_against_the_daemon(daemon):
     with accelcal.Client(daemon.path, rate_hz=100, raw=True, timeout=30) as client:
         readings = [client.read() for _ in range(20)]
         assert client.info.device == "mpu6050" and client.info.rate_hz == 200
-        assert client.info.clock == "realtime" and client.info.proto_minor == 3
+        assert client.info.clock == "realtime" and client.info.proto_minor == 4
         assert client.info.decimation == 2
         assert client.info.has_temperature is True and client.info.temperature is False
         assert client.info.latency_ms == 40  # the daemon's default
@@ -141,7 +173,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
     try:
         assert proc.stdout.readline().startswith("hello ")
         for _ in range(20):
-            assert len(proc.stdout.readline().split()) == 15
+            assert len(proc.stdout.readline().split()) == 21
         assert client.read() is not None
         daemon.stop()
         daemon.start()
@@ -150,7 +182,7 @@ def test_both_libraries_reconnect_when_the_daemon_restarts(daemon):
         while True:
             assert time.monotonic() < deadline
             row = proc.stdout.readline().split()
-            assert len(row) == 15, row
+            assert len(row) == 21, row
             if int(row[8]) & 4:
                 break
         assert row[10] == "2"
@@ -194,7 +226,7 @@ def test_tcp_through_the_socket_proxy(daemon):
     try:
         address = f"tcp:127.0.0.1:{port}"
         hello, rows = probe(address, "binary", count=50)
-        assert hello[:5] == ["hello", "1", "3", "realtime", "mpu6050"]
+        assert hello[:5] == ["hello", "1", "4", "realtime", "mpu6050"]
         check_probe_rows(rows, 50)
         with accelcal.Client(address, rate_hz=20, timeout=30) as client:
             readings = [client.read() for _ in range(5)]

@@ -88,6 +88,35 @@ def test_imu_examples_print_the_gyro_of_the_same_sample(harness_factory):
                        harness.path), 20)
 
 
+@pytest.mark.parametrize("binary", [False, True])
+def test_module_gyro_raw(harness_factory, binary):
+    """Protocol minor 4: gyro_raw=True brings the gyro and its uncorrected
+    rates and registers, in both formats."""
+    harness = harness_factory("--rate", "500", "--device", "mpu6050", "--gyro")
+    assert harness.command("start") == "ok"
+    with accelcal.Client(harness.path, gyro_raw=True, binary=binary, timeout=20) as client:
+        readings = [client.read() for _ in range(20)]
+        assert client.info.gyro_raw is True and client.info.gyro is True
+    for r in readings:
+        want = expected_gyro(r.seq)
+        assert all(abs(g - w) < 1e-6 for g, w in zip(r.gyro, want, strict=True)), r
+        assert all(abs(g - w - 0.02) < 1e-6 for g, w in zip(r.gyro_raw, want, strict=True)), r
+        assert r.gcounts == (r.seq % 1000, -235, 117), r
+    # Asked for gyro alone, or on a device without one: None.
+    with accelcal.Client(harness.path, gyro=True, binary=binary, timeout=20) as client:
+        r = client.read()
+        assert r.gyro is not None and r.gyro_raw is None and r.gcounts is None
+        assert client.info.gyro_raw is False
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_module_gyro_raw_without_a_gyro(harness, binary):
+    with accelcal.Client(harness.path, gyro_raw=True, binary=binary, timeout=20) as client:
+        readings = [client.read() for _ in range(5)]
+        assert client.info.gyro_raw is True and client.info.has_gyro is False
+    assert all(r.gyro is None and r.gyro_raw is None and r.gcounts is None for r in readings)
+
+
 @pytest.mark.parametrize("example", ["c", "python"])
 def test_imu_examples_say_when_the_device_has_no_gyro(harness, example):
     cmd = ([os.environ["IMU_CLIENT_C"], "5"] if example == "c"
@@ -101,7 +130,7 @@ def test_imu_examples_say_when_the_device_has_no_gyro(harness, example):
 def test_module_hello_and_negotiation(harness):
     with accelcal.Client(harness.path, rate_hz=100, raw=True, binary=True, timeout=20) as client:
         info = client.info
-        assert (info.proto, info.proto_minor, info.clock) == (1, 3, "realtime")
+        assert (info.proto, info.proto_minor, info.clock) == (1, 4, "realtime")
         assert info.device == "mpu6050" and info.rate_hz == 500 and not info.calibrated
         readings = [client.read() for _ in range(10)]
         assert info.format == "binary" and info.decimation == 5 and info.client_rate_hz == 100

@@ -63,7 +63,9 @@ def test_magic_and_header():
 
 
 RECORD_NAMES = ["ACCEL", "ACCEL_RAW", "ACCEL_TEMP", "ACCEL_RAW_TEMP",
-                "ACCEL_GYRO", "ACCEL_RAW_GYRO", "ACCEL_TEMP_GYRO", "ACCEL_RAW_TEMP_GYRO"]
+                "ACCEL_GYRO", "ACCEL_RAW_GYRO", "ACCEL_TEMP_GYRO", "ACCEL_RAW_TEMP_GYRO",
+                "ACCEL_GYRO_RAW", "ACCEL_RAW_GYRO_RAW", "ACCEL_TEMP_GYRO_RAW",
+                "ACCEL_RAW_TEMP_GYRO_RAW"]
 
 
 def test_record_types():
@@ -81,7 +83,9 @@ def test_field_offsets(name):
     """Pack a record with distinct values through the module's layout and
     read each field back at the header's offset."""
     layout = p.RECORDS[WIRE[name]]
-    raw = "RAW" in name
+    gyro_raw = name.endswith("_GYRO_RAW")
+    gyro_name = name.removesuffix("_RAW") if gyro_raw else name  # the type it extends
+    raw = "ACCEL_RAW" in name
     temp = "TEMP" in name
     values = [0x0102030405060708, -1234567890123, 1.5, -2.25, 9.75]
     if raw:
@@ -91,6 +95,8 @@ def test_field_offsets(name):
         values += [36.5]
     if gyro:
         values += [0.125, -0.5, 2.75]
+    if gyro_raw:
+        values += [0.375, -1.25, 3.5, 353, -470, 3287, 0]
     record = b"\0" * WIRE["HEADER_SIZE"] + layout.pack(*values)
     assert len(record) == WIRE[name + "_SIZE"]
     assert struct.unpack_from("<Q", record, WIRE["OFFSET_SEQ"])[0] == values[0]
@@ -102,8 +108,17 @@ def test_field_offsets(name):
     if temp:
         offset = WIRE["OFFSET_RAW_TEMP"] if raw else WIRE["OFFSET_TEMP"]
         assert math.isclose(struct.unpack_from("<f", record, offset)[0], 36.5)
-        assert offset + 4 == len(record) - (12 if gyro else 0)  # last but the gyro
+        # Last but the gyro's parts.
+        assert offset + 4 == len(record) - (12 if gyro else 0) - (20 if gyro_raw else 0)
     if gyro:
-        offset = WIRE["OFFSET_" + name.replace("ACCEL", "").strip("_")]
+        offset = WIRE["OFFSET_" + gyro_name.replace("ACCEL", "").strip("_")]
         assert struct.unpack_from("<3f", record, offset) == (0.125, -0.5, 2.75)
-        assert offset + 12 == len(record)  # the gyro is last
+        assert offset + 12 == len(record) - (20 if gyro_raw else 0)  # last but its raw part
+        assert offset + 12 == WIRE[gyro_name + "_SIZE"]
+    if gyro_raw:
+        offset = WIRE["OFFSET_" + name.replace("ACCEL", "").strip("_")]
+        assert offset == WIRE[gyro_name + "_SIZE"]  # the gyro record, then this
+        assert struct.unpack_from("<3f", record, offset) == (0.375, -1.25, 3.5)
+        counts = offset + WIRE["GYRO_RAW_OFFSET_COUNTS"]
+        assert struct.unpack_from("<3hH", record, counts) == (353, -470, 3287, 0)
+        assert counts + 8 == len(record)  # the uncorrected gyro is last

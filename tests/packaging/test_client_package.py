@@ -21,7 +21,7 @@ MULTIARCH = run(["dpkg-architecture", "-qDEB_HOST_MULTIARCH"]).stdout.strip()
 LIBDIR = f"usr/lib/{MULTIARCH}"
 CLIENT_PACKAGES = ["libaccelcal0", "libaccelcal-dev", "python3-accelcal"]
 CONTENTS = {
-    "libaccelcal0": [f"{LIBDIR}/libaccelcal.so.0", f"{LIBDIR}/libaccelcal.so.0.2.0"],
+    "libaccelcal0": [f"{LIBDIR}/libaccelcal.so.0", f"{LIBDIR}/libaccelcal.so.0.3.0"],
     "libaccelcal-dev": ["usr/include/accelcal/client.h", "usr/include/accelcal/wire.h",
                         f"{LIBDIR}/libaccelcal.so",
                         f"{LIBDIR}/pkgconfig/accelcal.pc", "usr/share/man/man3/libaccelcal.3.gz",
@@ -68,14 +68,15 @@ def test_each_package_has_its_files_and_only_its_own(debs):
 
 def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):
     run(["dpkg-deb", "-x", str(debs["libaccelcal0"]), str(tmp_path)])
-    library = tmp_path / LIBDIR / "libaccelcal.so.0.2.0"
+    library = tmp_path / LIBDIR / "libaccelcal.so.0.3.0"
     dynamic = run(["readelf", "-d", "-W", str(library)]).stdout
     assert "Library soname: [libaccelcal.so.0]" in dynamic
     exported = set()
     for line in run(["objdump", "-T", str(library)]).stdout.splitlines():
         fields = line.split()
         if len(fields) >= 7 and fields[3] == ".text":
-            exported.add(f"{fields[-1]}@{fields[-2]}")
+            # "(LIBACCELCAL_0)": a version kept for programs linked before (not the default).
+            exported.add(f"{fields[-1]}@{fields[-2].strip('()')}")
     listed = {line.split()[0] for line in
               (SOURCE_ROOT / "debian/libaccelcal0.symbols").read_text().splitlines()
               if line.startswith(" ") and "accelcal_" in line}
@@ -85,6 +86,11 @@ def test_soname_and_exports_match_the_symbols_file(debs, tmp_path):
     assert {s for s in exported if s.endswith("@LIBACCELCAL_0.2")} == {
         "accelcal_strerror@LIBACCELCAL_0.2", "accelcal_client_set_message_callback@LIBACCELCAL_0.2",
         "accelcal_client_set_gyro@LIBACCELCAL_0.2"}
+    # 0.3: the gyro uncorrected, and accelcal_client_read of the longer struct
+    # (its LIBACCELCAL_0 version stays, for programs linked before).
+    assert {s for s in exported if s.endswith("@LIBACCELCAL_0.3")} == {
+        "accelcal_client_read@LIBACCELCAL_0.3", "accelcal_client_set_gyro_raw@LIBACCELCAL_0.3"}
+    assert "accelcal_client_read@LIBACCELCAL_0" in exported
     # The symbols file is what dpkg-gensymbols saw: no "new symbols" noted.
     control = tmp_path / "control"
     run(["dpkg-deb", "-e", str(debs["libaccelcal0"]), str(control)])
@@ -141,7 +147,7 @@ def test_an_application_builds_against_the_installed_package(installed, server, 
     rows(run([str(program), "10"], env=env, timeout=60).stdout, 10)
     linked = re.search(r"libaccelcal\.so\.0 => (\S+)", run(["ldd", str(program)]).stdout)
     assert linked and os.path.realpath(linked.group(1)) == \
-        os.path.realpath(f"/{LIBDIR}/libaccelcal.so.0.2.0")
+        os.path.realpath(f"/{LIBDIR}/libaccelcal.so.0.3.0")
 
 
 def test_the_python_example_runs_on_the_installed_module(installed, server):

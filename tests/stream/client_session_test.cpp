@@ -128,6 +128,59 @@ TEST(ClientSession, RawModeAddsUncorrectedValues) {
     EXPECT_TRUE(lines[2].contains("counts"));
 }
 
+// "gyro_raw" brings the gyro's own fields with it, and says so ("gyro":
+// true); turned off again, the client's own "gyro" setting applies.
+TEST(ClientSession, GyroRawBringsTheGyroAndLeavesItsSettingAlone) {
+    std::vector<Reading> batch = readings(1, 20);
+    for (Reading& r : batch) {
+        r.gyro = std::array<double, 3>{0.001, -0.002, 0.5};
+        r.gyroRaw = {0.011, 0.008, 0.51};
+        r.gyroCounts = {10, 8, 479};
+    }
+    ClientSession session({}, kInfo);
+    session.receive("{\"cmd\":\"watch\",\"gyro_raw\":true,\"rate_hz\":200}\n", kInfo);
+    offer(session, batch);
+    auto lines = drain(session);
+    ASSERT_EQ(lines.size(), 2u + 4u); // HELLO, WATCH, every 5th of 20
+    EXPECT_EQ(lines[0]["gyro_raw"], false);
+    EXPECT_EQ(lines[1]["gyro_raw"], true);
+    EXPECT_EQ(lines[1]["gyro"], true);
+    EXPECT_EQ(lines[1]["decimation"], 5);
+    for (size_t i = 2; i < lines.size(); ++i) {
+        EXPECT_EQ(lines[i]["seq"], 1 + 5 * (i - 2));
+        EXPECT_EQ(lines[i]["gz"], 0.5);
+        EXPECT_EQ(lines[i]["graw_x"], 0.011);
+        EXPECT_EQ(lines[i]["gcounts"], nlohmann::json::array({10, 8, 479}));
+    }
+    session.receive("{\"cmd\":\"hello\"}\n", kInfo);
+    EXPECT_EQ(drain(session).at(0)["gyro_raw"], true);
+
+    session.receive("{\"cmd\":\"watch\",\"gyro_raw\":false}\n", kInfo);
+    offer(session, batch);
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 5u);
+    EXPECT_EQ(lines[0]["gyro"], false);
+    EXPECT_FALSE(lines[1].contains("gx") || lines[1].contains("graw_x"));
+
+    session.receive("{\"cmd\":\"watch\",\"gyro\":true,\"gyro_raw\":true}\n", kInfo);
+    session.receive("{\"cmd\":\"watch\",\"gyro_raw\":false}\n", kInfo);
+    offer(session, batch);
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 6u);
+    EXPECT_EQ(lines[1]["gyro"], true);
+    EXPECT_TRUE(lines[2].contains("gx"));
+    EXPECT_FALSE(lines[2].contains("graw_x") || lines[2].contains("gcounts"));
+
+    // A wrong type: an ERROR, and the settings stay.
+    session.receive("{\"cmd\":\"watch\",\"gyro_raw\":\"yes\"}\n", kInfo);
+    lines = drain(session);
+    ASSERT_EQ(lines.size(), 1u);
+    EXPECT_EQ(lines[0]["class"], "ERROR");
+    EXPECT_EQ(lines[0]["code"], "bad-argument");
+    EXPECT_EQ(session.view().gyroRaw, false);
+    EXPECT_EQ(session.view().gyro, true);
+}
+
 TEST(ClientSession, DropsWhatDoesNotFitAndReportsTheCount) {
     ClientSession session({.queueLimitBytes = 1000, .maxLineBytes = 4096}, kInfo);
     offer(session, readings(1, 100)); // ~70 bytes each: most cannot fit

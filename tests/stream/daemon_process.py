@@ -27,6 +27,7 @@ def running_accelcald(tmp, args):
     notify = NotifySocket(tmp)
     proc = subprocess.Popen([os.environ["ACCELCALD"], "--config", config, "--bus", address] + args,
                             stdout=log, stderr=log, env=dict(os.environ, NOTIFY_SOCKET=notify.path))
+    proc.bus_address = address  # for a test that asks the daemon on D-Bus too
     deadline = time.monotonic() + PATIENCE
     while not notify.has("READY", "1"):
         assert proc.poll() is None, open(log.name).read()

@@ -5,7 +5,10 @@
 #include <cstdint>
 #include <cstring>
 #include <iomanip>
+#include <limits>
 #include <random>
+#include <string_view>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -116,9 +119,12 @@ TEST(Protocol, AccelJsonTheLongestLineIsWholeAndAppended) {
     r.raw = r.corrected;
     r.counts = {INT16_MIN, INT16_MIN, INT16_MIN};
     r.temperatureC = -1.2345678901234567e300;
+    r.gyro = r.corrected;
+    r.gyroRaw = r.corrected;
+    r.gyroCounts = r.counts;
     std::string out = "before\n";
-    appendAccelJson(out, r, true, true);
-    appendAccelJson(out, r, true, true);
+    appendAccelJson(out, r, true, true, true, true);
+    appendAccelJson(out, r, true, true, true, true);
     ASSERT_EQ(out.substr(0, 7), "before\n");
     const std::string line = out.substr(7, (out.size() - 7) / 2);
     EXPECT_EQ(out.substr(7 + line.size()), line);
@@ -127,6 +133,8 @@ TEST(Protocol, AccelJsonTheLongestLineIsWholeAndAppended) {
     EXPECT_EQ(json["t_ns"].get<int64_t>(), INT64_MIN);
     EXPECT_EQ(json["x"].get<double>(), std::round(r.corrected[0] * 1e6) / 1e6);
     EXPECT_EQ(json["temp_c"].get<double>(), std::round(r.temperatureC * 1e3) / 1e3);
+    EXPECT_EQ(json["graw_z"].get<double>(), std::round(r.corrected[2] * 1e6) / 1e6);
+    EXPECT_EQ(json["gcounts"], nlohmann::json::array({INT16_MIN, INT16_MIN, INT16_MIN}));
     EXPECT_EQ(line.back(), '\n');
 }
 
@@ -262,7 +270,7 @@ TEST(Protocol, HelloAnnouncesEverythingAClientNeeds) {
     const auto hello = nlohmann::json::parse(helloJson({"mpu6050", 50, true, "2026-01-01"}, {}));
     EXPECT_EQ(hello["class"], "HELLO");
     EXPECT_EQ(hello["proto"], 1);
-    EXPECT_EQ(hello["proto_minor"], 3);
+    EXPECT_EQ(hello["proto_minor"], 4);
     EXPECT_EQ(hello["gyroscope"], false);
     EXPECT_EQ(hello["gyro"], false);
     EXPECT_EQ(hello["temperature"], false);
@@ -330,6 +338,22 @@ TEST(Protocol, TemperatureOnlyForClientsThatAsk) {
     EXPECT_EQ(device["temperature"], true);
 }
 
+// `record` is the record `base` of another type with more appended at
+// `offset`, base's end: `size` bytes of type `type`, base's fields the same.
+void expectExtends(const std::string& record, const std::string& base, unsigned type, size_t size,
+                   size_t offset) {
+    EXPECT_EQ(record.size(), size);
+    EXPECT_EQ(offset, base.size());
+    EXPECT_EQ(record.substr(8, base.size() - 8), base.substr(8));
+    EXPECT_EQ(uint8_t(record[ACCELCAL_WIRE_OFFSET_TYPE]), type);
+    EXPECT_EQ(u16(record, ACCELCAL_WIRE_OFFSET_LENGTH), size);
+}
+
+void expectFloats(const std::string& record, size_t at, const std::array<float, 3>& want) {
+    for (size_t i = 0; i < 3; ++i)
+        EXPECT_EQ(f32(record, at + 4 * i), want[i]) << "at " << at + 4 * i;
+}
+
 TEST(Protocol, GyroOnlyForClientsThatAsk) {
     Reading r = sampleReading();
     r.temperatureC = 31.25;
@@ -384,13 +408,9 @@ TEST(Protocol, GyroOnlyForClientsThatAsk) {
         appendAccelBinary(out, r, c.raw, c.temp, true);
         appendAccelBinary(without, r, c.raw, c.temp, false);
         ASSERT_EQ(out.size(), c.size);
-        EXPECT_EQ(c.offset, without.size()); // the record without it, then the gyro
-        EXPECT_EQ(out.substr(8, without.size() - 8), without.substr(8));
-        EXPECT_EQ(uint8_t(out[ACCELCAL_WIRE_OFFSET_TYPE]), c.type);
-        EXPECT_EQ(u16(out, ACCELCAL_WIRE_OFFSET_LENGTH), c.size);
-        EXPECT_EQ(f32(out, c.offset), 0.0123456789f);
-        EXPECT_EQ(f32(out, c.offset + 4), -1.5f);
-        EXPECT_EQ(f32(out, c.offset + 8), 0.0f);
+        expectExtends(out, without, c.type, c.size,
+                      c.offset); // the record without it, then the gyro
+        expectFloats(out, c.offset, {0.0123456789f, -1.5f, 0.0f});
         std::string nan;
         appendAccelBinary(nan, noGyro, c.raw, c.temp, true);
         EXPECT_TRUE(std::isnan(f32(nan, c.offset + 4)));
@@ -409,6 +429,169 @@ TEST(Protocol, GyroOnlyForClientsThatAsk) {
     auto bad = parseCommand(R"({"cmd":"watch","gyro":"yes"})");
     ASSERT_FALSE(bad);
     EXPECT_EQ(bad.error().code, "bad-argument");
+}
+
+// Every record a minor-3 client can get (JSON and binary; raw, temp and gyro
+// on and off) for readings with and without a gyro, in one string: with the
+// gyro's uncorrected part in the readings, which such a client never asks for.
+std::string everyMinor3Record() {
+    std::vector<Reading> readings(3);
+    readings[0].seq = 42;
+    readings[0].timestampNs = 1700000000123456789;
+    readings[0].corrected = {0.0123456789, -9.80665, 0.5};
+    readings[0].raw = {0.01196, -9.81032, 0.598};
+    readings[0].counts = {20, -16405, 1000};
+    readings[0].temperatureC = 31.25;
+    readings[0].gyro = std::array<double, 3>{0.0123456789, -1.5, 0};
+    readings[1] = readings[0];
+    readings[1].gyro.reset();
+    readings[1].temperatureC = std::numeric_limits<double>::quiet_NaN();
+    readings[2].seq = UINT64_MAX;
+    readings[2].timestampNs = INT64_MIN;
+    readings[2].corrected = {-1.2345678901234567e300, 5e-7, -0.0};
+    readings[2].raw = {9999.9999996, -0.0009995, 123.4565};
+    readings[2].counts = {INT16_MIN, 0, INT16_MAX};
+    readings[2].temperatureC = -40.1234567;
+    readings[2].gyro = std::array<double, 3>{1e-9, -34.9, 1234.5678905};
+    readings[0].gyroRaw = {0.03, -1.49, 0.02};
+    readings[0].gyroCounts = {28, -1399, 19};
+    readings[2].gyroRaw = {-0.5, 1e-7, 30};
+    readings[2].gyroCounts = {INT16_MIN, 1, INT16_MAX};
+    std::string out;
+    for (const Reading& r : readings)
+        for (bool raw : {false, true})
+            for (bool temp : {false, true})
+                for (bool gyro : {false, true}) {
+                    appendAccelJson(out, r, raw, temp, gyro);
+                    appendAccelBinary(out, r, raw, temp, gyro);
+                }
+    return out;
+}
+
+uint64_t fnv1a(std::string_view bytes) {
+    uint64_t hash = 0xcbf29ce484222325;
+    for (unsigned char c : bytes)
+        hash = (hash ^ c) * 0x100000001b3;
+    return hash;
+}
+
+// Protocol minor 4 adds the gyro uncorrected for clients that ask: those
+// that do not get, byte for byte, what the encoder of minor 3 (commit
+// 8faf7ba) wrote for the same readings: 5088 bytes of that digest.
+TEST(Protocol, ClientsThatDoNotAskForTheRawGyroGetTheBytesOfMinor3) {
+    const std::string all = everyMinor3Record();
+    EXPECT_EQ(all.size(), 5088u);
+    EXPECT_EQ(fnv1a(all), 0x828ecf0c994e464du);
+    // And the first two records as they read.
+    EXPECT_EQ(all.substr(0, all.find('\n') + 1),
+              R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
+              R"("x":0.012346,"y":-9.80665,"z":0.5})"
+              "\n");
+    EXPECT_EQ(all.substr(all.find('\n') + 1, binary::kHeaderSize),
+              std::string("AC\x01\x01\x24\x00\x00\x00", 8)); // ACCEL, 36 bytes
+}
+
+TEST(Protocol, GyroRawAddsTheUncorrectedGyroAfterTheGyro) {
+    Reading r = sampleReading();
+    r.temperatureC = 31.25;
+    r.gyro = std::array<double, 3>{0.0123456789, -1.5, 0};
+    r.gyroRaw = {0.0323456789, -1.4812345674, 0.0212999999};
+    r.gyroCounts = {30, -1391, 20};
+    std::string json;
+    appendAccelJson(json, r, false, false, true, true);
+    EXPECT_EQ(json, R"({"class":"ACCEL","seq":42,"t_ns":1700000000123456789,)"
+                    R"("x":0.012346,"y":-9.80665,"z":0.5,"gx":0.012346,"gy":-1.5,"gz":0,)"
+                    R"("graw_x":0.032346,"graw_y":-1.481235,"graw_z":0.0213,)"
+                    R"("gcounts":[30,-1391,20]})"
+                    "\n");
+    // It brings the gyro with it: asked for alone, the same line.
+    std::string alone;
+    appendAccelJson(alone, r, false, false, false, true);
+    EXPECT_EQ(alone, json);
+    // With everything: after raw, temp_c and the gyro.
+    std::string all;
+    appendAccelJson(all, r, true, true, true, true);
+    EXPECT_NE(all.find(R"("counts":[20,-16405,1000],"temp_c":31.25,"gx":0.012346,"gy":-1.5,"gz":0,)"
+                       R"("graw_x":0.032346,"graw_y":-1.481235,"graw_z":0.0213,)"
+                       R"("gcounts":[30,-1391,20]})"),
+              std::string::npos)
+        << all;
+    // A device without a gyro: null, as the gyro's own fields.
+    Reading noGyro = r;
+    noGyro.gyro.reset();
+    std::string none;
+    appendAccelJson(none, noGyro, false, false, true, true);
+    EXPECT_NE(none.find(R"(,"gx":null,"gy":null,"gz":null,"graw_x":null,"graw_y":null,)"
+                        R"("graw_z":null,"gcounts":null})"),
+              std::string::npos)
+        << none;
+    EXPECT_FALSE(nlohmann::json::parse(none, nullptr, false).is_discarded());
+
+    struct Case {
+        bool raw, temp;
+        unsigned type, gyroType;
+        size_t size, offset;
+    };
+    for (const Case& c :
+         {Case{false, false, ACCELCAL_WIRE_ACCEL_GYRO_RAW, ACCELCAL_WIRE_ACCEL_GYRO,
+               ACCELCAL_WIRE_ACCEL_GYRO_RAW_SIZE, ACCELCAL_WIRE_OFFSET_GYRO_RAW},
+          Case{true, false, ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW, ACCELCAL_WIRE_ACCEL_RAW_GYRO,
+               ACCELCAL_WIRE_ACCEL_RAW_GYRO_RAW_SIZE, ACCELCAL_WIRE_OFFSET_RAW_GYRO_RAW},
+          Case{false, true, ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW, ACCELCAL_WIRE_ACCEL_TEMP_GYRO,
+               ACCELCAL_WIRE_ACCEL_TEMP_GYRO_RAW_SIZE, ACCELCAL_WIRE_OFFSET_TEMP_GYRO_RAW},
+          Case{true, true, ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW, ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO,
+               ACCELCAL_WIRE_ACCEL_RAW_TEMP_GYRO_RAW_SIZE,
+               ACCELCAL_WIRE_OFFSET_RAW_TEMP_GYRO_RAW}}) {
+        SCOPED_TRACE(c.type);
+        std::string out, gyroOnly, alsoAlone;
+        appendAccelBinary(out, r, c.raw, c.temp, true, true);
+        appendAccelBinary(gyroOnly, r, c.raw, c.temp, true, false);
+        appendAccelBinary(alsoAlone, r, c.raw, c.temp, false, true);
+        EXPECT_EQ(alsoAlone, out);
+        ASSERT_EQ(out.size(), c.size);
+        EXPECT_EQ(uint8_t(gyroOnly[ACCELCAL_WIRE_OFFSET_TYPE]), c.gyroType);
+        // The gyro record, then the uncorrected part, laid out as ACCEL_RAW's.
+        expectExtends(out, gyroOnly, c.type, c.size, c.offset);
+        EXPECT_EQ(c.size, gyroOnly.size() + ACCELCAL_WIRE_GYRO_RAW_SIZE);
+        expectFloats(out, c.offset, {0.0323456789f, -1.4812345674f, 0.0212999999f});
+        const size_t counts = c.offset + ACCELCAL_WIRE_GYRO_RAW_OFFSET_COUNTS;
+        EXPECT_EQ(int16_t(u16(out, counts)), 30);
+        EXPECT_EQ(int16_t(u16(out, counts + 2)), -1391);
+        EXPECT_EQ(int16_t(u16(out, counts + 4)), 20);
+        EXPECT_EQ(u16(out, counts + 6), 0);
+        EXPECT_EQ(counts + 8, c.size);
+        std::string nan;
+        appendAccelBinary(nan, noGyro, c.raw, c.temp, true, true);
+        ASSERT_EQ(nan.size(), c.size);
+        EXPECT_TRUE(std::isnan(f32(nan, c.offset)) && std::isnan(f32(nan, c.offset + 8)));
+        EXPECT_EQ(u16(nan, counts), 0);
+    }
+
+    // HELLO and WATCH say it, and "gyro" as the records have it.
+    const auto hello = nlohmann::json::parse(
+        helloJson({.device = "mpu6050", .rateHz = 50, .state = "streaming", .gyro = true},
+                  {.gyroRaw = true}));
+    EXPECT_EQ(hello["proto_minor"], 4);
+    EXPECT_EQ(hello["gyro_raw"], true);
+    EXPECT_EQ(hello["gyro"], true);
+    const auto watch = nlohmann::json::parse(watchJson({}, {}));
+    EXPECT_EQ(watch["gyro_raw"], false);
+    EXPECT_EQ(watch["gyro"], false);
+    EXPECT_EQ(nlohmann::json::parse(watchJson({}, {.gyroRaw = true}))["gyro_raw"], true);
+
+    auto command = parseCommand(R"({"cmd":"watch","gyro_raw":true})");
+    ASSERT_TRUE(command);
+    EXPECT_EQ(std::get<WatchCommand>(*command).gyroRaw, true);
+    EXPECT_FALSE(std::get<WatchCommand>(*command).gyro);
+    EXPECT_FALSE(std::get<WatchCommand>(*parseCommand(R"({"cmd":"watch"})")).gyroRaw);
+    for (const char* bad :
+         {R"({"cmd":"watch","gyro_raw":1})", R"({"cmd":"watch","gyro_raw":"true"})",
+          R"({"cmd":"watch","gyro_raw":null})", R"({"cmd":"watch","gyro_raw":[true]})"}) {
+        auto refused = parseCommand(bad);
+        ASSERT_FALSE(refused) << bad;
+        EXPECT_EQ(refused.error().code, "bad-argument");
+        EXPECT_EQ(refused.error().message, R"("gyro_raw" must be true or false)");
+    }
 }
 
 TEST(Protocol, ParsesWatchTemp) {

@@ -11,7 +11,9 @@
  * Reading k has seq k, t_ns = CLOCK_MONOTONIC at publish (for latency),
  * x = k % 1000 / 1000, y = -k % 7, z = 9.80665, raw = corrected + 0.5,
  * counts = (k % 32768, -1, 16400); with --gyro, the device has a gyro and
- * reading k's angular rate is (k % 1000 / 1000, -0.25, 0.125) rad/s.
+ * reading k's angular rate is (k % 1000 / 1000, -0.25, 0.125) rad/s, its
+ * uncorrected one 0.02 rad/s more on each axis, its gyro counts
+ * (k % 1000, -235, 117).
  */
 #include <array>
 #include <cerrno>
@@ -60,8 +62,11 @@ struct Harness {
             r.corrected = {double(k % 1000) / 1000, -double(k % 7), 9.80665};
             r.raw = {r.corrected[0] + 0.5, r.corrected[1] + 0.5, r.corrected[2] + 0.5};
             r.counts = {int16_t(k % 32768), -1, 16400};
-            if (info.gyro)
+            if (info.gyro) {
                 r.gyro = std::array<double, 3>{double(k % 1000) / 1000, -0.25, 0.125};
+                r.gyroRaw = {(*r.gyro)[0] + 0.02, (*r.gyro)[1] + 0.02, (*r.gyro)[2] + 0.02};
+                r.gyroCounts = {int16_t(k % 1000), -235, 117};
+            }
         }
         server->publish(readings);
     }

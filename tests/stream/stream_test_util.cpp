@@ -131,6 +131,10 @@ Reading testReading(uint64_t seq) {
     r.counts = {int16_t(seq % 1000), -836, 16400};
     r.temperatureC = 30 + 0.001 * double(seq % 1000);
     r.gyro = std::array<double, 3>{0.01 + 1e-5 * double(seq % 1000), -0.25, 1.5};
+    // The chip's own: 0.02 rad/s more on x (the bias the daemon took off),
+    // and registers of its own for each reading.
+    r.gyroCounts = {int16_t(28 + seq % 1000 / 100), -235, 1409};
+    r.gyroRaw = {0.03 + 1e-5 * double(seq % 1000), -0.25, 1.5};
     return r;
 }
 
