@@ -283,6 +283,27 @@ def hold(emu, direction):
     time.sleep(SETTLE)
 
 
+def served_gyro(daemon, count=40):
+    """The mean gx, gy, gz a readings client of `daemon` gets, rad/s."""
+    r = Readings(daemon.socket)
+    try:
+        r.send({"cmd": "watch", "gyro": True})
+        assert r.line_of("WATCH")["gyro"] is True
+        rows = [r.line_of("ACCEL") for _ in range(count + 5)][5:]
+    finally:
+        r.close()
+    return [sum(row[k] for row in rows) / len(rows) for k in ("gx", "gy", "gz")]
+
+
+def reload_config(daemon, text):
+    """`daemon`'s accelcald.conf becomes `text`, read again on SIGHUP."""
+    with open(daemon.config, "w") as f:
+        f.write(text)
+    before = daemon.log_text().count("Configuration reloaded")
+    daemon.process.send_signal(signal.SIGHUP)
+    wait_until(lambda: daemon.log_text().count("Configuration reloaded") > before, "the reload")
+
+
 def capture(client, emu, pose, direction=None):
     """Holds the board in `pose` (or `direction`) and captures it; returns
     ("captured", None) or ("rejected", reason)."""

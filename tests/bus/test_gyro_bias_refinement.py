@@ -10,12 +10,11 @@ refine-gyro-bias = false puts the calibration's bias back."""
 
 import math
 import os
-import signal
 import time
 
 import pytest
 
-from accelcal_bus import Client, Readings, hold, wait_until
+from accelcal_bus import Client, hold, reload_config, served_gyro, wait_until
 from daemon_fixtures import running_daemon
 from emu_client import EmuClient
 
@@ -61,26 +60,6 @@ def start_afresh(emu, client=None):
     time.sleep(1.5)
     emu.still()
     return client.sensor_property("GyroBiasEstimateRests") if client else 0
-
-
-def served_gyro(daemon, count=40):
-    """The mean gx, gy, gz a readings client gets, rad/s."""
-    r = Readings(daemon.socket)
-    try:
-        r.send({"cmd": "watch", "gyro": True})
-        assert r.line_of("WATCH")["gyro"] is True
-        rows = [r.line_of("ACCEL") for _ in range(count + 5)][5:]
-    finally:
-        r.close()
-    return [sum(row[k] for row in rows) / len(rows) for k in ("gx", "gy", "gz")]
-
-
-def reload(daemon, text):
-    with open(daemon.config, "w") as f:
-        f.write(text)
-    before = daemon.log_text().count("Configuration reloaded")
-    daemon.process.send_signal(signal.SIGHUP)
-    wait_until(lambda: daemon.log_text().count("Configuration reloaded") > before, "the reload")
 
 
 def gyro_rests(daemon):
@@ -183,11 +162,11 @@ def test_natural_rests_refine_the_gyro_bias_and_motion_does_not_pollute_it(clien
 
     # refine-gyro-bias = false: the calibration's bias again, the estimate
     # still reported; true: the estimate again.
-    reload(daemon, "[accelcald]\nrefine-gyro-bias = false\n")
+    reload_config(daemon, "[accelcald]\nrefine-gyro-bias = false\n")
     wait_until(lambda: client.sensor_property("GyroBiasSource") == "calibration", "calibration")
     assert client.sensor_property("GyroBias") == pytest.approx(stored_bias(), abs=1e-12)
     assert client.sensor_property("GyroBiasEstimate") == before
-    reload(daemon, "[accelcald]\nrefine-gyro-bias = true\n")
+    reload_config(daemon, "[accelcald]\nrefine-gyro-bias = true\n")
     wait_until(lambda: client.sensor_property("GyroBiasSource") == "estimate", "the estimate")
     assert client.sensor_property("GyroBias") == applied
 

@@ -10,13 +10,12 @@ coefficients remove it again."""
 
 import math
 import os
-import signal
 import time
 
 import dbus
 import pytest
 
-from accelcal_bus import Client, Readings, hold, wait_until
+from accelcal_bus import Client, hold, reload_config, served_gyro, wait_until
 from daemon_fixtures import running_daemon
 from emu_client import EmuClient
 
@@ -50,26 +49,6 @@ def daemon(bus, workdir):
     # The calibration's bias alone first: the compensation, not the rests.
     with running_daemon(bus, workdir, config_text="[accelcald]\nrefine-gyro-bias = false\n") as d:
         yield d
-
-
-def served_gyro(daemon, count=100):
-    """The mean gx, gy, gz a readings client gets, rad/s."""
-    r = Readings(daemon.socket)
-    try:
-        r.send({"cmd": "watch", "gyro": True})
-        assert r.line_of("WATCH")["gyro"] is True
-        rows = [r.line_of("ACCEL") for _ in range(count + 5)][5:]
-    finally:
-        r.close()
-    return [sum(row[k] for row in rows) / len(rows) for k in ("gx", "gy", "gz")]
-
-
-def reload(daemon, text):
-    with open(daemon.config, "w") as f:
-        f.write(text)
-    before = daemon.log_text().count("Configuration reloaded")
-    daemon.process.send_signal(signal.SIGHUP)
-    wait_until(lambda: daemon.log_text().count("Configuration reloaded") > before, "the reload")
 
 
 def set_model(client, c1, c2=(0.0, 0.0, 0.0), reference=AMBIENT, low=AMBIENT - 5,
@@ -109,14 +88,14 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
     emu.temperature("set", AMBIENT)
     wait_until(lambda: abs(client.sensor_property("Temperature") - AMBIENT) < 0.1, "25 degC")
     assert client.sensor_property("GyroThermalCompensation") is False
-    at_ambient = served_gyro(daemon)
+    at_ambient = served_gyro(daemon, 100)
     print("served gyro at rest at 25 degC: %s counts" % [v / SCALE for v in at_ambient])
     assert all(abs(v) < 0.5 * SCALE for v in at_ambient), at_ambient
     try:
         emu.temperature("set", AMBIENT + WARM)
         wait_until(lambda: client.sensor_property("Temperature") > AMBIENT + WARM - 0.1,
                    "the die 15 degC warmer")
-        drifted = served_gyro(daemon)
+        drifted = served_gyro(daemon, 100)
         expected = [c * WARM for c in coef]
         print("uncompensated at +15 degC: %s counts (the model: %s)"
               % ([v / SCALE for v in drifted], [e / SCALE for e in expected]))
@@ -129,7 +108,7 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
         assert "\n[gyro-thermal]\nreference = 25\n" in text, text
         wait_until(lambda: client.sensor_property("GyroThermalCompensation") is True,
                    "GyroThermalCompensation")
-        compensated = served_gyro(daemon)
+        compensated = served_gyro(daemon, 100)
         print("compensated at +15 degC: %s counts" % [v / SCALE for v in compensated])
         assert all(abs(v) < 0.5 * SCALE for v in compensated), compensated
         # The bias shown is still the calibration's, at 25 degC.
@@ -137,7 +116,7 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
 
         # The rests, warm, are referred to 25 degC through the model: the
         # estimate is the bias at the calibration's temperature.
-        reload(daemon, "[accelcald]\nrefine-gyro-bias = true\n")
+        reload_config(daemon, "[accelcald]\nrefine-gyro-bias = true\n")
         for face in ([1, 0, 0], [0, 1, 0], [0, 0, -1]):
             hold(emu, face)
             time.sleep(REST)
@@ -147,7 +126,7 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
         print("estimate from rests at 40 degC, referred to 25: %s rad/s, truth at 25 %s"
               % (estimate, truth["bias"]))
         assert estimate == pytest.approx(truth["bias"], abs=0.3 * SCALE)
-        compensated = served_gyro(daemon)
+        compensated = served_gyro(daemon, 100)
         assert all(abs(v) < 0.5 * SCALE for v in compensated), compensated
 
         # Refused as the accelerometer's are; removed by empty arrays.
@@ -165,4 +144,4 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
             assert "[gyro-thermal]" not in f.read()
     finally:
         emu.temperature("set", AMBIENT)
-        reload(daemon, "[accelcald]\nrefine-gyro-bias = false\n")
+        reload_config(daemon, "[accelcald]\nrefine-gyro-bias = false\n")

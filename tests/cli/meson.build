@@ -59,9 +59,11 @@ foreach t : [
     ['cli-report-browser', 'test_report_browser.py', 600, 0, [], [], 1],
     # A warm-up recorded, stopped, resumed, fitted and stored (issue 16): the
     # emulator's zero-g drift set, its sensitivity drift off (thermal
-    # compensation models the offset only).
+    # compensation models the offset only), and the gyro's bias moving with
+    # temperature (issue 24: b(T) fitted from the same recording).
     ['cli-thermal', 'test_cli_thermal.py', 300, 0,
-        ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0'], ['-s'], 1],
+        ['--temp-drift', '0.5,0.5,0.9', '--sensitivity-drift', '0',
+         '--gyro-temp-coef', '0.05,-0.04,0.08'], ['-s'], 1],
 ]
     foreach shard : pytest_shards[t[6].to_string()]
         test(t[0] + shard[0], emulated_mpu6050,

@@ -2,12 +2,15 @@
 """calib-wizard thermal against accelcald on the emulated MPU6050 (issue 16).
 
 Runs under tests/emulator/emulated-mpu6050 with a zero-g drift of 0.5, 0.5,
-0.9 mg/degC and no sensitivity drift (meson.build).  The board is calibrated
+0.9 mg/degC, no sensitivity drift and a gyro bias that moves by 0.05, -0.04,
+0.08 deg/s per degC (meson.build).  The board is calibrated
 at 25 degC, then powered on cold again (`temperature warmup`): the die warms
 by 15 degC within a minute and a half.  `thermal` records it at rest, is stopped
 midway, resumes from its file, fits O(T) and stores it; the corrected
 readings at a temperature 9 degC above the calibration's are then back
-within 1 mg of g.  Recordings that are cut short, garbage, huge, links or
+within 1 mg of g.  The same recording (accelcal-thermal/2) fits the gyro's
+bias b(T), stored through SetGyroThermalDrift: the served gyro at rest at
++9 degC is back at zero where the chip's own output has drifted.  Recordings that are cut short, garbage, huge, links or
 FIFOs are refused with a clear message and leave the calibration as it was;
 an unprivileged user cannot apply one.
 """
@@ -17,6 +20,7 @@ import math
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -30,6 +34,8 @@ import harness  # noqa: E402
 from harness import wizard  # noqa: E402
 
 DRIFT_MG = (0.5, 0.5, 0.9)  # what meson.build gives the emulator
+GYRO_COEF_DEG_S = (0.05, -0.04, 0.08)  # its gyro's bias, deg/s per degC (meson.build)
+GYRO_SCALE = 0.001064724  # in_anglvel_scale, rad/s per count
 
 
 @pytest.fixture(scope="module")
@@ -51,18 +57,41 @@ def recording_span(path):
     return max(temps) - min(temps) if temps else 0.0
 
 
-def stored_thermal(daemon):
-    """The [thermal] section of the store: key -> list of numbers."""
+def stored_section(daemon, name):
+    """A section of the store: key -> list of numbers."""
     section, values = None, {}
     with open(daemon.calibration, encoding="utf-8") as f:
         for line in f:
             line = line.strip()
             if line.startswith("["):
                 section = line
-            elif section == "[thermal]" and "=" in line:
+            elif section == name and "=" in line:
                 key, value = (p.strip() for p in line.split("=", 1))
                 values[key] = [float(v) for v in value.split()]
     return values
+
+
+def served_gyro_at_rest(daemon, count=150):
+    """The mean of what a readings client gets at rest, rad/s: the served
+    gyro (gx, gy, gz) and the chip's own (graw_x, ...)."""
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    s.settimeout(10)
+    s.connect(daemon.socket_path)
+    f = s.makefile("rwb")
+    try:
+        f.write(b'{"cmd":"watch","gyro_raw":true}\n')
+        f.flush()
+        rows = []
+        while len(rows) < count + 10:
+            line = json.loads(f.readline())
+            if line.get("class") == "ACCEL" and line.get("graw_x") is not None:
+                rows.append(line)
+    finally:
+        f.close()
+        s.close()
+    rows = rows[10:]
+    mean = lambda keys: [sum(r[k] for r in rows) / len(rows) for k in keys]
+    return mean(("gx", "gy", "gz")), mean(("graw_x", "graw_y", "graw_z"))
 
 
 def live_errors_mg(bus, directions):
@@ -102,7 +131,9 @@ def test_thermal_records_resumes_fits_and_corrects(setup):
     assert "Motion: the interval in progress is discarded" in out, out
     assert "Stopped at a span of" in err and "--resume" in err, err
     kept = open(recording, encoding="utf-8").read().splitlines()
-    assert json.loads(kept[0])["format"] == "accelcal-thermal/1"
+    # The emulated MPU6050 has a gyro: the gyro's uncorrected means too.
+    assert json.loads(kept[0])["format"] == "accelcal-thermal/2"
+    assert all(len(json.loads(line)["g"]) == 3 for line in kept[1:]), kept[:3]
 
     # A reboot's worth of gap is a second here; --resume appends to the file.
     time.sleep(1.0)
@@ -134,12 +165,36 @@ def test_thermal_records_resumes_fits_and_corrects(setup):
     assert report["held_out_before_mg"] > 2, report
     assert report["held_out_after_mg"] <= 1.0, report
 
-    stored = stored_thermal(daemon)
+    stored = stored_section(daemon, "[thermal]")
     assert stored["reference"][0] == pytest.approx(report["drift"]["reference_c"], abs=1e-9)
     assert stored["c1"] == pytest.approx([a["c1"] for a in axes], rel=1e-12)
     assert stored["range"] == pytest.approx([report["drift"]["min_c"],
                                              report["drift"]["max_c"]], abs=1e-9)
     recorded_s = time.monotonic() - started
+
+    # The gyro's b(T), fitted from the same rests and stored after O(T).
+    gyro = report["gyro"]
+    assert gyro["status"] == "ok" and gyro["applied"] is True, gyro
+    gyro_axes = gyro["drift"]["axes"]
+    slopes = [a["c1_deg_s_per_c"] for a in gyro_axes]
+    print("gyro b(T): %s deg/s per degC (emulated %s), %s; held out %.4f -> %.4f deg/s"
+          % (["%.4f" % v for v in slopes], GYRO_COEF_DEG_S,
+             [a["degree"] for a in gyro_axes], gyro["held_out_before_deg_s"],
+             gyro["held_out_after_deg_s"]))
+    # Within 0.005 deg/s per degC of the emulator's: a tenth of its smallest
+    # slope, 0.05 deg/s (0.8 count) over the 10 degC recorded.  1 s
+    # intervals of 50 readings average the gyro's noise (about one count)
+    # to some 0.15 count each; the 23 or so intervals over 10 degC fix the
+    # slope to about 0.0007 deg/s per degC (measured: within 0.0002).  The
+    # bound has seven times that, for a loaded machine's fewer readings per
+    # interval and a quadratic term the held-out choice may keep (its slope
+    # at the reference is what is read).
+    for axis, want in zip(gyro_axes, GYRO_COEF_DEG_S):
+        assert axis["c1_deg_s_per_c"] == pytest.approx(want, abs=0.005), gyro_axes
+        assert abs(axis["c2_deg_s_per_c2"]) < 0.001, gyro_axes
+    assert gyro["held_out_after_deg_s"] < 0.3 * gyro["held_out_before_deg_s"], gyro
+    stored_gyro = stored_section(daemon, "[gyro-thermal]")
+    assert stored_gyro["c1"] == pytest.approx([a["c1"] for a in gyro_axes], rel=1e-12)
 
     # Later, 9 degC above the calibration: the corrected |A| is within 1 mg
     # of g where uncompensated it is off by up to 8 mg.
@@ -154,6 +209,23 @@ def test_thermal_records_resumes_fits_and_corrects(setup):
                                         report["held_out_after_mg"],
                                         ", ".join("%.2f" % e for e in errors)))
     assert max(errors) <= 1.0, errors
+
+    # The gyro at rest at +9 degC: the chip's own output has drifted from
+    # the calibration's bias (measured at 25 degC) by the emulated
+    # 0.45/-0.36/0.72 deg/s (7/-6/12 counts); what accelcald serves, with
+    # b(T) applied, is back at zero within 0.5 count on every axis.
+    harness.emuctl("orient", 0, 0, 1)
+    time.sleep(1.0)
+    served, raw = served_gyro_at_rest(daemon)
+    bias = stored_section(daemon, "[gyro]")["bias"]
+    uncompensated = [r - b for r, b in zip(raw, bias)]
+    print("gyro at rest at +9 degC: served %s counts, uncompensated %s counts"
+          % (["%.2f" % (v / GYRO_SCALE) for v in served],
+             ["%.2f" % (v / GYRO_SCALE) for v in uncompensated]))
+    for axis in range(3):
+        assert abs(served[axis]) < 0.5 * GYRO_SCALE, served
+        want = math.radians(GYRO_COEF_DEG_S[axis]) * 9
+        assert uncompensated[axis] == pytest.approx(want, abs=1.0 * GYRO_SCALE), uncompensated
     harness.emuctl("temperature", "set", 25)
 
 

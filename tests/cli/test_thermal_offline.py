@@ -127,3 +127,55 @@ def test_bad_tables_are_refused_with_the_reason(tmp_path):
     spiky = thermal("--fit", path, "--reference-temperature", "25", "--json")
     assert spiky.returncode == 0, spiky.stderr
     assert json.loads(spiky.stdout)["dropped_rows"] == 3
+
+
+def write_recording(path, version, gyro_slope_deg_s=(0.05, -0.04, 0.08), low=20.0, high=40.0,
+                    n=200, seed=3):
+    """An accelcal-thermal/2 (or /1) recording: 200 interval means of a board
+    resting z-up, the gyro's bias moving by gyro_slope_deg_s per degC."""
+    rng = random.Random(seed)
+    with open(path, "w") as f:
+        f.write(json.dumps({"format": "accelcal-thermal/%d" % version, "device": "mpu6050",
+                            "scale": SCALE, "interval_s": 10, "started_us": 1}) + "\n")
+        for i in range(n):
+            c = low + (high - low) * i / (n - 1)
+            v = [SLOPE_MG[a] * (c - 25) * MG + rng.gauss(0, 0.1 * MG) for a in range(3)]
+            v[2] += G
+            line = {"t_us": 1 + i * 10_000_000, "temp_c": round(c, 4), "v": v}
+            if version == 2:
+                line["g"] = [0.02 + math.radians(gyro_slope_deg_s[a]) * (c - 25)
+                             + rng.gauss(0, math.radians(0.002)) for a in range(3)]
+            line["n"] = 500
+            f.write(json.dumps(line) + "\n")
+    return str(path)
+
+
+def test_a_recording_with_the_gyro_fits_its_bias_too(tmp_path):
+    """accelcal-thermal/2 (issue 24): the gyro's b(T) in deg/s beside O(T);
+    /1 has none; a gyro drift beyond the datasheet's +-20 deg/s is refused in
+    words while the accelerometer's model stands."""
+    path = write_recording(tmp_path / "v2.ndjson", 2)
+    result = thermal("--fit", path, "--reference-temperature", "25", "--json")
+    assert result.returncode == 0, result.stderr + result.stdout
+    out = json.loads(result.stdout)
+    assert out["format"] == "accelcal-thermal/2"
+    gyro = out["gyro"]
+    assert gyro["status"] == "ok", gyro
+    for a, axis in enumerate(gyro["drift"]["axes"]):
+        assert axis["c1_deg_s_per_c"] == pytest.approx((0.05, -0.04, 0.08)[a], abs=1e-3)
+    assert gyro["held_out_after_deg_s"] < 0.1 * gyro["held_out_before_deg_s"]
+    text = thermal("--fit", path, "--reference-temperature", "25")
+    assert "The gyro's bias drift fitted from 200 intervals" in text.stdout, text.stdout
+    assert "deg/s/degC" in text.stdout
+
+    v1 = json.loads(thermal("--fit", write_recording(tmp_path / "v1.ndjson", 1),
+                            "--reference-temperature", "25", "--json").stdout)
+    assert v1["format"] == "accelcal-thermal/1" and v1["gyro"] is None
+
+    # 1.5 deg/s per degC over 20 degC: 22.5 deg/s at 40 degC, beyond +-20.
+    wild = write_recording(tmp_path / "wild.ndjson", 2, gyro_slope_deg_s=(1.5, 0, 0))
+    out = json.loads(thermal("--fit", wild, "--reference-temperature", "25", "--json").stdout)
+    assert out["status"] == "ok"
+    assert out["gyro"]["status"] == "rejected"
+    assert "x bias by 22.50 deg/s" in out["gyro"]["reason"], out["gyro"]
+    assert "+-20 deg/s" in out["gyro"]["reason"]

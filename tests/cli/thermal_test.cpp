@@ -69,7 +69,7 @@ TEST(ThermalRecording, RefusesWhatIsNotARecordingNamingTheLine) {
     const std::pair<std::string, const char*> badLines[] = {
         {"nonsense", "line 2: not a JSON object"},
         {R"({"t_us":1,"temp_c":900,"v":[0,0,9.8],"n":5})", "line 2: \"temp_c\""},
-        {R"({"t_us":1,"temp_c":25,"v":[0,0,1e300],"n":5})", "\"v\" is not a reading"},
+        {R"({"t_us":1,"temp_c":25,"v":[0,0,1e300],"n":5})", "each a reading in m/s^2"},
         {R"({"t_us":1,"temp_c":25,"v":[0,0],"n":5})", "\"v\" is not three numbers"},
         {R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"n":0})", "\"n\""},
         {std::string(kMaxRecordingLine + 1, ' '), "longer than"},
@@ -78,6 +78,45 @@ TEST(ThermalRecording, RefusesWhatIsNotARecordingNamingTheLine) {
         EXPECT_NE(message(head + line + "\n").find(says), std::string::npos) << says;
     // Control characters from the file never reach the terminal.
     EXPECT_EQ(message("\x1b[2J\n").find('\x1b'), std::string::npos);
+}
+
+// accelcal-thermal/2 (issue 24): the gyro's uncorrected mean on every line.
+TEST(ThermalRecording, VersionTwoCarriesTheGyroAndOneStaysWithout) {
+    ThermalRecordingHeader v2 = header();
+    v2.version = 2;
+    std::string text = formatHeaderLine(v2);
+    EXPECT_NE(text.find("\"format\":\"accelcal-thermal/2\""), std::string::npos) << text;
+    ThermalInterval interval{1765533610000000, 25.5, Vec3(0.1, -0.05, 9.81), 500};
+    interval.gyro = Vec3(0.0261, -0.0402, 0.013912345);
+    const std::string line = formatIntervalLine(interval);
+    EXPECT_LE(line.size(), kMaxRecordingLine);
+    text += line;
+    const auto data = parseThermalRecording(text, "r");
+    ASSERT_TRUE(data) << data.error().message;
+    EXPECT_EQ(data->header.version, 2);
+    ASSERT_TRUE(data->intervals[0].gyro);
+    EXPECT_NEAR(data->intervals[0].gyro->z(), 0.013912345, 1e-12);
+    // /1 as before: no "g" written, none read (a /1 line's "g" is ignored).
+    EXPECT_EQ(recording(1).find("\"g\""), std::string::npos);
+    const auto v1 = parseThermalRecording(formatHeaderLine(header()) + line, "r");
+    ASSERT_TRUE(v1) << v1.error().message;
+    EXPECT_EQ(v1->header.version, 1);
+    EXPECT_FALSE(v1->intervals[0].gyro);
+    // A /2 line without its gyro, or with one no gyro gives: refused.
+    for (const char* bad : {R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"n":5})",
+                            R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"g":[0,0],"n":5})",
+                            R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"g":[0,0,1e9],"n":5})",
+                            R"({"t_us":1,"temp_c":25,"v":[0,0,9.8],"g":[0,"x",0],"n":5})"}) {
+        const auto refused = parseThermalRecording(formatHeaderLine(v2) + bad + "\n", "r");
+        ASSERT_FALSE(refused) << bad;
+        EXPECT_NE(refused.error().message.find("line 2: \"g\" is not three numbers"),
+                  std::string::npos)
+            << refused.error().message;
+    }
+    // Any other format name is still refused, naming both.
+    const auto other = parseThermalRecording("{\"format\":\"accelcal-thermal/3\"}\n", "r");
+    ASSERT_FALSE(other);
+    EXPECT_NE(other.error().message.find("accelcal-thermal/2"), std::string::npos);
 }
 
 // Readings at 100 Hz with MPU6050-like noise, the board at rest.
@@ -128,6 +167,55 @@ TEST(ThermalAverager, MotionDiscardsTheIntervalInProgress) {
     EXPECT_EQ(motions, 1); // said once per episode
     EXPECT_EQ(averager.discarded(), 1u);
     EXPECT_GE(intervals.size(), 4u);
+}
+
+// The gyro's quietness is part of the rule: a turn about the vertical, which
+// the accelerometer cannot see, is motion; the gyro's mean is averaged over
+// the very readings V's is.
+TEST(ThermalAverager, AveragesTheGyroAndATurnItAloneSeesIsMotion) {
+    ThermalAverager averager(2.0);
+    Board board;
+    std::normal_distribution<double> gyroNoise(0, 0.0008); // 0.05 deg/s
+    const Vec3 bias(0.0261, -0.0402, 0.0139);
+    std::vector<ThermalInterval> intervals;
+    int motions = 0;
+    for (int i = 0; i < 1500; ++i) {
+        const Vec3 v = board.at(Vec3(0, 0, kStandardGravity));
+        Vec3 g = bias + Vec3(gyroNoise(board.rng), gyroNoise(board.rng), gyroNoise(board.rng));
+        if (i >= 530 && i < 730) // two seconds turning at 6 deg/s about z
+            g.z() += 0.105;
+        const auto event = averager.add(board.t, v, 30, g);
+        motions += event == ThermalAverager::Event::Motion;
+        if (event == ThermalAverager::Event::Interval)
+            intervals.push_back(averager.interval());
+    }
+    EXPECT_EQ(motions, 1);
+    EXPECT_LE(averager.discarded(), 1u); // 0 when the turn began as an interval ended
+    ASSERT_GE(intervals.size(), 4u);
+    for (const ThermalInterval& i : intervals) {
+        ASSERT_TRUE(i.gyro);
+        EXPECT_NEAR((*i.gyro - bias).norm(), 0, 2e-4); // no interval holds the turn
+    }
+    // Shaking on the gyro alone (a motor nearby, 3 deg/s of noise): motion too.
+    ThermalAverager shaken(2.0);
+    std::normal_distribution<double> shake(0, 0.05);
+    int shakenIntervals = 0;
+    for (int i = 0; i < 600; ++i) {
+        const Vec3 v = board.at(Vec3(0, 0, kStandardGravity));
+        const Vec3 g = bias + Vec3(shake(board.rng), shake(board.rng), shake(board.rng));
+        shakenIntervals += shaken.add(board.t, v, 30, g) == ThermalAverager::Event::Interval;
+    }
+    EXPECT_EQ(shakenIntervals, 0);
+    // Without a gyro (a board without one): intervals as before, no gyro mean.
+    ThermalAverager plain(2.0);
+    bool any = false;
+    for (int i = 0; i < 500; ++i)
+        if (plain.add(board.t += 10'000'000, Vec3(0, 0, kStandardGravity), 30) ==
+            ThermalAverager::Event::Interval) {
+            any = true;
+            EXPECT_FALSE(plain.interval().gyro);
+        }
+    EXPECT_TRUE(any);
 }
 
 TEST(ThermalProgress, EstimatesTheTimeLeftFromTheRate) {

@@ -64,6 +64,8 @@ Outcome<ReadingsClient> ReadingsClient::connect(const std::string& path,
         accelcal_client_set_rate(c, *settings.rateHz);
     accelcal_client_set_raw(c, settings.raw);
     accelcal_client_set_temperature(c, settings.temperature);
+    if (settings.gyroRaw)
+        accelcal_client_set_gyro_raw(c, 1);
     // The library's own bound on HELLO decides; this one only stops a wait
     // that nothing else would.
     const int r = accelcal_client_connect(c, 2 * ACCELCAL_WIRE_HELLO_TIMEOUT_MS);

@@ -25,6 +25,8 @@ struct ReadingsSettings {
     std::optional<double> rateHz; // readings per second; none: every reading
     bool raw = false;             // uncorrected V as well (raw_x, raw_y, raw_z)
     bool temperature = false;     // the die temperature (temp_c)
+    // The gyro uncorrected (graw_x, graw_y, graw_z; protocol minor 4).
+    bool gyroRaw = false;
 };
 
 /*

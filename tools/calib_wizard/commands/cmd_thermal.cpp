@@ -1,14 +1,15 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 /*
- * calib-wizard thermal: the offset's drift with temperature, O(T).  The board
+ * calib-wizard thermal: the offset's drift with temperature, O(T), and the
+ * gyro's bias's, b(T), from the same rests (issue 24).  The board
  * rests in one orientation while it warms up or cools down; the recording
  * (thermal_recording.h) keeps one mean of still readings per interval with
  * its die temperature, on disk as it goes, so that --resume continues it
  * after a stop or a reboot.  Once the span is reached (or with --finish) the
  * drift is fitted (fitThermalDrift: per axis linear or quadratic, chosen by
  * held-out error on the recording itself) and stored with the calibration
- * through Sensor.SetThermalDrift (docs/calibration.md, "Thermal
- * compensation").
+ * through Sensor.SetThermalDrift, the gyro's through SetGyroThermalDrift
+ * (docs/calibration.md, "Thermal compensation").
  */
 #include <cerrno>
 #include <chrono>
@@ -109,7 +110,9 @@ public:
     Outcome<void> run();
 
 private:
+    Outcome<void> openStream();
     Outcome<void> record(ThermalRecordingWriter& writer);
+    Outcome<void> storeModel(const char* method, const ThermalDrift& d);
     Outcome<void> addInterval(ThermalRecordingWriter& writer, const ThermalInterval& interval);
     Outcome<void> fitAndApply();
     void progress(const std::string& line, bool final = false);
@@ -119,6 +122,12 @@ private:
     const Options& options_;
     std::string path_;
     std::unique_ptr<BusClient> bus_;
+    std::optional<ReadingsClient> stream_;
+    // The stream's first reading, read to learn whether it has the gyro
+    // before the recording is made: recorded first.
+    std::optional<ReadingsMessage> firstReading_;
+    bool streamHasGyro_ = false; // graw_x/y/z are numbers (protocol minor 4, a gyro)
+    bool recordGyro_ = false;    // the recording is accelcal-thermal/2
     ThermalTarget target_;
     ThermalRecordingData data_;
     TemperatureTrend trend_;
@@ -188,14 +197,50 @@ Outcome<void> ThermalSession::addInterval(ThermalRecordingWriter& writer,
     return {};
 }
 
-Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
+// The gyro's uncorrected output of an ACCEL line, rad/s; none without one.
+std::optional<Vec3> rawGyroOf(const nlohmann::json& reading) {
+    const Vec3 g(field<double>(reading, "graw_x", NAN), field<double>(reading, "graw_y", NAN),
+                 field<double>(reading, "graw_z", NAN));
+    return g.allFinite() ? std::optional<Vec3>(g) : std::nullopt;
+}
+
+Outcome<void> ThermalSession::openStream() {
     const std::string socket =
         options_.thermal.socketPath ? *options_.thermal.socketPath : target_.socketPath;
-    // Uncorrected V: the drift is the sensor's, whatever calibration is in use.
-    auto client = ReadingsClient::connect(socket, {.raw = true, .temperature = true});
+    // Uncorrected V and gyro: the drift is the sensor's, whatever
+    // calibration (and gyro bias estimate) is in use.
+    auto client =
+        ReadingsClient::connect(socket, {.raw = true, .temperature = true, .gyroRaw = true});
     if (!client)
         return std::unexpected(client.error());
+    stream_.emplace(std::move(*client));
     installInterruptHandler();
+    // Readings before the daemon's WATCH reply are of the view before ours
+    // (no raw values): the first after it says what the stream holds.
+    bool watched = false;
+    for (;;) {
+        auto read = stream_->readMessage(interrupted, "the readings socket closed");
+        if (!read)
+            return std::unexpected(read.error());
+        if (!*read)
+            return failure(ExitCode::Cancelled, "Interrupted before the first reading");
+        if ((*read)->kind == "HELLO" || (*read)->kind == "DEVICE") {
+            if (!field<bool>((*read)->json, "temperature", false))
+                return failure(ExitCode::NoDevice,
+                               "The sensor has no temperature channel (readings socket: "
+                               "\"temperature\": false): thermal compensation needs one");
+            continue;
+        }
+        watched = watched || (*read)->kind == "WATCH";
+        if ((*read)->kind != "ACCEL" || !watched)
+            continue;
+        streamHasGyro_ = rawGyroOf((*read)->json).has_value();
+        firstReading_ = std::move(**read);
+        return {};
+    }
+}
+
+Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
     note(fmt::format("Recording into {}: leave the board resting in one orientation while it "
                      "warms up or cools down by {:g} degC (power it on cold, or move it "
                      "somewhere warmer or cooler). Ctrl-C stops; the recording is kept.",
@@ -203,34 +248,42 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
 
     ThermalAverager averager(options_.thermal.intervalS);
     const std::string closedNote = keptNote(path_); // should the socket close
-    bool hello = false;
     while (data_.spanC() < options_.thermal.minSpanC) {
         if (data_.intervals.size() >= kMaxRecordingIntervals) {
             note(fmt::format("The recording holds {} intervals, its limit: fitting what it has.",
                              kMaxRecordingIntervals));
             break;
         }
-        auto read = client->readMessage(interrupted, closedNote);
-        if (!read)
-            return std::unexpected(read.error());
-        if (!*read)
-            break;
-        const ReadingsMessage& message = **read;
+        std::optional<ReadingsMessage> next = std::move(firstReading_);
+        firstReading_.reset();
+        if (!next) {
+            auto read = stream_->readMessage(interrupted, closedNote);
+            if (!read)
+                return std::unexpected(read.error());
+            if (!*read)
+                break;
+            next = std::move(**read);
+        }
+        const ReadingsMessage& message = *next;
         if (message.kind == "HELLO" || message.kind == "DEVICE") {
-            hello = true;
             if (!field<bool>(message.json, "temperature", false))
                 return failure(ExitCode::NoDevice,
                                "The sensor has no temperature channel (readings socket: "
                                "\"temperature\": false): thermal compensation needs one");
             continue;
         }
-        if (message.kind != "ACCEL" || !hello)
+        if (message.kind != "ACCEL")
             continue;
         const Vec3 v(field<double>(message.json, "raw_x", NAN),
                      field<double>(message.json, "raw_y", NAN),
                      field<double>(message.json, "raw_z", NAN));
         const double celsius = field<double>(message.json, "temp_c", NAN);
-        const auto event = averager.add(field<int64_t>(message.json, "t_ns", 0), v, celsius);
+        // A /2 recording's reading without its gyro is not one of it: a
+        // NaN gyro drops it (the averager counts it).
+        const std::optional<Vec3> gyro =
+            recordGyro_ ? std::optional<Vec3>(rawGyroOf(message.json).value_or(Vec3::Constant(NAN)))
+                        : std::nullopt;
+        const auto event = averager.add(field<int64_t>(message.json, "t_ns", 0), v, celsius, gyro);
         if (event == ThermalAverager::Event::Motion) {
             motionDiscarded_ = averager.discarded();
             note("Motion: the interval in progress is discarded; leave the board resting.");
@@ -241,7 +294,8 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
     }
     droppedReadings_ = averager.droppedReadings();
     if (droppedReadings_ > 0)
-        note(fmt::format("Dropped {} readings no sensor gives (not numbers, or beyond 16 g).",
+        note(fmt::format("Dropped {} readings no sensor gives (not numbers, beyond 16 g, or "
+                         "without the gyro the recording has).",
                          droppedReadings_));
     if (lineOpen_)
         progress(formatThermalProgress(snapshot()), true);
@@ -261,43 +315,70 @@ Outcome<void> ThermalSession::record(ThermalRecordingWriter& writer) {
     return {};
 }
 
+// SetThermalDrift or SetGyroThermalDrift: the same arguments.
+Outcome<void> ThermalSession::storeModel(const char* method, const ThermalDrift& d) {
+    const double c1[3] = {d.coefficients[0][0], d.coefficients[1][0], d.coefficients[2][0]};
+    const double c2[3] = {d.coefficients[0][1], d.coefficients[1][1], d.coefficients[2][1]};
+    auto reply = bus_->call(api::kSensorInterface, method, [&](sd_bus_message* m) {
+        int r = sd_bus_message_append(m, "ddd", d.referenceC, d.minC, d.maxC);
+        if (r >= 0)
+            r = sd_bus_message_append_array(m, 'd', c1, sizeof(c1));
+        if (r >= 0)
+            r = sd_bus_message_append_array(m, 'd', c2, sizeof(c2));
+        return r;
+    });
+    if (!reply)
+        return std::unexpected(reply.error());
+    return {};
+}
+
 Outcome<void> ThermalSession::fitAndApply() {
-    std::vector<ThermalSample> samples;
+    std::vector<ThermalSample> samples, gyroSamples;
     samples.reserve(data_.intervals.size());
-    for (const ThermalInterval& i : data_.intervals)
+    for (const ThermalInterval& i : data_.intervals) {
         samples.push_back({i.temperatureC, i.v});
+        if (i.gyro)
+            gyroSamples.push_back({i.temperatureC, *i.gyro});
+    }
     ThermalFitOptions fitOptions;
     fitOptions.minSpanC = options_.thermal.minSpanC;
     auto fit = fitThermalDrift(samples, target_.referenceC, fitOptions);
     if (!fit)
         return failure(ExitCode::Failed, fmt::format("Cannot fit the thermal drift: {}; {}",
                                                      fit.error().message, keptNote(path_)));
-    if (!options_.json)
+    // The gyro's b(T) from the same rests; refused on its own, in words,
+    // while the accelerometer's model still applies.
+    const GyroThermalOutcome gyro = fitGyroThermal(gyroSamples, target_.referenceC, fitOptions);
+    if (!options_.json) {
         printLines(formatThermalFit(*fit, data_.intervals.size()));
+        if (gyro.recorded)
+            printLines(formatGyroThermal(gyro, data_.intervals.size()));
+    }
     printErrorChart(options_.json, "Held-out error per axis", chartBars(*fit));
 
-    bool applied = false;
+    bool applied = false, gyroApplied = false;
     if (!options_.thermal.dryRun) {
-        const ThermalDrift& d = fit->drift;
-        const double c1[3] = {d.coefficients[0][0], d.coefficients[1][0], d.coefficients[2][0]};
-        const double c2[3] = {d.coefficients[0][1], d.coefficients[1][1], d.coefficients[2][1]};
-        auto reply = bus_->call(api::kSensorInterface, "SetThermalDrift", [&](sd_bus_message* m) {
-            int r = sd_bus_message_append(m, "ddd", d.referenceC, d.minC, d.maxC);
-            if (r >= 0)
-                r = sd_bus_message_append_array(m, 'd', c1, sizeof(c1));
-            if (r >= 0)
-                r = sd_bus_message_append_array(m, 'd', c2, sizeof(c2));
-            return r;
-        });
-        if (!reply) {
-            Failure failed = reply.error();
+        if (auto stored = storeModel("SetThermalDrift", fit->drift); !stored) {
+            Failure failed = stored.error();
             failed.message += "; the calibration is unchanged, " + keptNote(path_);
             return std::unexpected(failed);
         }
         applied = true;
+        if (gyro.fit) {
+            if (auto stored = storeModel("SetGyroThermalDrift", gyro.fit->drift); !stored) {
+                Failure failed = stored.error();
+                failed.message +=
+                    "; the accelerometer's model is stored, the gyro's is not, " + keptNote(path_);
+                return std::unexpected(failed);
+            }
+            gyroApplied = true;
+        }
     }
     if (options_.json) {
         nlohmann::json out = thermalFitToJson(*fit, data_.intervals.size());
+        out["gyro"] = gyroThermalToJson(gyro, data_.intervals.size());
+        if (out["gyro"].is_object())
+            out["gyro"]["applied"] = gyroApplied;
         out["status"] = "ok";
         out["applied"] = applied;
         out["recording"] = path_;
@@ -306,9 +387,9 @@ Outcome<void> ThermalSession::fitAndApply() {
         out["dropped_readings"] = droppedReadings_;
         printJson(out);
     } else if (applied) {
-        printLine(fmt::format("Stored with calibration {}: readings are corrected for the "
+        printLine(fmt::format("Stored with calibration {}: readings{} are corrected for the "
                               "die temperature from now on ('calib-wizard show').",
-                              target_.calibrationId));
+                              target_.calibrationId, gyroApplied ? " and the gyro" : ""));
     } else {
         printLine("Dry run: nothing stored.");
     }
@@ -338,6 +419,8 @@ Outcome<void> ThermalSession::run() {
             return std::unexpected(loaded.error());
         data_ = std::move(*loaded);
     } else {
+        if (auto opened = openStream(); !opened)
+            return opened;
         std::optional<ThermalRecordingWriter> writer;
         if (options_.thermal.resume) {
             auto resumed = ThermalRecordingWriter::resume(path_, data_);
@@ -346,7 +429,22 @@ Outcome<void> ThermalSession::run() {
             writer.emplace(std::move(*resumed));
             note(fmt::format("Resuming {}: {} intervals, {:.2f} to {:.2f} degC.", path_,
                              data_.intervals.size(), data_.lowC(), data_.highC()));
+            // A recording keeps its format: its lines are all of one kind.
+            recordGyro_ = data_.header.version >= 2;
+            if (recordGyro_ && !streamHasGyro_)
+                return failure(ExitCode::Failed,
+                               fmt::format("{} records the gyro ({}), but the readings socket "
+                                           "gives no uncorrected gyro (no gyro, gyroscope = "
+                                           "false, or an accelcald before protocol minor 4): "
+                                           "--finish fits what it holds",
+                                           path_, kThermalRecordingFormatV2));
+            if (!recordGyro_ && streamHasGyro_)
+                note(fmt::format("{} began without the gyro ({}): it stays so, and only the "
+                                 "accelerometer is fitted; a new recording fits the gyro too.",
+                                 path_, kThermalRecordingFormat));
         } else {
+            recordGyro_ = streamHasGyro_;
+            data_.header.version = recordGyro_ ? 2 : 1;
             if (!options_.thermal.recording)
                 if (auto made = makeRecordingDirectory(path_); !made)
                     return made;

@@ -311,8 +311,8 @@ std::expected<Options, int> parseOptions(int argc, const char* const* argv, std:
     // Offline (issue 26): a recording or a table, no daemon.
     auto* thermalFit =
         thermal->add_option("--fit", options.thermal.fitFile,
-                            "Fit FILE offline, no daemon: an accelcal-thermal/1 recording or a "
-                            "CSV/whitespace table with ax, ay, az and temp_c columns");
+                            "Fit FILE offline, no daemon: an accelcal-thermal/2 or /1 recording "
+                            "or a CSV/whitespace table with ax, ay, az and temp_c columns");
     for (CLI::Option* online : {resume, thermal->get_option("--finish")})
         thermalFit->excludes(online);
     thermal

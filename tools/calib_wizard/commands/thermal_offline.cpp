@@ -85,6 +85,10 @@ Outcome<void> thermalFitOffline(const Options& options) {
                        fmt::format("Cannot fit the thermal drift: {}", fit.error().message));
     }
 
+    // The gyro's b(T), when the recording has the gyro (accelcal-thermal/2).
+    const GyroThermalOutcome gyro =
+        fitGyroThermal(input->gyroSamples, target->referenceC, fitOptions);
+
     if (opts.exportFormat) {
         const ExportedCalibration exported = exportPx4Thermal(fit->drift);
         printText(exported.text);
@@ -100,10 +104,13 @@ Outcome<void> thermalFitOffline(const Options& options) {
         out["dropped_rows"] = input->malformed + input->outOfRange;
         out["notes"] = input->notes;
         out["px4"] = px4ThermalParameters(fit->drift);
+        out["gyro"] = gyroThermalToJson(gyro, input->rows);
         printJson(out);
         return {};
     }
     printLines(formatThermalFit(*fit, input->rows));
+    if (gyro.recorded)
+        printLines(formatGyroThermal(gyro, input->rows));
     for (const std::string& note : input->notes)
         printLine("  Note: " + note);
     printLine("Offline: nothing stored ('calib-wizard thermal --fit FILE --format px4' prints "

@@ -26,6 +26,8 @@ constexpr double kMaxReading = 20 * kStandardGravity;
 // (Sensor.SetThermalDrift): -40..125 degC.
 constexpr double kMinRecordingC = -40, kMaxRecordingC = 125;
 constexpr uint64_t kMaxIntervalCount = 100'000'000;
+// The gyro's +-2000 deg/s full scale, with margin: 40 rad/s.
+constexpr double kMaxGyroReading = 40;
 
 Failure badLine(const std::string& name, size_t number, const std::string& what) {
     return Failure{ExitCode::BadInput,
@@ -50,14 +52,16 @@ bool unsignedNumber(const nlohmann::json& object, const char* key, uint64_t& out
 
 Outcome<ThermalRecordingHeader> parseHeader(const nlohmann::json& line, const std::string& name) {
     const auto format = line.find("format");
-    if (format == line.end() || !format->is_string() ||
-        format->get<std::string>() != kThermalRecordingFormat)
+    const std::string said =
+        format != line.end() && format->is_string() ? format->get<std::string>() : std::string();
+    if (said != kThermalRecordingFormat && said != kThermalRecordingFormatV2)
         return std::unexpected(
             badLine(name, 1,
                     fmt::format("not a thermal recording (its first line must say "
-                                "\"format\":\"{}\")",
-                                kThermalRecordingFormat)));
+                                "\"format\":\"{}\" or \"{}\")",
+                                kThermalRecordingFormatV2, kThermalRecordingFormat)));
     ThermalRecordingHeader header;
+    header.version = said == kThermalRecordingFormatV2 ? 2 : 1;
     const auto device = line.find("device");
     if (device == line.end() || !device->is_string() || device->get<std::string>().size() > 64)
         return std::unexpected(badLine(name, 1, "\"device\" is not a device name"));
@@ -72,8 +76,24 @@ Outcome<ThermalRecordingHeader> parseHeader(const nlohmann::json& line, const st
     return header;
 }
 
+// Three finite numbers within `limit` at `key`, or nullopt.
+std::optional<Vec3> boundedTriple(const nlohmann::json& line, const char* key, double limit) {
+    const auto v = line.find(key);
+    if (v == line.end() || !v->is_array() || v->size() != 3)
+        return std::nullopt;
+    Vec3 out;
+    for (int a = 0; a < 3; ++a) {
+        const auto& value = (*v)[static_cast<size_t>(a)];
+        if (!value.is_number() || !std::isfinite(value.get<double>()) ||
+            std::abs(value.get<double>()) > limit)
+            return std::nullopt;
+        out[a] = value.get<double>();
+    }
+    return out;
+}
+
 Outcome<ThermalInterval> parseInterval(const nlohmann::json& line, const std::string& name,
-                                       size_t number) {
+                                       size_t number, int version) {
     ThermalInterval interval;
     if (!unsignedNumber(line, "t_us", interval.timeUs))
         return std::unexpected(badLine(name, number, "\"t_us\" is not a time"));
@@ -81,15 +101,16 @@ Outcome<ThermalInterval> parseInterval(const nlohmann::json& line, const std::st
         !(interval.temperatureC >= kMinRecordingC && interval.temperatureC <= kMaxRecordingC))
         return std::unexpected(
             badLine(name, number, "\"temp_c\" is not a die temperature (-40 to 125 degC)"));
-    const auto v = line.find("v");
-    if (v == line.end() || !v->is_array() || v->size() != 3)
-        return std::unexpected(badLine(name, number, "\"v\" is not three numbers"));
-    for (int a = 0; a < 3; ++a) {
-        const auto& value = (*v)[static_cast<size_t>(a)];
-        if (!value.is_number() || !std::isfinite(value.get<double>()) ||
-            std::abs(value.get<double>()) > kMaxReading)
-            return std::unexpected(badLine(name, number, "\"v\" is not a reading in m/s^2"));
-        interval.v[a] = value.get<double>();
+    const auto v = boundedTriple(line, "v", kMaxReading);
+    if (!v)
+        return std::unexpected(
+            badLine(name, number, "\"v\" is not three numbers, each a reading in m/s^2"));
+    interval.v = *v;
+    if (version >= 2) {
+        interval.gyro = boundedTriple(line, "g", kMaxGyroReading);
+        if (!interval.gyro)
+            return std::unexpected(
+                badLine(name, number, "\"g\" is not three numbers, each a gyro reading in rad/s"));
     }
     if (!unsignedNumber(line, "n", interval.count) || interval.count == 0 ||
         interval.count > kMaxIntervalCount)
@@ -193,7 +214,7 @@ Outcome<ThermalRecordingData> parseThermalRecording(std::string_view text,
                     name, number,
                     fmt::format("more than {} intervals: not a thermal recording of this tool",
                                 kMaxRecordingIntervals)));
-            auto interval = parseInterval(json, name, number);
+            auto interval = parseInterval(json, name, number, data.header.version);
             if (!interval)
                 return std::unexpected(interval.error());
             data.intervals.push_back(*interval);
@@ -218,20 +239,27 @@ Outcome<ThermalRecordingData> loadThermalRecording(const std::string& path) {
 }
 
 std::string formatHeaderLine(const ThermalRecordingHeader& header) {
-    const nlohmann::json line{{"format", kThermalRecordingFormat},
-                              {"device", header.device},
-                              {"scale", header.scale},
-                              {"interval_s", header.intervalS},
-                              {"started_us", header.startedUs}};
+    const nlohmann::json line{
+        {"format", header.version >= 2 ? kThermalRecordingFormatV2 : kThermalRecordingFormat},
+        {"device", header.device},
+        {"scale", header.scale},
+        {"interval_s", header.intervalS},
+        {"started_us", header.startedUs}};
     return line.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 std::string formatIntervalLine(const ThermalInterval& interval) {
     // Fixed decimals: 0.001 degC is the channel's own step (1/340 degC), 1e-7
-    // m/s^2 a hundredth of a count; the lines stay short and the same length.
-    return fmt::format("{{\"t_us\":{},\"temp_c\":{:.4f},\"v\":[{:.7f},{:.7f},{:.7f}],\"n\":{}}}\n",
-                       interval.timeUs, interval.temperatureC, interval.v[0], interval.v[1],
-                       interval.v[2], interval.count);
+    // m/s^2 a hundredth of a count, 1e-9 rad/s a millionth of the gyro's;
+    // the lines stay short and the same length.
+    const std::string gyro = interval.gyro
+                                 ? fmt::format(",\"g\":[{:.9f},{:.9f},{:.9f}]", interval.gyro->x(),
+                                               interval.gyro->y(), interval.gyro->z())
+                                 : std::string();
+    return fmt::format(
+        "{{\"t_us\":{},\"temp_c\":{:.4f},\"v\":[{:.7f},{:.7f},{:.7f}]{},\"n\":{}}}\n",
+        interval.timeUs, interval.temperatureC, interval.v[0], interval.v[1], interval.v[2], gyro,
+        interval.count);
 }
 
 Outcome<ThermalRecordingWriter>

@@ -3,6 +3,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,7 +16,8 @@
 namespace accel::cli {
 
 /*
- * The recording of `calib-wizard thermal` (accelcal-thermal/1): the board
+ * The recording of `calib-wizard thermal` (accelcal-thermal/2, /1 without
+ * the gyro): the board
  * at rest in one orientation while it warms or cools, kept as one mean per
  * interval of still readings with its die temperature.  A warm-up takes
  * minutes to an hour and may outlive the machine (a reboot, a power cut),
@@ -24,13 +26,17 @@ namespace accel::cli {
  *
  * Newline-delimited JSON, a header first:
  *
- *   {"format":"accelcal-thermal/1","device":"mpu6050","scale":0.000598,
+ *   {"format":"accelcal-thermal/2","device":"mpu6050","scale":0.000598,
  *    "interval_s":10,"started_us":1765533600000000}
- *   {"t_us":1765533610000000,"temp_c":25.512,"v":[0.1203,-0.0511,9.8712],"n":500}
+ *   {"t_us":1765533610000000,"temp_c":25.512,"v":[0.1203,-0.0511,9.8712],
+ *    "g":[0.0261,-0.0402,0.0139],"n":500}
  *
  * `v` is the interval's mean uncorrected reading V (counts x scale, m/s^2:
- * the offset drift is the sensor's own, whatever calibration is in use), `n`
- * how many still readings it averages.
+ * the offset drift is the sensor's own, whatever calibration is in use), `g`
+ * the gyro's mean uncorrected output over the same readings (counts x
+ * in_anglvel_scale, rad/s: its bias, nothing subtracted), `n` how many still
+ * readings it averages.  Format /2 has `g` on every line; /1 (a board
+ * without a gyro, and every recording made before) has none.
  *
  * The file is input like any other: bounded (kMaxRecordingBytes, lines of
  * kMaxRecordingLine), opened without following a symbolic link, only as a
@@ -42,6 +48,7 @@ namespace accel::cli {
 inline constexpr const char* kDefaultThermalRecording =
     ACCELCAL_LOCALSTATEDIR "/lib/accelcal/thermal/recording.ndjson";
 inline constexpr std::string_view kThermalRecordingFormat = "accelcal-thermal/1";
+inline constexpr std::string_view kThermalRecordingFormatV2 = "accelcal-thermal/2";
 inline constexpr size_t kMaxRecordingBytes = 8u << 20;
 inline constexpr size_t kMaxRecordingLine = 512;
 // 8 MiB of ~110-byte lines; at the default 10 s interval, over a week.
@@ -52,6 +59,8 @@ struct ThermalRecordingHeader {
     double scale = 0;       // m/s^2 per count
     double intervalS = 0;   // seconds of still readings per interval
     uint64_t startedUs = 0; // CLOCK_REALTIME
+    // 2: every interval has the gyro's mean (accelcal-thermal/2); 1: none.
+    int version = 1;
 };
 
 struct ThermalInterval {
@@ -59,6 +68,8 @@ struct ThermalInterval {
     double temperatureC = 0;
     Vec3 v = Vec3::Zero(); // mean uncorrected reading, m/s^2
     uint64_t count = 0;
+    // The gyro's mean uncorrected output, rad/s (format /2).
+    std::optional<Vec3> gyro;
 };
 
 struct ThermalRecordingData {

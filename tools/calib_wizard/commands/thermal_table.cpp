@@ -64,11 +64,15 @@ Outcome<ThermalInput> fromRecording(std::string_view text, const std::string& na
     if (!recording)
         return std::unexpected(recording.error());
     ThermalInput input;
-    input.format = std::string(kThermalRecordingFormat);
+    input.format = std::string(recording->header.version >= 2 ? kThermalRecordingFormatV2
+                                                              : kThermalRecordingFormat);
     input.device = recording->header.device;
     input.rows = recording->intervals.size();
-    for (const ThermalInterval& i : recording->intervals)
+    for (const ThermalInterval& i : recording->intervals) {
         input.samples.push_back({i.temperatureC, i.v});
+        if (i.gyro)
+            input.gyroSamples.push_back({i.temperatureC, *i.gyro});
+    }
     if (recording->partialLineDropped)
         input.notes.push_back("the last line was incomplete (a write cut short): dropped");
     return input;

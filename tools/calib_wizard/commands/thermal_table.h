@@ -15,7 +15,8 @@ namespace accel::cli {
 
 /*
  * The input of `calib-wizard thermal --fit FILE` (no daemon): the project's
- * own recording (accelcal-thermal/1, thermal_recording.h: means in m/s^2),
+ * own recording (accelcal-thermal/2 or /1, thermal_recording.h: means in
+ * m/s^2, and the gyro's in rad/s in /2),
  * or a plain table, CSV or whitespace-separated, whose first line (after
  * '#' comments) names the acceleration columns (ax/ay/az, accel_x..z or
  * x/y/z) and the temperature column (temp_c, temperature, temperature_c,
@@ -35,8 +36,10 @@ struct ThermalInputOptions {
 
 struct ThermalInput {
     std::vector<ThermalSample> samples; // m/s^2 and degC
-    std::string format;                 // "accelcal-thermal/1" or "table"
-    std::string device;                 // a recording's; empty for a table
+    // The gyro's uncorrected means, rad/s and degC (accelcal-thermal/2 only).
+    std::vector<ThermalSample> gyroSamples;
+    std::string format; // "accelcal-thermal/2", "accelcal-thermal/1" or "table"
+    std::string device; // a recording's; empty for a table
     CaptureUnits units = CaptureUnits::MetresPerSecond2;
     double scale = 1; // m/s^2 per unit of the values
     size_t rows = 0;  // data rows read (intervals of a recording)

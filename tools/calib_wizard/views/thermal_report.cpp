@@ -56,35 +56,38 @@ std::string formatThermalProgress(const ThermalProgress& p) {
     return line;
 }
 
-double worstHeldOutMg(const Vec3& perAxis) {
-    return toMilliG(perAxis.maxCoeff());
-}
-
-std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t intervals) {
+std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t intervals,
+                                          const ThermalQuantity& q) {
     const ThermalDrift& d = fit.drift;
+    const bool gyro = q.unit != kAccelOffsetQuantity.unit;
+    const int digits = q.digits + 2; // mg: 0.001; deg/s: 0.0001
+    auto in = [&](double si) { return si / q.perUnit; };
     std::vector<std::string> lines;
-    lines.push_back(fmt::format("Thermal drift fitted from {} intervals over {:.1f} degC "
+    lines.push_back(fmt::format("{} fitted from {} intervals over {:.1f} degC "
                                 "({:.1f} to {:.1f} degC), calibration at {:.1f} degC:",
-                                intervals, fit.spanC, d.minC, d.maxC, d.referenceC));
+                                gyro ? "The gyro's bias drift" : "Thermal drift", intervals,
+                                fit.spanC, d.minC, d.maxC, d.referenceC));
     for (int a = 0; a < 3; ++a) {
-        std::string model = fmt::format("{:+.3f} mg/degC", toMilliG(d.coefficients[a][0]));
+        std::string model =
+            fmt::format("{:+.{}f} {}/degC", in(d.coefficients[a][0]), digits, q.unit);
         if (d.degree[a] == 2)
-            model += fmt::format(" {:+.4f} mg/degC^2", toMilliG(d.coefficients[a][1]));
-        lines.push_back(fmt::format("  {}: {:<9} {:<34} held out {:6.3f} -> {:6.3f} mg RMS",
+            model +=
+                fmt::format(" {:+.{}f} {}/degC^2", in(d.coefficients[a][1]), digits + 1, q.unit);
+        lines.push_back(fmt::format("  {}: {:<9} {:<34} held out {:6.{}f} -> {:6.{}f} {} RMS",
                                     kAxisName[a], d.degree[a] == 2 ? "quadratic" : "linear", model,
-                                    toMilliG(fit.heldOutUncompensated[a]),
-                                    toMilliG(fit.heldOutCompensated[a])));
+                                    in(fit.heldOutUncompensated[a]), digits,
+                                    in(fit.heldOutCompensated[a]), digits, q.unit));
     }
     lines.push_back(fmt::format("On the parts of the recording each fit did not see, the "
-                                "offset drift leaves {:.3f} mg (worst axis) of the {:.3f} mg "
+                                "{} drift leaves {:.{}f} {} (worst axis) of the {:.{}f} {} "
                                 "without compensation.",
-                                worstHeldOutMg(fit.heldOutCompensated),
-                                worstHeldOutMg(fit.heldOutUncompensated)));
+                                q.what, in(fit.heldOutCompensated.maxCoeff()), digits, q.unit,
+                                in(fit.heldOutUncompensated.maxCoeff()), digits, q.unit));
     const Vec3 largest = d.largestCorrection();
-    lines.push_back(fmt::format("Largest correction applied: {:.2f}, {:.2f}, {:.2f} mg (x, y, z), "
-                                "held beyond {:.1f} to {:.1f} degC; {}.",
-                                toMilliG(largest[0]), toMilliG(largest[1]), toMilliG(largest[2]),
-                                d.minC, d.maxC,
+    lines.push_back(fmt::format("Largest correction applied: {:.{}f}, {:.{}f}, {:.{}f} {} (x, y, "
+                                "z), held beyond {:.1f} to {:.1f} degC; {}.",
+                                in(largest[0]), q.digits + 1, in(largest[1]), q.digits + 1,
+                                in(largest[2]), q.digits + 1, q.unit, d.minC, d.maxC,
                                 fit.tied ? "tied by the recording at the calibration's temperature"
                                          : "not tied at the calibration's temperature"));
     for (const std::string& warning : fit.warnings)
@@ -92,19 +95,22 @@ std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t interval
     return lines;
 }
 
-nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
+nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals, const ThermalQuantity& q) {
     const ThermalDrift& d = fit.drift;
     const Vec3 largest = d.largestCorrection();
+    // Keys name their unit: _mg for the accelerometer, _deg_s for the gyro.
+    const std::string unit = q.unit == kAccelOffsetQuantity.unit ? "mg" : "deg_s";
+    auto in = [&](double si) { return si / q.perUnit; };
     nlohmann::json axes = nlohmann::json::array();
     for (int a = 0; a < 3; ++a)
         axes.push_back({{"axis", kAxisName[a]},
                         {"degree", d.degree[a]},
                         {"c1", d.coefficients[a][0]},
                         {"c2", d.coefficients[a][1]},
-                        {"c1_mg_per_c", toMilliG(d.coefficients[a][0])},
-                        {"c2_mg_per_c2", toMilliG(d.coefficients[a][1])},
-                        {"held_out_before_mg", toMilliG(fit.heldOutUncompensated[a])},
-                        {"held_out_after_mg", toMilliG(fit.heldOutCompensated[a])}});
+                        {"c1_" + unit + "_per_c", in(d.coefficients[a][0])},
+                        {"c2_" + unit + "_per_c2", in(d.coefficients[a][1])},
+                        {"held_out_before_" + unit, in(fit.heldOutUncompensated[a])},
+                        {"held_out_after_" + unit, in(fit.heldOutCompensated[a])}});
     return {{"drift",
              {{"reference_c", d.referenceC},
               {"min_c", d.minC},
@@ -113,14 +119,47 @@ nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals) {
             {"intervals", intervals},
             {"span_c", fit.spanC},
             {"bins", fit.bins},
-            {"held_out_before_mg", worstHeldOutMg(fit.heldOutUncompensated)},
-            {"held_out_after_mg", worstHeldOutMg(fit.heldOutCompensated)},
+            {"held_out_before_" + unit, in(fit.heldOutUncompensated.maxCoeff())},
+            {"held_out_after_" + unit, in(fit.heldOutCompensated.maxCoeff())},
             {"tied", fit.tied},
             {"recorded_min_c", fit.recordedLowC},
             {"recorded_max_c", fit.recordedHighC},
-            {"largest_correction_mg",
-             {toMilliG(largest[0]), toMilliG(largest[1]), toMilliG(largest[2])}},
+            {"largest_correction_" + unit, {in(largest[0]), in(largest[1]), in(largest[2])}},
             {"warnings", fit.warnings}};
+}
+
+GyroThermalOutcome fitGyroThermal(std::span<const ThermalSample> gyro, double referenceC,
+                                  ThermalFitOptions options) {
+    GyroThermalOutcome outcome;
+    if (gyro.empty())
+        return outcome;
+    outcome.recorded = true;
+    options.sensor = ThermalSensor::Gyroscope;
+    auto fit = fitThermalDrift(gyro, referenceC, options);
+    if (fit)
+        outcome.fit = std::move(*fit);
+    else
+        outcome.refused = fit.error().message;
+    return outcome;
+}
+
+std::vector<std::string> formatGyroThermal(const GyroThermalOutcome& gyro, size_t intervals) {
+    if (!gyro.recorded)
+        return {"The recording has no gyro (accelcal-thermal/1, or a board without one): the "
+                "gyro's bias is not compensated for temperature."};
+    if (!gyro.fit)
+        return {"The gyro's bias is not compensated for temperature: " + gyro.refused + "."};
+    return formatThermalFit(*gyro.fit, intervals, kGyroBiasQuantity);
+}
+
+nlohmann::json gyroThermalToJson(const GyroThermalOutcome& gyro, size_t intervals) {
+    if (!gyro.recorded)
+        return nullptr;
+    if (!gyro.fit)
+        return {{"status", "rejected"}, {"reason", gyro.refused}};
+    nlohmann::json out = thermalFitToJson(*gyro.fit, intervals, kGyroBiasQuantity);
+    out["status"] = "ok";
+    return out;
 }
 
 } // namespace accel::cli

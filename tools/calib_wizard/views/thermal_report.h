@@ -3,12 +3,14 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "fit/thermal.h"
+#include "fit/thermal_envelope.h"
 
 namespace accel::cli {
 
@@ -35,14 +37,34 @@ std::optional<double> thermalSecondsLeft(const ThermalProgress& p);
 std::string formatThermalProgress(const ThermalProgress& p);
 
 // The fit for people: per axis the model and what it removes on the
-// recording it did not fit (held out), then the warnings.
-std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t intervals);
+// recording it did not fit (held out), then the warnings; in mg for the
+// accelerometer's offset, in deg/s for the gyro's bias.
+std::vector<std::string> formatThermalFit(const ThermalFit& fit, size_t intervals,
+                                          const ThermalQuantity& q = kAccelOffsetQuantity);
 
 // {"drift": {reference_c, min_c, max_c, axes: [...]}, "span_c", "bins",
 //  "held_out_before_mg", "held_out_after_mg", ...}; the command adds its own.
-nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals);
+// The gyro's keys end in _deg_s instead of _mg.
+nlohmann::json thermalFitToJson(const ThermalFit& fit, size_t intervals,
+                                const ThermalQuantity& q = kAccelOffsetQuantity);
 
-// The largest axis's held-out RMS, mg: what the report leads with.
-double worstHeldOutMg(const Vec3& perAxis);
+/*
+ * The gyro's half of a recording (accelcal-thermal/2, issue 24): the same
+ * fit of its uncorrected means, b(T) in rad/s, bounded by its own envelope.
+ * Nothing recorded (a /1 recording, a board without a gyro): `recorded`
+ * false; refused: `refused` says why, in words, and the accelerometer's
+ * model stands alone.
+ */
+struct GyroThermalOutcome {
+    bool recorded = false;
+    std::optional<ThermalFit> fit;
+    std::string refused;
+};
+GyroThermalOutcome fitGyroThermal(std::span<const ThermalSample> gyro, double referenceC,
+                                  ThermalFitOptions options);
+std::vector<std::string> formatGyroThermal(const GyroThermalOutcome& gyro, size_t intervals);
+// thermalFitToJson() in deg/s with "status" "ok", {"status": "rejected",
+// "reason"} or null (nothing recorded): the report's "gyro".
+nlohmann::json gyroThermalToJson(const GyroThermalOutcome& gyro, size_t intervals);
 
 } // namespace accel::cli
