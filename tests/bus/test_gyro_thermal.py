@@ -102,7 +102,10 @@ def test_the_gyro_bias_is_compensated_at_each_samples_temperature(client, emu, d
         assert drifted == pytest.approx(expected, abs=0.5 * SCALE)
         assert max(abs(v) for v in drifted) > 5 * SCALE, drifted
 
+        kept = len(client.sensor.ListHistory()[0])
         set_model(client, coef)
+        # A new calibration, the one it replaces kept in the history.
+        assert len(client.sensor.ListHistory()[0]) == kept + 1
         with open(daemon.calibration) as f:
             text = f.read()
         assert "\n[gyro-thermal]\nreference = 25\n" in text, text
