@@ -38,6 +38,14 @@ def running_daemon(bus, workdir, **options):
     print(d.log_text()[-20000:])  # the end of the story
 
 
+def seed_store(workdir, text):
+    """The calibration store running_daemon(bus, workdir) starts with."""
+    store = os.path.join(workdir, "daemon", "store")
+    os.makedirs(store, exist_ok=True)
+    with open(os.path.join(store, "calibration.conf"), "w") as f:
+        f.write(text)
+
+
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
     with running_daemon(bus, workdir) as d:

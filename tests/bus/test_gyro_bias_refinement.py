@@ -15,7 +15,7 @@ import time
 import pytest
 
 from accelcal_bus import Client, hold, reload_config, served_gyro, wait_until
-from daemon_fixtures import running_daemon
+from daemon_fixtures import running_daemon, seed_store
 from emu_client import EmuClient
 
 SCALE = 0.001064724  # in_anglvel_scale, rad/s per count
@@ -39,10 +39,7 @@ def calibration_text():
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    store = os.path.join(workdir, "daemon", "store")
-    os.makedirs(store, exist_ok=True)
-    with open(os.path.join(store, "calibration.conf"), "w") as f:
-        f.write(calibration_text())
+    seed_store(workdir, calibration_text())
     with running_daemon(bus, workdir) as d:
         yield d
 

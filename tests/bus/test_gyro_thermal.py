@@ -16,7 +16,7 @@ import dbus
 import pytest
 
 from accelcal_bus import Client, hold, reload_config, served_gyro, wait_until
-from daemon_fixtures import running_daemon
+from daemon_fixtures import running_daemon, seed_store
 from emu_client import EmuClient
 
 SCALE = 0.001064724  # in_anglvel_scale, rad/s per count
@@ -42,10 +42,7 @@ def calibration_text():
 
 @pytest.fixture(scope="module")
 def daemon(bus, workdir):
-    store = os.path.join(workdir, "daemon", "store")
-    os.makedirs(store, exist_ok=True)
-    with open(os.path.join(store, "calibration.conf"), "w") as f:
-        f.write(calibration_text())
+    seed_store(workdir, calibration_text())
     # The calibration's bias alone first: the compensation, not the rests.
     with running_daemon(bus, workdir, config_text="[accelcald]\nrefine-gyro-bias = false\n") as d:
         yield d
@@ -64,12 +61,9 @@ def test_a_stored_model_beyond_the_datasheet_is_not_applied(bus, workdir, emu):
     static calibration has it.  First: the module's daemon holds the bus name
     once it runs."""
     own = os.path.join(workdir, "beyond")
-    store = os.path.join(own, "daemon", "store")
-    os.makedirs(store, exist_ok=True)
     c = 1.2 * math.pi / 180
-    with open(os.path.join(store, "calibration.conf"), "w") as f:
-        f.write(calibration_text() + "\n[gyro-thermal]\nreference = 25\nrange = 5 45\n"
-                "c1 = %r 0 0\nc2 = 0 0 0\n" % c)
+    seed_store(own, calibration_text() + "\n[gyro-thermal]\nreference = 25\nrange = 5 45\n"
+               "c1 = %r 0 0\nc2 = 0 0 0\n" % c)
     with running_daemon(bus, own) as d:
         client = Client(bus.address)
         try:

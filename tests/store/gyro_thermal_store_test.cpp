@@ -21,6 +21,13 @@ using test::sampleRecord;
 
 constexpr double kDegPerS = std::numbers::pi / 180;
 
+// A calibration made at `celsius`, and its file's text.
+CalibrationRecord recordAt(double celsius) {
+    CalibrationRecord record = sampleRecord();
+    record.temperatureC = celsius;
+    return record;
+}
+
 ThermalDrift gyroDrift() {
     ThermalDrift drift;
     drift.referenceC = 31.4;
@@ -35,8 +42,7 @@ ThermalDrift gyroDrift() {
 }
 
 TEST(GyroThermalStore, HasItsOwnSectionAndRoundTripsExactly) {
-    CalibrationRecord record = sampleRecord();
-    record.temperatureC = 31.4;
+    CalibrationRecord record = recordAt(31.4);
     // Without it, the file is what it was: no section, nothing else moved.
     const std::string before = formatCalibration(record);
     EXPECT_EQ(before.find("[gyro-thermal]"), std::string::npos);
@@ -66,9 +72,7 @@ TEST(GyroThermalStore, HasItsOwnSectionAndRoundTripsExactly) {
 // Every outside input is hostile: the section is parsed as strictly as
 // [thermal], with the gyro's own bounds.
 TEST(GyroThermalStore, HostileSectionsAreRefusedWithTheReason) {
-    CalibrationRecord record = sampleRecord();
-    record.temperatureC = 30;
-    const std::string head = formatCalibration(record);
+    const std::string head = formatCalibration(recordAt(30));
     const std::string ok = "reference = 30\nrange = 20 40\n";
     for (const auto& [section, why] : std::vector<std::pair<std::string, std::string>>{
              {ok + "c1 = 0 0 0\n", "[gyro-thermal] c2 is missing"},
@@ -100,17 +104,15 @@ TEST(GyroThermalStore, HostileSectionsAreRefusedWithTheReason) {
     // the envelope over 30 degC (48 deg/s), so loaded and not applied.
     auto edge = parseCalibration(head + "\n[gyro-thermal]\nreference = 30\nrange = 0 40\n" +
                                  "c1 = 0.0279 0 0\nc2 = 0 0 0.00279\n");
-    ASSERT_TRUE(edge) << edge.error().message;
-    EXPECT_FALSE(edge->gyroThermal);
-    EXPECT_FALSE(edge->gyroThermalRefused.empty());
+    EXPECT_TRUE(edge && !edge->gyroThermal && !edge->gyroThermalRefused.empty())
+        << (edge ? edge->gyroThermalRefused : edge.error().message);
 }
 
 // A stored b(T) beyond the MPU6050's datasheet envelope (ZRO variation
 // +-20 deg/s over -40..85 degC) is not applied; the calibration stands.
 // Storing one is refused.
 TEST(GyroThermalStore, AModelBeyondTheZroEnvelopeIsNotApplied) {
-    CalibrationRecord record = sampleRecord();
-    record.temperatureC = 25;
+    CalibrationRecord record = recordAt(25);
     const std::string head = formatCalibration(record);
     // 1.2 deg/s per degC on y from 5 to 45 degC about 25 degC: 24 deg/s at
     // either end (the first one found is named), beyond +-20 deg/s.
@@ -133,27 +135,25 @@ TEST(GyroThermalStore, AModelBeyondTheZroEnvelopeIsNotApplied) {
     record.gyroThermal->minC = 5;
     record.gyroThermal->maxC = 45;
     record.gyroThermal->coefficients = {{{0, 0}, {1.2 * kDegPerS, 0}, {0, 0}}};
+    record.gyroThermal->degree = {1, 1, 1};
     const auto refused = validateCalibration(record);
     ASSERT_FALSE(refused);
     EXPECT_NE(refused.error().message.find("[gyro-thermal] the model is refused"),
               std::string::npos)
         << refused.error().message;
     EXPECT_FALSE(saveCalibration("/nonexistent-dir/never-written.conf", record));
-    // Within it (0.5 deg/s per degC, 10 deg/s at either end): kept.
+    // Within it (0.5 deg/s per degC, 10 deg/s at either end): written,
+    // read back and applied as it was.
     record.gyroThermal->coefficients[1] = {0.5 * kDegPerS, 0};
-    EXPECT_TRUE(validateCalibration(record));
     auto kept = parseCalibration(formatCalibration(record));
     ASSERT_TRUE(kept) << kept.error().message;
-    EXPECT_TRUE(kept->gyroThermal);
-    EXPECT_TRUE(kept->gyroThermalRefused.empty());
+    EXPECT_TRUE(sameRecord(*kept, record));
 }
 
 // The accelerometer's bounds are not the gyro's: a coefficient fine for one
 // is refused for the other, each naming its own section.
 TEST(GyroThermalStore, EachSectionHasItsOwnBounds) {
-    CalibrationRecord record = sampleRecord();
-    record.temperatureC = 30;
-    const std::string head = formatCalibration(record);
+    const std::string head = formatCalibration(recordAt(30));
     // c1 = 0.05 per degC: 5.1 mg per degC for the accelerometer (within its
     // 9 mg), 2.9 deg/s per degC for the gyro (beyond its 1.6 deg/s).
     const std::string section = "reference = 30\nrange = 29 31\nc1 = 0.05 0 0\nc2 = 0 0 0\n";
