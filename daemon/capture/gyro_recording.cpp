@@ -164,64 +164,56 @@ calibrateGyroFromRecording(const Recording& recording, const std::vector<SampleR
         if (heldOut)
             out.heldOut = *heldOut;
     }
-    if (!out.fit.converged)
-        out.verdict = fmt::format("not applied: the fit did not converge in {} iterations",
-                                  out.fit.iterations);
-    else if (!out.fit.determined)
-        out.verdict = "not applied: the moves do not determine " + out.fit.undetermined.front();
-    else if (!out.heldOut)
-        out.verdict = fmt::format("not applied: {} moves are too few to test the fit on moves it "
-                                  "did not use (at least {})",
-                                  moves.size(), 2 * options.fit.minMoves);
-    else if (out.heldOut->rmsErrorDegrees >= out.heldOut->rmsErrorUncorrectedDegrees)
-        out.verdict =
-            fmt::format("not applied: on moves it did not use it turns gravity {:.2f} "
-                        "degrees wrong (RMS), the gyro uncorrected {:.2f}",
-                        out.heldOut->rmsErrorDegrees, out.heldOut->rmsErrorUncorrectedDegrees);
-    else {
-        out.scaleApplies = true;
-        out.verdict =
-            fmt::format("applies: on moves it did not use it turns gravity {:.2f} "
-                        "degrees wrong (RMS), the gyro uncorrected {:.2f}",
-                        out.heldOut->rmsErrorDegrees, out.heldOut->rmsErrorUncorrectedDegrees);
-    }
+    const fit::GyroVerdict verdict =
+        fit::judgeGyroFit(out.fit, out.heldOut, 2 * options.fit.minMoves, "rests");
+    out.scaleApplies = verdict.applies;
+    out.verdict = verdict.text;
     return result;
+}
+
+nlohmann::json gyroFitToJson(const fit::GyroFit& fit,
+                             const std::optional<fit::GyroHeldOut>& heldOut, bool scaleApplies,
+                             const std::string& verdict) {
+    const auto vec = [](const Vec3& v) { return nlohmann::json::array({v(0), v(1), v(2)}); };
+    nlohmann::json misalignment = nlohmann::json::array();
+    for (int row = 0; row < 3; ++row)
+        misalignment.push_back(
+            nlohmann::json::array({fit.model.misalignment(row, 0), fit.model.misalignment(row, 1),
+                                   fit.model.misalignment(row, 2)}));
+    nlohmann::json out{
+        {"moves", fit.moves},
+        {"rotation_deg", vec(fit.rotationDegrees)},
+        {"scale", vec(fit.model.scale)},
+        {"scale_stderr", vec(fit.scaleStderr)},
+        {"misalignment", misalignment},
+        {"misalignment_stderr", fit.misalignmentStderr},
+        {"determined", fit.determined},
+        {"undetermined", fit.undetermined},
+        {"converged", fit.converged},
+        {"rms_error_deg", fit.rmsErrorDegrees},
+        {"rms_error_uncorrected_deg", fit.rmsErrorUncorrectedDegrees},
+        {"scale_applies", scaleApplies},
+        {"verdict", verdict},
+    };
+    if (heldOut)
+        out["held_out"] = {{"moves", heldOut->moves},
+                           {"folds", heldOut->folds},
+                           {"rms_error_deg", heldOut->rmsErrorDegrees},
+                           {"rms_error_uncorrected_deg", heldOut->rmsErrorUncorrectedDegrees}};
+    return out;
 }
 
 nlohmann::json gyroResultToJson(const GyroRecordingResult& r) {
     const auto vec = [](const Vec3& v) { return nlohmann::json::array({v(0), v(1), v(2)}); };
-    nlohmann::json misalignment = nlohmann::json::array();
-    for (int row = 0; row < 3; ++row)
-        misalignment.push_back(nlohmann::json::array({r.fit.model.misalignment(row, 0),
-                                                      r.fit.model.misalignment(row, 1),
-                                                      r.fit.model.misalignment(row, 2)}));
-    nlohmann::json out{
-        {"units", "rad/s"}, // of the bias, as the wizard's gyro report
-        {"file_units", gyroUnitsName(r.scaling.units)},
-        {"scale_rad_s_per_unit", r.scaling.scale},
-        {"count_offset", r.scaling.countOffset},
-        {"bias", vec(r.bias)},
-        {"bias_stderr", vec(r.biasStderr)},
-        {"rests", r.rests},
-        {"moves", r.fit.moves},
-        {"rotation_deg", vec(r.fit.rotationDegrees)},
-        {"scale", vec(r.fit.model.scale)},
-        {"scale_stderr", vec(r.fit.scaleStderr)},
-        {"misalignment", misalignment},
-        {"misalignment_stderr", r.fit.misalignmentStderr},
-        {"determined", r.fit.determined},
-        {"undetermined", r.fit.undetermined},
-        {"converged", r.fit.converged},
-        {"rms_error_deg", r.fit.rmsErrorDegrees},
-        {"rms_error_uncorrected_deg", r.fit.rmsErrorUncorrectedDegrees},
-        {"scale_applies", r.scaleApplies},
-        {"verdict", r.verdict},
-        {"warnings", r.scaling.warnings},
-    };
-    if (r.heldOut)
-        out["held_out"] = {{"moves", r.heldOut->moves},
-                           {"rms_error_deg", r.heldOut->rmsErrorDegrees},
-                           {"rms_error_uncorrected_deg", r.heldOut->rmsErrorUncorrectedDegrees}};
+    nlohmann::json out = gyroFitToJson(r.fit, r.heldOut, r.scaleApplies, r.verdict);
+    out["units"] = "rad/s"; // of the bias, as the wizard's gyro report
+    out["file_units"] = gyroUnitsName(r.scaling.units);
+    out["scale_rad_s_per_unit"] = r.scaling.scale;
+    out["count_offset"] = r.scaling.countOffset;
+    out["bias"] = vec(r.bias);
+    out["bias_stderr"] = vec(r.biasStderr);
+    out["rests"] = r.rests;
+    out["warnings"] = r.scaling.warnings;
     return out;
 }
 

@@ -84,6 +84,17 @@ struct GyroRecordingResult {
 nlohmann::json gyroResultToJson(const GyroRecordingResult& result);
 
 /*
+ * The scale and misalignment part of it (moves, rotation_deg, scale,
+ * misalignment, their stderrs, determined, undetermined, rms_error_deg,
+ * held_out, scale_applies, verdict, ...): the same names in the live
+ * nine-pose run's report (session/gyro_scale.h), so that one reader
+ * (calib-wizard's gyro summary) serves both.
+ */
+nlohmann::json gyroFitToJson(const fit::GyroFit& fit,
+                             const std::optional<fit::GyroHeldOut>& heldOut, bool scaleApplies,
+                             const std::string& verdict);
+
+/*
  * `intervals` are the recording's rests (findStillIntervals()); `accel`
  * turns a raw accelerometer row into the calibrated reading whose direction
  * is gravity's, e.g. S ((v - offset) scale - O).  The moves are what lies

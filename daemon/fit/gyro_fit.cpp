@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "fit/gyro_fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -207,44 +208,79 @@ Result<GyroFit> fitGyro(std::span<const GyroMove> moves, const Vec3& bias,
         variance * svd.matrixV() * inverse.asDiagonal() * svd.matrixV().transpose();
     GyroParameters stderrs;
     for (int l = 0; l < kParameters; ++l)
-        // A direction the moves do not see at all has no finite error.
         stderrs(l) = std::sqrt(std::max(0.0, covariance(l, l)));
-    const bool singularDirection = (singular.array() <= floor).any();
+    // A direction the moves do not see at all has no finite error: the
+    // parameters it moves (beyond rounding) are undetermined, whatever the
+    // pseudo-inverse gives the others.
+    std::array<bool, kParameters> unseen{};
+    for (int s = 0; s < kParameters; ++s)
+        if (singular(s) <= floor)
+            for (int l = 0; l < kParameters; ++l)
+                unseen[size_t(l)] = unseen[size_t(l)] || std::abs(svd.matrixV()(l, s)) > 0.1;
     for (size_t i = 0; i < 6; ++i)
         fit.misalignmentStderr[i] = stderrs(Eigen::Index(i));
     fit.scaleStderr = stderrs.tail<3>();
 
-    for (int a = 0; a < 3; ++a)
-        if (singularDirection || fit.scaleStderr(a) > options.maxScaleStderr)
-            fit.undetermined.push_back(fmt::format(
-                "the scale of {} (+-{:.2g} %): the moves turn the board about {} by {:.0f} degrees "
-                "in all",
-                kAxisNames[size_t(a)], 100 * fit.scaleStderr(a), kAxisNames[size_t(a)],
-                fit.rotationDegrees(a)));
+    // Beyond what a chip can be, a parameter was not found but wandered.
+    std::array<bool, kParameters> implausible{};
     for (size_t i = 0; i < 6; ++i)
-        if (singularDirection || fit.misalignmentStderr[i] > options.maxMisalignmentStderr)
+        implausible[i] = !(std::abs(x(Eigen::Index(i))) <= kMaxGyroMisalignment);
+    for (int a = 0; a < 3; ++a)
+        implausible[size_t(6 + a)] = !(std::abs(x(6 + a) - 1) <= kMaxGyroScaleError);
+    const auto spread = [&](int l, double stderrValue, double unit, const char* what) {
+        if (unseen[size_t(l)])
+            return std::string("no rotation to fit it from");
+        if (implausible[size_t(l)])
+            return fmt::format("fitted {:.3g}, beyond what the chip can be", x(l));
+        return fmt::format("+-{:.2g} {}", stderrValue * unit, what);
+    };
+    // The scales first, the least turned axis first: the likeliest cause,
+    // which the verdict names (a wander along it loosens the others too).
+    std::array<int, 3> byRotation{0, 1, 2};
+    std::stable_sort(byRotation.begin(), byRotation.end(),
+                     [&](int a, int b) { return fit.rotationDegrees(a) < fit.rotationDegrees(b); });
+    for (int a : byRotation)
+        if (unseen[size_t(6 + a)] || implausible[size_t(6 + a)] ||
+            fit.scaleStderr(a) > options.maxScaleStderr) {
+            fit.axisUndetermined[size_t(a)] = true;
             fit.undetermined.push_back(fmt::format(
-                "misalignment T{}{} (+-{:.2g} degrees)", kAxisNames[size_t(kOffDiagonal[i][0])],
-                kAxisNames[size_t(kOffDiagonal[i][1])], fit.misalignmentStderr[i] * kDegrees));
+                "the scale of {} ({}): the moves turn the board about {} by {:.0f} degrees in all",
+                kAxisNames[size_t(a)], spread(6 + a, fit.scaleStderr(a), 100, "%"),
+                kAxisNames[size_t(a)], fit.rotationDegrees(a)));
+        }
+    for (size_t i = 0; i < 6; ++i)
+        if (unseen[i] || implausible[i] ||
+            fit.misalignmentStderr[i] > options.maxMisalignmentStderr) {
+            // T(r, c) multiplies the rate about c: turns about c determine it.
+            fit.axisUndetermined[size_t(kOffDiagonal[i][1])] = true;
+            fit.undetermined.push_back(
+                fmt::format("misalignment T{}{} ({})", kAxisNames[size_t(kOffDiagonal[i][0])],
+                            kAxisNames[size_t(kOffDiagonal[i][1])],
+                            spread(int(i), fit.misalignmentStderr[i], kDegrees, "degrees")));
+        }
     fit.determined = fit.converged && fit.undetermined.empty();
     return fit;
 }
 
-Result<GyroHeldOut> gyroHeldOut(std::span<const GyroMove> moves, const Vec3& bias,
-                                const GyroFitOptions& options) {
-    std::array<std::vector<GyroMove>, 2> halves;
-    for (size_t k = 0; k < moves.size(); ++k)
-        halves[k % 2].push_back(moves[k]);
+namespace {
+
+Result<GyroHeldOut> gyroCrossValidation(std::span<const GyroMove> moves, const Vec3& bias,
+                                        const GyroFitOptions& options, size_t folds) {
     GyroHeldOut out;
+    out.folds = folds;
     double sum = 0, sumUncorrected = 0;
     const GyroModel uncorrected = modelFrom(identityParameters(), bias);
-    for (size_t h = 0; h < 2; ++h) {
-        auto fit = fitGyro(halves[h], bias, options);
+    for (size_t f = 0; f < folds; ++f) {
+        std::vector<GyroMove> others;
+        for (size_t k = 0; k < moves.size(); ++k)
+            if (k % folds != f)
+                others.push_back(moves[k]);
+        auto fit = fitGyro(others, bias, options);
         if (!fit)
             return fail(fit.error(), "held-out check");
-        for (const GyroMove& move : halves[1 - h]) {
-            const double e = moveErrorDegrees(fit->model, move);
-            const double u = moveErrorDegrees(uncorrected, move);
+        for (size_t k = f; k < moves.size(); k += folds) {
+            const double e = moveErrorDegrees(fit->model, moves[k]);
+            const double u = moveErrorDegrees(uncorrected, moves[k]);
             sum += e * e;
             sumUncorrected += u * u;
             ++out.moves;
@@ -255,6 +291,78 @@ Result<GyroHeldOut> gyroHeldOut(std::span<const GyroMove> moves, const Vec3& bia
         out.rmsErrorUncorrectedDegrees = std::sqrt(sumUncorrected / double(out.moves));
     }
     return out;
+}
+
+/*
+ * The axes to advise turning about: of those the fit could not determine,
+ * the ones turned less than half as much as the most turned axis (a wander
+ * along an unturned axis's parameters loosens the others'); if none is,
+ * all of them.
+ */
+std::array<bool, 3> axesToTurn(const GyroFit& fit) {
+    std::array<bool, 3> lacking{};
+    bool any = false;
+    for (size_t a = 0; a < 3; ++a) {
+        lacking[a] = fit.axisUndetermined[a] &&
+                     fit.rotationDegrees(Eigen::Index(a)) < 0.5 * fit.rotationDegrees.maxCoeff();
+        any = any || lacking[a];
+    }
+    return any ? lacking : fit.axisUndetermined;
+}
+
+// "x", "x and z", "x, y and z".
+std::string axisList(const std::array<bool, 3>& axes) {
+    std::vector<char> named;
+    for (size_t a = 0; a < 3; ++a)
+        if (axes[a])
+            named.push_back(kAxisNames[a]);
+    std::string out;
+    for (size_t i = 0; i < named.size(); ++i)
+        out += fmt::format("{}{}", i == 0 ? "" : i + 1 == named.size() ? " and " : ", ", named[i]);
+    return out;
+}
+
+} // namespace
+
+Result<GyroHeldOut> gyroHeldOut(std::span<const GyroMove> moves, const Vec3& bias,
+                                const GyroFitOptions& options) {
+    return gyroCrossValidation(moves, bias, options, 2);
+}
+
+Result<GyroHeldOut> gyroLeaveOneMoveOut(std::span<const GyroMove> moves, const Vec3& bias,
+                                        const GyroFitOptions& options) {
+    return gyroCrossValidation(moves, bias, options, moves.size());
+}
+
+GyroVerdict judgeGyroFit(const GyroFit& fit, const std::optional<GyroHeldOut>& heldOut,
+                         size_t movesToTest, std::string_view between) {
+    GyroVerdict verdict;
+    // What the moves lack first: a fit along a direction they do not see
+    // also wanders without converging.
+    if (!fit.undetermined.empty()) {
+        const std::string axes = axisList(axesToTurn(fit));
+        verdict.text = "not applied: the moves do not determine " + fit.undetermined.front();
+        if (!axes.empty())
+            // A turn about the vertical leaves gravity where it was: the
+            // axis must lie level while the board turns about it.
+            verdict.text += fmt::format("; to fit it, turn the board about its {} ax{} between {}, "
+                                        "with that axis level",
+                                        axes, axes.size() == 1 ? "is" : "es", between);
+    } else if (!fit.converged) {
+        verdict.text =
+            fmt::format("not applied: the fit did not converge in {} iterations", fit.iterations);
+    } else if (!heldOut) {
+        verdict.text = fmt::format("not applied: {} moves are too few to test the fit on moves it "
+                                   "did not use (at least {})",
+                                   fit.moves, movesToTest);
+    } else {
+        verdict.applies = heldOut->rmsErrorDegrees < heldOut->rmsErrorUncorrectedDegrees;
+        verdict.text = fmt::format("{}: on moves it did not use it turns gravity {:.2f} degrees "
+                                   "wrong (RMS), the gyro uncorrected {:.2f}",
+                                   verdict.applies ? "applies" : "not applied",
+                                   heldOut->rmsErrorDegrees, heldOut->rmsErrorUncorrectedDegrees);
+    }
+    return verdict;
 }
 
 } // namespace accel::fit

@@ -3,8 +3,10 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "base/result.h"
@@ -74,6 +76,18 @@ double moveErrorDegrees(const GyroModel& model, const GyroMove& move);
 // moves, degrees (sum of |w_i| dt): what there is to fit each scale from.
 Vec3 rotationPerAxisDegrees(std::span<const GyroMove> moves);
 
+/*
+ * What a chip's T and K can be: the datasheet (PS-MPU-6000A, 6.1) gives the
+ * sensitivity's tolerance as +-3 % and the cross-axis sensitivity as +-2 %;
+ * a scale beyond 1 +- 10 % or a misalignment term beyond 0.1 (5.7 degrees)
+ * is three times that and more: a fit that wandered along a direction the
+ * moves do not see (K's z going to 0 while T's z column grows to match it,
+ * when the board never turns about z), or a broken file.  The
+ * accelerometer's plausibility limits (fit/plausibility.h) are the same.
+ */
+inline constexpr double kMaxGyroScaleError = 0.1;
+inline constexpr double kMaxGyroMisalignment = 0.1;
+
 struct GyroFitOptions {
     // A parameter whose standard error is above these is not determined by
     // the moves.  0.5 % of scale is what a hand-turned run reaches on each
@@ -97,6 +111,9 @@ struct GyroFit {
     // When not determined: what the moves lack, in words ("the scale of z
     // (+-1.3 %): the moves turn the board about z by 12 degrees in all").
     std::vector<std::string> undetermined;
+    // The axes the moves do not turn the board about enough: their scale,
+    // or a misalignment term that multiplies their rate, is undetermined.
+    std::array<bool, 3> axisUndetermined{};
     size_t moves = 0;
     Vec3 rotationDegrees = Vec3::Zero();   // rotationPerAxisDegrees() of the moves
     double rmsErrorDegrees = 0;            // over the moves fitted, after the fit
@@ -115,17 +132,40 @@ Result<GyroFit> fitGyro(std::span<const GyroMove> moves, const Vec3& bias,
                         const GyroFitOptions& options = {});
 
 /*
- * How the fit does on moves it did not see: the moves are split in two
- * (alternate ones), each half fitted and measured on the other.  The RMS
- * of moveErrorDegrees() over all moves, each measured by the half that did
- * not use it, and the same without correction.
+ * How the fit does on moves it did not see: the moves are dealt into folds
+ * (move k into fold k % folds), each fold measured by a fit of the others.
+ * The RMS of moveErrorDegrees() over all moves, each measured by a fit that
+ * did not use it, and the same without correction.
  */
 struct GyroHeldOut {
     double rmsErrorDegrees = 0;
     double rmsErrorUncorrectedDegrees = 0;
     size_t moves = 0;
+    size_t folds = 0; // 2: halves; moves: leave-one-move-out
 };
+// Two folds, alternate moves: a recording's dozens of moves.
 Result<GyroHeldOut> gyroHeldOut(std::span<const GyroMove> moves, const Vec3& bias,
                                 const GyroFitOptions& options = {});
+// One fold per move: the nine-pose run's eight moves, whose halves (four)
+// are too few to fit nine parameters (options.minMoves).
+Result<GyroHeldOut> gyroLeaveOneMoveOut(std::span<const GyroMove> moves, const Vec3& bias,
+                                        const GyroFitOptions& options = {});
+
+/*
+ * Whether T and K are worth applying, the one decision for a recording
+ * (calib-wizard fit --gyro) and the live nine-pose run: the fit converged,
+ * is determined, and on moves it did not use it turns gravity closer to
+ * where the accelerometer found it than the gyro does uncorrected.  The
+ * text says so, or why not, and, when the moves lack rotation about an
+ * axis, what the person could do; `between` names what the moves join
+ * ("rests", "poses").  `heldOut` is nullopt when the moves were too few to
+ * test (fewer than `movesToTest`).
+ */
+struct GyroVerdict {
+    bool applies = false;
+    std::string text; // "applies: ..." or "not applied: ..."
+};
+GyroVerdict judgeGyroFit(const GyroFit& fit, const std::optional<GyroHeldOut>& heldOut,
+                         size_t movesToTest, std::string_view between);
 
 } // namespace accel::fit
