@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "store/calibration_store.h"
 
+#include <algorithm>
 #include <array>
 #include <cctype>
 #include <cerrno>
@@ -27,6 +28,9 @@ namespace {
 
 constexpr std::string_view kFormatPrefix = "accelcal-calibration/";
 constexpr std::array<const char*, 3> kRowKeys = {"S.row0", "S.row1", "S.row2"};
+// The gyro's T, as S: one line per row ([gyro], format /3).
+constexpr std::array<const char*, 3> kGyroMisalignmentKeys = {
+    "misalignment.row0", "misalignment.row1", "misalignment.row2"};
 
 // Largest calibration file we read: a real one is well under 1 KiB.
 constexpr size_t kMaxFileSize = 64 * 1024;
@@ -88,21 +92,43 @@ Result<double> parseFinite(std::string_view text) {
     return *value;
 }
 
-// The format's version (1 or 2), or why it is not one this code reads.
+// The format's version (1 to 3), or why it is not one this code reads.
 Result<int> checkFormat(std::string_view value) {
     if (value == kCalibrationFormat)
         return 1;
     if (value == kCalibrationFormatV2)
         return 2;
+    if (value == kCalibrationFormatV3)
+        return 3;
     if (value.starts_with(kFormatPrefix))
         return fail(-EPROTONOSUPPORT,
-                    fmt::format("format '{}' is not supported (this accelcal reads '{}' and '{}')",
-                                value, kCalibrationFormat, kCalibrationFormatV2));
+                    fmt::format("format '{}' is not supported (this accelcal reads '{}', '{}' and "
+                                "'{}')",
+                                value, kCalibrationFormat, kCalibrationFormatV2,
+                                kCalibrationFormatV3));
     return fail(-EBADMSG, fmt::format("'{}' is not an accelcal calibration format", value));
 }
 
-// Assigns one [gyro] key of the file to `gyro`.
-Result<void> assignGyroField(GyroCalibration& gyro, const IniEntry& entry) {
+// Assigns one of the [gyro] keys of T and K (format /3) to `gyro`; false
+// when `entry` is none of them.
+Result<bool> assignGyroAxesField(GyroCalibration& gyro, const IniEntry& entry) {
+    const auto row =
+        std::find(kGyroMisalignmentKeys.begin(), kGyroMisalignmentKeys.end(), entry.key);
+    if (entry.key != "scale" && row == kGyroMisalignmentKeys.end())
+        return false;
+    auto v = parseTriple(entry.value);
+    if (!v)
+        return fail(v.error().code, fmt::format("{}: {}", entry.key, v.error().message));
+    GyroAxes& axes = gyro.axes ? *gyro.axes : gyro.axes.emplace();
+    if (row == kGyroMisalignmentKeys.end())
+        axes.scale = *v;
+    else
+        axes.misalignment.row(row - kGyroMisalignmentKeys.begin()) = v->transpose();
+    return true;
+}
+
+// Assigns one [gyro] key of the file to `gyro`; T and K only in format /3.
+Result<void> assignGyroField(GyroCalibration& gyro, const IniEntry& entry, int version) {
     if (entry.key == "bias" || entry.key == "bias_stderr") {
         auto v = parseTriple(entry.value);
         if (!v)
@@ -117,6 +143,16 @@ Result<void> assignGyroField(GyroCalibration& gyro, const IniEntry& entry) {
                                               entry.value, kMinGyroPoses, kMaxGyroPoses));
         gyro.poses = unsigned(*n);
         return {};
+    }
+    if (version >= 3) {
+        auto axes = assignGyroAxesField(gyro, entry);
+        if (!axes)
+            return std::unexpected(axes.error());
+        if (*axes)
+            return {};
+    } else if (entry.key == "scale" || entry.key.starts_with("misalignment.")) {
+        return fail(-EBADMSG,
+                    fmt::format("'{}' in [gyro] needs format {}", entry.key, kCalibrationFormatV3));
     }
     return fail(-EBADMSG, fmt::format("unknown key '{}' in [gyro]", entry.key));
 }
@@ -365,7 +401,11 @@ std::string formatCalibration(const CalibrationRecord& record) {
            "# A = S (V - O): V = raw counts x scale (m/s^2), O in m/s^2, S dimensionless.\n"
            "# The corrected frame is the sensor's own, up to a small rotation.\n"
            "[calibration]\n";
-    out += fmt::format("format = {}\n", record.gyro ? kCalibrationFormatV2 : kCalibrationFormat);
+    // The oldest format that holds the record: older readers keep reading
+    // what they can, and refuse what they would misapply.
+    out += fmt::format("format = {}\n", !record.gyro        ? kCalibrationFormat
+                                        : record.gyro->axes ? kCalibrationFormatV3
+                                                            : kCalibrationFormatV2);
     out += fmt::format("id = {}\n", record.id);
     out += fmt::format("device = {}\n", record.device);
     out += fmt::format("created = {}\n", formatTimestampUs(record.createdAtUs));
@@ -408,6 +448,15 @@ std::string formatCalibration(const CalibrationRecord& record) {
         out += "\nbias_stderr = ";
         appendVector(out, record.gyro->biasStderr);
         out += fmt::format("\nposes = {}\n", record.gyro->poses);
+        if (const std::optional<GyroAxes>& axes = record.gyro->axes) {
+            out += "scale = ";
+            appendVector(out, axes->scale);
+            for (size_t row = 0; row < kGyroMisalignmentKeys.size(); ++row) {
+                out += fmt::format("\n{} = ", kGyroMisalignmentKeys[row]);
+                appendVector(out, axes->misalignment.row(Eigen::Index(row)));
+            }
+            out += '\n';
+        }
     }
     if (record.gyroThermal)
         appendThermalSection(out, kGyroThermalSection, *record.gyroThermal);
@@ -466,7 +515,7 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
         } else if (entry.section == kGyroSection && version >= 2) {
             if (!record.gyro)
                 record.gyro.emplace();
-            if (auto ok = assignGyroField(*record.gyro, entry); !ok)
+            if (auto ok = assignGyroField(*record.gyro, entry, version); !ok)
                 return fail(ok.error(), where);
         } else if (entry.section.empty()) {
             return fail(-EBADMSG, fmt::format("{}: '{}' outside a section", where, entry.key));
@@ -490,6 +539,13 @@ Result<CalibrationRecord> parseCalibration(std::string_view text) {
         for (const char* required : {"bias", "bias_stderr", "poses"})
             if (!seen.contains({kGyroSection, required}))
                 return fail(-EBADMSG, fmt::format("[gyro] {} is missing", required));
+    if (record.gyro && record.gyro->axes) {
+        if (!seen.contains({kGyroSection, "scale"}))
+            return fail(-EBADMSG, "[gyro] scale is missing");
+        for (const char* required : kGyroMisalignmentKeys)
+            if (!seen.contains({kGyroSection, required}))
+                return fail(-EBADMSG, fmt::format("[gyro] {} is missing", required));
+    }
     for (const ThermalSectionSpec& spec : kThermalSections) {
         std::optional<ThermalDrift>& model = record.*spec.model;
         if (!model)

@@ -61,6 +61,9 @@
  * A file with [gyro] is format accelcal-calibration/2 (an accelcald that
  * reads /1 only refuses it rather than serving an uncorrected gyro); one
  * without it is written as /1, byte for byte as before, and both load.
+ * A [gyro] with the gyro's scale and misalignment makes the file /3 (an
+ * accelcald that reads up to /2 refuses it, by its format line); one
+ * without them is written as /2, byte for byte as before.
  *
  * Numbers are written by base/number_format.h: locale-independent and
  * bit-exact on the way back.
@@ -69,6 +72,7 @@ namespace accel {
 
 inline constexpr std::string_view kCalibrationFormat = "accelcal-calibration/1";
 inline constexpr std::string_view kCalibrationFormatV2 = "accelcal-calibration/2";
+inline constexpr std::string_view kCalibrationFormatV3 = "accelcal-calibration/3";
 
 struct CalibrationRecord {
     CalibrationModel model;

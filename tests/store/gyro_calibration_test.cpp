@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 /*
- * The gyro's bias in the calibration store (store/gyro_calibration.h): a
- * [gyro] section in format accelcal-calibration/2, exact round trips, and
- * every file written before it (format /1) still loading as it did.
+ * The gyro in the calibration store (store/gyro_calibration.h): its bias,
+ * a [gyro] section in format accelcal-calibration/2, and its scale and
+ * misalignment, which make the file /3; exact round trips, every file
+ * written before (formats /1 and /2) loading and written as it was, and
+ * hostile values refused with the key and the bound.
  */
+#include <cerrno>
+#include <filesystem>
+#include <limits>
+#include <span>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -50,12 +56,58 @@ CalibrationRecord withGyro() {
     return r;
 }
 
+CalibrationRecord withGyroAxes() {
+    CalibrationRecord r = withGyro();
+    GyroAxes axes;
+    axes.scale << 1.0213456789012345, 0.97612345678901234, 1.0091;
+    axes.misalignment << 1, 0.011234567890123, -0.017, -0.0091, 1, 0.014, 0.019, -0.0103, 1;
+    r.gyro->axes = axes;
+    return r;
+}
+
 std::string replaced(std::string text, const std::string& from, const std::string& to) {
     const size_t at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     if (at != std::string::npos)
         text.replace(at, from.size(), to);
     return text;
+}
+
+// A file with the gyro's bias as accelcald wrote it before its scale, byte
+// for byte: today's file with a [gyro], format /2.
+std::string formatTwoFile() {
+    return replaced(kTodaysFile, "accelcal-calibration/1", "accelcal-calibration/2") +
+           "\n[gyro]\nbias = 0.0261 -0.0402 0.0139\nbias_stderr = 4e-05 3e-05 5e-05\nposes = 9\n";
+}
+
+// `record` is written in `format` with `section` in its text, and reads back
+// exactly.
+void expectRoundTrip(const CalibrationRecord& record, const std::string& format,
+                     const std::string& section) {
+    const std::string text = formatCalibration(record);
+    EXPECT_NE(text.find("format = " + format + "\n"), std::string::npos) << text;
+    EXPECT_NE(text.find(section), std::string::npos) << text;
+    Result<CalibrationRecord> back = parseCalibration(text);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_TRUE(sameRecord(*back, record));
+}
+
+struct Hostile {
+    std::string from, to, why;
+    bool withAxes = false; // an edit of the file with T and K (else with the bias alone)
+};
+
+// The good file with each case's edit is refused, the message holding its
+// `why`.
+void expectRefused(const std::string& good, const std::string& goodWithAxes,
+                   std::span<const Hostile> cases) {
+    for (const Hostile& c : cases) {
+        Result<CalibrationRecord> r =
+            parseCalibration(replaced(c.withAxes ? goodWithAxes : good, c.from, c.to));
+        ASSERT_FALSE(r) << c.to;
+        EXPECT_NE(r.error().message.find(c.why), std::string::npos)
+            << c.to << ": " << r.error().message;
+    }
 }
 
 TEST(GyroStore, TodaysFileLoadsAsItDid) {
@@ -69,18 +121,10 @@ TEST(GyroStore, TodaysFileLoadsAsItDid) {
 }
 
 TEST(GyroStore, BiasRoundTripsExactlyInFormatTwo) {
-    const CalibrationRecord record = withGyro();
-    const std::string text = formatCalibration(record);
-    EXPECT_NE(text.find("format = accelcal-calibration/2\n"), std::string::npos);
-    EXPECT_NE(text.find("\n[gyro]\nbias = 0.026179938779914945 -0.04014257279586957 "
-                        "0.013962634015954637\nbias_stderr = 4.1e-05 3e-05 5.123e-05\n"
-                        "poses = 9\n"),
-              std::string::npos)
-        << text;
-    Result<CalibrationRecord> back = parseCalibration(text);
-    ASSERT_TRUE(back) << back.error().message;
-    ASSERT_TRUE(back->gyro);
-    EXPECT_TRUE(sameRecord(*back, record));
+    expectRoundTrip(withGyro(), "accelcal-calibration/2",
+                    "\n[gyro]\nbias = 0.026179938779914945 -0.04014257279586957 "
+                    "0.013962634015954637\nbias_stderr = 4.1e-05 3e-05 5.123e-05\n"
+                    "poses = 9\n");
 }
 
 TEST(GyroStore, FormatTwoWithoutAGyroLoads) {
@@ -102,21 +146,35 @@ TEST(GyroStore, GyroSectionNeedsFormatTwo) {
 
 TEST(GyroStore, LaterFormatsAreRefusedByName) {
     Result<CalibrationRecord> r =
-        parseCalibration(replaced(kTodaysFile, "accelcal-calibration/1", "accelcal-calibration/3"));
+        parseCalibration(replaced(kTodaysFile, "accelcal-calibration/1", "accelcal-calibration/4"));
     ASSERT_FALSE(r);
-    EXPECT_NE(r.error().message.find("not supported"), std::string::npos) << r.error().message;
+    EXPECT_EQ(r.error().code, -EPROTONOSUPPORT);
+    EXPECT_NE(r.error().message.find("format 'accelcal-calibration/4' is not supported (this "
+                                     "accelcal reads 'accelcal-calibration/1', "
+                                     "'accelcal-calibration/2' and 'accelcal-calibration/3')"),
+              std::string::npos)
+        << r.error().message;
 }
 
-TEST(GyroStore, BadGyroSectionsAreRefusedWithTheLine) {
+/*
+ * Each refused with the key and the bound; for T and K those are what a
+ * local user who can write the file (or a broken disk) would put in, values
+ * no chip has, and the file is not taken (the daemon keeps what it had:
+ * store_faults_test.cpp).  The bounds: the datasheet's +-3 % sensitivity
+ * and +-2 % cross-axis, three times over (1 +- 0.1, 0.1).
+ */
+TEST(GyroStore, BadOrHostileGyroSectionsAreRefusedWithTheKeyAndTheBound) {
     const std::string good = formatCalibration(withGyro());
+    const std::string withAxes = formatCalibration(withGyroAxes());
     const std::string bias = "bias = 0.026179938779914945 -0.04014257279586957 "
                              "0.013962634015954637";
     const std::string stderrLine = "bias_stderr = 4.1e-05 3e-05 5.123e-05";
     // [metrics] has a "poses" too: the gyro's is the one after its stderr.
     const std::string kPoses = "5.123e-05\nposes = 9";
-    const struct {
-        std::string from, to, why;
-    } cases[] = {
+    const std::string scale = "scale = 1.0213456789012345 0.9761234567890124 1.0091";
+    const std::string row0 = "misalignment.row0 = 1 0.011234567890123 -0.017";
+    const std::string row2 = "misalignment.row2 = 0.019 -0.0103 1";
+    const Hostile cases[] = {
         {bias, "bias = 2 0 0", "bias 2 rad/s is not within"},
         {bias, "bias = nan 0 0", "not a finite number"},
         {bias, "bias = 0 0", "expected 3 numbers"},
@@ -124,15 +182,37 @@ TEST(GyroStore, BadGyroSectionsAreRefusedWithTheLine) {
         {kPoses, "5.123e-05\nposes = 1", "poses: '1' is not a pose count"},
         {kPoses, "5.123e-05\nposes = 9x", "poses: '9x'"},
         {kPoses, "5.123e-05\nposes = 9\nbias = 0 0 0", "given twice"},
-        {kPoses, "5.123e-05\nposes = 9\nscale = 1", "unknown key 'scale' in [gyro]"},
+        {kPoses, "5.123e-05\nposes = 9\nscale = 1 1 1",
+         "'scale' in [gyro] needs format accelcal-calibration/3"},
+        {kPoses, "5.123e-05\nposes = 9\nmisalignment.row0 = 1 0 0",
+         "'misalignment.row0' in [gyro] needs format accelcal-calibration/3"},
+        {kPoses, "5.123e-05\nposes = 9\nkx = 1", "unknown key 'kx' in [gyro]"},
         {kPoses, "5.123e-05\n", "[gyro] poses is missing"},
+        {scale, "scale = 1.2 1 1", "[gyro] scale 1.2 is not within 1 +- 0.1", true},
+        {scale, "scale = 1 0.89 1", "[gyro] scale 0.89 is not within 1 +- 0.1", true},
+        {scale, "scale = 0 1 1", "[gyro] scale 0 is not within", true},
+        {scale, "scale = -1 1 1", "[gyro] scale -1 is not within", true},
+        {scale, "scale = 1e308 1 1", "[gyro] scale 1e+308 is not within", true},
+        {scale, "scale = nan 1 1", "scale: 'nan' is not a finite number", true},
+        {scale, "scale = inf 1 1", "scale: 'inf' is not a finite number", true},
+        {scale, "scale = 1 1", "scale: expected 3 numbers, got 2", true},
+        {scale, "scale = 1 1 1 1", "scale: expected 3 numbers, got more", true},
+        {scale, "scale = 1 one 1", "scale: 'one' is not a number", true},
+        {scale + "\n", "", "[gyro] scale is missing", true},
+        {row0, "misalignment.row0 = 1 0.5 0", "misalignment.row0: 0.5 is not within +-0.1", true},
+        {row0, "misalignment.row0 = 1 -0.11 0", "misalignment.row0: -0.11 is not within +-0.1",
+         true},
+        {row0, "misalignment.row0 = 2 0 0", "misalignment.row0: 2 on the diagonal, which must be 1",
+         true},
+        {row2, "misalignment.row2 = 0 0 0.99", "misalignment.row2: 0.99 on the diagonal", true},
+        {row2, "misalignment.row2 = 0 0 nan", "misalignment.row2: 'nan' is not a finite number",
+         true},
+        {row2 + "\n", "", "[gyro] misalignment.row2 is missing", true},
+        {row2, row2 + "\nmisalignment.row3 = 0 0 1", "unknown key 'misalignment.row3' in [gyro]",
+         true},
+        {row2, row2 + "\nscale = 1 1 1", "given twice", true},
     };
-    for (const auto& c : cases) {
-        Result<CalibrationRecord> r = parseCalibration(replaced(good, c.from, c.to));
-        ASSERT_FALSE(r) << c.to;
-        EXPECT_NE(r.error().message.find(c.why), std::string::npos)
-            << c.to << ": " << r.error().message;
-    }
+    expectRefused(good, withAxes, cases);
 }
 
 TEST(GyroStore, InvalidRecordsAreNeverWritten) {
@@ -143,6 +223,58 @@ TEST(GyroStore, InvalidRecordsAreNeverWritten) {
     r.gyro->poses = 0;
     EXPECT_FALSE(validateCalibration(r));
     EXPECT_TRUE(validateCalibration(withGyro()));
+}
+
+TEST(GyroStore, FormatTwoLoadsAndIsWrittenAsItWas) {
+    Result<CalibrationRecord> r = parseCalibration(formatTwoFile());
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_TRUE(r->gyro);
+    EXPECT_FALSE(r->gyro->axes);
+    EXPECT_EQ(r->gyro->bias, Vec3(0.0261, -0.0402, 0.0139));
+    EXPECT_EQ(formatCalibration(*r), formatTwoFile());
+}
+
+TEST(GyroStore, ScaleAndMisalignmentRoundTripExactlyInFormatThree) {
+    const CalibrationRecord record = withGyroAxes();
+    expectRoundTrip(record, "accelcal-calibration/3",
+                    "poses = 9\nscale = 1.0213456789012345 0.9761234567890124 1.0091\n"
+                    "misalignment.row0 = 1 0.011234567890123 -0.017\n"
+                    "misalignment.row1 = -0.0091 1 0.014\n"
+                    "misalignment.row2 = 0.019 -0.0103 1\n");
+    // T K as the daemon applies it.
+    const Mat3 tk = record.gyro->axes->matrix();
+    EXPECT_EQ(tk(0, 1), 0.011234567890123 * record.gyro->axes->scale.y());
+    EXPECT_EQ(tk(2, 2), 1.0091);
+    // The bias alone again: /2, as before.
+    CalibrationRecord biasOnly = record;
+    biasOnly.gyro->axes.reset();
+    EXPECT_NE(formatCalibration(biasOnly).find("format = accelcal-calibration/2\n"),
+              std::string::npos);
+}
+
+TEST(GyroStore, FormatThreeWithoutAScaleLoads) {
+    Result<CalibrationRecord> r = parseCalibration(
+        replaced(formatTwoFile(), "accelcal-calibration/2", "accelcal-calibration/3"));
+    ASSERT_TRUE(r) << r.error().message;
+    ASSERT_TRUE(r->gyro);
+    EXPECT_FALSE(r->gyro->axes);
+}
+
+TEST(GyroStore, RecordsWithScalesNoChipHasAreNeverWritten) {
+    CalibrationRecord r = withGyroAxes();
+    r.gyro->axes->scale.y() = 1.5;
+    EXPECT_FALSE(validateCalibration(r));
+    r = withGyroAxes();
+    r.gyro->axes->misalignment(1, 0) = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_FALSE(validateCalibration(r));
+    r = withGyroAxes();
+    r.gyro->axes->misalignment(1, 1) = 1.01;
+    EXPECT_FALSE(validateCalibration(r));
+    test::TempDir dir;
+    const std::string path = dir.file("calibration.conf");
+    EXPECT_FALSE(saveCalibration(path, r));
+    EXPECT_FALSE(std::filesystem::exists(path));
+    EXPECT_TRUE(validateCalibration(withGyroAxes()));
 }
 
 } // namespace
