@@ -123,6 +123,7 @@ Result<void> CalibrationWizard::start(const WizardOptions& options) {
     detect_ = options.anyOrder;
     settledRun_.reset();
     tracker_ = {};
+    gyroMoves_.start(options.rateHz);
     lastTimestampNs_.reset();
     timeNs_ = 0;
     periodNs_ = options.rateHz > 0 ? static_cast<int64_t>(kNsPerSecond / options.rateHz)
@@ -211,7 +212,11 @@ int64_t CalibrationWizard::sampleTime(int64_t timestampNs) {
 
 void CalibrationWizard::feed(std::span<const Sample> input) {
     for (Sample sample : input) {
-        sample.timestampNs = sampleTime(sample.timestampNs);
+        const int64_t rawNs = sample.timestampNs;
+        sample.timestampNs = sampleTime(rawNs);
+        // The moves between poses, also in review: Extend() continues the run.
+        if (state_ != WizardState::Idle && state_ != WizardState::Failed)
+            gyroMoves_.add(rawNs, sample.timestampNs, sample.gyroCounts);
         if (state_ == WizardState::Waiting)
             feedWaiting(sample);
         else if (state_ == WizardState::Capturing)
@@ -441,7 +446,9 @@ void CalibrationWizard::completeCapture() {
     pose.lastNs = samples.back().timestampNs;
     pose.counts = std::move(counts);
     pose.temperatureC = meanTemperature(samples);
-    pose.gyroMean = meanGyroCounts(samples);
+    pose.gyroMean = meanStillGyroCounts(samples, std::llround(kGyroEdgeSeconds * kNsPerSecond));
+    gyroMoves_.poseCaptured(target, design_[target - 1].label, pose.mean, pose.firstNs,
+                            pose.lastNs);
     captured_[target - 1] = std::move(pose);
     // The board still lies there: this rest is done with, the next pose
     // needs a new one.
@@ -537,6 +544,7 @@ void CalibrationWizard::cancel() {
     captured_.clear();
     pose_ = 0;
     tracker_ = {};
+    gyroMoves_.clear();
     report_.reset();
     setProgress(0);
     setState(WizardState::Idle);

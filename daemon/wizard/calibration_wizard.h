@@ -16,6 +16,7 @@
 #include "capture/still_detector.h"
 #include "fit/gravity.h"
 #include "sensor/sample.h"
+#include "wizard/gyro_moves.h"
 
 namespace accel {
 
@@ -141,6 +142,9 @@ public:
     const std::string& lastError() const { return lastError_; }
     // The gyro's mean counts of each captured pose that has one (gyro_pose.h).
     std::vector<Vec3> gyroPoseMeans() const;
+    // The gyro's readings of the moves between the poses captured, in the
+    // order they were captured (gyro_moves.h).
+    const GyroMoveRecorder& gyroMoves() const { return gyroMoves_; }
 
 private:
     struct CapturedPose {
@@ -200,6 +204,7 @@ private:
     int64_t timeNs_ = 0;
     int64_t periodNs_ = 0;
     StillTracker tracker_;
+    GyroMoveRecorder gyroMoves_;
     std::optional<CalibrationReport> report_;
     std::string lastError_;
 };
