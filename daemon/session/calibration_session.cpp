@@ -8,6 +8,7 @@
 #include "capture/capture.h"
 #include "session/calibration_record.h"
 #include "session/gyro_bias.h"
+#include "session/gyro_scale.h"
 
 namespace accel {
 
@@ -146,14 +147,37 @@ Result<std::string> CalibrationSession::fit(const std::string& caller) {
                     fmt::format("Failed to fit: {} of {} poses captured", wizard_.capturedCount(),
                                 wizard_.poseCount()));
     // Nine to eighteen pose means and their leave-one-out refits: a few
-    // milliseconds, well within a method call.
+    // milliseconds, well within a method call.  The wizard's Finished waits
+    // for the gyro's verdict, which it then carries too.
+    heldFinished_.emplace();
     auto outcome = wizard_.fit();
-    changed();
-    if (!outcome)
+    std::optional<std::pair<bool, std::string>> finish = std::move(*heldFinished_);
+    heldFinished_.reset();
+    fittedGyro_.reset();
+    if (!outcome) {
+        if (finish && listener_)
+            listener_->finished(finish->first, finish->second);
+        changed();
         return fail(ErrorKind::Rejected, "Calibration rejected: " + rejectionText(outcome.error()));
+    }
     nlohmann::json report = reportToJson(*outcome);
-    if (std::optional<GyroCalibration> gyro = gyroBiasOf(wizard_, device_))
-        report["gyro"] = gyroBiasToJson(*gyro);
+    if (std::optional<GyroCalibration> gyro = gyroBiasOf(wizard_, device_)) {
+        // The moves between the poses, integrated some 19 times an
+        // iteration for each of nine fits: at most 200 readings a second
+        // of them (wizard/gyro_moves.h), tens of milliseconds in all.
+        const GyroScaleOutcome scale =
+            fitGyroScaleOfRun(wizard_, *outcome, device_->gyroScale, gyro->bias);
+        gyro->axes = scale.axes();
+        report["gyro"] = gyroRunToJson(*gyro, scale);
+        log::info("Gyro scale and misalignment from {} moves between the poses: {}", scale.moves,
+                  scale.verdict.text);
+        if (finish)
+            finish->second += "; the gyro's scale and misalignment: " + scale.verdict.text;
+        fittedGyro_ = std::move(gyro);
+    }
+    if (finish && listener_)
+        listener_->finished(finish->first, finish->second);
+    changed();
     return report.dump();
 }
 
@@ -169,7 +193,7 @@ Result<void> CalibrationSession::save(const std::string& caller, SaveDone done) 
 
     CalibrationRecord record = makeCalibrationRecord(*report, wizard_.options().device,
                                                      currentTimeUs(), newCalibrationId());
-    record.gyro = gyroBiasOf(wizard_, device_);
+    record.gyro = fittedGyro_; // as Fit reported it
     saving_ = Saving{generation_, caller, record.id};
     committer_.commitCalibration(record, [this, done = std::move(done)](Result<void> committed) {
         const Saving finished = *saving_;
@@ -259,6 +283,10 @@ void CalibrationSession::progress(double fraction) {
 }
 
 void CalibrationSession::finished(bool ok, const std::string& message) {
+    if (heldFinished_) {
+        *heldFinished_ = std::make_pair(ok, message);
+        return;
+    }
     if (listener_)
         listener_->finished(ok, message);
 }

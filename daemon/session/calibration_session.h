@@ -7,12 +7,14 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "base/result.h"
 #include "capture/pose_design.h"
 #include "sensor/sample.h"
 #include "session/calibration_committer.h"
 #include "session/start_request.h"
+#include "store/gyro_calibration.h"
 #include "wizard/calibration_wizard.h"
 
 namespace accel {
@@ -144,6 +146,12 @@ private:
     std::string owner_;
     uint64_t generation_ = 0; // counts sessions, so a late completion knows its own
     std::optional<Saving> saving_;
+    // The gyro's bias (and T and K, when they apply) as the last Fit gave
+    // them: what Save stores.
+    std::optional<GyroCalibration> fittedGyro_;
+    // Set during Fit: the wizard's finished() is held here, to be sent with
+    // the gyro's verdict added.
+    std::optional<std::optional<std::pair<bool, std::string>>> heldFinished_;
 };
 
 } // namespace accel

@@ -6,6 +6,7 @@ session_sources = files(
     'calibration_record.cpp',
     'calibration_session.cpp',
     'gyro_bias.cpp',
+    'gyro_scale.cpp',
     'start_request.cpp',
 )
 

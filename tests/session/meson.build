@@ -9,3 +9,9 @@ test('session-gyro-bias',
     executable('session-gyro-bias-test', 'gyro_bias_test.cpp',
         dependencies: [session_dep, gtest_dep]),
     suite: 'unit')
+# ... and its scale and misalignment from the moves between them (issue 24,
+# item 4).
+test('session-gyro-scale',
+    executable('session-gyro-scale-test', 'gyro_scale_test.cpp',
+        dependencies: [session_dep, test_support_dep, gtest_dep]),
+    suite: 'unit')

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "held_committer.h"
 #include "session/calibration_record.h"
 #include "session/calibration_session.h"
 #include "support/simulated_mpu6050.h"
@@ -16,24 +17,9 @@
 namespace accel {
 namespace {
 
+using test::HeldCommitter;
 using test::SensorOptions;
 using test::SimulatedMpu6050;
-
-// A store whose writes complete when the test says so.
-struct HeldCommitter : CalibrationCommitter {
-    std::vector<CalibrationRecord> records;
-    std::vector<Completion> pending;
-    void commitCalibration(const CalibrationRecord& record, Completion done) override {
-        records.push_back(record);
-        pending.push_back(std::move(done));
-    }
-    void complete(Result<void> outcome) {
-        ASSERT_FALSE(pending.empty());
-        Completion done = std::move(pending.front());
-        pending.erase(pending.begin());
-        done(std::move(outcome));
-    }
-};
 
 struct Events : CalibrationSession::Listener {
     unsigned changes = 0;
