@@ -69,6 +69,10 @@
     <property name="Temperature" type="d" access="read"/>
     <!-- The die temperature the calibration was made at, degC (NaN: unknown). -->
     <property name="CalibrationTemperature" type="d" access="read"/>
+    <!-- The gyro's scale factors K (x, y, z) and misalignment T (9, row-major, ones on its
+         diagonal) applied: W = T K (v - GyroBias).  Empty when the calibration has none. -->
+    <property name="GyroScale" type="ad" access="read"/>
+    <property name="GyroMisalignment" type="ad" access="read"/>
     <!-- The gyro's bias subtracted from every gyro reading now, rad/s (x, y, z). -->
     <property name="GyroBias" type="ad" access="read"/>
     <!-- Where GyroBias comes from: "estimate" (the board's natural rests), "calibration" or "none". -->

@@ -45,6 +45,10 @@ struct CalibrationStatus {
     // The die temperature the calibration was made at, degC; NaN: unknown
     // (uncalibrated, no temperature channel, or an older store).
     double temperatureC = std::numeric_limits<double>::quiet_NaN();
+    // The gyro's K (3) and T (9, row-major) applied, W = T K (v - b); empty
+    // when the calibration has none (the gyro is in the chip's own axes).
+    std::vector<double> gyroScale;
+    std::vector<double> gyroMisalignment;
 };
 
 /*

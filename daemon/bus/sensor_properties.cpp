@@ -47,6 +47,14 @@ const SensorProperty kSensorProperties[] = {
     {"Temperature", "d", [](const SensorState& s) { return PropertyValue(s.temperatureC); }},
     {"CalibrationTemperature", "d",
      [](const SensorState& s) { return PropertyValue(s.calibration.temperatureC); }},
+    {"GyroScale", "ad",
+     [](const SensorState& s) {
+         return PropertyValue(std::span<const double>(s.calibration.gyroScale));
+     }},
+    {"GyroMisalignment", "ad",
+     [](const SensorState& s) {
+         return PropertyValue(std::span<const double>(s.calibration.gyroMisalignment));
+     }},
     {"GyroBias", "ad",
      [](const SensorState& s) { return PropertyValue(std::span<const double>(s.gyroBias.bias)); }},
     {"GyroBiasSource", "s", [](const SensorState& s) { return text(s.gyroBias.source); }},

@@ -32,6 +32,8 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
             w -= *gyroBias;
         if (gyroThermal)
             w -= gyroThermal->changeSince(gyroBiasTemperatureC, sample.temperatureC);
+        if (gyroAxes)
+            w = *gyroAxes * w;
         reading.gyro = std::array<double, 3>{w.x(), w.y(), w.z()};
     }
     return reading;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include "fit/model.h"
 #include "fit/thermal.h"
@@ -33,6 +34,9 @@ struct Correction {
      */
     const ThermalDrift* thermal = nullptr;
     double calibrationTemperatureC = std::numeric_limits<double>::quiet_NaN();
+    // The gyro's T K ([gyro] scale and misalignment), applied once the bias
+    // is off: W = T K (v - b), the accelerometer's axes.  Unset: the chip's.
+    std::optional<Mat3> gyroAxes;
     // The gyro: W = counts x in_anglvel_scale - bias (rad/s); 0: no gyro,
     // null bias: none calibrated (the readings are then the chip's own).
     double gyroScale = 0;

@@ -185,6 +185,13 @@ CalibrationStatus CalibrationState::status(double localGravity) const {
     status.id = active_->id;
     if (active_->temperatureC)
         status.temperatureC = *active_->temperatureC;
+    if (active_->gyro && active_->gyro->axes) {
+        const GyroAxes& axes = *active_->gyro->axes;
+        status.gyroScale.assign(axes.scale.begin(), axes.scale.end());
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                status.gyroMisalignment.push_back(axes.misalignment(i, j));
+    }
     return status;
 }
 

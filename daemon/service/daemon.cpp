@@ -261,6 +261,9 @@ Correction Daemon::correction() const {
         correction.calibrationTemperatureC =
             active->temperatureC.value_or(std::numeric_limits<double>::quiet_NaN());
     }
+    // The calibration's T K: the bias in use (refined or not) comes off under it.
+    if (const auto& active = calibration_.active(); active && active->gyro && active->gyro->axes)
+        correction.gyroAxes = active->gyro->axes->matrix();
     return correction;
 }
 
@@ -282,7 +285,7 @@ void Daemon::onSamples(std::span<const Sample> samples) {
     bus_->sensor().setTemperature(latest_->temperatureC);
     session_->feed(samples);
     drift_.watch(readings_);
-    gyroBias_.watch(readings_, current.gyroBias);
+    gyroBias_.watch(readings_, current.gyroBias, current.gyroAxes);
     idle_.answerReadings(); // GetReadings that woke the sensor
     if (started || !ready_)
         notifyStatus();

@@ -4,6 +4,8 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/LU>
+
 #include "base/log.h"
 
 namespace accel {
@@ -11,6 +13,16 @@ namespace accel {
 namespace {
 
 constexpr double kDegreesPerRadian = 180.0 / std::numbers::pi;
+
+// `reading` with its gyro back in the chip's axes: `undo` is (T K)^-1.
+Reading inChipAxes(const Reading& reading, const Mat3& undo) {
+    Reading out = reading;
+    if (out.gyro) {
+        const Vec3 w = undo * Vec3((*out.gyro)[0], (*out.gyro)[1], (*out.gyro)[2]);
+        out.gyro = std::array<double, 3>{w.x(), w.y(), w.z()};
+    }
+    return out;
+}
 
 } // namespace
 
@@ -59,10 +71,20 @@ void GyroBiasWatch::endRest() {
         publish();
 }
 
-void GyroBiasWatch::watch(std::span<const Reading> readings, const Vec3* applied) {
+void GyroBiasWatch::watch(std::span<const Reading> readings, const Vec3* applied,
+                          const std::optional<Mat3>& appliedAxes) {
     // A device without a gyro (or with it off): nothing to estimate.
     if (readings.empty() || !readings.front().gyro)
         return;
+    // T K came last in the correction: undone, the rests are of the chip's
+    // own axes, where the bias is (a buffer kept: no allocation per batch).
+    if (appliedAxes) {
+        const Mat3 undo = appliedAxes->inverse();
+        inChipAxes_.clear();
+        for (const Reading& reading : readings)
+            inChipAxes_.push_back(inChipAxes(reading, undo));
+        readings = inChipAxes_;
+    }
     // A copy: a rest that settles mid-batch changes what bias() points at.
     std::array<double, 3> subtracted{};
     if (applied)

@@ -4,6 +4,7 @@
 #include <functional>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "bus/calibrator_controller.h"
 #include "drift/gyro_bias_estimator.h"
@@ -47,8 +48,11 @@ public:
     void follow();
     // The stream stopped (idle, lost): a rest in progress ends here.
     void endRest();
-    // A batch, corrected with `applied` (what bias() was for it).
-    void watch(std::span<const Reading> readings, const Vec3* applied);
+    // A batch, corrected with `applied` (what bias() was for it) and then
+    // `appliedAxes` (the calibration's T K, undone here: the rests are of the
+    // chip's own output, and the estimate replaces b under T K).
+    void watch(std::span<const Reading> readings, const Vec3* applied,
+               const std::optional<Mat3>& appliedAxes = std::nullopt);
     void publish();
 
     const GyroBiasEstimator& estimator() const { return estimator_; }
@@ -61,7 +65,8 @@ private:
     void followThermal();
 
     GyroBiasEstimator estimator_;
-    std::optional<Vec3> settled_; // the last settled estimate
+    std::optional<Vec3> settled_;     // the last settled estimate
+    std::vector<Reading> inChipAxes_; // watch()'s batch without T K
 };
 
 } // namespace accel

@@ -24,7 +24,7 @@ TEST(SensorProperties, EachNameAndSignatureOnce) {
             << p.name;
         EXPECT_EQ(findSensorProperty(p.name), &p);
     }
-    EXPECT_EQ(names.size(), 28u);
+    EXPECT_EQ(names.size(), 30u);
     EXPECT_EQ(findSensorProperty("NoSuchProperty"), nullptr);
 }
 

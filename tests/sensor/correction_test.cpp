@@ -158,5 +158,25 @@ TEST(Correction, GyroThermalDriftIsAppliedAtEachSamplesTemperature) {
     EXPECT_NEAR((*c.apply(s, 6).gyro)[0], 0.1 - 0.02, 1e-12);
 }
 
+// The gyro's T K (issue 24, item 4): W = T K (v - b), the bias off first,
+// the chip's own output kept beside it.
+TEST(Correction, GyroScaleAndMisalignmentComeAfterTheBias) {
+    Correction c;
+    c.scale = 0.000598;
+    c.gyroScale = 0.001;
+    const Vec3 bias(0.02, -0.03, 0.01);
+    c.gyroBias = &bias;
+    c.gyroAxes = (Mat3() << 1.02, 0.01, 0, -0.02, 0.98, 0.005, 0, 0.03, 1.01).finished();
+    Sample s = sampleOf(0, 0, 16384);
+    s.gyroCounts = std::array<int16_t, 3>{100, -200, 300};
+    const Reading r = c.apply(s, 1);
+    ASSERT_TRUE(r.gyro);
+    const Vec3 want = *c.gyroAxes * (Vec3(0.1, -0.2, 0.3) - bias);
+    for (int a = 0; a < 3; ++a)
+        EXPECT_NEAR((*r.gyro)[size_t(a)], want(a), 1e-15) << a;
+    EXPECT_NEAR((*r.gyro)[0], 1.02 * 0.08 + 0.01 * -0.17, 1e-15);
+    EXPECT_DOUBLE_EQ(r.gyroRaw[1], -0.2); // the chip's own, nothing applied
+}
+
 } // namespace
 } // namespace accel
