@@ -7,6 +7,7 @@
 
 #include "screen_text.h"
 #include "views/calibration_view.h"
+#include "views/gyro_summary.h"
 #include "views/summary.h"
 
 namespace accel::cli {
@@ -104,6 +105,60 @@ TEST(CalibrationView, ChangeIsWhatReadingsSee) {
     CalibrationModel d;
     d.S(2, 2) = 1.01;
     EXPECT_NEAR(compareModels(a, d, 9.8).max, 9.8 * (1 - 1 / 1.01), 1e-3);
+}
+
+// The live run's gyro (Fit's "gyro", session/gyro_scale.h): the offline
+// names, no file units; and one too short to fit, with its verdict alone.
+TEST(GyroSummary, TheLiveRunsGyroReadsAsTheRecordingsDoes) {
+    nlohmann::json gyro{
+        {"bias", {0.01, -0.02, 0.005}},
+        {"bias_stderr", {1e-5, 2e-5, 1e-5}},
+        {"poses", 9},
+        {"rests", 9},
+        {"units", "rad/s"},
+        {"moves", 8},
+        {"moves_dropped", 1},
+        {"rotation_deg", {450, 355, 301}},
+        {"scale", {0.9858, 1.0123, 1.0150}},
+        {"scale_stderr", {7.7e-4, 1e-3, 1.2e-3}},
+        {"misalignment", {{1, -0.0008, -0.0092}, {-0.0079, 1, 0.005}, {0, 0.006, 1}}},
+        {"misalignment_stderr", {0.001, 0.002, 0.001, 0.002, 0.001, 0.003}},
+        {"determined", true},
+        {"undetermined", nlohmann::json::array()},
+        {"converged", true},
+        {"rms_error_deg", 0.016},
+        {"rms_error_uncorrected_deg", 1.77},
+        {"held_out",
+         {{"moves", 8},
+          {"folds", 8},
+          {"rms_error_deg", 0.05},
+          {"rms_error_uncorrected_deg", 1.77}}},
+        {"scale_applies", true},
+        {"verdict", "applies: on moves it did not use it turns gravity 0.05 "
+                    "degrees wrong (RMS), the gyro uncorrected 1.77"},
+        {"warnings",
+         {"the move from pose 3 (+X up) to pose 4 (-X up) is not "
+          "used: it took more than 120 s"}}};
+    std::string text = joinedLines(formatGyroReport(gyro));
+    EXPECT_NE(text.find("Gyroscope (9 still poses, 8 moves between them used):"), std::string::npos)
+        << text;
+    EXPECT_NE(text.find("scale        0.98580 1.01230 1.01500"), std::string::npos) << text;
+    EXPECT_NE(text.find("on moves not fitted: 0.05 degrees RMS (1.77 uncorrected, 8 moves)"),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("scale and misalignment: applies"), std::string::npos) << text;
+    EXPECT_NE(text.find("warning: the move from pose 3"), std::string::npos) << text;
+
+    for (const char* key : {"rotation_deg", "scale", "scale_stderr", "misalignment",
+                            "misalignment_stderr", "determined", "undetermined", "converged",
+                            "rms_error_deg", "rms_error_uncorrected_deg", "held_out"})
+        gyro.erase(key);
+    gyro["moves"] = 4;
+    gyro["verdict"] = "not applied: 4 moves between rests; the gyroscope's nine parameters need "
+                      "at least 6";
+    text = joinedLines(formatGyroReport(gyro));
+    EXPECT_NE(text.find("scale and misalignment: not applied: 4 moves"), std::string::npos) << text;
+    EXPECT_EQ(text.find("misalignment   "), std::string::npos) << text;
 }
 
 } // namespace

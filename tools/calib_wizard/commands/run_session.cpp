@@ -14,6 +14,7 @@
 #include "commands/commands.h"
 #include "commands/gravity_choice.h"
 #include "views/calibration_view.h"
+#include "views/gyro_summary.h"
 #include "views/output.h"
 #include "views/pose_drawing.h"
 #include "views/prompt.h"
@@ -433,6 +434,12 @@ Outcome<void> RunSession::review() {
     say("");
     for (const std::string& line : formatReport(report, inUse_))
         say(line);
+    // The gyro's bias, scale and misalignment from the same run (a daemon
+    // from before the scale fit reports the bias alone: not shown here).
+    if (const auto gyro = report.find("gyro");
+        gyro != report.end() && gyro->is_object() && gyro->contains("verdict"))
+        for (const std::string& line : formatGyroReport(*gyro))
+            say(line);
     say("");
 
     bool save = confirmSave();

@@ -21,10 +21,17 @@ double at(const nlohmann::json& v, size_t i) {
 std::vector<std::string> formatGyroReport(const nlohmann::json& gyro) {
     std::vector<std::string> lines;
     lines.push_back("");
-    lines.push_back(fmt::format("Gyroscope ({} rests, {} moves between them; the file's values "
-                                "taken as {}):",
-                                gyro.at("rests").get<size_t>(), gyro.at("moves").get<size_t>(),
-                                gyro.at("file_units").get<std::string>()));
+    // A recording's (fit --gyro) says what its values were taken as; the
+    // live run's (Fit) comes from the device's own scale.
+    if (gyro.contains("file_units"))
+        lines.push_back(fmt::format("Gyroscope ({} rests, {} moves between them; the file's "
+                                    "values taken as {}):",
+                                    gyro.at("rests").get<size_t>(), gyro.at("moves").get<size_t>(),
+                                    gyro.at("file_units").get<std::string>()));
+    else
+        lines.push_back(fmt::format("Gyroscope ({} still poses, {} moves between them used):",
+                                    gyro.at("rests").get<size_t>(),
+                                    gyro.at("moves").get<size_t>()));
     const auto& bias = gyro.at("bias");
     const auto& biasStderr = gyro.at("bias_stderr");
     lines.push_back(fmt::format("  bias         {:+.4f} {:+.4f} {:+.4f} deg/s (+-{:.4f} {:.4f} "
@@ -32,6 +39,16 @@ std::vector<std::string> formatGyroReport(const nlohmann::json& gyro) {
                                 at(bias, 0) * kDegrees, at(bias, 1) * kDegrees,
                                 at(bias, 2) * kDegrees, at(biasStderr, 0) * kDegrees,
                                 at(biasStderr, 1) * kDegrees, at(biasStderr, 2) * kDegrees));
+    const auto warn = [&] {
+        for (const auto& warning : gyro.value("warnings", nlohmann::json::array()))
+            lines.push_back("  warning: " + escapeControl(warning.get<std::string>()));
+    };
+    if (!gyro.contains("scale")) { // too few moves to fit: the verdict says so
+        lines.push_back("  scale and misalignment: " +
+                        escapeControl(gyro.at("verdict").get<std::string>()));
+        warn();
+        return lines;
+    }
     const auto& scale = gyro.at("scale");
     const auto& scaleStderr = gyro.at("scale_stderr");
     lines.push_back(fmt::format("  scale        {:.5f} {:.5f} {:.5f} (+-{:.2g} {:.2g} {:.2g})",
@@ -59,8 +76,7 @@ std::vector<std::string> formatGyroReport(const nlohmann::json& gyro) {
         lines.push_back("  undetermined: " + escapeControl(what.get<std::string>()));
     lines.push_back("  scale and misalignment: " +
                     escapeControl(gyro.at("verdict").get<std::string>()));
-    for (const auto& warning : gyro.at("warnings"))
-        lines.push_back("  warning: " + escapeControl(warning.get<std::string>()));
+    warn();
     return lines;
 }
 

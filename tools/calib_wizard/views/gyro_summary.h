@@ -9,7 +9,9 @@
 namespace accel::cli {
 
 // The gyroscope's part of `calib-wizard fit --gyro`, from its JSON
-// (gyroResultToJson(), capture/gyro_recording.h): the lines a person reads.
+// (gyroResultToJson(), capture/gyro_recording.h), or of the live run's Fit
+// (gyroRunToJson(), session/gyro_scale.h: the same names): the lines a
+// person reads.
 std::vector<std::string> formatGyroReport(const nlohmann::json& gyro);
 
 } // namespace accel::cli
