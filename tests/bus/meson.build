@@ -27,6 +27,8 @@ foreach t : [
     ['bus-gyro-bias', 'test_gyro_bias.py', 300, 0, 1],
     # ... and refined in use from natural rests (issue 24, item 3).
     ['bus-gyro-bias-refinement', 'test_gyro_bias_refinement.py', 300, 0, 1],
+    # ... and its scale and misalignment from the turns between the poses (item 4).
+    ['bus-gyro-scale', 'test_gyro_scale.py', 300, 0, 1],
     # The drift watch: calibrated through the wizard, an offset jump scripted
     # on the emulator, RecalibrationAdvised and calib-wizard status.
     ['bus-drift', 'test_drift.py', 300, 20, 1],
