@@ -89,9 +89,7 @@ TEST(CalibrationStore, FormatIsVersionedAndReadable) {
 
 TEST(CalibrationStore, RoundTripIsBitExact) {
     CalibrationRecord original = sampleRecord();
-    auto parsed = parseCalibration(formatCalibration(original));
-    ASSERT_TRUE(parsed) << parsed.error().message;
-    EXPECT_TRUE(sameRecord(*parsed, original));
+    EXPECT_TRUE(test::readsBackAs(formatCalibration(original), original));
 }
 
 TEST(CalibrationStore, RoundTripIsBitExactForRandomRecords) {
@@ -247,9 +245,7 @@ TEST(CalibrationStore, TemperatureIsOptionalAndRoundTripsExactly) {
     EXPECT_NE(text.find("\ngravity = 9.80665\ntemperature = 31.412345678901232\n"),
               std::string::npos)
         << text;
-    auto parsed = parseCalibration(text);
-    ASSERT_TRUE(parsed) << parsed.error().message;
-    EXPECT_TRUE(sameRecord(*parsed, record));
+    EXPECT_TRUE(test::readsBackAs(text, record));
     for (double t : {-40.0, 125.0})
         EXPECT_TRUE(validateCalibration((record.temperatureC = t, record)));
     for (double t : {-40.5, 125.5, std::numeric_limits<double>::quiet_NaN()})
@@ -274,9 +270,7 @@ TEST(CalibrationStore, ThermalDriftHasItsOwnSectionAndRoundTripsExactly) {
                         "c1 = 0.004903325 -0.0012 0.00882\nc2 = 0 0 2.5e-05\n"),
               std::string::npos)
         << text;
-    auto parsed = parseCalibration(text);
-    ASSERT_TRUE(parsed) << parsed.error().message;
-    EXPECT_TRUE(sameRecord(*parsed, record));
+    EXPECT_TRUE(test::readsBackAs(text, record));
 
     // Refused: a section missing a key, a range that does not increase,
     // coefficients no MPU6050 has, an unknown key.

@@ -64,9 +64,7 @@ TEST(GyroThermalStore, HasItsOwnSectionAndRoundTripsExactly) {
     record.thermal = gyroDrift();
     record.thermal->coefficients = {{{0.5 * kMilliG, 0}, {0, 0}, {0.9 * kMilliG, 0}}};
     record.thermal->degree = {1, 1, 1};
-    auto both = parseCalibration(formatCalibration(record));
-    ASSERT_TRUE(both) << both.error().message;
-    EXPECT_TRUE(sameRecord(*both, record));
+    EXPECT_TRUE(test::readsBackAs(formatCalibration(record), record));
 }
 
 // Every outside input is hostile: the section is parsed as strictly as
@@ -145,9 +143,7 @@ TEST(GyroThermalStore, AModelBeyondTheZroEnvelopeIsNotApplied) {
     // Within it (0.5 deg/s per degC, 10 deg/s at either end): written,
     // read back and applied as it was.
     record.gyroThermal->coefficients[1] = {0.5 * kDegPerS, 0};
-    auto kept = parseCalibration(formatCalibration(record));
-    ASSERT_TRUE(kept) << kept.error().message;
-    EXPECT_TRUE(sameRecord(*kept, record));
+    EXPECT_TRUE(test::readsBackAs(formatCalibration(record), record));
 }
 
 // The accelerometer's bounds are not the gyro's: a coefficient fine for one

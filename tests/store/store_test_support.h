@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "base/units.h"
 #include "store/calibration_store.h"
 
@@ -44,6 +46,18 @@ inline bool sameRecord(const CalibrationRecord& a, const CalibrationRecord& b) {
            a.temperatureC == b.temperatureC && a.hardwareOffsets == b.hardwareOffsets &&
            sameThermal(a.thermal, b.thermal) && a.gyro == b.gyro &&
            sameThermal(a.gyroThermal, b.gyroThermal);
+}
+
+// `text` reads back as exactly `record`: the store's contract is a bitwise
+// round trip, not "close enough".  The parser's message, or the text, when not.
+inline ::testing::AssertionResult readsBackAs(const std::string& text,
+                                              const CalibrationRecord& record) {
+    auto parsed = parseCalibration(text);
+    if (!parsed)
+        return ::testing::AssertionFailure() << parsed.error().message;
+    if (!sameRecord(*parsed, record))
+        return ::testing::AssertionFailure() << "reads back as another record:\n" << text;
+    return ::testing::AssertionSuccess();
 }
 
 // A fresh directory under $TMPDIR, removed with the object.
