@@ -95,6 +95,12 @@ def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
     for pose in range(1, 10):
         assert "Pose %d of 9" % pose in result.stdout
         assert "Pose %d captured." % pose in result.stdout
+    # The gyro's part of the summary (issue 24): the person here sets the
+    # board down in each pose without turning it (the emulator's orient), so
+    # the gyro reads no turn, and its scale is not fitted: said so.
+    assert "Gyroscope (9 still poses, 8 moves between them used):" in result.stdout
+    assert "scale and misalignment: not applied: the moves do not determine" in result.stdout
+    assert report["gyro"]["scale_applies"] is False
 
     shown = json.loads(wizard(bus, "show", "--json").stdout)
     assert shown["calibrated"] is True

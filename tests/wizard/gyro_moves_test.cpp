@@ -275,6 +275,36 @@ TEST_F(WizardGyroMovesTest, ARejectedCaptureBetweenTwoPosesIsPartOfTheOneMove) {
     EXPECT_EQ(wizard_.gyroMoves().pending(), 0u);
 }
 
+TEST_F(WizardGyroMovesTest, ACaptureGivenUpForMotionIsPartOfTheMoveToo) {
+    WizardOptions o = options();
+    o.autoCapture = false;
+    ASSERT_TRUE(wizard_.start(o));
+    still(direction(1), 3);
+    ASSERT_TRUE(wizard_.capture(1));
+    still(direction(1), 3);
+    ASSERT_TRUE(wizard_.isCaptured(1));
+    turn(direction(1), direction(2), Vec3(80, 0, 0));
+    // Capture(2) asked for, the board still for a while, then moved again
+    // (a turn about z, which leaves -Z up): the capture is given up.
+    ASSERT_TRUE(wizard_.capture(2));
+    still(direction(2), 1.5);
+    feed(sensor_.transition(direction(2), direction(2), 1.0, 3.0), Vec3(0, 0, 70));
+    EXPECT_NE(wizard_.lastError().find("moved during the capture"), std::string::npos)
+        << wizard_.lastError();
+    ASSERT_TRUE(wizard_.capture(2));
+    still(direction(2), 3);
+    ASSERT_TRUE(wizard_.isCaptured(2));
+
+    ASSERT_EQ(wizard_.gyroMoves().moves().size(), 1u);
+    const RecordedGyroMove& move = wizard_.gyroMoves().moves()[0];
+    double seconds = 0;
+    for (double dt : move.dt)
+        seconds += dt;
+    const Vec3 rotation = integral(move) - kBias * seconds;
+    EXPECT_NEAR(rotation.x(), 80, 1e-6); // the turn to pose 2
+    EXPECT_NEAR(rotation.z(), 70, 1e-6); // and the turn during the capture given up
+}
+
 TEST_F(WizardGyroMovesTest, AClockStepBetweenTwoPosesDropsTheMoveTheWizardStillCaptures) {
     ASSERT_TRUE(wizard_.start(options()));
     still(direction(1), 4);
