@@ -9,6 +9,11 @@ PropertyValue text(const std::string& s) {
     return busSafeText(s);
 }
 
+// An "ad" property: the array as it is held (a matrix row-major, a vector x y z).
+PropertyValue doubles(std::span<const double> values) {
+    return PropertyValue(values);
+}
+
 // One row per property, in the order of conf/io.accelcal.Calibrator1.xml.
 const SensorProperty kSensorProperties[] = {
     {"Device", "s", [](const SensorState& s) { return text(s.status.device); }},
@@ -19,14 +24,8 @@ const SensorProperty kSensorProperties[] = {
     {"Scale", "d", [](const SensorState& s) { return PropertyValue(s.status.scale); }},
     {"Calibrated", "b",
      [](const SensorState& s) { return PropertyValue(s.calibration.calibrated); }},
-    {"Matrix", "ad",
-     [](const SensorState& s) {
-         return PropertyValue(std::span<const double>(s.calibration.matrix));
-     }},
-    {"Offset", "ad",
-     [](const SensorState& s) {
-         return PropertyValue(std::span<const double>(s.calibration.offset));
-     }},
+    {"Matrix", "ad", [](const SensorState& s) { return doubles(s.calibration.matrix); }},
+    {"Offset", "ad", [](const SensorState& s) { return doubles(s.calibration.offset); }},
     {"CalibratedAt", "t",
      [](const SensorState& s) { return PropertyValue(s.calibration.calibratedAtUs); }},
     {"Gravity", "d", [](const SensorState& s) { return PropertyValue(s.calibration.gravity); }},
@@ -47,21 +46,12 @@ const SensorProperty kSensorProperties[] = {
     {"Temperature", "d", [](const SensorState& s) { return PropertyValue(s.temperatureC); }},
     {"CalibrationTemperature", "d",
      [](const SensorState& s) { return PropertyValue(s.calibration.temperatureC); }},
-    {"GyroScale", "ad",
-     [](const SensorState& s) {
-         return PropertyValue(std::span<const double>(s.calibration.gyroScale));
-     }},
+    {"GyroScale", "ad", [](const SensorState& s) { return doubles(s.calibration.gyroScale); }},
     {"GyroMisalignment", "ad",
-     [](const SensorState& s) {
-         return PropertyValue(std::span<const double>(s.calibration.gyroMisalignment));
-     }},
-    {"GyroBias", "ad",
-     [](const SensorState& s) { return PropertyValue(std::span<const double>(s.gyroBias.bias)); }},
+     [](const SensorState& s) { return doubles(s.calibration.gyroMisalignment); }},
+    {"GyroBias", "ad", [](const SensorState& s) { return doubles(s.gyroBias.bias); }},
     {"GyroBiasSource", "s", [](const SensorState& s) { return text(s.gyroBias.source); }},
-    {"GyroBiasEstimate", "ad",
-     [](const SensorState& s) {
-         return PropertyValue(std::span<const double>(s.gyroBias.estimate));
-     }},
+    {"GyroBiasEstimate", "ad", [](const SensorState& s) { return doubles(s.gyroBias.estimate); }},
     {"GyroBiasEstimateRests", "u",
      [](const SensorState& s) { return PropertyValue(s.gyroBias.estimateRests); }},
     {"GyroThermalCompensation", "b",
