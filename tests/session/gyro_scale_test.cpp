@@ -88,6 +88,19 @@ protected:
         ASSERT_EQ(session_.wizard().state(), WizardState::Review) << session_.wizard().lastError();
     }
 
+    // The run played through `via`, then fitted: the report's "gyro", null
+    // (and a failure) when the fit fails.
+    template <typename Via>
+    nlohmann::json fitRun(Via via) {
+        playRun(via);
+        Result<std::string> text = session_.fit("alice");
+        if (!text) {
+            ADD_FAILURE() << text.error().message;
+            return nullptr;
+        }
+        return nlohmann::json::parse(*text).at("gyro");
+    }
+
     StartRequest request() const {
         StartRequest r;
         r.secondsPerPose = 2;
@@ -131,10 +144,8 @@ std::vector<Vec3> neverAboutZ(const Vec3& from, const Vec3& to) {
 }
 
 TEST_F(GyroScaleTest, MovesAboutEveryAxisRecoverTheGyrosScaleAndMisalignment) {
-    playRun(aboutEveryAxis);
-    Result<std::string> text = session_.fit("alice");
-    ASSERT_TRUE(text) << text.error().message;
-    const nlohmann::json gyro = nlohmann::json::parse(*text).at("gyro");
+    const nlohmann::json gyro = fitRun(aboutEveryAxis);
+    ASSERT_FALSE(gyro.is_null());
 
     EXPECT_EQ(gyro["poses"], 9);
     EXPECT_EQ(gyro["rests"], 9);
@@ -185,10 +196,8 @@ TEST_F(GyroScaleTest, MovesAboutEveryAxisRecoverTheGyrosScaleAndMisalignment) {
 }
 
 TEST_F(GyroScaleTest, MovesThatNeverTurnAboutZSaySoAndStoreNoScale) {
-    playRun(neverAboutZ);
-    Result<std::string> text = session_.fit("alice");
-    ASSERT_TRUE(text) << text.error().message;
-    const nlohmann::json gyro = nlohmann::json::parse(*text).at("gyro");
+    const nlohmann::json gyro = fitRun(neverAboutZ);
+    ASSERT_FALSE(gyro.is_null());
     EXPECT_EQ(gyro["moves"], 8);
     EXPECT_FALSE(gyro["determined"].get<bool>());
     EXPECT_FALSE(gyro["scale_applies"].get<bool>());
