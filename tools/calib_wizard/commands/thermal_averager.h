@@ -25,8 +25,8 @@ namespace accel::cli {
  * the gyro is quiet too, as for the daemon's rests (drift/gyro_bias_
  * estimator.h): each axis's spread at most kMaxGyroSpread and its mean
  * within kMaxGyroStep of the last quiet window's (kept through motion); a
- * turn the accelerometer cannot see (about the vertical) is motion.  The interval then carries the gyro's
- * mean beside V's.
+ * turn the accelerometer cannot see (about the vertical) is motion.  The interval then carries the
+ * gyro's mean beside V's.
  */
 class ThermalAverager {
 public:
