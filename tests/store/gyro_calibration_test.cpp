@@ -48,11 +48,13 @@ constexpr const char* kTodaysFile =
 
 CalibrationRecord withGyro() {
     CalibrationRecord r = sampleRecord();
-    GyroCalibration g;
+    // Built in place: copying a GyroCalibration whose optional axes are
+    // unset makes g++ 12 at -O1 (the sanitized build) warn that Eigen reads
+    // them uninitialised, which it does not.
+    GyroCalibration& g = r.gyro.emplace();
     g.bias << 0.026179938779914945, -0.04014257279586957, 0.013962634015954637;
     g.biasStderr << 4.1e-05, 3.0000000000000001e-05, 5.123e-05;
     g.poses = 9;
-    r.gyro = g;
     return r;
 }
 
