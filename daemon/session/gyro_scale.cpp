@@ -1,10 +1,32 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "session/gyro_scale.h"
 
+#include <numbers>
+
+#include <fmt/format.h>
+
 #include "capture/gyro_recording.h"
 #include "session/gyro_bias.h"
 
 namespace accel {
+
+namespace {
+
+// Below this much turning about every axis the moves hold nothing to fit T
+// and K from: a hand turns the board by 90 degrees or more from pose to pose,
+// while a resting gyro's noise and the bias's error integrate to hundredths.
+constexpr double kGyroMinTurnDegrees = 30;
+
+// How far the moves turned the board about each axis, bias removed, degrees.
+Vec3 turnedDegrees(std::span<const fit::GyroMove> moves, const Vec3& bias) {
+    Vec3 total = Vec3::Zero();
+    for (const fit::GyroMove& move : moves)
+        for (size_t j = 0; j < move.rates.size(); ++j)
+            total += (move.rates[j] - bias).cwiseAbs() * move.dt[j];
+    return total * (180 / std::numbers::pi);
+}
+
+} // namespace
 
 std::optional<GyroAxes> GyroScaleOutcome::axes() const {
     if (!verdict.applies || !fit)
@@ -38,6 +60,19 @@ GyroScaleOutcome fitGyroScaleOfRun(const CalibrationWizard& wizard, const Calibr
         moves.push_back(std::move(move));
     }
     out.moves = moves.size();
+
+    // A board set down in each pose rather than turned to it (a jig, an
+    // emulator): without rotation a fit only wanders along a flat cost, for
+    // its whole iteration budget, while the bus waits.  Said, not tried.
+    if (const Vec3 turned = turnedDegrees(moves, bias);
+        !moves.empty() && turned.maxCoeff() < kGyroMinTurnDegrees) {
+        out.verdict.text = fmt::format(
+            "not applied: the moves do not determine the gyro's scale or misalignment: the "
+            "board was not turned between the poses ({:.1f}, {:.1f}, {:.1f} degrees about x, "
+            "y, z); turn it from pose to pose instead of setting it down",
+            turned.x(), turned.y(), turned.z());
+        return out;
+    }
 
     auto fitted = fit::fitGyro(moves, bias, options);
     if (!fitted) {

@@ -100,6 +100,9 @@ def test_non_interactive_run_calibrates_saves_and_show_prints_it(setup):
     # the gyro reads no turn, and its scale is not fitted: said so.
     assert "Gyroscope (9 still poses, 8 moves between them used):" in result.stdout
     assert "scale and misalignment: not applied: the moves do not determine" in result.stdout
+    # Not fitted at all: without rotation a fit would only wander (and keep
+    # the bus waiting on a slow board).
+    assert "the board was not turned between the poses" in result.stdout
     assert report["gyro"]["scale_applies"] is False
 
     shown = json.loads(wizard(bus, "show", "--json").stdout)
