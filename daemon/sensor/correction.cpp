@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 #include "sensor/correction.h"
 
-#include <cmath>
-
 namespace accel {
 
 Reading Correction::apply(const Sample& sample, uint64_t seq) const {
@@ -13,11 +11,8 @@ Reading Correction::apply(const Sample& sample, uint64_t seq) const {
     reading.temperatureC = sample.temperatureC;
     const Vec3 v = Vec3(sample.counts[0], sample.counts[1], sample.counts[2]) * scale;
     Vec3 offset = model.O;
-    if (thermal && std::isfinite(sample.temperatureC)) {
-        offset += thermal->offsetAt(sample.temperatureC);
-        if (std::isfinite(calibrationTemperatureC))
-            offset -= thermal->offsetAt(calibrationTemperatureC);
-    }
+    if (thermal)
+        offset += thermal->changeSince(calibrationTemperatureC, sample.temperatureC);
     Vec3 a = model.S * (v - offset);
     if (mountMatrix)
         a = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(mountMatrix->data()) * a;
